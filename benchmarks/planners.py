@@ -1,0 +1,118 @@
+"""Planner benchmark on the reference workshop: `python benchmarks/planners.py`.
+
+Everything is measured in this one run, and the targets are ratios against a
+reference measured beside them (this machine is shared and noisy):
+
+* A* against scikit-image's compiled Dijkstra (MCP_Geometric, fully connected)
+  on the same occupancy grid: the same grid path length in at most 0.25 of its time;
+* APFA* at its default parameters: at most 0.1 of A*'s time, a path at most
+  1.05 x A*'s length, and a min clearance no smaller than A*'s;
+* each planner's time at 0.5, 0.25 and 0.125 m, to show how cost grows.
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import planner  # noqa: E402
+
+METHODS = ["astar", "apf", "apfa"]
+
+
+def median_time(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def dijkstra(g, ws, repeats):
+    from skimage.graph import MCP_Geometric
+
+    cost = np.where(g.free.astype(bool), 1.0, np.inf)
+    s, t = g.cell_of(ws.start), g.cell_of(ws.goal)
+
+    def run():
+        costs, _ = MCP_Geometric(cost, fully_connected=True).find_costs([s], [t], find_all_ends=False)
+        return costs[t] * g.resolution
+    return median_time(run, repeats)
+
+
+def planner_runs(ws, method, resolution, repeats):
+    runs = [planner.plan(ws, method=method, resolution=resolution) for _ in range(repeats)]
+    return statistics.median(r.metrics["runtime_s"] for r in runs), runs[0]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--workshop", default=str(ROOT / "experiments" / "workshop.yaml"))
+    args = ap.parse_args(argv)
+    ws = planner.load_workshop(args.workshop)
+    g = planner.grid(ws, 0.25)
+    for m in METHODS:  # compile and build everything before timing
+        planner.plan(ws, method=m)
+    t_mcp, mcp_len = dijkstra(g, ws, max(3, args.repeats // 2))
+    rows = {}
+    for m in METHODS:
+        rows[m] = planner_runs(ws, m, 0.25, args.repeats)
+    # A*'s grid path length: the plan without pitch raising, less the two end-point links
+    raw = planner.plan(ws, method="astar", params={"raise_pitch": 0})
+    ends = (np.linalg.norm(np.subtract(ws.start, g.centre(g.cell_of(ws.start))))
+            + np.linalg.norm(np.subtract(ws.goal, g.centre(g.cell_of(ws.goal)))))
+    astar_grid_len = raw.metrics["length_m"] - ends
+
+    print(f"Reference workshop '{ws.name}' at 0.25 m: grid {g.shape}, {g.occ.size:,} cells; "
+          f"median of {args.repeats} plans")
+    print(f"{'planner':<22}{'time (ms)':>11}{'length (m)':>12}{'expanded':>10}{'waypoints':>10}{'min clr (m)':>12}")
+    print(f"{'skimage MCP Dijkstra':<22}{t_mcp * 1e3:>11.2f}{mcp_len:>12.3f}{'-':>10}{'-':>10}{'-':>12}")
+    for m in METHODS:
+        t, r = rows[m]
+        if r.ok:
+            mm = r.metrics
+            print(f"{planner.METHOD_LABELS[m]:<22}{t * 1e3:>11.2f}{mm['length_m']:>12.3f}{mm['expanded_nodes']:>10}"
+                  f"{mm['waypoints']:>10}{mm['min_clearance_m']:>12.3f}")
+        else:
+            print(f"{planner.METHOD_LABELS[m]:<22}{t * 1e3:>11.2f}{r.status:>12}")
+    print(f"A* grid path length {astar_grid_len:.6f} m vs Dijkstra {mcp_len:.6f} m")
+
+    print("\nScaling: median planning time (ms) by resolution")
+    print(f"{'planner':<10}" + "".join(f"{r:>12}" for r in ("0.5 m", "0.25 m", "0.125 m")))
+    for m in METHODS:
+        cells = []
+        for res in (0.5, 0.25, 0.125):
+            planner.plan(ws, method=m, resolution=res)
+            t, r = planner_runs(ws, m, res, max(3, args.repeats // 2))
+            cells.append(f"{t * 1e3:.2f}" + ("" if r.ok else f" ({r.status})"))
+        print(f"{planner.METHOD_LABELS[m]:<10}" + "".join(f"{c:>12}" for c in cells))
+
+    t_a, a = rows["astar"]
+    t_f, f = rows["apfa"]
+    checks = [
+        ("A* length == Dijkstra length", abs(astar_grid_len - mcp_len) <= 1e-6 * mcp_len,
+         f"{astar_grid_len:.6f} vs {mcp_len:.6f}"),
+        ("A* time / Dijkstra time <= 0.25", t_a / t_mcp <= 0.25, f"{t_a / t_mcp:.3f}"),
+        ("APFA* time / A* time <= 0.1", t_f / t_a <= 0.1, f"{t_f / t_a:.4f}"),
+        ("APFA* length / A* length <= 1.05", f.ok and f.metrics["length_m"] / a.metrics["length_m"] <= 1.05,
+         f"{f.metrics['length_m'] / a.metrics['length_m']:.4f}"),
+        ("APFA* min clearance >= A*'s", f.metrics["min_clearance_m"] >= a.metrics["min_clearance_m"],
+         f"{f.metrics['min_clearance_m']:.3f} vs {a.metrics['min_clearance_m']:.3f} m"),
+    ]
+    print("\nTargets")
+    for name, ok, value in checks:
+        print(f"  {'PASS' if ok else 'FAIL'}  {name:<36} {value}")
+    return 0 if all(ok for _, ok, _ in checks) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

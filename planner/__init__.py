@@ -1,0 +1,12 @@
+"""3D workshop path planning: A*, APF and APFA* (Machines 2025, 13(10), 967).
+
+This package knows workshops and paths and nothing of experiments; it never
+imports ``rsm_tune``.
+"""
+from .core import METHOD_LABELS, METHODS, PlanResult, plan
+from .errors import PlanInputError
+from .params import DEFAULTS, PARAMS, load_params, resolve_params
+from .workshop import Workshop, grid, load_workshop, parse_workshop
+
+__all__ = ["METHODS", "METHOD_LABELS", "PlanResult", "plan", "PlanInputError", "DEFAULTS", "PARAMS",
+           "load_params", "resolve_params", "Workshop", "grid", "load_workshop", "parse_workshop"]

@@ -1,0 +1,154 @@
+"""``plan()``: one entry point for the three planners, and the PlanResult type."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from .apf import apf
+from .apfa import apfa
+from .astar import astar
+from .constraints import raise_pitch
+from .errors import PlanInputError
+from .metrics import compute_metrics
+from .params import resolve_params
+from .search import segment_clear
+from .workshop import Grid, Workshop, check_endpoint, grid, load_workshop
+
+#: method name -> planner function ``(grid, start, goal, params) -> (path, status, expanded)``
+METHODS: dict[str, Callable] = {"astar": astar, "apf": apf, "apfa": apfa}
+METHOD_LABELS = {"astar": "A*", "apf": "APF", "apfa": "APFA*"}
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The outcome of one plan: status, path (N x 3, metres), metrics and effective parameters."""
+
+    status: str
+    method: str
+    path: np.ndarray
+    metrics: dict = field(default_factory=dict)
+    params: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def to_dict(self) -> dict:
+        """JSON-ready: floats and lists only."""
+        return {"status": self.status, "method": self.method, "params": dict(self.params),
+                "path": [[float(v) for v in p] for p in self.path], "metrics": self.metrics}
+
+    def summary(self) -> str:
+        """A few lines for people."""
+        lines = [f"{METHOD_LABELS.get(self.method, self.method)}: {self.status}"]
+        m = self.metrics
+        if m and "length_m" in m:
+            lines.append(f"  length {m['length_m']:.3f} m, runtime {m['runtime_s'] * 1e3:.2f} ms, "
+                         f"{m['expanded_nodes']} expanded nodes, {m['waypoints']} waypoints")
+            lines.append(f"  altitude {m['min_altitude_m']:.3f}..{m['max_altitude_m']:.3f} m, "
+                         f"min clearance {m['min_clearance_m']:.3f} m, max turn {m['max_turn_deg']:.1f} deg, "
+                         f"max pitch {m['max_pitch_deg']:.1f} deg")
+            lines.append(f"  yaw change {m['total_yaw_change_deg']:.1f} deg, pitch change "
+                         f"{m['total_pitch_change_deg']:.1f} deg, energy {m['energy']:.3f}, "
+                         f"objective {m['objective']:.4f}, risk points {m['risk_points']}")
+            bad = {k: v for k, v in m["violations"].items() if v}
+            lines.append(f"  violations: {bad if bad else 'none'}")
+        return "\n".join(lines)
+
+
+_WARM: set = set()
+
+
+def _warm_up(method: str) -> None:
+    """Run a method once on a tiny map so that JIT compilation never counts as runtime."""
+    if method in _WARM:
+        return
+    from .workshop import parse_workshop
+    tiny = parse_workshop({"name": "warm-up", "bounds": {"min": [0, 0, 0], "max": [3, 3, 3]},
+                           "resolution": 0.5, "uav": {"radius": 0.1}, "altitude": {"min": 0.2, "max": 2.8},
+                           "safety_distance": 0.5, "start": [0.6, 0.6, 0.6], "goal": [2.4, 2.4, 2.4]},
+                          source="<warm-up>", content_hash="warm-up")
+    tg = grid(tiny)
+    tg.density(1.0)
+    METHODS[method](tg, np.array(tiny.start), np.array(tiny.goal), resolve_params({"sense_radius": 1.0}))
+    _WARM.add(method)
+
+
+def _as_point(value, label: str, source: str) -> np.ndarray:
+    try:
+        p = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise PlanInputError(f"{source}: {label}: must be three numbers, got {value!r}") from None
+    if p.shape != (3,):
+        raise PlanInputError(f"{source}: {label}: must be three numbers, got {value!r}")
+    return p
+
+
+def _check_free(g: Grid, p: np.ndarray, label: str) -> None:
+    c = g.cell_of(p)
+    if not g.free[c]:
+        ws = g.workshop
+        d = [o.distance(p[None, :])[0] for o in ws.obstacles]
+        near = ws.obstacles[int(np.argmin(d))].name if d else "the altitude band"
+        raise PlanInputError(f"{ws.source}: {label}: {tuple(p.tolist())} is within the planning margin "
+                             f"({g.margin:.3f} m at {g.resolution:g} m resolution) of obstacle '{near}'")
+
+
+def plan(workshop: Workshop | str | Path, start=None, goal=None, method: str = "apfa",
+         params: Mapping[str, Any] | None = None, resolution: float | None = None) -> PlanResult:
+    """Plan a path through a workshop.
+
+    Parameters
+    ----------
+    workshop : Workshop or path
+        A loaded workshop or the path of its YAML file.
+    start, goal : sequence of 3 floats, optional
+        End points in metres; the workshop's own by default.
+    method : {"apfa", "astar", "apf"}
+    params : mapping, optional
+        Parameter overrides (see :mod:`planner.params`).
+    resolution : float, optional
+        Grid resolution; the workshop's own by default.
+
+    Returns
+    -------
+    PlanResult
+        ``status`` is ``ok``, ``no_path`` or ``local_minimum``; a failure to
+        find a path is a status, not an exception.
+
+    Raises
+    ------
+    PlanInputError
+        For invalid input (unknown method or parameter, bad end points, ...).
+    """
+    ws = workshop if isinstance(workshop, Workshop) else load_workshop(workshop)
+    if method not in METHODS:
+        raise PlanInputError(f"method: unknown method '{method}' (known: {', '.join(METHODS)})")
+    p = resolve_params(params)
+    s = _as_point(ws.start if start is None else start, "start", ws.source)
+    t = _as_point(ws.goal if goal is None else goal, "goal", ws.source)
+    check_endpoint(ws, s, "start")
+    check_endpoint(ws, t, "goal")
+    g = grid(ws, resolution)
+    _check_free(g, s, "start")
+    _check_free(g, t, "goal")
+    if method == "apfa":
+        g.density(p["sense_radius"])  # built with the map, not timed
+    _warm_up(method)
+    t0 = time.perf_counter()
+    path, status, expanded = METHODS[method](g, s, t, p)
+    runtime = time.perf_counter() - t0
+    if status == "ok" and p["raise_pitch"] >= 0.5:
+        free = g.free.ravel()
+
+        def clear(a, b):
+            return segment_clear(a, b, free, g.origin, g.resolution, *g.shape, ws.altitude_min, ws.altitude_max)
+
+        path, _ = raise_pitch(path, p["max_pitch_deg"], clear)
+    metrics = compute_metrics(path, ws, p, runtime, expanded) if status == "ok" else \
+        {"runtime_s": float(runtime), "expanded_nodes": int(expanded)}
+    return PlanResult(status, method, np.asarray(path, dtype=float), metrics, p)

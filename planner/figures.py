@@ -1,0 +1,154 @@
+"""Figures of workshops and paths (matplotlib, Agg), and the comparison hook.
+
+``comparison(workshop_path, arms, out_dir)`` is the hook that ``rsm-tune compare``
+calls when a comparison file names ``figures: planner.figures:comparison``.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+
+from .metrics import segment_angles  # noqa: E402
+from .workshop import Box, Workshop, load_workshop  # noqa: E402
+
+COLOURS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2"]
+
+
+def _box_faces(lo, hi):
+    x0, y0, z0 = lo
+    x1, y1, z1 = hi
+    v = np.array([[x0, y0, z0], [x1, y0, z0], [x1, y1, z0], [x0, y1, z0],
+                  [x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]])
+    idx = [[0, 1, 2, 3], [4, 5, 6, 7], [0, 1, 5, 4], [2, 3, 7, 6], [1, 2, 6, 5], [0, 3, 7, 4]]
+    return [v[i] for i in idx]
+
+
+def draw_workshop(ax, ws: Workshop) -> None:
+    """Draw the obstacles, start and goal of ``ws`` on a 3D axis."""
+    for o in ws.obstacles:
+        if isinstance(o, Box):
+            ax.add_collection3d(Poly3DCollection(_box_faces(o.min, o.max), facecolor="0.7",
+                                                 edgecolor="0.35", linewidth=0.3, alpha=0.35))
+        else:
+            t = np.linspace(0, 2 * np.pi, 24)
+            z = np.array(o.z)
+            tt, zz = np.meshgrid(t, z)
+            ax.plot_surface(o.center[0] + o.radius * np.cos(tt), o.center[1] + o.radius * np.sin(tt), zz,
+                            color="0.55", alpha=0.4, linewidth=0)
+    ax.scatter(*ws.start, color="green", s=40, marker="o", label="start", depthshade=False)
+    ax.scatter(*ws.goal, color="black", s=60, marker="*", label="goal", depthshade=False)
+    ax.set_xlim(ws.bounds_min[0], ws.bounds_max[0])
+    ax.set_ylim(ws.bounds_min[1], ws.bounds_max[1])
+    ax.set_zlim(ws.bounds_min[2], ws.bounds_max[2])
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.set_box_aspect(np.array(ws.bounds_max) - np.array(ws.bounds_min))
+
+
+def paths_figure(ws: Workshop, paths: dict, title: str = ""):
+    """3D figure of the workshop with one or more labelled paths (label -> N x 3 array)."""
+    fig = plt.figure(figsize=(7.5, 7))
+    ax = fig.add_subplot(projection="3d")
+    draw_workshop(ax, ws)
+    for i, (label, path) in enumerate(paths.items()):
+        p = np.asarray(path)
+        ax.plot(p[:, 0], p[:, 1], p[:, 2], color=COLOURS[i % len(COLOURS)], linewidth=2, label=label)
+    ax.view_init(elev=28, azim=-58)
+    ax.set_title(title or ws.name)
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def _along(path: np.ndarray) -> np.ndarray:
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+
+
+def attitude_figure(paths: dict):
+    """Yaw and pitch of each segment against the distance flown (paper Figures 13 and 14)."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for i, (label, path) in enumerate(paths.items()):
+        p = np.asarray(path)
+        if len(p) < 2:
+            continue
+        yaw, pitch, _ = segment_angles(p)
+        s = _along(p)
+        a1.step(s[:-1], yaw, where="post", color=COLOURS[i % len(COLOURS)], label=label)
+        a2.step(s[:-1], pitch, where="post", color=COLOURS[i % len(COLOURS)], label=label)
+    a1.set_ylabel("yaw (deg)")
+    a1.set_title("Yaw angle along the path")
+    a2.set_ylabel("pitch (deg)")
+    a2.set_xlabel("distance along the path (m)")
+    a2.set_title("Pitch angle along the path")
+    a1.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def altitude_figure(ws: Workshop, paths: dict):
+    """Altitude against distance, with the altitude band and the devices passed over (Figure 15)."""
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.axhspan(ws.altitude_min, ws.altitude_max, color="0.92", label="altitude band")
+    for i, (label, path) in enumerate(paths.items()):
+        p = np.asarray(path)
+        c = COLOURS[i % len(COLOURS)]
+        s = _along(p)
+        ax.plot(s, p[:, 2], color=c, label=f"{label} (peak {p[:, 2].max():.2f} m)")
+        fine = np.linspace(0, s[-1], 400) if s[-1] > 0 else np.zeros(1)
+        pts = np.column_stack([np.interp(fine, s, p[:, k]) for k in range(3)])
+        under = np.zeros(len(pts))
+        for o in ws.obstacles:
+            if o.min[2] <= ws.bounds_min[2] + 1e-9:
+                under = np.where(o.over_footprint(pts), np.maximum(under, o.top + o.clearance), under)
+        if under.any():
+            ax.fill_between(fine, 0, under, color=c, alpha=0.12, step="mid")
+    ax.set_xlabel("distance along the path (m)")
+    ax.set_ylabel("altitude (m)")
+    ax.set_title("Flight altitude (shaded: safe height of the devices passed over)")
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    return fig
+
+
+def comparison(workshop_path: str, arms: dict, out_dir: str) -> list[str]:
+    """The comparison hook: write the 3D, per-arm, attitude and altitude figures.
+
+    Parameters
+    ----------
+    workshop_path : str
+        The workshop file.
+    arms : dict
+        Arm name -> N x 3 path (lists are fine) of one representative run.
+    out_dir : str
+        Where to write the PNG files.
+
+    Returns
+    -------
+    list of str
+        The files written, in the order they should be shown.
+    """
+    ws = load_workshop(workshop_path)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {k: np.asarray(v, float) for k, v in arms.items() if v is not None and len(v) > 1}
+    written = []
+
+    def save(fig, name):
+        fig.savefig(out / name, dpi=90)
+        plt.close(fig)
+        written.append(str(out / name))
+
+    save(paths_figure(ws, paths, "All planners"), "paths_3d.png")
+    for i, (label, p) in enumerate(paths.items()):
+        slug = "".join(ch if ch.isalnum() else "_" for ch in label).strip("_") or f"arm{i}"
+        save(paths_figure(ws, {label: p}, label), f"path_{i}_{slug}.png")
+    save(attitude_figure(paths), "attitude.png")
+    save(altitude_figure(ws, paths), "altitude.png")
+    return written

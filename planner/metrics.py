@@ -1,0 +1,131 @@
+"""Path metrics: pure functions of a path, the workshop and the parameters.
+
+Angles: yaw = atan2(dy, dx) of a segment, pitch = atan2(dz, horizontal length);
+yaw differences are wrapped to (-180, 180]; a vertical segment has no yaw and is
+skipped in the yaw sums.  The turning angle at an interior waypoint is the angle
+between its incoming and outgoing segment vectors.
+
+* ``energy = length_m + energy_turn_weight * sum(turning angles in radians)``
+  (paper constraint 3: energy grows with the length and with the turns).
+* ``min_clearance_m``: the true distance from the path to the nearest obstacle
+  surface, from the geometry itself, sampled every 2 cm along the segments.
+* ``risk_points``: waypoints closer than the workshop's ``safety_distance``.
+* ``violations``: ``collision`` (segments coming closer than the UAV radius),
+  ``altitude`` (segments leaving the altitude band), ``device_clearance``
+  (segments over the footprint of floor-standing equipment below its top plus
+  its clearance), ``pitch`` (segments steeper than ``max_pitch_deg``) and
+  ``turn`` (waypoints turning more than ``max_turn_deg``).
+* ``objective``: the paper's six-term weighted sum (section 3) of normalised
+  terms, each 0 or 1 for a perfect path: length / straight-line distance,
+  risk points / waypoints, energy / straight-line distance, max turn / limit,
+  (altitude + device-clearance violations) / segments, max pitch / limit, with
+  the weights of :data:`OBJECTIVE_WEIGHTS` (the paper's values were lost; these
+  favour length and safety).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+OBJECTIVE_WEIGHTS = {"length": 0.25, "safety": 0.20, "energy": 0.15, "turn": 0.15,
+                     "height": 0.15, "pitch": 0.10}
+SAMPLE_SPACING = 0.02
+
+
+def segment_angles(path: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per segment: yaw (deg, nan for vertical segments), pitch (deg) and length."""
+    d = np.diff(path, axis=0)
+    horiz = np.hypot(d[:, 0], d[:, 1])
+    yaw = np.where(horiz > 1e-9, np.degrees(np.arctan2(d[:, 1], d[:, 0])), np.nan)
+    pitch = np.degrees(np.arctan2(d[:, 2], horiz))
+    return yaw, pitch, np.linalg.norm(d, axis=1)
+
+
+def wrap_deg(a: np.ndarray) -> np.ndarray:
+    """Wrap angles in degrees to (-180, 180]."""
+    w = np.mod(a + 180.0, 360.0) - 180.0
+    return np.where(w == -180.0, 180.0, w)
+
+
+def turn_angles(path: np.ndarray) -> np.ndarray:
+    """Turning angle (deg) at each interior waypoint."""
+    d = np.diff(path, axis=0)
+    a, b = d[:-1], d[1:]
+    na, nb = np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1)
+    cos = np.einsum("ij,ij->i", a, b) / np.maximum(na * nb, 1e-300)
+    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+
+def sample_path(path: np.ndarray, spacing: float = SAMPLE_SPACING):
+    """Points every ``spacing`` metres along each segment; returns (points, segment index)."""
+    pts, seg = [], []
+    for i in range(len(path) - 1):
+        n = max(1, int(math.ceil(np.linalg.norm(path[i + 1] - path[i]) / spacing)))
+        t = np.linspace(0.0, 1.0, n + 1)[:, None]
+        pts.append(path[i] + t * (path[i + 1] - path[i]))
+        seg.append(np.full(n + 1, i))
+    if not pts:
+        return np.atleast_2d(path), np.zeros(1, dtype=int)
+    return np.vstack(pts), np.concatenate(seg)
+
+
+def compute_metrics(path: np.ndarray, workshop, params: dict, runtime_s: float, expanded: int) -> dict:
+    """Every metric of a path (see the module docstring)."""
+    path = np.atleast_2d(np.asarray(path, dtype=float))
+    nseg = len(path) - 1
+    yaw, pitch, seg_len = segment_angles(path) if nseg else (np.array([]),) * 3
+    yv = yaw[~np.isnan(yaw)]
+    turns = turn_angles(path) if nseg >= 2 else np.array([])
+    length = float(seg_len.sum())
+    pts, seg = sample_path(path)
+    dist = workshop.distance(pts)
+    wp_dist = workshop.distance(path)
+    ws = workshop
+    floor = ws.bounds_min[2] + 1e-9
+
+    def segments_where(mask):
+        return int(len(np.unique(seg[mask]))) if nseg else 0
+
+    device = np.zeros(len(pts), dtype=bool)
+    for o in ws.obstacles:
+        if o.min[2] <= floor:
+            device |= o.over_footprint(pts) & (pts[:, 2] < o.top + o.clearance)
+    violations = {
+        "collision": segments_where(dist < ws.uav_radius - 1e-9),
+        "altitude": segments_where((pts[:, 2] < ws.altitude_min - 1e-9) | (pts[:, 2] > ws.altitude_max + 1e-9)),
+        "device_clearance": segments_where(device),
+        "pitch": int(np.sum(np.abs(pitch) > params["max_pitch_deg"] + 1e-6)) if nseg else 0,
+        "turn": int(np.sum(turns > params["max_turn_deg"] + 1e-6)),
+    }
+    turn_rad = float(np.radians(turns).sum())
+    energy = length + params["energy_turn_weight"] * turn_rad
+    straight = float(np.linalg.norm(path[-1] - path[0])) or 1.0
+    risk = int(np.sum(wp_dist < ws.safety_distance))
+    max_turn = float(turns.max()) if len(turns) else 0.0
+    max_pitch = float(np.abs(pitch).max()) if nseg else 0.0
+    terms = {
+        "length": length / straight,
+        "safety": risk / len(path),
+        "energy": energy / straight,
+        "turn": max_turn / params["max_turn_deg"],
+        "height": (violations["altitude"] + violations["device_clearance"]) / max(nseg, 1),
+        "pitch": max_pitch / params["max_pitch_deg"],
+    }
+    return {
+        "length_m": length,
+        "runtime_s": float(runtime_s),
+        "expanded_nodes": int(expanded),
+        "waypoints": int(len(path)),
+        "max_turn_deg": max_turn,
+        "total_yaw_change_deg": float(np.abs(wrap_deg(np.diff(yv))).sum()) if len(yv) > 1 else 0.0,
+        "total_pitch_change_deg": float(np.abs(np.diff(pitch)).sum()) if nseg > 1 else 0.0,
+        "max_pitch_deg": max_pitch,
+        "max_altitude_m": float(path[:, 2].max()),
+        "min_altitude_m": float(path[:, 2].min()),
+        "min_clearance_m": float(dist.min()) if np.isfinite(dist.min()) else 1e9,
+        "risk_points": risk,
+        "energy": float(energy),
+        "objective": float(sum(OBJECTIVE_WEIGHTS[k] * v for k, v in terms.items())),
+        "violations": violations,
+    }

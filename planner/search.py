@@ -1,0 +1,243 @@
+"""Compiled inner loops (numba) shared by the grid planners, and the A* kernel.
+
+All kernels take plain arrays: ``free`` is the flattened uint8 free-cell mask
+of a :class:`planner.workshop.Grid` (C order, index ``(i * ny + j) * nz + k``).
+The open list is an indexed binary heap keyed by ``(f, h)``: ties on ``f`` go to
+the node nearer the goal.  A node, once moved to the closed list, is never
+reopened (paper section 4.2, step 3).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# The 26 neighbour offsets of a cell.
+OFFSETS = np.array([(di, dj, dk) for di in (-1, 0, 1) for dj in (-1, 0, 1) for dk in (-1, 0, 1)
+                    if (di, dj, dk) != (0, 0, 0)], dtype=np.int64)
+DIRECTIONS = OFFSETS / np.linalg.norm(OFFSETS, axis=1)[:, None]
+
+
+class Workspace:
+    """Search arrays kept per grid, so that a plan touches only the cells it visits.
+
+    A cell's entries are valid only when ``stamp[cell] == gen``; each search
+    increments ``gen`` instead of clearing the arrays.
+    """
+
+    def __init__(self, n: int):
+        self.stamp = np.zeros(n, dtype=np.int64)
+        self.gen = 0
+        self.G = np.empty(n)
+        self.hf = np.empty(n)
+        self.hh = np.empty(n)
+        self.h = np.empty(n)
+        self.pos = np.empty((n, 3))
+        self.parent = np.empty(n, dtype=np.int64)
+        self.closed = np.empty(n, dtype=np.uint8)
+        self.hpos = np.empty(n, dtype=np.int64)
+        self.heap = np.empty(n, dtype=np.int64)
+
+    def arrays(self):
+        self.gen += 1
+        return (self.stamp, self.gen, self.G, self.hf, self.hh, self.h, self.pos, self.parent,
+                self.closed, self.hpos, self.heap)
+
+
+@njit(cache=True, inline="always")
+def _touch(stamp, gen, G, parent, closed, hpos, c):
+    if stamp[c] != gen:
+        stamp[c] = gen
+        G[c] = np.inf
+        parent[c] = -1
+        closed[c] = 0
+        hpos[c] = -1
+
+
+@njit(cache=True)
+def heap_push_or_decrease(heap, hf, hh, hpos, size, node, fv, hv):
+    """Insert ``node`` with key (fv, hv), or lower its key; returns the new size.
+
+    The keys live in the heap arrays ``hf`` and ``hh`` beside the nodes, so that
+    sifting reads contiguous memory.
+    """
+    i = hpos[node]
+    if i < 0:
+        i = size
+        size += 1
+    while i > 0:
+        up = (i - 1) >> 1
+        if fv < hf[up] or (fv == hf[up] and hv < hh[up]):
+            heap[i], hf[i], hh[i] = heap[up], hf[up], hh[up]
+            hpos[heap[i]] = i
+            i = up
+        else:
+            break
+    heap[i], hf[i], hh[i] = node, fv, hv
+    hpos[node] = i
+    return size
+
+
+@njit(cache=True)
+def heap_pop(heap, hf, hh, hpos, size):
+    """Remove and return the node with the smallest key, and the new size."""
+    top = heap[0]
+    hpos[top] = -1
+    size -= 1
+    if size > 0:
+        node, fv, hv = heap[size], hf[size], hh[size]
+        i = 0
+        while True:
+            c = 2 * i + 1
+            if c >= size:
+                break
+            if c + 1 < size and (hf[c + 1] < hf[c] or (hf[c + 1] == hf[c] and hh[c + 1] < hh[c])):
+                c += 1
+            if hf[c] < fv or (hf[c] == fv and hh[c] < hv):
+                heap[i], hf[i], hh[i] = heap[c], hf[c], hh[c]
+                hpos[heap[i]] = i
+                i = c
+            else:
+                break
+        heap[i], hf[i], hh[i] = node, fv, hv
+        hpos[node] = i
+    return top, size
+
+
+@njit(cache=True)
+def cell_index(x, y, z, origin, res, nx, ny, nz):
+    """Flat index of the cell holding (x, y, z), or -1 outside the grid."""
+    i = int(math.floor((x - origin[0]) / res))
+    j = int(math.floor((y - origin[1]) / res))
+    k = int(math.floor((z - origin[2]) / res))
+    if i < 0 or j < 0 or k < 0 or i >= nx or j >= ny or k >= nz:
+        return -1
+    return (i * ny + j) * nz + k
+
+
+@njit(cache=True)
+def segment_clear(p, q, free, origin, res, nx, ny, nz, zmin, zmax):
+    """True when every sample of segment p-q (one every half cell) lies in a free cell.
+
+    Samples include both end points; points outside the altitude band fail.
+    """
+    dx, dy, dz = q[0] - p[0], q[1] - p[1], q[2] - p[2]
+    length = math.sqrt(dx * dx + dy * dy + dz * dz)
+    n = max(1, int(math.ceil(length / (0.5 * res))))
+    for t in range(n + 1):
+        s = t / n
+        x, y, z = p[0] + s * dx, p[1] + s * dy, p[2] + s * dz
+        if z < zmin or z > zmax:
+            return False
+        c = cell_index(x, y, z, origin, res, nx, ny, nz)
+        if c < 0 or free[c] == 0:
+            return False
+    return True
+
+
+@njit(cache=True)
+def astar_kernel(free, nx, ny, nz, res, start, goal, offsets, stamp, gen, g, hf, hh, h, pos, parent,
+                 closed, hpos, heap):
+    """A* over the 26-connected grid with the Euclidean heuristic.
+
+    ``free`` is the padded mask (a blocked border one cell wide, shape
+    (nx + 2, ny + 2, nz + 2) flattened), so neighbours need no bounds checks;
+    ``start`` and ``goal`` are padded flat indices.  Returns (path cost in metres
+    or inf, expanded node count); ``parent`` holds the search tree.
+    """
+    sy, sz = (ny + 2) * (nz + 2), nz + 2
+    delta = np.empty(26, dtype=np.int64)
+    cost = np.empty(26)
+    for m in range(26):
+        delta[m] = offsets[m, 0] * sy + offsets[m, 1] * sz + offsets[m, 2]
+        cost[m] = res * math.sqrt(offsets[m, 0] ** 2 + offsets[m, 1] ** 2 + offsets[m, 2] ** 2)
+    gi, gj, gk = goal // sy, (goal // sz) % (ny + 2), goal % sz
+    _touch(stamp, gen, g, parent, closed, hpos, start)
+    g[start] = 0.0
+    si, sj, sk = start // sy, (start // sz) % (ny + 2), start % sz
+    h0 = res * math.sqrt((si - gi) ** 2 + (sj - gj) ** 2 + (sk - gk) ** 2)
+    size = heap_push_or_decrease(heap, hf, hh, hpos, 0, start, h0, h0)
+    expanded = 0
+    while size > 0:
+        c, size = heap_pop(heap, hf, hh, hpos, size)
+        if c == goal:
+            return g[goal], expanded
+        closed[c] = 1
+        expanded += 1
+        gc = g[c]
+        ci, cj, ck = c // sy, (c // sz) % (ny + 2), c % sz
+        for m in range(26):
+            nb = c + delta[m]
+            if free[nb] == 0:
+                continue
+            _touch(stamp, gen, g, parent, closed, hpos, nb)
+            if closed[nb] == 1:
+                continue
+            ng = gc + cost[m]
+            if ng < g[nb]:
+                g[nb] = ng
+                parent[nb] = c
+                di = ci + offsets[m, 0] - gi
+                dj = cj + offsets[m, 1] - gj
+                dk = ck + offsets[m, 2] - gk
+                hv = res * math.sqrt(di * di + dj * dj + dk * dk)
+                size = heap_push_or_decrease(heap, hf, hh, hpos, size, nb, ng + hv, hv)
+    return np.inf, expanded
+
+
+@njit(cache=True)
+def apfa_kernel(free, edt, density, nx, ny, nz, origin, res, zmin, zmax, start, goal, directions,
+                k_att, k_rep, step, rho0, w1, w2, vss_min, vss_max, density_ref,
+                stamp, gen, G, hf, hh, h, pos, parent, closed, hpos, heap):
+    """APFA*: A* with a variable step and a potential-enhanced cost (see planner.apfa).
+
+    Returns (the goal's parent node or -1, expanded count); ``pos`` and ``parent`` hold the tree.
+    """
+    ratio = k_rep / k_att
+    s0 = cell_index(start[0], start[1], start[2], origin, res, nx, ny, nz)
+    _touch(stamp, gen, G, parent, closed, hpos, s0)
+    G[s0] = 0.0
+    pos[s0, 0], pos[s0, 1], pos[s0, 2] = start[0], start[1], start[2]
+    h[s0] = math.sqrt((start[0] - goal[0]) ** 2 + (start[1] - goal[1]) ** 2 + (start[2] - goal[2]) ** 2)
+    size = heap_push_or_decrease(heap, hf, hh, hpos, 0, s0, w2 * h[s0], h[s0])
+    q = np.empty(3)
+    expanded = 0
+    while size > 0:
+        c, size = heap_pop(heap, hf, hh, hpos, size)
+        closed[c] = 1
+        expanded += 1
+        p = pos[c]
+        scale = vss_max - (vss_max - vss_min) * min(density[c] / density_ref, 1.0)
+        s = max(step * scale, res)
+        if h[c] <= s and segment_clear(p, goal, free, origin, res, nx, ny, nz, zmin, zmax):
+            return c, expanded
+        for m in range(26):
+            length = s
+            ok = False
+            while length >= res - 1e-12:
+                q[0] = p[0] + length * directions[m, 0]
+                q[1] = p[1] + length * directions[m, 1]
+                q[2] = p[2] + length * directions[m, 2]
+                if segment_clear(p, q, free, origin, res, nx, ny, nz, zmin, zmax):
+                    ok = True
+                    break
+                length *= 0.5
+            if not ok:
+                continue
+            cq = cell_index(q[0], q[1], q[2], origin, res, nx, ny, nz)
+            _touch(stamp, gen, G, parent, closed, hpos, cq)
+            if cq == c or closed[cq] == 1:
+                continue
+            rho = max(edt[cq], 1e-3)
+            rep = 0.0
+            if rho < rho0:
+                rep = 0.5 * ratio * (rho0 / rho - 1.0) ** 2
+            nG = G[c] + length * (1.0 + rep)
+            if nG < G[cq]:
+                G[cq] = nG
+                pos[cq, 0], pos[cq, 1], pos[cq, 2] = q[0], q[1], q[2]
+                parent[cq] = c
+                h[cq] = math.sqrt((q[0] - goal[0]) ** 2 + (q[1] - goal[1]) ** 2 + (q[2] - goal[2]) ** 2)
+                size = heap_push_or_decrease(heap, hf, hh, hpos, size, cq, w1 * nG + w2 * h[cq], h[cq])
+    return -1, expanded

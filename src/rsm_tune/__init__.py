@@ -1,0 +1,1 @@
+"""rsm-tune: tune path planners by response surface methodology."""

@@ -1,0 +1,33 @@
+import pytest
+
+import planner
+from planner.adapter import evaluate
+from tests.conftest import EXPERIMENTS, small_workshop
+
+
+def test_evaluate_returns_every_metric_as_float():
+    out = evaluate({"workshop": str(EXPERIMENTS / "workshop.yaml"), "method": "apfa", "k_att": 40,
+                    "timing_repeats": 3})
+    assert all(isinstance(v, float) for v in out.values())
+    assert out["path_length"] == out["length_m"] > 0
+    assert out["runtime"] == out["runtime_s"] > 0
+    assert out["violations"] == sum(v for k, v in out.items() if k.startswith("violations_"))
+    direct = planner.plan(EXPERIMENTS / "workshop.yaml", method="apfa", params={"k_att": 40})
+    assert out["length_m"] == direct.metrics["length_m"]
+
+
+def test_evaluate_failure_names_the_status(write_yaml):
+    walls = [{"name": "wall", "min": [5, 0, 0], "max": [5.5, 10, 6]}]
+    ws = write_yaml(small_workshop(obstacles=walls))
+    with pytest.raises(RuntimeError, match="no_path"):
+        evaluate({"workshop": str(ws), "method": "astar"})
+
+
+def test_evaluate_rejects_unknown_keys():
+    with pytest.raises(ValueError, match="bogus"):
+        evaluate({"workshop": str(EXPERIMENTS / "workshop.yaml"), "bogus": 1})
+
+
+def test_load_params_round_trip(write_yaml):
+    f = write_yaml({"params": {"k_att": 12.5, "rho0": 2.5}, "provenance": {"campaign": "x"}})
+    assert planner.load_params(f) == {"k_att": 12.5, "rho0": 2.5}

@@ -1,0 +1,58 @@
+import numpy as np
+import pytest
+
+import planner
+from tests.conftest import EXPERIMENTS, small_workshop
+
+
+@pytest.fixture(scope="module")
+def ref():
+    return planner.load_workshop(EXPERIMENTS / "workshop.yaml")
+
+
+def test_reference_workshop_needs_a_detour_and_a_climb(ref):
+    line = np.linspace(ref.start, ref.goal, 400)
+    assert ref.distance(line).min() == 0.0  # the straight line is blocked
+    r = planner.plan(ref, method="astar")
+    assert r.ok and r.metrics["length_m"] > np.linalg.norm(np.subtract(ref.goal, ref.start)) * 1.03
+
+
+def test_each_tuned_factor_changes_the_search(ref):
+    base = planner.plan(ref, method="apfa")
+    for name, value in [("k_att", 50), ("k_rep", 30), ("step", 1.2), ("rho0", 4.0)]:
+        r = planner.plan(ref, method="apfa", params={name: value})
+        assert r.ok
+        assert (r.metrics["length_m"], r.metrics["expanded_nodes"]) != \
+            (base.metrics["length_m"], base.metrics["expanded_nodes"]), name
+
+
+def test_larger_base_step_means_fewer_expansions(ref):
+    small = planner.plan(ref, method="apfa", params={"step": 0.3})
+    large = planner.plan(ref, method="apfa", params={"step": 1.2})
+    assert large.metrics["expanded_nodes"] < small.metrics["expanded_nodes"]
+
+
+def test_without_potential_apfa_is_weighted_astar_with_bounded_length(ref):
+    a = planner.plan(ref, method="astar")
+    r = planner.plan(ref, method="apfa", params={"k_rep": 0.0})
+    # weighted A* with w2 / w1 = 1.5 is at most 1.5 x optimal; here far better
+    assert r.ok and r.metrics["length_m"] <= 1.5 * a.metrics["length_m"]
+
+
+def test_strong_repulsion_keeps_more_clearance():
+    ws = planner.parse_workshop(small_workshop())
+    weak = planner.plan(ws, method="apfa", params={"k_rep": 0.0})
+    strong = planner.plan(ws, method="apfa", params={"k_rep": 30.0, "k_att": 10.0, "rho0": 3.0})
+    assert strong.metrics["min_clearance_m"] >= weak.metrics["min_clearance_m"]
+
+
+def test_result_shape(ref):
+    r = planner.plan(ref, method="apfa")
+    d = r.to_dict()
+    assert set(d) == {"status", "method", "params", "path", "metrics"}
+    assert d["params"]["w1"] == 0.4 and d["params"]["w2"] == 0.6
+    keys = {"length_m", "runtime_s", "expanded_nodes", "waypoints", "max_turn_deg", "total_yaw_change_deg",
+            "total_pitch_change_deg", "max_pitch_deg", "max_altitude_m", "min_altitude_m", "min_clearance_m",
+            "risk_points", "energy", "objective", "violations"}
+    assert keys == set(d["metrics"])
+    assert r.path[0].tolist() == list(ref.start) and r.path[-1].tolist() == list(ref.goal)

@@ -1,0 +1,89 @@
+"""`rsm-tune plan` through the real console script."""
+import json
+
+import pytest
+import yaml
+
+from tests.conftest import EXPERIMENTS, assert_input_error, run_cli, small_workshop
+
+REF = EXPERIMENTS / "workshop.yaml"
+
+
+def test_plan_json_and_plot(tmp_path):
+    png = tmp_path / "p.png"
+    proc = run_cli("plan", REF, "--method", "astar", "--format", "json", "--plot", png)
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert set(out) == {"status", "method", "params", "path", "metrics"}
+    assert out["status"] == "ok" and out["method"] == "astar"
+    assert out["path"][0] == [1, 2, 2] and out["path"][-1] == [19, 28, 9]
+    assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_plan_text_params_file_and_override(tmp_path):
+    tuned = tmp_path / "tuned.yaml"
+    tuned.write_text(yaml.safe_dump({"params": {"k_att": 45.0, "step": 0.9}, "provenance": {"x": 1}}))
+    proc = run_cli("plan", REF, "--params", tuned, "--param", "step=0.5", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    params = json.loads(proc.stdout)["params"]
+    assert params["k_att"] == 45.0 and params["step"] == 0.5
+    text = run_cli("plan", REF, "--start", "1,2,2", "--goal", "19,28,9")
+    assert text.returncode == 0 and text.stdout.startswith("APFA*: ok")
+
+
+def test_no_path_exits_3_with_json(write_yaml):
+    walls = [{"name": "wall", "min": [5, 0, 0], "max": [5.5, 10, 6]}]
+    ws = write_yaml(small_workshop(obstacles=walls))
+    proc = run_cli("plan", ws, "--method", "astar", "--format", "json")
+    assert proc.returncode == 3
+    assert json.loads(proc.stdout)["status"] == "no_path"
+
+
+BAD_WORKSHOPS = [
+    ({"colour": "red"}, "colour: unknown key"),
+    ({"bounds": None}, "bounds"),
+    ({"bounds": {"min": [0, 0, 0], "max": [10, 0, 6]}}, "bounds: min >= max on axis y"),
+    ({"resolution": 0}, "resolution"),
+    ({"resolution": -0.5}, "resolution"),
+    ({"uav": {"radius": 0}}, "uav.radius"),
+    ({"obstacles": [{"name": "far", "min": [8, 8, 0], "max": [12, 9, 2]}]}, "obstacles[0] ('far'): lies outside the bounds"),
+    ({"start": [11, 1, 1]}, "start"),
+    ({"goal": [9, 9, -1]}, "goal"),
+    ({"start": [5, 5, 2]}, "start: (5.0, 5.0, 2.0) lies inside inflated obstacle 'block'"),
+    ({"goal": [4.1, 5, 4.2]}, "inflated obstacle 'block'"),  # inside the clearance zone above it
+    ({"resolution": 0.001}, "max_voxels"),
+]
+
+
+@pytest.mark.parametrize("over,needle", BAD_WORKSHOPS)
+def test_bad_workshops(write_yaml, over, needle):
+    data = small_workshop(**over)
+    if over.get("bounds", 1) is None:
+        del data["bounds"]
+    path = write_yaml(data, "shop.yaml")
+    assert_input_error(run_cli("plan", path), "shop.yaml", needle)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--method", "dijkstra"], "method: unknown method 'dijkstra'"),
+    (["--param", "gain=3"], "unknown parameter 'gain'"),
+    (["--param", "step=fast"], "'step' must be a number"),
+    (["--param", "step=0"], "'step' = 0.0 is out of range"),
+    (["--param", "k_att=-5"], "'k_att'"),
+    (["--start", "1,2"], "--start"),
+    (["--goal", "30,2,2"], "goal"),
+    (["--params", "missing.yaml"], "missing.yaml: file not found"),
+])
+def test_bad_options(args, needle):
+    assert_input_error(run_cli("plan", REF, *args), needle)
+
+
+def test_missing_and_non_yaml_files(write_yaml):
+    assert_input_error(run_cli("plan", "nowhere.yaml"), "nowhere.yaml: file not found")
+    bad = write_yaml("name: [unclosed", "broken.yaml")
+    assert_input_error(run_cli("plan", bad), "broken.yaml: not valid YAML")
+
+
+def test_bad_params_file(write_yaml):
+    f = write_yaml({"params": {"k_att": "high"}}, "tuned.yaml")
+    assert_input_error(run_cli("plan", REF, "--params", f), "tuned.yaml: params", "'k_att'")

@@ -1,0 +1,108 @@
+"""A*: optimality against an independent Dijkstra, and collision safety on random maps."""
+import numpy as np
+import pytest
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+import planner
+from planner.search import OFFSETS
+from tests.conftest import small_workshop
+
+
+def _dijkstra_cost(free: np.ndarray, res: float, s, t) -> float:
+    idx = -np.ones(free.shape, dtype=int)
+    cells = np.argwhere(free)
+    idx[tuple(cells.T)] = np.arange(len(cells))
+    rows, cols, w = [], [], []
+    for off in OFFSETS:
+        nb = cells + off
+        ok = np.all((nb >= 0) & (nb < free.shape), axis=1)
+        a, b = cells[ok], nb[ok]
+        keep = free[tuple(b.T)]
+        rows.append(idx[tuple(a[keep].T)])
+        cols.append(idx[tuple(b[keep].T)])
+        w.append(np.full(keep.sum(), res * np.linalg.norm(off)))
+    graph = csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))),
+                       shape=(len(cells), len(cells)))
+    d = dijkstra(graph, indices=idx[s])
+    return d[idx[t]]
+
+
+def _random_boxes(rng, n, lo=(0, 0, 0), hi=(10, 10, 6)):
+    boxes = []
+    for i in range(n):
+        c = rng.uniform([1, 1, 0], [9, 9, 3])
+        size = rng.uniform([0.5, 0.5, 1.0], [3, 3, 5])
+        bmin = np.maximum(c - size / 2, lo)
+        bmin[2] = 0.0 if rng.random() < 0.7 else bmin[2]
+        bmax = np.minimum(c + size / 2, hi)
+        near_corner = any(np.linalg.norm(np.maximum(np.maximum(bmin - c0, c0 - bmax), 0)) < 1.5
+                          for c0 in (np.array([0.7, 0.7, 1.2]), np.array([9.3, 9.3, 1.2])))
+        if np.all(bmax > bmin + 0.1) and not near_corner:
+            boxes.append({"name": f"b{i}", "min": bmin.round(2).tolist(), "max": bmax.round(2).tolist()})
+    return boxes
+
+
+def _free_centre(g, rng):
+    cells = np.argwhere(g.free.astype(bool))
+    return g.centre(cells[rng.integers(len(cells))])
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_astar_is_optimal_on_its_grid(seed):
+    rng = np.random.default_rng(seed)
+    ws = planner.parse_workshop(small_workshop(obstacles=_random_boxes(rng, 8), resolution=0.5,
+                                               start=[0.75, 0.75, 1.25], goal=[9.25, 9.25, 1.25]))
+    g = planner.grid(ws)
+    s, t = g.cell_of(ws.start), g.cell_of(ws.goal)
+    if not (g.free[s] and g.free[t]):
+        pytest.skip("end point blocked by this random map")
+    expected = _dijkstra_cost(g.free.astype(bool), g.resolution, s, t)
+    r = planner.plan(ws, method="astar", params={"raise_pitch": 0})
+    if not np.isfinite(expected):
+        assert r.status == "no_path"
+    else:
+        assert r.status == "ok"
+        assert r.metrics["length_m"] == pytest.approx(expected, rel=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("method", ["astar", "apfa", "apf"])
+def test_paths_are_collision_free_against_the_geometry(seed, method):
+    rng = np.random.default_rng(100 + seed)
+    boxes = _random_boxes(rng, 10)
+    ws = planner.parse_workshop(small_workshop(obstacles=boxes, start=[0.6, 0.6, 1.0], goal=[9.4, 9.4, 1.0]))
+    g = planner.grid(ws)
+    start, goal = _free_centre(g, rng), _free_centre(g, rng)
+    r = planner.plan(ws, start=start, goal=goal, method=method)
+    if not r.ok:
+        assert r.status in ("no_path", "local_minimum")
+        return
+    np.testing.assert_allclose(r.path[0], start)
+    np.testing.assert_allclose(r.path[-1], goal)
+    # sample every centimetre and measure against the boxes themselves
+    pts = np.vstack([a + np.linspace(0, 1, max(2, int(np.linalg.norm(b - a) / 0.01)))[:, None] * (b - a)
+                     for a, b in zip(r.path[:-1], r.path[1:])])
+    for box in boxes:
+        lo, hi = np.array(box["min"]), np.array(box["max"])
+        d = np.sqrt((np.maximum(np.maximum(lo - pts, pts - hi), 0) ** 2).sum(axis=1))
+        assert d.min() >= ws.uav_radius, (box["name"], d.min())
+    assert np.all(pts[:, 2] >= ws.altitude_min - 1e-9) and np.all(pts[:, 2] <= ws.altitude_max + 1e-9)
+    assert r.metrics["violations"]["collision"] == 0
+
+
+def test_enclosed_goal_ends_with_no_path():
+    room = [
+        {"name": "floor", "min": [6, 6, 0], "max": [9, 9, 1.0]},
+        {"name": "roof", "min": [6, 6, 4], "max": [9, 9, 4.5]},
+        {"name": "w1", "min": [6, 6, 1], "max": [6.3, 9, 4]},
+        {"name": "w2", "min": [8.7, 6, 1], "max": [9, 9, 4]},
+        {"name": "w3", "min": [6, 6, 1], "max": [9, 6.3, 4]},
+        {"name": "w4", "min": [6, 8.7, 1], "max": [9, 9, 4]},
+    ]
+    ws = planner.parse_workshop(small_workshop(obstacles=room, goal=[7.5, 7.5, 2.5]))
+    for method in ("astar", "apfa"):
+        r = planner.plan(ws, method=method)
+        assert r.status == "no_path"
+        assert len(r.path) == 1
+    assert planner.plan(ws, method="apf").status == "local_minimum"
