@@ -76,6 +76,40 @@ def cmd_plan(args) -> int:
     return 0 if result.ok else EXIT_NO_PATH
 
 
+def cmd_design(args) -> int:
+    from .campaign import build_runs, load_campaign
+    from .design import outside_levels
+
+    c = load_campaign(args.campaign, check_target=False)
+    runs = build_runs(c)
+    cols = ["run_id", "std_order", "run_order", "replicate", "scenario", "point_type"] + c.factor_names + \
+        [f"{n}_coded" for n in c.factor_names]
+    table = runs[cols]
+    outside = outside_levels(runs, c.factors)
+    if args.format == "csv":
+        sys.stdout.write(table.drop(columns=["point_type"]).to_csv(index=False))
+    elif args.format == "json":
+        print(json.dumps({"campaign": c.name, "design": c.spec.design.model_dump(), "runs": table.to_dict("records"),
+                          "outside_levels": outside}, indent=1))
+    else:
+        d = c.spec.design
+        print(f"{c.name}: {d.type} design, {len(runs)} runs ({c.spec.replicates} replicate(s), "
+              f"{max(1, len(c.scenarios))} scenario(s))")
+        print(table.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
+        if outside:
+            print(f"note: axial points lie outside [low, high] for {', '.join(outside)}")
+    return 0
+
+
+def cmd_run(args) -> int:
+    from .workflow import run_campaign
+
+    summary = run_campaign(args.campaign, out=args.out, executor=args.executor, workers=args.workers,
+                           address=args.address, fresh=args.fresh, quiet=args.quiet)
+    print(summary.summary())
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="rsm-tune", description="Tune path planners by response surface methodology.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -92,6 +126,21 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--plot", metavar="FILE.png", help="write a 3D figure of the path")
     sp.set_defaults(func=cmd_plan)
 
+    sp = sub.add_parser("design", help="print a campaign's design without running anything")
+    sp.add_argument("campaign", help="campaign YAML file")
+    sp.add_argument("--format", choices=["table", "csv", "json"], default="table")
+    sp.set_defaults(func=cmd_design)
+
+    sp = sub.add_parser("run", help="run a campaign (resumable), then analyse, optimise and report")
+    sp.add_argument("campaign", help="campaign YAML file")
+    sp.add_argument("--out", help="output folder (default: the campaign's output)")
+    sp.add_argument("--executor", choices=["serial", "process", "dask"])
+    sp.add_argument("--workers", type=int)
+    sp.add_argument("--address", help="dask scheduler address, tcp://host:port")
+    sp.add_argument("--fresh", action="store_true", help="move the old store aside and start again")
+    sp.add_argument("--quiet", action="store_true", help="no progress bar")
+    sp.set_defaults(func=cmd_run)
+
     for extra in _EXTRA_COMMANDS:
         extra(sub)
     return p
@@ -100,18 +149,25 @@ def build_parser() -> argparse.ArgumentParser:
 _EXTRA_COMMANDS: list = []
 
 
+def _is_input_error(exc: BaseException) -> bool:
+    """An input error of either package (the planner's is checked only if it was imported)."""
+    planner_errors = sys.modules.get("planner.errors")
+    return isinstance(exc, InputError) or (
+        planner_errors is not None and isinstance(exc, planner_errors.PlanInputError))
+
+
 def main(argv=None) -> int:
     """Entry point of the ``rsm-tune`` console script."""
-    from planner.errors import PlanInputError
-
     args = build_parser().parse_args(argv)
     try:
         code = args.func(args)
-    except (InputError, PlanInputError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
     except BrokenPipeError:
         return 0
+    except Exception as exc:
+        if not _is_input_error(exc):
+            raise
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
     sys.stdout.flush()
     return code
 

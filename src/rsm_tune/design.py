@@ -1,0 +1,196 @@
+"""Experimental designs: central composite, Box-Behnken and full factorials.
+
+This is the only module that calls pyDOE3.  Every design function returns a
+DataFrame with one row per design point in standard order (factorial points,
+then axial points, then centre points, as Design-Expert lists them):
+``std_order``, ``point_type``, each factor in actual units, and
+``<factor>_coded``.  Coding: ``coded = (x - mid) / half_range`` with ``mid``
+and ``half_range`` taken from the factorial levels ``low`` and ``high``.
+
+CCD alphas: ``rotatable`` = (2^k)^(1/4), ``orthogonal`` (pyDOE3's: Box and
+Hunter's alpha for orthogonal blocking of the factorial and axial parts,
+sqrt(k (1 + n_a0 / 2k) / (1 + n_f0 / 2^k)) with n_f0 and n_a0 the centre points
+in each part), ``face`` = 1 (three levels), ``spherical`` =
+sqrt(k), ``practical`` = k^(1/4), or a number.  pyDOE3 offers rotatable,
+orthogonal and face-centred designs; the others are made by scaling its axial
+points.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+import pyDOE3
+
+from .errors import InputError
+
+ALPHAS = ("rotatable", "orthogonal", "face", "spherical", "practical")
+
+
+@dataclass(frozen=True)
+class Factor:
+    """A design factor with its factorial levels ``low`` and ``high`` (actual units)."""
+
+    name: str
+    low: float
+    high: float
+    symbol: str = ""
+    units: str = ""
+
+    @property
+    def mid(self) -> float:
+        return (self.low + self.high) / 2.0
+
+    @property
+    def half_range(self) -> float:
+        return (self.high - self.low) / 2.0
+
+    def code(self, x):
+        """Actual units -> coded units."""
+        return (np.asarray(x, dtype=float) - self.mid) / self.half_range
+
+    def decode(self, c):
+        """Coded units -> actual units."""
+        return self.mid + np.asarray(c, dtype=float) * self.half_range
+
+
+def split_center(center, k: int | None = None) -> tuple[int, int]:
+    """Centre points as (in the factorial part, in the axial part)."""
+    if isinstance(center, (list, tuple)):
+        if len(center) != 2:
+            raise InputError("design.center: give a number or a pair [factorial, axial]")
+        return int(center[0]), int(center[1])
+    n = int(center)
+    return n - n // 2, n // 2
+
+
+def alpha_value(k: int, alpha, center=(4, 4)) -> float:
+    """The axial distance for ``k`` factors (see the module docstring)."""
+    if isinstance(alpha, (int, float)) and not isinstance(alpha, bool):
+        if alpha <= 0:
+            raise InputError(f"design.alpha: must be positive, got {alpha}")
+        return float(alpha)
+    if alpha == "rotatable":
+        return (2.0 ** k) ** 0.25
+    if alpha == "face":
+        return 1.0
+    if alpha == "spherical":
+        return math.sqrt(k)
+    if alpha == "practical":
+        return k ** 0.25
+    if alpha == "orthogonal":
+        d = pyDOE3.ccdesign(k, center=split_center(center), alpha="orthogonal", face="ccc")
+        return float(np.abs(d).max())
+    raise InputError(f"design.alpha: unknown alpha '{alpha}' (known: {', '.join(ALPHAS)} or a number)")
+
+
+def _frame(coded: np.ndarray, types: list[str], factors: list[Factor]) -> pd.DataFrame:
+    df = pd.DataFrame({"std_order": np.arange(1, len(coded) + 1), "point_type": types})
+    for j, f in enumerate(factors):
+        df[f.name] = f.decode(coded[:, j])
+    for j, f in enumerate(factors):
+        df[f"{f.name}_coded"] = coded[:, j] + 0.0
+    return df
+
+
+def _classify(coded: np.ndarray) -> list[str]:
+    nz = (np.abs(coded) > 1e-12).sum(axis=1)
+    k = coded.shape[1]
+    return ["center" if n == 0 else "axial" if n == 1 and k > 1 else "factorial" for n in nz]
+
+
+def _standard_order(coded: np.ndarray) -> np.ndarray:
+    """Factorial points, axial points, centre points (stable within each group)."""
+    rank = {"factorial": 0, "axial": 1, "center": 2}
+    types = _classify(coded)
+    order = sorted(range(len(coded)), key=lambda i: rank[types[i]])
+    return coded[order]
+
+
+def ccd(factors: list[Factor], alpha="rotatable", center=6) -> pd.DataFrame:
+    """Central composite design.
+
+    Parameters
+    ----------
+    factors : list of Factor
+    alpha : str or float
+        ``rotatable``, ``orthogonal``, ``face``, ``spherical``, ``practical`` or a number.
+    center : int or (int, int)
+        Total centre points, or (in the factorial part, in the axial part).
+
+    Returns
+    -------
+    DataFrame
+        2^k + 2k + centre rows.
+    """
+    k = len(factors)
+    if k < 2:
+        raise InputError("factors: a central composite design needs at least 2 factors")
+    c = split_center(center)
+    if alpha == "face":
+        d = pyDOE3.ccdesign(k, center=c, alpha="orthogonal", face="ccf")
+    elif alpha == "orthogonal":
+        d = pyDOE3.ccdesign(k, center=c, alpha="orthogonal", face="ccc")
+    else:
+        a = alpha_value(k, alpha, c)
+        d = pyDOE3.ccdesign(k, center=c, alpha="rotatable", face="ccc")
+        axial = (np.abs(d) > 1e-12).sum(axis=1) == 1
+        d[axial] = np.sign(d[axial]) * a
+    d = _standard_order(np.asarray(d, dtype=float))
+    return _frame(d, _classify(d), factors)
+
+
+def bbd(factors: list[Factor], center=3) -> pd.DataFrame:
+    """Box-Behnken design (at least 3 factors) with ``center`` centre points."""
+    k = len(factors)
+    if k < 3:
+        raise InputError("factors: a Box-Behnken design needs at least 3 factors")
+    d = np.asarray(pyDOE3.bbdesign(k, center=int(center)), dtype=float)
+    d = _standard_order(d)
+    types = ["center" if t == "center" else "edge" for t in _classify(d)]
+    return _frame(d, types, factors)
+
+
+def factorial(factors: list[Factor], levels: int = 2, center: int = 0) -> pd.DataFrame:
+    """Full factorial at 2 levels (+-1) or 3 levels (-1, 0, 1), plus optional centre points."""
+    k = len(factors)
+    if levels == 2:
+        d = np.asarray(pyDOE3.ff2n(k), dtype=float)
+    elif levels == 3:
+        d = np.asarray(pyDOE3.fullfact([3] * k), dtype=float) - 1.0
+    else:
+        raise InputError(f"design.levels: must be 2 or 3, got {levels}")
+    if center:
+        d = np.vstack([d, np.zeros((int(center), k))])
+    types = ["center" if not np.any(row) else "factorial" for row in d]
+    return _frame(d, types, factors)
+
+
+def make_design(factors: list[Factor], spec: dict) -> pd.DataFrame:
+    """Dispatch on ``spec['type']`` (``ccd``, ``bbd`` or ``factorial``)."""
+    kind = spec.get("type", "ccd")
+    center = spec.get("center")
+    if kind == "ccd":
+        return ccd(factors, spec.get("alpha", "rotatable"), 6 if center is None else center)
+    if kind == "bbd":
+        return bbd(factors, 3 if center is None else center)
+    if kind == "factorial":
+        return factorial(factors, spec.get("levels", 2), center or 0)
+    raise InputError(f"design.type: unknown design type '{kind}' (known: ccd, bbd, factorial)")
+
+
+def randomized_order(n: int, randomize: bool, seed: int) -> np.ndarray:
+    """Run order (1-based) for ``n`` runs: a seeded shuffle, or the standard order."""
+    if not randomize:
+        return np.arange(1, n + 1)
+    perm = np.random.default_rng(seed).permutation(n)
+    order = np.empty(n, dtype=int)
+    order[perm] = np.arange(1, n + 1)
+    return order
+
+
+def outside_levels(design: pd.DataFrame, factors: list[Factor]) -> list[str]:
+    """Factors whose design values leave [low, high] (axial points beyond the factorial levels)."""
+    return [f.name for f in factors if (design[f"{f.name}_coded"].abs() > 1 + 1e-9).any()]

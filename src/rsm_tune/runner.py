@@ -1,0 +1,291 @@
+"""Running a campaign's runs through an executor and recording each outcome as it arrives.
+
+Executors share one small interface: ``submit(fn, *args) -> future``,
+``as_completed(futures) -> iterator``, ``restart()`` and ``shutdown()``.
+
+* ``serial``: runs each call in this process, when its result is asked for.
+* ``process``: a ``concurrent.futures.ProcessPoolExecutor`` with long-lived
+  workers, so that a target's caches (a planner's map) are built once per worker.
+  A worker that dies breaks the pool: the runs in flight are resubmitted to a
+  fresh pool one at a time, so that the run that kills its worker is known; it is
+  retried ``retries`` times and then marked ``failed``.
+* ``dask``: a ``dask.distributed`` client on ``address``, or a ``LocalCluster``
+  on loopback; submitted with ``pure=False`` so replicated centre points are not
+  merged.  Dask reschedules the work of a dead worker itself; a run that kills
+  workers repeatedly ends as ``failed`` (``KilledWorker``).
+
+A failure of the target (an exception, a missing response, a non-finite value)
+is a recorded outcome (status ``failed``), never a crash; ``timeout_s`` marks a
+run ``timeout`` (a SIGALRM timer in the worker's main thread; for a target
+running in a thread, e.g. on Dask, the run is marked after it returns).
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import math
+import multiprocessing as mp
+import os
+import signal
+import socket
+import sys
+import threading
+import time
+from collections import deque
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from tqdm import tqdm
+
+from .campaign import import_target
+
+_TARGETS: dict = {}
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """What one run produced."""
+
+    status: str
+    error: str | None = None
+    responses: dict = field(default_factory=dict)
+    started: float = 0.0
+    finished: float = 0.0
+    duration: float = 0.0
+    worker: str = ""
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+class _Timeout(Exception):
+    pass
+
+
+def _alarm(signum, frame):
+    raise _Timeout()
+
+
+def execute_one(target: str, search_dir: str | None, params: dict, responses: list[str],
+                timeout_s: float | None = None) -> dict:
+    """Call the target once and turn whatever happens into a RunOutcome dict.  Never raises."""
+    worker = f"{socket.gethostname()}:{os.getpid()}"
+    started = time.time()
+    t0 = time.perf_counter()
+    use_alarm = bool(timeout_s) and threading.current_thread() is threading.main_thread()
+    status, error, values = "ok", None, {}
+    try:
+        fn = _TARGETS.get(target)
+        if fn is None:
+            fn = _TARGETS[target] = import_target(target, search_dir)
+        if use_alarm:
+            old = signal.signal(signal.SIGALRM, _alarm)
+            signal.setitimer(signal.ITIMER_REAL, timeout_s)
+        try:
+            out = fn(dict(params))
+        finally:
+            if use_alarm:
+                signal.setitimer(signal.ITIMER_REAL, 0)
+                signal.signal(signal.SIGALRM, old)
+        if not isinstance(out, dict):
+            raise TypeError(f"target returned {type(out).__name__}, not a dict")
+        missing = [r for r in responses if r not in out]
+        if missing:
+            raise KeyError(f"target did not return response(s): {', '.join(missing)}")
+        for k, v in out.items():
+            try:
+                values[k] = float(v)
+            except (TypeError, ValueError):
+                continue
+        bad = [r for r in responses if not math.isfinite(values.get(r, math.nan))]
+        if bad:
+            raise ValueError(f"non-finite value for response(s): {', '.join(bad)}")
+    except _Timeout:
+        status, error, values = "timeout", f"timed out after {timeout_s:g} s", {}
+    except Exception as exc:  # noqa: BLE001 - a failing target is an outcome, not a crash
+        msg = str(exc).splitlines()[0] if str(exc) else ""
+        status, error, values = "failed", f"{type(exc).__name__}: {msg}"[:500], {}
+    duration = time.perf_counter() - t0
+    if status == "ok" and timeout_s and duration > timeout_s:
+        status, error = "timeout", f"took {duration:.3g} s, over timeout_s = {timeout_s:g}"
+    return RunOutcome(status, error, values, started, time.time(), duration, worker).to_dict()
+
+
+class _Lazy:
+    def __init__(self, fn, args):
+        self.fn, self.args, self._done, self._value = fn, args, False, None
+
+    def result(self):
+        if not self._done:
+            self._value, self._done = self.fn(*self.args), True
+        return self._value
+
+
+class SerialExecutor:
+    """Runs each call in this process."""
+
+    workers = 1
+
+    def submit(self, fn, *args):
+        return _Lazy(fn, args)
+
+    def as_completed(self, futures):
+        for f in futures:
+            f.result()
+            yield f
+
+    def restart(self):
+        pass
+
+    def shutdown(self):
+        pass
+
+
+class ProcessExecutor:
+    """A pool of long-lived worker processes."""
+
+    def __init__(self, workers: int):
+        self.workers = workers
+        self._pool = self._new()
+
+    def _new(self):
+        ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+        return cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+
+    def submit(self, fn, *args):
+        return self._pool.submit(fn, *args)
+
+    def as_completed(self, futures):
+        return cf.as_completed(futures)
+
+    def restart(self):
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        self._pool = self._new()
+
+    def shutdown(self):
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskExecutor:
+    """A dask.distributed client (a LocalCluster on loopback when no address is given)."""
+
+    def __init__(self, workers: int, address: str | None = None):
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError:
+            from .errors import InputError
+            raise InputError("executor: dask is not installed (pip install 'rsm-tune[dask]')") from None
+        self.workers = workers
+        self._cluster = None
+        if address:
+            self.client = Client(address, timeout="20s")
+        else:
+            self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                         host="127.0.0.1", dashboard_address=None, silence_logs=40)
+            self.client = Client(self._cluster)
+        self.workers = max(1, len(self.client.scheduler_info().get("workers", {})) or workers)
+
+    def submit(self, fn, *args):
+        return self.client.submit(fn, *args, pure=False)
+
+    def as_completed(self, futures):
+        from dask.distributed import as_completed
+        return as_completed(futures)
+
+    def restart(self):
+        pass
+
+    def shutdown(self):
+        self.client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def make_executor(kind: str, workers: int = 1, address: str | None = None):
+    """Build the executor of a campaign's ``executor`` section."""
+    if kind == "serial":
+        return SerialExecutor()
+    if kind == "process":
+        return ProcessExecutor(workers)
+    if kind == "dask":
+        return DaskExecutor(workers, address)
+    from .errors import InputError
+    raise InputError(f"executor.kind: unknown executor '{kind}' (known: serial, process, dask)")
+
+
+def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, responses: list[str],
+                 executor, timeout_s: float | None = None, retries: int = 0,
+                 on_record: Callable[[], None] | None = None, quiet: bool = False,
+                 desc: str = "runs") -> dict[str, int]:
+    """Run ``runs`` (dicts with run_id and params) and record each outcome in ``store``.
+
+    Returns the counts of final statuses of the runs executed here.
+    """
+    queue = deque(runs)
+    tries = {r["run_id"]: 0 for r in runs}
+    breaks = {r["run_id"]: 0 for r in runs}
+    inflight: dict = {}
+    suspects: set = set()
+    window = max(1, executor.workers * 2)
+    counts = {"ok": 0, "failed": 0, "timeout": 0}
+    bar = tqdm(total=len(runs), desc=desc, file=sys.stderr, unit="run", dynamic_ncols=True,
+               disable=quiet or not sys.stderr.isatty())
+
+    def finish(run, outcome):
+        rid = run["run_id"]
+        suspects.discard(rid)
+        if outcome["status"] != "ok" and tries[rid] <= retries:
+            queue.append(run)
+            return
+        store.record(rid, outcome)
+        counts[outcome["status"]] = counts.get(outcome["status"], 0) + 1
+        bar.update(1)
+        bar.set_postfix(ok=counts["ok"], failed=counts["failed"] + counts["timeout"], refresh=False)
+        if on_record:
+            on_record()
+
+    try:
+        while queue or inflight:
+            limit = 1 if suspects else window
+            while queue and len(inflight) < limit:
+                run = queue.popleft()
+                tries[run["run_id"]] += 1
+                store.mark_started(run["run_id"])
+                fut = executor.submit(execute_one, target, search_dir, run["params"], responses, timeout_s)
+                inflight[fut] = run
+            fut = next(iter(executor.as_completed(list(inflight))))
+            run = inflight.pop(fut)
+            try:
+                outcome = fut.result()
+            except BrokenProcessPool as exc:
+                affected = [run] + list(inflight.values())
+                inflight.clear()
+                executor.restart()
+                if len(affected) == 1:  # run alone, so this run killed its worker
+                    rid = run["run_id"]
+                    breaks[rid] += 1
+                    if breaks[rid] > retries:
+                        now = time.time()
+                        suspects.discard(rid)
+                        store.record(rid, RunOutcome("failed", f"worker died ({exc})"[:500],
+                                                     started=now, finished=now).to_dict())
+                        counts["failed"] += 1
+                        bar.update(1)
+                    else:
+                        queue.appendleft(run)
+                else:  # cannot tell which one: run the suspects one at a time
+                    for r in reversed(affected):
+                        tries[r["run_id"]] -= 1
+                        suspects.add(r["run_id"])
+                        queue.appendleft(r)
+                continue
+            except Exception as exc:  # noqa: BLE001 - e.g. dask's KilledWorker
+                now = time.time()
+                outcome = RunOutcome("failed", f"{type(exc).__name__}: {exc}"[:500], started=now,
+                                     finished=now).to_dict()
+                tries[run["run_id"]] = retries + 1
+            finish(run, outcome)
+    finally:
+        bar.close()
+    return counts

@@ -1,0 +1,160 @@
+"""The whole loop of ``rsm-tune run``: store, runs, then analysis, optimisation, confirmation, report.
+
+Each step is a function of what the step before produced; this module only
+chains them and writes their files into the campaign's output folder.
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from .campaign import Campaign, build_runs, load_campaign
+from .errors import InputError
+from .runner import execute_runs, make_executor
+from .store import Store, fresh as move_aside, open_store, write_csv
+
+
+@dataclass
+class RunSummary:
+    """What ``run_campaign`` did."""
+
+    out: Path
+    counts: dict
+    executed: int
+    steps: list = field(default_factory=list)
+
+    def summary(self) -> str:
+        c = ", ".join(f"{k} {v}" for k, v in sorted(self.counts.items()))
+        lines = [f"{self.out}: {self.executed} run(s) executed now; store: {c}"]
+        lines += [f"  {s}" for s in self.steps]
+        return "\n".join(lines)
+
+
+class _CsvWriter:
+    """Rewrites runs.csv from the store at most once a second, and on ``flush``."""
+
+    def __init__(self, store: Store, campaign: Campaign, path: Path):
+        self.store, self.campaign, self.path, self.last = store, campaign, path, 0.0
+
+    def __call__(self):
+        if time.monotonic() - self.last >= 1.0:
+            self.flush()
+
+    def flush(self):
+        write_csv(self.store, self.path, self.campaign.factor_names, self.campaign.response_names)
+        self.last = time.monotonic()
+
+
+def executor_settings(c: Campaign, kind=None, workers=None, address=None) -> tuple[str, int, str | None]:
+    e = c.spec.executor
+    return kind or e.kind, int(workers or e.workers), address or e.address
+
+
+def timing_warning(c: Campaign, kind: str, workers: int) -> str | None:
+    timed = [r.name for r in c.responses if "time" in r.name.lower()]
+    if timed and kind != "serial" and workers > 1:
+        return (f"warning: response(s) {', '.join(timed)} look like timings; {workers} parallel workers share "
+                "cores and inflate timing noise")
+    return None
+
+
+def prepare_store(c: Campaign, out: Path, fresh: bool = False) -> Store:
+    """Open and lock the output folder's store and tie it to the campaign."""
+    if fresh:
+        aside = move_aside(out)
+        if aside:
+            print(f"moved the old store aside to {aside}", file=sys.stderr)
+    store = open_store(out)
+    try:
+        store.lock()
+        store.bind(c.content_hash(), {"path": str(c.path), "spec": c.raw})
+    except Exception:
+        store.close()
+        raise
+    (out / "campaign.yaml").write_text(yaml.safe_dump(c.raw, sort_keys=False))
+    return store
+
+
+def load_stored_campaign(folder: str | Path) -> Campaign:
+    """The campaign a run store was made for (its file re-read if it still exists)."""
+    folder = Path(folder)
+    if not (folder / "runs.sqlite").exists():
+        raise InputError(f"{folder}: no runs.sqlite here (not a campaign output folder)")
+    store = Store(folder)
+    try:
+        meta = store.get_meta("campaign")
+    finally:
+        store.close()
+    if not meta:
+        raise InputError(f"{folder}/runs.sqlite: no campaign recorded")
+    from .campaign import parse_campaign
+    return parse_campaign(meta["spec"], Path(meta["path"]), check_target=False)
+
+
+def run_campaign(path, out=None, executor=None, workers=None, address=None, fresh=False, quiet=False,
+                 analyse=True) -> RunSummary:
+    """Run every design run not yet ``ok``, then analyse, optimise, confirm and report.
+
+    Parameters
+    ----------
+    path : str or Path
+        The campaign file.
+    out : str, optional
+        Output folder (default: the campaign's ``output``).
+    executor, workers, address : optional
+        Override the campaign's ``executor`` section.
+    fresh : bool
+        Move an existing store aside first.
+    quiet : bool
+        No progress bar.
+    analyse : bool
+        Go on to the analysis steps when every run is done.
+    """
+    c = load_campaign(path)
+    out_dir = c.output_dir(out)
+    kind, nworkers, addr = executor_settings(c, executor, workers, address)
+    store = prepare_store(c, out_dir, fresh)
+    try:
+        runs = build_runs(c)
+        store.add_runs(runs, c.factor_names)
+        pending = store.pending()
+        warn = timing_warning(c, kind, nworkers)
+        if warn and pending:
+            print(warn, file=sys.stderr)
+        csvw = _CsvWriter(store, c, out_dir / "runs.csv")
+        if pending:
+            ex = make_executor(kind, nworkers, addr)
+            try:
+                execute_runs(store, pending, c.spec.target, str(c.folder), c.response_names, ex,
+                             c.spec.timeout_s, c.spec.retries, on_record=csvw, quiet=quiet, desc=c.name)
+            finally:
+                ex.shutdown()
+        csvw.flush()
+        summary = RunSummary(out_dir, store.counts(), len(pending))
+        if analyse and summary.counts.get("ok", 0) == sum(summary.counts.values()):
+            for step in ANALYSIS_STEPS:
+                note = step(c, store, out_dir, kind=kind, workers=nworkers, address=addr, quiet=quiet)
+                if note:
+                    summary.steps.append(note)
+        elif analyse:
+            summary.steps.append("not every run is ok: analysis uses the ok runs only")
+            for step in ANALYSIS_STEPS:
+                note = step(c, store, out_dir, kind=kind, workers=nworkers, address=addr, quiet=quiet)
+                if note:
+                    summary.steps.append(note)
+        return summary
+    finally:
+        store.close()
+
+
+#: Steps after the runs: each ``step(campaign, store, out_dir, **executor) -> note or None``.
+ANALYSIS_STEPS: list = []
+
+
+def write_json(path: Path, data) -> None:
+    path.write_text(json.dumps(data, indent=1, default=float) + "\n")

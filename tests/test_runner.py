@@ -1,0 +1,156 @@
+"""The runner and `rsm-tune run`: executors, failures, timeouts, resume, refusal."""
+import csv
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from rsm_tune.store import open_store
+from rsm_tune.workflow import run_campaign
+from tests.campaign_helpers import toy_campaign
+from tests.conftest import assert_input_error, run_cli
+
+
+def _results(out: Path) -> dict:
+    rows = list(csv.DictReader((out / "runs.csv").open()))
+    return {int(r["run_id"]): (r["x"], r["y"], r["out"], r["status"]) for r in rows}
+
+
+def test_one_toy_campaign_through_every_executor(tmp_path):
+    path = toy_campaign(tmp_path)
+    results = {}
+    for kind in ("serial", "process", "dask"):
+        s = run_campaign(path, out=str(tmp_path / kind), executor=kind, workers=2, quiet=True, analyse=False)
+        assert s.counts == {"ok": 13} and s.executed == 13
+        results[kind] = _results(tmp_path / kind)
+    assert results["serial"] == results["process"] == results["dask"]
+    # the values are the target's own: check one centre run by hand
+    centre = [v for v in results["serial"].values() if float(v[0]) == 0 and float(v[1]) == 0][0]
+    assert float(centre[2]) == pytest.approx(10 - 0.25 - 2 * 0.0625)
+
+
+def test_failures_are_recorded_and_the_campaign_goes_on(tmp_path):
+    path = toy_campaign(tmp_path, target="toy_targets:flaky")
+    s = run_campaign(path, quiet=True, analyse=False)
+    store = open_store(tmp_path / "out")
+    df = store.frame()
+    store.close()
+    assert s.counts["failed"] > 0 and s.counts["ok"] > 0 and sum(s.counts.values()) == 13
+    errors = set(df.loc[df.status == "failed", "error"])
+    assert any(e.startswith("RuntimeError: boom at high x") for e in errors)
+    assert any("non-finite value for response(s): out" in e for e in errors)
+    assert any("did not return response(s): out" in e for e in errors)
+    # a second run retries only the failed ones, which fail again
+    again = run_campaign(path, quiet=True, analyse=False)
+    assert again.executed == s.counts["failed"]
+
+
+def test_timeout_and_retries(tmp_path):
+    path = toy_campaign(tmp_path, target="toy_targets:sleepy", timeout_s=0.3)
+    s = run_campaign(path, quiet=True, analyse=False, executor="process", workers=2)
+    store = open_store(tmp_path / "out")
+    df = store.frame()
+    store.close()
+    slow = df[df.x > 0.5]
+    assert (slow.status == "timeout").all() and len(slow) == s.counts["timeout"] > 0
+    assert slow.error.str.contains("timed out after 0.3 s").all()
+    assert (df[df.x <= 0.5].status == "ok").all()
+    retry = toy_campaign(tmp_path, "retry.yaml", target="toy_targets:once_then_ok", retries=1,
+                         fixed={"marker_file": str(tmp_path / "m")}, output="out2")
+    assert run_campaign(retry, quiet=True, analyse=False).counts == {"ok": 13}
+
+
+def test_a_worker_that_dies_does_not_stop_the_campaign(tmp_path):
+    path = toy_campaign(tmp_path, target="toy_targets:killer", executor={"kind": "process", "workers": 2})
+    s = run_campaign(path, quiet=True, analyse=False)
+    store = open_store(tmp_path / "out")
+    df = store.frame()
+    store.close()
+    dead = df[(df.x > 0.5) & (df.y > 0.5)]
+    assert len(dead) == 1 and dead.status.iloc[0] == "failed" and "worker died" in dead.error.iloc[0]
+    assert s.counts == {"ok": 12, "failed": 1}
+
+
+def _logged_campaign(tmp_path, sleep):
+    return toy_campaign(tmp_path, target="toy_targets:logged",
+                        factors=[{"name": n, "low": -1, "high": 1} for n in "xyz"],
+                        design={"type": "factorial", "levels": 3, "randomize": True, "seed": 2},
+                        fixed={"log": str(tmp_path / "calls.log"), "sleep": sleep},
+                        executor={"kind": "serial"})
+
+
+def _ok_ids(db):
+    con = sqlite3.connect(db)
+    try:
+        return {r[0] for r in con.execute("SELECT run_id FROM runs WHERE status = 'ok'")}
+    except sqlite3.OperationalError:  # the schema is not there yet
+        return set()
+    finally:
+        con.close()
+
+
+def test_resume_after_sigkill_runs_every_run_exactly_once(tmp_path):
+    path = _logged_campaign(tmp_path, 0.1)
+    proc = subprocess.Popen([str(Path(sys.executable).with_name("rsm-tune")), "run", str(path), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    db = tmp_path / "out" / "runs.sqlite"
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        if db.exists() and len(_ok_ids(db)) >= 6:
+            break
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done_before = _ok_ids(db)
+    assert 6 <= len(done_before) < 27
+    calls_before = [tuple(json.loads(l)) for l in (tmp_path / "calls.log").read_text().splitlines()]
+    resumed = run_cli("run", path, "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    calls = [tuple(json.loads(l)) for l in (tmp_path / "calls.log").read_text().splitlines()]
+    after = calls[len(calls_before):]
+    con = sqlite3.connect(db)
+    rows = con.execute("SELECT run_id, status, actual FROM runs").fetchall()
+    con.close()
+    assert len(rows) == 27 and all(r[1] == "ok" for r in rows)
+    points = {r[0]: tuple(json.loads(r[2])[n] for n in "xyz") for r in rows}
+    # nothing finished before the kill ran again; everything else ran exactly once now
+    assert not {points[i] for i in done_before} & set(after)
+    assert sorted(after) == sorted(points[i] for i in set(points) - done_before)
+    assert len(list(csv.DictReader((tmp_path / "out" / "runs.csv").open()))) == 27
+
+
+def test_second_run_on_a_busy_folder_is_refused(tmp_path):
+    path = _logged_campaign(tmp_path, 0.2)
+    exe = str(Path(sys.executable).with_name("rsm-tune"))
+    first = subprocess.Popen([exe, "run", str(path), "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    db = tmp_path / "out" / "runs.sqlite"
+    deadline = time.time() + 60
+    while time.time() < deadline and not (db.exists() and _ok_ids(db)):
+        time.sleep(0.05)
+    second = run_cli("run", path, "--quiet")
+    first.kill()
+    first.wait()
+    assert_input_error(second, "in use by another rsm-tune run")
+
+
+def test_changed_campaign_is_refused_and_fresh_moves_aside(tmp_path):
+    path = toy_campaign(tmp_path)
+    assert run_cli("run", path, "--quiet").returncode == 0
+    changed = toy_campaign(tmp_path, design={"type": "ccd", "alpha": "face", "center": 5})
+    assert_input_error(run_cli("run", changed, "--quiet"), "runs.sqlite", "different campaign", "--fresh")
+    ok = run_cli("run", changed, "--quiet", "--fresh")
+    assert ok.returncode == 0, ok.stderr
+    assert len(list((tmp_path / "out").glob("old-*/runs.sqlite"))) == 1
+
+
+def test_timing_warning_for_parallel_timing_responses(tmp_path):
+    path = toy_campaign(tmp_path, responses=[{"name": "out"}, {"name": "other_time"}],
+                        target="toy_targets:quad")
+    proc = run_cli("run", path, "--quiet", "--executor", "process", "--workers", "2")
+    assert "warning: response(s) other_time look like timings" in proc.stderr

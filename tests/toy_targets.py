@@ -1,0 +1,63 @@
+"""Toy targets for campaign tests (copied beside the test campaigns)."""
+import json
+import math
+import os
+import time
+
+
+def quad(p):
+    x, y = p["x"], p["y"]
+    return {"out": 10 - (x - 0.5) ** 2 - 2 * (y + 0.25) ** 2 + 0.5 * x * y + p.get("shift", 0.0), "other": x + y,
+            "other_time": 0.0}
+
+
+def flaky(p):
+    if p["x"] > 0.5:
+        raise RuntimeError("boom at high x")
+    if p["y"] < -0.5:
+        return {"out": float("nan")}
+    if p["y"] > 0.5:
+        return {"other": 1.0}
+    return {"out": 1.0}
+
+
+def sleepy(p):
+    if p["x"] > 0.5:
+        time.sleep(5)
+    return {"out": p["x"]}
+
+
+def logged(p):
+    time.sleep(p.get("sleep", 0.05))
+    with open(p["log"], "a") as fh:
+        fh.write(json.dumps([p["x"], p["y"], p["z"]]) + "\n")
+    return {"out": p["x"] + 2 * p["y"] + 3 * p["z"]}
+
+
+def killer(p):
+    if p["x"] > 0.5 and p["y"] > 0.5:
+        os._exit(3)
+    return {"out": p["x"] - p["y"]}
+
+
+def once_then_ok(p):
+    marker = p["marker_file"] + f".{p['x']}.{p['y']}"
+    if not os.path.exists(marker):
+        open(marker, "w").close()
+        raise RuntimeError("first attempt fails")
+    return {"out": 1.0}
+
+
+def busy(p):
+    t = time.perf_counter()
+    s = 0.0
+    while time.perf_counter() - t < p.get("ms", 50) / 1000:
+        s += math.sqrt(s + 1.0)
+    return {"out": s * 0 + p.get("x", 0.0)}
+
+
+def trivial(p):
+    return {"out": p.get("x", 0.0)}
+
+
+not_callable = 5
