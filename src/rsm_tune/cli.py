@@ -110,6 +110,68 @@ def cmd_run(args) -> int:
     return 0
 
 
+def _transforms(items) -> dict:
+    return _assignments(items, "--transform")
+
+
+def cmd_analyze(args) -> int:
+    from .analysis import analyze_campaign, analyze_frame, parse_factor_option
+
+    target = Path(args.data)
+    if target.is_dir():
+        from .store import Store
+        from .workflow import load_stored_campaign
+        c = load_stored_campaign(target)
+        store = Store(target)
+        try:
+            frame = store.frame()
+        finally:
+            store.close()
+        result = analyze_campaign(c, frame, scenarios=args.scenarios, model=args.model, reduce=args.reduce,
+                                  alpha=args.alpha, alpha_in=args.alpha_in, alpha_out=args.alpha_out,
+                                  hierarchy=False if args.no_hierarchy else None,
+                                  transforms=_transforms(args.transform) or None)
+    else:
+        import pandas as pd
+        if not target.exists():
+            raise InputError(f"{target}: file not found")
+        try:
+            df = pd.read_csv(target)
+        except Exception as exc:  # noqa: BLE001 - any unreadable CSV is bad input
+            raise InputError(f"{target}: not a readable CSV ({exc})") from None
+        if not args.factor or not args.response:
+            raise InputError(f"{target}: give --factor and --response for a CSV file")
+        result = analyze_frame(df, [parse_factor_option(f) for f in args.factor], args.response,
+                               model=args.model or "quadratic", reduce=args.reduce or "none",
+                               alpha=args.alpha or 0.05, alpha_in=args.alpha_in, alpha_out=args.alpha_out,
+                               hierarchy=not args.no_hierarchy, transforms=_transforms(args.transform),
+                               block=args.block, source=str(target))
+    for w in result.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    if args.format == "json":
+        print(json.dumps(result.to_dict(), indent=1))
+    else:
+        print(result.summary())
+    return 0
+
+
+def _analysis_options(sp, campaign_defaults: bool = True) -> None:
+    sp.add_argument("--factor", action="append", metavar="NAME[:LOW:HIGH]",
+                    help="a factor column: NAME if already coded, NAME:LOW:HIGH in actual units")
+    sp.add_argument("--response", action="append", metavar="NAME", help="a response column (repeatable)")
+    sp.add_argument("--model", choices=["linear", "2fi", "quadratic", "cubic"])
+    sp.add_argument("--reduce", choices=["none", "backward", "forward", "stepwise"])
+    sp.add_argument("--alpha", type=float)
+    sp.add_argument("--alpha-in", type=float)
+    sp.add_argument("--alpha-out", type=float)
+    sp.add_argument("--no-hierarchy", action="store_true", help="allow non-hierarchical reduced models")
+    sp.add_argument("--transform", action="append", metavar="NAME=T",
+                    help="response transform: none, log, log10, sqrt, inverse, power:L")
+    sp.add_argument("--block", metavar="COLUMN", help="a block column (fixed effect, not tested)")
+    sp.add_argument("--scenarios", choices=["mean", "block", "all"], default="mean",
+                    help="campaign folders: average scenarios per design point (default), block on them, or keep all")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="rsm-tune", description="Tune path planners by response surface methodology.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -140,6 +202,12 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--fresh", action="store_true", help="move the old store aside and start again")
     sp.add_argument("--quiet", action="store_true", help="no progress bar")
     sp.set_defaults(func=cmd_run)
+
+    sp = sub.add_parser("analyze", help="fit response-surface models to a CSV or a campaign folder")
+    sp.add_argument("data", help="DATA.csv or a campaign output folder")
+    _analysis_options(sp)
+    sp.add_argument("--format", choices=["text", "json"], default="text")
+    sp.set_defaults(func=cmd_analyze)
 
     for extra in _EXTRA_COMMANDS:
         extra(sub)

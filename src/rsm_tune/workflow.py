@@ -136,15 +136,13 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
                 ex.shutdown()
         csvw.flush()
         summary = RunSummary(out_dir, store.counts(), len(pending))
-        if analyse and summary.counts.get("ok", 0) == sum(summary.counts.values()):
+        if analyse:
+            if summary.counts.get("ok", 0) != sum(summary.counts.values()):
+                summary.steps.append("not every run is ok: the analysis uses the ok runs only")
+            ctx = {"campaign": c, "store": store, "out": out_dir, "executor": (kind, nworkers, addr),
+                   "quiet": quiet}
             for step in ANALYSIS_STEPS:
-                note = step(c, store, out_dir, kind=kind, workers=nworkers, address=addr, quiet=quiet)
-                if note:
-                    summary.steps.append(note)
-        elif analyse:
-            summary.steps.append("not every run is ok: analysis uses the ok runs only")
-            for step in ANALYSIS_STEPS:
-                note = step(c, store, out_dir, kind=kind, workers=nworkers, address=addr, quiet=quiet)
+                note = step(ctx)
                 if note:
                     summary.steps.append(note)
         return summary
@@ -152,8 +150,25 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
         store.close()
 
 
-#: Steps after the runs: each ``step(campaign, store, out_dir, **executor) -> note or None``.
-ANALYSIS_STEPS: list = []
+def analysis_step(ctx) -> str:
+    """Fit every response and write DIR/analysis.json."""
+    from .analysis import analyze_campaign
+
+    c = ctx["campaign"]
+    analysis = analyze_campaign(c, ctx["store"].frame())
+    ctx["analysis"] = analysis
+    for w in analysis.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    write_json(ctx["out"] / "analysis.json", analysis.to_dict())
+    parts = [f"{r}: R2 {f.fit['r2']:.4f}, adj R2 {f.fit['adj_r2']:.4f}, pred R2 "
+             f"{'n/a' if f.fit['pred_r2'] is None else format(f.fit['pred_r2'], '.4f')}"
+             for r, f in analysis.fits.items()]
+    return "analysis.json: " + "; ".join(parts)
+
+
+#: Steps after the runs, in order: each ``step(ctx) -> note or None``; ctx holds campaign, store, out,
+#: executor, quiet, and what earlier steps added (analysis, optimum, ...).
+ANALYSIS_STEPS: list = [analysis_step]
 
 
 def write_json(path: Path, data) -> None:

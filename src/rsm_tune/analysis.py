@@ -1,0 +1,105 @@
+"""Analysis of a whole table of runs: one ModelFit per response.
+
+``analyze_frame`` is the notebook-level entry point; ``analyze_campaign``
+reads a campaign's stored runs (scenarios averaged per design point unless
+asked otherwise) and returns the same.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .design import Factor
+from .errors import InputError
+from .model import ModelFit, fit
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Fits by response name."""
+
+    fits: dict
+
+    def to_dict(self) -> dict:
+        return {"responses": {name: f.to_dict() for name, f in self.fits.items()}}
+
+    def summary(self) -> str:
+        return ("\n\n" + "=" * 78 + "\n\n").join(f.summary() for f in self.fits.values())
+
+    @property
+    def warnings(self) -> list[str]:
+        return [w for f in self.fits.values() for w in f.warnings]
+
+
+def analyze_frame(df: pd.DataFrame, factors, responses, model="quadratic", reduce="none", alpha=0.05,
+                  alpha_in=None, alpha_out=None, hierarchy=True, transforms=None, block=None, run_labels=None,
+                  region_radius=None, source="data") -> Analysis:
+    """Fit every response of ``df`` (see :func:`rsm_tune.model.fit` for the options)."""
+    transforms = transforms or {}
+    unknown = set(transforms) - set(responses)
+    if unknown:
+        raise InputError(f"--transform: no response named '{sorted(unknown)[0]}'")
+    fits = {}
+    for r in responses:
+        fits[r] = fit(df, factors, r, model=model, reduce=reduce, alpha=alpha, alpha_in=alpha_in,
+                      alpha_out=alpha_out, hierarchy=hierarchy, transform=transforms.get(r, "none"), block=block,
+                      run_labels=run_labels, region_radius=region_radius, source=source)
+    return Analysis(fits)
+
+
+def campaign_table(frame: pd.DataFrame, factor_names, response_names, scenarios: str = "mean") -> pd.DataFrame:
+    """One row per design run: ok runs only, scenarios averaged (``mean``), kept as rows (``all``) or as a block."""
+    ok = frame[frame.status == "ok"].copy()
+    for r in response_names:
+        if r not in ok.columns:
+            ok[r] = np.nan
+    if scenarios == "mean" and ok["scenario"].nunique() > 1:
+        keys = ["std_order", "replicate"]
+        agg = ok.groupby(keys, as_index=False).agg({**{f: "first" for f in factor_names},
+                                                    **{r: "mean" for r in response_names}, "run_order": "min"})
+        return agg.sort_values("run_order").reset_index(drop=True)
+    return ok.sort_values("run_order").reset_index(drop=True)
+
+
+def region_radius(design_spec: dict, k: int) -> float | None:
+    """The coded radius of a spherical design region (rotatable and spherical CCDs), else None (the cube)."""
+    if design_spec.get("type") == "ccd" and design_spec.get("alpha") in ("rotatable", "spherical"):
+        from .design import alpha_value
+        return alpha_value(k, design_spec["alpha"])
+    return None
+
+
+def analyze_campaign(campaign, frame: pd.DataFrame, scenarios: str = "mean", **over) -> Analysis:
+    """Analyse a campaign's stored runs with the options of its ``analysis`` section (``over`` overrides)."""
+    a = campaign.spec.analysis
+    names = campaign.factor_names
+    data = campaign_table(frame, names, campaign.response_names, scenarios)
+    if data.empty:
+        raise InputError(f"{campaign.path}: no ok runs to analyse")
+    opts = dict(model=a.model, reduce=a.reduce, alpha=a.alpha, alpha_in=a.alpha_in, alpha_out=a.alpha_out,
+                hierarchy=a.hierarchy, transforms={r.name: r.transform for r in campaign.responses
+                                                   if r.transform != "none"})
+    opts.update({k: v for k, v in over.items() if v is not None})
+    block = "scenario" if scenarios == "block" else None
+    return analyze_frame(data, campaign.factors, campaign.response_names, block=block,
+                         run_labels=data["run_order"].to_numpy(),
+                         region_radius=region_radius(campaign.spec.design.model_dump(), len(names)),
+                         source=str(campaign.path), **opts)
+
+
+def parse_factor_option(text: str) -> Factor:
+    """``x1`` (already coded) or ``time:80:90`` (actual units with factorial levels 80 and 90)."""
+    parts = text.split(":")
+    if len(parts) == 1:
+        return Factor(parts[0], -1.0, 1.0)
+    if len(parts) != 3:
+        raise InputError(f"--factor: expected NAME or NAME:LOW:HIGH, got {text!r}")
+    try:
+        lo, hi = float(parts[1]), float(parts[2])
+    except ValueError:
+        raise InputError(f"--factor: LOW and HIGH must be numbers in {text!r}") from None
+    if lo >= hi:
+        raise InputError(f"--factor {parts[0]}: low >= high ({lo:g} >= {hi:g})")
+    return Factor(parts[0], lo, hi)

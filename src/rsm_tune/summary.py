@@ -1,0 +1,82 @@
+"""Text tables for people: ModelFit summaries in Design-Expert's layout."""
+from __future__ import annotations
+
+import math
+
+
+def _num(v, fmt="{:.6g}") -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return ""
+    return fmt.format(v)
+
+
+def _p(v) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return ""
+    return "< 0.0001" if v < 1e-4 else f"{v:.4f}"
+
+
+def table(headers, rows) -> str:
+    widths = [max(len(str(h)), *(len(str(r[i])) for r in rows)) if rows else len(str(h))
+              for i, h in enumerate(headers)]
+    line = "  ".join(str(h).ljust(w) if i == 0 else str(h).rjust(w) for i, (h, w) in enumerate(zip(headers, widths)))
+    out = [line, "-" * len(line)]
+    for r in rows:
+        out.append("  ".join(str(c).ljust(w) if i == 0 else str(c).rjust(w) for i, (c, w) in enumerate(zip(r, widths))))
+    return "\n".join(out)
+
+
+def model_summary(m) -> str:
+    """ANOVA, fit statistics, coefficients, equations and notes of one ModelFit."""
+    alpha = m.alpha
+    out = [f"Response {m.response}: {m.model} model" + (f", transform {m.transform}" if m.transform != "none" else "")]
+    out.append("")
+    out.append("ANOVA (partial sums of squares, Type III)")
+    rows = []
+    for r in m.anova.to_dict("records"):
+        sig = "" if r["p"] is None or (isinstance(r["p"], float) and math.isnan(r["p"])) else \
+            ("significant" if r["p"] < alpha else "not significant") if r["source"] in ("Model", "Lack of Fit") else \
+            ("*" if r["p"] < alpha else "")
+        rows.append([r["source"], _num(r["ss"]), int(r["df"]), _num(r["ms"]), _num(r["f"], "{:.4g}"), _p(r["p"]), sig])
+    out.append(table(["Source", "Sum of Squares", "df", "Mean Square", "F-value", "p-value", ""], rows))
+    if m.lack_of_fit_note:
+        out.append(f"note: {m.lack_of_fit_note}")
+    f = m.fit
+    out.append("")
+    out.append(table(["Fit statistic", "value"], [
+        ["Std. Dev.", _num(f["std_dev"])], ["Mean", _num(f["mean"])], ["C.V. %", _num(f["cv_percent"], "{:.4g}")],
+        ["R-squared", _num(f["r2"], "{:.4f}")], ["Adjusted R-squared", _num(f["adj_r2"], "{:.4f}")],
+        ["Predicted R-squared", _num(f["pred_r2"], "{:.4f}")], ["PRESS", _num(f["press"])],
+        ["Adeq Precision", _num(f["adeq_precision"], "{:.4f}")]]))
+    for flag in m.flags:
+        out.append(f"flag: {flag}")
+    out.append("")
+    out.append("Coefficients in coded units")
+    out.append(table(["Term", "Estimate", "Std. Error", "t", "p-value", "95% CI low", "95% CI high", "VIF"],
+                     [[r["term"], _num(r["coef"]), _num(r["std_err"]), _num(r["t"], "{:.4g}"), _p(r["p"]),
+                       _num(r["ci_low"]), _num(r["ci_high"]), _num(r["vif"], "{:.4g}")]
+                      for r in m.coefficients.to_dict("records")]))
+    if m.reduction_steps:
+        out.append("")
+        out.append("Model reduction: " + "; ".join(f"{s['action']} {s['term']} (p = {s['p']:.4f})"
+                                                 for s in m.reduction_steps))
+    out.append("")
+    out.append("Final equation in coded units:")
+    out.append(f"  {m.equation_coded}")
+    out.append("Final equation in actual units:")
+    out.append(f"  {m.equation_actual}")
+    sp = m.stationary_point
+    if sp:
+        out.append("")
+        if sp["coded"] is None:
+            out.append(f"Canonical analysis: a {sp['nature']} (eigenvalues {', '.join(f'{e:.4g}' for e in sp['eigenvalues'])})")
+        else:
+            pts = ", ".join(f"{k} = {v:.5g}" for k, v in sp["actual"].items())
+            out.append(f"Stationary point ({sp['nature']}, {'inside' if sp['inside_region'] else 'outside'} the "
+                       f"design region): {pts}; predicted {m.response} = {sp['predicted']:.6g}")
+            out.append(f"  eigenvalues: {', '.join(f'{e:.4g}' for e in sp['eigenvalues'])}")
+    if m.box_cox:
+        bc = m.box_cox
+        out.append(f"Box-Cox: best lambda {bc['lambda']:.3f}, 95% CI [{bc['ci'][0]:.3f}, {bc['ci'][1]:.3f}], "
+                   f"recommended transform: {bc['recommended']}")
+    return "\n".join(out)

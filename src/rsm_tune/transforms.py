@@ -1,0 +1,135 @@
+"""Response transforms and the Box-Cox plot's numbers.
+
+Transforms: ``none``, ``log`` (natural), ``log10``, ``sqrt``, ``inverse``
+(1/y) and ``power:L`` (y^L).  All but ``none`` need positive responses
+(``sqrt`` accepts zero).  Models are fitted and tested on the transformed
+scale, as Design-Expert does; predictions can be transformed back.
+
+Box-Cox (Box and Cox 1964, as in Montgomery's *Design and Analysis of
+Experiments*): for each lambda the model is refitted to the normalised
+transform ``y(L) = (y^L - 1) / (L * g^(L - 1))`` (``g * ln y`` at L = 0, with
+``g`` the geometric mean of y), whose residual sum of squares SS(L) is
+comparable across L.  The best lambda minimises SS(L); its approximate 95 %
+interval is ``{L : SS(L) <= SS_min * (1 + t^2(0.025, df) / df)}``, df the
+residual degrees of freedom.  The recommended transform is the standard power
+(-1, -0.5, 0, 0.5, 1, 2, 3) inside the interval nearest the best lambda, and
+``none`` whenever 1 is inside it.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+from scipy import optimize, stats
+
+from .errors import InputError
+
+STANDARD = {-1.0: "inverse", -0.5: "power:-0.5", 0.0: "log", 0.5: "sqrt", 1.0: "none", 2.0: "power:2",
+            3.0: "power:3"}
+
+
+def parse_transform(name: str) -> tuple[str, float | None]:
+    """``'power:0.3'`` -> ('power', 0.3); other names -> (name, None)."""
+    base, _, arg = str(name).partition(":")
+    if base == "power":
+        try:
+            return "power", float(arg)
+        except ValueError:
+            raise InputError(f"transform: power needs a number, e.g. power:0.5, got {name!r}") from None
+    if base not in ("none", "log", "ln", "log10", "sqrt", "inverse"):
+        raise InputError(f"transform: unknown transform {name!r} (known: none, log, log10, sqrt, inverse, power:L)")
+    return ("log" if base == "ln" else base), None
+
+
+def forward(name: str) -> Callable[[np.ndarray], np.ndarray]:
+    kind, lam = parse_transform(name)
+    return {"none": lambda y: y, "log": np.log, "log10": np.log10, "sqrt": np.sqrt,
+            "inverse": lambda y: 1.0 / y, "power": lambda y: np.power(y, lam)}[kind]
+
+
+def backward(name: str) -> Callable[[np.ndarray], np.ndarray]:
+    kind, lam = parse_transform(name)
+    return {"none": lambda z: z, "log": np.exp, "log10": lambda z: np.power(10.0, z),
+            "sqrt": lambda z: np.square(np.maximum(z, 0.0)), "inverse": lambda z: 1.0 / z,
+            "power": lambda z: np.power(np.maximum(z, 0.0), 1.0 / lam)}[kind]
+
+
+def decreasing(name: str) -> bool:
+    """True when the transform reverses order (so interval ends swap on the way back)."""
+    kind, lam = parse_transform(name)
+    return kind == "inverse" or (kind == "power" and lam < 0)
+
+
+def check_domain(name: str, y: np.ndarray, label: str) -> None:
+    kind, _ = parse_transform(name)
+    if kind == "none":
+        return
+    if kind == "sqrt" and np.any(y < 0):
+        raise InputError(f"{label}: the sqrt transform needs non-negative values (min {y.min():g})")
+    if kind != "sqrt" and np.any(y <= 0):
+        raise InputError(f"{label}: the {name} transform needs positive values (min {y.min():g})")
+
+
+def label(name: str, response: str) -> str:
+    kind, lam = parse_transform(name)
+    if kind == "power":
+        return f"({response})^{lam:g}"
+    return {"none": response, "log": f"ln({response})", "log10": f"log10({response})",
+            "sqrt": f"sqrt({response})", "inverse": f"1/({response})"}[kind]
+
+
+def _boxcox_sse(lam: float, y: np.ndarray, X: np.ndarray, gm: float) -> float:
+    if abs(lam) < 1e-12:
+        z = gm * np.log(y)
+    else:
+        z = (np.power(y, lam) - 1.0) / (lam * gm ** (lam - 1.0))
+    beta, *_ = np.linalg.lstsq(X, z, rcond=None)
+    r = z - X @ beta
+    return float(r @ r)
+
+
+def box_cox(y: np.ndarray, X: np.ndarray, lo: float = -3.0, hi: float = 3.0) -> dict | None:
+    """Best lambda, its 95 % interval and the recommended transform; None unless y > 0.
+
+    Parameters
+    ----------
+    y : array
+        The response, untransformed.
+    X : array
+        The model matrix (n x p).
+    """
+    y = np.asarray(y, dtype=float)
+    n, p = X.shape
+    df = n - p
+    if np.any(y <= 0) or df < 1:
+        return None
+    gm = float(np.exp(np.mean(np.log(y))))
+    grid = np.linspace(lo, hi, 121)
+    sse = np.array([_boxcox_sse(l, y, X, gm) for l in grid])
+    i = int(np.argmin(sse))
+    a, b = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
+    res = optimize.minimize_scalar(_boxcox_sse, bounds=(a, b), args=(y, X, gm), method="bounded",
+                                   options={"xatol": 1e-8})
+    best, smin = float(res.x), float(res.fun)
+    if smin <= 0:
+        return {"lambda": best, "ci": [lo, hi], "recommended": "none", "sse_min": smin}
+    limit = smin * (1.0 + stats.t.ppf(0.975, df) ** 2 / df)
+
+    def excess(l):
+        return _boxcox_sse(l, y, X, gm) - limit
+
+    left = lo if excess(lo) <= 0 else optimize.brentq(excess, lo, best, xtol=1e-10)
+    right = hi if excess(hi) <= 0 else optimize.brentq(excess, best, hi, xtol=1e-10)
+    inside = [s for s in STANDARD if left <= s <= right]
+    if 1.0 in inside or not inside:
+        rec = "none" if 1.0 in inside else _nearest(best)
+    else:
+        rec = STANDARD[min(inside, key=lambda s: abs(s - best))]
+    return {"lambda": best, "ci": [float(left), float(right)], "recommended": rec, "sse_min": smin,
+            "curve": {"lambda": grid.tolist(), "ln_sse": np.log(np.maximum(sse, 1e-300)).tolist(),
+                      "limit": math.log(limit)}}
+
+
+def _nearest(best: float) -> str:
+    return STANDARD[min(STANDARD, key=lambda s: abs(s - best))]

@@ -1,0 +1,103 @@
+"""`rsm-tune analyze` through the real console script."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from rsm_tune.design import Factor, ccd
+from tests.campaign_helpers import toy_campaign
+from tests.conftest import assert_input_error, run_cli
+
+
+@pytest.fixture
+def csv_file(tmp_path):
+    d = ccd([Factor("time", 80, 90), Factor("temp", 170, 180)], alpha="rotatable", center=5)
+    rng = np.random.default_rng(0)
+    xc = d[["time_coded", "temp_coded"]].to_numpy()
+    d["y"] = 80 + 1.0 * xc[:, 0] + 0.5 * xc[:, 1] - 1.4 * xc[:, 0] ** 2 - 1.0 * xc[:, 1] ** 2 + rng.normal(0, .3, len(d))
+    d["y2"] = d["y"] * 2
+    d = d.drop(columns=["time_coded", "temp_coded"])
+    path = tmp_path / "data.csv"
+    d.to_csv(path, index=False)
+    return path
+
+
+def test_analyze_csv_json_shape(csv_file):
+    proc = run_cli("analyze", csv_file, "--factor", "time:80:90", "--factor", "temp:170:180", "--response", "y",
+                   "--reduce", "backward", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)["responses"]["y"]
+    assert out["model"] == "quadratic" and out["transform"] == "none"
+    assert [a["source"] for a in out["anova"]][:1] == ["Model"]
+    assert out["lack_of_fit"]["pure_error_df"] == 4 and out["stationary_point"]["nature"] == "maximum"
+    assert set(out["coefficients_actual"]) >= {"Intercept", "time", "temp", "time^2", "temp^2"}
+    assert out["diagnostics"][0]["run"] == 1 and "ext_studentized" in out["diagnostics"][0]
+
+
+def test_analyze_csv_text_and_coded_columns(csv_file, tmp_path):
+    text = run_cli("analyze", csv_file, "--factor", "time:80:90", "--factor", "temp:170:180", "--response", "y",
+                   "--response", "y2", "--transform", "y2=log")
+    assert text.returncode == 0, text.stderr
+    assert "ANOVA" in text.stdout and "Lack of Fit" in text.stdout and "ln(y2) =" in text.stdout
+    d = pd.read_csv(csv_file)
+    d["a"] = (d.time - 85) / 5
+    d["b"] = (d.temp - 175) / 5
+    coded = tmp_path / "coded.csv"
+    d.to_csv(coded, index=False)
+    a = json.loads(run_cli("analyze", coded, "--factor", "a", "--factor", "b", "--response", "y",
+                           "--format", "json").stdout)["responses"]["y"]
+    b = json.loads(run_cli("analyze", csv_file, "--factor", "time:80:90", "--factor", "temp:170:180",
+                           "--response", "y", "--format", "json").stdout)["responses"]["y"]
+    assert [t["coef"] for t in a["terms"]] == pytest.approx([t["coef"] for t in b["terms"]])
+
+
+def test_analyze_campaign_folder_matches_analysis_json(tmp_path):
+    path = toy_campaign(tmp_path, analysis={"reduce": "backward"})
+    assert run_cli("run", path, "--quiet").returncode == 0
+    stored = json.loads((tmp_path / "out" / "analysis.json").read_text())
+    again = json.loads(run_cli("analyze", tmp_path / "out", "--format", "json").stdout)
+    assert stored["responses"]["out"]["terms"] == again["responses"]["out"]["terms"]
+
+
+def test_failed_runs_are_left_out_with_a_warning(csv_file, tmp_path):
+    d = pd.read_csv(csv_file)
+    d.loc[[2, 5], "y"] = np.nan
+    p = tmp_path / "holes.csv"
+    d.to_csv(p, index=False)
+    proc = run_cli("analyze", p, "--factor", "time:80:90", "--factor", "temp:170:180", "--response", "y")
+    assert proc.returncode == 0 and "warning: y: 2 run(s) with an empty response left out" in proc.stderr
+
+
+def _bad(tmp_path, df, name="bad.csv"):
+    p = tmp_path / name
+    df.to_csv(p, index=False)
+    return p
+
+
+def test_bad_inputs(csv_file, tmp_path):
+    fac = ["--factor", "time:80:90", "--factor", "temp:170:180"]
+    assert_input_error(run_cli("analyze", tmp_path / "none.csv", *fac, "--response", "y"), "none.csv: file not found")
+    assert_input_error(run_cli("analyze", csv_file, *fac, "--response", "zzz"), "data.csv", "no column 'zzz'")
+    d = pd.read_csv(csv_file).astype({"temp": object})
+    d.loc[3, "temp"] = "hot"
+    assert_input_error(run_cli("analyze", _bad(tmp_path, d), *fac, "--response", "y"),
+                       "bad.csv", "column 'temp' row 4: non-numeric value 'hot'")
+    small = pd.read_csv(csv_file).iloc[:5]
+    assert_input_error(run_cli("analyze", _bad(tmp_path, small, "small.csv"), *fac, "--response", "y"),
+                       "small.csv", "needs at least 7")
+    sing = pd.read_csv(csv_file)
+    sing = sing[(sing.time - 85).abs() < 5.01]
+    sing = sing[(sing.temp - 175).abs() < 5.01]
+    sing = pd.concat([sing] * 2)
+    assert_input_error(run_cli("analyze", _bad(tmp_path, sing, "sing.csv"), *fac, "--response", "y"),
+                       "sing.csv", "singular", "aliased terms: temp^2")
+    const = pd.read_csv(csv_file).assign(y=3.0)
+    assert_input_error(run_cli("analyze", _bad(tmp_path, const, "const.csv"), *fac, "--response", "y"),
+                       "const.csv", "constant")
+    neg = pd.read_csv(csv_file).assign(y=lambda x: x.y - 100)
+    assert_input_error(run_cli("analyze", _bad(tmp_path, neg, "neg.csv"), *fac, "--response", "y",
+                               "--transform", "y=log"), "neg.csv", "log transform needs positive values")
+    assert_input_error(run_cli("analyze", csv_file, "--factor", "time:90:80", "--response", "y"), "low >= high")
+    assert_input_error(run_cli("analyze", csv_file, *fac, "--response", "y", "--transform", "y=cube"),
+                       "unknown transform")

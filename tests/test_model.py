@@ -1,0 +1,271 @@
+"""The model against independent computations: numpy least squares, the hat matrix, scipy's F and t."""
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+from rsm_tune.design import Factor, ccd
+from rsm_tune.model import fit
+
+F3 = [Factor("x1", 10, 20), Factor("x2", 0, 1), Factor("x3", -5, 5)]
+
+
+def _design(center=6, alpha="rotatable"):
+    return ccd(F3, alpha=alpha, center=center)
+
+
+def _cols(X):
+    x1, x2, x3 = X.T
+    return np.column_stack([np.ones(len(X)), x1, x2, x3, x1 * x2, x1 * x3, x2 * x3, x1 ** 2, x2 ** 2, x3 ** 2])
+
+
+def _noisy(seed=0, sd=0.4):
+    d = _design()
+    X = d[["x1_coded", "x2_coded", "x3_coded"]].to_numpy()
+    rng = np.random.default_rng(seed)
+    d["y"] = (50 + 3 * X[:, 0] - 2 * X[:, 1] + 0.5 * X[:, 2] + 1.5 * X[:, 0] * X[:, 1] - 2.5 * X[:, 0] ** 2
+              - 1 * X[:, 2] ** 2 + rng.normal(0, sd, len(X)))
+    return d, X
+
+
+def test_coefficients_anova_and_lack_of_fit():
+    d, X = _noisy()
+    m = fit(d, F3, "y")
+    M = _cols(X)
+    y = d["y"].to_numpy()
+    beta, *_ = np.linalg.lstsq(M, y, rcond=None)
+    np.testing.assert_allclose(m.coefficients.coef, beta, rtol=1e-10, atol=1e-12)
+    n, p = M.shape
+    e = y - M @ beta
+    sse = e @ e
+    mse = sse / (n - p)
+    sst = ((y - y.mean()) ** 2).sum()
+    a = m.anova.set_index("source")
+    assert a.loc["Model", "ss"] == pytest.approx(sst - sse, rel=1e-10)
+    assert a.loc["Model", "df"] == 9
+    f_model = (sst - sse) / 9 / mse
+    assert a.loc["Model", "f"] == pytest.approx(f_model, rel=1e-10)
+    assert a.loc["Model", "p"] == pytest.approx(stats.f.sf(f_model, 9, n - p), rel=1e-8)
+    assert a.loc["Residual", "ss"] == pytest.approx(sse, rel=1e-10) and a.loc["Residual", "df"] == 10
+    assert a.loc["Cor Total", "ss"] == pytest.approx(sst) and a.loc["Cor Total", "df"] == 19
+    names = ["Intercept", "x1", "x2", "x3", "x1:x2", "x1:x3", "x2:x3", "x1^2", "x2^2", "x3^2"]
+    for j, t in enumerate(names[1:], start=1):
+        reduced = np.delete(M, j, axis=1)
+        b2, *_ = np.linalg.lstsq(reduced, y, rcond=None)
+        ss_t = ((y - reduced @ b2) ** 2).sum() - sse
+        assert a.loc[t, "ss"] == pytest.approx(ss_t, rel=1e-9)
+        assert a.loc[t, "f"] == pytest.approx(ss_t / mse, rel=1e-9)
+        assert a.loc[t, "p"] == pytest.approx(stats.f.sf(ss_t / mse, 1, n - p), rel=1e-7)
+    # lack of fit from the six centre points
+    yc = y[(np.abs(X) < 1e-12).all(axis=1)]
+    ss_pe = ((yc - yc.mean()) ** 2).sum()
+    f_lof = ((sse - ss_pe) / 5) / (ss_pe / 5)
+    assert m.lack_of_fit["df"] == 5 and m.lack_of_fit["pure_error_df"] == 5
+    assert m.lack_of_fit["f"] == pytest.approx(f_lof, rel=1e-9)
+    assert m.lack_of_fit["p"] == pytest.approx(stats.f.sf(f_lof, 5, 5), rel=1e-8)
+    assert a.loc["Pure Error", "ss"] == pytest.approx(ss_pe, rel=1e-10)
+    assert m.lack_of_fit_note is None
+    # t tests of the coefficients
+    cov = mse * np.linalg.inv(M.T @ M)
+    np.testing.assert_allclose(m.coefficients.std_err, np.sqrt(np.diag(cov)), rtol=1e-9)
+    tcrit = stats.t.ppf(0.975, n - p)
+    np.testing.assert_allclose(m.coefficients.ci_low, beta - tcrit * np.sqrt(np.diag(cov)), rtol=1e-9, atol=1e-12)
+
+
+def test_fit_statistics_and_diagnostics():
+    d, X = _noisy(1)
+    m = fit(d, F3, "y")
+    M = _cols(X)
+    y = d["y"].to_numpy()
+    n, p = M.shape
+    H = M @ np.linalg.inv(M.T @ M) @ M.T
+    h = np.diag(H)
+    yhat = H @ y
+    e = y - yhat
+    mse = e @ e / (n - p)
+    sst = ((y - y.mean()) ** 2).sum()
+    press = np.sum((e / (1 - h)) ** 2)
+    f = m.fit
+    assert f["std_dev"] == pytest.approx(np.sqrt(mse), rel=1e-10)
+    assert f["mean"] == pytest.approx(y.mean())
+    assert f["cv_percent"] == pytest.approx(100 * np.sqrt(mse) / y.mean(), rel=1e-10)
+    assert f["r2"] == pytest.approx(1 - (e @ e) / sst, rel=1e-10)
+    assert f["adj_r2"] == pytest.approx(1 - mse / (sst / (n - 1)), rel=1e-10)
+    assert f["press"] == pytest.approx(press, rel=1e-9)
+    assert f["pred_r2"] == pytest.approx(1 - press / sst, rel=1e-9)
+    assert f["adeq_precision"] == pytest.approx((yhat.max() - yhat.min()) / np.sqrt(p * mse / n), rel=1e-9)
+    r = e / np.sqrt(mse * (1 - h))
+    t = r * np.sqrt((n - p - 1) / (n - p - r ** 2))
+    dg = m.diagnostics
+    np.testing.assert_allclose(dg.leverage, h, rtol=1e-9)
+    np.testing.assert_allclose(dg.residual, e, atol=1e-9)
+    np.testing.assert_allclose(dg.int_studentized, r, rtol=1e-8)
+    np.testing.assert_allclose(dg.ext_studentized, t, rtol=1e-8)
+    np.testing.assert_allclose(dg.cooks_d, r ** 2 * h / (p * (1 - h)), rtol=1e-8)
+    np.testing.assert_allclose(dg.dffits, t * np.sqrt(h / (1 - h)), rtol=1e-8)
+    # VIF: 1 / (1 - R^2) of each column regressed on the others
+    for j in range(1, p):
+        others = np.delete(M, j, axis=1)
+        b, *_ = np.linalg.lstsq(others, M[:, j], rcond=None)
+        res = M[:, j] - others @ b
+        r2 = 1 - res @ res / ((M[:, j] - M[:, j].mean()) ** 2).sum()
+        assert m.coefficients.vif[j] == pytest.approx(1 / (1 - r2), rel=1e-8)
+
+
+def test_predictions_with_confidence_and_prediction_intervals():
+    d, X = _noisy(2)
+    m = fit(d, F3, "y")
+    M = _cols(X)
+    y = d["y"].to_numpy()
+    n, p = M.shape
+    XtXi = np.linalg.inv(M.T @ M)
+    beta = XtXi @ M.T @ y
+    mse = ((y - M @ beta) ** 2).sum() / (n - p)
+    x0c = np.array([[0.3, -0.7, 0.9]])
+    x0 = np.array([[F3[j].decode(x0c[0, j]) for j in range(3)]])
+    m0 = _cols(x0c)[0]
+    h0 = m0 @ XtXi @ m0
+    t = stats.t.ppf(0.975, n - p)
+    out = m.predict(x0)
+    assert out["mean"][0] == pytest.approx(m0 @ beta)
+    np.testing.assert_allclose(out["ci"][0], [m0 @ beta - t * np.sqrt(mse * h0), m0 @ beta + t * np.sqrt(mse * h0)])
+    np.testing.assert_allclose(out["pi"][0], [m0 @ beta - t * np.sqrt(mse * (1 + h0)),
+                                              m0 @ beta + t * np.sqrt(mse * (1 + h0))])
+    mean3 = m.predict(x0c, coded=True, m=3)
+    np.testing.assert_allclose(mean3["pi"][0, 1] - mean3["mean"][0], t * np.sqrt(mse * (1 / 3 + h0)))
+
+
+def _exact_with_orthogonal_noise(truth, seed=3):
+    """y = truth + noise that lies in the full quadratic model's residual space."""
+    d = _design()
+    X = d[["x1_coded", "x2_coded", "x3_coded"]].to_numpy()
+    M = _cols(X)
+    z = np.random.default_rng(seed).normal(0, 0.3, len(X))
+    e = z - M @ np.linalg.lstsq(M, z, rcond=None)[0]
+    d["y"] = truth(X) + e
+    return d
+
+
+@pytest.mark.parametrize("hierarchy,expected", [
+    (True, ["Intercept", "x1", "x2", "x2^2"]), (False, ["Intercept", "x1", "x2^2"])])
+def test_backward_elimination_removes_exactly_the_null_terms(hierarchy, expected):
+    d = _exact_with_orthogonal_noise(lambda X: 5 + 2 * X[:, 0] + 3 * X[:, 1] ** 2)
+    m = fit(d, F3, "y", reduce="backward", hierarchy=hierarchy)
+    assert list(m.terms) == expected
+    assert {s["action"] for s in m.reduction_steps} == {"remove"}
+    assert all(s["p"] == pytest.approx(1.0, abs=1e-6) for s in m.reduction_steps)
+    assert set(m.removed_terms) == set(m.coefficients.term).symmetric_difference(
+        {"Intercept", "x1", "x2", "x3", "x1:x2", "x1:x3", "x2:x3", "x1^2", "x2^2", "x3^2"})
+    # the ANOVA follows the reduced model
+    assert list(m.anova.source[1:len(expected)]) == expected[1:]
+
+
+def test_forward_and_stepwise_find_the_true_terms():
+    d = _exact_with_orthogonal_noise(lambda X: 5 + 2 * X[:, 0] + 3 * X[:, 1] ** 2 - 1.5 * X[:, 0] * X[:, 2])
+    fw = fit(d, F3, "y", reduce="forward", hierarchy=False)
+    assert set(fw.terms) == {"Intercept", "x1", "x2^2", "x1:x3"}
+    assert [s["action"] for s in fw.reduction_steps] == ["add"] * 3
+    sw = fit(d, F3, "y", reduce="stepwise", hierarchy=True)
+    # with hierarchy x1:x3 needs x3 first, whose own effect is exactly zero: it is never offered
+    assert "x1" in sw.terms and "x3" not in sw.terms
+
+
+def test_coded_and_actual_equations_agree():
+    d, X = _noisy(4)
+    m = fit(d, F3, "y", reduce="backward")
+    rng = np.random.default_rng(9)
+    pts = np.column_stack([rng.uniform(f.low - 2, f.high + 2, 25) for f in F3])
+    names = [f.name for f in F3]
+    from rsm_tune.terms import parse_term
+    actual = np.zeros(len(pts))
+    for term, c in m.coefficients_actual.items():
+        e = parse_term(term, names)
+        actual += c * np.prod(pts ** np.array(e), axis=1)
+    np.testing.assert_allclose(actual, m.predict(pts)["mean"], rtol=1e-9, atol=1e-8)
+    assert m.equation_actual.startswith("y = ") and m.equation_coded.startswith("y = ")
+
+
+@pytest.mark.parametrize("sign,nature", [(-1, "maximum"), (1, "minimum")])
+def test_canonical_analysis_max_min(sign, nature):
+    d = _exact_with_orthogonal_noise(lambda X: 10 + sign * ((X[:, 0] - 0.3) ** 2 + 2 * (X[:, 1] + 0.2) ** 2
+                                                            + 0.5 * X[:, 2] ** 2))
+    m = fit(d, F3, "y")
+    sp = m.stationary_point
+    assert sp["nature"] == nature and sp["inside_region"] is True
+    np.testing.assert_allclose(list(sp["coded"].values()), [0.3, -0.2, 0.0], atol=1e-9)
+    assert sp["actual"]["x1"] == pytest.approx(15 + 0.3 * 5)
+    assert sp["predicted"] == pytest.approx(10.0)
+    np.testing.assert_allclose(sorted(sp["eigenvalues"]), sorted(sign * np.array([1.0, 2.0, 0.5])), atol=1e-9)
+
+
+def test_canonical_analysis_saddle_outside():
+    d = _exact_with_orthogonal_noise(lambda X: (X[:, 0] - 3) ** 2 - X[:, 1] ** 2 + 0.5 * X[:, 2] ** 2)
+    sp = fit(d, F3, "y").stationary_point
+    assert sp["nature"] == "saddle" and sp["inside_region"] is False
+    assert sp["coded"]["x1"] == pytest.approx(3.0)
+
+
+def test_zero_pure_error_is_not_divided_by():
+    d = _design()
+    X = d[["x1_coded", "x2_coded", "x3_coded"]].to_numpy()
+    d["y"] = 1 + X[:, 0] + X[:, 0] ** 3  # deterministic, with a cubic term the model misses
+    m = fit(d, F3, "y")
+    assert m.lack_of_fit is None and "pure error is zero" in m.lack_of_fit_note
+    d2 = ccd(F3, alpha="rotatable", center=1)
+    X2 = d2[["x1_coded", "x2_coded", "x3_coded"]].to_numpy()
+    d2["y"] = X2[:, 0] + np.random.default_rng(0).normal(0, 1, len(X2))
+    m2 = fit(d2, F3, "y")
+    assert m2.lack_of_fit is None and "no design point is replicated" in m2.lack_of_fit_note
+
+
+def test_blocks_enter_the_anova_but_are_not_tested():
+    d, X = _noisy(5)
+    d["day"] = ["a"] * 10 + ["b"] * 10
+    d.loc[d.day == "b", "y"] += 4.0
+    m = fit(d, F3, "y", block="day")
+    a = m.anova.set_index("source")
+    assert a.loc["Block", "df"] == 1 and pd.isna(a.loc["Block", "f"])
+    assert a.loc["Block", "ss"] + a.loc["Model", "ss"] + a.loc["Residual", "ss"] == pytest.approx(a.loc["Cor Total", "ss"])
+    M = np.column_stack([_cols(X), np.where(d.day == "a", 1.0, -1.0)])
+    y = d.y.to_numpy()
+    sse = ((y - M @ np.linalg.lstsq(M, y, rcond=None)[0]) ** 2).sum()
+    assert a.loc["Residual", "ss"] == pytest.approx(sse, rel=1e-10) and a.loc["Residual", "df"] == 20 - 11
+
+
+def test_box_cox_on_a_log_normal_response():
+    d = _design()
+    X = d[["x1_coded", "x2_coded", "x3_coded"]].to_numpy()
+    rng = np.random.default_rng(6)
+    d["y"] = np.exp(2 + 0.8 * X[:, 0] + 0.5 * X[:, 1] + rng.normal(0, 0.05, len(X)))
+    bc = fit(d, F3, "y", model="linear").box_cox
+    lo, hi = bc["ci"]
+    assert lo <= 0 <= hi and not lo <= 1 <= hi
+    assert bc["recommended"] == "log"
+    M = np.column_stack([np.ones(len(X)), X])
+    y = d.y.to_numpy()
+    gm = np.exp(np.log(y).mean())
+
+    def sse(l):
+        z = gm * np.log(y) if l == 0 else (y ** l - 1) / (l * gm ** (l - 1))
+        return ((z - M @ np.linalg.lstsq(M, z, rcond=None)[0]) ** 2).sum()
+    assert sse(bc["lambda"]) <= min(sse(bc["lambda"] - 0.01), sse(bc["lambda"] + 0.01))
+    limit = sse(bc["lambda"]) * (1 + stats.t.ppf(0.975, 20 - 4) ** 2 / 16)
+    assert sse(lo) == pytest.approx(limit, rel=1e-6) and sse(hi) == pytest.approx(limit, rel=1e-6)
+    logged = fit(d, F3, "y", model="linear", transform="log")
+    assert logged.coefficients.coef[1] == pytest.approx(0.8, abs=0.05)
+    pred = logged.predict(np.array([[15.0, 0.5, 0.0]]))
+    assert pred["mean"][0] == pytest.approx(np.exp(logged.coefficients.coef[0]), rel=1e-9)
+    assert pred["ci"][0, 0] < pred["mean"][0] < pred["ci"][0, 1]
+    assert fit(d.assign(y=-d.y), F3, "y", model="linear").box_cox is None
+
+
+def test_flags_for_weak_models():
+    d = _design()
+    d["y"] = np.random.default_rng(7).normal(0, 1, len(d))
+    m = fit(d, F3, "y")
+    assert any("adeq_precision" in f for f in m.flags) or any("pred_r2" in f for f in m.flags)
+    js = m.to_dict()
+    assert set(js) >= {"model", "transform", "terms", "removed_terms", "reduction_steps", "anova", "lack_of_fit",
+                       "lack_of_fit_note", "fit", "flags", "equation_coded", "equation_actual",
+                       "coefficients_actual", "stationary_point", "box_cox", "diagnostics"}
+    assert set(js["fit"]) == {"std_dev", "mean", "cv_percent", "r2", "adj_r2", "pred_r2", "press", "adeq_precision"}
