@@ -59,3 +59,7 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
     out["path_length"] = out["length_m"]
     out["runtime"] = out["runtime_s"]
     return out
+
+
+#: The planner parameters among evaluate's inputs: rsm-tune writes these into tuned.yaml.
+evaluate.parameter_names = frozenset(PARAMS)

@@ -114,8 +114,27 @@ def _transforms(items) -> dict:
     return _assignments(items, "--transform")
 
 
+def _analyze_csv(args, target: Path):
+    import pandas as pd
+
+    from .analysis import analyze_frame, parse_factor_option
+    if not target.exists():
+        raise InputError(f"{target}: file not found")
+    try:
+        df = pd.read_csv(target)
+    except Exception as exc:  # noqa: BLE001 - any unreadable CSV is bad input
+        raise InputError(f"{target}: not a readable CSV ({exc})") from None
+    if not args.factor or not args.response:
+        raise InputError(f"{target}: give --factor and --response for a CSV file")
+    return analyze_frame(df, [parse_factor_option(f) for f in args.factor], args.response,
+                         model=args.model or "quadratic", reduce=args.reduce or "none",
+                         alpha=args.alpha or 0.05, alpha_in=args.alpha_in, alpha_out=args.alpha_out,
+                         hierarchy=not args.no_hierarchy, transforms=_transforms(args.transform),
+                         block=args.block, source=str(target))
+
+
 def cmd_analyze(args) -> int:
-    from .analysis import analyze_campaign, analyze_frame, parse_factor_option
+    from .analysis import analyze_campaign
 
     target = Path(args.data)
     if target.is_dir():
@@ -132,26 +151,74 @@ def cmd_analyze(args) -> int:
                                   hierarchy=False if args.no_hierarchy else None,
                                   transforms=_transforms(args.transform) or None)
     else:
-        import pandas as pd
-        if not target.exists():
-            raise InputError(f"{target}: file not found")
-        try:
-            df = pd.read_csv(target)
-        except Exception as exc:  # noqa: BLE001 - any unreadable CSV is bad input
-            raise InputError(f"{target}: not a readable CSV ({exc})") from None
-        if not args.factor or not args.response:
-            raise InputError(f"{target}: give --factor and --response for a CSV file")
-        result = analyze_frame(df, [parse_factor_option(f) for f in args.factor], args.response,
-                               model=args.model or "quadratic", reduce=args.reduce or "none",
-                               alpha=args.alpha or 0.05, alpha_in=args.alpha_in, alpha_out=args.alpha_out,
-                               hierarchy=not args.no_hierarchy, transforms=_transforms(args.transform),
-                               block=args.block, source=str(target))
+        result = _analyze_csv(args, target)
     for w in result.warnings:
         print(f"warning: {w}", file=sys.stderr)
     if args.format == "json":
         print(json.dumps(result.to_dict(), indent=1))
     else:
         print(result.summary())
+    return 0
+
+
+def _int_assignments(items, option) -> dict:
+    out = {}
+    for k, v in _assignments(items, option).items():
+        try:
+            out[k] = int(v)
+        except ValueError:
+            raise InputError(f"{option} {k}: expected a whole number from 1 to 5, got {v!r}") from None
+        if not 1 <= out[k] <= 5:
+            raise InputError(f"{option} {k}: importance must be from 1 to 5, got {out[k]}")
+    return out
+
+
+def cmd_optimize(args) -> int:
+    from .optimize import Goal, optimize
+    from .confirm import parse_goal
+
+    goals = _assignments(args.goal, "--goal")
+    importance = _int_assignments(args.importance, "--importance")
+    target = Path(args.data)
+    if target.is_dir():
+        from .workflow import optimize_folder
+        result = optimize_folder(target, goals=goals, importance=importance, starts=args.starts, seed=args.seed,
+                                 scenarios=args.scenarios, model=args.model, reduce=args.reduce, alpha=args.alpha,
+                                 hierarchy=False if args.no_hierarchy else None,
+                                 transforms=_transforms(args.transform) or None)
+    else:
+        analysis = _analyze_csv(args, target)
+        if not goals:
+            raise InputError("--goal: give at least one goal, e.g. --goal y=max")
+        unknown = [k for k in list(goals) + list(importance) if k not in analysis.fits]
+        if unknown:
+            raise InputError(f"--goal: no model for response '{unknown[0]}' (responses: {', '.join(analysis.fits)})")
+        gl = [Goal(k, importance=importance.get(k, 3), **parse_goal(v, k)) for k, v in goals.items()]
+        result = optimize(analysis.fits, gl, starts=args.starts if args.starts is not None else 20,
+                          seed=args.seed or 0)
+    if args.format == "json":
+        print(json.dumps(result.to_dict(), indent=1))
+    else:
+        print(result.summary())
+    return 0
+
+
+def cmd_confirm(args) -> int:
+    from .workflow import confirm_folder
+
+    if not Path(args.folder).is_dir():
+        raise InputError(f"{args.folder}: not a campaign output folder")
+    result = confirm_folder(args.folder, runs=args.runs, executor=args.executor, workers=args.workers,
+                            address=args.address, quiet=args.quiet)
+    if args.format == "json":
+        print(json.dumps(result, indent=1))
+    else:
+        for name, r in result["responses"].items():
+            if r["observed_mean"] is None:
+                print(f"{name}: FAIL (no ok confirmation run)")
+                continue
+            print(f"{name}: observed mean {r['observed_mean']:.6g} over {r['n']} run(s); predicted {r['predicted']:.6g}, "
+                  f"95% PI for the mean [{r['pi'][0]:.6g}, {r['pi'][1]:.6g}]: {'pass' if r['pass'] else 'FAIL'}")
     return 0
 
 
@@ -208,6 +275,26 @@ def build_parser() -> argparse.ArgumentParser:
     _analysis_options(sp)
     sp.add_argument("--format", choices=["text", "json"], default="text")
     sp.set_defaults(func=cmd_analyze)
+
+    sp = sub.add_parser("optimize", help="desirability optimisation of the fitted models")
+    sp.add_argument("data", help="a campaign output folder or DATA.csv")
+    _analysis_options(sp)
+    sp.add_argument("--goal", action="append", metavar="NAME=GOAL", help="min, max, target:V or range:LO:HI")
+    sp.add_argument("--importance", action="append", metavar="NAME=1..5")
+    sp.add_argument("--starts", type=int, help="random starts besides the design points (default 20)")
+    sp.add_argument("--seed", type=int)
+    sp.add_argument("--format", choices=["text", "json"], default="text")
+    sp.set_defaults(func=cmd_optimize)
+
+    sp = sub.add_parser("confirm", help="confirmation runs at a campaign's optimum")
+    sp.add_argument("folder", help="a campaign output folder")
+    sp.add_argument("--runs", type=int, help="number of confirmation runs (default: the campaign's, or 3)")
+    sp.add_argument("--executor", choices=["serial", "process", "dask"])
+    sp.add_argument("--workers", type=int)
+    sp.add_argument("--address")
+    sp.add_argument("--quiet", action="store_true")
+    sp.add_argument("--format", choices=["text", "json"], default="text")
+    sp.set_defaults(func=cmd_confirm)
 
     for extra in _EXTRA_COMMANDS:
         extra(sub)

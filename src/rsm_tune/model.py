@@ -46,7 +46,11 @@ from .transforms import backward, box_cox, check_domain, decreasing, forward, la
 
 @dataclass(frozen=True)
 class ModelFit:
-    """A fitted response-surface model with its ANOVA, statistics, equations and diagnostics."""
+    """A fitted response-surface model with its ANOVA, statistics, equations and diagnostics.
+
+    ``coded_runs`` holds the coded factor settings of the runs fitted and
+    ``observed`` their responses in the original units.
+    """
 
     response: str
     model: str
@@ -73,6 +77,8 @@ class ModelFit:
     _beta: np.ndarray = field(default=None, repr=False)
     _xtx_inv: np.ndarray = field(default=None, repr=False)
     _nblock: int = 0
+    coded_runs: np.ndarray = field(default=None, repr=False)
+    observed: np.ndarray = field(default=None, repr=False)
 
     @property
     def names(self) -> list[str]:
@@ -386,4 +392,5 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
         equation_coded=equation(coded, lhs), equation_actual=equation(actual, lhs), coefficients_actual=actual,
         stationary_point=None if model == "cubic" else canonical(coded, factors, region_radius, backward(transform)),
         box_cox=box_cox(y_raw, X), diagnostics=diag, warnings=tuple(warnings), alpha=alpha,
-        _X=X, _beta=beta, _xtx_inv=np.linalg.inv(X.T @ X), _nblock=B.shape[1])
+        _X=X, _beta=beta, _xtx_inv=np.linalg.inv(X.T @ X), _nblock=B.shape[1], coded_runs=X_coded,
+        observed=y_raw)

@@ -166,10 +166,115 @@ def analysis_step(ctx) -> str:
     return "analysis.json: " + "; ".join(parts)
 
 
+def _has_goals(c) -> bool:
+    return any(r.goal != "none" for r in c.responses) or bool(c.spec.optimize and c.spec.optimize.goals)
+
+
+def optimize_step(ctx) -> str | None:
+    """Optimise the fitted models; write DIR/optimum.json and DIR/tuned.yaml."""
+    from .confirm import optimize_campaign, write_tuned
+
+    c = ctx["campaign"]
+    if not _has_goals(c) or "analysis" not in ctx:
+        return None
+    opt = optimize_campaign(c, ctx["analysis"].fits)
+    ctx["optimum"] = opt
+    write_json(ctx["out"] / "optimum.json", opt.to_dict())
+    write_tuned(ctx["out"] / "tuned.yaml", c, opt)
+    fx = ", ".join(f"{k} = {v:.4g}" for k, v in opt.best.factors_actual.items())
+    return f"optimum.json, tuned.yaml: D = {opt.best.desirability['overall']:.4f} at {fx}"
+
+
+def confirm_step(ctx, runs: int | None = None) -> str | None:
+    """Run the campaign's confirmation runs at the best solution; write DIR/confirmation.json."""
+    from .confirm import confirm, write_tuned
+
+    c = ctx["campaign"]
+    n = runs or (c.spec.confirm.runs if c.spec.confirm else None)
+    if not n or "optimum" not in ctx:
+        return None
+    kind, workers, addr = ctx["executor"]
+    ex = make_executor(kind, workers, addr)
+    try:
+        result = confirm(c, ctx["store"], ctx["analysis"].fits, ctx["optimum"].best.factors_actual, n, ex,
+                         quiet=ctx.get("quiet", True))
+    finally:
+        ex.shutdown()
+    ctx["confirmation"] = result
+    write_json(ctx["out"] / "confirmation.json", result)
+    write_tuned(ctx["out"] / "tuned.yaml", c, ctx["optimum"], result)
+    parts = [f"{k} {'pass' if v['pass'] else 'FAIL'}" for k, v in result["responses"].items()]
+    return f"confirmation.json: {n} run(s): " + ", ".join(parts)
+
+
 #: Steps after the runs, in order: each ``step(ctx) -> note or None``; ctx holds campaign, store, out,
 #: executor, quiet, and what earlier steps added (analysis, optimum, ...).
-ANALYSIS_STEPS: list = [analysis_step]
+ANALYSIS_STEPS: list = [analysis_step, optimize_step, confirm_step]
 
 
 def write_json(path: Path, data) -> None:
     path.write_text(json.dumps(data, indent=1, default=float) + "\n")
+
+
+def _folder_context(folder, lock: bool = False, **analysis_over) -> dict:
+    from .analysis import analyze_campaign
+
+    folder = Path(folder)
+    c = load_stored_campaign(folder)
+    store = Store(folder)
+    if lock:
+        try:
+            store.lock()
+        except Exception:
+            store.close()
+            raise
+    try:
+        analysis = analyze_campaign(c, store.frame(), **analysis_over)
+    except Exception:
+        store.close()
+        raise
+    return {"campaign": c, "store": store, "out": folder, "analysis": analysis,
+            "executor": executor_settings(c), "quiet": True}
+
+
+def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None, scenarios="mean",
+                    **analysis_over):
+    """Re-fit a campaign folder's models, optimise them, write optimum.json and tuned.yaml."""
+    from .confirm import optimize_campaign, write_tuned
+
+    ctx = _folder_context(folder, scenarios=scenarios, **analysis_over)
+    try:
+        c = ctx["campaign"]
+        opt = optimize_campaign(c, ctx["analysis"].fits, goals, importance, starts, seed)
+        write_json(ctx["out"] / "optimum.json", opt.to_dict())
+        write_tuned(ctx["out"] / "tuned.yaml", c, opt)
+        return opt
+    finally:
+        ctx["store"].close()
+
+
+def confirm_folder(folder, runs=None, executor=None, workers=None, address=None, quiet=False) -> dict:
+    """Confirmation runs at a campaign folder's best solution (from optimum.json when present)."""
+    from .confirm import optimize_campaign
+    from .optimize import Optimum, Solution
+
+    ctx = _folder_context(folder, lock=True)
+    try:
+        c = ctx["campaign"]
+        ctx["executor"] = executor_settings(c, executor, workers, address)
+        ctx["quiet"] = quiet
+        saved = Path(folder) / "optimum.json"
+        if saved.exists():
+            data = json.loads(saved.read_text())
+            opt = optimize_campaign(c, ctx["analysis"].fits)
+            sol = data["solutions"][0]
+            opt = Optimum(opt.goals, [Solution(1, sol["factors_actual"], sol["factors_coded"], sol["predicted"],
+                                               sol["desirability"])] + opt.solutions[1:], opt.region)
+        else:
+            opt = optimize_campaign(c, ctx["analysis"].fits)
+        ctx["optimum"] = opt
+        n = runs or (c.spec.confirm.runs if c.spec.confirm else 3)
+        confirm_step(ctx, n)
+        return ctx["confirmation"]
+    finally:
+        ctx["store"].close()

@@ -1,0 +1,97 @@
+"""Confirmation runs, tuned parameters and `rsm-tune optimize` / `confirm` through the CLI."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+import planner
+from tests.campaign_helpers import toy_campaign
+from tests.conftest import EXPERIMENTS, assert_input_error, run_cli, small_workshop
+
+
+def test_confirmation_passes_then_fails_on_a_shifted_target(tmp_path):
+    path = toy_campaign(tmp_path, confirm={"runs": 3}, fixed={"shift": 0.0})
+    proc = run_cli("run", path, "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    out = tmp_path / "out"
+    conf = json.loads((out / "confirmation.json").read_text())
+    assert conf["passed"] and conf["responses"]["out"]["n"] == 3
+    tuned = yaml.safe_load((out / "tuned.yaml").read_text())
+    assert set(tuned["params"]) == {"x", "y", "shift"}  # numeric fixed values travel along
+    assert tuned["provenance"]["confirmation"]["passed"] is True
+    opt = json.loads((out / "optimum.json").read_text())
+    best = opt["solutions"][0]
+    # the toy's true maximum: d/dx = -2(x - .5) + .5y = 0, d/dy = -4(y + .25) + .5x = 0
+    A = np.array([[-2, 0.5], [0.5, -4]])
+    xs = np.linalg.solve(A, [-1, 1])
+    assert best["factors_actual"]["x"] == pytest.approx(xs[0], abs=1e-3)
+    assert best["factors_actual"]["y"] == pytest.approx(xs[1], abs=1e-3)
+    # the target drifts: confirmation runs now see +0.5
+    src = (tmp_path / "toy_targets.py").read_text().replace('p.get("shift", 0.0)', 'p.get("shift", 0.0) + 0.5')
+    (tmp_path / "toy_targets.py").write_text(src)
+    proc = run_cli("confirm", out, "--runs", "2", "--format", "json", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    res = json.loads(proc.stdout)
+    r = res["responses"]["out"]
+    assert res["passed"] is False and r["pass"] is False
+    assert r["observed_mean"] == pytest.approx(r["predicted"] + 0.5)
+    assert yaml.safe_load((out / "tuned.yaml").read_text())["provenance"]["confirmation"]["passed"] is False
+
+
+def test_optimize_folder_and_csv(tmp_path):
+    path = toy_campaign(tmp_path)
+    assert run_cli("run", path, "--quiet").returncode == 0
+    out = tmp_path / "out"
+    proc = run_cli("optimize", out, "--goal", "out=min", "--format", "json", "--seed", "3")
+    assert proc.returncode == 0, proc.stderr
+    js = json.loads(proc.stdout)
+    assert js["goals"]["out"]["goal"] == "minimize"
+    assert json.loads((out / "optimum.json").read_text())["solutions"] == js["solutions"]
+    assert js["solutions"][0]["predicted"]["out"]["mean"] <= js["solutions"][-1]["predicted"]["out"]["mean"]
+    pd.read_csv(out / "runs.csv").to_csv(tmp_path / "data.csv", index=False)
+    text = run_cli("optimize", tmp_path / "data.csv", "--factor", "x:-1:1", "--factor", "y:-1:1",
+                   "--response", "out", "--goal", "out=target:9.5", "--importance", "out=5")
+    assert text.returncode == 0, text.stderr
+    assert text.stdout.startswith("Goals: out target (importance 5)") and "#1: D = 1.0000" in text.stdout
+
+
+def test_optimize_bad_input(tmp_path):
+    path = toy_campaign(tmp_path)
+    assert run_cli("run", path, "--quiet").returncode == 0
+    out = tmp_path / "out"
+    assert_input_error(run_cli("optimize", out, "--goal", "zz=min"), "unknown response 'zz'")
+    assert_input_error(run_cli("optimize", out, "--goal", "out=sideways"), "--goal out")
+    assert_input_error(run_cli("optimize", out, "--importance", "out=9"), "importance must be from 1 to 5")
+    assert_input_error(run_cli("optimize", out, "--goal", "out=range:100:200"),
+                       "D is 0 everywhere", "'out'", "cannot be satisfied")
+    pd.read_csv(out / "runs.csv").to_csv(tmp_path / "data.csv", index=False)
+    assert_input_error(run_cli("optimize", tmp_path / "data.csv", "--factor", "x:-1:1", "--factor", "y:-1:1",
+                               "--response", "out", "--goal", "other=min"), "no model for response 'other'")
+    bad = toy_campaign(tmp_path, "w.yaml", responses=[{"name": "out", "goal": "minimize", "weight": 20}])
+    assert_input_error(run_cli("run", bad), "w.yaml", "responses[0].weight")
+    tgt = toy_campaign(tmp_path, "t.yaml", output="o2",
+                       responses=[{"name": "out", "goal": "target", "target": 50, "lower": 0, "upper": 10}])
+    assert_input_error(run_cli("run", tgt, "--quiet"), "target 50 lies outside its limits")
+
+
+def test_planner_campaign_tuned_file_goes_into_plan(tmp_path):
+    ws = tmp_path / "shop.yaml"
+    ws.write_text(yaml.safe_dump(small_workshop()))
+    spec = {"name": "mini", "target": "planner.adapter:evaluate",
+            "fixed": {"workshop": "shop.yaml", "method": "apfa", "timing_repeats": 1, "w1": 0.4},
+            "factors": [{"name": "k_att", "low": 10, "high": 50}, {"name": "step", "low": 0.3, "high": 1.0}],
+            "design": {"type": "ccd", "alpha": "face", "center": 3, "seed": 1},
+            "responses": [{"name": "path_length", "goal": "minimize"}, {"name": "expanded_nodes"}],
+            "output": "out"}
+    (tmp_path / "mini.yaml").write_text(yaml.safe_dump(spec))
+    proc = run_cli("run", tmp_path / "mini.yaml", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    tuned = yaml.safe_load((tmp_path / "out" / "tuned.yaml").read_text())
+    assert set(tuned["params"]) == {"k_att", "step", "w1"}  # the planner's own parameter names only
+    assert planner.load_params(tmp_path / "out" / "tuned.yaml") == tuned["params"]
+    plan = run_cli("plan", ws, "--params", tmp_path / "out" / "tuned.yaml", "--format", "json")
+    assert plan.returncode == 0, plan.stderr
+    got = json.loads(plan.stdout)["params"]
+    assert got["k_att"] == pytest.approx(tuned["params"]["k_att"]) and got["step"] == pytest.approx(tuned["params"]["step"])
