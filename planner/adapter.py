@@ -61,5 +61,38 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
     return out
 
 
+def random_scenarios(fixed: dict[str, Any], count: int, seed: int) -> list[dict]:
+    """Draw ``count`` free start/goal pairs in ``fixed["workshop"]`` that A* can connect.
+
+    Points are cell centres of the free space (seeded uniform draws); a pair
+    is kept when its ends lie at least a third of the workshop's diagonal
+    apart and A* finds a path between them.
+    """
+    import numpy as np
+
+    from .workshop import grid, load_workshop
+
+    ws = load_workshop(fixed["workshop"])
+    g = grid(ws, fixed.get("resolution"))
+    cells = np.argwhere(g.free.astype(bool))
+    rng = np.random.default_rng(seed)
+    diag = float(np.linalg.norm(np.subtract(ws.bounds_max, ws.bounds_min)))
+    out: list[dict] = []
+    for _ in range(200 * count):
+        if len(out) == count:
+            break
+        a, b = g.centre(cells[rng.integers(len(cells))]), g.centre(cells[rng.integers(len(cells))])
+        if np.linalg.norm(a - b) < diag / 3:
+            continue
+        a, b = np.round(a, 3), np.round(b, 3)
+        try:
+            ok = plan(ws, start=a, goal=b, method="astar", resolution=fixed.get("resolution")).ok
+        except Exception:  # noqa: BLE001 - a point that rounding moved out of free space
+            ok = False
+        if ok:
+            out.append({"name": f"random-{len(out) + 1}", "start": a.tolist(), "goal": b.tolist()})
+    return out
+
+
 #: The planner parameters among evaluate's inputs: rsm-tune writes these into tuned.yaml.
 evaluate.parameter_names = frozenset(PARAMS)

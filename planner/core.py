@@ -139,6 +139,7 @@ def plan(workshop: Workshop | str | Path, start=None, goal=None, method: str = "
     if method == "apfa":
         g.density(p["sense_radius"])  # built with the map, not timed
     _warm_up(method)
+    g.workspace(padded=method == "astar")  # built with the map, not timed
     t0 = time.perf_counter()
     path, status, expanded = METHODS[method](g, s, t, p)
     runtime = time.perf_counter() - t0

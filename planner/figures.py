@@ -117,27 +117,42 @@ def altitude_figure(ws: Workshop, paths: dict):
     return fig
 
 
-def comparison(workshop_path: str, arms: dict, out_dir: str) -> list[str]:
-    """The comparison hook: write the 3D, per-arm, attitude and altitude figures.
+def comparison(study: dict, out_dir: str) -> list[str]:
+    """The comparison hook (``figures: planner.figures:comparison`` in a comparison file).
+
+    Plans every arm once on the study's first scenario and writes the paper's
+    Figures 9 to 15: all paths in 3D, each arm's path alone, yaw and pitch
+    along the path, and the altitude profile.
 
     Parameters
     ----------
-    workshop_path : str
-        The workshop file.
-    arms : dict
-        Arm name -> N x 3 path (lists are fine) of one representative run.
+    study : dict
+        ``fixed`` (with ``workshop``), ``arms`` (name and params, ``method``
+        among them) and ``scenarios`` (name, start, goal).
     out_dir : str
         Where to write the PNG files.
 
     Returns
     -------
     list of str
-        The files written, in the order they should be shown.
+        The files written, in the order to show them.
     """
-    ws = load_workshop(workshop_path)
+    from .adapter import RUN_KEYS
+    from .core import plan
+    from .params import PARAMS
+
+    ws = load_workshop(study["fixed"]["workshop"])
+    sc = study["scenarios"][0] if study.get("scenarios") else {}
+    paths = {}
+    for arm in study["arms"]:
+        p = {**study["fixed"], **{k: v for k, v in sc.items() if k != "name"}, **arm["params"]}
+        r = plan(ws, start=p.get("start"), goal=p.get("goal"), method=p.get("method", "apfa"),
+                 params={k: v for k, v in p.items() if k in PARAMS and k not in RUN_KEYS},
+                 resolution=p.get("resolution"))
+        if r.ok:
+            paths[arm["name"]] = r.path
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    paths = {k: np.asarray(v, float) for k, v in arms.items() if v is not None and len(v) > 1}
     written = []
 
     def save(fig, name):
@@ -145,10 +160,11 @@ def comparison(workshop_path: str, arms: dict, out_dir: str) -> list[str]:
         plt.close(fig)
         written.append(str(out / name))
 
-    save(paths_figure(ws, paths, "All planners"), "paths_3d.png")
+    suffix = f" ({sc['name']})" if sc.get("name") else ""
+    save(paths_figure(ws, paths, "All planners" + suffix), "paths_3d.png")
     for i, (label, p) in enumerate(paths.items()):
         slug = "".join(ch if ch.isalnum() else "_" for ch in label).strip("_") or f"arm{i}"
-        save(paths_figure(ws, {label: p}, label), f"path_{i}_{slug}.png")
+        save(paths_figure(ws, {label: p}, label + suffix), f"path_{i}_{slug}.png")
     save(attitude_figure(paths), "attitude.png")
     save(altitude_figure(ws, paths), "altitude.png")
     return written

@@ -61,3 +61,11 @@ def trivial(p):
 
 
 not_callable = 5
+
+
+ARM_LEVEL = {"fast": 1.0, "slow": 3.0, "mid": 2.0}
+
+
+def arm_metric(p):
+    """Deterministic per arm and scenario: the study's zero-variance case."""
+    return {"m": ARM_LEVEL[p["kind"]] + p.get("offset", 0.0), "const": 5.0}

@@ -222,6 +222,37 @@ def cmd_confirm(args) -> int:
     return 0
 
 
+def cmd_report(args) -> int:
+    from .report import render_folder
+
+    if not Path(args.folder).is_dir():
+        raise InputError(f"{args.folder}: not a campaign output folder")
+    formats = ("html", "md") if args.format == "both" else (args.format,)
+    for path in render_folder(args.folder, formats):
+        print(path)
+    return 0
+
+
+#: The planner is the default subject of a comparison file that names no target or sampler.
+DEFAULT_COMPARE_TARGET = "planner.adapter:evaluate"
+DEFAULT_COMPARE_SAMPLER = "planner.adapter:random_scenarios"
+
+
+def cmd_compare(args) -> int:
+    from .compare import comparison_summary, run_study
+
+    result = run_study(args.compare, out=args.out, executor=args.executor, workers=args.workers,
+                       address=args.address, fresh=args.fresh, quiet=args.quiet,
+                       default_target=DEFAULT_COMPARE_TARGET, default_sampler=DEFAULT_COMPARE_SAMPLER)
+    out = result.pop("_out")
+    if args.format == "json":
+        print(json.dumps(result, indent=1))
+    else:
+        print(comparison_summary(result))
+        print(f"written: {out}/comparison.json, runs.csv, report.html, report.md")
+    return 0
+
+
 def _analysis_options(sp, campaign_defaults: bool = True) -> None:
     sp.add_argument("--factor", action="append", metavar="NAME[:LOW:HIGH]",
                     help="a factor column: NAME if already coded, NAME:LOW:HIGH in actual units")
@@ -296,12 +327,23 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--format", choices=["text", "json"], default="text")
     sp.set_defaults(func=cmd_confirm)
 
-    for extra in _EXTRA_COMMANDS:
-        extra(sub)
+    sp = sub.add_parser("report", help="write report.html and report.md for a campaign folder")
+    sp.add_argument("folder", help="a campaign output folder")
+    sp.add_argument("--format", choices=["html", "md", "both"], default="both")
+    sp.set_defaults(func=cmd_report)
+
+    sp = sub.add_parser("compare", help="compare planners (arms x scenarios x replicates) with ANOVA and Tukey HSD")
+    sp.add_argument("compare", help="comparison YAML file")
+    sp.add_argument("--out", help="output folder (default: the file's output)")
+    sp.add_argument("--executor", choices=["serial", "process", "dask"])
+    sp.add_argument("--workers", type=int)
+    sp.add_argument("--address")
+    sp.add_argument("--fresh", action="store_true", help="move the old store aside and start again")
+    sp.add_argument("--quiet", action="store_true")
+    sp.add_argument("--format", choices=["text", "json"], default="text")
+    sp.set_defaults(func=cmd_compare)
+
     return p
-
-
-_EXTRA_COMMANDS: list = []
 
 
 def _is_input_error(exc: BaseException) -> bool:

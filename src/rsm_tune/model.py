@@ -157,7 +157,7 @@ class ModelFit:
             "equation_coded": self.equation_coded, "equation_actual": self.equation_actual,
             "coefficients_actual": self.coefficients_actual,
             "stationary_point": self.stationary_point,
-            "box_cox": None if self.box_cox is None else {k: v for k, v in self.box_cox.items() if k != "curve"},
+            "box_cox": self.box_cox,
             "diagnostics": records(self.diagnostics),
             "warnings": list(self.warnings),
         }

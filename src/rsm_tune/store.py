@@ -32,7 +32,8 @@ CREATE TABLE IF NOT EXISTS runs (
     status TEXT NOT NULL DEFAULT 'pending',
     error TEXT, responses TEXT,
     started REAL, finished REAL, duration REAL, worker TEXT,
-    attempts INTEGER NOT NULL DEFAULT 0
+    attempts INTEGER NOT NULL DEFAULT 0,
+    arm TEXT
 );
 CREATE INDEX IF NOT EXISTS runs_status ON runs(kind, status);
 """
@@ -106,10 +107,11 @@ class Store:
             rows.append((int(r["run_id"]), kind, int(r["std_order"]), int(r["run_order"]), r.get("point_type"),
                          int(r["replicate"]), r["scenario"],
                          json.dumps({f: r[f"{f}_coded"] for f in factor_names}),
-                         json.dumps({f: r[f] for f in factor_names}), json.dumps(r["params"], default=str)))
+                         json.dumps({f: r[f] for f in factor_names}), json.dumps(r["params"], default=str),
+                         r.get("arm")))
         with self.con:
             self.con.executemany("INSERT INTO runs (run_id, kind, std_order, run_order, point_type, replicate, "
-                                 "scenario, coded, actual, params) VALUES (?,?,?,?,?,?,?,?,?,?)", rows)
+                                 "scenario, coded, actual, params, arm) VALUES (?,?,?,?,?,?,?,?,?,?,?)", rows)
 
     def next_run_id(self) -> int:
         return (self.con.execute("SELECT MAX(run_id) FROM runs").fetchone()[0] or 0) + 1
@@ -143,8 +145,8 @@ class Store:
         df = pd.read_sql_query(q, self.con, params=(kind,) if kind else ())
         if df.empty:
             return df
-        coded = pd.DataFrame([json.loads(v) for v in df["coded"]]).add_suffix("_coded")
-        actual = pd.DataFrame([json.loads(v) for v in df["actual"]])
+        coded = pd.DataFrame([json.loads(v) for v in df["coded"]], index=df.index).add_suffix("_coded")
+        actual = pd.DataFrame([json.loads(v) for v in df["actual"]], index=df.index)
         resp = pd.DataFrame([json.loads(v) if isinstance(v, str) else {} for v in df["responses"]], index=df.index)
         out = pd.concat([df.drop(columns=["coded", "actual", "responses"]), actual, coded, resp], axis=1)
         return out.loc[:, ~out.columns.duplicated()]
@@ -171,7 +173,9 @@ def fresh(folder: str | Path) -> Path | None:
     return aside
 
 
-def csv_columns(factor_names: list[str], response_names: list[str]) -> list[str]:
+def csv_columns(factor_names: list[str], response_names: list[str], arms: bool = False) -> list[str]:
+    if arms:
+        return ["run_id", "arm", "scenario", "replicate", "status", "error"] + list(response_names) + ["duration_s"]
     return (["run_id", "std_order", "run_order", "replicate", "scenario"] + list(factor_names)
             + [f"{f}_coded" for f in factor_names] + list(response_names) + ["status", "error", "duration_s"])
 
@@ -183,9 +187,9 @@ def _cell(v):
 
 
 def write_csv(store: Store, path: Path, factor_names: Iterable[str], response_names: Iterable[str],
-              kind: str = "design") -> None:
+              kind: str = "design", arms: bool = False) -> None:
     """Rewrite ``path`` from the store, atomically (a temporary file, then a rename)."""
-    cols = csv_columns(list(factor_names), list(response_names))
+    cols = csv_columns(list(factor_names), list(response_names), arms)
     df = store.frame(kind)
     tmp = path.with_suffix(".csv.tmp")
     with tmp.open("w", newline="") as fh:

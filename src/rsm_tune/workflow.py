@@ -207,9 +207,20 @@ def confirm_step(ctx, runs: int | None = None) -> str | None:
     return f"confirmation.json: {n} run(s): " + ", ".join(parts)
 
 
+def report_step(ctx) -> str:
+    """Write DIR/report.html and DIR/report.md from what the earlier steps stored."""
+    from .report import render
+
+    out = ctx["out"]
+    analysis = ctx.get("analysis")
+    files = render(ctx["campaign"], ctx["store"].frame(), out, analysis.to_dict() if analysis else None,
+                   ctx["optimum"].to_dict() if ctx.get("optimum") else None, ctx.get("confirmation"))
+    return ", ".join(p.name for p in files)
+
+
 #: Steps after the runs, in order: each ``step(ctx) -> note or None``; ctx holds campaign, store, out,
 #: executor, quiet, and what earlier steps added (analysis, optimum, ...).
-ANALYSIS_STEPS: list = [analysis_step, optimize_step, confirm_step]
+ANALYSIS_STEPS: list = [analysis_step, optimize_step, confirm_step, report_step]
 
 
 def write_json(path: Path, data) -> None:

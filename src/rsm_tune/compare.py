@@ -1,0 +1,307 @@
+"""The comparison study: arms x scenarios x replicates through the runner and store, with statistics.
+
+Per metric (the paper's Tables 7 and 8): mean, standard deviation, n and
+success rate per arm; a one-way ANOVA over all of an arm's ok runs
+(``scipy.stats.f_oneway``); Tukey HSD pairs (``statsmodels``
+``pairwise_tukeyhsd``); and, with several scenarios, the blocked analysis
+``metric ~ arm + scenario`` (statsmodels OLS, Type II ANOVA), the honest test for
+deterministic planners whose runs vary only across scenarios.  Where there is
+no variance within arms the tests are undefined: a note says so instead of
+printing infinities.
+
+Run order interleaves the arms (replicate, then scenario, then arm), so that
+drift in the machine's speed spreads over every arm.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any, Optional, Union
+
+import numpy as np
+import pandas as pd
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from scipy import stats
+
+from .campaign import ExecutorSpec, _field, _resolve_paths, import_target, read_yaml
+from .errors import InputError
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class ArmSpec(BaseModel):
+    """An arm: its name, inline params, an optional params file; any other key is a param too."""
+
+    model_config = ConfigDict(extra="allow")
+    name: str
+    params: dict[str, Any] = Field(default_factory=dict)
+    params_file: Optional[str] = None
+
+
+class RandomScenarios(_Strict):
+    count: int = Field(ge=1)
+    seed: int = 0
+
+
+class CompareSpec(_Strict):
+    name: str
+    target: Optional[str] = None
+    sampler: Optional[str] = None
+    figures: Optional[str] = None
+    workshop: Optional[str] = None
+    fixed: dict[str, Any] = Field(default_factory=dict)
+    arms: list[ArmSpec] = Field(min_length=2)
+    scenarios: Union[list[dict[str, Any]], dict[str, RandomScenarios]] = Field(default_factory=list)
+    replicates: int = Field(default=1, ge=1)
+    metrics: list[str] = Field(min_length=1)
+    executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
+    output: str = "comparison"
+    timeout_s: Optional[float] = Field(default=None, gt=0)
+    retries: int = Field(default=0, ge=0)
+
+    @model_validator(mode="after")
+    def _check(self):
+        names = [a.name for a in self.arms]
+        for i, n in enumerate(names):
+            if n in names[:i]:
+                raise ValueError(f"arms[{i}]: duplicate name '{n}'")
+        if isinstance(self.scenarios, dict) and set(self.scenarios) != {"random"}:
+            raise ValueError("scenarios: a list, or {random: {count, seed}}")
+        if isinstance(self.scenarios, list):
+            for i, s in enumerate(self.scenarios):
+                if "name" not in s:
+                    raise ValueError(f"scenarios[{i}]: missing key 'name'")
+        return self
+
+
+class Study:
+    """A loaded comparison file with its arms' parameters resolved."""
+
+    def __init__(self, spec: CompareSpec, path: Path, raw: dict, default_target=None, default_sampler=None):
+        self.spec, self.path, self.folder, self.raw = spec, path, path.parent, raw
+        self.target = spec.target or default_target
+        if not self.target:
+            raise InputError(f"{path}: target: missing key")
+        fixed = dict(spec.fixed)
+        if spec.workshop:
+            fixed["workshop"] = spec.workshop
+        self.fixed = _resolve_paths(fixed, self.folder)
+        self.arms = []
+        for i, arm in enumerate(spec.arms):
+            params: dict = {}
+            if arm.params_file:
+                pf = Path(arm.params_file)
+                pf = pf if pf.is_absolute() else self.folder / pf
+                data = read_yaml(pf)
+                if not isinstance(data, dict) or not isinstance(data.get("params"), dict):
+                    raise InputError(f"{path}: arms[{i}].params_file: {pf} has no 'params' mapping")
+                params.update(data["params"])
+            params.update({k: v for k, v in (arm.model_extra or {}).items()})
+            params.update(arm.params)
+            self.arms.append({"name": arm.name, "params": params})
+        if isinstance(spec.scenarios, dict):
+            sampler = spec.sampler or default_sampler
+            if not sampler:
+                raise InputError(f"{path}: sampler: random scenarios need a sampler 'module:function'")
+            fn = import_target(sampler, self.folder, f"{path}: sampler")
+            r = spec.scenarios["random"]
+            self.scenarios = [dict(s) for s in fn(dict(self.fixed), r.count, r.seed)]
+        else:
+            self.scenarios = [_resolve_paths(s, self.folder) for s in spec.scenarios] or [{"name": ""}]
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    def content_hash(self) -> str:
+        keep = {"target": self.target, "fixed": self.fixed, "arms": self.arms, "scenarios": self.scenarios,
+                "replicates": self.spec.replicates, "metrics": self.spec.metrics}
+        return hashlib.sha256(json.dumps(keep, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+    def output_dir(self, override=None) -> Path:
+        out = Path(override) if override else Path(self.spec.output)
+        return out if out.is_absolute() else (Path.cwd() / out if override else self.folder / out)
+
+    def runs(self) -> pd.DataFrame:
+        rows = []
+        for rep in range(1, self.spec.replicates + 1):
+            for sc in self.scenarios:
+                for arm in self.arms:
+                    params = dict(self.fixed)
+                    params.update({k: v for k, v in sc.items() if k != "name"})
+                    params.update(arm["params"])
+                    n = len(rows) + 1
+                    rows.append({"run_id": n, "std_order": 0, "run_order": n, "point_type": "arm", "arm": arm["name"],
+                                 "replicate": rep, "scenario": sc["name"], "params": params})
+        return pd.DataFrame(rows)
+
+    def study_dict(self) -> dict:
+        return {"name": self.name, "fixed": self.fixed, "arms": self.arms, "scenarios": self.scenarios}
+
+
+def load_study(path, default_target=None, default_sampler=None) -> Study:
+    """Load and validate a comparison file (the same rules as campaign files)."""
+    path = Path(path).resolve() if Path(path).exists() else Path(path)
+    data = read_yaml(path)
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: a comparison file must be a mapping of keys")
+    try:
+        spec = CompareSpec.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        msg = "unknown key" if err["type"] == "extra_forbidden" else err["msg"].removeprefix("Value error, ")
+        if err["type"] == "missing":
+            msg = "missing key"
+        where = _field(err["loc"])
+        raise InputError(f"{path}: {where + ': ' if where else ''}{msg}") from None
+    study = Study(spec, path, data, default_target, default_sampler)
+    import_target(study.target, study.folder, f"{path}: target")
+    return study
+
+
+def _anova_note(groups: dict) -> tuple[float | None, float | None, str | None, float]:
+    vals = [np.asarray(v, float) for v in groups.values() if len(v)]
+    if len(vals) < 2:
+        return None, None, "fewer than two arms have successful runs", 0.0
+    within = float(sum(((v - v.mean()) ** 2).sum() for v in vals))
+    allv = np.concatenate(vals)
+    between = float(((allv - allv.mean()) ** 2).sum()) - within
+    if sum(len(v) for v in vals) - len(vals) < 1:
+        return None, None, "no replicated runs within arms: the one-way test has no error term", within
+    if within <= 1e-12 * max(1.0, float(np.abs(allv).max()) ** 2):
+        if between <= 1e-12 * max(1.0, float(np.abs(allv).max()) ** 2):
+            return None, None, "every run of every arm gives the same value: nothing to test", within
+        return None, None, ("no variance within arms (the planners are deterministic here): the F ratio is "
+                            "infinite and no p-value is meaningful; use several scenarios and the blocked analysis"), within
+    f, p = stats.f_oneway(*vals)
+    return float(f), float(p), None, within
+
+
+def metric_stats(df: pd.DataFrame, metric: str, arms: list[str]) -> dict:
+    """Summary, one-way ANOVA, blocked ANOVA and Tukey HSD of one metric over the runs ``df``."""
+    ok = df[(df.status == "ok") & df[metric].notna()] if metric in df else df.iloc[0:0]
+    summary = {}
+    groups = {}
+    for a in arms:
+        mine = df[df.arm == a]
+        v = ok.loc[ok.arm == a, metric].to_numpy(dtype=float) if len(ok) else np.array([])
+        groups[a] = v
+        summary[a] = {"mean": float(v.mean()) if len(v) else None,
+                      "std": float(v.std(ddof=1)) if len(v) > 1 else None, "n": int(len(v)),
+                      "success_rate": float((mine.status == "ok").mean()) if len(mine) else 0.0}
+    f, p, note, within = _anova_note(groups)
+    tukey = []
+    if note is None:
+        from statsmodels.stats.multicomp import pairwise_tukeyhsd
+        data = ok[ok.arm.isin([a for a, v in groups.items() if len(v)])]
+        res = pairwise_tukeyhsd(data[metric].to_numpy(dtype=float), data.arm.to_numpy(), alpha=0.05)
+        g = res.groupsunique
+        k = 0
+        for i in range(len(g)):
+            for j in range(i + 1, len(g)):
+                tukey.append({"a": str(g[i]), "b": str(g[j]), "diff": float(res.meandiffs[k]),
+                              "p_adj": float(res.pvalues[k]), "reject": bool(res.reject[k])})
+                k += 1
+    blocked = None
+    if ok["scenario"].nunique() > 1 if len(ok) else False:
+        blocked = _blocked(ok, metric)
+    return {"summary": summary, "anova": {"f": f, "p": p, "note": note}, "blocked": blocked, "tukey": tukey}
+
+
+def _blocked(ok: pd.DataFrame, metric: str) -> dict:
+    import statsmodels.formula.api as smf
+    from statsmodels.stats.anova import anova_lm
+
+    data = pd.DataFrame({"y": ok[metric].to_numpy(dtype=float), "arm": ok.arm.astype(str).to_numpy(),
+                         "scenario": ok.scenario.astype(str).to_numpy()})
+    if data.arm.nunique() < 2:
+        return {"f": None, "p": None, "note": "fewer than two arms have successful runs"}
+    res = smf.ols("y ~ C(arm) + C(scenario)", data=data).fit()
+    if res.df_resid < 1:
+        return {"f": None, "p": None, "note": "no degrees of freedom left for error"}
+    if res.ssr <= 1e-12 * max(1.0, float((data.y ** 2).sum())):
+        return {"f": None, "p": None, "note": "arm and scenario explain every run exactly: no error to test against"}
+    table = anova_lm(res, typ=2)
+    return {"f": float(table.loc["C(arm)", "F"]), "p": float(table.loc["C(arm)", "PR(>F)"]), "note": None}
+
+
+def study_stats(df: pd.DataFrame, study: Study) -> dict:
+    """The comparison JSON: arms and per-metric statistics."""
+    arms = [a["name"] for a in study.arms]
+    return {"arms": arms, "scenarios": [s["name"] for s in study.scenarios],
+            "metrics": {m: metric_stats(df, m, arms) for m in study.spec.metrics}}
+
+
+def run_study(path, out=None, executor=None, workers=None, address=None, fresh=False, quiet=False,
+              default_target=None, default_sampler=None) -> dict:
+    """Run (or resume) a comparison study, then write comparison.json, runs.csv, figures and reports."""
+    import sys
+
+    from .runner import execute_runs, make_executor
+    from .store import fresh as move_aside, open_store, write_csv
+    from .workflow import write_json
+
+    study = load_study(path, default_target, default_sampler)
+    out_dir = study.output_dir(out)
+    e = study.spec.executor
+    kind, nworkers, addr = executor or e.kind, int(workers or e.workers), address or e.address
+    if fresh:
+        move_aside(out_dir)
+    store = open_store(out_dir)
+    try:
+        store.lock()
+        store.bind(study.content_hash(), {"path": str(study.path), "spec": study.raw, "kind": "comparison"})
+        store.add_runs(study.runs(), [])
+        pending = store.pending()
+        timed = [m for m in study.spec.metrics if "time" in m]
+        if timed and kind != "serial" and nworkers > 1 and pending:
+            print(f"warning: metric(s) {', '.join(timed)} look like timings; {nworkers} parallel workers share "
+                  "cores and inflate timing noise", file=sys.stderr)
+        if pending:
+            ex = make_executor(kind, nworkers, addr)
+            try:
+                execute_runs(store, pending, study.target, str(study.folder), study.spec.metrics, ex,
+                             study.spec.timeout_s, study.spec.retries, quiet=quiet, desc=study.name)
+            finally:
+                ex.shutdown()
+        write_csv(store, out_dir / "runs.csv", [], study.spec.metrics, arms=True)
+        frame = store.frame()
+        result = study_stats(frame, study)
+        write_json(out_dir / "comparison.json", result)
+        figures = []
+        if study.spec.figures:
+            hook = import_target(study.spec.figures, study.folder, f"{study.path}: figures")
+            figdir = out_dir / "figures"
+            figures = [str(Path(p).resolve().relative_to(out_dir.resolve())) for p in
+                       hook(study.study_dict(), str(figdir))]
+        from .report.compare import render_comparison
+        render_comparison(study, frame, result, figures, out_dir)
+        result["_out"] = str(out_dir)
+        return result
+    finally:
+        store.close()
+
+
+def comparison_summary(result: dict) -> str:
+    """Text tables of a comparison result."""
+    from .summary import table
+
+    lines = []
+    for m, r in result["metrics"].items():
+        rows = [[a, "" if s["mean"] is None else f"{s['mean']:.6g}", "" if s["std"] is None else f"{s['std']:.4g}",
+                 s["n"], f"{s['success_rate']:.2f}"] for a, s in r["summary"].items()]
+        lines.append(f"{m}")
+        lines.append(table(["arm", "mean", "std", "n", "success"], rows))
+        an = r["anova"]
+        lines.append("one-way ANOVA: " + (an["note"] if an["note"] else f"F = {an['f']:.4g}, p = {an['p']:.4g}"))
+        if r["blocked"]:
+            b = r["blocked"]
+            lines.append("blocked (arm + scenario): " + (b["note"] if b["note"] else f"F = {b['f']:.4g}, p = {b['p']:.4g}"))
+        for t in r["tukey"]:
+            lines.append(f"  Tukey {t['a']} vs {t['b']}: diff {t['diff']:.4g}, p_adj {t['p_adj']:.4g}"
+                         f"{' (significant)' if t['reject'] else ''}")
+        lines.append("")
+    return "\n".join(lines)

@@ -1,0 +1,238 @@
+"""One function per report figure; each returns a matplotlib Figure (Agg backend).
+
+Figures are drawn from stored results (analysis.json entries, optimum.json,
+the runs table); model surfaces are evaluated from the stored coefficients,
+never refitted.
+"""
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from scipy import stats  # noqa: E402
+
+from ..optimize import Goal, desirability, overall  # noqa: E402
+from ..terms import design_matrix  # noqa: E402
+from ..transforms import backward  # noqa: E402
+
+STYLE = {"figure.dpi": 90, "axes.grid": True, "grid.alpha": 0.3, "axes.titlesize": 11, "axes.labelsize": 10,
+         "font.size": 9, "axes.spines.top": False, "axes.spines.right": False, "legend.fontsize": 8}
+plt.rcParams.update(STYLE)
+POINT = "#1f77b4"
+LIMIT = "#d62728"
+
+
+def evaluate(resp: dict, names: list[str], X_coded: np.ndarray) -> np.ndarray:
+    """The stored model of one response at coded settings, in the response's units."""
+    terms = [t["term"] for t in resp["terms"]]
+    coefs = np.array([t["coef"] for t in resp["terms"]])
+    z = design_matrix(np.atleast_2d(X_coded), terms, names) @ coefs
+    return backward(resp["transform"])(z)
+
+
+def axis_label(factor) -> str:
+    return f"{factor.name} ({factor.units})" if factor.units else factor.name
+
+
+def _resp_label(name: str, units: str = "") -> str:
+    return f"{name} ({units})" if units else name
+
+
+def normal_probability(resp: dict, name: str):
+    r = np.array([d["ext_studentized"] for d in resp["diagnostics"]], dtype=float)
+    r = r[np.isfinite(r)]
+    fig, ax = plt.subplots(figsize=(5, 4))
+    (osm, osr), (slope, icept, _) = stats.probplot(r, dist="norm")
+    ax.plot(osr, osm, "o", color=POINT)
+    xs = np.linspace(osr.min(), osr.max(), 2) if len(osr) else np.array([0, 1])
+    ax.plot(xs, (xs - icept) / slope if slope else xs, color="0.4", linewidth=1)
+    ax.set_xlabel("externally studentized residual")
+    ax.set_ylabel("normal quantile")
+    ax.set_title(f"{name}: normal probability plot of residuals")
+    fig.tight_layout()
+    return fig
+
+
+def _residual_axes(ax, x, r, xlabel, title):
+    ax.plot(x, r, "o", color=POINT)
+    lim = max(3.5, np.nanmax(np.abs(r)) * 1.1 if len(r) else 3.5)
+    for v in (-3, 3):
+        ax.axhline(v, color=LIMIT, linestyle="--", linewidth=1)
+    ax.axhline(0, color="0.5", linewidth=0.8)
+    ax.set_ylim(-lim, lim)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("externally studentized residual")
+    ax.set_title(title)
+
+
+def residuals_vs_predicted(resp: dict, name: str, units: str = ""):
+    d = resp["diagnostics"]
+    fig, ax = plt.subplots(figsize=(5, 4))
+    _residual_axes(ax, [x["predicted"] for x in d], np.array([x["ext_studentized"] for x in d], float),
+                   f"predicted {_resp_label(name, units)}", f"{name}: residuals vs predicted (limits +-3)")
+    fig.tight_layout()
+    return fig
+
+
+def residuals_vs_run(resp: dict, name: str):
+    d = sorted(resp["diagnostics"], key=lambda x: x["run"])
+    fig, ax = plt.subplots(figsize=(5, 4))
+    _residual_axes(ax, [x["run"] for x in d], np.array([x["ext_studentized"] for x in d], float),
+                   "run order", f"{name}: residuals vs run order (limits +-3)")
+    ax.plot([x["run"] for x in d], [x["ext_studentized"] for x in d], color=POINT, alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def predicted_vs_actual(resp: dict, name: str, units: str = ""):
+    d = resp["diagnostics"]
+    a = np.array([x["actual"] for x in d])
+    p = np.array([x["predicted"] for x in d])
+    fig, ax = plt.subplots(figsize=(5, 4))
+    ax.plot(a, p, "o", color=POINT)
+    lo, hi = min(a.min(), p.min()), max(a.max(), p.max())
+    ax.plot([lo, hi], [lo, hi], color="0.4", linewidth=1)
+    scale = "" if resp["transform"] == "none" else f" [{resp['transform']} scale]"
+    ax.set_xlabel(f"actual {_resp_label(name, units)}{scale}")
+    ax.set_ylabel(f"predicted {_resp_label(name, units)}{scale}")
+    ax.set_title(f"{name}: predicted vs actual")
+    fig.tight_layout()
+    return fig
+
+
+def box_cox_plot(resp: dict, name: str):
+    bc = resp.get("box_cox")
+    fig, ax = plt.subplots(figsize=(5, 4))
+    if not bc or "curve" not in bc:
+        ax.text(0.5, 0.5, "Box-Cox needs a positive response", ha="center", va="center", transform=ax.transAxes)
+        ax.set_title(f"{name}: Box-Cox")
+        ax.set_xlabel("lambda")
+        ax.set_ylabel("ln(residual SS)")
+        return fig
+    c = bc["curve"]
+    ax.plot(c["lambda"], c["ln_sse"], color=POINT)
+    ax.axhline(c["limit"], color=LIMIT, linestyle="--", linewidth=1, label="95% limit")
+    ax.axvline(bc["lambda"], color="green", linewidth=1, label=f"best lambda {bc['lambda']:.2f}")
+    ax.axvline(1.0, color="0.3", linestyle=":", linewidth=1, label="current (1)")
+    ax.axvspan(bc["ci"][0], bc["ci"][1], color="green", alpha=0.08)
+    ax.set_xlabel("lambda")
+    ax.set_ylabel("ln(residual SS)")
+    ax.set_title(f"{name}: Box-Cox (recommended: {bc['recommended']})")
+    ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+def cooks_distance(resp: dict, name: str):
+    d = sorted(resp["diagnostics"], key=lambda x: x["run"])
+    runs = [x["run"] for x in d]
+    cd = [x["cooks_d"] if x["cooks_d"] is not None else 0.0 for x in d]
+    fig, ax = plt.subplots(figsize=(5, 4))
+    ax.vlines(runs, 0, cd, color=POINT)
+    ax.plot(runs, cd, "o", color=POINT)
+    ax.axhline(1.0, color=LIMIT, linestyle="--", linewidth=1, label="D = 1")
+    ax.set_xlabel("run order")
+    ax.set_ylabel("Cook's distance")
+    ax.set_title(f"{name}: Cook's distance")
+    ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+def perturbation(resp: dict, name: str, factors, ref_coded: np.ndarray, units: str = ""):
+    fig, ax = plt.subplots(figsize=(5, 4))
+    t = np.linspace(-1, 1, 41)
+    for j, f in enumerate(factors):
+        X = np.tile(ref_coded, (len(t), 1))
+        X[:, j] = t
+        ax.plot(t, evaluate(resp, [g.name for g in factors], X), label=f"{f.symbol or ''} {f.name}".strip())
+    ax.set_xlabel("deviation from the reference point (coded units)")
+    ax.set_ylabel(_resp_label(name, units))
+    ax.set_title(f"{name}: perturbation")
+    ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+def _grid(factors, i, j, ref_coded, lim=1.0, n=41):
+    u = np.linspace(-lim, lim, n)
+    A, B = np.meshgrid(u, u)
+    X = np.tile(ref_coded, (A.size, 1))
+    X[:, i], X[:, j] = A.ravel(), B.ravel()
+    fa, fb = factors[i], factors[j]
+    return X, fa.decode(A), fb.decode(B)
+
+
+def surface(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarray, units: str = ""):
+    X, A, B = _grid(factors, i, j, ref_coded)
+    Z = evaluate(resp, [f.name for f in factors], X).reshape(A.shape)
+    fig = plt.figure(figsize=(6, 4.6))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot_surface(A, B, Z, cmap="viridis", linewidth=0, antialiased=True, alpha=0.9)
+    ax.set_xlabel(axis_label(factors[i]))
+    ax.set_ylabel(axis_label(factors[j]))
+    ax.set_zlabel(_resp_label(name, units))
+    ax.set_title(f"{name}: response surface over {factors[i].name} and {factors[j].name}")
+    fig.tight_layout()
+    return fig
+
+
+def contour(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarray, units: str = "",
+            points=None):
+    X, A, B = _grid(factors, i, j, ref_coded)
+    Z = evaluate(resp, [f.name for f in factors], X).reshape(A.shape)
+    fig, ax = plt.subplots(figsize=(5.2, 4.2))
+    cs = ax.contourf(A, B, Z, levels=14, cmap="viridis")
+    ax.contour(A, B, Z, levels=14, colors="k", linewidths=0.3)
+    fig.colorbar(cs, ax=ax, label=_resp_label(name, units))
+    if points is not None:
+        ax.plot(points[:, 0], points[:, 1], "o", color="white", markeredgecolor="k", markersize=4, label="runs")
+    ax.set_xlabel(axis_label(factors[i]))
+    ax.set_ylabel(axis_label(factors[j]))
+    ax.set_title(f"{name}: contours over {factors[i].name} and {factors[j].name}")
+    fig.tight_layout()
+    return fig
+
+
+def _goal(g: dict, name: str) -> Goal:
+    return Goal(name, g["goal"], g["lower"], g["upper"], g["target"], g["weight"], g["lower_weight"],
+                g["upper_weight"], g["importance"])
+
+
+def desirability_ramp(goal: dict, name: str, value: float | None = None, units: str = ""):
+    g = _goal(goal, name)
+    span = g.upper - g.lower
+    y = np.linspace(g.lower - 0.15 * span, g.upper + 0.15 * span, 300)
+    fig, ax = plt.subplots(figsize=(4.6, 3.2))
+    ax.plot(y, desirability(g, y), color=POINT)
+    if value is not None:
+        ax.plot([value], desirability(g, [value]), "o", color=LIMIT, label=f"solution {value:.4g}")
+        ax.legend()
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_xlabel(_resp_label(name, units))
+    ax.set_ylabel("desirability d")
+    ax.set_title(f"{name}: {g.goal} (weight {g.weight:g}, importance {g.importance})")
+    fig.tight_layout()
+    return fig
+
+
+def desirability_contour(analysis: dict, goals: dict, factors, i: int, j: int, ref_coded: np.ndarray,
+                         best=None):
+    X, A, B = _grid(factors, i, j, ref_coded)
+    names = [f.name for f in factors]
+    gl = [_goal(g, n) for n, g in goals.items()]
+    ds = {g.response: desirability(g, evaluate(analysis[g.response], names, X)) for g in gl}
+    D = overall(gl, ds).reshape(A.shape)
+    fig, ax = plt.subplots(figsize=(5.2, 4.2))
+    cs = ax.contourf(A, B, D, levels=np.linspace(0, 1, 11), cmap="magma")
+    fig.colorbar(cs, ax=ax, label="overall desirability D")
+    if best is not None:
+        ax.plot([best[0]], [best[1]], "*", color="cyan", markersize=14, markeredgecolor="k", label="optimum")
+        ax.legend()
+    ax.set_xlabel(axis_label(factors[i]))
+    ax.set_ylabel(axis_label(factors[j]))
+    ax.set_title(f"Overall desirability over {factors[i].name} and {factors[j].name}")
+    fig.tight_layout()
+    return fig

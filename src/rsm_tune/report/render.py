@@ -1,0 +1,211 @@
+"""Campaign reports: DIR/report.html (Jinja2, autoescaped) and DIR/report.md, figures under DIR/figures/.
+
+The report reads what earlier steps stored (the runs, analysis.json,
+optimum.json, confirmation.json) and computes nothing new beyond evaluating the
+stored equations for its figures.
+"""
+from __future__ import annotations
+
+import json
+from itertools import combinations
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+from jinja2 import Environment, PackageLoader, select_autoescape
+
+from ..errors import InputError
+from . import plots
+
+FIGURES = "figures"
+
+
+def _env():
+    env = Environment(loader=PackageLoader("rsm_tune.report", "templates"),
+                      autoescape=select_autoescape(["html", "j2"], default_for_string=True))
+    env.filters["num"] = _num
+    env.filters["pval"] = _pval
+    env.filters["mdcell"] = _mdcell
+    return env
+
+
+def _num(v, digits=6):
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return ""
+    if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
+        return str(v)
+    try:
+        return f"{float(v):.{digits}g}"
+    except (TypeError, ValueError):
+        return str(v)
+
+
+def _pval(v):
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return ""
+    return "< 0.0001" if v < 1e-4 else f"{v:.4f}"
+
+
+def _mdcell(v):
+    return str(v).replace("|", "\\|").replace("\n", " ").replace("<", "&lt;").replace(">", "&gt;")
+
+
+class _Figures:
+    def __init__(self, out: Path):
+        self.dir = out / FIGURES
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.written: list[str] = []
+
+    def save(self, fig, name: str) -> str:
+        fig.savefig(self.dir / name)
+        plt.close(fig)
+        rel = f"{FIGURES}/{name}"
+        self.written.append(rel)
+        return rel
+
+
+def _pairs(resp: dict, names: list[str], alpha: float) -> list[tuple[int, int]]:
+    sig = [r["source"] for r in resp["anova"] if r["source"].count(":") == 1 and "^" not in r["source"]
+           and r["p"] is not None and r["p"] < alpha]
+    pairs = [(names.index(a), names.index(b)) for a, b in (s.split(":") for s in sig)]
+    if len(names) <= 3:
+        pairs = list(combinations(range(len(names)), 2))
+    if not pairs and len(names) >= 2:
+        pairs = [tuple(sorted(_influential(resp, names)[:2]))]
+    return pairs
+
+
+def _influential(resp: dict, names: list[str]) -> list[int]:
+    ref = np.zeros(len(names))
+    spans = []
+    for j in range(len(names)):
+        X = np.tile(ref, (21, 1))
+        X[:, j] = np.linspace(-1, 1, 21)
+        y = plots.evaluate(resp, names, X)
+        spans.append(float(np.ptp(y)))
+    return list(np.argsort(spans)[::-1])
+
+
+def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
+           confirmation: dict | None = None, formats=("html", "md")) -> list[Path]:
+    """Write the campaign report.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    frame : DataFrame
+        The stored runs (``Store.frame()``).
+    out : Path
+        The campaign output folder.
+    analysis, optimum, confirmation : dict or None
+        The contents of analysis.json, optimum.json and confirmation.json.
+    formats : iterable of {"html", "md"}
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    out = Path(out)
+    figs = _Figures(out)
+    factors = campaign.factors
+    names = campaign.factor_names
+    spec = campaign.spec
+    units = {r.name: r.units for r in campaign.responses}
+    alpha = spec.analysis.alpha
+    best = optimum["solutions"][0] if optimum and optimum.get("solutions") else None
+    ref = np.array([best["factors_coded"][n] for n in names]) if best else np.zeros(len(names))
+    ref_label = "the optimum" if best else "the design centre"
+    responses = []
+    for r in campaign.response_names:
+        resp = (analysis or {}).get("responses", {}).get(r)
+        if resp is None:
+            continue
+        safe = "".join(ch if ch.isalnum() else "_" for ch in r)
+        entry = {"name": r, "units": units.get(r, ""), "data": resp, "figures": []}
+        u = units.get(r, "")
+        for fn, title in ((lambda: plots.normal_probability(resp, r), "normal probability"),
+                          (lambda: plots.residuals_vs_predicted(resp, r, u), "residuals vs predicted"),
+                          (lambda: plots.residuals_vs_run(resp, r), "residuals vs run"),
+                          (lambda: plots.predicted_vs_actual(resp, r, u), "predicted vs actual"),
+                          (lambda: plots.box_cox_plot(resp, r), "Box-Cox"),
+                          (lambda: plots.cooks_distance(resp, r), "Cook's distance"),
+                          (lambda: plots.perturbation(resp, r, factors, ref, u), "perturbation")):
+            entry["figures"].append({"title": f"{r}: {title}",
+                                     "path": figs.save(fn(), f"{safe}_{title.replace(' ', '_').replace(chr(39), '')}.png")})
+        for i, j in _pairs(resp, names, alpha):
+            pts = frame[[names[i], names[j]]].to_numpy() if not frame.empty else None
+            tag = f"{names[i]}_{names[j]}"
+            entry["figures"].append({"title": f"{r}: surface {names[i]} x {names[j]}",
+                                     "path": figs.save(plots.surface(resp, r, factors, i, j, ref, u),
+                                                       f"{safe}_surface_{tag}.png")})
+            entry["figures"].append({"title": f"{r}: contours {names[i]} x {names[j]}",
+                                     "path": figs.save(plots.contour(resp, r, factors, i, j, ref, u, pts),
+                                                       f"{safe}_contour_{tag}.png")})
+        responses.append(entry)
+    opt_figs = []
+    if optimum and best:
+        for r, g in optimum["goals"].items():
+            if g["goal"] == "none":
+                continue
+            opt_figs.append({"title": f"{r}: desirability", "path": figs.save(
+                plots.desirability_ramp(g, r, best["predicted"][r]["mean"], units.get(r, "")), f"desirability_{r}.png")})
+        if len(names) >= 2 and analysis:
+            score = np.zeros(len(names))
+            for r in optimum["goals"]:
+                if r in analysis["responses"]:
+                    order = _influential(analysis["responses"][r], names)
+                    for rank, j in enumerate(order):
+                        score[j] += len(names) - rank
+            i, j = sorted(np.argsort(score)[::-1][:2])
+            b = (factors[i].decode(ref[i]), factors[j].decode(ref[j]))
+            opt_figs.append({"title": "overall desirability", "path": figs.save(
+                plots.desirability_contour(analysis["responses"], optimum["goals"], factors, i, j, ref, b),
+                "desirability_overall.png")})
+    counts = frame["status"].value_counts().to_dict() if not frame.empty else {}
+    failed = frame[frame.status != "ok"][["run_id", "status", "error"]].to_dict("records") if not frame.empty else []
+    design_cols = ["run_order", "std_order", "scenario"] + names + [f"{n}_coded" for n in names] + \
+        [r for r in campaign.response_names if r in frame.columns] + ["status"]
+    design_rows = frame.sort_values("run_order")[[c for c in design_cols if c in frame.columns]].to_dict("records") \
+        if not frame.empty else []
+    from ..design import outside_levels
+    ctx = {
+        "c": campaign, "spec": spec, "factors": factors, "names": names, "responses": responses,
+        "counts": counts, "failed": failed, "design_cols": [c for c in design_cols if c in frame.columns],
+        "design_rows": design_rows, "optimum": optimum, "best": best, "opt_figs": opt_figs,
+        "confirmation": confirmation, "alpha": alpha, "ref_label": ref_label,
+        "outside": outside_levels(campaign.design(), factors), "n_runs": len(frame),
+        "executor": spec.executor,
+    }
+    env = _env()
+    written = []
+    if "html" in formats:
+        (out / "report.html").write_text(env.get_template("campaign.html.j2").render(**ctx))
+        written.append(out / "report.html")
+    if "md" in formats:
+        (out / "report.md").write_text(env.get_template("campaign.md.j2").render(**ctx))
+        written.append(out / "report.md")
+    return written
+
+
+def load_json(path: Path):
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def render_folder(folder, formats=("html", "md")) -> list[Path]:
+    """Render the report of a campaign output folder from what it holds."""
+    from ..store import Store
+    from ..workflow import load_stored_campaign
+
+    folder = Path(folder)
+    c = load_stored_campaign(folder)
+    analysis = load_json(folder / "analysis.json")
+    if analysis is None:
+        raise InputError(f"{folder}: no analysis.json (run `rsm-tune run` or `rsm-tune analyze` first)")
+    store = Store(folder)
+    try:
+        frame = store.frame()
+    finally:
+        store.close()
+    return render(c, frame, folder, analysis, load_json(folder / "optimum.json"),
+                  load_json(folder / "confirmation.json"), formats)

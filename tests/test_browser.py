@@ -1,0 +1,63 @@
+"""The HTML reports in a real headless Chromium (Debian's chromium and chromium-driver)."""
+import shutil
+from pathlib import Path
+
+import pytest
+import yaml
+
+from tests.campaign_helpers import toy_campaign
+from tests.conftest import EXPERIMENTS, run_cli
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+DRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+pytestmark = [pytest.mark.browser,
+              pytest.mark.skipif(not (Path(CHROMIUM).exists() and Path(DRIVER).exists()),
+                                 reason="chromium and chromedriver are not installed")]
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = CHROMIUM
+    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                 "--disable-dev-shm-usage"):
+        opts.add_argument(flag)
+    opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    driver = webdriver.Chrome(service=Service(DRIVER), options=opts)
+    yield driver
+    driver.quit()
+
+
+def _check(browser, html: Path, anova_tables: int):
+    browser.get_log("browser")
+    browser.get(html.resolve().as_uri())
+    images = browser.execute_script(
+        "return Array.from(document.images).map(i => [i.getAttribute('src'), i.complete, i.naturalWidth])")
+    assert images, "no images"
+    bad = [src for src, complete, width in images if not complete or width == 0]
+    assert not bad, bad
+    tables = browser.execute_script("return document.querySelectorAll('table.anova').length")
+    assert tables >= anova_tables
+    errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
+    assert not errors, errors
+
+
+def test_campaign_report_in_chromium(browser, tmp_path):
+    path = toy_campaign(tmp_path, responses=[{"name": "out", "goal": "maximize"}])
+    assert run_cli("run", path, "--quiet").returncode == 0
+    _check(browser, tmp_path / "out" / "report.html", 1)
+
+
+def test_comparison_report_in_chromium(browser, tmp_path):
+    spec = {"name": "planners", "workshop": str(EXPERIMENTS / "workshop.yaml"), "figures": "planner.figures:comparison",
+            "arms": [{"name": "A*", "method": "astar"}, {"name": "APFA*", "method": "apfa"}],
+            "scenarios": [{"name": "paper", "start": [1, 2, 2], "goal": [19, 28, 9]}],
+            "replicates": 2, "metrics": ["length_m", "runtime_s"], "output": "out"}
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(spec))
+    proc = run_cli("compare", tmp_path / "c.yaml", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    _check(browser, tmp_path / "out" / "report.html", 1)

@@ -1,0 +1,109 @@
+"""The comparison study: statistics against scipy and statsmodels, zero variance, the CLI."""
+import csv
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+import statsmodels.formula.api as smf
+import yaml
+from scipy import stats
+from statsmodels.stats.anova import anova_lm
+from statsmodels.stats.multicomp import pairwise_tukeyhsd
+
+from rsm_tune.compare import metric_stats
+from tests.campaign_helpers import HERE
+from tests.conftest import assert_input_error, run_cli
+
+
+def _frame(seed=0, scenarios=("s1", "s2", "s3")):
+    rng = np.random.default_rng(seed)
+    rows = []
+    for sc_i, sc in enumerate(scenarios):
+        for arm, mu in (("A", 10.0), ("B", 11.0), ("C", 10.2)):
+            for rep in range(4):
+                rows.append({"arm": arm, "scenario": sc, "replicate": rep + 1, "status": "ok",
+                             "m": mu + 2 * sc_i + rng.normal(0, 0.5)})
+    rows.append({"arm": "C", "scenario": "s1", "replicate": 9, "status": "failed", "m": np.nan})
+    return pd.DataFrame(rows)
+
+
+def test_statistics_match_scipy_and_statsmodels():
+    df = _frame()
+    r = metric_stats(df, "m", ["A", "B", "C"])
+    ok = df[df.status == "ok"]
+    groups = [ok.loc[ok.arm == a, "m"].to_numpy() for a in "ABC"]
+    f, p = stats.f_oneway(*groups)
+    assert r["anova"]["f"] == pytest.approx(f) and r["anova"]["p"] == pytest.approx(p)
+    for a, g in zip("ABC", groups):
+        s = r["summary"][a]
+        assert s["mean"] == pytest.approx(g.mean()) and s["std"] == pytest.approx(g.std(ddof=1))
+        assert s["n"] == len(g)
+    assert r["summary"]["C"]["success_rate"] == pytest.approx(12 / 13)
+    t = pairwise_tukeyhsd(ok.m.to_numpy(), ok.arm.to_numpy())
+    assert [(x["a"], x["b"]) for x in r["tukey"]] == [("A", "B"), ("A", "C"), ("B", "C")]
+    np.testing.assert_allclose([x["diff"] for x in r["tukey"]], t.meandiffs)
+    np.testing.assert_allclose([x["p_adj"] for x in r["tukey"]], t.pvalues)
+    fit = smf.ols("m ~ C(arm) + C(scenario)", data=ok).fit()
+    table = anova_lm(fit, typ=2)
+    assert r["blocked"]["f"] == pytest.approx(table.loc["C(arm)", "F"])
+    assert r["blocked"]["p"] == pytest.approx(table.loc["C(arm)", "PR(>F)"])
+
+
+def test_zero_variance_is_said_not_divided():
+    df = _frame(scenarios=("s1",))
+    df["m"] = df.arm.map({"A": 1.0, "B": 2.0, "C": 3.0})
+    r = metric_stats(df, "m", ["A", "B", "C"])
+    assert r["anova"]["f"] is None and "no variance within arms" in r["anova"]["note"]
+    assert r["tukey"] == [] and r["blocked"] is None
+    assert r["summary"]["A"]["std"] == 0.0
+    df["m"] = 4.0
+    assert "same value" in metric_stats(df, "m", ["A", "B", "C"])["anova"]["note"]
+
+
+def _study(tmp_path, **over):
+    (tmp_path / "toy_targets.py").write_text((HERE / "toy_targets.py").read_text())
+    (tmp_path / "tuned.yaml").write_text(yaml.safe_dump({"params": {"kind": "slow", "offset": 0.5}}))
+    spec = {"name": "toy-compare", "target": "toy_targets:arm_metric",
+            "arms": [{"name": "fast", "kind": "fast"}, {"name": "tuned", "params_file": "tuned.yaml"},
+                     {"name": "tuned mid", "params_file": "tuned.yaml", "params": {"kind": "mid"}}],
+            "scenarios": [{"name": "s1"}, {"name": "s2", "offset": 1.0}],
+            "replicates": 2, "metrics": ["m", "const"], "output": "cmp"}
+    spec.update(over)
+    (tmp_path / "compare.yaml").write_text(yaml.safe_dump(spec, sort_keys=False))
+    return tmp_path / "compare.yaml"
+
+
+def test_compare_cli_json_csv_and_resume(tmp_path):
+    path = _study(tmp_path)
+    proc = run_cli("compare", path, "--format", "json", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out == json.loads((tmp_path / "cmp" / "comparison.json").read_text())
+    assert out["arms"] == ["fast", "tuned", "tuned mid"]
+    m = out["metrics"]["m"]
+    # params_file then inline params: tuned = slow + 0.5 offset (scenario s2's offset is overridden by it)
+    assert m["summary"]["tuned"]["mean"] == pytest.approx(3.5)
+    assert m["summary"]["tuned mid"]["mean"] == pytest.approx(2.5)
+    assert m["summary"]["fast"]["mean"] == pytest.approx(1.5)  # offsets 0 and 1
+    assert m["summary"]["fast"]["n"] == 4 and m["summary"]["fast"]["success_rate"] == 1.0
+    assert m["blocked"] is not None
+    assert out["metrics"]["const"]["anova"]["note"].startswith("every run of every arm gives the same value")
+    rows = list(csv.DictReader((tmp_path / "cmp" / "runs.csv").open()))
+    assert len(rows) == 12 and list(rows[0])[:6] == ["run_id", "arm", "scenario", "replicate", "status", "error"]
+    assert {"m", "const"} <= set(rows[0])
+    html = (tmp_path / "cmp" / "report.html").read_text()
+    assert 'class="anova"' in html and "tuned mid" in html
+    again = run_cli("compare", path, "--quiet")
+    assert again.returncode == 0 and "written:" in again.stdout
+
+
+def test_compare_bad_input(tmp_path):
+    path = _study(tmp_path, arms=[{"name": "a", "params_file": "nowhere.yaml"}, {"name": "b", "kind": "fast"}])
+    assert_input_error(run_cli("compare", path), "nowhere.yaml: file not found")
+    path = _study(tmp_path, arms=[{"name": "a", "kind": "fast"}])
+    assert_input_error(run_cli("compare", path), "compare.yaml", "arms")
+    path = _study(tmp_path, colour="red")
+    assert_input_error(run_cli("compare", path), "colour: unknown key")
+    path = _study(tmp_path, target="toy_targets:nothing")
+    assert_input_error(run_cli("compare", path), "has no attribute 'nothing'")
