@@ -17,14 +17,21 @@ The cost of a node (the paper's f(n) with w1 = 0.4, w2 = 0.6)::
     f(n) = w1 * (g(n) + Phi(n)) + w2 * h(n)
     g(n)   = path length from the start to n
     Phi(n) = sum over the path's steps e of  len(e) * (k_rep / k_att) * U(rho_e)
-    U(rho) = (rho0 / rho - 1)^2 / 2   for rho < rho0, else 0
+    U(rho) = (1 - rho / rho0)^2       for rho < rho0, else 0
     h(n)   = Euclidean distance from n to the goal
 
-``rho_e`` is the distance field at the end of step ``e``.  ``U`` is Khatib's
-repulsive potential ``k_rep (1/rho - 1/rho0)^2 / 2`` made dimensionless by
-``rho0^2``; dividing by ``k_att`` weighs repulsion against attraction, so that
-a strong attraction pulls the path closer to obstacles (shorter) and a strong
-repulsion or a wide influence distance pushes it away (longer, safer).  The
+``rho_e`` is the distance field at the end of step ``e``.  ``U`` is a bounded
+repulsive potential: like Khatib's ``(1/rho - 1/rho0)^2`` it is zero at the
+influence distance ``rho0`` and grows towards the obstacle, but it stays below 1,
+so a step never costs more than ``1 + k_rep / k_att`` times its length.  (With
+Khatib's unbounded form the cost of a step next to the planning margin reached
+25 times its length at the paper's factor levels: paths wandered off in long
+detours and the path length became too jumpy a function of the gains to model.)
+Dividing by ``k_att`` weighs repulsion against attraction: a strong attraction
+pulls the path closer to obstacles (shorter), a strong repulsion or a wide
+influence distance pushes it away (longer, safer).  In this cost the two gains
+act only through their ratio ``k_rep / k_att``, as they do in the direction of
+the APF force.  The
 goal is connected as soon as it is within one step of the expanded node and in
 line of sight.
 """

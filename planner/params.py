@@ -20,7 +20,7 @@ PARAMS: dict[str, tuple[float, float, bool, float, str]] = {
     "k_att": (30.0, 0.0, False, math.inf, "attractive gain"),
     "k_rep": (18.0, 0.0, True, math.inf, "repulsive gain"),
     "step": (0.7, 0.0, False, 50.0, "base step length, m"),
-    "rho0": (3.0, 0.0, False, 50.0, "obstacle influence distance, m"),
+    "rho0": (4.0, 0.0, False, 50.0, "obstacle influence distance, m"),
     "w1": (0.4, 0.0, True, math.inf, "APFA* weight of the path cost g + potential"),
     "w2": (0.6, 0.0, True, math.inf, "APFA* weight of the heuristic h"),
     "sense_radius": (1.5, 0.0, False, 20.0, "radius for the obstacle density, m"),

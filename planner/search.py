@@ -234,7 +234,7 @@ def apfa_kernel(free, edt, density, nx, ny, nz, origin, res, zmin, zmax, start, 
             rho = max(edt[cq], 1e-3)
             rep = 0.0
             if rho < rho0:
-                rep = 0.5 * ratio * (rho0 / rho - 1.0) ** 2
+                rep = ratio * (1.0 - rho / rho0) ** 2
             nG = G[c] + length * (1.0 + rep)
             if nG < G[cq]:
                 G[cq] = nG

@@ -19,7 +19,7 @@ def test_reference_workshop_needs_a_detour_and_a_climb(ref):
 
 def test_each_tuned_factor_changes_the_search(ref):
     base = planner.plan(ref, method="apfa")
-    for name, value in [("k_att", 50), ("k_rep", 30), ("step", 1.2), ("rho0", 4.0)]:
+    for name, value in [("k_att", 50), ("k_rep", 30), ("step", 1.2), ("rho0", 2.0)]:
         r = planner.plan(ref, method="apfa", params={name: value})
         assert r.ok
         assert (r.metrics["length_m"], r.metrics["expanded_nodes"]) != \

@@ -5,7 +5,10 @@ campaign's scenarios (the model was fitted to scenario means).  Per response,
 the mean of the N observations is held against the model's 95 % prediction
 interval for the mean of N future runs,
 ``yhat +- t(0.025, df_res) * sqrt(MS_res * (1/N + h0))``, back-transformed when
-the response is transformed: inside, pass; outside, fail.  A floating-point
+the response is transformed: inside, pass; outside, fail.  When the N runs
+repeat exactly (a deterministic target), averaging them removes nothing of the
+model's error, so the interval is the one for a single observation,
+``sqrt(MS_res * (1 + h0))``, and the entry says ``deterministic: true``.  A floating-point
 tolerance of 1e-9 (relative) lets a target that the model reproduces exactly
 pass although its interval has only rounding width.
 """
@@ -130,12 +133,15 @@ def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool
             vals = ok.groupby("replicate")[name].mean().to_numpy()
         n = len(vals)
         entry = {"n": n, "failed": int(runs - n)}
+        deterministic = n > 1 and float(np.ptp(vals)) <= 1e-12 * max(1.0, float(np.abs(vals).max()))
         if n:
-            p = m.predict(x, m=n)
+            # runs that repeat exactly carry the model's error once, not n times: interval for one observation
+            p = m.predict(x, m=1 if deterministic or n == 1 else n)
             lo, hi = float(p["pi"][0, 0]), float(p["pi"][0, 1])
             mean = float(vals.mean())
             tol = 1e-9 * (1.0 + abs(float(p["mean"][0])))  # a model that is exact has a PI of rounding width
-            entry.update({"observed_mean": mean, "observed_sd": float(vals.std(ddof=1)) if n > 1 else None,
+            entry.update({"deterministic": deterministic,
+                          "observed_mean": mean, "observed_sd": float(vals.std(ddof=1)) if n > 1 else None,
                           "predicted": float(p["mean"][0]), "pi": [lo, hi],
                           "pass": bool(lo - tol <= mean <= hi + tol)})
         else:
@@ -174,7 +180,7 @@ def write_tuned(path: Path, campaign, optimum, confirmation: dict | None = None)
         "params": tuned_params(campaign, best.factors_actual),
         "provenance": {
             "campaign": campaign.name, "campaign_hash": campaign.content_hash(),
-            "campaign_file": str(campaign.path), "date": dt.datetime.now().isoformat(timespec="seconds"),
+            "date": dt.datetime.now().isoformat(timespec="seconds"),
             "desirability": best.desirability["overall"],
             "predicted": {k: {"mean": v["mean"], "pi": v["pi"]} for k, v in best.predicted.items()},
             "confirmation": None if confirmation is None else {

@@ -6,6 +6,7 @@ chains them and writes their files into the campaign's output folder.
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -72,7 +73,7 @@ def prepare_store(c: Campaign, out: Path, fresh: bool = False) -> Store:
     store = open_store(out)
     try:
         store.lock()
-        store.bind(c.content_hash(), {"path": str(c.path), "spec": c.raw})
+        store.bind(c.content_hash(), {"path": os.path.relpath(c.path, out), "spec": c.raw})
     except Exception:
         store.close()
         raise
@@ -93,7 +94,8 @@ def load_stored_campaign(folder: str | Path) -> Campaign:
     if not meta:
         raise InputError(f"{folder}/runs.sqlite: no campaign recorded")
     from .campaign import parse_campaign
-    return parse_campaign(meta["spec"], Path(meta["path"]), check_target=False)
+    path = Path(meta["path"])
+    return parse_campaign(meta["spec"], path if path.is_absolute() else (folder / path).resolve(), check_target=False)
 
 
 def run_campaign(path, out=None, executor=None, workers=None, address=None, fresh=False, quiet=False,

@@ -1,0 +1,31 @@
+# The paper's section 5 campaign: APFA* tuned by RSM on the reference workshop.
+# A face-centred CCD (three levels) in four factors with 6 centre points: 16 + 8 + 6 = 30 runs.
+# Path length L is deterministic; runtime T is the median of repeated plans, so that timing
+# noise stays under control (the runs are serial: parallel workers share cores).
+name: apfa-ccd
+description: APFA* gains tuned by response surface methodology (Machines 2025, 13(10), 967, section 5)
+target: planner.adapter:evaluate
+fixed: {workshop: workshop.yaml, method: apfa, timing_repeats: 7}
+factors:
+  - {name: k_att, symbol: A, low: 10, high: 50}
+  - {name: k_rep, symbol: B, low: 6, high: 30}
+  - {name: step, symbol: C, low: 0.2, high: 1.2, units: m}
+  - {name: rho0, symbol: D, low: 2, high: 4, units: m}
+design: {type: ccd, alpha: face, center: 6, randomize: true, seed: 1}
+replicates: 1
+scenarios:
+  - {name: paper, start: [1, 2, 2], goal: [19, 28, 9]}
+# Runtime spans two orders of magnitude over the design, so it is modelled on the log scale
+# (Box-Cox recommends it). The paper's constraint 2, obstacle safety distance, enters the
+# optimisation as a constraint on the path's true minimum clearance.
+# Goal limits: a path of 35.5 m or less (the paper's APFA* reached 35.8 m) and a plan of 0.3 ms
+# or less count as fully desirable; without them D is 1 on a plateau beyond the observed range.
+responses:
+  - {name: path_length, symbol: L, units: m, goal: minimize, lower: 35.5}
+  - {name: runtime, symbol: T, units: s, goal: minimize, transform: log, lower: 0.0003}
+  - {name: min_clearance_m, symbol: S, units: m, goal: in_range, lower: 0.85, upper: 5.0}
+analysis: {model: quadratic, reduce: backward, alpha: 0.05, hierarchy: true}
+optimize: {starts: 40, seed: 1}
+confirm: {runs: 5}
+executor: {kind: serial}
+output: ../reports/apfa-ccd
