@@ -189,8 +189,10 @@ def metric_stats(df: pd.DataFrame, metric: str, arms: list[str]) -> dict:
         mine = df[df.arm == a]
         v = ok.loc[ok.arm == a, metric].to_numpy(dtype=float) if len(ok) else np.array([])
         groups[a] = v
-        summary[a] = {"mean": float(v.mean()) if len(v) else None,
-                      "std": float(v.std(ddof=1)) if len(v) > 1 else None, "n": int(len(v)),
+        sd = float(v.std(ddof=1)) if len(v) > 1 else None
+        if sd is not None and sd <= 1e-12 * max(1.0, abs(float(v.mean()))):
+            sd = 0.0  # identical runs: rounding in the mean is not spread
+        summary[a] = {"mean": float(v.mean()) if len(v) else None, "std": sd, "n": int(len(v)),
                       "success_rate": float((mine.status == "ok").mean()) if len(mine) else 0.0}
     f, p, note, within = _anova_note(groups)
     tukey = []

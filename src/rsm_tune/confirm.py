@@ -8,7 +8,9 @@ interval for the mean of N future runs,
 the response is transformed: inside, pass; outside, fail.  When the N runs
 repeat exactly (a deterministic target), averaging them removes nothing of the
 model's error, so the interval is the one for a single observation,
-``sqrt(MS_res * (1 + h0))``, and the entry says ``deterministic: true``.  A floating-point
+``sqrt(MS_res * (1 + h0))``, and the entry says ``deterministic: true``.  With several scenarios the
+result also holds each response's spread across the scenarios at the point
+(``scenario_spread``: per-scenario means, their mean, SD, min and max).  A floating-point
 tolerance of 1e-9 (relative) lets a target that the model reproduces exactly
 pass although its interval has only rounding width.
 """
@@ -148,6 +150,16 @@ def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool
             entry.update({"observed_mean": None, "predicted": None, "pi": None, "pass": False})
         out["responses"][name] = entry
     out["passed"] = all(e["pass"] for e in out["responses"].values())
+    ok = frame[frame.status == "ok"]
+    if ok["scenario"].nunique() > 1:
+        spread = {}
+        for name in fits:
+            if name not in ok:
+                continue
+            per = ok.groupby("scenario")[name].mean()
+            spread[name] = {"per_scenario": {str(k): float(v) for k, v in per.items()}, "mean": float(per.mean()),
+                            "sd": float(per.std(ddof=1)), "min": float(per.min()), "max": float(per.max())}
+        out["scenario_spread"] = spread
     return out
 
 

@@ -1,0 +1,16 @@
+# The same arms over 20 random free start/goal pairs (planner.adapter:random_scenarios, seed 7):
+# the blocked analysis (metric ~ arm + scenario) is the honest test for deterministic planners.
+name: planners-suite
+workshop: workshop.yaml
+figures: planner.figures:comparison
+arms:
+  - {name: APF, method: apf}
+  - {name: "A*", method: astar}
+  - {name: "APFA*", method: apfa}
+  - {name: "APFA* tuned", method: apfa, params_file: ../reports/apfa-ccd/tuned.yaml}
+  - {name: "APFA* robust", method: apfa, params_file: ../reports/apfa-ccd-robust/tuned.yaml}
+scenarios: {random: {count: 20, seed: 7}}
+replicates: 1
+metrics: [length_m, runtime_s, expanded_nodes, total_yaw_change_deg, max_altitude_m, min_clearance_m]
+executor: {kind: serial}
+output: ../reports/planners-suite
