@@ -252,12 +252,12 @@ def read_yaml(path: Path) -> Any:
         raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
 
 
-def parse_campaign(data: Any, path: Path, check_target: bool = True) -> Campaign:
-    """Validate a campaign mapping read from ``path``."""
+def validate(model: type[BaseModel], data: Any, path: Path, what: str = "campaign"):
+    """Validate ``data`` with a pydantic model; the first error becomes one InputError naming file and field."""
     if not isinstance(data, dict):
-        raise InputError(f"{path}: a campaign file must be a mapping of keys")
+        raise InputError(f"{path}: a {what} file must be a mapping of keys")
     try:
-        spec = CampaignSpec.model_validate(data)
+        return model.model_validate(data)
     except ValidationError as exc:
         err = exc.errors()[0]
         msg = "unknown key" if err["type"] == "extra_forbidden" else err["msg"].removeprefix("Value error, ")
@@ -265,6 +265,11 @@ def parse_campaign(data: Any, path: Path, check_target: bool = True) -> Campaign
             msg = "missing key"
         where = _field(err["loc"])
         raise InputError(f"{path}: {where + ': ' if where else ''}{msg}") from None
+
+
+def parse_campaign(data: Any, path: Path, check_target: bool = True) -> Campaign:
+    """Validate a campaign mapping read from ``path``."""
+    spec = validate(CampaignSpec, data, path)
     c = Campaign(spec, path, data)
     _check_model_estimable(c)
     if check_target:

@@ -270,6 +270,15 @@ def _analysis_options(sp, campaign_defaults: bool = True) -> None:
                     help="campaign folders: average scenarios per design point (default), block on them, or keep all")
 
 
+def _executor_options(sp, fresh: bool = False) -> None:
+    sp.add_argument("--executor", choices=["serial", "process", "dask"])
+    sp.add_argument("--workers", type=int)
+    sp.add_argument("--address", help="dask scheduler address, tcp://host:port")
+    if fresh:
+        sp.add_argument("--fresh", action="store_true", help="move the old store aside and start again")
+    sp.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="rsm-tune", description="Tune path planners by response surface methodology.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -294,11 +303,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("run", help="run a campaign (resumable), then analyse, optimise and report")
     sp.add_argument("campaign", help="campaign YAML file")
     sp.add_argument("--out", help="output folder (default: the campaign's output)")
-    sp.add_argument("--executor", choices=["serial", "process", "dask"])
-    sp.add_argument("--workers", type=int)
-    sp.add_argument("--address", help="dask scheduler address, tcp://host:port")
-    sp.add_argument("--fresh", action="store_true", help="move the old store aside and start again")
-    sp.add_argument("--quiet", action="store_true", help="no progress bar")
+    _executor_options(sp, fresh=True)
     sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("analyze", help="fit response-surface models to a CSV or a campaign folder")
@@ -320,10 +325,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("confirm", help="confirmation runs at a campaign's optimum")
     sp.add_argument("folder", help="a campaign output folder")
     sp.add_argument("--runs", type=int, help="number of confirmation runs (default: the campaign's, or 3)")
-    sp.add_argument("--executor", choices=["serial", "process", "dask"])
-    sp.add_argument("--workers", type=int)
-    sp.add_argument("--address")
-    sp.add_argument("--quiet", action="store_true")
+    _executor_options(sp)
     sp.add_argument("--format", choices=["text", "json"], default="text")
     sp.set_defaults(func=cmd_confirm)
 
@@ -335,11 +337,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("compare", help="compare planners (arms x scenarios x replicates) with ANOVA and Tukey HSD")
     sp.add_argument("compare", help="comparison YAML file")
     sp.add_argument("--out", help="output folder (default: the file's output)")
-    sp.add_argument("--executor", choices=["serial", "process", "dask"])
-    sp.add_argument("--workers", type=int)
-    sp.add_argument("--address")
-    sp.add_argument("--fresh", action="store_true", help="move the old store aside and start again")
-    sp.add_argument("--quiet", action="store_true")
+    _executor_options(sp, fresh=True)
     sp.add_argument("--format", choices=["text", "json"], default="text")
     sp.set_defaults(func=cmd_compare)
 

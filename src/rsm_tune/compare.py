@@ -21,10 +21,10 @@ from typing import Any, Optional, Union
 
 import numpy as np
 import pandas as pd
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 from scipy import stats
 
-from .campaign import ExecutorSpec, _field, _resolve_paths, import_target, read_yaml
+from .campaign import ExecutorSpec, _resolve_paths, import_target, read_yaml, validate
 from .errors import InputError
 
 
@@ -146,17 +146,7 @@ def load_study(path, default_target=None, default_sampler=None) -> Study:
     """Load and validate a comparison file (the same rules as campaign files)."""
     path = Path(path).resolve() if Path(path).exists() else Path(path)
     data = read_yaml(path)
-    if not isinstance(data, dict):
-        raise InputError(f"{path}: a comparison file must be a mapping of keys")
-    try:
-        spec = CompareSpec.model_validate(data)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        msg = "unknown key" if err["type"] == "extra_forbidden" else err["msg"].removeprefix("Value error, ")
-        if err["type"] == "missing":
-            msg = "missing key"
-        where = _field(err["loc"])
-        raise InputError(f"{path}: {where + ': ' if where else ''}{msg}") from None
+    spec = validate(CompareSpec, data, path, "comparison")
     study = Study(spec, path, data, default_target, default_sampler)
     import_target(study.target, study.folder, f"{path}: target")
     return study
