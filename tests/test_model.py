@@ -269,3 +269,12 @@ def test_flags_for_weak_models():
                        "lack_of_fit_note", "fit", "flags", "equation_coded", "equation_actual",
                        "coefficients_actual", "stationary_point", "box_cox", "diagnostics"}
     assert set(js["fit"]) == {"std_dev", "mean", "cv_percent", "r2", "adj_r2", "pred_r2", "press", "adeq_precision"}
+
+
+def test_factors_given_as_strings():
+    d, X = _noisy(8)
+    a = fit(d, ["x1:10:20", "x2:0:1", "x3:-5:5"], "y")
+    b = fit(d, F3, "y")
+    np.testing.assert_allclose(a.coefficients.coef, b.coefficients.coef)
+    coded = d.assign(x1=X[:, 0], x2=X[:, 1], x3=X[:, 2])
+    np.testing.assert_allclose(fit(coded, ["x1", "x2", "x3"], "y").coefficients.coef, b.coefficients.coef)

@@ -168,6 +168,13 @@ class ModelFit:
         return model_summary(self)
 
 
+def _as_factor(f) -> Factor:
+    if isinstance(f, Factor):
+        return f
+    from .analysis import parse_factor_option
+    return parse_factor_option(str(f))
+
+
 def _numeric(df: pd.DataFrame, col: str, source: str) -> np.ndarray:
     if col not in df.columns:
         raise InputError(f"{source}: no column '{col}' (columns: {', '.join(map(str, df.columns))})")
@@ -212,9 +219,9 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
     ----------
     df : DataFrame
         One row per run, factor columns in actual units.
-    factors : sequence of Factor
-        The factors with their factorial levels (low, high); for data already
-        coded use ``Factor(name, -1, 1)``.
+    factors : sequence of Factor or str
+        The factors with their factorial levels (low, high): Factor objects, or
+        strings ``"name"`` (a column already coded) and ``"name:low:high"``.
     response : str
         The response column.
     model : {"linear", "2fi", "quadratic", "cubic"}
@@ -238,7 +245,7 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
     -------
     ModelFit
     """
-    factors = tuple(factors)
+    factors = tuple(_as_factor(f) for f in factors)
     names = [f.name for f in factors]
     parse_transform(transform)
     yall = _numeric(df, response, source)
