@@ -88,6 +88,9 @@ def test_sphere_versus_cube():
     np.testing.assert_allclose(list(cube.factors_coded.values()), [1, 1], atol=1e-6)
     sph = optimize({"y": m}, [Goal("y", "maximize")], radius=1.2, single=True).best
     np.testing.assert_allclose(list(sph.factors_coded.values()), [1.2 / np.sqrt(2)] * 2, atol=1e-4)
+    # a = 2.5 is coded -0.5: the free factor's share of the 1.2 sphere is sqrt(1.44 - 0.25)
+    held = optimize({"y": m}, [Goal("y", "maximize")], radius=1.2, fixed={"a": 2.5}, single=True).best
+    assert held.factors_coded["b"] == pytest.approx(np.sqrt(1.44 - 0.25), abs=1e-4)
     fixed = optimize({"y": m}, [Goal("y", "maximize")], fixed={"a": 2.5}, ranges={"b": (-1, 1)}, single=True).best
     assert fixed.factors_actual["a"] == pytest.approx(2.5) and fixed.factors_actual["b"] == pytest.approx(1.0)
 

@@ -269,9 +269,15 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
     rng = np.random.default_rng(seed)
     design_pts = np.unique(np.round(first.coded_runs, 9), axis=0)[:, free] if free else np.zeros((1, 0))
     rand = rng.uniform(lo[free], hi[free], size=(starts, len(free)))
+    # the free factors' share of the sphere once the fixed ones take theirs
+    free_radius = np.sqrt(max(radius ** 2 - sum(v ** 2 for v in fixed_c.values()), 0.0)) if radius else None
+
+    def into_sphere(z):
+        n = np.linalg.norm(z, axis=-1, keepdims=True)
+        return np.where(n > free_radius, z * free_radius / np.maximum(n, 1e-12), z)
+
     if radius:
-        norms = np.linalg.norm(np.column_stack([rand, np.zeros((starts, 0))]), axis=1, keepdims=True)
-        rand = np.where(norms > radius, rand * radius / np.maximum(norms, 1e-12), rand)
+        rand = into_sphere(rand)
     found = []
     for z0 in np.vstack([np.clip(design_pts, lo[free], hi[free]), rand]) if free else [np.zeros(0)]:
         if free:
@@ -279,7 +285,7 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
                                 options={"maxiter": 200, "ftol": 1e-10})
             z = np.clip(res.x, lo[free], hi[free])
             if radius and np.sum(full_x(z) ** 2) > radius ** 2 * (1 + 1e-6):
-                z = z * radius / np.linalg.norm(full_x(z))
+                z = into_sphere(z)
         else:
             z = z0
         found.append(full_x(z))
