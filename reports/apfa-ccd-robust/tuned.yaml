@@ -6,7 +6,7 @@ params:
 provenance:
   campaign: apfa-ccd-robust
   campaign_hash: 1ec0829de778c9c4
-  date: '2026-12-13T09:21:09'
+  date: '2026-12-13T09:30:14'
   desirability: 0.9982683844646263
   predicted:
     path_length:

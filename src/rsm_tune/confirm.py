@@ -156,7 +156,8 @@ def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool
         for name in fits:
             if name not in ok:
                 continue
-            per = ok.groupby("scenario")[name].mean()
+            order = [sc["name"] for sc in campaign.scenarios]
+            per = ok.groupby("scenario")[name].mean().reindex(order).dropna()
             spread[name] = {"per_scenario": {str(k): float(v) for k, v in per.items()}, "mean": float(per.mean()),
                             "sd": float(per.std(ddof=1)), "min": float(per.min()), "max": float(per.max())}
         out["scenario_spread"] = spread
