@@ -95,3 +95,22 @@ def test_planner_campaign_tuned_file_goes_into_plan(tmp_path):
     assert plan.returncode == 0, plan.stderr
     got = json.loads(plan.stdout)["params"]
     assert got["k_att"] == pytest.approx(tuned["params"]["k_att"]) and got["step"] == pytest.approx(tuned["params"]["step"])
+
+
+def test_scenario_spread_at_the_tuned_point(tmp_path):
+    path = toy_campaign(tmp_path, confirm={"runs": 2},
+                        scenarios=[{"name": "low", "shift": 0.0}, {"name": "high", "shift": 2.0}])
+    proc = run_cli("run", path, "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    conf = json.loads((tmp_path / "out" / "confirmation.json").read_text())
+    x, y = conf["point"]["x"], conf["point"]["y"]
+    base = 10 - (x - 0.5) ** 2 - 2 * (y + 0.25) ** 2 + 0.5 * x * y
+    spread = conf["scenario_spread"]["out"]
+    assert list(spread["per_scenario"]) == ["low", "high"]
+    assert spread["per_scenario"]["low"] == pytest.approx(base)
+    assert spread["per_scenario"]["high"] == pytest.approx(base + 2)
+    assert spread["sd"] == pytest.approx(np.std([base, base + 2], ddof=1))
+    assert spread["min"] == pytest.approx(base) and spread["max"] == pytest.approx(base + 2)
+    # the model was fitted to scenario means, which the confirmation compares with
+    assert conf["responses"]["out"]["observed_mean"] == pytest.approx(base + 1)
+    assert "Spread across scenarios" in (tmp_path / "out" / "report.md").read_text()
