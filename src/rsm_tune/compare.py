@@ -232,7 +232,7 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
     """Run (or resume) a comparison study, then write comparison.json, runs.csv, figures and reports."""
     import sys
 
-    from .runner import execute_runs, make_executor
+    from .runner import run_pending
     from .store import fresh as move_aside, open_store, write_csv
     from .workflow import write_json
 
@@ -252,13 +252,8 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
         if timed and kind != "serial" and nworkers > 1 and pending:
             print(f"warning: metric(s) {', '.join(timed)} look like timings; {nworkers} parallel workers share "
                   "cores and inflate timing noise", file=sys.stderr)
-        if pending:
-            ex = make_executor(kind, nworkers, addr)
-            try:
-                execute_runs(store, pending, study.target, str(study.folder), study.spec.metrics, ex,
-                             study.spec.timeout_s, study.spec.retries, quiet=quiet, desc=study.name)
-            finally:
-                ex.shutdown()
+        run_pending(store, pending, study.target, str(study.folder), study.spec.metrics, (kind, nworkers, addr),
+                    study.spec.timeout_s, study.spec.retries, quiet=quiet, desc=study.name)
         write_csv(store, out_dir / "runs.csv", [], study.spec.metrics, arms=True)
         frame = store.frame()
         result = study_stats(frame, study)

@@ -27,7 +27,7 @@ import yaml
 
 from .errors import InputError
 from .optimize import Goal, optimize
-from .runner import execute_runs
+from .runner import run_pending
 
 #: fixed settings that are never planner/target parameters when the target does not say which are
 RUN_SETTINGS = {"timing_repeats", "repeats", "resolution", "timeout_s"}
@@ -90,11 +90,12 @@ def optimize_campaign(campaign, fits, overrides=None, importance=None, starts=No
                     seed=seed if seed is not None else (spec.seed if spec else 0))
 
 
-def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool = True) -> dict:
+def confirm(campaign, store, fits, point: dict, runs: int, executor: tuple, quiet: bool = True) -> dict:
     """Run the target ``runs`` times at ``point`` (actual units) and test each response.
 
-    The runs are stored as ``confirm`` runs; a repeated call at the same point
-    re-runs only the ones that are not ``ok``.
+    ``executor`` is ``(kind, workers, address)``.  The runs are stored as
+    ``confirm`` runs; a repeated call at the same point re-runs only the ones
+    that are not ``ok``.
     """
     meta = store.get_meta("confirm")
     same = meta and meta.get("runs") == runs and all(
@@ -120,9 +121,8 @@ def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool
         ids = [r["run_id"] for r in rows]
         store.set_meta("confirm", {"point": point, "runs": runs, "run_ids": ids})
     todo = [r for r in store.pending("confirm") if r["run_id"] in set(ids)]
-    if todo:
-        execute_runs(store, todo, campaign.spec.target, str(campaign.folder), campaign.response_names, executor,
-                     campaign.spec.timeout_s, campaign.spec.retries, quiet=quiet, desc="confirm")
+    run_pending(store, todo, campaign.spec.target, str(campaign.folder), campaign.response_names, executor,
+                campaign.spec.timeout_s, campaign.spec.retries, quiet=quiet, desc="confirm")
     frame = store.frame("confirm")
     frame = frame[frame.run_id.isin(ids)]
     out = {"point": point, "runs": runs, "responses": {}}

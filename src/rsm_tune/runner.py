@@ -289,3 +289,21 @@ def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, r
     finally:
         bar.close()
     return counts
+
+
+def run_pending(store, runs: list[dict], target: str, search_dir: str | None, responses: list[str],
+                executor: tuple[str, int, str | None], timeout_s: float | None = None, retries: int = 0,
+                on_record: Callable[[], None] | None = None, quiet: bool = False,
+                desc: str = "runs") -> dict[str, int]:
+    """:func:`execute_runs` through an executor built from ``(kind, workers, address)`` for the call.
+
+    No executor is started (no pool, no Dask cluster) when there is nothing to run.
+    """
+    if not runs:
+        return {"ok": 0, "failed": 0, "timeout": 0}
+    ex = make_executor(*executor)
+    try:
+        return execute_runs(store, runs, target, search_dir, responses, ex, timeout_s, retries,
+                            on_record=on_record, quiet=quiet, desc=desc)
+    finally:
+        ex.shutdown()

@@ -16,7 +16,7 @@ import yaml
 
 from .campaign import Campaign, build_runs, load_campaign
 from .errors import InputError
-from .runner import execute_runs, make_executor
+from .runner import run_pending
 from .store import Store, fresh as move_aside, open_store, write_csv
 
 
@@ -129,13 +129,8 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
         if warn and pending:
             print(warn, file=sys.stderr)
         csvw = _CsvWriter(store, c, out_dir / "runs.csv")
-        if pending:
-            ex = make_executor(kind, nworkers, addr)
-            try:
-                execute_runs(store, pending, c.spec.target, str(c.folder), c.response_names, ex,
-                             c.spec.timeout_s, c.spec.retries, on_record=csvw, quiet=quiet, desc=c.name)
-            finally:
-                ex.shutdown()
+        run_pending(store, pending, c.spec.target, str(c.folder), c.response_names, (kind, nworkers, addr),
+                    c.spec.timeout_s, c.spec.retries, on_record=csvw, quiet=quiet, desc=c.name)
         csvw.flush()
         summary = RunSummary(out_dir, store.counts(), len(pending))
         if analyse:
@@ -195,13 +190,8 @@ def confirm_step(ctx, runs: int | None = None) -> str | None:
     n = runs or (c.spec.confirm.runs if c.spec.confirm else None)
     if not n or "optimum" not in ctx:
         return None
-    kind, workers, addr = ctx["executor"]
-    ex = make_executor(kind, workers, addr)
-    try:
-        result = confirm(c, ctx["store"], ctx["analysis"].fits, ctx["optimum"].best.factors_actual, n, ex,
-                         quiet=ctx.get("quiet", True))
-    finally:
-        ex.shutdown()
+    result = confirm(c, ctx["store"], ctx["analysis"].fits, ctx["optimum"].best.factors_actual, n,
+                     ctx["executor"], quiet=ctx.get("quiet", True))
     ctx["confirmation"] = result
     write_json(ctx["out"] / "confirmation.json", result)
     write_tuned(ctx["out"] / "tuned.yaml", c, ctx["optimum"], result)
