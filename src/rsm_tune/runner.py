@@ -251,8 +251,17 @@ def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, r
             while queue and len(inflight) < limit:
                 run = queue.popleft()
                 tries[run["run_id"]] += 1
+                try:
+                    fut = executor.submit(execute_one, target, search_dir, run["params"], responses, timeout_s)
+                except BrokenProcessPool:
+                    # a worker died before the break surfaced in a result: this run never started
+                    tries[run["run_id"]] -= 1
+                    queue.appendleft(run)
+                    if not inflight:
+                        executor.restart()
+                        continue
+                    break
                 store.mark_started(run["run_id"])
-                fut = executor.submit(execute_one, target, search_dir, run["params"], responses, timeout_s)
                 inflight[fut] = run
             fut = next(iter(executor.as_completed(list(inflight))))
             run = inflight.pop(fut)
