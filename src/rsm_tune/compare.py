@@ -233,25 +233,21 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
     import sys
 
     from .runner import run_pending
-    from .store import fresh as move_aside, open_store, write_csv
-    from .workflow import write_json
+    from .store import claim, write_csv
+    from .workflow import timing_warning, write_json
 
     study = load_study(path, default_target, default_sampler)
     out_dir = study.output_dir(out)
     e = study.spec.executor
     kind, nworkers, addr = executor or e.kind, int(workers or e.workers), address or e.address
-    if fresh:
-        move_aside(out_dir)
-    store = open_store(out_dir)
+    store = claim(out_dir, study.content_hash(), {"path": str(study.path), "spec": study.raw, "kind": "comparison"},
+                  fresh)
     try:
-        store.lock()
-        store.bind(study.content_hash(), {"path": str(study.path), "spec": study.raw, "kind": "comparison"})
         store.add_runs(study.runs(), [])
         pending = store.pending()
-        timed = [m for m in study.spec.metrics if "time" in m]
-        if timed and kind != "serial" and nworkers > 1 and pending:
-            print(f"warning: metric(s) {', '.join(timed)} look like timings; {nworkers} parallel workers share "
-                  "cores and inflate timing noise", file=sys.stderr)
+        warn = timing_warning(study.spec.metrics, kind, nworkers, "metric")
+        if warn and pending:
+            print(warn, file=sys.stderr)
         run_pending(store, pending, study.target, str(study.folder), study.spec.metrics, (kind, nworkers, addr),
                     study.spec.timeout_s, study.spec.retries, quiet=quiet, desc=study.name)
         write_csv(store, out_dir / "runs.csv", [], study.spec.metrics, arms=True)

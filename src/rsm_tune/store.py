@@ -159,6 +159,27 @@ def open_store(folder: str | Path) -> Store:
     return Store(folder)
 
 
+def claim(folder: str | Path, content_hash: str, meta: dict, fresh_start: bool = False) -> Store:
+    """Open an output folder's store, lock it and tie it to one campaign or study.
+
+    With ``fresh_start`` an old store is first moved aside (said on stderr).
+    The store is closed again if the lock or the binding is refused.
+    """
+    if fresh_start:
+        aside = fresh(folder)
+        if aside:
+            import sys
+            print(f"moved the old store aside to {aside}", file=sys.stderr)
+    store = open_store(folder)
+    try:
+        store.lock()
+        store.bind(content_hash, meta)
+    except Exception:
+        store.close()
+        raise
+    return store
+
+
 def fresh(folder: str | Path) -> Path | None:
     """Move an existing store (and its CSV) aside; returns the new folder of the old files."""
     folder = Path(folder)

@@ -17,7 +17,7 @@ import yaml
 from .campaign import Campaign, build_runs, load_campaign
 from .errors import InputError
 from .runner import run_pending
-from .store import Store, fresh as move_aside, open_store, write_csv
+from .store import Store, claim, write_csv
 
 
 @dataclass
@@ -56,27 +56,18 @@ def executor_settings(c: Campaign, kind=None, workers=None, address=None) -> tup
     return kind or e.kind, int(workers or e.workers), address or e.address
 
 
-def timing_warning(c: Campaign, kind: str, workers: int) -> str | None:
-    timed = [r.name for r in c.responses if "time" in r.name.lower()]
+def timing_warning(names, kind: str, workers: int, what: str = "response") -> str | None:
+    """A warning when some of ``names`` look like timings and several workers share the cores."""
+    timed = [n for n in names if "time" in n.lower()]
     if timed and kind != "serial" and workers > 1:
-        return (f"warning: response(s) {', '.join(timed)} look like timings; {workers} parallel workers share "
+        return (f"warning: {what}(s) {', '.join(timed)} look like timings; {workers} parallel workers share "
                 "cores and inflate timing noise")
     return None
 
 
 def prepare_store(c: Campaign, out: Path, fresh: bool = False) -> Store:
     """Open and lock the output folder's store and tie it to the campaign."""
-    if fresh:
-        aside = move_aside(out)
-        if aside:
-            print(f"moved the old store aside to {aside}", file=sys.stderr)
-    store = open_store(out)
-    try:
-        store.lock()
-        store.bind(c.content_hash(), {"path": os.path.relpath(c.path, out), "spec": c.raw})
-    except Exception:
-        store.close()
-        raise
+    store = claim(out, c.content_hash(), {"path": os.path.relpath(c.path, out), "spec": c.raw}, fresh)
     (out / "campaign.yaml").write_text(yaml.safe_dump(c.raw, sort_keys=False))
     return store
 
@@ -125,7 +116,7 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
         runs = build_runs(c)
         store.add_runs(runs, c.factor_names)
         pending = store.pending()
-        warn = timing_warning(c, kind, nworkers)
+        warn = timing_warning(c.response_names, kind, nworkers)
         if warn and pending:
             print(warn, file=sys.stderr)
         csvw = _CsvWriter(store, c, out_dir / "runs.csv")
