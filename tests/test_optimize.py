@@ -98,7 +98,13 @@ def test_sphere_versus_cube():
 def test_seeded_search_is_reproducible_and_intervals_reported():
     fits = _conflict()
     goals = [Goal("y1", "minimize"), Goal("y2", "minimize")]
-    a = optimize(fits, goals, starts=15, seed=4).to_dict()
+    opt = optimize(fits, goals, starts=15, seed=4)
+    a = opt.to_dict()
+    again = type(opt).from_dict(a)
+    assert again.to_dict() == a
+    y = np.linspace(0, 3, 7)
+    for name, g in opt.goals.items():
+        np.testing.assert_array_equal(desirability(again.goals[name], y), desirability(g, y))
     b = optimize(fits, goals, starts=15, seed=4).to_dict()
     assert a == b
     s = a["solutions"][0]

@@ -163,6 +163,12 @@ class Optimum:
     def best(self) -> Solution:
         return self.solutions[0]
 
+    @classmethod
+    def from_dict(cls, data: dict) -> "Optimum":
+        """Rebuild an Optimum from its ``to_dict()`` JSON (optimum.json)."""
+        goals = {name: Goal(name, **g) for name, g in data["goals"].items()}
+        return cls(goals, [Solution(**s) for s in data["solutions"]], data.get("region", {}))
+
     def to_dict(self) -> dict:
         return {"goals": {k: g.to_dict() for k, g in self.goals.items()}, "region": self.region,
                 "solutions": [s.to_dict() for s in self.solutions]}

@@ -216,13 +216,9 @@ def _folder_context(folder, lock: bool = False, **analysis_over) -> dict:
     folder = Path(folder)
     c = load_stored_campaign(folder)
     store = Store(folder)
-    if lock:
-        try:
-            store.lock()
-        except Exception:
-            store.close()
-            raise
     try:
+        if lock:
+            store.lock()
         analysis = analyze_campaign(c, store.frame(), **analysis_over)
     except Exception:
         store.close()
@@ -250,7 +246,7 @@ def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None,
 def confirm_folder(folder, runs=None, executor=None, workers=None, address=None, quiet=False) -> dict:
     """Confirmation runs at a campaign folder's best solution (from optimum.json when present)."""
     from .confirm import optimize_campaign
-    from .optimize import Optimum, Solution
+    from .optimize import Optimum
 
     ctx = _folder_context(folder, lock=True)
     try:
@@ -258,15 +254,8 @@ def confirm_folder(folder, runs=None, executor=None, workers=None, address=None,
         ctx["executor"] = executor_settings(c, executor, workers, address)
         ctx["quiet"] = quiet
         saved = Path(folder) / "optimum.json"
-        if saved.exists():
-            data = json.loads(saved.read_text())
-            opt = optimize_campaign(c, ctx["analysis"].fits)
-            sol = data["solutions"][0]
-            opt = Optimum(opt.goals, [Solution(1, sol["factors_actual"], sol["factors_coded"], sol["predicted"],
-                                               sol["desirability"])] + opt.solutions[1:], opt.region)
-        else:
-            opt = optimize_campaign(c, ctx["analysis"].fits)
-        ctx["optimum"] = opt
+        ctx["optimum"] = (Optimum.from_dict(json.loads(saved.read_text())) if saved.exists()
+                          else optimize_campaign(c, ctx["analysis"].fits))
         n = runs or (c.spec.confirm.runs if c.spec.confirm else 3)
         confirm_step(ctx, n)
         return ctx["confirmation"]
