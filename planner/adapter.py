@@ -10,6 +10,17 @@ from .params import PARAMS
 RUN_KEYS = {"workshop", "method", "start", "goal", "timing_repeats", "resolution"}
 
 
+def plan_from(params: dict[str, Any], workshop=None):
+    """One :func:`planner.plan` call from a flat params dict (run keys plus planner parameters).
+
+    ``workshop`` (a loaded Workshop) overrides ``params["workshop"]``; keys that
+    are neither run keys nor planner parameters are ignored here.
+    """
+    return plan(workshop if workshop is not None else params["workshop"], start=params.get("start"),
+                goal=params.get("goal"), method=params.get("method", "apfa"),
+                params={k: v for k, v in params.items() if k in PARAMS}, resolution=params.get("resolution"))
+
+
 def evaluate(params: dict[str, Any]) -> dict[str, float]:
     """Plan once (or ``timing_repeats`` times) and return every metric as a float.
 
@@ -36,14 +47,11 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
         raise ValueError(f"unknown parameter(s): {', '.join(sorted(unknown))}")
     if "workshop" not in params:
         raise ValueError("params: 'workshop' (a path) is required")
-    planner_params = {k: v for k, v in params.items() if k in PARAMS}
     repeats = max(1, int(params.get("timing_repeats", 1)))
     runtimes = []
     result = None
     for _ in range(repeats):
-        result = plan(params["workshop"], start=params.get("start"), goal=params.get("goal"),
-                      method=params.get("method", "apfa"), params=planner_params,
-                      resolution=params.get("resolution"))
+        result = plan_from(params)
         if not result.ok:
             raise RuntimeError(f"planner status {result.status}")
         runtimes.append(result.metrics["runtime_s"])

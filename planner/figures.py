@@ -137,18 +137,14 @@ def comparison(study: dict, out_dir: str) -> list[str]:
     list of str
         The files written, in the order to show them.
     """
-    from .adapter import RUN_KEYS
-    from .core import plan
-    from .params import PARAMS
+    from .adapter import plan_from
 
     ws = load_workshop(study["fixed"]["workshop"])
     sc = study["scenarios"][0] if study.get("scenarios") else {}
     paths = {}
     for arm in study["arms"]:
         p = {**study["fixed"], **{k: v for k, v in sc.items() if k != "name"}, **arm["params"]}
-        r = plan(ws, start=p.get("start"), goal=p.get("goal"), method=p.get("method", "apfa"),
-                 params={k: v for k, v in p.items() if k in PARAMS and k not in RUN_KEYS},
-                 resolution=p.get("resolution"))
+        r = plan_from(p, ws)
         if r.ok:
             paths[arm["name"]] = r.path
     out = Path(out_dir)
