@@ -6,7 +6,7 @@ with ``:`` (in the order the factors were given) and writes powers as ``^2``:
 """
 from __future__ import annotations
 
-from itertools import combinations, combinations_with_replacement
+from itertools import combinations_with_replacement
 
 import numpy as np
 
@@ -91,6 +91,3 @@ def aliased_terms(M: np.ndarray, terms) -> list[str]:
             out.append(t)
     return out
 
-
-def pairs(names) -> list[tuple[str, str]]:
-    return list(combinations(names, 2))

@@ -122,14 +122,11 @@ def box_cox(y: np.ndarray, X: np.ndarray, lo: float = -3.0, hi: float = 3.0) -> 
     left = lo if excess(lo) <= 0 else optimize.brentq(excess, lo, best, xtol=1e-10)
     right = hi if excess(hi) <= 0 else optimize.brentq(excess, best, hi, xtol=1e-10)
     inside = [s for s in STANDARD if left <= s <= right]
-    if 1.0 in inside or not inside:
-        rec = "none" if 1.0 in inside else _nearest(best)
-    else:
-        rec = STANDARD[min(inside, key=lambda s: abs(s - best))]
+    if 1.0 in inside:
+        rec = "none"
+    else:  # the standard power nearest the best lambda, inside the interval when one is
+        rec = STANDARD[min(inside or STANDARD, key=lambda s: abs(s - best))]
     return {"lambda": best, "ci": [float(left), float(right)], "recommended": rec, "sse_min": smin,
             "curve": {"lambda": grid.tolist(), "ln_sse": np.log(np.maximum(sse, 1e-300)).tolist(),
                       "limit": math.log(limit)}}
 
-
-def _nearest(best: float) -> str:
-    return STANDARD[min(STANDARD, key=lambda s: abs(s - best))]
