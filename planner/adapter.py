@@ -5,6 +5,7 @@ import statistics
 from typing import Any
 
 from .core import plan
+from .workshop import load_workshop
 from .params import PARAMS
 
 RUN_KEYS = {"workshop", "method", "start", "goal", "timing_repeats", "resolution"}
@@ -50,8 +51,9 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
     repeats = max(1, int(params.get("timing_repeats", 1)))
     runtimes = []
     result = None
+    ws = load_workshop(params["workshop"])  # once, not once per timing repeat
     for _ in range(repeats):
-        result = plan_from(params)
+        result = plan_from(params, ws)
         if not result.ok:
             raise RuntimeError(f"planner status {result.status}")
         runtimes.append(result.metrics["runtime_s"])
@@ -78,7 +80,7 @@ def random_scenarios(fixed: dict[str, Any], count: int, seed: int) -> list[dict]
     """
     import numpy as np
 
-    from .workshop import grid, load_workshop
+    from .workshop import grid
 
     ws = load_workshop(fixed["workshop"])
     g = grid(ws, fixed.get("resolution"))
