@@ -8,7 +8,8 @@ between its incoming and outgoing segment vectors.
 * ``energy = length_m + energy_turn_weight * sum(turning angles in radians)``
   (paper constraint 3: energy grows with the length and with the turns).
 * ``min_clearance_m``: the true distance from the path to the nearest obstacle
-  surface, from the geometry itself, sampled every 2 cm along the segments.
+  surface, from the geometry itself, sampled every 2 cm along the segments
+  (compiled: :mod:`planner.sampling`; :func:`sample_path` is the same sampling in NumPy).
 * ``risk_points``: waypoints closer than the workshop's ``safety_distance``.
 * ``violations``: ``collision`` (segments coming closer than the UAV radius),
   ``altitude`` (segments leaving the altitude band), ``device_clearance``
@@ -27,6 +28,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from .sampling import obstacle_array, point_distances, sample_kernel
 
 OBJECTIVE_WEIGHTS = {"length": 0.25, "safety": 0.20, "energy": 0.15, "turn": 0.15,
                      "height": 0.15, "pitch": 0.10}
@@ -78,23 +81,18 @@ def compute_metrics(path: np.ndarray, workshop, params: dict, runtime_s: float, 
     yv = yaw[~np.isnan(yaw)]
     turns = turn_angles(path) if nseg >= 2 else np.array([])
     length = float(seg_len.sum())
-    pts, seg = sample_path(path)
-    dist = workshop.distance(pts)
-    wp_dist = workshop.distance(path)
     ws = workshop
-    floor = ws.bounds_min[2] + 1e-9
-
-    def segments_where(mask):
-        return int(len(np.unique(seg[mask]))) if nseg else 0
-
-    device = np.zeros(len(pts), dtype=bool)
-    for o in ws.obstacles:
-        if o.min[2] <= floor:
-            device |= o.over_footprint(pts) & (pts[:, 2] < o.top + o.clearance)
+    obs = obstacle_array(ws)
+    wp_dist = point_distances(path, obs)
+    if nseg:
+        min_dist, collision, altitude, device = sample_kernel(path, SAMPLE_SPACING, obs, ws.uav_radius,
+                                                              ws.altitude_min, ws.altitude_max)
+    else:
+        min_dist, collision, altitude, device = float(wp_dist.min()) if len(wp_dist) else np.inf, 0, 0, 0
     violations = {
-        "collision": segments_where(dist < ws.uav_radius - 1e-9),
-        "altitude": segments_where((pts[:, 2] < ws.altitude_min - 1e-9) | (pts[:, 2] > ws.altitude_max + 1e-9)),
-        "device_clearance": segments_where(device),
+        "collision": int(collision),
+        "altitude": int(altitude),
+        "device_clearance": int(device),
         "pitch": int(np.sum(np.abs(pitch) > params["max_pitch_deg"] + 1e-6)) if nseg else 0,
         "turn": int(np.sum(turns > params["max_turn_deg"] + 1e-6)),
     }
@@ -123,7 +121,7 @@ def compute_metrics(path: np.ndarray, workshop, params: dict, runtime_s: float, 
         "max_pitch_deg": max_pitch,
         "max_altitude_m": float(path[:, 2].max()),
         "min_altitude_m": float(path[:, 2].min()),
-        "min_clearance_m": float(dist.min()) if np.isfinite(dist.min()) else 1e9,
+        "min_clearance_m": float(min_dist) if np.isfinite(min_dist) else 1e9,
         "risk_points": risk,
         "energy": float(energy),
         "objective": float(sum(OBJECTIVE_WEIGHTS[k] * v for k, v in terms.items())),

@@ -208,15 +208,10 @@ class Workshop:
 
     def nearest_inflated(self, point) -> Obstacle | None:
         """The obstacle whose UAV-inflated shape (clearance zone included) holds ``point``."""
-        p = np.asarray(point, dtype=float)[None, :]
-        for o in self.obstacles:
-            if o.distance(p)[0] <= self.uav_radius or _in_clearance_zone(o, p)[0]:
-                return o
-        return None
+        from .sampling import inflated_hit, obstacle_array
 
-
-def _in_clearance_zone(o: Obstacle, pts: np.ndarray) -> np.ndarray:
-    return o.over_footprint(pts) & (pts[:, 2] >= o.top) & (pts[:, 2] < o.top + o.clearance)
+        i = inflated_hit(np.asarray(point, dtype=float).reshape(3), obstacle_array(self), self.uav_radius)
+        return None if i < 0 else self.obstacles[i]
 
 
 def _field_name(loc: tuple) -> str:

@@ -18,7 +18,7 @@ def test_load_resolves_paths_against_the_file(tmp_path):
     assert c.fixed["workshop"] == str((tmp_path / "shop.yaml").resolve())
     assert c.fixed["log_file"] == str((sub / "l.txt").resolve())
     assert c.fixed["method"] == "apfa"
-    assert c.output_dir() == sub / "../reports/x"
+    assert c.output_dir() == (sub / "../reports/x").resolve()
 
 
 def test_hash_follows_the_design_not_the_executor(tmp_path):
@@ -58,3 +58,26 @@ def test_too_few_runs_and_aliasing(tmp_path):
     with pytest.raises(InputError, match=r"aliased terms: b\^2, c\^2, d\^2"):
         load_campaign(toy_campaign(tmp_path, factors=[{"name": n, "low": 0, "high": 1} for n in "abcd"],
                                    design={"type": "factorial", "levels": 2, "center": 3}))
+
+
+def test_content_hash_does_not_depend_on_the_checkout_place(tmp_path):
+    hashes = []
+    for where in ("a", "b c/deeper"):
+        d = tmp_path / where
+        d.mkdir(parents=True)
+        (d / "data.txt").write_text("0.5\n")
+        hashes.append(load_campaign(toy_campaign(d, fixed={"data_file": "data.txt"})).content_hash())
+    assert hashes[0] == hashes[1]
+    (tmp_path / "a" / "data.txt").write_text("0.7\n")
+    assert load_campaign(tmp_path / "a" / "toy.yaml").content_hash() != hashes[0]
+
+
+def test_a_changed_referenced_file_is_refused_like_a_changed_campaign(tmp_path):
+    from tests.conftest import assert_input_error, run_cli
+    (tmp_path / "data.txt").write_text("0.5\n")
+    path = toy_campaign(tmp_path, target="toy_targets:from_file", fixed={"data_file": "data.txt"})
+    assert run_cli("run", path, "--quiet").returncode == 0
+    store = (tmp_path / "out" / "runs.sqlite").read_bytes()
+    (tmp_path / "data.txt").write_text("0.9\n")
+    assert_input_error(run_cli("run", path, "--quiet"), "made for a different campaign", "--fresh")
+    assert (tmp_path / "out" / "runs.sqlite").read_bytes() == store

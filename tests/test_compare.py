@@ -79,7 +79,9 @@ def test_compare_cli_json_csv_and_resume(tmp_path):
     proc = run_cli("compare", path, "--format", "json", "--quiet")
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
-    assert out == json.loads((tmp_path / "cmp" / "comparison.json").read_text())
+    assert {k: out[k] for k in ("arms", "scenarios", "metrics")} == json.loads(
+        (tmp_path / "cmp" / "comparison.json").read_text())
+    assert out["executed"] == 12 and out["reused"] == 0 and out["out"].endswith("cmp")
     assert out["arms"] == ["fast", "tuned", "tuned mid"]
     m = out["metrics"]["m"]
     # params_file then inline params: tuned = slow + 0.5 offset (scenario s2's offset is overridden by it)
@@ -95,7 +97,8 @@ def test_compare_cli_json_csv_and_resume(tmp_path):
     html = (tmp_path / "cmp" / "report.html").read_text()
     assert 'class="anova"' in html and "tuned mid" in html
     again = run_cli("compare", path, "--quiet")
-    assert again.returncode == 0 and "written:" in again.stdout
+    assert again.returncode == 0 and "0 run(s) executed now, 12 reused" in again.stdout
+    assert "comparison.json: up to date" in again.stdout and "report.html, report.md: up to date" in again.stdout
 
 
 def test_compare_bad_input(tmp_path):

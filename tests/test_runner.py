@@ -154,3 +154,61 @@ def test_timing_warning_for_parallel_timing_responses(tmp_path):
                         target="toy_targets:quad")
     proc = run_cli("run", path, "--quiet", "--executor", "process", "--workers", "2")
     assert "warning: response(s) other_time look like timings" in proc.stderr
+
+
+def test_a_target_that_raises_systemexit_is_a_failed_run(tmp_path):
+    path = toy_campaign(tmp_path, target="toy_targets:exits")
+    for kind in ("serial", "process"):
+        s = run_campaign(path, out=str(tmp_path / kind), executor=kind, workers=2, quiet=True, analyse=False)
+        store = open_store(tmp_path / kind)
+        df = store.frame()
+        store.close()
+        assert s.counts["failed"] == int((df.x > 0.5).sum()) > 0, kind
+        assert set(df.loc[df.status == "failed", "error"]) == {"SystemExit: 4"}
+
+
+def _pids_alive(pids):
+    alive = []
+    for p in pids:
+        try:
+            os.kill(p, 0)
+            with open(f"/proc/{p}/stat") as fh:
+                if fh.read().split()[2] != "Z":
+                    alive.append(p)
+        except (ProcessLookupError, FileNotFoundError):
+            pass
+    return alive
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
+def test_killed_process_pool_leaves_no_workers_and_resumes(tmp_path, sig):
+    log = tmp_path / "calls.log"
+    path = toy_campaign(tmp_path, target="toy_targets:counted", fixed={"log": str(log), "sleep": 0.4},
+                        executor={"kind": "process", "workers": 2})
+    exe = Path(sys.executable).with_name("rsm-tune")
+    proc = subprocess.Popen([str(exe), "run", str(path), "--quiet"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and (not log.exists() or len(log.read_text().splitlines()) < 3):
+        time.sleep(0.05)
+    children = [int(p) for p in subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True,
+                                               text=True).stdout.split()]
+    assert children, "the pool had no workers"
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=30)
+    if sig == signal.SIGTERM:
+        assert proc.returncode == 143 and "interrupted (SIGTERM)" in err and "Traceback" not in err
+    deadline = time.time() + 10
+    while _pids_alive(children) and time.time() < deadline:
+        time.sleep(0.1)
+    assert not _pids_alive(children), "pool workers outlived their parent"
+    calls = len(log.read_text().splitlines())
+    time.sleep(1.0)
+    assert len(log.read_text().splitlines()) == calls  # nobody goes on running targets
+    done = run_cli("run", path, "--quiet", "--format", "json")
+    assert done.returncode == 0, done.stderr
+    s = json.loads(done.stdout)
+    assert s["counts"] == {"ok": 13} and s["executed"] + s["reused"] == 13 + s.get("confirm", 0)
+    con = sqlite3.connect(tmp_path / "out" / "runs.sqlite")
+    assert con.execute("SELECT COUNT(*) FROM runs WHERE kind = 'design' AND status = 'ok'").fetchone()[0] == 13
+    con.close()

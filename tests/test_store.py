@@ -61,3 +61,60 @@ def test_fresh_moves_aside_and_deletes_nothing(tmp_path):
     assert (aside / "runs.sqlite").exists() and (aside / "runs.csv").read_text() == "old\n"
     assert not (tmp_path / "runs.sqlite").exists()
     assert fresh(tmp_path) is None
+
+
+def _keyed(keys):
+    return pd.DataFrame([{"run_id": 0, "std_order": 0, "run_order": i + 1, "point_type": "arm", "replicate": 1,
+                          "scenario": "", "arm": k[0], "params": {"k": k}, "key": k} for i, k in enumerate(keys)])
+
+
+def test_keyed_runs_are_reused_superseded_and_reinstated(tmp_path):
+    s = open_store(tmp_path)
+    runs = s.sync_keyed(_keyed(["a1", "b1"]))
+    assert list(runs.run_id) == [1, 2]
+    s.record(1, {"status": "ok", "responses": {"m": 1.0}})
+    s.record(2, {"status": "ok", "responses": {"m": 2.0}})
+    runs = s.sync_keyed(_keyed(["a1", "b2"]))  # b's parameters changed
+    assert list(runs.run_id) == [1, 3]
+    st = dict(s.con.execute("SELECT run_id, status FROM runs").fetchall())
+    assert st == {1: "ok", 2: "superseded", 3: "pending"}
+    assert [r["run_id"] for r in s.pending()] == [3]
+    assert s.frame().set_index("run_id").loc[2, "m"] == 2.0  # kept with its result
+    runs = s.sync_keyed(_keyed(["a1", "b1"]))  # and back
+    st = dict(s.con.execute("SELECT run_id, status FROM runs").fetchall())
+    assert list(runs.run_id) == [1, 2] and st == {1: "ok", 2: "ok", 3: "superseded"}
+    s.close()
+
+
+def test_opening_and_binding_again_writes_nothing(tmp_path):
+    s = open_store(tmp_path)
+    s.add_runs(_runs(), ["x"])
+    s.bind("aaaa", {"spec": 1})
+    s.close()
+    before = (tmp_path / "runs.sqlite").read_bytes()
+    s = open_store(tmp_path)
+    s.bind("aaaa", {"spec": 1})
+    s.add_runs(_runs(), ["x"])
+    s.frame()
+    s.close()
+    assert (tmp_path / "runs.sqlite").read_bytes() == before
+
+
+def test_fresh_on_a_live_folder_touches_nothing(tmp_path):
+    from rsm_tune.store import claim
+    live = claim(tmp_path, "aaaa", {})
+    live.add_runs(_runs(), ["x"])
+    before = (tmp_path / "runs.sqlite").read_bytes()
+    with pytest.raises(InputError, match="in use by another rsm-tune run"):
+        claim(tmp_path, "aaaa", {}, fresh_start=True)
+    assert (tmp_path / "runs.sqlite").read_bytes() == before
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith("old-")]
+    live.close()
+
+
+def test_a_damaged_store_is_an_input_error_and_kept(tmp_path):
+    (tmp_path / "runs.sqlite").write_bytes(b"not a database at all" * 100)
+    before = (tmp_path / "runs.sqlite").read_bytes()
+    with pytest.raises(InputError, match="damaged run store"):
+        open_store(tmp_path)
+    assert (tmp_path / "runs.sqlite").read_bytes() == before

@@ -69,3 +69,23 @@ ARM_LEVEL = {"fast": 1.0, "slow": 3.0, "mid": 2.0}
 def arm_metric(p):
     """Deterministic per arm and scenario: the study's zero-variance case."""
     return {"m": ARM_LEVEL[p["kind"]] + p.get("offset", 0.0), "const": 5.0}
+
+
+def exits(p):
+    if p["x"] > 0.5:
+        raise SystemExit(4)
+    return {"out": p["x"]}
+
+
+def counted(p):
+    """Sleeps, then appends its x, y to the file ``p['log']`` (to count executions)."""
+    time.sleep(p.get("sleep", 0.3))
+    with open(p["log"], "a") as fh:
+        fh.write(f"{p['x']},{p['y']}\n")
+    return {"out": p["x"] + p["y"]}
+
+
+def from_file(p):
+    with open(p["data_file"]) as fh:
+        shift = float(fh.read())
+    return {"out": p["x"] + 2 * p["y"] + shift}

@@ -10,10 +10,7 @@ target is imported, so a target can live in a module beside the file.
 """
 from __future__ import annotations
 
-import hashlib
-import importlib
-import json
-import sys
+import os
 from pathlib import Path
 from typing import Any, Literal, Optional, Union
 
@@ -24,11 +21,11 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from .design import ALPHAS, Factor, make_design, randomized_order
 from .errors import InputError
+from .paths import digest, fingerprint, resolve_paths
+from .targets import import_target
 from .terms import MODELS, aliased_terms, design_matrix, model_terms
 
 Goal = Literal["minimize", "maximize", "target", "in_range", "none"]
-PATH_KEYS = ("workshop",)
-PATH_SUFFIXES = ("file", "path", "dir")
 
 
 class _Strict(BaseModel):
@@ -161,8 +158,8 @@ class Campaign:
         self.raw = raw
         self.factors = [Factor(f.name, f.low, f.high, f.symbol or chr(ord("A") + i), f.units)
                         for i, f in enumerate(spec.factors)]
-        self.fixed = _resolve_paths(spec.fixed, self.folder)
-        self.scenarios = [_resolve_paths(s.model_dump(), self.folder) for s in spec.scenarios]
+        self.fixed = resolve_paths(spec.fixed, self.folder)
+        self.scenarios = [resolve_paths(s.model_dump(), self.folder) for s in spec.scenarios]
 
     @property
     def name(self) -> str:
@@ -181,20 +178,26 @@ class Campaign:
         return [r.name for r in self.spec.responses]
 
     def output_dir(self, override: str | None = None) -> Path:
-        out = Path(override) if override else Path(self.spec.output)
-        return out if out.is_absolute() else (Path.cwd() / out if override else self.folder / out)
+        return output_dir(self.folder, self.spec.output, override)
 
     def design(self) -> pd.DataFrame:
         return make_design(self.factors, self.spec.design.model_dump())
 
     def content_hash(self) -> str:
-        """Hash of the design-relevant content: target, fixed, factors, design, replicates, scenarios, responses."""
+        """Hash of what the runs depend on: target, fixed, factors, design, replicates, scenarios, responses.
+
+        Files named in ``fixed`` or a scenario enter by their content and
+        folders by their path relative to the campaign file (see
+        :func:`rsm_tune.paths.fingerprint`), so the hash does not depend on
+        where the checkout lives, and a changed workshop changes it.
+        """
         s = self.spec
-        keep = {"target": s.target, "fixed": s.fixed, "factors": [f.model_dump() for f in s.factors],
+        keep = {"target": s.target, "fixed": fingerprint(self.fixed, self.folder),
+                "factors": [f.model_dump() for f in s.factors],
                 "design": s.design.model_dump(), "replicates": s.replicates,
-                "scenarios": [sc.model_dump() for sc in s.scenarios],
+                "scenarios": [fingerprint(sc, self.folder) for sc in self.scenarios],
                 "responses": sorted(r.name for r in s.responses)}
-        return hashlib.sha256(json.dumps(keep, sort_keys=True, default=str).encode()).hexdigest()[:16]
+        return digest(keep)
 
     def to_dict(self) -> dict:
         return self.spec.model_dump(mode="json")
@@ -203,32 +206,13 @@ class Campaign:
         return import_target(self.spec.target, self.folder, f"{self.path}: target")
 
 
-def _resolve_paths(d: dict, folder: Path) -> dict:
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, str) and not Path(v).is_absolute() and (
-                k in PATH_KEYS or k.endswith(PATH_SUFFIXES) or (folder / v).exists()):
-            out[k] = str((folder / v).resolve())
-        else:
-            out[k] = v
-    return out
-
-
-def import_target(ref: str, search_dir: Path | str | None = None, label: str = "target"):
-    """Import ``module:function`` (with ``search_dir`` on sys.path) and check it is callable."""
-    mod_name, _, fn_name = ref.partition(":")
-    if search_dir is not None and str(search_dir) not in sys.path:
-        sys.path.insert(0, str(search_dir))
-    try:
-        mod = importlib.import_module(mod_name)
-    except Exception as exc:  # noqa: BLE001 - any import failure is the user's input
-        raise InputError(f"{label}: cannot import module '{mod_name}' ({type(exc).__name__}: {exc})") from None
-    fn = getattr(mod, fn_name, None)
-    if fn is None:
-        raise InputError(f"{label}: module '{mod_name}' has no attribute '{fn_name}'")
-    if not callable(fn):
-        raise InputError(f"{label}: '{ref}' is not callable")
-    return fn
+def output_dir(folder: Path, output: str, override: str | None = None) -> Path:
+    """The output folder: ``override`` (relative to the working folder) or ``output`` (relative to ``folder``)."""
+    if "\0" in str(override or output):
+        raise InputError(f"output: the folder name holds a NUL byte: {str(override or output)!r}")
+    out = Path(override) if override else Path(output)
+    out = out if out.is_absolute() else (Path.cwd() / out if override else folder / out)
+    return Path(os.path.normpath(out))
 
 
 def _field(loc) -> str:

@@ -105,8 +105,8 @@ def cmd_run(args) -> int:
     from .workflow import run_campaign
 
     summary = run_campaign(args.campaign, out=args.out, executor=args.executor, workers=args.workers,
-                           address=args.address, fresh=args.fresh, quiet=args.quiet)
-    print(summary.summary())
+                           address=args.address, fresh=args.fresh, quiet=args.quiet, force=args.force)
+    print(json.dumps(summary.to_dict(), indent=1) if args.format == "json" else summary.summary())
     return 0
 
 
@@ -182,10 +182,13 @@ def cmd_optimize(args) -> int:
     target = Path(args.data)
     if target.is_dir():
         from .workflow import optimize_folder
-        result = optimize_folder(target, goals=goals, importance=importance, starts=args.starts, seed=args.seed,
-                                 scenarios=args.scenarios, model=args.model, reduce=args.reduce, alpha=args.alpha,
-                                 hierarchy=False if args.no_hierarchy else None,
-                                 transforms=_transforms(args.transform) or None)
+        result, notes = optimize_folder(target, goals=goals, importance=importance, starts=args.starts,
+                                        seed=args.seed, scenarios=args.scenarios, force=args.force, model=args.model,
+                                        reduce=args.reduce, alpha=args.alpha,
+                                        hierarchy=False if args.no_hierarchy else None,
+                                        transforms=_transforms(args.transform) or None)
+        for note in notes:
+            print(note, file=sys.stderr if args.format == "json" else sys.stdout)
     else:
         analysis = _analyze_csv(args, target)
         if not goals:
@@ -223,13 +226,12 @@ def cmd_confirm(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from .report import render_folder
+    from .workflow import report_folder
 
     if not Path(args.folder).is_dir():
         raise InputError(f"{args.folder}: not a campaign output folder")
     formats = ("html", "md") if args.format == "both" else (args.format,)
-    for path in render_folder(args.folder, formats):
-        print(path)
+    print(f"{args.folder}: {report_folder(args.folder, force=args.force, formats=formats)}")
     return 0
 
 
@@ -242,14 +244,17 @@ def cmd_compare(args) -> int:
     from .compare import comparison_summary, run_study
 
     result = run_study(args.compare, out=args.out, executor=args.executor, workers=args.workers,
-                       address=args.address, fresh=args.fresh, quiet=args.quiet,
+                       address=args.address, fresh=args.fresh, quiet=args.quiet, force=args.force,
                        default_target=DEFAULT_COMPARE_TARGET, default_sampler=DEFAULT_COMPARE_SAMPLER)
-    out = result.pop("_out")
+    run = result.pop("_run")
     if args.format == "json":
-        print(json.dumps(result, indent=1))
+        print(json.dumps({"out": run["out"], "executed": run["executed"], "reused": run["reused"],
+                          "steps": run["steps"], **result}, indent=1))
     else:
         print(comparison_summary(result))
-        print(f"written: {out}/comparison.json, runs.csv, report.html, report.md")
+        print(f"{run['out']}: {run['executed']} run(s) executed now, {run['reused']} reused")
+        for note in run["steps"]:
+            print(f"  {note}")
     return 0
 
 
@@ -279,6 +284,11 @@ def _executor_options(sp, fresh: bool = False) -> None:
     sp.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+def _force_option(sp) -> None:
+    sp.add_argument("--force", action="store_true",
+                    help="recompute every output, even those whose inputs did not change")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="rsm-tune", description="Tune path planners by response surface methodology.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -304,6 +314,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("campaign", help="campaign YAML file")
     sp.add_argument("--out", help="output folder (default: the campaign's output)")
     _executor_options(sp, fresh=True)
+    _force_option(sp)
+    sp.add_argument("--format", choices=["text", "json"], default="text")
     sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("analyze", help="fit response-surface models to a CSV or a campaign folder")
@@ -319,6 +331,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--importance", action="append", metavar="NAME=1..5")
     sp.add_argument("--starts", type=int, help="random starts besides the design points (default 20)")
     sp.add_argument("--seed", type=int)
+    _force_option(sp)
     sp.add_argument("--format", choices=["text", "json"], default="text")
     sp.set_defaults(func=cmd_optimize)
 
@@ -332,12 +345,14 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("report", help="write report.html and report.md for a campaign folder")
     sp.add_argument("folder", help="a campaign output folder")
     sp.add_argument("--format", choices=["html", "md", "both"], default="both")
+    _force_option(sp)
     sp.set_defaults(func=cmd_report)
 
     sp = sub.add_parser("compare", help="compare planners (arms x scenarios x replicates) with ANOVA and Tukey HSD")
     sp.add_argument("compare", help="comparison YAML file")
     sp.add_argument("--out", help="output folder (default: the file's output)")
     _executor_options(sp, fresh=True)
+    _force_option(sp)
     sp.add_argument("--format", choices=["text", "json"], default="text")
     sp.set_defaults(func=cmd_compare)
 
@@ -351,18 +366,35 @@ def _is_input_error(exc: BaseException) -> bool:
         planner_errors is not None and isinstance(exc, planner_errors.PlanInputError))
 
 
+class Interrupted(KeyboardInterrupt):
+    """SIGTERM, turned into an exception so that locks are released and workers stopped on the way out."""
+
+
+def _on_sigterm(signum, frame):
+    raise Interrupted()
+
+
 def main(argv=None) -> int:
     """Entry point of the ``rsm-tune`` console script."""
     args = build_parser().parse_args(argv)
+    import signal
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         code = args.func(args)
     except BrokenPipeError:
         return 0
+    except KeyboardInterrupt as exc:
+        sig = "SIGTERM" if isinstance(exc, Interrupted) else "Ctrl-C"
+        print(f"error: interrupted ({sig}); finished runs are stored: run the same command again to resume",
+              file=sys.stderr)
+        return 143 if isinstance(exc, Interrupted) else 130
     except Exception as exc:
         if not _is_input_error(exc):
             raise
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_INPUT
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     sys.stdout.flush()
     return code
 

@@ -14,8 +14,8 @@ drift in the machine's speed spreads over every arm.
 """
 from __future__ import annotations
 
-import hashlib
-import json
+import os
+import sys
 from pathlib import Path
 from typing import Any, Optional, Union
 
@@ -24,8 +24,10 @@ import pandas as pd
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 from scipy import stats
 
-from .campaign import ExecutorSpec, _resolve_paths, import_target, read_yaml, validate
+from .campaign import ExecutorSpec, output_dir, read_yaml, validate
 from .errors import InputError
+from .paths import digest, fingerprint, resolve_paths
+from .targets import import_target
 
 
 class _Strict(BaseModel):
@@ -88,7 +90,7 @@ class Study:
         fixed = dict(spec.fixed)
         if spec.workshop:
             fixed["workshop"] = spec.workshop
-        self.fixed = _resolve_paths(fixed, self.folder)
+        self.fixed = resolve_paths(fixed, self.folder)
         self.arms = []
         for i, arm in enumerate(spec.arms):
             params: dict = {}
@@ -110,22 +112,35 @@ class Study:
             r = spec.scenarios["random"]
             self.scenarios = [dict(s) for s in fn(dict(self.fixed), r.count, r.seed)]
         else:
-            self.scenarios = [_resolve_paths(s, self.folder) for s in spec.scenarios] or [{"name": ""}]
+            self.scenarios = [resolve_paths(s, self.folder) for s in spec.scenarios] or [{"name": ""}]
 
     @property
     def name(self) -> str:
         return self.spec.name
 
     def content_hash(self) -> str:
-        keep = {"target": self.target, "fixed": self.fixed, "arms": self.arms, "scenarios": self.scenarios,
+        """Hash of what every run depends on: the target, the metrics and the files in ``fixed`` (by content).
+
+        Arms, scenarios and replicates are not in it: each run is keyed by its
+        own arm, parameters, scenario and replicate (:meth:`runs`), so a change
+        there re-runs only the runs it changes.
+        """
+        files = {k: v for k, v in fingerprint(self.fixed, self.folder).items()
+                 if isinstance(v, str) and v.startswith("sha256:")}
+        return digest({"target": self.target, "metrics": sorted(self.spec.metrics), "files": files})
+
+    def fingerprint(self) -> dict:
+        """Everything the study's results depend on, with files by content (for output manifests)."""
+        return {"target": self.target, "fixed": fingerprint(self.fixed, self.folder),
+                "arms": [{"name": a["name"], "params": fingerprint(a["params"], self.folder)} for a in self.arms],
+                "scenarios": [fingerprint(s, self.folder) for s in self.scenarios],
                 "replicates": self.spec.replicates, "metrics": self.spec.metrics}
-        return hashlib.sha256(json.dumps(keep, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
     def output_dir(self, override=None) -> Path:
-        out = Path(override) if override else Path(self.spec.output)
-        return out if out.is_absolute() else (Path.cwd() / out if override else self.folder / out)
+        return output_dir(self.folder, self.spec.output, override)
 
     def runs(self) -> pd.DataFrame:
+        """The run table (replicate, then scenario, then arm), each run with its ``key``."""
         rows = []
         for rep in range(1, self.spec.replicates + 1):
             for sc in self.scenarios:
@@ -134,8 +149,10 @@ class Study:
                     params.update({k: v for k, v in sc.items() if k != "name"})
                     params.update(arm["params"])
                     n = len(rows) + 1
+                    key = digest({"arm": arm["name"], "params": fingerprint(params, self.folder),
+                                  "scenario": sc["name"], "replicate": rep})
                     rows.append({"run_id": n, "std_order": 0, "run_order": n, "point_type": "arm", "arm": arm["name"],
-                                 "replicate": rep, "scenario": sc["name"], "params": params})
+                                 "replicate": rep, "scenario": sc["name"], "params": params, "key": key})
         return pd.DataFrame(rows)
 
     def study_dict(self) -> dict:
@@ -228,23 +245,31 @@ def study_stats(df: pd.DataFrame, study: Study) -> dict:
 
 
 def run_study(path, out=None, executor=None, workers=None, address=None, fresh=False, quiet=False,
-              default_target=None, default_sampler=None) -> dict:
-    """Run (or resume) a comparison study, then write comparison.json, runs.csv, figures and reports."""
-    import sys
+              default_target=None, default_sampler=None, force=False) -> dict:
+    """Run (or resume) a comparison study, then write comparison.json, runs.csv, figures and reports.
 
+    Runs are matched with the store by their key: the runs of unchanged arms
+    are reused, those of changed arms run again and the old ones are kept as
+    ``superseded``.  Outputs whose inputs did not change are left as they are
+    (``force`` recomputes them).  The result holds the statistics and ``_run``:
+    ``executed``, ``reused``, ``out`` and the step notes.
+    """
+    from .outputs import Outputs, file_sha, inputs_hash, json_text
     from .runner import run_pending
-    from .store import claim, write_csv
-    from .workflow import timing_warning, write_json
+    from .store import SUPERSEDED, claim, write_csv
+    from .workflow import check_output_folder, timing_warning
 
     study = load_study(path, default_target, default_sampler)
     out_dir = study.output_dir(out)
+    check_output_folder(study.path, out_dir)
     e = study.spec.executor
     kind, nworkers, addr = executor or e.kind, int(workers or e.workers), address or e.address
-    store = claim(out_dir, study.content_hash(), {"path": str(study.path), "spec": study.raw, "kind": "comparison"},
-                  fresh)
+    meta = {"path": Path(os.path.relpath(study.path, out_dir)).as_posix(), "spec": study.raw, "kind": "comparison"}
+    store = claim(out_dir, study.content_hash(), meta, fresh)
     try:
-        store.add_runs(study.runs(), [])
-        pending = store.pending()
+        runs = store.sync_keyed(study.runs(), base=study.folder)
+        params = dict(zip(runs["run_id"], runs["params"]))
+        pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending(failed=False)]
         warn = timing_warning(study.spec.metrics, kind, nworkers, "metric")
         if warn and pending:
             print(warn, file=sys.stderr)
@@ -252,17 +277,39 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
                     study.spec.timeout_s, study.spec.retries, quiet=quiet, desc=study.name)
         write_csv(store, out_dir / "runs.csv", [], study.spec.metrics, arms=True)
         frame = store.frame()
-        result = study_stats(frame, study)
-        write_json(out_dir / "comparison.json", result)
-        figures = []
+        frame = frame[frame.status != SUPERSEDED] if len(frame) else frame
+        outputs = Outputs(out_dir, force)
+        spec = study.fingerprint()
+        notes = []
+        inputs = inputs_hash("comparison", spec, store.digest())
+        if outputs.up_to_date("comparison", inputs):
+            import json
+            result = json.loads((out_dir / "comparison.json").read_text())
+            notes.append("comparison.json: up to date")
+        else:
+            result = study_stats(frame, study)
+            outputs.write("comparison", inputs, {"comparison.json": json_text(result)})
+            notes.append("comparison.json: written")
+        figures = outputs.files("figures")
         if study.spec.figures:
-            hook = import_target(study.spec.figures, study.folder, f"{study.path}: figures")
-            figdir = out_dir / "figures"
-            figures = [str(Path(p).resolve().relative_to(out_dir.resolve())) for p in
-                       hook(study.study_dict(), str(figdir))]
-        from .report.compare import render_comparison
-        render_comparison(study, frame, result, figures, out_dir)
-        result["_out"] = str(out_dir)
+            inputs = inputs_hash("figures", spec, study.spec.figures)
+            if not outputs.up_to_date("figures", inputs):
+                hook = import_target(study.spec.figures, study.folder, f"{study.path}: figures")
+                figures = [Path(os.path.relpath(Path(p).resolve(), out_dir.resolve())).as_posix()
+                           for p in hook(study.study_dict(), str(out_dir / "figures"))]
+                outputs.record("figures", inputs, figures)
+                notes.append(f"figures: {len(figures)} drawn")
+        inputs = inputs_hash("report", study.raw, spec, file_sha(out_dir / "comparison.json"),
+                             {f: file_sha(out_dir / f) for f in figures})
+        if outputs.up_to_date("report", inputs):
+            notes.append("report.html, report.md: up to date")
+        else:
+            from .report.compare import render_comparison
+            outputs.write("report", inputs, render_comparison(study, frame, result, figures))
+            notes.append("report.html, report.md: written")
+        from .workflow import _shown
+        result["_run"] = {"out": _shown(out_dir), "executed": len(pending), "reused": len(runs) - len(pending),
+                          "steps": notes}
         return result
     finally:
         store.close()

@@ -16,10 +16,8 @@ pass although its interval has only rounding width.
 """
 from __future__ import annotations
 
-import datetime as dt
 import math
 import sys
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -90,6 +88,23 @@ def optimize_campaign(campaign, fits, overrides=None, importance=None, starts=No
                     seed=seed if seed is not None else (spec.seed if spec else 0))
 
 
+def confirm_runs(campaign, point: dict, runs: int, first: int) -> list[dict]:
+    """The run rows of ``runs`` confirmation replicates at ``point`` (each over every scenario), ids from ``first``."""
+    rows = []
+    for rep in range(1, runs + 1):
+        for sc in campaign.scenarios or [{"name": ""}]:
+            params = dict(campaign.fixed)
+            params.update({k: v for k, v in sc.items() if k != "name"})
+            params.update(point)
+            row = {"run_id": first + len(rows), "std_order": 0, "run_order": first + len(rows),
+                   "point_type": "confirm", "replicate": rep, "scenario": sc["name"], "params": params}
+            for f in campaign.factors:
+                row[f.name] = point[f.name]
+                row[f"{f.name}_coded"] = float(f.code(point[f.name]))
+            rows.append(row)
+    return rows
+
+
 def confirm(campaign, store, fits, point: dict, runs: int, executor: tuple, quiet: bool = True) -> dict:
     """Run the target ``runs`` times at ``point`` (actual units) and test each response.
 
@@ -100,27 +115,15 @@ def confirm(campaign, store, fits, point: dict, runs: int, executor: tuple, quie
     meta = store.get_meta("confirm")
     same = meta and meta.get("runs") == runs and all(
         math.isclose(meta["point"].get(k, math.nan), v, rel_tol=0, abs_tol=1e-12) for k, v in point.items())
-    if same:
-        ids = meta["run_ids"]
-    else:
-        scenarios = campaign.scenarios or [{"name": ""}]
-        first = store.next_run_id()
-        rows = []
-        for rep in range(1, runs + 1):
-            for sc in scenarios:
-                params = dict(campaign.fixed)
-                params.update({k: v for k, v in sc.items() if k != "name"})
-                params.update(point)
-                row = {"run_id": first + len(rows), "std_order": 0, "run_order": first + len(rows),
-                       "point_type": "confirm", "replicate": rep, "scenario": sc["name"], "params": params}
-                for f in campaign.factors:
-                    row[f.name] = point[f.name]
-                    row[f"{f.name}_coded"] = float(f.code(point[f.name]))
-                rows.append(row)
-        store.add_runs(pd.DataFrame(rows), campaign.factor_names, kind="confirm")
-        ids = [r["run_id"] for r in rows]
+    first = meta["run_ids"][0] if same else store.next_run_id()
+    rows = confirm_runs(campaign, point, runs, first)
+    ids = [r["run_id"] for r in rows]
+    if not same:
+        store.add_runs(pd.DataFrame(rows), campaign.factor_names, kind="confirm", base=campaign.folder)
         store.set_meta("confirm", {"point": point, "runs": runs, "run_ids": ids})
-    todo = [r for r in store.pending("confirm") if r["run_id"] in set(ids)]
+    params = {r["run_id"]: r["params"] for r in rows}
+    todo = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending("confirm")
+            if r["run_id"] in params]
     run_pending(store, todo, campaign.spec.target, str(campaign.folder), campaign.response_names, executor,
                 campaign.spec.timeout_s, campaign.spec.retries, quiet=quiet, desc="confirm")
     frame = store.frame("confirm")
@@ -186,14 +189,18 @@ def tuned_params(campaign, point: dict) -> dict:
     return params
 
 
-def write_tuned(path: Path, campaign, optimum, confirmation: dict | None = None) -> dict:
-    """Write DIR/tuned.yaml: ``params`` and ``provenance``."""
+def tuned_text(campaign, optimum, confirmation: dict | None = None, date: str | None = None) -> str:
+    """The text of DIR/tuned.yaml: ``params`` and ``provenance``.
+
+    ``date`` is when the results were made (the last stored run's finish time),
+    so that the file's text depends on the results only.
+    """
     best = optimum.best
     data = {
         "params": tuned_params(campaign, best.factors_actual),
         "provenance": {
             "campaign": campaign.name, "campaign_hash": campaign.content_hash(),
-            "date": dt.datetime.now().isoformat(timespec="seconds"),
+            "date": date,
             "desirability": best.desirability["overall"],
             "predicted": {k: {"mean": v["mean"], "pi": v["pi"]} for k, v in best.predicted.items()},
             "confirmation": None if confirmation is None else {
@@ -201,5 +208,13 @@ def write_tuned(path: Path, campaign, optimum, confirmation: dict | None = None)
                 "responses": {k: {kk: vv for kk, vv in v.items()} for k, v in confirmation["responses"].items()}},
         },
     }
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return data
+    return yaml.safe_dump(data, sort_keys=False)
+
+
+def confirms(confirmation: dict | None, optimum) -> bool:
+    """True when ``confirmation`` was made at ``optimum``'s best point."""
+    if not confirmation:
+        return False
+    pt = confirmation.get("point", {})
+    return all(math.isclose(pt.get(k, math.nan), v, rel_tol=0, abs_tol=1e-12)
+               for k, v in optimum.best.factors_actual.items())

@@ -28,6 +28,7 @@ Surface Methodology*; Design-Expert's conventions):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Sequence
 
 import numpy as np
@@ -40,8 +41,43 @@ from .design import Factor
 from .equations import actual_coefficients, canonical, equation
 from .errors import InputError
 from .reduce import select_terms
-from .terms import aliased_terms, design_matrix, model_terms
+from .terms import aliased_terms, design_matrix, model_terms, parse_term
 from .transforms import backward, box_cox, check_domain, decreasing, forward, label, parse_transform
+
+
+@dataclass(frozen=True)
+class Predictor:
+    """A fitted model reduced to arrays, for fast predictions at many coded points.
+
+    ``exponents`` (p x k) are the terms' powers, ``beta`` the coefficients of the
+    model terms (block columns dropped: predictions average over blocks),
+    ``xtx_inv`` the matching block of (X'X)^-1, ``t95`` the two-sided 95 %
+    t quantile with the residual degrees of freedom.  Each row's mean is summed
+    term by term in one fixed order, so a point gets the same value alone or
+    in a batch (finite differences rely on it).
+    """
+
+    exponents: np.ndarray
+    beta: np.ndarray
+    xtx_inv: np.ndarray
+    mse: float
+    df_resid: int
+    t95: float
+    transform: str
+
+    def matrix(self, X: np.ndarray) -> np.ndarray:
+        """Model matrix (n x p) of coded points ``X`` (n x k)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        return np.prod(X[:, None, :] ** self.exponents[None, :, :], axis=2)
+
+    def linear(self, X: np.ndarray) -> np.ndarray:
+        """Predictions on the model's (transformed) scale."""
+        return (self.matrix(X) * self.beta).sum(axis=1)
+
+    def mean(self, X: np.ndarray) -> np.ndarray:
+        """Predictions in the response's own units."""
+        z = self.linear(X)
+        return z if self.transform == "none" else backward(self.transform)(z)
 
 
 @dataclass(frozen=True)
@@ -88,9 +124,17 @@ class ModelFit:
     def mse(self) -> float:
         return self.fit["std_dev"] ** 2
 
-    @property
+    @cached_property
     def df_resid(self) -> int:
         return int(self.anova.loc[self.anova.source == "Residual", "df"].iloc[0])
+
+    @cached_property
+    def predictor(self) -> Predictor:
+        """The model as arrays (see :class:`Predictor`), built once."""
+        keep = np.r_[0, np.arange(1 + self._nblock, len(self._beta))]
+        exps = np.array([parse_term(t, self.names) for t in self.terms], dtype=float).reshape(len(self.terms), -1)
+        return Predictor(exps, np.asarray(self._beta, float)[keep], self._xtx_inv[np.ix_(keep, keep)], self.mse,
+                         self.df_resid, float(stats.t.ppf(0.975, self.df_resid)), self.transform)
 
     def predict(self, x, coded: bool = False, level: float = 0.95, m: int = 1, original: bool = True) -> dict:
         """Prediction with confidence and prediction intervals at one or more settings.
@@ -116,12 +160,11 @@ class ModelFit:
         X = np.atleast_2d(np.asarray(x, dtype=float))
         if not coded:
             X = np.column_stack([f.code(X[:, j]) for j, f in enumerate(self.factors)])
-        M = design_matrix(X, self.terms, self.names)
-        if self._nblock:
-            M = np.column_stack([M[:, :1], np.zeros((len(M), self._nblock)), M[:, 1:]])
-        mean = M @ self._beta
-        h = np.einsum("ij,jk,ik->i", M, self._xtx_inv, M)
-        t = stats.t.ppf(0.5 + level / 2, self.df_resid)
+        pr = self.predictor
+        M = pr.matrix(X)
+        mean = (M * pr.beta).sum(axis=1)
+        h = np.einsum("ij,jk,ik->i", M, pr.xtx_inv, M)
+        t = pr.t95 if level == 0.95 else stats.t.ppf(0.5 + level / 2, self.df_resid)
         se_ci = np.sqrt(self.mse * h)
         se_pi = np.sqrt(self.mse * (1.0 / m + h))
         ci = np.column_stack([mean - t * se_ci, mean + t * se_ci])

@@ -30,6 +30,7 @@ import numpy as np
 from scipy import optimize as sopt
 
 from .errors import InputError
+from .transforms import backward
 
 GOALS = ("minimize", "maximize", "target", "in_range", "none")
 
@@ -82,13 +83,19 @@ def desirability(goal: Goal, y):
     if goal.goal == "in_range":
         return ((y >= L) & (y <= U)).astype(float)
     if goal.goal == "minimize":
-        return np.clip((U - y) / (U - L), 0, 1) ** goal.weight
+        return _ramp((U - y) / (U - L), goal.weight)
     if goal.goal == "maximize":
-        return np.clip((y - L) / (U - L), 0, 1) ** goal.weight
+        return _ramp((y - L) / (U - L), goal.weight)
     T = goal.target
-    lo = np.clip((y - L) / (T - L), 0, 1) ** (goal.lower_weight or goal.weight)
-    up = np.clip((U - y) / (U - T), 0, 1) ** (goal.upper_weight or goal.weight)
+    lo = _ramp((y - L) / (T - L), goal.lower_weight or goal.weight)
+    up = _ramp((U - y) / (U - T), goal.upper_weight or goal.weight)
     return np.where(y <= T, lo, up)
+
+
+def _ramp(u: np.ndarray, weight: float) -> np.ndarray:
+    """``clip(u, 0, 1) ** weight``."""
+    u = np.minimum(np.maximum(u, 0.0), 1.0)
+    return u if weight == 1 else u ** weight
 
 
 def overall(goals: list[Goal], ds: dict) -> np.ndarray:
@@ -134,6 +141,27 @@ def beyond(goals: list[Goal], preds: dict) -> np.ndarray:
 
 TIE = 1e-3
 MERGE = 0.02  # coded distance under which two solutions are one
+_FD_STEP = float(np.sqrt(np.finfo(float).eps))  # scipy's default finite-difference step
+
+
+class _Stacked:
+    """Every goal's model in one model matrix and one coefficient matrix (one product per batch)."""
+
+    def __init__(self, predictors: list, responses: list[str]):
+        rows = {tuple(e) for p in predictors for e in p.exponents}
+        self.exponents = np.array(sorted(rows), dtype=float)
+        index = {tuple(e): i for i, e in enumerate(self.exponents)}
+        self.coef = np.zeros((len(self.exponents), len(predictors)))
+        for r, p in enumerate(predictors):
+            for e, b in zip(p.exponents, p.beta):
+                self.coef[index[tuple(e)], r] = b
+        self.responses = responses
+        self.back = [None if p.transform == "none" else backward(p.transform) for p in predictors]
+
+    def predict(self, X: np.ndarray) -> dict:
+        """Response name -> predictions (original units) at coded points ``X`` (n x k)."""
+        Z = np.prod(X[:, None, :] ** self.exponents[None, :, :], axis=2) @ self.coef
+        return {r: (Z[:, i] if b is None else b(Z[:, i])) for i, (r, b) in enumerate(zip(self.responses, self.back))}
 
 
 @dataclass(frozen=True)
@@ -243,34 +271,51 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
     fixed_c = {names.index(k): float(factors[names.index(k)].code(v)) for k, v in (fixed or {}).items()}
     free = [j for j in range(len(names)) if j not in fixed_c]
 
-    def full_x(z):
-        x = np.empty(len(names))
-        x[free] = z
-        for j, v in fixed_c.items():
-            x[j] = v
-        return x
+    stacked = _Stacked([fits[g.response].predictor for g in goals], [g.response for g in goals])
 
-    def predict_all(X):
-        return {g.response: fits[g.response].predict(X, coded=True)["mean"] for g in goals}
+    def full_x(Z):
+        Z = np.atleast_2d(Z)
+        X = np.empty((len(Z), len(names)))
+        X[:, free] = Z
+        for j, v in fixed_c.items():
+            X[:, j] = v
+        return X
+
+    predict_all = stacked.predict
 
     active = [g for g in goals if g.goal != "none"]
     one = single and len(active) == 1 and active[0].goal in ("minimize", "maximize")
 
-    def objective(z):
-        x = full_x(z)[None, :]
-        preds = predict_all(x)
+    def objective_batch(Z) -> np.ndarray:
+        """The minimised objective at each row of ``Z`` (free coded factors), in one vectorised call."""
+        preds = predict_all(full_x(Z))
         if one:
-            v = preds[active[0].response][0]
+            v = preds[active[0].response]
             return v if active[0].goal == "minimize" else -v
         ds = {g.response: desirability(g, preds[g.response]) for g in goals}
-        D = overall(goals, ds)[0]
-        if D > 0:
-            return -(D + TIE * beyond(goals, preds)[0])
-        return float(sum(_shortfall(g, preds[g.response])[0] for g in active)) + 1e-3
+        D = overall(goals, ds)
+        out = -(D + TIE * beyond(goals, preds))
+        zero = D <= 0
+        if zero.any():  # no desirability yet: climb the smooth penalty instead
+            short = sum(_shortfall(g, preds[g.response]) for g in active) + 1e-3
+            out = np.where(zero, short, out)
+        return out
+
+    def objective(z):
+        return float(objective_batch(np.asarray(z, float)[None, :])[0])
+
+    def gradient(z):
+        # forward differences (backward at an upper bound) with scipy's step, all points in one call
+        z = np.asarray(z, float)
+        h = _FD_STEP * np.maximum(1.0, np.abs(z))
+        h = np.where(z + h > hi[free], -h, h)
+        f = objective_batch(np.vstack([z, z + np.diag(h)]))
+        return (f[1:] - f[0]) / h
 
     cons = []
     if radius:
-        cons.append({"type": "ineq", "fun": lambda z: radius ** 2 - float(np.sum(full_x(z) ** 2))})
+        cons.append({"type": "ineq", "fun": lambda z: radius ** 2 - float(np.sum(full_x(z)[0] ** 2)),
+                     "jac": lambda z: -2.0 * np.asarray(z, float)})
     bounds = list(zip(lo[free], hi[free]))
     rng = np.random.default_rng(seed)
     design_pts = np.unique(np.round(first.coded_runs, 9), axis=0)[:, free] if free else np.zeros((1, 0))
@@ -285,21 +330,22 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
     if radius:
         rand = into_sphere(rand)
     found = []
+    options = {"maxiter": 200, "ftol": 1e-10}
     for z0 in np.vstack([np.clip(design_pts, lo[free], hi[free]), rand]) if free else [np.zeros(0)]:
         if free:
-            res = sopt.minimize(objective, z0, method="SLSQP", bounds=bounds, constraints=cons,
-                                options={"maxiter": 200, "ftol": 1e-10})
+            res = sopt.minimize(objective, z0, jac=gradient, method="SLSQP", bounds=bounds, constraints=cons,
+                                options=options)
             z = np.clip(res.x, lo[free], hi[free])
-            if radius and np.sum(full_x(z) ** 2) > radius ** 2 * (1 + 1e-6):
+            if radius and np.sum(full_x(z)[0] ** 2) > radius ** 2 * (1 + 1e-6):
                 z = into_sphere(z)
         else:
             z = z0
-        found.append(full_x(z))
+        found.append(full_x(z)[0])
     X = np.array(found)
     preds = predict_all(X)
     ds = {g.response: desirability(g, preds[g.response]) for g in goals}
     D = overall(goals, ds)
-    score = -np.array([objective(x[free]) for x in X]) if one else D + TIE * beyond(goals, preds) * (D > 0)
+    score = -objective_batch(X[:, free]) if one else D + TIE * beyond(goals, preds) * (D > 0)
     if not one and np.all(D <= 0):
         _explain_unsatisfiable(goals, fits, X, preds, ds)
     order = np.argsort(-score, kind="stable")

@@ -38,7 +38,7 @@ from typing import Callable
 
 from tqdm import tqdm
 
-from .campaign import import_target
+from .targets import import_target
 
 _TARGETS: dict = {}
 
@@ -103,7 +103,7 @@ def execute_one(target: str, search_dir: str | None, params: dict, responses: li
             raise ValueError(f"non-finite value for response(s): {', '.join(bad)}")
     except _Timeout:
         status, error, values = "timeout", f"timed out after {timeout_s:g} s", {}
-    except Exception as exc:  # noqa: BLE001 - a failing target is an outcome, not a crash
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - a failing target is an outcome, not a crash
         msg = str(exc).splitlines()[0] if str(exc) else ""
         status, error, values = "failed", f"{type(exc).__name__}: {msg}"[:500], {}
     duration = time.perf_counter() - t0
@@ -142,8 +142,38 @@ class SerialExecutor:
         pass
 
 
+def _worker_init(parent: int) -> None:
+    """In each pool worker: die with the parent, and hold none of its folder locks.
+
+    On Linux the kernel sends SIGKILL when the parent dies (``PR_SET_PDEATHSIG``);
+    elsewhere a daemon thread checks the parent once a second.  Either way a
+    worker never outlives the run that started it.
+    """
+    from .store import close_inherited_locks
+
+    close_inherited_locks()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(1, signal.SIGKILL, 0, 0, 0) != 0:  # 1 = PR_SET_PDEATHSIG
+            raise OSError
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(1)
+
+    def watch():
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, daemon=True, name="rsm-tune-parent-watch").start()
+
+
 class ProcessExecutor:
-    """A pool of long-lived worker processes."""
+    """A pool of long-lived worker processes that never outlive this process."""
 
     def __init__(self, workers: int):
         self.workers = workers
@@ -151,7 +181,17 @@ class ProcessExecutor:
 
     def _new(self):
         ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
-        return cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+        return cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_worker_init,
+                                      initargs=(os.getpid(),))
+
+    def terminate(self):
+        """Kill the workers at once (an interrupted campaign does not wait for its runs)."""
+        for p in list(getattr(self._pool, "_processes", {}).values()):
+            try:
+                p.kill()
+            except (OSError, AttributeError):
+                pass
+        self._pool.shutdown(wait=False, cancel_futures=True)
 
     def submit(self, fn, *args):
         return self._pool.submit(fn, *args)
@@ -195,6 +235,9 @@ class DaskExecutor:
 
     def restart(self):
         pass
+
+    def terminate(self):
+        self.shutdown()
 
     def shutdown(self):
         self.client.close()
@@ -295,6 +338,12 @@ def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, r
                                      finished=now).to_dict()
                 tries[run["run_id"]] = retries + 1
             finish(run, outcome)
+    except BaseException:
+        # interrupted (Ctrl-C, SIGTERM): stop the workers, and leave unfinished runs pending for a resume
+        executor.terminate()
+        for run in inflight.values():
+            store.mark_pending(run["run_id"])
+        raise
     finally:
         bar.close()
     return counts

@@ -3,13 +3,23 @@
 Each finished run is committed at once (WAL mode).  The store keeps the
 campaign it was made for and that campaign's content hash; running a changed
 campaign against it is refused.  A lock file (``DIR/.lock``, an exclusive
-``flock``) keeps a second ``rsm-tune run`` out of a folder in use.  Nothing is
-ever deleted: ``fresh()`` moves an old store aside.
+``flock``) keeps a second ``rsm-tune run`` out of a folder in use; it is taken
+before anything in the folder is touched, and the kernel releases it when its
+holder dies.  Nothing is ever deleted: ``fresh()`` moves an old store aside,
+and a comparison's runs whose parameters changed stay as ``superseded``.
+
+``params`` are stored with paths relative to the campaign file's folder, and a
+run may carry a ``key`` (the hash of what made it: a comparison keys each run by
+its arm, effective parameters, scenario and replicate).  A store that opens
+only to be read is never written: binding, migrating and CSV exports write
+only what differs.
 """
 from __future__ import annotations
 
 import csv
 import fcntl
+import hashlib
+import io
 import json
 import math
 import os
@@ -21,6 +31,7 @@ from typing import Iterable
 import pandas as pd
 
 from .errors import InputError
+from .paths import relative
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT);
@@ -33,11 +44,14 @@ CREATE TABLE IF NOT EXISTS runs (
     error TEXT, responses TEXT,
     started REAL, finished REAL, duration REAL, worker TEXT,
     attempts INTEGER NOT NULL DEFAULT 0,
-    arm TEXT
+    arm TEXT,
+    key TEXT
 );
 CREATE INDEX IF NOT EXISTS runs_status ON runs(kind, status);
 """
 FINAL = ("ok", "failed", "timeout")
+SUPERSEDED = "superseded"
+_RESUME = "the store is kept as it is; move it aside (or run with --fresh) to start afresh"
 
 
 class Store:
@@ -46,19 +60,49 @@ class Store:
     def __init__(self, folder: Path):
         self.folder = Path(folder)
         self.path = self.folder / "runs.sqlite"
-        self.con = sqlite3.connect(self.path, timeout=30, isolation_level=None)
-        self.con.execute("PRAGMA journal_mode=WAL")
-        self.con.execute("PRAGMA synchronous=NORMAL")
-        self.con.executescript(SCHEMA)
-        self._lock_fd = None
+        self._lock: FolderLock | None = None
+        existed = self.path.exists()
+        try:
+            self.con = sqlite3.connect(self.path, timeout=30, isolation_level=None)
+        except sqlite3.Error as exc:
+            raise InputError(f"{self.path}: cannot open the run store ({exc})") from None
+        try:
+            if existed:
+                self._check_readable()
+            if self.con.execute("PRAGMA journal_mode").fetchone()[0].lower() != "wal":
+                self.con.execute("PRAGMA journal_mode=WAL")
+            self.con.execute("PRAGMA synchronous=NORMAL")
+            tables = {r[0] for r in self.con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+            if not {"meta", "runs"} <= tables:
+                self.con.executescript(SCHEMA)
+            columns = {r[1] for r in self.con.execute("PRAGMA table_info(runs)")}
+            if "key" not in columns:  # stores made before runs had keys
+                self.con.execute("ALTER TABLE runs ADD COLUMN key TEXT")
+        except sqlite3.DatabaseError as exc:
+            self.con.close()
+            raise InputError(f"{self.path}: damaged run store ({exc}); {_RESUME}") from None
+
+    def _check_readable(self) -> None:
+        ok = self.con.execute("PRAGMA quick_check").fetchone()[0]
+        if ok != "ok":
+            raise sqlite3.DatabaseError(ok)
 
     # -- meta -------------------------------------------------------------
     def get_meta(self, key: str, default=None):
         row = self.con.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
-        return json.loads(row[0]) if row else default
+        if not row:
+            return default
+        try:
+            return json.loads(row[0])
+        except (TypeError, ValueError):
+            raise InputError(f"{self.path}: damaged run store (meta '{key}' is not JSON); {_RESUME}") from None
 
     def set_meta(self, key: str, value) -> None:
-        self.con.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, json.dumps(value, default=str)))
+        """Write a meta value, only when it differs from the stored one."""
+        text = json.dumps(value, default=str)
+        row = self.con.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
+        if row is None or row[0] != text:
+            self.con.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, text))
 
     def bind(self, campaign_hash: str, campaign: dict) -> None:
         """Tie the store to a campaign, or refuse if it was made for a different one."""
@@ -74,57 +118,122 @@ class Store:
     # -- locking ----------------------------------------------------------
     def lock(self) -> None:
         """Take the folder's exclusive lock, or raise InputError when another run holds it."""
-        fd = os.open(self.folder / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.read(fd, 64).decode(errors="replace").strip() or "another process"
-            os.close(fd)
-            raise InputError(f"{self.folder}: in use by another rsm-tune run (pid {holder}); "
-                             "wait for it to finish") from None
-        os.ftruncate(fd, 0)
-        os.write(fd, str(os.getpid()).encode())
-        self._lock_fd = fd
+        if self._lock is None:
+            self._lock = FolderLock(self.folder)
 
     def unlock(self) -> None:
-        if self._lock_fd is not None:
-            fcntl.flock(self._lock_fd, fcntl.LOCK_UN)
-            os.close(self._lock_fd)
-            self._lock_fd = None
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None
 
     def close(self) -> None:
         self.unlock()
         self.con.close()
 
     # -- runs -------------------------------------------------------------
-    def add_runs(self, runs: pd.DataFrame, factor_names: list[str], kind: str = "design") -> None:
-        """Insert the runs not yet in the store (by run_id)."""
+    def add_runs(self, runs: pd.DataFrame, factor_names: list[str], kind: str = "design",
+                 base: Path | None = None) -> None:
+        """Insert the runs not yet in the store (by run_id).
+
+        ``base``: the campaign file's folder; paths below it are stored relative to it.
+        """
         have = {r[0] for r in self.con.execute("SELECT run_id FROM runs")}
         rows = []
         for r in runs.to_dict("records"):
             if int(r["run_id"]) in have:
                 continue
+            params = relative(r["params"], base) if base is not None else r["params"]
             rows.append((int(r["run_id"]), kind, int(r["std_order"]), int(r["run_order"]), r.get("point_type"),
                          int(r["replicate"]), r["scenario"],
                          json.dumps({f: r[f"{f}_coded"] for f in factor_names}),
-                         json.dumps({f: r[f] for f in factor_names}), json.dumps(r["params"], default=str),
-                         r.get("arm")))
+                         json.dumps({f: r[f] for f in factor_names}), json.dumps(params, default=str),
+                         r.get("arm"), r.get("key")))
+        if not rows:
+            return
         with self.con:
             self.con.executemany("INSERT INTO runs (run_id, kind, std_order, run_order, point_type, replicate, "
-                                 "scenario, coded, actual, params, arm) VALUES (?,?,?,?,?,?,?,?,?,?,?)", rows)
+                                 "scenario, coded, actual, params, arm, key) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)", rows)
+
+    def sync_keyed(self, runs: pd.DataFrame, kind: str = "design", base: Path | None = None) -> pd.DataFrame:
+        """Match runs that carry a ``key`` with the stored ones; returns ``runs`` with their run ids.
+
+        A stored run whose key is wanted keeps its run id (and its result); a
+        wanted key that is not stored becomes a new run; a stored run whose key is
+        no longer wanted is marked ``superseded`` (kept, with its responses), and
+        comes back (``ok`` if it had succeeded, else to run again) if its key is
+        wanted again.
+        """
+        stored = {k: (rid, st, err) for rid, k, st, err in self.con.execute(
+            "SELECT run_id, key, status, error FROM runs WHERE kind = ?", (kind,))}
+        wanted = set(runs["key"])
+        gone = [rid for k, (rid, st, _) in stored.items() if k not in wanted and st != SUPERSEDED]
+        back = [(("ok" if err is None else "failed"), rid) for k, (rid, st, err) in stored.items()
+                if k in wanted and st == SUPERSEDED]
+        runs = runs.copy()
+        nxt = self.next_run_id()
+        order = (self.con.execute("SELECT MAX(run_order) FROM runs").fetchone()[0] or 0) + 1
+        ids, orders, new = [], [], []
+        for i, k in enumerate(runs["key"]):
+            if k in stored:
+                ids.append(stored[k][0])
+                orders.append(None)
+            else:
+                ids.append(nxt)
+                orders.append(order)
+                new.append(i)
+                nxt, order = nxt + 1, order + 1
+        runs["run_id"] = ids
+        runs.loc[runs.index[new], "run_order"] = [orders[i] for i in new]
+        with self.con:
+            self.con.executemany("UPDATE runs SET status = ? WHERE run_id = ?", back)
+            self.con.executemany(f"UPDATE runs SET status = '{SUPERSEDED}' WHERE run_id = ?", [(r,) for r in gone])
+        if new:
+            self.add_runs(runs.iloc[new], [], kind, base)
+        return runs
 
     def next_run_id(self) -> int:
         return (self.con.execute("SELECT MAX(run_id) FROM runs").fetchone()[0] or 0) + 1
 
-    def pending(self, kind: str = "design") -> list[dict]:
-        """Runs of ``kind`` that are not ``ok`` (unfinished, failed, timed out), in run order."""
-        cur = self.con.execute("SELECT run_id, params, attempts FROM runs WHERE kind = ? AND status != 'ok' "
-                               "ORDER BY run_order, run_id", (kind,))
-        return [{"run_id": r[0], "params": json.loads(r[1]), "attempts": r[2]} for r in cur]
+    def pending(self, kind: str = "design", failed: bool = True) -> list[dict]:
+        """Runs of ``kind`` that still need running, in run order: unfinished ones, and failed or timed-out
+        ones unless ``failed`` is False (a comparison keeps a planner's failure as its outcome)."""
+        done = ("ok", SUPERSEDED) if failed else ("ok", SUPERSEDED, "failed", "timeout")
+        cur = self.con.execute("SELECT run_id, params, attempts FROM runs WHERE kind = ? AND status NOT IN "
+                               f"({', '.join('?' * len(done))}) ORDER BY run_order, run_id", (kind, *done))
+        return [{"run_id": r[0], "params": self._json(r[1], "params"), "attempts": r[2]} for r in cur]
+
+    def _json(self, text, what: str):
+        try:
+            return json.loads(text) if isinstance(text, str) else {}
+        except ValueError:
+            raise InputError(f"{self.path}: damaged run store (a run's {what} is not JSON); {_RESUME}") from None
+
+    def digest(self, kind: str | None = None) -> str:
+        """A hash of the runs' (of one kind, or all) identity, status and responses: what outputs are made of."""
+        h = hashlib.sha256()
+        q = ("SELECT run_id, kind, key, scenario, replicate, actual, status, error, responses FROM runs"
+             + (" WHERE kind = ?" if kind else "") + " ORDER BY run_id")
+        for row in self.con.execute(q, (kind,) if kind else ()):
+            h.update(repr(row).encode())
+        return h.hexdigest()[:16]
+
+    def executed_since(self, t: float, kind: str | None = None) -> int:
+        """How many runs (of ``kind``) finished at or after time ``t``."""
+        q = "SELECT COUNT(*) FROM runs WHERE finished >= ?" + (" AND kind = ?" if kind else "")
+        return int(self.con.execute(q, (t, kind) if kind else (t,)).fetchone()[0])
+
+    def results_date(self) -> str | None:
+        """When the stored results were made: the finish time of the last run, ISO 8601 (local time)."""
+        last = self.con.execute(f"SELECT MAX(finished) FROM runs WHERE status != '{SUPERSEDED}'").fetchone()[0]
+        return None if last is None else time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(last))
 
     def mark_started(self, run_id: int, worker: str = "") -> None:
         self.con.execute("UPDATE runs SET status = 'running', attempts = attempts + 1, started = ?, worker = ? "
                          "WHERE run_id = ?", (time.time(), worker, run_id))
+
+    def mark_pending(self, run_id: int) -> None:
+        """Put a started run back to ``pending`` (its execution was interrupted)."""
+        self.con.execute("UPDATE runs SET status = 'pending' WHERE run_id = ? AND status = 'running'", (run_id,))
 
     def record(self, run_id: int, outcome: dict) -> None:
         """Commit one finished run (status, error, responses, times, worker)."""
@@ -145,9 +254,9 @@ class Store:
         df = pd.read_sql_query(q, self.con, params=(kind,) if kind else ())
         if df.empty:
             return df
-        coded = pd.DataFrame([json.loads(v) for v in df["coded"]], index=df.index).add_suffix("_coded")
-        actual = pd.DataFrame([json.loads(v) for v in df["actual"]], index=df.index)
-        resp = pd.DataFrame([json.loads(v) if isinstance(v, str) else {} for v in df["responses"]], index=df.index)
+        coded = pd.DataFrame([self._json(v, "coded values") for v in df["coded"]], index=df.index).add_suffix("_coded")
+        actual = pd.DataFrame([self._json(v, "factor values") for v in df["actual"]], index=df.index)
+        resp = pd.DataFrame([self._json(v, "responses") for v in df["responses"]], index=df.index)
         out = pd.concat([df.drop(columns=["coded", "actual", "responses"]), actual, coded, resp], axis=1)
         return out.loc[:, ~out.columns.duplicated()]
 
@@ -159,22 +268,88 @@ def open_store(folder: str | Path) -> Store:
     return Store(folder)
 
 
-def claim(folder: str | Path, content_hash: str, meta: dict, fresh_start: bool = False) -> Store:
-    """Open an output folder's store, lock it and tie it to one campaign or study.
+class FolderLock:
+    """The exclusive ``flock`` of an output folder's ``.lock`` file, taken at construction.
 
-    With ``fresh_start`` an old store is first moved aside (said on stderr).
-    The store is closed again if the lock or the binding is refused.
+    The kernel drops a ``flock`` when every descriptor of it is closed, so the
+    lock goes with its holder; worker processes close their inherited copy
+    (:func:`close_inherited_locks`), so that no worker can keep it.
     """
-    if fresh_start:
-        aside = fresh(folder)
-        if aside:
-            import sys
-            print(f"moved the old store aside to {aside}", file=sys.stderr)
-    store = open_store(folder)
+
+    held: list = []
+
+    def __init__(self, folder: Path):
+        self.folder = Path(folder)
+        fd = os.open(self.folder / ".lock", os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.read(fd, 64).decode(errors="replace").strip()
+            os.close(fd)
+            if holder.isdigit() and not _alive(int(holder)):
+                raise InputError(f"{self.folder}: locked by leftover worker processes of an rsm-tune run "
+                                 f"(pid {holder}) that has ended; they stop by themselves within seconds, "
+                                 "then run again") from None
+            raise InputError(f"{self.folder}: in use by another rsm-tune run (pid {holder or 'unknown'}); "
+                             "wait for it to finish") from None
+        os.ftruncate(fd, 0)
+        os.write(fd, str(os.getpid()).encode())
+        self.fd = fd
+        FolderLock.held.append(fd)
+
+    def release(self) -> None:
+        if self.fd is not None:
+            fcntl.flock(self.fd, fcntl.LOCK_UN)
+            os.close(self.fd)
+            if self.fd in FolderLock.held:
+                FolderLock.held.remove(self.fd)
+            self.fd = None
+
+
+def close_inherited_locks() -> None:
+    """In a forked worker: close the copies of the parent's lock descriptors (without unlocking)."""
+    for fd in FolderLock.held:
+        try:
+            os.close(fd)
+        except OSError:
+            pass
+    FolderLock.held = []
+
+
+def _alive(pid: int) -> bool:
     try:
-        store.lock()
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def claim(folder: str | Path, content_hash: str, meta: dict, fresh_start: bool = False) -> Store:
+    """Lock an output folder, then open its store and tie it to one campaign or study.
+
+    The lock comes first: a folder in use is refused before anything in it is
+    touched.  With ``fresh_start`` an old store is then moved aside (said on
+    stderr).  The lock is released again if opening or binding is refused.
+    """
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    lock = FolderLock(folder)
+    try:
+        if fresh_start:
+            aside = fresh(folder)
+            if aside:
+                import sys
+                print(f"moved the old store aside to {aside}", file=sys.stderr)
+        store = Store(folder)
+    except BaseException:
+        lock.release()
+        raise
+    store._lock = lock
+    try:
         store.bind(content_hash, meta)
-    except Exception:
+    except BaseException:
         store.close()
         raise
     return store
@@ -212,11 +387,28 @@ def write_csv(store: Store, path: Path, factor_names: Iterable[str], response_na
     """Rewrite ``path`` from the store, atomically (a temporary file, then a rename)."""
     cols = csv_columns(list(factor_names), list(response_names), arms)
     df = store.frame(kind)
-    tmp = path.with_suffix(".csv.tmp")
-    with tmp.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(cols)
-        for r in df.to_dict("records") if not df.empty else []:
-            r["duration_s"] = r.get("duration")
-            w.writerow([_cell(r.get(c)) for c in cols])
+    fh = io.StringIO(newline="")
+    w = csv.writer(fh)
+    w.writerow(cols)
+    for r in df.to_dict("records") if not df.empty else []:
+        r["duration_s"] = r.get("duration")
+        w.writerow([_cell(r.get(c)) for c in cols])
+    write_if_changed(path, fh.getvalue())
+
+
+def write_if_changed(path: Path, text: str | bytes) -> bool:
+    """Write ``path`` atomically (a temporary file, then a rename), unless it already holds ``text``.
+
+    Returns whether the file was written.
+    """
+    data = text.encode() if isinstance(text, str) else text
+    path = Path(path)
+    try:
+        if path.read_bytes() == data:
+            return False
+    except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
+        pass
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_bytes(data)
     os.replace(tmp, path)
+    return True

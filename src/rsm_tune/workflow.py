@@ -1,7 +1,9 @@
 """The whole loop of ``rsm-tune run``: store, runs, then analysis, optimisation, confirmation, report.
 
 Each step is a function of what the step before produced; this module only
-chains them and writes their files into the campaign's output folder.
+chains them and writes their files into the campaign's output folder.  Every
+step checks the folder's manifest (:mod:`rsm_tune.outputs`) first: a step whose
+inputs did not change says ``up to date`` and leaves its files as they are.
 """
 from __future__ import annotations
 
@@ -14,26 +16,45 @@ from pathlib import Path
 
 import yaml
 
-from .campaign import Campaign, build_runs, load_campaign
+from .campaign import Campaign, build_runs, load_campaign, parse_campaign
 from .errors import InputError
+from .outputs import Outputs, file_sha, inputs_hash, json_text
 from .runner import run_pending
-from .store import Store, claim, write_csv
+from .store import Store, claim, write_csv, write_if_changed
+
+#: files an output folder holds that rsm-tune itself writes (anything else there is the user's)
+OWN_FILES = {"runs.sqlite", "runs.sqlite-wal", "runs.sqlite-shm", "runs.csv", "campaign.yaml", "analysis.json",
+             "optimum.json", "confirmation.json", "tuned.yaml", "report.html", "report.md", "comparison.json",
+             "manifest.json", ".lock"}
 
 
 @dataclass
 class RunSummary:
-    """What ``run_campaign`` did."""
+    """What ``run_campaign`` did: ``executed`` runs now, ``reused`` from the store, and each step's note."""
 
     out: Path
     counts: dict
     executed: int
+    reused: int = 0
     steps: list = field(default_factory=list)
 
     def summary(self) -> str:
         c = ", ".join(f"{k} {v}" for k, v in sorted(self.counts.items()))
-        lines = [f"{self.out}: {self.executed} run(s) executed now; store: {c}"]
+        lines = [f"{_shown(self.out)}: {self.executed} run(s) executed now, {self.reused} reused; store: {c}"]
         lines += [f"  {s}" for s in self.steps]
         return "\n".join(lines)
+
+    def to_dict(self) -> dict:
+        return {"out": _shown(self.out), "executed": self.executed, "reused": self.reused, "counts": self.counts,
+                "steps": list(self.steps)}
+
+
+def _shown(path: Path) -> str:
+    """A path as a person reads it: relative to the working folder when it lies below it."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
 
 
 class _CsvWriter:
@@ -65,10 +86,37 @@ def timing_warning(names, kind: str, workers: int, what: str = "response") -> st
     return None
 
 
+def check_output_folder(spec_path: Path, out: Path) -> None:
+    """Refuse an output folder that would overwrite the spec file itself or files that are not rsm-tune's.
+
+    A folder with a run store is rsm-tune's (whether it is this campaign's is
+    the store's to say); a new or empty folder is fine; otherwise each file in
+    it must be one that rsm-tune writes.
+    """
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out}: output: is a file, not a folder")
+    for name in ("campaign.yaml", "runs.csv", "report.md", "report.html", "tuned.yaml"):
+        try:
+            if (out / name).resolve() == Path(spec_path).resolve():
+                raise InputError(f"{spec_path}: output: the output folder would overwrite this file "
+                                 f"({name}); choose another output folder")
+        except OSError:
+            pass
+    if not out.is_dir() or (out / "runs.sqlite").exists():
+        return
+    foreign = sorted(p.name for p in out.iterdir() if p.name not in OWN_FILES and p.name != "figures"
+                     and not p.name.startswith(("old-", ".")))
+    if foreign:
+        raise InputError(f"{out}: output: the folder holds files that rsm-tune did not write ({foreign[0]}"
+                         f"{', ...' if len(foreign) > 1 else ''}); choose an empty or new output folder")
+
+
 def prepare_store(c: Campaign, out: Path, fresh: bool = False) -> Store:
-    """Open and lock the output folder's store and tie it to the campaign."""
-    store = claim(out, c.content_hash(), {"path": os.path.relpath(c.path, out), "spec": c.raw}, fresh)
-    (out / "campaign.yaml").write_text(yaml.safe_dump(c.raw, sort_keys=False))
+    """Lock the output folder, open its store and tie it to the campaign; copy the campaign file in."""
+    store = claim(out, c.content_hash(), {"path": Path(os.path.relpath(c.path, out)).as_posix(), "spec": c.raw},
+                  fresh)
+    write_if_changed(out / "campaign.yaml", yaml.safe_dump(c.raw, sort_keys=False))
     return store
 
 
@@ -82,15 +130,50 @@ def load_stored_campaign(folder: str | Path) -> Campaign:
         meta = store.get_meta("campaign")
     finally:
         store.close()
-    if not meta:
+    if not meta or not isinstance(meta, dict) or "spec" not in meta:
         raise InputError(f"{folder}/runs.sqlite: no campaign recorded")
-    from .campaign import parse_campaign
-    path = Path(meta["path"])
+    if meta.get("kind") == "comparison":
+        raise InputError(f"{folder}: a comparison folder, not a campaign's (use rsm-tune compare)")
+    path = Path(meta.get("path", "campaign.yaml"))
     return parse_campaign(meta["spec"], path if path.is_absolute() else (folder / path).resolve(), check_target=False)
 
 
+class StepContext:
+    """What the steps after the runs share: the campaign, its store, its folder and what earlier steps made.
+
+    ``fits`` are computed on first use; ``optimum`` and ``confirmation`` are
+    set by their steps (from their files when these are up to date).
+    """
+
+    def __init__(self, campaign: Campaign, store: Store, out: Path, executor: tuple, quiet: bool = True,
+                 force: bool = False, analysis_options: dict | None = None):
+        self.campaign, self.store, self.out, self.executor, self.quiet = campaign, store, Path(out), executor, quiet
+        self.outputs = Outputs(self.out, force)
+        self.analysis_options = analysis_options or {}
+        self.optimum = None
+        self.confirmation = None
+        self.executed = 0
+        self._analysis = None
+
+    @property
+    def analysis(self):
+        if self._analysis is None:
+            from .analysis import analyze_campaign
+            self._analysis = analyze_campaign(self.campaign, self.store.frame(), **self.analysis_options)
+            for w in self._analysis.warnings:
+                print(f"warning: {w}", file=sys.stderr)
+        return self._analysis
+
+    def inputs(self, step: str, *parts, kind: str | None = "design") -> str:
+        """The inputs hash of ``step``: the spec, the stored runs of ``kind`` and ``parts``."""
+        return inputs_hash(step, self.campaign.raw, self.store.digest(kind), self.analysis_options, *parts)
+
+    def sha(self, name: str) -> str | None:
+        return file_sha(self.out / name)
+
+
 def run_campaign(path, out=None, executor=None, workers=None, address=None, fresh=False, quiet=False,
-                 analyse=True) -> RunSummary:
+                 analyse=True, force=False) -> RunSummary:
     """Run every design run not yet ``ok``, then analyse, optimise, confirm and report.
 
     Parameters
@@ -107,140 +190,194 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
         No progress bar.
     analyse : bool
         Go on to the analysis steps when every run is done.
+    force : bool
+        Recompute every step, even those whose inputs did not change.
     """
     c = load_campaign(path)
     out_dir = c.output_dir(out)
-    kind, nworkers, addr = executor_settings(c, executor, workers, address)
+    check_output_folder(c.path, out_dir)
+    settings = executor_settings(c, executor, workers, address)
     store = prepare_store(c, out_dir, fresh)
     try:
         runs = build_runs(c)
-        store.add_runs(runs, c.factor_names)
-        pending = store.pending()
-        warn = timing_warning(c.response_names, kind, nworkers)
+        store.add_runs(runs, c.factor_names, base=c.folder)
+        params = dict(zip(runs["run_id"], runs["params"]))
+        pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending()]
+        warn = timing_warning(c.response_names, settings[0], settings[1])
         if warn and pending:
             print(warn, file=sys.stderr)
         csvw = _CsvWriter(store, c, out_dir / "runs.csv")
-        run_pending(store, pending, c.spec.target, str(c.folder), c.response_names, (kind, nworkers, addr),
+        run_pending(store, pending, c.spec.target, str(c.folder), c.response_names, settings,
                     c.spec.timeout_s, c.spec.retries, on_record=csvw, quiet=quiet, desc=c.name)
         csvw.flush()
-        summary = RunSummary(out_dir, store.counts(), len(pending))
+        summary = RunSummary(out_dir, store.counts(), len(pending), len(runs) - len(pending))
         if analyse:
             if summary.counts.get("ok", 0) != sum(summary.counts.values()):
                 summary.steps.append("not every run is ok: the analysis uses the ok runs only")
-            ctx = {"campaign": c, "store": store, "out": out_dir, "executor": (kind, nworkers, addr),
-                   "quiet": quiet}
+            ctx = StepContext(c, store, out_dir, settings, quiet, force)
             for step in ANALYSIS_STEPS:
                 note = step(ctx)
                 if note:
                     summary.steps.append(note)
+            summary.executed += ctx.executed
+            if ctx.confirmation:
+                summary.reused += ctx.confirmation["runs"] * max(1, len(c.scenarios)) - ctx.executed
         return summary
     finally:
         store.close()
 
 
-def analysis_step(ctx) -> str:
-    """Fit every response and write DIR/analysis.json."""
-    from .analysis import analyze_campaign
+def _fit_line(analysis: dict) -> str:
+    parts = [f"{r}: R2 {f['fit']['r2']:.4f}, adj R2 {f['fit']['adj_r2']:.4f}, pred R2 "
+             f"{'n/a' if f['fit']['pred_r2'] is None else format(f['fit']['pred_r2'], '.4f')}"
+             for r, f in analysis["responses"].items()]
+    return "; ".join(parts)
 
-    c = ctx["campaign"]
-    analysis = analyze_campaign(c, ctx["store"].frame())
-    ctx["analysis"] = analysis
-    for w in analysis.warnings:
-        print(f"warning: {w}", file=sys.stderr)
-    write_json(ctx["out"] / "analysis.json", analysis.to_dict())
-    parts = [f"{r}: R2 {f.fit['r2']:.4f}, adj R2 {f.fit['adj_r2']:.4f}, pred R2 "
-             f"{'n/a' if f.fit['pred_r2'] is None else format(f.fit['pred_r2'], '.4f')}"
-             for r, f in analysis.fits.items()]
-    return "analysis.json: " + "; ".join(parts)
+
+def analysis_step(ctx: StepContext) -> str:
+    """Fit every response and write DIR/analysis.json."""
+    inputs = ctx.inputs("analysis")
+    if ctx.outputs.up_to_date("analysis", inputs):
+        return "analysis.json: up to date (" + _fit_line(json.loads((ctx.out / "analysis.json").read_text())) + ")"
+    data = ctx.analysis.to_dict()
+    ctx.outputs.write("analysis", inputs, {"analysis.json": json_text(data)})
+    return "analysis.json: " + _fit_line(data)
 
 
 def _has_goals(c) -> bool:
     return any(r.goal != "none" for r in c.responses) or bool(c.spec.optimize and c.spec.optimize.goals)
 
 
-def optimize_step(ctx) -> str | None:
-    """Optimise the fitted models; write DIR/optimum.json and DIR/tuned.yaml."""
-    from .confirm import optimize_campaign, write_tuned
+def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None:
+    """Optimise the fitted models; write DIR/optimum.json.
 
-    c = ctx["campaign"]
-    if not _has_goals(c) or "analysis" not in ctx:
+    ``overrides``: goals, importance, starts and seed of ``rsm-tune optimize``.
+    """
+    from .confirm import optimize_campaign
+    from .optimize import Optimum
+
+    if not _has_goals(ctx.campaign) and not (overrides or {}).get("overrides"):
         return None
-    opt = optimize_campaign(c, ctx["analysis"].fits)
-    ctx["optimum"] = opt
-    write_json(ctx["out"] / "optimum.json", opt.to_dict())
-    write_tuned(ctx["out"] / "tuned.yaml", c, opt)
-    fx = ", ".join(f"{k} = {v:.4g}" for k, v in opt.best.factors_actual.items())
-    return f"optimum.json, tuned.yaml: D = {opt.best.desirability['overall']:.4f} at {fx}"
+    inputs = ctx.inputs("optimum", overrides or {})
+    if ctx.outputs.up_to_date("optimum", inputs):
+        ctx.optimum = Optimum.from_dict(json.loads((ctx.out / "optimum.json").read_text()))
+        state = "up to date"
+    else:
+        ctx.optimum = optimize_campaign(ctx.campaign, ctx.analysis.fits, **(overrides or {}))
+        ctx.outputs.write("optimum", inputs, {"optimum.json": json_text(ctx.optimum.to_dict())})
+        state = "written"
+    fx = ", ".join(f"{k} = {v:.4g}" for k, v in ctx.optimum.best.factors_actual.items())
+    return f"optimum.json: {state}: D = {ctx.optimum.best.desirability['overall']:.4f} at {fx}"
 
 
-def confirm_step(ctx, runs: int | None = None) -> str | None:
+def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
     """Run the campaign's confirmation runs at the best solution; write DIR/confirmation.json."""
-    from .confirm import confirm, write_tuned
+    from .confirm import confirm
 
-    c = ctx["campaign"]
+    c = ctx.campaign
     n = runs or (c.spec.confirm.runs if c.spec.confirm else None)
-    if not n or "optimum" not in ctx:
+    if not n or ctx.optimum is None:
         return None
-    result = confirm(c, ctx["store"], ctx["analysis"].fits, ctx["optimum"].best.factors_actual, n,
-                     ctx["executor"], quiet=ctx.get("quiet", True))
-    ctx["confirmation"] = result
-    write_json(ctx["out"] / "confirmation.json", result)
-    write_tuned(ctx["out"] / "tuned.yaml", c, ctx["optimum"], result)
-    parts = [f"{k} {'pass' if v['pass'] else 'FAIL'}" for k, v in result["responses"].items()]
-    return f"confirmation.json: {n} run(s): " + ", ".join(parts)
+    parts = (ctx.sha("optimum.json"), n)
+    inputs = ctx.inputs("confirmation", *parts, kind=None)
+    if ctx.outputs.up_to_date("confirmation", inputs) and not ctx.store.pending("confirm"):
+        ctx.confirmation = json.loads((ctx.out / "confirmation.json").read_text())
+        state = "up to date"
+    else:
+        started = time.time()
+        ctx.confirmation = confirm(c, ctx.store, ctx.analysis.fits, ctx.optimum.best.factors_actual, n,
+                                   ctx.executor, quiet=ctx.quiet)
+        ctx.executed += ctx.store.executed_since(started, "confirm")
+        ctx.outputs.write("confirmation", ctx.inputs("confirmation", *parts, kind=None),
+                          {"confirmation.json": json_text(ctx.confirmation)})
+        state = f"{n} run(s)"
+    verdicts = [f"{k} {'pass' if v['pass'] else 'FAIL'}" for k, v in ctx.confirmation["responses"].items()]
+    return f"confirmation.json: {state}: " + ", ".join(verdicts)
 
 
-def report_step(ctx) -> str:
-    """Write DIR/report.html and DIR/report.md from what the earlier steps stored."""
+def tuned_step(ctx: StepContext) -> str | None:
+    """Write DIR/tuned.yaml from the optimum (and its confirmation, when made at that point)."""
+    from .confirm import confirms, tuned_text
+
+    if ctx.optimum is None:
+        return None
+    if ctx.confirmation is None and (ctx.out / "confirmation.json").exists():
+        saved = json.loads((ctx.out / "confirmation.json").read_text())
+        ctx.confirmation = saved if confirms(saved, ctx.optimum) else None
+    conf = ctx.confirmation if confirms(ctx.confirmation, ctx.optimum) else None
+    date = ctx.store.results_date()
+    inputs = ctx.inputs("tuned", ctx.sha("optimum.json"), conf, date)
+    if ctx.outputs.up_to_date("tuned", inputs):
+        return "tuned.yaml: up to date"
+    ctx.outputs.write("tuned", inputs, {"tuned.yaml": tuned_text(ctx.campaign, ctx.optimum, conf, date)})
+    return "tuned.yaml: written" + (" (with its confirmation)" if conf else "")
+
+
+def report_step(ctx: StepContext, formats=("html", "md")) -> str:
+    """Write DIR/report.html and DIR/report.md (and their figures) from what the earlier steps stored."""
     from .report import render
 
-    out = ctx["out"]
-    analysis = ctx.get("analysis")
-    files = render(ctx["campaign"], ctx["store"].frame(), out, analysis.to_dict() if analysis else None,
-                   ctx["optimum"].to_dict() if ctx.get("optimum") else None, ctx.get("confirmation"))
-    return ", ".join(p.name for p in files)
+    names = [n for n in ("analysis.json", "optimum.json", "confirmation.json") if (ctx.out / n).exists()]
+    inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), kind=None)
+    if ctx.outputs.up_to_date("report", inputs):
+        return ", ".join(f"report.{f}" for f in formats) + ": up to date"
+    load = {n: json.loads((ctx.out / n).read_text()) for n in names}
+    files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
+                   load.get("confirmation.json"), formats)
+    changed = ctx.outputs.write("report", inputs, files)
+    reports = ", ".join(n for n in ("report.html", "report.md") if n in files)
+    return f"{reports}: written ({len(files)} files, {len(changed)} changed)"
 
 
-#: Steps after the runs, in order: each ``step(ctx) -> note or None``; ctx holds campaign, store, out,
-#: executor, quiet, and what earlier steps added (analysis, optimum, ...).
-ANALYSIS_STEPS: list = [analysis_step, optimize_step, confirm_step, report_step]
+#: Steps after the runs, in order: each ``step(ctx) -> note or None``.
+ANALYSIS_STEPS: list = [analysis_step, optimize_step, confirm_step, tuned_step, report_step]
 
 
 def write_json(path: Path, data) -> None:
-    path.write_text(json.dumps(data, indent=1, default=float) + "\n")
+    write_if_changed(path, json_text(data))
 
 
-def _folder_context(folder, lock: bool = False, **analysis_over) -> dict:
-    from .analysis import analyze_campaign
-
+def folder_context(folder, lock: bool = False, force: bool = False, **analysis_options) -> StepContext:
+    """A StepContext for a campaign output folder (the campaign from its store)."""
     folder = Path(folder)
     c = load_stored_campaign(folder)
     store = Store(folder)
     try:
         if lock:
             store.lock()
-        analysis = analyze_campaign(c, store.frame(), **analysis_over)
-    except Exception:
+    except BaseException:
         store.close()
         raise
-    return {"campaign": c, "store": store, "out": folder, "analysis": analysis,
-            "executor": executor_settings(c), "quiet": True}
+    options = {k: v for k, v in analysis_options.items() if v is not None}
+    return StepContext(c, store, folder, executor_settings(c), True, force, options)
 
 
-def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None, scenarios="mean",
+def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None, scenarios="mean", force=False,
                     **analysis_over):
-    """Re-fit a campaign folder's models, optimise them, write optimum.json and tuned.yaml."""
-    from .confirm import optimize_campaign, write_tuned
+    """Re-fit a campaign folder's models, optimise them, write optimum.json and tuned.yaml.
 
-    ctx = _folder_context(folder, scenarios=scenarios, **analysis_over)
+    Returns the Optimum and the step notes.
+    """
+    over = {"overrides": goals or None, "importance": importance or None, "starts": starts, "seed": seed}
+    over = {k: v for k, v in over.items() if v is not None}
+    ctx = folder_context(folder, lock=True, force=force, scenarios=None if scenarios == "mean" else scenarios,
+                         **analysis_over)
     try:
-        c = ctx["campaign"]
-        opt = optimize_campaign(c, ctx["analysis"].fits, goals, importance, starts, seed)
-        write_json(ctx["out"] / "optimum.json", opt.to_dict())
-        write_tuned(ctx["out"] / "tuned.yaml", c, opt)
-        return opt
+        notes = [optimize_step(ctx, over), tuned_step(ctx)]
+        return ctx.optimum, [n for n in notes if n]
     finally:
-        ctx["store"].close()
+        ctx.store.close()
+
+
+def report_folder(folder, force: bool = False, formats=("html", "md")) -> str:
+    """Write a campaign folder's report (when its inputs changed, or with ``force``); returns the step note."""
+    ctx = folder_context(folder, lock=True, force=force)
+    try:
+        if not (ctx.out / "analysis.json").exists():
+            raise InputError(f"{folder}: no analysis.json (run `rsm-tune run` or `rsm-tune analyze` first)")
+        return report_step(ctx, tuple(formats))
+    finally:
+        ctx.store.close()
 
 
 def confirm_folder(folder, runs=None, executor=None, workers=None, address=None, quiet=False) -> dict:
@@ -248,16 +385,17 @@ def confirm_folder(folder, runs=None, executor=None, workers=None, address=None,
     from .confirm import optimize_campaign
     from .optimize import Optimum
 
-    ctx = _folder_context(folder, lock=True)
+    ctx = folder_context(folder, lock=True)
     try:
-        c = ctx["campaign"]
-        ctx["executor"] = executor_settings(c, executor, workers, address)
-        ctx["quiet"] = quiet
+        c = ctx.campaign
+        ctx.executor = executor_settings(c, executor, workers, address)
+        ctx.quiet = quiet
         saved = Path(folder) / "optimum.json"
-        ctx["optimum"] = (Optimum.from_dict(json.loads(saved.read_text())) if saved.exists()
-                          else optimize_campaign(c, ctx["analysis"].fits))
+        ctx.optimum = (Optimum.from_dict(json.loads(saved.read_text())) if saved.exists()
+                       else optimize_campaign(c, ctx.analysis.fits))
         n = runs or (c.spec.confirm.runs if c.spec.confirm else 3)
         confirm_step(ctx, n)
-        return ctx["confirmation"]
+        tuned_step(ctx)
+        return ctx.confirmation
     finally:
-        ctx["store"].close()
+        ctx.store.close()

@@ -1,4 +1,4 @@
-"""HTML and Markdown reports: ``render_folder(campaign_dir)`` and the comparison report."""
-from .render import render, render_folder
+"""HTML and Markdown reports: the campaign report (``render``) and the comparison report."""
+from .render import render
 
-__all__ = ["render", "render_folder"]
+__all__ = ["render"]

@@ -6,7 +6,11 @@ stored equations for its figures.
 """
 from __future__ import annotations
 
+import concurrent.futures as cf
+import io
 import json
+import multiprocessing as mp
+import os
 from itertools import combinations
 from pathlib import Path
 
@@ -51,17 +55,32 @@ def _mdcell(v):
 
 
 class _Figures:
-    def __init__(self, out: Path):
-        self.dir = out / FIGURES
-        self.dir.mkdir(parents=True, exist_ok=True)
-        self.written: list[str] = []
+    """The report's figures, collected as tasks ``(name, plots function, args)`` and drawn together."""
 
-    def save(self, fig, name: str) -> str:
-        fig.savefig(self.dir / name)
-        plt.close(fig)
+    def __init__(self):
+        self.tasks: list[tuple[str, str, tuple]] = []
+
+    def save(self, fn, args: tuple, name: str) -> str:
         rel = f"{FIGURES}/{name}"
-        self.written.append(rel)
+        self.tasks.append((rel, fn.__name__, args))
         return rel
+
+    def draw(self) -> dict[str, bytes]:
+        """PNG bytes of every figure, drawn in worker processes when there are cores to share."""
+        workers = min(len(self.tasks) // 8, os.cpu_count() or 1, 4)
+        if workers < 2 or "fork" not in mp.get_all_start_methods():
+            return dict(zip([t[0] for t in self.tasks], map(_draw, self.tasks)))
+        with cf.ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+            return dict(zip([t[0] for t in self.tasks], pool.map(_draw, self.tasks, chunksize=4)))
+
+
+def _draw(task) -> bytes:
+    _, fn, args = task
+    fig = getattr(plots, fn)(*args)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    return buf.getvalue()
 
 
 def _pairs(resp: dict, names: list[str], alpha: float) -> list[tuple[int, int]]:
@@ -87,7 +106,7 @@ def _influential(resp: dict, names: list[str]) -> list[int]:
 
 
 def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
-           confirmation: dict | None = None, formats=("html", "md")) -> list[Path]:
+           confirmation: dict | None = None, formats=("html", "md")) -> dict:
     """Write the campaign report.
 
     Parameters
@@ -103,11 +122,11 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
 
     Returns
     -------
-    list of Path
-        The files written.
+    dict
+        File name relative to ``out`` -> content (text, or PNG bytes); nothing is written here.
     """
     out = Path(out)
-    figs = _Figures(out)
+    figs = _Figures()
     factors = campaign.factors
     names = campaign.factor_names
     spec = campaign.spec
@@ -124,24 +143,22 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         safe = "".join(ch if ch.isalnum() else "_" for ch in r)
         entry = {"name": r, "units": units.get(r, ""), "data": resp, "figures": []}
         u = units.get(r, "")
-        for fn, title in ((lambda: plots.normal_probability(resp, r), "normal probability"),
-                          (lambda: plots.residuals_vs_predicted(resp, r, u), "residuals vs predicted"),
-                          (lambda: plots.residuals_vs_run(resp, r), "residuals vs run"),
-                          (lambda: plots.predicted_vs_actual(resp, r, u), "predicted vs actual"),
-                          (lambda: plots.box_cox_plot(resp, r), "Box-Cox"),
-                          (lambda: plots.cooks_distance(resp, r), "Cook's distance"),
-                          (lambda: plots.perturbation(resp, r, factors, ref, u), "perturbation")):
-            entry["figures"].append({"title": f"{r}: {title}",
-                                     "path": figs.save(fn(), f"{safe}_{title.replace(' ', '_').replace(chr(39), '')}.png")})
+        for fn, args, title in ((plots.normal_probability, (resp, r), "normal probability"),
+                                (plots.residuals_vs_predicted, (resp, r, u), "residuals vs predicted"),
+                                (plots.residuals_vs_run, (resp, r), "residuals vs run"),
+                                (plots.predicted_vs_actual, (resp, r, u), "predicted vs actual"),
+                                (plots.box_cox_plot, (resp, r), "Box-Cox"),
+                                (plots.cooks_distance, (resp, r), "Cook's distance"),
+                                (plots.perturbation, (resp, r, factors, ref, u), "perturbation")):
+            entry["figures"].append({"title": f"{r}: {title}", "path": figs.save(
+                fn, args, f"{safe}_{title.replace(' ', '_').replace(chr(39), '')}.png")})
         for i, j in _pairs(resp, names, alpha):
             pts = frame[[names[i], names[j]]].to_numpy() if not frame.empty else None
             tag = f"{names[i]}_{names[j]}"
-            entry["figures"].append({"title": f"{r}: surface {names[i]} x {names[j]}",
-                                     "path": figs.save(plots.surface(resp, r, factors, i, j, ref, u),
-                                                       f"{safe}_surface_{tag}.png")})
-            entry["figures"].append({"title": f"{r}: contours {names[i]} x {names[j]}",
-                                     "path": figs.save(plots.contour(resp, r, factors, i, j, ref, u, pts),
-                                                       f"{safe}_contour_{tag}.png")})
+            entry["figures"].append({"title": f"{r}: surface {names[i]} x {names[j]}", "path": figs.save(
+                plots.surface, (resp, r, factors, i, j, ref, u), f"{safe}_surface_{tag}.png")})
+            entry["figures"].append({"title": f"{r}: contours {names[i]} x {names[j]}", "path": figs.save(
+                plots.contour, (resp, r, factors, i, j, ref, u, pts), f"{safe}_contour_{tag}.png")})
         responses.append(entry)
     opt_figs = []
     if optimum and best:
@@ -149,7 +166,8 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
             if g["goal"] == "none":
                 continue
             opt_figs.append({"title": f"{r}: desirability", "path": figs.save(
-                plots.desirability_ramp(g, r, best["predicted"][r]["mean"], units.get(r, "")), f"desirability_{r}.png")})
+                plots.desirability_ramp, (g, r, best["predicted"][r]["mean"], units.get(r, "")),
+                f"desirability_{r}.png")})
         if len(names) >= 2 and analysis:
             score = np.zeros(len(names))
             for r in optimum["goals"]:
@@ -160,7 +178,7 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
             i, j = sorted(np.argsort(score)[::-1][:2])
             b = (factors[i].decode(ref[i]), factors[j].decode(ref[j]))
             opt_figs.append({"title": "overall desirability", "path": figs.save(
-                plots.desirability_contour(analysis["responses"], optimum["goals"], factors, i, j, ref, b),
+                plots.desirability_contour, (analysis["responses"], optimum["goals"], factors, i, j, ref, b),
                 "desirability_overall.png")})
     counts = frame["status"].value_counts().to_dict() if not frame.empty else {}
     failed = frame[frame.status != "ok"][["run_id", "status", "error"]].to_dict("records") if not frame.empty else []
@@ -178,34 +196,9 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         "executor": spec.executor,
     }
     env = _env()
-    written = []
+    files: dict = figs.draw()
     if "html" in formats:
-        (out / "report.html").write_text(env.get_template("campaign.html.j2").render(**ctx))
-        written.append(out / "report.html")
+        files["report.html"] = env.get_template("campaign.html.j2").render(**ctx)
     if "md" in formats:
-        (out / "report.md").write_text(env.get_template("campaign.md.j2").render(**ctx))
-        written.append(out / "report.md")
-    return written
-
-
-def load_json(path: Path):
-    return json.loads(path.read_text()) if path.exists() else None
-
-
-def render_folder(folder, formats=("html", "md")) -> list[Path]:
-    """Render the report of a campaign output folder from what it holds."""
-    from ..store import Store
-    from ..workflow import load_stored_campaign
-
-    folder = Path(folder)
-    c = load_stored_campaign(folder)
-    analysis = load_json(folder / "analysis.json")
-    if analysis is None:
-        raise InputError(f"{folder}: no analysis.json (run `rsm-tune run` or `rsm-tune analyze` first)")
-    store = Store(folder)
-    try:
-        frame = store.frame()
-    finally:
-        store.close()
-    return render(c, frame, folder, analysis, load_json(folder / "optimum.json"),
-                  load_json(folder / "confirmation.json"), formats)
+        files["report.md"] = env.get_template("campaign.md.j2").render(**ctx)
+    return files

@@ -1,0 +1,114 @@
+"""Values that name files, as they enter hashes and the run store.
+
+A campaign or comparison resolves the relative paths it holds against its
+own file's folder (see :func:`resolve_paths`).  Two views of such values keep
+everything that is stored or hashed independent of where the checkout lives:
+
+* :func:`relative`: every absolute path below the spec's folder written
+  relative to it (what the store keeps in ``params``);
+* :func:`fingerprint`: every existing file replaced by the SHA-256 of its
+  content, every existing folder by its path relative to the spec's folder
+  (what content hashes and run keys are made of), so that a changed workshop
+  or data file changes the hash and a moved checkout does not.  Files that a
+  target writes (keys ending in ``log`` or starting with ``out``) enter by name.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+PATH_KEYS = ("workshop",)
+PATH_SUFFIXES = ("file", "path", "dir")
+#: keys whose files a target writes (a log, an output): they enter hashes by name, not content
+OUTPUT_KEYS = ("log", "out")
+
+
+def _exists(p: Path) -> bool:
+    try:
+        return p.exists()
+    except (OSError, ValueError):  # a NUL byte, a name too long
+        return False
+
+
+def _is_path_key(key: str) -> bool:
+    return key in PATH_KEYS or key.endswith(PATH_SUFFIXES)
+
+
+def resolve_paths(d: dict, folder: Path) -> dict:
+    """Resolve the relative paths among ``d``'s values against ``folder``.
+
+    A string value is taken for a path when its key is ``workshop`` or ends in
+    ``file``, ``path`` or ``dir``, or when it names something that exists in
+    ``folder``.
+    """
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, str) and v and not Path(v).is_absolute() and (
+                _is_path_key(str(k)) or _exists(folder / v)):
+            out[k] = str((folder / v).resolve())
+        else:
+            out[k] = v
+    return out
+
+
+def relative(d: dict, folder: Path) -> dict:
+    """``d`` with absolute paths below ``folder`` made relative to it (POSIX separators)."""
+    base = Path(folder).resolve()
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, str) and os.path.isabs(v):
+            try:
+                out[k] = Path(v).resolve().relative_to(base).as_posix()
+                continue
+            except (ValueError, OSError):
+                pass
+        out[k] = v
+    return out
+
+
+@lru_cache(maxsize=256)
+def _file_digest(path: str, mtime_ns: int, size: int) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def file_digest(path: str | Path) -> str:
+    """SHA-256 (hex) of a file's bytes, cached per path, modification time and size."""
+    st = os.stat(path)
+    return _file_digest(str(path), st.st_mtime_ns, st.st_size)
+
+
+def _is_output_key(key: str) -> bool:
+    k = key.lower()
+    return k.endswith("log") or k.startswith(OUTPUT_KEYS[1])
+
+
+def fingerprint(d: dict, folder: Path) -> dict:
+    """``d`` with existing files replaced by ``sha256:<digest>`` and folders by relative paths.
+
+    Files under a key that ends in ``log`` or starts with ``out`` are the
+    target's outputs, not its inputs: they enter by their relative name.
+    """
+    out = {}
+    rel = relative(d, folder)
+    for k, v in d.items():
+        if isinstance(v, str) and os.path.isabs(v) and _is_output_key(str(k)):
+            out[k] = f"name:{rel[k]}"
+        elif isinstance(v, str) and os.path.isabs(v) and _exists(Path(v)):
+            out[k] = f"sha256:{file_digest(v)}" if Path(v).is_file() else f"dir:{rel[k]}"
+        else:
+            out[k] = v
+    return out
+
+
+def digest(obj: Any, length: int = 16) -> str:
+    """A short SHA-256 of ``obj``'s canonical JSON (sorted keys)."""
+    text = json.dumps(obj, sort_keys=True, default=str, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:length]

@@ -1,0 +1,31 @@
+"""The output manifest: steps up to date, forced, and files written only when they change."""
+import json
+
+from rsm_tune.outputs import Outputs, file_sha
+from rsm_tune.store import write_if_changed
+
+
+def test_up_to_date_until_inputs_or_files_change(tmp_path):
+    o = Outputs(tmp_path)
+    assert not o.up_to_date("a", "h1")
+    assert o.write("a", "h1", {"a.json": "{}\n", "fig/x.png": b"\x89PNG"}) == ["a.json", "fig/x.png"]
+    again = Outputs(tmp_path)
+    assert again.up_to_date("a", "h1") and not again.up_to_date("a", "h2")
+    assert not Outputs(tmp_path, force=True).up_to_date("a", "h1")
+    before = (tmp_path / "a.json").stat().st_mtime_ns
+    assert again.write("a", "h1", {"a.json": "{}\n", "fig/x.png": b"\x89PNG"}) == []  # same content: not rewritten
+    assert (tmp_path / "a.json").stat().st_mtime_ns == before
+    (tmp_path / "fig" / "x.png").write_bytes(b"edited")
+    assert not Outputs(tmp_path).up_to_date("a", "h1")
+    (tmp_path / "fig" / "x.png").unlink()
+    assert not Outputs(tmp_path).up_to_date("a", "h1")
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    import hashlib
+    assert manifest["steps"]["a"]["files"]["a.json"] == hashlib.sha256(b"{}\n").hexdigest()[:16]
+
+
+def test_write_if_changed(tmp_path):
+    p = tmp_path / "f.txt"
+    assert write_if_changed(p, "one") and not write_if_changed(p, "one") and write_if_changed(p, b"two")
+    assert p.read_bytes() == b"two" and file_sha(tmp_path / "none") is None
+    assert [x.name for x in tmp_path.iterdir()] == ["f.txt"]  # no temporary file left
