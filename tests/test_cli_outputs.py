@@ -59,3 +59,16 @@ def test_an_output_folder_never_overwrites_the_campaign_or_foreign_files(tmp_pat
     (other / "notes.txt").write_text("mine\n")
     assert_input_error(run_cli("run", toy_campaign(tmp_path, output="mine"), "--quiet"), "notes.txt")
     assert sorted(p.name for p in other.iterdir()) == ["notes.txt"]
+
+
+def test_non_positive_counts_exit_2_and_change_nothing(tmp_path):
+    path = toy_campaign(tmp_path, confirm={"runs": 2})
+    assert run_cli("run", path, "--quiet").returncode == 0
+    out = tmp_path / "out"
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file() and p.name != ".lock"}
+    for args, needle in ((("confirm", out, "--runs", "-3"), "--runs"), (("confirm", out, "--runs", "0"), "--runs"),
+                         (("confirm", out, "--workers", "0"), "--workers"),
+                         (("optimize", out, "--starts", "-5"), "--starts"),
+                         (("run", path, "--workers", "-1"), "--workers")):
+        assert_input_error(run_cli(*args), needle)
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file() and p.name != ".lock"} == before

@@ -277,11 +277,24 @@ def _analysis_options(sp, campaign_defaults: bool = True) -> None:
 
 def _executor_options(sp, fresh: bool = False) -> None:
     sp.add_argument("--executor", choices=["serial", "process", "dask"])
-    sp.add_argument("--workers", type=int)
+    sp.add_argument("--workers", type=_count(1))
     sp.add_argument("--address", help="dask scheduler address, tcp://host:port")
     if fresh:
         sp.add_argument("--fresh", action="store_true", help="move the old store aside and start again")
     sp.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _count(minimum: int):
+    """An argparse type: a whole number of at least ``minimum`` (bad values exit 2 before anything runs)."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be at least {minimum}, got {value}")
+        return value
+    return parse
 
 
 def _force_option(sp) -> None:
@@ -329,7 +342,7 @@ def build_parser() -> argparse.ArgumentParser:
     _analysis_options(sp)
     sp.add_argument("--goal", action="append", metavar="NAME=GOAL", help="min, max, target:V or range:LO:HI")
     sp.add_argument("--importance", action="append", metavar="NAME=1..5")
-    sp.add_argument("--starts", type=int, help="random starts besides the design points (default 20)")
+    sp.add_argument("--starts", type=_count(0), help="random starts besides the design points (default 20)")
     sp.add_argument("--seed", type=int)
     _force_option(sp)
     sp.add_argument("--format", choices=["text", "json"], default="text")
@@ -337,7 +350,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     sp = sub.add_parser("confirm", help="confirmation runs at a campaign's optimum")
     sp.add_argument("folder", help="a campaign output folder")
-    sp.add_argument("--runs", type=int, help="number of confirmation runs (default: the campaign's, or 3)")
+    sp.add_argument("--runs", type=_count(1), help="number of confirmation runs (default: the campaign's, or 3)")
     _executor_options(sp)
     sp.add_argument("--format", choices=["text", "json"], default="text")
     sp.set_defaults(func=cmd_confirm)

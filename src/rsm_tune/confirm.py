@@ -167,16 +167,24 @@ def confirm(campaign, store, fits, point: dict, runs: int, executor: tuple, quie
     return out
 
 
-def tuned_params(campaign, point: dict) -> dict:
-    """The factor values plus the fixed values that are target parameters (not paths or run settings).
-
-    A target may declare its parameter names as an attribute ``parameter_names``;
-    otherwise numeric fixed values not in :data:`RUN_SETTINGS` are kept.
-    """
+def target_parameter_names(campaign) -> list[str] | None:
+    """The target's ``parameter_names`` attribute (sorted), or None when it has none or cannot be imported."""
     try:
         names = getattr(campaign.import_target(), "parameter_names", None)
     except InputError:
-        names = None
+        return None
+    return None if names is None else sorted(names)
+
+
+def tuned_params(campaign, point: dict, names=None) -> dict:
+    """The factor values plus the fixed values that are target parameters (not paths or run settings).
+
+    A target may declare its parameter names as an attribute ``parameter_names``
+    (``names``: given, or found by importing the target); otherwise numeric
+    fixed values not in :data:`RUN_SETTINGS` are kept.
+    """
+    if names is None:
+        names = target_parameter_names(campaign)
     params = {}
     for k, v in campaign.fixed.items():
         if names is not None:
@@ -189,7 +197,8 @@ def tuned_params(campaign, point: dict) -> dict:
     return params
 
 
-def tuned_text(campaign, optimum, confirmation: dict | None = None, date: str | None = None) -> str:
+def tuned_text(campaign, optimum, confirmation: dict | None = None, date: str | None = None,
+               names=None) -> str:
     """The text of DIR/tuned.yaml: ``params`` and ``provenance``.
 
     ``date`` is when the results were made (the last stored run's finish time),
@@ -197,7 +206,7 @@ def tuned_text(campaign, optimum, confirmation: dict | None = None, date: str | 
     """
     best = optimum.best
     data = {
-        "params": tuned_params(campaign, best.factors_actual),
+        "params": tuned_params(campaign, best.factors_actual, names),
         "provenance": {
             "campaign": campaign.name, "campaign_hash": campaign.content_hash(),
             "date": date,

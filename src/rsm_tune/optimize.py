@@ -24,6 +24,9 @@ maximize when positive, which leads the search on to the model's own optimum.  W
 """
 from __future__ import annotations
 
+import concurrent.futures as cf
+import multiprocessing as mp
+import os
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -142,6 +145,31 @@ def beyond(goals: list[Goal], preds: dict) -> np.ndarray:
 TIE = 1e-3
 MERGE = 0.02  # coded distance under which two solutions are one
 _FD_STEP = float(np.sqrt(np.finfo(float).eps))  # scipy's default finite-difference step
+
+
+_SOLVE = None
+
+
+def _solve_start(z0):
+    return _SOLVE(z0)
+
+
+def _map_starts(solve, starts: list) -> list:
+    """``solve`` at every start, in order; split over forked worker processes when there are many.
+
+    Each start is independent and deterministic, so the result is the same
+    whether the starts run here or in workers.
+    """
+    global _SOLVE
+    workers = min(os.cpu_count() or 1, 4, len(starts) // 16)
+    if workers < 2 or "fork" not in mp.get_all_start_methods() or mp.current_process().daemon:
+        return [solve(z) for z in starts]
+    _SOLVE = solve
+    try:
+        with cf.ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+            return list(pool.map(_solve_start, starts, chunksize=max(1, len(starts) // (4 * workers))))
+    finally:
+        _SOLVE = None
 
 
 class _Stacked:
@@ -329,18 +357,20 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
 
     if radius:
         rand = into_sphere(rand)
-    found = []
     options = {"maxiter": 200, "ftol": 1e-10}
-    for z0 in np.vstack([np.clip(design_pts, lo[free], hi[free]), rand]) if free else [np.zeros(0)]:
-        if free:
-            res = sopt.minimize(objective, z0, jac=gradient, method="SLSQP", bounds=bounds, constraints=cons,
-                                options=options)
-            z = np.clip(res.x, lo[free], hi[free])
-            if radius and np.sum(full_x(z)[0] ** 2) > radius ** 2 * (1 + 1e-6):
-                z = into_sphere(z)
-        else:
-            z = z0
-        found.append(full_x(z)[0])
+
+    def solve(z0):
+        if not free:
+            return full_x(z0)[0]
+        res = sopt.minimize(objective, z0, jac=gradient, method="SLSQP", bounds=bounds, constraints=cons,
+                            options=options)
+        z = np.clip(res.x, lo[free], hi[free])
+        if radius and np.sum(full_x(z)[0] ** 2) > radius ** 2 * (1 + 1e-6):
+            z = into_sphere(z)
+        return full_x(z)[0]
+
+    starts_z = np.vstack([np.clip(design_pts, lo[free], hi[free]), rand]) if free else [np.zeros(0)]
+    found = _map_starts(solve, list(starts_z))
     X = np.array(found)
     preds = predict_all(X)
     ds = {g.response: desirability(g, preds[g.response]) for g in goals}

@@ -199,6 +199,8 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
     settings = executor_settings(c, executor, workers, address)
     store = prepare_store(c, out_dir, fresh)
     try:
+        from .confirm import target_parameter_names
+        store.set_meta("parameter_names", target_parameter_names(c))
         runs = build_runs(c)
         store.add_runs(runs, c.factor_names, base=c.folder)
         params = dict(zip(runs["run_id"], runs["params"]))
@@ -309,7 +311,9 @@ def tuned_step(ctx: StepContext) -> str | None:
     inputs = ctx.inputs("tuned", ctx.sha("optimum.json"), conf, date)
     if ctx.outputs.up_to_date("tuned", inputs):
         return "tuned.yaml: up to date"
-    ctx.outputs.write("tuned", inputs, {"tuned.yaml": tuned_text(ctx.campaign, ctx.optimum, conf, date)})
+    names = ctx.store.get_meta("parameter_names")  # recorded by `run`, which imported the target anyway
+    text = tuned_text(ctx.campaign, ctx.optimum, conf, date, names)
+    ctx.outputs.write("tuned", inputs, {"tuned.yaml": text})
     return "tuned.yaml: written" + (" (with its confirmation)" if conf else "")
 
 

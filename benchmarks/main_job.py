@@ -1,0 +1,94 @@
+"""The main job's latency, as ratios against the import time of its libraries, measured in the same run.
+
+Prints, for a copy of this checkout's committed campaign (nothing to run, everything up to date):
+
+1. ``rsm-tune --help``                                   target <= 0.25 x the import time
+2. ``rsm-tune run experiments/apfa_ccd.yaml``            target <= 1.5 x
+3. ``rsm-tune optimize reports/apfa-ccd --force``        target <= 1.5 x
+4. ``rsm-tune report reports/apfa-ccd --force``          target <= 2.5 x
+5. ``planner.plan(workshop, method="apfa")`` whole call against its own planning time ``runtime_s``,
+   at the defaults and at the tuned gains                target <= 2 x
+
+The import time is ``python -c "import numpy, scipy.optimize, scipy.stats, pandas, statsmodels.api,
+matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot"``.  Each figure is the median of 3 (the
+planner's of 30 calls).  Run: ``python benchmarks/main_job.py``.
+"""
+from __future__ import annotations
+
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+EXE = str(Path(sys.executable).with_name("rsm-tune"))
+IMPORTS = ("import numpy, scipy.optimize, scipy.stats, pandas, statsmodels.api, matplotlib; "
+           "matplotlib.use('Agg'); import matplotlib.pyplot")
+
+
+def timed(cmd, cwd, repeats=3) -> float:
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        subprocess.run(cmd, cwd=cwd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)
+
+
+def copy_checkout(dest: Path) -> None:
+    out = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
+                         capture_output=True, check=True).stdout
+    for name in filter(None, out.decode().split("\0")):
+        if (ROOT / name).is_file():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, dest / name)
+
+
+def planner_ratio(params_file: Path | None) -> float:
+    import planner
+    ws = planner.load_workshop(ROOT / "experiments" / "workshop.yaml")
+    params = planner.load_params(params_file) if params_file else {}
+    planner.plan(ws, method="apfa", params=params)
+    walls, runs = [], []
+    for _ in range(30):
+        t = time.perf_counter()
+        r = planner.plan(ws, method="apfa", params=params)
+        walls.append(time.perf_counter() - t)
+        runs.append(r.metrics["runtime_s"])
+    return statistics.median(walls) / statistics.median(runs)
+
+
+def main() -> int:
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp) / "main job"
+        copy_checkout(work)
+        base = timed([sys.executable, "-c", IMPORTS], work)
+        print(f"reference: library import time {base:.2f} s (median of 3)")
+        rows = [
+            ("rsm-tune --help", timed([EXE, "--help"], work), 0.25),
+            ("rsm-tune run experiments/apfa_ccd.yaml (up to date)",
+             timed([EXE, "run", "experiments/apfa_ccd.yaml", "--quiet"], work), 1.5),
+            ("rsm-tune optimize reports/apfa-ccd --force",
+             timed([EXE, "optimize", "reports/apfa-ccd", "--force"], work), 1.5),
+            ("rsm-tune report reports/apfa-ccd --force",
+             timed([EXE, "report", "reports/apfa-ccd", "--force"], work), 2.5),
+        ]
+    ok = True
+    for i, (what, secs, target) in enumerate(rows, 1):
+        ratio = secs / base
+        ok &= ratio <= target
+        print(f"{i}. {what}: {secs:.2f} s = {ratio:.2f} x import  [{'PASS' if ratio <= target else 'FAIL'} "
+              f"<= {target:g} x]")
+    for label, pf in (("defaults", None), ("tuned gains", ROOT / "reports" / "apfa-ccd" / "tuned.yaml")):
+        ratio = planner_ratio(pf)
+        ok &= ratio <= 2.0
+        print(f"5. planner.plan(apfa, {label}): whole call {ratio:.2f} x its runtime_s  "
+              f"[{'PASS' if ratio <= 2.0 else 'FAIL'} <= 2 x]")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
