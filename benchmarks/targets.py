@@ -1,6 +1,5 @@
 """Targets for the campaign benchmark."""
 import math
-import time
 
 
 def trivial(p):

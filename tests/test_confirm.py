@@ -8,7 +8,7 @@ import yaml
 
 import planner
 from tests.campaign_helpers import toy_campaign
-from tests.conftest import EXPERIMENTS, assert_input_error, run_cli, small_workshop
+from tests.conftest import assert_input_error, run_cli, small_workshop
 
 
 def test_confirmation_passes_then_fails_on_a_shifted_target(tmp_path):

@@ -13,7 +13,7 @@ import pandas as pd
 
 from .design import Factor
 from .errors import InputError
-from .model import ModelFit, fit
+from .model import fit
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ from .design import ALPHAS, Factor, make_design, randomized_order
 from .errors import InputError
 from .paths import digest, fingerprint, resolve_paths
 from .targets import import_target
-from .terms import MODELS, aliased_terms, design_matrix, model_terms
+from .terms import aliased_terms, design_matrix, model_terms
 
 Goal = Literal["minimize", "maximize", "target", "in_range", "none"]
 

@@ -17,7 +17,6 @@ pass although its interval has only rounding width.
 from __future__ import annotations
 
 import math
-import sys
 
 import numpy as np
 import pandas as pd

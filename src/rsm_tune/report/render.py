@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import io
-import json
 import multiprocessing as mp
 import os
 from itertools import combinations
@@ -18,7 +17,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 from jinja2 import Environment, PackageLoader, select_autoescape
 
-from ..errors import InputError
 from . import plots
 
 FIGURES = "figures"
