@@ -101,11 +101,15 @@ def load_params(path: str | Path) -> dict[str, float]:
     """
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(path.read_bytes())
     except FileNotFoundError:
         raise PlanInputError(f"{path}: file not found") from None
+    except IsADirectoryError:
+        raise PlanInputError(f"{path}: is a folder, not a file") from None
     except yaml.YAMLError as exc:
         raise PlanInputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    except RecursionError:
+        raise PlanInputError(f"{path}: nested too deeply to read") from None
     if not isinstance(data, dict) or not isinstance(data.get("params"), dict):
         raise PlanInputError(f"{path}: field 'params' is missing or not a mapping")
     params = dict(data["params"])

@@ -31,11 +31,11 @@ import hashlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Union
+from typing import Annotated, Any, Union
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, model_validator
 from scipy import ndimage
 
 from .errors import PlanInputError
@@ -44,7 +44,7 @@ DEFAULT_MAX_VOXELS = 20_000_000
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class _Bounds(_Strict):
@@ -104,6 +104,11 @@ class _CylinderSpec(_Strict):
         return self
 
 
+def _obstacle_kind(value) -> str:
+    """A cylinder has a centre; anything else is validated as a box (so errors speak of the right shape)."""
+    return "cylinder" if isinstance(value, dict) and "center" in value else "box"
+
+
 class _WorkshopSpec(_Strict):
     name: str
     bounds: _Bounds
@@ -113,7 +118,8 @@ class _WorkshopSpec(_Strict):
     safety_distance: float = Field(gt=0)
     start: tuple[float, float, float]
     goal: tuple[float, float, float]
-    obstacles: list[Union[_BoxSpec, _CylinderSpec]] = Field(default_factory=list)
+    obstacles: list[Annotated[Union[Annotated[_BoxSpec, Tag("box")], Annotated[_CylinderSpec, Tag("cylinder")]],
+                              Discriminator(_obstacle_kind)]] = Field(default_factory=list)
     max_voxels: int = Field(default=DEFAULT_MAX_VOXELS, gt=0)
     description: str = ""
 
@@ -219,7 +225,7 @@ def _field_name(loc: tuple) -> str:
     for item in loc:
         if isinstance(item, int):
             parts.append(f"[{item}]")
-        elif item in ("_BoxSpec", "_CylinderSpec"):
+        elif item in ("_BoxSpec", "_CylinderSpec", "box", "cylinder"):
             continue
         else:
             parts.append(("." if parts else "") + str(item))
@@ -313,6 +319,8 @@ def load_workshop(path: str | Path) -> Workshop:
         data = yaml.safe_load(raw)
     except yaml.YAMLError as exc:
         raise PlanInputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    except RecursionError:
+        raise PlanInputError(f"{path}: nested too deeply to read") from None
     return parse_workshop(data, source=str(path), content_hash=hashlib.sha256(raw).hexdigest())
 
 
@@ -408,7 +416,7 @@ def grid(workshop: Workshop, resolution: float | None = None) -> Grid:
     """
     res = float(resolution if resolution is not None else workshop.resolution)
     if not res > 0 or not math.isfinite(res):
-        raise PlanInputError(f"{workshop.source}: resolution: must be a positive number, got {resolution!r}")
+        raise PlanInputError(f"{workshop.source}: resolution: must be a positive finite number, got {res!r}")
     key = (workshop.content_hash or str(id(workshop)), res, workshop.source)
     cached = _GRID_CACHE.get(key)
     if cached is not None and cached.workshop == workshop:

@@ -100,6 +100,8 @@ def parse_factor_option(text: str) -> Factor:
         lo, hi = float(parts[1]), float(parts[2])
     except ValueError:
         raise InputError(f"--factor: LOW and HIGH must be numbers in {text!r}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        raise InputError(f"--factor {parts[0]}: LOW and HIGH must be finite numbers, got {text!r}")
     if lo >= hi:
         raise InputError(f"--factor {parts[0]}: low >= high ({lo:g} >= {hi:g})")
     return Factor(parts[0], lo, hi)

@@ -10,6 +10,7 @@ target is imported, so a target can live in a module beside the file.
 """
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import Any, Literal, Optional, Union
@@ -19,17 +20,63 @@ import pandas as pd
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from .design import ALPHAS, Factor, make_design, randomized_order
+from .design import ALPHAS, Factor, design_size, make_design, randomized_order
 from .errors import InputError
 from .paths import digest, fingerprint, resolve_paths
 from .targets import import_target
+from .transforms import parse_transform
 from .terms import aliased_terms, design_matrix, model_terms
 
 Goal = Literal["minimize", "maximize", "target", "in_range", "none"]
 
 
+def parse_goal(text: str, response: str) -> dict:
+    """``min``, ``max``, ``target:V``, ``range:LO:HI`` or ``none`` -> Goal fields."""
+    kind, _, rest = text.partition(":")
+    try:
+        if kind in ("min", "minimize"):
+            return {"goal": "minimize"}
+        if kind in ("max", "maximize"):
+            return {"goal": "maximize"}
+        if kind == "none":
+            return {"goal": "none"}
+        if kind == "target":
+            return {"goal": "target", "target": float(rest)}
+        if kind in ("range", "in_range"):
+            lo, hi = rest.split(":")
+            return {"goal": "in_range", "lower": float(lo), "upper": float(hi)}
+    except ValueError:
+        pass
+    raise InputError(f"--goal {response}: expected min, max, target:V or range:LO:HI, got {text!r}")
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
+
+
+#: column names of the run table and the model's own words: no factor or response may take them
+RESERVED_NAMES = {"run_id", "std_order", "run_order", "point_type", "replicate", "scenario", "status", "error",
+                  "params", "kind", "arm", "key", "coded", "actual", "responses", "started", "finished",
+                  "duration", "duration_s", "worker", "attempts", "block", "Intercept"}
+#: the most runs a campaign may make (design x replicates x scenarios), checked before anything is built
+DEFAULT_MAX_RUNS = 100_000
+
+
+def _check_name(v: str) -> str:
+    if not v or v != v.strip():
+        raise ValueError(f"name {v!r}: must be non-empty, without leading or trailing spaces")
+    bad = [c for c in (":", "^", "\0") if c in v]
+    if bad:
+        raise ValueError(f"name {v!r}: '{bad[0]}' is reserved (model terms are written x:y and x^2)")
+    if v in RESERVED_NAMES or v.endswith("_coded"):
+        raise ValueError(f"name {v!r} is reserved (a run-table column); choose another")
+    return v
+
+
+def _finite(v, what: str = "value"):
+    if v is not None and not math.isfinite(v):
+        raise ValueError(f"{what} must be a finite number, got {v}")
+    return v
 
 
 class FactorSpec(_Strict):
@@ -39,8 +86,12 @@ class FactorSpec(_Strict):
     symbol: str = ""
     units: str = ""
 
+    _name = field_validator("name")(classmethod(lambda cls, v: _check_name(v)))
+
     @model_validator(mode="after")
     def _ordered(self):
+        _finite(self.low, "low")
+        _finite(self.high, "high")
         if self.low >= self.high:
             raise ValueError(f"low >= high ({self.low:g} >= {self.high:g})")
         return self
@@ -54,13 +105,25 @@ class DesignSpec(_Strict):
     randomize: bool = True
     seed: int = 0
 
-    @field_validator("alpha")
+    @field_validator("alpha", mode="before")
     @classmethod
     def _alpha(cls, v):
+        if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+            raise ValueError(f"a number or one of {', '.join(ALPHAS)}, got {v!r}")
         if isinstance(v, str) and v not in ALPHAS:
             raise ValueError(f"unknown alpha '{v}' (known: {', '.join(ALPHAS)} or a number)")
-        if not isinstance(v, str) and v <= 0:
-            raise ValueError("must be positive")
+        if not isinstance(v, str) and not (math.isfinite(v) and v > 0):
+            raise ValueError(f"must be a positive finite number, got {v}")
+        return v
+
+    @field_validator("center", mode="before")
+    @classmethod
+    def _center(cls, v):
+        values = v if isinstance(v, (list, tuple)) else [v]
+        if v is not None and any(isinstance(n, bool) or not isinstance(n, int) or n < 0 for n in values):
+            raise ValueError(f"a whole number of centre points (0 or more), or a pair of them; got {v!r}")
+        if isinstance(v, (list, tuple)) and len(v) != 2:
+            raise ValueError(f"a number or a pair [factorial, axial]; got {v!r}")
         return v
 
 
@@ -78,6 +141,29 @@ class ResponseSpec(_Strict):
     importance: int = Field(default=3, ge=1, le=5)
     transform: str = "none"
 
+    _name = field_validator("name")(classmethod(lambda cls, v: _check_name(v)))
+
+    @model_validator(mode="after")
+    def _goal(self):
+        for what in ("target", "lower", "upper"):
+            _finite(getattr(self, what), what)
+        if self.lower is not None and self.upper is not None and self.lower >= self.upper:
+            raise ValueError(f"lower limit {self.lower:g} must be below upper limit {self.upper:g}")
+        if self.goal == "target":
+            if self.target is None:
+                raise ValueError("a target goal needs a target value")
+            if (self.lower is not None and self.target <= self.lower) or (
+                    self.upper is not None and self.target >= self.upper):
+                lims = ", ".join("observed" if v is None else f"{v:g}" for v in (self.lower, self.upper))
+                raise ValueError(f"target {self.target:g} lies outside its limits [{lims}]")
+        if self.goal == "in_range" and (self.lower is None or self.upper is None):
+            raise ValueError("an in_range goal needs both lower and upper")
+        try:
+            parse_transform(self.transform)
+        except InputError as exc:
+            raise ValueError(str(exc).removeprefix("transform: ")) from None
+        return self
+
 
 class AnalysisSpec(_Strict):
     model: Literal["linear", "2fi", "quadratic", "cubic"] = "quadratic"
@@ -90,21 +176,41 @@ class AnalysisSpec(_Strict):
 
 
 class OptimizeSpec(_Strict):
-    starts: int = Field(default=20, ge=0)
+    starts: int = Field(default=20, ge=0, le=10_000)
     seed: int = 0
     region: Literal["cube", "sphere", "auto"] = "auto"
     ranges: dict[str, tuple[float, float]] = Field(default_factory=dict)
     fixed: dict[str, float] = Field(default_factory=dict)
     goals: dict[str, str] = Field(default_factory=dict)
 
+    @model_validator(mode="after")
+    def _limits(self):
+        for k, (a, b) in self.ranges.items():
+            _finite(a, f"ranges.{k}")
+            _finite(b, f"ranges.{k}")
+            if a >= b:
+                raise ValueError(f"ranges.{k}: low {a:g} must be below high {b:g}")
+        for k, v in self.fixed.items():
+            _finite(v, f"fixed.{k}")
+        for k, v in self.goals.items():
+            try:
+                parse_goal(v, k)
+            except InputError as exc:
+                raise ValueError(f"goals.{k}: {str(exc).split(': ', 2)[-1]}") from None
+        return self
+
 
 class ConfirmSpec(_Strict):
-    runs: int = Field(default=3, ge=1)
+    runs: int = Field(default=3, ge=1, le=10_000)
+
+
+#: more workers than this many times the cores only queue for the same cores
+MAX_WORKERS_PER_CORE = 4
 
 
 class ExecutorSpec(_Strict):
     kind: Literal["serial", "process", "dask"] = "serial"
-    workers: int = Field(default=2, ge=1)
+    workers: int = Field(default=2, ge=1, le=1024)
     address: Optional[str] = None
 
 
@@ -128,8 +234,9 @@ class CampaignSpec(_Strict):
     confirm: Optional[ConfirmSpec] = None
     executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
     output: str = "output"
-    timeout_s: Optional[float] = Field(default=None, gt=0)
-    retries: int = Field(default=0, ge=0)
+    timeout_s: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
+    retries: int = Field(default=0, ge=0, le=100)
+    max_runs: int = Field(default=DEFAULT_MAX_RUNS, ge=1)
 
     @model_validator(mode="after")
     def _unique(self):
@@ -145,6 +252,25 @@ class CampaignSpec(_Strict):
             raise ValueError(f"responses: '{sorted(clash)[0]}' is also a factor name")
         if ":" not in self.target:
             raise ValueError("target: must be 'module:function'")
+        if self.optimize:
+            names, responses = {f.name for f in self.factors}, {r.name for r in self.responses}
+            for label, keys, known in (("ranges", self.optimize.ranges, names), ("fixed", self.optimize.fixed, names),
+                                       ("goals", self.optimize.goals, responses)):
+                for k in keys:
+                    if k not in known:
+                        raise ValueError(f"optimize.{label}: unknown {'response' if label == 'goals' else 'factor'} "
+                                         f"'{k}' (known: {', '.join(sorted(known))})")
+            for k, (a, b) in self.optimize.ranges.items():
+                f = next(f for f in self.factors if f.name == k)
+                if b < f.low or a > f.high:
+                    raise ValueError(f"optimize.ranges.{k}: [{a:g}, {b:g}] lies outside the factor's "
+                                     f"[{f.low:g}, {f.high:g}]")
+        n = design_size(self.design.type, len(self.factors), self.design.levels, self.design.center)
+        total = n * self.replicates * max(1, len(self.scenarios))
+        if total > self.max_runs:
+            raise ValueError(f"design: {total:,} runs exceed max_runs = {self.max_runs:,} (a {self.design.type} "
+                             f"design in {len(self.factors)} factors, x {self.replicates} replicate(s) x "
+                             f"{max(1, len(self.scenarios))} scenario(s)); raise max_runs to allow it")
         return self
 
 
@@ -178,7 +304,7 @@ class Campaign:
         return [r.name for r in self.spec.responses]
 
     def output_dir(self, override: str | None = None) -> Path:
-        return output_dir(self.folder, self.spec.output, override)
+        return output_dir(self.folder, self.spec.output, override, self.path)
 
     def design(self) -> pd.DataFrame:
         return make_design(self.factors, self.spec.design.model_dump())
@@ -206,10 +332,11 @@ class Campaign:
         return import_target(self.spec.target, self.folder, f"{self.path}: target")
 
 
-def output_dir(folder: Path, output: str, override: str | None = None) -> Path:
+def output_dir(folder: Path, output: str, override: str | None = None, source: Path | str = "") -> Path:
     """The output folder: ``override`` (relative to the working folder) or ``output`` (relative to ``folder``)."""
     if "\0" in str(override or output):
-        raise InputError(f"output: the folder name holds a NUL byte: {str(override or output)!r}")
+        where = "--out" if override else f"{source}: output"
+        raise InputError(f"{where}: the folder name holds a NUL byte: {str(override or output)!r}")
     out = Path(override) if override else Path(output)
     out = out if out.is_absolute() else (Path.cwd() / out if override else folder / out)
     return Path(os.path.normpath(out))
@@ -222,18 +349,54 @@ def _field(loc) -> str:
     return "".join(parts)
 
 
+#: the most YAML nodes a file may expand to, aliases counted each time they are used (an alias bomb
+#: of nine levels would expand to billions)
+MAX_YAML_NODES = 100_000
+
+
+def _expanded_size(node, memo: dict) -> int:
+    """Nodes in ``node`` with every alias expanded (shared nodes counted once per use, computed once)."""
+    key = id(node)
+    if key in memo:
+        return memo[key]
+    memo[key] = 1  # a cycle counts once; PyYAML's safe loader builds it as a shared object
+    if isinstance(node, yaml.SequenceNode):
+        n = 1 + sum(_expanded_size(v, memo) for v in node.value)
+    elif isinstance(node, yaml.MappingNode):
+        n = 1 + sum(_expanded_size(k, memo) + _expanded_size(v, memo) for k, v in node.value)
+    else:
+        n = 1
+    memo[key] = n
+    return n
+
+
 def read_yaml(path: Path) -> Any:
-    """Read a YAML file, mapping a missing file or bad YAML to :class:`InputError`."""
+    """Read a YAML file; a missing or unreadable file, bad YAML or a file that expands too far is an InputError."""
     try:
-        text = path.read_text()
+        text = Path(path).read_bytes().decode("utf-8")
     except FileNotFoundError:
         raise InputError(f"{path}: file not found") from None
     except IsADirectoryError:
         raise InputError(f"{path}: is a folder, not a file") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read ({exc.strerror})") from None
+    loader = yaml.SafeLoader(text)
     try:
-        return yaml.safe_load(text)
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        if _expanded_size(node, {}) > MAX_YAML_NODES:
+            raise InputError(f"{path}: expands to more than {MAX_YAML_NODES:,} YAML nodes (anchors and aliases "
+                             "counted each time they are used)")
+        return loader.construct_document(node)
     except yaml.YAMLError as exc:
         raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    except RecursionError:
+        raise InputError(f"{path}: nested too deeply to read") from None
+    finally:
+        loader.dispose()
 
 
 def validate(model: type[BaseModel], data: Any, path: Path, what: str = "campaign"):

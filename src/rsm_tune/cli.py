@@ -60,6 +60,8 @@ def cmd_plan(args) -> int:
     params.update({k: _number(v) for k, v in _assignments(args.param, "--param").items()})
     start = _point(args.start, "start") if args.start else None
     goal = _point(args.goal, "goal") if args.goal else None
+    if args.plot and (Path(args.plot).is_dir() or not Path(args.plot).parent.is_dir()):
+        raise InputError(f"--plot: {args.plot} is a folder or lies in no existing folder; give a FILE.png path")
     result = planner.plan(args.workshop, start=start, goal=goal, method=args.method, params=params,
                           resolution=args.resolution)
     if args.format == "json":
@@ -71,8 +73,12 @@ def cmd_plan(args) -> int:
         fig = paths_figure(planner.load_workshop(args.workshop),
                            {planner.METHOD_LABELS[args.method]: result.path},
                            f"{planner.METHOD_LABELS[args.method]}: {result.status}")
-        fig.savefig(args.plot, dpi=100)
-        plt.close(fig)
+        try:
+            fig.savefig(args.plot, dpi=100)
+        except OSError as exc:
+            raise InputError(f"--plot: cannot write {args.plot} ({exc.strerror or exc})") from None
+        finally:
+            plt.close(fig)
     return 0 if result.ok else EXIT_NO_PATH
 
 
@@ -175,7 +181,7 @@ def _int_assignments(items, option) -> dict:
 
 def cmd_optimize(args) -> int:
     from .optimize import Goal, optimize
-    from .confirm import parse_goal
+    from .campaign import parse_goal
 
     goals = _assignments(args.goal, "--goal")
     importance = _int_assignments(args.importance, "--importance")

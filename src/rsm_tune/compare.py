@@ -137,7 +137,7 @@ class Study:
                 "replicates": self.spec.replicates, "metrics": self.spec.metrics}
 
     def output_dir(self, override=None) -> Path:
-        return output_dir(self.folder, self.spec.output, override)
+        return output_dir(self.folder, self.spec.output, override, self.path)
 
     def runs(self) -> pd.DataFrame:
         """The run table (replicate, then scenario, then arm), each run with its ``key``."""
@@ -257,13 +257,14 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
     from .outputs import Outputs, file_sha, inputs_hash, json_text
     from .runner import run_pending
     from .store import SUPERSEDED, claim, write_csv
-    from .workflow import check_output_folder, timing_warning
+    from .workflow import capped_workers, check_output_folder, timing_warning
 
     study = load_study(path, default_target, default_sampler)
     out_dir = study.output_dir(out)
     check_output_folder(study.path, out_dir)
     e = study.spec.executor
-    kind, nworkers, addr = executor or e.kind, int(workers or e.workers), address or e.address
+    kind, addr = executor or e.kind, address or e.address
+    nworkers = capped_workers(int(workers or e.workers), kind)
     meta = {"path": Path(os.path.relpath(study.path, out_dir)).as_posix(), "spec": study.raw, "kind": "comparison"}
     store = claim(out_dir, study.content_hash(), meta, fresh)
     try:

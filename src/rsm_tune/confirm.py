@@ -22,32 +22,13 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from .campaign import parse_goal
 from .errors import InputError
 from .optimize import Goal, optimize
 from .runner import run_pending
 
 #: fixed settings that are never planner/target parameters when the target does not say which are
 RUN_SETTINGS = {"timing_repeats", "repeats", "resolution", "timeout_s"}
-
-
-def parse_goal(text: str, response: str) -> dict:
-    """``min``, ``max``, ``target:V``, ``range:LO:HI`` or ``none`` -> Goal fields."""
-    kind, _, rest = text.partition(":")
-    try:
-        if kind in ("min", "minimize"):
-            return {"goal": "minimize"}
-        if kind in ("max", "maximize"):
-            return {"goal": "maximize"}
-        if kind == "none":
-            return {"goal": "none"}
-        if kind == "target":
-            return {"goal": "target", "target": float(rest)}
-        if kind in ("range", "in_range"):
-            lo, hi = rest.split(":")
-            return {"goal": "in_range", "lower": float(lo), "upper": float(hi)}
-    except ValueError:
-        pass
-    raise InputError(f"--goal {response}: expected min, max, target:V or range:LO:HI, got {text!r}")
 
 
 def campaign_goals(campaign, overrides: dict | None = None, importance: dict | None = None) -> list[Goal]:

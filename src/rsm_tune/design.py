@@ -181,6 +181,18 @@ def make_design(factors: list[Factor], spec: dict) -> pd.DataFrame:
     raise InputError(f"design.type: unknown design type '{kind}' (known: ccd, bbd, factorial)")
 
 
+def design_size(kind: str, k: int, levels: int = 2, center=None) -> int:
+    """How many runs a design of ``kind`` in ``k`` factors has, without building it."""
+    if center is None:
+        center = {"ccd": 6, "bbd": 3}.get(kind, 0)
+    c = sum(center) if isinstance(center, (list, tuple)) else int(center)
+    if kind == "ccd":
+        return 2 ** k + 2 * k + c
+    if kind == "bbd":
+        return 2 * k * (k - 1) + c
+    return levels ** k + c
+
+
 def randomized_order(n: int, randomize: bool, seed: int) -> np.ndarray:
     """Run order (1-based) for ``n`` runs: a seeded shuffle, or the standard order."""
     if not randomize:

@@ -226,7 +226,12 @@ def _numeric(df: pd.DataFrame, col: str, source: str) -> np.ndarray:
     if bad.any():
         i = int(np.flatnonzero(bad.to_numpy())[0])
         raise InputError(f"{source}: column '{col}' row {i + 1}: non-numeric value {df[col].iloc[i]!r}")
-    return vals.to_numpy(dtype=float)
+    out = vals.to_numpy(dtype=float)
+    inf = np.isinf(out)
+    if inf.any():
+        i = int(np.flatnonzero(inf)[0])
+        raise InputError(f"{source}: column '{col}' row {i + 1}: infinite value {out[i]:g}")
+    return out
 
 
 def _sse(X, y):
@@ -290,6 +295,11 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
     """
     factors = tuple(_as_factor(f) for f in factors)
     names = [f.name for f in factors]
+    if response in names:
+        raise InputError(f"{source}: '{response}' is both a factor and the response")
+    for option, a in (("alpha", alpha), ("alpha_in", alpha_in), ("alpha_out", alpha_out)):
+        if a is not None and not 0 < a < 1:
+            raise InputError(f"{source}: {option} must lie strictly between 0 and 1, got {a}")
     parse_transform(transform)
     yall = _numeric(df, response, source)
     cols = {f.name: _numeric(df, f.name, source) for f in factors}

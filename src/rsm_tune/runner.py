@@ -218,7 +218,13 @@ class DaskExecutor:
         self.workers = workers
         self._cluster = None
         if address:
-            self.client = Client(address, timeout="20s")
+            try:
+                self.client = Client(address, timeout="10s")
+            except (OSError, ValueError, TypeError) as exc:  # unparseable, refused, or no answer in 10 s
+                from .errors import InputError
+                msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+                raise InputError(f"executor.address: cannot reach a Dask scheduler at {address!r} "
+                                 f"({msg[:200]})") from None
         else:
             self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                          host="127.0.0.1", dashboard_address=None, silence_logs=40)

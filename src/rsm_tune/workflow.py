@@ -73,8 +73,20 @@ class _CsvWriter:
 
 
 def executor_settings(c: Campaign, kind=None, workers=None, address=None) -> tuple[str, int, str | None]:
+    """``(kind, workers, address)`` from the campaign's executor section and the command line's overrides."""
     e = c.spec.executor
-    return kind or e.kind, int(workers or e.workers), address or e.address
+    kind = kind or e.kind
+    return kind, capped_workers(int(workers or e.workers), kind), address or e.address
+
+
+def capped_workers(workers: int, kind: str) -> int:
+    """Local workers beyond a few per core only queue for the same cores: cap them, with a warning."""
+    from .campaign import MAX_WORKERS_PER_CORE
+    cap = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+    if kind == "process" and workers > cap:
+        print(f"warning: {workers} workers on {os.cpu_count()} cores: using {cap}", file=sys.stderr)
+        return cap
+    return workers
 
 
 def timing_warning(names, kind: str, workers: int, what: str = "response") -> str | None:
@@ -95,7 +107,17 @@ def check_output_folder(spec_path: Path, out: Path) -> None:
     """
     out = Path(out)
     if out.exists() and not out.is_dir():
-        raise InputError(f"{out}: output: is a file, not a folder")
+        raise InputError(f"{spec_path}: output: {out} is a file, not a folder")
+    for parent in out.parents:
+        if parent.exists() and not parent.is_dir():
+            raise InputError(f"{spec_path}: output: {out} lies under a file ({parent})")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".rsm-tune-write-test"
+        probe.touch()
+        probe.unlink()
+    except OSError as exc:
+        raise InputError(f"{spec_path}: output: cannot write in {out} ({exc.strerror or exc})") from None
     for name in ("campaign.yaml", "runs.csv", "report.md", "report.html", "tuned.yaml"):
         try:
             if (out / name).resolve() == Path(spec_path).resolve():
