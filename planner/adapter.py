@@ -1,8 +1,11 @@
 """The function campaigns call: ``target: planner.adapter:evaluate``."""
 from __future__ import annotations
 
+import functools
 import statistics
 from typing import Any
+
+import numpy as np
 
 from .core import plan
 from .workshop import load_workshop
@@ -71,6 +74,54 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
     return out
 
 
+def _cached_workshop(path):
+    """load_workshop, once per file version (validation checks many runs of one workshop)."""
+    import os
+    try:
+        st = os.stat(path)
+    except OSError:
+        return load_workshop(path)  # says what is wrong with the path
+    return _load_once(str(path), st.st_mtime_ns, st.st_size)
+
+
+@functools.lru_cache(maxsize=32)
+def _load_once(path: str, mtime_ns: int, size: int):
+    return load_workshop(path)
+
+
+def validate(params: dict[str, Any]) -> None:
+    """Check one run's parameters without planning: keys, method, workshop, planner parameters, end points.
+
+    Raises
+    ------
+    ValueError or PlanInputError
+        Naming what is wrong; campaigns and comparisons call this for every run before the first one.
+    """
+    from .core import METHODS, _check_free
+    from .params import resolve_params
+    from .workshop import check_endpoint, grid
+
+    unknown = set(params) - RUN_KEYS - set(PARAMS)
+    if unknown:
+        raise ValueError(f"unknown parameter(s): {', '.join(sorted(unknown))}")
+    if "workshop" not in params:
+        raise ValueError("params: 'workshop' (a path) is required")
+    method = params.get("method", "apfa")
+    if method not in METHODS:
+        raise ValueError(f"method: unknown method '{method}' (known: {', '.join(METHODS)})")
+    resolve_params({k: v for k, v in params.items() if k in PARAMS})
+    ws = _cached_workshop(params["workshop"])
+    g = grid(ws, params.get("resolution"))
+    for label in ("start", "goal"):
+        point = params.get(label, getattr(ws, label))
+        try:
+            p = np.asarray(point, dtype=float).reshape(3)
+        except (TypeError, ValueError):
+            raise ValueError(f"{label}: must be three numbers, got {point!r}") from None
+        check_endpoint(ws, p, label)
+        _check_free(g, p, label)
+
+
 def random_scenarios(fixed: dict[str, Any], count: int, seed: int) -> list[dict]:
     """Draw ``count`` free start/goal pairs in ``fixed["workshop"]`` that A* can connect.
 
@@ -78,8 +129,6 @@ def random_scenarios(fixed: dict[str, Any], count: int, seed: int) -> list[dict]
     is kept when its ends lie at least a third of the workshop's diagonal
     apart and A* finds a path between them.
     """
-    import numpy as np
-
     from .workshop import grid
 
     ws = load_workshop(fixed["workshop"])
@@ -106,3 +155,11 @@ def random_scenarios(fixed: dict[str, Any], count: int, seed: int) -> list[dict]
 
 #: The planner parameters among evaluate's inputs: rsm-tune writes these into tuned.yaml.
 evaluate.parameter_names = frozenset(PARAMS)
+#: Checks a run's parameters before any run (rsm-tune calls it for every run of a campaign or comparison).
+evaluate.validate = validate
+#: Every response evaluate returns: rsm-tune refuses a response or metric not among them.
+evaluate.response_names = frozenset(
+    ["length_m", "runtime_s", "expanded_nodes", "waypoints", "max_turn_deg", "total_yaw_change_deg",
+     "total_pitch_change_deg", "max_pitch_deg", "max_altitude_m", "min_altitude_m", "min_clearance_m",
+     "risk_points", "energy", "objective", "violations", "path_length", "runtime"]
+    + [f"violations_{v}" for v in ("collision", "altitude", "device_clearance", "pitch", "turn")])

@@ -212,3 +212,23 @@ def test_killed_process_pool_leaves_no_workers_and_resumes(tmp_path, sig):
     con = sqlite3.connect(tmp_path / "out" / "runs.sqlite")
     assert con.execute("SELECT COUNT(*) FROM runs WHERE kind = 'design' AND status = 'ok'").fetchone()[0] == 13
     con.close()
+
+
+def test_dask_enforces_timeouts_and_bounds_worker_killers(tmp_path):
+    path = toy_campaign(tmp_path, target="toy_targets:sleepy", timeout_s=1.0)
+    t = time.time()
+    s = run_campaign(path, executor="dask", workers=2, quiet=True, analyse=False)
+    assert time.time() - t < 120
+    store = open_store(tmp_path / "out")
+    df = store.frame()
+    store.close()
+    assert set(df.loc[df.x > 0.5, "status"]) == {"timeout"} and set(df.loc[df.x <= 0.5, "status"]) == {"ok"}
+    assert s.counts == {"ok": 10, "timeout": 3}
+    path = toy_campaign(tmp_path, "k.yaml", target="toy_targets:killer", output="k")
+    s = run_campaign(path, executor="dask", workers=2, quiet=True, analyse=False)
+    store = open_store(tmp_path / "k")
+    df = store.frame()
+    store.close()
+    killers = (df.x > 0.5) & (df.y > 0.5)
+    assert set(df.loc[killers, "status"]) == {"failed"} and set(df.loc[~killers, "status"]) == {"ok"}
+    assert df.loc[killers, "error"].str.startswith("KilledWorker").all()

@@ -89,3 +89,9 @@ def from_file(p):
     with open(p["data_file"]) as fh:
         shift = float(fh.read())
     return {"out": p["x"] + 2 * p["y"] + shift}
+
+
+def many_keys(p):
+    out = {f"extra_{i}": float(i) for i in range(200_000)}
+    out["out"] = p["x"] - p["y"]
+    return out

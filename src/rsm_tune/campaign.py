@@ -342,9 +342,15 @@ def output_dir(folder: Path, output: str, override: str | None = None, source: P
     return Path(os.path.normpath(out))
 
 
+#: union tags that pydantic puts into an error's location: not field names
+_TAGS = {"scenario-list", "random-scenarios"}
+
+
 def _field(loc) -> str:
     parts = []
     for item in loc:
+        if item in _TAGS:
+            continue
         parts.append(f"[{item}]" if isinstance(item, int) else ("." if parts else "") + str(item))
     return "".join(parts)
 

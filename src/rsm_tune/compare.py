@@ -17,17 +17,17 @@ from __future__ import annotations
 import os
 import sys
 from pathlib import Path
-from typing import Any, Optional, Union
+from typing import Annotated, Any, Optional, Union
 
 import numpy as np
 import pandas as pd
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
 from scipy import stats
 
-from .campaign import ExecutorSpec, output_dir, read_yaml, validate
+from .campaign import DEFAULT_MAX_RUNS, ExecutorSpec, output_dir, read_yaml, validate
 from .errors import InputError
 from .paths import digest, fingerprint, resolve_paths
-from .targets import import_target
+from .targets import check_runs, import_target
 
 
 class _Strict(BaseModel):
@@ -44,8 +44,12 @@ class ArmSpec(BaseModel):
 
 
 class RandomScenarios(_Strict):
-    count: int = Field(ge=1)
+    count: int = Field(ge=1, le=10_000)
     seed: int = 0
+
+
+def _scenarios_kind(value) -> str:
+    return "random-scenarios" if isinstance(value, dict) else "scenario-list"
 
 
 class CompareSpec(_Strict):
@@ -56,13 +60,16 @@ class CompareSpec(_Strict):
     workshop: Optional[str] = None
     fixed: dict[str, Any] = Field(default_factory=dict)
     arms: list[ArmSpec] = Field(min_length=2)
-    scenarios: Union[list[dict[str, Any]], dict[str, RandomScenarios]] = Field(default_factory=list)
-    replicates: int = Field(default=1, ge=1)
+    scenarios: Annotated[Union[Annotated[list[dict[str, Any]], Tag("scenario-list")],
+                               Annotated[dict[str, RandomScenarios], Tag("random-scenarios")]],
+                         Discriminator(_scenarios_kind)] = Field(default_factory=list)
+    replicates: int = Field(default=1, ge=1, le=100_000)
     metrics: list[str] = Field(min_length=1)
     executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
     output: str = "comparison"
-    timeout_s: Optional[float] = Field(default=None, gt=0)
-    retries: int = Field(default=0, ge=0)
+    timeout_s: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
+    retries: int = Field(default=0, ge=0, le=100)
+    max_runs: int = Field(default=DEFAULT_MAX_RUNS, ge=1)
 
     @model_validator(mode="after")
     def _check(self):
@@ -76,6 +83,11 @@ class CompareSpec(_Strict):
             for i, s in enumerate(self.scenarios):
                 if "name" not in s:
                     raise ValueError(f"scenarios[{i}]: missing key 'name'")
+        n_sc = self.scenarios["random"].count if isinstance(self.scenarios, dict) else max(1, len(self.scenarios))
+        total = len(self.arms) * n_sc * self.replicates
+        if total > self.max_runs:
+            raise ValueError(f"{total:,} runs ({len(self.arms)} arms x {n_sc} scenario(s) x {self.replicates} "
+                             f"replicate(s)) exceed max_runs = {self.max_runs:,}; raise max_runs to allow it")
         return self
 
 
@@ -254,21 +266,25 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
     (``force`` recomputes them).  The result holds the statistics and ``_run``:
     ``executed``, ``reused``, ``out`` and the step notes.
     """
-    from .outputs import Outputs, file_sha, inputs_hash, json_text
+    from .outputs import Outputs, file_sha, inputs_hash, json_text, read_json
     from .runner import run_pending
     from .store import SUPERSEDED, claim, write_csv
     from .workflow import capped_workers, check_output_folder, timing_warning
 
     study = load_study(path, default_target, default_sampler)
     out_dir = study.output_dir(out)
-    check_output_folder(study.path, out_dir)
     e = study.spec.executor
     kind, addr = executor or e.kind, address or e.address
     nworkers = capped_workers(int(workers or e.workers), kind)
     meta = {"path": Path(os.path.relpath(study.path, out_dir)).as_posix(), "spec": study.raw, "kind": "comparison"}
+    table = study.runs()
+    check_runs(import_target(study.target, study.folder, f"{study.path}: target"), study.spec.metrics,
+               [(f"arm '{a}', scenario '{sc}'", p) for a, sc, p in zip(table["arm"], table["scenario"], table["params"])],
+               str(study.path))
+    check_output_folder(study.path, out_dir)
     store = claim(out_dir, study.content_hash(), meta, fresh)
     try:
-        runs = store.sync_keyed(study.runs(), base=study.folder)
+        runs = store.sync_keyed(table, base=study.folder)
         params = dict(zip(runs["run_id"], runs["params"]))
         pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending(failed=False)]
         warn = timing_warning(study.spec.metrics, kind, nworkers, "metric")
@@ -284,8 +300,7 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
         notes = []
         inputs = inputs_hash("comparison", spec, store.digest())
         if outputs.up_to_date("comparison", inputs):
-            import json
-            result = json.loads((out_dir / "comparison.json").read_text())
+            result = read_json(out_dir / "comparison.json")
             notes.append("comparison.json: up to date")
         else:
             result = study_stats(frame, study)

@@ -96,6 +96,15 @@ class Outputs:
         write_if_changed(self.path, json.dumps(data, indent=1, sort_keys=True) + "\n")
 
 
+def read_json(path: Path):
+    """An output's JSON; a damaged file is an InputError that says how to rebuild it (the file is kept)."""
+    try:
+        return json.loads(Path(path).read_text())
+    except (ValueError, UnicodeDecodeError):
+        raise InputError(f"{path}: damaged (not the JSON rsm-tune writes); run `rsm-tune run` on its campaign, "
+                         "or delete the file, to rebuild it") from None
+
+
 def json_text(data) -> str:
     """The JSON text of an output file (indented, finite floats)."""
     return json.dumps(data, indent=1, default=float) + "\n"

@@ -92,11 +92,7 @@ def execute_one(target: str, search_dir: str | None, params: dict, responses: li
         missing = [r for r in responses if r not in out]
         if missing:
             raise KeyError(f"target did not return response(s): {', '.join(missing)}")
-        for k, v in out.items():
-            try:
-                values[k] = float(v)
-            except (TypeError, ValueError):
-                continue
+        values = _numeric_responses(out, responses)
         bad = [r for r in responses if not math.isfinite(values.get(r, math.nan))]
         if bad:
             raise ValueError(f"non-finite value for response(s): {', '.join(bad)}")
@@ -109,6 +105,25 @@ def execute_one(target: str, search_dir: str | None, params: dict, responses: li
     if status == "ok" and timeout_s and duration > timeout_s:
         status, error = "timeout", f"took {duration:.3g} s, over timeout_s = {timeout_s:g}"
     return RunOutcome(status, error, values, started, time.time(), duration, worker).to_dict()
+
+
+#: a run stores its declared responses and at most this many other numeric values the target returned
+MAX_EXTRA_VALUES = 64
+
+
+def _numeric_responses(out: dict, responses: list[str]) -> dict:
+    """The declared responses (as floats, where they convert) and the first extra numeric values."""
+    values, extra = {}, 0
+    wanted = set(responses)
+    for k, v in out.items():
+        if k not in wanted and (extra >= MAX_EXTRA_VALUES or not isinstance(k, str) or len(k) > 100):
+            continue
+        try:
+            values[k] = float(v)
+        except (TypeError, ValueError, OverflowError):
+            continue
+        extra += k not in wanted
+    return values
 
 
 class _Lazy:
@@ -209,8 +224,13 @@ class ProcessExecutor:
 class DaskExecutor:
     """A dask.distributed client (a LocalCluster on loopback when no address is given)."""
 
-    def __init__(self, workers: int, address: str | None = None):
+    #: a target runs in a worker thread here, where no SIGALRM can stop it: the runner enforces timeout_s
+    enforces_timeout = False
+    per_worker = 1
+
+    def __init__(self, workers: int, address: str | None = None, retries: int = 0):
         try:
+            import dask
             from dask.distributed import Client, LocalCluster
         except ImportError:
             from .errors import InputError
@@ -226,8 +246,11 @@ class DaskExecutor:
                 raise InputError(f"executor.address: cannot reach a Dask scheduler at {address!r} "
                                  f"({msg[:200]})") from None
         else:
-            self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                         host="127.0.0.1", dashboard_address=None, silence_logs=40)
+            # a run that kills its worker is retried `retries` times, then fails (KilledWorker); one
+            # failure more is allowed, because a run that only waited on the dying worker counts one too
+            with dask.config.set({"distributed.scheduler.allowed-failures": int(retries) + 1}):
+                self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                             host="127.0.0.1", dashboard_address=None, silence_logs=40)
             self.client = Client(self._cluster)
         self.workers = max(1, len(self.client.scheduler_info().get("workers", {})) or workers)
 
@@ -237,6 +260,29 @@ class DaskExecutor:
     def as_completed(self, futures):
         from dask.distributed import as_completed
         return as_completed(futures)
+
+    def wait_first(self, futures, timeout: float):
+        """The first finished future, or None after ``timeout`` seconds."""
+        from dask.distributed import wait
+        try:
+            done, _ = wait(futures, timeout=timeout, return_when="FIRST_COMPLETED")
+        except TimeoutError:
+            return None
+        return next(iter(done)) if done else None
+
+    def abandon(self, fut) -> None:
+        """Give up a run that overran its timeout: cancel it and restart the worker still running it.
+
+        A worker thread cannot be interrupted, so the worker process is restarted
+        (the runner keeps one task per worker, so no other run is lost with it).
+        """
+        try:
+            busy = [w for w, keys in self.client.processing().items() if fut.key in keys]
+            fut.cancel()
+            if busy and self._cluster is not None:  # a shared cluster's workers are not ours to restart
+                self.client.restart_workers(busy, timeout=30)
+        except Exception:  # noqa: BLE001 - a worker that is already gone needs no restart
+            pass
 
     def restart(self):
         pass
@@ -250,16 +296,51 @@ class DaskExecutor:
             self._cluster.close()
 
 
-def make_executor(kind: str, workers: int = 1, address: str | None = None):
+def make_executor(kind: str, workers: int = 1, address: str | None = None, retries: int = 0):
     """Build the executor of a campaign's ``executor`` section."""
     if kind == "serial":
         return SerialExecutor()
     if kind == "process":
         return ProcessExecutor(workers)
     if kind == "dask":
-        return DaskExecutor(workers, address)
+        return DaskExecutor(workers, address, retries)
     from .errors import InputError
     raise InputError(f"executor.kind: unknown executor '{kind}' (known: serial, process, dask)")
+
+
+def _first_or_overdue(executor, inflight: dict, started_at: dict, timeout_s: float):
+    """Wait for the first finished future; a run that overran ``timeout_s`` (plus 1 s) is abandoned.
+
+    Returns the finished future; for an abandoned run, a finished stand-in (holding a
+    ``timeout`` outcome) that takes the run's place in ``inflight``.
+    """
+    while True:
+        now = time.monotonic()
+        oldest = min(started_at[f] for f in inflight)
+        wait = max(0.05, oldest + timeout_s + 1.0 - now)
+        fut = executor.wait_first(list(inflight), wait)
+        if fut is not None:
+            return fut
+        now = time.monotonic()
+        overdue = [f for f in inflight if now - started_at[f] > timeout_s + 1.0]
+        if overdue:
+            f = overdue[0]
+            executor.abandon(f)
+            done = _Done(RunOutcome("timeout", f"timed out after {timeout_s:g} s (abandoned)",
+                                    started=time.time() - timeout_s, finished=time.time()).to_dict())
+            inflight[done] = inflight.pop(f)
+            started_at.pop(f, None)
+            return done
+
+
+class _Done:
+    """A finished stand-in future holding an outcome."""
+
+    def __init__(self, value):
+        self._value = value
+
+    def result(self):
+        return self._value
 
 
 def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, responses: list[str],
@@ -274,8 +355,11 @@ def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, r
     tries = {r["run_id"]: 0 for r in runs}
     breaks = {r["run_id"]: 0 for r in runs}
     inflight: dict = {}
+    started_at: dict = {}
     suspects: set = set()
-    window = max(1, executor.workers * 2)
+    # a Dask worker runs one task at a time here: more in flight would queue behind it, so that a run that
+    # kills (or is restarted off) its worker would take the runs queued there with it
+    window = max(1, executor.workers * getattr(executor, "per_worker", 2))
     counts = {"ok": 0, "failed": 0, "timeout": 0}
     bar = tqdm(total=len(runs), desc=desc, file=sys.stderr, unit="run", dynamic_ncols=True,
                disable=quiet or not sys.stderr.isatty())
@@ -311,8 +395,13 @@ def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, r
                     break
                 store.mark_started(run["run_id"])
                 inflight[fut] = run
-            fut = next(iter(executor.as_completed(list(inflight))))
+                started_at[fut] = time.monotonic()
+            if timeout_s and not getattr(executor, "enforces_timeout", True):
+                fut = _first_or_overdue(executor, inflight, started_at, timeout_s)
+            else:
+                fut = next(iter(executor.as_completed(list(inflight))))
             run = inflight.pop(fut)
+            started_at.pop(fut, None)
             try:
                 outcome = fut.result()
             except BrokenProcessPool as exc:
@@ -364,7 +453,7 @@ def run_pending(store, runs: list[dict], target: str, search_dir: str | None, re
     """
     if not runs:
         return {"ok": 0, "failed": 0, "timeout": 0}
-    ex = make_executor(*executor)
+    ex = make_executor(*executor, retries=retries)
     try:
         return execute_runs(store, runs, target, search_dir, responses, ex, timeout_s, retries,
                             on_record=on_record, quiet=quiet, desc=desc)

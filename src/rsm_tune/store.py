@@ -73,7 +73,10 @@ class Store:
                 self.con.execute("PRAGMA journal_mode=WAL")
             self.con.execute("PRAGMA synchronous=NORMAL")
             tables = {r[0] for r in self.con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
-            if not {"meta", "runs"} <= tables:
+            if tables and not {"meta", "runs"} <= tables:  # a store that lost a table is not re-created empty
+                missing = sorted({"meta", "runs"} - tables)
+                raise sqlite3.DatabaseError(f"its {' and '.join(missing)} table is missing")
+            if not tables:
                 self.con.executescript(SCHEMA)
             columns = {r[1] for r in self.con.execute("PRAGMA table_info(runs)")}
             if "key" not in columns:  # stores made before runs had keys
@@ -259,6 +262,22 @@ class Store:
         resp = pd.DataFrame([self._json(v, "responses") for v in df["responses"]], index=df.index)
         out = pd.concat([df.drop(columns=["coded", "actual", "responses"]), actual, coded, resp], axis=1)
         return out.loc[:, ~out.columns.duplicated()]
+
+
+def stored_ok(folder: str | Path, run_ids, kind: str = "design") -> int:
+    """How many of ``run_ids`` an output folder's store already holds as ``ok`` (read-only; 0 without a store)."""
+    path = Path(folder) / "runs.sqlite"
+    if not path.is_file():
+        return 0
+    try:
+        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=30)
+        try:
+            ok = {r[0] for r in con.execute("SELECT run_id FROM runs WHERE kind = ? AND status = 'ok'", (kind,))}
+        finally:
+            con.close()
+    except sqlite3.Error:
+        return 0  # opening it properly will say what is wrong
+    return len(ok & {int(i) for i in run_ids})
 
 
 def open_store(folder: str | Path) -> Store:

@@ -23,3 +23,41 @@ def import_target(ref: str, search_dir: Path | str | None = None, label: str = "
     if not callable(fn):
         raise InputError(f"{label}: '{ref}' is not callable")
     return fn
+
+
+def check_runs(fn, responses, runs, source: str) -> None:
+    """Check runs against what a target declares, before any of them runs.
+
+    A target may declare ``response_names`` (every response it returns: an
+    unknown response or metric is refused) and ``validate(params)`` (raises on a
+    run it cannot make: an unknown method, a missing workshop, a start inside an
+    obstacle).  ``runs`` are ``(label, params)`` pairs; each distinct parameter
+    set is checked once.
+
+    Raises
+    ------
+    InputError
+        Naming ``source`` and the run's label.
+    """
+    import json
+
+    names = getattr(fn, "response_names", None)
+    if names is not None:
+        unknown = [r for r in responses if r not in names]
+        if unknown:
+            raise InputError(f"{source}: '{unknown[0]}' is not among the target's responses "
+                             f"(known: {', '.join(sorted(names))})")
+    hook = getattr(fn, "validate", None)
+    if not callable(hook):
+        return
+    seen = set()
+    for label, params in runs:
+        key = json.dumps(params, sort_keys=True, default=str)
+        if key in seen:
+            continue
+        seen.add(key)
+        try:
+            hook(dict(params))
+        except Exception as exc:  # noqa: BLE001 - whatever the hook raises is about this run's input
+            msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise InputError(f"{source}: {label}: {msg}") from None

@@ -18,9 +18,10 @@ import yaml
 
 from .campaign import Campaign, build_runs, load_campaign, parse_campaign
 from .errors import InputError
-from .outputs import Outputs, file_sha, inputs_hash, json_text
+from .outputs import Outputs, file_sha, inputs_hash, json_text, read_json
 from .runner import run_pending
-from .store import Store, claim, write_csv, write_if_changed
+from .store import Store, claim, stored_ok, write_csv, write_if_changed
+from .targets import check_runs
 
 #: files an output folder holds that rsm-tune itself writes (anything else there is the user's)
 OWN_FILES = {"runs.sqlite", "runs.sqlite-wal", "runs.sqlite-shm", "runs.csv", "campaign.yaml", "analysis.json",
@@ -217,13 +218,16 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
     """
     c = load_campaign(path)
     out_dir = c.output_dir(out)
-    check_output_folder(c.path, out_dir)
     settings = executor_settings(c, executor, workers, address)
+    runs = build_runs(c)
+    if fresh or stored_ok(out_dir, runs["run_id"]) < len(runs):  # runs to make: check them all first
+        check_runs(c.import_target(), c.response_names,
+                   [(f"run {i}", p) for i, p in zip(runs["run_id"], runs["params"])], str(c.path))
+    check_output_folder(c.path, out_dir)
     store = prepare_store(c, out_dir, fresh)
     try:
         from .confirm import target_parameter_names
         store.set_meta("parameter_names", target_parameter_names(c))
-        runs = build_runs(c)
         store.add_runs(runs, c.factor_names, base=c.folder)
         params = dict(zip(runs["run_id"], runs["params"]))
         pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending()]
@@ -262,7 +266,7 @@ def analysis_step(ctx: StepContext) -> str:
     """Fit every response and write DIR/analysis.json."""
     inputs = ctx.inputs("analysis")
     if ctx.outputs.up_to_date("analysis", inputs):
-        return "analysis.json: up to date (" + _fit_line(json.loads((ctx.out / "analysis.json").read_text())) + ")"
+        return "analysis.json: up to date (" + _fit_line(read_json(ctx.out / "analysis.json")) + ")"
     data = ctx.analysis.to_dict()
     ctx.outputs.write("analysis", inputs, {"analysis.json": json_text(data)})
     return "analysis.json: " + _fit_line(data)
@@ -284,7 +288,7 @@ def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None
         return None
     inputs = ctx.inputs("optimum", overrides or {})
     if ctx.outputs.up_to_date("optimum", inputs):
-        ctx.optimum = Optimum.from_dict(json.loads((ctx.out / "optimum.json").read_text()))
+        ctx.optimum = Optimum.from_dict(read_json(ctx.out / "optimum.json"))
         state = "up to date"
     else:
         ctx.optimum = optimize_campaign(ctx.campaign, ctx.analysis.fits, **(overrides or {}))
@@ -305,7 +309,7 @@ def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
     parts = (ctx.sha("optimum.json"), n)
     inputs = ctx.inputs("confirmation", *parts, kind=None)
     if ctx.outputs.up_to_date("confirmation", inputs) and not ctx.store.pending("confirm"):
-        ctx.confirmation = json.loads((ctx.out / "confirmation.json").read_text())
+        ctx.confirmation = read_json(ctx.out / "confirmation.json")
         state = "up to date"
     else:
         started = time.time()
@@ -326,7 +330,7 @@ def tuned_step(ctx: StepContext) -> str | None:
     if ctx.optimum is None:
         return None
     if ctx.confirmation is None and (ctx.out / "confirmation.json").exists():
-        saved = json.loads((ctx.out / "confirmation.json").read_text())
+        saved = read_json(ctx.out / "confirmation.json")
         ctx.confirmation = saved if confirms(saved, ctx.optimum) else None
     conf = ctx.confirmation if confirms(ctx.confirmation, ctx.optimum) else None
     date = ctx.store.results_date()
@@ -347,7 +351,7 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), kind=None)
     if ctx.outputs.up_to_date("report", inputs):
         return ", ".join(f"report.{f}" for f in formats) + ": up to date"
-    load = {n: json.loads((ctx.out / n).read_text()) for n in names}
+    load = {n: read_json(ctx.out / n) for n in names}
     files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
                    load.get("confirmation.json"), formats)
     changed = ctx.outputs.write("report", inputs, files)
@@ -417,7 +421,7 @@ def confirm_folder(folder, runs=None, executor=None, workers=None, address=None,
         ctx.executor = executor_settings(c, executor, workers, address)
         ctx.quiet = quiet
         saved = Path(folder) / "optimum.json"
-        ctx.optimum = (Optimum.from_dict(json.loads(saved.read_text())) if saved.exists()
+        ctx.optimum = (Optimum.from_dict(read_json(saved)) if saved.exists()
                        else optimize_campaign(c, ctx.analysis.fits))
         n = runs or (c.spec.confirm.runs if c.spec.confirm else 3)
         confirm_step(ctx, n)

@@ -49,7 +49,8 @@ def _pval(v):
 
 
 def _mdcell(v):
-    return str(v).replace("|", "\\|").replace("\n", " ").replace("<", "&lt;").replace(">", "&gt;")
+    # the templates are autoescaped (markup in names shows as text in Markdown too): only table syntax here
+    return str(v).replace("|", "\\|").replace("\n", " ")
 
 
 class _Figures:
