@@ -232,3 +232,22 @@ def test_dask_enforces_timeouts_and_bounds_worker_killers(tmp_path):
     killers = (df.x > 0.5) & (df.y > 0.5)
     assert set(df.loc[killers, "status"]) == {"failed"} and set(df.loc[~killers, "status"]) == {"ok"}
     assert df.loc[killers, "error"].str.startswith("KilledWorker").all()
+
+
+def test_fresh_against_a_live_run_is_refused_and_moves_nothing(tmp_path):
+    log = tmp_path / "calls.log"
+    path = toy_campaign(tmp_path, target="toy_targets:counted", fixed={"log": str(log), "sleep": 0.2})
+    exe = Path(sys.executable).with_name("rsm-tune")
+    live = subprocess.Popen([str(exe), "run", str(path), "--quiet"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and not log.exists():
+        time.sleep(0.05)
+    assert_input_error(run_cli("run", path, "--fresh", "--quiet"), "in use by another rsm-tune run")
+    assert not [p for p in (tmp_path / "out").iterdir() if p.name.startswith("old-")]
+    _, err = live.communicate(timeout=120)
+    assert live.returncode == 0, err
+    con = sqlite3.connect(tmp_path / "out" / "runs.sqlite")
+    assert con.execute("SELECT COUNT(*) FROM runs WHERE status = 'ok'").fetchone()[0] == 13
+    con.close()
+    assert len(log.read_text().splitlines()) == 13

@@ -11,7 +11,7 @@ import sys
 import types
 from importlib import import_module
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 _EXPORTS = {
     "analyze_frame": "analysis", "load_campaign": "campaign", "Factor": "design", "bbd": "design",

@@ -290,15 +290,15 @@ def _executor_options(sp, fresh: bool = False) -> None:
     sp.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-def _count(minimum: int):
-    """An argparse type: a whole number of at least ``minimum`` (bad values exit 2 before anything runs)."""
+def _count(minimum: int, maximum: int = 10_000):
+    """An argparse type: a whole number from ``minimum`` to ``maximum`` (bad values exit 2 before anything runs)."""
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"must be at least {minimum}, got {value}")
+        if not minimum <= value <= maximum:
+            raise argparse.ArgumentTypeError(f"must be from {minimum} to {maximum:,}, got {value}")
         return value
     return parse
 

@@ -7,7 +7,6 @@ inputs did not change says ``up to date`` and leaves its files as they are.
 """
 from __future__ import annotations
 
-import json
 import os
 import sys
 import time
