@@ -204,3 +204,24 @@ def test_extra_values_are_bounded(tmp_path):
     stored = [json.loads(r[0]) for r in con.execute("SELECT responses FROM runs")]
     con.close()
     assert all("out" in r and len(r) == 1 + 64 for r in stored)
+
+
+def test_malformed_json_in_the_store_is_an_input_error(tmp_path):
+    import sqlite3
+    path = toy_campaign(tmp_path)
+    assert run_cli("run", path, "--quiet").returncode == 0
+    out = tmp_path / "out"
+    con = sqlite3.connect(out / "runs.sqlite")
+    con.execute("UPDATE runs SET responses = '{oops' WHERE run_id = 3")
+    con.commit()
+    con.close()
+    before = _tree(out)
+    assert_input_error(run_cli("analyze", out), "runs.sqlite", "damaged run store", "responses")
+    con = sqlite3.connect(out / "runs.sqlite")
+    con.execute("UPDATE meta SET value = 'not json' WHERE key = 'campaign'")
+    con.commit()
+    con.close()
+    before = _tree(out)
+    for args in (("report", out), ("analyze", out), ("optimize", out)):
+        assert_input_error(run_cli(*args), "runs.sqlite", "damaged run store", "meta 'campaign'")
+    assert _tree(out) == before

@@ -83,7 +83,7 @@ def capped_workers(workers: int, kind: str) -> int:
     """Local workers beyond a few per core only queue for the same cores: cap them, with a warning."""
     from .campaign import MAX_WORKERS_PER_CORE
     cap = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
-    if kind == "process" and workers > cap:
+    if kind in ("process", "dask") and workers > cap:  # a Dask address's cluster sizes itself
         print(f"warning: {workers} workers on {os.cpu_count()} cores: using {cap}", file=sys.stderr)
         return cap
     return workers
