@@ -25,6 +25,17 @@ responses:
   - {name: runtime, symbol: T, units: s, goal: minimize, transform: log, lower: 0.0003}
   - {name: min_clearance_m, symbol: S, units: m, goal: in_range, lower: 0.85, upper: 5.0}
 analysis: {model: quadratic, reduce: backward, alpha: 0.05, hierarchy: true}
+# The effects the paper states in section 5.3 (the text around Figures 7 and 8), checked against our
+# fitted models after the analysis: a check on how faithful the reproduction is, not numbers to fit.
+claims:
+  - {response: path_length, factor: step, from: 0.2, to: 1.2, at: {k_att: 10}, change_pct: 23, source: "paper 5.3"}
+  - {response: path_length, factor: k_att, from: 10, to: 50, at: {step: 1.2}, change_pct: -15, source: "paper 5.3"}
+  - {response: path_length, factor: step, from: 0.2, to: 1.2, at: {k_rep: 30}, change_pct: 9, source: "paper 5.3"}
+  - {response: path_length, factor: k_rep, from: 6, to: 30, at: {step: 1.2}, change_pct: 8, source: "paper 5.3"}
+  - {response: runtime, factor: step, from: 0.2, to: 1.2, at: {k_att: 50}, change_pct: -84, source: "paper 5.3"}
+  - {response: runtime, factor: k_att, from: 10, to: 50, at: {step: 0.2}, change_pct: 73, source: "paper 5.3"}
+  - {response: runtime, factor: rho0, from: 2, to: 4, at: {k_att: 10}, change_pct: -62, source: "paper 5.3"}
+  - {response: runtime, factor: k_att, from: 10, to: 50, at: {rho0: 4}, change_pct: 180, source: "paper 5.3"}
 optimize: {starts: 40, seed: 1}
 confirm: {runs: 5}
 executor: {kind: serial}

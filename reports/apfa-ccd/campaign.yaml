@@ -65,6 +65,71 @@ analysis:
   reduce: backward
   alpha: 0.05
   hierarchy: true
+claims:
+- response: path_length
+  factor: step
+  from: 0.2
+  to: 1.2
+  at:
+    k_att: 10
+  change_pct: 23
+  source: paper 5.3
+- response: path_length
+  factor: k_att
+  from: 10
+  to: 50
+  at:
+    step: 1.2
+  change_pct: -15
+  source: paper 5.3
+- response: path_length
+  factor: step
+  from: 0.2
+  to: 1.2
+  at:
+    k_rep: 30
+  change_pct: 9
+  source: paper 5.3
+- response: path_length
+  factor: k_rep
+  from: 6
+  to: 30
+  at:
+    step: 1.2
+  change_pct: 8
+  source: paper 5.3
+- response: runtime
+  factor: step
+  from: 0.2
+  to: 1.2
+  at:
+    k_att: 50
+  change_pct: -84
+  source: paper 5.3
+- response: runtime
+  factor: k_att
+  from: 10
+  to: 50
+  at:
+    step: 0.2
+  change_pct: 73
+  source: paper 5.3
+- response: runtime
+  factor: rho0
+  from: 2
+  to: 4
+  at:
+    k_att: 10
+  change_pct: -62
+  source: paper 5.3
+- response: runtime
+  factor: k_att
+  from: 10
+  to: 50
+  at:
+    rho0: 4
+  change_pct: 180
+  source: paper 5.3
 optimize:
   starts: 40
   seed: 1

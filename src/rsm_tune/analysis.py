@@ -18,12 +18,16 @@ from .model import fit
 
 @dataclass(frozen=True)
 class Analysis:
-    """Fits by response name."""
+    """Fits by response name, and the campaign's claims checked against them."""
 
     fits: dict
+    claims: tuple = ()
 
     def to_dict(self) -> dict:
-        return {"responses": {name: f.to_dict() for name, f in self.fits.items()}}
+        out = {"responses": {name: f.to_dict() for name, f in self.fits.items()}}
+        if self.claims:
+            out["claims"] = [dict(c) for c in self.claims]
+        return out
 
     def summary(self) -> str:
         return ("\n\n" + "=" * 78 + "\n\n").join(f.summary() for f in self.fits.values())
@@ -83,10 +87,37 @@ def analyze_campaign(campaign, frame: pd.DataFrame, scenarios: str = "mean", **o
                                                    if r.transform != "none"})
     opts.update({k: v for k, v in over.items() if v is not None})
     block = "scenario" if scenarios == "block" else None
-    return analyze_frame(data, campaign.factors, campaign.response_names, block=block,
-                         run_labels=data["run_order"].to_numpy(),
-                         region_radius=region_radius(campaign.spec.design.model_dump(), len(names)),
-                         source=str(campaign.path), **opts)
+    result = analyze_frame(data, campaign.factors, campaign.response_names, block=block,
+                           run_labels=data["run_order"].to_numpy(),
+                           region_radius=region_radius(campaign.spec.design.model_dump(), len(names)),
+                           source=str(campaign.path), **opts)
+    if campaign.spec.claims:
+        result = Analysis(result.fits, tuple(check_claims(result.fits, campaign.factors, campaign.spec.claims)))
+    return result
+
+
+def check_claims(fits: dict, factors, claims) -> list[dict]:
+    """Each claim with the fitted model's own change of its response (original scale) and whether they agree.
+
+    ``predicted_pct = 100 (y(to) - y(from)) / y(from)``, with ``y`` the model's
+    back-transformed prediction at the claim's factor value and the other
+    factors at ``at`` (actual units) or at their centre; ``agrees`` is true when
+    the predicted and the stated change have the same sign.
+    """
+    out = []
+    for cl in claims:
+        point = {f.name: (f.low + f.high) / 2 for f in factors}
+        point.update(cl.at)
+        ys = []
+        for value in (cl.from_, cl.to):
+            point[cl.factor] = value
+            ys.append(float(fits[cl.response].predict(dict(point))["mean"][0]))
+        pct = 100.0 * (ys[1] - ys[0]) / ys[0] if ys[0] != 0 else None
+        out.append({"response": cl.response, "factor": cl.factor, "from": cl.from_, "to": cl.to, "at": dict(cl.at),
+                    "change_pct": cl.change_pct, "source": cl.source, "predicted_from": ys[0],
+                    "predicted_to": ys[1], "predicted_pct": pct,
+                    "agrees": None if pct is None else bool(np.sign(pct) == np.sign(cl.change_pct))})
+    return out
 
 
 def parse_factor_option(text: str) -> Factor:

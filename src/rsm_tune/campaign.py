@@ -17,12 +17,12 @@ from typing import Any, Literal, Optional, Union
 
 import numpy as np
 import pandas as pd
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from .design import ALPHAS, Factor, design_size, make_design, randomized_order
 from .errors import InputError
 from .paths import digest, fingerprint, resolve_paths
+from .specfile import read_yaml, validate
 from .targets import import_target
 from .transforms import parse_transform
 from .terms import aliased_terms, design_matrix, model_terms
@@ -200,6 +200,20 @@ class OptimizeSpec(_Strict):
         return self
 
 
+class ClaimSpec(_Strict):
+    """A stated effect to check the fitted model against: ``response`` changes by ``change_pct`` percent
+    when ``factor`` goes from ``from`` to ``to`` (actual units), other factors at ``at`` or their centre."""
+
+    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    response: str
+    factor: str
+    from_: float = Field(alias="from", allow_inf_nan=False)
+    to: float = Field(allow_inf_nan=False)
+    at: dict[str, float] = Field(default_factory=dict)
+    change_pct: float = Field(allow_inf_nan=False)
+    source: str = ""
+
+
 class ConfirmSpec(_Strict):
     runs: int = Field(default=3, ge=1, le=10_000)
 
@@ -232,6 +246,7 @@ class CampaignSpec(_Strict):
     analysis: AnalysisSpec = Field(default_factory=AnalysisSpec)
     optimize: Optional[OptimizeSpec] = None
     confirm: Optional[ConfirmSpec] = None
+    claims: list[ClaimSpec] = Field(default_factory=list)
     executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
     output: str = "output"
     timeout_s: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
@@ -265,6 +280,16 @@ class CampaignSpec(_Strict):
                 if b < f.low or a > f.high:
                     raise ValueError(f"optimize.ranges.{k}: [{a:g}, {b:g}] lies outside the factor's "
                                      f"[{f.low:g}, {f.high:g}]")
+        names, responses = {f.name for f in self.factors}, {r.name for r in self.responses}
+        for i, cl in enumerate(self.claims):
+            where = f"claims[{i}]"
+            if cl.response not in responses:
+                raise ValueError(f"{where}.response: unknown response '{cl.response}'")
+            for k in [cl.factor, *cl.at]:
+                if k not in names:
+                    raise ValueError(f"{where}: unknown factor '{k}' (known: {', '.join(sorted(names))})")
+            if cl.from_ == cl.to:
+                raise ValueError(f"{where}: from and to are the same ({cl.to:g})")
         n = design_size(self.design.type, len(self.factors), self.design.levels, self.design.center)
         total = n * self.replicates * max(1, len(self.scenarios))
         if total > self.max_runs:
@@ -340,84 +365,6 @@ def output_dir(folder: Path, output: str, override: str | None = None, source: P
     out = Path(override) if override else Path(output)
     out = out if out.is_absolute() else (Path.cwd() / out if override else folder / out)
     return Path(os.path.normpath(out))
-
-
-#: union tags that pydantic puts into an error's location: not field names
-_TAGS = {"scenario-list", "random-scenarios"}
-
-
-def _field(loc) -> str:
-    parts = []
-    for item in loc:
-        if item in _TAGS:
-            continue
-        parts.append(f"[{item}]" if isinstance(item, int) else ("." if parts else "") + str(item))
-    return "".join(parts)
-
-
-#: the most YAML nodes a file may expand to, aliases counted each time they are used (an alias bomb
-#: of nine levels would expand to billions)
-MAX_YAML_NODES = 100_000
-
-
-def _expanded_size(node, memo: dict) -> int:
-    """Nodes in ``node`` with every alias expanded (shared nodes counted once per use, computed once)."""
-    key = id(node)
-    if key in memo:
-        return memo[key]
-    memo[key] = 1  # a cycle counts once; PyYAML's safe loader builds it as a shared object
-    if isinstance(node, yaml.SequenceNode):
-        n = 1 + sum(_expanded_size(v, memo) for v in node.value)
-    elif isinstance(node, yaml.MappingNode):
-        n = 1 + sum(_expanded_size(k, memo) + _expanded_size(v, memo) for k, v in node.value)
-    else:
-        n = 1
-    memo[key] = n
-    return n
-
-
-def read_yaml(path: Path) -> Any:
-    """Read a YAML file; a missing or unreadable file, bad YAML or a file that expands too far is an InputError."""
-    try:
-        text = Path(path).read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise InputError(f"{path}: file not found") from None
-    except IsADirectoryError:
-        raise InputError(f"{path}: is a folder, not a file") from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{path}: not UTF-8 text (byte {exc.start})") from None
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read ({exc.strerror})") from None
-    loader = yaml.SafeLoader(text)
-    try:
-        node = loader.get_single_node()
-        if node is None:
-            return None
-        if _expanded_size(node, {}) > MAX_YAML_NODES:
-            raise InputError(f"{path}: expands to more than {MAX_YAML_NODES:,} YAML nodes (anchors and aliases "
-                             "counted each time they are used)")
-        return loader.construct_document(node)
-    except yaml.YAMLError as exc:
-        raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
-    except RecursionError:
-        raise InputError(f"{path}: nested too deeply to read") from None
-    finally:
-        loader.dispose()
-
-
-def validate(model: type[BaseModel], data: Any, path: Path, what: str = "campaign"):
-    """Validate ``data`` with a pydantic model; the first error becomes one InputError naming file and field."""
-    if not isinstance(data, dict):
-        raise InputError(f"{path}: a {what} file must be a mapping of keys")
-    try:
-        return model.model_validate(data)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        msg = "unknown key" if err["type"] == "extra_forbidden" else err["msg"].removeprefix("Value error, ")
-        if err["type"] == "missing":
-            msg = "missing key"
-        where = _field(err["loc"])
-        raise InputError(f"{path}: {where + ': ' if where else ''}{msg}") from None
 
 
 def parse_campaign(data: Any, path: Path, check_target: bool = True) -> Campaign:

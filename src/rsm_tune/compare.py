@@ -24,7 +24,8 @@ import pandas as pd
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
 from scipy import stats
 
-from .campaign import DEFAULT_MAX_RUNS, ExecutorSpec, output_dir, read_yaml, validate
+from .campaign import DEFAULT_MAX_RUNS, ExecutorSpec, output_dir
+from .specfile import read_yaml, validate
 from .errors import InputError
 from .paths import digest, fingerprint, resolve_paths
 from .targets import check_runs, import_target

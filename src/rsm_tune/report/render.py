@@ -192,7 +192,7 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         "design_rows": design_rows, "optimum": optimum, "best": best, "opt_figs": opt_figs,
         "confirmation": confirmation, "alpha": alpha, "ref_label": ref_label,
         "outside": outside_levels(campaign.design(), factors), "n_runs": len(frame),
-        "executor": spec.executor,
+        "executor": spec.executor, "analysis_claims": (analysis or {}).get("claims", []),
     }
     env = _env()
     files: dict = figs.draw()

@@ -1,0 +1,94 @@
+"""Reading spec files (campaigns, comparisons): bounded YAML, and pydantic errors as one line.
+
+:func:`read_yaml` reads UTF-8 text, refuses a document that expands to more
+than :data:`MAX_YAML_NODES` nodes (aliases counted each time they are used) or
+that is nested too deeply; :func:`validate` turns the first pydantic error into
+one :class:`InputError` naming the file and the field.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from .errors import InputError
+
+
+#: union tags that pydantic puts into an error's location: not field names
+_TAGS = {"scenario-list", "random-scenarios"}
+
+
+def _field(loc) -> str:
+    parts = []
+    for item in loc:
+        if item in _TAGS:
+            continue
+        parts.append(f"[{item}]" if isinstance(item, int) else ("." if parts else "") + str(item))
+    return "".join(parts)
+
+
+#: the most YAML nodes a file may expand to, aliases counted each time they are used (an alias bomb
+#: of nine levels would expand to billions)
+MAX_YAML_NODES = 100_000
+
+
+def _expanded_size(node, memo: dict) -> int:
+    """Nodes in ``node`` with every alias expanded (shared nodes counted once per use, computed once)."""
+    key = id(node)
+    if key in memo:
+        return memo[key]
+    memo[key] = 1  # a cycle counts once; PyYAML's safe loader builds it as a shared object
+    if isinstance(node, yaml.SequenceNode):
+        n = 1 + sum(_expanded_size(v, memo) for v in node.value)
+    elif isinstance(node, yaml.MappingNode):
+        n = 1 + sum(_expanded_size(k, memo) + _expanded_size(v, memo) for k, v in node.value)
+    else:
+        n = 1
+    memo[key] = n
+    return n
+
+
+def read_yaml(path: Path) -> Any:
+    """Read a YAML file; a missing or unreadable file, bad YAML or a file that expands too far is an InputError."""
+    try:
+        text = Path(path).read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise InputError(f"{path}: file not found") from None
+    except IsADirectoryError:
+        raise InputError(f"{path}: is a folder, not a file") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read ({exc.strerror})") from None
+    loader = yaml.SafeLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        if _expanded_size(node, {}) > MAX_YAML_NODES:
+            raise InputError(f"{path}: expands to more than {MAX_YAML_NODES:,} YAML nodes (anchors and aliases "
+                             "counted each time they are used)")
+        return loader.construct_document(node)
+    except yaml.YAMLError as exc:
+        raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    except RecursionError:
+        raise InputError(f"{path}: nested too deeply to read") from None
+    finally:
+        loader.dispose()
+
+
+def validate(model: type[BaseModel], data: Any, path: Path, what: str = "campaign"):
+    """Validate ``data`` with a pydantic model; the first error becomes one InputError naming file and field."""
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: a {what} file must be a mapping of keys")
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        msg = "unknown key" if err["type"] == "extra_forbidden" else err["msg"].removeprefix("Value error, ")
+        if err["type"] == "missing":
+            msg = "missing key"
+        where = _field(err["loc"])
+        raise InputError(f"{path}: {where + ': ' if where else ''}{msg}") from None
