@@ -24,15 +24,11 @@ import pandas as pd
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
 from scipy import stats
 
-from .campaign import DEFAULT_MAX_RUNS, ExecutorSpec, output_dir
+from .campaign import DEFAULT_MAX_RUNS, ExecutorSpec, _Strict, output_dir
 from .specfile import read_yaml, validate
 from .errors import InputError
 from .paths import digest, fingerprint, resolve_paths
 from .targets import check_runs, import_target
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 class ArmSpec(BaseModel):

@@ -316,9 +316,9 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
     if block is not None:
         if block not in df.columns:
             raise InputError(f"{source}: no block column '{block}'")
-        B, levels = _blocks(df[block].to_numpy()[keep])
+        B, _ = _blocks(df[block].to_numpy()[keep])
     else:
-        B, levels = np.zeros((len(y_raw), 0)), []
+        B = np.zeros((len(y_raw), 0))
     n = len(y_raw)
     full = model_terms(names, model)
     p_full = len(full) + B.shape[1]
