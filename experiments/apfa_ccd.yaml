@@ -17,13 +17,15 @@ scenarios:
   - {name: paper, start: [1, 2, 2], goal: [19, 28, 9]}
 # Runtime spans two orders of magnitude over the design, so it is modelled on the log scale
 # (Box-Cox recommends it). The paper's constraint 2, obstacle safety distance, enters the
-# optimisation as a constraint on the path's true minimum clearance.
+# optimisation as a constraint on the path's true minimum clearance: at least 0.5 m, the UAV's 0.3 m
+# radius and 0.2 m of air (the paper gives no number; with exact free space the planners may pass
+# within a few centimetres of the radius, so the constraint asks for more).
 # Goal limits: a path of 35.5 m or less (the paper's APFA* reached 35.8 m) and a plan of 0.3 ms
 # or less count as fully desirable; without them D is 1 on a plateau beyond the observed range.
 responses:
   - {name: path_length, symbol: L, units: m, goal: minimize, lower: 35.5}
   - {name: runtime, symbol: T, units: s, goal: minimize, transform: log, lower: 0.0003}
-  - {name: min_clearance_m, symbol: S, units: m, goal: in_range, lower: 0.85, upper: 5.0}
+  - {name: min_clearance_m, symbol: S, units: m, goal: in_range, lower: 0.5, upper: 5.0}
 analysis: {model: quadratic, reduce: backward, alpha: 0.05, hierarchy: true}
 # The effects the paper states in section 5.3 (the text around Figures 7 and 8), checked against our
 # fitted models after the analysis: a check on how faithful the reproduction is, not numbers to fit.

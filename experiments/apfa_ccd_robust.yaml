@@ -18,7 +18,7 @@ replicates: 1
 responses:
   - {name: path_length, symbol: L, units: m, goal: minimize}
   - {name: runtime, symbol: T, units: s, goal: minimize, transform: log}
-  - {name: min_clearance_m, symbol: S, units: m, goal: in_range, lower: 0.85, upper: 5.0}
+  - {name: min_clearance_m, symbol: S, units: m, goal: in_range, lower: 0.5, upper: 5.0}
 analysis: {model: quadratic, reduce: backward, alpha: 0.05, hierarchy: true}
 optimize: {starts: 40, seed: 1}
 confirm: {runs: 3}

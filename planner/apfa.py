@@ -9,37 +9,50 @@ where ``delta(n)`` is the fraction of occupied cells within ``sense_radius`` of
 ``n`` (the grid's density field): ``vss_max * step`` in open space, falling
 continuously to ``vss_min * step`` in clutter.  A step whose segment is not
 clear is halved, down to one cell.  Every segment is collision-checked along
-its whole length (a sample every half cell) against the free-space mask, which
-guarantees the UAV radius of clearance (see planner.workshop).
+its whole length against the true geometry (``planner.search.segment_clear``),
+which guarantees the UAV radius of clearance.
 
-The cost of a node (the paper's f(n) with w1 = 0.4, w2 = 0.6)::
+The cost of a node (the paper's f(n) with w1 = 0.4, w2 = 0.6): the potential
+field values enter the path cost (section 4.3.2), the attractive and the
+repulsive one each with its own gain (section 4.1)::
 
-    f(n) = w1 * (g(n) + Phi(n)) + w2 * h(n)
-    g(n)   = path length from the start to n
-    Phi(n) = sum over the path's steps e of  len(e) * (k_rep / k_att) * U(rho_e)
-    U(rho) = (1 - rho / rho0)^2       for rho < rho0, else 0
-    h(n)   = Euclidean distance from n to the goal
+    f(n)   = w1 * G(n) + w2 * H(n)
+    G(n)   = sum over the path's steps e of  len(e) * (1 + a * U_att(e) + b * U_rep(e))
+    U_att  = min(r_e / r_0, 1)                 the conic attractive potential, normalised
+    U_rep  = (1 - rho_e / rho0)^2  for rho_e < rho0, else 0
+    H(n)   = the cost of a straight run from n to the goal under the attractive term:
+             r + a r^2 / (2 r_0) for r <= r_0, where r = |n - goal|
+    a = k_att / K,  b = k_rep / K,  K = GAIN_REF = 30 (the centre of the paper's k_att range)
 
-``rho_e`` is the distance field at the end of step ``e``.  ``U`` is a bounded
-repulsive potential: like Khatib's ``(1/rho - 1/rho0)^2`` it is zero at the
-influence distance ``rho0`` and grows towards the obstacle, but it stays below 1,
-so a step never costs more than ``1 + k_rep / k_att`` times its length.  (With
-Khatib's unbounded form the cost of a step next to the planning margin reached
-25 times its length at the paper's factor levels: paths wandered off in long
-detours and the path length became too jumpy a function of the gains to model.)
-Dividing by ``k_att`` weighs repulsion against attraction: a strong attraction
-pulls the path closer to obstacles (shorter), a strong repulsion or a wide
-influence distance pushes it away (longer, safer).  In this cost the two gains
-act only through their ratio ``k_rep / k_att``, as they do in the direction of
-the APF force.  The
-goal is connected as soon as it is within one step of the expanded node and in
-line of sight.
+``r_e`` is the distance from the end of step ``e`` to the goal, ``r_0`` the
+start's (so ``U_att`` falls from 1 at the start to 0 at the goal), ``rho_e`` the
+exact distance from the end's cell centre to the nearest obstacle.  Both
+potentials are bounded by 1, so a step costs at most ``1 + a + b`` times its
+length: Khatib's unbounded repulsion ``(1/rho - 1/rho0)^2`` made a step next to
+an obstacle cost 25 times its length at the paper's levels, and path length too
+jumpy a function of the gains to model (predicted R^2 0.50 against 0.80, measured
+with the earlier ratio-only cost).
+A larger ``k_att`` makes steps far from the goal dearer, so the search pulls
+towards the goal early, and weighs repulsion less against it (closer to
+obstacles); a larger ``k_rep`` or ``rho0`` pushes the path away from obstacles.
+Each gain acts on its own: scaling both by one factor changes the balance
+between the potentials and the length itself, and so the search.  The
+heuristic ``H`` is the straight-line cost under the attraction, so the search
+stays as directed as A*'s Euclidean heuristic for every ``k_att`` (with ``w2 *
+Euclidean`` alone it expanded 84,000 nodes and took 1 s at ``k_att = 50``; with
+the gain on the heuristic instead, 330,000 nodes and 2.8 s at ``k_att = 10``).
+The goal is connected as soon as it is within one step of the expanded node and
+in line of sight.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from .sampling import planning_obstacles
 from .search import DIRECTIONS, apfa_kernel
+
+#: the gains' common reference (the centre of the paper's k_att range): each gain enters divided by it
+GAIN_REF = 30.0
 
 
 def apfa(g, start, goal, params):
@@ -51,10 +64,10 @@ def apfa(g, start, goal, params):
     arrays = g.workspace().arrays()
     pos, parent = arrays[6], arrays[7]
     last, expanded = apfa_kernel(
-        g.free.ravel(), g.edt.ravel(), density, nx, ny, nz, g.origin, g.resolution,
-        g.workshop.altitude_min, g.workshop.altitude_max, start, goal, DIRECTIONS,
+        g.edt.ravel(), planning_obstacles(g.workshop), g.workshop.uav_radius, density, nx, ny, nz, g.origin,
+        g.resolution, g.workshop.altitude_min, g.workshop.altitude_max, start, goal, DIRECTIONS,
         params["k_att"], params["k_rep"], params["step"], params["rho0"], params["w1"], params["w2"],
-        params["vss_min"], params["vss_max"], params["density_ref"], *arrays)
+        params["vss_min"], params["vss_max"], params["density_ref"], GAIN_REF, *arrays)
     if last < 0:
         return np.array([start]), "no_path", int(expanded)
     nodes = [int(last)]

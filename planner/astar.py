@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .sampling import planning_obstacles
 from .search import OFFSETS, astar_kernel
 
 
@@ -44,7 +45,10 @@ def astar(g, start, goal, params):
     s = int(np.ravel_multi_index(np.add(g.cell_of(start), 1), padded.shape))
     t = int(np.ravel_multi_index(np.add(g.cell_of(goal), 1), padded.shape))
     arrays = g.workspace(padded=True).arrays()
-    cost, expanded = astar_kernel(padded.ravel(), nx, ny, nz, g.resolution, s, t, OFFSETS, *arrays)
+    dist = g.padded_distance()
+    cstart, cindex = g.near_obstacles()
+    cost, expanded = astar_kernel(padded.ravel(), dist.ravel(), planning_obstacles(g.workshop), cstart, cindex,
+                                  g.origin, g.workshop.uav_radius, nx, ny, nz, g.resolution, s, t, OFFSETS, *arrays)
     parent = arrays[7]
     if not np.isfinite(cost):
         return np.array([start]), "no_path", int(expanded)

@@ -15,6 +15,7 @@ from .constraints import raise_pitch
 from .errors import PlanInputError
 from .metrics import compute_metrics
 from .params import resolve_params
+from .sampling import planning_obstacles
 from .search import segment_clear
 from .workshop import Grid, Workshop, check_endpoint, grid, load_workshop
 
@@ -89,13 +90,22 @@ def _as_point(value, label: str, source: str) -> np.ndarray:
 
 
 def _check_free(g: Grid, p: np.ndarray, label: str) -> None:
+    """An end point must lie in a free cell and reach that cell's centre by a clear segment."""
     c = g.cell_of(p)
-    if not g.free[c]:
+    if not g.free[c] or not _clear(g, p, g.centre(c)):
         ws = g.workshop
         d = [o.distance(p[None, :])[0] for o in ws.obstacles]
         near = ws.obstacles[int(np.argmin(d))].name if d else "the altitude band"
-        raise PlanInputError(f"{ws.source}: {label}: {tuple(p.tolist())} is within the planning margin "
-                             f"({g.margin:.3f} m at {g.resolution:g} m resolution) of obstacle '{near}'")
+        raise PlanInputError(f"{ws.source}: {label}: {tuple(p.tolist())} is too close to obstacle '{near}' "
+                             f"(its cell at {g.resolution:g} m resolution does not keep the UAV radius "
+                             f"{ws.uav_radius:g} m)")
+
+
+def _clear(g: Grid, a, b) -> bool:
+    """Whether segment a-b keeps the UAV radius from every obstacle (see planner.search.segment_clear)."""
+    ws = g.workshop
+    return bool(segment_clear(np.asarray(a, float), np.asarray(b, float), g.edt.ravel(), planning_obstacles(ws),
+                              g.origin, g.resolution, *g.shape, ws.altitude_min, ws.altitude_max, ws.uav_radius))
 
 
 def plan(workshop: Workshop | str | Path, start=None, goal=None, method: str = "apfa",
@@ -140,16 +150,14 @@ def plan(workshop: Workshop | str | Path, start=None, goal=None, method: str = "
         g.density(p["sense_radius"])  # built with the map, not timed
     _warm_up(method)
     g.workspace(padded=method == "astar")  # built with the map, not timed
+    if method == "astar":
+        g.padded_distance()
+        g.near_obstacles()
     t0 = time.perf_counter()
     path, status, expanded = METHODS[method](g, s, t, p)
     runtime = time.perf_counter() - t0
     if status == "ok" and p["raise_pitch"] >= 0.5:
-        free = g.free.ravel()
-
-        def clear(a, b):
-            return segment_clear(a, b, free, g.origin, g.resolution, *g.shape, ws.altitude_min, ws.altitude_max)
-
-        path, _ = raise_pitch(path, p["max_pitch_deg"], clear)
+        path, _ = raise_pitch(path, p["max_pitch_deg"], lambda a, b: _clear(g, a, b))
     metrics = compute_metrics(path, ws, p, runtime, expanded) if status == "ok" else \
         {"runtime_s": float(runtime), "expanded_nodes": int(expanded)}
     return PlanResult(status, method, np.asarray(path, dtype=float), metrics, p)

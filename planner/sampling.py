@@ -126,3 +126,102 @@ def inflated_hit(p, obs, uav_radius):
         if _over(obs, i, p[0], p[1]) and obs[i, 7] <= p[2] < obs[i, 7] + obs[i, 8]:
             return i
     return -1
+
+
+def planning_obstacles(workshop) -> np.ndarray:
+    """The obstacles as planning sees them (see :data:`ROW`): each extended upwards by its clearance."""
+    cached = workshop.__dict__.get("_planning_array")
+    if cached is not None:
+        return cached
+    arr = obstacle_array(workshop).copy()
+    for i, o in enumerate(workshop.obstacles):
+        top = o.top + o.clearance
+        if arr[i, 0] == 0.0:
+            arr[i, 6] = top
+        else:
+            arr[i, 5] = top
+        arr[i, 15] = top
+        arr[i, 8] = 0.0
+    workshop.__dict__["_planning_array"] = arr
+    return arr
+
+
+@njit(cache=True)
+def centre_distances(obs, origin, res, nx, ny, nz, cap):
+    """Exact distance from every cell centre to the nearest obstacle (at most ``cap``), C order.
+
+    Each obstacle touches only the cells within ``cap`` of its bounding box.
+    """
+    out = np.full(nx * ny * nz, cap)
+    for i in range(obs.shape[0]):
+        lo0 = max(0, int(math.floor((obs[i, 10] - cap - origin[0]) / res)))
+        hi0 = min(nx, int(math.ceil((obs[i, 13] + cap - origin[0]) / res)) + 1)
+        lo1 = max(0, int(math.floor((obs[i, 11] - cap - origin[1]) / res)))
+        hi1 = min(ny, int(math.ceil((obs[i, 14] + cap - origin[1]) / res)) + 1)
+        lo2 = max(0, int(math.floor((obs[i, 12] - cap - origin[2]) / res)))
+        hi2 = min(nz, int(math.ceil((obs[i, 15] + cap - origin[2]) / res)) + 1)
+        for a in range(lo0, hi0):
+            x = origin[0] + (a + 0.5) * res
+            for b in range(lo1, hi1):
+                y = origin[1] + (b + 0.5) * res
+                base = (a * ny + b) * nz
+                for c in range(lo2, hi2):
+                    d = _distance(obs, i, x, y, origin[2] + (c + 0.5) * res)
+                    if d < out[base + c]:
+                        out[base + c] = d
+    return out
+
+
+@njit(cache=True)
+def exact_distance(obs, x, y, z):
+    """True distance of a point to the nearest obstacle."""
+    best = np.inf
+    for i in range(obs.shape[0]):
+        d = _distance(obs, i, x, y, z)
+        if d < best:
+            best = d
+    return best
+
+
+@njit(cache=True)
+def near_obstacles(dist, obs, origin, res, nx, ny, nz, reach, slack):
+    """Per cell within ``reach`` of an obstacle: the obstacles that can be nearest within ``slack`` of its centre.
+
+    Returns CSR arrays ``(start, index)``: cell ``c``'s candidates are
+    ``index[start[c]:start[c + 1]]``.  A point ``q`` within ``slack`` of centre
+    ``c`` has its nearest obstacle among those with ``d_i(c) <= dist(c) + 2 slack``
+    (``d_i(q) >= d_i(c) - slack`` and ``dist(q) <= dist(c) + slack``).  Cells
+    farther than ``reach`` get no list (their moves clear by the centres' bound).
+    """
+    n = nx * ny * nz
+    start = np.zeros(n + 1, dtype=np.int64)
+    for c in range(n):
+        start[c + 1] = start[c]
+        if dist[c] < reach:
+            ci, cj, ck = c // (ny * nz), (c // nz) % ny, c % nz
+            x, y, z = origin[0] + (ci + 0.5) * res, origin[1] + (cj + 0.5) * res, origin[2] + (ck + 0.5) * res
+            for i in range(obs.shape[0]):
+                if _distance(obs, i, x, y, z) <= dist[c] + 2.0 * slack:
+                    start[c + 1] += 1
+    index = np.empty(start[n], dtype=np.int64)
+    for c in range(n):
+        if start[c + 1] > start[c]:
+            ci, cj, ck = c // (ny * nz), (c // nz) % ny, c % nz
+            x, y, z = origin[0] + (ci + 0.5) * res, origin[1] + (cj + 0.5) * res, origin[2] + (ck + 0.5) * res
+            k = start[c]
+            for i in range(obs.shape[0]):
+                if _distance(obs, i, x, y, z) <= dist[c] + 2.0 * slack:
+                    index[k] = i
+                    k += 1
+    return start, index
+
+
+@njit(cache=True)
+def distance_among(obs, cand, x, y, z):
+    """Distance of a point to the nearest of the candidate obstacles ``cand``."""
+    best = np.inf
+    for i in cand:
+        d = _distance(obs, i, x, y, z)
+        if d < best:
+            best = d
+    return best

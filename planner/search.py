@@ -13,6 +13,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .sampling import distance_among, exact_distance
+
 # The 26 neighbour offsets of a cell.
 OFFSETS = np.array([(di, dj, dk) for di in (-1, 0, 1) for dj in (-1, 0, 1) for dk in (-1, 0, 1)
                     if (di, dj, dk) != (0, 0, 0)], dtype=np.int64)
@@ -119,27 +121,80 @@ def cell_index(x, y, z, origin, res, nx, ny, nz):
 
 
 @njit(cache=True)
-def segment_clear(p, q, free, origin, res, nx, ny, nz, zmin, zmax):
-    """True when every sample of segment p-q (one every half cell) lies in a free cell.
+def segment_clear(p, q, dist, obs, origin, res, nx, ny, nz, zmin, zmax, radius):
+    """True when the whole segment p-q keeps at least ``radius`` from every obstacle and stays in the band.
 
-    Samples include both end points; points outside the altitude band fail.
+    The segment is split into ``n = ceil(length / res)`` equal pieces of length
+    ``delta``.  Distance to the obstacles is 1-Lipschitz, so on a piece whose ends
+    lie at distances ``d_a`` and ``d_b`` every point is at least
+    ``(d_a + d_b - delta) / 2`` away: the segment is clear when that bound
+    reaches ``radius`` on every piece.  An end's distance is the cell centre's
+    exact distance less the offset from the centre (a lower bound) when that
+    already clears ``radius + res`` by itself, else the exact distance to the
+    obstacles.  So a clear segment is safe, and one refused comes within half a
+    cell (``delta / 2 <= res / 2``) of the radius somewhere.  The band and the
+    bounds are convex: both end points in them put the segment in them.
     """
+    if p[2] < zmin or p[2] > zmax or q[2] < zmin or q[2] > zmax:
+        return False
+    if cell_index(p[0], p[1], p[2], origin, res, nx, ny, nz) < 0:
+        return False
+    if cell_index(q[0], q[1], q[2], origin, res, nx, ny, nz) < 0:
+        return False
     dx, dy, dz = q[0] - p[0], q[1] - p[1], q[2] - p[2]
     length = math.sqrt(dx * dx + dy * dy + dz * dz)
-    n = max(1, int(math.ceil(length / (0.5 * res))))
+    n = max(1, int(math.ceil(length / res)))
+    delta = length / n
+    prev = 0.0
     for t in range(n + 1):
-        s = t / n
+        s = 1.0 if t == n else t / n
         x, y, z = p[0] + s * dx, p[1] + s * dy, p[2] + s * dz
-        if z < zmin or z > zmax:
-            return False
         c = cell_index(x, y, z, origin, res, nx, ny, nz)
-        if c < 0 or free[c] == 0:
+        if c < 0:
             return False
+        ci = c // (ny * nz)
+        cj = (c // nz) % ny
+        ck = c % nz
+        ox = x - (origin[0] + (ci + 0.5) * res)
+        oy = y - (origin[1] + (cj + 0.5) * res)
+        oz = z - (origin[2] + (ck + 0.5) * res)
+        d = dist[c] - math.sqrt(ox * ox + oy * oy + oz * oz)
+        if d < radius + res:
+            d = exact_distance(obs, x, y, z)
+        if t > 0 and prev + d - delta < 2.0 * radius:
+            return False
+        prev = d
+    return prev >= radius
+
+
+#: pieces a unit move is split into when the centres' bound does not clear it (margin: an eighth of a move)
+MOVE_PIECES = 4
+
+
+@njit(cache=True)
+def _move_clear(obs, cand, origin, res, ci, cj, ck, off, da, db, length, radius):
+    """Exact check of one move from padded cell (ci, cj, ck) by ``off``: the Lipschitz bound on each of
+    :data:`MOVE_PIECES` pieces, with exact distances (among the start cell's candidate obstacles, see
+    :func:`planner.sampling.near_obstacles`) at the interior points."""
+    x0 = origin[0] + (ci - 0.5) * res
+    y0 = origin[1] + (cj - 0.5) * res
+    z0 = origin[2] + (ck - 0.5) * res
+    piece = length / MOVE_PIECES
+    prev = da
+    for i in range(1, MOVE_PIECES + 1):
+        if i == MOVE_PIECES:
+            d = db
+        else:
+            f = i / MOVE_PIECES
+            d = distance_among(obs, cand, x0 + f * off[0] * res, y0 + f * off[1] * res, z0 + f * off[2] * res)
+        if prev + d - piece < 2.0 * radius:
+            return False
+        prev = d
     return True
 
 
 @njit(cache=True)
-def astar_kernel(free, nx, ny, nz, res, start, goal, offsets, stamp, gen, g, hf, hh, h, pos, parent,
+def astar_kernel(free, dist, obs, cstart, cindex, origin, radius, nx, ny, nz, res, start, goal, offsets, stamp, gen, g, hf, hh, h, pos, parent,
                  closed, hpos, heap):
     """A* over the 26-connected grid with the Euclidean heuristic.
 
@@ -173,6 +228,13 @@ def astar_kernel(free, nx, ny, nz, res, start, goal, offsets, stamp, gen, g, hf,
             nb = c + delta[m]
             if free[nb] == 0:
                 continue
+            if dist[c] + dist[nb] - cost[m] < 2.0 * radius:
+                # the centres' Lipschitz bound (see segment_clear) does not clear the move: refine it
+                # with the exact distance at its midpoint, which leaves a margin of a quarter move
+                u = ((ci - 1) * ny + (cj - 1)) * nz + (ck - 1)  # the unpadded cell, for its candidates
+                if not _move_clear(obs, cindex[cstart[u]:cstart[u + 1]], origin, res, ci, cj, ck, offsets[m],
+                                   dist[c], dist[nb], cost[m], radius):
+                    continue
             _touch(stamp, gen, g, parent, closed, hpos, nb)
             if closed[nb] == 1:
                 continue
@@ -188,21 +250,35 @@ def astar_kernel(free, nx, ny, nz, res, start, goal, offsets, stamp, gen, g, hf,
     return np.inf, expanded
 
 
+@njit(cache=True, inline="always")
+def _attracted(hq, att_gain, d0):
+    """Cost of a straight run of length ``hq`` to the goal under the attractive term (its heuristic).
+
+    Each unit of length costs ``1 + att_gain * min(r / d0, 1)`` at distance ``r``
+    from the goal; integrated from the goal out to ``hq``.
+    """
+    if hq <= d0:
+        return hq + att_gain * hq * hq / (2.0 * d0)
+    return hq + att_gain * (hq - 0.5 * d0)
+
+
 @njit(cache=True)
-def apfa_kernel(free, edt, density, nx, ny, nz, origin, res, zmin, zmax, start, goal, directions,
-                k_att, k_rep, step, rho0, w1, w2, vss_min, vss_max, density_ref,
+def apfa_kernel(dist, obs, radius, density, nx, ny, nz, origin, res, zmin, zmax, start, goal, directions,
+                k_att, k_rep, step, rho0, w1, w2, vss_min, vss_max, density_ref, k_ref,
                 stamp, gen, G, hf, hh, h, pos, parent, closed, hpos, heap):
     """APFA*: A* with a variable step and a potential-enhanced cost (see planner.apfa).
 
     Returns (the goal's parent node or -1, expanded count); ``pos`` and ``parent`` hold the tree.
     """
-    ratio = k_rep / k_att
+    rep_gain = k_rep / k_ref
+    att_gain = k_att / k_ref
+    d0 = max(math.sqrt((start[0] - goal[0]) ** 2 + (start[1] - goal[1]) ** 2 + (start[2] - goal[2]) ** 2), res)
     s0 = cell_index(start[0], start[1], start[2], origin, res, nx, ny, nz)
     _touch(stamp, gen, G, parent, closed, hpos, s0)
     G[s0] = 0.0
     pos[s0, 0], pos[s0, 1], pos[s0, 2] = start[0], start[1], start[2]
     h[s0] = math.sqrt((start[0] - goal[0]) ** 2 + (start[1] - goal[1]) ** 2 + (start[2] - goal[2]) ** 2)
-    size = heap_push_or_decrease(heap, hf, hh, hpos, 0, s0, w2 * h[s0], h[s0])
+    size = heap_push_or_decrease(heap, hf, hh, hpos, 0, s0, w2 * _attracted(h[s0], att_gain, d0), h[s0])
     q = np.empty(3)
     expanded = 0
     while size > 0:
@@ -212,7 +288,7 @@ def apfa_kernel(free, edt, density, nx, ny, nz, origin, res, zmin, zmax, start, 
         p = pos[c]
         scale = vss_max - (vss_max - vss_min) * min(density[c] / density_ref, 1.0)
         s = max(step * scale, res)
-        if h[c] <= s and segment_clear(p, goal, free, origin, res, nx, ny, nz, zmin, zmax):
+        if h[c] <= s and segment_clear(p, goal, dist, obs, origin, res, nx, ny, nz, zmin, zmax, radius):
             return c, expanded
         for m in range(26):
             length = s
@@ -221,7 +297,7 @@ def apfa_kernel(free, edt, density, nx, ny, nz, origin, res, zmin, zmax, start, 
                 q[0] = p[0] + length * directions[m, 0]
                 q[1] = p[1] + length * directions[m, 1]
                 q[2] = p[2] + length * directions[m, 2]
-                if segment_clear(p, q, free, origin, res, nx, ny, nz, zmin, zmax):
+                if segment_clear(p, q, dist, obs, origin, res, nx, ny, nz, zmin, zmax, radius):
                     ok = True
                     break
                 length *= 0.5
@@ -231,15 +307,17 @@ def apfa_kernel(free, edt, density, nx, ny, nz, origin, res, zmin, zmax, start, 
             _touch(stamp, gen, G, parent, closed, hpos, cq)
             if cq == c or closed[cq] == 1:
                 continue
-            rho = max(edt[cq], 1e-3)
+            rho = max(dist[cq], 1e-3)
             rep = 0.0
             if rho < rho0:
-                rep = ratio * (1.0 - rho / rho0) ** 2
-            nG = G[c] + length * (1.0 + rep)
+                rep = rep_gain * (1.0 - rho / rho0) ** 2
+            hq = math.sqrt((q[0] - goal[0]) ** 2 + (q[1] - goal[1]) ** 2 + (q[2] - goal[2]) ** 2)
+            nG = G[c] + length * (1.0 + att_gain * min(hq / d0, 1.0) + rep)
             if nG < G[cq]:
                 G[cq] = nG
                 pos[cq, 0], pos[cq, 1], pos[cq, 2] = q[0], q[1], q[2]
                 parent[cq] = c
-                h[cq] = math.sqrt((q[0] - goal[0]) ** 2 + (q[1] - goal[1]) ** 2 + (q[2] - goal[2]) ** 2)
-                size = heap_push_or_decrease(heap, hf, hh, hpos, size, cq, w1 * nG + w2 * h[cq], h[cq])
+                h[cq] = hq
+                size = heap_push_or_decrease(heap, hf, hh, hpos, size, cq,
+                                             w1 * nG + w2 * _attracted(hq, att_gain, d0), hq)
     return -1, expanded

@@ -8,17 +8,18 @@ box upwards.
 
 The grid (:func:`grid`) holds, for all cells at once:
 
-* ``occ``: cells that overlap an obstacle (its clearance zone included);
-* ``edt``: the Euclidean distance (metres) from each cell centre to the nearest
-  occupied cell centre (``scipy.ndimage.distance_transform_edt``, sampling =
-  resolution);
-* ``free``: the cells a UAV centre may use.  With ``h = resolution * sqrt(3)/2``
-  (half a cell diagonal), the true distance from any point within ``h`` of a
-  cell centre ``c`` to an obstacle is at least ``edt(c) - 2h``.  A cell is free
-  when ``edt(c) >= radius + resolution * (sqrt(3) + 1/4)`` and its centre lies
-  in the altitude band, so every point of a segment sampled every half cell
-  through free cells keeps at least the UAV radius from every obstacle.  This
-  is conservative by up to about 0.5 m at 0.25 m resolution, and provably safe.
+* ``occ``: cells that overlap an obstacle (its clearance zone included), for the
+  obstacle density of the variable step;
+* ``edt``: the exact Euclidean distance (metres) from each cell centre to the
+  nearest obstacle surface, computed from the boxes and cylinders themselves
+  (each extended upwards by its clearance; :func:`planner.sampling.centre_distances`);
+* ``free``: the cells a UAV centre may use: ``edt(c) >= radius`` with the centre
+  in the altitude band.  Moves between cells are checked separately and
+  exactly: a segment is clear when, on every piece of at most one cell, the
+  Lipschitz bound ``(d_a + d_b - length) / 2`` of the distance keeps the radius
+  (:func:`planner.search.segment_clear`; A*'s unit moves use the same bound on
+  the centres' distances).  A clear segment is provably safe, and the check
+  refuses only segments that come within half a cell of the radius.
 * ``density(sense_radius)``: the fraction of occupied cells in a cube of side
   ``2 * sense_radius`` around each cell (a box filter), for the variable step.
 
@@ -347,6 +348,23 @@ class Grid:
             self._work[padded] = Workspace(n)
         return self._work[padded]
 
+    def padded_distance(self) -> np.ndarray:
+        """The centre-distance field with a border of zeros one cell wide (matches :meth:`padded_free`)."""
+        if "padded_distance" not in self._cache:
+            self._cache["padded_distance"] = np.pad(self.edt, 1, constant_values=0.0)
+        return self._cache["padded_distance"]
+
+    def near_obstacles(self):
+        """Per cell near an obstacle, the obstacles that can be nearest to a point within one move of its
+        centre (CSR arrays, see :func:`planner.sampling.near_obstacles`), built on first use."""
+        if "near" not in self._cache:
+            from .sampling import near_obstacles, planning_obstacles
+            slack = self.resolution * math.sqrt(3.0)
+            self._cache["near"] = near_obstacles(self.edt.ravel(), planning_obstacles(self.workshop), self.origin,
+                                                 self.resolution, *self.shape,
+                                                 self.workshop.uav_radius + slack, slack)
+        return self._cache["near"]
+
     def padded_free(self) -> np.ndarray:
         """The free mask with a blocked border one cell wide (for bounds-check-free search)."""
         if "padded" not in self._cache:
@@ -429,11 +447,9 @@ def grid(workshop: Workshop, resolution: float | None = None) -> Grid:
         raise PlanInputError(f"{workshop.source}: resolution: {res:g} m needs {n:,} voxels, "
                              f"over the budget max_voxels = {workshop.max_voxels:,}")
     occ = _rasterize(workshop, origin, res, shape)
-    if occ.any():
-        edt = ndimage.distance_transform_edt(~occ, sampling=res).astype(np.float64)
-    else:
-        edt = np.full(shape, 1e6)
-    margin = workshop.uav_radius + res * (math.sqrt(3.0) + 0.25)
+    from .sampling import centre_distances, planning_obstacles
+    edt = centre_distances(planning_obstacles(workshop), origin, res, *shape, 1e6).reshape(shape)
+    margin = workshop.uav_radius
     zc = origin[2] + (np.arange(shape[2]) + 0.5) * res
     band = (zc >= workshop.altitude_min) & (zc <= workshop.altitude_max)
     free = (edt >= margin) & band[None, None, :]

@@ -56,3 +56,36 @@ def test_result_shape(ref):
             "risk_points", "energy", "objective", "violations"}
     assert keys == set(d["metrics"])
     assert r.path[0].tolist() == list(ref.start) and r.path[-1].tolist() == list(ref.goal)
+
+
+def _random_shop(seed):
+    rng = np.random.default_rng(seed)
+    boxes = []
+    for i in range(8):
+        c = rng.uniform([2, 2, 0], [8, 8, 2])
+        size = rng.uniform([0.5, 0.5, 1.0], [2.5, 2.5, 4])
+        lo, hi = np.maximum(c - size / 2, 0), np.minimum(c + size / 2, [10, 10, 6])
+        lo[2] = 0.0
+        if np.all(hi > lo + 0.1):
+            boxes.append({"name": f"b{i}", "min": lo.round(2).tolist(), "max": hi.round(2).tolist()})
+    return planner.parse_workshop(small_workshop(obstacles=boxes, start=[0.6, 0.6, 1.0], goal=[9.4, 9.4, 1.0]))
+
+
+@pytest.mark.parametrize("shop", ["reference", 3, 5])
+def test_gains_with_the_same_ratio_give_different_searches(ref, shop):
+    ws = ref if shop == "reference" else _random_shop(shop)
+    a = planner.plan(ws, method="apfa", params={"k_att": 10, "k_rep": 6, "rho0": 3.0})
+    b = planner.plan(ws, method="apfa", params={"k_att": 50, "k_rep": 30, "rho0": 3.0})
+    assert a.ok and b.ok
+    assert (a.metrics["length_m"], a.metrics["expanded_nodes"]) != (b.metrics["length_m"], b.metrics["expanded_nodes"])
+
+
+def test_the_cost_is_the_documented_one():
+    # two nodes' G by hand along a straight corridor: f = w1 G + w2 H with the bounded potentials
+    from planner.search import _attracted
+    a, d0 = 50 / 30, 10.0
+    assert _attracted(4.0, a, d0) == pytest.approx(4.0 + a * 16.0 / 20.0)
+    assert _attracted(12.0, a, d0) == pytest.approx(12.0 + a * (12.0 - 5.0))
+    # the straight-run heuristic is the integral of the step cost 1 + a min(r / d0, 1) from the goal out
+    r = np.linspace(0, 12.0, 200001)
+    assert _attracted(12.0, a, d0) == pytest.approx(np.trapezoid(1 + a * np.minimum(r / d0, 1), r), rel=1e-8)

@@ -29,3 +29,12 @@ def test_write_if_changed(tmp_path):
     assert write_if_changed(p, "one") and not write_if_changed(p, "one") and write_if_changed(p, b"two")
     assert p.read_bytes() == b"two" and file_sha(tmp_path / "none") is None
     assert [x.name for x in tmp_path.iterdir()] == ["f.txt"]  # no temporary file left
+
+
+def test_files_a_step_no_longer_writes_are_removed_and_only_those(tmp_path):
+    o = Outputs(tmp_path)
+    o.write("report", "h1", {"report.md": "a\n", "figures/x_surface_a_b.png": b"1"})
+    (tmp_path / "figures" / "mine.png").write_bytes(b"the user's")
+    o.write("report", "h2", {"report.md": "b\n", "figures/x_surface_a_c.png": b"2"})
+    assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == ["mine.png", "x_surface_a_c.png"]
+    assert Outputs(tmp_path).up_to_date("report", "h2")

@@ -48,22 +48,52 @@ def _free_centre(g, rng):
     return g.centre(cells[rng.integers(len(cells))])
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_astar_is_optimal_on_its_grid(seed):
+def _centre_distances(ws, g):
+    """Exact distance from every cell centre to the boxes (each raised by its clearance), in numpy."""
+    idx = np.argwhere(np.ones(g.shape, dtype=bool))
+    pts = g.centre(idx)
+    d = np.full(len(pts), np.inf)
+    for o in ws.obstacles:
+        lo, hi = np.array(o.min), np.array([o.max[0], o.max[1], o.top + o.clearance])
+        d = np.minimum(d, np.sqrt((np.maximum(np.maximum(lo - pts, pts - hi), 0) ** 2).sum(axis=1)))
+    return d.reshape(g.shape)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_astar_is_near_optimal_among_cells_that_keep_the_radius(seed):
+    # cell centres at 0.25 m: the start and goal sit on centres, so path length is the grid cost
     rng = np.random.default_rng(seed)
-    ws = planner.parse_workshop(small_workshop(obstacles=_random_boxes(rng, 8), resolution=0.5,
-                                               start=[0.75, 0.75, 1.25], goal=[9.25, 9.25, 1.25]))
+    ws = planner.parse_workshop(small_workshop(obstacles=_random_boxes(rng, 8), resolution=0.25,
+                                               start=[0.875, 0.875, 1.125], goal=[9.125, 9.125, 1.125]))
     g = planner.grid(ws)
+    zc = g.centre(np.argwhere(np.ones(g.shape, dtype=bool)))[:, 2].reshape(g.shape)
+    keeps = (_centre_distances(ws, g) >= ws.uav_radius) & (zc >= ws.altitude_min) & (zc <= ws.altitude_max)
+    np.testing.assert_array_equal(keeps, g.free.astype(bool))  # the free cells are exactly these
     s, t = g.cell_of(ws.start), g.cell_of(ws.goal)
-    if not (g.free[s] and g.free[t]):
+    if not (keeps[s] and keeps[t]):
         pytest.skip("end point blocked by this random map")
-    expected = _dijkstra_cost(g.free.astype(bool), g.resolution, s, t)
+    expected = _dijkstra_cost(keeps, g.resolution, s, t)
     r = planner.plan(ws, method="astar", params={"raise_pitch": 0})
     if not np.isfinite(expected):
         assert r.status == "no_path"
     else:
         assert r.status == "ok"
-        assert r.metrics["length_m"] == pytest.approx(expected, rel=1e-9)
+        # never shorter than the grid optimum (which may cut corners), and within 3 % of it
+        assert expected - 1e-9 <= r.metrics["length_m"] <= 1.03 * expected
+
+
+@pytest.mark.parametrize("method", ["astar", "apfa"])
+def test_an_aisle_as_wide_as_the_uav_plus_a_cell_is_open_and_a_narrower_one_closed(method):
+    r, res = 0.2, 0.25
+    for width, passable in ((2 * (r + res), True), (2 * r - res, False)):
+        x0 = 5.0 - width / 2
+        walls = [{"name": "west", "min": [0, 4, 0], "max": [x0, 6, 6]},
+                 {"name": "east", "min": [x0 + width, 4, 0], "max": [10, 6, 6]}]
+        ws = planner.parse_workshop(small_workshop(obstacles=walls, start=[5.1, 2.1, 2.1], goal=[5.1, 7.9, 2.1]))
+        result = planner.plan(ws, method=method)
+        assert result.ok is passable, (width, result.status)
+        if passable:
+            assert result.metrics["min_clearance_m"] >= r
 
 
 @pytest.mark.parametrize("seed", range(8))

@@ -58,7 +58,7 @@ responses:
   symbol: S
   units: m
   goal: in_range
-  lower: 0.85
+  lower: 0.5
   upper: 5.0
 analysis:
   model: quadratic

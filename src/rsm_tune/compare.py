@@ -310,6 +310,7 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
                 hook = import_target(study.spec.figures, study.folder, f"{study.path}: figures")
                 figures = [Path(os.path.relpath(Path(p).resolve(), out_dir.resolve())).as_posix()
                            for p in hook(study.study_dict(), str(out_dir / "figures"))]
+                outputs.remove_stale("figures", figures)
                 outputs.record("figures", inputs, figures)
                 notes.append(f"figures: {len(figures)} drawn")
         inputs = inputs_hash("report", study.raw, spec, file_sha(out_dir / "comparison.json"),

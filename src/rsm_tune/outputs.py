@@ -72,8 +72,12 @@ class Outputs:
     def write(self, step: str, inputs: str, files: dict) -> list[str]:
         """Write a step's files (name relative to the folder -> text or bytes) and record them.
 
-        Returns the names of the files whose content changed.
+        Files that the step wrote last time and no longer writes (a figure of a term
+        the reduced model dropped) are removed: they were rsm-tune's, and left in
+        place they would show results that no longer hold.  Returns the names of
+        the files whose content changed.
         """
+        self.remove_stale(step, files)
         changed = []
         for name, content in files.items():
             path = self.folder / name
@@ -82,6 +86,16 @@ class Outputs:
                 changed.append(name)
         self.record(step, inputs, list(files))
         return changed
+
+    def remove_stale(self, step: str, names) -> list[str]:
+        """Remove the files this step recorded last time that are not among ``names``; returns them."""
+        stale = [n for n in self.files(step) if n not in set(names)]
+        for n in stale:
+            try:
+                (self.folder / n).unlink()
+            except FileNotFoundError:
+                pass
+        return stale
 
     def record(self, step: str, inputs: str, names: list[str]) -> None:
         """Record files that a step wrote itself (e.g. through a figures hook)."""
