@@ -55,5 +55,6 @@ def test_report_command(campaign_dir, tmp_path):
     proc = run_cli("report", campaign_dir, "--format", "md")
     assert proc.returncode == 0, proc.stderr
     assert (campaign_dir / "report.md").exists() and "report.md: written" in proc.stdout
+    assert (campaign_dir / "report.html").exists()  # the format not asked for is left alone
     assert_input_error(run_cli("report", tmp_path), "no runs.sqlite")
     assert_input_error(run_cli("report", tmp_path / "nowhere"), "not a campaign output folder")

@@ -69,15 +69,16 @@ class Outputs:
             return False
         return all(file_sha(self.folder / name) == sha for name, sha in entry.get("files", {}).items())
 
-    def write(self, step: str, inputs: str, files: dict) -> list[str]:
+    def write(self, step: str, inputs: str, files: dict, keep=()) -> list[str]:
         """Write a step's files (name relative to the folder -> text or bytes) and record them.
 
         Files that the step wrote last time and no longer writes (a figure of a term
         the reduced model dropped) are removed: they were rsm-tune's, and left in
-        place they would show results that no longer hold.  Returns the names of
-        the files whose content changed.
+        place they would show results that no longer hold (``keep`` names files
+        to leave alone although not written this time).  Returns the names of the
+        files whose content changed.
         """
-        self.remove_stale(step, files)
+        self.remove_stale(step, [*files, *keep])
         changed = []
         for name, content in files.items():
             path = self.folder / name

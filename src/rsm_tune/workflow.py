@@ -353,7 +353,8 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     load = {n: read_json(ctx.out / n) for n in names}
     files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
                    load.get("confirmation.json"), formats)
-    changed = ctx.outputs.write("report", inputs, files)
+    others = [f"report.{f}" for f in ("html", "md") if f not in formats]  # a --format the user did not ask for
+    changed = ctx.outputs.write("report", inputs, files, keep=others)
     reports = ", ".join(n for n in ("report.html", "report.md") if n in files)
     return f"{reports}: written ({len(files)} files, {len(changed)} changed)"
 
