@@ -163,8 +163,9 @@ def load_stored_campaign(folder: str | Path) -> Campaign:
 class StepContext:
     """What the steps after the runs share: the campaign, its store, its folder and what earlier steps made.
 
-    ``fits`` are computed on first use; ``optimum`` and ``confirmation`` are
-    set by their steps (from their files when these are up to date).
+    ``analysis`` (the fits) is computed on first use; ``optimum`` and
+    ``confirmation`` are set by their steps (from their files when these are up
+    to date).
     """
 
     def __init__(self, campaign: Campaign, store: Store, out: Path, executor: tuple, quiet: bool = True,
