@@ -108,12 +108,9 @@ def sample_kernel(path, spacing, obs, uav_radius, alt_min, alt_max):
 @njit(cache=True)
 def point_distances(pts, obs):
     """True distance of each point to the nearest obstacle."""
-    out = np.full(pts.shape[0], np.inf)
+    out = np.empty(pts.shape[0])
     for p in range(pts.shape[0]):
-        for i in range(obs.shape[0]):
-            d = _distance(obs, i, pts[p, 0], pts[p, 1], pts[p, 2])
-            if d < out[p]:
-                out[p] = d
+        out[p] = exact_distance(obs, pts[p, 0], pts[p, 1], pts[p, 2])
     return out
 
 

@@ -194,7 +194,8 @@ def _move_clear(obs, cand, origin, res, ci, cj, ck, off, da, db, length, radius)
 
 
 @njit(cache=True)
-def astar_kernel(free, dist, obs, cstart, cindex, origin, radius, nx, ny, nz, res, start, goal, offsets, stamp, gen, g, hf, hh, h, pos, parent,
+def astar_kernel(free, dist, obs, cstart, cindex, origin, radius, nx, ny, nz, res, start, goal, offsets,
+                 stamp, gen, g, hf, hh, h, pos, parent,
                  closed, hpos, heap):
     """A* over the 26-connected grid with the Euclidean heuristic.
 
@@ -230,7 +231,7 @@ def astar_kernel(free, dist, obs, cstart, cindex, origin, radius, nx, ny, nz, re
                 continue
             if dist[c] + dist[nb] - cost[m] < 2.0 * radius:
                 # the centres' Lipschitz bound (see segment_clear) does not clear the move: refine it
-                # with the exact distance at its midpoint, which leaves a margin of a quarter move
+                # with exact distances inside it (see _move_clear), which leaves a margin of an eighth of a move
                 u = ((ci - 1) * ny + (cj - 1)) * nz + (ck - 1)  # the unpadded cell, for its candidates
                 if not _move_clear(obs, cindex[cstart[u]:cstart[u + 1]], origin, res, ci, cj, ck, offsets[m],
                                    dist[c], dist[nb], cost[m], radius):

@@ -266,17 +266,15 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
     from .outputs import Outputs, file_sha, inputs_hash, json_text, read_json
     from .runner import run_pending
     from .store import SUPERSEDED, claim, write_csv
-    from .workflow import capped_workers, check_output_folder, timing_warning
+    from .workflow import check_output_folder, executor_settings, timing_warning
 
     study = load_study(path, default_target, default_sampler)
     out_dir = study.output_dir(out)
-    e = study.spec.executor
-    kind, addr = executor or e.kind, address or e.address
-    nworkers = capped_workers(int(workers or e.workers), kind)
+    settings = executor_settings(study.spec.executor, executor, workers, address)
     meta = {"path": Path(os.path.relpath(study.path, out_dir)).as_posix(), "spec": study.raw, "kind": "comparison"}
     table = study.runs()
-    check_runs(import_target(study.target, study.folder, f"{study.path}: target"), study.spec.metrics,
-               [(f"arm '{a}', scenario '{sc}'", p) for a, sc, p in zip(table["arm"], table["scenario"], table["params"])],
+    labelled = [(f"arm '{a}', scenario '{sc}'", p) for a, sc, p in zip(table["arm"], table["scenario"], table["params"])]
+    check_runs(import_target(study.target, study.folder, f"{study.path}: target"), study.spec.metrics, labelled,
                str(study.path))
     check_output_folder(study.path, out_dir)
     store = claim(out_dir, study.content_hash(), meta, fresh)
@@ -284,10 +282,10 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
         runs = store.sync_keyed(table, base=study.folder)
         params = dict(zip(runs["run_id"], runs["params"]))
         pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending(failed=False)]
-        warn = timing_warning(study.spec.metrics, kind, nworkers, "metric")
+        warn = timing_warning(study.spec.metrics, settings[0], settings[1], "metric")
         if warn and pending:
             print(warn, file=sys.stderr)
-        run_pending(store, pending, study.target, str(study.folder), study.spec.metrics, (kind, nworkers, addr),
+        run_pending(store, pending, study.target, str(study.folder), study.spec.metrics, settings,
                     study.spec.timeout_s, study.spec.retries, quiet=quiet, desc=study.name)
         write_csv(store, out_dir / "runs.csv", [], study.spec.metrics, arms=True)
         frame = store.frame()

@@ -72,9 +72,9 @@ class _CsvWriter:
         self.last = time.monotonic()
 
 
-def executor_settings(c: Campaign, kind=None, workers=None, address=None) -> tuple[str, int, str | None]:
-    """``(kind, workers, address)`` from the campaign's executor section and the command line's overrides."""
-    e = c.spec.executor
+def executor_settings(e, kind=None, workers=None, address=None) -> tuple[str, int, str | None]:
+    """``(kind, workers, address)`` from an ``executor`` section (campaign or comparison) and the command
+    line's overrides."""
     kind = kind or e.kind
     return kind, capped_workers(int(workers or e.workers), kind), address or e.address
 
@@ -218,7 +218,7 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
     """
     c = load_campaign(path)
     out_dir = c.output_dir(out)
-    settings = executor_settings(c, executor, workers, address)
+    settings = executor_settings(c.spec.executor, executor, workers, address)
     runs = build_runs(c)
     if fresh or stored_ok(out_dir, runs["run_id"]) < len(runs):  # runs to make: check them all first
         check_runs(c.import_target(), c.response_names,
@@ -364,10 +364,6 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
 ANALYSIS_STEPS: list = [analysis_step, optimize_step, confirm_step, tuned_step, report_step]
 
 
-def write_json(path: Path, data) -> None:
-    write_if_changed(path, json_text(data))
-
-
 def folder_context(folder, lock: bool = False, force: bool = False, **analysis_options) -> StepContext:
     """A StepContext for a campaign output folder (the campaign from its store)."""
     folder = Path(folder)
@@ -380,7 +376,7 @@ def folder_context(folder, lock: bool = False, force: bool = False, **analysis_o
         store.close()
         raise
     options = {k: v for k, v in analysis_options.items() if v is not None}
-    return StepContext(c, store, folder, executor_settings(c), True, force, options)
+    return StepContext(c, store, folder, executor_settings(c.spec.executor), True, force, options)
 
 
 def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None, scenarios="mean", force=False,
@@ -419,7 +415,7 @@ def confirm_folder(folder, runs=None, executor=None, workers=None, address=None,
     ctx = folder_context(folder, lock=True)
     try:
         c = ctx.campaign
-        ctx.executor = executor_settings(c, executor, workers, address)
+        ctx.executor = executor_settings(c.spec.executor, executor, workers, address)
         ctx.quiet = quiet
         saved = Path(folder) / "optimum.json"
         ctx.optimum = (Optimum.from_dict(read_json(saved)) if saved.exists()
