@@ -2,7 +2,10 @@
 
 The notebook API: :func:`fit` (one response-surface model), :func:`analyze_frame`
 (every response of a table), :func:`optimize` (desirability), :func:`load_campaign`
-and :func:`run_campaign` (the whole loop).
+and :func:`run_campaign` (the whole loop), :func:`run_study` (a comparison).  Every
+type these return is exported here too, and the contracts of the plug-in points
+(:class:`Target`, :class:`Sampler`, :class:`FiguresHook`, :class:`Executor`) with
+:class:`RunStatus`.
 
 The names load on first use (PEP 562), so that ``rsm-tune --help`` and the
 commands that need no statistics do not pay for numpy, pandas and statsmodels.
@@ -14,9 +17,20 @@ from importlib import import_module
 __version__ = "0.2.0"
 
 _EXPORTS = {
-    "analyze_frame": "analysis", "load_campaign": "campaign", "Factor": "design", "bbd": "design",
-    "ccd": "design", "factorial": "design", "InputError": "errors", "ModelFit": "model", "fit": "model",
-    "Goal": "optimize", "Optimum": "optimize", "run_campaign": "workflow",
+    # the notebook API
+    "analyze_frame": "analysis", "load_campaign": "campaign", "bbd": "design", "ccd": "design",
+    "factorial": "design", "fit": "model", "run_campaign": "workflow", "run_study": "study",
+    "load_study": "study", "confirm": "confirm",
+    # the types those functions take and return
+    "Analysis": "analysis", "Campaign": "campaign", "Factor": "design", "InputError": "errors",
+    "Goal": "goals", "GoalKind": "goals", "ModelFit": "modelfit", "FitStatistics": "modelfit",
+    "LackOfFit": "modelfit", "StationaryPoint": "modelfit", "Prediction": "modelfit", "Predictor": "modelfit",
+    "Optimum": "optimize", "Solution": "optimize", "Confirmation": "confirm", "ResponseCheck": "confirm",
+    "RunSummary": "workflow", "StepContext": "workflow", "Study": "study", "StudyRun": "study",
+    "RunOutcome": "runner", "ExecutorSettings": "executors", "Store": "store",
+    # the contracts a plug-in implements
+    "RunStatus": "contracts", "Target": "contracts", "Sampler": "contracts", "FiguresHook": "contracts",
+    "Executor": "contracts",
 }
 
 __all__ = sorted([*_EXPORTS, "optimize"])

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .design import Factor
+from .contracts import RunStatus
+from .design import region_radius
 from .errors import InputError
 from .model import fit
 
@@ -55,7 +56,7 @@ def analyze_frame(df: pd.DataFrame, factors, responses, model="quadratic", reduc
 
 def campaign_table(frame: pd.DataFrame, factor_names, response_names, scenarios: str = "mean") -> pd.DataFrame:
     """One row per design run: ok runs only, scenarios averaged (``mean``), kept as rows (``all``) or as a block."""
-    ok = frame[frame.status == "ok"].copy()
+    ok = frame[frame.status == RunStatus.OK].copy()
     for r in response_names:
         if r not in ok.columns:
             ok[r] = np.nan
@@ -65,14 +66,6 @@ def campaign_table(frame: pd.DataFrame, factor_names, response_names, scenarios:
                                                     **{r: "mean" for r in response_names}, "run_order": "min"})
         return agg.sort_values("run_order").reset_index(drop=True)
     return ok.sort_values("run_order").reset_index(drop=True)
-
-
-def region_radius(design_spec: dict, k: int) -> float | None:
-    """The coded radius of a spherical design region (rotatable and spherical CCDs), else None (the cube)."""
-    if design_spec.get("type") == "ccd" and design_spec.get("alpha") in ("rotatable", "spherical"):
-        from .design import alpha_value
-        return alpha_value(k, design_spec["alpha"])
-    return None
 
 
 def analyze_campaign(campaign, frame: pd.DataFrame, scenarios: str = "mean", **over) -> Analysis:
@@ -111,28 +104,10 @@ def check_claims(fits: dict, factors, claims) -> list[dict]:
         ys = []
         for value in (cl.from_, cl.to):
             point[cl.factor] = value
-            ys.append(float(fits[cl.response].predict(dict(point))["mean"][0]))
+            ys.append(float(fits[cl.response].predict(dict(point)).mean[0]))
         pct = 100.0 * (ys[1] - ys[0]) / ys[0] if ys[0] != 0 else None
         out.append({"response": cl.response, "factor": cl.factor, "from": cl.from_, "to": cl.to, "at": dict(cl.at),
                     "change_pct": cl.change_pct, "source": cl.source, "predicted_from": ys[0],
                     "predicted_to": ys[1], "predicted_pct": pct,
                     "agrees": None if pct is None else bool(np.sign(pct) == np.sign(cl.change_pct))})
     return out
-
-
-def parse_factor_option(text: str) -> Factor:
-    """``x1`` (already coded) or ``time:80:90`` (actual units with factorial levels 80 and 90)."""
-    parts = text.split(":")
-    if len(parts) == 1:
-        return Factor(parts[0], -1.0, 1.0)
-    if len(parts) != 3:
-        raise InputError(f"--factor: expected NAME or NAME:LOW:HIGH, got {text!r}")
-    try:
-        lo, hi = float(parts[1]), float(parts[2])
-    except ValueError:
-        raise InputError(f"--factor: LOW and HIGH must be numbers in {text!r}") from None
-    if not (np.isfinite(lo) and np.isfinite(hi)):
-        raise InputError(f"--factor {parts[0]}: LOW and HIGH must be finite numbers, got {text!r}")
-    if lo >= hi:
-        raise InputError(f"--factor {parts[0]}: low >= high ({lo:g} >= {hi:g})")
-    return Factor(parts[0], lo, hi)

@@ -11,7 +11,6 @@ target is imported, so a target can live in a module beside the file.
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 from typing import Any, Literal, Optional, Union
 
@@ -20,46 +19,19 @@ import pandas as pd
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from .design import ALPHAS, Factor, design_size, make_design, randomized_order
+from .goals import GoalKind, parse_goal
 from .errors import InputError
 from .paths import digest, fingerprint, resolve_paths
-from .specfile import read_yaml, validate
-from .targets import import_target
+from .specfile import DEFAULT_MAX_RUNS, ExecutorSpec, Strict, output_dir, read_yaml, validate
+from .store import Store
+from .targets import import_target, target_params
 from .transforms import parse_transform
 from .terms import aliased_terms, design_matrix, model_terms
-
-Goal = Literal["minimize", "maximize", "target", "in_range", "none"]
-
-
-def parse_goal(text: str, response: str) -> dict:
-    """``min``, ``max``, ``target:V``, ``range:LO:HI`` or ``none`` -> Goal fields."""
-    kind, _, rest = text.partition(":")
-    try:
-        if kind in ("min", "minimize"):
-            return {"goal": "minimize"}
-        if kind in ("max", "maximize"):
-            return {"goal": "maximize"}
-        if kind == "none":
-            return {"goal": "none"}
-        if kind == "target":
-            return {"goal": "target", "target": float(rest)}
-        if kind in ("range", "in_range"):
-            lo, hi = rest.split(":")
-            return {"goal": "in_range", "lower": float(lo), "upper": float(hi)}
-    except ValueError:
-        pass
-    raise InputError(f"--goal {response}: expected min, max, target:V or range:LO:HI, got {text!r}")
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
 
 #: column names of the run table and the model's own words: no factor or response may take them
 RESERVED_NAMES = {"run_id", "std_order", "run_order", "point_type", "replicate", "scenario", "status", "error",
                   "params", "kind", "arm", "key", "coded", "actual", "responses", "started", "finished",
                   "duration", "duration_s", "worker", "attempts", "block", "Intercept"}
-#: the most runs a campaign may make (design x replicates x scenarios), checked before anything is built
-DEFAULT_MAX_RUNS = 100_000
 
 
 def _check_name(v: str) -> str:
@@ -79,7 +51,7 @@ def _finite(v, what: str = "value"):
     return v
 
 
-class FactorSpec(_Strict):
+class FactorSpec(Strict):
     name: str
     low: float
     high: float
@@ -97,7 +69,7 @@ class FactorSpec(_Strict):
         return self
 
 
-class DesignSpec(_Strict):
+class DesignSpec(Strict):
     type: Literal["ccd", "bbd", "factorial"] = "ccd"
     alpha: Union[float, str] = "rotatable"
     center: Optional[Union[int, tuple[int, int]]] = None  # default: ccd 6, bbd 3, factorial 0
@@ -127,11 +99,11 @@ class DesignSpec(_Strict):
         return v
 
 
-class ResponseSpec(_Strict):
+class ResponseSpec(Strict):
     name: str
     symbol: str = ""
     units: str = ""
-    goal: Goal = "none"
+    goal: GoalKind = "none"
     target: Optional[float] = None
     lower: Optional[float] = None
     upper: Optional[float] = None
@@ -165,7 +137,7 @@ class ResponseSpec(_Strict):
         return self
 
 
-class AnalysisSpec(_Strict):
+class AnalysisSpec(Strict):
     model: Literal["linear", "2fi", "quadratic", "cubic"] = "quadratic"
     reduce: Literal["none", "backward", "forward", "stepwise"] = "none"
     alpha: float = Field(default=0.05, gt=0, lt=1)
@@ -175,7 +147,7 @@ class AnalysisSpec(_Strict):
     average_scenarios: bool = True
 
 
-class OptimizeSpec(_Strict):
+class OptimizeSpec(Strict):
     starts: int = Field(default=20, ge=0, le=10_000)
     seed: int = 0
     region: Literal["cube", "sphere", "auto"] = "auto"
@@ -200,7 +172,7 @@ class OptimizeSpec(_Strict):
         return self
 
 
-class ClaimSpec(_Strict):
+class ClaimSpec(Strict):
     """A stated effect to check the fitted model against: ``response`` changes by ``change_pct`` percent
     when ``factor`` goes from ``from`` to ``to`` (actual units), other factors at ``at`` or their centre."""
 
@@ -214,18 +186,8 @@ class ClaimSpec(_Strict):
     source: str = ""
 
 
-class ConfirmSpec(_Strict):
+class ConfirmSpec(Strict):
     runs: int = Field(default=3, ge=1, le=10_000)
-
-
-#: more workers than this many times the cores only queue for the same cores
-MAX_WORKERS_PER_CORE = 4
-
-
-class ExecutorSpec(_Strict):
-    kind: Literal["serial", "process", "dask"] = "serial"
-    workers: int = Field(default=2, ge=1, le=1024)
-    address: Optional[str] = None
 
 
 class ScenarioSpec(BaseModel):
@@ -233,7 +195,7 @@ class ScenarioSpec(BaseModel):
     name: str
 
 
-class CampaignSpec(_Strict):
+class CampaignSpec(Strict):
     name: str
     target: str
     description: str = ""
@@ -357,16 +319,6 @@ class Campaign:
         return import_target(self.spec.target, self.folder, f"{self.path}: target")
 
 
-def output_dir(folder: Path, output: str, override: str | None = None, source: Path | str = "") -> Path:
-    """The output folder: ``override`` (relative to the working folder) or ``output`` (relative to ``folder``)."""
-    if "\0" in str(override or output):
-        where = "--out" if override else f"{source}: output"
-        raise InputError(f"{where}: the folder name holds a NUL byte: {str(override or output)!r}")
-    out = Path(override) if override else Path(output)
-    out = out if out.is_absolute() else (Path.cwd() / out if override else folder / out)
-    return Path(os.path.normpath(out))
-
-
 def parse_campaign(data: Any, path: Path, check_target: bool = True) -> Campaign:
     """Validate a campaign mapping read from ``path``."""
     spec = validate(CampaignSpec, data, path)
@@ -437,12 +389,24 @@ def build_runs(c: Campaign) -> pd.DataFrame:
             for f in c.factors:
                 row[f.name] = float(pt[f.name])
                 row[f"{f.name}_coded"] = float(pt[f"{f.name}_coded"])
-            params = dict(c.fixed)
-            params.update({k: v for k, v in sc.items() if k != "name"})
-            params.update({f.name: float(pt[f.name]) for f in c.factors})
-            row["params"] = params
+            row["params"] = target_params(c.fixed, sc, {f.name: float(pt[f.name]) for f in c.factors})
             rows.append(row)
     runs = pd.DataFrame(rows)
     runs.insert(0, "run_order", np.arange(1, len(runs) + 1))
     runs.insert(0, "run_id", np.arange(1, len(runs) + 1))
     return runs
+
+
+def load_stored_campaign(folder: str | Path) -> Campaign:
+    """The campaign a run store was made for (its file re-read if it still exists)."""
+    folder = Path(folder)
+    if not (folder / "runs.sqlite").exists():
+        raise InputError(f"{folder}: no runs.sqlite here (not a campaign output folder)")
+    with Store(folder) as store:
+        meta = store.get_meta("campaign")
+    if not meta or not isinstance(meta, dict) or "spec" not in meta:
+        raise InputError(f"{folder}/runs.sqlite: no campaign recorded")
+    if meta.get("kind") == "comparison":
+        raise InputError(f"{folder}: a comparison folder, not a campaign's (use rsm-tune compare)")
+    path = Path(meta.get("path", "campaign.yaml"))
+    return parse_campaign(meta["spec"], path if path.is_absolute() else (folder / path).resolve(), check_target=False)

@@ -123,7 +123,8 @@ def _transforms(items) -> dict:
 def _analyze_csv(args, target: Path):
     import pandas as pd
 
-    from .analysis import analyze_frame, parse_factor_option
+    from .analysis import analyze_frame
+    from .design import parse_factor_option
     if not target.exists():
         raise InputError(f"{target}: file not found")
     try:
@@ -144,14 +145,11 @@ def cmd_analyze(args) -> int:
 
     target = Path(args.data)
     if target.is_dir():
+        from .campaign import load_stored_campaign
         from .store import Store
-        from .workflow import load_stored_campaign
         c = load_stored_campaign(target)
-        store = Store(target)
-        try:
+        with Store(target) as store:
             frame = store.frame()
-        finally:
-            store.close()
         result = analyze_campaign(c, frame, scenarios=args.scenarios, model=args.model, reduce=args.reduce,
                                   alpha=args.alpha, alpha_in=args.alpha_in, alpha_out=args.alpha_out,
                                   hierarchy=False if args.no_hierarchy else None,
@@ -180,8 +178,8 @@ def _int_assignments(items, option) -> dict:
 
 
 def cmd_optimize(args) -> int:
-    from .optimize import Goal, optimize
-    from .campaign import parse_goal
+    from .goals import Goal, parse_goal
+    from .optimize import optimize
 
     goals = _assignments(args.goal, "--goal")
     importance = _int_assignments(args.importance, "--importance")
@@ -219,15 +217,7 @@ def cmd_confirm(args) -> int:
         raise InputError(f"{args.folder}: not a campaign output folder")
     result = confirm_folder(args.folder, runs=args.runs, executor=args.executor, workers=args.workers,
                             address=args.address, quiet=args.quiet)
-    if args.format == "json":
-        print(json.dumps(result, indent=1))
-    else:
-        for name, r in result["responses"].items():
-            if r["observed_mean"] is None:
-                print(f"{name}: FAIL (no ok confirmation run)")
-                continue
-            print(f"{name}: observed mean {r['observed_mean']:.6g} over {r['n']} run(s); predicted {r['predicted']:.6g}, "
-                  f"95% PI for the mean [{r['pi'][0]:.6g}, {r['pi'][1]:.6g}]: {'pass' if r['pass'] else 'FAIL'}")
+    print(json.dumps(result.to_dict(), indent=1) if args.format == "json" else result.summary())
     return 0
 
 
@@ -247,20 +237,12 @@ DEFAULT_COMPARE_SAMPLER = "planner.adapter:random_scenarios"
 
 
 def cmd_compare(args) -> int:
-    from .compare import comparison_summary, run_study
+    from .study import run_study
 
-    result = run_study(args.compare, out=args.out, executor=args.executor, workers=args.workers,
-                       address=args.address, fresh=args.fresh, quiet=args.quiet, force=args.force,
-                       default_target=DEFAULT_COMPARE_TARGET, default_sampler=DEFAULT_COMPARE_SAMPLER)
-    run = result.pop("_run")
-    if args.format == "json":
-        print(json.dumps({"out": run["out"], "executed": run["executed"], "reused": run["reused"],
-                          "steps": run["steps"], **result}, indent=1))
-    else:
-        print(comparison_summary(result))
-        print(f"{run['out']}: {run['executed']} run(s) executed now, {run['reused']} reused")
-        for note in run["steps"]:
-            print(f"  {note}")
+    done = run_study(args.compare, out=args.out, executor=args.executor, workers=args.workers,
+                     address=args.address, fresh=args.fresh, quiet=args.quiet, force=args.force,
+                     default_target=DEFAULT_COMPARE_TARGET, default_sampler=DEFAULT_COMPARE_SAMPLER)
+    print(json.dumps(done.to_dict(), indent=1) if args.format == "json" else done.summary())
     return 0
 
 

@@ -1,4 +1,4 @@
-"""Confirmation runs at the best solution, goals from campaigns, and the tuned-parameter file.
+"""Confirmation runs at the best solution: ``confirm(...) -> Confirmation``.
 
 A confirmation observation is one replicate at the optimum, averaged over the
 campaign's scenarios (the model was fitted to scenario means).  Per response,
@@ -17,55 +17,91 @@ pass although its interval has only rounding width.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-import yaml
 
-from .campaign import parse_goal
-from .errors import InputError
-from .optimize import Goal, optimize
+from .contracts import RunStatus
+from .records import Record
 from .runner import run_pending
-
-#: fixed settings that are never planner/target parameters when the target does not say which are
-RUN_SETTINGS = {"timing_repeats", "repeats", "resolution", "timeout_s"}
+from .targets import target_params
 
 
-def campaign_goals(campaign, overrides: dict | None = None, importance: dict | None = None) -> list[Goal]:
-    """Goals from the campaign's responses and ``optimize.goals``, then command-line overrides."""
-    responses = {r.name: r for r in campaign.responses}
-    texts = dict(campaign.spec.optimize.goals if campaign.spec.optimize else {})
-    texts.update(overrides or {})
-    for name in list(texts) + list(importance or {}):
-        if name not in responses:
-            raise InputError(f"goals: unknown response '{name}' (responses: {', '.join(responses)})")
-    goals = []
-    for name, r in responses.items():
-        g = {"goal": r.goal, "lower": r.lower, "upper": r.upper, "target": r.target, "weight": r.weight,
-             "lower_weight": r.lower_weight, "upper_weight": r.upper_weight, "importance": r.importance}
-        if name in texts:
-            g.update(parse_goal(texts[name], name))
-        if importance and name in importance:
-            g["importance"] = importance[name]
-        goals.append(Goal(name, **g))
-    return goals
+@dataclass(frozen=True)
+class ResponseCheck(Record):
+    """One response's confirmation: ``n`` ok runs (``failed`` others), their mean against the model's PI.
+
+    ``deterministic``: the runs repeated exactly (None when no run is ok);
+    ``passed`` is written ``pass`` in JSON.
+    """
+
+    n: int
+    failed: int
+    observed_mean: float | None = None
+    predicted: float | None = None
+    pi: tuple | None = None
+    passed: bool = False
+    deterministic: bool | None = None
+    observed_sd: float | None = None
+
+    def to_dict(self) -> dict:
+        if not self.n:
+            return {"n": self.n, "failed": self.failed, "observed_mean": None, "predicted": None, "pi": None,
+                    "pass": False}
+        return {"n": self.n, "failed": self.failed, "deterministic": self.deterministic,
+                "observed_mean": self.observed_mean, "observed_sd": self.observed_sd, "predicted": self.predicted,
+                "pi": list(self.pi), "pass": self.passed}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "ResponseCheck":
+        return cls(d["n"], d["failed"], d.get("observed_mean"), d.get("predicted"),
+                   None if d.get("pi") is None else tuple(d["pi"]), d["pass"], d.get("deterministic"),
+                   d.get("observed_sd"))
 
 
-def optimize_campaign(campaign, fits, overrides=None, importance=None, starts=None, seed=None):
-    """Optimise a campaign's fitted models with its goals and region."""
-    from .analysis import region_radius
-    spec = campaign.spec.optimize
-    region = spec.region if spec else "auto"
-    radius = region_radius(campaign.spec.design.model_dump(), len(campaign.factors))
-    if region == "cube":
-        radius = None
-    elif region == "sphere" and radius is None:
-        raise InputError(f"{campaign.path}: optimize.region: 'sphere' needs a rotatable or spherical CCD")
-    goals = [g for g in campaign_goals(campaign, overrides, importance)]
-    return optimize(fits, goals, radius=radius, ranges=dict(spec.ranges) if spec else None,
-                    fixed=dict(spec.fixed) if spec else None,
-                    starts=starts if starts is not None else (spec.starts if spec else 20),
-                    seed=seed if seed is not None else (spec.seed if spec else 0))
+@dataclass(frozen=True)
+class Confirmation(Record):
+    """Confirmation runs at ``point`` (actual units): each response's check, and whether all passed.
+
+    ``scenario_spread`` (with several scenarios): per response, the per-scenario
+    means at the point, their mean, SD, min and max.
+    """
+
+    point: dict
+    runs: int
+    responses: dict
+    scenario_spread: dict | None = None
+
+    @property
+    def passed(self) -> bool:
+        """True when every response passed."""
+        return all(r.passed for r in self.responses.values())
+
+    def to_dict(self) -> dict:
+        out = {"point": self.point, "runs": self.runs,
+               "responses": {k: v.to_dict() for k, v in self.responses.items()}, "passed": self.passed}
+        if self.scenario_spread is not None:
+            out["scenario_spread"] = self.scenario_spread
+        return out
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Confirmation":
+        """Rebuild a Confirmation from its ``to_dict()`` JSON (confirmation.json)."""
+        return cls(d["point"], d["runs"], {k: ResponseCheck.from_dict(v) for k, v in d["responses"].items()},
+                   d.get("scenario_spread"))
+
+    def summary(self) -> str:
+        """One line per response: observed mean, prediction, interval and verdict."""
+        lines = []
+        for name, r in self.responses.items():
+            if r.observed_mean is None:
+                lines.append(f"{name}: FAIL (no ok confirmation run)")
+                continue
+            lines.append(f"{name}: observed mean {r.observed_mean:.6g} over {r.n} run(s); predicted "
+                         f"{r.predicted:.6g}, 95% PI for the mean [{r.pi[0]:.6g}, {r.pi[1]:.6g}]: "
+                         f"{'pass' if r.passed else 'FAIL'}")
+        return "\n".join(lines)
 
 
 def confirm_runs(campaign, point: dict, runs: int, first: int) -> list[dict]:
@@ -73,11 +109,9 @@ def confirm_runs(campaign, point: dict, runs: int, first: int) -> list[dict]:
     rows = []
     for rep in range(1, runs + 1):
         for sc in campaign.scenarios or [{"name": ""}]:
-            params = dict(campaign.fixed)
-            params.update({k: v for k, v in sc.items() if k != "name"})
-            params.update(point)
             row = {"run_id": first + len(rows), "std_order": 0, "run_order": first + len(rows),
-                   "point_type": "confirm", "replicate": rep, "scenario": sc["name"], "params": params}
+                   "point_type": "confirm", "replicate": rep, "scenario": sc["name"],
+                   "params": target_params(campaign.fixed, sc, point)}
             for f in campaign.factors:
                 row[f.name] = point[f.name]
                 row[f"{f.name}_coded"] = float(f.code(point[f.name]))
@@ -85,13 +119,8 @@ def confirm_runs(campaign, point: dict, runs: int, first: int) -> list[dict]:
     return rows
 
 
-def confirm(campaign, store, fits, point: dict, runs: int, executor: tuple, quiet: bool = True) -> dict:
-    """Run the target ``runs`` times at ``point`` (actual units) and test each response.
-
-    ``executor`` is ``(kind, workers, address)``.  The runs are stored as
-    ``confirm`` runs; a repeated call at the same point re-runs only the ones
-    that are not ``ok``.
-    """
+def _stored_runs(campaign, store, point: dict, runs: int) -> list[dict]:
+    """The confirmation runs at ``point``: the stored ones when they were made there, else new ones."""
     meta = store.get_meta("confirm")
     same = meta and meta.get("runs") == runs and all(
         math.isclose(meta["point"].get(k, math.nan), v, rel_tol=0, abs_tol=1e-12) for k, v in point.items())
@@ -101,109 +130,54 @@ def confirm(campaign, store, fits, point: dict, runs: int, executor: tuple, quie
     if not same:
         store.add_runs(pd.DataFrame(rows), campaign.factor_names, kind="confirm", base=campaign.folder)
         store.set_meta("confirm", {"point": point, "runs": runs, "run_ids": ids})
-    params = {r["run_id"]: r["params"] for r in rows}
+    return rows
+
+
+def check_response(model, x: np.ndarray, values: np.ndarray, runs: int) -> ResponseCheck:
+    """The mean of ``values`` (one per ok replicate) against ``model``'s PI at coded-or-actual point ``x``."""
+    n = len(values)
+    if not n:
+        return ResponseCheck(0, runs)
+    deterministic = n > 1 and float(np.ptp(values)) <= 1e-12 * max(1.0, float(np.abs(values).max()))
+    # runs that repeat exactly carry the model's error once, not n times: interval for one observation
+    p = model.predict(x, m=1 if deterministic or n == 1 else n)
+    lo, hi = float(p.pi[0, 0]), float(p.pi[0, 1])
+    mean = float(values.mean())
+    tol = 1e-9 * (1.0 + abs(float(p.mean[0])))  # a model that is exact has a PI of rounding width
+    return ResponseCheck(n, int(runs - n), mean, float(p.mean[0]), (lo, hi), bool(lo - tol <= mean <= hi + tol),
+                         deterministic, float(values.std(ddof=1)) if n > 1 else None)
+
+
+def _scenario_spread(ok: pd.DataFrame, names, scenarios: list) -> dict:
+    spread = {}
+    order = [sc["name"] for sc in scenarios]
+    for name in names:
+        if name not in ok:
+            continue
+        per = ok.groupby("scenario")[name].mean().reindex(order).dropna()
+        spread[name] = {"per_scenario": {str(k): float(v) for k, v in per.items()}, "mean": float(per.mean()),
+                        "sd": float(per.std(ddof=1)), "min": float(per.min()), "max": float(per.max())}
+    return spread
+
+
+def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool = True) -> Confirmation:
+    """Run the target ``runs`` times at ``point`` (actual units) and test each response.
+
+    ``executor`` is an :class:`rsm_tune.executors.ExecutorSettings`.  The runs
+    are stored as ``confirm`` runs; a repeated call at the same point re-runs
+    only the ones that are not ``ok``.
+    """
+    rows = _stored_runs(campaign, store, point, runs)
+    ids = [r["run_id"] for r in rows]
+    params = {r["run_id"]: r["params"] for r in rows}  # resolved paths (the store keeps them relative)
     todo = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending("confirm")
             if r["run_id"] in params]
     run_pending(store, todo, campaign.spec.target, str(campaign.folder), campaign.response_names, executor,
                 campaign.spec.timeout_s, campaign.spec.retries, quiet=quiet, desc="confirm")
     frame = store.frame("confirm")
-    frame = frame[frame.run_id.isin(ids)]
-    out = {"point": point, "runs": runs, "responses": {}}
+    ok = frame[frame.run_id.isin(ids) & (frame.status == RunStatus.OK)]
     x = np.array([[point[f.name] for f in campaign.factors]])
-    for name, m in fits.items():
-        ok = frame[(frame.status == "ok")]
-        if name not in ok:
-            vals = np.array([])
-        else:
-            vals = ok.groupby("replicate")[name].mean().to_numpy()
-        n = len(vals)
-        entry = {"n": n, "failed": int(runs - n)}
-        deterministic = n > 1 and float(np.ptp(vals)) <= 1e-12 * max(1.0, float(np.abs(vals).max()))
-        if n:
-            # runs that repeat exactly carry the model's error once, not n times: interval for one observation
-            p = m.predict(x, m=1 if deterministic or n == 1 else n)
-            lo, hi = float(p["pi"][0, 0]), float(p["pi"][0, 1])
-            mean = float(vals.mean())
-            tol = 1e-9 * (1.0 + abs(float(p["mean"][0])))  # a model that is exact has a PI of rounding width
-            entry.update({"deterministic": deterministic,
-                          "observed_mean": mean, "observed_sd": float(vals.std(ddof=1)) if n > 1 else None,
-                          "predicted": float(p["mean"][0]), "pi": [lo, hi],
-                          "pass": bool(lo - tol <= mean <= hi + tol)})
-        else:
-            entry.update({"observed_mean": None, "predicted": None, "pi": None, "pass": False})
-        out["responses"][name] = entry
-    out["passed"] = all(e["pass"] for e in out["responses"].values())
-    ok = frame[frame.status == "ok"]
-    if ok["scenario"].nunique() > 1:
-        spread = {}
-        for name in fits:
-            if name not in ok:
-                continue
-            order = [sc["name"] for sc in campaign.scenarios]
-            per = ok.groupby("scenario")[name].mean().reindex(order).dropna()
-            spread[name] = {"per_scenario": {str(k): float(v) for k, v in per.items()}, "mean": float(per.mean()),
-                            "sd": float(per.std(ddof=1)), "min": float(per.min()), "max": float(per.max())}
-        out["scenario_spread"] = spread
-    return out
-
-
-def target_parameter_names(campaign) -> list[str] | None:
-    """The target's ``parameter_names`` attribute (sorted), or None when it has none or cannot be imported."""
-    try:
-        names = getattr(campaign.import_target(), "parameter_names", None)
-    except InputError:
-        return None
-    return None if names is None else sorted(names)
-
-
-def tuned_params(campaign, point: dict, names=None) -> dict:
-    """The factor values plus the fixed values that are target parameters (not paths or run settings).
-
-    A target may declare its parameter names as an attribute ``parameter_names``
-    (``names``: given, or found by importing the target); otherwise numeric
-    fixed values not in :data:`RUN_SETTINGS` are kept.
-    """
-    if names is None:
-        names = target_parameter_names(campaign)
-    params = {}
-    for k, v in campaign.fixed.items():
-        if names is not None:
-            keep = k in names
-        else:
-            keep = isinstance(v, (int, float)) and not isinstance(v, bool) and k not in RUN_SETTINGS
-        if keep:
-            params[k] = v
-    params.update({k: float(v) for k, v in point.items()})
-    return params
-
-
-def tuned_text(campaign, optimum, confirmation: dict | None = None, date: str | None = None,
-               names=None) -> str:
-    """The text of DIR/tuned.yaml: ``params`` and ``provenance``.
-
-    ``date`` is when the results were made (the last stored run's finish time),
-    so that the file's text depends on the results only.
-    """
-    best = optimum.best
-    data = {
-        "params": tuned_params(campaign, best.factors_actual, names),
-        "provenance": {
-            "campaign": campaign.name, "campaign_hash": campaign.content_hash(),
-            "date": date,
-            "desirability": best.desirability["overall"],
-            "predicted": {k: {"mean": v["mean"], "pi": v["pi"]} for k, v in best.predicted.items()},
-            "confirmation": None if confirmation is None else {
-                "passed": confirmation["passed"], "runs": confirmation["runs"],
-                "responses": {k: {kk: vv for kk, vv in v.items()} for k, v in confirmation["responses"].items()}},
-        },
-    }
-    return yaml.safe_dump(data, sort_keys=False)
-
-
-def confirms(confirmation: dict | None, optimum) -> bool:
-    """True when ``confirmation`` was made at ``optimum``'s best point."""
-    if not confirmation:
-        return False
-    pt = confirmation.get("point", {})
-    return all(math.isclose(pt.get(k, math.nan), v, rel_tol=0, abs_tol=1e-12)
-               for k, v in optimum.best.factors_actual.items())
+    checks = {name: check_response(m, x, ok.groupby("replicate")[name].mean().to_numpy() if name in ok
+                                   else np.array([]), runs) for name, m in fits.items()}
+    spread = _scenario_spread(ok, fits, campaign.scenarios) if ok["scenario"].nunique() > 1 else None
+    return Confirmation(point, runs, checks, spread)

@@ -206,3 +206,28 @@ def randomized_order(n: int, randomize: bool, seed: int) -> np.ndarray:
 def outside_levels(design: pd.DataFrame, factors: list[Factor]) -> list[str]:
     """Factors whose design values leave [low, high] (axial points beyond the factorial levels)."""
     return [f.name for f in factors if (design[f"{f.name}_coded"].abs() > 1 + 1e-9).any()]
+
+
+def region_radius(design_spec: dict, k: int) -> float | None:
+    """The coded radius of a spherical design region (rotatable and spherical CCDs), else None (the cube)."""
+    if design_spec.get("type") == "ccd" and design_spec.get("alpha") in ("rotatable", "spherical"):
+        return alpha_value(k, design_spec["alpha"])
+    return None
+
+
+def parse_factor_option(text: str) -> Factor:
+    """``x1`` (already coded) or ``time:80:90`` (actual units with factorial levels 80 and 90)."""
+    parts = text.split(":")
+    if len(parts) == 1:
+        return Factor(parts[0], -1.0, 1.0)
+    if len(parts) != 3:
+        raise InputError(f"--factor: expected NAME or NAME:LOW:HIGH, got {text!r}")
+    try:
+        lo, hi = float(parts[1]), float(parts[2])
+    except ValueError:
+        raise InputError(f"--factor: LOW and HIGH must be numbers in {text!r}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        raise InputError(f"--factor {parts[0]}: LOW and HIGH must be finite numbers, got {text!r}")
+    if lo >= hi:
+        raise InputError(f"--factor {parts[0]}: low >= high ({lo:g} >= {hi:g})")
+    return Factor(parts[0], lo, hi)

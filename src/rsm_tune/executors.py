@@ -1,11 +1,14 @@
 """Executors: where a campaign's runs execute.
 
-Executors share one small interface: ``submit(fn, *args) -> future``,
-``as_completed(futures) -> iterator``, ``restart()``, ``terminate()`` (stop at
-once) and ``shutdown()``; ``workers`` and ``per_worker`` size the runner's window.
-An executor whose targets run where no SIGALRM reaches them sets
-``enforces_timeout = False`` and offers ``wait_first(futures, timeout)`` and
-``abandon(future)``.
+Executors implement :class:`rsm_tune.contracts.Executor`: ``submit(fn, *args)
+-> future``, ``as_completed(futures) -> iterator``, ``restart()``,
+``terminate()`` (stop at once) and ``shutdown()``; ``workers`` and
+``per_worker`` size the runner's window.  An executor whose targets run where no
+SIGALRM reaches them sets ``enforces_timeout = False`` and offers
+``wait_first(futures, timeout)`` and ``abandon(future)``.  Which executor a
+command uses is an :class:`ExecutorSettings`, resolved from a campaign's or
+comparison's ``executor`` section and the command line by
+:func:`executor_settings`.
 
 * ``serial``: runs each call in this process, when its result is asked for.
 * ``process``: a ``concurrent.futures.ProcessPoolExecutor`` with long-lived
@@ -27,8 +30,49 @@ import concurrent.futures as cf
 import multiprocessing as mp
 import os
 import signal
+import sys
 import threading
 import time
+from dataclasses import dataclass
+
+from .errors import InputError
+from .store import close_inherited_locks
+
+#: more local workers than this many times the cores only queue for the same cores
+MAX_WORKERS_PER_CORE = 4
+
+
+@dataclass(frozen=True)
+class ExecutorSettings:
+    """Which executor runs a command's runs: ``kind`` (serial, process, dask), ``workers``, Dask ``address``."""
+
+    kind: str = "serial"
+    workers: int = 1
+    address: str | None = None
+
+    @property
+    def parallel(self) -> bool:
+        """True when several runs share the machine's cores at once."""
+        return self.kind != "serial" and self.workers > 1
+
+
+def executor_settings(section, kind=None, workers=None, address=None) -> ExecutorSettings:
+    """The settings of an ``executor`` section (campaign or comparison) with the command line's overrides.
+
+    Local workers beyond :data:`MAX_WORKERS_PER_CORE` per core are capped, with
+    a warning on stderr.
+    """
+    kind = kind or section.kind
+    return ExecutorSettings(kind, capped_workers(int(workers or section.workers), kind), address or section.address)
+
+
+def capped_workers(workers: int, kind: str) -> int:
+    """Local workers beyond a few per core only queue for the same cores: cap them, with a warning."""
+    cap = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+    if kind in ("process", "dask") and workers > cap:  # a Dask address's cluster sizes itself
+        print(f"warning: {workers} workers on {os.cpu_count()} cores: using {cap}", file=sys.stderr)
+        return cap
+    return workers
 
 
 class _Lazy:
@@ -57,6 +101,9 @@ class SerialExecutor:
     def restart(self):
         pass
 
+    def terminate(self):
+        pass
+
     def shutdown(self):
         pass
 
@@ -68,8 +115,6 @@ def _worker_init(parent: int) -> None:
     elsewhere a daemon thread checks the parent once a second.  Either way a
     worker never outlives the run that started it.
     """
-    from .store import close_inherited_locks
-
     close_inherited_locks()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
     try:
@@ -138,7 +183,6 @@ class DaskExecutor:
             import dask
             from dask.distributed import Client, LocalCluster
         except ImportError:
-            from .errors import InputError
             raise InputError("executor: dask is not installed (pip install 'rsm-tune[dask]')") from None
         self.workers = workers
         self._cluster = None
@@ -146,7 +190,6 @@ class DaskExecutor:
             try:
                 self.client = Client(address, timeout="10s")
             except (OSError, ValueError, TypeError) as exc:  # unparseable, refused, or no answer in 10 s
-                from .errors import InputError
                 msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
                 raise InputError(f"executor.address: cannot reach a Dask scheduler at {address!r} "
                                  f"({msg[:200]})") from None
@@ -202,12 +245,11 @@ class DaskExecutor:
 
 
 def make_executor(kind: str, workers: int = 1, address: str | None = None, retries: int = 0):
-    """Build the executor of a campaign's ``executor`` section."""
+    """Build the executor named by ``kind`` (see :class:`ExecutorSettings`)."""
     if kind == "serial":
         return SerialExecutor()
     if kind == "process":
         return ProcessExecutor(workers)
     if kind == "dask":
         return DaskExecutor(workers, address, retries)
-    from .errors import InputError
     raise InputError(f"executor.kind: unknown executor '{kind}' (known: serial, process, dask)")

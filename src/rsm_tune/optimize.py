@@ -1,25 +1,14 @@
-"""Multi-response optimisation by desirability (Derringer and Suich, 1980).
+"""Multi-response optimisation: the factor setting that maximises the overall desirability.
 
-Individual desirabilities, with lower limit L, upper limit U and ramp weights w:
-
-* minimize: 1 for y <= L, ((U - y) / (U - L))^w between, 0 for y >= U;
-* maximize: 0 for y <= L, ((y - L) / (U - L))^w between, 1 for y >= U;
-* target T: ((y - L) / (T - L))^w_lo from L to T, ((U - y) / (U - T))^w_up from T to U, 0 outside;
-* in_range: 1 inside [L, U], 0 outside, a constraint that does not count in sum r_i;
-* none: ignored.
-
-Overall D = (prod d_i^r_i)^(1 / sum r_i), r_i the importances (1 to 5).  Limits
-default to the observed range of each response.  The search maximises D over
-the factor region (the cube of the factorial levels, or the design's sphere for
-rotatable and spherical designs, narrowed by user ranges and fixed values) by
-SLSQP from every design point and from seeded random starts; where D is 0 a
-start climbs a smooth penalty (how far each response is from its acceptable
-range) until D turns positive.  Solutions closer than 0.02 coded units are
-merged, and the rest ranked by D.  Ties (a plateau of D = 1 where a goal's
-limit is passed) are broken by how far past its limit each min/max goal goes,
-weighted by importance: ``D + 1e-3 * sum r_i beyond_i / sum r_i``, with
-``beyond = (L - y) / (U - L)`` for minimize and ``(y - U) / (U - L)`` for
-maximize when positive, which leads the search on to the model's own optimum.  With a single min/max goal and
+The goals and their desirability are defined in :mod:`rsm_tune.goals`.  The
+search maximises D over the factor region (the cube of the factorial levels, or
+the design's sphere for rotatable and spherical designs, narrowed by user ranges
+and fixed values) by SLSQP from every design point and from seeded random
+starts; where D is 0 a start climbs a smooth penalty (how far each response is
+from its acceptable range) until D turns positive.  Solutions closer than 0.02
+coded units are merged, and the rest ranked by ``D + 1e-3 * beyond`` (the
+tie-break of :func:`rsm_tune.goals.beyond`, which leads the search on past a
+plateau of D = 1 to the model's own optimum).  With a single min/max goal and
 ``single=True`` the prediction itself is optimised instead of its desirability.
 """
 from __future__ import annotations
@@ -27,120 +16,15 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing as mp
 import os
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import optimize as sopt
 
+from .design import region_radius
 from .errors import InputError
+from .goals import Goal, beyond, campaign_goals, default_limits, desirability, overall, shortfall
 from .transforms import backward
-
-GOALS = ("minimize", "maximize", "target", "in_range", "none")
-
-
-@dataclass(frozen=True)
-class Goal:
-    """The goal of one response."""
-
-    response: str
-    goal: str = "none"
-    lower: float | None = None
-    upper: float | None = None
-    target: float | None = None
-    weight: float = 1.0
-    lower_weight: float | None = None
-    upper_weight: float | None = None
-    importance: int = 3
-
-    def to_dict(self) -> dict:
-        return {"goal": self.goal, "lower": self.lower, "upper": self.upper, "target": self.target,
-                "weight": self.weight, "lower_weight": self.lower_weight or self.weight,
-                "upper_weight": self.upper_weight or self.weight, "importance": self.importance}
-
-    def validate(self, source: str = "goals") -> None:
-        where = f"{source}: {self.response}"
-        if self.goal not in GOALS:
-            raise InputError(f"{where}: unknown goal '{self.goal}' (known: {', '.join(GOALS)})")
-        if not 1 <= self.importance <= 5 or int(self.importance) != self.importance:
-            raise InputError(f"{where}: importance must be a whole number from 1 to 5, got {self.importance}")
-        for name in ("weight", "lower_weight", "upper_weight"):
-            w = getattr(self, name)
-            if w is not None and not 0.1 <= w <= 10:
-                raise InputError(f"{where}: {name} must be from 0.1 to 10, got {w}")
-        if self.lower is not None and self.upper is not None and self.lower >= self.upper:
-            raise InputError(f"{where}: lower limit {self.lower:g} must be below upper limit {self.upper:g}")
-        if self.goal == "target":
-            if self.target is None:
-                raise InputError(f"{where}: a target goal needs a target value")
-            if not self.lower < self.target < self.upper:
-                raise InputError(f"{where}: target {self.target:g} lies outside its limits "
-                                 f"[{self.lower:g}, {self.upper:g}]")
-
-
-def desirability(goal: Goal, y):
-    """Individual desirability of predicted values ``y`` for ``goal`` (limits must be set)."""
-    y = np.asarray(y, dtype=float)
-    L, U = goal.lower, goal.upper
-    if goal.goal == "none":
-        return np.ones_like(y)
-    if goal.goal == "in_range":
-        return ((y >= L) & (y <= U)).astype(float)
-    if goal.goal == "minimize":
-        return _ramp((U - y) / (U - L), goal.weight)
-    if goal.goal == "maximize":
-        return _ramp((y - L) / (U - L), goal.weight)
-    T = goal.target
-    lo = _ramp((y - L) / (T - L), goal.lower_weight or goal.weight)
-    up = _ramp((U - y) / (U - T), goal.upper_weight or goal.weight)
-    return np.where(y <= T, lo, up)
-
-
-def _ramp(u: np.ndarray, weight: float) -> np.ndarray:
-    """``clip(u, 0, 1) ** weight``."""
-    u = np.minimum(np.maximum(u, 0.0), 1.0)
-    return u if weight == 1 else u ** weight
-
-
-def overall(goals: list[Goal], ds: dict) -> np.ndarray:
-    """D = (prod d_i^r_i)^(1/sum r_i) over the counted goals; in_range goals multiply as constraints."""
-    counted = [g for g in goals if g.goal in ("minimize", "maximize", "target")]
-    shape = np.shape(next(iter(ds.values())))
-    logsum, rsum = np.zeros(shape), 0.0
-    with np.errstate(divide="ignore"):
-        for g in counted:
-            logsum = logsum + g.importance * np.log(ds[g.response])
-            rsum += g.importance
-    D = np.exp(logsum / rsum) if rsum else np.ones(shape)
-    for g in goals:
-        if g.goal == "in_range":
-            D = D * ds[g.response]
-    return D
-
-
-def _shortfall(goal: Goal, y: np.ndarray) -> np.ndarray:
-    span = goal.upper - goal.lower
-    if goal.goal == "minimize":
-        return np.maximum(y - goal.upper, 0) / span
-    if goal.goal == "maximize":
-        return np.maximum(goal.lower - y, 0) / span
-    if goal.goal in ("target", "in_range"):
-        return (np.maximum(goal.lower - y, 0) + np.maximum(y - goal.upper, 0)) / span
-    return np.zeros_like(y)
-
-
-def beyond(goals: list[Goal], preds: dict) -> np.ndarray:
-    """Importance-weighted distance past the limits of the min/max goals (the tie-break)."""
-    counted = [g for g in goals if g.goal in ("minimize", "maximize")]
-    if not counted:
-        return np.zeros(np.shape(next(iter(preds.values()))))
-    total = sum(g.importance for g in counted)
-    out = 0.0
-    for g in counted:
-        y = preds[g.response]
-        past = (g.lower - y) if g.goal == "minimize" else (y - g.upper)
-        out = out + g.importance * np.maximum(past, 0.0) / (g.upper - g.lower)
-    return out / total
-
 
 TIE = 1e-3
 MERGE = 0.02  # coded distance under which two solutions are one
@@ -240,13 +124,153 @@ class Optimum:
         return "\n".join(lines)
 
 
-def default_limits(goal: Goal, observed: np.ndarray) -> Goal:
-    """Fill missing limits with the observed range of the response."""
-    lo = float(np.nanmin(observed)) if goal.lower is None else goal.lower
-    hi = float(np.nanmax(observed)) if goal.upper is None else goal.upper
-    if lo == hi:
-        hi = lo + 1e-12
-    return replace(goal, lower=lo, upper=hi)
+@dataclass(frozen=True)
+class _Region:
+    """The searched region in coded units: bounds of every factor, fixed ones, the sphere's radius."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    fixed: dict
+    radius: float | None
+
+    @property
+    def free(self) -> list[int]:
+        return [j for j in range(len(self.lo)) if j not in self.fixed]
+
+    def full_x(self, Z) -> np.ndarray:
+        """Points of every factor from rows ``Z`` of the free ones."""
+        Z = np.atleast_2d(Z)
+        X = np.empty((len(Z), len(self.lo)))
+        X[:, self.free] = Z
+        for j, v in self.fixed.items():
+            X[:, j] = v
+        return X
+
+    def into_sphere(self, z: np.ndarray) -> np.ndarray:
+        """Free coordinates pulled onto the free factors' share of the sphere where they lie outside it."""
+        r = np.sqrt(max(self.radius ** 2 - sum(v ** 2 for v in self.fixed.values()), 0.0))
+        n = np.linalg.norm(z, axis=-1, keepdims=True)
+        return np.where(n > r, z * r / np.maximum(n, 1e-12), z)
+
+
+def _region(factors, radius, ranges, fixed) -> _Region:
+    names = [f.name for f in factors]
+    lo = np.full(len(names), -radius if radius else -1.0)
+    hi = -lo
+    for k, (a, b) in (ranges or {}).items():
+        j = names.index(k)
+        lo[j], hi[j] = max(lo[j], factors[j].code(a)), min(hi[j], factors[j].code(b))
+    fixed_c = {names.index(k): float(factors[names.index(k)].code(v)) for k, v in (fixed or {}).items()}
+    return _Region(lo, hi, fixed_c, radius)
+
+
+class _Objective:
+    """The minimised objective over the free coded factors: -(D + tie-break), or the penalty where D is 0."""
+
+    def __init__(self, goals: list[Goal], stacked: _Stacked, region: _Region, single: bool):
+        self.goals, self.stacked, self.region = goals, stacked, region
+        self.active = [g for g in goals if g.goal != "none"]
+        self.one = single and len(self.active) == 1 and self.active[0].goal in ("minimize", "maximize")
+
+    def batch(self, Z) -> np.ndarray:
+        """The objective at each row of ``Z`` (free coded factors), in one vectorised call."""
+        preds = self.stacked.predict(self.region.full_x(Z))
+        if self.one:
+            v = preds[self.active[0].response]
+            return v if self.active[0].goal == "minimize" else -v
+        ds = {g.response: desirability(g, preds[g.response]) for g in self.goals}
+        D = overall(self.goals, ds)
+        out = -(D + TIE * beyond(self.goals, preds))
+        zero = D <= 0
+        if zero.any():  # no desirability yet: climb the smooth penalty instead
+            short = sum(shortfall(g, preds[g.response]) for g in self.active) + 1e-3
+            out = np.where(zero, short, out)
+        return out
+
+    def __call__(self, z) -> float:
+        return float(self.batch(np.asarray(z, float)[None, :])[0])
+
+    def gradient(self, z) -> np.ndarray:
+        """Forward differences (backward at an upper bound) with scipy's step, all points in one call."""
+        z = np.asarray(z, float)
+        h = _FD_STEP * np.maximum(1.0, np.abs(z))
+        h = np.where(z + h > self.region.hi[self.region.free], -h, h)
+        f = self.batch(np.vstack([z, z + np.diag(h)]))
+        return (f[1:] - f[0]) / h
+
+
+def _solver(objective: _Objective, region: _Region):
+    """``solve(z0) -> x``: SLSQP from one start, the result clipped into the region (all factors)."""
+    free = region.free
+    lo, hi, radius = region.lo[free], region.hi[free], region.radius
+    cons = []
+    if radius:
+        cons.append({"type": "ineq", "fun": lambda z: radius ** 2 - float(np.sum(region.full_x(z)[0] ** 2)),
+                     "jac": lambda z: -2.0 * np.asarray(z, float)})
+    bounds = list(zip(lo, hi))
+    options = {"maxiter": 200, "ftol": 1e-10}
+
+    def solve(z0):
+        if not free:
+            return region.full_x(z0)[0]
+        res = sopt.minimize(objective, z0, jac=objective.gradient, method="SLSQP", bounds=bounds,
+                            constraints=cons, options=options)
+        z = np.clip(res.x, lo, hi)
+        if radius and np.sum(region.full_x(z)[0] ** 2) > radius ** 2 * (1 + 1e-6):
+            z = region.into_sphere(z)
+        return region.full_x(z)[0]
+
+    return solve
+
+
+def _starts(coded_runs: np.ndarray, region: _Region, starts: int, seed: int) -> list:
+    """The design points (clipped into the region) and ``starts`` seeded random points, free factors only."""
+    free = region.free
+    if not free:
+        return [np.zeros(0)]
+    lo, hi = region.lo[free], region.hi[free]
+    rng = np.random.default_rng(seed)
+    design_pts = np.unique(np.round(coded_runs, 9), axis=0)[:, free]
+    rand = rng.uniform(lo, hi, size=(starts, len(free)))
+    if region.radius:
+        rand = region.into_sphere(rand)
+    return list(np.vstack([np.clip(design_pts, lo, hi), rand]))
+
+
+def _distinct(X: np.ndarray, score: np.ndarray) -> list[int]:
+    """Indices of the points by falling score, each farther than MERGE from every better one kept."""
+    kept: list[int] = []
+    for i in np.argsort(-score, kind="stable"):
+        if all(np.linalg.norm(X[i] - X[j]) > MERGE for j in kept):
+            kept.append(int(i))
+    return kept
+
+
+def _solution(rank: int, x: np.ndarray, fits: dict, factors, des: dict) -> Solution:
+    pred = {}
+    for r, m in fits.items():
+        p = m.predict(x[None, :], coded=True)
+        pred[r] = {"mean": float(p.mean[0]), "ci": [float(v) for v in p.ci[0]], "pi": [float(v) for v in p.pi[0]]}
+    return Solution(rank, {f.name: float(f.decode(v)) for f, v in zip(factors, x)},
+                    {f.name: float(v) for f, v in zip(factors, x)}, pred, des)
+
+
+def _checked_goals(fits: dict, goals: list[Goal], ranges, fixed) -> list[Goal]:
+    """The goals with their limits filled in, after checking them and the factor names against the fits."""
+    if not goals or all(g.goal == "none" for g in goals):
+        raise InputError("goals: no response has a goal to optimise")
+    for g in goals:
+        if g.response not in fits:
+            raise InputError(f"goals: no model for response '{g.response}' (models: {', '.join(fits)})")
+    names = next(iter(fits.values())).names
+    for label, d in (("ranges", ranges or {}), ("fixed", fixed or {})):
+        for k in d:
+            if k not in names:
+                raise InputError(f"{label}: unknown factor '{k}' (factors: {', '.join(names)})")
+    goals = [default_limits(g, fits[g.response].observed) for g in goals]
+    for g in goals:
+        g.validate()
+    return goals
 
 
 def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges: dict | None = None,
@@ -276,130 +300,43 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
     -------
     Optimum
     """
-    if not goals or all(g.goal == "none" for g in goals):
-        raise InputError("goals: no response has a goal to optimise")
-    for g in goals:
-        if g.response not in fits:
-            raise InputError(f"goals: no model for response '{g.response}' (models: {', '.join(fits)})")
+    goals = _checked_goals(fits, goals, ranges, fixed)
     first = next(iter(fits.values()))
     factors = list(first.factors)
-    names = [f.name for f in factors]
-    for label, d in (("ranges", ranges or {}), ("fixed", fixed or {})):
-        for k in d:
-            if k not in names:
-                raise InputError(f"{label}: unknown factor '{k}' (factors: {', '.join(names)})")
-    goals = [default_limits(g, fits[g.response].observed) for g in goals]
-    for g in goals:
-        g.validate()
-    lo = np.full(len(names), -radius if radius else -1.0)
-    hi = -lo
-    for k, (a, b) in (ranges or {}).items():
-        j = names.index(k)
-        lo[j], hi[j] = max(lo[j], factors[j].code(a)), min(hi[j], factors[j].code(b))
-    fixed_c = {names.index(k): float(factors[names.index(k)].code(v)) for k, v in (fixed or {}).items()}
-    free = [j for j in range(len(names)) if j not in fixed_c]
-
+    region = _region(factors, radius, ranges, fixed)
     stacked = _Stacked([fits[g.response].predictor for g in goals], [g.response for g in goals])
-
-    def full_x(Z):
-        Z = np.atleast_2d(Z)
-        X = np.empty((len(Z), len(names)))
-        X[:, free] = Z
-        for j, v in fixed_c.items():
-            X[:, j] = v
-        return X
-
-    predict_all = stacked.predict
-
-    active = [g for g in goals if g.goal != "none"]
-    one = single and len(active) == 1 and active[0].goal in ("minimize", "maximize")
-
-    def objective_batch(Z) -> np.ndarray:
-        """The minimised objective at each row of ``Z`` (free coded factors), in one vectorised call."""
-        preds = predict_all(full_x(Z))
-        if one:
-            v = preds[active[0].response]
-            return v if active[0].goal == "minimize" else -v
-        ds = {g.response: desirability(g, preds[g.response]) for g in goals}
-        D = overall(goals, ds)
-        out = -(D + TIE * beyond(goals, preds))
-        zero = D <= 0
-        if zero.any():  # no desirability yet: climb the smooth penalty instead
-            short = sum(_shortfall(g, preds[g.response]) for g in active) + 1e-3
-            out = np.where(zero, short, out)
-        return out
-
-    def objective(z):
-        return float(objective_batch(np.asarray(z, float)[None, :])[0])
-
-    def gradient(z):
-        # forward differences (backward at an upper bound) with scipy's step, all points in one call
-        z = np.asarray(z, float)
-        h = _FD_STEP * np.maximum(1.0, np.abs(z))
-        h = np.where(z + h > hi[free], -h, h)
-        f = objective_batch(np.vstack([z, z + np.diag(h)]))
-        return (f[1:] - f[0]) / h
-
-    cons = []
-    if radius:
-        cons.append({"type": "ineq", "fun": lambda z: radius ** 2 - float(np.sum(full_x(z)[0] ** 2)),
-                     "jac": lambda z: -2.0 * np.asarray(z, float)})
-    bounds = list(zip(lo[free], hi[free]))
-    rng = np.random.default_rng(seed)
-    design_pts = np.unique(np.round(first.coded_runs, 9), axis=0)[:, free] if free else np.zeros((1, 0))
-    rand = rng.uniform(lo[free], hi[free], size=(starts, len(free)))
-    # the free factors' share of the sphere once the fixed ones take theirs
-    free_radius = np.sqrt(max(radius ** 2 - sum(v ** 2 for v in fixed_c.values()), 0.0)) if radius else None
-
-    def into_sphere(z):
-        n = np.linalg.norm(z, axis=-1, keepdims=True)
-        return np.where(n > free_radius, z * free_radius / np.maximum(n, 1e-12), z)
-
-    if radius:
-        rand = into_sphere(rand)
-    options = {"maxiter": 200, "ftol": 1e-10}
-
-    def solve(z0):
-        if not free:
-            return full_x(z0)[0]
-        res = sopt.minimize(objective, z0, jac=gradient, method="SLSQP", bounds=bounds, constraints=cons,
-                            options=options)
-        z = np.clip(res.x, lo[free], hi[free])
-        if radius and np.sum(full_x(z)[0] ** 2) > radius ** 2 * (1 + 1e-6):
-            z = into_sphere(z)
-        return full_x(z)[0]
-
-    starts_z = np.vstack([np.clip(design_pts, lo[free], hi[free]), rand]) if free else [np.zeros(0)]
-    found = _map_starts(solve, list(starts_z))
-    X = np.array(found)
-    preds = predict_all(X)
+    objective = _Objective(goals, stacked, region, single)
+    X = np.array(_map_starts(_solver(objective, region), _starts(first.coded_runs, region, starts, seed)))
+    preds = stacked.predict(X)
     ds = {g.response: desirability(g, preds[g.response]) for g in goals}
     D = overall(goals, ds)
-    score = -objective_batch(X[:, free]) if one else D + TIE * beyond(goals, preds) * (D > 0)
-    if not one and np.all(D <= 0):
-        _explain_unsatisfiable(goals, fits, X, preds, ds)
-    order = np.argsort(-score, kind="stable")
-    kept: list[int] = []
-    for i in order:
-        if all(np.linalg.norm(X[i] - X[j]) > MERGE for j in kept):
-            kept.append(int(i))
-    solutions = []
-    for rank, i in enumerate(kept, start=1):
-        x = X[i]
-        pred = {}
-        for r, m in fits.items():
-            p = m.predict(x[None, :], coded=True)
-            pred[r] = {"mean": float(p["mean"][0]), "ci": [float(v) for v in p["ci"][0]],
-                       "pi": [float(v) for v in p["pi"][0]]}
-        des = {g.response: float(ds[g.response][i]) for g in goals}
-        des["overall"] = float(D[i])
-        solutions.append(Solution(rank, {f.name: float(f.decode(v)) for f, v in zip(factors, x)},
-                                  {n: float(v) for n, v in zip(names, x)}, pred, des))
-    region = {"shape": "sphere" if radius else "cube", "radius": radius, "ranges": ranges or {}, "fixed": fixed or {}}
-    return Optimum({g.response: g for g in goals}, solutions, region)
+    score = -objective.batch(X[:, region.free]) if objective.one else D + TIE * beyond(goals, preds) * (D > 0)
+    if not objective.one and np.all(D <= 0):
+        _explain_unsatisfiable(goals, X, preds, ds)
+    solutions = [_solution(rank, X[i], fits, factors, {**{g.response: float(ds[g.response][i]) for g in goals},
+                                                       "overall": float(D[i])})
+                 for rank, i in enumerate(_distinct(X, score), start=1)]
+    region_info = {"shape": "sphere" if radius else "cube", "radius": radius, "ranges": ranges or {},
+                   "fixed": fixed or {}}
+    return Optimum({g.response: g for g in goals}, solutions, region_info)
 
 
-def _explain_unsatisfiable(goals, fits, X, preds, ds):
+def optimize_campaign(campaign, fits, overrides=None, importance=None, starts=None, seed=None) -> Optimum:
+    """Optimise a campaign's fitted models with its goals (:func:`rsm_tune.goals.campaign_goals`) and region."""
+    spec = campaign.spec.optimize
+    region = spec.region if spec else "auto"
+    radius = region_radius(campaign.spec.design.model_dump(), len(campaign.factors))
+    if region == "cube":
+        radius = None
+    elif region == "sphere" and radius is None:
+        raise InputError(f"{campaign.path}: optimize.region: 'sphere' needs a rotatable or spherical CCD")
+    return optimize(fits, campaign_goals(campaign, overrides, importance), radius=radius,
+                    ranges=dict(spec.ranges) if spec else None, fixed=dict(spec.fixed) if spec else None,
+                    starts=starts if starts is not None else (spec.starts if spec else 20),
+                    seed=seed if seed is not None else (spec.seed if spec else 0))
+
+
+def _explain_unsatisfiable(goals, X, preds, ds):
     for g in goals:
         if g.goal != "none" and np.all(ds[g.response] <= 0):
             y = preds[g.response]

@@ -1,5 +1,10 @@
 """What an output folder holds and what each output was made from: ``DIR/manifest.json``.
 
+This module owns output folders: which files in them are rsm-tune's
+(:data:`OWN_FILES`, :func:`check_output_folder`), how outputs are written
+(:func:`json_text`, :func:`read_json`, :class:`Outputs`) and how paths and
+warnings are shown to people (:func:`shown_path`, :func:`timing_warning`).
+
 Every command that writes outputs (``run``, ``compare``, ``optimize``,
 ``report``) works in named steps (``analysis``, ``optimum``, ``confirmation``,
 ``tuned``, ``report``, ...).  A step's *inputs* are a short hash of everything
@@ -23,6 +28,11 @@ from .paths import digest
 from .store import write_if_changed
 
 MANIFEST = "manifest.json"
+
+#: files an output folder holds that rsm-tune itself writes (anything else there is the user's)
+OWN_FILES = {"runs.sqlite", "runs.sqlite-wal", "runs.sqlite-shm", "runs.csv", "campaign.yaml", "analysis.json",
+             "optimum.json", "confirmation.json", "tuned.yaml", "report.html", "report.md", "comparison.json",
+             "manifest.json", ".lock"}
 
 
 def file_sha(path: Path) -> str | None:
@@ -123,3 +133,57 @@ def read_json(path: Path):
 def json_text(data) -> str:
     """The JSON text of an output file (indented, finite floats)."""
     return json.dumps(data, indent=1, default=float) + "\n"
+
+
+def shown_path(path: Path) -> str:
+    """A path as a person reads it: relative to the working folder when it lies below it."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
+def timing_warning(names, executor, what: str = "response") -> str | None:
+    """A warning when some of ``names`` look like timings and several workers (``executor``, an
+    ExecutorSettings) share the cores."""
+    timed = [n for n in names if "time" in n.lower()]
+    if timed and executor.parallel:
+        return (f"warning: {what}(s) {', '.join(timed)} look like timings; {executor.workers} parallel workers share "
+                "cores and inflate timing noise")
+    return None
+
+
+def check_output_folder(spec_path: Path, out: Path) -> None:
+    """Refuse an output folder that would overwrite the spec file itself or files that are not rsm-tune's.
+
+    A folder with a run store is rsm-tune's (whether it is this campaign's is
+    the store's to say); a new or empty folder is fine; otherwise each file in
+    it must be one that rsm-tune writes.
+    """
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{spec_path}: output: {out} is a file, not a folder")
+    for parent in out.parents:
+        if parent.exists() and not parent.is_dir():
+            raise InputError(f"{spec_path}: output: {out} lies under a file ({parent})")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".rsm-tune-write-test"
+        probe.touch()
+        probe.unlink()
+    except OSError as exc:
+        raise InputError(f"{spec_path}: output: cannot write in {out} ({exc.strerror or exc})") from None
+    for name in ("campaign.yaml", "runs.csv", "report.md", "report.html", "tuned.yaml"):
+        try:
+            if (out / name).resolve() == Path(spec_path).resolve():
+                raise InputError(f"{spec_path}: output: the output folder would overwrite this file "
+                                 f"({name}); choose another output folder")
+        except OSError:
+            pass
+    if not out.is_dir() or (out / "runs.sqlite").exists():
+        return
+    foreign = sorted(p.name for p in out.iterdir() if p.name not in OWN_FILES and p.name != "figures"
+                     and not p.name.startswith(("old-", ".")))
+    if foreign:
+        raise InputError(f"{out}: output: the folder holds files that rsm-tune did not write ({foreign[0]}"
+                         f"{', ...' if len(foreign) > 1 else ''}); choose an empty or new output folder")

@@ -26,7 +26,8 @@ from typing import Callable
 
 from tqdm import tqdm
 
-from .executors import make_executor
+from .contracts import OUTCOMES, RunStatus
+from .executors import ExecutorSettings, make_executor
 from .targets import import_target
 
 _TARGETS: dict = {}
@@ -63,7 +64,7 @@ def execute_one(target: str, search_dir: str | None, params: dict, responses: li
     started = time.time()
     t0 = time.perf_counter()
     use_alarm = bool(timeout_s) and threading.current_thread() is threading.main_thread()
-    status, error, values = "ok", None, {}
+    status, error, values = RunStatus.OK.value, None, {}
     try:
         fn = _TARGETS.get(target)
         if fn is None:
@@ -87,13 +88,13 @@ def execute_one(target: str, search_dir: str | None, params: dict, responses: li
         if bad:
             raise ValueError(f"non-finite value for response(s): {', '.join(bad)}")
     except _Timeout:
-        status, error, values = "timeout", f"timed out after {timeout_s:g} s", {}
+        status, error, values = RunStatus.TIMEOUT.value, f"timed out after {timeout_s:g} s", {}
     except (Exception, SystemExit) as exc:  # noqa: BLE001 - a failing target is an outcome, not a crash
         msg = str(exc).splitlines()[0] if str(exc) else ""
-        status, error, values = "failed", f"{type(exc).__name__}: {msg}"[:500], {}
+        status, error, values = RunStatus.FAILED.value, f"{type(exc).__name__}: {msg}"[:500], {}
     duration = time.perf_counter() - t0
-    if status == "ok" and timeout_s and duration > timeout_s:
-        status, error = "timeout", f"took {duration:.3g} s, over timeout_s = {timeout_s:g}"
+    if status == RunStatus.OK and timeout_s and duration > timeout_s:
+        status, error = RunStatus.TIMEOUT.value, f"took {duration:.3g} s, over timeout_s = {timeout_s:g}"
     return RunOutcome(status, error, values, started, time.time(), duration, worker).to_dict()
 
 
@@ -134,7 +135,7 @@ def _first_or_overdue(executor, inflight: dict, started_at: dict, timeout_s: flo
         if overdue:
             f = overdue[0]
             executor.abandon(f)
-            done = _Done(RunOutcome("timeout", f"timed out after {timeout_s:g} s (abandoned)",
+            done = _Done(RunOutcome(RunStatus.TIMEOUT.value, f"timed out after {timeout_s:g} s (abandoned)",
                                     started=time.time() - timeout_s, finished=time.time()).to_dict())
             inflight[done] = inflight.pop(f)
             started_at.pop(f, None)
@@ -151,117 +152,154 @@ class _Done:
         return self._value
 
 
+class _Batch:
+    """The runs of one :func:`execute_runs` call: a queue, the runs in flight, and the outcomes recorded."""
+
+    def __init__(self, store, runs: list[dict], executor, call: tuple, retries: int, on_record, bar):
+        self.store, self.executor, self.call, self.retries, self.on_record, self.bar = (
+            store, executor, call, retries, on_record, bar)
+        self.queue = deque(runs)
+        self.tries = {r["run_id"]: 0 for r in runs}
+        self.breaks = {r["run_id"]: 0 for r in runs}
+        self.inflight: dict = {}
+        self.started_at: dict = {}
+        self.suspects: set = set()
+        # a Dask worker runs one task at a time here: more in flight would queue behind it, so that a run that
+        # kills (or is restarted off) its worker would take the runs queued there with it
+        self.window = max(1, executor.workers * getattr(executor, "per_worker", 2))
+        self.counts = {s: 0 for s in OUTCOMES}
+
+    def submit_ready(self) -> None:
+        """Fill the window (one run at a time while a broken pool's suspects are retried)."""
+        limit = 1 if self.suspects else self.window
+        while self.queue and len(self.inflight) < limit:
+            run = self.queue.popleft()
+            self.tries[run["run_id"]] += 1
+            try:
+                fut = self.executor.submit(execute_one, self.call[0], self.call[1], run["params"], self.call[2],
+                                           self.call[3])
+            except BrokenProcessPool:
+                # a worker died before the break surfaced in a result: this run never started
+                self.tries[run["run_id"]] -= 1
+                self.queue.appendleft(run)
+                if not self.inflight:
+                    self.executor.restart()
+                    continue
+                break
+            self.store.mark_started(run["run_id"])
+            self.inflight[fut] = run
+            self.started_at[fut] = time.monotonic()
+
+    def next_finished(self):
+        """The next finished future and its run (an overdue run on an executor without timeouts, abandoned)."""
+        timeout_s = self.call[3]
+        if timeout_s and not getattr(self.executor, "enforces_timeout", True):
+            fut = _first_or_overdue(self.executor, self.inflight, self.started_at, timeout_s)
+        else:
+            fut = next(iter(self.executor.as_completed(list(self.inflight))))
+        self.started_at.pop(fut, None)
+        return fut, self.inflight.pop(fut)
+
+    def worker_died(self, run: dict, exc: BaseException) -> None:
+        """A broken pool: the run alone in flight killed its worker; with others, run them one at a time."""
+        affected = [run] + list(self.inflight.values())
+        self.inflight.clear()
+        self.executor.restart()
+        if len(affected) > 1:  # cannot tell which one: run the suspects one at a time
+            for r in reversed(affected):
+                self.tries[r["run_id"]] -= 1
+                self.suspects.add(r["run_id"])
+                self.queue.appendleft(r)
+            return
+        rid = run["run_id"]
+        self.breaks[rid] += 1
+        if self.breaks[rid] <= self.retries:
+            self.queue.appendleft(run)
+            return
+        now = time.time()
+        self.suspects.discard(rid)
+        self.store.record(rid, RunOutcome(RunStatus.FAILED.value, f"worker died ({exc})"[:500],
+                                          started=now, finished=now).to_dict())
+        self.counts[RunStatus.FAILED.value] += 1
+        self.bar.update(1)
+
+    def finish(self, run: dict, outcome: dict) -> None:
+        """Record a run's outcome, or queue it again while it has retries left."""
+        rid = run["run_id"]
+        self.suspects.discard(rid)
+        if outcome["status"] != RunStatus.OK and self.tries[rid] <= self.retries:
+            self.queue.append(run)
+            return
+        self.store.record(rid, outcome)
+        self.counts[outcome["status"]] = self.counts.get(outcome["status"], 0) + 1
+        self.bar.update(1)
+        self.bar.set_postfix(ok=self.counts["ok"], failed=self.counts["failed"] + self.counts["timeout"],
+                             refresh=False)
+        if self.on_record:
+            self.on_record()
+
+    def step(self) -> None:
+        """Submit what fits, then take one finished run."""
+        self.submit_ready()
+        fut, run = self.next_finished()
+        try:
+            outcome = fut.result()
+        except BrokenProcessPool as exc:
+            self.worker_died(run, exc)
+            return
+        except Exception as exc:  # noqa: BLE001 - e.g. dask's KilledWorker
+            now = time.time()
+            outcome = RunOutcome(RunStatus.FAILED.value, f"{type(exc).__name__}: {exc}"[:500], started=now,
+                                 finished=now).to_dict()
+            self.tries[run["run_id"]] = self.retries + 1
+        self.finish(run, outcome)
+
+    def interrupted(self) -> None:
+        """Stop the workers, and leave the runs in flight pending for a resume."""
+        self.executor.terminate()
+        for run in self.inflight.values():
+            self.store.mark_pending(run["run_id"])
+
+
 def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, responses: list[str],
                  executor, timeout_s: float | None = None, retries: int = 0,
                  on_record: Callable[[], None] | None = None, quiet: bool = False,
                  desc: str = "runs") -> dict[str, int]:
     """Run ``runs`` (dicts with run_id and params) and record each outcome in ``store``.
 
-    Returns the counts of final statuses of the runs executed here.
+    Interrupted (Ctrl-C, SIGTERM), the workers are stopped and the runs in
+    flight put back to ``pending``, and the interruption goes on up.
+
+    Returns
+    -------
+    dict
+        The counts of final statuses of the runs executed here.
     """
-    queue = deque(runs)
-    tries = {r["run_id"]: 0 for r in runs}
-    breaks = {r["run_id"]: 0 for r in runs}
-    inflight: dict = {}
-    started_at: dict = {}
-    suspects: set = set()
-    # a Dask worker runs one task at a time here: more in flight would queue behind it, so that a run that
-    # kills (or is restarted off) its worker would take the runs queued there with it
-    window = max(1, executor.workers * getattr(executor, "per_worker", 2))
-    counts = {"ok": 0, "failed": 0, "timeout": 0}
     bar = tqdm(total=len(runs), desc=desc, file=sys.stderr, unit="run", dynamic_ncols=True,
                disable=quiet or not sys.stderr.isatty())
-
-    def finish(run, outcome):
-        rid = run["run_id"]
-        suspects.discard(rid)
-        if outcome["status"] != "ok" and tries[rid] <= retries:
-            queue.append(run)
-            return
-        store.record(rid, outcome)
-        counts[outcome["status"]] = counts.get(outcome["status"], 0) + 1
-        bar.update(1)
-        bar.set_postfix(ok=counts["ok"], failed=counts["failed"] + counts["timeout"], refresh=False)
-        if on_record:
-            on_record()
-
+    batch = _Batch(store, runs, executor, (target, search_dir, responses, timeout_s), retries, on_record, bar)
     try:
-        while queue or inflight:
-            limit = 1 if suspects else window
-            while queue and len(inflight) < limit:
-                run = queue.popleft()
-                tries[run["run_id"]] += 1
-                try:
-                    fut = executor.submit(execute_one, target, search_dir, run["params"], responses, timeout_s)
-                except BrokenProcessPool:
-                    # a worker died before the break surfaced in a result: this run never started
-                    tries[run["run_id"]] -= 1
-                    queue.appendleft(run)
-                    if not inflight:
-                        executor.restart()
-                        continue
-                    break
-                store.mark_started(run["run_id"])
-                inflight[fut] = run
-                started_at[fut] = time.monotonic()
-            if timeout_s and not getattr(executor, "enforces_timeout", True):
-                fut = _first_or_overdue(executor, inflight, started_at, timeout_s)
-            else:
-                fut = next(iter(executor.as_completed(list(inflight))))
-            run = inflight.pop(fut)
-            started_at.pop(fut, None)
-            try:
-                outcome = fut.result()
-            except BrokenProcessPool as exc:
-                affected = [run] + list(inflight.values())
-                inflight.clear()
-                executor.restart()
-                if len(affected) == 1:  # run alone, so this run killed its worker
-                    rid = run["run_id"]
-                    breaks[rid] += 1
-                    if breaks[rid] > retries:
-                        now = time.time()
-                        suspects.discard(rid)
-                        store.record(rid, RunOutcome("failed", f"worker died ({exc})"[:500],
-                                                     started=now, finished=now).to_dict())
-                        counts["failed"] += 1
-                        bar.update(1)
-                    else:
-                        queue.appendleft(run)
-                else:  # cannot tell which one: run the suspects one at a time
-                    for r in reversed(affected):
-                        tries[r["run_id"]] -= 1
-                        suspects.add(r["run_id"])
-                        queue.appendleft(r)
-                continue
-            except Exception as exc:  # noqa: BLE001 - e.g. dask's KilledWorker
-                now = time.time()
-                outcome = RunOutcome("failed", f"{type(exc).__name__}: {exc}"[:500], started=now,
-                                     finished=now).to_dict()
-                tries[run["run_id"]] = retries + 1
-            finish(run, outcome)
+        while batch.queue or batch.inflight:
+            batch.step()
     except BaseException:
-        # interrupted (Ctrl-C, SIGTERM): stop the workers, and leave unfinished runs pending for a resume
-        executor.terminate()
-        for run in inflight.values():
-            store.mark_pending(run["run_id"])
+        batch.interrupted()
         raise
     finally:
         bar.close()
-    return counts
+    return batch.counts
 
 
 def run_pending(store, runs: list[dict], target: str, search_dir: str | None, responses: list[str],
-                executor: tuple[str, int, str | None], timeout_s: float | None = None, retries: int = 0,
+                executor: ExecutorSettings, timeout_s: float | None = None, retries: int = 0,
                 on_record: Callable[[], None] | None = None, quiet: bool = False,
                 desc: str = "runs") -> dict[str, int]:
-    """:func:`execute_runs` through an executor built from ``(kind, workers, address)`` for the call.
+    """:func:`execute_runs` through an executor built from ``executor`` (its settings) for the call.
 
     No executor is started (no pool, no Dask cluster) when there is nothing to run.
     """
     if not runs:
-        return {"ok": 0, "failed": 0, "timeout": 0}
-    ex = make_executor(*executor, retries=retries)
+        return {s: 0 for s in OUTCOMES}
+    ex = make_executor(executor.kind, executor.workers, executor.address, retries=retries)
     try:
         return execute_runs(store, runs, target, search_dir, responses, ex, timeout_s, retries,
                             on_record=on_record, quiet=quiet, desc=desc)

@@ -1,19 +1,57 @@
-"""Reading spec files (campaigns, comparisons): bounded YAML, and pydantic errors as one line.
+"""Reading spec files (campaigns, comparisons): bounded YAML, pydantic errors as one line, shared sections.
 
 :func:`read_yaml` reads UTF-8 text, refuses a document that expands to more
 than :data:`MAX_YAML_NODES` nodes (aliases counted each time they are used) or
 that is nested too deeply; :func:`validate` turns the first pydantic error into
-one :class:`InputError` naming the file and the field.
+one :class:`InputError` naming the file and the field.  The sections that
+campaign and comparison files share (``executor``, random scenarios, ``output``)
+are defined here once.
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, Optional
 
 import yaml
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from .errors import InputError
+
+#: the most runs a spec may make (design x replicates x scenarios, or arms x scenarios x replicates),
+#: checked before anything is built
+DEFAULT_MAX_RUNS = 100_000
+
+
+class Strict(BaseModel):
+    """A spec section that refuses unknown keys."""
+
+    model_config = ConfigDict(extra="forbid")
+
+
+class ExecutorSpec(Strict):
+    """The ``executor`` section: ``kind``, ``workers`` and a Dask ``address``."""
+
+    kind: Literal["serial", "process", "dask"] = "serial"
+    workers: int = Field(default=2, ge=1, le=1024)
+    address: Optional[str] = None
+
+
+class RandomScenarios(Strict):
+    """``{random: {count, seed}}``: scenarios drawn by a sampler."""
+
+    count: int = Field(ge=1, le=10_000)
+    seed: int = 0
+
+
+def output_dir(folder: Path, output: str, override: str | None = None, source: Path | str = "") -> Path:
+    """The output folder: ``override`` (relative to the working folder) or ``output`` (relative to ``folder``)."""
+    if "\0" in str(override or output):
+        where = "--out" if override else f"{source}: output"
+        raise InputError(f"{where}: the folder name holds a NUL byte: {str(override or output)!r}")
+    out = Path(override) if override else Path(output)
+    out = out if out.is_absolute() else (Path.cwd() / out if override else folder / out)
+    return Path(os.path.normpath(out))
 
 
 #: union tags that pydantic puts into an error's location: not field names

@@ -24,12 +24,14 @@ import json
 import math
 import os
 import sqlite3
+import sys
 import time
 from pathlib import Path
 from typing import Iterable
 
 import pandas as pd
 
+from .contracts import OUTCOMES, RunStatus
 from .errors import InputError
 from .paths import relative
 
@@ -49,13 +51,20 @@ CREATE TABLE IF NOT EXISTS runs (
 );
 CREATE INDEX IF NOT EXISTS runs_status ON runs(kind, status);
 """
-FINAL = ("ok", "failed", "timeout")
-SUPERSEDED = "superseded"
+FINAL = OUTCOMES
+SUPERSEDED = RunStatus.SUPERSEDED.value
+OK, FAILED, TIMEOUT = RunStatus.OK.value, RunStatus.FAILED.value, RunStatus.TIMEOUT.value
 _RESUME = "the store is kept as it is; move it aside (or run with --fresh) to start afresh"
 
 
 class Store:
-    """A campaign's run store.  Open with :func:`open_store`."""
+    """A campaign's run store.
+
+    ``Store(folder)`` opens an existing folder's store to read (:func:`open_store`
+    creates the folder first; :func:`claim` also locks it and ties it to a
+    campaign).  A store is a context manager: ``with Store(folder) as store:``
+    closes it (and releases its lock) on the way out.
+    """
 
     def __init__(self, folder: Path):
         self.folder = Path(folder)
@@ -133,6 +142,12 @@ class Store:
         self.unlock()
         self.con.close()
 
+    def __enter__(self) -> "Store":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
     # -- runs -------------------------------------------------------------
     def add_runs(self, runs: pd.DataFrame, factor_names: list[str], kind: str = "design",
                  base: Path | None = None) -> None:
@@ -170,7 +185,7 @@ class Store:
             "SELECT run_id, key, status, error FROM runs WHERE kind = ?", (kind,))}
         wanted = set(runs["key"])
         gone = [rid for k, (rid, st, _) in stored.items() if k not in wanted and st != SUPERSEDED]
-        back = [(("ok" if err is None else "failed"), rid) for k, (rid, st, err) in stored.items()
+        back = [((OK if err is None else FAILED), rid) for k, (rid, st, err) in stored.items()
                 if k in wanted and st == SUPERSEDED]
         runs = runs.copy()
         nxt = self.next_run_id()
@@ -200,7 +215,7 @@ class Store:
     def pending(self, kind: str = "design", failed: bool = True) -> list[dict]:
         """Runs of ``kind`` that still need running, in run order: unfinished ones, and failed or timed-out
         ones unless ``failed`` is False (a comparison keeps a planner's failure as its outcome)."""
-        done = ("ok", SUPERSEDED) if failed else ("ok", SUPERSEDED, "failed", "timeout")
+        done = (OK, SUPERSEDED) if failed else (OK, SUPERSEDED, FAILED, TIMEOUT)
         cur = self.con.execute("SELECT run_id, params, attempts FROM runs WHERE kind = ? AND status NOT IN "
                                f"({', '.join('?' * len(done))}) ORDER BY run_order, run_id", (kind, *done))
         return [{"run_id": r[0], "params": self._json(r[1], "params"), "attempts": r[2]} for r in cur]
@@ -272,7 +287,7 @@ def stored_ok(folder: str | Path, run_ids, kind: str = "design") -> int:
     try:
         con = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=30)
         try:
-            ok = {r[0] for r in con.execute("SELECT run_id FROM runs WHERE kind = ? AND status = 'ok'", (kind,))}
+            ok = {r[0] for r in con.execute("SELECT run_id FROM runs WHERE kind = ? AND status = ?", (kind, OK))}
         finally:
             con.close()
     except sqlite3.Error:
@@ -359,7 +374,6 @@ def claim(folder: str | Path, content_hash: str, meta: dict, fresh_start: bool =
         if fresh_start:
             aside = fresh(folder)
             if aside:
-                import sys
                 print(f"moved the old store aside to {aside}", file=sys.stderr)
         store = Store(folder)
     except BaseException:

@@ -1,19 +1,26 @@
-"""Text tables for people: ModelFit summaries in Design-Expert's layout."""
+"""Text for people: number formats, plain-text tables, and ModelFit summaries in Design-Expert's layout.
+
+The number formats (:func:`number`, :func:`pvalue`) are the ones the reports use too.
+"""
 from __future__ import annotations
 
 import math
 
 
-def _num(v, fmt="{:.6g}") -> str:
+def number(v, spec: str = ".6g") -> str:
+    """``v`` formatted with ``spec``; empty for None, NaN and infinities."""
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return ""
-    return fmt.format(v)
+    return format(v, spec)
 
 
-def _p(v) -> str:
-    if v is None or (isinstance(v, float) and math.isnan(v)):
+def pvalue(v) -> str:
+    """A p-value as Design-Expert prints it: four decimals, ``< 0.0001`` below that; empty when undefined."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return ""
     return "< 0.0001" if v < 1e-4 else f"{v:.4f}"
+
+
 
 
 def table(headers, rows) -> str:
@@ -37,24 +44,24 @@ def model_summary(m) -> str:
         sig = "" if r["p"] is None or (isinstance(r["p"], float) and math.isnan(r["p"])) else \
             ("significant" if r["p"] < alpha else "not significant") if r["source"] in ("Model", "Lack of Fit") else \
             ("*" if r["p"] < alpha else "")
-        rows.append([r["source"], _num(r["ss"]), int(r["df"]), _num(r["ms"]), _num(r["f"], "{:.4g}"), _p(r["p"]), sig])
+        rows.append([r["source"], number(r["ss"]), int(r["df"]), number(r["ms"]), number(r["f"], ".4g"), pvalue(r["p"]), sig])
     out.append(table(["Source", "Sum of Squares", "df", "Mean Square", "F-value", "p-value", ""], rows))
     if m.lack_of_fit_note:
         out.append(f"note: {m.lack_of_fit_note}")
-    f = m.fit
+    f = m.stats
     out.append("")
     out.append(table(["Fit statistic", "value"], [
-        ["Std. Dev.", _num(f["std_dev"])], ["Mean", _num(f["mean"])], ["C.V. %", _num(f["cv_percent"], "{:.4g}")],
-        ["R-squared", _num(f["r2"], "{:.4f}")], ["Adjusted R-squared", _num(f["adj_r2"], "{:.4f}")],
-        ["Predicted R-squared", _num(f["pred_r2"], "{:.4f}")], ["PRESS", _num(f["press"])],
-        ["Adeq Precision", _num(f["adeq_precision"], "{:.4f}")]]))
+        ["Std. Dev.", number(f.std_dev)], ["Mean", number(f.mean)], ["C.V. %", number(f.cv_percent, ".4g")],
+        ["R-squared", number(f.r2, ".4f")], ["Adjusted R-squared", number(f.adj_r2, ".4f")],
+        ["Predicted R-squared", number(f.pred_r2, ".4f")], ["PRESS", number(f.press)],
+        ["Adeq Precision", number(f.adeq_precision, ".4f")]]))
     for flag in m.flags:
         out.append(f"flag: {flag}")
     out.append("")
     out.append("Coefficients in coded units")
     out.append(table(["Term", "Estimate", "Std. Error", "t", "p-value", "95% CI low", "95% CI high", "VIF"],
-                     [[r["term"], _num(r["coef"]), _num(r["std_err"]), _num(r["t"], "{:.4g}"), _p(r["p"]),
-                       _num(r["ci_low"]), _num(r["ci_high"]), _num(r["vif"], "{:.4g}")]
+                     [[r["term"], number(r["coef"]), number(r["std_err"]), number(r["t"], ".4g"), pvalue(r["p"]),
+                       number(r["ci_low"]), number(r["ci_high"]), number(r["vif"], ".4g")]
                       for r in m.coefficients.to_dict("records")]))
     if m.reduction_steps:
         out.append("")
@@ -68,13 +75,14 @@ def model_summary(m) -> str:
     sp = m.stationary_point
     if sp:
         out.append("")
-        if sp["coded"] is None:
-            out.append(f"Canonical analysis: a {sp['nature']} (eigenvalues {', '.join(f'{e:.4g}' for e in sp['eigenvalues'])})")
+        eigenvalues = ", ".join(f"{e:.4g}" for e in sp.eigenvalues)
+        if sp.coded is None:
+            out.append(f"Canonical analysis: a {sp.nature} (eigenvalues {eigenvalues})")
         else:
-            pts = ", ".join(f"{k} = {v:.5g}" for k, v in sp["actual"].items())
-            out.append(f"Stationary point ({sp['nature']}, {'inside' if sp['inside_region'] else 'outside'} the "
-                       f"design region): {pts}; predicted {m.response} = {sp['predicted']:.6g}")
-            out.append(f"  eigenvalues: {', '.join(f'{e:.4g}' for e in sp['eigenvalues'])}")
+            pts = ", ".join(f"{k} = {v:.5g}" for k, v in sp.actual.items())
+            out.append(f"Stationary point ({sp.nature}, {'inside' if sp.inside_region else 'outside'} the "
+                       f"design region): {pts}; predicted {m.response} = {sp.predicted:.6g}")
+            out.append(f"  eigenvalues: {eigenvalues}")
     if m.box_cox:
         bc = m.box_cox
         out.append(f"Box-Cox: best lambda {bc['lambda']:.3f}, 95% CI [{bc['ci'][0]:.3f}, {bc['ci'][1]:.3f}], "

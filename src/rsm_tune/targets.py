@@ -1,7 +1,10 @@
-"""Importing a campaign's target, ``"module:function"``: the one thing the runner needs of a campaign."""
+"""Targets (see :class:`rsm_tune.contracts.Target`): importing ``"module:function"``, the parameters of
+one run, and the checks a target declares.
+"""
 from __future__ import annotations
 
 import importlib
+import json
 import sys
 from pathlib import Path
 
@@ -25,6 +28,15 @@ def import_target(ref: str, search_dir: Path | str | None = None, label: str = "
     return fn
 
 
+def target_params(fixed: dict, scenario: dict | None = None, point: dict | None = None) -> dict:
+    """The parameters of one run: the ``fixed`` values, then the scenario's keys (not its ``name``), then
+    the design point's factor values, each overriding the one before."""
+    params = dict(fixed)
+    params.update({k: v for k, v in (scenario or {}).items() if k != "name"})
+    params.update(point or {})
+    return params
+
+
 def check_runs(fn, responses, runs, source: str) -> None:
     """Check runs against what a target declares, before any of them runs.
 
@@ -39,8 +51,6 @@ def check_runs(fn, responses, runs, source: str) -> None:
     InputError
         Naming ``source`` and the run's label.
     """
-    import json
-
     names = getattr(fn, "response_names", None)
     if names is not None:
         unknown = [r for r in responses if r not in names]

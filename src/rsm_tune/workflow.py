@@ -15,18 +15,19 @@ from pathlib import Path
 
 import yaml
 
-from .campaign import Campaign, build_runs, load_campaign, parse_campaign
+from .analysis import Analysis, analyze_campaign
+from .campaign import Campaign, build_runs, load_campaign, load_stored_campaign
+from .confirm import Confirmation, confirm
+from .contracts import RunStatus
 from .errors import InputError
-from .outputs import Outputs, file_sha, inputs_hash, json_text, read_json
+from .executors import ExecutorSettings, executor_settings
+from .optimize import Optimum, optimize_campaign
+from .outputs import (Outputs, check_output_folder, file_sha, inputs_hash, json_text, read_json, shown_path,
+                      timing_warning)
 from .runner import run_pending
 from .store import Store, claim, stored_ok, write_csv, write_if_changed
 from .targets import check_runs
-
-#: files an output folder holds that rsm-tune itself writes (anything else there is the user's)
-OWN_FILES = {"runs.sqlite", "runs.sqlite-wal", "runs.sqlite-shm", "runs.csv", "campaign.yaml", "analysis.json",
-             "optimum.json", "confirmation.json", "tuned.yaml", "report.html", "report.md", "comparison.json",
-             "manifest.json", ".lock"}
-
+from .tuned import confirms, target_parameter_names, tuned_text
 
 @dataclass
 class RunSummary:
@@ -40,21 +41,13 @@ class RunSummary:
 
     def summary(self) -> str:
         c = ", ".join(f"{k} {v}" for k, v in sorted(self.counts.items()))
-        lines = [f"{_shown(self.out)}: {self.executed} run(s) executed now, {self.reused} reused; store: {c}"]
+        lines = [f"{shown_path(self.out)}: {self.executed} run(s) executed now, {self.reused} reused; store: {c}"]
         lines += [f"  {s}" for s in self.steps]
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
-        return {"out": _shown(self.out), "executed": self.executed, "reused": self.reused, "counts": self.counts,
+        return {"out": shown_path(self.out), "executed": self.executed, "reused": self.reused, "counts": self.counts,
                 "steps": list(self.steps)}
-
-
-def _shown(path: Path) -> str:
-    """A path as a person reads it: relative to the working folder when it lies below it."""
-    try:
-        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
-    except ValueError:
-        return str(path)
 
 
 class _CsvWriter:
@@ -72,68 +65,6 @@ class _CsvWriter:
         self.last = time.monotonic()
 
 
-def executor_settings(e, kind=None, workers=None, address=None) -> tuple[str, int, str | None]:
-    """``(kind, workers, address)`` from an ``executor`` section (campaign or comparison) and the command
-    line's overrides."""
-    kind = kind or e.kind
-    return kind, capped_workers(int(workers or e.workers), kind), address or e.address
-
-
-def capped_workers(workers: int, kind: str) -> int:
-    """Local workers beyond a few per core only queue for the same cores: cap them, with a warning."""
-    from .campaign import MAX_WORKERS_PER_CORE
-    cap = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
-    if kind in ("process", "dask") and workers > cap:  # a Dask address's cluster sizes itself
-        print(f"warning: {workers} workers on {os.cpu_count()} cores: using {cap}", file=sys.stderr)
-        return cap
-    return workers
-
-
-def timing_warning(names, kind: str, workers: int, what: str = "response") -> str | None:
-    """A warning when some of ``names`` look like timings and several workers share the cores."""
-    timed = [n for n in names if "time" in n.lower()]
-    if timed and kind != "serial" and workers > 1:
-        return (f"warning: {what}(s) {', '.join(timed)} look like timings; {workers} parallel workers share "
-                "cores and inflate timing noise")
-    return None
-
-
-def check_output_folder(spec_path: Path, out: Path) -> None:
-    """Refuse an output folder that would overwrite the spec file itself or files that are not rsm-tune's.
-
-    A folder with a run store is rsm-tune's (whether it is this campaign's is
-    the store's to say); a new or empty folder is fine; otherwise each file in
-    it must be one that rsm-tune writes.
-    """
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"{spec_path}: output: {out} is a file, not a folder")
-    for parent in out.parents:
-        if parent.exists() and not parent.is_dir():
-            raise InputError(f"{spec_path}: output: {out} lies under a file ({parent})")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".rsm-tune-write-test"
-        probe.touch()
-        probe.unlink()
-    except OSError as exc:
-        raise InputError(f"{spec_path}: output: cannot write in {out} ({exc.strerror or exc})") from None
-    for name in ("campaign.yaml", "runs.csv", "report.md", "report.html", "tuned.yaml"):
-        try:
-            if (out / name).resolve() == Path(spec_path).resolve():
-                raise InputError(f"{spec_path}: output: the output folder would overwrite this file "
-                                 f"({name}); choose another output folder")
-        except OSError:
-            pass
-    if not out.is_dir() or (out / "runs.sqlite").exists():
-        return
-    foreign = sorted(p.name for p in out.iterdir() if p.name not in OWN_FILES and p.name != "figures"
-                     and not p.name.startswith(("old-", ".")))
-    if foreign:
-        raise InputError(f"{out}: output: the folder holds files that rsm-tune did not write ({foreign[0]}"
-                         f"{', ...' if len(foreign) > 1 else ''}); choose an empty or new output folder")
-
-
 def prepare_store(c: Campaign, out: Path, fresh: bool = False) -> Store:
     """Lock the output folder, open its store and tie it to the campaign; copy the campaign file in."""
     store = claim(out, c.content_hash(), {"path": Path(os.path.relpath(c.path, out)).as_posix(), "spec": c.raw},
@@ -142,46 +73,36 @@ def prepare_store(c: Campaign, out: Path, fresh: bool = False) -> Store:
     return store
 
 
-def load_stored_campaign(folder: str | Path) -> Campaign:
-    """The campaign a run store was made for (its file re-read if it still exists)."""
-    folder = Path(folder)
-    if not (folder / "runs.sqlite").exists():
-        raise InputError(f"{folder}: no runs.sqlite here (not a campaign output folder)")
-    store = Store(folder)
-    try:
-        meta = store.get_meta("campaign")
-    finally:
-        store.close()
-    if not meta or not isinstance(meta, dict) or "spec" not in meta:
-        raise InputError(f"{folder}/runs.sqlite: no campaign recorded")
-    if meta.get("kind") == "comparison":
-        raise InputError(f"{folder}: a comparison folder, not a campaign's (use rsm-tune compare)")
-    path = Path(meta.get("path", "campaign.yaml"))
-    return parse_campaign(meta["spec"], path if path.is_absolute() else (folder / path).resolve(), check_target=False)
-
-
+@dataclass
 class StepContext:
     """What the steps after the runs share: the campaign, its store, its folder and what earlier steps made.
 
     ``analysis`` (the fits) is computed on first use; ``optimum`` and
     ``confirmation`` are set by their steps (from their files when these are up
-    to date).
+    to date); ``executed`` counts the runs the steps made.
     """
 
-    def __init__(self, campaign: Campaign, store: Store, out: Path, executor: tuple, quiet: bool = True,
-                 force: bool = False, analysis_options: dict | None = None):
-        self.campaign, self.store, self.out, self.executor, self.quiet = campaign, store, Path(out), executor, quiet
-        self.outputs = Outputs(self.out, force)
-        self.analysis_options = analysis_options or {}
-        self.optimum = None
-        self.confirmation = None
-        self.executed = 0
-        self._analysis = None
+    campaign: Campaign
+    store: Store
+    out: Path
+    executor: ExecutorSettings
+    quiet: bool = True
+    force: bool = False
+    analysis_options: dict = field(default_factory=dict)
+    optimum: Optimum | None = None
+    confirmation: Confirmation | None = None
+    executed: int = 0
+    outputs: Outputs = field(init=False)
+    _analysis: Analysis | None = field(default=None, init=False, repr=False)
+
+    def __post_init__(self):
+        self.out = Path(self.out)
+        self.outputs = Outputs(self.out, self.force)
 
     @property
-    def analysis(self):
+    def analysis(self) -> Analysis:
+        """The campaign's fits (its stored ok runs, with ``analysis_options``), made on first use."""
         if self._analysis is None:
-            from .analysis import analyze_campaign
             self._analysis = analyze_campaign(self.campaign, self.store.frame(), **self.analysis_options)
             for w in self._analysis.warnings:
                 print(f"warning: {w}", file=sys.stderr)
@@ -192,7 +113,46 @@ class StepContext:
         return inputs_hash(step, self.campaign.raw, self.store.digest(kind), self.analysis_options, *parts)
 
     def sha(self, name: str) -> str | None:
+        """The SHA-256 (16 hex digits) of a file in the folder, or None."""
         return file_sha(self.out / name)
+
+
+def _checked_runs(c: Campaign, out_dir: Path, fresh: bool):
+    """The campaign's run table; when runs are still to make, each checked by the target's hooks first."""
+    runs = build_runs(c)
+    if fresh or stored_ok(out_dir, runs["run_id"]) < len(runs):
+        check_runs(c.import_target(), c.response_names,
+                   [(f"run {i}", p) for i, p in zip(runs["run_id"], runs["params"])], str(c.path))
+    return runs
+
+
+def _design_runs(c: Campaign, store: Store, runs, out_dir: Path, settings: ExecutorSettings, quiet: bool) -> int:
+    """Store the design runs and run those not yet ok (runs.csv kept current); returns how many ran."""
+    store.set_meta("parameter_names", target_parameter_names(c))
+    store.add_runs(runs, c.factor_names, base=c.folder)
+    params = dict(zip(runs["run_id"], runs["params"]))
+    pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending()]
+    warn = timing_warning(c.response_names, settings)
+    if warn and pending:
+        print(warn, file=sys.stderr)
+    csvw = _CsvWriter(store, c, out_dir / "runs.csv")
+    run_pending(store, pending, c.spec.target, str(c.folder), c.response_names, settings,
+                c.spec.timeout_s, c.spec.retries, on_record=csvw, quiet=quiet, desc=c.name)
+    csvw.flush()
+    return len(pending)
+
+
+def _analysis_steps(ctx: StepContext, summary: RunSummary) -> None:
+    """Run :data:`ANALYSIS_STEPS`, adding their notes and the confirmation runs to ``summary``."""
+    if summary.counts.get(RunStatus.OK.value, 0) != sum(summary.counts.values()):
+        summary.steps.append("not every run is ok: the analysis uses the ok runs only")
+    for step in ANALYSIS_STEPS:
+        note = step(ctx)
+        if note:
+            summary.steps.append(note)
+    summary.executed += ctx.executed
+    if ctx.confirmation:
+        summary.reused += ctx.confirmation.runs * max(1, len(ctx.campaign.scenarios)) - ctx.executed
 
 
 def run_campaign(path, out=None, executor=None, workers=None, address=None, fresh=False, quiet=False,
@@ -215,44 +175,22 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
         Go on to the analysis steps when every run is done.
     force : bool
         Recompute every step, even those whose inputs did not change.
+
+    Returns
+    -------
+    RunSummary
     """
     c = load_campaign(path)
     out_dir = c.output_dir(out)
     settings = executor_settings(c.spec.executor, executor, workers, address)
-    runs = build_runs(c)
-    if fresh or stored_ok(out_dir, runs["run_id"]) < len(runs):  # runs to make: check them all first
-        check_runs(c.import_target(), c.response_names,
-                   [(f"run {i}", p) for i, p in zip(runs["run_id"], runs["params"])], str(c.path))
+    runs = _checked_runs(c, out_dir, fresh)
     check_output_folder(c.path, out_dir)
-    store = prepare_store(c, out_dir, fresh)
-    try:
-        from .confirm import target_parameter_names
-        store.set_meta("parameter_names", target_parameter_names(c))
-        store.add_runs(runs, c.factor_names, base=c.folder)
-        params = dict(zip(runs["run_id"], runs["params"]))
-        pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending()]
-        warn = timing_warning(c.response_names, settings[0], settings[1])
-        if warn and pending:
-            print(warn, file=sys.stderr)
-        csvw = _CsvWriter(store, c, out_dir / "runs.csv")
-        run_pending(store, pending, c.spec.target, str(c.folder), c.response_names, settings,
-                    c.spec.timeout_s, c.spec.retries, on_record=csvw, quiet=quiet, desc=c.name)
-        csvw.flush()
-        summary = RunSummary(out_dir, store.counts(), len(pending), len(runs) - len(pending))
+    with prepare_store(c, out_dir, fresh) as store:
+        executed = _design_runs(c, store, runs, out_dir, settings, quiet)
+        summary = RunSummary(out_dir, store.counts(), executed, len(runs) - executed)
         if analyse:
-            if summary.counts.get("ok", 0) != sum(summary.counts.values()):
-                summary.steps.append("not every run is ok: the analysis uses the ok runs only")
-            ctx = StepContext(c, store, out_dir, settings, quiet, force)
-            for step in ANALYSIS_STEPS:
-                note = step(ctx)
-                if note:
-                    summary.steps.append(note)
-            summary.executed += ctx.executed
-            if ctx.confirmation:
-                summary.reused += ctx.confirmation["runs"] * max(1, len(c.scenarios)) - ctx.executed
+            _analysis_steps(StepContext(c, store, out_dir, settings, quiet, force), summary)
         return summary
-    finally:
-        store.close()
 
 
 def _fit_line(analysis: dict) -> str:
@@ -281,9 +219,6 @@ def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None
 
     ``overrides``: goals, importance, starts and seed of ``rsm-tune optimize``.
     """
-    from .confirm import optimize_campaign
-    from .optimize import Optimum
-
     if not _has_goals(ctx.campaign) and not (overrides or {}).get("overrides"):
         return None
     inputs = ctx.inputs("optimum", overrides or {})
@@ -300,8 +235,6 @@ def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None
 
 def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
     """Run the campaign's confirmation runs at the best solution; write DIR/confirmation.json."""
-    from .confirm import confirm
-
     c = ctx.campaign
     n = runs or (c.spec.confirm.runs if c.spec.confirm else None)
     if not n or ctx.optimum is None:
@@ -309,7 +242,7 @@ def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
     parts = (ctx.sha("optimum.json"), n)
     inputs = ctx.inputs("confirmation", *parts, kind=None)
     if ctx.outputs.up_to_date("confirmation", inputs) and not ctx.store.pending("confirm"):
-        ctx.confirmation = read_json(ctx.out / "confirmation.json")
+        ctx.confirmation = Confirmation.from_dict(read_json(ctx.out / "confirmation.json"))
         state = "up to date"
     else:
         started = time.time()
@@ -317,24 +250,22 @@ def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
                                    ctx.executor, quiet=ctx.quiet)
         ctx.executed += ctx.store.executed_since(started, "confirm")
         ctx.outputs.write("confirmation", ctx.inputs("confirmation", *parts, kind=None),
-                          {"confirmation.json": json_text(ctx.confirmation)})
+                          {"confirmation.json": json_text(ctx.confirmation.to_dict())})
         state = f"{n} run(s)"
-    verdicts = [f"{k} {'pass' if v['pass'] else 'FAIL'}" for k, v in ctx.confirmation["responses"].items()]
+    verdicts = [f"{k} {'pass' if v.passed else 'FAIL'}" for k, v in ctx.confirmation.responses.items()]
     return f"confirmation.json: {state}: " + ", ".join(verdicts)
 
 
 def tuned_step(ctx: StepContext) -> str | None:
     """Write DIR/tuned.yaml from the optimum (and its confirmation, when made at that point)."""
-    from .confirm import confirms, tuned_text
-
     if ctx.optimum is None:
         return None
     if ctx.confirmation is None and (ctx.out / "confirmation.json").exists():
-        saved = read_json(ctx.out / "confirmation.json")
+        saved = Confirmation.from_dict(read_json(ctx.out / "confirmation.json"))
         ctx.confirmation = saved if confirms(saved, ctx.optimum) else None
     conf = ctx.confirmation if confirms(ctx.confirmation, ctx.optimum) else None
     date = ctx.store.results_date()
-    inputs = ctx.inputs("tuned", ctx.sha("optimum.json"), conf, date)
+    inputs = ctx.inputs("tuned", ctx.sha("optimum.json"), conf.to_dict() if conf else None, date)
     if ctx.outputs.up_to_date("tuned", inputs):
         return "tuned.yaml: up to date"
     names = ctx.store.get_meta("parameter_names")  # recorded by `run`, which imported the target anyway
@@ -345,7 +276,7 @@ def tuned_step(ctx: StepContext) -> str | None:
 
 def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     """Write DIR/report.html and DIR/report.md (and their figures) from what the earlier steps stored."""
-    from .report import render
+    from .report import render  # matplotlib and Jinja2 load only when a report is drawn
 
     names = [n for n in ("analysis.json", "optimum.json", "confirmation.json") if (ctx.out / n).exists()]
     inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), kind=None)
@@ -380,7 +311,7 @@ def folder_context(folder, lock: bool = False, force: bool = False, **analysis_o
 
 
 def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None, scenarios="mean", force=False,
-                    **analysis_over):
+                    **analysis_over) -> tuple[Optimum, list[str]]:
     """Re-fit a campaign folder's models, optimise them, write optimum.json and tuned.yaml.
 
     Returns the Optimum and the step notes.
@@ -389,31 +320,24 @@ def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None,
     over = {k: v for k, v in over.items() if v is not None}
     ctx = folder_context(folder, lock=True, force=force, scenarios=None if scenarios == "mean" else scenarios,
                          **analysis_over)
-    try:
+    with ctx.store:
         notes = [optimize_step(ctx, over), tuned_step(ctx)]
         return ctx.optimum, [n for n in notes if n]
-    finally:
-        ctx.store.close()
 
 
 def report_folder(folder, force: bool = False, formats=("html", "md")) -> str:
     """Write a campaign folder's report (when its inputs changed, or with ``force``); returns the step note."""
     ctx = folder_context(folder, lock=True, force=force)
-    try:
+    with ctx.store:
         if not (ctx.out / "analysis.json").exists():
             raise InputError(f"{folder}: no analysis.json (run `rsm-tune run` or `rsm-tune analyze` first)")
         return report_step(ctx, tuple(formats))
-    finally:
-        ctx.store.close()
 
 
-def confirm_folder(folder, runs=None, executor=None, workers=None, address=None, quiet=False) -> dict:
+def confirm_folder(folder, runs=None, executor=None, workers=None, address=None, quiet=False) -> Confirmation:
     """Confirmation runs at a campaign folder's best solution (from optimum.json when present)."""
-    from .confirm import optimize_campaign
-    from .optimize import Optimum
-
     ctx = folder_context(folder, lock=True)
-    try:
+    with ctx.store:
         c = ctx.campaign
         ctx.executor = executor_settings(c.spec.executor, executor, workers, address)
         ctx.quiet = quiet
@@ -424,5 +348,3 @@ def confirm_folder(folder, runs=None, executor=None, workers=None, address=None,
         confirm_step(ctx, n)
         tuned_step(ctx)
         return ctx.confirmation
-    finally:
-        ctx.store.close()

@@ -17,6 +17,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 from jinja2 import Environment, PackageLoader, select_autoescape
 
+from ..contracts import RunStatus
+from ..design import outside_levels
+from ..summary import number, pvalue
 from . import plots
 
 FIGURES = "figures"
@@ -26,26 +29,18 @@ def _env():
     env = Environment(loader=PackageLoader("rsm_tune.report", "templates"),
                       autoescape=select_autoescape(["html", "j2"], default_for_string=True))
     env.filters["num"] = _num
-    env.filters["pval"] = _pval
+    env.filters["pval"] = pvalue
     env.filters["mdcell"] = _mdcell
     return env
 
 
 def _num(v, digits=6):
-    if v is None or (isinstance(v, float) and not np.isfinite(v)):
-        return ""
     if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
         return str(v)
     try:
-        return f"{float(v):.{digits}g}"
+        return number(None if v is None else float(v), f".{digits}g")
     except (TypeError, ValueError):
         return str(v)
-
-
-def _pval(v):
-    if v is None or (isinstance(v, float) and not np.isfinite(v)):
-        return ""
-    return "< 0.0001" if v < 1e-4 else f"{v:.4f}"
 
 
 def _mdcell(v):
@@ -180,12 +175,11 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
                 plots.desirability_contour, (analysis["responses"], optimum["goals"], factors, i, j, ref, b),
                 "desirability_overall.png")})
     counts = frame["status"].value_counts().to_dict() if not frame.empty else {}
-    failed = frame[frame.status != "ok"][["run_id", "status", "error"]].to_dict("records") if not frame.empty else []
+    failed = frame[frame.status != RunStatus.OK][["run_id", "status", "error"]].to_dict("records") if not frame.empty else []
     design_cols = ["run_order", "std_order", "scenario"] + names + [f"{n}_coded" for n in names] + \
         [r for r in campaign.response_names if r in frame.columns] + ["status"]
     design_rows = frame.sort_values("run_order")[[c for c in design_cols if c in frame.columns]].to_dict("records") \
         if not frame.empty else []
-    from ..design import outside_levels
     ctx = {
         "c": campaign, "spec": spec, "factors": factors, "names": names, "responses": responses,
         "counts": counts, "failed": failed, "design_cols": [c for c in design_cols if c in frame.columns],

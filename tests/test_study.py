@@ -11,7 +11,7 @@ from scipy import stats
 from statsmodels.stats.anova import anova_lm
 from statsmodels.stats.multicomp import pairwise_tukeyhsd
 
-from rsm_tune.compare import metric_stats
+from rsm_tune.study import metric_stats
 from tests.campaign_helpers import HERE
 from tests.conftest import assert_input_error, run_cli
 

@@ -16,19 +16,29 @@ from __future__ import annotations
 
 import os
 import sys
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Optional, Union
 
 import numpy as np
 import pandas as pd
+import statsmodels.formula.api as smf
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
 from scipy import stats
+from statsmodels.stats.anova import anova_lm
+from statsmodels.stats.multicomp import pairwise_tukeyhsd
 
-from .campaign import DEFAULT_MAX_RUNS, ExecutorSpec, _Strict, output_dir
-from .specfile import read_yaml, validate
+from .contracts import RunStatus
 from .errors import InputError
+from .executors import ExecutorSettings, executor_settings
+from .outputs import (Outputs, check_output_folder, file_sha, inputs_hash, json_text, read_json, shown_path,
+                      timing_warning)
 from .paths import digest, fingerprint, resolve_paths
-from .targets import check_runs, import_target
+from .runner import run_pending
+from .specfile import DEFAULT_MAX_RUNS, ExecutorSpec, RandomScenarios, Strict, output_dir, read_yaml, validate
+from .store import SUPERSEDED, Store, claim, write_csv
+from .summary import table
+from .targets import check_runs, import_target, target_params
 
 
 class ArmSpec(BaseModel):
@@ -40,16 +50,11 @@ class ArmSpec(BaseModel):
     params_file: Optional[str] = None
 
 
-class RandomScenarios(_Strict):
-    count: int = Field(ge=1, le=10_000)
-    seed: int = 0
-
-
 def _scenarios_kind(value) -> str:
     return "random-scenarios" if isinstance(value, dict) else "scenario-list"
 
 
-class CompareSpec(_Strict):
+class CompareSpec(Strict):
     name: str
     target: Optional[str] = None
     sampler: Optional[str] = None
@@ -154,9 +159,7 @@ class Study:
         for rep in range(1, self.spec.replicates + 1):
             for sc in self.scenarios:
                 for arm in self.arms:
-                    params = dict(self.fixed)
-                    params.update({k: v for k, v in sc.items() if k != "name"})
-                    params.update(arm["params"])
+                    params = target_params(self.fixed, sc, arm["params"])
                     n = len(rows) + 1
                     key = digest({"arm": arm["name"], "params": fingerprint(params, self.folder),
                                   "scenario": sc["name"], "replicate": rep})
@@ -198,7 +201,7 @@ def _anova_note(groups: dict) -> tuple[float | None, float | None, str | None, f
 
 def metric_stats(df: pd.DataFrame, metric: str, arms: list[str]) -> dict:
     """Summary, one-way ANOVA, blocked ANOVA and Tukey HSD of one metric over the runs ``df``."""
-    ok = df[(df.status == "ok") & df[metric].notna()] if metric in df else df.iloc[0:0]
+    ok = df[(df.status == RunStatus.OK) & df[metric].notna()] if metric in df else df.iloc[0:0]
     summary = {}
     groups = {}
     for a in arms:
@@ -209,11 +212,10 @@ def metric_stats(df: pd.DataFrame, metric: str, arms: list[str]) -> dict:
         if sd is not None and sd <= 1e-12 * max(1.0, abs(float(v.mean()))):
             sd = 0.0  # identical runs: rounding in the mean is not spread
         summary[a] = {"mean": float(v.mean()) if len(v) else None, "std": sd, "n": int(len(v)),
-                      "success_rate": float((mine.status == "ok").mean()) if len(mine) else 0.0}
+                      "success_rate": float((mine.status == RunStatus.OK).mean()) if len(mine) else 0.0}
     f, p, note, within = _anova_note(groups)
     tukey = []
     if note is None:
-        from statsmodels.stats.multicomp import pairwise_tukeyhsd
         data = ok[ok.arm.isin([a for a, v in groups.items() if len(v)])]
         res = pairwise_tukeyhsd(data[metric].to_numpy(dtype=float), data.arm.to_numpy(), alpha=0.05)
         g = res.groupsunique
@@ -230,9 +232,6 @@ def metric_stats(df: pd.DataFrame, metric: str, arms: list[str]) -> dict:
 
 
 def _blocked(ok: pd.DataFrame, metric: str) -> dict:
-    import statsmodels.formula.api as smf
-    from statsmodels.stats.anova import anova_lm
-
     data = pd.DataFrame({"y": ok[metric].to_numpy(dtype=float), "arm": ok.arm.astype(str).to_numpy(),
                          "scenario": ok.scenario.astype(str).to_numpy()})
     if data.arm.nunique() < 2:
@@ -253,21 +252,97 @@ def study_stats(df: pd.DataFrame, study: Study) -> dict:
             "metrics": {m: metric_stats(df, m, arms) for m in study.spec.metrics}}
 
 
+@dataclass
+class StudyRun:
+    """What ``run_study`` did: the statistics (comparison.json's content) and the run's own account."""
+
+    result: dict
+    out: Path
+    executed: int
+    reused: int
+    steps: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        """``rsm-tune compare --format json``: out, executed, reused, steps, then the statistics."""
+        return {"out": shown_path(self.out), "executed": self.executed, "reused": self.reused,
+                "steps": list(self.steps), **self.result}
+
+    def summary(self) -> str:
+        lines = [comparison_summary(self.result),
+                 f"{shown_path(self.out)}: {self.executed} run(s) executed now, {self.reused} reused"]
+        return "\n".join(lines + [f"  {note}" for note in self.steps])
+
+
+def _study_runs(study: Study, store: Store, settings: ExecutorSettings, quiet: bool) -> tuple[int, int]:
+    """Match the study's runs with the store and run the missing ones; returns (executed, reused)."""
+    table = study.runs()
+    runs = store.sync_keyed(table, base=study.folder)
+    params = dict(zip(runs["run_id"], runs["params"]))
+    pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending(failed=False)]
+    warn = timing_warning(study.spec.metrics, settings, "metric")
+    if warn and pending:
+        print(warn, file=sys.stderr)
+    run_pending(store, pending, study.target, str(study.folder), study.spec.metrics, settings,
+                study.spec.timeout_s, study.spec.retries, quiet=quiet, desc=study.name)
+    return len(pending), len(runs) - len(pending)
+
+
+def _statistics_step(study: Study, store: Store, outputs: Outputs, frame: pd.DataFrame, notes: list) -> dict:
+    inputs = inputs_hash("comparison", study.fingerprint(), store.digest())
+    if outputs.up_to_date("comparison", inputs):
+        notes.append("comparison.json: up to date")
+        return read_json(outputs.folder / "comparison.json")
+    result = study_stats(frame, study)
+    outputs.write("comparison", inputs, {"comparison.json": json_text(result)})
+    notes.append("comparison.json: written")
+    return result
+
+
+def _figures_step(study: Study, outputs: Outputs, notes: list) -> list[str]:
+    """The study's own figures (its ``figures`` hook), drawn when the study changed; their paths."""
+    figures = outputs.files("figures")
+    if not study.spec.figures:
+        return figures
+    inputs = inputs_hash("figures", study.fingerprint(), study.spec.figures)
+    if outputs.up_to_date("figures", inputs):
+        return figures
+    out_dir = outputs.folder
+    hook = import_target(study.spec.figures, study.folder, f"{study.path}: figures")
+    figures = [Path(os.path.relpath(Path(p).resolve(), out_dir.resolve())).as_posix()
+               for p in hook(study.study_dict(), str(out_dir / "figures"))]
+    outputs.remove_stale("figures", figures)
+    outputs.record("figures", inputs, figures)
+    notes.append(f"figures: {len(figures)} drawn")
+    return figures
+
+
+def _report_step(study: Study, outputs: Outputs, frame: pd.DataFrame, result: dict, figures: list,
+                 notes: list) -> None:
+    out_dir = outputs.folder
+    inputs = inputs_hash("report", study.raw, study.fingerprint(), file_sha(out_dir / "comparison.json"),
+                         {f: file_sha(out_dir / f) for f in figures})
+    if outputs.up_to_date("report", inputs):
+        notes.append("report.html, report.md: up to date")
+        return
+    from .report.comparison import render_comparison  # matplotlib and Jinja2 load only for a report
+    outputs.write("report", inputs, render_comparison(study, frame, result, figures))
+    notes.append("report.html, report.md: written")
+
+
 def run_study(path, out=None, executor=None, workers=None, address=None, fresh=False, quiet=False,
-              default_target=None, default_sampler=None, force=False) -> dict:
+              default_target=None, default_sampler=None, force=False) -> StudyRun:
     """Run (or resume) a comparison study, then write comparison.json, runs.csv, figures and reports.
 
     Runs are matched with the store by their key: the runs of unchanged arms
     are reused, those of changed arms run again and the old ones are kept as
     ``superseded``.  Outputs whose inputs did not change are left as they are
-    (``force`` recomputes them).  The result holds the statistics and ``_run``:
-    ``executed``, ``reused``, ``out`` and the step notes.
-    """
-    from .outputs import Outputs, file_sha, inputs_hash, json_text, read_json
-    from .runner import run_pending
-    from .store import SUPERSEDED, claim, write_csv
-    from .workflow import check_output_folder, executor_settings, timing_warning
+    (``force`` recomputes them).
 
+    Returns
+    -------
+    StudyRun
+        The statistics, the runs executed and reused, and each step's note.
+    """
     study = load_study(path, default_target, default_sampler)
     out_dir = study.output_dir(out)
     settings = executor_settings(study.spec.executor, executor, workers, address)
@@ -277,60 +352,21 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
     check_runs(import_target(study.target, study.folder, f"{study.path}: target"), study.spec.metrics, labelled,
                str(study.path))
     check_output_folder(study.path, out_dir)
-    store = claim(out_dir, study.content_hash(), meta, fresh)
-    try:
-        runs = store.sync_keyed(table, base=study.folder)
-        params = dict(zip(runs["run_id"], runs["params"]))
-        pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending(failed=False)]
-        warn = timing_warning(study.spec.metrics, settings[0], settings[1], "metric")
-        if warn and pending:
-            print(warn, file=sys.stderr)
-        run_pending(store, pending, study.target, str(study.folder), study.spec.metrics, settings,
-                    study.spec.timeout_s, study.spec.retries, quiet=quiet, desc=study.name)
+    with claim(out_dir, study.content_hash(), meta, fresh) as store:
+        executed, reused = _study_runs(study, store, settings, quiet)
         write_csv(store, out_dir / "runs.csv", [], study.spec.metrics, arms=True)
         frame = store.frame()
         frame = frame[frame.status != SUPERSEDED] if len(frame) else frame
         outputs = Outputs(out_dir, force)
-        spec = study.fingerprint()
-        notes = []
-        inputs = inputs_hash("comparison", spec, store.digest())
-        if outputs.up_to_date("comparison", inputs):
-            result = read_json(out_dir / "comparison.json")
-            notes.append("comparison.json: up to date")
-        else:
-            result = study_stats(frame, study)
-            outputs.write("comparison", inputs, {"comparison.json": json_text(result)})
-            notes.append("comparison.json: written")
-        figures = outputs.files("figures")
-        if study.spec.figures:
-            inputs = inputs_hash("figures", spec, study.spec.figures)
-            if not outputs.up_to_date("figures", inputs):
-                hook = import_target(study.spec.figures, study.folder, f"{study.path}: figures")
-                figures = [Path(os.path.relpath(Path(p).resolve(), out_dir.resolve())).as_posix()
-                           for p in hook(study.study_dict(), str(out_dir / "figures"))]
-                outputs.remove_stale("figures", figures)
-                outputs.record("figures", inputs, figures)
-                notes.append(f"figures: {len(figures)} drawn")
-        inputs = inputs_hash("report", study.raw, spec, file_sha(out_dir / "comparison.json"),
-                             {f: file_sha(out_dir / f) for f in figures})
-        if outputs.up_to_date("report", inputs):
-            notes.append("report.html, report.md: up to date")
-        else:
-            from .report.compare import render_comparison
-            outputs.write("report", inputs, render_comparison(study, frame, result, figures))
-            notes.append("report.html, report.md: written")
-        from .workflow import _shown
-        result["_run"] = {"out": _shown(out_dir), "executed": len(pending), "reused": len(runs) - len(pending),
-                          "steps": notes}
-        return result
-    finally:
-        store.close()
+        notes: list = []
+        result = _statistics_step(study, store, outputs, frame, notes)
+        figures = _figures_step(study, outputs, notes)
+        _report_step(study, outputs, frame, result, figures, notes)
+        return StudyRun(result, out_dir, executed, reused, notes)
 
 
 def comparison_summary(result: dict) -> str:
     """Text tables of a comparison result."""
-    from .summary import table
-
     lines = []
     for m, r in result["metrics"].items():
         rows = [[a, "" if s["mean"] is None else f"{s['mean']:.6g}", "" if s["std"] is None else f"{s['std']:.4g}",

@@ -1,0 +1,185 @@
+"""Goals and their desirability (Derringer and Suich, 1980): what the optimisation maximises.
+
+Individual desirabilities, with lower limit L, upper limit U and ramp weights w:
+
+* minimize: 1 for y <= L, ((U - y) / (U - L))^w between, 0 for y >= U;
+* maximize: 0 for y <= L, ((y - L) / (U - L))^w between, 1 for y >= U;
+* target T: ((y - L) / (T - L))^w_lo from L to T, ((U - y) / (U - T))^w_up from T to U, 0 outside;
+* in_range: 1 inside [L, U], 0 outside, a constraint that does not count in sum r_i;
+* none: ignored.
+
+Overall D = (prod d_i^r_i)^(1 / sum r_i), r_i the importances (1 to 5).  Limits
+default to the observed range of each response (:func:`default_limits`).  The
+tie-break of a plateau of D = 1 is :func:`beyond`: how far past its limit each
+min/max goal goes, weighted by importance, ``sum r_i beyond_i / sum r_i`` with
+``beyond = (L - y) / (U - L)`` for minimize and ``(y - U) / (U - L)`` for
+maximize when positive.  Goals come from a campaign's responses and its
+``optimize.goals`` (:func:`campaign_goals`), or from the command line's
+``--goal NAME=GOAL`` (:func:`parse_goal`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Literal, get_args
+
+import numpy as np
+
+from .errors import InputError
+
+#: the kinds of goal a response can have
+GoalKind = Literal["minimize", "maximize", "target", "in_range", "none"]
+GOALS = get_args(GoalKind)
+
+
+@dataclass(frozen=True)
+class Goal:
+    """The goal of one response."""
+
+    response: str
+    goal: GoalKind = "none"
+    lower: float | None = None
+    upper: float | None = None
+    target: float | None = None
+    weight: float = 1.0
+    lower_weight: float | None = None
+    upper_weight: float | None = None
+    importance: int = 3
+
+    def to_dict(self) -> dict:
+        return {"goal": self.goal, "lower": self.lower, "upper": self.upper, "target": self.target,
+                "weight": self.weight, "lower_weight": self.lower_weight or self.weight,
+                "upper_weight": self.upper_weight or self.weight, "importance": self.importance}
+
+    def validate(self, source: str = "goals") -> None:
+        where = f"{source}: {self.response}"
+        if self.goal not in GOALS:
+            raise InputError(f"{where}: unknown goal '{self.goal}' (known: {', '.join(GOALS)})")
+        if not 1 <= self.importance <= 5 or int(self.importance) != self.importance:
+            raise InputError(f"{where}: importance must be a whole number from 1 to 5, got {self.importance}")
+        for name in ("weight", "lower_weight", "upper_weight"):
+            w = getattr(self, name)
+            if w is not None and not 0.1 <= w <= 10:
+                raise InputError(f"{where}: {name} must be from 0.1 to 10, got {w}")
+        if self.lower is not None and self.upper is not None and self.lower >= self.upper:
+            raise InputError(f"{where}: lower limit {self.lower:g} must be below upper limit {self.upper:g}")
+        if self.goal == "target":
+            if self.target is None:
+                raise InputError(f"{where}: a target goal needs a target value")
+            if not self.lower < self.target < self.upper:
+                raise InputError(f"{where}: target {self.target:g} lies outside its limits "
+                                 f"[{self.lower:g}, {self.upper:g}]")
+
+
+def desirability(goal: Goal, y):
+    """Individual desirability of predicted values ``y`` for ``goal`` (limits must be set)."""
+    y = np.asarray(y, dtype=float)
+    L, U = goal.lower, goal.upper
+    if goal.goal == "none":
+        return np.ones_like(y)
+    if goal.goal == "in_range":
+        return ((y >= L) & (y <= U)).astype(float)
+    if goal.goal == "minimize":
+        return _ramp((U - y) / (U - L), goal.weight)
+    if goal.goal == "maximize":
+        return _ramp((y - L) / (U - L), goal.weight)
+    T = goal.target
+    lo = _ramp((y - L) / (T - L), goal.lower_weight or goal.weight)
+    up = _ramp((U - y) / (U - T), goal.upper_weight or goal.weight)
+    return np.where(y <= T, lo, up)
+
+
+def _ramp(u: np.ndarray, weight: float) -> np.ndarray:
+    """``clip(u, 0, 1) ** weight``."""
+    u = np.minimum(np.maximum(u, 0.0), 1.0)
+    return u if weight == 1 else u ** weight
+
+
+def overall(goals: list[Goal], ds: dict) -> np.ndarray:
+    """D = (prod d_i^r_i)^(1/sum r_i) over the counted goals; in_range goals multiply as constraints."""
+    counted = [g for g in goals if g.goal in ("minimize", "maximize", "target")]
+    shape = np.shape(next(iter(ds.values())))
+    logsum, rsum = np.zeros(shape), 0.0
+    with np.errstate(divide="ignore"):
+        for g in counted:
+            logsum = logsum + g.importance * np.log(ds[g.response])
+            rsum += g.importance
+    D = np.exp(logsum / rsum) if rsum else np.ones(shape)
+    for g in goals:
+        if g.goal == "in_range":
+            D = D * ds[g.response]
+    return D
+
+
+def shortfall(goal: Goal, y: np.ndarray) -> np.ndarray:
+    """How far predictions ``y`` lie outside the goal's acceptable range, in spans of the limits (0 inside)."""
+    span = goal.upper - goal.lower
+    if goal.goal == "minimize":
+        return np.maximum(y - goal.upper, 0) / span
+    if goal.goal == "maximize":
+        return np.maximum(goal.lower - y, 0) / span
+    if goal.goal in ("target", "in_range"):
+        return (np.maximum(goal.lower - y, 0) + np.maximum(y - goal.upper, 0)) / span
+    return np.zeros_like(y)
+
+
+def beyond(goals: list[Goal], preds: dict) -> np.ndarray:
+    """Importance-weighted distance past the limits of the min/max goals (the tie-break)."""
+    counted = [g for g in goals if g.goal in ("minimize", "maximize")]
+    if not counted:
+        return np.zeros(np.shape(next(iter(preds.values()))))
+    total = sum(g.importance for g in counted)
+    out = 0.0
+    for g in counted:
+        y = preds[g.response]
+        past = (g.lower - y) if g.goal == "minimize" else (y - g.upper)
+        out = out + g.importance * np.maximum(past, 0.0) / (g.upper - g.lower)
+    return out / total
+
+
+def default_limits(goal: Goal, observed: np.ndarray) -> Goal:
+    """Fill missing limits with the observed range of the response."""
+    lo = float(np.nanmin(observed)) if goal.lower is None else goal.lower
+    hi = float(np.nanmax(observed)) if goal.upper is None else goal.upper
+    if lo == hi:
+        hi = lo + 1e-12
+    return replace(goal, lower=lo, upper=hi)
+
+
+def parse_goal(text: str, response: str) -> dict:
+    """``min``, ``max``, ``target:V``, ``range:LO:HI`` or ``none`` -> Goal fields."""
+    kind, _, rest = text.partition(":")
+    try:
+        if kind in ("min", "minimize"):
+            return {"goal": "minimize"}
+        if kind in ("max", "maximize"):
+            return {"goal": "maximize"}
+        if kind == "none":
+            return {"goal": "none"}
+        if kind == "target":
+            return {"goal": "target", "target": float(rest)}
+        if kind in ("range", "in_range"):
+            lo, hi = rest.split(":")
+            return {"goal": "in_range", "lower": float(lo), "upper": float(hi)}
+    except ValueError:
+        pass
+    raise InputError(f"--goal {response}: expected min, max, target:V or range:LO:HI, got {text!r}")
+
+
+def campaign_goals(campaign, overrides: dict | None = None, importance: dict | None = None) -> list[Goal]:
+    """Goals from the campaign's responses and ``optimize.goals``, then command-line overrides."""
+    responses = {r.name: r for r in campaign.responses}
+    texts = dict(campaign.spec.optimize.goals if campaign.spec.optimize else {})
+    texts.update(overrides or {})
+    for name in list(texts) + list(importance or {}):
+        if name not in responses:
+            raise InputError(f"goals: unknown response '{name}' (responses: {', '.join(responses)})")
+    goals = []
+    for name, r in responses.items():
+        g = {"goal": r.goal, "lower": r.lower, "upper": r.upper, "target": r.target, "weight": r.weight,
+             "lower_weight": r.lower_weight, "upper_weight": r.upper_weight, "importance": r.importance}
+        if name in texts:
+            g.update(parse_goal(texts[name], name))
+        if importance and name in importance:
+            g["importance"] = importance[name]
+        goals.append(Goal(name, **g))
+    return goals

@@ -1,0 +1,243 @@
+"""The result of :func:`rsm_tune.model.fit`: ``ModelFit`` and its parts, each a small frozen type.
+
+Definitions of every statistic are in :mod:`rsm_tune.model`'s docstring.
+``Predictor`` is a fitted model reduced to arrays (for fast predictions);
+``Prediction`` holds means and intervals at N settings.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from .records import Record, plain
+from .summary import model_summary
+from .transforms import backward, decreasing
+
+
+@dataclass(frozen=True)
+class Predictor:
+    """A fitted model reduced to arrays, for fast predictions at many coded points.
+
+    ``exponents`` (p x k) are the terms' powers, ``beta`` the coefficients of the
+    model terms (block columns dropped: predictions average over blocks),
+    ``xtx_inv`` the matching block of (X'X)^-1, ``t95`` the two-sided 95 %
+    t quantile with the residual degrees of freedom.  Each row's mean is summed
+    term by term in one fixed order, so a point gets the same value alone or
+    in a batch (finite differences rely on it).
+    """
+
+    exponents: np.ndarray
+    beta: np.ndarray
+    xtx_inv: np.ndarray
+    mse: float
+    df_resid: int
+    t95: float
+    transform: str
+
+    def matrix(self, X: np.ndarray) -> np.ndarray:
+        """Model matrix (n x p) of coded points ``X`` (n x k)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        return np.prod(X[:, None, :] ** self.exponents[None, :, :], axis=2)
+
+    def linear(self, X: np.ndarray) -> np.ndarray:
+        """Predictions on the model's (transformed) scale."""
+        return (self.matrix(X) * self.beta).sum(axis=1)
+
+    def mean(self, X: np.ndarray) -> np.ndarray:
+        """Predictions in the response's own units."""
+        z = self.linear(X)
+        return z if self.transform == "none" else backward(self.transform)(z)
+
+
+@dataclass(frozen=True)
+class FitStatistics(Record):
+    """The fit statistics of the module docstring (``None`` where undefined)."""
+
+    std_dev: float
+    mean: float
+    cv_percent: float | None
+    r2: float
+    adj_r2: float
+    pred_r2: float | None
+    press: float | None
+    adeq_precision: float | None
+
+
+@dataclass(frozen=True)
+class LackOfFit(Record):
+    """The lack-of-fit test: F = MS_lof / MS_pe with its p-value, degrees of freedom and sums of squares."""
+
+    f: float
+    p: float
+    df: int
+    pure_error_df: int
+    ss: float
+    pure_error_ss: float
+
+
+@dataclass(frozen=True)
+class StationaryPoint(Record):
+    """Canonical analysis of a second-order model: where its gradient is zero, and what kind of point that is.
+
+    ``nature`` is maximum, minimum, saddle or ridge (an eigenvalue near zero:
+    then there is no single stationary point and ``coded``, ``actual`` and
+    ``predicted`` are None).  ``inside_region``: inside the cube of the
+    factorial levels, or the design's sphere.
+    """
+
+    coded: dict | None
+    actual: dict | None
+    predicted: float | None
+    eigenvalues: tuple
+    nature: str
+    inside_region: bool | None
+    predicted_model_scale: float | None = None
+
+    @classmethod
+    def from_canonical(cls, data: dict | None) -> "StationaryPoint | None":
+        return None if data is None else cls(**{**data, "eigenvalues": tuple(data["eigenvalues"])})
+
+    def to_dict(self) -> dict:
+        out = super().to_dict()
+        if self.predicted_model_scale is None:
+            del out["predicted_model_scale"]
+        return out
+
+
+@dataclass(frozen=True)
+class Prediction(Record):
+    """Predictions at N settings: ``mean`` (N,), ``ci`` and ``pi`` (N x 2) confidence and prediction intervals."""
+
+    mean: np.ndarray
+    ci: np.ndarray
+    pi: np.ndarray
+
+    def to_dict(self) -> dict:
+        return {"mean": self.mean.tolist(), "ci": self.ci.tolist(), "pi": self.pi.tolist()}
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return getattr(self, key)
+
+
+@dataclass(frozen=True)
+class ModelFit:
+    """A fitted response-surface model with its ANOVA, statistics, equations and diagnostics.
+
+    ``coded_runs`` holds the coded factor settings of the runs fitted and
+    ``observed`` their responses in the original units; ``predictor`` is the
+    model as arrays, for fast predictions.
+    """
+
+    response: str
+    model: str
+    transform: str
+    factors: tuple
+    terms: tuple
+    removed_terms: tuple
+    reduction_steps: tuple
+    coefficients: pd.DataFrame
+    anova: pd.DataFrame
+    lack_of_fit: LackOfFit | None
+    lack_of_fit_note: str | None
+    stats: FitStatistics
+    flags: tuple
+    equation_coded: str
+    equation_actual: str
+    coefficients_actual: dict
+    stationary_point: StationaryPoint | None
+    box_cox: dict | None
+    diagnostics: pd.DataFrame
+    predictor: Predictor = field(repr=False)
+    coded_runs: np.ndarray = field(repr=False)
+    observed: np.ndarray = field(repr=False)
+    warnings: tuple = ()
+    alpha: float = 0.05
+
+    @property
+    def names(self) -> list[str]:
+        """The factor names, in order."""
+        return [f.name for f in self.factors]
+
+    @property
+    def fit(self) -> FitStatistics:
+        """The fit statistics (``stats``), under the name of its JSON key."""
+        return self.stats
+
+    @property
+    def mse(self) -> float:
+        """The residual mean square, MS_res = std_dev^2."""
+        return self.stats.std_dev ** 2
+
+    @property
+    def df_resid(self) -> int:
+        """The residual degrees of freedom."""
+        return self.predictor.df_resid
+
+    def predict(self, x, coded: bool = False, level: float = 0.95, m: int = 1, original: bool = True) -> Prediction:
+        """Prediction with confidence and prediction intervals at one or more settings.
+
+        Parameters
+        ----------
+        x : mapping or (N, k) array
+            Factor settings (actual units unless ``coded``).
+        level : float
+            Interval level.
+        m : int
+            Prediction interval for the mean of ``m`` future runs.
+        original : bool
+            Transform mean and intervals back to the response's units.
+
+        Returns
+        -------
+        Prediction
+            ``mean`` (N,), ``ci`` (N x 2) and ``pi`` (N x 2) arrays.
+        """
+        if isinstance(x, dict):
+            x = [[x[n] for n in self.names]]
+        X = np.atleast_2d(np.asarray(x, dtype=float))
+        if not coded:
+            X = np.column_stack([f.code(X[:, j]) for j, f in enumerate(self.factors)])
+        pr = self.predictor
+        M = pr.matrix(X)
+        mean = (M * pr.beta).sum(axis=1)
+        h = np.einsum("ij,jk,ik->i", M, pr.xtx_inv, M)
+        t = pr.t95 if level == 0.95 else stats.t.ppf(0.5 + level / 2, self.df_resid)
+        se_ci = np.sqrt(self.mse * h)
+        se_pi = np.sqrt(self.mse * (1.0 / m + h))
+        ci = np.column_stack([mean - t * se_ci, mean + t * se_ci])
+        pi = np.column_stack([mean - t * se_pi, mean + t * se_pi])
+        if original and self.transform != "none":
+            b = backward(self.transform)
+            mean, ci, pi = b(mean), b(ci), b(pi)
+            if decreasing(self.transform):
+                ci, pi = ci[:, ::-1], pi[:, ::-1]
+        return Prediction(mean, ci, pi)
+
+    def to_dict(self) -> dict:
+        """The JSON shape of ``rsm-tune analyze --format json`` for this response."""
+        def records(df):
+            return [{k: plain(v) for k, v in r.items()} for r in df.to_dict("records")]
+
+        return {
+            "model": self.model, "transform": self.transform,
+            "terms": records(self.coefficients),
+            "removed_terms": list(self.removed_terms),
+            "reduction_steps": [dict(s) for s in self.reduction_steps],
+            "anova": records(self.anova),
+            "lack_of_fit": plain(self.lack_of_fit), "lack_of_fit_note": self.lack_of_fit_note,
+            "fit": self.stats.to_dict(),
+            "flags": list(self.flags),
+            "equation_coded": self.equation_coded, "equation_actual": self.equation_actual,
+            "coefficients_actual": self.coefficients_actual,
+            "stationary_point": plain(self.stationary_point),
+            "box_cox": self.box_cox,
+            "diagnostics": records(self.diagnostics),
+            "warnings": list(self.warnings),
+        }
+
+    def summary(self) -> str:
+        """Design-Expert-like tables as text."""
+        return model_summary(self)

@@ -1,0 +1,80 @@
+"""The tuned-parameter file, DIR/tuned.yaml: the optimum's parameters and where they came from.
+
+``params`` are the factor values at the optimum plus the fixed values that are
+the target's own parameters (``rsm-tune plan --params`` loads them);
+``provenance`` names the campaign and its hash, when the results were made, the
+desirability, the predictions and, when it was made at this point, the
+confirmation.
+"""
+from __future__ import annotations
+
+import math
+
+import yaml
+
+from .errors import InputError
+
+#: fixed settings that are never planner/target parameters when the target does not say which are
+RUN_SETTINGS = {"timing_repeats", "repeats", "resolution", "timeout_s"}
+
+
+def target_parameter_names(campaign) -> list[str] | None:
+    """The target's ``parameter_names`` attribute (sorted), or None when it has none or cannot be imported."""
+    try:
+        names = getattr(campaign.import_target(), "parameter_names", None)
+    except InputError:
+        return None
+    return None if names is None else sorted(names)
+
+
+def tuned_params(campaign, point: dict, names=None) -> dict:
+    """The factor values plus the fixed values that are target parameters (not paths or run settings).
+
+    A target may declare its parameter names as an attribute ``parameter_names``
+    (``names``: given, or found by importing the target); otherwise numeric
+    fixed values not in :data:`RUN_SETTINGS` are kept.
+    """
+    if names is None:
+        names = target_parameter_names(campaign)
+    params = {}
+    for k, v in campaign.fixed.items():
+        if names is not None:
+            keep = k in names
+        else:
+            keep = isinstance(v, (int, float)) and not isinstance(v, bool) and k not in RUN_SETTINGS
+        if keep:
+            params[k] = v
+    params.update({k: float(v) for k, v in point.items()})
+    return params
+
+
+def tuned_text(campaign, optimum, confirmation=None, date: str | None = None,
+               names=None) -> str:
+    """The text of DIR/tuned.yaml: ``params`` and ``provenance``.
+
+    ``date`` is when the results were made (the last stored run's finish time),
+    so that the file's text depends on the results only.
+    """
+    best = optimum.best
+    data = {
+        "params": tuned_params(campaign, best.factors_actual, names),
+        "provenance": {
+            "campaign": campaign.name, "campaign_hash": campaign.content_hash(),
+            "date": date,
+            "desirability": best.desirability["overall"],
+            "predicted": {k: {"mean": v["mean"], "pi": v["pi"]} for k, v in best.predicted.items()},
+            "confirmation": None if confirmation is None else {
+                "passed": confirmation.passed, "runs": confirmation.runs,
+                "responses": {k: v.to_dict() for k, v in confirmation.responses.items()}},
+        },
+    }
+    return yaml.safe_dump(data, sort_keys=False)
+
+
+def confirms(confirmation, optimum) -> bool:
+    """True when ``confirmation`` (a Confirmation, or None) was made at ``optimum``'s best point."""
+    if not confirmation:
+        return False
+    pt = confirmation.point
+    return all(math.isclose(pt.get(k, math.nan), v, rel_tol=0, abs_tol=1e-12)
+               for k, v in optimum.best.factors_actual.items())
