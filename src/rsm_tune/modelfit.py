@@ -101,10 +101,11 @@ class StationaryPoint(Record):
         return None if data is None else cls(**{**data, "eigenvalues": tuple(data["eigenvalues"])})
 
     def to_dict(self) -> dict:
-        out = super().to_dict()
-        if self.predicted_model_scale is None:
-            del out["predicted_model_scale"]
-        return out
+        out = {"coded": plain(self.coded), "actual": plain(self.actual), "predicted": plain(self.predicted)}
+        if self.predicted_model_scale is not None:  # a ridge has no stationary point to predict at
+            out["predicted_model_scale"] = plain(self.predicted_model_scale)
+        return {**out, "eigenvalues": list(self.eigenvalues), "nature": self.nature,
+                "inside_region": self.inside_region}
 
 
 @dataclass(frozen=True)

@@ -308,8 +308,9 @@ def _figures_step(study: Study, outputs: Outputs, notes: list) -> list[str]:
         return figures
     out_dir = outputs.folder
     hook = import_target(study.spec.figures, study.folder, f"{study.path}: figures")
-    figures = [Path(os.path.relpath(Path(p).resolve(), out_dir.resolve())).as_posix()
-               for p in hook(study.study_dict(), str(out_dir / "figures"))]
+    # sorted, as the manifest lists them: the report does not depend on whether the figures were redrawn
+    figures = sorted(Path(os.path.relpath(Path(p).resolve(), out_dir.resolve())).as_posix()
+                     for p in hook(study.study_dict(), str(out_dir / "figures")))
     outputs.remove_stale("figures", figures)
     outputs.record("figures", inputs, figures)
     notes.append(f"figures: {len(figures)} drawn")
