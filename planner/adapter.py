@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 
 from .core import plan
-from .workshop import load_workshop
 from .params import PARAMS
+from .workshop import load_workshop
 
 RUN_KEYS = {"workshop", "method", "start", "goal", "timing_repeats", "resolution"}
 

@@ -1,7 +1,8 @@
 """Figures of workshops and paths (matplotlib, Agg), and the comparison hook.
 
-``comparison(workshop_path, arms, out_dir)`` is the hook that ``rsm-tune compare``
-calls when a comparison file names ``figures: planner.figures:comparison``.
+``comparison(study, out_dir) -> [path, ...]`` is the hook that ``rsm-tune compare``
+calls when a comparison file names ``figures: planner.figures:comparison`` (the
+contract is ``rsm_tune.contracts.FiguresHook``; this package does not import it).
 """
 from __future__ import annotations
 

@@ -40,7 +40,8 @@ class Workspace:
         self.closed = np.empty(n, dtype=np.uint8)
         self.hpos = np.empty(n, dtype=np.int64)
         self.heap = np.empty(n, dtype=np.int64)
-        for a in (self.stamp, self.G, self.hf, self.hh, self.h, self.pos, self.parent, self.closed, self.hpos, self.heap):
+        for a in (self.stamp, self.G, self.hf, self.hh, self.h, self.pos, self.parent, self.closed, self.hpos,
+                  self.heap):
             a.fill(0)  # fault the pages in now, so that no search pays for it
 
     def arrays(self):

@@ -246,7 +246,8 @@ def parse_workshop(data: Any, source: str = "<workshop>", content_hash: str = ""
     if "obstacles" in data and isinstance(data["obstacles"], list):
         for i, ob in enumerate(data["obstacles"]):
             if isinstance(ob, dict) and not ({"min", "max"} <= set(ob) or {"center", "radius", "z"} <= set(ob)):
-                raise PlanInputError(f"{source}: obstacles[{i}]: give min and max (a box) or center, radius and z (a cylinder)")
+                raise PlanInputError(f"{source}: obstacles[{i}]: give min and max (a box) or center, radius and z "
+                                     "(a cylinder)")
     try:
         spec = _WorkshopSpec.model_validate(data)
     except ValidationError as exc:

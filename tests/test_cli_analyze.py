@@ -15,7 +15,8 @@ def csv_file(tmp_path):
     d = ccd([Factor("time", 80, 90), Factor("temp", 170, 180)], alpha="rotatable", center=5)
     rng = np.random.default_rng(0)
     xc = d[["time_coded", "temp_coded"]].to_numpy()
-    d["y"] = 80 + 1.0 * xc[:, 0] + 0.5 * xc[:, 1] - 1.4 * xc[:, 0] ** 2 - 1.0 * xc[:, 1] ** 2 + rng.normal(0, .3, len(d))
+    d["y"] = (80 + 1.0 * xc[:, 0] + 0.5 * xc[:, 1] - 1.4 * xc[:, 0] ** 2 - 1.0 * xc[:, 1] ** 2
+              + rng.normal(0, .3, len(d)))
     d["y2"] = d["y"] * 2
     d = d.drop(columns=["time_coded", "temp_coded"])
     path = tmp_path / "data.csv"

@@ -94,7 +94,8 @@ def test_planner_campaign_tuned_file_goes_into_plan(tmp_path):
     plan = run_cli("plan", ws, "--params", tmp_path / "out" / "tuned.yaml", "--format", "json")
     assert plan.returncode == 0, plan.stderr
     got = json.loads(plan.stdout)["params"]
-    assert got["k_att"] == pytest.approx(tuned["params"]["k_att"]) and got["step"] == pytest.approx(tuned["params"]["step"])
+    assert got["k_att"] == pytest.approx(tuned["params"]["k_att"])
+    assert got["step"] == pytest.approx(tuned["params"]["step"])
 
 
 def test_scenario_spread_at_the_tuned_point(tmp_path):

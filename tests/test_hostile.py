@@ -80,7 +80,7 @@ def test_output_paths_that_cannot_be_used(tmp_path):
     for output, needle in (("afile", "is a file"), ("afile/sub", "lies under a file"),
                            ("/proc/rsm-tune-test", "cannot write"), ("a\0b", "NUL byte")):
         path = toy_campaign(tmp_path, "o.yaml", output=output)
-        assert_input_error(run_cli("run", path, "--quiet"), "output")
+        assert_input_error(run_cli("run", path, "--quiet"), "output", needle)
 
 
 def test_damaged_store_and_outputs_are_kept(tmp_path):

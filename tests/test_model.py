@@ -225,7 +225,8 @@ def test_blocks_enter_the_anova_but_are_not_tested():
     m = fit(d, F3, "y", block="day")
     a = m.anova.set_index("source")
     assert a.loc["Block", "df"] == 1 and pd.isna(a.loc["Block", "f"])
-    assert a.loc["Block", "ss"] + a.loc["Model", "ss"] + a.loc["Residual", "ss"] == pytest.approx(a.loc["Cor Total", "ss"])
+    total = a.loc["Block", "ss"] + a.loc["Model", "ss"] + a.loc["Residual", "ss"]
+    assert total == pytest.approx(a.loc["Cor Total", "ss"])
     M = np.column_stack([_cols(X), np.where(d.day == "a", 1.0, -1.0)])
     y = d.y.to_numpy()
     sse = ((y - M @ np.linalg.lstsq(M, y, rcond=None)[0]) ** 2).sum()
@@ -245,8 +246,8 @@ def test_box_cox_on_a_log_normal_response():
     y = d.y.to_numpy()
     gm = np.exp(np.log(y).mean())
 
-    def sse(l):
-        z = gm * np.log(y) if l == 0 else (y ** l - 1) / (l * gm ** (l - 1))
+    def sse(lam):
+        z = gm * np.log(y) if lam == 0 else (y ** lam - 1) / (lam * gm ** (lam - 1))
         return ((z - M @ np.linalg.lstsq(M, z, rcond=None)[0]) ** 2).sum()
     assert sse(bc["lambda"]) <= min(sse(bc["lambda"] - 0.01), sse(bc["lambda"] + 0.01))
     limit = sse(bc["lambda"]) * (1 + stats.t.ppf(0.975, 20 - 4) ** 2 / 16)

@@ -109,10 +109,10 @@ def test_resume_after_sigkill_runs_every_run_exactly_once(tmp_path):
     proc.wait()
     done_before = _ok_ids(db)
     assert 6 <= len(done_before) < 27
-    calls_before = [tuple(json.loads(l)) for l in (tmp_path / "calls.log").read_text().splitlines()]
+    calls_before = [tuple(json.loads(line)) for line in (tmp_path / "calls.log").read_text().splitlines()]
     resumed = run_cli("run", path, "--quiet")
     assert resumed.returncode == 0, resumed.stderr
-    calls = [tuple(json.loads(l)) for l in (tmp_path / "calls.log").read_text().splitlines()]
+    calls = [tuple(json.loads(line)) for line in (tmp_path / "calls.log").read_text().splitlines()]
     after = calls[len(calls_before):]
     con = sqlite3.connect(db)
     rows = con.execute("SELECT run_id, status, actual FROM runs").fetchall()

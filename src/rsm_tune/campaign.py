@@ -19,14 +19,14 @@ import pandas as pd
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from .design import ALPHAS, Factor, design_size, make_design, randomized_order
-from .goals import GoalKind, parse_goal
 from .errors import InputError
+from .goals import GoalKind, parse_goal
 from .paths import digest, fingerprint, resolve_paths
 from .specfile import DEFAULT_MAX_RUNS, ExecutorSpec, Strict, output_dir, read_yaml, validate
 from .store import Store
 from .targets import import_target, target_params
-from .transforms import parse_transform
 from .terms import aliased_terms, design_matrix, model_terms
+from .transforms import parse_transform
 
 #: column names of the run table and the model's own words: no factor or response may take them
 RESERVED_NAMES = {"run_id", "std_order", "run_order", "point_type", "replicate", "scenario", "status", "error",

@@ -31,8 +31,16 @@ from statsmodels.stats.multicomp import pairwise_tukeyhsd
 from .contracts import RunStatus
 from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
-from .outputs import (Outputs, check_output_folder, file_sha, inputs_hash, json_text, read_json, shown_path,
-                      timing_warning)
+from .outputs import (
+    Outputs,
+    check_output_folder,
+    file_sha,
+    inputs_hash,
+    json_text,
+    read_json,
+    shown_path,
+    timing_warning,
+)
 from .paths import digest, fingerprint, resolve_paths
 from .runner import run_pending
 from .specfile import DEFAULT_MAX_RUNS, ExecutorSpec, RandomScenarios, Strict, output_dir, read_yaml, validate
@@ -194,7 +202,8 @@ def _anova_note(groups: dict) -> tuple[float | None, float | None, str | None, f
         if between <= 1e-12 * max(1.0, float(np.abs(allv).max()) ** 2):
             return None, None, "every run of every arm gives the same value: nothing to test", within
         return None, None, ("no variance within arms (the planners are deterministic here): the F ratio is "
-                            "infinite and no p-value is meaningful; use several scenarios and the blocked analysis"), within
+                            "infinite and no p-value is meaningful; use several scenarios and the blocked "
+                            "analysis"), within
     f, p = stats.f_oneway(*vals)
     return float(f), float(p), None, within
 
@@ -349,7 +358,8 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
     settings = executor_settings(study.spec.executor, executor, workers, address)
     meta = {"path": Path(os.path.relpath(study.path, out_dir)).as_posix(), "spec": study.raw, "kind": "comparison"}
     table = study.runs()
-    labelled = [(f"arm '{a}', scenario '{sc}'", p) for a, sc, p in zip(table["arm"], table["scenario"], table["params"])]
+    labelled = [(f"arm '{a}', scenario '{sc}'", p)
+                for a, sc, p in zip(table["arm"], table["scenario"], table["params"])]
     check_runs(import_target(study.target, study.folder, f"{study.path}: target"), study.spec.metrics, labelled,
                str(study.path))
     check_output_folder(study.path, out_dir)
@@ -378,7 +388,8 @@ def comparison_summary(result: dict) -> str:
         lines.append("one-way ANOVA: " + (an["note"] if an["note"] else f"F = {an['f']:.4g}, p = {an['p']:.4g}"))
         if r["blocked"]:
             b = r["blocked"]
-            lines.append("blocked (arm + scenario): " + (b["note"] if b["note"] else f"F = {b['f']:.4g}, p = {b['p']:.4g}"))
+            lines.append("blocked (arm + scenario): "
+                         + (b["note"] if b["note"] else f"F = {b['f']:.4g}, p = {b['p']:.4g}"))
         for t in r["tukey"]:
             lines.append(f"  Tukey {t['a']} vs {t['b']}: diff {t['diff']:.4g}, p_adj {t['p_adj']:.4g}"
                          f"{' (significant)' if t['reject'] else ''}")

@@ -44,7 +44,8 @@ def model_summary(m) -> str:
         sig = "" if r["p"] is None or (isinstance(r["p"], float) and math.isnan(r["p"])) else \
             ("significant" if r["p"] < alpha else "not significant") if r["source"] in ("Model", "Lack of Fit") else \
             ("*" if r["p"] < alpha else "")
-        rows.append([r["source"], number(r["ss"]), int(r["df"]), number(r["ms"]), number(r["f"], ".4g"), pvalue(r["p"]), sig])
+        rows.append([r["source"], number(r["ss"]), int(r["df"]), number(r["ms"]), number(r["f"], ".4g"),
+                     pvalue(r["p"]), sig])
     out.append(table(["Source", "Sum of Squares", "df", "Mean Square", "F-value", "p-value", ""], rows))
     if m.lack_of_fit_note:
         out.append(f"note: {m.lack_of_fit_note}")

@@ -106,7 +106,7 @@ def box_cox(y: np.ndarray, X: np.ndarray, lo: float = -3.0, hi: float = 3.0) -> 
         return None
     gm = float(np.exp(np.mean(np.log(y))))
     grid = np.linspace(lo, hi, 121)
-    sse = np.array([_boxcox_sse(l, y, X, gm) for l in grid])
+    sse = np.array([_boxcox_sse(lam, y, X, gm) for lam in grid])
     i = int(np.argmin(sse))
     a, b = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
     res = optimize.minimize_scalar(_boxcox_sse, bounds=(a, b), args=(y, X, gm), method="bounded",
@@ -116,8 +116,8 @@ def box_cox(y: np.ndarray, X: np.ndarray, lo: float = -3.0, hi: float = 3.0) -> 
         return {"lambda": best, "ci": [lo, hi], "recommended": "none", "sse_min": smin}
     limit = smin * (1.0 + stats.t.ppf(0.975, df) ** 2 / df)
 
-    def excess(l):
-        return _boxcox_sse(l, y, X, gm) - limit
+    def excess(lam):
+        return _boxcox_sse(lam, y, X, gm) - limit
 
     left = lo if excess(lo) <= 0 else optimize.brentq(excess, lo, best, xtol=1e-10)
     right = hi if excess(hi) <= 0 else optimize.brentq(excess, best, hi, xtol=1e-10)

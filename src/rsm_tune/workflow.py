@@ -22,12 +22,21 @@ from .contracts import RunStatus
 from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
 from .optimize import Optimum, optimize_campaign
-from .outputs import (Outputs, check_output_folder, file_sha, inputs_hash, json_text, read_json, shown_path,
-                      timing_warning)
+from .outputs import (
+    Outputs,
+    check_output_folder,
+    file_sha,
+    inputs_hash,
+    json_text,
+    read_json,
+    shown_path,
+    timing_warning,
+)
 from .runner import run_pending
 from .store import Store, claim, stored_ok, write_csv, write_if_changed
 from .targets import check_runs
 from .tuned import confirms, target_parameter_names, tuned_text
+
 
 @dataclass
 class RunSummary:

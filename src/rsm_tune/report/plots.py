@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy import stats  # noqa: E402
 
-from ..optimize import Goal, desirability, overall  # noqa: E402
+from ..goals import Goal, desirability, overall  # noqa: E402
 from ..terms import design_matrix  # noqa: E402
 from ..transforms import backward  # noqa: E402
 

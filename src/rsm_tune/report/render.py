@@ -99,44 +99,18 @@ def _influential(resp: dict, names: list[str]) -> list[int]:
     return list(np.argsort(spans)[::-1])
 
 
-def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
-           confirmation: dict | None = None, formats=("html", "md")) -> dict:
-    """Write the campaign report.
-
-    Parameters
-    ----------
-    campaign : Campaign
-    frame : DataFrame
-        The stored runs (``Store.frame()``).
-    out : Path
-        The campaign output folder.
-    analysis, optimum, confirmation : dict or None
-        The contents of analysis.json, optimum.json and confirmation.json.
-    formats : iterable of {"html", "md"}
-
-    Returns
-    -------
-    dict
-        File name relative to ``out`` -> content (text, or PNG bytes); nothing is written here.
-    """
-    out = Path(out)
-    figs = _Figures()
-    factors = campaign.factors
-    names = campaign.factor_names
-    spec = campaign.spec
+def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, ref: np.ndarray) -> list[dict]:
+    """Per response: its name, units, stored analysis and figures (diagnostics, perturbation, surfaces)."""
+    factors, names = campaign.factors, campaign.factor_names
     units = {r.name: r.units for r in campaign.responses}
-    alpha = spec.analysis.alpha
-    best = optimum["solutions"][0] if optimum and optimum.get("solutions") else None
-    ref = np.array([best["factors_coded"][n] for n in names]) if best else np.zeros(len(names))
-    ref_label = "the optimum" if best else "the design centre"
-    responses = []
+    entries = []
     for r in campaign.response_names:
         resp = (analysis or {}).get("responses", {}).get(r)
         if resp is None:
             continue
         safe = "".join(ch if ch.isalnum() else "_" for ch in r)
-        entry = {"name": r, "units": units.get(r, ""), "data": resp, "figures": []}
         u = units.get(r, "")
+        entry = {"name": r, "units": u, "data": resp, "figures": []}
         for fn, args, title in ((plots.normal_probability, (resp, r), "normal probability"),
                                 (plots.residuals_vs_predicted, (resp, r, u), "residuals vs predicted"),
                                 (plots.residuals_vs_run, (resp, r), "residuals vs run"),
@@ -146,47 +120,92 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
                                 (plots.perturbation, (resp, r, factors, ref, u), "perturbation")):
             entry["figures"].append({"title": f"{r}: {title}", "path": figs.save(
                 fn, args, f"{safe}_{title.replace(' ', '_').replace(chr(39), '')}.png")})
-        for i, j in _pairs(resp, names, alpha):
+        for i, j in _pairs(resp, names, campaign.spec.analysis.alpha):
             pts = frame[[names[i], names[j]]].to_numpy() if not frame.empty else None
             tag = f"{names[i]}_{names[j]}"
             entry["figures"].append({"title": f"{r}: surface {names[i]} x {names[j]}", "path": figs.save(
                 plots.surface, (resp, r, factors, i, j, ref, u), f"{safe}_surface_{tag}.png")})
             entry["figures"].append({"title": f"{r}: contours {names[i]} x {names[j]}", "path": figs.save(
                 plots.contour, (resp, r, factors, i, j, ref, u, pts), f"{safe}_contour_{tag}.png")})
-        responses.append(entry)
-    opt_figs = []
-    if optimum and best:
-        for r, g in optimum["goals"].items():
-            if g["goal"] == "none":
-                continue
-            opt_figs.append({"title": f"{r}: desirability", "path": figs.save(
-                plots.desirability_ramp, (g, r, best["predicted"][r]["mean"], units.get(r, "")),
-                f"desirability_{r}.png")})
-        if len(names) >= 2 and analysis:
-            score = np.zeros(len(names))
-            for r in optimum["goals"]:
-                if r in analysis["responses"]:
-                    order = _influential(analysis["responses"][r], names)
-                    for rank, j in enumerate(order):
-                        score[j] += len(names) - rank
-            i, j = sorted(np.argsort(score)[::-1][:2])
-            b = (factors[i].decode(ref[i]), factors[j].decode(ref[j]))
-            opt_figs.append({"title": "overall desirability", "path": figs.save(
-                plots.desirability_contour, (analysis["responses"], optimum["goals"], factors, i, j, ref, b),
-                "desirability_overall.png")})
-    counts = frame["status"].value_counts().to_dict() if not frame.empty else {}
-    failed = frame[frame.status != RunStatus.OK][["run_id", "status", "error"]].to_dict("records") if not frame.empty else []
-    design_cols = ["run_order", "std_order", "scenario"] + names + [f"{n}_coded" for n in names] + \
+        entries.append(entry)
+    return entries
+
+
+def _optimum_figures(campaign, analysis: dict | None, optimum: dict, best: dict, figs: _Figures,
+                     ref: np.ndarray) -> list[dict]:
+    """Each goal's desirability ramp, and the overall desirability over the two most influential factors."""
+    factors, names = campaign.factors, campaign.factor_names
+    units = {r.name: r.units for r in campaign.responses}
+    out = []
+    for r, g in optimum["goals"].items():
+        if g["goal"] == "none":
+            continue
+        out.append({"title": f"{r}: desirability", "path": figs.save(
+            plots.desirability_ramp, (g, r, best["predicted"][r]["mean"], units.get(r, "")),
+            f"desirability_{r}.png")})
+    if len(names) >= 2 and analysis:
+        score = np.zeros(len(names))
+        for r in optimum["goals"]:
+            if r in analysis["responses"]:
+                order = _influential(analysis["responses"][r], names)
+                for rank, j in enumerate(order):
+                    score[j] += len(names) - rank
+        i, j = sorted(np.argsort(score)[::-1][:2])
+        b = (factors[i].decode(ref[i]), factors[j].decode(ref[j]))
+        out.append({"title": "overall desirability", "path": figs.save(
+            plots.desirability_contour, (analysis["responses"], optimum["goals"], factors, i, j, ref, b),
+            "desirability_overall.png")})
+    return out
+
+
+def _runs_context(campaign, frame) -> dict:
+    """The run counts, the runs that did not succeed, and the design table."""
+    names = campaign.factor_names
+    if frame.empty:
+        return {"counts": {}, "failed": [], "design_cols": [], "design_rows": []}
+    cols = ["run_order", "std_order", "scenario"] + names + [f"{n}_coded" for n in names] + \
         [r for r in campaign.response_names if r in frame.columns] + ["status"]
-    design_rows = frame.sort_values("run_order")[[c for c in design_cols if c in frame.columns]].to_dict("records") \
-        if not frame.empty else []
+    cols = [c for c in cols if c in frame.columns]
+    return {"counts": frame["status"].value_counts().to_dict(),
+            "failed": frame[frame.status != RunStatus.OK][["run_id", "status", "error"]].to_dict("records"),
+            "design_cols": cols, "design_rows": frame.sort_values("run_order")[cols].to_dict("records")}
+
+
+def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
+           confirmation: dict | None = None, formats=("html", "md")) -> dict:
+    """The campaign report's files, from what the earlier steps stored.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    frame : DataFrame
+        The stored runs (``Store.frame()``).
+    out : Path
+        The campaign output folder.
+    analysis, optimum, confirmation : dict or None
+        The contents of analysis.json, optimum.json and confirmation.json (written by
+        :mod:`rsm_tune.workflow`'s steps).
+    formats : iterable of {"html", "md"}
+
+    Returns
+    -------
+    dict
+        File name relative to ``out`` -> content (text, or PNG bytes); nothing is written here.
+    """
+    figs = _Figures()
+    names = campaign.factor_names
+    best = optimum["solutions"][0] if optimum and optimum.get("solutions") else None
+    ref = np.array([best["factors_coded"][n] for n in names]) if best else np.zeros(len(names))
     ctx = {
-        "c": campaign, "spec": spec, "factors": factors, "names": names, "responses": responses,
-        "counts": counts, "failed": failed, "design_cols": [c for c in design_cols if c in frame.columns],
-        "design_rows": design_rows, "optimum": optimum, "best": best, "opt_figs": opt_figs,
-        "confirmation": confirmation, "alpha": alpha, "ref_label": ref_label,
-        "outside": outside_levels(campaign.design(), factors), "n_runs": len(frame),
-        "executor": spec.executor, "analysis_claims": (analysis or {}).get("claims", []),
+        "c": campaign, "spec": campaign.spec, "factors": campaign.factors, "names": names,
+        "responses": _response_entries(campaign, frame, analysis, figs, ref),
+        "optimum": optimum, "best": best,
+        "opt_figs": _optimum_figures(campaign, analysis, optimum, best, figs, ref) if optimum and best else [],
+        "confirmation": confirmation, "alpha": campaign.spec.analysis.alpha,
+        "ref_label": "the optimum" if best else "the design centre",
+        "outside": outside_levels(campaign.design(), campaign.factors), "n_runs": len(frame),
+        "executor": campaign.spec.executor, "analysis_claims": (analysis or {}).get("claims", []),
+        **_runs_context(campaign, frame),
     }
     env = _env()
     files: dict = figs.draw()

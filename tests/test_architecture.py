@@ -1,0 +1,144 @@
+"""The house rules, checked on the source: layers that read straight down, short functions, the package
+boundary, and a public API that exports what its functions return."""
+import ast
+import importlib
+import inspect
+import re
+from pathlib import Path
+
+import rsm_tune
+
+ROOT = Path(__file__).resolve().parents[1]
+PKG = ROOT / "src" / "rsm_tune"
+PLANNER = ROOT / "planner"
+
+#: deferred imports of rsm_tune's own modules, each with its reason in a comment on the line
+DEFERRED_ALLOWED = {"cli.py", "workflow.py", "study.py"}
+MAX_FUNCTION_LINES = 80
+
+
+def _modules(folder: Path, package: str) -> dict[str, Path]:
+    out = {}
+    for path in sorted(folder.rglob("*.py")):
+        rel = path.relative_to(folder).with_suffix("")
+        parts = [p for p in rel.parts if p != "__init__"]
+        out[".".join([package, *parts])] = path
+    return out
+
+
+def _imports(path: Path, module: str, top_level: bool):
+    """(line, imported module) of each import in ``path``: at module level, or inside functions."""
+    tree = ast.parse(path.read_text())
+    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    body_nodes = set(map(id, tree.body))
+    for node in ast.walk(tree):
+        if not isinstance(node, (ast.Import, ast.ImportFrom)):
+            continue
+        if (id(node) in body_nodes) != top_level:
+            continue
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                name = ".".join(base + ([node.module] if node.module else []))
+            else:
+                name = node.module
+            yield node.lineno, name, [a.name for a in node.names]
+        else:
+            for a in node.names:
+                yield node.lineno, a.name, []
+
+
+def _graph() -> dict[str, set[str]]:
+    mods = _modules(PKG, "rsm_tune")
+    graph = {}
+    for mod, path in mods.items():
+        deps = set()
+        for _, name, names in _imports(path, mod, top_level=True):
+            for cand in [f"{name}.{n}" for n in names] + [name]:
+                if cand in mods and cand != mod:
+                    deps.add(cand)
+                    break
+        graph[mod] = deps
+    return graph
+
+
+def test_no_import_cycle_between_modules():
+    graph = _graph()
+    state: dict[str, int] = {}
+
+    def visit(m, trail):
+        state[m] = 1
+        for d in graph[m]:
+            if d == "rsm_tune":  # the package's own lazy exports
+                continue
+            assert state.get(d) != 1, f"import cycle: {' -> '.join(trail + [m, d])}"
+            if d not in state:
+                visit(d, trail + [m])
+        state[m] = 2
+
+    for m in graph:
+        if m not in state:
+            visit(m, [])
+    # and the layers named in the README read straight down
+    assert "rsm_tune.analysis" in graph["rsm_tune.workflow"] and "rsm_tune.workflow" not in graph["rsm_tune.analysis"]
+    assert not any(d.startswith("rsm_tune.workflow") for m, ds in graph.items() for d in ds if m != "rsm_tune.cli")
+
+
+def test_deferred_imports_are_few_and_say_why():
+    found = []
+    for mod, path in _modules(PKG, "rsm_tune").items():
+        lines = path.read_text().splitlines()
+        for lineno, name, _ in _imports(path, mod, top_level=False):
+            if name and name.startswith("rsm_tune"):
+                found.append((path.name, lineno))
+                if path.name != "cli.py":  # the command line defers everything, to keep --help fast
+                    assert path.name in DEFERRED_ALLOWED, f"{path.name}:{lineno} defers an import of {name}"
+                    assert "#" in lines[lineno - 1], f"{path.name}:{lineno}: a deferred import without its reason"
+    assert len([f for f in found if f[0] != "cli.py"]) <= 5
+
+
+def test_the_two_packages_never_import_each_other():
+    for mod, path in _modules(PKG, "rsm_tune").items():
+        if path.name == "cli.py":
+            continue
+        for top in (True, False):
+            for lineno, name, _ in _imports(path, mod, top):
+                assert not (name or "").startswith("planner"), f"{path}:{lineno} imports {name}"
+    for mod, path in _modules(PLANNER, "planner").items():
+        for top in (True, False):
+            for lineno, name, _ in _imports(path, mod, top):
+                assert not (name or "").startswith("rsm_tune"), f"{path}:{lineno} imports {name}"
+
+
+def _is_kernel(node) -> bool:
+    return any("njit" in ast.unparse(d) or "jit" in ast.unparse(d) for d in node.decorator_list)
+
+
+def test_no_long_functions_outside_the_numba_kernels():
+    long = []
+    for folder in (PKG, PLANNER):
+        for path in folder.rglob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and not _is_kernel(node):
+                    n = node.end_lineno - node.lineno + 1
+                    if n > MAX_FUNCTION_LINES:
+                        long.append(f"{path.name}:{node.name} ({n} lines)")
+    assert not long, long
+
+
+def test_the_public_api_exports_what_its_functions_return():
+    exported = set(rsm_tune.__all__)
+    for name in rsm_tune.__all__:
+        obj = getattr(rsm_tune, name)
+        if not inspect.isfunction(obj):
+            continue
+        ret = inspect.signature(obj).return_annotation
+        text = ret if isinstance(ret, str) else getattr(ret, "__name__", str(ret))
+        for word in re.findall(r"[A-Z][A-Za-z]+", text):
+            module = importlib.import_module(obj.__module__)
+            if hasattr(module, word) and inspect.isclass(getattr(module, word)) and \
+                    getattr(module, word).__module__.startswith("rsm_tune"):
+                assert word in exported, f"{name}() returns {word}, which rsm_tune does not export"
+    # and every name the package lists resolves
+    for name in rsm_tune.__all__:
+        assert getattr(rsm_tune, name) is not None
