@@ -11,8 +11,14 @@ from pathlib import Path
 import pytest
 
 from rsm_tune.contracts import Executor
-from rsm_tune.executors import (MAX_WORKERS_PER_CORE, ExecutorSettings, ProcessExecutor, SerialExecutor,
-                                executor_settings, make_executor)
+from rsm_tune.executors import (
+    MAX_WORKERS_PER_CORE,
+    ExecutorSettings,
+    ProcessExecutor,
+    SerialExecutor,
+    executor_settings,
+    make_executor,
+)
 from rsm_tune.specfile import ExecutorSpec
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import run_cli

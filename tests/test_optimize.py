@@ -5,8 +5,9 @@ from scipy import optimize as sopt
 
 from rsm_tune.design import Factor, ccd
 from rsm_tune.errors import InputError
+from rsm_tune.goals import Goal, desirability
 from rsm_tune.model import fit
-from rsm_tune.optimize import Goal, desirability, optimize, overall
+from rsm_tune.optimize import optimize
 
 F2 = [Factor("a", 0, 10), Factor("b", -2, 2)]
 
@@ -19,21 +20,6 @@ def _fit(truth, name="y", alpha="face"):
     z = np.random.default_rng(1).normal(0, 0.05, len(X))
     d[name] = truth(X) + z - M @ np.linalg.lstsq(M, z, rcond=None)[0]
     return fit(d, F2, name)
-
-
-def test_desirability_functions_by_hand():
-    g = Goal("y", "minimize", lower=2, upper=6, weight=2)
-    np.testing.assert_allclose(desirability(g, [1, 2, 4, 6, 7]), [1, 1, 0.25, 0, 0])
-    g = Goal("y", "maximize", lower=2, upper=6, weight=0.5)
-    np.testing.assert_allclose(desirability(g, [1, 3, 6]), [0, 0.5, 1])
-    g = Goal("y", "target", lower=0, upper=10, target=4, lower_weight=1, upper_weight=2)
-    np.testing.assert_allclose(desirability(g, [-1, 2, 4, 7, 11]), [0, 0.5, 1, 0.25, 0])
-    r = Goal("z", "in_range", lower=0, upper=1)
-    ds = {"y": np.array([0.25]), "w": np.array([0.64]), "z": np.array([1.0])}
-    gs = [Goal("y", "minimize", importance=1), Goal("w", "maximize", importance=3), r]
-    assert overall(gs, ds)[0] == pytest.approx((0.25 * 0.64 ** 3) ** 0.25)
-    ds["z"] = np.array([0.0])
-    assert overall(gs, ds)[0] == 0.0
 
 
 def test_concave_maximum_inside_and_on_the_boundary():

@@ -1,0 +1,44 @@
+"""Targets: importing one, the parameters of one run, and the checks a target declares."""
+import pytest
+
+from rsm_tune.errors import InputError
+from rsm_tune.targets import check_runs, import_target, target_params
+
+
+def test_params_merge_fixed_then_scenario_then_point():
+    fixed = {"a": 1, "b": 2, "c": 3}
+    scenario = {"name": "s1", "b": 20, "d": 4}
+    assert target_params(fixed, scenario, {"c": 30}) == {"a": 1, "b": 20, "c": 30, "d": 4}
+    assert target_params(fixed) == fixed and target_params(fixed) is not fixed
+
+
+def test_import_errors_name_the_reference(tmp_path):
+    (tmp_path / "mod_t.py").write_text("value = 3\ndef f(p):\n    return {'y': 1.0}\n")
+    assert import_target("mod_t:f", tmp_path)({}) == {"y": 1.0}
+    with pytest.raises(InputError, match="cannot import module 'nope_zz'"):
+        import_target("nope_zz:f", tmp_path)
+    with pytest.raises(InputError, match="has no attribute 'g'"):
+        import_target("mod_t:g", tmp_path)
+    with pytest.raises(InputError, match="is not callable"):
+        import_target("mod_t:value", tmp_path)
+
+
+def test_declared_responses_and_validate_hook():
+    seen = []
+
+    def target(p):
+        return {}
+
+    def validate(p):
+        seen.append(dict(p))
+        if p["m"] == "bad":
+            raise ValueError("unknown method 'bad'\nsecond line")
+
+    target.response_names = {"y", "z"}
+    target.validate = validate
+    with pytest.raises(InputError, match="src: 'w' is not among the target's responses"):
+        check_runs(target, ["y", "w"], [], "src")
+    runs = [("run 1", {"m": "ok"}), ("run 2", {"m": "ok"}), ("run 3", {"m": "bad"})]
+    with pytest.raises(InputError, match=r"^src: run 3: unknown method 'bad'$"):
+        check_runs(target, ["y"], runs, "src")
+    assert seen == [{"m": "ok"}, {"m": "bad"}]  # each distinct parameter set once

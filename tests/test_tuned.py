@@ -1,0 +1,42 @@
+"""The tuned-parameter file: which fixed values travel, the provenance, and whether a confirmation belongs."""
+import yaml
+
+from rsm_tune.campaign import load_campaign
+from rsm_tune.confirm import Confirmation, ResponseCheck
+from rsm_tune.goals import Goal
+from rsm_tune.optimize import Optimum, Solution
+from rsm_tune.tuned import RUN_SETTINGS, confirms, tuned_params, tuned_text
+from tests.campaign_helpers import toy_campaign
+
+
+def _campaign(tmp_path):
+    return load_campaign(toy_campaign(tmp_path, fixed={"shift": 0.5, "timeout_s": 3, "label": "a", "flag": True}))
+
+
+def test_fixed_values_that_are_target_parameters_travel(tmp_path):
+    c = _campaign(tmp_path)
+    # without declared names: numeric, not a bool, not a run setting
+    assert tuned_params(c, {"x": 0.25, "y": -1}, names=None) == {"shift": 0.5, "x": 0.25, "y": -1.0}
+    assert "timeout_s" in RUN_SETTINGS
+    # with declared names: exactly those
+    assert tuned_params(c, {"x": 1, "y": 2}, names=["label", "x", "y"]) == {"label": "a", "x": 1.0, "y": 2.0}
+
+
+def _optimum(x):
+    sol = Solution(1, {"x": x, "y": 0.0}, {"x": x, "y": 0.0}, {"out": {"mean": 9.0, "ci": [8, 10], "pi": [7, 11]}},
+                   {"out": 0.9, "overall": 0.9})
+    return Optimum({"out": Goal("out", "maximize", lower=0, upper=10)}, [sol])
+
+
+def test_text_and_whether_a_confirmation_belongs(tmp_path):
+    c = _campaign(tmp_path)
+    conf = Confirmation({"x": 0.5, "y": 0.0}, 2, {"out": ResponseCheck(2, 0, 9.1, 9.0, (7.0, 11.0), True, True, 0.0)})
+    assert confirms(conf, _optimum(0.5)) and not confirms(conf, _optimum(0.6)) and not confirms(None, _optimum(0.5))
+    data = yaml.safe_load(tuned_text(c, _optimum(0.5), conf, "2026-01-02T03:04:05", names=["x", "y"]))
+    assert data["params"] == {"x": 0.5, "y": 0.0}
+    prov = data["provenance"]
+    assert prov["campaign"] == "toy" and prov["campaign_hash"] == c.content_hash()
+    assert prov["date"] == "2026-01-02T03:04:05" and prov["desirability"] == 0.9
+    assert prov["predicted"] == {"out": {"mean": 9.0, "pi": [7, 11]}}
+    assert prov["confirmation"]["passed"] is True and prov["confirmation"]["responses"]["out"]["pass"] is True
+    assert yaml.safe_load(tuned_text(c, _optimum(0.5), None))["provenance"]["confirmation"] is None
