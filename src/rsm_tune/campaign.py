@@ -22,7 +22,7 @@ from .design import ALPHAS, Factor, design_size, make_design, randomized_order
 from .errors import InputError
 from .goals import GoalKind, parse_goal
 from .paths import digest, fingerprint, resolve_paths
-from .specfile import DEFAULT_MAX_RUNS, ExecutorSpec, Strict, output_dir, read_yaml, validate
+from .specfile import RunSections, Strict, output_dir, read_yaml, validate
 from .store import Store
 from .targets import import_target, target_params
 from .terms import aliased_terms, design_matrix, model_terms
@@ -195,7 +195,7 @@ class ScenarioSpec(BaseModel):
     name: str
 
 
-class CampaignSpec(Strict):
+class CampaignSpec(RunSections):
     name: str
     target: str
     description: str = ""
@@ -209,11 +209,7 @@ class CampaignSpec(Strict):
     optimize: Optional[OptimizeSpec] = None
     confirm: Optional[ConfirmSpec] = None
     claims: list[ClaimSpec] = Field(default_factory=list)
-    executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
     output: str = "output"
-    timeout_s: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
-    retries: int = Field(default=0, ge=0, le=100)
-    max_runs: int = Field(default=DEFAULT_MAX_RUNS, ge=1)
 
     @model_validator(mode="after")
     def _unique(self):

@@ -233,7 +233,8 @@ class _Batch:
         self.store.record(rid, outcome)
         self.counts[outcome["status"]] = self.counts.get(outcome["status"], 0) + 1
         self.bar.update(1)
-        self.bar.set_postfix(ok=self.counts["ok"], failed=self.counts["failed"] + self.counts["timeout"],
+        c = self.counts
+        self.bar.set_postfix(ok=c[RunStatus.OK.value], failed=c[RunStatus.FAILED.value] + c[RunStatus.TIMEOUT.value],
                              refresh=False)
         if self.on_record:
             self.on_record()

@@ -37,6 +37,15 @@ class ExecutorSpec(Strict):
     address: Optional[str] = None
 
 
+class RunSections(Strict):
+    """The sections of every spec that runs things: ``executor``, ``timeout_s``, ``retries``, ``max_runs``."""
+
+    executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
+    timeout_s: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
+    retries: int = Field(default=0, ge=0, le=100)
+    max_runs: int = Field(default=DEFAULT_MAX_RUNS, ge=1)
+
+
 class RandomScenarios(Strict):
     """``{random: {count, seed}}``: scenarios drawn by a sampler."""
 

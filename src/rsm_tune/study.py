@@ -43,7 +43,7 @@ from .outputs import (
 )
 from .paths import digest, fingerprint, resolve_paths
 from .runner import run_pending
-from .specfile import DEFAULT_MAX_RUNS, ExecutorSpec, RandomScenarios, Strict, output_dir, read_yaml, validate
+from .specfile import RandomScenarios, RunSections, output_dir, read_yaml, validate
 from .store import SUPERSEDED, Store, claim, write_csv
 from .summary import table
 from .targets import check_runs, import_target, target_params
@@ -62,7 +62,7 @@ def _scenarios_kind(value) -> str:
     return "random-scenarios" if isinstance(value, dict) else "scenario-list"
 
 
-class CompareSpec(Strict):
+class CompareSpec(RunSections):
     name: str
     target: Optional[str] = None
     sampler: Optional[str] = None
@@ -75,11 +75,7 @@ class CompareSpec(Strict):
                          Discriminator(_scenarios_kind)] = Field(default_factory=list)
     replicates: int = Field(default=1, ge=1, le=100_000)
     metrics: list[str] = Field(min_length=1)
-    executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
     output: str = "comparison"
-    timeout_s: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
-    retries: int = Field(default=0, ge=0, le=100)
-    max_runs: int = Field(default=DEFAULT_MAX_RUNS, ge=1)
 
     @model_validator(mode="after")
     def _check(self):
