@@ -95,3 +95,20 @@ def many_keys(p):
     out = {f"extra_{i}": float(i) for i in range(200_000)}
     out["out"] = p["x"] - p["y"]
     return out
+
+
+def quad_defaults(p):
+    """quad with defaults for its factors (x -0.5, y 0.5); a flight with shift above 5 finds no path."""
+    if p.get("shift", 0.0) > 5:
+        raise RuntimeError("planner status no_path")
+    x, y = p.get("x", -0.5), p.get("y", 0.5)
+    return {"out": 10 - (x - 0.5) ** 2 - 2 * (y + 0.25) ** 2 + 0.5 * x * y + p.get("shift", 0.0), "other": x + y}
+
+
+def shift_sampler(fixed, count, seed):
+    """Random scenarios for quad_defaults: a shift each; logs its calls beside this file."""
+    import random
+    with open(os.path.join(os.path.dirname(__file__), "sampler_calls.log"), "a") as fh:
+        fh.write(f"{count} {seed}\n")
+    rng = random.Random(seed)
+    return [{"name": f"s{i}", "shift": round(rng.uniform(-1, 1), 3)} for i in range(count)]

@@ -58,6 +58,19 @@ optimize:
   seed: 1
 confirm:
   runs: 3
+validation:
+  scenarios:
+    random:
+      count: 20
+      seed: 23
+  baselines:
+    centre:
+      k_att: 30
+      k_rep: 18
+      step: 0.7
+      rho0: 3
+    A*:
+      method: astar
 executor:
   kind: serial
 output: ../reports/apfa-ccd-robust

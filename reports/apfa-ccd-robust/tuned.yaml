@@ -6,7 +6,7 @@ params:
 provenance:
   campaign: apfa-ccd-robust
   campaign_hash: f41c503ee6fd674d
-  date: '2026-12-14T00:32:40'
+  date: '2026-12-14T01:47:34'
   desirability: 1.0
   predicted:
     path_length:

@@ -6,7 +6,7 @@ params:
 provenance:
   campaign: apfa-ccd
   campaign_hash: dd19650187af3e2f
-  date: '2026-12-14T00:32:17'
+  date: '2026-12-14T01:47:18'
   desirability: 0.9897329650259598
   predicted:
     path_length:

@@ -27,6 +27,7 @@ from .store import Store
 from .targets import import_target, target_params
 from .terms import aliased_terms, design_matrix, model_terms
 from .transforms import parse_transform
+from .validation import ValidationSpec
 
 #: column names of the run table and the model's own words: no factor or response may take them
 RESERVED_NAMES = {"run_id", "std_order", "run_order", "point_type", "replicate", "scenario", "status", "error",
@@ -209,6 +210,7 @@ class CampaignSpec(RunSections):
     optimize: Optional[OptimizeSpec] = None
     confirm: Optional[ConfirmSpec] = None
     claims: list[ClaimSpec] = Field(default_factory=list)
+    validation: Optional[ValidationSpec] = None
     output: str = "output"
 
     @model_validator(mode="after")

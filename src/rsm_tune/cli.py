@@ -111,7 +111,8 @@ def cmd_run(args) -> int:
     from .workflow import run_campaign
 
     summary = run_campaign(args.campaign, out=args.out, executor=args.executor, workers=args.workers,
-                           address=args.address, fresh=args.fresh, quiet=args.quiet, force=args.force)
+                           address=args.address, fresh=args.fresh, quiet=args.quiet, force=args.force,
+                           default_sampler=DEFAULT_COMPARE_SAMPLER)
     print(json.dumps(summary.to_dict(), indent=1) if args.format == "json" else summary.summary())
     return 0
 
@@ -221,6 +222,20 @@ def cmd_confirm(args) -> int:
     return 0
 
 
+def cmd_validate(args) -> int:
+    from .validation import validation_summary
+    from .workflow import validate_folder
+
+    if not Path(args.folder).is_dir():
+        raise InputError(f"{args.folder}: not a campaign output folder")
+    data, notes = validate_folder(args.folder, executor=args.executor, workers=args.workers, address=args.address,
+                                  quiet=args.quiet, force=args.force, default_sampler=DEFAULT_COMPARE_SAMPLER)
+    for note in notes:
+        print(note, file=sys.stderr if args.format == "json" else sys.stdout)
+    print(json.dumps(data, indent=1) if args.format == "json" else validation_summary(data))
+    return 0
+
+
 def cmd_report(args) -> int:
     from .workflow import report_folder
 
@@ -231,7 +246,8 @@ def cmd_report(args) -> int:
     return 0
 
 
-#: The planner is the default subject of a comparison file that names no target or sampler.
+#: The planner is the default subject of a comparison file that names no target or sampler (and the
+#: default sampler of a campaign's random held-out scenarios).
 DEFAULT_COMPARE_TARGET = "planner.adapter:evaluate"
 DEFAULT_COMPARE_SAMPLER = "planner.adapter:random_scenarios"
 
@@ -342,6 +358,13 @@ def build_parser() -> argparse.ArgumentParser:
     _executor_options(sp)
     sp.add_argument("--format", choices=["text", "json"], default="text")
     sp.set_defaults(func=cmd_confirm)
+
+    sp = sub.add_parser("validate", help="plan the tuned point, the defaults and the baselines on held-out flights")
+    sp.add_argument("folder", help="a campaign output folder whose campaign has a validation section")
+    _executor_options(sp)
+    _force_option(sp)
+    sp.add_argument("--format", choices=["text", "json"], default="text")
+    sp.set_defaults(func=cmd_validate)
 
     sp = sub.add_parser("report", help="write report.html and report.md for a campaign folder")
     sp.add_argument("folder", help="a campaign output folder")

@@ -31,8 +31,8 @@ MANIFEST = "manifest.json"
 
 #: files an output folder holds that rsm-tune itself writes (anything else there is the user's)
 OWN_FILES = {"runs.sqlite", "runs.sqlite-wal", "runs.sqlite-shm", "runs.csv", "campaign.yaml", "analysis.json",
-             "optimum.json", "confirmation.json", "tuned.yaml", "report.html", "report.md", "comparison.json",
-             "manifest.json", ".lock"}
+             "optimum.json", "confirmation.json", "validation.json", "tuned.yaml", "report.html", "report.md",
+             "comparison.json", "manifest.json", ".lock"}
 
 
 def file_sha(path: Path) -> str | None:

@@ -36,6 +36,7 @@ from .runner import run_pending
 from .store import Store, claim, stored_ok, write_csv, write_if_changed
 from .targets import check_runs
 from .tuned import confirms, target_parameter_names, tuned_text
+from .validation import heldout_scenarios, validation_line, validation_points, validation_runs, validation_stats
 
 
 @dataclass
@@ -88,7 +89,8 @@ class StepContext:
 
     ``analysis`` (the fits) is computed on first use; ``optimum`` and
     ``confirmation`` are set by their steps (from their files when these are up
-    to date); ``executed`` counts the runs the steps made.
+    to date); ``executed`` and ``reused`` count the runs the steps made and the ones they found stored;
+    ``default_sampler`` draws random held-out scenarios when the campaign names no sampler.
     """
 
     campaign: Campaign
@@ -100,7 +102,10 @@ class StepContext:
     analysis_options: dict = field(default_factory=dict)
     optimum: Optimum | None = None
     confirmation: Confirmation | None = None
+    validation: dict | None = None
+    default_sampler: str | None = None
     executed: int = 0
+    reused: int = 0
     outputs: Outputs = field(init=False)
     _analysis: Analysis | None = field(default=None, init=False, repr=False)
 
@@ -126,12 +131,18 @@ class StepContext:
         return file_sha(self.out / name)
 
 
-def _checked_runs(c: Campaign, out_dir: Path, fresh: bool):
-    """The campaign's run table; when runs are still to make, each checked by the target's hooks first."""
+def _checked_runs(c: Campaign, out_dir: Path, fresh: bool, default_sampler: str | None):
+    """The campaign's run table; when runs are still to make, each checked by the target's hooks first,
+    with the held-out flights of the defaults and the baselines (the tuned point's are design-like)."""
     runs = build_runs(c)
     if fresh or stored_ok(out_dir, runs["run_id"]) < len(runs):
-        check_runs(c.import_target(), c.response_names,
-                   [(f"run {i}", p) for i, p in zip(runs["run_id"], runs["params"])], str(c.path))
+        labelled = [(f"run {i}", p) for i, p in zip(runs["run_id"], runs["params"])]
+        if c.spec.validation is not None:
+            points = {k: v for k, v in validation_points(c, {}).items() if k != "tuned"}
+            table = validation_runs(c, points, heldout_scenarios(c, default_sampler))
+            labelled += [(f"validation point '{p}', scenario '{s}'", prm)
+                         for p, s, prm in zip(table["arm"], table["scenario"], table["params"])]
+        check_runs(c.import_target(), c.response_names, labelled, str(c.path))
     return runs
 
 
@@ -160,12 +171,11 @@ def _analysis_steps(ctx: StepContext, summary: RunSummary) -> None:
         if note:
             summary.steps.append(note)
     summary.executed += ctx.executed
-    if ctx.confirmation:
-        summary.reused += ctx.confirmation.runs * max(1, len(ctx.campaign.scenarios)) - ctx.executed
+    summary.reused += ctx.reused
 
 
 def run_campaign(path, out=None, executor=None, workers=None, address=None, fresh=False, quiet=False,
-                 analyse=True, force=False) -> RunSummary:
+                 analyse=True, force=False, default_sampler=None) -> RunSummary:
     """Run every design run not yet ``ok``, then analyse, optimise, confirm and report.
 
     Parameters
@@ -184,6 +194,9 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
         Go on to the analysis steps when every run is done.
     force : bool
         Recompute every step, even those whose inputs did not change.
+    default_sampler : str, optional
+        ``module:function`` drawing random held-out scenarios when the campaign's
+        ``validation`` names no sampler.
 
     Returns
     -------
@@ -192,13 +205,14 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
     c = load_campaign(path)
     out_dir = c.output_dir(out)
     settings = executor_settings(c.spec.executor, executor, workers, address)
-    runs = _checked_runs(c, out_dir, fresh)
+    runs = _checked_runs(c, out_dir, fresh, default_sampler)
     check_output_folder(c.path, out_dir)
     with prepare_store(c, out_dir, fresh) as store:
         executed = _design_runs(c, store, runs, out_dir, settings, quiet)
         summary = RunSummary(out_dir, store.counts(), executed, len(runs) - executed)
         if analyse:
-            _analysis_steps(StepContext(c, store, out_dir, settings, quiet, force), summary)
+            ctx = StepContext(c, store, out_dir, settings, quiet, force, default_sampler=default_sampler)
+            _analysis_steps(ctx, summary)
         return summary
 
 
@@ -250,6 +264,7 @@ def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
         return None
     parts = (ctx.sha("optimum.json"), n)
     inputs = ctx.inputs("confirmation", *parts, kind=None)
+    executed = 0
     if ctx.outputs.up_to_date("confirmation", inputs) and not ctx.store.pending("confirm"):
         ctx.confirmation = Confirmation.from_dict(read_json(ctx.out / "confirmation.json"))
         state = "up to date"
@@ -257,12 +272,48 @@ def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
         started = time.time()
         ctx.confirmation = confirm(c, ctx.store, ctx.analysis.fits, ctx.optimum.best.factors_actual, n,
                                    ctx.executor, quiet=ctx.quiet)
-        ctx.executed += ctx.store.executed_since(started, "confirm")
+        executed = ctx.store.executed_since(started, "confirm")
         ctx.outputs.write("confirmation", ctx.inputs("confirmation", *parts, kind=None),
                           {"confirmation.json": json_text(ctx.confirmation.to_dict())})
         state = f"{n} run(s)"
+    ctx.executed += executed
+    ctx.reused += n * max(1, len(c.scenarios)) - executed
     verdicts = [f"{k} {'pass' if v.passed else 'FAIL'}" for k, v in ctx.confirmation.responses.items()]
     return f"confirmation.json: {state}: " + ", ".join(verdicts)
+
+
+def validation_step(ctx: StepContext) -> str | None:
+    """Plan the tuned point, the defaults and the baselines on the held-out flights; write DIR/validation.json."""
+    c = ctx.campaign
+    if c.spec.validation is None or ctx.optimum is None:
+        return None
+    scenarios = heldout_scenarios(c, ctx.default_sampler, ctx.store)
+    point = ctx.optimum.best.factors_actual
+    points = validation_points(c, point)
+    table = validation_runs(c, points, scenarios)
+    parts = (ctx.sha("optimum.json"), list(table["key"]))
+    if ctx.outputs.up_to_date("validation", ctx.inputs("validation", *parts, kind=None)) and \
+            not ctx.store.pending("validate", failed=False):
+        ctx.validation = read_json(ctx.out / "validation.json")
+        ctx.reused += len(table)
+        return "validation.json: up to date (" + validation_line(ctx.validation) + ")"
+    check_runs(c.import_target(), c.response_names,
+               [(f"validation point '{p}', scenario '{s}'", prm)
+                for p, s, prm in zip(table["arm"], table["scenario"], table["params"])], str(c.path))
+    runs = ctx.store.sync_keyed(table, kind="validate", base=c.folder)
+    params = dict(zip(runs["run_id"], runs["params"]))
+    pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]}
+               for r in ctx.store.pending("validate", failed=False) if r["run_id"] in params]
+    run_pending(ctx.store, pending, c.spec.target, str(c.folder), c.response_names, ctx.executor,
+                c.spec.timeout_s, c.spec.retries, quiet=ctx.quiet, desc="validate")
+    ctx.executed += len(pending)
+    ctx.reused += len(table) - len(pending)
+    ctx.validation = validation_stats(ctx.store.frame("validate"), points, scenarios, c.response_names,
+                                      list(ctx.optimum.goals.values()), ctx.analysis.fits, point)
+    ctx.outputs.write("validation", ctx.inputs("validation", *parts, kind=None),
+                      {"validation.json": json_text(ctx.validation)})
+    return f"validation.json: {len(pending)} run(s) on {len(scenarios)} held-out flight(s) (" + \
+        validation_line(ctx.validation) + ")"
 
 
 def tuned_step(ctx: StepContext) -> str | None:
@@ -287,13 +338,14 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     """Write DIR/report.html and DIR/report.md (and their figures) from what the earlier steps stored."""
     from .report import render  # matplotlib and Jinja2 load only when a report is drawn
 
-    names = [n for n in ("analysis.json", "optimum.json", "confirmation.json") if (ctx.out / n).exists()]
+    names = [n for n in ("analysis.json", "optimum.json", "confirmation.json", "validation.json")
+             if (ctx.out / n).exists()]
     inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), kind=None)
     if ctx.outputs.up_to_date("report", inputs):
         return ", ".join(f"report.{f}" for f in formats) + ": up to date"
     load = {n: read_json(ctx.out / n) for n in names}
     files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
-                   load.get("confirmation.json"), formats)
+                   load.get("confirmation.json"), formats, validation=load.get("validation.json"))
     others = [f"report.{f}" for f in ("html", "md") if f not in formats]  # a --format the user did not ask for
     changed = ctx.outputs.write("report", inputs, files, keep=others)
     reports = ", ".join(n for n in ("report.html", "report.md") if n in files)
@@ -301,7 +353,7 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
 
 
 #: Steps after the runs, in order: each ``step(ctx) -> note or None``.
-ANALYSIS_STEPS: list = [analysis_step, optimize_step, confirm_step, tuned_step, report_step]
+ANALYSIS_STEPS: list = [analysis_step, optimize_step, confirm_step, validation_step, tuned_step, report_step]
 
 
 def folder_context(folder, lock: bool = False, force: bool = False, **analysis_options) -> StepContext:
@@ -357,3 +409,28 @@ def confirm_folder(folder, runs=None, executor=None, workers=None, address=None,
         confirm_step(ctx, n)
         tuned_step(ctx)
         return ctx.confirmation
+
+
+def validate_folder(folder, executor=None, workers=None, address=None, quiet=False, force=False,
+                    default_sampler=None) -> tuple[dict, list[str]]:
+    """Held-out validation of a campaign folder's optimum (optimum.json); then its report.
+
+    Returns the content of validation.json and the step notes.
+    """
+    ctx = folder_context(folder, lock=True, force=force)
+    with ctx.store:
+        c = ctx.campaign
+        if c.spec.validation is None:
+            raise InputError(f"{c.path}: validation: the campaign has no validation section (held-out "
+                             "scenarios and baselines) to run")
+        saved = Path(folder) / "optimum.json"
+        if not saved.exists():
+            raise InputError(f"{folder}: no optimum.json (run `rsm-tune run` or `rsm-tune optimize` first)")
+        ctx.executor = executor_settings(c.spec.executor, executor, workers, address)
+        ctx.quiet, ctx.default_sampler = quiet, default_sampler
+        ctx.optimum = Optimum.from_dict(read_json(saved))
+        notes = [validation_step(ctx)]
+        if (ctx.out / "analysis.json").exists():
+            notes.append(report_step(ctx))
+        return ctx.validation, notes
+

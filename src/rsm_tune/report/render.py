@@ -172,7 +172,7 @@ def _runs_context(campaign, frame) -> dict:
 
 
 def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
-           confirmation: dict | None = None, formats=("html", "md")) -> dict:
+           confirmation: dict | None = None, formats=("html", "md"), validation: dict | None = None) -> dict:
     """The campaign report's files, from what the earlier steps stored.
 
     Parameters
@@ -186,6 +186,8 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         The contents of analysis.json, optimum.json and confirmation.json (written by
         :mod:`rsm_tune.workflow`'s steps).
     formats : iterable of {"html", "md"}
+    validation : dict or None
+        The content of validation.json.
 
     Returns
     -------
@@ -201,7 +203,7 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         "responses": _response_entries(campaign, frame, analysis, figs, ref),
         "optimum": optimum, "best": best,
         "opt_figs": _optimum_figures(campaign, analysis, optimum, best, figs, ref) if optimum and best else [],
-        "confirmation": confirmation, "alpha": campaign.spec.analysis.alpha,
+        "confirmation": confirmation, "validation": validation, "alpha": campaign.spec.analysis.alpha,
         "ref_label": "the optimum" if best else "the design centre",
         "outside": outside_levels(campaign.design(), campaign.factors), "n_runs": len(frame),
         "executor": campaign.spec.executor, "analysis_claims": (analysis or {}).get("claims", []),

@@ -1,0 +1,296 @@
+"""Held-out validation: the tuned point, the target's defaults and named baselines on flights the tuning never saw.
+
+A campaign's ``validation`` section names held-out scenarios (a list, or
+``{random: {count, seed}}`` drawn by a sampler) and optional ``baselines``
+(``{name: {param: value}}``).  Each *point* is planned on every held-out
+scenario, as runs of kind ``validate`` in the campaign's store, keyed by
+point, parameters and scenario (so a changed optimum re-runs only the tuned
+point's runs; its old ones stay ``superseded``):
+
+* ``tuned``: the optimum's factor values (the fixed values and the scenario as
+  for any run);
+* ``defaults``: no factor values at all: the target's own defaults;
+* each baseline: its parameters over the fixed values.
+
+A held-out run that fails (no path) is final: it is the point's outcome on that
+flight, counted in its success rate.  Statistics, per response:
+
+* per point, the per-scenario values and their mean, SD, min, max and n;
+* paired tests of ``tuned`` against every other point over the flights both
+  flew: ``scipy.stats.ttest_rel`` and ``scipy.stats.wilcoxon`` (two-sided;
+  Wilcoxon drops zero differences).  When every difference is zero, or every
+  difference is the same number (t is then infinite), the tests are left out
+  with a note saying so; fewer than two pairs, likewise;
+* the generalisation gap: the model's prediction at the tuned point with its
+  95 % prediction interval for one new observation (what the model was fitted
+  to: a training run, or the mean over the training scenarios) against the
+  held-out mean; ``gap = heldout_mean - predicted``, ``inside_pi`` whether the
+  held-out mean lies in the interval.
+
+Desirability on held-out flights uses the optimum's goals with the limits the
+optimisation used (optimum.json): per scenario, the overall D of that flight's
+responses (0 for a failed flight); a point's held-out desirability is their
+mean, and ``at_means`` is D of its mean responses.
+"""
+from __future__ import annotations
+
+from typing import Annotated, Any, Optional, Union
+
+import numpy as np
+import pandas as pd
+from pydantic import Discriminator, Field, Tag, model_validator
+from scipy import stats
+
+from .contracts import RunStatus
+from .errors import InputError
+from .goals import Goal, desirability, overall
+from .paths import digest, fingerprint, resolve_paths
+from .specfile import RandomScenarios, Strict
+from .summary import number, pvalue, table
+from .targets import import_target, target_params
+
+#: the names of the points every validation plans (baselines may not take them)
+TUNED, DEFAULTS = "tuned", "defaults"
+
+
+def _scenarios_kind(value) -> str:
+    return "random-scenarios" if isinstance(value, dict) else "scenario-list"
+
+
+class ValidationSpec(Strict):
+    """A campaign's ``validation`` section."""
+
+    scenarios: Annotated[Union[Annotated[list[dict[str, Any]], Tag("scenario-list")],
+                               Annotated[dict[str, RandomScenarios], Tag("random-scenarios")]],
+                         Discriminator(_scenarios_kind)]
+    sampler: Optional[str] = None
+    baselines: dict[str, dict[str, Any]] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _check(self):
+        if isinstance(self.scenarios, dict) and set(self.scenarios) != {"random"}:
+            raise ValueError("scenarios: a list, or {random: {count, seed}}")
+        if isinstance(self.scenarios, list):
+            if not self.scenarios:
+                raise ValueError("scenarios: at least one held-out scenario")
+            names = []
+            for i, s in enumerate(self.scenarios):
+                if "name" not in s:
+                    raise ValueError(f"scenarios[{i}]: missing key 'name'")
+                if s["name"] in names:
+                    raise ValueError(f"scenarios[{i}]: duplicate name '{s['name']}'")
+                names.append(s["name"])
+        for name in self.baselines:
+            if name in (TUNED, DEFAULTS) or not str(name).strip():
+                raise ValueError(f"baselines: '{name}' is reserved (the points are tuned, defaults and the "
+                                 "baselines); choose another name")
+        return self
+
+
+_DRAWN: dict = {}  # drawn scenarios by key, for the checks before the runs and the step after them
+
+
+def _drawn(campaign, sampler: str, store=None) -> list[dict]:
+    """Random held-out scenarios from ``sampler``; kept in the store's meta, keyed by what they depend on,
+    so that a run with nothing to do does not draw them again."""
+    r = campaign.spec.validation.scenarios["random"]
+    key = digest({"sampler": sampler, "fixed": fingerprint(campaign.fixed, campaign.folder), "count": r.count,
+                  "seed": r.seed})
+    saved = store.get_meta("heldout_scenarios") if store is not None else None
+    if isinstance(saved, dict) and saved.get("key") == key and isinstance(saved.get("scenarios"), list):
+        return saved["scenarios"]
+    if key not in _DRAWN:
+        fn = import_target(sampler, campaign.folder, f"{campaign.path}: validation.sampler")
+        drawn = [dict(s) for s in fn(dict(campaign.fixed), r.count, r.seed)]
+        _DRAWN[key] = [{**s, "name": f"heldout-{i + 1}"} for i, s in enumerate(drawn)]
+    scenarios = _DRAWN[key]
+    if store is not None:
+        store.set_meta("heldout_scenarios", {"key": key, "scenarios": scenarios})
+    return scenarios
+
+
+def heldout_scenarios(campaign, default_sampler: str | None = None, store=None) -> list[dict]:
+    """The held-out scenarios, resolved; one that coincides with a training scenario is an InputError.
+
+    Random ones are drawn by the section's sampler (or ``default_sampler``) from
+    the campaign's fixed values and are named ``heldout-1``, ``heldout-2``, ...
+    (``store``: where the drawn ones are kept between runs).  Two scenarios
+    coincide when every key but the name is equal (files by content).
+    """
+    v = campaign.spec.validation
+    where = f"{campaign.path}: validation"
+    if isinstance(v.scenarios, dict):
+        sampler = v.sampler or default_sampler
+        if not sampler:
+            raise InputError(f"{where}.sampler: random held-out scenarios need a sampler 'module:function'")
+        scenarios = _drawn(campaign, sampler, store)
+    else:
+        scenarios = [resolve_paths(s, campaign.folder) for s in v.scenarios]
+
+    def key(sc):
+        return digest(fingerprint({k: val for k, val in sc.items() if k != "name"}, campaign.folder))
+
+    training = {key(sc): sc["name"] for sc in campaign.scenarios or [{"name": ""}]}
+    for i, sc in enumerate(scenarios):
+        if key(sc) in training:
+            label = f"'{training[key(sc)]}'" if training[key(sc)] else "(the campaign's fixed start and goal)"
+            raise InputError(f"{where}.scenarios[{i}] ('{sc['name']}'): coincides with the training scenario "
+                             f"{label}; held-out flights must be new" + (
+                                 " (choose another seed)" if isinstance(v.scenarios, dict) else ""))
+    return scenarios
+
+
+def validation_points(campaign, point: dict) -> dict[str, dict]:
+    """Point name -> the parameters it sets over the fixed values: tuned, defaults, then the baselines."""
+    out = {TUNED: {k: float(v) for k, v in point.items()}, DEFAULTS: {}}
+    for name, params in campaign.spec.validation.baselines.items():
+        out[name] = resolve_paths(dict(params), campaign.folder)
+    return out
+
+
+def validation_runs(campaign, points: dict, scenarios: list[dict]) -> pd.DataFrame:
+    """The run table of a validation: point x scenario, each run keyed by point, parameters and scenario."""
+    rows = []
+    for sc in scenarios:
+        for name, over in points.items():
+            params = target_params(campaign.fixed, sc, over)
+            key = digest({"point": name, "params": fingerprint(params, campaign.folder), "scenario": sc["name"]})
+            n = len(rows) + 1
+            rows.append({"run_id": n, "std_order": 0, "run_order": n, "point_type": "validate", "arm": name,
+                         "replicate": 1, "scenario": sc["name"], "params": params, "key": key})
+    return pd.DataFrame(rows)
+
+
+def _values(frame: pd.DataFrame, point: str, response: str, scenarios: list[str]) -> np.ndarray:
+    """The point's value per scenario, NaN where its run did not succeed."""
+    mine = frame[(frame.arm == point) & (frame.status == RunStatus.OK)]
+    if response not in mine:
+        return np.full(len(scenarios), np.nan)
+    per = mine.groupby("scenario")[response].mean()
+    return per.reindex(scenarios).to_numpy(dtype=float)
+
+
+def _summary(v: np.ndarray) -> dict:
+    ok = v[np.isfinite(v)]
+    return {"n": int(len(ok)), "mean": float(ok.mean()) if len(ok) else None,
+            "sd": float(ok.std(ddof=1)) if len(ok) > 1 else None,
+            "min": float(ok.min()) if len(ok) else None, "max": float(ok.max()) if len(ok) else None}
+
+
+def paired_test(a: np.ndarray, b: np.ndarray) -> dict:
+    """``ttest_rel`` and ``wilcoxon`` of a against b over the pairs where both are finite (or a note)."""
+    both = np.isfinite(a) & np.isfinite(b)
+    x, y = a[both], b[both]
+    d = x - y
+    out = {"n": int(len(d)), "mean_diff": float(d.mean()) if len(d) else None, "t": None, "p_t": None,
+           "w": None, "p_wilcoxon": None, "note": None}
+    scale = max(1.0, float(np.abs(np.concatenate([x, y])).max())) if len(d) else 1.0
+    if len(d) < 2:
+        out["note"] = f"{len(d)} paired flight(s): too few to test"
+    elif np.all(np.abs(d) <= 1e-12 * scale):
+        out["note"] = "the differences are all zero (the same result on every flight): nothing to test"
+    elif np.ptp(d) <= 1e-12 * scale:
+        w = stats.wilcoxon(x, y)
+        out.update({"w": float(w.statistic), "p_wilcoxon": float(w.pvalue),
+                    "note": f"every difference is {d[0]:.6g}: t is infinite, only the Wilcoxon test is given"})
+    else:
+        t = stats.ttest_rel(x, y)
+        w = stats.wilcoxon(x, y)
+        out.update({"t": float(t.statistic), "p_t": float(t.pvalue), "w": float(w.statistic),
+                    "p_wilcoxon": float(w.pvalue)})
+    return out
+
+
+def _desirabilities(goals: list[Goal], values: dict[str, np.ndarray]) -> np.ndarray:
+    """Overall D per scenario from each response's values (0 where a response is missing: a failed flight)."""
+    n = len(next(iter(values.values())))
+    ds = {}
+    for g in goals:
+        y = values.get(g.response, np.full(n, np.nan))
+        ds[g.response] = np.where(np.isfinite(y), desirability(g, np.nan_to_num(y)), 0.0)
+    return overall(goals, ds)
+
+
+def _gap(fit, point: dict, heldout: np.ndarray) -> dict | None:
+    ok = heldout[np.isfinite(heldout)]
+    if fit is None or not len(ok):
+        return None
+    p = fit.predict(point, m=1)
+    lo, hi = float(p.pi[0, 0]), float(p.pi[0, 1])
+    pred, mean = float(p.mean[0]), float(ok.mean())
+    return {"predicted": pred, "pi": [lo, hi], "heldout_mean": mean, "gap": mean - pred,
+            "gap_pct": 100.0 * (mean - pred) / pred if pred else None, "inside_pi": bool(lo <= mean <= hi)}
+
+
+def validation_stats(frame: pd.DataFrame, points: dict, scenarios: list[dict], responses: list[str], goals,
+                     fits: dict, point: dict) -> dict:
+    """validation.json: per response and point the per-scenario values, summaries, paired tests, the gap,
+    and the held-out desirability (see the module docstring)."""
+    names = [s["name"] for s in scenarios]
+    frame = frame[frame.status != RunStatus.SUPERSEDED] if len(frame) else frame
+    values = {r: {p: _values(frame, p, r, names) for p in points} for r in responses}
+    others = [p for p in points if p != TUNED]
+    out = {"points": {p: {"params": v} for p, v in points.items()},
+           "scenarios": [dict(s) for s in scenarios], "responses": {}}
+    for r in responses:
+        v = values[r]
+        out["responses"][r] = {
+            "per_scenario": {p: [None if not np.isfinite(x) else float(x) for x in v[p]] for p in points},
+            "summary": {p: _summary(v[p]) for p in points},
+            "tests": [{"against": o, **paired_test(v[TUNED], v[o])} for o in others],
+            "gap": _gap(fits.get(r), point, v[TUNED]),
+        }
+    goals = [g for g in goals if g.goal != "none" and g.response in values]
+    if goals:
+        per = {p: _desirabilities(goals, {r: values[r][p] for r in values}) for p in points}
+        means = {p: {r: np.array([np.nanmean(values[r][p])]) if np.isfinite(values[r][p]).any()
+                     else np.array([np.nan]) for r in values} for p in points}
+        out["desirability"] = {
+            "per_scenario": {p: [float(x) for x in per[p]] for p in points},
+            "summary": {p: {"mean": float(per[p].mean()), "sd": float(per[p].std(ddof=1)) if len(per[p]) > 1
+                            else None, "at_means": float(_desirabilities(goals, means[p])[0])} for p in points},
+            "tests": [{"against": o, **paired_test(per[TUNED], per[o])} for o in others],
+        }
+    out["success_rate"] = {p: float(np.isfinite(np.vstack([values[r][p] for r in responses])).all(axis=0).mean())
+                           for p in points}
+    return out
+
+
+def validation_line(data: dict) -> str:
+    """One line: each point's held-out desirability (or, without goals, its mean of the first response)."""
+    if data.get("desirability"):
+        return "held-out D: " + ", ".join(f"{p} {s['mean']:.3f}" for p, s in data["desirability"]["summary"].items())
+    r, v = next(iter(data["responses"].items()))
+    return f"held-out mean {r}: " + ", ".join(f"{p} {'n/a' if s['mean'] is None else format(s['mean'], '.5g')}"
+                                              for p, s in v["summary"].items())
+
+
+def validation_summary(data: dict) -> str:
+    """Text tables of validation.json: each point's held-out means and D, then the paired tests."""
+    responses = list(data["responses"])
+    points = list(data["points"])
+    has_d = bool(data.get("desirability"))
+    rows = []
+    for p in points:
+        row = [p] + [number(data["responses"][r]["summary"][p]["mean"]) for r in responses]
+        if has_d:
+            row.append(number(data["desirability"]["summary"][p]["mean"], ".4f"))
+        rows.append(row + [number(data["success_rate"][p], ".2f")])
+    lines = [f"{len(data['scenarios'])} held-out flight(s); means over the flights each point flew",
+             table(["point"] + responses + (["D"] if has_d else []) + ["success"], rows), ""]
+    tests = [(r, t) for r in responses for t in data["responses"][r]["tests"]]
+    if has_d:
+        tests += [("D", t) for t in data["desirability"]["tests"]]
+    for r, t in tests:
+        stat = t["note"] or f"t = {t['t']:.4g}, p = {pvalue(t['p_t'])}; Wilcoxon p = {pvalue(t['p_wilcoxon'])}"
+        if t["note"] and t["p_wilcoxon"] is not None:
+            stat += f"; Wilcoxon p = {pvalue(t['p_wilcoxon'])}"
+        diff = "" if t["mean_diff"] is None else f"mean difference {t['mean_diff']:+.4g} over {t['n']} flights: "
+        lines.append(f"{r}: tuned vs {t['against']}: {diff}{stat}")
+    for r in responses:
+        g = data["responses"][r]["gap"]
+        if g:
+            where = "inside" if g["inside_pi"] else "outside"
+            lines.append(f"{r}: model predicts {g['predicted']:.5g} [PI {g['pi'][0]:.4g}, {g['pi'][1]:.4g}] at the "
+                         f"tuned point; held-out mean {g['heldout_mean']:.5g} ({where} the interval)")
+    return "\n".join(lines)

@@ -1,0 +1,146 @@
+"""Held-out validation on a toy target whose held-out truth is known in closed form."""
+import json
+
+import numpy as np
+import pytest
+import yaml
+from scipy import stats
+
+from rsm_tune.validation import paired_test
+from tests.campaign_helpers import toy_campaign
+from tests.conftest import assert_input_error, run_cli
+
+
+def truth(x, y, shift):
+    return 10 - (x - 0.5) ** 2 - 2 * (y + 0.25) ** 2 + 0.5 * x * y + shift
+
+
+HELDOUT = [{"name": "h1", "shift": 0.5}, {"name": "h2", "shift": -1.0}, {"name": "h3", "shift": 2.0}]
+
+
+def _campaign(tmp_path, name="toy.yaml", **over):
+    spec = {"target": "toy_targets:quad_defaults", "confirm": {"runs": 2},
+            "responses": [{"name": "out", "goal": "maximize"}],
+            "validation": {"scenarios": HELDOUT, "baselines": {"corner": {"x": 1.0, "y": 1.0}}}}
+    spec.update(over)
+    return toy_campaign(tmp_path, name, **spec)
+
+
+def test_heldout_values_tests_gap_and_desirability_by_hand(tmp_path):
+    path = _campaign(tmp_path)
+    proc = run_cli("run", path, "--quiet", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    # 27 runs: 13 design, 2 confirmation, 3 points x 3 held-out flights
+    assert json.loads(proc.stdout)["executed"] == 13 + 2 + 9
+    out = tmp_path / "out"
+    v = json.loads((out / "validation.json").read_text())
+    best = json.loads((out / "optimum.json").read_text())["solutions"][0]["factors_actual"]
+    shifts = np.array([s["shift"] for s in HELDOUT])
+    tuned = truth(best["x"], best["y"], shifts)
+    defaults = truth(-0.5, 0.5, shifts)
+    corner = truth(1.0, 1.0, shifts)
+    r = v["responses"]["out"]
+    np.testing.assert_allclose(r["per_scenario"]["tuned"], tuned, rtol=1e-12)
+    np.testing.assert_allclose(r["per_scenario"]["defaults"], defaults, rtol=1e-12)
+    np.testing.assert_allclose(r["per_scenario"]["corner"], corner, rtol=1e-12)
+    assert r["summary"]["tuned"]["mean"] == pytest.approx(tuned.mean(), rel=1e-12)
+    assert r["summary"]["tuned"]["sd"] == pytest.approx(tuned.std(ddof=1), rel=1e-12)
+    assert v["points"]["tuned"]["params"] == best and v["points"]["defaults"]["params"] == {}
+    # the shift cancels in each difference: the same number on every flight, so no t test, Wilcoxon only
+    t = {x["against"]: x for x in r["tests"]}["defaults"]
+    assert t["n"] == 3 and t["mean_diff"] == pytest.approx(truth(best["x"], best["y"], 0) - truth(-0.5, 0.5, 0))
+    assert t["t"] is None and "every difference is" in t["note"]
+    assert t["p_wilcoxon"] == pytest.approx(stats.wilcoxon(tuned, defaults).pvalue)
+    # the model is exact: it predicts the training flight (shift 0); held out, the mean shift is the gap
+    g = r["gap"]
+    assert g["predicted"] == pytest.approx(truth(best["x"], best["y"], 0), abs=1e-9)
+    assert g["gap"] == pytest.approx(shifts.mean(), abs=1e-9) and g["inside_pi"] is False
+    # desirability per flight with the optimum's limits, by hand
+    goal = json.loads((out / "optimum.json").read_text())["goals"]["out"]
+    lo, hi = goal["lower"], goal["upper"]
+    d = {k: np.clip((vals - lo) / (hi - lo), 0, 1) for k, vals in (("tuned", tuned), ("defaults", defaults))}
+    np.testing.assert_allclose(v["desirability"]["per_scenario"]["tuned"], d["tuned"], rtol=1e-12)
+    assert v["desirability"]["summary"]["defaults"]["mean"] == pytest.approx(d["defaults"].mean(), rel=1e-12)
+    assert v["success_rate"] == {"tuned": 1.0, "defaults": 1.0, "corner": 1.0}
+    report = (out / "report.md").read_text()
+    assert "## 5. Held-out validation (3 flights the tuning never saw)" in report and "corner" in report
+    html = (out / "report.html").read_text()
+    assert 'id="validation"' in html
+
+
+def test_resume_and_only_changed_points_run_again(tmp_path):
+    path = _campaign(tmp_path)
+    assert run_cli("run", path, "--quiet").returncode == 0
+    again = run_cli("run", path, "--quiet", "--format", "json")
+    assert json.loads(again.stdout)["executed"] == 0
+    assert any(s.startswith("validation.json: up to date") for s in json.loads(again.stdout)["steps"])
+    spec = yaml.safe_load(path.read_text())
+    spec["validation"]["baselines"]["corner"] = {"x": -1.0, "y": 1.0}
+    path.write_text(yaml.safe_dump(spec))
+    moved = run_cli("run", path, "--quiet", "--format", "json")
+    assert moved.returncode == 0, moved.stderr
+    assert json.loads(moved.stdout)["executed"] == 3  # the changed baseline on the 3 flights, nothing else
+    v = json.loads((tmp_path / "out" / "validation.json").read_text())
+    np.testing.assert_allclose(v["responses"]["out"]["per_scenario"]["corner"],
+                               truth(-1.0, 1.0, np.array([0.5, -1.0, 2.0])), rtol=1e-12)
+    text = run_cli("validate", tmp_path / "out")
+    assert text.returncode == 0, text.stderr
+    assert "3 held-out flight(s)" in text.stdout and "out: tuned vs corner" in text.stdout
+
+
+def test_overlapping_heldout_scenarios_are_refused(tmp_path):
+    path = _campaign(tmp_path, scenarios=[{"name": "train", "shift": 0.5}],
+                     validation={"scenarios": [{"name": "new", "shift": 0.7}, {"name": "again", "shift": 0.5}]})
+    assert_input_error(run_cli("run", path, "--quiet"), "validation.scenarios[1] ('again')",
+                       "coincides with the training scenario 'train'")
+    assert not (tmp_path / "out").exists()
+    plain = _campaign(tmp_path, "p.yaml", output="o2", validation={"scenarios": [{"name": "same"}]})
+    assert_input_error(run_cli("run", plain, "--quiet"), "coincides with the training scenario")
+    for bad, needle in (({"scenarios": []}, "at least one held-out scenario"),
+                        ({"scenarios": [{"shift": 1}]}, "missing key 'name'"),
+                        ({"scenarios": HELDOUT, "baselines": {"tuned": {}}}, "'tuned' is reserved"),
+                        ({"scenarios": {"random": {"count": 0}}}, "validation.scenarios.random.count")):
+        p = _campaign(tmp_path, "b.yaml", output="o3", validation=bad)
+        assert_input_error(run_cli("run", p, "--quiet"), "b.yaml", needle)
+
+
+def test_a_failed_heldout_flight_counts_against_its_point(tmp_path):
+    path = _campaign(tmp_path, validation={"scenarios": [*HELDOUT, {"name": "walled", "shift": 9.0}]})
+    proc = run_cli("run", path, "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    v = json.loads((tmp_path / "out" / "validation.json").read_text())
+    assert v["responses"]["out"]["per_scenario"]["tuned"][3] is None
+    assert v["success_rate"]["tuned"] == 0.75 and v["desirability"]["per_scenario"]["tuned"][3] == 0.0
+    assert v["responses"]["out"]["tests"][0]["n"] == 3
+    again = run_cli("run", path, "--quiet", "--format", "json")
+    assert json.loads(again.stdout)["executed"] == 0  # a failed held-out flight is final, not retried
+
+
+def test_random_heldout_scenarios_are_drawn_once(tmp_path):
+    path = _campaign(tmp_path, validation={"sampler": "toy_targets:shift_sampler",
+                                           "scenarios": {"random": {"count": 4, "seed": 5}}})
+    assert run_cli("run", path, "--quiet").returncode == 0
+    v = json.loads((tmp_path / "out" / "validation.json").read_text())
+    assert [s["name"] for s in v["scenarios"]] == ["heldout-1", "heldout-2", "heldout-3", "heldout-4"]
+    assert run_cli("run", path, "--quiet").returncode == 0
+    assert (tmp_path / "sampler_calls.log").read_text().splitlines() == ["4 5"]
+
+
+def test_validate_command_refuses_what_it_cannot_do(tmp_path):
+    path = toy_campaign(tmp_path)
+    assert run_cli("run", path, "--quiet").returncode == 0
+    assert_input_error(run_cli("validate", tmp_path / "out"), "no validation section")
+    assert_input_error(run_cli("validate", tmp_path / "nowhere"), "not a campaign output folder")
+
+
+def test_paired_test_against_scipy():
+    a = np.array([1.0, 2.5, 3.0, 4.2, 5.1])
+    b = np.array([1.2, 2.0, 3.3, 3.9, 4.0])
+    t = paired_test(a, b)
+    assert t["t"] == pytest.approx(stats.ttest_rel(a, b).statistic) and t["p_t"] == pytest.approx(
+        stats.ttest_rel(a, b).pvalue)
+    assert t["p_wilcoxon"] == pytest.approx(stats.wilcoxon(a, b).pvalue) and t["note"] is None
+    assert t["mean_diff"] == pytest.approx((a - b).mean())
+    same = paired_test(a, a.copy())
+    assert same["t"] is None and "all zero" in same["note"]
+    assert "too few" in paired_test(np.array([1.0, np.nan]), np.array([2.0, 3.0]))["note"]
