@@ -38,7 +38,7 @@ def test_main_job_runs_nothing_and_changes_nothing(clone):
     run = run_cli("run", "experiments/apfa_ccd.yaml", "--quiet", "--format", "json", cwd=clone)
     assert run.returncode == 0, run.stderr
     js = json.loads(run.stdout)
-    assert js["executed"] == 0 and js["reused"] == 35 and js["out"] == "reports/apfa-ccd"
+    assert js["executed"] == 0 and js["reused"] == 115 and js["out"] == "reports/apfa-ccd"
     cmp = run_cli("compare", "experiments/compare.yaml", "--quiet", "--format", "json", cwd=clone)
     assert cmp.returncode == 0, cmp.stderr
     js = json.loads(cmp.stdout)

@@ -112,3 +112,11 @@ def shift_sampler(fixed, count, seed):
         fh.write(f"{count} {seed}\n")
     rng = random.Random(seed)
     return [{"name": f"s{i}", "shift": round(rng.uniform(-1, 1), 3)} for i in range(count)]
+
+
+def quad_logged(p):
+    """quad_defaults that appends one line per call to ``p["log"]`` and sleeps ``p["sleep"]`` first."""
+    time.sleep(p.get("sleep", 0.0))
+    with open(p["log"], "a") as fh:
+        fh.write(json.dumps({k: p.get(k) for k in ("x", "y", "shift")}) + "\n")
+    return quad_defaults({k: v for k, v in p.items() if k not in ("log", "sleep")})

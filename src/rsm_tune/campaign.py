@@ -404,7 +404,8 @@ def load_stored_campaign(folder: str | Path) -> Campaign:
         meta = store.get_meta("campaign")
     if not meta or not isinstance(meta, dict) or "spec" not in meta:
         raise InputError(f"{folder}/runs.sqlite: no campaign recorded")
-    if meta.get("kind") == "comparison":
-        raise InputError(f"{folder}: a comparison folder, not a campaign's (use rsm-tune compare)")
+    if meta.get("kind") in ("comparison", "tuners"):
+        raise InputError(f"{folder}: a {meta['kind']} folder, not a campaign's (use rsm-tune "
+                         f"{'compare' if meta['kind'] == 'comparison' else 'tuners'})")
     path = Path(meta.get("path", "campaign.yaml"))
     return parse_campaign(meta["spec"], path if path.is_absolute() else (folder / path).resolve(), check_target=False)

@@ -262,6 +262,16 @@ def cmd_compare(args) -> int:
     return 0
 
 
+def cmd_tuners(args) -> int:
+    from .tuning import run_tuners
+
+    done = run_tuners(args.tuners, out=args.out, executor=args.executor, workers=args.workers,
+                      address=args.address, quiet=args.quiet, force=args.force,
+                      default_sampler=DEFAULT_COMPARE_SAMPLER)
+    print(json.dumps(done.to_dict(), indent=1) if args.format == "json" else done.summary())
+    return 0
+
+
 def _analysis_options(sp, campaign_defaults: bool = True) -> None:
     sp.add_argument("--factor", action="append", metavar="NAME[:LOW:HIGH]",
                     help="a factor column: NAME if already coded, NAME:LOW:HIGH in actual units")
@@ -309,7 +319,14 @@ def _force_option(sp) -> None:
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="rsm-tune", description="Tune path planners by response surface methodology.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _planning_commands(sub)
+    _campaign_commands(sub)
+    _folder_commands(sub)
+    _study_commands(sub)
+    return p
 
+
+def _planning_commands(sub) -> None:
     sp = sub.add_parser("plan", help="plan one path through a workshop")
     sp.add_argument("workshop", help="workshop YAML file")
     sp.add_argument("--method", default="apfa", help="apfa | astar | apf (default apfa)")
@@ -322,6 +339,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--plot", metavar="FILE.png", help="write a 3D figure of the path")
     sp.set_defaults(func=cmd_plan)
 
+
+def _campaign_commands(sub) -> None:
     sp = sub.add_parser("design", help="print a campaign's design without running anything")
     sp.add_argument("campaign", help="campaign YAML file")
     sp.add_argument("--format", choices=["table", "csv", "json"], default="table")
@@ -335,6 +354,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--format", choices=["text", "json"], default="text")
     sp.set_defaults(func=cmd_run)
 
+
+def _folder_commands(sub) -> None:
     sp = sub.add_parser("analyze", help="fit response-surface models to a CSV or a campaign folder")
     sp.add_argument("data", help="DATA.csv or a campaign output folder")
     _analysis_options(sp)
@@ -372,6 +393,8 @@ def build_parser() -> argparse.ArgumentParser:
     _force_option(sp)
     sp.set_defaults(func=cmd_report)
 
+
+def _study_commands(sub) -> None:
     sp = sub.add_parser("compare", help="compare planners (arms x scenarios x replicates) with ANOVA and Tukey HSD")
     sp.add_argument("compare", help="comparison YAML file")
     sp.add_argument("--out", help="output folder (default: the file's output)")
@@ -380,7 +403,14 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--format", choices=["text", "json"], default="text")
     sp.set_defaults(func=cmd_compare)
 
-    return p
+    sp = sub.add_parser("tuners", help="tuners (rsm, random, lhs-gp, tpe, defaults) at an equal budget, "
+                                       "judged on held-out flights")
+    sp.add_argument("tuners", help="tuners YAML file")
+    sp.add_argument("--out", help="output folder (default: the file's output)")
+    _executor_options(sp)
+    _force_option(sp)
+    sp.add_argument("--format", choices=["text", "json"], default="text")
+    sp.set_defaults(func=cmd_tuners)
 
 
 def _is_input_error(exc: BaseException) -> bool:

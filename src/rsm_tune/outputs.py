@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import __version__
@@ -32,7 +33,7 @@ MANIFEST = "manifest.json"
 #: files an output folder holds that rsm-tune itself writes (anything else there is the user's)
 OWN_FILES = {"runs.sqlite", "runs.sqlite-wal", "runs.sqlite-shm", "runs.csv", "campaign.yaml", "analysis.json",
              "optimum.json", "confirmation.json", "validation.json", "tuned.yaml", "report.html", "report.md",
-             "comparison.json", "manifest.json", ".lock"}
+             "comparison.json", "tuners.json", "optuna.sqlite", "manifest.json", ".lock"}
 
 
 def file_sha(path: Path) -> str | None:
@@ -187,3 +188,29 @@ def check_output_folder(spec_path: Path, out: Path) -> None:
     if foreign:
         raise InputError(f"{out}: output: the folder holds files that rsm-tune did not write ({foreign[0]}"
                          f"{', ...' if len(foreign) > 1 else ''}); choose an empty or new output folder")
+
+
+@dataclass
+class CommandRun:
+    """What a command that runs and writes did: its result (the main output file's content), the output
+    folder, the runs executed now and reused from the store, and each step's note."""
+
+    result: dict
+    out: Path
+    executed: int
+    reused: int
+    steps: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        """``--format json``: out, executed, reused, steps, then the result."""
+        return {"out": shown_path(self.out), "executed": self.executed, "reused": self.reused,
+                "steps": list(self.steps), **self.result}
+
+    def tables(self) -> str:
+        """The result as text (each command's own)."""
+        return ""
+
+    def summary(self) -> str:
+        lines = [self.tables(), f"{shown_path(self.out)}: {self.executed} run(s) executed now, {self.reused} reused"]
+        return "\n".join(lines + [f"  {note}" for note in self.steps])
+

@@ -209,6 +209,36 @@ class Store:
             self.add_runs(runs.iloc[new], [], kind, base)
         return runs
 
+    def ensure_keyed(self, runs: pd.DataFrame, kind: str, base: Path | None = None) -> list[int]:
+        """The run ids of ``runs`` (each with a ``key``): stored ones keep theirs, new ones are added.
+
+        Unlike :meth:`sync_keyed`, nothing else is touched: for runs that are asked for a
+        few at a time (a sequential tuner's evaluations).
+        """
+        keys = list(runs["key"])
+        marks = ",".join("?" * len(keys))
+        stored = dict(self.con.execute(f"SELECT key, run_id FROM runs WHERE kind = ? AND key IN ({marks})",
+                                       (kind, *keys)).fetchall()) if keys else {}
+        new = [i for i, k in enumerate(keys) if k not in stored]
+        if new:
+            nxt = self.next_run_id()
+            order = (self.con.execute("SELECT MAX(run_order) FROM runs").fetchone()[0] or 0) + 1
+            rows = runs.iloc[new].copy()
+            rows["run_id"] = range(nxt, nxt + len(new))
+            rows["run_order"] = range(order, order + len(new))
+            self.add_runs(rows, [], kind, base)
+            stored.update(zip(rows["key"], rows["run_id"]))
+        return [int(stored[k]) for k in keys]
+
+    def outcomes(self, run_ids) -> dict[int, tuple[str, dict]]:
+        """``run_id -> (status, responses)`` of the given runs."""
+        ids = [int(i) for i in run_ids]
+        if not ids:
+            return {}
+        marks = ",".join("?" * len(ids))
+        cur = self.con.execute(f"SELECT run_id, status, responses FROM runs WHERE run_id IN ({marks})", ids)
+        return {r[0]: (r[1], self._json(r[2], "responses")) for r in cur}
+
     def next_run_id(self) -> int:
         return (self.con.execute("SELECT MAX(run_id) FROM runs").fetchone()[0] or 0) + 1
 

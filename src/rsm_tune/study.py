@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import os
 import sys
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Optional, Union
 
@@ -32,13 +31,13 @@ from .contracts import RunStatus
 from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
 from .outputs import (
+    CommandRun,
     Outputs,
     check_output_folder,
     file_sha,
     inputs_hash,
     json_text,
     read_json,
-    shown_path,
     timing_warning,
 )
 from .paths import digest, fingerprint, resolve_paths
@@ -257,25 +256,11 @@ def study_stats(df: pd.DataFrame, study: Study) -> dict:
             "metrics": {m: metric_stats(df, m, arms) for m in study.spec.metrics}}
 
 
-@dataclass
-class StudyRun:
+class StudyRun(CommandRun):
     """What ``run_study`` did: the statistics (comparison.json's content) and the run's own account."""
 
-    result: dict
-    out: Path
-    executed: int
-    reused: int
-    steps: list = field(default_factory=list)
-
-    def to_dict(self) -> dict:
-        """``rsm-tune compare --format json``: out, executed, reused, steps, then the statistics."""
-        return {"out": shown_path(self.out), "executed": self.executed, "reused": self.reused,
-                "steps": list(self.steps), **self.result}
-
-    def summary(self) -> str:
-        lines = [comparison_summary(self.result),
-                 f"{shown_path(self.out)}: {self.executed} run(s) executed now, {self.reused} reused"]
-        return "\n".join(lines + [f"  {note}" for note in self.steps])
+    def tables(self) -> str:
+        return comparison_summary(self.result)
 
 
 def _study_runs(study: Study, store: Store, settings: ExecutorSettings, quiet: bool) -> tuple[int, int]:

@@ -90,54 +90,57 @@ class ValidationSpec(Strict):
 _DRAWN: dict = {}  # drawn scenarios by key, for the checks before the runs and the step after them
 
 
-def _drawn(campaign, sampler: str, store=None) -> list[dict]:
+def _drawn(campaign, random, sampler: str, where: str, store=None) -> list[dict]:
     """Random held-out scenarios from ``sampler``; kept in the store's meta, keyed by what they depend on,
     so that a run with nothing to do does not draw them again."""
-    r = campaign.spec.validation.scenarios["random"]
-    key = digest({"sampler": sampler, "fixed": fingerprint(campaign.fixed, campaign.folder), "count": r.count,
-                  "seed": r.seed})
+    key = digest({"sampler": sampler, "fixed": fingerprint(campaign.fixed, campaign.folder), "count": random.count,
+                  "seed": random.seed})
     saved = store.get_meta("heldout_scenarios") if store is not None else None
     if isinstance(saved, dict) and saved.get("key") == key and isinstance(saved.get("scenarios"), list):
         return saved["scenarios"]
     if key not in _DRAWN:
-        fn = import_target(sampler, campaign.folder, f"{campaign.path}: validation.sampler")
-        drawn = [dict(s) for s in fn(dict(campaign.fixed), r.count, r.seed)]
+        fn = import_target(sampler, campaign.folder, f"{where}.sampler")
+        drawn = [dict(s) for s in fn(dict(campaign.fixed), random.count, random.seed)]
         _DRAWN[key] = [{**s, "name": f"heldout-{i + 1}"} for i, s in enumerate(drawn)]
-    scenarios = _DRAWN[key]
     if store is not None:
-        store.set_meta("heldout_scenarios", {"key": key, "scenarios": scenarios})
-    return scenarios
+        store.set_meta("heldout_scenarios", {"key": key, "scenarios": _DRAWN[key]})
+    return _DRAWN[key]
 
 
-def heldout_scenarios(campaign, default_sampler: str | None = None, store=None) -> list[dict]:
-    """The held-out scenarios, resolved; one that coincides with a training scenario is an InputError.
+def resolve_heldout(campaign, scenarios, sampler: str | None, where: str, store=None,
+                    folder=None) -> list[dict]:
+    """Held-out scenarios from a spec's ``scenarios`` (a list, or ``{random: RandomScenarios}``), resolved
+    against ``folder`` (default: the campaign's); one that coincides with a training scenario is an InputError.
 
-    Random ones are drawn by the section's sampler (or ``default_sampler``) from
-    the campaign's fixed values and are named ``heldout-1``, ``heldout-2``, ...
-    (``store``: where the drawn ones are kept between runs).  Two scenarios
-    coincide when every key but the name is equal (files by content).
+    Random ones are drawn by ``sampler`` from the campaign's fixed values and are
+    named ``heldout-1``, ``heldout-2``, ... (``store``: where they are kept between
+    runs).  Two scenarios coincide when every key but the name is equal (files by content).
     """
-    v = campaign.spec.validation
-    where = f"{campaign.path}: validation"
-    if isinstance(v.scenarios, dict):
-        sampler = v.sampler or default_sampler
+    if isinstance(scenarios, dict):
         if not sampler:
             raise InputError(f"{where}.sampler: random held-out scenarios need a sampler 'module:function'")
-        scenarios = _drawn(campaign, sampler, store)
+        out = _drawn(campaign, scenarios["random"], sampler, where, store)
     else:
-        scenarios = [resolve_paths(s, campaign.folder) for s in v.scenarios]
+        out = [resolve_paths(s, folder or campaign.folder) for s in scenarios]
 
     def key(sc):
         return digest(fingerprint({k: val for k, val in sc.items() if k != "name"}, campaign.folder))
 
     training = {key(sc): sc["name"] for sc in campaign.scenarios or [{"name": ""}]}
-    for i, sc in enumerate(scenarios):
+    for i, sc in enumerate(out):
         if key(sc) in training:
             label = f"'{training[key(sc)]}'" if training[key(sc)] else "(the campaign's fixed start and goal)"
             raise InputError(f"{where}.scenarios[{i}] ('{sc['name']}'): coincides with the training scenario "
                              f"{label}; held-out flights must be new" + (
-                                 " (choose another seed)" if isinstance(v.scenarios, dict) else ""))
-    return scenarios
+                                 " (choose another seed)" if isinstance(scenarios, dict) else ""))
+    return out
+
+
+def heldout_scenarios(campaign, default_sampler: str | None = None, store=None) -> list[dict]:
+    """The held-out scenarios of a campaign's ``validation`` section (see :func:`resolve_heldout`)."""
+    v = campaign.spec.validation
+    return resolve_heldout(campaign, v.scenarios, v.sampler or default_sampler, f"{campaign.path}: validation",
+                           store)
 
 
 def validation_points(campaign, point: dict) -> dict[str, dict]:

@@ -236,3 +236,20 @@ def desirability_contour(analysis: dict, goals: dict, factors, i: int, j: int, r
     ax.set_title(f"Overall desirability over {factors[i].name} and {factors[j].name}")
     fig.tight_layout()
     return fig
+
+
+def tuner_desirability(result: dict):
+    """Held-out desirability per method: one dot a seed (its mean over the flights), a bar at their mean."""
+    methods = list(result["methods"])
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for i, m in enumerate(methods):
+        per_seed = [float(np.mean(seed)) for seed in result["methods"][m]["heldout"]["desirability"]]
+        jitter = np.linspace(-0.12, 0.12, len(per_seed)) if len(per_seed) > 1 else np.zeros(1)
+        ax.scatter(i + jitter, per_seed, s=28, color="#1f77b4", zorder=3)
+        ax.hlines(np.mean(per_seed), i - 0.3, i + 0.3, color="#d62728", lw=2, zorder=2)
+    ax.set_xticks(range(len(methods)), methods)
+    ax.set_ylabel("held-out desirability")
+    ax.set_title(f"Each seed's chosen point on {len(result['heldout_scenarios'])} held-out flights "
+                 f"(budget {result['budget']})")
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,23 @@
+"""The tuner comparison's report: DIR/report.html, DIR/report.md and the held-out desirability figure."""
+from __future__ import annotations
+
+import io
+
+import matplotlib.pyplot as plt
+
+from . import plots
+from .render import _env
+
+FIGURE = "figures/heldout_desirability.png"
+
+
+def render_tuners(result: dict) -> dict:
+    """File name -> content (text, or PNG bytes) of the report of tuners.json's ``result``."""
+    fig = plots.tuner_desirability(result)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    env = _env()
+    ctx = {"r": result, "figure": FIGURE}
+    return {FIGURE: buf.getvalue(), "report.html": env.get_template("tuners.html.j2").render(**ctx),
+            "report.md": env.get_template("tuners.md.j2").render(**ctx)}

@@ -1,0 +1,159 @@
+"""The problem every tuner solves, and what a tuner returns.
+
+A :class:`Problem` is a campaign seen as a black box: its factors span the box
+``[low, high]``, one *evaluation* runs one parameter set on every training
+scenario (the campaign's scenarios, or its fixed values alone), and the value
+of an evaluation is the overall desirability (:mod:`rsm_tune.goals`) of its
+responses averaged over those scenarios, with the campaign's goals and limits
+(missing limits are filled once, from the observed range of the campaign's own
+design: the limits its RSM optimisation uses).  A training flight that fails
+makes the evaluation's D zero.  Evaluations run through the runner and the
+store, keyed by method, seed, evaluation index, parameters and scenario, so
+that a comparison that is run again reuses every evaluation already stored.
+
+A tuner is a module with ``tune(problem, budget, seed) -> Tuned`` (see
+:class:`Tuner`): the method's chosen point and how many evaluations it used.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Protocol
+
+import numpy as np
+import pandas as pd
+
+from ..contracts import RunStatus
+from ..goals import Goal, beyond, desirability, overall
+from ..paths import digest, fingerprint
+from ..records import Record
+from ..runner import run_pending
+from ..targets import target_params
+
+
+@dataclass(frozen=True)
+class Evaluation(Record):
+    """One evaluation: the point (actual units), its responses averaged over the training scenarios, and D."""
+
+    point: dict
+    means: dict
+    desirability: float
+    failed: int = 0
+
+
+@dataclass(frozen=True)
+class Tuned(Record):
+    """A tuner's answer: its chosen ``point`` (actual units; ``{}`` for the target's defaults), the
+    evaluations it used (``calls``), the D observed at the point, and its history."""
+
+    point: dict
+    calls: int
+    training_desirability: float | None
+    history: tuple = field(default=(), repr=False)
+    note: str = ""
+
+
+class Tuner(Protocol):
+    """``tune(problem, budget, seed) -> Tuned``: at most ``budget`` evaluations, every random choice
+    from ``seed``."""
+
+    def __call__(self, problem: "Problem", budget: int, seed: int) -> Tuned: ...
+
+
+class Problem:
+    """A campaign as a black box for tuners (see the module docstring).
+
+    Parameters
+    ----------
+    campaign : Campaign
+    store : Store
+        Where the evaluations' runs are kept (kind ``tune``).
+    executor : ExecutorSettings
+    goals : list of Goal
+        With every limit set.
+    quiet : bool
+        No progress bars.
+    """
+
+    def __init__(self, campaign, store, executor, goals: list[Goal], quiet: bool = True):
+        self.campaign, self.store, self.executor, self.quiet = campaign, store, executor, quiet
+        self.goals = [g for g in goals if g.goal != "none"]
+        self.factors = campaign.factors
+        self.scenarios = campaign.scenarios or [{"name": ""}]
+        self.executed = 0
+        self.reused = 0
+
+    @property
+    def names(self) -> list[str]:
+        return [f.name for f in self.factors]
+
+    @property
+    def low(self) -> np.ndarray:
+        return np.array([f.low for f in self.factors], dtype=float)
+
+    @property
+    def high(self) -> np.ndarray:
+        return np.array([f.high for f in self.factors], dtype=float)
+
+    def point(self, x) -> dict:
+        """A point (actual units) from a vector in factor order."""
+        return {n: float(v) for n, v in zip(self.names, x)}
+
+    def value(self, means: dict, tie: bool = False) -> float:
+        """D of response means (a response that is missing gives 0); with ``tie``, plus the tie-break.
+        NaN while a goal's limits are not yet filled."""
+        if any(g.lower is None or g.upper is None for g in self.goals):
+            return float("nan")
+        if any(g.response not in means or not np.isfinite(means[g.response]) for g in self.goals):
+            return 0.0
+        preds = {g.response: np.array([means[g.response]]) for g in self.goals}
+        D = float(overall(self.goals, {g.response: desirability(g, preds[g.response]) for g in self.goals})[0])
+        return D + (1e-3 * float(beyond(self.goals, preds)[0]) if tie and D > 0 else 0.0)
+
+    def evaluate_many(self, points: list[dict], method: str, seed: int, first: int = 0) -> list[Evaluation]:
+        """Evaluate several points at once (evaluation indices ``first``, ``first + 1``, ...)."""
+        rows = []
+        for i, point in enumerate(points):
+            for sc in self.scenarios:
+                params = target_params(self.campaign.fixed, sc, point)
+                key = digest({"method": method, "seed": seed, "index": first + i,
+                              "params": fingerprint(params, self.campaign.folder), "scenario": sc["name"]})
+                rows.append({"run_id": 0, "std_order": 0, "run_order": 0, "point_type": method, "arm": method,
+                             "replicate": first + i + 1, "scenario": sc["name"], "params": params, "key": key})
+        table = pd.DataFrame(rows)
+        ids = self.store.ensure_keyed(table, "tune", self.campaign.folder)
+        params = dict(zip(ids, table["params"]))
+        pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]}
+                   for r in self.store.pending("tune", failed=False) if r["run_id"] in params]
+        c = self.campaign
+        run_pending(self.store, pending, c.spec.target, str(c.folder), c.response_names, self.executor,
+                    c.spec.timeout_s, c.spec.retries, quiet=self.quiet, desc=f"{method} {seed}")
+        self.executed += len(pending)
+        self.reused += len(ids) - len(pending)
+        outcomes = self.store.outcomes(ids)
+        per = len(self.scenarios)
+        return [self._evaluation(p, [outcomes[r] for r in ids[i * per:(i + 1) * per]]) for i, p in enumerate(points)]
+
+    def evaluate(self, point: dict, method: str, seed: int, index: int) -> Evaluation:
+        """Evaluate one point (evaluation ``index`` of this method and seed)."""
+        return self.evaluate_many([point], method, seed, index)[0]
+
+    def _evaluation(self, point: dict, outcomes: list) -> Evaluation:
+        ok = [resp for status, resp in outcomes if status == RunStatus.OK]
+        failed = len(outcomes) - len(ok)
+        means = {r: float(np.mean([resp[r] for resp in ok])) for r in self.campaign.response_names
+                 if ok and all(r in resp for resp in ok)}
+        return Evaluation(point, means, 0.0 if failed else self.value(means), failed)
+
+
+def filled_goals(goals: list[Goal], observed: dict) -> list[Goal]:
+    """Goals with each missing limit filled from ``observed`` (response -> values): its min and max."""
+    out = []
+    for g in goals:
+        vals = np.asarray(observed.get(g.response, []), dtype=float)
+        vals = vals[np.isfinite(vals)]
+        lo = g.lower if g.lower is not None else (float(vals.min()) if len(vals) else None)
+        hi = g.upper if g.upper is not None else (float(vals.max()) if len(vals) else None)
+        if lo is not None and hi is not None and lo == hi:
+            hi = lo + 1e-12
+        out.append(replace(g, lower=lo, upper=hi))
+    return out

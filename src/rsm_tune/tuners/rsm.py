@@ -1,0 +1,49 @@
+"""``rsm``: the campaign's own design, its quadratic analysis and desirability optimum, then confirmation runs.
+
+The design's points are evaluated once each (replicated centre points count
+once each); the remaining budget goes to confirmation runs at the optimum (at
+least one), and the D observed there is the training desirability.  The design
+and its analysis do not depend on the seed (the design seed only orders the
+runs), so one seed is enough for a deterministic target.
+"""
+from __future__ import annotations
+
+import pandas as pd
+
+from ..analysis import analyze_frame
+from ..design import region_radius
+from ..errors import InputError
+from ..optimize import optimize_campaign
+from ._base import Problem, Tuned
+
+
+def design_points(problem: Problem) -> list[dict]:
+    """The campaign's design points (actual units), in standard order, each replicate once."""
+    c = problem.campaign
+    design = c.design()
+    points = [{f.name: float(row[f.name]) for f in c.factors} for _, row in design.iterrows()]
+    return points * c.spec.replicates
+
+
+def tune(problem: Problem, budget: int, seed: int) -> Tuned:
+    """The RSM answer within ``budget`` evaluations (see the module docstring)."""
+    c = problem.campaign
+    points = design_points(problem)
+    confirm = budget - len(points)
+    if confirm < 1:
+        raise InputError(f"budget: rsm needs the campaign's {len(points)} design points and at least one "
+                         f"confirmation run, {len(points) + 1} evaluations; the budget is {budget}")
+    evals = problem.evaluate_many(points, "rsm", seed)
+    data = pd.DataFrame([{**e.point, **e.means, "run_order": i + 1} for i, e in enumerate(evals)])
+    a = c.spec.analysis
+    analysis = analyze_frame(data, c.factors, [r for r in c.response_names if r in data], model=a.model,
+                             reduce=a.reduce, alpha=a.alpha, alpha_in=a.alpha_in, alpha_out=a.alpha_out,
+                             hierarchy=a.hierarchy, run_labels=data["run_order"].to_numpy(),
+                             transforms={r.name: r.transform for r in c.responses if r.transform != "none"},
+                             region_radius=region_radius(c.spec.design.model_dump(), len(c.factors)),
+                             source=f"{c.path} (rsm)")
+    best = optimize_campaign(c, analysis.fits).best.factors_actual
+    confirmed = problem.evaluate_many([best] * confirm, "rsm", seed, first=len(points))
+    d = sum(e.desirability for e in confirmed) / len(confirmed)
+    return Tuned(best, len(points) + confirm, d, tuple(evals) + tuple(confirmed),
+                 note="one seed: the design and its analysis do not depend on it")

@@ -1,0 +1,282 @@
+"""The tuner comparison, ``rsm-tune tuners TUNERS.yaml``: several tuners on one problem at the same budget,
+each judged by its chosen point on held-out flights.
+
+A tuners file names a campaign (its target, factors, fixed values, training
+scenarios, responses, goals and constraints are the problem; see
+:mod:`rsm_tune.tuners._base`), a ``budget`` of evaluations, ``seeds`` (at least
+5), the ``heldout`` scenarios (a list or ``{random: {count, seed}}``, never a
+training scenario) and the ``methods``.  Every randomised method runs once per
+seed; ``rsm`` runs once (its design and analysis do not depend on the seed);
+``defaults`` uses no budget.  Each chosen point is then planned on every
+held-out scenario (runs of kind ``heldout``, keyed by parameters and scenario,
+so that identical points share their runs), with per-flight desirability from
+the problem's goals and limits (0 for a failed flight).
+
+The verdict: each method's held-out desirability is the mean over its seeds of
+the mean over the flights; the method with the highest one wins, and the
+paired tests (``scipy.stats.ttest_rel`` and ``wilcoxon`` over the flights, each
+method's per-flight D averaged over its seeds) say whether it wins by more than
+chance.
+"""
+from __future__ import annotations
+
+import os
+from itertools import combinations
+from pathlib import Path
+from typing import Any, Literal, Optional
+
+import numpy as np
+import pandas as pd
+from pydantic import Field, model_validator
+
+from .campaign import load_campaign
+from .contracts import RunStatus
+from .errors import InputError
+from .executors import executor_settings
+from .goals import campaign_goals
+from .outputs import CommandRun, Outputs, check_output_folder, inputs_hash, json_text
+from .paths import digest, fingerprint, relative
+from .runner import run_pending
+from .specfile import ExecutorSpec, Strict, output_dir, read_yaml, validate
+from .store import Store, claim
+from .summary import number, table
+from .targets import check_runs, target_params
+from .tuned import target_parameter_names, tuned_params
+from .tuners import METHODS, RANDOMISED, Problem, Tuned, filled_goals
+from .tuners.rsm import design_points
+from .validation import ValidationSpec, paired_test, resolve_heldout
+
+Method = Literal["rsm", "random", "lhs-gp", "tpe", "defaults"]
+
+
+class TunersSpec(Strict):
+    """A tuners file."""
+
+    name: str = "tuners"
+    campaign: str
+    budget: int = Field(ge=1, le=100_000)
+    seeds: list[int] = Field(min_length=5)
+    methods: list[Method] = Field(default_factory=lambda: list(METHODS), min_length=1)
+    heldout: Any
+    sampler: Optional[str] = None
+    executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
+    output: str = "tuners"
+
+    @model_validator(mode="after")
+    def _check(self):
+        if len(set(self.seeds)) != len(self.seeds):
+            raise ValueError("seeds: the seeds must differ")
+        if len(set(self.methods)) != len(self.methods):
+            raise ValueError("methods: a method is named twice")
+        ValidationSpec(scenarios=self.heldout)  # the same held-out forms as a campaign's validation
+        return self
+
+
+class TunersRun(CommandRun):
+    """What ``run_tuners`` did: tuners.json's content, the runs executed and reused, the notes."""
+
+    def tables(self) -> str:
+        return tuners_summary(self.result)
+
+
+def load_tuners(path) -> tuple[TunersSpec, dict, Path]:
+    """The validated tuners file, its raw mapping and its resolved path."""
+    path = Path(path).resolve() if Path(path).exists() else Path(path)
+    data = read_yaml(path)
+    return validate(TunersSpec, data, path, "tuners"), data, path
+
+
+def _campaign(spec: TunersSpec, path: Path):
+    cpath = Path(spec.campaign)
+    cpath = cpath if cpath.is_absolute() else path.parent / cpath
+    try:
+        return load_campaign(cpath)
+    except InputError as exc:
+        raise InputError(f"{path}: campaign: {exc}") from None
+
+
+def _limits_problem(c, store, settings, quiet) -> Problem:
+    """The problem, with missing goal limits filled from the observed range of the campaign's design."""
+    problem = Problem(c, store, settings, campaign_goals(c), quiet)
+    evals = problem.evaluate_many(design_points(problem), "rsm", 0)
+    observed = {r: [e.means.get(r, np.nan) for e in evals] for r in c.response_names}
+    problem.goals = [g for g in filled_goals(campaign_goals(c), observed) if g.goal != "none"]
+    return problem
+
+
+def _tune_all(spec: TunersSpec, problem: Problem, folder: Path) -> dict[str, list[tuple[int, Tuned]]]:
+    """Each method's answers: one per seed for the randomised ones, one for rsm and defaults."""
+    out = {}
+    for m in spec.methods:
+        seeds = spec.seeds if m in RANDOMISED else [0]
+        fn = METHODS[m]
+        answers = []
+        for s in seeds:
+            if m == "tpe":
+                answers.append((s, fn(problem, spec.budget, s, folder)))
+            else:
+                answers.append((s, fn(problem, spec.budget, s)))
+        out[m] = answers
+    return out
+
+
+def _heldout_values(problem: Problem, store: Store, points: list[dict], scenarios: list[dict]) -> list[dict]:
+    """Per point: response -> per-scenario values (NaN for a failed flight) on the held-out flights."""
+    c = problem.campaign
+    rows = []
+    for point in points:
+        for sc in scenarios:
+            params = target_params(c.fixed, sc, point)
+            key = digest({"params": fingerprint(params, c.folder), "scenario": sc["name"]})
+            rows.append({"run_id": 0, "std_order": 0, "run_order": 0, "point_type": "heldout", "arm": "heldout",
+                         "replicate": 1, "scenario": sc["name"], "params": params, "key": key})
+    table_ = pd.DataFrame(rows)
+    ids = store.ensure_keyed(table_, "heldout", c.folder)
+    params = dict(zip(ids, table_["params"]))
+    pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]}
+               for r in store.pending("heldout", failed=False) if r["run_id"] in params]
+    run_pending(store, pending, c.spec.target, str(c.folder), c.response_names, problem.executor,
+                c.spec.timeout_s, c.spec.retries, quiet=problem.quiet, desc="held-out")
+    problem.executed += len(pending)
+    problem.reused += len(ids) - len(pending)
+    outcomes = store.outcomes(ids)
+    n = len(scenarios)
+    out = []
+    for i in range(len(points)):
+        chunk = [outcomes[r] for r in ids[i * n:(i + 1) * n]]
+        vals = {r: np.array([resp.get(r, np.nan) if st == RunStatus.OK else np.nan for st, resp in chunk])
+                for r in c.response_names}
+        vals["desirability"] = np.array([problem.value(resp) if st == RunStatus.OK else 0.0 for st, resp in chunk])
+        out.append(vals)
+    return out
+
+
+def _lists(a: np.ndarray) -> list:
+    return [None if not np.isfinite(x) else float(x) for x in a]
+
+
+def _spread(values: list[float]) -> dict:
+    v = np.array([x for x in values if x is not None and np.isfinite(x)], dtype=float)
+    return {"mean": float(v.mean()) if len(v) else None, "sd": float(v.std(ddof=1)) if len(v) > 1 else None,
+            "n": int(len(v))}
+
+
+def _method_entry(c, answers, heldout: list[dict], names) -> dict:
+    keys = list(c.response_names) + ["desirability"]
+    entry = {"seeds": [s for s, _ in answers], "calls": [t.calls for _, t in answers],
+             "points": [tuned_params(c, t.point, names) if t.point else {} for _, t in answers],
+             "training_desirability": [t.training_desirability for _, t in answers],
+             "heldout": {k: [_lists(h[k]) for h in heldout] for k in keys},
+             "note": answers[0][1].note}
+    entry["summary"] = {"training_desirability": _spread(entry["training_desirability"]),
+                        "calls": _spread(entry["calls"]),
+                        **{k: _spread([float(np.nanmean(h[k])) if np.isfinite(h[k]).any() else None for h in heldout])
+                           for k in keys}}
+    return entry
+
+
+def _verdict(methods: dict, n_flights: int) -> tuple[list, dict]:
+    """Paired tests between the methods over the flights (per-flight D averaged over seeds), and the winner."""
+    per_flight = {m: np.nanmean(np.array([[np.nan if x is None else x for x in seed]
+                                          for seed in e["heldout"]["desirability"]], dtype=float), axis=0)
+                  for m, e in methods.items()}
+    tests = [{"a": a, "b": b, **paired_test(per_flight[a], per_flight[b])} for a, b in combinations(methods, 2)]
+    ranked = sorted(methods, key=lambda m: -(methods[m]["summary"]["desirability"]["mean"] or 0.0))
+    win = ranked[0]
+    d = {m: methods[m]["summary"]["desirability"]["mean"] or 0.0 for m in methods}
+    verdict = {"method": win, "heldout_desirability": d[win]}
+    if len(ranked) > 1:
+        second = ranked[1]
+        t = next(x for x in tests if {x["a"], x["b"]} == {win, second})
+        ps = [p for p in (t["p_t"], t["p_wilcoxon"]) if p is not None]
+        sig = bool(ps) and max(ps) < 0.05
+        tested = t["note"] or (f"paired over {t['n']} flights: t-test p = {t['p_t']:.3g}, Wilcoxon p = "
+                               f"{t['p_wilcoxon']:.3g}")
+        verdict.update({"runner_up": second, "by": d[win] - d[second], "significant": sig, "statement": (
+            f"{win} wins: held-out desirability {d[win]:.3f} against {d[second]:.3f} for {second} "
+            f"(+{d[win] - d[second]:.3f}; {tested}; "
+            f"{'significant' if sig else 'not significant'} at 0.05) over {n_flights} held-out flights.")})
+    else:
+        verdict["statement"] = f"{win}: held-out desirability {d[win]:.3f} (the only method)."
+    return tests, verdict
+
+
+def run_tuners(path, out=None, executor=None, workers=None, address=None, quiet=False, force=False,
+               default_sampler=None) -> TunersRun:
+    """Run (or resume) a tuner comparison and write tuners.json, report.html and report.md.
+
+    Every evaluation and held-out run is stored (``runs.sqlite``; TPE's studies
+    in ``optuna.sqlite``), so running the same file again reruns nothing that
+    is stored.
+
+    Returns
+    -------
+    TunersRun
+    """
+    spec, raw, path = load_tuners(path)
+    c = _campaign(spec, path)
+    out_dir = output_dir(path.parent, spec.output, out, path)
+    settings = executor_settings(spec.executor, executor, workers, address)
+    heldout = resolve_heldout(c, ValidationSpec(scenarios=spec.heldout).scenarios, spec.sampler or default_sampler,
+                              f"{path}: heldout", folder=path.parent)
+    check_runs(c.import_target(), c.response_names,
+               [(f"held-out scenario '{sc['name']}'", target_params(c.fixed, sc, {})) for sc in heldout], str(path))
+    check_output_folder(path, out_dir)
+    meta = {"path": Path(os.path.relpath(path, out_dir)).as_posix(), "spec": raw, "kind": "tuners"}
+    with claim(out_dir, digest({"tuners": c.content_hash()}), meta) as store:
+        problem = _limits_problem(c, store, settings, quiet)
+        answers = _tune_all(spec, problem, out_dir)
+        names = target_parameter_names(c)
+        methods = {}
+        for m, ans in answers.items():
+            methods[m] = _method_entry(c, ans, _heldout_values(problem, store, [t.point for _, t in ans], heldout),
+                                       names)
+        tests, verdict = _verdict(methods, len(heldout))
+        where = relative({"campaign": str(c.path), "workshop": c.fixed.get("workshop")}, path.parent)
+        result = {"name": spec.name, "campaign": where["campaign"], "budget": spec.budget,
+                  "workshop": where["workshop"], "seeds": spec.seeds, "responses": list(c.response_names),
+                  "limits": {g.response: [g.lower, g.upper] for g in problem.goals},
+                  "goals": {g.response: g.to_dict() for g in problem.goals},
+                  "heldout_scenarios": [relative(dict(s), path.parent) for s in heldout],
+                  "methods": methods, "tests": tests, "verdict": verdict}
+        notes = _write(out_dir, raw, result, force)
+        return TunersRun(result, out_dir, problem.executed, problem.reused, notes)
+
+
+def _write(out_dir: Path, raw: dict, result: dict, force: bool) -> list[str]:
+    outputs = Outputs(out_dir, force)
+    notes = []
+    text = json_text(result)
+    inputs = inputs_hash("tuners", raw, text)
+    if outputs.up_to_date("tuners", inputs):
+        notes.append("tuners.json: up to date")
+    else:
+        outputs.write("tuners", inputs, {"tuners.json": text})
+        notes.append("tuners.json: written")
+    inputs = inputs_hash("report", raw, text)
+    if outputs.up_to_date("report", inputs):
+        notes.append("report.html, report.md: up to date")
+    else:
+        from .report.tuners import render_tuners  # matplotlib and Jinja2 load only for a report
+        outputs.write("report", inputs, render_tuners(result))
+        notes.append("report.html, report.md: written")
+    return notes
+
+
+def tuners_summary(result: dict) -> str:
+    """A text table of the methods, then the verdict."""
+    def ms(s, k, spec=".4g"):
+        v = s[k]
+        return "" if v["mean"] is None else number(v["mean"], spec) + (
+            f" ± {number(v['sd'], '.2g')}" if v["sd"] is not None else "")
+
+    rows = []
+    for m, e in result["methods"].items():
+        s = e["summary"]
+        rows.append([m, ms(s, "calls", ".3g"), ms(s, "training_desirability", ".3f"), ms(s, "desirability", ".3f")]
+                    + [ms(s, r) for r in result["responses"]] + [len(e["seeds"])])
+    head = ["method", "calls", "training D", "held-out D"] + result["responses"] + ["seeds"]
+    return "\n".join([f"{result['name']}: budget {result['budget']} evaluations, "
+                      f"{len(result['heldout_scenarios'])} held-out flights", table(head, rows), "",
+                      result["verdict"]["statement"]])
+

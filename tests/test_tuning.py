@@ -1,0 +1,145 @@
+"""The tuner comparison on a toy problem: budgets, held-out judging, resume, and the GP surrogate."""
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from scipy.stats import qmc
+
+from rsm_tune.tuners import fit_gp
+from tests.campaign_helpers import HERE
+from tests.conftest import assert_input_error, run_cli
+
+HELDOUT = [{"name": "h1", "shift": 0.5}, {"name": "h2", "shift": -1.0}, {"name": "h3", "shift": 2.0}]
+
+
+def truth(x, y, shift=0.0):
+    return 10 - (x - 0.5) ** 2 - 2 * (y + 0.25) ** 2 + 0.5 * x * y + shift
+
+
+def _files(tmp_path, budget=14, target="toy_targets:quad_defaults", fixed=None, **over):
+    (tmp_path / "toy_targets.py").write_text((HERE / "toy_targets.py").read_text())
+    campaign = {"name": "toy", "target": target, "fixed": fixed or {},
+                "factors": [{"name": "x", "low": -1, "high": 1}, {"name": "y", "low": -1, "high": 1}],
+                "design": {"type": "ccd", "alpha": "face", "center": 3, "seed": 1},
+                "responses": [{"name": "out", "goal": "maximize"}], "output": "out"}
+    (tmp_path / "toy.yaml").write_text(yaml.safe_dump(campaign))
+    spec = {"name": "toy-tuners", "campaign": "toy.yaml", "budget": budget, "seeds": [1, 2, 3, 4, 5],
+            "heldout": HELDOUT, "output": "tout"}
+    spec.update(over)
+    path = tmp_path / "tuners.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    return path
+
+
+def test_every_method_within_budget_judged_on_heldout_flights(tmp_path):
+    path = _files(tmp_path)
+    proc = run_cli("tuners", path, "--quiet", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    assert "Warning" not in proc.stderr
+    res = json.loads(proc.stdout)
+    out = tmp_path / "tout"
+    saved = json.loads((out / "tuners.json").read_text())
+    assert saved["budget"] == 14 and saved["heldout_scenarios"] == HELDOUT
+    assert set(saved["methods"]) == {"rsm", "random", "lhs-gp", "tpe", "defaults"}
+    con = sqlite3.connect(out / "runs.sqlite")
+    stored = dict(con.execute("SELECT arm, COUNT(*) FROM runs WHERE kind = 'tune' GROUP BY arm").fetchall())
+    con.close()
+    # the design's 11 points and 3 confirmation runs make rsm's 14; every other method 14 a seed, 5 seeds
+    assert saved["methods"]["rsm"]["calls"] == [14] and stored["rsm"] == 14
+    for m in ("random", "lhs-gp", "tpe"):
+        assert saved["methods"][m]["calls"] == [14] * 5 and stored[m] == 70
+    assert saved["methods"]["defaults"]["calls"] == [0] and saved["methods"]["defaults"]["points"] == [{}]
+    for e in saved["methods"].values():
+        assert all(c <= 14 for c in e["calls"])
+        for k in ("out", "desirability"):
+            assert len(e["heldout"][k]) == len(e["seeds"]) and all(len(v) == 3 for v in e["heldout"][k])
+        # the held-out truth, from each chosen point
+        for point, values in zip(e["points"], e["heldout"]["out"]):
+            x, y = point.get("x", -0.5), point.get("y", 0.5)
+            np.testing.assert_allclose(values, truth(x, y, np.array([0.5, -1.0, 2.0])), rtol=1e-12)
+        lo, hi = saved["limits"]["out"]
+        for values, ds in zip(e["heldout"]["out"], e["heldout"]["desirability"]):
+            np.testing.assert_allclose(ds, np.clip((np.array(values) - lo) / (hi - lo), 0, 1), rtol=1e-12)
+    # the limits are the observed range of the design (the face CCD's 11 points), as RSM's optimisation uses
+    pts = [(a, b) for a in (-1, 0, 1) for b in (-1, 0, 1)]
+    assert saved["limits"]["out"] == pytest.approx([min(truth(a, b) for a, b in pts), max(truth(a, b) for a, b in pts)])
+    # the true optimum is inside: rsm's quadratic model is exact here, so it finds it
+    opt = np.linalg.solve([[-2, 0.5], [0.5, -4]], [-1, 1])
+    assert [saved["methods"]["rsm"]["points"][0][n] for n in "xy"] == pytest.approx(opt, abs=1e-3)
+    assert saved["verdict"]["method"] in saved["methods"] and saved["verdict"]["statement"].startswith(
+        saved["verdict"]["method"] + " wins")
+    assert len(saved["tests"]) == 10 and res["executed"] > 0
+    md = (out / "report.md").read_text()
+    assert saved["verdict"]["statement"] in md and (out / "figures" / "heldout_desirability.png").exists()
+    again = run_cli("tuners", path, "--quiet", "--format", "json")
+    assert again.returncode == 0 and json.loads(again.stdout)["executed"] == 0
+    assert json.loads(again.stdout)["steps"] == ["tuners.json: up to date", "report.html, report.md: up to date"]
+
+
+def test_an_interrupted_comparison_resumes_without_running_anything_twice(tmp_path):
+    log = tmp_path / "calls.log"
+    path = _files(tmp_path, target="toy_targets:quad_logged", fixed={"log": str(log), "sleep": 0.01},
+                  methods=["tpe", "random"])
+    proc = subprocess.Popen([str(Path(sys.executable).with_name("rsm-tune")), "tuners", str(path), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.time() + 120
+    while time.time() < deadline and (not log.exists() or len(log.read_text().splitlines()) < 60):
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    before = len(log.read_text().splitlines())
+    assert 60 <= before < 11 + 140 + 3 * 11
+    resumed = run_cli("tuners", path, "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    con = sqlite3.connect(tmp_path / "tout" / "runs.sqlite")
+    total, ok = con.execute("SELECT COUNT(*), SUM(status = 'ok') FROM runs").fetchone()
+    con.close()
+    calls = len(log.read_text().splitlines())
+    assert ok == total
+    assert calls <= total + 1  # every stored run once; at most the one in flight at the kill twice
+    saved = json.loads((tmp_path / "tout" / "tuners.json").read_text())
+    assert saved["methods"]["tpe"]["calls"] == [14] * 5
+
+
+def test_bad_tuners_files(tmp_path):
+    path = _files(tmp_path, budget=11)
+    assert_input_error(run_cli("tuners", path), "budget: rsm needs the campaign's 11 design points")
+    for over, needle in (({"seeds": [1, 2]}, "seeds"), ({"methods": ["annealing"]}, "methods[0]"),
+                         ({"heldout": [{"name": "a", "shift": 1.0}, {"name": "b"}], "methods": ["random"]},
+                          "heldout.scenarios[1] ('b'): coincides with the training scenario"),
+                         ({"campaign": "missing.yaml"}, "campaign: ")):
+        p = _files(tmp_path, **over)
+        assert_input_error(run_cli("tuners", p), "tuners.yaml", needle)
+
+
+def test_the_gp_surrogate_reproduces_a_smooth_function_at_unseen_points():
+    def f(X):
+        return np.sin(2 * X[:, 0]) + 0.5 * np.cos(3 * X[:, 1]) + X[:, 0] * X[:, 1]
+
+    X = 2 * qmc.LatinHypercube(d=2, seed=3).random(30) - 1
+    gp = fit_gp(X, f(X), 0)
+    np.testing.assert_allclose(gp.predict(X), f(X), atol=1e-5)  # near-zero noise: it interpolates
+    T = np.random.default_rng(9).uniform(-0.8, 0.8, (200, 2))
+    err = np.abs(gp.predict(T) - f(T))
+    assert err.max() < 0.05 * np.ptp(f(T)) and err.mean() < 0.01
+
+
+def test_random_heldout_flights_from_a_sampler(tmp_path):
+    path = _files(tmp_path, methods=["random", "defaults"], heldout={"random": {"count": 3, "seed": 4}},
+                  sampler="toy_targets:shift_sampler")
+    proc = run_cli("tuners", path, "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    saved = json.loads((tmp_path / "tout" / "tuners.json").read_text())
+    assert [s["name"] for s in saved["heldout_scenarios"]] == ["heldout-1", "heldout-2", "heldout-3"]
+    shifts = np.array([s["shift"] for s in saved["heldout_scenarios"]])
+    e = saved["methods"]["defaults"]
+    np.testing.assert_allclose(e["heldout"]["out"][0], truth(-0.5, 0.5, shifts), rtol=1e-12)
+    assert "Held-out desirability" in (tmp_path / "tout" / "report.md").read_text()
