@@ -186,7 +186,7 @@ def cmd_optimize(args) -> int:
     importance = _int_assignments(args.importance, "--importance")
     target = Path(args.data)
     if target.is_dir():
-        from .workflow import optimize_folder
+        from .folders import optimize_folder
         result, notes = optimize_folder(target, goals=goals, importance=importance, starts=args.starts,
                                         seed=args.seed, scenarios=args.scenarios, force=args.force, model=args.model,
                                         reduce=args.reduce, alpha=args.alpha,
@@ -212,7 +212,7 @@ def cmd_optimize(args) -> int:
 
 
 def cmd_confirm(args) -> int:
-    from .workflow import confirm_folder
+    from .folders import confirm_folder
 
     if not Path(args.folder).is_dir():
         raise InputError(f"{args.folder}: not a campaign output folder")
@@ -223,8 +223,8 @@ def cmd_confirm(args) -> int:
 
 
 def cmd_validate(args) -> int:
+    from .folders import validate_folder
     from .validation import validation_summary
-    from .workflow import validate_folder
 
     if not Path(args.folder).is_dir():
         raise InputError(f"{args.folder}: not a campaign output folder")
@@ -237,7 +237,7 @@ def cmd_validate(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from .workflow import report_folder
+    from .folders import report_folder
 
     if not Path(args.folder).is_dir():
         raise InputError(f"{args.folder}: not a campaign output folder")

@@ -36,7 +36,7 @@ import time
 from dataclasses import dataclass
 
 from .errors import InputError
-from .store import close_inherited_locks
+from .lock import close_inherited_locks
 
 #: more local workers than this many times the cores only queue for the same cores
 MAX_WORKERS_PER_CORE = 4

@@ -17,7 +17,6 @@ only what differs.
 from __future__ import annotations
 
 import csv
-import fcntl
 import hashlib
 import io
 import json
@@ -33,6 +32,7 @@ import pandas as pd
 
 from .contracts import OUTCOMES, RunStatus
 from .errors import InputError
+from .lock import FolderLock
 from .paths import relative
 
 SCHEMA = """
@@ -330,64 +330,6 @@ def open_store(folder: str | Path) -> Store:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     return Store(folder)
-
-
-class FolderLock:
-    """The exclusive ``flock`` of an output folder's ``.lock`` file, taken at construction.
-
-    The kernel drops a ``flock`` when every descriptor of it is closed, so the
-    lock goes with its holder; worker processes close their inherited copy
-    (:func:`close_inherited_locks`), so that no worker can keep it.
-    """
-
-    held: list = []
-
-    def __init__(self, folder: Path):
-        self.folder = Path(folder)
-        fd = os.open(self.folder / ".lock", os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.read(fd, 64).decode(errors="replace").strip()
-            os.close(fd)
-            if holder.isdigit() and not _alive(int(holder)):
-                raise InputError(f"{self.folder}: locked by leftover worker processes of an rsm-tune run "
-                                 f"(pid {holder}) that has ended; they stop by themselves within seconds, "
-                                 "then run again") from None
-            raise InputError(f"{self.folder}: in use by another rsm-tune run (pid {holder or 'unknown'}); "
-                             "wait for it to finish") from None
-        os.ftruncate(fd, 0)
-        os.write(fd, str(os.getpid()).encode())
-        self.fd = fd
-        FolderLock.held.append(fd)
-
-    def release(self) -> None:
-        if self.fd is not None:
-            fcntl.flock(self.fd, fcntl.LOCK_UN)
-            os.close(self.fd)
-            if self.fd in FolderLock.held:
-                FolderLock.held.remove(self.fd)
-            self.fd = None
-
-
-def close_inherited_locks() -> None:
-    """In a forked worker: close the copies of the parent's lock descriptors (without unlocking)."""
-    for fd in FolderLock.held:
-        try:
-            os.close(fd)
-        except OSError:
-            pass
-    FolderLock.held = []
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def claim(folder: str | Path, content_hash: str, meta: dict, fresh_start: bool = False) -> Store:

@@ -16,10 +16,9 @@ from pathlib import Path
 import yaml
 
 from .analysis import Analysis, analyze_campaign
-from .campaign import Campaign, build_runs, load_campaign, load_stored_campaign
+from .campaign import Campaign, build_runs, load_campaign
 from .confirm import Confirmation, confirm
 from .contracts import RunStatus
-from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
 from .optimize import Optimum, optimize_campaign
 from .outputs import (
@@ -354,83 +353,3 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
 
 #: Steps after the runs, in order: each ``step(ctx) -> note or None``.
 ANALYSIS_STEPS: list = [analysis_step, optimize_step, confirm_step, validation_step, tuned_step, report_step]
-
-
-def folder_context(folder, lock: bool = False, force: bool = False, **analysis_options) -> StepContext:
-    """A StepContext for a campaign output folder (the campaign from its store)."""
-    folder = Path(folder)
-    c = load_stored_campaign(folder)
-    store = Store(folder)
-    try:
-        if lock:
-            store.lock()
-    except BaseException:
-        store.close()
-        raise
-    options = {k: v for k, v in analysis_options.items() if v is not None}
-    return StepContext(c, store, folder, executor_settings(c.spec.executor), True, force, options)
-
-
-def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None, scenarios="mean", force=False,
-                    **analysis_over) -> tuple[Optimum, list[str]]:
-    """Re-fit a campaign folder's models, optimise them, write optimum.json and tuned.yaml.
-
-    Returns the Optimum and the step notes.
-    """
-    over = {"overrides": goals or None, "importance": importance or None, "starts": starts, "seed": seed}
-    over = {k: v for k, v in over.items() if v is not None}
-    ctx = folder_context(folder, lock=True, force=force, scenarios=None if scenarios == "mean" else scenarios,
-                         **analysis_over)
-    with ctx.store:
-        notes = [optimize_step(ctx, over), tuned_step(ctx)]
-        return ctx.optimum, [n for n in notes if n]
-
-
-def report_folder(folder, force: bool = False, formats=("html", "md")) -> str:
-    """Write a campaign folder's report (when its inputs changed, or with ``force``); returns the step note."""
-    ctx = folder_context(folder, lock=True, force=force)
-    with ctx.store:
-        if not (ctx.out / "analysis.json").exists():
-            raise InputError(f"{folder}: no analysis.json (run `rsm-tune run` or `rsm-tune analyze` first)")
-        return report_step(ctx, tuple(formats))
-
-
-def confirm_folder(folder, runs=None, executor=None, workers=None, address=None, quiet=False) -> Confirmation:
-    """Confirmation runs at a campaign folder's best solution (from optimum.json when present)."""
-    ctx = folder_context(folder, lock=True)
-    with ctx.store:
-        c = ctx.campaign
-        ctx.executor = executor_settings(c.spec.executor, executor, workers, address)
-        ctx.quiet = quiet
-        saved = Path(folder) / "optimum.json"
-        ctx.optimum = (Optimum.from_dict(read_json(saved)) if saved.exists()
-                       else optimize_campaign(c, ctx.analysis.fits))
-        n = runs or (c.spec.confirm.runs if c.spec.confirm else 3)
-        confirm_step(ctx, n)
-        tuned_step(ctx)
-        return ctx.confirmation
-
-
-def validate_folder(folder, executor=None, workers=None, address=None, quiet=False, force=False,
-                    default_sampler=None) -> tuple[dict, list[str]]:
-    """Held-out validation of a campaign folder's optimum (optimum.json); then its report.
-
-    Returns the content of validation.json and the step notes.
-    """
-    ctx = folder_context(folder, lock=True, force=force)
-    with ctx.store:
-        c = ctx.campaign
-        if c.spec.validation is None:
-            raise InputError(f"{c.path}: validation: the campaign has no validation section (held-out "
-                             "scenarios and baselines) to run")
-        saved = Path(folder) / "optimum.json"
-        if not saved.exists():
-            raise InputError(f"{folder}: no optimum.json (run `rsm-tune run` or `rsm-tune optimize` first)")
-        ctx.executor = executor_settings(c.spec.executor, executor, workers, address)
-        ctx.quiet, ctx.default_sampler = quiet, default_sampler
-        ctx.optimum = Optimum.from_dict(read_json(saved))
-        notes = [validation_step(ctx)]
-        if (ctx.out / "analysis.json").exists():
-            notes.append(report_step(ctx))
-        return ctx.validation, notes
-
