@@ -335,13 +335,12 @@ def tuned_step(ctx: StepContext) -> str | None:
 
 def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     """Write DIR/report.html and DIR/report.md (and their figures) from what the earlier steps stored."""
-    from .report import render  # matplotlib and Jinja2 load only when a report is drawn
-
     names = [n for n in ("analysis.json", "optimum.json", "confirmation.json", "validation.json")
              if (ctx.out / n).exists()]
     inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), kind=None)
     if ctx.outputs.up_to_date("report", inputs):
         return ", ".join(f"report.{f}" for f in formats) + ": up to date"
+    from .report import render  # matplotlib and Jinja2 load only when a report is drawn
     load = {n: read_json(ctx.out / n) for n in names}
     files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
                    load.get("confirmation.json"), formats, validation=load.get("validation.json"))
