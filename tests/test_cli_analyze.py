@@ -102,3 +102,49 @@ def test_bad_inputs(csv_file, tmp_path):
     assert_input_error(run_cli("analyze", csv_file, "--factor", "time:90:80", "--response", "y"), "low >= high")
     assert_input_error(run_cli("analyze", csv_file, *fac, "--response", "y", "--transform", "y=cube"),
                        "unknown transform")
+
+
+def test_predict_against_a_hand_computation(csv_file, tmp_path):
+    from scipy import stats
+
+    d = pd.read_csv(csv_file)
+    proc = run_cli("predict", csv_file, "--factor", "time:80:90", "--factor", "temp:170:180", "--response", "y",
+                   "--at", "time=86", "--at", "temp=174", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    js = json.loads(proc.stdout)
+    x1, x2 = (d.time.to_numpy() - 85) / 5, (d.temp.to_numpy() - 175) / 5
+    M = np.column_stack([np.ones(len(d)), x1, x2, x1 * x2, x1 ** 2, x2 ** 2])
+    beta, *_ = np.linalg.lstsq(M, d.y.to_numpy(), rcond=None)
+    mse = float(((d.y.to_numpy() - M @ beta) ** 2).sum()) / (len(d) - 6)
+    m0 = np.array([1, 0.2, -0.2, -0.04, 0.04, 0.04])
+    h = m0 @ np.linalg.inv(M.T @ M) @ m0
+    t = stats.t.ppf(0.975, len(d) - 6)
+    y0 = m0 @ beta
+    r = js["responses"]["y"]
+    assert js["at"] == {"time": 86.0, "temp": 174.0} and js["outside"] is False and js["desirability"] is None
+    assert r["mean"] == pytest.approx(y0, rel=1e-10)
+    assert r["ci"] == pytest.approx([y0 - t * np.sqrt(mse * h), y0 + t * np.sqrt(mse * h)], rel=1e-9)
+    assert r["pi"] == pytest.approx([y0 - t * np.sqrt(mse * (1 + h)), y0 + t * np.sqrt(mse * (1 + h))], rel=1e-9)
+    far = run_cli("predict", csv_file, "--factor", "time:80:90", "--factor", "temp:170:180", "--response", "y",
+                  "--at", "time=95", "--at", "temp=175")
+    assert far.returncode == 0 and "outside the design region" in far.stderr and far.stdout.startswith("at time = 95")
+    assert_input_error(run_cli("predict", csv_file, "--factor", "time:80:90", "--factor", "temp:170:180",
+                               "--response", "y", "--at", "time=86"), "--at", "missing: temp")
+    assert_input_error(run_cli("predict", csv_file, "--factor", "time:80:90", "--factor", "temp:170:180",
+                               "--response", "y", "--at", "time=86", "--at", "temp=x"), "--at temp")
+
+
+def test_predict_in_a_campaign_folder_with_its_goals(tmp_path):
+    path = toy_campaign(tmp_path)
+    assert run_cli("run", path, "--quiet").returncode == 0
+    proc = run_cli("predict", tmp_path / "out", "--at", "x=0.2", "--at", "y=-0.1", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    js = json.loads(proc.stdout)
+    truth = 10 - (0.2 - 0.5) ** 2 - 2 * (-0.1 + 0.25) ** 2 + 0.5 * 0.2 * -0.1  # the toy target is exact
+    assert js["responses"]["out"]["mean"] == pytest.approx(truth, rel=1e-9)
+    goal = json.loads((tmp_path / "out" / "optimum.json").read_text())["goals"]["out"]
+    d = min(max((truth - goal["lower"]) / (goal["upper"] - goal["lower"]), 0), 1)
+    assert js["desirability"]["overall"] == pytest.approx(d, rel=1e-9) and js["outside"] is False
+    # the rotatable design's region is the sphere of radius 2^(2/4) = 1.414 in coded units
+    assert json.loads(run_cli("predict", tmp_path / "out", "--at", "x=1", "--at", "y=1.1",
+                              "--format", "json").stdout)["outside"] is True

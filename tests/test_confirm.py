@@ -115,3 +115,23 @@ def test_scenario_spread_at_the_tuned_point(tmp_path):
     # the model was fitted to scenario means, which the confirmation compares with
     assert conf["responses"]["out"]["observed_mean"] == pytest.approx(base + 1)
     assert "Spread across scenarios" in (tmp_path / "out" / "report.md").read_text()
+
+
+@pytest.mark.parametrize("shift, verdict", [(0.5, "outside: better than predicted"),
+                                            (-0.5, "outside: worse than predicted")])
+def test_confirmation_verdicts_in_words_and_strict_exit_codes(tmp_path, shift, verdict):
+    path = toy_campaign(tmp_path, confirm={"runs": 2}, fixed={"shift": 0.0})
+    first = run_cli("run", path, "--quiet", "--strict", "--format", "json")
+    assert first.returncode == 0, first.stderr
+    assert json.loads(first.stdout)["confirmed"] is True
+    out = tmp_path / "out"
+    conf = json.loads((out / "confirmation.json").read_text())
+    assert conf["responses"]["out"]["verdict"] == "within the 95 % PI"
+    assert "| within the 95 % PI |" in (out / "report.md").read_text()
+    src = (tmp_path / "toy_targets.py").read_text().replace('p.get("shift", 0.0)', f'p.get("shift", 0.0) + {shift}')
+    (tmp_path / "toy_targets.py").write_text(src)
+    proc = run_cli("confirm", out, "--runs", "3", "--quiet")  # out is maximised: above the PI is better
+    assert proc.returncode == 0, proc.stderr
+    assert "out: observed mean" in proc.stdout and proc.stdout.strip().endswith(verdict)
+    strict = run_cli("confirm", out, "--runs", "3", "--quiet", "--strict", "--format", "json")
+    assert strict.returncode == 4 and json.loads(strict.stdout)["responses"]["out"]["verdict"] == verdict

@@ -1,6 +1,7 @@
 """Executors: the contract each one meets, settings from campaigns and the command line, and an
 interrupted serial campaign (Ctrl-C) that stops cleanly and resumes."""
 import os
+import re
 import signal
 import sqlite3
 import subprocess
@@ -80,11 +81,13 @@ def test_ctrl_c_in_a_serial_campaign_is_one_line_and_resumes(tmp_path):
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1
-    assert "interrupted (Ctrl-C)" in err
+    assert "interrupted (Ctrl-C)" in err and re.search(r": (\d+) of 27 runs stored; run the same command", err)
+    stored = int(re.search(r": (\d+) of 27 runs stored", err).group(1))
     con = sqlite3.connect(db)
     states = dict(con.execute("SELECT status, COUNT(*) FROM runs GROUP BY status").fetchall())
     con.close()
     assert "running" not in states and 3 <= states["ok"] < 27  # the run in flight went back to pending
+    assert stored == states["ok"]
     resumed = run_cli("run", path, "--quiet")
     assert resumed.returncode == 0, resumed.stderr
     lines = (tmp_path / "calls.log").read_text().splitlines()

@@ -1,10 +1,13 @@
 """The model against independent computations: numpy least squares, the hat matrix, scipy's F and t."""
+import re
+
 import numpy as np
 import pandas as pd
 import pytest
 from scipy import stats
 
 from rsm_tune.design import Factor, ccd
+from rsm_tune.errors import InputError
 from rsm_tune.model import fit
 
 F3 = [Factor("x1", 10, 20), Factor("x2", 0, 1), Factor("x3", -5, 5)]
@@ -269,7 +272,8 @@ def test_flags_for_weak_models():
     assert set(js) >= {"model", "transform", "terms", "removed_terms", "reduction_steps", "anova", "lack_of_fit",
                        "lack_of_fit_note", "fit", "flags", "equation_coded", "equation_actual",
                        "coefficients_actual", "stationary_point", "box_cox", "diagnostics"}
-    assert set(js["fit"]) == {"std_dev", "mean", "cv_percent", "r2", "adj_r2", "pred_r2", "press", "adeq_precision"}
+    assert set(js["fit"]) == {"std_dev", "mean", "cv_percent", "r2", "adj_r2", "pred_r2", "press", "adeq_precision",
+                              "perfect_fit"}
 
 
 def test_factors_given_as_strings():
@@ -279,3 +283,58 @@ def test_factors_given_as_strings():
     np.testing.assert_allclose(a.coefficients.coef, b.coefficients.coef)
     coded = d.assign(x1=X[:, 0], x2=X[:, 1], x3=X[:, 2])
     np.testing.assert_allclose(fit(coded, ["x1", "x2", "x3"], "y").coefficients.coef, b.coefficients.coef)
+
+
+def test_a_perfect_fit_is_said_and_not_tested():
+    d = _design()
+    X = d[["x1_coded", "x2_coded", "x3_coded"]].to_numpy()
+    d["y"] = 50 + 3 * X[:, 0] - 2 * X[:, 1] ** 2 + 1.5 * X[:, 0] * X[:, 2]  # an exact quadratic
+    m = fit(d, F3, "y")
+    assert m.stats.perfect_fit and m.to_dict()["fit"]["perfect_fit"] is True
+    assert m.stats.adeq_precision is None and any(f.startswith("perfect fit") for f in m.flags)
+    a = m.anova.set_index("source")
+    assert a.loc["Model", "f"] is None or np.isnan(a.loc["Model", "f"])
+    assert all(v is None or np.isnan(v) for v in m.coefficients.p)
+    assert not _noisy(2)[0].pipe(lambda d: fit(d, F3, "y")).stats.perfect_fit
+
+
+@pytest.mark.parametrize("sd", [0.4, 1e-7])
+def test_one_df_terms_have_the_same_p_in_both_tables(sd):
+    d, X = _noisy(5, sd=sd)  # sd 1e-7: nearly degenerate, the residual a billionth of the response's spread
+    m = fit(d, F3, "y")
+    a = m.anova.set_index("source")
+    c = m.coefficients.set_index("term")
+    # by hand: F of a 1-df term is t^2 = b^2 / (MS_res [(X'X)^-1]_jj), its p the t-test's
+    M = _cols(X)
+    beta, *_ = np.linalg.lstsq(M, d.y.to_numpy(), rcond=None)
+    mse = float(((d.y.to_numpy() - M @ beta) ** 2).sum()) / (len(X) - M.shape[1])
+    diag = np.diag(np.linalg.inv(M.T @ M))
+    for j, term in enumerate(["x1", "x2", "x3", "x1:x2", "x1:x3", "x2:x3", "x1^2", "x2^2", "x3^2"], start=1):
+        assert a.loc[term, "p"] == c.loc[term, "p"]
+        assert a.loc[term, "f"] == pytest.approx(c.loc[term, "t"] ** 2, rel=1e-12)
+        assert a.loc[term, "f"] == pytest.approx(beta[j] ** 2 / (mse * diag[j]), rel=1e-6)
+        assert a.loc[term, "ss"] == pytest.approx(beta[j] ** 2 / diag[j], rel=1e-6)
+
+
+def test_factors_and_goals_in_every_form_and_errors_that_name_the_argument():
+    d, _ = _noisy(8)
+    dicts = [{"name": "x1", "low": 10, "high": 20}, {"name": "x2", "low": 0, "high": 1, "units": "m"},
+             "x3:-5:5"]
+    m = fit(d, dicts, "y")
+    np.testing.assert_allclose(m.coefficients.coef, fit(d, F3, "y").coefficients.coef)
+    assert m.factors[1].units == "m"
+    for bad, needle in (([{"name": "x1", "low": 10}], "factors[0]: a factor mapping needs name, low and high"),
+                        (["x1:20:10"], "factors[0] x1: low >= high"), ([3.5], "factors[0]: expected a Factor"),
+                        (["x1:a:b"], "factors[0]: LOW and HIGH must be numbers")):
+        with pytest.raises(InputError, match=re.escape(needle)):
+            fit(d, bad, "y")
+    # one named point gives scalars
+    p = m.predict({"x1": 15.0, "x2": 0.5, "x3": 0.0})
+    assert isinstance(p.mean, float) and len(p.ci) == 2 and p.ci[0] < p.mean < p.ci[1]
+    from rsm_tune import optimize
+    o1 = optimize({"y": m}, ["y=max"], starts=5, seed=1)
+    o2 = optimize({"y": m}, [{"response": "y", "goal": "maximize"}], starts=5, seed=1)
+    assert o1.to_dict() == o2.to_dict()
+    with pytest.raises(InputError, match=re.escape("goals[0]: expected NAME=GOAL")):
+        optimize({"y": m}, ["y=sideways"])
+

@@ -104,7 +104,7 @@ def check_claims(fits: dict, factors, claims) -> list[dict]:
         ys = []
         for value in (cl.from_, cl.to):
             point[cl.factor] = value
-            ys.append(float(fits[cl.response].predict(dict(point)).mean[0]))
+            ys.append(float(fits[cl.response].predict(dict(point)).mean))
         pct = 100.0 * (ys[1] - ys[0]) / ys[0] if ys[0] != 0 else None
         out.append({"response": cl.response, "factor": cl.factor, "from": cl.from_, "to": cl.to, "at": dict(cl.at),
                     "change_pct": cl.change_pct, "source": cl.source, "predicted_from": ys[0],

@@ -2,7 +2,8 @@
 
 This is the one module that imports both ``rsm_tune`` and ``planner``.  Input
 errors of either package print ``error: <message>`` on one line and exit 2; a
-planner that finds no path exits 3; anything else is a bug and exits 1 with its
+planner that finds no path exits 3; with ``--strict``, a confirmation outside its
+prediction interval exits 4; anything else is a bug and exits 1 with its
 traceback.
 """
 from __future__ import annotations
@@ -12,10 +13,12 @@ import json
 import sys
 from pathlib import Path
 
+from . import __version__
 from .errors import InputError
 
 EXIT_INPUT = 2
 EXIT_NO_PATH = 3
+EXIT_CONFIRMATION = 4  # with --strict: a confirmation verdict outside its prediction interval
 
 
 class _Parser(argparse.ArgumentParser):
@@ -114,7 +117,7 @@ def cmd_run(args) -> int:
                            address=args.address, fresh=args.fresh, quiet=args.quiet, force=args.force,
                            default_sampler=DEFAULT_COMPARE_SAMPLER)
     print(json.dumps(summary.to_dict(), indent=1) if args.format == "json" else summary.summary())
-    return 0
+    return EXIT_CONFIRMATION if args.strict and summary.confirmed is False else 0
 
 
 def _transforms(items) -> dict:
@@ -211,6 +214,27 @@ def cmd_optimize(args) -> int:
     return 0
 
 
+def cmd_predict(args) -> int:
+    at = {k: _number(v) for k, v in _assignments(args.at, "--at").items()}
+    bad = [k for k, v in at.items() if isinstance(v, str)]
+    if bad:
+        raise InputError(f"--at {bad[0]}: expected a number, got {at[bad[0]]!r}")
+    target = Path(args.data)
+    if target.is_dir():
+        from .folders import predict_folder
+        result = predict_folder(target, at, scenarios=args.scenarios, model=args.model, reduce=args.reduce,
+                                alpha=args.alpha, hierarchy=False if args.no_hierarchy else None,
+                                transforms=_transforms(args.transform) or None)
+    else:
+        from .optimize import point_prediction
+        result = point_prediction(_analyze_csv(args, target).fits, at)
+    if result.outside:
+        print("warning: the point lies outside the design region: the prediction is an extrapolation",
+              file=sys.stderr)
+    print(json.dumps(result.to_dict(), indent=1) if args.format == "json" else result.summary())
+    return 0
+
+
 def cmd_confirm(args) -> int:
     from .folders import confirm_folder
 
@@ -219,7 +243,7 @@ def cmd_confirm(args) -> int:
     result = confirm_folder(args.folder, runs=args.runs, executor=args.executor, workers=args.workers,
                             address=args.address, quiet=args.quiet)
     print(json.dumps(result.to_dict(), indent=1) if args.format == "json" else result.summary())
-    return 0
+    return EXIT_CONFIRMATION if args.strict and not result.passed else 0
 
 
 def cmd_validate(args) -> int:
@@ -276,11 +300,13 @@ def _analysis_options(sp, campaign_defaults: bool = True) -> None:
     sp.add_argument("--factor", action="append", metavar="NAME[:LOW:HIGH]",
                     help="a factor column: NAME if already coded, NAME:LOW:HIGH in actual units")
     sp.add_argument("--response", action="append", metavar="NAME", help="a response column (repeatable)")
-    sp.add_argument("--model", choices=["linear", "2fi", "quadratic", "cubic"])
-    sp.add_argument("--reduce", choices=["none", "backward", "forward", "stepwise"])
-    sp.add_argument("--alpha", type=float)
-    sp.add_argument("--alpha-in", type=float)
-    sp.add_argument("--alpha-out", type=float)
+    sp.add_argument("--model", choices=["linear", "2fi", "quadratic", "cubic"],
+                    help="model order (default: the campaign's analysis section, else quadratic)")
+    sp.add_argument("--reduce", choices=["none", "backward", "forward", "stepwise"],
+                    help="term elimination by p-value (default: the campaign's, else none)")
+    sp.add_argument("--alpha", type=float, help="significance level (default: the campaign's, else 0.05)")
+    sp.add_argument("--alpha-in", type=float, help="p to enter in forward and stepwise selection (default: alpha)")
+    sp.add_argument("--alpha-out", type=float, help="p to leave in backward and stepwise selection (default: alpha)")
     sp.add_argument("--no-hierarchy", action="store_true", help="allow non-hierarchical reduced models")
     sp.add_argument("--transform", action="append", metavar="NAME=T",
                     help="response transform: none, log, log10, sqrt, inverse, power:L")
@@ -290,8 +316,10 @@ def _analysis_options(sp, campaign_defaults: bool = True) -> None:
 
 
 def _executor_options(sp, fresh: bool = False) -> None:
-    sp.add_argument("--executor", choices=["serial", "process", "dask"])
-    sp.add_argument("--workers", type=_count(1))
+    sp.add_argument("--executor", choices=["serial", "process", "dask"],
+                    help="where runs execute (default: the file's executor section, else serial)")
+    sp.add_argument("--workers", type=_count(1),
+                    help="parallel workers for process and dask (default: the file's, else 2)")
     sp.add_argument("--address", help="dask scheduler address, tcp://host:port")
     if fresh:
         sp.add_argument("--fresh", action="store_true", help="move the old store aside and start again")
@@ -311,19 +339,56 @@ def _count(minimum: int, maximum: int = 10_000):
     return parse
 
 
+def _strict_option(sp) -> None:
+    sp.add_argument("--strict", action="store_true",
+                    help="exit 4 when a confirmation verdict lies outside its 95%% prediction interval")
+
+
 def _force_option(sp) -> None:
     sp.add_argument("--force", action="store_true",
                     help="recompute every output, even those whose inputs did not change")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="rsm-tune", description="Tune path planners by response surface methodology.")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p = _Parser(prog="rsm-tune", description="Tune path planners by response surface methodology.",
+                epilog=f"example: {EXAMPLES['run']}  (rsm-tune COMMAND --help for each command)")
+    p.add_argument("--version", action="version", version=f"rsm-tune {__version__}")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser)
     _planning_commands(sub)
     _campaign_commands(sub)
     _folder_commands(sub)
     _study_commands(sub)
+    for name, sp in sub.choices.items():
+        sp.epilog = f"example: {EXAMPLES[name]}"
+        sp.formatter_class = _DefaultsFormatter
     return p
+
+
+#: one example a command, shown at the end of its --help
+EXAMPLES = {
+    "plan": "rsm-tune plan experiments/workshop.yaml --method apfa --params reports/apfa-ccd/tuned.yaml",
+    "design": "rsm-tune design experiments/apfa_ccd.yaml --format csv",
+    "run": "rsm-tune run experiments/apfa_ccd.yaml",
+    "analyze": "rsm-tune analyze reports/apfa-ccd --reduce none --format json",
+    "optimize": "rsm-tune optimize reports/apfa-ccd --goal path_length=min --importance runtime=5",
+    "confirm": "rsm-tune confirm reports/apfa-ccd --runs 5 --strict",
+    "predict": "rsm-tune predict reports/apfa-ccd --at k_att=30 --at k_rep=18 --at step=0.7 --at rho0=3",
+    "validate": "rsm-tune validate reports/apfa-ccd-robust",
+    "report": "rsm-tune report reports/apfa-ccd --format md",
+    "compare": "rsm-tune compare experiments/compare.yaml",
+    "tuners": "rsm-tune tuners experiments/tuners.yaml",
+}
+
+
+class _DefaultsFormatter(argparse.HelpFormatter):
+    """Each option's help ends with its default, where it has one worth saying (not None or off)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if action.default not in (None, False, argparse.SUPPRESS) and action.option_strings and \
+                "default" not in text:
+            text += " (default: %(default)s)"
+        return text
 
 
 def _planning_commands(sub) -> None:
@@ -335,7 +400,7 @@ def _planning_commands(sub) -> None:
     sp.add_argument("--param", action="append", metavar="NAME=VALUE", help="a planner parameter (repeatable)")
     sp.add_argument("--params", metavar="FILE.yaml", help="a tuned-parameter file {params: {...}}")
     sp.add_argument("--resolution", type=float, help="grid resolution in metres")
-    sp.add_argument("--format", choices=["text", "json"], default="text")
+    sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.add_argument("--plot", metavar="FILE.png", help="write a 3D figure of the path")
     sp.set_defaults(func=cmd_plan)
 
@@ -343,7 +408,7 @@ def _planning_commands(sub) -> None:
 def _campaign_commands(sub) -> None:
     sp = sub.add_parser("design", help="print a campaign's design without running anything")
     sp.add_argument("campaign", help="campaign YAML file")
-    sp.add_argument("--format", choices=["table", "csv", "json"], default="table")
+    sp.add_argument("--format", choices=["table", "csv", "json"], default="table", help="output format")
     sp.set_defaults(func=cmd_design)
 
     sp = sub.add_parser("run", help="run a campaign (resumable), then analyse, optimise and report")
@@ -351,7 +416,8 @@ def _campaign_commands(sub) -> None:
     sp.add_argument("--out", help="output folder (default: the campaign's output)")
     _executor_options(sp, fresh=True)
     _force_option(sp)
-    sp.add_argument("--format", choices=["text", "json"], default="text")
+    _strict_option(sp)
+    sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.set_defaults(func=cmd_run)
 
 
@@ -359,37 +425,46 @@ def _folder_commands(sub) -> None:
     sp = sub.add_parser("analyze", help="fit response-surface models to a CSV or a campaign folder")
     sp.add_argument("data", help="DATA.csv or a campaign output folder")
     _analysis_options(sp)
-    sp.add_argument("--format", choices=["text", "json"], default="text")
+    sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.set_defaults(func=cmd_analyze)
 
     sp = sub.add_parser("optimize", help="desirability optimisation of the fitted models")
     sp.add_argument("data", help="a campaign output folder or DATA.csv")
     _analysis_options(sp)
     sp.add_argument("--goal", action="append", metavar="NAME=GOAL", help="min, max, target:V or range:LO:HI")
-    sp.add_argument("--importance", action="append", metavar="NAME=1..5")
+    sp.add_argument("--importance", action="append", metavar="NAME=1..5",
+                    help="a goal's weight in the overall desirability, 1 (least) to 5 (most) (default: 3)")
     sp.add_argument("--starts", type=_count(0), help="random starts besides the design points (default 20)")
-    sp.add_argument("--seed", type=int)
+    sp.add_argument("--seed", type=int, help="seed of the random starts (default: the campaign's, else 0)")
     _force_option(sp)
-    sp.add_argument("--format", choices=["text", "json"], default="text")
+    sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.set_defaults(func=cmd_optimize)
+
+    sp = sub.add_parser("predict", help="the models' predictions with 95% CI and PI at one setting")
+    sp.add_argument("data", help="a campaign output folder or DATA.csv")
+    _analysis_options(sp)
+    sp.add_argument("--at", action="append", metavar="NAME=V", help="a factor's value in actual units (one for each)")
+    sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
+    sp.set_defaults(func=cmd_predict)
 
     sp = sub.add_parser("confirm", help="confirmation runs at a campaign's optimum")
     sp.add_argument("folder", help="a campaign output folder")
     sp.add_argument("--runs", type=_count(1), help="number of confirmation runs (default: the campaign's, or 3)")
     _executor_options(sp)
-    sp.add_argument("--format", choices=["text", "json"], default="text")
+    _strict_option(sp)
+    sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.set_defaults(func=cmd_confirm)
 
     sp = sub.add_parser("validate", help="plan the tuned point, the defaults and the baselines on held-out flights")
     sp.add_argument("folder", help="a campaign output folder whose campaign has a validation section")
     _executor_options(sp)
     _force_option(sp)
-    sp.add_argument("--format", choices=["text", "json"], default="text")
+    sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.set_defaults(func=cmd_validate)
 
     sp = sub.add_parser("report", help="write report.html and report.md for a campaign folder")
     sp.add_argument("folder", help="a campaign output folder")
-    sp.add_argument("--format", choices=["html", "md", "both"], default="both")
+    sp.add_argument("--format", choices=["html", "md", "both"], default="both", help="which report to write")
     _force_option(sp)
     sp.set_defaults(func=cmd_report)
 
@@ -400,7 +475,7 @@ def _study_commands(sub) -> None:
     sp.add_argument("--out", help="output folder (default: the file's output)")
     _executor_options(sp, fresh=True)
     _force_option(sp)
-    sp.add_argument("--format", choices=["text", "json"], default="text")
+    sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.set_defaults(func=cmd_compare)
 
     sp = sub.add_parser("tuners", help="tuners (rsm, random, lhs-gp, tpe, defaults) at an equal budget, "
@@ -409,7 +484,7 @@ def _study_commands(sub) -> None:
     sp.add_argument("--out", help="output folder (default: the file's output)")
     _executor_options(sp)
     _force_option(sp)
-    sp.add_argument("--format", choices=["text", "json"], default="text")
+    sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.set_defaults(func=cmd_tuners)
 
 
@@ -430,7 +505,11 @@ def _on_sigterm(signum, frame):
 
 def main(argv=None) -> int:
     """Entry point of the ``rsm-tune`` console script."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:  # bare `rsm-tune`: the help, on stderr, as for any other incomplete command
+        parser.print_help(sys.stderr)
+        return EXIT_INPUT
     import signal
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
@@ -439,8 +518,9 @@ def main(argv=None) -> int:
         return 0
     except KeyboardInterrupt as exc:
         sig = "SIGTERM" if isinstance(exc, Interrupted) else "Ctrl-C"
-        print(f"error: interrupted ({sig}); finished runs are stored: run the same command again to resume",
-              file=sys.stderr)
+        stored = getattr(exc, "stored", None)  # (finished, total) of the store, set by the runner
+        runs = f"{stored[0]} of {stored[1]} runs stored" if stored else "finished runs are stored"
+        print(f"error: interrupted ({sig}): {runs}; run the same command again to resume", file=sys.stderr)
         return 143 if isinstance(exc, Interrupted) else 130
     except Exception as exc:
         if not _is_input_error(exc):

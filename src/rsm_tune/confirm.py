@@ -13,6 +13,12 @@ result also holds each response's spread across the scenarios at the point
 (``scenario_spread``: per-scenario means, their mean, SD, min and max).  A floating-point
 tolerance of 1e-9 (relative) lets a target that the model reproduces exactly
 pass although its interval has only rounding width.
+
+Each response's ``verdict`` says it in words: ``within the 95 % PI``, or, for a
+minimised or maximised response, ``outside: better than predicted`` or
+``outside: worse than predicted`` (lower is better when minimising), else
+``outside: above the PI`` or ``outside: below the PI``; ``no ok run`` when none
+succeeded.
 """
 from __future__ import annotations
 
@@ -33,7 +39,7 @@ class ResponseCheck(Record):
     """One response's confirmation: ``n`` ok runs (``failed`` others), their mean against the model's PI.
 
     ``deterministic``: the runs repeated exactly (None when no run is ok);
-    ``passed`` is written ``pass`` in JSON.
+    ``passed`` is written ``pass`` in JSON; ``verdict`` in words (module docstring).
     """
 
     n: int
@@ -44,20 +50,38 @@ class ResponseCheck(Record):
     passed: bool = False
     deterministic: bool | None = None
     observed_sd: float | None = None
+    verdict: str = "no ok run"
 
     def to_dict(self) -> dict:
         if not self.n:
             return {"n": self.n, "failed": self.failed, "observed_mean": None, "predicted": None, "pi": None,
-                    "pass": False}
+                    "pass": False, "verdict": self.verdict}
         return {"n": self.n, "failed": self.failed, "deterministic": self.deterministic,
                 "observed_mean": self.observed_mean, "observed_sd": self.observed_sd, "predicted": self.predicted,
-                "pi": list(self.pi), "pass": self.passed}
+                "pi": list(self.pi), "pass": self.passed, "verdict": self.verdict}
 
     @classmethod
     def from_dict(cls, d: dict) -> "ResponseCheck":
         return cls(d["n"], d["failed"], d.get("observed_mean"), d.get("predicted"),
                    None if d.get("pi") is None else tuple(d["pi"]), d["pass"], d.get("deterministic"),
-                   d.get("observed_sd"))
+                   d.get("observed_sd"), d.get("verdict") or _verdict(d["pass"], d.get("observed_mean"),
+                                                                       d.get("pi"), None))
+
+
+WITHIN = "within the 95 % PI"
+
+
+def _verdict(passed: bool, mean: float | None, pi, goal: str | None) -> str:
+    """The verdict in words (see the module docstring)."""
+    if mean is None or pi is None:
+        return "no ok run"
+    if passed:
+        return WITHIN
+    above = mean > pi[1]
+    if goal in ("minimize", "maximize"):
+        better = above == (goal == "maximize")
+        return f"outside: {'better' if better else 'worse'} than predicted"
+    return f"outside: {'above' if above else 'below'} the PI"
 
 
 @dataclass(frozen=True)
@@ -99,8 +123,7 @@ class Confirmation(Record):
                 lines.append(f"{name}: FAIL (no ok confirmation run)")
                 continue
             lines.append(f"{name}: observed mean {r.observed_mean:.6g} over {r.n} run(s); predicted "
-                         f"{r.predicted:.6g}, 95% PI for the mean [{r.pi[0]:.6g}, {r.pi[1]:.6g}]: "
-                         f"{'pass' if r.passed else 'FAIL'}")
+                         f"{r.predicted:.6g}, 95% PI for the mean [{r.pi[0]:.6g}, {r.pi[1]:.6g}]: {r.verdict}")
         return "\n".join(lines)
 
 
@@ -133,8 +156,9 @@ def _stored_runs(campaign, store, point: dict, runs: int) -> list[dict]:
     return rows
 
 
-def check_response(model, x: np.ndarray, values: np.ndarray, runs: int) -> ResponseCheck:
-    """The mean of ``values`` (one per ok replicate) against ``model``'s PI at coded-or-actual point ``x``."""
+def check_response(model, x: np.ndarray, values: np.ndarray, runs: int, goal: str | None = None) -> ResponseCheck:
+    """The mean of ``values`` (one per ok replicate) against ``model``'s PI at point ``x`` (actual units);
+    ``goal`` (minimize, maximize, ...) says which side of the interval is better."""
     n = len(values)
     if not n:
         return ResponseCheck(0, runs)
@@ -144,8 +168,10 @@ def check_response(model, x: np.ndarray, values: np.ndarray, runs: int) -> Respo
     lo, hi = float(p.pi[0, 0]), float(p.pi[0, 1])
     mean = float(values.mean())
     tol = 1e-9 * (1.0 + abs(float(p.mean[0])))  # a model that is exact has a PI of rounding width
-    return ResponseCheck(n, int(runs - n), mean, float(p.mean[0]), (lo, hi), bool(lo - tol <= mean <= hi + tol),
-                         deterministic, float(values.std(ddof=1)) if n > 1 else None)
+    passed = bool(lo - tol <= mean <= hi + tol)
+    return ResponseCheck(n, int(runs - n), mean, float(p.mean[0]), (lo, hi), passed,
+                         deterministic, float(values.std(ddof=1)) if n > 1 else None,
+                         _verdict(passed, mean, (lo, hi), goal))
 
 
 def _scenario_spread(ok: pd.DataFrame, names, scenarios: list) -> dict:
@@ -160,12 +186,14 @@ def _scenario_spread(ok: pd.DataFrame, names, scenarios: list) -> dict:
     return spread
 
 
-def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool = True) -> Confirmation:
+def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool = True,
+            goals: dict | None = None) -> Confirmation:
     """Run the target ``runs`` times at ``point`` (actual units) and test each response.
 
-    ``executor`` is an :class:`rsm_tune.executors.ExecutorSettings`.  The runs
-    are stored as ``confirm`` runs; a repeated call at the same point re-runs
-    only the ones that are not ``ok``.
+    ``executor`` is an :class:`rsm_tune.executors.ExecutorSettings`; ``goals``
+    maps a response to its goal kind, for the verdicts' words (default: the
+    campaign's responses' goals).  The runs are stored as ``confirm`` runs; a
+    repeated call at the same point re-runs only the ones that are not ``ok``.
     """
     rows = _stored_runs(campaign, store, point, runs)
     ids = [r["run_id"] for r in rows]
@@ -177,7 +205,8 @@ def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool
     frame = store.frame("confirm")
     ok = frame[frame.run_id.isin(ids) & (frame.status == RunStatus.OK)]
     x = np.array([[point[f.name] for f in campaign.factors]])
+    goals = goals if goals is not None else {r.name: r.goal for r in campaign.responses}
     checks = {name: check_response(m, x, ok.groupby("replicate")[name].mean().to_numpy() if name in ok
-                                   else np.array([]), runs) for name, m in fits.items()}
+                                   else np.array([]), runs, goals.get(name)) for name, m in fits.items()}
     spread = _scenario_spread(ok, fits, campaign.scenarios) if ok["scenario"].nunique() > 1 else None
     return Confirmation(point, runs, checks, spread)

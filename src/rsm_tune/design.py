@@ -215,19 +215,50 @@ def region_radius(design_spec: dict, k: int) -> float | None:
     return None
 
 
-def parse_factor_option(text: str) -> Factor:
-    """``x1`` (already coded) or ``time:80:90`` (actual units with factorial levels 80 and 90)."""
+def parse_factor_option(text: str, label: str = "--factor") -> Factor:
+    """``x1`` (already coded) or ``time:80:90`` (actual units with factorial levels 80 and 90).
+
+    ``label`` names the input in error messages (the command line's option, or an argument).
+    """
     parts = text.split(":")
     if len(parts) == 1:
         return Factor(parts[0], -1.0, 1.0)
     if len(parts) != 3:
-        raise InputError(f"--factor: expected NAME or NAME:LOW:HIGH, got {text!r}")
+        raise InputError(f"{label}: expected NAME or NAME:LOW:HIGH, got {text!r}")
     try:
         lo, hi = float(parts[1]), float(parts[2])
     except ValueError:
-        raise InputError(f"--factor: LOW and HIGH must be numbers in {text!r}") from None
+        raise InputError(f"{label}: LOW and HIGH must be numbers in {text!r}") from None
+    return _checked_factor(parts[0], lo, hi, f"{label} {parts[0]}")
+
+
+def _checked_factor(name: str, lo: float, hi: float, where: str, symbol: str = "", units: str = "") -> Factor:
     if not (np.isfinite(lo) and np.isfinite(hi)):
-        raise InputError(f"--factor {parts[0]}: LOW and HIGH must be finite numbers, got {text!r}")
+        raise InputError(f"{where}: low and high must be finite numbers, got {lo:g} and {hi:g}")
     if lo >= hi:
-        raise InputError(f"--factor {parts[0]}: low >= high ({lo:g} >= {hi:g})")
-    return Factor(parts[0], lo, hi)
+        raise InputError(f"{where}: low >= high ({lo:g} >= {hi:g})")
+    return Factor(name, lo, hi, symbol, units)
+
+
+def as_factor(value, where: str = "factors") -> Factor:
+    """A Factor from a Factor, a campaign-style mapping ``{name, low, high[, symbol, units]}`` or a string
+    ``NAME`` / ``NAME:LOW:HIGH``; errors name ``where`` (the argument), not a command-line option."""
+    if isinstance(value, Factor):
+        return value
+    if isinstance(value, str):
+        return parse_factor_option(value, where)
+    if isinstance(value, dict):
+        missing = [k for k in ("name", "low", "high") if k not in value]
+        if missing:
+            raise InputError(f"{where}: a factor mapping needs name, low and high; missing {', '.join(missing)}")
+        unknown = sorted(set(value) - {"name", "low", "high", "symbol", "units"})
+        if unknown:
+            raise InputError(f"{where}: unknown key '{unknown[0]}' (known: name, low, high, symbol, units)")
+        try:
+            lo, hi = float(value["low"]), float(value["high"])
+        except (TypeError, ValueError):
+            raise InputError(f"{where} {value['name']}: low and high must be numbers") from None
+        return _checked_factor(str(value["name"]), lo, hi, f"{where} {value['name']}", value.get("symbol", ""),
+                               value.get("units", ""))
+    raise InputError(f"{where}: expected a Factor, a mapping {{name, low, high}} or 'NAME:LOW:HIGH', "
+                     f"got {type(value).__name__}")

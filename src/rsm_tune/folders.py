@@ -6,9 +6,11 @@ from pathlib import Path
 
 from .campaign import load_stored_campaign
 from .confirm import Confirmation
+from .design import region_radius
 from .errors import InputError
 from .executors import executor_settings
-from .optimize import Optimum, optimize_campaign
+from .goals import campaign_goals
+from .optimize import Optimum, PointPrediction, optimize_campaign, point_prediction
 from .outputs import read_json
 from .store import Store
 from .workflow import StepContext, confirm_step, optimize_step, report_step, tuned_step, validation_step
@@ -91,4 +93,16 @@ def validate_folder(folder, executor=None, workers=None, address=None, quiet=Fal
         if (ctx.out / "analysis.json").exists():
             notes.append(report_step(ctx))
         return ctx.validation, notes
+
+
+def predict_folder(folder, at: dict, scenarios: str = "mean", **analysis_over) -> PointPrediction:
+    """A campaign folder's models (re-fitted with ``analysis_over``) at ``at``, with the goals of its
+    optimum.json when there is one (else the campaign's), and the design region's test."""
+    ctx = folder_context(folder, scenarios=None if scenarios == "mean" else scenarios, **analysis_over)
+    with ctx.store:
+        c = ctx.campaign
+        saved = Path(folder) / "optimum.json"
+        goals = list(Optimum.from_dict(read_json(saved)).goals.values()) if saved.exists() else campaign_goals(c)
+        radius = region_radius(c.spec.design.model_dump(), len(c.factors))
+        return point_prediction(ctx.analysis.fits, at, goals, radius)
 

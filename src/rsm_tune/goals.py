@@ -183,3 +183,28 @@ def campaign_goals(campaign, overrides: dict | None = None, importance: dict | N
             g["importance"] = importance[name]
         goals.append(Goal(name, **g))
     return goals
+
+
+def as_goal(value, where: str = "goals") -> Goal:
+    """A Goal from a Goal, a mapping ``{response, goal, lower, upper, ...}`` or a string ``NAME=GOAL``
+    (``min``, ``max``, ``target:V``, ``range:LO:HI``); errors name ``where`` (the argument)."""
+    if isinstance(value, Goal):
+        return value
+    if isinstance(value, str):
+        name, sep, text = value.partition("=")
+        if not sep or not name.strip():
+            raise InputError(f"{where}: expected NAME=GOAL (min, max, target:V, range:LO:HI), got {value!r}")
+        try:
+            return Goal(name.strip(), **parse_goal(text.strip(), name.strip()))
+        except InputError:
+            raise InputError(f"{where}: expected NAME=GOAL (min, max, target:V, range:LO:HI), got {value!r}") from None
+    if isinstance(value, dict):
+        fields = {"response", "goal", "lower", "upper", "target", "weight", "lower_weight", "upper_weight",
+                  "importance"}
+        unknown = sorted(set(value) - fields)
+        if "response" not in value or unknown:
+            raise InputError(f"{where}: a goal mapping needs 'response' and takes only "
+                             f"{', '.join(sorted(fields))}" + (f"; unknown '{unknown[0]}'" if unknown else ""))
+        return Goal(**value)
+    raise InputError(f"{where}: expected a Goal, a mapping or 'NAME=GOAL', got {type(value).__name__}")
+

@@ -9,7 +9,11 @@ Surface Methodology*; Design-Expert's conventions):
   Model (SS of the terms given the blocks), each term (partial, Type III:
   the rise in residual SS when that term alone is dropped), Residual, Lack of
   Fit, Pure Error, Cor Total.  F = MS / MS_residual; lack of fit
-  F = MS_lof / MS_pe.
+  F = MS_lof / MS_pe.  A 1-df term's partial SS is b^2 / [(X'X)^-1]_jj, so that
+  its F is its coefficient's t^2 and both tables give the same p.
+* A perfect fit (SS_res <= 1e-20 SS Cor Total: the model reproduces every run to
+  rounding error) is said (``fit.perfect_fit``, and a flag); F, p, t and adequate
+  precision are then left out, as they would only measure rounding.
 * Pure error: the spread within groups of runs with identical factor settings
   (and block).  Lack of fit is not estimable, and is null with a note, when no
   point is replicated, when the residual has no df beyond pure error, or when
@@ -36,7 +40,7 @@ import statsmodels.api as sm
 from scipy import stats
 from statsmodels.stats.outliers_influence import variance_inflation_factor
 
-from .design import Factor, parse_factor_option
+from .design import Factor, as_factor
 from .equations import actual_coefficients, canonical, equation
 from .errors import InputError
 from .modelfit import FitStatistics, LackOfFit, ModelFit, Predictor, StationaryPoint
@@ -45,8 +49,10 @@ from .terms import aliased_terms, design_matrix, model_terms, parse_term
 from .transforms import backward, box_cox, check_domain, forward, label, parse_transform
 
 
-def _as_factor(f) -> Factor:
-    return f if isinstance(f, Factor) else parse_factor_option(str(f))
+def _as_factors(factors) -> tuple[Factor, ...]:
+    if isinstance(factors, (str, dict, Factor)):
+        factors = [factors]
+    return tuple(as_factor(f, f"factors[{i}]") for i, f in enumerate(factors))
 
 
 def _numeric(df: pd.DataFrame, col: str, source: str) -> np.ndarray:
@@ -85,6 +91,13 @@ def _pure_error(keys: np.ndarray, y: np.ndarray) -> tuple[float, int]:
     ss = float(sum(((g - g.mean()) ** 2).sum() for _, g in groups))
     df = int(sum(len(g) - 1 for _, g in groups))
     return ss, df
+
+
+#: residual SS at or below this share of the total SS is a perfect fit (rounding error only: a relative
+#: residual of 1e-10 in standard-deviation terms)
+PERFECT_FIT = 1e-20
+PERFECT_FIT_NOTE = ("perfect fit: the model reproduces every run to rounding error (the response is an exact "
+                    "polynomial of the factors); F, p and adequate precision are not meaningful and are not given")
 
 
 @dataclass(frozen=True)
@@ -163,8 +176,14 @@ def _full_model(data: _Data, response: str, model: str, source: str) -> tuple[li
     return full, M
 
 
-def _anova_rows(data: _Data, X: np.ndarray, terms: list, sse: float) -> list:
-    """Block, Model, each term (partial SS) and Residual rows: (source, ss, df, ms, f, p)."""
+def _anova_rows(data: _Data, X: np.ndarray, terms: list, sse: float, res, perfect: bool) -> list:
+    """Block, Model, each term (partial SS) and Residual rows: (source, ss, df, ms, f, p).
+
+    A term's partial SS is ``b_j^2 / [(X'X)^-1]_jj`` (the rise in residual SS when it
+    alone is dropped, computed without subtracting two residual sums), so that its
+    F is the coefficient's t squared and its p the coefficient's p, also for
+    nearly degenerate data.  For a perfect fit no F or p is given.
+    """
     n, p = X.shape
     dfr = n - p
     mse = sse / dfr
@@ -176,13 +195,14 @@ def _anova_rows(data: _Data, X: np.ndarray, terms: list, sse: float) -> list:
     rows = []
     if nb:
         rows.append(("Block", ss_block, nb, ss_block / nb, None, None))
-    f_model = (ss_model / df_model) / mse if df_model else None
+    f_model = (ss_model / df_model) / mse if df_model and not perfect else None
     rows.append(("Model", ss_model, df_model, ss_model / df_model if df_model else None, f_model,
-                 float(stats.f.sf(f_model, df_model, dfr)) if df_model else None))
+                 float(stats.f.sf(f_model, df_model, dfr)) if f_model is not None else None))
     for i, t in enumerate(terms[1:]):
-        ss_t = _sse(np.delete(X, 1 + nb + i, axis=1), data.y) - sse
-        f_t = ss_t / mse
-        rows.append((t, ss_t, 1, ss_t, f_t, float(stats.f.sf(f_t, 1, dfr))))
+        j = 1 + nb + i
+        tval = float(res.tvalues[j])
+        ss_t = tval ** 2 * mse
+        rows.append((t, ss_t, 1, ss_t, None if perfect else tval ** 2, None if perfect else float(res.pvalues[j])))
     rows.append(("Residual", sse, dfr, mse, None, None))
     return rows
 
@@ -213,7 +233,7 @@ def _lack_of_fit(data: _Data, sse: float, dfr: int) -> tuple[LackOfFit | None, s
     return lof, None, [("Lack of Fit", ss_lof, df_lof, ss_lof / df_lof, f_lof, p_lof), pe_row]
 
 
-def _fit_statistics(data: _Data, res, anova: pd.DataFrame, p: int, press: float) -> FitStatistics:
+def _fit_statistics(data: _Data, res, anova: pd.DataFrame, p: int, press: float, perfect: bool) -> FitStatistics:
     y, n = data.y, data.n
     ss_model = float(anova.loc[anova.source == "Model", "ss"].iloc[0])
     df_model = int(anova.loc[anova.source == "Model", "df"].iloc[0])
@@ -225,7 +245,8 @@ def _fit_statistics(data: _Data, res, anova: pd.DataFrame, p: int, press: float)
         cv_percent=float(100 * np.sqrt(mse) / abs(y.mean())) if y.mean() != 0 else None,
         r2=ss_model / ss_fit, adj_r2=1 - mse / (ss_fit / (df_model + dfr)),
         pred_r2=1 - press / ss_fit if np.isfinite(press) else None, press=press if np.isfinite(press) else None,
-        adeq_precision=float(np.ptp(res.fittedvalues) / np.sqrt(p * mse / n)) if mse > 0 else None)
+        adeq_precision=float(np.ptp(res.fittedvalues) / np.sqrt(p * mse / n)) if mse > 0 and not perfect else None,
+        perfect_fit=perfect)
 
 
 def _diagnostics(data: _Data, res, p: int) -> tuple[pd.DataFrame, float]:
@@ -251,6 +272,8 @@ def _diagnostics(data: _Data, res, p: int) -> tuple[pd.DataFrame, float]:
 def _flags(s: FitStatistics, diag: pd.DataFrame, p: int) -> list[str]:
     """Warnings about the fit: prediction R2, adequate precision, outliers and high-leverage runs."""
     flags = []
+    if s.perfect_fit:
+        flags.append(PERFECT_FIT_NOTE)
     if s.pred_r2 is None:
         flags.append("pred_r2 undefined: a run has leverage 1")
     else:
@@ -260,16 +283,20 @@ def _flags(s: FitStatistics, diag: pd.DataFrame, p: int) -> list[str]:
             flags.append("pred_r2 is negative: the overall mean predicts better than this model")
     if s.adeq_precision is not None and s.adeq_precision < 4:
         flags.append(f"adeq_precision {s.adeq_precision:.3f} < 4: too little signal to navigate the design")
-    n_out, n_lev = int(diag["outlier"].sum()), int(diag["high_leverage"].sum())
-    if n_out:
-        flags.append(f"{n_out} run(s) with |externally studentized residual| > 3")
-    if n_lev:
-        flags.append(f"{n_lev} run(s) with leverage > 2p/n = {2 * p / len(diag):.3f}")
+    def runs(mask) -> str:
+        labels = [str(v) for v in diag.loc[mask, "run"]]
+        return f"{len(labels)} run(s) ({', '.join(labels[:10])}{', ...' if len(labels) > 10 else ''})"
+
+    if diag["outlier"].any() and not s.perfect_fit:
+        flags.append(f"{runs(diag['outlier'])} with |externally studentized residual| > 3")
+    if diag["high_leverage"].any():
+        flags.append(f"{runs(diag['high_leverage'])} with leverage > 2p/n = {2 * p / len(diag):.3f}")
     return flags
 
 
-def _coefficients(res, X: np.ndarray, terms: list, nbase: int) -> pd.DataFrame:
-    """Estimate, standard error, t, p, 95 % interval and VIF of each model term (block columns left out)."""
+def _coefficients(res, X: np.ndarray, terms: list, nbase: int, perfect: bool = False) -> pd.DataFrame:
+    """Estimate, standard error, t, p, 95 % interval and VIF of each model term (block columns left out);
+    no t or p for a perfect fit."""
     ci = res.conf_int(0.05)
     rows = []
     for i, t in enumerate(terms):
@@ -280,7 +307,7 @@ def _coefficients(res, X: np.ndarray, terms: list, nbase: int) -> pd.DataFrame:
         elif i > 0:
             vif = 1.0
         rows.append({"term": t, "coef": float(res.params[j]), "std_err": float(res.bse[j]),
-                     "t": float(res.tvalues[j]), "p": float(res.pvalues[j]),
+                     "t": None if perfect else float(res.tvalues[j]), "p": None if perfect else float(res.pvalues[j]),
                      "ci_low": float(ci[j, 0]), "ci_high": float(ci[j, 1]), "vif": vif})
     return pd.DataFrame(rows)
 
@@ -305,8 +332,9 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
     ----------
     df : DataFrame
         One row per run, factor columns in actual units.
-    factors : sequence of Factor or str
-        The factors with their factorial levels (low, high): Factor objects, or
+    factors : sequence of Factor, mapping or str
+        The factors with their factorial levels (low, high): Factor objects,
+        campaign-style mappings ``{"name": ..., "low": ..., "high": ...}``, or
         strings ``"name"`` (a column already coded) and ``"name:low:high"``.
     response : str
         The response column.
@@ -331,7 +359,7 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
     -------
     ModelFit
     """
-    factors = tuple(_as_factor(f) for f in factors)
+    factors = _as_factors(factors)
     _check_options(factors, response, alpha, alpha_in, alpha_out, transform, source)
     data = _data(df, factors, response, transform, block, run_labels, source)
     full, M = _full_model(data, response, model, source)
@@ -343,13 +371,14 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
     res = sm.OLS(data.y, X).fit()
     n, p = X.shape
     sse = float(res.ssr)
+    perfect = sse <= PERFECT_FIT * float(((data.y - data.y.mean()) ** 2).sum())
     lof, note, lof_rows = _lack_of_fit(data, sse, n - p)
-    rows = _anova_rows(data, X, terms, sse) + lof_rows
+    rows = _anova_rows(data, X, terms, sse, res, perfect) + lof_rows
     rows.append(("Cor Total", float(((data.y - data.y.mean()) ** 2).sum()), n - 1, None, None, None))
     anova = pd.DataFrame(rows, columns=["source", "ss", "df", "ms", "f", "p"])
     diag, press = _diagnostics(data, res, p)
-    fit_stats = _fit_statistics(data, res, anova, p, press)
-    coef_df = _coefficients(res, X, terms, base.shape[1])
+    fit_stats = _fit_statistics(data, res, anova, p, press, perfect)
+    coef_df = _coefficients(res, X, terms, base.shape[1], perfect)
     coded = dict(zip(coef_df.term, coef_df.coef))
     actual = actual_coefficients(coded, factors)
     lhs = label(transform, response)

@@ -64,6 +64,7 @@ class FitStatistics(Record):
     pred_r2: float | None
     press: float | None
     adeq_precision: float | None
+    perfect_fit: bool = False
 
 
 @dataclass(frozen=True)
@@ -110,14 +111,16 @@ class StationaryPoint(Record):
 
 @dataclass(frozen=True)
 class Prediction(Record):
-    """Predictions at N settings: ``mean`` (N,), ``ci`` and ``pi`` (N x 2) confidence and prediction intervals."""
+    """Predictions at N settings: ``mean`` (N,), ``ci`` and ``pi`` (N x 2) confidence and prediction intervals;
+    at one named setting (a mapping), ``mean`` a float and ``ci`` and ``pi`` pairs."""
 
     mean: np.ndarray
     ci: np.ndarray
     pi: np.ndarray
 
     def to_dict(self) -> dict:
-        return {"mean": self.mean.tolist(), "ci": self.ci.tolist(), "pi": self.pi.tolist()}
+        return {"mean": np.asarray(self.mean).tolist(), "ci": np.asarray(self.ci).tolist(),
+                "pi": np.asarray(self.pi).tolist()}
 
     def __getitem__(self, key: str) -> np.ndarray:
         return getattr(self, key)
@@ -183,7 +186,8 @@ class ModelFit:
         Parameters
         ----------
         x : mapping or (N, k) array
-            Factor settings (actual units unless ``coded``).
+            Factor settings (actual units unless ``coded``); a mapping is one point
+            and gives scalars.
         level : float
             Interval level.
         m : int
@@ -194,9 +198,11 @@ class ModelFit:
         Returns
         -------
         Prediction
-            ``mean`` (N,), ``ci`` (N x 2) and ``pi`` (N x 2) arrays.
+            ``mean`` (N,), ``ci`` (N x 2) and ``pi`` (N x 2) arrays; for a mapping, a
+            float and two pairs.
         """
-        if isinstance(x, dict):
+        one = isinstance(x, dict)
+        if one:
             x = [[x[n] for n in self.names]]
         X = np.atleast_2d(np.asarray(x, dtype=float))
         if not coded:
@@ -215,7 +221,7 @@ class ModelFit:
             mean, ci, pi = b(mean), b(ci), b(pi)
             if decreasing(self.transform):
                 ci, pi = ci[:, ::-1], pi[:, ::-1]
-        return Prediction(mean, ci, pi)
+        return Prediction(float(mean[0]), ci[0], pi[0]) if one else Prediction(mean, ci, pi)
 
     def to_dict(self) -> dict:
         """The JSON shape of ``rsm-tune analyze --format json`` for this response."""

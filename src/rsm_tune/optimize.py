@@ -23,7 +23,8 @@ from scipy import optimize as sopt
 
 from .design import region_radius
 from .errors import InputError
-from .goals import Goal, beyond, campaign_goals, default_limits, desirability, overall, shortfall
+from .goals import Goal, as_goal, beyond, campaign_goals, default_limits, desirability, overall, shortfall
+from .records import Record
 from .transforms import backward
 
 TIE = 1e-3
@@ -257,6 +258,8 @@ def _solution(rank: int, x: np.ndarray, fits: dict, factors, des: dict) -> Solut
 
 def _checked_goals(fits: dict, goals: list[Goal], ranges, fixed) -> list[Goal]:
     """The goals with their limits filled in, after checking them and the factor names against the fits."""
+    goals = [as_goal(g, f"goals[{i}]") for i, g in enumerate([goals] if isinstance(goals, (str, dict, Goal))
+                                                             else goals or [])]
     if not goals or all(g.goal == "none" for g in goals):
         raise InputError("goals: no response has a goal to optimise")
     for g in goals:
@@ -281,8 +284,9 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
     ----------
     fits : dict
         Response name -> :class:`rsm_tune.model.ModelFit` (all on the same factors).
-    goals : list of Goal
-        One per response to optimise (limits filled from the data if missing).
+    goals : list of Goal, mapping or str
+        One per response to optimise (limits filled from the data if missing):
+        Goal objects, mappings ``{"response": ..., "goal": ...}`` or ``"NAME=GOAL"``.
     radius : float, optional
         Search the sphere of this coded radius instead of the cube [-1, 1]^k.
     ranges : dict, optional
@@ -344,3 +348,55 @@ def _explain_unsatisfiable(goals, X, preds, ds):
                              f"its predictions over the region reach [{y.min():.4g}, {y.max():.4g}] against "
                              f"limits [{g.lower:.4g}, {g.upper:.4g}]")
     raise InputError("goals: D is 0 everywhere: the goals cannot be satisfied together in the region")
+
+
+@dataclass(frozen=True)
+class PointPrediction(Record):
+    """Design-Expert's point prediction: each response's mean with its 95 % CI and PI at ``at`` (actual
+    units, original scale), the desirability where goals are known, and whether ``at`` lies outside the
+    design region (the cube of the factorial levels, or the design's sphere)."""
+
+    at: dict
+    responses: dict
+    desirability: dict | None
+    outside: bool
+
+    def summary(self) -> str:
+        at = ", ".join(f"{k} = {v:.6g}" for k, v in self.at.items())
+        lines = [f"at {at}" + (" (outside the design region: an extrapolation)" if self.outside else "")]
+        for r, p in self.responses.items():
+            lines.append(f"{r}: {p['mean']:.6g}, 95% CI [{p['ci'][0]:.6g}, {p['ci'][1]:.6g}], "
+                         f"95% PI [{p['pi'][0]:.6g}, {p['pi'][1]:.6g}]")
+        if self.desirability:
+            lines.append("desirability: " + ", ".join(f"{k} {v:.4f}" for k, v in self.desirability.items()))
+        return "\n".join(lines)
+
+
+def point_prediction(fits: dict, at: dict, goals: list[Goal] | None = None,
+                     radius: float | None = None) -> PointPrediction:
+    """Every model's prediction at ``at`` (every factor, actual units; an unknown or missing factor is an
+    InputError naming it), D with ``goals`` (their limits filled from the data), and whether ``at`` is
+    outside the cube (or the sphere of coded ``radius``)."""
+    factors = list(next(iter(fits.values())).factors)
+    names = [f.name for f in factors]
+    for k in at:
+        if k not in names:
+            raise InputError(f"--at: unknown factor '{k}' (factors: {', '.join(names)})")
+    missing = [n for n in names if n not in at]
+    if missing:
+        raise InputError(f"--at: give a value for every factor; missing: {', '.join(missing)}")
+    x = np.array([[float(at[n]) for n in names]])
+    coded = np.array([f.code(x[0, j]) for j, f in enumerate(factors)])
+    outside = bool(np.linalg.norm(coded) > radius + 1e-9) if radius else bool(np.any(np.abs(coded) > 1 + 1e-9))
+    out = {}
+    for r, m in fits.items():
+        p = m.predict(x)
+        out[r] = {"mean": float(p.mean[0]), "ci": [float(v) for v in p.ci[0]], "pi": [float(v) for v in p.pi[0]]}
+    des = None
+    counted = [g for g in goals or [] if g.goal != "none" and g.response in fits]
+    if counted:
+        counted = [default_limits(g, fits[g.response].observed) for g in counted]
+        ds = {g.response: desirability(g, np.array([out[g.response]["mean"]])) for g in counted}
+        des = {**{k: float(v[0]) for k, v in ds.items()}, "overall": float(overall(counted, ds)[0])}
+    return PointPrediction({n: float(at[n]) for n in names}, out, des, outside)
+

@@ -282,8 +282,10 @@ def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, r
     try:
         while batch.queue or batch.inflight:
             batch.step()
-    except BaseException:
+    except BaseException as exc:
         batch.interrupted()
+        if isinstance(exc, KeyboardInterrupt):
+            exc.stored = store.progress()  # for the one line the command line prints
         raise
     finally:
         bar.close()

@@ -292,6 +292,12 @@ class Store:
              outcome.get("started"), outcome.get("finished"), outcome.get("duration"),
              outcome.get("worker", ""), run_id))
 
+    def progress(self) -> tuple[int, int]:
+        """(finished, total): the runs of every kind with an outcome (or superseded), and all runs."""
+        done, total = self.con.execute(
+            f"SELECT SUM(status IN ({', '.join('?' * 4)})), COUNT(*) FROM runs", (*FINAL, SUPERSEDED)).fetchone()
+        return int(done or 0), int(total or 0)
+
     def counts(self, kind: str = "design") -> dict[str, int]:
         cur = self.con.execute("SELECT status, COUNT(*) FROM runs WHERE kind = ? GROUP BY status", (kind,))
         return dict(cur.fetchall())

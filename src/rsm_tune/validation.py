@@ -218,9 +218,9 @@ def _gap(fit, point: dict, heldout: np.ndarray) -> dict | None:
     ok = heldout[np.isfinite(heldout)]
     if fit is None or not len(ok):
         return None
-    p = fit.predict(point, m=1)
-    lo, hi = float(p.pi[0, 0]), float(p.pi[0, 1])
-    pred, mean = float(p.mean[0]), float(ok.mean())
+    p = fit.predict(dict(point), m=1)  # one named point: scalars
+    lo, hi = float(p.pi[0]), float(p.pi[1])
+    pred, mean = float(p.mean), float(ok.mean())
     return {"predicted": pred, "pi": [lo, hi], "heldout_mean": mean, "gap": mean - pred,
             "gap_pct": 100.0 * (mean - pred) / pred if pred else None, "inside_pi": bool(lo <= mean <= hi)}
 

@@ -47,16 +47,23 @@ class RunSummary:
     executed: int
     reused: int = 0
     steps: list = field(default_factory=list)
+    confirmed: bool | None = None  # every confirmation verdict within its PI (None: no confirmation)
+    failed: list = field(default_factory=list)  # the design runs that did not succeed: run_id, settings, error
 
     def summary(self) -> str:
         c = ", ".join(f"{k} {v}" for k, v in sorted(self.counts.items()))
         lines = [f"{shown_path(self.out)}: {self.executed} run(s) executed now, {self.reused} reused; store: {c}"]
+        for f in self.failed[:20]:
+            at = ", ".join(f"{k} = {v:.4g}" for k, v in f["settings"].items())
+            lines.append(f"  run {f['run_id']} ({at}) {f['status']}: {f['error']}")
+        if len(self.failed) > 20:
+            lines.append(f"  ... and {len(self.failed) - 20} more (runs.csv lists them all)")
         lines += [f"  {s}" for s in self.steps]
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
         return {"out": shown_path(self.out), "executed": self.executed, "reused": self.reused, "counts": self.counts,
-                "steps": list(self.steps)}
+                "steps": list(self.steps), "confirmed": self.confirmed, "failed": list(self.failed)}
 
 
 class _CsvWriter:
@@ -161,6 +168,16 @@ def _design_runs(c: Campaign, store: Store, runs, out_dir: Path, settings: Execu
     return len(pending)
 
 
+def _failed_runs(store: Store, names: list[str]) -> list[dict]:
+    """The design runs that failed or timed out: run id, factor settings, status and message."""
+    frame = store.frame()
+    if frame.empty:
+        return []
+    bad = frame[frame.status.isin([RunStatus.FAILED.value, RunStatus.TIMEOUT.value])]
+    return [{"run_id": int(r["run_id"]), "settings": {n: float(r[n]) for n in names}, "status": r["status"],
+             "error": r["error"]} for r in bad.to_dict("records")]
+
+
 def _analysis_steps(ctx: StepContext, summary: RunSummary) -> None:
     """Run :data:`ANALYSIS_STEPS`, adding their notes and the confirmation runs to ``summary``."""
     if summary.counts.get(RunStatus.OK.value, 0) != sum(summary.counts.values()):
@@ -171,6 +188,7 @@ def _analysis_steps(ctx: StepContext, summary: RunSummary) -> None:
             summary.steps.append(note)
     summary.executed += ctx.executed
     summary.reused += ctx.reused
+    summary.confirmed = ctx.confirmation.passed if ctx.confirmation else None
 
 
 def run_campaign(path, out=None, executor=None, workers=None, address=None, fresh=False, quiet=False,
@@ -208,7 +226,8 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
     check_output_folder(c.path, out_dir)
     with prepare_store(c, out_dir, fresh) as store:
         executed = _design_runs(c, store, runs, out_dir, settings, quiet)
-        summary = RunSummary(out_dir, store.counts(), executed, len(runs) - executed)
+        summary = RunSummary(out_dir, store.counts(), executed, len(runs) - executed,
+                             failed=_failed_runs(store, c.factor_names))
         if analyse:
             ctx = StepContext(c, store, out_dir, settings, quiet, force, default_sampler=default_sampler)
             _analysis_steps(ctx, summary)
@@ -270,14 +289,15 @@ def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
     else:
         started = time.time()
         ctx.confirmation = confirm(c, ctx.store, ctx.analysis.fits, ctx.optimum.best.factors_actual, n,
-                                   ctx.executor, quiet=ctx.quiet)
+                                   ctx.executor, quiet=ctx.quiet,
+                                   goals={k: g.goal for k, g in ctx.optimum.goals.items()})
         executed = ctx.store.executed_since(started, "confirm")
         ctx.outputs.write("confirmation", ctx.inputs("confirmation", *parts, kind=None),
                           {"confirmation.json": json_text(ctx.confirmation.to_dict())})
         state = f"{n} run(s)"
     ctx.executed += executed
     ctx.reused += n * max(1, len(c.scenarios)) - executed
-    verdicts = [f"{k} {'pass' if v.passed else 'FAIL'}" for k, v in ctx.confirmation.responses.items()]
+    verdicts = [f"{k} {v.verdict}" for k, v in ctx.confirmation.responses.items()]
     return f"confirmation.json: {state}: " + ", ".join(verdicts)
 
 

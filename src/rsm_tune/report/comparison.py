@@ -12,6 +12,5 @@ def render_comparison(study, frame, result: dict, figures: list[str]) -> dict:
         if len(frame) else []
     ctx = {"study": study, "spec": study.spec, "result": result, "figures": figures, "counts": counts,
            "failed": failed[:50], "n_failed": len(failed), "n_runs": len(frame)}
-    env = _env()
-    return {"report.html": env.get_template("compare.html.j2").render(**ctx),
-            "report.md": env.get_template("compare.md.j2").render(**ctx)}
+    return {"report.html": _env().get_template("compare.html.j2").render(**ctx),
+            "report.md": _env(markdown=True).get_template("compare.md.j2").render(**ctx)}

@@ -25,9 +25,19 @@ from . import plots
 FIGURES = "figures"
 
 
-def _env():
-    env = Environment(loader=PackageLoader("rsm_tune.report", "templates"),
-                      autoescape=select_autoescape(["html", "j2"], default_for_string=True))
+def _md_text(value):
+    # Markdown is not HTML-escaped (no `&amp;gt;`); only tags are neutralised, so that a name stays text
+    return value.replace("<", "&lt;").replace(">", "&gt;") if isinstance(value, str) else value
+
+
+def _env(markdown: bool = False):
+    """The templates' environment: HTML autoescaped; Markdown with tags neutralised and nothing else."""
+    if markdown:
+        env = Environment(loader=PackageLoader("rsm_tune.report", "templates"), autoescape=False,
+                          finalize=_md_text)
+    else:
+        env = Environment(loader=PackageLoader("rsm_tune.report", "templates"),
+                          autoescape=select_autoescape(["html", "j2"], default_for_string=True))
     env.filters["num"] = _num
     env.filters["pval"] = pvalue
     env.filters["mdcell"] = _mdcell
@@ -171,6 +181,46 @@ def _runs_context(campaign, frame) -> dict:
             "design_cols": cols, "design_rows": frame.sort_values("run_order")[cols].to_dict("records")}
 
 
+def _lof_words(resp: dict) -> str:
+    lof = resp.get("lack_of_fit")
+    if lof:
+        return f"lack of fit p = {pvalue(lof['p'])}"
+    note = resp.get("lack_of_fit_note") or ""
+    return "lack of fit not testable" + (f" ({note.split(': ', 1)[-1].split(' (')[0]})" if note else "")
+
+
+def _answer(campaign, analysis: dict | None, optimum: dict | None, confirmation: dict | None,
+            validation: dict | None) -> dict | None:
+    """The report's opening box: the tuned settings, D, each response's prediction and verdict, each
+    model's adequacy in one line, the constraints and the held-out desirability."""
+    if not optimum or not optimum.get("solutions"):
+        return None
+    best = optimum["solutions"][0]
+    units = {r.name: r.units for r in campaign.responses}
+    funits = {f.name: f.units for f in campaign.factors}
+    checks = (confirmation or {}).get("responses", {})
+    responses = []
+    for r, p in best["predicted"].items():
+        g = optimum["goals"].get(r, {})
+        c = checks.get(r)
+        verdict = None if c is None else (c.get("verdict") or ("pass" if c.get("pass") else "fail"))
+        responses.append({"name": r, "units": units.get(r, ""), "goal": g.get("goal", "none"), "mean": p["mean"],
+                          "pi": p["pi"], "verdict": verdict, "passed": None if c is None else c.get("pass"),
+                          "lower": g.get("lower"), "upper": g.get("upper")})
+    models = []
+    for r, d in (analysis or {}).get("responses", {}).items():
+        f = d["fit"]
+        models.append({"name": r, "model": d["model"], "transform": d["transform"], "adj_r2": f["adj_r2"],
+                       "pred_r2": f["pred_r2"], "adeq": f["adeq_precision"], "perfect": f.get("perfect_fit", False),
+                       "lof": _lof_words(d)})
+    held = (validation or {}).get("desirability", {}).get("summary")
+    return {"settings": [(n, v, funits.get(n, "")) for n, v in best["factors_actual"].items()],
+            "D": best["desirability"]["overall"], "responses": responses, "models": models,
+            "confirmation_runs": (confirmation or {}).get("runs"),
+            "constraints": [x for x in responses if x["goal"] == "in_range"],
+            "heldout": held, "heldout_n": len((validation or {}).get("scenarios", []))}
+
+
 def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
            confirmation: dict | None = None, formats=("html", "md"), validation: dict | None = None) -> dict:
     """The campaign report's files, from what the earlier steps stored.
@@ -204,15 +254,15 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         "optimum": optimum, "best": best,
         "opt_figs": _optimum_figures(campaign, analysis, optimum, best, figs, ref) if optimum and best else [],
         "confirmation": confirmation, "validation": validation, "alpha": campaign.spec.analysis.alpha,
+        "answer": _answer(campaign, analysis, optimum, confirmation, validation),
         "ref_label": "the optimum" if best else "the design centre",
         "outside": outside_levels(campaign.design(), campaign.factors), "n_runs": len(frame),
         "executor": campaign.spec.executor, "analysis_claims": (analysis or {}).get("claims", []),
         **_runs_context(campaign, frame),
     }
-    env = _env()
     files: dict = figs.draw()
     if "html" in formats:
-        files["report.html"] = env.get_template("campaign.html.j2").render(**ctx)
+        files["report.html"] = _env().get_template("campaign.html.j2").render(**ctx)
     if "md" in formats:
-        files["report.md"] = env.get_template("campaign.md.j2").render(**ctx)
+        files["report.md"] = _env(markdown=True).get_template("campaign.md.j2").render(**ctx)
     return files

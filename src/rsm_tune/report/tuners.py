@@ -17,7 +17,6 @@ def render_tuners(result: dict) -> dict:
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     plt.close(fig)
-    env = _env()
     ctx = {"r": result, "figure": FIGURE}
-    return {FIGURE: buf.getvalue(), "report.html": env.get_template("tuners.html.j2").render(**ctx),
-            "report.md": env.get_template("tuners.md.j2").render(**ctx)}
+    return {FIGURE: buf.getvalue(), "report.html": _env().get_template("tuners.html.j2").render(**ctx),
+            "report.md": _env(markdown=True).get_template("tuners.md.j2").render(**ctx)}
