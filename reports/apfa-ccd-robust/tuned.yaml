@@ -39,6 +39,7 @@ provenance:
         - 22.160528256951633
         - 22.452189478701467
         pass: true
+        verdict: within the 95 % PI
       runtime:
         n: 3
         failed: 0
@@ -50,6 +51,7 @@ provenance:
         - 0.0032424316686414396
         - 0.004389082822822133
         pass: true
+        verdict: within the 95 % PI
       min_clearance_m:
         n: 3
         failed: 0
@@ -61,3 +63,4 @@ provenance:
         - 0.5136666990604459
         - 0.682556833646407
         pass: true
+        verdict: within the 95 % PI

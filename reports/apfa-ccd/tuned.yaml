@@ -39,6 +39,7 @@ provenance:
         - 34.44306453424244
         - 36.21006866039298
         pass: true
+        verdict: within the 95 % PI
       runtime:
         n: 5
         failed: 0
@@ -50,6 +51,7 @@ provenance:
         - 0.0004921825637451247
         - 0.0009561276556207124
         pass: true
+        verdict: within the 95 % PI
       min_clearance_m:
         n: 5
         failed: 0
@@ -61,3 +63,4 @@ provenance:
         - 0.3569106957604967
         - 0.7517931066837112
         pass: true
+        verdict: within the 95 % PI

@@ -440,7 +440,7 @@ def _folder_commands(sub) -> None:
     sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.set_defaults(func=cmd_optimize)
 
-    sp = sub.add_parser("predict", help="the models' predictions with 95% CI and PI at one setting")
+    sp = sub.add_parser("predict", help="the models' predictions with 95%% CI and PI at one setting")
     sp.add_argument("data", help="a campaign output folder or DATA.csv")
     _analysis_options(sp)
     sp.add_argument("--at", action="append", metavar="NAME=V", help="a factor's value in actual units (one for each)")

@@ -184,7 +184,8 @@ def _runs_context(campaign, frame) -> dict:
 def _lof_words(resp: dict) -> str:
     lof = resp.get("lack_of_fit")
     if lof:
-        return f"lack of fit p = {pvalue(lof['p'])}"
+        p = pvalue(lof["p"])
+        return f"lack of fit p {p}" if p.startswith("<") else f"lack of fit p = {p}"
     note = resp.get("lack_of_fit_note") or ""
     return "lack of fit not testable" + (f" ({note.split(': ', 1)[-1].split(' (')[0]})" if note else "")
 
