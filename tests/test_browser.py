@@ -61,3 +61,12 @@ def test_comparison_report_in_chromium(browser, tmp_path):
     proc = run_cli("compare", tmp_path / "c.yaml", "--quiet")
     assert proc.returncode == 0, proc.stderr
     _check(browser, tmp_path / "out" / "report.html", 1)
+
+
+def test_the_answer_is_visible_without_scrolling(browser):
+    browser.set_window_size(1280, 800)
+    report = Path(__file__).resolve().parents[1] / "reports" / "apfa-ccd" / "report.html"
+    browser.get(report.as_uri())
+    top, bottom, inner = browser.execute_script(
+        "const r = document.getElementById('answer').getBoundingClientRect(); return [r.top, r.bottom, innerHeight]")
+    assert 0 <= top and bottom <= inner, (top, bottom, inner)

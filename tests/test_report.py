@@ -1,5 +1,7 @@
 """Campaign reports: every section and figure, escaping, and the `report` command."""
+import json
 import re
+from pathlib import Path
 
 import pytest
 
@@ -58,3 +60,21 @@ def test_report_command(campaign_dir, tmp_path):
     assert (campaign_dir / "report.html").exists()  # the format not asked for is left alone
     assert_input_error(run_cli("report", tmp_path), "no runs.sqlite")
     assert_input_error(run_cli("report", tmp_path / "nowhere"), "not a campaign output folder")
+
+
+def test_the_answer_box_matches_the_stored_results():
+    folder = Path(__file__).resolve().parents[1] / "reports" / "apfa-ccd"
+    html = (folder / "report.html").read_text()
+    box = html[html.index('<div class="answer"'):html.index("</div>", html.index('<div class="answer"'))]
+    best = json.loads((folder / "optimum.json").read_text())["solutions"][0]
+    conf = json.loads((folder / "confirmation.json").read_text())["responses"]
+    fits = json.loads((folder / "analysis.json").read_text())["responses"]
+    assert f"(D = {best['desirability']['overall']:.4g})" in box
+    for name, value in best["factors_actual"].items():
+        assert f"<b>{name} = {value:.5g}</b>" in box
+    for r, p in best["predicted"].items():
+        row = re.search(rf"<tr><td>{r}[^<]*</td>(.*?)</tr>", box).group(1)
+        assert f"<td>{p['mean']:.5g}</td>" in row and f"[{p['pi'][0]:.4g}, {p['pi'][1]:.4g}]" in row
+        assert conf[r]["verdict"] in row
+        assert f"adj R² {fits[r]['fit']['adj_r2']:.3g}, pred R² {fits[r]['fit']['pred_r2']:.3g}" in box
+    assert "tuned.yaml" in box
