@@ -12,5 +12,7 @@ arms:
 scenarios: {random: {count: 20, seed: 7}}
 replicates: 1
 metrics: [length_m, runtime_s, expanded_nodes, total_yaw_change_deg, max_altitude_m, min_clearance_m]
+# which way is better, for the report's verdicts (max_altitude_m has none: the band is a constraint)
+goals: {length_m: min, runtime_s: min, expanded_nodes: min, total_yaw_change_deg: min, min_clearance_m: max}
 executor: {kind: serial}
 output: ../reports/planners-suite

@@ -26,3 +26,37 @@ def test_version_and_bare_command():
     bare = run_cli()
     assert bare.returncode == 2 and "usage: rsm-tune" in bare.stderr and "example: rsm-tune run" in bare.stderr
     assert "Traceback" not in bare.stderr
+
+
+def test_phases_are_said_on_a_terminal_and_not_in_a_pipe(tmp_path):
+    import os
+    import pty
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from tests.campaign_helpers import toy_campaign
+
+    path = toy_campaign(tmp_path)
+    piped = run_cli("run", path)
+    assert piped.returncode == 0 and piped.stderr == ""  # captured: warnings and errors only
+    master, slave = pty.openpty()
+    exe = str(Path(sys.executable).with_name("rsm-tune"))
+    proc = subprocess.Popen([exe, "run", str(path), "--force"], stdout=subprocess.PIPE, stderr=slave)
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:  # the terminal closed with the process
+            break
+        if not data:
+            break
+        chunks.append(data)
+    proc.wait(timeout=120)
+    os.close(master)
+    said = b"".join(chunks).decode()
+    assert proc.returncode == 0
+    for line in ("analysing 1 response(s) ...", "optimising desirability (20 random starts and the design points) ...",
+                 "drawing the report's figures ..."):
+        assert line in said, said

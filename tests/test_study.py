@@ -110,3 +110,24 @@ def test_compare_bad_input(tmp_path):
     assert_input_error(run_cli("compare", path), "colour: unknown key")
     path = _study(tmp_path, target="toy_targets:nothing")
     assert_input_error(run_cli("compare", path), "has no attribute 'nothing'")
+
+
+def test_verdicts_name_the_best_arm_its_margin_and_its_test():
+    from rsm_tune.study import readable, verdict
+
+    stats_ = {"summary": {"a": {"mean": 2.0e-3}, "b": {"mean": 1.5e-3}, "c": {"mean": 3.0e-3}},
+              "anova": {"f": 9.0, "p": 0.01, "note": None}, "blocked": None,
+              "tukey": [{"a": "a", "b": "b", "diff": -5e-4, "p_adj": 0.2, "reject": False}]}
+    v = verdict("runtime_s", stats_, "min")
+    assert (v["best"], v["runner_up"]) == ("b", "a") and v["margin"] == pytest.approx(-5e-4)
+    assert v["margin_pct"] == pytest.approx(-25.0) and v["p"] == 0.2 and v["significant"] is False
+    assert v["statement"] == ("runtime_s: best (lowest) b, 1.5 ms; next a, 2 ms (-0.5 ms, -25.0 %); "
+                              "Tukey HSD, b against a p = 0.2: not significant")
+    high = verdict("min_clearance_m", {**stats_, "blocked": {"f": 12.0, "p": 0.001, "note": None}}, "max")
+    assert high["best"] == "c" and high["test"].startswith("blocked") and high["significant"] is True
+    flat = verdict("length_m", {"summary": {"a": {"mean": 3.0}, "b": {"mean": 4.0}},
+                                "anova": {"f": None, "p": None, "note": "no variance within arms: exact"},
+                                "blocked": None, "tukey": []}, None)
+    assert flat["statement"].startswith("length_m: lowest a, 3 m") and "untested (no variance within arms)" in \
+        flat["statement"]
+    assert readable("total_yaw_change_deg", 12.5) == "12.5 degrees" and readable("runtime_s", 2.5) == "2.5 s"

@@ -28,7 +28,7 @@ def folder_context(folder, lock: bool = False, force: bool = False, **analysis_o
         store.close()
         raise
     options = {k: v for k, v in analysis_options.items() if v is not None}
-    return StepContext(c, store, folder, executor_settings(c.spec.executor), True, force, options)
+    return StepContext(c, store, folder, executor_settings(c.spec.executor), False, force, options)
 
 
 def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None, scenarios="mean", force=False,

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -142,6 +143,16 @@ def shown_path(path: Path) -> str:
         return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
     except ValueError:
         return str(path)
+
+
+def phase(message: str, quiet: bool = False) -> None:
+    """Say on stderr what a command is doing now (``analysing 3 responses``), when stderr is a terminal.
+
+    Only a person watching needs it: redirected or captured, stderr keeps to warnings and the one
+    error line.
+    """
+    if not quiet and sys.stderr.isatty():
+        print(f"{message} ...", file=sys.stderr, flush=True)
 
 
 def timing_warning(names, executor, what: str = "response") -> str | None:

@@ -17,7 +17,7 @@ from __future__ import annotations
 import os
 import sys
 from pathlib import Path
-from typing import Annotated, Any, Optional, Union
+from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
 import pandas as pd
@@ -74,10 +74,14 @@ class CompareSpec(RunSections):
                          Discriminator(_scenarios_kind)] = Field(default_factory=list)
     replicates: int = Field(default=1, ge=1, le=100_000)
     metrics: list[str] = Field(min_length=1)
+    goals: dict[str, Literal["min", "max"]] = Field(default_factory=dict)
     output: str = "comparison"
 
     @model_validator(mode="after")
     def _check(self):
+        for k in self.goals:
+            if k not in self.metrics:
+                raise ValueError(f"goals: '{k}' is not among the metrics ({', '.join(self.metrics)})")
         names = [a.name for a in self.arms]
         for i, n in enumerate(names):
             if n in names[:i]:
@@ -151,7 +155,7 @@ class Study:
         return {"target": self.target, "fixed": fingerprint(self.fixed, self.folder),
                 "arms": [{"name": a["name"], "params": fingerprint(a["params"], self.folder)} for a in self.arms],
                 "scenarios": [fingerprint(s, self.folder) for s in self.scenarios],
-                "replicates": self.spec.replicates, "metrics": self.spec.metrics}
+                "replicates": self.spec.replicates, "metrics": self.spec.metrics, "goals": self.spec.goals}
 
     def output_dir(self, override=None) -> Path:
         return output_dir(self.folder, self.spec.output, override, self.path)
@@ -250,10 +254,62 @@ def _blocked(ok: pd.DataFrame, metric: str) -> dict:
 
 
 def study_stats(df: pd.DataFrame, study: Study) -> dict:
-    """The comparison JSON: arms and per-metric statistics."""
+    """The comparison JSON: arms, per-metric statistics, and a verdict per metric (:func:`verdict`)."""
     arms = [a["name"] for a in study.arms]
-    return {"arms": arms, "scenarios": [s["name"] for s in study.scenarios],
-            "metrics": {m: metric_stats(df, m, arms) for m in study.spec.metrics}}
+    metrics = {m: metric_stats(df, m, arms) for m in study.spec.metrics}
+    return {"arms": arms, "scenarios": [s["name"] for s in study.scenarios], "metrics": metrics,
+            "verdicts": {m: verdict(m, r, study.spec.goals.get(m)) for m, r in metrics.items()}}
+
+
+def readable(metric: str, value: float | None) -> str:
+    """A metric's value in the units a person reads: seconds below one as ms, metres, degrees."""
+    if value is None:
+        return "n/a"
+    if metric.endswith("_s"):
+        return f"{value * 1e3:.3g} ms" if abs(value) < 1 else f"{value:.3g} s"
+    if metric.endswith("_m"):
+        return f"{value:.4g} m"
+    if metric.endswith("_deg"):
+        return f"{value:.4g} degrees"
+    return f"{value:.4g}"
+
+
+def verdict(metric: str, stats_: dict, goal: str | None) -> dict:
+    """The best arm of one metric (``goal`` min or max; without one, the lowest), the runner-up, the margin,
+    and whether it is significant: the blocked test where there are scenarios, else Tukey's pair, else
+    the one-way test; untested (with the reason) when no test applies."""
+    arms = [(a, s["mean"]) for a, s in stats_["summary"].items() if s["mean"] is not None]
+    if not arms:
+        return {"best": None, "statement": f"{metric}: no arm has a successful run"}
+    ranked = sorted(arms, key=lambda x: x[1], reverse=(goal == "max"))
+    best, value = ranked[0]
+    word = {"min": "best (lowest)", "max": "best (highest)", None: "lowest"}[goal]
+    out = {"goal": goal, "best": best, "value": value, "runner_up": None, "margin": None, "margin_pct": None,
+           "test": None, "p": None, "significant": None}
+    if len(ranked) == 1:
+        return {**out, "statement": f"{metric}: {word} {best}, {readable(metric, value)} (the only arm with runs)"}
+    second, v2 = ranked[1]
+    margin = value - v2
+    out.update({"runner_up": second, "margin": margin, "margin_pct": 100 * margin / v2 if v2 else None})
+    blocked, tukey = stats_.get("blocked"), stats_.get("tukey") or []
+    pair = next((t for t in tukey if {t["a"], t["b"]} == {best, second}), None)
+    if blocked and blocked.get("p") is not None:
+        out.update({"test": "blocked (arm + scenario), all arms", "p": blocked["p"]})
+    elif pair is not None:
+        out.update({"test": f"Tukey HSD, {best} against {second}", "p": pair["p_adj"]})
+    elif stats_["anova"]["p"] is not None:
+        out.update({"test": "one-way ANOVA, all arms", "p": stats_["anova"]["p"]})
+    if out["p"] is not None:
+        out["significant"] = bool(out["p"] < 0.05)
+        sig = f"{out['test']} p = {out['p']:.3g}: {'significant' if out['significant'] else 'not significant'}"
+    else:
+        note = (blocked or {}).get("note") or stats_["anova"]["note"] or "no test applies"
+        sig = f"untested ({note.split(':')[0]})"
+    pct = "" if out["margin_pct"] is None else f", {out['margin_pct']:+.1f} %"
+    out["statement"] = (f"{metric}: {word} {best}, {readable(metric, value)}; next {second}, "
+                        f"{readable(metric, v2)} ({'+' if margin >= 0 else '-'}{readable(metric, abs(margin))}{pct}); "
+                        f"{sig}")
+    return out
 
 
 class StudyRun(CommandRun):

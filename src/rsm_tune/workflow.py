@@ -27,6 +27,7 @@ from .outputs import (
     file_sha,
     inputs_hash,
     json_text,
+    phase,
     read_json,
     shown_path,
     timing_warning,
@@ -246,6 +247,7 @@ def analysis_step(ctx: StepContext) -> str:
     inputs = ctx.inputs("analysis")
     if ctx.outputs.up_to_date("analysis", inputs):
         return "analysis.json: up to date (" + _fit_line(read_json(ctx.out / "analysis.json")) + ")"
+    phase(f"analysing {len(ctx.campaign.response_names)} response(s)", ctx.quiet)
     data = ctx.analysis.to_dict()
     ctx.outputs.write("analysis", inputs, {"analysis.json": json_text(data)})
     return "analysis.json: " + _fit_line(data)
@@ -267,6 +269,9 @@ def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None
         ctx.optimum = Optimum.from_dict(read_json(ctx.out / "optimum.json"))
         state = "up to date"
     else:
+        spec = ctx.campaign.spec.optimize
+        starts = (overrides or {}).get("starts", spec.starts if spec else 20)
+        phase(f"optimising desirability ({starts} random starts and the design points)", ctx.quiet)
         ctx.optimum = optimize_campaign(ctx.campaign, ctx.analysis.fits, **(overrides or {}))
         ctx.outputs.write("optimum", inputs, {"optimum.json": json_text(ctx.optimum.to_dict())})
         state = "written"
@@ -316,6 +321,7 @@ def validation_step(ctx: StepContext) -> str | None:
         ctx.validation = read_json(ctx.out / "validation.json")
         ctx.reused += len(table)
         return "validation.json: up to date (" + validation_line(ctx.validation) + ")"
+    phase(f"validating on {len(scenarios)} held-out flight(s)", ctx.quiet)
     check_runs(c.import_target(), c.response_names,
                [(f"validation point '{p}', scenario '{s}'", prm)
                 for p, s, prm in zip(table["arm"], table["scenario"], table["params"])], str(c.path))
@@ -361,6 +367,7 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     if ctx.outputs.up_to_date("report", inputs):
         return ", ".join(f"report.{f}" for f in formats) + ": up to date"
     from .report import render  # matplotlib and Jinja2 load only when a report is drawn
+    phase("drawing the report's figures", ctx.quiet)
     load = {n: read_json(ctx.out / n) for n in names}
     files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
                    load.get("confirmation.json"), formats, validation=load.get("validation.json"))

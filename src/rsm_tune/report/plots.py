@@ -6,6 +6,8 @@ never refitted.
 """
 from __future__ import annotations
 
+import textwrap
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -16,6 +18,7 @@ from scipy import stats  # noqa: E402
 from ..goals import Goal, desirability, overall  # noqa: E402
 from ..terms import design_matrix  # noqa: E402
 from ..transforms import backward  # noqa: E402
+from ..transforms import label as transform_label  # noqa: E402
 
 STYLE = {"figure.dpi": 90, "axes.grid": True, "grid.alpha": 0.3, "axes.titlesize": 11, "axes.labelsize": 10,
          "font.size": 9, "axes.spines.top": False, "axes.spines.right": False, "legend.fontsize": 8}
@@ -38,6 +41,17 @@ def axis_label(factor) -> str:
 
 def _resp_label(name: str, units: str = "") -> str:
     return f"{name} ({units})" if units else name
+
+
+def _model_label(resp: dict, name: str, units: str = "") -> str:
+    """The response as the model sees it: ``ln(runtime)`` on the log scale, else with its units."""
+    t = resp.get("transform", "none")
+    return _resp_label(name, units) if t == "none" else transform_label(t, name)
+
+
+def _title(ax, text: str, width: int = 48) -> None:
+    """A title wrapped onto lines of at most ``width`` characters, so that it is never clipped."""
+    ax.set_title("\n".join(textwrap.wrap(text, width)) or text)
 
 
 def normal_probability(resp: dict, name: str):
@@ -71,7 +85,7 @@ def residuals_vs_predicted(resp: dict, name: str, units: str = ""):
     d = resp["diagnostics"]
     fig, ax = plt.subplots(figsize=(5, 4))
     _residual_axes(ax, [x["predicted"] for x in d], np.array([x["ext_studentized"] for x in d], float),
-                   f"predicted {_resp_label(name, units)}", f"{name}: residuals vs predicted (limits +-3)")
+                   f"predicted {_model_label(resp, name, units)}", f"{name}: residuals vs predicted (limits +-3)")
     fig.tight_layout()
     return fig
 
@@ -165,33 +179,48 @@ def _grid(factors, i, j, ref_coded, lim=1.0, n=41):
     return X, fa.decode(A), fb.decode(B)
 
 
-def surface(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarray, units: str = ""):
+def surface(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarray, units: str = "",
+            optimum: bool = False):
     X, A, B = _grid(factors, i, j, ref_coded)
-    Z = evaluate(resp, [f.name for f in factors], X).reshape(A.shape)
+    names = [f.name for f in factors]
+    Z = evaluate(resp, names, X).reshape(A.shape)
     fig = plt.figure(figsize=(6, 4.6))
     ax = fig.add_subplot(projection="3d")
     ax.plot_surface(A, B, Z, cmap="viridis", linewidth=0, antialiased=True, alpha=0.9)
+    if optimum:
+        z = float(evaluate(resp, names, np.asarray(ref_coded, float)[None, :])[0])
+        ax.scatter([factors[i].decode(ref_coded[i])], [factors[j].decode(ref_coded[j])], [z], marker="*", s=160,
+                   color="cyan", edgecolor="k", depthshade=False, label="optimum")
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
     ax.set_zlabel(_resp_label(name, units))
-    ax.set_title(f"{name}: response surface over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"{name}: response surface over {factors[i].name} and {factors[j].name}")
     fig.tight_layout()
     return fig
 
 
 def contour(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarray, units: str = "",
-            points=None):
-    X, A, B = _grid(factors, i, j, ref_coded)
+            points=None, optimum: bool = False):
+    lim = 1.0
+    if points is not None and len(points):  # cover the design: a rotatable design's axial points lie beyond 1
+        coded = np.column_stack([factors[i].code(points[:, 0]), factors[j].code(points[:, 1])])
+        lim = max(1.0, float(np.nanmax(np.abs(coded))))
+    X, A, B = _grid(factors, i, j, ref_coded, lim)
     Z = evaluate(resp, [f.name for f in factors], X).reshape(A.shape)
     fig, ax = plt.subplots(figsize=(5.2, 4.2))
     cs = ax.contourf(A, B, Z, levels=14, cmap="viridis")
     ax.contour(A, B, Z, levels=14, colors="k", linewidths=0.3)
     fig.colorbar(cs, ax=ax, label=_resp_label(name, units))
     if points is not None:
-        ax.plot(points[:, 0], points[:, 1], "o", color="white", markeredgecolor="k", markersize=4, label="runs")
+        ax.plot(points[:, 0], points[:, 1], "o", color="white", markeredgecolor="k", markersize=4, label="runs",
+                clip_on=False, zorder=3)
+    if optimum:
+        ax.plot([factors[i].decode(ref_coded[i])], [factors[j].decode(ref_coded[j])], "*", color="cyan",
+                markersize=14, markeredgecolor="k", label="optimum", clip_on=False, zorder=4)
+        ax.legend(loc="upper right", fontsize=8)
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
-    ax.set_title(f"{name}: contours over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"{name}: contours over {factors[i].name} and {factors[j].name}")
     fig.tight_layout()
     return fig
 
@@ -204,7 +233,10 @@ def _goal(g: dict, name: str) -> Goal:
 def desirability_ramp(goal: dict, name: str, value: float | None = None, units: str = ""):
     g = _goal(goal, name)
     span = g.upper - g.lower
-    y = np.linspace(g.lower - 0.15 * span, g.upper + 0.15 * span, 300)
+    lo, hi = g.lower, g.upper
+    if value is not None:  # the axis reaches the solution, wherever it lies
+        lo, hi = min(lo, value), max(hi, value)
+    y = np.linspace(lo - 0.15 * (hi - lo or span), hi + 0.15 * (hi - lo or span), 300)
     fig, ax = plt.subplots(figsize=(4.6, 3.2))
     ax.plot(y, desirability(g, y), color=POINT)
     if value is not None:
@@ -213,7 +245,7 @@ def desirability_ramp(goal: dict, name: str, value: float | None = None, units: 
     ax.set_ylim(-0.05, 1.05)
     ax.set_xlabel(_resp_label(name, units))
     ax.set_ylabel("desirability d")
-    ax.set_title(f"{name}: {g.goal} (weight {g.weight:g}, importance {g.importance})")
+    _title(ax, f"{name}: {g.goal} (weight {g.weight:g}, importance {g.importance})", 40)
     fig.tight_layout()
     return fig
 
@@ -233,7 +265,7 @@ def desirability_contour(analysis: dict, goals: dict, factors, i: int, j: int, r
         ax.legend()
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
-    ax.set_title(f"Overall desirability over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"Overall desirability over {factors[i].name} and {factors[j].name}")
     fig.tight_layout()
     return fig
 

@@ -109,8 +109,10 @@ def _influential(resp: dict, names: list[str]) -> list[int]:
     return list(np.argsort(spans)[::-1])
 
 
-def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, ref: np.ndarray) -> list[dict]:
-    """Per response: its name, units, stored analysis and figures (diagnostics, perturbation, surfaces)."""
+def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, ref: np.ndarray,
+                      optimum: bool = False) -> list[dict]:
+    """Per response: its name, units, stored analysis and figures (diagnostics, perturbation, surfaces);
+    ``optimum``: ``ref`` is the optimum, marked on the surfaces and contours."""
     factors, names = campaign.factors, campaign.factor_names
     units = {r.name: r.units for r in campaign.responses}
     entries = []
@@ -134,9 +136,9 @@ def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, re
             pts = frame[[names[i], names[j]]].to_numpy() if not frame.empty else None
             tag = f"{names[i]}_{names[j]}"
             entry["figures"].append({"title": f"{r}: surface {names[i]} x {names[j]}", "path": figs.save(
-                plots.surface, (resp, r, factors, i, j, ref, u), f"{safe}_surface_{tag}.png")})
+                plots.surface, (resp, r, factors, i, j, ref, u, optimum), f"{safe}_surface_{tag}.png")})
             entry["figures"].append({"title": f"{r}: contours {names[i]} x {names[j]}", "path": figs.save(
-                plots.contour, (resp, r, factors, i, j, ref, u, pts), f"{safe}_contour_{tag}.png")})
+                plots.contour, (resp, r, factors, i, j, ref, u, pts, optimum), f"{safe}_contour_{tag}.png")})
         entries.append(entry)
     return entries
 
@@ -251,7 +253,7 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
     ref = np.array([best["factors_coded"][n] for n in names]) if best else np.zeros(len(names))
     ctx = {
         "c": campaign, "spec": campaign.spec, "factors": campaign.factors, "names": names,
-        "responses": _response_entries(campaign, frame, analysis, figs, ref),
+        "responses": _response_entries(campaign, frame, analysis, figs, ref, best is not None),
         "optimum": optimum, "best": best,
         "opt_figs": _optimum_figures(campaign, analysis, optimum, best, figs, ref) if optimum and best else [],
         "confirmation": confirmation, "validation": validation, "alpha": campaign.spec.analysis.alpha,
