@@ -79,7 +79,7 @@ def test_compare_cli_json_csv_and_resume(tmp_path):
     proc = run_cli("compare", path, "--format", "json", "--quiet")
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
-    assert {k: out[k] for k in ("arms", "scenarios", "metrics")} == json.loads(
+    assert {k: out[k] for k in ("arms", "scenarios", "metrics", "verdicts")} == json.loads(
         (tmp_path / "cmp" / "comparison.json").read_text())
     assert out["executed"] == 12 and out["reused"] == 0 and out["out"].endswith("cmp")
     assert out["arms"] == ["fast", "tuned", "tuned mid"]
