@@ -72,9 +72,14 @@ def test_the_answer_box_matches_the_stored_results():
     assert f"(D = {best['desirability']['overall']:.4g})" in box
     for name, value in best["factors_actual"].items():
         assert f"<b>{name} = {value:.5g}</b>" in box
+    units = {"path_length": " m", "min_clearance_m": " m"}
     for r, p in best["predicted"].items():
-        row = re.search(rf"<tr><td>{r}[^<]*</td>(.*?)</tr>", box).group(1)
-        assert f"<td>{p['mean']:.5g}</td>" in row and f"[{p['pi'][0]:.4g}, {p['pi'][1]:.4g}]" in row
+        row = re.search(rf"<tr><td>{r}</td>(.*?)</tr>", box).group(1)
+        if r == "runtime":  # seconds, shown in ms
+            assert f"<td>{p['mean'] * 1e3:.5g} ms</td>" in row and f"[{p['pi'][0] * 1e3:.4g} ms, " in row
+        else:
+            assert f"<td>{p['mean']:.5g}{units[r]}</td>" in row
+            assert f"[{p['pi'][0]:.4g}{units[r]}, {p['pi'][1]:.4g}{units[r]}]" in row
         assert conf[r]["verdict"] in row
         assert f"adj R² {fits[r]['fit']['adj_r2']:.3g}, pred R² {fits[r]['fit']['pred_r2']:.3g}" in box
     assert "tuned.yaml" in box

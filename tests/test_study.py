@@ -44,6 +44,12 @@ def test_statistics_match_scipy_and_statsmodels():
     assert [(x["a"], x["b"]) for x in r["tukey"]] == [("A", "B"), ("A", "C"), ("B", "C")]
     np.testing.assert_allclose([x["diff"] for x in r["tukey"]], t.meandiffs)
     np.testing.assert_allclose([x["p_adj"] for x in r["tukey"]], t.pvalues)
+    # the family-wise 95 % interval by hand: diff +- q(0.95; k, N - k) / sqrt 2 * sqrt(MSE (1/n_a + 1/n_b))
+    mse = sum(((g - g.mean()) ** 2).sum() for g in groups) / (sum(map(len, groups)) - 3)
+    q = stats.studentized_range.ppf(0.95, 3, sum(map(len, groups)) - 3)
+    for x, (i, j) in zip(r["tukey"], [(0, 1), (0, 2), (1, 2)]):
+        half = q / np.sqrt(2) * np.sqrt(mse * (1 / len(groups[i]) + 1 / len(groups[j])))
+        assert x["ci"] == pytest.approx([x["diff"] - half, x["diff"] + half], rel=1e-6)
     fit = smf.ols("m ~ C(arm) + C(scenario)", data=ok).fit()
     table = anova_lm(fit, typ=2)
     assert r["blocked"]["f"] == pytest.approx(table.loc["C(arm)", "F"])
@@ -131,3 +137,17 @@ def test_verdicts_name_the_best_arm_its_margin_and_its_test():
     assert flat["statement"].startswith("length_m: lowest a, 3 m") and "untested (no variance within arms)" in \
         flat["statement"]
     assert readable("total_yaw_change_deg", 12.5) == "12.5 degrees" and readable("runtime_s", 2.5) == "2.5 s"
+
+
+def test_notes_are_said_once_and_captions_are_words():
+    from rsm_tune.report.comparison import caption
+    from rsm_tune.summary import note_numbers
+
+    same = "no variance within arms: the F ratio is infinite"
+    result = {"metrics": {"a": {"anova": {"note": same}, "blocked": None},
+                          "b": {"anova": {"note": same}, "blocked": {"note": "no error left"}},
+                          "c": {"anova": {"note": None}, "blocked": {"note": None}}}}
+    notes, ids = note_numbers(result)
+    assert notes == [same, "no error left"] and ids == {"a": [1], "b": [1, 2], "c": []}
+    assert caption("figures/path_3_APFA__tuned.png") == "Path 3 APFA tuned"
+    assert caption("figures/paths_3d.png") == "Paths 3d"

@@ -44,7 +44,7 @@ from .paths import digest, fingerprint, resolve_paths
 from .runner import run_pending
 from .specfile import RandomScenarios, RunSections, output_dir, read_yaml, validate
 from .store import SUPERSEDED, Store, claim, write_csv
-from .summary import table
+from .summary import note_numbers, table
 from .targets import check_runs, import_target, target_params
 
 
@@ -231,6 +231,7 @@ def metric_stats(df: pd.DataFrame, metric: str, arms: list[str]) -> dict:
         for i in range(len(g)):
             for j in range(i + 1, len(g)):
                 tukey.append({"a": str(g[i]), "b": str(g[j]), "diff": float(res.meandiffs[k]),
+                              "ci": [float(res.confint[k, 0]), float(res.confint[k, 1])],
                               "p_adj": float(res.pvalues[k]), "reject": bool(res.reject[k])})
                 k += 1
     blocked = None
@@ -414,21 +415,27 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
 
 
 def comparison_summary(result: dict) -> str:
-    """Text tables of a comparison result."""
-    lines = []
+    """Text tables of a comparison result: the verdicts, then each metric; notes said once, at the end."""
+    notes, _ = note_numbers(result)
+    lines = [v["statement"] for v in result.get("verdicts", {}).values()] + [""]
+
+    def said(note):
+        return f"see note [{notes.index(note) + 1}]"
+
     for m, r in result["metrics"].items():
         rows = [[a, "" if s["mean"] is None else f"{s['mean']:.6g}", "" if s["std"] is None else f"{s['std']:.4g}",
                  s["n"], f"{s['success_rate']:.2f}"] for a, s in r["summary"].items()]
         lines.append(f"{m}")
         lines.append(table(["arm", "mean", "std", "n", "success"], rows))
         an = r["anova"]
-        lines.append("one-way ANOVA: " + (an["note"] if an["note"] else f"F = {an['f']:.4g}, p = {an['p']:.4g}"))
+        lines.append("one-way ANOVA: " + (said(an["note"]) if an["note"] else f"F = {an['f']:.4g}, p = {an['p']:.4g}"))
         if r["blocked"]:
             b = r["blocked"]
             lines.append("blocked (arm + scenario): "
-                         + (b["note"] if b["note"] else f"F = {b['f']:.4g}, p = {b['p']:.4g}"))
+                         + (said(b["note"]) if b["note"] else f"F = {b['f']:.4g}, p = {b['p']:.4g}"))
         for t in r["tukey"]:
             lines.append(f"  Tukey {t['a']} vs {t['b']}: diff {t['diff']:.4g}, p_adj {t['p_adj']:.4g}"
                          f"{' (significant)' if t['reject'] else ''}")
         lines.append("")
+    lines += [f"[{i}] {n}" for i, n in enumerate(notes, start=1)]
     return "\n".join(lines)

@@ -89,3 +89,16 @@ def model_summary(m) -> str:
         out.append(f"Box-Cox: best lambda {bc['lambda']:.3f}, 95% CI [{bc['ci'][0]:.3f}, {bc['ci'][1]:.3f}], "
                    f"recommended transform: {bc['recommended']}")
     return "\n".join(out)
+
+
+def note_numbers(result: dict) -> tuple[list[str], dict]:
+    """The distinct notes of the tests (each said once), and per metric the numbers of its notes."""
+    notes: list[str] = []
+    per: dict = {}
+    for m, r in result["metrics"].items():
+        mine = [n for n in (r["anova"]["note"], (r.get("blocked") or {}).get("note")) if n]
+        for n in mine:
+            if n not in notes:
+                notes.append(n)
+        per[m] = [notes.index(n) + 1 for n in mine]
+    return notes, per

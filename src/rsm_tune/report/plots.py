@@ -244,6 +244,8 @@ def desirability_ramp(goal: dict, name: str, value: float | None = None, units: 
         ax.legend()
     ax.set_ylim(-0.05, 1.05)
     ax.set_xlabel(_resp_label(name, units))
+    if units == "s" and hi < 1:  # seconds below one read better as ms
+        ax.secondary_xaxis("top", functions=(lambda s: s * 1e3, lambda ms: ms / 1e3)).set_xlabel("ms")
     ax.set_ylabel("desirability d")
     _title(ax, f"{name}: {g.goal} (weight {g.weight:g}, importance {g.importance})", 40)
     fig.tight_layout()

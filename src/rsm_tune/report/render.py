@@ -41,6 +41,7 @@ def _env(markdown: bool = False):
     env.filters["num"] = _num
     env.filters["pval"] = pvalue
     env.filters["mdcell"] = _mdcell
+    env.filters["human"] = human
     return env
 
 
@@ -51,6 +52,16 @@ def _num(v, digits=6):
         return number(None if v is None else float(v), f".{digits}g")
     except (TypeError, ValueError):
         return str(v)
+
+
+def human(value, units: str = "", digits: int = 4) -> str:
+    """A value as a person reads it: seconds below one in ms (``0.000686`` s -> ``0.686 ms``), else with
+    its units."""
+    if value is None or (isinstance(value, float) and not np.isfinite(value)):
+        return ""
+    if units == "s" and abs(value) < 1:
+        return f"{value * 1e3:.{digits}g} ms"
+    return f"{value:.{digits}g}" + (f" {units}" if units else "")
 
 
 def _mdcell(v):
