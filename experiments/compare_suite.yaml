@@ -11,8 +11,8 @@ arms:
   - {name: "APFA* robust", method: apfa, params_file: ../reports/apfa-ccd-robust/tuned.yaml}
 scenarios: {random: {count: 20, seed: 7}}
 replicates: 1
-metrics: [length_m, runtime_s, expanded_nodes, total_yaw_change_deg, max_altitude_m, min_clearance_m]
+metrics: [length_m, runtime_s, expanded_nodes, total_yaw_change_deg, max_altitude_m, min_clearance_m, risk_points]
 # which way is better, for the report's verdicts (max_altitude_m has none: the band is a constraint)
-goals: {length_m: min, runtime_s: min, expanded_nodes: min, total_yaw_change_deg: min, min_clearance_m: max}
+goals: {length_m: min, runtime_s: min, expanded_nodes: min, total_yaw_change_deg: min, min_clearance_m: max, risk_points: min}
 executor: {kind: serial}
 output: ../reports/planners-suite

@@ -127,7 +127,7 @@ def test_verdicts_name_the_best_arm_its_margin_and_its_test():
     v = verdict("runtime_s", stats_, "min")
     assert (v["best"], v["runner_up"]) == ("b", "a") and v["margin"] == pytest.approx(-5e-4)
     assert v["margin_pct"] == pytest.approx(-25.0) and v["p"] == 0.2 and v["significant"] is False
-    assert v["statement"] == ("runtime_s: best (lowest) b, 1.5 ms; next a, 2 ms (-0.5 ms, -25.0 %); "
+    assert v["statement"] == ("runtime_s: best (lowest) b, 1.5 ms; next a, 2 ms (-0.5 ms, -25.0 %); last c, 3 ms; "
                               "Tukey HSD, b against a p = 0.2: not significant")
     high = verdict("min_clearance_m", {**stats_, "blocked": {"f": 12.0, "p": 0.001, "note": None}}, "max")
     assert high["best"] == "c" and high["test"].startswith("blocked") and high["significant"] is True

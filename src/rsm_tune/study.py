@@ -291,7 +291,9 @@ def verdict(metric: str, stats_: dict, goal: str | None) -> dict:
         return {**out, "statement": f"{metric}: {word} {best}, {readable(metric, value)} (the only arm with runs)"}
     second, v2 = ranked[1]
     margin = value - v2
-    out.update({"runner_up": second, "margin": margin, "margin_pct": 100 * margin / v2 if v2 else None})
+    worst, vw = ranked[-1]
+    out.update({"runner_up": second, "margin": margin, "margin_pct": 100 * margin / v2 if v2 else None,
+                "worst": worst, "worst_value": vw})
     blocked, tukey = stats_.get("blocked"), stats_.get("tukey") or []
     pair = next((t for t in tukey if {t["a"], t["b"]} == {best, second}), None)
     if blocked and blocked.get("p") is not None:
@@ -307,9 +309,10 @@ def verdict(metric: str, stats_: dict, goal: str | None) -> dict:
         note = (blocked or {}).get("note") or stats_["anova"]["note"] or "no test applies"
         sig = f"untested ({note.split(':')[0]})"
     pct = "" if out["margin_pct"] is None else f", {out['margin_pct']:+.1f} %"
+    last = f"; last {worst}, {readable(metric, vw)}" if len(ranked) > 2 else ""
     out["statement"] = (f"{metric}: {word} {best}, {readable(metric, value)}; next {second}, "
-                        f"{readable(metric, v2)} ({'+' if margin >= 0 else '-'}{readable(metric, abs(margin))}{pct}); "
-                        f"{sig}")
+                        f"{readable(metric, v2)} ({'+' if margin >= 0 else '-'}{readable(metric, abs(margin))}{pct})"
+                        f"{last}; {sig}")
     return out
 
 
