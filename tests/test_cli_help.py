@@ -58,5 +58,5 @@ def test_phases_are_said_on_a_terminal_and_not_in_a_pipe(tmp_path):
     said = b"".join(chunks).decode()
     assert proc.returncode == 0
     for line in ("analysing 1 response(s) ...", "optimising desirability (20 random starts and the design points) ...",
-                 "drawing the report's figures ..."):
+                 "drawing the report's figures ...", "figures: 100%"):
         assert line in said, said

@@ -370,7 +370,8 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     phase("drawing the report's figures", ctx.quiet)
     load = {n: read_json(ctx.out / n) for n in names}
     files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
-                   load.get("confirmation.json"), formats, validation=load.get("validation.json"))
+                   load.get("confirmation.json"), formats, validation=load.get("validation.json"),
+                   quiet=ctx.quiet)
     others = [f"report.{f}" for f in ("html", "md") if f not in formats]  # a --format the user did not ask for
     changed = ctx.outputs.write("report", inputs, files, keep=others)
     reports = ", ".join(n for n in ("report.html", "report.md") if n in files)

@@ -10,12 +10,14 @@ import concurrent.futures as cf
 import io
 import multiprocessing as mp
 import os
+import sys
 from itertools import combinations
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 from jinja2 import Environment, PackageLoader, select_autoescape
+from tqdm import tqdm
 
 from ..contracts import RunStatus
 from ..design import outside_levels
@@ -80,13 +82,27 @@ class _Figures:
         self.tasks.append((rel, fn.__name__, args))
         return rel
 
-    def draw(self) -> dict[str, bytes]:
-        """PNG bytes of every figure, drawn in worker processes when there are cores to share."""
+    def draw(self, quiet: bool = True) -> dict[str, bytes]:
+        """PNG bytes of every figure, drawn in worker processes when there are cores to share (with a
+        progress bar on a terminal unless ``quiet``)."""
         workers = min(len(self.tasks) // 8, os.cpu_count() or 1, 4)
-        if workers < 2 or "fork" not in mp.get_all_start_methods():
-            return dict(zip([t[0] for t in self.tasks], map(_draw, self.tasks)))
-        with cf.ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
-            return dict(zip([t[0] for t in self.tasks], pool.map(_draw, self.tasks, chunksize=4)))
+        names = [t[0] for t in self.tasks]
+        bar = tqdm(total=len(self.tasks), desc="figures", unit="figure", file=sys.stderr,
+                   disable=quiet or not sys.stderr.isatty())
+        try:
+            if workers < 2 or "fork" not in mp.get_all_start_methods():
+                return dict(zip(names, _counted(map(_draw, self.tasks), bar)))
+            with cf.ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+                return dict(zip(names, _counted(pool.map(_draw, self.tasks, chunksize=4), bar)))
+        finally:
+            bar.close()
+
+
+def _counted(items, bar):
+    """``items``, ticking ``bar`` once for each."""
+    for item in items:
+        bar.update(1)
+        yield item
 
 
 def _draw(task) -> bytes:
@@ -236,7 +252,8 @@ def _answer(campaign, analysis: dict | None, optimum: dict | None, confirmation:
 
 
 def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
-           confirmation: dict | None = None, formats=("html", "md"), validation: dict | None = None) -> dict:
+           confirmation: dict | None = None, formats=("html", "md"), validation: dict | None = None,
+           quiet: bool = True) -> dict:
     """The campaign report's files, from what the earlier steps stored.
 
     Parameters
@@ -252,6 +269,8 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
     formats : iterable of {"html", "md"}
     validation : dict or None
         The content of validation.json.
+    quiet : bool
+        No progress bar while the figures are drawn.
 
     Returns
     -------
@@ -274,7 +293,7 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         "executor": campaign.spec.executor, "analysis_claims": (analysis or {}).get("claims", []),
         **_runs_context(campaign, frame),
     }
-    files: dict = figs.draw()
+    files: dict = figs.draw(quiet)
     if "html" in formats:
         files["report.html"] = _env().get_template("campaign.html.j2").render(**ctx)
     if "md" in formats:
