@@ -338,3 +338,15 @@ def test_factors_and_goals_in_every_form_and_errors_that_name_the_argument():
     with pytest.raises(InputError, match=re.escape("goals[0]: expected NAME=GOAL")):
         optimize({"y": m}, ["y=sideways"])
 
+
+def test_flags_name_the_runs_they_are_about():
+    d, X = _noisy(4, sd=0.2)
+    d.loc[7, "y"] += 6.0  # one wild run
+    m = fit(d, F3, "y", run_labels=np.arange(101, 101 + len(d)))
+    flag = next(f for f in m.flags if "externally studentized" in f)
+    assert flag == "1 run(s) (108) with |externally studentized residual| > 3"
+    lev = [f for f in m.flags if "leverage" in f]
+    h = m.diagnostics.leverage.to_numpy()
+    named = [str(r) for r, v in zip(range(101, 101 + len(d)), h) if v > 2 * 10 / len(d)]
+    assert (not named and not lev) or lev[0].startswith(f"{len(named)} run(s) ({', '.join(named[:10])}")
+

@@ -49,6 +49,12 @@ def test_failures_are_recorded_and_the_campaign_goes_on(tmp_path):
     # a second run retries only the failed ones, which fail again
     again = run_campaign(path, quiet=True, analyse=False)
     assert again.executed == s.counts["failed"]
+    # the summary names each failed run: id, settings, status and message
+    bad = df[df.status == "failed"]
+    assert len(again.failed) == len(bad) and {f["run_id"] for f in again.failed} == set(bad.run_id)
+    first = bad.iloc[0]
+    line = (f"  run {first.run_id} (x = {first.x:.4g}, y = {first.y:.4g}) failed: {first.error}")
+    assert line in again.summary().splitlines()
 
 
 def test_timeout_and_retries(tmp_path):
