@@ -41,6 +41,10 @@ def test_phases_are_said_on_a_terminal_and_not_in_a_pipe(tmp_path):
     piped = run_cli("run", path)
     assert piped.returncode == 0 and piped.stderr == ""  # captured: warnings and errors only
     master, slave = pty.openpty()
+    import fcntl
+    import struct
+    import termios
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # a terminal 100 columns wide
     exe = str(Path(sys.executable).with_name("rsm-tune"))
     proc = subprocess.Popen([exe, "run", str(path), "--force"], stdout=subprocess.PIPE, stderr=slave)
     os.close(slave)
