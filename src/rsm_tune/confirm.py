@@ -198,8 +198,7 @@ def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool
     rows = _stored_runs(campaign, store, point, runs)
     ids = [r["run_id"] for r in rows]
     params = {r["run_id"]: r["params"] for r in rows}  # resolved paths (the store keeps them relative)
-    todo = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending("confirm")
-            if r["run_id"] in params]
+    todo = store.pending_runs(params, "confirm")
     run_pending(store, todo, campaign.spec.target, str(campaign.folder), campaign.response_names, executor,
                 campaign.spec.timeout_s, campaign.spec.retries, quiet=quiet, desc="confirm")
     frame = store.frame("confirm")

@@ -250,6 +250,13 @@ class Store:
                                f"({', '.join('?' * len(done))}) ORDER BY run_order, run_id", (kind, *done))
         return [{"run_id": r[0], "params": self._json(r[1], "params"), "attempts": r[2]} for r in cur]
 
+    def pending_runs(self, params: dict, kind: str = "design", failed: bool = True) -> list[dict]:
+        """The runs of ``kind`` still to make (see :meth:`pending`) among ``params`` (run id -> the caller's
+        parameters, with resolved paths: the store keeps them relative), as ``{run_id, params}`` for the
+        runner."""
+        return [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in self.pending(kind, failed)
+                if r["run_id"] in params]
+
     def _json(self, text, what: str):
         try:
             return json.loads(text) if isinstance(text, str) else {}

@@ -327,8 +327,7 @@ def _study_runs(study: Study, store: Store, settings: ExecutorSettings, quiet: b
     """Match the study's runs with the store and run the missing ones; returns (executed, reused)."""
     table = study.runs()
     runs = store.sync_keyed(table, base=study.folder)
-    params = dict(zip(runs["run_id"], runs["params"]))
-    pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending(failed=False)]
+    pending = store.pending_runs(dict(zip(runs["run_id"], runs["params"])), failed=False)
     warn = timing_warning(study.spec.metrics, settings, "metric")
     if warn and pending:
         print(warn, file=sys.stderr)

@@ -36,15 +36,14 @@ from .executors import executor_settings
 from .goals import campaign_goals
 from .outputs import CommandRun, Outputs, check_output_folder, inputs_hash, json_text
 from .paths import digest, fingerprint, relative
-from .runner import run_pending
 from .specfile import ExecutorSpec, Strict, output_dir, read_yaml, validate
-from .store import Store, claim
+from .store import claim
 from .summary import number, table
 from .targets import check_runs, target_params
 from .tuned import target_parameter_names, tuned_params
 from .tuners import METHODS, RANDOMISED, Problem, Tuned, filled_goals
 from .tuners.rsm import design_points
-from .validation import ValidationSpec, paired_test, resolve_heldout
+from .validation import ValidationSpec, flight_desirabilities, paired_test, resolve_heldout
 
 Method = Literal["rsm", "random", "lhs-gp", "tpe", "defaults"]
 
@@ -97,30 +96,24 @@ def _campaign(spec: TunersSpec, path: Path):
 
 def _limits_problem(c, store, settings, quiet) -> Problem:
     """The problem, with missing goal limits filled from the observed range of the campaign's design."""
-    problem = Problem(c, store, settings, campaign_goals(c), quiet)
-    evals = problem.evaluate_many(design_points(problem), "rsm", 0)
+    goals = campaign_goals(c)
+    problem = Problem(c, store, settings, goals, quiet)
+    evals = problem.evaluate_many(design_points(problem), "rsm", 0)  # rsm's own first evaluations
     observed = {r: [e.means.get(r, np.nan) for e in evals] for r in c.response_names}
-    problem.goals = [g for g in filled_goals(campaign_goals(c), observed) if g.goal != "none"]
+    problem.goals = [g for g in filled_goals(goals, observed) if g.goal != "none"]
     return problem
 
 
-def _tune_all(spec: TunersSpec, problem: Problem, folder: Path) -> dict[str, list[tuple[int, Tuned]]]:
+def _tune_all(spec: TunersSpec, problem: Problem) -> dict[str, list[tuple[int, Tuned]]]:
     """Each method's answers: one per seed for the randomised ones, one for rsm and defaults."""
     out = {}
     for m in spec.methods:
         seeds = spec.seeds if m in RANDOMISED else [0]
-        fn = METHODS[m]
-        answers = []
-        for s in seeds:
-            if m == "tpe":
-                answers.append((s, fn(problem, spec.budget, s, folder)))
-            else:
-                answers.append((s, fn(problem, spec.budget, s)))
-        out[m] = answers
+        out[m] = [(s, METHODS[m](problem, spec.budget, s)) for s in seeds]
     return out
 
 
-def _heldout_values(problem: Problem, store: Store, points: list[dict], scenarios: list[dict]) -> list[dict]:
+def _heldout_values(problem: Problem, points: list[dict], scenarios: list[dict]) -> list[dict]:
     """Per point: response -> per-scenario values (NaN for a failed flight) on the held-out flights."""
     c = problem.campaign
     rows = []
@@ -130,23 +123,14 @@ def _heldout_values(problem: Problem, store: Store, points: list[dict], scenario
             key = digest({"params": fingerprint(params, c.folder), "scenario": sc["name"]})
             rows.append({"run_id": 0, "std_order": 0, "run_order": 0, "point_type": "heldout", "arm": "heldout",
                          "replicate": 1, "scenario": sc["name"], "params": params, "key": key})
-    table_ = pd.DataFrame(rows)
-    ids = store.ensure_keyed(table_, "heldout", c.folder)
-    params = dict(zip(ids, table_["params"]))
-    pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]}
-               for r in store.pending("heldout", failed=False) if r["run_id"] in params]
-    run_pending(store, pending, c.spec.target, str(c.folder), c.response_names, problem.executor,
-                c.spec.timeout_s, c.spec.retries, quiet=problem.quiet, desc="held-out")
-    problem.executed += len(pending)
-    problem.reused += len(ids) - len(pending)
-    outcomes = store.outcomes(ids)
+    ids, outcomes = problem.run_keyed(pd.DataFrame(rows), "heldout", "held-out")
     n = len(scenarios)
     out = []
     for i in range(len(points)):
         chunk = [outcomes[r] for r in ids[i * n:(i + 1) * n]]
         vals = {r: np.array([resp.get(r, np.nan) if st == RunStatus.OK else np.nan for st, resp in chunk])
                 for r in c.response_names}
-        vals["desirability"] = np.array([problem.value(resp) if st == RunStatus.OK else 0.0 for st, resp in chunk])
+        vals["desirability"] = flight_desirabilities(problem.goals, vals)
         out.append(vals)
     return out
 
@@ -225,12 +209,11 @@ def run_tuners(path, out=None, executor=None, workers=None, address=None, quiet=
     meta = {"path": Path(os.path.relpath(path, out_dir)).as_posix(), "spec": raw, "kind": "tuners"}
     with claim(out_dir, digest({"tuners": c.content_hash()}), meta) as store:
         problem = _limits_problem(c, store, settings, quiet)
-        answers = _tune_all(spec, problem, out_dir)
+        answers = _tune_all(spec, problem)
         names = target_parameter_names(c)
         methods = {}
         for m, ans in answers.items():
-            methods[m] = _method_entry(c, ans, _heldout_values(problem, store, [t.point for _, t in ans], heldout),
-                                       names)
+            methods[m] = _method_entry(c, ans, _heldout_values(problem, [t.point for _, t in ans], heldout), names)
         tests, verdict = _verdict(methods, len(heldout))
         where = relative({"campaign": str(c.path), "workshop": c.fixed.get("workshop")}, path.parent)
         result = {"name": spec.name, "campaign": where["campaign"], "budget": spec.budget,

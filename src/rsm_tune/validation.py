@@ -204,7 +204,7 @@ def paired_test(a: np.ndarray, b: np.ndarray) -> dict:
     return out
 
 
-def _desirabilities(goals: list[Goal], values: dict[str, np.ndarray]) -> np.ndarray:
+def flight_desirabilities(goals: list[Goal], values: dict[str, np.ndarray]) -> np.ndarray:
     """Overall D per scenario from each response's values (0 where a response is missing: a failed flight)."""
     n = len(next(iter(values.values())))
     ds = {}
@@ -245,13 +245,13 @@ def validation_stats(frame: pd.DataFrame, points: dict, scenarios: list[dict], r
         }
     goals = [g for g in goals if g.goal != "none" and g.response in values]
     if goals:
-        per = {p: _desirabilities(goals, {r: values[r][p] for r in values}) for p in points}
+        per = {p: flight_desirabilities(goals, {r: values[r][p] for r in values}) for p in points}
         means = {p: {r: np.array([np.nanmean(values[r][p])]) if np.isfinite(values[r][p]).any()
                      else np.array([np.nan]) for r in values} for p in points}
         out["desirability"] = {
             "per_scenario": {p: [float(x) for x in per[p]] for p in points},
             "summary": {p: {"mean": float(per[p].mean()), "sd": float(per[p].std(ddof=1)) if len(per[p]) > 1
-                            else None, "at_means": float(_desirabilities(goals, means[p])[0])} for p in points},
+                            else None, "at_means": float(flight_desirabilities(goals, means[p])[0])} for p in points},
             "tests": [{"against": o, **paired_test(per[TUNED], per[o])} for o in others],
         }
     out["success_rate"] = {p: float(np.isfinite(np.vstack([values[r][p] for r in responses])).all(axis=0).mean())

@@ -157,8 +157,7 @@ def _design_runs(c: Campaign, store: Store, runs, out_dir: Path, settings: Execu
     """Store the design runs and run those not yet ok (runs.csv kept current); returns how many ran."""
     store.set_meta("parameter_names", target_parameter_names(c))
     store.add_runs(runs, c.factor_names, base=c.folder)
-    params = dict(zip(runs["run_id"], runs["params"]))
-    pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in store.pending()]
+    pending = store.pending_runs(dict(zip(runs["run_id"], runs["params"])))
     warn = timing_warning(c.response_names, settings)
     if warn and pending:
         print(warn, file=sys.stderr)
@@ -326,9 +325,7 @@ def validation_step(ctx: StepContext) -> str | None:
                [(f"validation point '{p}', scenario '{s}'", prm)
                 for p, s, prm in zip(table["arm"], table["scenario"], table["params"])], str(c.path))
     runs = ctx.store.sync_keyed(table, kind="validate", base=c.folder)
-    params = dict(zip(runs["run_id"], runs["params"]))
-    pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]}
-               for r in ctx.store.pending("validate", failed=False) if r["run_id"] in params]
+    pending = ctx.store.pending_runs(dict(zip(runs["run_id"], runs["params"])), "validate", failed=False)
     run_pending(ctx.store, pending, c.spec.target, str(c.folder), c.response_names, ctx.executor,
                 c.spec.timeout_s, c.spec.retries, quiet=ctx.quiet, desc="validate")
     ctx.executed += len(pending)

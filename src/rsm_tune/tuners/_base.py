@@ -119,19 +119,25 @@ class Problem:
                               "params": fingerprint(params, self.campaign.folder), "scenario": sc["name"]})
                 rows.append({"run_id": 0, "std_order": 0, "run_order": 0, "point_type": method, "arm": method,
                              "replicate": first + i + 1, "scenario": sc["name"], "params": params, "key": key})
-        table = pd.DataFrame(rows)
-        ids = self.store.ensure_keyed(table, "tune", self.campaign.folder)
-        params = dict(zip(ids, table["params"]))
-        pending = [{"run_id": r["run_id"], "params": params[r["run_id"]]}
-                   for r in self.store.pending("tune", failed=False) if r["run_id"] in params]
-        c = self.campaign
-        run_pending(self.store, pending, c.spec.target, str(c.folder), c.response_names, self.executor,
-                    c.spec.timeout_s, c.spec.retries, quiet=self.quiet, desc=f"{method} {seed}")
-        self.executed += len(pending)
-        self.reused += len(ids) - len(pending)
-        outcomes = self.store.outcomes(ids)
+        ids, outcomes = self.run_keyed(pd.DataFrame(rows), "tune", f"{method} {seed}")
         per = len(self.scenarios)
         return [self._evaluation(p, [outcomes[r] for r in ids[i * per:(i + 1) * per]]) for i, p in enumerate(points)]
+
+    def run_keyed(self, table: pd.DataFrame, kind: str, desc: str) -> tuple[list[int], dict]:
+        """Store ``table``'s runs (each with a ``key``) as ``kind``, make those not yet made (a failure is
+        final), and return their run ids in ``table``'s order with ``run_id -> (status, responses)``."""
+        c = self.campaign
+        ids = self.store.ensure_keyed(table, kind, c.folder)
+        pending = self.store.pending_runs(dict(zip(ids, table["params"])), kind, failed=False)
+        run_pending(self.store, pending, c.spec.target, str(c.folder), c.response_names, self.executor,
+                    c.spec.timeout_s, c.spec.retries, quiet=self.quiet, desc=desc)
+        self.executed += len(pending)
+        self.reused += len(ids) - len(pending)
+        return ids, self.store.outcomes(ids)
+
+    def score(self, e: Evaluation) -> float:
+        """What a tuner maximises: the evaluation's D with the tie-break, 0 when a training flight failed."""
+        return self.value(e.means, tie=True) if not e.failed else 0.0
 
     def evaluate(self, point: dict, method: str, seed: int, index: int) -> Evaluation:
         """Evaluate one point (evaluation ``index`` of this method and seed)."""

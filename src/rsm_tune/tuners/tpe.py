@@ -3,19 +3,17 @@
 The study lives in ``DIR/optuna.sqlite`` (one study per seed), so an
 interrupted comparison resumes: finished trials are kept, and a trial that was
 under way is finished first, its evaluation reusing the runs already stored
-(only the run in flight at the interruption runs again).  The best trial is the answer (ties broken as for random
-search).
+(only the run in flight at the interruption runs again).  The best trial is
+the answer (ties broken as for random search).
 """
 from __future__ import annotations
-
-from pathlib import Path
 
 from ..errors import InputError
 from ._base import Problem, Tuned
 
 
-def tune(problem: Problem, budget: int, seed: int, folder: Path | None = None) -> Tuned:
-    """Ask and tell ``budget`` trials of a seeded TPE study stored in ``folder`` (in memory without one)."""
+def tune(problem: Problem, budget: int, seed: int) -> Tuned:
+    """Ask and tell ``budget`` trials of a seeded TPE study stored beside the problem's run store."""
     try:
         import optuna
         from optuna.distributions import FloatDistribution
@@ -23,26 +21,30 @@ def tune(problem: Problem, budget: int, seed: int, folder: Path | None = None) -
     except ImportError:
         raise InputError("method tpe needs optuna: pip install 'rsm-tune[tuners]'") from None
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    storage = f"sqlite:///{Path(folder) / 'optuna.sqlite'}" if folder is not None else None
+    storage = f"sqlite:///{problem.store.folder / 'optuna.sqlite'}"
     study = optuna.create_study(study_name=f"tpe-seed-{seed}", storage=storage, direction="maximize",
                                 sampler=optuna.samplers.TPESampler(seed=seed), load_if_exists=True)
     dists = {f.name: FloatDistribution(f.low, f.high) for f in problem.factors}
     evals = {}
+
+    def complete() -> list:
+        return study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+
+    def run(number: int, params: dict) -> None:
+        e = problem.evaluate(problem.point([params[n] for n in problem.names]), "tpe", seed, number)
+        evals[number] = e
+        study.tell(number, problem.score(e))
+
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
         # interrupted mid-evaluation: finish it (its stored runs are reused), unless the budget is spent
-        complete = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
-        if complete >= budget or set(t.params) != set(dists):
+        if len(complete()) >= budget or set(t.params) != set(dists):
             study.tell(t.number, state=TrialState.FAIL)
-            continue
-        e = problem.evaluate(problem.point([t.params[n] for n in problem.names]), "tpe", seed, t.number)
-        evals[t.number] = e
-        study.tell(t.number, problem.value(e.means, tie=True) if not e.failed else 0.0)
-    while len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))) < budget:
+        else:
+            run(t.number, t.params)
+    while len(complete()) < budget:
         trial = study.ask(dists)
-        e = problem.evaluate(problem.point([trial.params[n] for n in problem.names]), "tpe", seed, trial.number)
-        evals[trial.number] = e
-        study.tell(trial, problem.value(e.means, tie=True) if not e.failed else 0.0)
-    done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+        run(trial.number, trial.params)
+    done = complete()
     best = max(done, key=lambda t: (t.value, -t.number))
     point = problem.point([best.params[n] for n in problem.names])
     e = evals.get(best.number) or problem.evaluate(point, "tpe", seed, best.number)  # stored: reused
