@@ -138,6 +138,12 @@ class StepContext:
         return file_sha(self.out / name)
 
 
+def _validation_labels(table) -> list[tuple[str, dict]]:
+    """``(label, params)`` of each validation run, for the target's checks."""
+    return [(f"validation point '{p}', scenario '{s}'", prm)
+            for p, s, prm in zip(table["arm"], table["scenario"], table["params"])]
+
+
 def _checked_runs(c: Campaign, out_dir: Path, fresh: bool, default_sampler: str | None):
     """The campaign's run table; when runs are still to make, each checked by the target's hooks first,
     with the held-out flights of the defaults and the baselines (the tuned point's are design-like)."""
@@ -147,8 +153,7 @@ def _checked_runs(c: Campaign, out_dir: Path, fresh: bool, default_sampler: str 
         if c.spec.validation is not None:
             points = {k: v for k, v in validation_points(c, {}).items() if k != "tuned"}
             table = validation_runs(c, points, heldout_scenarios(c, default_sampler))
-            labelled += [(f"validation point '{p}', scenario '{s}'", prm)
-                         for p, s, prm in zip(table["arm"], table["scenario"], table["params"])]
+            labelled += _validation_labels(table)
         check_runs(c.import_target(), c.response_names, labelled, str(c.path))
     return runs
 
@@ -321,9 +326,7 @@ def validation_step(ctx: StepContext) -> str | None:
         ctx.reused += len(table)
         return "validation.json: up to date (" + validation_line(ctx.validation) + ")"
     phase(f"validating on {len(scenarios)} held-out flight(s)", ctx.quiet)
-    check_runs(c.import_target(), c.response_names,
-               [(f"validation point '{p}', scenario '{s}'", prm)
-                for p, s, prm in zip(table["arm"], table["scenario"], table["params"])], str(c.path))
+    check_runs(c.import_target(), c.response_names, _validation_labels(table), str(c.path))
     runs = ctx.store.sync_keyed(table, kind="validate", base=c.folder)
     pending = ctx.store.pending_runs(dict(zip(runs["run_id"], runs["params"])), "validate", failed=False)
     run_pending(ctx.store, pending, c.spec.target, str(c.folder), c.response_names, ctx.executor,
