@@ -12,7 +12,6 @@ import numpy as np
 import pandas as pd
 
 from .contracts import RunStatus
-from .design import region_radius
 from .errors import InputError
 from .model import fit
 
@@ -75,18 +74,40 @@ def analyze_campaign(campaign, frame: pd.DataFrame, scenarios: str = "mean", **o
     data = campaign_table(frame, names, campaign.response_names, scenarios)
     if data.empty:
         raise InputError(f"{campaign.path}: no ok runs to analyse")
-    opts = dict(model=a.model, reduce=a.reduce, alpha=a.alpha, alpha_in=a.alpha_in, alpha_out=a.alpha_out,
-                hierarchy=a.hierarchy, transforms={r.name: r.transform for r in campaign.responses
-                                                   if r.transform != "none"})
+    opts = dict(model=campaign.analysis_model, reduce=a.reduce, alpha=a.alpha, alpha_in=a.alpha_in,
+                alpha_out=a.alpha_out, hierarchy=a.hierarchy,
+                transforms={r.name: r.transform for r in campaign.responses if r.transform != "none"})
     opts.update({k: v for k, v in over.items() if v is not None})
-    block = "scenario" if scenarios == "block" else None
+    data, block = _blocks(campaign, data, scenarios)
     result = analyze_frame(data, campaign.factors, campaign.response_names, block=block,
                            run_labels=data["run_order"].to_numpy(),
-                           region_radius=region_radius(campaign.spec.design.model_dump(), len(names)),
+                           region_radius=campaign.region_radius(),
                            source=str(campaign.path), **opts)
     if campaign.spec.claims:
         result = Analysis(result.fits, tuple(check_claims(result.fits, campaign.factors, campaign.spec.claims)))
     return result
+
+
+def block_numbers(campaign, std_order) -> np.ndarray:
+    """Each run's block: 1, or 2 for the runs of an augmentation (their std_order follows the base design's)."""
+    n_base = len(campaign.base_design())
+    return np.where(np.asarray(std_order, dtype=int) > n_base, 2, 1)
+
+
+def _blocks(campaign, data: pd.DataFrame, scenarios: str) -> tuple[pd.DataFrame, str | None]:
+    """The block column of the fit: the augmentation's blocks, the scenarios (``scenarios="block"``), both
+    (one block per combination), or None."""
+    parts = []
+    if campaign.augmentation is not None:
+        data = data.assign(block=block_numbers(campaign, data["std_order"]))
+        parts.append(data["block"].astype(str))
+    if scenarios == "block":
+        parts.append(data["scenario"].astype(str))
+    if not parts:
+        return data, None
+    if len(parts) == 1:
+        return data, "block" if campaign.augmentation is not None else "scenario"
+    return data.assign(block_scenario=parts[0] + "/" + parts[1]), "block_scenario"
 
 
 def check_claims(fits: dict, factors, claims) -> list[dict]:

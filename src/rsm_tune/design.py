@@ -1,4 +1,4 @@
-"""Experimental designs: central composite, Box-Behnken and full factorials.
+"""Experimental designs: central composite, Box-Behnken, factorials, fractional factorials, Plackett-Burman.
 
 This is the only module that calls pyDOE3.  Every design function returns a
 DataFrame with one row per design point in standard order (factorial points,
@@ -14,11 +14,20 @@ in each part), ``face`` = 1 (three levels), ``spherical`` =
 sqrt(k), ``practical`` = k^(1/4), or a number.  pyDOE3 offers rotatable,
 orthogonal and face-centred designs; the others are made by scaling its axial
 points.
+
+Screening designs (two levels, +-1, with optional centre points): ``factorial``
+(2^k), ``fracfact`` (2^(k-p), by pyDOE3 generators such as ``"a b c abc"``, whose
+words name the base factors a, b, c, ... and give one column per factor, or by the
+smallest design of a ``resolution``) and ``pb`` (Plackett-Burman, the smallest
+multiple of 4 runs above k).  :func:`alias_structure` lists which effects a
+two-level design confounds; :func:`axial_block` is the second block that augments
+a two-level factorial into a central composite design.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from itertools import combinations
 
 import numpy as np
 import pandas as pd
@@ -168,8 +177,66 @@ def factorial(factors: list[Factor], levels: int = 2, center: int = 0) -> pd.Dat
     return _frame(d, types, factors)
 
 
+def _with_center(d: np.ndarray, center: int, factors: list[Factor]) -> pd.DataFrame:
+    d = np.asarray(d, dtype=float)
+    if center:
+        d = np.vstack([d, np.zeros((int(center), d.shape[1]))])
+    return _frame(d, ["center" if not np.any(row) else "factorial" for row in d], factors)
+
+
+def fracfact(factors: list[Factor], generators: str | None = None, resolution: int | None = None,
+             center: int = 0) -> pd.DataFrame:
+    """Two-level fractional factorial 2^(k-p) with ``center`` centre points.
+
+    Parameters
+    ----------
+    factors : list of Factor
+    generators : str, optional
+        pyDOE3's generator string, one word per factor: ``"a b c abc"`` is the
+        2^(4-1) design with D = ABC.  Upper-case letters are accepted.
+    resolution : int, optional
+        Instead of generators: the smallest design of this resolution (3 to 5 or more).
+    center : int
+        Centre points.
+
+    Returns
+    -------
+    DataFrame
+    """
+    k = len(factors)
+    if (generators is None) == (resolution is None):
+        raise InputError("design: a fracfact design needs either generators or resolution (not both)")
+    if generators is not None:
+        words = str(generators).lower().split()
+        if len(words) != k:
+            raise InputError(f"design.generators: {len(words)} word(s) for {k} factors; give one word per factor")
+        bad = [w for w in words if not w.lstrip("+-").isalpha()]
+        if bad:
+            raise InputError(f"design.generators: '{bad[0]}' is not a word of factor letters (such as abc)")
+        base = sorted({ch for w in words for ch in w.lstrip("+-")})
+        singles = {w.lstrip("+-") for w in words if len(w.lstrip("+-")) == 1}
+        if set(base) - singles:
+            raise InputError(f"design.generators: '{sorted(set(base) - singles)[0]}' is used in a generator but "
+                             "is not itself one of the base factors (give it a word of its own)")
+        d = pyDOE3.fracfact(" ".join(words))
+    else:
+        if not 3 <= int(resolution) <= k:
+            raise InputError(f"design.resolution: must be from 3 to the number of factors ({k}), got {resolution}")
+        try:
+            d = pyDOE3.fracfact_by_res(k, int(resolution))
+        except ValueError:
+            raise InputError(f"design.resolution: pyDOE3 builds no fraction of resolution {resolution} in {k} "
+                             "factors; give generators instead (such as 'a b c d abcd')") from None
+    return _with_center(d, center, factors)
+
+
+def pb(factors: list[Factor], center: int = 0) -> pd.DataFrame:
+    """Plackett-Burman screening design (the smallest multiple of 4 runs above k) with centre points."""
+    return _with_center(pyDOE3.pbdesign(len(factors)), center, factors)
+
+
 def make_design(factors: list[Factor], spec: dict) -> pd.DataFrame:
-    """Dispatch on ``spec['type']`` (``ccd``, ``bbd`` or ``factorial``)."""
+    """Dispatch on ``spec['type']`` (``ccd``, ``bbd``, ``factorial``, ``fracfact`` or ``pb``)."""
     kind = spec.get("type", "ccd")
     center = spec.get("center")
     if kind == "ccd":
@@ -178,11 +245,16 @@ def make_design(factors: list[Factor], spec: dict) -> pd.DataFrame:
         return bbd(factors, 3 if center is None else center)
     if kind == "factorial":
         return factorial(factors, spec.get("levels", 2), center or 0)
-    raise InputError(f"design.type: unknown design type '{kind}' (known: ccd, bbd, factorial)")
+    if kind == "fracfact":
+        return fracfact(factors, spec.get("generators"), spec.get("resolution"), center or 0)
+    if kind == "pb":
+        return pb(factors, center or 0)
+    raise InputError(f"design.type: unknown design type '{kind}' (known: ccd, bbd, factorial, fracfact, pb)")
 
 
-def design_size(kind: str, k: int, levels: int = 2, center=None) -> int:
-    """How many runs a design of ``kind`` in ``k`` factors has, without building it."""
+def design_size(kind: str, k: int, levels: int = 2, center=None, generators: str | None = None,
+                resolution: int | None = None) -> int:
+    """How many runs a design of ``kind`` in ``k`` factors has (the screening fractions are built to count)."""
     if center is None:
         center = {"ccd": 6, "bbd": 3}.get(kind, 0)
     c = sum(center) if isinstance(center, (list, tuple)) else int(center)
@@ -190,7 +262,118 @@ def design_size(kind: str, k: int, levels: int = 2, center=None) -> int:
         return 2 ** k + 2 * k + c
     if kind == "bbd":
         return 2 * k * (k - 1) + c
+    if kind == "fracfact":
+        return len(fracfact([Factor(f"x{i}", -1, 1) for i in range(k)], generators, resolution)) + c
+    if kind == "pb":
+        return len(pyDOE3.pbdesign(k)) + c
     return levels ** k + c
+
+
+def is_two_level(coded: np.ndarray) -> bool:
+    """True when every run is a corner (all factors at +-1) or the centre, with at least one corner."""
+    a = np.abs(np.asarray(coded, dtype=float))
+    corner = np.all(np.abs(a - 1) < 1e-9, axis=1)
+    centre = np.all(a < 1e-9, axis=1)
+    return bool(corner.any() and np.all(corner | centre))
+
+
+@dataclass(frozen=True)
+class AliasStructure:
+    """Which effects a two-level design confounds.
+
+    ``defining_relation``: the words equal to the identity (``I = ABCD``);
+    ``resolution``: the shortest such word's length (None for a full factorial
+    or a non-regular design); ``chains``: effects that share one column, main
+    effects and two-factor interactions first (``A = BCD``); ``partial``:
+    main effects correlated with a two-factor interaction neither 0 nor +-1
+    (non-regular designs such as a 12-run Plackett-Burman), as (effect, other, r).
+    """
+
+    runs: int
+    defining_relation: tuple = ()
+    resolution: int | None = None
+    chains: tuple = ()
+    partial: tuple = field(default=())
+
+    def to_dict(self) -> dict:
+        return {"runs": self.runs, "defining_relation": list(self.defining_relation), "resolution": self.resolution,
+                "chains": [list(c) for c in self.chains],
+                "partial": [{"effect": a, "with": b, "r": r} for a, b, r in self.partial]}
+
+    def summary(self) -> str:
+        if not self.defining_relation and not self.partial:
+            return "alias structure: no effect is aliased with another (a full factorial)"
+        roman = {3: "III", 4: "IV", 5: "V", 6: "VI", 7: "VII"}
+        res = roman.get(self.resolution, str(self.resolution)) if self.resolution else "non-regular"
+        lines = [f"alias structure ({self.runs} factorial runs, resolution {res}):"]
+        if self.defining_relation:
+            lines.append("  I = " + " = ".join(self.defining_relation))
+        lines += ["  " + " = ".join(c) for c in self.chains]
+        if self.partial:
+            lines.append(f"  partial aliases of main effects with two-factor interactions: {len(self.partial)}, "
+                         "for example " + ", ".join(f"{a} ~ {b} (r = {r:+.3f})" for a, b, r in self.partial[:4]))
+        return "\n".join(lines)
+
+
+def alias_structure(coded: np.ndarray, symbols: list[str]) -> AliasStructure:
+    """The alias structure of a two-level design's corner runs (centre runs are left out).
+
+    Every effect (a product of factor columns; up to three-factor products when there are
+    more than 10 factors) is compared with every other: equal columns, or columns of
+    opposite sign (written ``-BCD``), are aliased.
+    """
+    X = np.asarray(coded, dtype=float)
+    X = X[np.all(np.abs(np.abs(X) - 1) < 1e-9, axis=1)]
+    n, k = X.shape
+    top = k if k <= 10 else 3
+    effects = [s for r in range(1, top + 1) for s in combinations(range(k), r)]
+    name = {s: "".join(symbols[i] for i in s) for s in effects}
+    col = {s: np.prod(X[:, list(s)], axis=1) for s in effects}
+    words = [("-" if col[s][0] < 0 else "") + name[s] for s in effects if np.all(col[s] == col[s][0])]
+    groups: dict = {}
+    for s in effects:
+        if np.all(col[s] == col[s][0]):
+            continue
+        sign = col[s][0]
+        groups.setdefault(tuple(col[s] * sign), []).append((s, sign))
+    chains = []
+    for members in groups.values():
+        if len(members) > 1 and len(members[0][0]) <= 2:
+            lead_sign = members[0][1]
+            chains.append(tuple(("-" if sign != lead_sign else "") + name[s] for s, sign in members))
+    chains.sort(key=lambda c: (len(c[0].lstrip("-")), c[0]))
+    partial = []
+    if not words and n < 2 ** k:
+        for i in range(k):
+            for s in combinations(range(k), 2):
+                r = float(X[:, i] @ col[s] / n)
+                if i not in s and 1e-9 < abs(r) < 1 - 1e-9:
+                    partial.append((symbols[i], name[s], r))
+    resolution = min(len(w.lstrip("-")) for w in words) if words else None
+    return AliasStructure(n, tuple(words), resolution, tuple(chains), tuple(partial))
+
+
+def augment_alpha(k: int, n_factorial: int, alpha, center_factorial: int, center_axial: int) -> float:
+    """The axial distance that augments a two-level factorial of ``n_factorial`` corner runs to a CCD.
+
+    ``rotatable`` = n_F^(1/4) (so a 2^(k-p) fraction's own, not 2^k's);
+    ``orthogonal`` blocks the factorial and the axial part orthogonally (Montgomery,
+    *Design and Analysis of Experiments*, 11.4.3):
+    sqrt(n_F (2k + n_a0) / (2 (n_F + n_f0))), with n_f0 and n_a0 the centre runs in each
+    block; ``spherical`` = sqrt(k); ``face`` = 1; ``practical`` = k^(1/4); or a number.
+    """
+    if alpha == "rotatable":
+        return n_factorial ** 0.25
+    if alpha == "orthogonal":
+        return math.sqrt(n_factorial * (2 * k + center_axial) / (2.0 * (n_factorial + center_factorial)))
+    return alpha_value(k, alpha)
+
+
+def axial_block(factors: list[Factor], alpha: float, center: int) -> pd.DataFrame:
+    """The 2k axial points at +-``alpha`` coded units and ``center`` centre points (standard order)."""
+    k = len(factors)
+    d = np.vstack([np.eye(k)[j] * s * alpha for j in range(k) for s in (-1.0, 1.0)] + [np.zeros((center, k))])
+    return _frame(d, ["axial"] * (2 * k) + ["center"] * int(center), factors)
 
 
 def randomized_order(n: int, randomize: bool, seed: int) -> np.ndarray:

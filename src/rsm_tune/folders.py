@@ -6,7 +6,6 @@ from pathlib import Path
 
 from .campaign import load_stored_campaign
 from .confirm import Confirmation
-from .design import region_radius
 from .errors import InputError
 from .executors import executor_settings
 from .goals import campaign_goals
@@ -103,6 +102,6 @@ def predict_folder(folder, at: dict, scenarios: str = "mean", **analysis_over) -
         c = ctx.campaign
         saved = Path(folder) / "optimum.json"
         goals = list(Optimum.from_dict(read_json(saved)).goals.values()) if saved.exists() else campaign_goals(c)
-        radius = region_radius(c.spec.design.model_dump(), len(c.factors))
+        radius = c.region_radius()
         return point_prediction(ctx.analysis.fits, at, goals, radius)
 

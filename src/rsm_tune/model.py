@@ -28,10 +28,17 @@ Surface Methodology*; Design-Expert's conventions):
   Cook's D = r_i^2 h_ii / (p (1 - h_ii)); DFFITS = t_i sqrt(h_ii / (1 - h_ii)).
 * VIF_j = 1 / (1 - R_j^2), R_j^2 from regressing term j's column on the others.
 * Blocks use sum-to-zero columns, so predictions are averaged over blocks.
+* Curvature (Design-Expert; Montgomery 6.8): a linear or 2FI model of a two-level
+  design with centre points (no blocks) is adjusted for curvature.  A centred
+  centre-point indicator joins the intercept, so the Residual, and the Lack of
+  Fit within it, exclude SS_curvature = n_F n_C (mean_F - mean_C)^2 / (n_F + n_C)
+  (1 df; the indicator is orthogonal to every factorial column, so the
+  coefficients and predictions do not change).  Its row is ``Curvature``, tested
+  against pure error as the sequential-RSM texts do: F = SS_curvature / MS_pe.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 import numpy as np
@@ -40,10 +47,10 @@ import statsmodels.api as sm
 from scipy import stats
 from statsmodels.stats.outliers_influence import variance_inflation_factor
 
-from .design import Factor, as_factor
+from .design import Factor, as_factor, is_two_level
 from .equations import actual_coefficients, canonical, equation
 from .errors import InputError
-from .modelfit import FitStatistics, LackOfFit, ModelFit, Predictor, StationaryPoint
+from .modelfit import Curvature, FitStatistics, LackOfFit, ModelFit, Predictor, StationaryPoint
 from .reduce import select_terms
 from .terms import aliased_terms, design_matrix, model_terms, parse_term
 from .transforms import backward, box_cox, check_domain, forward, label, parse_transform
@@ -112,6 +119,7 @@ class _Data:
     block_keys: np.ndarray
     labels: np.ndarray
     warnings: tuple
+    C: np.ndarray | None = None  # the centred centre-point indicator (n x 1) of a curvature-adjusted model
 
     @property
     def n(self) -> int:
@@ -119,8 +127,37 @@ class _Data:
 
     @property
     def base(self) -> np.ndarray:
-        """The columns every model keeps: the intercept and the blocks."""
-        return np.column_stack([np.ones(self.n), self.B])
+        """The columns every model keeps: the intercept, the blocks and the curvature column."""
+        return np.column_stack([np.ones(self.n), self.B] + ([] if self.C is None else [self.C]))
+
+
+def _curvature_column(data: _Data, model: str) -> np.ndarray | None:
+    """The centred centre-point indicator, where the curvature test applies (see the module docstring)."""
+    centre = np.all(np.abs(data.X_coded) < 1e-9, axis=1)
+    if model not in ("linear", "2fi") or data.B.shape[1] or not centre.any() or not is_two_level(data.X_coded):
+        return None
+    c = centre.astype(float)
+    return (c - c.mean())[:, None]
+
+
+def _curvature(data: _Data, ss_pe: float, df_pe: int, alpha: float) -> Curvature:
+    """The curvature test of a curvature-adjusted model."""
+    centre = np.all(np.abs(data.X_coded) < 1e-9, axis=1)
+    yf, yc = data.y[~centre], data.y[centre]
+    nf, nc = len(yf), len(yc)
+    ss = nf * nc * (yf.mean() - yc.mean()) ** 2 / (nf + nc)
+    f = p = None
+    sst = float(((data.y - data.y.mean()) ** 2).sum())
+    if df_pe == 0:
+        note = "curvature is not testable: no design point is replicated, so there is no pure error"
+    elif ss_pe <= 1e-12 * max(sst, 1e-300):
+        note = "curvature is not testable: pure error is zero (the replicated runs repeat exactly)"
+    else:
+        note = None
+        f = float(ss / (ss_pe / df_pe))
+        p = float(stats.f.sf(f, 1, df_pe))
+    return Curvature(float(ss), 1, f, p, nf, nc, float(yf.mean()), float(yc.mean()), int(df_pe),
+                     None if p is None else bool(p < alpha), note)
 
 
 def _check_options(factors, response, alpha, alpha_in, alpha_out, transform, source) -> None:
@@ -161,7 +198,7 @@ def _data(df, factors, response, transform, block, run_labels, source) -> _Data:
 def _full_model(data: _Data, response: str, model: str, source: str) -> tuple[list, np.ndarray]:
     """The full model's terms and matrix, after checking there are runs enough and nothing is aliased."""
     full = model_terms(data.names, model)
-    p_full = len(full) + data.B.shape[1]
+    p_full = len(full) + data.base.shape[1] - 1
     if data.n < p_full + 1:
         raise InputError(f"{source}: {response}: {data.n} runs are too few for the {model} model, which needs at "
                          f"least {p_full + 1} ({p_full} parameters and 1 for error)")
@@ -189,11 +226,11 @@ def _anova_rows(data: _Data, X: np.ndarray, terms: list, sse: float, res, perfec
     mse = sse / dfr
     sst = float(((data.y - data.y.mean()) ** 2).sum())
     sse_base = _sse(data.base, data.y)
-    ss_block, ss_model = sst - sse_base, sse_base - sse
+    ss_block, ss_model = sst - _sse(data.base[:, :1 + data.B.shape[1]], data.y), sse_base - sse
     df_model = len(terms) - 1
-    nb = data.B.shape[1]
+    nb = data.base.shape[1] - 1
     rows = []
-    if nb:
+    if data.B.shape[1]:
         rows.append(("Block", ss_block, nb, ss_block / nb, None, None))
     f_model = (ss_model / df_model) / mse if df_model and not perfect else None
     rows.append(("Model", ss_model, df_model, ss_model / df_model if df_model else None, f_model,
@@ -209,8 +246,7 @@ def _anova_rows(data: _Data, X: np.ndarray, terms: list, sse: float, res, perfec
 
 def _lack_of_fit(data: _Data, sse: float, dfr: int) -> tuple[LackOfFit | None, str | None, list]:
     """The lack-of-fit test (or the note why it is not estimable) and its ANOVA rows."""
-    keys = np.column_stack([data.X_coded.round(9), data.block_keys])
-    ss_pe, df_pe = _pure_error(keys, data.y)
+    ss_pe, df_pe = _pure_error(np.column_stack([data.X_coded.round(9), data.block_keys]), data.y)
     df_lof, ss_lof = dfr - df_pe, sse - ss_pe
     sst = float(((data.y - data.y.mean()) ** 2).sum())
     note = None
@@ -269,11 +305,14 @@ def _diagnostics(data: _Data, res, p: int) -> tuple[pd.DataFrame, float]:
     return diag, press
 
 
-def _flags(s: FitStatistics, diag: pd.DataFrame, p: int) -> list[str]:
-    """Warnings about the fit: prediction R2, adequate precision, outliers and high-leverage runs."""
+def _flags(s: FitStatistics, diag: pd.DataFrame, p: int, curvature: Curvature | None = None) -> list[str]:
+    """Warnings about the fit: curvature, prediction R2, adequate precision, outliers and high-leverage runs."""
     flags = []
     if s.perfect_fit:
         flags.append(PERFECT_FIT_NOTE)
+    if curvature is not None and curvature.significant:
+        flags.append(f"curvature is significant (p = {curvature.p:.4g}): the first-order model cannot locate an "
+                     "optimum; augment the design into a CCD (rsm-tune augment) and fit the second-order model")
     if s.pred_r2 is None:
         flags.append("pred_r2 undefined: a run has leverage 1")
     else:
@@ -314,7 +353,7 @@ def _coefficients(res, X: np.ndarray, terms: list, nbase: int, perfect: bool = F
 
 def _predictor(data: _Data, X: np.ndarray, beta: np.ndarray, terms: list, transform: str, mse: float,
                dfr: int) -> Predictor:
-    keep = np.r_[0, np.arange(1 + data.B.shape[1], len(beta))]
+    keep = np.r_[0, np.arange(data.base.shape[1], len(beta))]
     exps = np.array([parse_term(t, data.names) for t in terms], dtype=float).reshape(len(terms), -1)
     xtx_inv = np.linalg.inv(X.T @ X)
     return Predictor(exps, np.asarray(beta, float)[keep], xtx_inv[np.ix_(keep, keep)], mse, dfr,
@@ -362,6 +401,7 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
     factors = _as_factors(factors)
     _check_options(factors, response, alpha, alpha_in, alpha_out, transform, source)
     data = _data(df, factors, response, transform, block, run_labels, source)
+    data = replace(data, C=_curvature_column(data, model))
     full, M = _full_model(data, response, model, source)
     base = data.base
     columns = {t: M[:, i] for i, t in enumerate(full)}
@@ -373,7 +413,13 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
     sse = float(res.ssr)
     perfect = sse <= PERFECT_FIT * float(((data.y - data.y.mean()) ** 2).sum())
     lof, note, lof_rows = _lack_of_fit(data, sse, n - p)
-    rows = _anova_rows(data, X, terms, sse, res, perfect) + lof_rows
+    rows = _anova_rows(data, X, terms, sse, res, perfect)
+    curv = None
+    if data.C is not None:
+        ss_pe, df_pe = (lof_rows[-1][1], lof_rows[-1][2]) if lof_rows else (0.0, 0)
+        curv = _curvature(data, ss_pe, df_pe, alpha)
+        rows.insert(len(rows) - 1, ("Curvature", curv.ss, 1, curv.ss, curv.f, curv.p))
+    rows += lof_rows
     rows.append(("Cor Total", float(((data.y - data.y.mean()) ** 2).sum()), n - 1, None, None, None))
     anova = pd.DataFrame(rows, columns=["source", "ss", "df", "ms", "f", "p"])
     diag, press = _diagnostics(data, res, p)
@@ -387,8 +433,8 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
         response=response, model=model, transform=transform, factors=factors, terms=tuple(terms),
         removed_terms=tuple(t for t in full if t not in terms), reduction_steps=tuple(steps),
         coefficients=coef_df, anova=anova, lack_of_fit=lof, lack_of_fit_note=note, stats=fit_stats,
-        flags=tuple(_flags(fit_stats, diag, p)), equation_coded=equation(coded, lhs),
+        flags=tuple(_flags(fit_stats, diag, p, curv)), equation_coded=equation(coded, lhs),
         equation_actual=equation(actual, lhs), coefficients_actual=actual,
         stationary_point=StationaryPoint.from_canonical(sp), box_cox=box_cox(data.y_raw, X), diagnostics=diag,
         predictor=_predictor(data, X, np.asarray(res.params), terms, transform, sse / (n - p), n - p),
-        coded_runs=data.X_coded, observed=data.y_raw, warnings=data.warnings, alpha=alpha)
+        coded_runs=data.X_coded, observed=data.y_raw, warnings=data.warnings, alpha=alpha, curvature=curv)

@@ -80,6 +80,30 @@ class LackOfFit(Record):
 
 
 @dataclass(frozen=True)
+class Curvature(Record):
+    """Design-Expert's curvature test of a two-level design with centre points.
+
+    ``ss`` = n_F n_C (mean_F - mean_C)^2 / (n_F + n_C) with 1 df (means of the
+    factorial and the centre runs, on the model's scale); F = ss / MS_pure_error
+    with its p-value (None, with ``note``, when there is no pure error or it is
+    zero).  A significant curvature means that a first-order model cannot locate
+    an optimum: the design should be augmented into a CCD.
+    """
+
+    ss: float
+    df: int
+    f: float | None
+    p: float | None
+    n_factorial: int
+    n_center: int
+    mean_factorial: float
+    mean_center: float
+    pure_error_df: int
+    significant: bool | None
+    note: str | None = None
+
+
+@dataclass(frozen=True)
 class StationaryPoint(Record):
     """Canonical analysis of a second-order model: where its gradient is zero, and what kind of point that is.
 
@@ -159,6 +183,7 @@ class ModelFit:
     observed: np.ndarray = field(repr=False)
     warnings: tuple = ()
     alpha: float = 0.05
+    curvature: Curvature | None = None
 
     @property
     def names(self) -> list[str]:
@@ -224,7 +249,8 @@ class ModelFit:
         return Prediction(float(mean[0]), ci[0], pi[0]) if one else Prediction(mean, ci, pi)
 
     def to_dict(self) -> dict:
-        """The JSON shape of ``rsm-tune analyze --format json`` for this response."""
+        """The JSON shape of ``rsm-tune analyze --format json`` for this response (``curvature`` only where
+        the design has two levels and centre points)."""
         def records(df):
             return [{k: plain(v) for k, v in r.items()} for r in df.to_dict("records")]
 
@@ -235,6 +261,7 @@ class ModelFit:
             "reduction_steps": [dict(s) for s in self.reduction_steps],
             "anova": records(self.anova),
             "lack_of_fit": plain(self.lack_of_fit), "lack_of_fit_note": self.lack_of_fit_note,
+            **({"curvature": self.curvature.to_dict()} if self.curvature is not None else {}),
             "fit": self.stats.to_dict(),
             "flags": list(self.flags),
             "equation_coded": self.equation_coded, "equation_actual": self.equation_actual,

@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import optimize as sopt
 
-from .design import region_radius
 from .errors import InputError
 from .goals import Goal, as_goal, beyond, campaign_goals, default_limits, desirability, overall, shortfall
 from .records import Record
@@ -329,7 +328,7 @@ def optimize_campaign(campaign, fits, overrides=None, importance=None, starts=No
     """Optimise a campaign's fitted models with its goals (:func:`rsm_tune.goals.campaign_goals`) and region."""
     spec = campaign.spec.optimize
     region = spec.region if spec else "auto"
-    radius = region_radius(campaign.spec.design.model_dump(), len(campaign.factors))
+    radius = campaign.region_radius()
     if region == "cube":
         radius = None
     elif region == "sphere" and radius is None:

@@ -387,11 +387,13 @@ def fresh(folder: str | Path) -> Path | None:
     return aside
 
 
-def csv_columns(factor_names: list[str], response_names: list[str], arms: bool = False) -> list[str]:
+def csv_columns(factor_names: list[str], response_names: list[str], arms: bool = False,
+                blocks: bool = False) -> list[str]:
     if arms:
         return ["run_id", "arm", "scenario", "replicate", "status", "error"] + list(response_names) + ["duration_s"]
-    return (["run_id", "std_order", "run_order", "replicate", "scenario"] + list(factor_names)
-            + [f"{f}_coded" for f in factor_names] + list(response_names) + ["status", "error", "duration_s"])
+    return (["run_id", "std_order", "run_order"] + (["block"] if blocks else []) + ["replicate", "scenario"]
+            + list(factor_names) + [f"{f}_coded" for f in factor_names] + list(response_names)
+            + ["status", "error", "duration_s"])
 
 
 def _cell(v):
@@ -401,15 +403,21 @@ def _cell(v):
 
 
 def write_csv(store: Store, path: Path, factor_names: Iterable[str], response_names: Iterable[str],
-              kind: str = "design", arms: bool = False) -> None:
-    """Rewrite ``path`` from the store, atomically (a temporary file, then a rename)."""
-    cols = csv_columns(list(factor_names), list(response_names), arms)
+              kind: str = "design", arms: bool = False, first_block: int | None = None) -> None:
+    """Rewrite ``path`` from the store, atomically (a temporary file, then a rename).
+
+    ``first_block``: the number of design points in block 1 of an augmented design; a
+    ``block`` column then says 1 or 2 (a run whose std_order is beyond it is in block 2).
+    """
+    cols = csv_columns(list(factor_names), list(response_names), arms, blocks=first_block is not None)
     df = store.frame(kind)
     fh = io.StringIO(newline="")
     w = csv.writer(fh)
     w.writerow(cols)
     for r in df.to_dict("records") if not df.empty else []:
         r["duration_s"] = r.get("duration")
+        if first_block is not None:
+            r["block"] = 2 if int(r["std_order"]) > first_block else 1
         w.writerow([_cell(r.get(c)) for c in cols])
     write_if_changed(path, fh.getvalue())
 

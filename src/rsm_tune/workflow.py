@@ -78,7 +78,9 @@ class _CsvWriter:
             self.flush()
 
     def flush(self):
-        write_csv(self.store, self.path, self.campaign.factor_names, self.campaign.response_names)
+        c = self.campaign
+        first = len(c.base_design()) if c.augmentation is not None else None
+        write_csv(self.store, self.path, c.factor_names, c.response_names, first_block=first)
         self.last = time.monotonic()
 
 

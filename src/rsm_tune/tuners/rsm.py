@@ -11,7 +11,6 @@ from __future__ import annotations
 import pandas as pd
 
 from ..analysis import analyze_frame
-from ..design import region_radius
 from ..errors import InputError
 from ..optimize import optimize_campaign
 from ._base import Problem, Tuned
@@ -40,7 +39,7 @@ def tune(problem: Problem, budget: int, seed: int) -> Tuned:
                              reduce=a.reduce, alpha=a.alpha, alpha_in=a.alpha_in, alpha_out=a.alpha_out,
                              hierarchy=a.hierarchy, run_labels=data["run_order"].to_numpy(),
                              transforms={r.name: r.transform for r in c.responses if r.transform != "none"},
-                             region_radius=region_radius(c.spec.design.model_dump(), len(c.factors)),
+                             region_radius=c.region_radius(),
                              source=f"{c.path} (rsm)")
     best = optimize_campaign(c, analysis.fits).best.factors_actual
     confirmed = problem.evaluate_many([best] * confirm, "rsm", seed, first=len(points))

@@ -1,0 +1,314 @@
+"""The campaign file's pydantic models: what ``load_campaign`` validates (see :mod:`rsm_tune.campaign`)."""
+from __future__ import annotations
+
+import math
+from typing import Any, Literal, Optional, Union
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from .design import ALPHAS, design_size
+from .errors import InputError
+from .goals import GoalKind, parse_goal
+from .specfile import RunSections, Strict
+from .transforms import parse_transform
+from .validation import ValidationSpec
+
+#: column names of the run table and the model's own words: no factor or response may take them
+RESERVED_NAMES = {"run_id", "std_order", "run_order", "point_type", "replicate", "scenario", "status", "error",
+                  "params", "kind", "arm", "key", "coded", "actual", "responses", "started", "finished",
+                  "duration", "duration_s", "worker", "attempts", "block", "Intercept"}
+
+
+def _check_name(v: str) -> str:
+    if not v or v != v.strip():
+        raise ValueError(f"name {v!r}: must be non-empty, without leading or trailing spaces")
+    bad = [c for c in (":", "^", "\0") if c in v]
+    if bad:
+        raise ValueError(f"name {v!r}: '{bad[0]}' is reserved (model terms are written x:y and x^2)")
+    if v in RESERVED_NAMES or v.endswith("_coded"):
+        raise ValueError(f"name {v!r} is reserved (a run-table column); choose another")
+    return v
+
+
+def _finite(v, what: str = "value"):
+    if v is not None and not math.isfinite(v):
+        raise ValueError(f"{what} must be a finite number, got {v}")
+    return v
+
+
+class FactorSpec(Strict):
+    """A factor's factorial levels ``low`` and ``high``; ``min`` and ``max`` are hard limits (a gain that must
+    stay positive, say) that ``rsm-tune recentre`` clips new ranges to and a steepest path stops at."""
+
+    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    name: str
+    low: float
+    high: float
+    symbol: str = ""
+    units: str = ""
+    min_: Optional[float] = Field(default=None, alias="min")
+    max_: Optional[float] = Field(default=None, alias="max")
+
+    _name = field_validator("name")(classmethod(lambda cls, v: _check_name(v)))
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        for what, v in (("low", self.low), ("high", self.high), ("min", self.min_), ("max", self.max_)):
+            _finite(v, what)
+        if self.low >= self.high:
+            raise ValueError(f"low >= high ({self.low:g} >= {self.high:g})")
+        if self.min_ is not None and self.min_ > self.low:
+            raise ValueError(f"min {self.min_:g} lies above low {self.low:g}")
+        if self.max_ is not None and self.max_ < self.high:
+            raise ValueError(f"max {self.max_:g} lies below high {self.high:g}")
+        return self
+
+    def identity(self) -> dict:
+        """What the runs depend on (the hard limits do not enter a campaign's hash)."""
+        return self.model_dump(exclude={"min_", "max_"})
+
+
+class AugmentSpec(Strict):
+    """A second block that augments a two-level factorial into a central composite design."""
+
+    to: Literal["ccd"] = "ccd"
+    alpha: Union[float, str] = "rotatable"
+    center: int = Field(default=2, ge=0, le=1000)
+
+    @field_validator("alpha", mode="before")
+    @classmethod
+    def _alpha(cls, v):
+        return _check_alpha(v)
+
+
+def _check_alpha(v):
+    if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+        raise ValueError(f"a number or one of {', '.join(ALPHAS)}, got {v!r}")
+    if isinstance(v, str) and v not in ALPHAS:
+        raise ValueError(f"unknown alpha '{v}' (known: {', '.join(ALPHAS)} or a number)")
+    if not isinstance(v, str) and not (math.isfinite(v) and v > 0):
+        raise ValueError(f"must be a positive finite number, got {v}")
+    return v
+
+
+#: the two-level designs that can be augmented into a CCD and have a curvature test
+TWO_LEVEL = ("factorial", "fracfact", "pb")
+
+
+class DesignSpec(Strict):
+    type: Literal["ccd", "bbd", "factorial", "fracfact", "pb"] = "ccd"
+    alpha: Union[float, str] = "rotatable"
+    center: Optional[Union[int, tuple[int, int]]] = None  # default: ccd 6, bbd 3, the screening designs 0
+    levels: Literal[2, 3] = 2
+    generators: Optional[str] = None  # fracfact: pyDOE3's generators, "a b c abc"
+    resolution: Optional[int] = Field(default=None, ge=3, le=12)  # fracfact: instead of generators
+    randomize: bool = True
+    seed: int = 0
+    augment: Optional[AugmentSpec] = None  # block 2, added by `rsm-tune augment` (or written here)
+
+    @field_validator("alpha", mode="before")
+    @classmethod
+    def _alpha(cls, v):
+        return _check_alpha(v)
+
+    @model_validator(mode="after")
+    def _screening(self):
+        if self.type == "fracfact" and (self.generators is None) == (self.resolution is None):
+            raise ValueError("a fracfact design needs either generators (such as 'a b c abc') or a resolution")
+        if self.type != "fracfact" and (self.generators is not None or self.resolution is not None):
+            raise ValueError(f"generators and resolution belong to a fracfact design, not a {self.type}")
+        if isinstance(self.center, tuple) and self.type != "ccd":
+            raise ValueError(f"a pair of centre-point counts is for a ccd; a {self.type} takes one number")
+        if self.augment is not None and not (self.type in TWO_LEVEL and (self.type != "factorial"
+                                                                          or self.levels == 2)):
+            raise ValueError(f"augment: only a two-level factorial design can be augmented into a CCD "
+                             f"(factorial with levels 2, fracfact or pb), not a {self.type}"
+                             + (" with 3 levels" if self.type == "factorial" else ""))
+        return self
+
+    def identity(self) -> dict:
+        """What the base design's runs depend on: the spec without the augmentation (and without
+        the fracfact fields when unset, so that campaigns made before them keep their hash)."""
+        out = self.model_dump(exclude={"augment"})
+        for k in ("generators", "resolution"):
+            if out[k] is None:
+                del out[k]
+        return out
+
+    @field_validator("center", mode="before")
+    @classmethod
+    def _center(cls, v):
+        values = v if isinstance(v, (list, tuple)) else [v]
+        if v is not None and any(isinstance(n, bool) or not isinstance(n, int) or n < 0 for n in values):
+            raise ValueError(f"a whole number of centre points (0 or more), or a pair of them; got {v!r}")
+        if isinstance(v, (list, tuple)) and len(v) != 2:
+            raise ValueError(f"a number or a pair [factorial, axial]; got {v!r}")
+        return v
+
+
+class ResponseSpec(Strict):
+    name: str
+    symbol: str = ""
+    units: str = ""
+    goal: GoalKind = "none"
+    target: Optional[float] = None
+    lower: Optional[float] = None
+    upper: Optional[float] = None
+    weight: float = Field(default=1.0, ge=0.1, le=10)
+    lower_weight: Optional[float] = Field(default=None, ge=0.1, le=10)
+    upper_weight: Optional[float] = Field(default=None, ge=0.1, le=10)
+    importance: int = Field(default=3, ge=1, le=5)
+    transform: str = "none"
+
+    _name = field_validator("name")(classmethod(lambda cls, v: _check_name(v)))
+
+    @model_validator(mode="after")
+    def _goal(self):
+        for what in ("target", "lower", "upper"):
+            _finite(getattr(self, what), what)
+        if self.lower is not None and self.upper is not None and self.lower >= self.upper:
+            raise ValueError(f"lower limit {self.lower:g} must be below upper limit {self.upper:g}")
+        if self.goal == "target":
+            if self.target is None:
+                raise ValueError("a target goal needs a target value")
+            if (self.lower is not None and self.target <= self.lower) or (
+                    self.upper is not None and self.target >= self.upper):
+                lims = ", ".join("observed" if v is None else f"{v:g}" for v in (self.lower, self.upper))
+                raise ValueError(f"target {self.target:g} lies outside its limits [{lims}]")
+        if self.goal == "in_range" and (self.lower is None or self.upper is None):
+            raise ValueError("an in_range goal needs both lower and upper")
+        try:
+            parse_transform(self.transform)
+        except InputError as exc:
+            raise ValueError(str(exc).removeprefix("transform: ")) from None
+        return self
+
+
+class AnalysisSpec(Strict):
+    model: Literal["linear", "2fi", "quadratic", "cubic"] = "quadratic"
+    reduce: Literal["none", "backward", "forward", "stepwise"] = "none"
+    alpha: float = Field(default=0.05, gt=0, lt=1)
+    alpha_in: Optional[float] = Field(default=None, gt=0, lt=1)
+    alpha_out: Optional[float] = Field(default=None, gt=0, lt=1)
+    hierarchy: bool = True
+    average_scenarios: bool = True
+
+
+class OptimizeSpec(Strict):
+    starts: int = Field(default=20, ge=0, le=10_000)
+    seed: int = 0
+    region: Literal["cube", "sphere", "auto"] = "auto"
+    ranges: dict[str, tuple[float, float]] = Field(default_factory=dict)
+    fixed: dict[str, float] = Field(default_factory=dict)
+    goals: dict[str, str] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _limits(self):
+        for k, (a, b) in self.ranges.items():
+            _finite(a, f"ranges.{k}")
+            _finite(b, f"ranges.{k}")
+            if a >= b:
+                raise ValueError(f"ranges.{k}: low {a:g} must be below high {b:g}")
+        for k, v in self.fixed.items():
+            _finite(v, f"fixed.{k}")
+        for k, v in self.goals.items():
+            try:
+                parse_goal(v, k)
+            except InputError as exc:
+                raise ValueError(f"goals.{k}: {str(exc).split(': ', 2)[-1]}") from None
+        return self
+
+
+class ClaimSpec(Strict):
+    """A stated effect to check the fitted model against: ``response`` changes by ``change_pct`` percent
+    when ``factor`` goes from ``from`` to ``to`` (actual units), other factors at ``at`` or their centre."""
+
+    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    response: str
+    factor: str
+    from_: float = Field(alias="from", allow_inf_nan=False)
+    to: float = Field(allow_inf_nan=False)
+    at: dict[str, float] = Field(default_factory=dict)
+    change_pct: float = Field(allow_inf_nan=False)
+    source: str = ""
+
+
+class ConfirmSpec(Strict):
+    runs: int = Field(default=3, ge=1, le=10_000)
+
+
+class ScenarioSpec(BaseModel):
+    model_config = ConfigDict(extra="allow")
+    name: str
+
+
+class CampaignSpec(RunSections):
+    name: str
+    target: str
+    description: str = ""
+    fixed: dict[str, Any] = Field(default_factory=dict)
+    factors: list[FactorSpec] = Field(min_length=1)
+    design: DesignSpec = Field(default_factory=DesignSpec)
+    replicates: int = Field(default=1, ge=1)
+    scenarios: list[ScenarioSpec] = Field(default_factory=list)
+    responses: list[ResponseSpec] = Field(min_length=1)
+    analysis: AnalysisSpec = Field(default_factory=AnalysisSpec)
+    optimize: Optional[OptimizeSpec] = None
+    confirm: Optional[ConfirmSpec] = None
+    claims: list[ClaimSpec] = Field(default_factory=list)
+    validation: Optional[ValidationSpec] = None
+    provenance: dict[str, Any] = Field(default_factory=dict)  # written by `rsm-tune recentre`: where it came from
+    output: str = "output"
+
+    @model_validator(mode="after")
+    def _unique(self):
+        for label, items in (("factors", self.factors), ("responses", self.responses),
+                             ("scenarios", self.scenarios)):
+            seen = set()
+            for i, it in enumerate(items):
+                if it.name in seen:
+                    raise ValueError(f"{label}[{i}]: duplicate name '{it.name}'")
+                seen.add(it.name)
+        clash = {f.name for f in self.factors} & {r.name for r in self.responses}
+        if clash:
+            raise ValueError(f"responses: '{sorted(clash)[0]}' is also a factor name")
+        if ":" not in self.target:
+            raise ValueError("target: must be 'module:function'")
+        if self.optimize:
+            names, responses = {f.name for f in self.factors}, {r.name for r in self.responses}
+            for label, keys, known in (("ranges", self.optimize.ranges, names), ("fixed", self.optimize.fixed, names),
+                                       ("goals", self.optimize.goals, responses)):
+                for k in keys:
+                    if k not in known:
+                        raise ValueError(f"optimize.{label}: unknown {'response' if label == 'goals' else 'factor'} "
+                                         f"'{k}' (known: {', '.join(sorted(known))})")
+            for k, (a, b) in self.optimize.ranges.items():
+                f = next(f for f in self.factors if f.name == k)
+                if b < f.low or a > f.high:
+                    raise ValueError(f"optimize.ranges.{k}: [{a:g}, {b:g}] lies outside the factor's "
+                                     f"[{f.low:g}, {f.high:g}]")
+        names, responses = {f.name for f in self.factors}, {r.name for r in self.responses}
+        for i, cl in enumerate(self.claims):
+            where = f"claims[{i}]"
+            if cl.response not in responses:
+                raise ValueError(f"{where}.response: unknown response '{cl.response}'")
+            for k in [cl.factor, *cl.at]:
+                if k not in names:
+                    raise ValueError(f"{where}: unknown factor '{k}' (known: {', '.join(sorted(names))})")
+            if cl.from_ == cl.to:
+                raise ValueError(f"{where}: from and to are the same ({cl.to:g})")
+        d = self.design
+        try:
+            n = design_size(d.type, len(self.factors), d.levels, d.center, d.generators, d.resolution)
+        except InputError as exc:
+            raise ValueError(str(exc)) from None
+        if d.augment is not None:
+            n += 2 * len(self.factors) + d.augment.center
+        total = n * self.replicates * max(1, len(self.scenarios))
+        if total > self.max_runs:
+            raise ValueError(f"design: {total:,} runs exceed max_runs = {self.max_runs:,} (a {self.design.type} "
+                             f"design in {len(self.factors)} factors, x {self.replicates} replicate(s) x "
+                             f"{max(1, len(self.scenarios))} scenario(s)); raise max_runs to allow it")
+        return self
+
+
