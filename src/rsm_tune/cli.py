@@ -87,26 +87,34 @@ def cmd_plan(args) -> int:
 
 def cmd_design(args) -> int:
     from .campaign import build_runs, load_campaign
-    from .design import outside_levels
+    from .design import alias_structure, outside_levels
 
     c = load_campaign(args.campaign, check_target=False)
     runs = build_runs(c)
-    cols = ["run_id", "std_order", "run_order", "replicate", "scenario", "point_type"] + c.factor_names + \
-        [f"{n}_coded" for n in c.factor_names]
+    cols = ["run_id", "std_order", "run_order"] + (["block"] if "block" in runs else []) + \
+        ["replicate", "scenario", "point_type"] + c.factor_names + [f"{n}_coded" for n in c.factor_names]
     table = runs[cols]
     outside = outside_levels(runs, c.factors)
+    d = c.spec.design
+    aliases = None
+    if d.type in ("fracfact", "pb"):
+        base = c.base_design()
+        aliases = alias_structure(base[[f"{n}_coded" for n in c.factor_names]].to_numpy(),
+                                  [f.symbol for f in c.factors])
     if args.format == "csv":
         sys.stdout.write(table.drop(columns=["point_type"]).to_csv(index=False))
     elif args.format == "json":
-        print(json.dumps({"campaign": c.name, "design": c.spec.design.model_dump(), "runs": table.to_dict("records"),
-                          "outside_levels": outside}, indent=1))
+        print(json.dumps({"campaign": c.name, "design": d.model_dump(mode="json"), "runs": table.to_dict("records"),
+                          "outside_levels": outside, "aliases": aliases.to_dict() if aliases else None}, indent=1))
     else:
-        d = c.spec.design
-        print(f"{c.name}: {d.type} design, {len(runs)} runs ({c.spec.replicates} replicate(s), "
-              f"{max(1, len(c.scenarios))} scenario(s))")
+        print(f"{c.name}: {d.type} design{' augmented into a CCD' if d.augment else ''}, {len(runs)} runs "
+              f"({c.spec.replicates} replicate(s), {max(1, len(c.scenarios))} scenario(s))")
         print(table.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
         if outside:
             print(f"note: axial points lie outside [low, high] for {', '.join(outside)}")
+        if aliases:
+            symbols = ", ".join(f"{f.symbol} = {f.name}" for f in c.factors)
+            print(f"{aliases.summary()}\n  ({symbols})")
     return 0
 
 
@@ -270,6 +278,63 @@ def cmd_report(args) -> int:
     return 0
 
 
+def _one_response(args, command: str) -> str:
+    if not args.response or len(args.response) != 1:
+        raise InputError(f"--response: {command} follows one response; give --response NAME once")
+    return args.response[0]
+
+
+def cmd_steepest(args) -> int:
+    target = Path(args.data)
+    response = _one_response(args, "steepest")
+    opts = dict(steps=args.steps, step_size=args.step_size, by=args.by)
+    if target.is_dir():
+        from .executors import executor_settings
+        from .sequential import steepest_folder
+        from .specfile import ExecutorSpec
+        settings = executor_settings(ExecutorSpec(), args.executor, args.workers, args.address) \
+            if args.executor else None
+        result = steepest_folder(target, response, args.goal, run=args.run, executor=settings, quiet=args.quiet,
+                                 scenarios=None if args.scenarios == "mean" else args.scenarios, model=args.model,
+                                 reduce=args.reduce, alpha=args.alpha, hierarchy=False if args.no_hierarchy else None,
+                                 transforms=_transforms(args.transform) or None, **opts)
+    else:
+        if args.run:
+            raise InputError(f"--run: {target} is a CSV file; a path runs from a campaign output folder")
+        from .steepest import steepest_path
+        result = steepest_path(_analyze_csv(args, target).fits[response], args.goal, **opts)
+    print(json.dumps(result.to_dict(), indent=1) if args.format == "json" else result.summary())
+    return 0
+
+
+def _alpha_option(text: str):
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def cmd_augment(args) -> int:
+    from .sequential import augment_folder
+
+    if not Path(args.folder).is_dir():
+        raise InputError(f"{args.folder}: not a campaign output folder")
+    summary = augment_folder(args.folder, args.to, args.alpha, args.center, run=not args.no_run,
+                             quiet=args.quiet, default_sampler=DEFAULT_COMPARE_SAMPLER)
+    print(json.dumps(summary.to_dict(), indent=1) if args.format == "json" else summary.summary())
+    return 0
+
+
+def cmd_recentre(args) -> int:
+    from .sequential import recentre
+
+    if not Path(args.folder).is_dir():
+        raise InputError(f"{args.folder}: not a campaign output folder")
+    out = recentre(args.folder, args.at, args.out, args.shrink, args.design)
+    print(f"{out}: written (rsm-tune design {out} shows it; rsm-tune run {out} runs it)")
+    return 0
+
+
 #: The planner is the default subject of a comparison file that names no target or sampler (and the
 #: default sampler of a campaign's random held-out scenarios).
 DEFAULT_COMPARE_TARGET = "planner.adapter:evaluate"
@@ -357,6 +422,7 @@ def build_parser() -> argparse.ArgumentParser:
     _planning_commands(sub)
     _campaign_commands(sub)
     _folder_commands(sub)
+    _sequential_commands(sub)
     _study_commands(sub)
     for name, sp in sub.choices.items():
         sp.epilog = f"example: {EXAMPLES[name]}"
@@ -375,6 +441,9 @@ EXAMPLES = {
     "predict": "rsm-tune predict reports/apfa-ccd --at k_att=30 --at k_rep=18 --at step=0.7 --at rho0=3",
     "validate": "rsm-tune validate reports/apfa-ccd-robust",
     "report": "rsm-tune report reports/apfa-ccd --format md",
+    "steepest": "rsm-tune steepest reports/apfa-sequential --response path_length --goal min --run",
+    "augment": "rsm-tune augment reports/apfa-sequential-2 --to ccd --alpha face --center 2",
+    "recentre": "rsm-tune recentre reports/apfa-sequential --at best-path --shrink 0.5 --out experiments/x.yaml",
     "compare": "rsm-tune compare experiments/compare.yaml",
     "tuners": "rsm-tune tuners experiments/tuners.yaml",
 }
@@ -467,6 +536,42 @@ def _folder_commands(sub) -> None:
     sp.add_argument("--format", choices=["html", "md", "both"], default="both", help="which report to write")
     _force_option(sp)
     sp.set_defaults(func=cmd_report)
+
+
+def _sequential_commands(sub) -> None:
+    sp = sub.add_parser("steepest", help="the path of steepest ascent or descent (ridge analysis for a "
+                                         "second-order model), and running it")
+    sp.add_argument("data", help="DATA.csv or a campaign output folder")
+    _analysis_options(sp)
+    sp.add_argument("--goal", choices=["max", "min"], required=True, help="ascent (max) or descent (min)")
+    sp.add_argument("--steps", type=_count(1, 1000), default=10, help="steps beyond the design centre")
+    sp.add_argument("--step-size", type=float, default=1.0, help="coded units per step (see --by)")
+    sp.add_argument("--by", choices=["largest", "distance"], default="largest",
+                    help="largest: the largest effect's factor moves D per step; distance: D of Euclidean distance")
+    sp.add_argument("--run", action="store_true", help="run the path (a campaign folder) until it stops improving")
+    _executor_options(sp)
+    sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
+    sp.set_defaults(func=cmd_steepest)
+
+    sp = sub.add_parser("augment", help="augment a two-level factorial campaign into a CCD (block 2)")
+    sp.add_argument("folder", help="a campaign output folder of a two-level factorial design")
+    sp.add_argument("--to", choices=["ccd"], default="ccd", help="the design to augment into")
+    sp.add_argument("--alpha", type=_alpha_option, default="rotatable",
+                    help="rotatable, orthogonal, spherical, face, practical or a number")
+    sp.add_argument("--center", type=_count(0, 1000), default=2, help="centre runs in block 2")
+    sp.add_argument("--no-run", action="store_true", help="record the new block without running it")
+    sp.add_argument("--quiet", action="store_true", help="no progress bar")
+    sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
+    sp.set_defaults(func=cmd_augment)
+
+    sp = sub.add_parser("recentre", help="write a new campaign file centred on a better region")
+    sp.add_argument("folder", help="a campaign output folder")
+    sp.add_argument("--at", required=True, metavar="optimum|best-path|X=V,...", help="the new centre")
+    sp.add_argument("--shrink", type=float, default=1.0, help="scale the factors' half-ranges by F")
+    sp.add_argument("--design", choices=["ccd", "bbd", "factorial", "fracfact", "pb"],
+                    help="a new design type (default: the folder's)")
+    sp.add_argument("--out", required=True, metavar="NEW.yaml", help="the campaign file to write")
+    sp.set_defaults(func=cmd_recentre)
 
 
 def _study_commands(sub) -> None:

@@ -226,7 +226,7 @@ def _anova_rows(data: _Data, X: np.ndarray, terms: list, sse: float, res, perfec
     mse = sse / dfr
     sst = float(((data.y - data.y.mean()) ** 2).sum())
     sse_base = _sse(data.base, data.y)
-    ss_block, ss_model = sst - _sse(data.base[:, :1 + data.B.shape[1]], data.y), sse_base - sse
+    ss_block, ss_model = max(sst - _sse(data.base[:, :1 + data.B.shape[1]], data.y), 0.0), sse_base - sse
     df_model = len(terms) - 1
     nb = data.base.shape[1] - 1
     rows = []

@@ -34,7 +34,7 @@ MANIFEST = "manifest.json"
 #: files an output folder holds that rsm-tune itself writes (anything else there is the user's)
 OWN_FILES = {"runs.sqlite", "runs.sqlite-wal", "runs.sqlite-shm", "runs.csv", "campaign.yaml", "analysis.json",
              "optimum.json", "confirmation.json", "validation.json", "tuned.yaml", "report.html", "report.md",
-             "comparison.json", "tuners.json", "optuna.sqlite", "manifest.json", ".lock"}
+             "comparison.json", "tuners.json", "optuna.sqlite", "manifest.json", ".lock", "steepest.json"}
 
 
 def file_sha(path: Path) -> str | None:

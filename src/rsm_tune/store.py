@@ -338,6 +338,23 @@ def stored_ok(folder: str | Path, run_ids, kind: str = "design") -> int:
     return len(ok & {int(i) for i in run_ids})
 
 
+def stored_spec(folder: str | Path) -> dict | None:
+    """The campaign spec an output folder's store records (read-only; None without a store or a spec)."""
+    path = Path(folder) / "runs.sqlite"
+    if not path.is_file():
+        return None
+    try:
+        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=30)
+        try:
+            row = con.execute("SELECT value FROM meta WHERE key = 'campaign'").fetchone()
+        finally:
+            con.close()
+        meta = json.loads(row[0]) if row else None
+    except (sqlite3.Error, ValueError):
+        return None  # opening it properly will say what is wrong
+    return meta.get("spec") if isinstance(meta, dict) and isinstance(meta.get("spec"), dict) else None
+
+
 def open_store(folder: str | Path) -> Store:
     """Open (creating if needed) the store of an output folder."""
     folder = Path(folder)

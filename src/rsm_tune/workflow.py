@@ -19,6 +19,7 @@ from .analysis import Analysis, analyze_campaign
 from .campaign import Campaign, build_runs, load_campaign
 from .confirm import Confirmation, confirm
 from .contracts import RunStatus
+from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
 from .optimize import Optimum, optimize_campaign
 from .outputs import (
@@ -33,7 +34,7 @@ from .outputs import (
     timing_warning,
 )
 from .runner import run_pending
-from .store import Store, claim, stored_ok, write_csv, write_if_changed
+from .store import Store, claim, stored_ok, stored_spec, write_csv, write_if_changed
 from .targets import check_runs
 from .tuned import confirms, target_parameter_names, tuned_text
 from .validation import heldout_scenarios, validation_line, validation_points, validation_runs, validation_stats
@@ -228,7 +229,34 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
     """
     c = load_campaign(path)
     out_dir = c.output_dir(out)
-    settings = executor_settings(c.spec.executor, executor, workers, address)
+    if not fresh:
+        c = adopt_augmentation(c, out_dir)
+    return run_loaded(c, out_dir, executor_settings(c.spec.executor, executor, workers, address), fresh, quiet,
+                      analyse, force, default_sampler)
+
+
+def adopt_augmentation(c: Campaign, out_dir: Path) -> Campaign:
+    """``c`` with the second block that ``rsm-tune augment`` recorded in ``out_dir``'s store, if any.
+
+    A campaign file that names its own, different augmentation is refused: the
+    stored block-2 runs were made at other points.
+    """
+    stored = stored_spec(out_dir)
+    aug = ((stored or {}).get("design") or {}).get("augment")
+    if aug is None:
+        return c
+    mine = c.raw.get("design", {}).get("augment")
+    if mine is None:
+        return c.with_augmentation(aug)
+    if c.with_augmentation(mine).spec.design.augment != c.with_augmentation(aug).spec.design.augment:
+        raise InputError(f"{c.path}: design.augment: {shown_path(out_dir)} was augmented with {aug}, this file "
+                         f"says {mine}; choose another output folder, or run with --fresh")
+    return c
+
+
+def run_loaded(c: Campaign, out_dir: Path, settings: ExecutorSettings, fresh=False, quiet=False, analyse=True,
+               force=False, default_sampler=None) -> RunSummary:
+    """:func:`run_campaign` for a loaded campaign and its output folder."""
     runs = _checked_runs(c, out_dir, fresh, default_sampler)
     check_output_folder(c.path, out_dir)
     with prepare_store(c, out_dir, fresh) as store:

@@ -1,0 +1,217 @@
+"""Sequential RSM on a campaign output folder: the steepest path (run or not), augmenting a two-level
+factorial into a CCD, and a new campaign file recentred on a better region.
+
+``steepest_folder`` fits the folder's model of one response and follows its
+path (:mod:`rsm_tune.steepest`); with ``run`` the path's points run through the
+runner and the store, as runs of kind ``path`` keyed by their settings and
+scenario (so a repeated call reuses them), step by step, until the observed
+response has failed to improve on the best step for two steps in a row; the
+result is written to DIR/steepest.json.  ``augment_folder`` records a second
+block in the folder's stored campaign, adds its runs (no stored run changes)
+and runs the loop of ``rsm-tune run`` on the result.  ``recentre`` writes a new
+campaign file around a point of a folder.
+"""
+from __future__ import annotations
+
+import copy
+import os
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from .analysis import analyze_campaign
+from .campaign import Campaign, build_runs, load_stored_campaign, parse_campaign
+from .campaignspec import TWO_LEVEL
+from .errors import InputError
+from .executors import ExecutorSettings, executor_settings
+from .outputs import json_text, read_json, shown_path
+from .paths import digest
+from .runner import run_pending
+from .steepest import SteepestPath, steepest_path
+from .store import Store, write_if_changed
+from .targets import check_runs, target_params
+from .workflow import RunSummary, prepare_store, run_loaded
+
+#: steps without improvement on the best one after which a run path stops
+PATIENCE = 2
+
+
+def steepest_folder(folder, response: str, goal: str, steps: int = 10, step_size: float = 1.0,
+                    by: str = "largest", run: bool = False, executor: ExecutorSettings | None = None,
+                    quiet: bool = True, **analysis_over) -> SteepestPath:
+    """The steepest path of ``response`` from a campaign folder's fitted model (see the module docstring)."""
+    folder = Path(folder)
+    c = load_stored_campaign(folder)
+    if response not in c.response_names:
+        raise InputError(f"--response: no response '{response}' (responses: {', '.join(c.response_names)})")
+    with Store(folder) as store:
+        frame = store.frame()
+    over = {k: v for k, v in analysis_over.items() if v is not None}
+    fit = analyze_campaign(c, frame, **over).fits[response]
+    path = steepest_path(fit, goal, steps, step_size, by, c.limits)
+    if not run:
+        return path
+    with prepare_store(c, folder) as store:
+        done = _run_path(c, store, path, executor or executor_settings(c.spec.executor), quiet)
+        write_if_changed(folder / "steepest.json", json_text(done.to_dict()))
+    return done
+
+
+def _path_runs(c: Campaign, step) -> pd.DataFrame:
+    """One run per scenario at a path step, keyed by its settings (rounded) and scenario."""
+    rows = []
+    for sc in c.scenarios or [{"name": ""}]:
+        key = digest({"path": {k: round(v, 9) for k, v in step.actual.items()}, "scenario": sc["name"]})
+        rows.append({"run_id": 0, "std_order": step.step, "run_order": 0, "point_type": "path", "replicate": 1,
+                     "scenario": sc["name"], "arm": f"step {step.step}", "key": key,
+                     "params": target_params(c.fixed, sc, step.actual)})
+    return pd.DataFrame(rows)
+
+
+def _better(y: float, best: float | None, goal: str) -> bool:
+    return best is None or (y > best if goal == "max" else y < best)
+
+
+def _run_path(c: Campaign, store: Store, path: SteepestPath, settings: ExecutorSettings, quiet: bool) -> SteepestPath:
+    """Run the path step by step until it stops improving; the path with its observations."""
+    target = c.import_target()
+    out, best, best_step, misses, stopped = [], None, None, 0, "the path ran to its last step"
+    for step in path.path:
+        table = _path_runs(c, step)
+        check_runs(target, c.response_names, [(f"path step {step.step}", p) for p in table["params"]], str(c.path))
+        table["run_id"] = store.ensure_keyed(table, "path", base=c.folder)
+        pending = store.pending_runs(dict(zip(table["run_id"], table["params"])), "path", failed=False)
+        run_pending(store, pending, c.spec.target, str(c.folder), c.response_names, settings, c.spec.timeout_s,
+                    c.spec.retries, quiet=quiet, desc=f"path step {step.step}")
+        results = store.outcomes(table["run_id"])
+        ys = [r.get(path.response) for st, r in results.values() if st == "ok" and r.get(path.response) is not None]
+        y = float(np.mean(ys)) if ys else None
+        out.append(replace(step, observed=y, runs=len(table), ok=len(ys)))
+        if y is not None and _better(y, best, path.goal):
+            best, best_step, misses = y, step.step, 0
+        else:
+            misses += 1
+        if misses >= PATIENCE:
+            stopped = f"no improvement at steps {step.step - 1} and {step.step}"
+            break
+    rest = tuple(s for s in path.path if s.step > out[-1].step)
+    return replace(path, path=tuple(out) + rest, best_step=best_step, stopped=stopped)
+
+
+def augment_folder(folder, to: str = "ccd", alpha="rotatable", center: int = 2, run: bool = True,
+                   executor: ExecutorSettings | None = None, quiet: bool = True,
+                   default_sampler: str | None = None) -> RunSummary:
+    """Augment a two-level factorial campaign folder into a CCD: block 2 (axial points and ``center``
+    centre runs) is recorded in the stored campaign and its runs added; with ``run``, they run and the
+    analysis, optimisation, confirmation, validation and report follow (the quadratic model, with blocks)."""
+    folder = Path(folder)
+    c = load_stored_campaign(folder)
+    where = f"{shown_path(folder)}"
+    if to != "ccd":
+        raise InputError(f"--to: only ccd is known, got {to!r}")
+    if c.augmentation is not None:
+        raise InputError(f"{where}: already augmented into a CCD (block 2 with alpha {c.augmentation.alpha}); "
+                         "a design is augmented once")
+    d = c.spec.design
+    if d.type not in TWO_LEVEL or (d.type == "factorial" and d.levels != 2):
+        raise InputError(f"{where}: a {d.type} design{' with 3 levels' if d.type == 'factorial' else ''} is not a "
+                         "two-level factorial; only factorial (levels 2), fracfact and pb designs can be augmented")
+    try:
+        c2 = c.with_augmentation({"to": to, "alpha": alpha, "center": int(center)})
+    except InputError as exc:
+        hint = ("; axial points do not separate two-factor interactions that a fraction aliases: run a full "
+                "factorial or a resolution V fraction around the region (rsm-tune recentre --design factorial)"
+                if d.type in ("fracfact", "pb") and "aliased" in str(exc) else "")
+        raise InputError(f"{where}: cannot augment: {str(exc).split(': ', 1)[-1]}{hint}") from None
+    c2.import_target()
+    settings = executor or executor_settings(c.spec.executor)
+    if not run:
+        with prepare_store(c2, folder) as store:
+            store.add_runs(build_runs(c2), c2.factor_names, base=c2.folder)
+            return RunSummary(folder, store.counts(), 0, 0, steps=["augmented: block 2 is stored, not run "
+                                                                   "(rsm-tune run or augment again runs it)"])
+    return run_loaded(c2, folder, settings, quiet=quiet, default_sampler=default_sampler)
+
+
+def _point(c: Campaign, folder: Path, at: str) -> dict:
+    """The factor settings (actual units) ``at`` names: ``optimum``, ``best-path`` or ``X=V,...``."""
+    if at == "optimum":
+        if not (folder / "optimum.json").exists():
+            raise InputError(f"--at optimum: {shown_path(folder)} has no optimum.json (run the campaign first)")
+        return dict(read_json(folder / "optimum.json")["best"]["factors_actual"])
+    if at == "best-path":
+        saved = folder / "steepest.json"
+        data = read_json(saved) if saved.exists() else {}
+        best = next((s for s in data.get("path", []) if s["step"] == data.get("best_step")), None)
+        if best is None:
+            raise InputError(f"--at best-path: {shown_path(folder)} has no path that was run "
+                             "(rsm-tune steepest ... --run first)")
+        return dict(best["actual"])
+    point = {f.name: f.mid for f in c.factors}
+    for item in at.split(","):
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or name not in point:
+            raise InputError(f"--at: expected optimum, best-path or NAME=V,... with factors of "
+                             f"{', '.join(c.factor_names)}; got {item!r}")
+        try:
+            point[name] = float(value)
+        except ValueError:
+            raise InputError(f"--at {name}: expected a number, got {value!r}") from None
+    return point
+
+
+def _rebased(values: dict, resolved: dict, out_folder: Path) -> dict:
+    """``values`` with the paths that ``resolved`` holds made relative to ``out_folder``."""
+    return {k: (Path(os.path.relpath(resolved[k], out_folder)).as_posix()
+                if isinstance(v, str) and resolved.get(k) != v else v) for k, v in values.items()}
+
+
+def recentre(folder, at: str, out, shrink: float = 1.0, design: str | None = None) -> Path:
+    """Write a campaign file centred at a point of a folder, its ranges scaled by ``shrink`` and clipped to
+    the factors' hard limits; returns its path.
+
+    ``design`` replaces the design type (``ccd``, ``bbd``, ``factorial``, ``fracfact``, ``pb``); the
+    file's name (its stem) names the campaign and its output folder, beside the source folder.
+    """
+    folder, out = Path(folder), Path(out)
+    c = load_stored_campaign(folder)
+    if not (np.isfinite(shrink) and shrink > 0):
+        raise InputError(f"--shrink: must be a positive number, got {shrink}")
+    if out.suffix not in (".yaml", ".yml"):
+        raise InputError(f"--out: {out}: give a NEW.yaml path")
+    point = _point(c, folder, at)
+    point = {f.name: 0.0 if abs(point[f.name]) <= 1e-9 * f.half_range else float(f"{point[f.name]:.6g}")
+             for f in c.factors}
+    raw = copy.deepcopy(c.raw)
+    for spec, f in zip(raw["factors"], c.factors):
+        lo, hi = c.limits[f.name]
+        new_lo, new_hi = point[f.name] - f.half_range * shrink, point[f.name] + f.half_range * shrink
+        new_lo, new_hi = max(new_lo, lo) if lo is not None else new_lo, min(new_hi, hi) if hi is not None else new_hi
+        if new_lo >= new_hi:
+            raise InputError(f"--at: {f.name} = {point[f.name]:g} leaves no range within its limits [{lo}, {hi}]")
+        spec["low"], spec["high"] = float(f"{new_lo:.6g}"), float(f"{new_hi:.6g}")
+    raw["design"] = {k: v for k, v in (raw.get("design") or {}).items() if k != "augment"}
+    if design is not None:
+        raw["design"] = {k: v for k, v in raw["design"].items() if k not in ("generators", "resolution", "levels")}
+        raw["design"]["type"] = design
+        if design in ("ccd", "bbd") and raw.get("analysis", {}).get("model", "quadratic") in ("linear", "2fi"):
+            raw.setdefault("analysis", {})["model"] = "quadratic"
+    name = out.stem.replace("_", "-")
+    raw["name"] = name
+    out_folder = out.resolve().parent
+    for key, resolved in (("fixed", c.fixed), ("scenarios", c.scenarios)):
+        if raw.get(key):
+            raw[key] = (_rebased(raw[key], resolved, out_folder) if key == "fixed" else
+                        [_rebased(s, r, out_folder) for s, r in zip(raw[key], resolved)])
+    raw["output"] = Path(os.path.relpath(folder.resolve().parent / name, out_folder)).as_posix()
+    raw["provenance"] = {"from": Path(os.path.relpath(folder.resolve(), out_folder)).as_posix(), "at": at,
+                         "point": point, "shrink": shrink}
+    head = (f"# Recentred by rsm-tune recentre from {raw['provenance']['from']} at {at}, ranges x {shrink:g}"
+            + (f", as a {design} design" if design else "") + ".\n")
+    parse_campaign(raw, out.resolve(), check_target=False)
+    write_if_changed(out, head + yaml.safe_dump(raw, sort_keys=False))
+    return out

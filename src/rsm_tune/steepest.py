@@ -1,0 +1,239 @@
+"""The path of steepest ascent (or descent) of a fitted model, and ridge analysis.
+
+``steepest_path(fit, goal, ...) -> SteepestPath``.  Definitions (Myers,
+Montgomery and Anderson-Cook, *Response Surface Methodology*, 5.1 and 6.4;
+R's rsm ``steepest()`` and ``canonical.path()``):
+
+* First-order: the path leaves the design centre along the main-effect
+  coefficients b (negated for ``min``; also negated when the response's
+  transform reverses order, so that the path improves the response itself).
+  ``by="largest"`` (Montgomery's procedure): the factor with the largest |b_j|
+  moves ``step_size`` coded units per step and the others in proportion,
+  Delta_i = step_size b_i / |b_j|.  ``by="distance"`` (R rsm): each step moves
+  ``step_size`` coded units of Euclidean distance along b / ||b||.  A model with
+  interactions but no squares (2FI) is followed along its linear part, with a
+  warning.
+* Second-order (a model with squares): ridge analysis.  At each radius
+  r = s step_size the path holds the point that optimises the fitted response
+  on the sphere ||x|| = r in coded units: x(mu) = -(1/2) (B - mu I)^-1 b with mu
+  above B's largest eigenvalue (max) or below its smallest (min), mu found so
+  that ||x(mu)|| = r (and, in the hard case where b has no component along that
+  eigenvector, the eigenvector's share added to reach r).
+* A factor's hard limits (``min``/``max`` in actual units) end the path at the
+  last step inside them.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize as sopt
+
+from .equations import quadratic_parts
+from .errors import InputError
+from .records import Record, plain
+from .summary import table
+from .transforms import decreasing
+
+GOALS = ("max", "min")
+BY = ("largest", "distance")
+
+
+@dataclass(frozen=True)
+class PathStep(Record):
+    """One point of the path: its step number, settings (coded and actual), the model's prediction and, once
+    run, the observed mean over its runs (``ok`` of ``runs`` succeeded)."""
+
+    step: int
+    coded: dict
+    actual: dict
+    predicted: float
+    observed: float | None = None
+    runs: int = 0
+    ok: int = 0
+
+    def to_dict(self) -> dict:
+        out = {"step": self.step, "coded": plain(self.coded), "actual": plain(self.actual),
+               "predicted": plain(self.predicted)}
+        if self.runs:
+            out.update(observed=plain(self.observed), runs=self.runs, ok=self.ok)
+        return out
+
+
+@dataclass(frozen=True)
+class SteepestPath(Record):
+    """A path of steepest ascent or descent (or a ridge path), and what running it observed.
+
+    ``method`` is ``first-order`` or ``ridge``; ``direction_coded`` the unit
+    step of a first-order path (of the first step of a ridge path);
+    ``best_step`` and ``stopped`` are set once the path has been run.
+    """
+
+    response: str
+    goal: str
+    method: str
+    by: str
+    step_size: float
+    direction_coded: dict
+    path: tuple
+    curvature: dict | None
+    model: dict
+    warnings: tuple = ()
+    best_step: int | None = None
+    stopped: str | None = None
+
+    def to_dict(self) -> dict:
+        out = {"response": self.response, "goal": self.goal, "method": self.method, "by": self.by,
+               "step_size": self.step_size, "direction_coded": plain(self.direction_coded),
+               "path": [s.to_dict() for s in self.path], "curvature": plain(self.curvature),
+               "model": plain(self.model), "warnings": list(self.warnings)}
+        if any(s.runs for s in self.path):
+            out.update(best_step=self.best_step, stopped=self.stopped)
+        return out
+
+    @property
+    def best(self) -> PathStep | None:
+        """The best step run, or None."""
+        return next((s for s in self.path if s.step == self.best_step), None)
+
+    def summary(self) -> str:
+        kind = "ridge analysis" if self.method == "ridge" else f"first-order path (by {self.by})"
+        word = "ascent" if self.goal == "max" else "descent"
+        lines = [f"steepest {word} of {self.response}: {kind}, step {self.step_size:g} coded unit(s)"]
+        lines.append("direction (coded): " + ", ".join(f"{k} {v:+.4f}" for k, v in self.direction_coded.items()))
+        if self.curvature:
+            c = self.curvature
+            test = (f"F = {c['f']:.4g}, p = {c['p']:.4g}" if c.get("p") is not None else c.get("note") or "")
+            lines.append(f"curvature: SS = {c['ss']:.6g} ({test})")
+        ran = any(s.runs for s in self.path)
+        names = list(self.path[0].actual) if self.path else []
+        head = ["step", *names, "predicted"] + (["observed", "ok/runs"] if ran else [])
+        rows = []
+        for s in self.path:
+            row = [str(s.step), *[f"{s.actual[n]:.5g}" for n in names], f"{s.predicted:.6g}"]
+            if ran:
+                row += ["" if s.observed is None else f"{s.observed:.6g}", f"{s.ok}/{s.runs}" if s.runs else ""]
+            rows.append(row)
+        lines.append(table(head, rows))
+        if self.best_step is not None:
+            lines.append(f"best step: {self.best_step}" + (f" ({self.stopped})" if self.stopped else ""))
+        lines += [f"warning: {w}" for w in self.warnings]
+        return "\n".join(lines)
+
+
+def _linear_part(fit) -> np.ndarray:
+    coded = dict(zip(fit.coefficients.term, fit.coefficients.coef))
+    b = np.array([float(coded.get(n, 0.0)) for n in fit.names])
+    b[np.abs(b) <= 1e-10 * np.abs(b).max(initial=0.0)] = 0.0  # rounding error of an exact fit is no direction
+    return b
+
+
+def ridge_point(b: np.ndarray, B: np.ndarray, radius: float, maximise: bool) -> np.ndarray:
+    """The point of the sphere ||x|| = ``radius`` that maximises (or minimises) b'x + x'Bx."""
+    k = len(b)
+    if radius <= 0:
+        return np.zeros(k)
+    sgn = 1.0 if maximise else -1.0
+    b, B = sgn * b, sgn * B  # minimising f is maximising -f
+    lam, vec = np.linalg.eigh(B)
+    top = lam[-1]
+
+    def x_of(mu):
+        return -0.5 * np.linalg.solve(B - mu * np.eye(k), b)
+
+    def excess(mu):
+        return np.linalg.norm(x_of(mu)) - radius
+
+    scale = max(np.abs(lam).max(), np.linalg.norm(b), 1e-12)
+    lo = top + 1e-9 * scale
+    if excess(lo) <= 0:  # the hard case: b has (almost) no share along the top eigenvector
+        xp = -0.5 * np.linalg.pinv(B - top * np.eye(k)) @ b
+        t = np.sqrt(max(radius ** 2 - xp @ xp, 0.0))
+        return xp + t * vec[:, -1]
+    hi = top + scale
+    while excess(hi) > 0:
+        hi = top + 2 * (hi - top)
+    mu = sopt.brentq(excess, lo, hi, xtol=1e-14 * scale, rtol=1e-14, maxiter=500)
+    return x_of(mu)
+
+
+def _direction(fit, goal: str) -> float:
+    """+1 to raise the model's scale, -1 to lower it (a decreasing transform reverses the goal)."""
+    sgn = 1.0 if goal == "max" else -1.0
+    return -sgn if decreasing(fit.transform) else sgn
+
+
+def _within(actual: dict, limits: dict) -> str | None:
+    for name, v in actual.items():
+        lo, hi = limits.get(name, (None, None))
+        if lo is not None and v < lo - 1e-12:
+            return f"{name} would fall below its min {lo:g}"
+        if hi is not None and v > hi + 1e-12:
+            return f"{name} would rise above its max {hi:g}"
+    return None
+
+
+def steepest_path(fit, goal: str, steps: int = 10, step_size: float = 1.0, by: str = "largest",
+                  limits: dict | None = None) -> SteepestPath:
+    """The path of steepest ascent (``goal="max"``) or descent (``"min"``) of a fitted model.
+
+    Parameters
+    ----------
+    fit : ModelFit
+    goal : {"max", "min"}
+    steps : int
+        Steps beyond the centre (step 0).
+    step_size : float
+        Coded units per step (see ``by``; the radius increment of a ridge path).
+    by : {"largest", "distance"}
+        The step convention of a first-order path (see the module docstring).
+    limits : dict, optional
+        ``{factor: (min, max)}`` hard limits in actual units (None for none).
+
+    Returns
+    -------
+    SteepestPath
+    """
+    if goal not in GOALS:
+        raise InputError(f"--goal: expected max or min, got {goal!r}")
+    if by not in BY:
+        raise InputError(f"--by: expected largest or distance, got {by!r}")
+    if not (np.isfinite(step_size) and step_size > 0):
+        raise InputError(f"--step-size: must be a positive number, got {step_size}")
+    if steps < 1:
+        raise InputError(f"--steps: must be at least 1, got {steps}")
+    sgn, warnings = _direction(fit, goal), []
+    coded = dict(zip(fit.coefficients.term, fit.coefficients.coef))
+    parts = quadratic_parts(coded, fit.names)
+    if parts is not None:
+        _, b, B = parts
+        points = [ridge_point(b, B, s * step_size, sgn > 0) for s in range(steps + 1)]
+        first = points[1] / np.linalg.norm(points[1])
+        method = "ridge"
+    else:
+        b = _linear_part(fit)
+        if not np.any(b):
+            raise InputError(f"{fit.response}: the model has no main effect, so there is no direction to move in")
+        if any(sum(e) > 1 for e in fit.predictor.exponents.astype(int).tolist()):
+            warnings.append(f"the {fit.model} model has interaction terms: the path follows its linear part only")
+        d = sgn * b
+        delta = step_size * d / (np.abs(d).max() if by == "largest" else np.linalg.norm(d))
+        points = [s * delta for s in range(steps + 1)]
+        first = d / np.linalg.norm(d)
+        method = "first-order"
+    if fit.curvature is not None and fit.curvature.significant:
+        warnings.append("curvature is significant: the first-order model may mislead beyond the design region")
+    pred = fit.predict(np.array(points), coded=True).mean
+    path = []
+    for s, (x, y) in enumerate(zip(points, pred)):
+        actual = {f.name: float(f.decode(v)) for f, v in zip(fit.factors, x)}
+        why = _within(actual, limits or {})
+        if why:
+            warnings.append(f"the path ends at step {s - 1}: at step {s} {why}")
+            break
+        path.append(PathStep(s, dict(zip(fit.names, map(float, x))), actual, float(y)))
+    model = {"model": fit.model, "transform": fit.transform, "terms": list(fit.terms),
+             "coefficients": {t: float(c) for t, c in coded.items()}, "r2": fit.stats.r2,
+             "adj_r2": fit.stats.adj_r2}
+    return SteepestPath(fit.response, goal, method, by, float(step_size), dict(zip(fit.names, map(float, first))),
+                        tuple(path), plain(fit.curvature), model, tuple(warnings))
