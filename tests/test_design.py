@@ -1,9 +1,23 @@
+import itertools
 import math
 
 import numpy as np
 import pytest
 
-from rsm_tune.design import Factor, alpha_value, bbd, ccd, factorial, outside_levels, randomized_order
+from rsm_tune.design import (
+    Factor,
+    alias_structure,
+    alpha_value,
+    augment_alpha,
+    axial_block,
+    bbd,
+    ccd,
+    factorial,
+    fracfact,
+    outside_levels,
+    pb,
+    randomized_order,
+)
 from rsm_tune.errors import InputError
 
 
@@ -87,3 +101,86 @@ def test_randomized_order_is_seeded_permutation():
 def test_bad_alpha():
     with pytest.raises(InputError, match="unknown alpha"):
         alpha_value(3, "wild")
+
+
+# -- screening designs, aliases and augmentation ------------------------------------------------------------
+
+def _codes(df, k):
+    return df[[c for c in df.columns if c.endswith("_coded")]].to_numpy()[:, :k]
+
+
+def test_fracfact_by_generators_is_the_half_fraction_with_d_abc():
+    fs = [Factor(n, 0, 10) for n in "abcd"]
+    d = fracfact(fs, "a b c abc", center=3)
+    X = _codes(d, 4)
+    corners = X[:8]
+    assert len(d) == 11 and list(d.point_type) == ["factorial"] * 8 + ["center"] * 3
+    assert np.array_equal(corners[:, 3], corners[:, 0] * corners[:, 1] * corners[:, 2])  # D = ABC
+    full = {tuple(r) for r in itertools.product([-1.0, 1.0], repeat=3)}
+    assert {tuple(r) for r in corners[:, :3]} == full  # a full 2^3 in A, B, C
+    assert np.all(X[8:] == 0) and np.allclose(d["a"][8:], 5.0)
+
+
+def test_aliases_of_the_2_4_1_design_with_d_abc():
+    d = fracfact([Factor(n, -1, 1) for n in "abcd"], "a b c abc", center=2)
+    a = alias_structure(_codes(d, 4), list("ABCD"))
+    assert a.defining_relation == ("ABCD",) and a.resolution == 4 and a.runs == 8
+    # by hand: I = ABCD, so each effect times ABCD: A = BCD, ..., AB = CD, AC = BD, AD = BC
+    assert set(a.chains) == {("A", "BCD"), ("B", "ACD"), ("C", "ABD"), ("D", "ABC"), ("AB", "CD"),
+                             ("AC", "BD"), ("AD", "BC")}
+    assert "I = ABCD" in a.summary() and "resolution IV" in a.summary()
+
+
+def test_aliases_carry_signs_and_full_factorials_have_none():
+    d = fracfact([Factor(n, -1, 1) for n in "abc"], "a b -ab")
+    a = alias_structure(_codes(d, 3), list("ABC"))
+    assert a.defining_relation == ("-ABC",) and a.resolution == 3
+    assert ("C", "-AB") in a.chains
+    full = alias_structure(_codes(factorial([Factor(n, -1, 1) for n in "abc"], 2), 3), list("ABC"))
+    assert full.defining_relation == () and full.chains == () and "no effect is aliased" in full.summary()
+
+
+def test_fracfact_by_resolution_and_plackett_burman():
+    d = fracfact([Factor(f"x{i}", -1, 1) for i in range(6)], resolution=4)
+    a = alias_structure(_codes(d, 6), list("ABCDEF"))
+    assert len(d) == 16 and a.resolution == 4  # 2^(6-2), IV
+    p = pb([Factor(f"x{i}", -1, 1) for i in range(7)], center=2)
+    X = _codes(p, 7)[:-2]
+    assert len(p) == 10 and X.shape == (8, 7)
+    assert np.allclose(X.T @ X, 8 * np.eye(7))  # orthogonal main effects
+    p11 = _codes(pb([Factor(f"x{i}", -1, 1) for i in range(11)]), 11)
+    part = alias_structure(p11, list("ABCDEFGHJKL"))
+    assert len(p11) == 12 and part.defining_relation == () and part.partial
+    assert all(abs(abs(r) - 1 / 3) < 1e-12 for _, _, r in part.partial)  # the 12-run design's +-1/3
+
+
+def test_bad_screening_specs():
+    fs = [Factor(n, -1, 1) for n in "abcd"]
+    with pytest.raises(InputError, match="one word per factor"):
+        fracfact(fs, "a b c")
+    with pytest.raises(InputError, match="either generators or resolution"):
+        fracfact(fs)
+    with pytest.raises(InputError, match="'d' is used in a generator"):
+        fracfact(fs, "a b c ad")  # 'ad' names d, which has no word of its own
+    with pytest.raises(InputError, match="resolution"):
+        fracfact(fs, resolution=5)
+
+
+def test_augment_alpha_by_hand():
+    # rotatable: n_F^(1/4); a 2^(5-1) fraction has 16 corner runs: alpha 2, not 32^(1/4)
+    assert augment_alpha(5, 16, "rotatable", 4, 2) == pytest.approx(2.0)
+    # orthogonal blocking, Montgomery 11.4.3: k = 2, n_F = 4, 3 centre runs in each block:
+    # sqrt(4 (4 + 3) / (2 (4 + 3))) = sqrt(2)
+    assert augment_alpha(2, 4, "orthogonal", 3, 3) == pytest.approx(math.sqrt(2))
+    # k = 4, n_F = 16, n_f0 = 4, n_a0 = 2: sqrt(16 * 10 / (2 * 20)) = 2
+    assert augment_alpha(4, 16, "orthogonal", 4, 2) == pytest.approx(2.0)
+    assert augment_alpha(3, 8, "face", 0, 0) == 1.0 and augment_alpha(3, 8, 1.5, 0, 0) == 1.5
+    assert augment_alpha(3, 8, "spherical", 0, 0) == pytest.approx(math.sqrt(3))
+
+
+def test_axial_block():
+    b = axial_block([Factor("a", 0, 2), Factor("b", 10, 20)], 1.5, 2)
+    X = _codes(b, 2)
+    assert X.tolist() == [[-1.5, 0], [1.5, 0], [0, -1.5], [0, 1.5], [0, 0], [0, 0]]
+    assert list(b.point_type) == ["axial"] * 4 + ["center"] * 2
+    assert b["b"].tolist() == [15, 15, 7.5, 22.5, 15, 15]

@@ -350,3 +350,57 @@ def test_flags_name_the_runs_they_are_about():
     named = [str(r) for r, v in zip(range(101, 101 + len(d)), h) if v > 2 * 10 / len(d)]
     assert (not named and not lev) or lev[0].startswith(f"{len(named)} run(s) ({', '.join(named[:10])}")
 
+
+
+# -- the curvature test of a two-level design with centre points ---------------------------------------------
+
+# Montgomery, Design and Analysis of Experiments, Example 11.1: a 2^2 with 5 centre points (yield)
+_X1 = [-1, 1, -1, 1, 0, 0, 0, 0, 0]
+_X2 = [-1, -1, 1, 1, 0, 0, 0, 0, 0]
+_Y = [39.3, 40.9, 40.0, 41.5, 40.3, 40.5, 40.7, 40.2, 40.6]
+
+
+def test_curvature_of_montgomery_example_11_1():
+    df = pd.DataFrame({"x1": _X1, "x2": _X2, "y": _Y})
+    m = fit(df, ["x1", "x2"], "y", model="linear")
+    y = np.array(_Y)
+    yf, yc = y[:4], y[4:]
+    ss = 4 * 5 * (yf.mean() - yc.mean()) ** 2 / 9
+    ms_pe = ((yc - yc.mean()) ** 2).sum() / 4
+    assert m.curvature.ss == pytest.approx(ss, rel=1e-12)
+    assert m.curvature.ss == pytest.approx(0.0027, abs=5e-5)  # the textbook's table
+    assert m.curvature.f == pytest.approx(ss / ms_pe, rel=1e-12)
+    assert m.curvature.p == pytest.approx(stats.f.sf(ss / ms_pe, 1, 4), rel=1e-10)
+    assert m.curvature.significant is False and m.curvature.pure_error_df == 4
+    # the SS is the drop in residual SS when a centre-point indicator joins the linear model
+    X = np.column_stack([np.ones(9), _X1, _X2])
+    Xc = np.column_stack([X, (np.abs(_X1) + np.abs(_X2) == 0).astype(float)])
+    def sse(A):
+        return float(((y - A @ np.linalg.lstsq(A, y, rcond=None)[0]) ** 2).sum())
+    assert sse(X) - sse(Xc) == pytest.approx(ss, rel=1e-9)
+    rows = m.anova.set_index("source")
+    assert rows.loc["Residual", "ss"] == pytest.approx(sse(Xc), rel=1e-9) and rows.loc["Residual", "df"] == 5
+    total = rows.loc["Model", "ss"] + rows.loc["Curvature", "ss"] + rows.loc["Residual", "ss"]
+    assert total == pytest.approx(rows.loc["Cor Total", "ss"], rel=1e-12)
+    assert list(rows.index).index("Curvature") == list(rows.index).index("Residual") - 1
+    # the factorial effects and the intercept (the grand mean) are those of the plain linear fit
+    beta = np.linalg.lstsq(X, y, rcond=None)[0]
+    assert np.allclose(m.coefficients.coef, beta, rtol=1e-12)
+    d = m.to_dict()["curvature"]
+    assert set(d) >= {"ss", "f", "p"} and d["ss"] == pytest.approx(ss)
+
+
+def test_significant_curvature_is_flagged_and_only_two_level_designs_have_the_test():
+    y = np.array(_Y) + np.array([0, 0, 0, 0, 2, 2, 2, 2, 2])  # a hump at the centre
+    m = fit(pd.DataFrame({"x1": _X1, "x2": _X2, "y": y}), ["x1", "x2"], "y", model="2fi")
+    assert m.curvature.significant and m.curvature.p < 1e-3
+    assert any(f.startswith("curvature is significant") for f in m.flags)
+    one = fit(pd.DataFrame({"x1": _X1[:5], "x2": _X2[:5], "y": _Y[:5]}), ["x1", "x2"], "y", model="linear")
+    assert one.curvature.f is None and "no design point is replicated" in one.curvature.note
+    ccd = pd.DataFrame({"x1": _X1 + [-1.414, 1.414, 0, 0], "x2": _X2 + [0, 0, -1.414, 1.414],
+                        "y": _Y + [39.0, 40.0, 40.2, 40.1]})
+    assert fit(ccd, ["x1", "x2"], "y", model="linear").curvature is None
+    assert "curvature" not in fit(ccd, ["x1", "x2"], "y", model="quadratic").to_dict()
+    quad = fit(pd.DataFrame({"x1": _X1, "x2": _X2, "y": _Y, "b": [1, 2] * 4 + [1]}), ["x1", "x2"], "y",
+               model="linear", block="b")
+    assert quad.curvature is None  # blocks: no curvature adjustment

@@ -1,0 +1,124 @@
+"""Steepest ascent and descent and ridge analysis, against paths computed by hand and by brute force."""
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import optimize as sopt
+
+from rsm_tune.design import Factor, ccd
+from rsm_tune.errors import InputError
+from rsm_tune.model import fit
+from rsm_tune.steepest import ridge_point, steepest_path
+
+# Montgomery, Design and Analysis of Experiments, Example 11.1: time 35 +- 5 min, temperature 155 +- 5 F
+_T = [30, 40, 30, 40, 35, 35, 35, 35, 35]
+_F = [150, 150, 160, 160, 155, 155, 155, 155, 155]
+_Y = [39.3, 40.9, 40.0, 41.5, 40.3, 40.5, 40.7, 40.2, 40.6]
+_FACTORS = [Factor("time", 30, 40), Factor("temp", 150, 160)]
+
+
+def _first_order():
+    return fit(pd.DataFrame({"time": _T, "temp": _F, "y": _Y}), _FACTORS, "y", model="linear")
+
+
+def _b():
+    X = np.column_stack([np.ones(9), (np.array(_T) - 35) / 5, (np.array(_F) - 155) / 5])
+    return np.linalg.lstsq(X, np.array(_Y), rcond=None)[0]
+
+
+def test_first_order_path_by_largest_effect_is_montgomerys():
+    b0, b1, b2 = _b()
+    p = steepest_path(_first_order(), "max", steps=4)
+    assert p.method == "first-order" and p.goal == "max"
+    for s, st in enumerate(p.path):
+        # x1 (the larger effect) moves 1 coded unit a step, x2 by b2 / b1 = 0.42 of it
+        assert st.coded["time"] == pytest.approx(s) and st.coded["temp"] == pytest.approx(s * b2 / b1)
+        assert st.actual["time"] == pytest.approx(35 + 5 * s)
+        assert st.predicted == pytest.approx(b0 + b1 * s + b2 * s * b2 / b1)
+    assert b2 / b1 == pytest.approx(0.42, abs=0.005)  # the textbook's ratio
+    assert [round(st.actual["temp"]) for st in p.path] == [155, 157, 159, 161, 163]  # its Table 11.3
+    d = np.array(list(p.direction_coded.values()))
+    assert d == pytest.approx(np.array([b1, b2]) / np.hypot(b1, b2))
+
+
+def test_first_order_path_by_distance_and_descent():
+    _, b1, b2 = _b()
+    u = -np.array([b1, b2]) / np.hypot(b1, b2)
+    p = steepest_path(_first_order(), "min", steps=3, step_size=0.5, by="distance")
+    for s, st in enumerate(p.path):
+        x = np.array([st.coded["time"], st.coded["temp"]])
+        assert x == pytest.approx(0.5 * s * u)
+        assert np.linalg.norm(x) == pytest.approx(0.5 * s)
+    js = p.to_dict()
+    assert set(js) >= {"response", "goal", "direction_coded", "path", "curvature", "model"}
+    assert js["curvature"]["ss"] == pytest.approx(4 * 5 * (np.mean(_Y[:4]) - np.mean(_Y[4:])) ** 2 / 9)
+    assert set(js["path"][1]) == {"step", "coded", "actual", "predicted"}
+
+
+def test_hard_limits_end_the_path():
+    p = steepest_path(_first_order(), "max", steps=10, limits={"time": (None, 52)})
+    assert [st.actual["time"] for st in p.path] == [35, 40, 45, 50]
+    assert any("time would rise above its max 52" in w for w in p.warnings)
+
+
+def test_decreasing_transform_and_interactions():
+    y = 1.0 / np.array(_Y)
+    df = pd.DataFrame({"time": _T, "temp": _F, "y": y})
+    inv = fit(df, _FACTORS, "y", model="linear", transform="inverse")  # the model's scale is 1/y: yield again
+    p = steepest_path(inv, "min", steps=2)  # y = 1/yield falls where yield rises: time goes up
+    assert p.path[1].coded["time"] > 0 and p.path[2].predicted < p.path[1].predicted < p.path[0].predicted
+    tfi = fit(pd.DataFrame({"time": _T, "temp": _F, "y": _Y}), _FACTORS, "y", model="2fi")
+    assert any("linear part only" in w for w in steepest_path(tfi, "max").warnings)
+
+
+def _quadratic_fit(b, B, b0=5.0):
+    d = ccd([Factor("a", -1, 1), Factor("b", -1, 1)], "rotatable", 3)
+    X = d[["a_coded", "b_coded"]].to_numpy()
+    y = b0 + X @ b + np.einsum("ij,jk,ik->i", X, B, X)
+    return fit(d.assign(y=y), ["a", "b"], "y", model="quadratic")
+
+
+def _on_sphere(b, B, r, sign):
+    """The best point of the circle of radius r, by a fine grid of angles and a polish."""
+    th = np.linspace(0, 2 * np.pi, 20001)
+    P = r * np.column_stack([np.cos(th), np.sin(th)])
+    f = sign * (P @ b + np.einsum("ij,jk,ik->i", P, B, P))
+    t0 = th[f.argmax()]
+    res = sopt.minimize_scalar(lambda t: -sign * (r * np.array([np.cos(t), np.sin(t)]) @ b
+                                                  + r ** 2 * np.array([np.cos(t), np.sin(t)]) @ B
+                                                  @ np.array([np.cos(t), np.sin(t)])),
+                               bounds=(t0 - 1e-3, t0 + 1e-3), method="bounded", options={"xatol": 1e-12})
+    return r * np.array([np.cos(res.x), np.sin(res.x)])
+
+
+@pytest.mark.parametrize("goal,sign", [("max", 1.0), ("min", -1.0)])
+def test_ridge_path_of_a_known_quadratic(goal, sign):
+    b, B = np.array([1.0, -2.0]), np.array([[-1.0, 0.5], [0.5, 2.0]])  # a saddle
+    p = steepest_path(_quadratic_fit(b, B), goal, steps=4, step_size=0.5)
+    assert p.method == "ridge"
+    assert p.path[0].coded == {"a": 0.0, "b": 0.0}
+    for st in p.path[1:]:
+        x = np.array([st.coded["a"], st.coded["b"]])
+        r = 0.5 * st.step
+        assert np.linalg.norm(x) == pytest.approx(r, rel=1e-9)
+        assert x == pytest.approx(_on_sphere(b, B, r, sign), abs=1e-6)
+        assert st.predicted == pytest.approx(5.0 + x @ b + x @ B @ x, rel=1e-9)
+
+
+def test_ridge_point_hard_case():
+    # b has no share along B's top eigenvector (e2): the path turns onto it once the radius passes |x_p|
+    b, B = np.array([1.0, 0.0]), np.diag([-1.0, 0.5])
+    x = ridge_point(b, B, 2.0, True)
+    assert np.linalg.norm(x) == pytest.approx(2.0)
+    best = _on_sphere(b, B, 2.0, 1.0)
+    f = lambda v: v @ b + v @ B @ v  # noqa: E731
+    assert f(x) == pytest.approx(f(best), abs=1e-9)
+
+
+def test_bad_options():
+    m = _first_order()
+    with pytest.raises(InputError, match="--goal"):
+        steepest_path(m, "up")
+    with pytest.raises(InputError, match="--step-size"):
+        steepest_path(m, "max", step_size=0)
+    with pytest.raises(InputError, match="--by"):
+        steepest_path(m, "max", by="longest")
