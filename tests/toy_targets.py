@@ -126,3 +126,10 @@ def hill(p):
     """A hill in four factors whose top, y = 100 at (3, 2, 0, 0), lies outside the box [-1, 1]^4."""
     x1, x2, x3, x4 = p["x1"], p["x2"], p.get("x3", 0.0), p.get("x4", 0.0)
     return {"y": 100 - (x1 - 3) ** 2 - 0.5 * (x2 - 2) ** 2 - 0.25 * x3 ** 2 - x4 ** 2}
+
+
+def hill_logged(p):
+    """hill, appending one line per call to ``p["log"]``."""
+    with open(p["log"], "a") as fh:
+        fh.write(json.dumps({k: p.get(k) for k in ("x1", "x2")}) + "\n")
+    return hill(p)
