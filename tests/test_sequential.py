@@ -26,6 +26,21 @@ def _calls(log) -> int:
     return len(log.read_text().splitlines()) if log.exists() else 0
 
 
+def test_augment_after_confirmation_runs_takes_new_run_ids(tmp_path):
+    path, log = _screen(tmp_path, confirm={"runs": 2})
+    assert run_cli("run", path, "--quiet").returncode == 0
+    before = {r["run_id"]: r for r in csv.DictReader(open(tmp_path / "out" / "runs.csv"))}
+    assert len(before) == 7 and _calls(log) == 9  # 7 design runs and 2 confirmation runs (ids 8 and 9)
+    done = run_cli("augment", tmp_path / "out", "--quiet")
+    assert done.returncode == 0, done.stderr
+    after = {r["run_id"]: r for r in csv.DictReader(open(tmp_path / "out" / "runs.csv"))}
+    assert all(after[k]["y"] == before[k]["y"] and after[k]["block"] == "1" for k in before)
+    second = [int(k) for k, r in after.items() if r["block"] == "2"]
+    assert len(second) == 6 and min(second) == 10  # after the confirmation runs, none of them overwritten
+    confirmed = json.loads((tmp_path / "out" / "confirmation.json").read_text())
+    assert confirmed["runs"] == 2 and _calls(log) == 9 + 6 + 2  # block 2, and the new optimum's confirmation
+
+
 def test_augment_runs_only_the_new_block(tmp_path):
     path, log = _screen(tmp_path)
     assert run_cli("run", path, "--quiet").returncode == 0

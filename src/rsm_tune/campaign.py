@@ -212,8 +212,10 @@ def build_runs(c: Campaign) -> pd.DataFrame:
 
     Runs (points x replicates) are shuffled together with the design seed when
     ``randomize`` is on; a point's scenarios run one after another.  An augmented
-    design's second block follows the first (run ids and run order go on where block
-    1 ends, so that no stored run changes), shuffled within itself with the seed + 1.
+    design's second block follows the first, shuffled within itself with the seed + 1;
+    its runs carry a ``key`` (their block, standard order, replicate and scenario), and
+    their run ids here are provisional: the store gives them the next free ids
+    (:func:`rsm_tune.workflow.store_design_runs`), so that no stored run changes.
     """
     design = c.design()
     seed = c.spec.design.seed
@@ -224,6 +226,11 @@ def build_runs(c: Campaign) -> pd.DataFrame:
     runs = pd.DataFrame(rows)
     runs.insert(0, "run_order", np.arange(1, len(runs) + 1))
     runs.insert(0, "run_id", np.arange(1, len(runs) + 1))
+    if "block" in runs:  # block 2 is keyed: the store gives it run ids after every run it holds
+        second = runs["block"] == 2
+        runs["key"] = None
+        runs.loc[second, "key"] = [digest({"block": 2, "std_order": int(r.std_order), "replicate": int(r.replicate),
+                                           "scenario": r.scenario}) for r in runs[second].itertuples()]
     return runs
 
 

@@ -14,6 +14,7 @@ campaign file around a point of a folder.
 from __future__ import annotations
 
 import copy
+import math
 import os
 from dataclasses import replace
 from pathlib import Path
@@ -33,7 +34,7 @@ from .runner import run_pending
 from .steepest import SteepestPath, steepest_path
 from .store import Store, write_if_changed
 from .targets import check_runs, target_params
-from .workflow import RunSummary, prepare_store, run_loaded
+from .workflow import RunSummary, prepare_store, run_loaded, store_design_runs
 
 #: steps without improvement on the best one after which a run path stops
 PATIENCE = 2
@@ -126,14 +127,29 @@ def augment_folder(folder, to: str = "ccd", alpha="rotatable", center: int = 2, 
                 "factorial or a resolution V fraction around the region (rsm-tune recentre --design factorial)"
                 if d.type in ("fracfact", "pb") and "aliased" in str(exc) else "")
         raise InputError(f"{where}: cannot augment: {str(exc).split(': ', 1)[-1]}{hint}") from None
+    _check_limits(c2, where)
     c2.import_target()
     settings = executor or executor_settings(c.spec.executor)
     if not run:
         with prepare_store(c2, folder) as store:
-            store.add_runs(build_runs(c2), c2.factor_names, base=c2.folder)
+            store_design_runs(c2, store, build_runs(c2))
             return RunSummary(folder, store.counts(), 0, 0, steps=["augmented: block 2 is stored, not run "
                                                                    "(rsm-tune run or augment again runs it)"])
     return run_loaded(c2, folder, settings, quiet=quiet, default_sampler=default_sampler)
+
+
+def _check_limits(c: Campaign, where: str) -> None:
+    """Refuse an augmentation whose axial points leave a factor's hard limits."""
+    design = c.design()
+    for f in c.factors:
+        lo, hi = c.limits[f.name]
+        v = design[f.name]
+        bad = v[v < lo - 1e-12] if lo is not None else v[:0]
+        bad = bad if len(bad) or hi is None else v[v > hi + 1e-12]
+        if len(bad):
+            side = f"below its min {lo:g}" if lo is not None and bad.iloc[0] < lo else f"above its max {hi:g}"
+            raise InputError(f"{where}: cannot augment with alpha {c.augmentation.alpha}: an axial point puts "
+                             f"{f.name} at {bad.iloc[0]:.4g}, {side}; choose --alpha face or a smaller number")
 
 
 def _point(c: Campaign, folder: Path, at: str) -> dict:
@@ -193,7 +209,8 @@ def recentre(folder, at: str, out, shrink: float = 1.0, design: str | None = Non
         new_lo, new_hi = max(new_lo, lo) if lo is not None else new_lo, min(new_hi, hi) if hi is not None else new_hi
         if new_lo >= new_hi:
             raise InputError(f"--at: {f.name} = {point[f.name]:g} leaves no range within its limits [{lo}, {hi}]")
-        spec["low"], spec["high"] = float(f"{new_lo:.6g}"), float(f"{new_hi:.6g}")
+        grain = 10.0 ** (math.floor(math.log10(f.half_range * shrink)) - 2)  # 3 digits of the new half-range
+        spec["low"], spec["high"] = (float(f"{round(v / grain) * grain:.12g}") for v in (new_lo, new_hi))
     raw["design"] = {k: v for k, v in (raw.get("design") or {}).items() if k != "augment"}
     if design is not None:
         raw["design"] = {k: v for k, v in raw["design"].items() if k not in ("generators", "resolution", "levels")}
@@ -213,5 +230,5 @@ def recentre(folder, at: str, out, shrink: float = 1.0, design: str | None = Non
     head = (f"# Recentred by rsm-tune recentre from {raw['provenance']['from']} at {at}, ranges x {shrink:g}"
             + (f", as a {design} design" if design else "") + ".\n")
     parse_campaign(raw, out.resolve(), check_target=False)
-    write_if_changed(out, head + yaml.safe_dump(raw, sort_keys=False))
+    write_if_changed(out, head + yaml.safe_dump(raw, sort_keys=False, default_flow_style=None, width=110))
     return out

@@ -161,10 +161,37 @@ def _checked_runs(c: Campaign, out_dir: Path, fresh: bool, default_sampler: str 
     return runs
 
 
+def store_design_runs(c: Campaign, store: Store, runs):
+    """Add the design runs not yet stored; returns ``runs`` with their stored run ids.
+
+    Block 1 keeps the run ids of :func:`build_runs`.  The runs of an augmentation's
+    block 2 are keyed by their standard order, replicate and scenario and take the
+    next free run ids, after every run the folder already holds (confirmation and
+    validation runs too).
+    """
+    if "key" not in runs:
+        store.add_runs(runs, c.factor_names, base=c.folder)
+        return runs
+    first, second = runs[runs["key"].isna()].drop(columns=["key"]), runs[runs["key"].notna()].copy()
+    store.add_runs(first, c.factor_names, base=c.folder)
+    stored = dict(store.con.execute("SELECT key, run_id FROM runs WHERE kind = 'design' AND key IS NOT NULL"))
+    new = second[~second["key"].isin(list(stored))].copy()
+    if len(new):
+        nxt = store.next_run_id()
+        order = (store.con.execute("SELECT MAX(run_order) FROM runs").fetchone()[0] or 0) + 1
+        new["run_id"] = range(nxt, nxt + len(new))
+        new["run_order"] = range(order, order + len(new))
+        store.add_runs(new, c.factor_names, base=c.folder)
+        stored.update(zip(new["key"], new["run_id"]))
+    runs = runs.copy()
+    runs.loc[second.index, "run_id"] = [stored[k] for k in second["key"]]
+    return runs
+
+
 def _design_runs(c: Campaign, store: Store, runs, out_dir: Path, settings: ExecutorSettings, quiet: bool) -> int:
     """Store the design runs and run those not yet ok (runs.csv kept current); returns how many ran."""
     store.set_meta("parameter_names", target_parameter_names(c))
-    store.add_runs(runs, c.factor_names, base=c.folder)
+    runs = store_design_runs(c, store, runs)
     pending = store.pending_runs(dict(zip(runs["run_id"], runs["params"])))
     warn = timing_warning(c.response_names, settings)
     if warn and pending:
