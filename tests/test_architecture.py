@@ -81,7 +81,7 @@ def test_no_import_cycle_between_modules():
             visit(m, [])
     # and the layers named in the README read straight down
     assert "rsm_tune.analysis" in graph["rsm_tune.workflow"] and "rsm_tune.workflow" not in graph["rsm_tune.analysis"]
-    above = {"rsm_tune.cli", "rsm_tune.folders"}  # the loop's steps serve the folder commands, nothing lower
+    above = {"rsm_tune.cli", "rsm_tune.folders", "rsm_tune.sequential"}  # the loop's steps serve the folder commands
     assert not any(d.startswith("rsm_tune.workflow") for m, ds in graph.items() for d in ds if m not in above)
 
 

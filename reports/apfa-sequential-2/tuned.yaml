@@ -1,29 +1,29 @@
 params:
   k_att: 58.6
-  k_rep: 39.905216792623335
+  k_rep: 40.09114612209426
   step: 1.822
-  rho0: 4.585392109442817
+  rho0: 4.6479999999691595
 provenance:
   campaign: apfa-sequential-2
   campaign_hash: f3b288019b394d8a
-  date: '2026-12-14T04:05:13'
-  desirability: 0.9931162723605503
+  date: '2026-12-14T04:09:54'
+  desirability: 0.9943157582625692
   predicted:
     path_length:
-      mean: 35.499988047662
+      mean: 35.50000000003522
       pi:
-      - 34.21469336371215
-      - 36.78528273161185
+      - 34.189382079668164
+      - 36.81061792040228
     runtime:
-      mean: 0.0005507871211397153
+      mean: 0.0005070724169721262
       pi:
-      - 0.0002695677752030324
-      - 0.0011253810014379
+      - 0.00025028695485110233
+      - 0.0010273105772009492
     min_clearance_m:
-      mean: 0.5000000120844932
+      mean: 0.5057162451338911
       pi:
-      - 0.02312495776378004
-      - 0.9768750664052064
+      - 0.01944566471878928
+      - 0.991986825548993
   confirmation:
     passed: true
     runs: 5
@@ -34,22 +34,22 @@ provenance:
         deterministic: true
         observed_mean: 35.55270042798312
         observed_sd: 0.0
-        predicted: 35.499988047662
+        predicted: 35.50000000003522
         pi:
-        - 34.21469336371215
-        - 36.78528273161185
+        - 34.189382079668164
+        - 36.81061792040228
         pass: true
         verdict: within the 95 % PI
       runtime:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.0006792936015699525
-        observed_sd: 8.59554244881319e-06
-        predicted: 0.0005507871211397153
+        observed_mean: 0.0007525529996200931
+        observed_sd: 3.404828454564629e-05
+        predicted: 0.0005070724169721258
         pi:
-        - 0.0003307280114284853
-        - 0.0009172686991436575
+        - 0.0003035233839556967
+        - 0.000847125624072127
         pass: true
         verdict: within the 95 % PI
       min_clearance_m:
@@ -58,9 +58,9 @@ provenance:
         deterministic: true
         observed_mean: 0.5656911942841096
         observed_sd: 0.0
-        predicted: 0.5000000120844932
+        predicted: 0.505716245133891
         pi:
-        - 0.023124957763779985
-        - 0.9768750664052064
+        - 0.019445664718789113
+        - 0.991986825548993
         pass: true
         verdict: within the 95 % PI
