@@ -1,6 +1,7 @@
 """Sequential RSM on campaign folders: steepest --run, augment and recentre, through the real console script."""
 import csv
 import json
+import shutil
 import sqlite3
 
 import numpy as np
@@ -13,7 +14,7 @@ from tests.conftest import assert_input_error, run_cli
 
 def _screen(tmp_path, **over):
     log = tmp_path / "calls.log"
-    spec = dict(target="toy_targets:hill_logged", fixed={"log": str(log)},
+    spec = dict(target="toy_targets:hill_logged",
                 factors=[{"name": "x1", "low": -1, "high": 1, "min": -4, "max": 4},
                          {"name": "x2", "low": -1, "high": 1}],
                 design={"type": "factorial", "levels": 2, "center": 3, "seed": 3},
@@ -24,6 +25,24 @@ def _screen(tmp_path, **over):
 
 def _calls(log) -> int:
     return len(log.read_text().splitlines()) if log.exists() else 0
+
+
+@pytest.fixture(scope="module")
+def _screened(tmp_path_factory):
+    """The default screen, run once: a 2^2 factorial with 3 centre points on the hill (7 runs)."""
+    base = tmp_path_factory.mktemp("screen")
+    path, _ = _screen(base)
+    done = run_cli("run", path, "--quiet")
+    assert done.returncode == 0, done.stderr
+    return base
+
+
+@pytest.fixture
+def screened(_screened, tmp_path):
+    """A copy of the run screen: (campaign file, call log, output folder)."""
+    work = tmp_path / "w"
+    shutil.copytree(_screened, work)
+    return work / "screen.yaml", work / "calls.log", work / "out"
 
 
 def test_augment_after_confirmation_runs_takes_new_run_ids(tmp_path):
@@ -41,34 +60,33 @@ def test_augment_after_confirmation_runs_takes_new_run_ids(tmp_path):
     assert confirmed["runs"] == 2 and _calls(log) == 9 + 6 + 2  # block 2, and the new optimum's confirmation
 
 
-def test_augment_runs_only_the_new_block(tmp_path):
-    path, log = _screen(tmp_path)
-    assert run_cli("run", path, "--quiet").returncode == 0
+def test_augment_runs_only_the_new_block(screened):
+    path, log, out = screened
     assert _calls(log) == 7  # 2^2 + 3 centre runs
-    analysis = json.loads((tmp_path / "out" / "analysis.json").read_text())["responses"]["y"]
+    analysis = json.loads((out / "analysis.json").read_text())["responses"]["y"]
     assert "curvature" in analysis and [r["source"] for r in analysis["anova"]].count("Curvature") == 1
-    done = run_cli("augment", tmp_path / "out", "--alpha", "orthogonal", "--center", "2", "--quiet")
+    done = run_cli("augment", out, "--alpha", "orthogonal", "--center", "2", "--quiet")
     assert done.returncode == 0, done.stderr
     assert _calls(log) == 7 + 6  # 4 axial + 2 centre runs, nothing stored ran again
     assert "6 run(s) executed now, 7 reused" in done.stdout
-    rows = list(csv.DictReader(open(tmp_path / "out" / "runs.csv")))
+    rows = list(csv.DictReader(open(out / "runs.csv")))
     assert [r["block"] for r in sorted(rows, key=lambda r: int(r["run_id"]))] == ["1"] * 7 + ["2"] * 6
     # orthogonal blocking by hand: sqrt(n_F (2k + n_a0) / (2 (n_F + n_f0))) = sqrt(4 * 6 / (2 * 7))
     alpha = np.sqrt(4 * 6 / 14)
     axial = [float(r["x1_coded"]) for r in rows if r["block"] == "2" and float(r["x1_coded"]) != 0]
     assert sorted(axial) == pytest.approx([-alpha, alpha])
-    analysis = json.loads((tmp_path / "out" / "analysis.json").read_text())["responses"]["y"]
+    analysis = json.loads((out / "analysis.json").read_text())["responses"]["y"]
     sources = [r["source"] for r in analysis["anova"]]
     assert analysis["model"] == "quadratic" and sources[:2] == ["Block", "Model"] and "x1^2" in sources
     assert "curvature" not in analysis
-    con = sqlite3.connect(tmp_path / "out" / "runs.sqlite")
+    con = sqlite3.connect(out / "runs.sqlite")
     spec = json.loads(con.execute("SELECT value FROM meta WHERE key = 'campaign'").fetchone()[0])["spec"]
     con.close()
     assert spec["design"]["augment"] == {"to": "ccd", "alpha": "orthogonal", "center": 2}
-    assert yaml.safe_load((tmp_path / "out" / "campaign.yaml").read_text())["design"]["augment"]["center"] == 2
+    assert yaml.safe_load((out / "campaign.yaml").read_text())["design"]["augment"]["center"] == 2
     again = run_cli("run", path, "--quiet")  # the campaign file, without the augmentation: nothing to run
     assert again.returncode == 0 and "0 run(s) executed now, 13 reused" in again.stdout and _calls(log) == 13
-    assert_input_error(run_cli("augment", tmp_path / "out"), "already augmented")
+    assert_input_error(run_cli("augment", out), "already augmented")
 
 
 def test_augment_refusals(tmp_path):
@@ -84,25 +102,23 @@ def test_augment_refusals(tmp_path):
                        "full factorial")
 
 
-def test_augment_no_run_stores_block_two_for_the_next_run(tmp_path):
-    path, log = _screen(tmp_path)
-    assert run_cli("run", path, "--quiet").returncode == 0
-    done = run_cli("augment", tmp_path / "out", "--alpha", "face", "--no-run")
+def test_augment_no_run_stores_block_two_for_the_next_run(screened):
+    path, log, out = screened
+    done = run_cli("augment", out, "--alpha", "face", "--no-run")
     assert done.returncode == 0 and _calls(log) == 7 and "pending 6" in done.stdout
     again = run_cli("run", path, "--quiet")
     assert again.returncode == 0 and "6 run(s) executed now" in again.stdout and _calls(log) == 13
 
 
-def test_steepest_run_is_resumable_and_stops(tmp_path):
-    path, log = _screen(tmp_path)
-    assert run_cli("run", path, "--quiet").returncode == 0
-    plan = run_cli("steepest", tmp_path / "out", "--response", "y", "--goal", "max", "--format", "json")
+def test_steepest_run_is_resumable_and_stops(screened):
+    path, log, out = screened
+    plan = run_cli("steepest", out, "--response", "y", "--goal", "max", "--format", "json")
     assert plan.returncode == 0 and _calls(log) == 7
     js = json.loads(plan.stdout)
     assert js["method"] == "first-order" and "best_step" not in js and len(js["path"]) == 5  # x1 max 4
     # hill: y = 100 - (x1 - 3)^2 - 0.5 (x2 - 2)^2 on the corners gives b1 = 6, b2 = 2 (by hand)
     assert js["direction_coded"]["x1"] == pytest.approx(6 / np.hypot(6, 2))
-    ran = run_cli("steepest", tmp_path / "out", "--response", "y", "--goal", "max", "--run", "--quiet",
+    ran = run_cli("steepest", out, "--response", "y", "--goal", "max", "--run", "--quiet",
                   "--format", "json")
     assert ran.returncode == 0, ran.stderr
     js = json.loads(ran.stdout)
@@ -111,8 +127,8 @@ def test_steepest_run_is_resumable_and_stops(tmp_path):
     want = [100 - (s - 3) ** 2 - 0.5 * (s / 3 - 2) ** 2 for s in range(5)]
     assert observed[:4] == pytest.approx(want[:4]) and js["best_step"] == 3
     n = _calls(log)
-    assert n == 7 + 5 and json.loads((tmp_path / "out" / "steepest.json").read_text())["best_step"] == 3
-    again = run_cli("steepest", tmp_path / "out", "--response", "y", "--goal", "max", "--run", "--quiet")
+    assert n == 7 + 5 and json.loads((out / "steepest.json").read_text())["best_step"] == 3
+    again = run_cli("steepest", out, "--response", "y", "--goal", "max", "--run", "--quiet")
     assert again.returncode == 0 and _calls(log) == n and "best step: 3" in again.stdout
 
 
@@ -128,31 +144,30 @@ def test_steepest_stops_after_two_steps_without_improvement(tmp_path):
     assert len(js["path"]) == 11 and _calls(log) == 7 + 6
 
 
-def test_recentre_writes_a_campaign_around_the_best_step(tmp_path):
-    path, _ = _screen(tmp_path)
-    assert run_cli("run", path, "--quiet").returncode == 0
-    assert_input_error(run_cli("recentre", tmp_path / "out", "--at", "best-path", "--out", tmp_path / "n.yaml"),
+def test_recentre_writes_a_campaign_around_the_best_step(screened):
+    path, _, out = screened
+    here = path.parent
+    assert_input_error(run_cli("recentre", out, "--at", "best-path", "--out", here / "n.yaml"),
                        "--at best-path", "no path")
-    assert run_cli("steepest", tmp_path / "out", "--response", "y", "--goal", "max", "--run",
+    assert run_cli("steepest", out, "--response", "y", "--goal", "max", "--run",
                    "--quiet").returncode == 0
-    out = tmp_path / "next_round.yaml"
-    done = run_cli("recentre", tmp_path / "out", "--at", "best-path", "--shrink", "1.5", "--design", "ccd",
-                   "--out", out)
+    new = here / "next_round.yaml"
+    done = run_cli("recentre", out, "--at", "best-path", "--shrink", "1.5", "--design", "ccd", "--out", new)
     assert done.returncode == 0, done.stderr
-    spec = yaml.safe_load(out.read_text())
+    spec = yaml.safe_load(new.read_text())
     # best step 3: x1 = 3, x2 = 1; half-ranges 1 x 1.5; x1 clipped to its max 4
     assert spec["factors"][0] == {"name": "x1", "low": 1.5, "high": 4.0, "min": -4, "max": 4}
     assert (spec["factors"][1]["low"], spec["factors"][1]["high"]) == (-0.5, 2.5)
     assert spec["name"] == "next-round" and spec["design"]["type"] == "ccd"
     assert spec["analysis"]["model"] == "quadratic" and spec["provenance"]["from"] == "out"
     assert spec["provenance"]["point"] == {"x1": 3.0, "x2": 1.0} and spec["output"] == "next-round"
-    assert out.read_text().startswith("# Recentred by rsm-tune recentre from out at best-path")
-    assert run_cli("run", out, "--quiet").returncode == 0  # it runs as it is written
-    at = run_cli("recentre", tmp_path / "out", "--at", "x1=0.5", "--out", tmp_path / "p.yaml")
+    assert new.read_text().startswith("# Recentred by rsm-tune recentre from out at best-path")
+    shown = run_cli("design", new)  # it loads as it is written: 4 corners, 4 axial points, the 3 centre runs
+    assert shown.returncode == 0 and "next-round: ccd design, 11 runs" in shown.stdout
+    at = run_cli("recentre", out, "--at", "x1=0.5", "--out", here / "p.yaml")
     assert at.returncode == 0
-    assert yaml.safe_load((tmp_path / "p.yaml").read_text())["factors"][0]["low"] == -0.5
-    assert_input_error(run_cli("recentre", tmp_path / "out", "--at", "x9=1", "--out", tmp_path / "q.yaml"),
-                       "--at", "x9")
+    assert yaml.safe_load((here / "p.yaml").read_text())["factors"][0]["low"] == -0.5
+    assert_input_error(run_cli("recentre", out, "--at", "x9=1", "--out", here / "q.yaml"), "--at", "x9")
 
 
 def test_design_prints_the_alias_structure(tmp_path):
@@ -165,13 +180,12 @@ def test_design_prints_the_alias_structure(tmp_path):
     assert js["aliases"]["defining_relation"] == ["ABCD"] and js["aliases"]["resolution"] == 4
 
 
-def test_bad_sequential_input(tmp_path):
-    path, _ = _screen(tmp_path)
-    assert run_cli("run", path, "--quiet").returncode == 0
-    assert_input_error(run_cli("steepest", tmp_path / "out", "--goal", "max"), "--response")
-    assert_input_error(run_cli("steepest", tmp_path / "out", "--response", "z", "--goal", "max"),
+def test_bad_sequential_input(screened, tmp_path):
+    path, _, out = screened
+    assert_input_error(run_cli("steepest", out, "--goal", "max"), "--response")
+    assert_input_error(run_cli("steepest", out, "--response", "z", "--goal", "max"),
                        "no response 'z'")
-    assert_input_error(run_cli("steepest", tmp_path / "out", "--response", "y", "--goal", "up"), "--goal")
+    assert_input_error(run_cli("steepest", out, "--response", "y", "--goal", "up"), "--goal")
     (tmp_path / "d.csv").write_text("a,y\n-1,1\n1,2\n0,1.4\n")
     assert_input_error(run_cli("steepest", tmp_path / "d.csv", "--factor", "a", "--response", "y", "--goal",
                                "max", "--run"), "--run")

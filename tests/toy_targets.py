@@ -129,7 +129,7 @@ def hill(p):
 
 
 def hill_logged(p):
-    """hill, appending one line per call to ``p["log"]``."""
-    with open(p["log"], "a") as fh:
+    """hill, appending one line per call to calls.log beside this file."""
+    with open(os.path.join(os.path.dirname(__file__), "calls.log"), "a") as fh:
         fh.write(json.dumps({k: p.get(k) for k in ("x1", "x2")}) + "\n")
     return hill(p)
