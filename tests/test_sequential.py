@@ -128,6 +128,9 @@ def test_steepest_run_is_resumable_and_stops(screened):
     assert observed[:4] == pytest.approx(want[:4]) and js["best_step"] == 3
     n = _calls(log)
     assert n == 7 + 5 and json.loads((out / "steepest.json").read_text())["best_step"] == 3
+    report = (out / "report.md").read_text()
+    assert "## 6. Path of steepest ascent of y" in report and f"| **{want[3]:.6g}** |" in report
+    assert 'id="steepest"' in (out / "report.html").read_text()
     again = run_cli("steepest", out, "--response", "y", "--goal", "max", "--run", "--quiet")
     assert again.returncode == 0 and _calls(log) == n and "best step: 3" in again.stdout
 
@@ -194,3 +197,5 @@ def test_bad_sequential_input(screened, tmp_path):
     assert csv_path.returncode == 0 and "first-order path" in csv_path.stdout
     bad = toy_campaign(tmp_path, "bad.yaml", design={"type": "fracfact", "center": 2})
     assert_input_error(run_cli("design", bad), "bad.yaml", "generators")
+    squares = toy_campaign(tmp_path, "sq.yaml", design={"type": "factorial", "levels": 2, "center": 2})
+    assert_input_error(run_cli("design", squares), "sq.yaml", "the quadratic model", "analysis.model linear or 2fi")

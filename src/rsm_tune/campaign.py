@@ -177,14 +177,17 @@ def _check_model_estimable(c: Campaign) -> None:
     terms = model_terms(names, model)
     coded = design[[f"{n}_coded" for n in names]].to_numpy()
     distinct = len(np.unique(coded.round(9), axis=0))
+    hint = ("; a two-level screen estimates no squares: choose analysis.model linear or 2fi (and augment "
+            "it into a CCD for the quadratic)" if c.augmentation is None and model in ("quadratic", "cubic")
+            and c.spec.design.type in ("fracfact", "pb", "factorial") and c.spec.design.levels == 2 else "")
     if distinct < len(terms):
         raise InputError(f"{c.path}: design: {distinct} distinct design points are too few for the "
-                         f"{model} model, which needs at least {len(terms)}")
+                         f"{model} model, which needs at least {len(terms)}{hint}")
     bad = aliased_terms(design_matrix(coded, terms, names), terms)
     if bad:
         raise InputError(f"{c.path}: design: cannot estimate the {model} model"
                          + (" of the augmented design" if c.augmentation is not None else "")
-                         + f"; aliased terms: {', '.join(bad)}")
+                         + f"; aliased terms: {', '.join(bad)}{hint}")
 
 
 def _block_rows(c: Campaign, design: pd.DataFrame, seed: int) -> list[dict]:

@@ -34,7 +34,7 @@ from .runner import run_pending
 from .steepest import SteepestPath, steepest_path
 from .store import Store, write_if_changed
 from .targets import check_runs, target_params
-from .workflow import RunSummary, prepare_store, run_loaded, store_design_runs
+from .workflow import RunSummary, StepContext, prepare_store, report_step, run_loaded, store_design_runs
 
 #: steps without improvement on the best one after which a run path stops
 PATIENCE = 2
@@ -55,9 +55,12 @@ def steepest_folder(folder, response: str, goal: str, steps: int = 10, step_size
     path = steepest_path(fit, goal, steps, step_size, by, c.limits)
     if not run:
         return path
+    settings = executor or executor_settings(c.spec.executor)
     with prepare_store(c, folder) as store:
-        done = _run_path(c, store, path, executor or executor_settings(c.spec.executor), quiet)
+        done = _run_path(c, store, path, settings, quiet)
         write_if_changed(folder / "steepest.json", json_text(done.to_dict()))
+        if (folder / "analysis.json").exists():  # the report's section 6 shows the path
+            report_step(StepContext(c, store, folder, settings, quiet))
     return done
 
 

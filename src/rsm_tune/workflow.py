@@ -418,7 +418,7 @@ def tuned_step(ctx: StepContext) -> str | None:
 
 def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     """Write DIR/report.html and DIR/report.md (and their figures) from what the earlier steps stored."""
-    names = [n for n in ("analysis.json", "optimum.json", "confirmation.json", "validation.json")
+    names = [n for n in ("analysis.json", "optimum.json", "confirmation.json", "validation.json", "steepest.json")
              if (ctx.out / n).exists()]
     inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), kind=None)
     if ctx.outputs.up_to_date("report", inputs):
@@ -428,7 +428,7 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     load = {n: read_json(ctx.out / n) for n in names}
     files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
                    load.get("confirmation.json"), formats, validation=load.get("validation.json"),
-                   quiet=ctx.quiet)
+                   steepest=load.get("steepest.json"), quiet=ctx.quiet)
     others = [f"report.{f}" for f in ("html", "md") if f not in formats]  # a --format the user did not ask for
     changed = ctx.outputs.write("report", inputs, files, keep=others)
     reports = ", ".join(n for n in ("report.html", "report.md") if n in files)

@@ -19,6 +19,7 @@ import numpy as np
 from jinja2 import Environment, PackageLoader, select_autoescape
 from tqdm import tqdm
 
+from ..analysis import block_numbers
 from ..contracts import RunStatus
 from ..design import outside_levels
 from ..summary import number, pvalue
@@ -202,7 +203,9 @@ def _runs_context(campaign, frame) -> dict:
     names = campaign.factor_names
     if frame.empty:
         return {"counts": {}, "failed": [], "design_cols": [], "design_rows": []}
-    cols = ["run_order", "std_order", "scenario"] + names + [f"{n}_coded" for n in names] + \
+    if campaign.augmentation is not None and not frame.empty:
+        frame = frame.assign(block=block_numbers(campaign, frame["std_order"]))
+    cols = ["run_order", "std_order", "block", "scenario"] + names + [f"{n}_coded" for n in names] + \
         [r for r in campaign.response_names if r in frame.columns] + ["status"]
     cols = [c for c in cols if c in frame.columns]
     return {"counts": frame["status"].value_counts().to_dict(),
@@ -214,9 +217,21 @@ def _lof_words(resp: dict) -> str:
     lof = resp.get("lack_of_fit")
     if lof:
         p = pvalue(lof["p"])
-        return f"lack of fit p {p}" if p.startswith("<") else f"lack of fit p = {p}"
+        return (f"lack of fit p {p}" if p.startswith("<") else f"lack of fit p = {p}") + _curvature_words(resp)
     note = resp.get("lack_of_fit_note") or ""
-    return "lack of fit not testable" + (f" ({note.split(': ', 1)[-1].split(' (')[0]})" if note else "")
+    words = "lack of fit not testable" + (f" ({note.split(': ', 1)[-1].split(' (')[0]})" if note else "")
+    return words + _curvature_words(resp)
+
+
+def _curvature_words(resp: dict) -> str:
+    """``; curvature p = ...`` (or why it has no test) for a first-order model of a two-level design."""
+    c = resp.get("curvature")
+    if not c:
+        return ""
+    if c.get("p") is None:
+        return f"; curvature SS {number(c['ss'])}, not testable (pure error is zero or absent)"
+    p = pvalue(c["p"])
+    return f"; curvature p {p}" if p.startswith("<") else f"; curvature p = {p}"
 
 
 def _answer(campaign, analysis: dict | None, optimum: dict | None, confirmation: dict | None,
@@ -253,6 +268,7 @@ def _answer(campaign, analysis: dict | None, optimum: dict | None, confirmation:
 
 def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
            confirmation: dict | None = None, formats=("html", "md"), validation: dict | None = None,
+           steepest: dict | None = None,
            quiet: bool = True) -> dict:
     """The campaign report's files, from what the earlier steps stored.
 
@@ -269,6 +285,8 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
     formats : iterable of {"html", "md"}
     validation : dict or None
         The content of validation.json.
+    steepest : dict or None
+        The content of steepest.json (a path that ``rsm-tune steepest --run`` ran).
     quiet : bool
         No progress bar while the figures are drawn.
 
@@ -286,7 +304,8 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         "responses": _response_entries(campaign, frame, analysis, figs, ref, best is not None),
         "optimum": optimum, "best": best,
         "opt_figs": _optimum_figures(campaign, analysis, optimum, best, figs, ref) if optimum and best else [],
-        "confirmation": confirmation, "validation": validation, "alpha": campaign.spec.analysis.alpha,
+        "confirmation": confirmation, "validation": validation, "steepest": steepest,
+        "alpha": campaign.spec.analysis.alpha,
         "answer": _answer(campaign, analysis, optimum, confirmation, validation),
         "ref_label": "the optimum" if best else "the design centre",
         "outside": outside_levels(campaign.design(), campaign.factors), "n_runs": len(frame),
