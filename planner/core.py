@@ -1,4 +1,4 @@
-"""``plan()``: one entry point for the three planners, and the PlanResult type."""
+"""``plan()``: one entry point for the planners (A*, APF, APFA* and OMPL's five), and the PlanResult type."""
 from __future__ import annotations
 
 import time
@@ -14,14 +14,26 @@ from .astar import astar
 from .constraints import raise_pitch
 from .errors import PlanInputError
 from .metrics import compute_metrics
+from .ompl import OMPL_METHODS, load_ompl, ompl_plan
 from .params import resolve_params
 from .sampling import planning_obstacles
 from .search import segment_clear
 from .workshop import Grid, Workshop, check_endpoint, grid, load_workshop
 
-#: method name -> planner function ``(grid, start, goal, params) -> (path, status, expanded)``
-METHODS: dict[str, Callable] = {"astar": astar, "apf": apf, "apfa": apfa}
-METHOD_LABELS = {"astar": "A*", "apf": "APF", "apfa": "APFA*"}
+
+def _ompl_method(name: str) -> Callable:
+    def run(g, start, goal, params):
+        return ompl_plan(g, start, goal, params, name)
+    run.__name__ = name
+    return run
+
+
+#: method name -> planner function ``(grid, start, goal, params) -> (path, status, expanded)``; OMPL's
+#: return ``(path, status, expanded, solve seconds, reason)`` (see :mod:`planner.ompl`)
+METHODS: dict[str, Callable] = {"astar": astar, "apf": apf, "apfa": apfa,
+                                **{m: _ompl_method(m) for m in OMPL_METHODS}}
+METHOD_LABELS = {"astar": "A*", "apf": "APF", "apfa": "APFA*", "rrtconnect": "RRTConnect", "rrtstar": "RRT*",
+                 "informedrrtstar": "Informed RRT*", "prmstar": "PRM*", "bitstar": "BIT*"}
 
 
 @dataclass(frozen=True)
@@ -33,6 +45,7 @@ class PlanResult:
     path: np.ndarray
     metrics: dict = field(default_factory=dict)
     params: dict = field(default_factory=dict)
+    reason: str = ""  # why a plan that did not succeed failed, where the planner says (OMPL's)
 
     @property
     def ok(self) -> bool:
@@ -40,12 +53,16 @@ class PlanResult:
 
     def to_dict(self) -> dict:
         """JSON-ready: floats and lists only."""
-        return {"status": self.status, "method": self.method, "params": dict(self.params),
-                "path": [[float(v) for v in p] for p in self.path], "metrics": self.metrics}
+        out = {"status": self.status, "method": self.method, "params": dict(self.params),
+               "path": [[float(v) for v in p] for p in self.path], "metrics": self.metrics}
+        if self.reason:
+            out["reason"] = self.reason
+        return out
 
     def summary(self) -> str:
         """A few lines for people."""
-        lines = [f"{METHOD_LABELS.get(self.method, self.method)}: {self.status}"]
+        lines = [f"{METHOD_LABELS.get(self.method, self.method)}: {self.status}"
+                 + (f" ({self.reason})" if self.reason else "")]
         m = self.metrics
         if m and "length_m" in m:
             lines.append(f"  length {m['length_m']:.3f} m, runtime {m['runtime_s'] * 1e3:.2f} ms, "
@@ -75,7 +92,8 @@ def _warm_up(method: str) -> None:
                           source="<warm-up>", content_hash="warm-up")
     tg = grid(tiny)
     tg.density(1.0)
-    METHODS[method](tg, np.array(tiny.start), np.array(tiny.goal), resolve_params({"sense_radius": 1.0}))
+    METHODS[method](tg, np.array(tiny.start), np.array(tiny.goal),
+                    resolve_params({"sense_radius": 1.0, "max_iterations": 50}))
     _WARM.add(method)
 
 
@@ -138,6 +156,8 @@ def plan(workshop: Workshop | str | Path, start=None, goal=None, method: str = "
     ws = workshop if isinstance(workshop, Workshop) else load_workshop(workshop)
     if method not in METHODS:
         raise PlanInputError(f"method: unknown method '{method}' (known: {', '.join(METHODS)})")
+    if method in OMPL_METHODS:
+        load_ompl(method)
     p = resolve_params(params)
     s = _as_point(ws.start if start is None else start, "start", ws.source)
     t = _as_point(ws.goal if goal is None else goal, "goal", ws.source)
@@ -153,11 +173,16 @@ def plan(workshop: Workshop | str | Path, start=None, goal=None, method: str = "
     if method == "astar":
         g.padded_distance()
         g.near_obstacles()
+    reason = ""
     t0 = time.perf_counter()
-    path, status, expanded = METHODS[method](g, s, t, p)
+    out = METHODS[method](g, s, t, p)
     runtime = time.perf_counter() - t0
+    if method in OMPL_METHODS:
+        path, status, expanded, runtime, reason = out
+    else:
+        path, status, expanded = out
     if status == "ok" and p["raise_pitch"] >= 0.5:
         path, _ = raise_pitch(path, p["max_pitch_deg"], lambda a, b: _clear(g, a, b))
     metrics = compute_metrics(path, ws, p, runtime, expanded) if status == "ok" else \
         {"runtime_s": float(runtime), "expanded_nodes": int(expanded)}
-    return PlanResult(status, method, np.asarray(path, dtype=float), metrics, p)
+    return PlanResult(status, method, np.asarray(path, dtype=float), metrics, p, reason)

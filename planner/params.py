@@ -34,8 +34,17 @@ PARAMS: dict[str, tuple[float, float, bool, float, str]] = {
     "apf_window": (40.0, 2.0, True, 1e6, "APF stagnation window, iterations"),
     "apf_max_escapes": (4.0, 0.0, True, 1000.0, "APF random escapes before giving up"),
     "apf_escape_steps": (12.0, 1.0, True, 1e5, "APF steps per random escape"),
-    "seed": (0.0, 0.0, True, 2.0**31, "seed of the APF escape directions"),
+    "seed": (0.0, 0.0, True, 2.0**31, "seed of the APF escape directions and of OMPL's sampling"),
     "energy_turn_weight": (1.0, 0.0, True, math.inf, "energy: metres charged per radian turned"),
+    # OMPL's planners (planner.ompl), with OMPL's documented defaults
+    "range": (0.0, 0.0, True, 1e3, "RRT-family step, m (0: OMPL's, a fifth of the longest extent)"),
+    "goal_bias": (0.05, 0.0, True, 1.0, "RRT* and Informed RRT*: probability of sampling the goal"),
+    "rewire_factor": (1.1, 0.0, False, 100.0, "RRT*, Informed RRT*, BIT*: rewiring radius factor"),
+    "samples_per_batch": (100.0, 1.0, True, 1e6, "BIT*: samples per batch"),
+    "max_nearest_neighbors": (0.0, 0.0, True, 1e4, "PRM*: 0 = its k* rule, else PRM with this k"),
+    "max_iterations": (2000.0, 1.0, True, 1e8, "OMPL: planner iterations (the termination by default)"),
+    "time_limit_s": (0.0, 0.0, True, 3600.0, "OMPL: a wall-clock budget instead of max_iterations (0: none)"),
+    "simplify": (1.0, 0.0, True, 1.0, "OMPL: 1 to simplify the solution (PathSimplifier.simplifyMax)"),
 }
 
 DEFAULTS: dict[str, float] = {name: spec[0] for name, spec in PARAMS.items()}
