@@ -8,10 +8,11 @@ from typing import Any
 import numpy as np
 
 from .core import plan
+from .ompl import OMPL_METHODS, load_ompl
 from .params import PARAMS
 from .workshop import load_workshop
 
-RUN_KEYS = {"workshop", "method", "start", "goal", "timing_repeats", "resolution"}
+RUN_KEYS = {"workshop", "method", "start", "goal", "timing_repeats", "resolution", "failure"}
 
 
 def plan_from(params: dict[str, Any], workshop=None):
@@ -39,12 +40,16 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
     dict
         Every metric of :func:`planner.plan` as a float (violations as
         ``violations_<name>`` and their total as ``violations``), with
-        ``path_length`` = length_m and ``runtime`` = the median runtime_s.
+        ``path_length`` = length_m, ``runtime`` = the median runtime_s and
+        ``success`` = 1.  With ``failure: record``, a plan that finds no path
+        returns ``success`` = 0 and every other response as None (undefined:
+        rsm-tune stores the run as ok without them), so that a success rate can
+        be modelled, instead of raising.
 
     Raises
     ------
     RuntimeError
-        When the planner finds no path; the message names the status.
+        When the planner finds no path (and ``failure`` is not ``record``); the message names the status.
     """
     unknown = set(params) - RUN_KEYS - set(PARAMS)
     if unknown:
@@ -57,8 +62,10 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
     ws = load_workshop(params["workshop"])  # once, not once per timing repeat
     for _ in range(repeats):
         result = plan_from(params, ws)
+        if not result.ok and params.get("failure") == "record":
+            return {**{name: None for name in evaluate.response_names}, "success": 0.0}
         if not result.ok:
-            raise RuntimeError(f"planner status {result.status}")
+            raise RuntimeError(f"planner status {result.status}" + (f" ({result.reason})" if result.reason else ""))
         runtimes.append(result.metrics["runtime_s"])
     out: dict[str, float] = {}
     for k, v in result.metrics.items():
@@ -71,6 +78,7 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
     out["runtime_s"] = float(statistics.median(runtimes))
     out["path_length"] = out["length_m"]
     out["runtime"] = out["runtime_s"]
+    out["success"] = 1.0
     return out
 
 
@@ -106,9 +114,13 @@ def validate(params: dict[str, Any]) -> None:
         raise ValueError(f"unknown parameter(s): {', '.join(sorted(unknown))}")
     if "workshop" not in params:
         raise ValueError("params: 'workshop' (a path) is required")
+    if params.get("failure", "raise") not in ("raise", "record"):
+        raise ValueError(f"failure: expected raise or record, got {params['failure']!r}")
     method = params.get("method", "apfa")
     if method not in METHODS:
         raise ValueError(f"method: unknown method '{method}' (known: {', '.join(METHODS)})")
+    if method in OMPL_METHODS:
+        load_ompl(method)
     resolve_params({k: v for k, v in params.items() if k in PARAMS})
     ws = _cached_workshop(params["workshop"])
     g = grid(ws, params.get("resolution"))
@@ -161,5 +173,15 @@ evaluate.validate = validate
 evaluate.response_names = frozenset(
     ["length_m", "runtime_s", "expanded_nodes", "waypoints", "max_turn_deg", "total_yaw_change_deg",
      "total_pitch_change_deg", "max_pitch_deg", "max_altitude_m", "min_altitude_m", "min_clearance_m",
-     "risk_points", "energy", "objective", "violations", "path_length", "runtime"]
+     "risk_points", "energy", "objective", "violations", "path_length", "runtime", "success"]
     + [f"violations_{v}" for v in ("collision", "altitude", "device_clearance", "pitch", "turn")])
+
+
+def seeded(params: dict[str, Any]) -> bool:
+    """Whether a run is random under its ``seed``: OMPL's planners are (the others are deterministic, APF's
+    escapes aside, whose seed the campaign does not vary)."""
+    return params.get("method", "apfa") in OMPL_METHODS
+
+
+#: Says which runs are random under ``seed`` (rsm-tune then gives each run its own stable seed).
+evaluate.seeded = seeded

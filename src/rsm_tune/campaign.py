@@ -22,7 +22,7 @@ from .errors import InputError
 from .paths import digest, fingerprint, resolve_paths
 from .specfile import output_dir, read_yaml, validate
 from .store import Store
-from .targets import import_target, target_params
+from .targets import import_target, seeded, seeding, target_params
 from .terms import aliased_terms, design_matrix, model_terms
 
 
@@ -135,6 +135,18 @@ class Campaign:
     def import_target(self):
         return import_target(self.spec.target, self.folder, f"{self.path}: target")
 
+    def seed_hook(self):
+        """The target's ``seeded`` hook (see :mod:`rsm_tune.targets`), or None (also when the target does
+        not import: ``rsm-tune design`` shows a design without importing it)."""
+        try:
+            return seeding(self.import_target())
+        except InputError:
+            return None
+
+    def seeded(self, params: dict, identity) -> dict:
+        """A run's ``params`` with its seed, where the target is random (see :mod:`rsm_tune.targets`)."""
+        return seeded(self.seed_hook(), params, self.spec.design.seed, identity)
+
 
 def parse_campaign(data: Any, path: Path, check_target: bool = True) -> Campaign:
     """Validate a campaign mapping read from ``path``."""
@@ -191,6 +203,7 @@ def _check_model_estimable(c: Campaign) -> None:
 
 
 def _block_rows(c: Campaign, design: pd.DataFrame, seed: int) -> list[dict]:
+    hook = c.seed_hook()
     reps = c.spec.replicates
     block = pd.concat([design.assign(replicate=r + 1) for r in range(reps)], ignore_index=True)
     block["point_order"] = randomized_order(len(block), c.spec.design.randomize, seed)
@@ -205,7 +218,9 @@ def _block_rows(c: Campaign, design: pd.DataFrame, seed: int) -> list[dict]:
             for f in c.factors:
                 row[f.name] = float(pt[f.name])
                 row[f"{f.name}_coded"] = float(pt[f"{f.name}_coded"])
-            row["params"] = target_params(c.fixed, sc, {f.name: float(pt[f.name]) for f in c.factors})
+            params = target_params(c.fixed, sc, {f.name: float(pt[f.name]) for f in c.factors})
+            row["params"] = seeded(hook, params, c.spec.design.seed,
+                                   ("design", row["std_order"], row["replicate"], sc["name"]))
             rows.append(row)
     return rows
 

@@ -134,7 +134,7 @@ def confirm_runs(campaign, point: dict, runs: int, first: int) -> list[dict]:
         for sc in campaign.scenarios or [{"name": ""}]:
             row = {"run_id": first + len(rows), "std_order": 0, "run_order": first + len(rows),
                    "point_type": "confirm", "replicate": rep, "scenario": sc["name"],
-                   "params": target_params(campaign.fixed, sc, point)}
+                   "params": campaign.seeded(target_params(campaign.fixed, sc, point), ("confirm", rep, sc["name"]))}
             for f in campaign.factors:
                 row[f.name] = point[f.name]
                 row[f"{f.name}_coded"] = float(f.code(point[f.name]))

@@ -3,7 +3,10 @@
 Executors (serial, process pool, Dask) live in :mod:`rsm_tune.executors`.
 
 A failure of the target (an exception, a missing response, a non-finite value)
-is a recorded outcome (status ``failed``), never a crash; ``timeout_s`` marks a
+is a recorded outcome (status ``failed``), never a crash.  A response the target
+returns as ``None`` is undefined for that run (a planner's path length when it
+found no path, beside its success of 0): the run is ``ok``, the value is not
+stored, and the analysis leaves the run out of that response's model; ``timeout_s`` marks a
 run ``timeout`` (a SIGALRM timer in the worker's main thread; on Dask, where a
 target runs in a worker thread, the runner gives up a run that overruns by a
 second, records it as ``timeout`` and has the executor restart its worker).
@@ -84,7 +87,7 @@ def execute_one(target: str, search_dir: str | None, params: dict, responses: li
         if missing:
             raise KeyError(f"target did not return response(s): {', '.join(missing)}")
         values = _numeric_responses(out, responses)
-        bad = [r for r in responses if not math.isfinite(values.get(r, math.nan))]
+        bad = [r for r in responses if out[r] is not None and not math.isfinite(values.get(r, math.nan))]
         if bad:
             raise ValueError(f"non-finite value for response(s): {', '.join(bad)}")
     except _Timeout:

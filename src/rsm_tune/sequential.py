@@ -71,7 +71,7 @@ def _path_runs(c: Campaign, step) -> pd.DataFrame:
         key = digest({"path": {k: round(v, 9) for k, v in step.actual.items()}, "scenario": sc["name"]})
         rows.append({"run_id": 0, "std_order": step.step, "run_order": 0, "point_type": "path", "replicate": 1,
                      "scenario": sc["name"], "arm": f"step {step.step}", "key": key,
-                     "params": target_params(c.fixed, sc, step.actual)})
+                     "params": c.seeded(target_params(c.fixed, sc, step.actual), ("path", step.step, sc["name"]))})
     return pd.DataFrame(rows)
 
 

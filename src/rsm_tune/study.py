@@ -45,7 +45,7 @@ from .runner import run_pending
 from .specfile import RandomScenarios, RunSections, output_dir, read_yaml, validate
 from .store import SUPERSEDED, Store, claim, write_csv
 from .summary import note_numbers, table
-from .targets import check_runs, import_target, target_params
+from .targets import check_runs, import_target, seeded, seeding, target_params
 
 
 class ArmSpec(BaseModel):
@@ -163,10 +163,12 @@ class Study:
     def runs(self) -> pd.DataFrame:
         """The run table (replicate, then scenario, then arm), each run with its ``key``."""
         rows = []
+        hook = seeding(import_target(self.target, self.folder, f"{self.path}: target"))
         for rep in range(1, self.spec.replicates + 1):
             for sc in self.scenarios:
                 for arm in self.arms:
-                    params = target_params(self.fixed, sc, arm["params"])
+                    params = seeded(hook, target_params(self.fixed, sc, arm["params"]), 0,
+                                    ("compare", arm["name"], sc["name"], rep))
                     n = len(rows) + 1
                     key = digest({"arm": arm["name"], "params": fingerprint(params, self.folder),
                                   "scenario": sc["name"], "replicate": rep})

@@ -1,8 +1,15 @@
 """Targets (see :class:`rsm_tune.contracts.Target`): importing ``"module:function"``, the parameters of
-one run, and the checks a target declares.
+one run, the checks a target declares, and the seeds of random targets.
+
+A target that is random under a ``seed`` parameter says so with a ``seeded(params) -> bool``
+hook (``planner.adapter.evaluate`` does, for OMPL's planners).  Every run of such a
+target then gets its own stable seed, :func:`run_seed` of the campaign's (or
+comparison's) seed and the run's identity, unless its parameters already fix
+``seed``: replicates differ, and a resumed run gets the seed it had.
 """
 from __future__ import annotations
 
+import hashlib
 import importlib
 import json
 import sys
@@ -71,3 +78,24 @@ def check_runs(fn, responses, runs, source: str) -> None:
         except Exception as exc:  # noqa: BLE001 - whatever the hook raises is about this run's input
             msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise InputError(f"{source}: {label}: {msg}") from None
+
+
+def run_seed(base_seed: int, identity) -> int:
+    """A stable seed in [0, 2^31): the first 8 hex digits of SHA-256 of the base seed and the run's identity
+    (a JSON-serialisable tuple such as ``("design", std_order, replicate, scenario)``)."""
+    text = json.dumps([int(base_seed), list(identity)], default=str)
+    return int(hashlib.sha256(text.encode()).hexdigest()[:8], 16) % 2 ** 31
+
+
+def seeding(fn):
+    """The target's ``seeded(params)`` hook, or None when it declares none (it is not random)."""
+    hook = getattr(fn, "seeded", None)
+    return hook if callable(hook) else None
+
+
+def seeded(hook, params: dict, base_seed: int, identity) -> dict:
+    """``params`` with the run's seed (:func:`run_seed`) when ``hook`` says the run is random and the
+    parameters do not fix ``seed`` themselves; else ``params`` unchanged."""
+    if hook is None or "seed" in params or not hook(dict(params)):
+        return params
+    return {**params, "seed": run_seed(base_seed, identity)}

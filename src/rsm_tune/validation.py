@@ -156,7 +156,7 @@ def validation_runs(campaign, points: dict, scenarios: list[dict]) -> pd.DataFra
     rows = []
     for sc in scenarios:
         for name, over in points.items():
-            params = target_params(campaign.fixed, sc, over)
+            params = campaign.seeded(target_params(campaign.fixed, sc, over), ("validate", name, sc["name"]))
             key = digest({"point": name, "params": fingerprint(params, campaign.folder), "scenario": sc["name"]})
             n = len(rows) + 1
             rows.append({"run_id": n, "std_order": 0, "run_order": n, "point_type": "validate", "arm": name,
