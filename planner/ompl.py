@@ -276,8 +276,8 @@ def ompl_plan(g, start, goal, params: dict, method: str) -> tuple[np.ndarray, st
         del pl, pdef, si
         gc.collect()  # the planner, the space information and the validator hold each other
     if best is None:
-        return np.zeros((0, 3)), "no_path", expanded, runtime, "no exact solution within the budget"
+        return np.asarray(start, float)[None, :], "no_path", expanded, runtime, "no exact solution within the budget"
     for path in (best, raw):
         if _exact(path, checks):
             return path, "ok", expanded, runtime, ""
-    return np.zeros((0, 3)), "no_path", expanded, runtime, "the path fails the exact segment check"
+    return np.asarray(start, float)[None, :], "no_path", expanded, runtime, "the path fails the exact segment check"
