@@ -1,5 +1,9 @@
 # The same arms over 20 random free start/goal pairs (planner.adapter:random_scenarios, seed 7):
 # the blocked analysis (metric ~ arm + scenario) is the honest test for deterministic planners.
+# OMPL's RRTConnect and RRT* (the ompl extra) join at OMPL's defaults and RRT* with the gains tuned by
+# experiments/rrtstar_ccd.yaml, all with that campaign's budget of 250 iterations; each of their runs
+# gets its own seed (from the arm, the flight and the replicate), and a flight they fail counts against
+# their success rate.
 name: planners-suite
 workshop: workshop.yaml
 figures: planner.figures:comparison
@@ -9,6 +13,9 @@ arms:
   - {name: "APFA*", method: apfa}
   - {name: "APFA* tuned", method: apfa, params_file: ../reports/apfa-ccd/tuned.yaml}
   - {name: "APFA* robust", method: apfa, params_file: ../reports/apfa-ccd-robust/tuned.yaml}
+  - {name: RRTConnect, method: rrtconnect, params: {max_iterations: 250}}
+  - {name: "RRT*", method: rrtstar, params: {max_iterations: 250}}
+  - {name: "RRT* tuned", method: rrtstar, params_file: ../reports/rrtstar-ccd/tuned.yaml}
 scenarios: {random: {count: 20, seed: 7}}
 replicates: 1
 metrics: [length_m, runtime_s, expanded_nodes, total_yaw_change_deg, max_altitude_m, min_clearance_m, risk_points]

@@ -84,16 +84,15 @@ def test_an_enclosed_goal_is_no_path_within_the_budget(method):
 
 def test_a_path_that_fails_the_exact_check_is_never_ok(monkeypatch):
     ws = planner.parse_workshop(small_workshop())
-    calls = []
-    real = po._Checks.segment
+    checked = []
 
-    def strict(self, a, b):  # OMPL's motions pass; the final exact check of the returned path fails
-        calls.append(1)
-        return real(self, a, b) and sys._getframe(1).f_code.co_name != "<genexpr>"
+    def fails(path, checks):  # the planner's own path and the simplified one both fail the final check
+        checked.append(len(path))
+        return False
 
-    monkeypatch.setattr(po._Checks, "segment", strict)
+    monkeypatch.setattr(po, "_exact", fails)
     r = planner.plan(ws, method="rrtconnect", params={"max_iterations": 500})
-    assert r.status == "no_path" and "exact segment check" in r.reason and calls
+    assert r.status == "no_path" and "exact segment check" in r.reason and len(checked) >= 2  # (and a warm-up)
 
 
 def test_parameters_are_checked():
