@@ -7,7 +7,12 @@ reference measured beside them (this machine is shared and noisy):
   on the same occupancy grid: the same grid path length in at most 0.25 of its time;
 * APFA* at its default parameters: at most 0.1 of A*'s time, a path at most
   1.05 x A*'s length, and a min clearance no smaller than A*'s;
-* each planner's time at 0.5, 0.25 and 0.125 m, to show how cost grows.
+* each planner's time at 0.5, 0.25 and 0.125 m, to show how cost grows;
+* with the ompl extra, OMPL's five planners over seeds (median time, length and
+  expanded states, success), the cost of the Python callbacks (calls per second
+  of the state check and of the one-call segment check, against the compiled
+  check alone), and RRT* with the one-call segment validator against OMPL's own
+  (a state check every half cell, not exact between its checks): at most 0.75 of its time.
 """
 from __future__ import annotations
 
@@ -109,10 +114,79 @@ def main(argv=None):
         ("APFA* min clearance >= A*'s", f.metrics["min_clearance_m"] >= a.metrics["min_clearance_m"],
          f"{f.metrics['min_clearance_m']:.3f} vs {a.metrics['min_clearance_m']:.3f} m"),
     ]
+    checks += ompl_section(ws, g, args.repeats)
     print("\nTargets")
     for name, ok, value in checks:
         print(f"  {'PASS' if ok else 'FAIL'}  {name:<36} {value}")
     return 0 if all(ok for _, ok, _ in checks) else 1
+
+
+def _calls_per_second(fn, states, repeats=3) -> float:
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for st in states:
+            fn(st)
+        best = min(best, time.perf_counter() - t0)
+    return len(states) / best
+
+
+def ompl_section(ws, g, repeats) -> list:
+    """OMPL's planners, their callbacks' cost and the segment validator's gain; [] without the extra."""
+    try:
+        import ompl  # noqa: F401
+    except ImportError:
+        print("\nOMPL: not installed (pip install 'rsm-tune[ompl]'); its lines are skipped")
+        return []
+    from planner import ompl as po
+    from planner.sampling import planning_obstacles
+    from planner.search import segment_clear
+
+    seeds = range(max(5, repeats))
+    print(f"\nOMPL planners ({len(seeds)} seeds, 2000 iterations, simplified): medians over the seeds that succeed")
+    print(f"{'planner':<16}{'time (ms)':>11}{'length (m)':>12}{'expanded':>10}{'success':>9}")
+    for m in po.OMPL_METHODS:
+        runs = [planner.plan(ws, method=m, params={"seed": s}) for s in seeds]
+        ok = [r for r in runs if r.ok]
+        med = {k: statistics.median(r.metrics[k] for r in ok) if ok else float("nan")
+               for k in ("runtime_s", "length_m", "expanded_nodes")}
+        print(f"{planner.METHOD_LABELS[m]:<16}{med['runtime_s'] * 1e3:>11.2f}{med['length_m']:>12.3f}"
+              f"{med['expanded_nodes']:>10.0f}{len(ok) / len(runs):>9.2f}")
+    checks = po._Checks(g)
+    rng = np.random.default_rng(0)
+    lo = np.array([0.0, 0.0, ws.altitude_min])
+    hi = np.array([ws.bounds_max[0], ws.bounds_max[1], ws.altitude_max])
+    pts = rng.uniform(lo, hi, size=(20000, 3))
+    pairs = [(pts[i], pts[i] + rng.normal(0, 1.0, 3)) for i in range(5000)]
+    state_rate = _calls_per_second(checks.state, pts)
+    compiled = np.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for p in pts:
+            po.point_clear(p[0], p[1], p[2], *checks.args)
+        compiled = min(compiled, time.perf_counter() - t0)
+    seg_rate = _calls_per_second(lambda ab: checks.segment(*ab), pairs)
+    obs = planning_obstacles(ws)
+    raw = np.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for a, b in pairs:
+            segment_clear(a, b, g.edt.ravel(), obs, g.origin, g.resolution, *g.shape, ws.altitude_min,
+                          ws.altitude_max, ws.uav_radius)
+        raw = min(raw, time.perf_counter() - t0)
+    print(f"callbacks: state check {state_rate:,.0f} calls/s through the callback, {len(pts) / compiled:,.0f} "
+          f"calls/s compiled alone; segment check {seg_rate:,.0f} calls/s ({len(pairs) / raw:,.0f} compiled)")
+    params = planner.resolve_params({"seed": 1})
+    s, t = np.array(ws.start), np.array(ws.goal)
+    times = {}
+    for motion in ("segment", "discrete"):
+        po.ompl_plan(g, s, t, params, "rrtstar", motion)
+        runs = [po.ompl_plan(g, s, t, params, "rrtstar", motion) for _ in range(max(3, repeats // 2))]
+        times[motion] = statistics.median(r[3] for r in runs)
+        why = f": {runs[0][4]}" if runs[0][4] else ""
+        print(f"RRT* motion validation {motion:<8}: {times[motion] * 1e3:8.2f} ms ({runs[0][1]}{why})")
+    ratio = times["segment"] / times["discrete"]
+    return [("RRT* segment validator / OMPL's own <= 0.75", ratio <= 0.75, f"{ratio:.3f}")]
 
 
 if __name__ == "__main__":

@@ -244,14 +244,22 @@ def _exact(path: np.ndarray | None, checks: _Checks) -> bool:
     return path is not None and len(path) >= 2 and all(checks.segment(a, b) for a, b in zip(path[:-1], path[1:]))
 
 
-def ompl_plan(g, start, goal, params: dict, method: str) -> tuple[np.ndarray, str, int, float, str]:
-    """Plan with an OMPL method on grid ``g``: (path, status, expanded, solve seconds, reason)."""
+def ompl_plan(g, start, goal, params: dict, method: str, motion: str = "segment"
+              ) -> tuple[np.ndarray, str, int, float, str]:
+    """Plan with an OMPL method on grid ``g``: (path, status, expanded, solve seconds, reason).
+
+    ``motion="discrete"`` (for benchmarks/planners.py) leaves motions to OMPL's own validator, a state
+    check every half cell along each motion, instead of one exact segment check a motion.
+    """
     ob, og, ou = load_ompl(method)
     checks = _Checks(g)
     space = _space(ob, g)
     si = ob.SpaceInformation(space)
     si.setStateValidityChecker(checks.state)
-    si.setMotionValidator(_motion_validator(ob, si, checks))
+    if motion == "segment":
+        si.setMotionValidator(_motion_validator(ob, si, checks))
+    else:
+        si.setStateValidityCheckingResolution(0.5 * g.resolution / space.getMaximumExtent())
     si.setup()
     ends = []
     for point in (start, goal):
