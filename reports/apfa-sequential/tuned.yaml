@@ -6,7 +6,7 @@ params:
 provenance:
   campaign: apfa-sequential
   campaign_hash: 102530a8755601b1
-  date: '2026-12-14T04:09:32'
+  date: '2026-12-14T04:09:38'
   desirability: 0.8699079606676602
   predicted:
     path_length:

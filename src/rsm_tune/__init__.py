@@ -14,7 +14,7 @@ import sys
 import types
 from importlib import import_module
 
-__version__ = "0.3.0"
+__version__ = "0.4.0"
 
 _EXPORTS = {
     # the notebook API

@@ -463,7 +463,9 @@ class _DefaultsFormatter(argparse.HelpFormatter):
 def _planning_commands(sub) -> None:
     sp = sub.add_parser("plan", help="plan one path through a workshop")
     sp.add_argument("workshop", help="workshop YAML file")
-    sp.add_argument("--method", default="apfa", help="apfa | astar | apf (default apfa)")
+    sp.add_argument("--method", default="apfa",
+                    help="apfa | astar | apf; with the ompl extra also rrtconnect | rrtstar | informedrrtstar | "
+                         "prmstar | bitstar")
     sp.add_argument("--start", help="X,Y,Z in metres (default: the workshop's)")
     sp.add_argument("--goal", help="X,Y,Z in metres (default: the workshop's)")
     sp.add_argument("--param", action="append", metavar="NAME=VALUE", help="a planner parameter (repeatable)")
