@@ -31,3 +31,17 @@ def test_evaluate_rejects_unknown_keys():
 def test_load_params_round_trip(write_yaml):
     f = write_yaml({"params": {"k_att": 12.5, "rho0": 2.5}, "provenance": {"campaign": "x"}})
     assert planner.load_params(f) == {"k_att": 12.5, "rho0": 2.5}
+
+
+def test_failure_record_returns_success_zero_and_undefined_responses(write_yaml):
+    walls = [{"name": "wall", "min": [5, 0, 0], "max": [5.5, 10, 6]}]
+    ws = write_yaml(small_workshop(obstacles=walls))
+    out = evaluate({"workshop": str(ws), "method": "astar", "failure": "record"})
+    assert out["success"] == 0.0 and out["path_length"] is None and out["runtime"] is None
+    assert set(out) == set(evaluate.response_names)
+    ok = evaluate({"workshop": str(EXPERIMENTS / "workshop.yaml"), "method": "apfa", "failure": "record"})
+    assert ok["success"] == 1.0 and ok["path_length"] > 0
+    with pytest.raises(ValueError, match="failure"):
+        evaluate.validate({"workshop": str(EXPERIMENTS / "workshop.yaml"), "failure": "ignore"})
+    assert evaluate.seeded({"method": "rrtstar"}) and not evaluate.seeded({"method": "apfa"})
+    assert not evaluate.seeded({})

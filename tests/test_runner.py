@@ -57,6 +57,19 @@ def test_failures_are_recorded_and_the_campaign_goes_on(tmp_path):
     assert line in again.summary().splitlines()
 
 
+def test_a_response_returned_as_none_is_undefined_for_that_run(tmp_path):
+    path = toy_campaign(tmp_path, target="toy_targets:undefined_other",
+                        responses=[{"name": "out", "goal": "maximize"}, {"name": "other"}])
+    s = run_campaign(path, quiet=True)
+    assert s.counts == {"ok": 13}
+    rows = list(csv.DictReader((tmp_path / "out" / "runs.csv").open()))
+    blank = [r for r in rows if float(r["x"]) > 0.5]
+    assert blank and all(r["other"] == "" and r["out"] != "" for r in blank)
+    fit = json.loads((tmp_path / "out" / "analysis.json").read_text())["responses"]
+    total = {r["source"]: r["df"] for r in fit["other"]["anova"]}["Cor Total"]
+    assert total == 13 - len(blank) - 1 and {r["source"]: r["df"] for r in fit["out"]["anova"]}["Cor Total"] == 12
+
+
 def test_timeout_and_retries(tmp_path):
     path = toy_campaign(tmp_path, target="toy_targets:sleepy", timeout_s=0.3)
     s = run_campaign(path, quiet=True, analyse=False, executor="process", workers=2)

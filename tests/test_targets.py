@@ -42,3 +42,23 @@ def test_declared_responses_and_validate_hook():
     with pytest.raises(InputError, match=r"^src: run 3: unknown method 'bad'$"):
         check_runs(target, ["y"], runs, "src")
     assert seen == [{"m": "ok"}, {"m": "bad"}]  # each distinct parameter set once
+
+
+def test_run_seeds_are_sha256_of_the_seed_and_the_identity():
+    import hashlib
+    import json
+
+    from rsm_tune.targets import run_seed, seeded, seeding
+    want = int(hashlib.sha256(json.dumps([5, ["design", 3, 2, "paper"]]).encode()).hexdigest()[:8], 16) % 2 ** 31
+    assert run_seed(5, ("design", 3, 2, "paper")) == want
+    assert run_seed(5, ("design", 3, 1, "paper")) != want and run_seed(6, ("design", 3, 2, "paper")) != want
+
+    def target(p):
+        return {}
+
+    assert seeding(target) is None and seeded(None, {"a": 1}, 5, ("x",)) == {"a": 1}
+    target.seeded = lambda p: p.get("method") == "rrt"
+    hook = seeding(target)
+    assert seeded(hook, {"method": "rrt"}, 5, ("design", 3, 2, "paper")) == {"method": "rrt", "seed": want}
+    assert seeded(hook, {"method": "apfa"}, 5, ("x",)) == {"method": "apfa"}  # deterministic: unchanged
+    assert seeded(hook, {"method": "rrt", "seed": 9}, 5, ("x",)) == {"method": "rrt", "seed": 9}  # fixed

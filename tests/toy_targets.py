@@ -133,3 +133,9 @@ def hill_logged(p):
     with open(os.path.join(os.path.dirname(__file__), "calls.log"), "a") as fh:
         fh.write(json.dumps({k: p.get(k) for k in ("x1", "x2")}) + "\n")
     return hill(p)
+
+
+def undefined_other(p):
+    """quad's out, and ``other`` undefined (None) where x > 0.5."""
+    out = quad(p)
+    return {**out, "other": None if p["x"] > 0.5 else out["other"]}
