@@ -20,7 +20,8 @@ _EXPORTS = {
     # the notebook API
     "analyze_frame": "analysis", "load_campaign": "campaign", "bbd": "design", "ccd": "design",
     "factorial": "design", "fit": "model", "run_campaign": "workflow", "run_study": "study",
-    "load_study": "study", "confirm": "confirm", "run_tuners": "tuning",
+    "load_study": "study", "confirm": "confirm", "run_tuners": "tuning", "fracfact": "design", "pb": "design",
+    "alias_structure": "design", "steepest_path": "steepest",
     # the types those functions take and return
     "Analysis": "analysis", "Campaign": "campaign", "Factor": "design", "InputError": "errors",
     "Goal": "goals", "GoalKind": "goals", "ModelFit": "modelfit", "FitStatistics": "modelfit",
@@ -28,7 +29,8 @@ _EXPORTS = {
     "Optimum": "optimize", "Solution": "optimize", "Confirmation": "confirm", "ResponseCheck": "confirm",
     "RunSummary": "workflow", "StepContext": "workflow", "Study": "study", "StudyRun": "study",
     "RunOutcome": "runner", "ExecutorSettings": "executors", "Store": "store", "TunersRun": "tuning",
-    "Problem": "tuners", "Tuned": "tuners", "Evaluation": "tuners",
+    "Problem": "tuners", "Tuned": "tuners", "Evaluation": "tuners", "AliasStructure": "design",
+    "Curvature": "modelfit", "SteepestPath": "steepest", "PathStep": "steepest",
     # the contracts a plug-in implements
     "RunStatus": "contracts", "Target": "contracts", "Sampler": "contracts", "FiguresHook": "contracts",
     "Executor": "contracts",
