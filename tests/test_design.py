@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
+from rsm_tune.aliases import alias_structure
 from rsm_tune.design import (
     Factor,
-    alias_structure,
     alpha_value,
     augment_alpha,
     axial_block,

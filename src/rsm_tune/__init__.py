@@ -21,7 +21,7 @@ _EXPORTS = {
     "analyze_frame": "analysis", "load_campaign": "campaign", "bbd": "design", "ccd": "design",
     "factorial": "design", "fit": "model", "run_campaign": "workflow", "run_study": "study",
     "load_study": "study", "confirm": "confirm", "run_tuners": "tuning", "fracfact": "design", "pb": "design",
-    "alias_structure": "design", "steepest_path": "steepest",
+    "alias_structure": "aliases", "steepest_path": "steepest",
     # the types those functions take and return
     "Analysis": "analysis", "Campaign": "campaign", "Factor": "design", "InputError": "errors",
     "Goal": "goals", "GoalKind": "goals", "ModelFit": "modelfit", "FitStatistics": "modelfit",
@@ -29,7 +29,7 @@ _EXPORTS = {
     "Optimum": "optimize", "Solution": "optimize", "Confirmation": "confirm", "ResponseCheck": "confirm",
     "RunSummary": "workflow", "StepContext": "workflow", "Study": "study", "StudyRun": "study",
     "RunOutcome": "runner", "ExecutorSettings": "executors", "Store": "store", "TunersRun": "tuning",
-    "Problem": "tuners", "Tuned": "tuners", "Evaluation": "tuners", "AliasStructure": "design",
+    "Problem": "tuners", "Tuned": "tuners", "Evaluation": "tuners", "AliasStructure": "aliases",
     "Curvature": "modelfit", "SteepestPath": "steepest", "PathStep": "steepest",
     # the contracts a plug-in implements
     "RunStatus": "contracts", "Target": "contracts", "Sampler": "contracts", "FiguresHook": "contracts",

@@ -86,8 +86,9 @@ def cmd_plan(args) -> int:
 
 
 def cmd_design(args) -> int:
+    from .aliases import alias_structure
     from .campaign import build_runs, load_campaign
-    from .design import alias_structure, outside_levels
+    from .design import outside_levels
 
     c = load_campaign(args.campaign, check_target=False)
     runs = build_runs(c)
