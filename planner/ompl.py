@@ -41,7 +41,6 @@ the states it checked: its planner data leaks in ompl 2.0.1's bindings).
 from __future__ import annotations
 
 import gc
-import math
 import time
 
 import numpy as np
@@ -49,7 +48,7 @@ from numba import njit
 
 from .errors import PlanInputError
 from .sampling import exact_distance, planning_obstacles
-from .search import cell_index, segment_clear
+from .search import cell_index, centre_bound, segment_clear
 
 #: method -> (OMPL class, the parameters it takes)
 OMPL_METHODS = {
@@ -80,14 +79,7 @@ def point_clear(x, y, z, dist, obs, origin, res, nx, ny, nz, zmin, zmax, radius)
     c = cell_index(x, y, z, origin, res, nx, ny, nz)
     if c < 0:
         return False
-    ci = c // (ny * nz)
-    cj = (c // nz) % ny
-    ck = c % nz
-    ox = x - (origin[0] + (ci + 0.5) * res)
-    oy = y - (origin[1] + (cj + 0.5) * res)
-    oz = z - (origin[2] + (ck + 0.5) * res)
-    d = dist[c] - math.sqrt(ox * ox + oy * oy + oz * oz)  # a lower bound: distance is 1-Lipschitz
-    if d >= radius:
+    if centre_bound(x, y, z, c, dist, origin, res, ny, nz) >= radius:
         return True
     return exact_distance(obs, x, y, z) >= radius
 

@@ -122,6 +122,19 @@ def cell_index(x, y, z, origin, res, nx, ny, nz):
 
 
 @njit(cache=True)
+def centre_bound(x, y, z, c, dist, origin, res, ny, nz):
+    """A lower bound of the distance from (x, y, z), in cell ``c``, to the obstacles: the cell centre's exact
+    distance less the offset from the centre (distance is 1-Lipschitz)."""
+    ci = c // (ny * nz)
+    cj = (c // nz) % ny
+    ck = c % nz
+    ox = x - (origin[0] + (ci + 0.5) * res)
+    oy = y - (origin[1] + (cj + 0.5) * res)
+    oz = z - (origin[2] + (ck + 0.5) * res)
+    return dist[c] - math.sqrt(ox * ox + oy * oy + oz * oz)
+
+
+@njit(cache=True)
 def segment_clear(p, q, dist, obs, origin, res, nx, ny, nz, zmin, zmax, radius):
     """True when the whole segment p-q keeps at least ``radius`` from every obstacle and stays in the band.
 
@@ -153,13 +166,7 @@ def segment_clear(p, q, dist, obs, origin, res, nx, ny, nz, zmin, zmax, radius):
         c = cell_index(x, y, z, origin, res, nx, ny, nz)
         if c < 0:
             return False
-        ci = c // (ny * nz)
-        cj = (c // nz) % ny
-        ck = c % nz
-        ox = x - (origin[0] + (ci + 0.5) * res)
-        oy = y - (origin[1] + (cj + 0.5) * res)
-        oz = z - (origin[2] + (ck + 0.5) * res)
-        d = dist[c] - math.sqrt(ox * ox + oy * oy + oz * oz)
+        d = centre_bound(x, y, z, c, dist, origin, res, ny, nz)
         if d < radius + res:
             d = exact_distance(obs, x, y, z)
         if t > 0 and prev + d - delta < 2.0 * radius:
