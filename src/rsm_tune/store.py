@@ -209,11 +209,13 @@ class Store:
             self.add_runs(runs.iloc[new], [], kind, base)
         return runs
 
-    def ensure_keyed(self, runs: pd.DataFrame, kind: str, base: Path | None = None) -> list[int]:
-        """The run ids of ``runs`` (each with a ``key``): stored ones keep theirs, new ones are added.
+    def ensure_keyed(self, runs: pd.DataFrame, kind: str, base: Path | None = None,
+                     factor_names: list[str] | None = None) -> list[int]:
+        """The run ids of ``runs`` (each with a ``key``): stored ones keep theirs, new ones are added with
+        the next free run ids and run order (and their ``factor_names`` settings, as :meth:`add_runs`).
 
         Unlike :meth:`sync_keyed`, nothing else is touched: for runs that are asked for a
-        few at a time (a sequential tuner's evaluations).
+        few at a time (a sequential tuner's evaluations, a path's steps, an augmentation's block).
         """
         keys = list(runs["key"])
         marks = ",".join("?" * len(keys))
@@ -226,7 +228,7 @@ class Store:
             rows = runs.iloc[new].copy()
             rows["run_id"] = range(nxt, nxt + len(new))
             rows["run_order"] = range(order, order + len(new))
-            self.add_runs(rows, [], kind, base)
+            self.add_runs(rows, factor_names or [], kind, base)
             stored.update(zip(rows["key"], rows["run_id"]))
         return [int(stored[k]) for k in keys]
 

@@ -172,19 +172,10 @@ def store_design_runs(c: Campaign, store: Store, runs):
     if "key" not in runs:
         store.add_runs(runs, c.factor_names, base=c.folder)
         return runs
-    first, second = runs[runs["key"].isna()].drop(columns=["key"]), runs[runs["key"].notna()].copy()
-    store.add_runs(first, c.factor_names, base=c.folder)
-    stored = dict(store.con.execute("SELECT key, run_id FROM runs WHERE kind = 'design' AND key IS NOT NULL"))
-    new = second[~second["key"].isin(list(stored))].copy()
-    if len(new):
-        nxt = store.next_run_id()
-        order = (store.con.execute("SELECT MAX(run_order) FROM runs").fetchone()[0] or 0) + 1
-        new["run_id"] = range(nxt, nxt + len(new))
-        new["run_order"] = range(order, order + len(new))
-        store.add_runs(new, c.factor_names, base=c.folder)
-        stored.update(zip(new["key"], new["run_id"]))
+    second = runs["key"].notna()
+    store.add_runs(runs[~second].drop(columns=["key"]), c.factor_names, base=c.folder)
     runs = runs.copy()
-    runs.loc[second.index, "run_id"] = [stored[k] for k in second["key"]]
+    runs.loc[second, "run_id"] = store.ensure_keyed(runs[second], "design", c.folder, c.factor_names)
     return runs
 
 
