@@ -137,11 +137,13 @@ class Campaign:
 
     def seed_hook(self):
         """The target's ``seeded`` hook (see :mod:`rsm_tune.targets`), or None (also when the target does
-        not import: ``rsm-tune design`` shows a design without importing it)."""
-        try:
-            return seeding(self.import_target())
-        except InputError:
-            return None
+        not import: ``rsm-tune design`` shows a design without importing it); looked up once."""
+        if not hasattr(self, "_seed_hook"):
+            try:
+                self._seed_hook = seeding(self.import_target())
+            except InputError:
+                self._seed_hook = None
+        return self._seed_hook
 
     def seeded(self, params: dict, identity) -> dict:
         """A run's ``params`` with its seed, where the target is random (see :mod:`rsm_tune.targets`)."""

@@ -263,10 +263,10 @@ def adopt_augmentation(c: Campaign, out_dir: Path) -> Campaign:
     aug = ((stored or {}).get("design") or {}).get("augment")
     if aug is None:
         return c
-    mine = c.raw.get("design", {}).get("augment")
-    if mine is None:
+    if c.augmentation is None:
         return c.with_augmentation(aug)
-    if c.with_augmentation(mine).spec.design.augment != c.with_augmentation(aug).spec.design.augment:
+    if c.augmentation != c.with_augmentation(aug).augmentation:
+        mine = c.raw["design"]["augment"]
         raise InputError(f"{c.path}: design.augment: {shown_path(out_dir)} was augmented with {aug}, this file "
                          f"says {mine}; choose another output folder, or run with --fresh")
     return c
