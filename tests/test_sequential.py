@@ -185,6 +185,8 @@ def test_design_prints_the_alias_structure(tmp_path):
 
 def test_bad_sequential_input(screened, tmp_path):
     path, _, out = screened
+    assert_input_error(run_cli("augment", out, "--alpha", "5"),  # x1 = -5 and 5 lie beyond its min -4, max 4
+                       "cannot augment with alpha 5.0: an axial point puts x1 at -5, below its min -4")
     assert_input_error(run_cli("steepest", out, "--goal", "max"), "--response")
     assert_input_error(run_cli("steepest", out, "--response", "z", "--goal", "max"),
                        "no response 'z'")

@@ -314,6 +314,18 @@ def outside_levels(design: pd.DataFrame, factors: list[Factor]) -> list[str]:
     return [f.name for f in factors if (design[f"{f.name}_coded"].abs() > 1 + 1e-9).any()]
 
 
+def limit_breach(values: dict, limits: dict) -> tuple[str, float, str, float] | None:
+    """The first factor value outside its hard limits, as ``(name, value, "min" or "max", the limit)``, or
+    None; ``limits`` maps a factor to ``(min, max)`` in actual units (None for no limit)."""
+    for name, v in values.items():
+        lo, hi = limits.get(name, (None, None))
+        if lo is not None and v < lo - 1e-12:
+            return name, float(v), "min", lo
+        if hi is not None and v > hi + 1e-12:
+            return name, float(v), "max", hi
+    return None
+
+
 def region_radius(design_spec: dict, k: int) -> float | None:
     """The coded radius of a spherical design region (rotatable and spherical CCDs), else None (the cube)."""
     if design_spec.get("type") == "ccd" and design_spec.get("alpha") in ("rotatable", "spherical"):

@@ -26,6 +26,7 @@ import yaml
 from .analysis import analyze_campaign
 from .campaign import Campaign, build_runs, load_stored_campaign, parse_campaign
 from .campaignspec import TWO_LEVEL
+from .design import limit_breach
 from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
 from .outputs import json_text, read_json, shown_path
@@ -143,16 +144,13 @@ def augment_folder(folder, to: str = "ccd", alpha="rotatable", center: int = 2, 
 
 def _check_limits(c: Campaign, where: str) -> None:
     """Refuse an augmentation whose axial points leave a factor's hard limits."""
-    design = c.design()
-    for f in c.factors:
-        lo, hi = c.limits[f.name]
-        v = design[f.name]
-        bad = v[v < lo - 1e-12] if lo is not None else v[:0]
-        bad = bad if len(bad) or hi is None else v[v > hi + 1e-12]
-        if len(bad):
-            side = f"below its min {lo:g}" if lo is not None and bad.iloc[0] < lo else f"above its max {hi:g}"
+    for point in c.design()[c.factor_names].to_dict("records"):
+        breach = limit_breach(point, c.limits)
+        if breach:
+            name, value, side, bound = breach
             raise InputError(f"{where}: cannot augment with alpha {c.augmentation.alpha}: an axial point puts "
-                             f"{f.name} at {bad.iloc[0]:.4g}, {side}; choose --alpha face or a smaller number")
+                             f"{name} at {value:.4g}, {'below' if side == 'min' else 'above'} its {side} {bound:g}; "
+                             "choose --alpha face or a smaller number")
 
 
 def _point(c: Campaign, folder: Path, at: str) -> dict:

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize as sopt
 
+from .design import limit_breach
 from .equations import quadratic_parts
 from .errors import InputError
 from .records import Record, plain
@@ -163,16 +164,6 @@ def _direction(fit, goal: str) -> float:
     return -sgn if decreasing(fit.transform) else sgn
 
 
-def _within(actual: dict, limits: dict) -> str | None:
-    for name, v in actual.items():
-        lo, hi = limits.get(name, (None, None))
-        if lo is not None and v < lo - 1e-12:
-            return f"{name} would fall below its min {lo:g}"
-        if hi is not None and v > hi + 1e-12:
-            return f"{name} would rise above its max {hi:g}"
-    return None
-
-
 def steepest_path(fit, goal: str, steps: int = 10, step_size: float = 1.0, by: str = "largest",
                   limits: dict | None = None) -> SteepestPath:
     """The path of steepest ascent (``goal="max"``) or descent (``"min"``) of a fitted model.
@@ -227,9 +218,11 @@ def steepest_path(fit, goal: str, steps: int = 10, step_size: float = 1.0, by: s
     path = []
     for s, (x, y) in enumerate(zip(points, pred)):
         actual = {f.name: float(f.decode(v)) for f, v in zip(fit.factors, x)}
-        why = _within(actual, limits or {})
-        if why:
-            warnings.append(f"the path ends at step {s - 1}: at step {s} {why}")
+        breach = limit_breach(actual, limits or {})
+        if breach:
+            name, _, side, bound = breach
+            move = "fall below its min" if side == "min" else "rise above its max"
+            warnings.append(f"the path ends at step {s - 1}: at step {s} {name} would {move} {bound:g}")
             break
         path.append(PathStep(s, dict(zip(fit.names, map(float, x))), actual, float(y)))
     model = {"model": fit.model, "transform": fit.transform, "terms": list(fit.terms),
