@@ -290,12 +290,9 @@ def cmd_steepest(args) -> int:
     response = _one_response(args, "steepest")
     opts = dict(steps=args.steps, step_size=args.step_size, by=args.by)
     if target.is_dir():
-        from .executors import executor_settings
         from .sequential import steepest_folder
-        from .specfile import ExecutorSpec
-        settings = executor_settings(ExecutorSpec(), args.executor, args.workers, args.address) \
-            if args.executor else None
-        result = steepest_folder(target, response, args.goal, run=args.run, executor=settings, quiet=args.quiet,
+        result = steepest_folder(target, response, args.goal, run=args.run, executor=args.executor,
+                                 workers=args.workers, address=args.address, quiet=args.quiet,
                                  scenarios=None if args.scenarios == "mean" else args.scenarios, model=args.model,
                                  reduce=args.reduce, alpha=args.alpha, hierarchy=False if args.no_hierarchy else None,
                                  transforms=_transforms(args.transform) or None, **opts)

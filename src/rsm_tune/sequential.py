@@ -42,9 +42,10 @@ PATIENCE = 2
 
 
 def steepest_folder(folder, response: str, goal: str, steps: int = 10, step_size: float = 1.0,
-                    by: str = "largest", run: bool = False, executor: ExecutorSettings | None = None,
-                    quiet: bool = True, **analysis_over) -> SteepestPath:
-    """The steepest path of ``response`` from a campaign folder's fitted model (see the module docstring)."""
+                    by: str = "largest", run: bool = False, executor: str | None = None, workers: int | None = None,
+                    address: str | None = None, quiet: bool = True, **analysis_over) -> SteepestPath:
+    """The steepest path of ``response`` from a campaign folder's fitted model (see the module docstring);
+    ``executor``, ``workers`` and ``address`` override the campaign's executor section for ``run``."""
     folder = Path(folder)
     c = load_stored_campaign(folder)
     if response not in c.response_names:
@@ -56,7 +57,7 @@ def steepest_folder(folder, response: str, goal: str, steps: int = 10, step_size
     path = steepest_path(fit, goal, steps, step_size, by, c.limits)
     if not run:
         return path
-    settings = executor or executor_settings(c.spec.executor)
+    settings = executor_settings(c.spec.executor, executor, workers, address)
     with prepare_store(c, folder) as store:
         done = _run_path(c, store, path, settings, quiet)
         write_if_changed(folder / "steepest.json", json_text(done.to_dict()))
