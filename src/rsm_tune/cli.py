@@ -305,13 +305,6 @@ def cmd_steepest(args) -> int:
     return 0
 
 
-def _alpha_option(text: str):
-    try:
-        return float(text)
-    except ValueError:
-        return text
-
-
 def cmd_augment(args) -> int:
     from .sequential import augment_folder
 
@@ -556,7 +549,7 @@ def _sequential_commands(sub) -> None:
     sp = sub.add_parser("augment", help="augment a two-level factorial campaign into a CCD (block 2)")
     sp.add_argument("folder", help="a campaign output folder of a two-level factorial design")
     sp.add_argument("--to", choices=["ccd"], default="ccd", help="the design to augment into")
-    sp.add_argument("--alpha", type=_alpha_option, default="rotatable",
+    sp.add_argument("--alpha", type=_number, default="rotatable",
                     help="rotatable, orthogonal, spherical, face, practical or a number")
     sp.add_argument("--center", type=_count(0, 1000), default=2, help="centre runs in block 2")
     sp.add_argument("--no-run", action="store_true", help="record the new block without running it")
