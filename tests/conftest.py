@@ -1,6 +1,9 @@
+import contextlib
+import io
 import os
 import subprocess
 import sys
+import traceback
 from pathlib import Path
 
 import pytest
@@ -8,6 +11,23 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENTS = ROOT / "experiments"
+
+
+def pytest_configure(config):
+    """Compile the planners' numba kernels once, in the controller, before the workers start.
+
+    The kernels are cached on disk (``cache=True``); without this each xdist worker would compile
+    them at once on a fresh clone, each paying several seconds of the same work.
+    """
+    if hasattr(config, "workerinput"):  # an xdist worker: the controller has warmed the cache
+        return
+    import importlib.util
+
+    import planner
+
+    methods = ["astar", "apf", "apfa"] + (["rrtconnect"] if importlib.util.find_spec("ompl") else [])
+    for method in methods:
+        planner.plan(EXPERIMENTS / "workshop.yaml", method=method)
 
 
 def small_workshop(**over):
@@ -36,13 +56,76 @@ def write_yaml(tmp_path):
     return _write
 
 
-def run_cli(*args, cwd=None, timeout=600):
-    """Run the real console script; returns the CompletedProcess."""
+_INSTALLED = tuple(str(Path(p).resolve()) for p in {sys.prefix, sys.base_prefix, sys.exec_prefix}) + (str(ROOT),)
+
+
+def _forget_local_imports(path_before: list, modules_before: set) -> None:
+    """Restore ``sys.path`` and drop the modules imported since from a campaign's own folder.
+
+    A campaign's target module (``toy_targets``) is imported from the campaign's folder; every test has
+    its own copy, which may differ, so none may outlive the call (or test) that imported it.
+    """
+    sys.path[:] = path_before
+    for name in set(sys.modules) - modules_before:
+        file = getattr(sys.modules[name], "__file__", None)
+        if file and not str(Path(file).resolve()).startswith(_INSTALLED):
+            del sys.modules[name]
+    runner = sys.modules.get("rsm_tune.runner")
+    if runner is not None:  # the targets a run imported, cached for the next run of this process
+        runner._TARGETS.clear()
+
+
+@pytest.fixture(autouse=True)
+def _isolated_imports():
+    """Each test starts with the imports it found: no campaign module of an earlier test."""
+    path_before, modules_before = list(sys.path), set(sys.modules)
+    yield
+    _forget_local_imports(path_before, modules_before)
+
+
+def run_console(*args, cwd=None, timeout=600):
+    """Run the real console script in a subprocess; returns the CompletedProcess.
+
+    Only for what a subprocess alone shows: the console script itself, signals, pools, Dask.
+    """
     exe = Path(sys.executable).with_name("rsm-tune")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "rsm_tune.cli"]
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, cwd=cwd,
                           timeout=timeout, env=env)
+
+
+def run_cli(*args, cwd=None, timeout=None):
+    """Run ``rsm_tune.cli.main(argv)`` in this process, as the console script would.
+
+    Returns a CompletedProcess with the exit code and the captured stdout and stderr.  An
+    exception that escapes ``main`` becomes exit 1 with its traceback on stderr, as in
+    :func:`rsm_tune.cli.run`.  The working directory, ``sys.path`` and the modules a campaign
+    imported from its own folder are restored afterwards, so that the next campaign's
+    ``toy_targets`` is its own.  ``timeout`` is accepted for the subprocess form's sake.
+    """
+    from rsm_tune import cli
+
+    argv = [str(a) for a in args]
+    out, err = io.StringIO(), io.StringIO()
+    path_before, modules_before, cwd_before = list(sys.path), set(sys.modules), os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = cli.main(argv)
+            except SystemExit as exc:
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+                if exc.code is not None and not isinstance(exc.code, int):
+                    print(exc.code, file=sys.stderr)
+            except Exception:  # noqa: BLE001 - what the console script would print before exit 1
+                traceback.print_exc()
+                code = 1
+    finally:
+        os.chdir(cwd_before)
+        _forget_local_imports(path_before, modules_before)
+    return subprocess.CompletedProcess(["rsm-tune", *argv], code, out.getvalue(), err.getvalue())
 
 
 def assert_input_error(proc, *needles):

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import InputError
+from .specfile import require_file
 
 EXIT_INPUT = 2
 EXIT_NO_PATH = 3
@@ -55,7 +56,6 @@ def _number(value: str):
 
 def cmd_plan(args) -> int:
     import planner
-    from planner.figures import paths_figure
 
     params = {}
     if args.params:
@@ -73,6 +73,8 @@ def cmd_plan(args) -> int:
         print(result.summary())
     if args.plot and len(result.path) > 1:
         import matplotlib.pyplot as plt
+
+        from planner.figures import paths_figure
         fig = paths_figure(planner.load_workshop(args.workshop),
                            {planner.METHOD_LABELS[args.method]: result.path},
                            f"{planner.METHOD_LABELS[args.method]}: {result.status}")
@@ -86,6 +88,7 @@ def cmd_plan(args) -> int:
 
 
 def cmd_design(args) -> int:
+    require_file(args.campaign)
     from .aliases import alias_structure
     from .campaign import build_runs, load_campaign
     from .design import outside_levels
@@ -120,6 +123,7 @@ def cmd_design(args) -> int:
 
 
 def cmd_run(args) -> int:
+    require_file(args.campaign)
     from .workflow import run_campaign
 
     summary = run_campaign(args.campaign, out=args.out, executor=args.executor, workers=args.workers,
@@ -333,6 +337,7 @@ DEFAULT_COMPARE_SAMPLER = "planner.adapter:random_scenarios"
 
 
 def cmd_compare(args) -> int:
+    require_file(args.compare)
     from .study import run_study
 
     done = run_study(args.compare, out=args.out, executor=args.executor, workers=args.workers,
@@ -343,6 +348,7 @@ def cmd_compare(args) -> int:
 
 
 def cmd_tuners(args) -> int:
+    require_file(args.tuners)
     from .tuning import run_tuners
 
     done = run_tuners(args.tuners, out=args.out, executor=args.executor, workers=args.workers,

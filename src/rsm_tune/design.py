@@ -30,9 +30,17 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-import pyDOE3
 
 from .errors import InputError
+
+
+def _pydoe3():
+    """pyDOE3, imported on first use: it imports scipy.stats (most of a second), which only building a
+    design needs, not ``--help``, a missing file or ``rsm-tune plan``."""
+    import pyDOE3
+
+    return pyDOE3
+
 
 ALPHAS = ("rotatable", "orthogonal", "face", "spherical", "practical")
 
@@ -89,7 +97,7 @@ def alpha_value(k: int, alpha, center=(4, 4)) -> float:
     if alpha == "practical":
         return k ** 0.25
     if alpha == "orthogonal":
-        d = pyDOE3.ccdesign(k, center=split_center(center), alpha="orthogonal", face="ccc")
+        d = _pydoe3().ccdesign(k, center=split_center(center), alpha="orthogonal", face="ccc")
         return float(np.abs(d).max())
     raise InputError(f"design.alpha: unknown alpha '{alpha}' (known: {', '.join(ALPHAS)} or a number)")
 
@@ -138,12 +146,12 @@ def ccd(factors: list[Factor], alpha="rotatable", center=6) -> pd.DataFrame:
         raise InputError("factors: a central composite design needs at least 2 factors")
     c = split_center(center)
     if alpha == "face":
-        d = pyDOE3.ccdesign(k, center=c, alpha="orthogonal", face="ccf")
+        d = _pydoe3().ccdesign(k, center=c, alpha="orthogonal", face="ccf")
     elif alpha == "orthogonal":
-        d = pyDOE3.ccdesign(k, center=c, alpha="orthogonal", face="ccc")
+        d = _pydoe3().ccdesign(k, center=c, alpha="orthogonal", face="ccc")
     else:
         a = alpha_value(k, alpha, c)
-        d = pyDOE3.ccdesign(k, center=c, alpha="rotatable", face="ccc")
+        d = _pydoe3().ccdesign(k, center=c, alpha="rotatable", face="ccc")
         axial = (np.abs(d) > 1e-12).sum(axis=1) == 1
         d[axial] = np.sign(d[axial]) * a
     d = _standard_order(np.asarray(d, dtype=float))
@@ -155,7 +163,7 @@ def bbd(factors: list[Factor], center=3) -> pd.DataFrame:
     k = len(factors)
     if k < 3:
         raise InputError("factors: a Box-Behnken design needs at least 3 factors")
-    d = np.asarray(pyDOE3.bbdesign(k, center=int(center)), dtype=float)
+    d = np.asarray(_pydoe3().bbdesign(k, center=int(center)), dtype=float)
     d = _standard_order(d)
     types = ["center" if t == "center" else "edge" for t in _classify(d)]
     return _frame(d, types, factors)
@@ -165,9 +173,9 @@ def factorial(factors: list[Factor], levels: int = 2, center: int = 0) -> pd.Dat
     """Full factorial at 2 levels (+-1) or 3 levels (-1, 0, 1), plus optional centre points."""
     k = len(factors)
     if levels == 2:
-        d = np.asarray(pyDOE3.ff2n(k), dtype=float)
+        d = np.asarray(_pydoe3().ff2n(k), dtype=float)
     elif levels == 3:
-        d = np.asarray(pyDOE3.fullfact([3] * k), dtype=float) - 1.0
+        d = np.asarray(_pydoe3().fullfact([3] * k), dtype=float) - 1.0
     else:
         raise InputError(f"design.levels: must be 2 or 3, got {levels}")
     if center:
@@ -217,12 +225,12 @@ def fracfact(factors: list[Factor], generators: str | None = None, resolution: i
         if set(base) - singles:
             raise InputError(f"design.generators: '{sorted(set(base) - singles)[0]}' is used in a generator but "
                              "is not itself one of the base factors (give it a word of its own)")
-        d = pyDOE3.fracfact(" ".join(words))
+        d = _pydoe3().fracfact(" ".join(words))
     else:
         if not 3 <= int(resolution) <= k:
             raise InputError(f"design.resolution: must be from 3 to the number of factors ({k}), got {resolution}")
         try:
-            d = pyDOE3.fracfact_by_res(k, int(resolution))
+            d = _pydoe3().fracfact_by_res(k, int(resolution))
         except ValueError:
             raise InputError(f"design.resolution: pyDOE3 builds no fraction of resolution {resolution} in {k} "
                              "factors; give generators instead (such as 'a b c d abcd')") from None
@@ -231,7 +239,7 @@ def fracfact(factors: list[Factor], generators: str | None = None, resolution: i
 
 def pb(factors: list[Factor], center: int = 0) -> pd.DataFrame:
     """Plackett-Burman screening design (the smallest multiple of 4 runs above k) with centre points."""
-    return _with_center(pyDOE3.pbdesign(len(factors)), center, factors)
+    return _with_center(_pydoe3().pbdesign(len(factors)), center, factors)
 
 
 def make_design(factors: list[Factor], spec: dict) -> pd.DataFrame:
@@ -264,7 +272,7 @@ def design_size(kind: str, k: int, levels: int = 2, center=None, generators: str
     if kind == "fracfact":
         return len(fracfact([Factor(f"x{i}", -1, 1) for i in range(k)], generators, resolution)) + c
     if kind == "pb":
-        return len(pyDOE3.pbdesign(k)) + c
+        return len(_pydoe3().pbdesign(k)) + c
     return levels ** k + c
 
 

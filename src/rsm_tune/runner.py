@@ -69,9 +69,9 @@ def execute_one(target: str, search_dir: str | None, params: dict, responses: li
     use_alarm = bool(timeout_s) and threading.current_thread() is threading.main_thread()
     status, error, values = RunStatus.OK.value, None, {}
     try:
-        fn = _TARGETS.get(target)
+        fn = _TARGETS.get((target, search_dir))
         if fn is None:
-            fn = _TARGETS[target] = import_target(target, search_dir)
+            fn = _TARGETS[target, search_dir] = import_target(target, search_dir)
         if use_alarm:
             old = signal.signal(signal.SIGALRM, _alarm)
             signal.setitimer(signal.ITIMER_REAL, timeout_s)

@@ -97,6 +97,19 @@ def _expanded_size(node, memo: dict) -> int:
     return n
 
 
+def require_file(path) -> Path:
+    """``path`` if it names a file; a missing path or a folder is an InputError, with :func:`read_yaml`'s words.
+
+    The command line calls this before it imports the statistics, so that a mistyped name costs nothing.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise InputError(f"{path}: file not found")
+    if path.is_dir():
+        raise InputError(f"{path}: is a folder, not a file")
+    return path
+
+
 def read_yaml(path: Path) -> Any:
     """Read a YAML file; a missing or unreadable file, bad YAML or a file that expands too far is an InputError."""
     try:
