@@ -22,7 +22,7 @@ from rsm_tune.executors import (
 )
 from rsm_tune.specfile import ExecutorSpec
 from tests.campaign_helpers import toy_campaign
-from tests.conftest import run_cli
+from tests.conftest import run_cli, run_console
 
 
 def _square(x):
@@ -92,3 +92,47 @@ def test_ctrl_c_in_a_serial_campaign_is_one_line_and_resumes(tmp_path):
     assert resumed.returncode == 0, resumed.stderr
     lines = (tmp_path / "calls.log").read_text().splitlines()
     assert 27 <= len(lines) <= 28  # every run once, the interrupted one at most twice
+
+
+def test_a_dying_pool_worker_leaves_the_others_quiet(tmp_path):
+    """issue 23 item 17: when one pool worker dies (os._exit), the pool's other workers, stopped with
+    SIGTERM, print no traceback (before, each raised the command line's ``Interrupted`` in itself)."""
+    path = toy_campaign(tmp_path, target="toy_targets:killer", executor={"kind": "process", "workers": 2})
+    proc = run_console("run", path, "--quiet", timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "store: failed 1, ok 12" in proc.stdout, proc.stdout
+    for stream in (proc.stdout, proc.stderr):
+        assert "Traceback" not in stream and "Interrupted" not in stream, stream
+
+
+def _pool_worker_state(_):
+    from rsm_tune.lock import FolderLock
+    return (os.getpid(), list(FolderLock.held), signal.getsignal(signal.SIGINT) == signal.SIG_IGN,
+            signal.getsignal(signal.SIGTERM) == signal.SIG_DFL)
+
+
+def test_every_forked_pool_starts_its_workers_with_the_run_workers_initializer(tmp_path, monkeypatch):
+    """issue 23 items 4 and 17: the optimiser's pool, like the runs' pool, has workers that hold none of
+    the folder locks, leave Ctrl-C to the parent and die of SIGTERM (the command line's handler, which
+    raises ``Interrupted``, is not theirs)."""
+    import multiprocessing as mp
+
+    from rsm_tune.lock import FolderLock
+    from rsm_tune.optimize import _map_starts
+    if "fork" not in mp.get_all_start_methods():
+        pytest.skip("the pools fork")
+    monkeypatch.setattr(os, "cpu_count", lambda: 4)
+    lock = FolderLock(tmp_path)
+    previous = signal.signal(signal.SIGTERM, lambda *a: None)
+    try:
+        states = _map_starts(_pool_worker_state, list(range(48)))
+        runs = ProcessExecutor(2)
+        try:
+            states += [runs.submit(_pool_worker_state, 0).result()]
+        finally:
+            runs.shutdown()
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        lock.release()
+    assert os.getpid() not in {s[0] for s in states}  # drawn in workers
+    assert all(s[1:] == ([], True, True) for s in states), states

@@ -1,6 +1,12 @@
 """Campaign reports: every section and figure, escaping, and the `report` command."""
 import json
+import multiprocessing as mp
+import os
 import re
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -83,3 +89,55 @@ def test_the_answer_box_matches_the_stored_results():
         assert conf[r]["verdict"] in row
         assert f"adj R² {fits[r]['fit']['adj_r2']:.3g}, pred R² {fits[r]['fit']['pred_r2']:.3g}" in box
     assert "tuned.yaml" in box
+
+
+def _children(pid: int) -> list[int]:
+    out = subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True).stdout
+    return [int(p) for p in out.split()]
+
+
+def _alive(pids: list[int]) -> list[int]:
+    """The pids still running (a zombie has ended)."""
+    alive = []
+    for p in pids:
+        try:
+            with open(f"/proc/{p}/stat") as fh:
+                if fh.read().rsplit(")", 1)[1].split()[0] != "Z":
+                    alive.append(p)
+        except (FileNotFoundError, ProcessLookupError):
+            pass
+    return alive
+
+
+def test_sigkill_while_drawing_leaves_no_worker_and_no_lock(campaign_dir):
+    """issue 23 item 4: SIGKILL the report while its forked workers draw the figures: the workers die
+    with it and hold no lock, so that the next report succeeds at once (before, they lived on, holding
+    the folder's lock, and the folder stayed locked for good)."""
+    if (os.cpu_count() or 1) < 2 or "fork" not in mp.get_all_start_methods() or not Path("/proc").is_dir():
+        pytest.skip("the figures are drawn in a forked pool only on two cores or more")
+    exe = Path(sys.executable).with_name("rsm-tune")
+    proc = subprocess.Popen([str(exe), "report", str(campaign_dir), "--force"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    workers: list[int] = []
+    try:
+        deadline = time.monotonic() + 120
+        while len(workers) < 2 and proc.poll() is None and time.monotonic() < deadline:
+            workers = _children(proc.pid)
+            time.sleep(0.02)
+        assert len(workers) >= 2, "the report drew its figures without a pool of workers"
+        proc.kill()
+        proc.wait()
+        start = time.monotonic()
+        again = run_cli("report", campaign_dir)
+        assert again.returncode == 0, again.stderr
+        assert time.monotonic() - start < 10
+        deadline = time.monotonic() + 5
+        while _alive(workers) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not _alive(workers), "figure workers outlived the report"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        for pid in _alive(workers):  # a failing run leaves none behind either
+            os.kill(pid, signal.SIGKILL)

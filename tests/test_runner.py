@@ -14,7 +14,7 @@ import pytest
 from rsm_tune.store import open_store
 from rsm_tune.workflow import run_campaign
 from tests.campaign_helpers import toy_campaign
-from tests.conftest import assert_input_error, run_cli
+from tests.conftest import assert_input_error, run_cli, run_console
 
 
 def _results(out: Path) -> dict:
@@ -186,6 +186,47 @@ def test_a_target_that_raises_systemexit_is_a_failed_run(tmp_path):
         assert set(df.loc[df.status == "failed", "error"]) == {"SystemExit: 4"}
 
 
+def test_a_target_that_raises_keyboardinterrupt_is_a_failed_run(tmp_path):
+    """issue 23 item 9: a KeyboardInterrupt the target raises itself (no signal) is a failed run, on
+    every executor, and a resume retries those runs instead of aborting again."""
+    path = toy_campaign(tmp_path, target="toy_targets:interrupts")
+    for kind in ("serial", "process"):
+        try:
+            s = run_campaign(path, out=str(tmp_path / kind), executor=kind, workers=2, quiet=True, analyse=False)
+            store = open_store(tmp_path / kind)
+            df = store.frame()
+            store.close()
+            bad = int((df.x > 0.5).sum())
+            assert s.counts == {"ok": 13 - bad, "failed": bad} and bad > 0, kind
+            assert set(df.loc[df.status == "failed", "error"]) == {"KeyboardInterrupt: "}, kind
+            again = run_campaign(path, out=str(tmp_path / kind), executor=kind, workers=2, quiet=True,
+                                 analyse=False)
+        except KeyboardInterrupt:  # not pytest's own: the campaign took the target's for a Ctrl-C
+            pytest.fail(f"{kind}: the target's KeyboardInterrupt interrupted the campaign")
+        assert again.executed == bad and again.counts == s.counts, kind
+
+
+def test_a_real_sigint_while_a_target_runs_still_interrupts(tmp_path):
+    """issue 23 item 9: a SIGINT that reaches the process while a serial target runs interrupts the
+    campaign (the run in flight goes back to pending), however the target's KeyboardInterrupt is told
+    apart from it."""
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals reach the main thread only")
+    path = toy_campaign(tmp_path, target="toy_targets:sigint_self")
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            run_campaign(path, quiet=True, analyse=False)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert signal.getsignal(signal.SIGINT) is previous  # the runner put the handler back
+    con = sqlite3.connect(tmp_path / "out" / "runs.sqlite")
+    states = dict(con.execute("SELECT status, COUNT(*) FROM runs GROUP BY status").fetchall())
+    con.close()
+    assert "failed" not in states and "running" not in states and states["pending"] >= 1, states
+
+
 def _pids_alive(pids):
     alive = []
     for p in pids:
@@ -234,15 +275,24 @@ def test_killed_process_pool_leaves_no_workers_and_resumes(tmp_path, sig):
 
 
 def test_dask_enforces_timeouts_and_bounds_worker_killers(tmp_path):
-    path = toy_campaign(tmp_path, target="toy_targets:sleepy", timeout_s=1.0)
-    t = time.time()
-    s = run_campaign(path, executor="dask", workers=2, quiet=True, analyse=False)
-    assert time.time() - t < 120
+    """Dask gives up an overdue run and bounds a worker killer.
+
+    issue 23 item 6: the worker of an abandoned run restarts without the runner waiting for it (no 30 s
+    stall, no run queued for the restarting worker timing out), distributed prints no traceback, and
+    the stored duration is the time the run had when it was given up, not 0.
+    """
+    path = toy_campaign(tmp_path, target="toy_targets:sleepy", timeout_s=0.5, executor={"kind": "dask", "workers": 2})
+    proc = run_console("run", path, "--quiet", timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr, proc.stderr
     store = open_store(tmp_path / "out")
     df = store.frame()
     store.close()
-    assert set(df.loc[df.x > 0.5, "status"]) == {"timeout"} and set(df.loc[df.x <= 0.5, "status"]) == {"ok"}
-    assert s.counts == {"ok": 10, "timeout": 3}
+    slow = df[df.x > 0.5]
+    assert set(slow.status) == {"timeout"} and set(df.loc[df.x <= 0.5, "status"]) == {"ok"}
+    assert slow.error.str.contains("abandoned").all()
+    assert (slow.duration >= 0.5).all() and (slow.duration < 5).all(), slow.duration
+    assert ((slow.finished - slow.started) - slow.duration).abs().max() < 0.05
     path = toy_campaign(tmp_path, "k.yaml", target="toy_targets:killer", output="k")
     s = run_campaign(path, executor="dask", workers=2, quiet=True, analyse=False)
     store = open_store(tmp_path / "k")
@@ -251,6 +301,7 @@ def test_dask_enforces_timeouts_and_bounds_worker_killers(tmp_path):
     killers = (df.x > 0.5) & (df.y > 0.5)
     assert set(df.loc[killers, "status"]) == {"failed"} and set(df.loc[~killers, "status"]) == {"ok"}
     assert df.loc[killers, "error"].str.startswith("KilledWorker").all()
+    assert s.counts == {"ok": 12, "failed": 1}
 
 
 def test_fresh_against_a_live_run_is_refused_and_moves_nothing(tmp_path):

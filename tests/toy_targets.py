@@ -139,3 +139,21 @@ def undefined_other(p):
     """quad's out, and ``other`` undefined (None) where x > 0.5."""
     out = quad(p)
     return {**out, "other": None if p["x"] > 0.5 else out["other"]}
+
+
+def interrupts(p):
+    """Raises KeyboardInterrupt itself (no signal) where x > 0.5, as a target's own code might."""
+    if p["x"] > 0.5:
+        raise KeyboardInterrupt
+    return {"out": p["x"]}
+
+
+def sigint_self(p):
+    """Sends its own process a real SIGINT where x > 0.5: a Ctrl-C that arrives while the target runs."""
+    import signal
+    if p["x"] > 0.5:
+        os.kill(os.getpid(), signal.SIGINT)
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline:  # the handler raises here, at once
+            time.sleep(0.01)
+    return {"out": p["x"]}

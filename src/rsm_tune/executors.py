@@ -20,13 +20,21 @@ comparison's ``executor`` section and the command line by
   on loopback; submitted with ``pure=False`` so replicated centre points are not
   merged; one task per worker at a time.  Dask reschedules the work of a dead
   worker itself; a run that kills workers ``retries`` + 1 times ends as
-  ``failed`` (``KilledWorker``).  Pool workers die with their parent
-  (``PR_SET_PDEATHSIG`` and a parent-watch thread) and close their copy of the
-  parent's folder lock.
+  ``failed`` (``KilledWorker``).  A run that overruns its timeout is given up
+  and its worker killed; the nanny starts a new one, which the runner does not
+  wait for (it gives runs to the workers that are up).  distributed's log below
+  ERROR is silenced while the executor lives.
+
+Every process pool rsm-tune starts (the runs', the report's figures', the
+optimiser's starts) is a :func:`worker_pool`: its workers die with their parent
+(``PR_SET_PDEATHSIG`` and a parent-watch thread), close their copy of the
+parent's folder lock, ignore Ctrl-C and die of SIGTERM (:func:`worker_init`).
 """
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
+import logging
 import multiprocessing as mp
 import os
 import signal
@@ -40,6 +48,10 @@ from .lock import close_inherited_locks
 
 #: more local workers than this many times the cores only queue for the same cores
 MAX_WORKERS_PER_CORE = 4
+#: seconds a Dask worker running an abandoned (overdue) run is given to stop before it is killed
+ABANDON_GRACE_S = 0.5
+#: seconds to wait for a restarted Dask worker when no other worker is left
+RESTART_WAIT_S = 60.0
 
 
 @dataclass(frozen=True)
@@ -108,15 +120,25 @@ class SerialExecutor:
         pass
 
 
-def _worker_init(parent: int) -> None:
-    """In each pool worker: die with the parent, and hold none of its folder locks.
+def worker_init(parent: int) -> None:
+    """The initializer of every pool worker rsm-tune forks (runs, report figures, optimiser starts).
 
-    On Linux the kernel sends SIGKILL when the parent dies (``PR_SET_PDEATHSIG``);
-    elsewhere a daemon thread checks the parent once a second.  Either way a
-    worker never outlives the run that started it.
+    A worker holds none of the parent's folder locks (it closes its inherited
+    copies), ignores Ctrl-C (the parent handles it, and stops the workers), dies
+    of SIGTERM (the parent's handler, inherited by the fork, would raise
+    ``Interrupted`` in it: a traceback, or a task that swallows the signal), and
+    dies with the parent: on Linux the kernel sends SIGKILL when the parent dies
+    (``PR_SET_PDEATHSIG``); elsewhere a daemon thread checks the parent once a
+    second.  Either way no worker outlives the command that started it.
+
+    Parameters
+    ----------
+    parent : int
+        The pid of the process that starts the pool.
     """
     close_inherited_locks()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     try:
         import ctypes
         libc = ctypes.CDLL(None, use_errno=True)
@@ -136,6 +158,61 @@ def _worker_init(parent: int) -> None:
     threading.Thread(target=watch, daemon=True, name="rsm-tune-parent-watch").start()
 
 
+def worker_pool(workers: int) -> cf.ProcessPoolExecutor:
+    """A process pool (forked where the platform can) whose workers start with :func:`worker_init`.
+
+    Parameters
+    ----------
+    workers : int
+        The pool's size.
+
+    Returns
+    -------
+    concurrent.futures.ProcessPoolExecutor
+    """
+    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+    return cf.ProcessPoolExecutor(workers, mp_context=ctx, initializer=worker_init, initargs=(os.getpid(),))
+
+
+def kill_pool(pool: cf.ProcessPoolExecutor) -> None:
+    """Kill a pool's workers at once and shut it down without waiting for its tasks.
+
+    Parameters
+    ----------
+    pool : concurrent.futures.ProcessPoolExecutor
+    """
+    for p in list((getattr(pool, "_processes", None) or {}).values()):  # None once the pool is shut down
+        try:
+            p.kill()
+        except (OSError, AttributeError):
+            pass
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
+@contextlib.contextmanager
+def short_pool(workers: int):
+    """A :func:`worker_pool` for one computation: shut down after it, killed at once when it raises.
+
+    An interrupted command (Ctrl-C, SIGTERM) does not wait for the tasks still queued.
+
+    Parameters
+    ----------
+    workers : int
+        The pool's size.
+
+    Yields
+    ------
+    concurrent.futures.ProcessPoolExecutor
+    """
+    pool = worker_pool(workers)
+    try:
+        yield pool
+    except BaseException:
+        kill_pool(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
 class ProcessExecutor:
     """A pool of long-lived worker processes that never outlive this process."""
 
@@ -144,18 +221,11 @@ class ProcessExecutor:
         self._pool = self._new()
 
     def _new(self):
-        ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
-        return cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_worker_init,
-                                      initargs=(os.getpid(),))
+        return worker_pool(self.workers)
 
     def terminate(self):
         """Kill the workers at once (an interrupted campaign does not wait for its runs)."""
-        for p in list(getattr(self._pool, "_processes", {}).values()):
-            try:
-                p.kill()
-            except (OSError, AttributeError):
-                pass
-        self._pool.shutdown(wait=False, cancel_futures=True)
+        kill_pool(self._pool)
 
     def submit(self, fn, *args):
         return self._pool.submit(fn, *args)
@@ -180,27 +250,42 @@ class DaskExecutor:
 
     def __init__(self, workers: int, address: str | None = None, retries: int = 0):
         try:
-            import dask
-            from dask.distributed import Client, LocalCluster
+            import dask.distributed  # noqa: F401 - only to know it is there
+            from distributed.utils import silence_logging_cmgr
         except ImportError:
             raise InputError("executor: dask is not installed (pip install 'rsm-tune[dask]')") from None
         self.workers = workers
         self._cluster = None
+        self._restarting = False  # some workers killed by abandon() may not be back yet
+        # distributed's own log below ERROR (a restarted worker, a lost connection) is not for the screen: the
+        # runner records what happened to each run
+        self._quiet = contextlib.ExitStack()
+        self._quiet.enter_context(silence_logging_cmgr(logging.ERROR))
+        try:
+            self.client = self._connect(address, retries)
+        except BaseException:
+            self._quiet.close()
+            raise
+        self.workers = max(1, len(self.client.scheduler_info().get("workers", {})) or workers)
+
+    def _connect(self, address: str | None, retries: int):
+        """A client of the scheduler at ``address``, or of a new LocalCluster (``self._cluster``)."""
+        import dask
+        from dask.distributed import Client, LocalCluster
+
         if address:
             try:
-                self.client = Client(address, timeout="10s")
+                return Client(address, timeout="10s")
             except (OSError, ValueError, TypeError) as exc:  # unparseable, refused, or no answer in 10 s
                 msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
                 raise InputError(f"executor.address: cannot reach a Dask scheduler at {address!r} "
                                  f"({msg[:200]})") from None
-        else:
-            # a run that kills its worker is retried `retries` times, then fails (KilledWorker); one
-            # failure more is allowed, because a run that only waited on the dying worker counts one too
-            with dask.config.set({"distributed.scheduler.allowed-failures": int(retries) + 1}):
-                self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                             host="127.0.0.1", dashboard_address=None, silence_logs=40)
-            self.client = Client(self._cluster)
-        self.workers = max(1, len(self.client.scheduler_info().get("workers", {})) or workers)
+        # a run that kills its worker is retried `retries` times, then fails (KilledWorker); one
+        # failure more is allowed, because a run that only waited on the dying worker counts one too
+        with dask.config.set({"distributed.scheduler.allowed-failures": int(retries) + 1}):
+            self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                         host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
+        return Client(self._cluster)
 
     def submit(self, fn, *args):
         return self.client.submit(fn, *args, pure=False)
@@ -221,16 +306,45 @@ class DaskExecutor:
     def abandon(self, fut) -> None:
         """Give up a run that overran its timeout: cancel it and restart the worker still running it.
 
-        A worker thread cannot be interrupted, so the worker process is restarted
-        (the runner keeps one task per worker, so no other run is lost with it).
+        A worker thread cannot be interrupted, so the worker process is killed (after
+        :data:`ABANDON_GRACE_S`) and its nanny starts a new one, which nothing waits for: the
+        runner keeps one task per worker, so no other run is lost with it, and the other workers
+        go on meanwhile.
         """
         try:
             busy = [w for w, keys in self.client.processing().items() if fut.key in keys]
             fut.cancel()
             if busy and self._cluster is not None:  # a shared cluster's workers are not ours to restart
-                self.client.restart_workers(busy, timeout=30)
+                info = self.client.scheduler_info()["workers"]
+                nannies = [info[w]["nanny"] for w in busy if info.get(w, {}).get("nanny")]
+                self._restarting = True
+                self.client.sync(self._kill_workers, nannies)
         except Exception:  # noqa: BLE001 - a worker that is already gone needs no restart
             pass
+
+    def live_workers(self) -> int:
+        """How many workers can take a run now: those restarted by :meth:`abandon` count once they are back.
+
+        With none back yet this waits for one (at most :data:`RESTART_WAIT_S`), since a run
+        given to no worker would spend its timeout in the scheduler's queue.
+        """
+        if not self._restarting:
+            return self.workers
+        live = len(self.client.scheduler_info()["workers"])
+        if live == 0:
+            try:
+                self.client.wait_for_workers(1, timeout=RESTART_WAIT_S)
+            except TimeoutError:
+                pass
+            live = len(self.client.scheduler_info()["workers"])
+        self._restarting = live < self.workers
+        return max(1, live)
+
+    async def _kill_workers(self, nannies: list[str]) -> None:
+        # Client.restart_workers waits for the new workers (30 s when one is slow to come back, then a
+        # TimeoutError logged with its traceback), and the scheduler's kill gives a busy worker 4 s
+        for nanny in nannies:  # the nanny waits 0.8 of its timeout for the worker to stop, then kills it
+            await self.client.rpc(nanny).kill(timeout=ABANDON_GRACE_S / 0.8, reason="rsm-tune-timeout")
 
     def restart(self):
         pass
@@ -239,9 +353,12 @@ class DaskExecutor:
         self.shutdown()
 
     def shutdown(self):
-        self.client.close()
-        if self._cluster is not None:
-            self._cluster.close()
+        try:
+            self.client.close()
+            if self._cluster is not None:
+                self._cluster.close()
+        finally:
+            self._quiet.close()
 
 
 def make_executor(kind: str, workers: int = 1, address: str | None = None, retries: int = 0):

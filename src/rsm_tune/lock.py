@@ -8,9 +8,13 @@ from __future__ import annotations
 
 import fcntl
 import os
+import time
 from pathlib import Path
 
 from .errors import InputError
+
+#: seconds the lock of an ended run is waited for while its leftover workers (which die with it) still hold it
+LEFTOVER_WAIT_S = 5.0
 
 
 class FolderLock:
@@ -26,10 +30,14 @@ class FolderLock:
     def __init__(self, folder: Path):
         self.folder = Path(folder)
         fd = os.open(self.folder / ".lock", os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.read(fd, 64).decode(errors="replace").strip()
+        holder = _take(fd)
+        if holder is not None and holder.isdigit() and not _alive(int(holder)):
+            # the holder has ended and its workers still hold the lock: they die with it, within moments
+            deadline = time.monotonic() + LEFTOVER_WAIT_S
+            while holder is not None and time.monotonic() < deadline:
+                time.sleep(0.05)
+                holder = _take(fd)
+        if holder is not None:
             os.close(fd)
             if holder.isdigit() and not _alive(int(holder)):
                 raise InputError(f"{self.folder}: locked by leftover worker processes of an rsm-tune run "
@@ -59,6 +67,16 @@ def close_inherited_locks() -> None:
         except OSError:
             pass
     FolderLock.held = []
+
+
+def _take(fd: int) -> str | None:
+    """Take the ``flock`` of ``fd``: None when taken, else the pid its holder wrote (as text)."""
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.lseek(fd, 0, os.SEEK_SET)
+        return os.read(fd, 64).decode(errors="replace").strip()
+    return None
 
 
 def _alive(pid: int) -> bool:

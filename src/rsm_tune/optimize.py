@@ -13,7 +13,6 @@ plateau of D = 1 to the model's own optimum).  With a single min/max goal and
 """
 from __future__ import annotations
 
-import concurrent.futures as cf
 import multiprocessing as mp
 import os
 from dataclasses import dataclass, field
@@ -22,6 +21,7 @@ import numpy as np
 from scipy import optimize as sopt
 
 from .errors import InputError
+from .executors import short_pool
 from .goals import Goal, as_goal, beyond, campaign_goals, default_limits, desirability, overall, shortfall
 from .records import Record
 from .transforms import backward
@@ -50,7 +50,7 @@ def _map_starts(solve, starts: list) -> list:
         return [solve(z) for z in starts]
     _SOLVE = solve
     try:
-        with cf.ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+        with short_pool(workers) as pool:  # workers that die with this process and hold none of its locks
             return list(pool.map(_solve_start, starts, chunksize=max(1, len(starts) // (4 * workers))))
     finally:
         _SOLVE = None

@@ -2,19 +2,22 @@
 
 Executors (serial, process pool, Dask) live in :mod:`rsm_tune.executors`.
 
-A failure of the target (an exception, a missing response, a non-finite value)
-is a recorded outcome (status ``failed``), never a crash.  A response the target
+A failure of the target (an exception, ``SystemExit`` and ``KeyboardInterrupt``
+included, a missing response, a non-finite value) is a recorded outcome (status
+``failed``), never a crash; only a real signal interrupts the campaign.  A response the target
 returns as ``None`` is undefined for that run (a planner's path length when it
 found no path, beside its success of 0): the run is ``ok``, the value is not
 stored, and the analysis leaves the run out of that response's model; ``timeout_s`` marks a
 run ``timeout`` (a SIGALRM timer in the worker's main thread; on Dask, where a
 target runs in a worker thread, the runner gives up a run that overruns by a
-second, records it as ``timeout`` and has the executor restart its worker).
+second, records it as ``timeout`` with the time it had, and has the executor
+restart its worker; runs go to the workers that are up meanwhile).
 Interrupted (Ctrl-C, SIGTERM), the runner stops the workers and puts the runs
 in flight back to ``pending``: execution is at least once.
 """
 from __future__ import annotations
 
+import functools
 import math
 import os
 import signal
@@ -34,6 +37,8 @@ from .executors import ExecutorSettings, make_executor
 from .targets import import_target
 
 _TARGETS: dict = {}
+#: seconds between looks for a restarted worker while an executor is short of workers
+RESTART_POLL_S = 0.25
 
 
 @dataclass(frozen=True)
@@ -56,18 +61,57 @@ class _Timeout(Exception):
     pass
 
 
+#: how many SIGINT and SIGTERM have reached this process while runs executed in it (see :class:`_SignalWatch`)
+_SIGNALS = [0]
+
+
+class _SignalWatch:
+    """While runs execute in this process's main thread: count each SIGINT and SIGTERM, then let its handler act.
+
+    A ``KeyboardInterrupt`` that a target raises itself is a failed run; one that a
+    signal raised (Ctrl-C, or ``Interrupted`` from the command line's SIGTERM handler)
+    interrupts the campaign.  The count tells them apart in :func:`execute_one`.
+    """
+
+    def __enter__(self):
+        self.previous = {}
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                handler = signal.getsignal(sig)
+                if callable(handler):  # SIG_DFL ends the process anyway; SIG_IGN raises nothing
+                    self.previous[sig] = handler
+                    signal.signal(sig, functools.partial(_noted, handler))
+        return self
+
+    def __exit__(self, *exc):
+        for sig, handler in self.previous.items():
+            signal.signal(sig, handler)
+        return False
+
+
+def _noted(handler, signum, frame):
+    _SIGNALS[0] += 1
+    handler(signum, frame)
+
+
 def _alarm(signum, frame):
     raise _Timeout()
 
 
 def execute_one(target: str, search_dir: str | None, params: dict, responses: list[str],
                 timeout_s: float | None = None) -> dict:
-    """Call the target once and turn whatever happens into a RunOutcome dict.  Never raises."""
+    """Call the target once and turn whatever happens into a RunOutcome dict.
+
+    Raises only the ``KeyboardInterrupt`` of a signal that arrived while the target ran
+    (see :class:`_SignalWatch`); the target's own exceptions, ``SystemExit`` and
+    ``KeyboardInterrupt`` included, make a ``failed`` run.
+    """
     worker = f"{socket.gethostname()}:{os.getpid()}"
     started = time.time()
     t0 = time.perf_counter()
     use_alarm = bool(timeout_s) and threading.current_thread() is threading.main_thread()
     status, error, values = RunStatus.OK.value, None, {}
+    signals = _SIGNALS[0]
     try:
         fn = _TARGETS.get((target, search_dir))
         if fn is None:
@@ -92,7 +136,9 @@ def execute_one(target: str, search_dir: str | None, params: dict, responses: li
             raise ValueError(f"non-finite value for response(s): {', '.join(bad)}")
     except _Timeout:
         status, error, values = RunStatus.TIMEOUT.value, f"timed out after {timeout_s:g} s", {}
-    except (Exception, SystemExit) as exc:  # noqa: BLE001 - a failing target is an outcome, not a crash
+    except (Exception, SystemExit, KeyboardInterrupt) as exc:  # noqa: BLE001 - a failing target is an outcome
+        if isinstance(exc, KeyboardInterrupt) and _SIGNALS[0] != signals:
+            raise  # Ctrl-C or SIGTERM while the target ran: the campaign is interrupted, not the run failed
         msg = str(exc).splitlines()[0] if str(exc) else ""
         status, error, values = RunStatus.FAILED.value, f"{type(exc).__name__}: {msg}"[:500], {}
     duration = time.perf_counter() - t0
@@ -120,16 +166,27 @@ def _numeric_responses(out: dict, responses: list[str]) -> dict:
     return values
 
 
+def _capacity(executor) -> int:
+    """How many workers can take a run now: fewer than ``workers`` while an executor restarts some."""
+    live = getattr(executor, "live_workers", None)
+    return live() if live else executor.workers
+
+
 def _first_or_overdue(executor, inflight: dict, started_at: dict, timeout_s: float):
     """Wait for the first finished future; a run that overran ``timeout_s`` (plus 1 s) is abandoned.
 
     Returns the finished future; for an abandoned run, a finished stand-in (holding a
-    ``timeout`` outcome) that takes the run's place in ``inflight``.
+    ``timeout`` outcome, with the time the run had when it was given up) that takes the
+    run's place in ``inflight``; None when a worker that was restarting is back, to be
+    given a run.
     """
+    capacity = _capacity(executor)
     while True:
         now = time.monotonic()
         oldest = min(started_at[f] for f in inflight)
         wait = max(0.05, oldest + timeout_s + 1.0 - now)
+        if capacity < executor.workers:
+            wait = min(wait, RESTART_POLL_S)
         fut = executor.wait_first(list(inflight), wait)
         if fut is not None:
             return fut
@@ -137,12 +194,15 @@ def _first_or_overdue(executor, inflight: dict, started_at: dict, timeout_s: flo
         overdue = [f for f in inflight if now - started_at[f] > timeout_s + 1.0]
         if overdue:
             f = overdue[0]
+            ran, given_up = now - started_at[f], time.time()
             executor.abandon(f)
             done = _Done(RunOutcome(RunStatus.TIMEOUT.value, f"timed out after {timeout_s:g} s (abandoned)",
-                                    started=time.time() - timeout_s, finished=time.time()).to_dict())
+                                    started=given_up - ran, finished=given_up, duration=ran).to_dict())
             inflight[done] = inflight.pop(f)
             started_at.pop(f, None)
             return done
+        if capacity < executor.workers and _capacity(executor) > capacity:
+            return None
 
 
 class _Done:
@@ -167,14 +227,14 @@ class _Batch:
         self.inflight: dict = {}
         self.started_at: dict = {}
         self.suspects: set = set()
-        # a Dask worker runs one task at a time here: more in flight would queue behind it, so that a run that
-        # kills (or is restarted off) its worker would take the runs queued there with it
-        self.window = max(1, executor.workers * getattr(executor, "per_worker", 2))
         self.counts = {s: 0 for s in OUTCOMES}
 
     def submit_ready(self) -> None:
         """Fill the window (one run at a time while a broken pool's suspects are retried)."""
-        limit = 1 if self.suspects else self.window
+        # a Dask worker runs one task at a time here: more in flight would queue behind it, so that a run that
+        # kills (or is restarted off) its worker would take the runs queued there with it, and a run queued for a
+        # worker still restarting would spend its timeout waiting
+        limit = 1 if self.suspects else max(1, _capacity(self.executor) * getattr(self.executor, "per_worker", 2))
         while self.queue and len(self.inflight) < limit:
             run = self.queue.popleft()
             self.tries[run["run_id"]] += 1
@@ -194,10 +254,13 @@ class _Batch:
             self.started_at[fut] = time.monotonic()
 
     def next_finished(self):
-        """The next finished future and its run (an overdue run on an executor without timeouts, abandoned)."""
+        """The next finished future and its run (an overdue run on an executor without timeouts, abandoned);
+        ``(None, None)`` when a restarted worker is back and can take a run."""
         timeout_s = self.call[3]
         if timeout_s and not getattr(self.executor, "enforces_timeout", True):
             fut = _first_or_overdue(self.executor, self.inflight, self.started_at, timeout_s)
+            if fut is None:
+                return None, None
         else:
             fut = next(iter(self.executor.as_completed(list(self.inflight))))
         self.started_at.pop(fut, None)
@@ -246,6 +309,8 @@ class _Batch:
         """Submit what fits, then take one finished run."""
         self.submit_ready()
         fut, run = self.next_finished()
+        if fut is None:
+            return
         try:
             outcome = fut.result()
         except BrokenProcessPool as exc:
@@ -283,8 +348,9 @@ def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, r
                disable=quiet or not sys.stderr.isatty())
     batch = _Batch(store, runs, executor, (target, search_dir, responses, timeout_s), retries, on_record, bar)
     try:
-        while batch.queue or batch.inflight:
-            batch.step()
+        with _SignalWatch():
+            while batch.queue or batch.inflight:
+                batch.step()
     except BaseException as exc:
         batch.interrupted()
         if isinstance(exc, KeyboardInterrupt):

@@ -6,7 +6,6 @@ stored equations for its figures.
 """
 from __future__ import annotations
 
-import concurrent.futures as cf
 import io
 import multiprocessing as mp
 import os
@@ -22,6 +21,7 @@ from tqdm import tqdm
 from ..analysis import block_numbers
 from ..contracts import RunStatus
 from ..design import outside_levels
+from ..executors import short_pool
 from ..summary import number, pvalue
 from . import plots
 
@@ -93,7 +93,7 @@ class _Figures:
         try:
             if workers < 2 or "fork" not in mp.get_all_start_methods():
                 return dict(zip(names, _counted(map(_draw, self.tasks), bar)))
-            with cf.ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+            with short_pool(workers) as pool:  # workers that die with this process and hold none of its locks
                 return dict(zip(names, _counted(pool.map(_draw, self.tasks, chunksize=4), bar)))
         finally:
             bar.close()
