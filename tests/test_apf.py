@@ -30,7 +30,20 @@ def test_apf_reaches_the_goal_in_open_space_along_the_gradient():
 
 
 def test_apf_is_deterministic_for_a_seed():
+    # in the cup the descent stalls and the planner escapes in seeded random directions (planner/apf.py)
     ws = planner.parse_workshop(small_workshop(obstacles=CUP, start=[3.5, 5, 3], goal=[9, 5, 3]))
     a = planner.plan(ws, method="apf", params={"seed": 3})
     b = planner.plan(ws, method="apf", params={"seed": 3})
     np.testing.assert_array_equal(a.path, b.path)
+    assert a.metrics["expanded_nodes"] == b.metrics["expanded_nodes"]
+    c = planner.plan(ws, method="apf", params={"seed": 4})
+    assert c.path.shape != a.path.shape or not np.array_equal(c.path, a.path)
+    # the descent before the first escape uses no randomness: both seeds share it, then part
+    n = min(len(a.path), len(c.path))
+    same = np.all(a.path[:n] == c.path[:n], axis=1)
+    first_diff = int(np.argmin(same)) if not same.all() else n
+    assert 1 < first_diff < n
+    # in open space no escape is needed, so the seed changes nothing
+    open_ws = planner.parse_workshop(small_workshop(obstacles=[], start=[1, 1, 2], goal=[8, 8, 2]))
+    np.testing.assert_array_equal(planner.plan(open_ws, method="apf", params={"seed": 3}).path,
+                                  planner.plan(open_ws, method="apf", params={"seed": 4}).path)

@@ -89,3 +89,40 @@ def test_the_cost_is_the_documented_one():
     # the straight-run heuristic is the integral of the step cost 1 + a min(r / d0, 1) from the goal out
     r = np.linspace(0, 12.0, 200001)
     assert _attracted(12.0, a, d0) == pytest.approx(np.trapezoid(1 + a * np.minimum(r / d0, 1), r), rel=1e-8)
+
+
+def _box_density(p, res, lo, hi, half):
+    """Occupied share of the (2 half + 1)^3 cells centred on p's cell, for one box of occupied cells lo..hi."""
+    c = np.floor(np.asarray(p) / res).astype(int)
+    overlap = np.clip(np.minimum(c + half, hi) - np.maximum(c - half, lo) + 1, 0, None)
+    return overlap.prod() / (2 * half + 1) ** 3
+
+
+def test_the_step_adapts_to_obstacle_density():
+    # small_workshop's one box, x 4..6, y 3..7, z 0..4 plus 0.3 m clearance: cells x 16..23, y 12..27, z 0..17
+    # at 0.25 m; end points at cell centres
+    ws = planner.parse_workshop(small_workshop(start=[1.125, 1.125, 1.625], goal=[8.875, 8.875, 2.625]))
+    p = planner.DEFAULTS
+    res, lo, hi = 0.25, np.array([16, 12, 0]), np.array([23, 27, 17])
+    half = round(p["sense_radius"] / res)  # the density cube: sense_radius each side of the cell, in cells
+    r = planner.plan(ws, method="apfa", params={"raise_pitch": 0})  # the search's own waypoints, none raised
+    assert r.ok
+    spacing = np.linalg.norm(np.diff(r.path, axis=0), axis=1)
+    density = np.array([_box_density(q, res, lo, hi, half) for q in r.path[:-1]])
+    # s(n) = max(res, step (vss_max - (vss_max - vss_min) min(density / density_ref, 1))), halved when blocked
+    s = np.maximum(res, p["step"] * (p["vss_max"] - (p["vss_max"] - p["vss_min"])
+                                     * np.minimum(density / p["density_ref"], 1)))
+    halvings = np.log2(s[:-1] / spacing[:-1])
+    np.testing.assert_allclose(halvings, np.round(halvings), atol=1e-5)
+    assert (np.round(halvings) >= 0).all()
+    assert spacing[-1] <= s[-1] + 1e-9  # the goal is joined once within one step
+    unhalved = np.round(halvings) == 0
+    np.testing.assert_allclose(spacing[:-1][unhalved], s[:-1][unhalved], rtol=1e-5)
+    # the path passes the box: open space (density 0, the full 2 x step), then clutter, shorter steps
+    assert density[0] == 0 and spacing[0] == pytest.approx(p["vss_max"] * p["step"])
+    assert density.max() > 0.15 and spacing[:-1].min() < 0.5 * spacing[0]
+    assert len(np.unique(spacing[:-1].round(4))) >= 4  # the spacing follows the density, step by step
+    # with vss_min = vss_max = 1 the step is the base step everywhere (or its halves)
+    fixed = planner.plan(ws, method="apfa", params={"raise_pitch": 0, "vss_min": 1, "vss_max": 1})
+    k = np.log2(p["step"] / np.linalg.norm(np.diff(fixed.path, axis=0), axis=1)[:-1])
+    np.testing.assert_allclose(k, np.round(k), atol=1e-9)

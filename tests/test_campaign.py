@@ -1,4 +1,7 @@
 
+import csv
+import json
+
 import numpy as np
 import pytest
 
@@ -80,3 +83,75 @@ def test_a_changed_referenced_file_is_refused_like_a_changed_campaign(tmp_path):
     (tmp_path / "data.txt").write_text("0.9\n")
     assert_input_error(run_cli("run", path, "--quiet"), "made for a different campaign", "--fresh")
     assert (tmp_path / "out" / "runs.sqlite").read_bytes() == store
+
+
+def _whole_campaign(tmp_path, monkeypatch, k, design, model, **over):
+    """Run a toy campaign on the hill (x1..x4; a factor beyond those has no effect) to its end; its JSON
+    summary, its runs.csv and its analysis of y."""
+    from tests.conftest import run_cli
+    monkeypatch.setenv("RSM_TUNE_FIGURES", "off")  # the report without its figures: the runs and models matter here
+    factors = [{"name": f"x{i}", "low": -1, "high": 1} for i in range(1, k + 1)]
+    path = toy_campaign(tmp_path, target="toy_targets:hill", factors=factors, design=design,
+                        responses=[{"name": "y", "goal": "maximize"}], analysis={"model": model}, **over)
+    done = run_cli("run", path, "--quiet", "--format", "json")
+    assert done.returncode == 0, done.stderr
+    out = tmp_path / "out"
+    analysis = json.loads((out / "analysis.json").read_text())["responses"]["y"]
+    return json.loads(done.stdout), list(csv.DictReader(open(out / "runs.csv"))), analysis
+
+
+def _lstsq_terms(rows, terms):
+    """Least squares of y on the named terms of the coded columns of runs.csv (by hand)."""
+    X = {t: np.array([float(r[f"{t}_coded"]) for r in rows]) for t in ("x1", "x2", "x3", "x4")
+         if f"{t}_coded" in rows[0]}
+
+    def column(term):
+        col = np.ones(len(rows))
+        for part in term.split(":"):
+            name, _, power = part.partition("^")
+            col = col * X[name] ** int(power or 1)
+        return col
+    M = np.column_stack([np.ones(len(rows))] + [column(t) for t in terms[1:]])
+    return np.linalg.lstsq(M, np.array([float(r["y"]) for r in rows]), rcond=None)[0]
+
+
+def test_a_plackett_burman_campaign_runs_through(tmp_path, monkeypatch):
+    k, center, replicates, scenarios, confirm = 4, 3, 2, 2, 2
+    js, rows, analysis = _whole_campaign(
+        tmp_path, monkeypatch, k, {"type": "pb", "center": center}, "linear", replicates=replicates,
+        scenarios=[{"name": f"s{i}"} for i in range(scenarios)], confirm={"runs": confirm})
+    n_pb = 4 * (k // 4 + 1)  # the smallest multiple of 4 above k: 8 runs for 4 factors
+    design_runs = (n_pb + center) * replicates * scenarios
+    assert len(rows) == design_runs
+    assert js["executed"] == design_runs + confirm * scenarios and js["reused"] == 0
+    # two levels, balanced: each factor at +1 in half the corner runs
+    corners = [r for r in rows if any(float(r[f"x{i}_coded"]) for i in range(1, k + 1))]
+    assert len(corners) == n_pb * replicates * scenarios
+    for i in range(1, k + 1):
+        assert sorted({float(r[f"x{i}_coded"]) for r in corners}) == [-1.0, 1.0]
+        assert sum(float(r[f"x{i}_coded"]) for r in corners) == 0
+    terms = ["Intercept", "x1", "x2", "x3", "x4"]
+    assert analysis["model"] == "linear" and [t["term"] for t in analysis["terms"]] == terms
+    np.testing.assert_allclose([t["coef"] for t in analysis["terms"]], _lstsq_terms(rows, terms), atol=1e-9)
+    # by hand: at the corners the squares are constant, so y = 86.25 + 6 x1 + 2 x2 there, 89 at the centre;
+    # the intercept is the mean of 8 corners and 3 centre runs, (8 x 86.25 + 3 x 89) / 11 = 87
+    np.testing.assert_allclose([t["coef"] for t in analysis["terms"]], [87, 6, 2, 0, 0], atol=1e-9)
+    assert "curvature" in analysis  # a two-level design with centre points
+
+
+def test_a_box_behnken_campaign_runs_through(tmp_path, monkeypatch):
+    k, center, confirm = 3, 3, 2
+    js, rows, analysis = _whole_campaign(tmp_path, monkeypatch, k, {"type": "bbd", "center": center}, "quadratic",
+                                         confirm={"runs": confirm})
+    edges = 4 * k * (k - 1) // 2  # each pair of factors at (+-1, +-1), the others at 0: 12 for 3 factors
+    assert len(rows) == edges + center
+    assert js["executed"] == edges + center + confirm and js["reused"] == 0
+    coded = np.array([[float(r[f"x{i}_coded"]) for i in range(1, k + 1)] for r in rows])
+    assert sorted((np.abs(coded).sum(axis=1)).tolist()) == [0.0] * center + [2.0] * edges  # no corner, no axial
+    terms = ["Intercept", "x1", "x2", "x3", "x1:x2", "x1:x3", "x2:x3", "x1^2", "x2^2", "x3^2"]
+    assert analysis["model"] == "quadratic" and [t["term"] for t in analysis["terms"]] == terms
+    # the hill is a quadratic, y = 100 - (x1 - 3)^2 - 0.5 (x2 - 2)^2 - 0.25 x3^2: the model is the hill itself
+    want = {"Intercept": 100 - 9 - 2, "x1": 6, "x2": 2, "x3": 0, "x1:x2": 0, "x1:x3": 0, "x2:x3": 0,
+            "x1^2": -1, "x2^2": -0.5, "x3^2": -0.25}
+    np.testing.assert_allclose([t["coef"] for t in analysis["terms"]], [want[t] for t in terms], atol=1e-9)
+    np.testing.assert_allclose([t["coef"] for t in analysis["terms"]], _lstsq_terms(rows, terms), atol=1e-9)

@@ -1,7 +1,6 @@
 import math
 
 import numpy as np
-import pytest
 
 from planner.constraints import raise_pitch
 
@@ -11,8 +10,11 @@ def test_raise_lower_point_to_the_limit():
     out, n = raise_pitch(path, 45.0, lambda a, b: True)
     assert n == 1
     np.testing.assert_allclose(out, [[0, 0, 1], [4, 0, 2], [5, 0, 3], [8, 0, 3]])
-    pitch = math.degrees(math.atan2(1, 1))
-    assert pitch == pytest.approx(45.0)
+    # the code's segments: the raised one climbs at exactly the limit, the one before it at atan(1 / 4)
+    d = np.diff(out, axis=0)
+    pitch = np.degrees(np.arctan2(d[:, 2], np.hypot(d[:, 0], d[:, 1])))
+    np.testing.assert_allclose(pitch, [math.degrees(math.atan(1 / 4)), 45.0, 0.0], atol=1e-9)
+    assert pitch.max() <= 45.0 + 1e-9
 
 
 def test_vertical_climb_becomes_a_ramp():

@@ -2,6 +2,7 @@
 import planner.adapter
 import planner.figures
 from rsm_tune.contracts import OUTCOMES, FiguresHook, RunStatus, Sampler, Target
+from tests.conftest import EXPERIMENTS
 
 
 def test_run_status_is_a_string_with_finished_states():
@@ -18,6 +19,7 @@ def test_the_planner_plugins_are_callables_of_the_contracts():
     # the optional declarations a target may make
     assert {"path_length", "runtime", "min_clearance_m"} <= set(planner.adapter.evaluate.response_names)
     assert callable(planner.adapter.evaluate.validate) and planner.adapter.evaluate.parameter_names
-    scenarios = planner.adapter.random_scenarios({"workshop": "experiments/workshop.yaml"}, 3, 5)
-    again = planner.adapter.random_scenarios({"workshop": "experiments/workshop.yaml"}, 3, 5)
+    workshop = str(EXPERIMENTS / "workshop.yaml")  # beside the tests, wherever pytest is started
+    scenarios = planner.adapter.random_scenarios({"workshop": workshop}, 3, 5)
+    again = planner.adapter.random_scenarios({"workshop": workshop}, 3, 5)
     assert scenarios == again and len(scenarios) == 3 and all("name" in s for s in scenarios)

@@ -88,8 +88,9 @@ def test_damaged_store_and_outputs_are_kept(tmp_path):
     assert run_cli("run", path, "--quiet").returncode == 0
     out = tmp_path / "out"
     (out / "analysis.json").write_text("{broken")
-    before = _tree(out)
+    before = _tree(out)  # the damaged folder, before the command that must leave it as it is
     assert_input_error(run_cli("report", out), "analysis.json", "damaged")
+    assert _tree(out) == before
     (out / "optimum.json").write_text("[1, 2")
     before = _tree(out)
     assert_input_error(run_cli("confirm", out), "optimum.json", "damaged")
@@ -98,7 +99,7 @@ def test_damaged_store_and_outputs_are_kept(tmp_path):
     before = _tree(out)
     for args in (("run", path, "--quiet"), ("analyze", out), ("report", out)):
         assert_input_error(run_cli(*args), "runs.sqlite", "damaged run store")
-    assert _tree(out) == before
+        assert _tree(out) == before, args
 
 
 def test_a_dropped_runs_table_is_not_recreated(tmp_path):
@@ -215,8 +216,9 @@ def test_malformed_json_in_the_store_is_an_input_error(tmp_path):
     con.execute("UPDATE runs SET responses = '{oops' WHERE run_id = 3")
     con.commit()
     con.close()
-    before = _tree(out)
+    before = _tree(out)  # the damaged folder, before the command that must leave it as it is
     assert_input_error(run_cli("analyze", out), "runs.sqlite", "damaged run store", "responses")
+    assert _tree(out) == before
     con = sqlite3.connect(out / "runs.sqlite")
     con.execute("UPDATE meta SET value = 'not json' WHERE key = 'campaign'")
     con.commit()
@@ -224,4 +226,4 @@ def test_malformed_json_in_the_store_is_an_input_error(tmp_path):
     before = _tree(out)
     for args in (("report", out), ("analyze", out), ("optimize", out)):
         assert_input_error(run_cli(*args), "runs.sqlite", "damaged run store", "meta 'campaign'")
-    assert _tree(out) == before
+        assert _tree(out) == before, args

@@ -263,12 +263,38 @@ def test_box_cox_on_a_log_normal_response():
     assert fit(d.assign(y=-d.y), F3, "y", model="linear").box_cox is None
 
 
-def test_flags_for_weak_models():
+def _hand_fit_statistics(d):
+    """adj R2, pred R2 and adequate precision of the full quadratic, from the hat matrix (numpy)."""
+    X = d[["x1_coded", "x2_coded", "x3_coded"]].to_numpy()
+    M = _cols(X)
+    y = d["y"].to_numpy()
+    n, p = M.shape
+    H = M @ np.linalg.inv(M.T @ M) @ M.T
+    h, yhat = np.diag(H), H @ y
+    e = y - yhat
+    mse = e @ e / (n - p)
+    sst = ((y - y.mean()) ** 2).sum()
+    adj = 1 - mse / (sst / (n - 1))
+    pred = 1 - np.sum((e / (1 - h)) ** 2) / sst
+    return adj, pred, np.ptp(yhat) / np.sqrt(p * mse / n)
+
+
+@pytest.mark.parametrize("seed", [7, 9])
+def test_flags_for_weak_models(seed):
     d = _design()
-    d["y"] = np.random.default_rng(7).normal(0, 1, len(d))
+    d["y"] = np.random.default_rng(seed).normal(0, 1, len(d))  # pure noise: nothing to model
+    adj, pred, ap = _hand_fit_statistics(d)
+    assert abs(adj - pred) > 0.2 and pred < 0  # both seeds: predicted R2 negative and far from adjusted R2
+    assert (ap < 4) == (seed == 7)  # seed 7: too little signal; seed 9: adequate precision above 4
     m = fit(d, F3, "y")
-    assert any("adeq_precision" in f for f in m.flags) or any("pred_r2" in f for f in m.flags)
+    flags = set(m.flags)
+    assert f"adj_r2 ({adj:.4f}) and pred_r2 ({pred:.4f}) differ by more than 0.2" in flags
+    assert "pred_r2 is negative: the overall mean predicts better than this model" in flags
+    adeq = f"adeq_precision {ap:.3f} < 4: too little signal to navigate the design"
+    assert (adeq in flags) == (ap < 4)
+    assert not any(f.startswith("adeq_precision") for f in flags - {adeq})
     js = m.to_dict()
+    assert js["flags"] == list(m.flags)
     assert set(js) >= {"model", "transform", "terms", "removed_terms", "reduction_steps", "anova", "lack_of_fit",
                        "lack_of_fit_note", "fit", "flags", "equation_coded", "equation_actual",
                        "coefficients_actual", "stationary_point", "box_cox", "diagnostics"}
@@ -345,11 +371,27 @@ def test_flags_name_the_runs_they_are_about():
     m = fit(d, F3, "y", run_labels=np.arange(101, 101 + len(d)))
     flag = next(f for f in m.flags if "externally studentized" in f)
     assert flag == "1 run(s) (108) with |externally studentized residual| > 3"
+    # here n = 20 = 2p: 2p/n is 1, which no leverage exceeds, so no run is flagged
+    M = _cols(X)
+    assert np.diag(M @ np.linalg.inv(M.T @ M) @ M.T).max() < 1
+    assert not [f for f in m.flags if "leverage" in f]
+    # a face-centred CCD with 12 centre points (n = 26, p = 10): the corners' leverage exceeds 2p/n = 0.769,
+    # the axial and centre points' does not; the runs shuffled, so that the flagged ones are not the first
+    d = ccd(F3, alpha="face", center=12).sample(frac=1.0, random_state=3).reset_index(drop=True)
+    X = d[["x1_coded", "x2_coded", "x3_coded"]].to_numpy()
+    d["y"] = 20 + X[:, 0] - 0.5 * X[:, 1] ** 2 + np.random.default_rng(12).normal(0, 0.3, len(d))
+    labels = np.arange(201, 201 + len(d))
+    m = fit(d, F3, "y", run_labels=labels)
+    M = _cols(X)
+    n, p = M.shape
+    h = np.diag(M @ np.linalg.inv(M.T @ M) @ M.T)  # the hat matrix diagonal, by hand
+    high = h > 2 * p / n
+    assert 0 < high.sum() < n and high.sum() == 8  # the 8 corners, and only they
+    np.testing.assert_array_equal(high, np.all(np.abs(X) == 1, axis=1))
+    named = ", ".join(str(r) for r in labels[high])
     lev = [f for f in m.flags if "leverage" in f]
-    h = m.diagnostics.leverage.to_numpy()
-    named = [str(r) for r, v in zip(range(101, 101 + len(d)), h) if v > 2 * 10 / len(d)]
-    assert (not named and not lev) or lev[0].startswith(f"{len(named)} run(s) ({', '.join(named[:10])}")
-
+    assert lev == [f"8 run(s) ({named}) with leverage > 2p/n = {2 * p / n:.3f}"]
+    np.testing.assert_array_equal(m.diagnostics.high_leverage.to_numpy(), high)
 
 
 # -- the curvature test of a two-level design with centre points ---------------------------------------------
@@ -404,3 +446,77 @@ def test_significant_curvature_is_flagged_and_only_two_level_designs_have_the_te
     quad = fit(pd.DataFrame({"x1": _X1, "x2": _X2, "y": _Y, "b": [1, 2] * 4 + [1]}), ["x1", "x2"], "y",
                model="linear", block="b")
     assert quad.curvature is None  # blocks: no curvature adjustment
+
+
+# -- the cubic model -----------------------------------------------------------------------------------------
+
+F2 = [Factor("a", 0, 10), Factor("b", -2, 2)]
+
+
+def _cubic_columns(A, B):
+    """The full cubic model's columns in two coded factors, by hand."""
+    return {"Intercept": np.ones_like(A), "a": A, "b": B, "a:b": A * B, "a^2": A ** 2, "b^2": B ** 2,
+            "a^3": A ** 3, "a^2:b": A ** 2 * B, "a:b^2": A * B ** 2, "b^3": B ** 3}
+
+
+def test_cubic_model_against_least_squares_on_a_hand_built_matrix():
+    # a 5 x 5 grid (five levels a factor): every cubic term is estimable
+    levels = np.array([-1, -0.5, 0, 0.5, 1])
+    A, B = (g.ravel() for g in np.meshgrid(levels, levels, indexing="ij"))
+    rng = np.random.default_rng(21)
+    y = (3 + A - 2 * B + 0.5 * A * B + A ** 2 - B ** 2 + 1.5 * A ** 3 - 0.7 * A ** 2 * B + 0.4 * A * B ** 2
+         + 0.8 * B ** 3 + rng.normal(0, 0.1, len(A)))
+    df = pd.DataFrame({"a": 5 + 5 * A, "b": 2 * B, "y": y})  # actual units: a 0..10, b -2..2
+    m = fit(df, F2, "y", model="cubic")
+    hand = _cubic_columns(A, B)
+    assert set(m.terms) == set(hand) and m.terms[0] == "Intercept"
+    M = np.column_stack([hand[t] for t in m.terms])
+    beta, *_ = np.linalg.lstsq(M, y, rcond=None)
+    np.testing.assert_allclose(m.coefficients.coef, beta, rtol=1e-9, atol=1e-12)
+    e = y - M @ beta
+    a = m.anova.set_index("source")
+    assert a.loc["Residual", "ss"] == pytest.approx(e @ e, rel=1e-9) and a.loc["Residual", "df"] == 25 - 10
+    x0 = _cubic_columns(np.array([0.3]), np.array([-0.6]))  # coded; the prediction uses every cubic term
+    m0 = np.array([x0[t][0] for t in m.terms])
+    assert m.predict(np.array([[0.3, -0.6]]), coded=True)["mean"][0] == pytest.approx(m0 @ beta, rel=1e-12)
+    assert m.predict({"a": 6.5, "b": -1.2}).mean == pytest.approx(m0 @ beta, rel=1e-12)  # the same in actual units
+    assert m.stationary_point is None  # canonical analysis is for second-order models only
+
+
+# -- backward elimination: alpha_out decides, alpha_in does not -------------------------------------------
+
+_QUAD = ["x1", "x2", "x3", "x1:x2", "x1:x3", "x2:x3", "x1^2", "x2^2", "x3^2"]
+
+
+def _backward_by_statsmodels(M, y, alpha_out):
+    """Backward elimination without hierarchy: drop the term of largest t-test p while it exceeds alpha_out."""
+    import statsmodels.api as sm
+    kept, removed = list(range(1, M.shape[1])), []
+    while kept:
+        pv = sm.OLS(y, M[:, [0] + kept]).fit().pvalues[1:]
+        worst = int(np.argmax(pv))
+        if pv[worst] <= alpha_out:
+            break
+        removed.append((_QUAD[kept[worst] - 1], float(pv[worst])))
+        kept.pop(worst)
+    return ["Intercept"] + [_QUAD[j - 1] for j in kept], removed
+
+
+def test_backward_elimination_uses_alpha_out_not_alpha_in():
+    d = _design()
+    X = d[["x1_coded", "x2_coded", "x3_coded"]].to_numpy()
+    d["y"] = (50 + 2 * X[:, 0] + 0.6 * X[:, 1] + 0.45 * X[:, 0] * X[:, 2] - 0.5 * X[:, 1] ** 2
+              + np.random.default_rng(10).normal(0, 0.5, len(X)))
+    M, y = _cols(X), d["y"].to_numpy()
+    strict, strict_steps = _backward_by_statsmodels(M, y, 0.01)
+    loose, loose_steps = _backward_by_statsmodels(M, y, 0.2)
+    assert strict != loose and set(strict) < set(loose)  # x1:x3 (p near 0.011) stays at 0.2 only
+    a = fit(d, F3, "y", reduce="backward", hierarchy=False, alpha_in=0.2, alpha_out=0.01)
+    b = fit(d, F3, "y", reduce="backward", hierarchy=False, alpha_in=0.01, alpha_out=0.2)
+    assert list(a.terms) == strict and list(b.terms) == loose
+    for m, steps in ((a, strict_steps), (b, loose_steps)):
+        assert [s["term"] for s in m.reduction_steps] == [t for t, _ in steps]
+        np.testing.assert_allclose([s["p"] for s in m.reduction_steps], [p for _, p in steps], rtol=1e-8)
+    # alpha_out alone, with alpha_in left at its default, gives the same models
+    assert list(fit(d, F3, "y", reduce="backward", hierarchy=False, alpha_out=0.01).terms) == strict
+    assert list(fit(d, F3, "y", reduce="backward", hierarchy=False, alpha_out=0.2).terms) == loose

@@ -1,4 +1,8 @@
 """Desirability optimisation on models whose optimum is known in closed form."""
+import concurrent.futures as cf
+import multiprocessing as mp
+import os
+
 import numpy as np
 import pytest
 from scipy import optimize as sopt
@@ -7,7 +11,7 @@ from rsm_tune.design import Factor, ccd
 from rsm_tune.errors import InputError
 from rsm_tune.goals import Goal, desirability
 from rsm_tune.model import fit
-from rsm_tune.optimize import optimize
+from rsm_tune.optimize import _map_starts, optimize
 
 F2 = [Factor("a", 0, 10), Factor("b", -2, 2)]
 
@@ -116,3 +120,59 @@ def test_bad_goals():
         optimize(fits, [Goal("y1", "minimize")], fixed={"c": 1})
     with pytest.raises(InputError, match="response 'y1' .* cannot be satisfied"):
         optimize(fits, [Goal("y1", "in_range", lower=50, upper=60), Goal("y2", "minimize")])
+
+
+class _PoolSpy:
+    """Records the worker count of every process pool the optimiser opens."""
+
+    def __init__(self, real):
+        self.real, self.opened = real, []
+
+    def __call__(self, *args, **kw):
+        self.opened.append(kw["max_workers"] if "max_workers" in kw else args[0])
+        return self.real(*args, **kw)
+
+
+def _spy_pools(monkeypatch, cpus):
+    monkeypatch.setattr(os, "cpu_count", lambda: cpus)
+    spy = _PoolSpy(cf.ProcessPoolExecutor)
+    monkeypatch.setattr(cf, "ProcessPoolExecutor", spy)
+    return spy
+
+
+def _pid_and_start(z):
+    return np.r_[os.getpid(), z]
+
+
+def test_the_start_pool_splits_the_starts_over_worker_processes_in_order(monkeypatch):
+    if "fork" not in mp.get_all_start_methods():
+        pytest.skip("the pool needs fork")
+    starts = [np.array([i, -i], float) for i in range(48)]
+    spy = _spy_pools(monkeypatch, cpus=8)
+    out = np.array(_map_starts(_pid_and_start, starts))
+    assert spy.opened == [3]  # min(cpus, 4, 48 // 16) workers
+    np.testing.assert_array_equal(out[:, 1:], np.array(starts))  # every start solved once, in order
+    assert os.getpid() not in set(out[:, 0])  # solved in the workers, not here
+    spy.opened.clear()
+    few = np.array(_map_starts(_pid_and_start, starts[:31]))  # 31 // 16 = 1 worker: no pool
+    assert spy.opened == [] and set(few[:, 0]) == {os.getpid()}
+    monkeypatch.setattr(os, "cpu_count", lambda: 1)  # one core: no pool however many starts
+    assert set(np.array(_map_starts(_pid_and_start, starts))[:, 0]) == {os.getpid()} and spy.opened == []
+
+
+def test_the_process_pool_finds_what_the_serial_search_finds(monkeypatch):
+    if "fork" not in mp.get_all_start_methods():
+        pytest.skip("the pool needs fork")
+    fits = _conflict()
+    goals = [Goal("y1", "minimize", lower=0, upper=1, importance=4),
+             Goal("y2", "minimize", lower=0, upper=1, importance=1)]
+    spy = _spy_pools(monkeypatch, cpus=1)
+    serial = optimize(fits, goals, starts=40, seed=2).to_dict()
+    assert spy.opened == []
+    monkeypatch.setattr(os, "cpu_count", lambda: 4)
+    pooled = optimize(fits, goals, starts=40, seed=2).to_dict()
+    assert spy.opened == [3]  # 40 random starts and the 9 design points: 49 // 16 = 3 workers
+    assert pooled == serial
+    x, D = _hand_optimum(4, 1)
+    assert pooled["solutions"][0]["factors_coded"]["a"] == pytest.approx(x, abs=2e-4)
+    assert pooled["solutions"][0]["desirability"]["overall"] == pytest.approx(D, abs=1e-6)

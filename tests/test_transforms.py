@@ -1,0 +1,118 @@
+"""The power, log10 and sqrt response transforms: the model is fitted to the transformed response (numpy least
+squares on it by hand) and its predictions and intervals are transformed back."""
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+from rsm_tune.design import Factor, ccd
+from rsm_tune.errors import InputError
+from rsm_tune.model import fit
+
+F2 = [Factor("a", 0, 10), Factor("b", 100, 200)]
+
+# each transform by hand: forward, backward, and whether it reverses order (interval ends swap)
+HAND = {
+    "log10": (np.log10, lambda z: 10.0 ** z, False),
+    "sqrt": (np.sqrt, lambda z: z ** 2, False),
+    "power:2": (lambda y: y ** 2, lambda z: z ** 0.5, False),
+    "power:0.25": (lambda y: y ** 0.25, lambda z: z ** 4, False),
+    "power:-0.5": (lambda y: y ** -0.5, lambda z: z ** -2, True),
+}
+
+
+def _cols(X):
+    a, b = X.T
+    return np.column_stack([np.ones(len(X)), a, b, a * b, a ** 2, b ** 2])
+
+
+def _data(seed=0):
+    """A positive response on a rotatable CCD (13 runs, 5 centre points), log-normal noise."""
+    d = ccd(F2, alpha="rotatable", center=5)
+    X = d[["a_coded", "b_coded"]].to_numpy()
+    rng = np.random.default_rng(seed)
+    d["y"] = np.exp(1.5 + 0.4 * X[:, 0] - 0.25 * X[:, 1] + 0.1 * X[:, 0] * X[:, 1] - 0.15 * X[:, 0] ** 2
+                    - 0.1 * X[:, 1] ** 2 + rng.normal(0, 0.05, len(X)))
+    return d, X
+
+
+@pytest.mark.parametrize("transform", list(HAND))
+def test_coefficients_are_least_squares_on_the_transformed_response(transform):
+    fwd, _, _ = HAND[transform]
+    d, X = _data()
+    m = fit(d, F2, "y", transform=transform)
+    M, z = _cols(X), fwd(d["y"].to_numpy())
+    beta, *_ = np.linalg.lstsq(M, z, rcond=None)
+    assert list(m.terms) == ["Intercept", "a", "b", "a:b", "a^2", "b^2"]
+    np.testing.assert_allclose(m.coefficients.coef, beta, rtol=1e-9, atol=1e-12)
+    e = z - M @ beta
+    n, p = M.shape
+    a = m.anova.set_index("source")
+    assert a.loc["Residual", "ss"] == pytest.approx(e @ e, rel=1e-9)
+    assert a.loc["Cor Total", "ss"] == pytest.approx(((z - z.mean()) ** 2).sum(), rel=1e-10)
+    assert m.fit["std_dev"] == pytest.approx(np.sqrt(e @ e / (n - p)), rel=1e-9)
+    assert m.transform == transform
+    np.testing.assert_allclose(m.observed, d["y"].to_numpy())  # the observations stay in the response's units
+
+
+@pytest.mark.parametrize("transform", list(HAND))
+def test_predictions_and_intervals_are_transformed_back(transform):
+    fwd, back, decreasing = HAND[transform]
+    d, X = _data(1)
+    m = fit(d, F2, "y", transform=transform)
+    M, z = _cols(X), fwd(d["y"].to_numpy())
+    n, p = M.shape
+    xtx_inv = np.linalg.inv(M.T @ M)
+    beta = xtx_inv @ M.T @ z
+    mse = ((z - M @ beta) ** 2).sum() / (n - p)
+    t = stats.t.ppf(0.975, n - p)
+    x0c = np.array([0.4, -0.7])
+    m0 = _cols(x0c[None, :])[0]
+    z0, h0 = m0 @ beta, m0 @ xtx_inv @ m0
+    ci_z = np.array([z0 - t * np.sqrt(mse * h0), z0 + t * np.sqrt(mse * h0)])
+    pi_z = np.array([z0 - t * np.sqrt(mse * (1 + h0)), z0 + t * np.sqrt(mse * (1 + h0))])
+    # on the model's scale
+    raw = m.predict(x0c[None, :], coded=True, original=False)
+    assert raw["mean"][0] == pytest.approx(z0, rel=1e-10)
+    np.testing.assert_allclose(raw["ci"][0], ci_z, rtol=1e-9)
+    np.testing.assert_allclose(raw["pi"][0], pi_z, rtol=1e-9)
+    # in the response's units: every number transformed back, low end first
+    order = slice(None, None, -1) if decreasing else slice(None)
+    out = m.predict({"a": 5 + 0.4 * 5, "b": 150 - 0.7 * 50})
+    assert out.mean == pytest.approx(back(z0), rel=1e-9)
+    np.testing.assert_allclose(out.ci, back(ci_z)[order], rtol=1e-9)
+    np.testing.assert_allclose(out.pi, back(pi_z)[order], rtol=1e-9)
+    assert out.ci[0] < out.mean < out.ci[1] and out.pi[0] < out.ci[0] and out.ci[1] < out.pi[1]
+    # at the runs: the fitted values transformed back
+    np.testing.assert_allclose(m.predict(X, coded=True)["mean"], back(M @ beta), rtol=1e-9)
+
+
+@pytest.mark.parametrize("transform,label", [("log10", "log10(y)"), ("sqrt", "sqrt(y)"), ("power:2", "(y)^2"),
+                                             ("power:-0.5", "(y)^-0.5")])
+def test_the_equations_name_the_transformed_response(transform, label):
+    d, _ = _data(2)
+    m = fit(d, F2, "y", transform=transform)
+    assert m.equation_coded.startswith(f"{label} = ") and m.equation_actual.startswith(f"{label} = ")
+
+
+def test_the_transforms_domains():
+    d, X = _data(3)
+    zero = d.assign(y=d["y"] - d["y"].min())  # one run at exactly 0
+    m = fit(zero, F2, "y", transform="sqrt")  # sqrt accepts 0
+    beta, *_ = np.linalg.lstsq(_cols(X), np.sqrt(zero["y"].to_numpy()), rcond=None)
+    np.testing.assert_allclose(m.coefficients.coef, beta, rtol=1e-9, atol=1e-12)
+    for transform in ("log10", "power:2", "power:-0.5"):
+        with pytest.raises(InputError, match=f"the {transform} transform needs positive values"):
+            fit(zero, F2, "y", transform=transform)
+    with pytest.raises(InputError, match="the sqrt transform needs non-negative values"):
+        fit(zero.assign(y=zero["y"] - 1.0), F2, "y", transform="sqrt")
+    with pytest.raises(InputError, match="power needs a number"):
+        fit(d, F2, "y", transform="power:x")
+
+
+def test_power_one_is_the_untransformed_model():
+    d, _ = _data(4)
+    plain, power = fit(d, F2, "y"), fit(d, F2, "y", transform="power:1")
+    np.testing.assert_allclose(power.coefficients.coef, plain.coefficients.coef, rtol=1e-12)
+    at = pd.DataFrame({"a": [2.0, 8.0], "b": [120.0, 190.0]}).to_numpy()
+    np.testing.assert_allclose(power.predict(at)["pi"], plain.predict(at)["pi"], rtol=1e-10)
