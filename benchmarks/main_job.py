@@ -3,10 +3,12 @@
 Prints, for a copy of this checkout's committed campaign (nothing to run, everything up to date):
 
 1. ``rsm-tune --help``                                   target <= 0.25 x the import time
-2. ``rsm-tune run experiments/apfa_ccd.yaml``            target <= 1.5 x
-3. ``rsm-tune optimize reports/apfa-ccd --force``        target <= 1.5 x
-4. ``rsm-tune report reports/apfa-ccd --force``          target <= 2.5 x
-5. ``planner.plan(workshop, method="apfa")`` whole call against its own planning time ``runtime_s``,
+2. ``rsm-tune design missing.yaml`` (exit 2)             target <= 0.25 x
+3. ``rsm-tune run missing.yaml`` (exit 2)                target <= 0.25 x
+4. ``rsm-tune run experiments/apfa_ccd.yaml``            target <= 1.5 x
+5. ``rsm-tune optimize reports/apfa-ccd --force``        target <= 1.5 x
+6. ``rsm-tune report reports/apfa-ccd --force``          target <= 2.5 x
+7. ``planner.plan(workshop, method="apfa")`` whole call against its own planning time ``runtime_s``,
    at the defaults and at the tuned gains                target <= 2 x
 
 The import time is ``python -c "import numpy, scipy.optimize, scipy.stats, pandas, statsmodels.api,
@@ -29,12 +31,15 @@ IMPORTS = ("import numpy, scipy.optimize, scipy.stats, pandas, statsmodels.api, 
            "matplotlib.use('Agg'); import matplotlib.pyplot")
 
 
-def timed(cmd, cwd, repeats=3) -> float:
+def timed(cmd, cwd, repeats=3, ok=(0,)) -> float:
+    """Median wall time of ``cmd``; its exit code must be one of ``ok``."""
     times = []
     for _ in range(repeats):
         t = time.perf_counter()
-        subprocess.run(cmd, cwd=cwd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        code = subprocess.run(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
         times.append(time.perf_counter() - t)
+        if code not in ok:
+            raise SystemExit(f"{' '.join(map(str, cmd))}: exit {code}, expected {ok}")
     return statistics.median(times)
 
 
@@ -69,6 +74,8 @@ def main() -> int:
         print(f"reference: library import time {base:.2f} s (median of 3)")
         rows = [
             ("rsm-tune --help", timed([EXE, "--help"], work), 0.25),
+            ("rsm-tune design missing.yaml (exit 2)", timed([EXE, "design", "missing.yaml"], work, ok=(2,)), 0.25),
+            ("rsm-tune run missing.yaml (exit 2)", timed([EXE, "run", "missing.yaml"], work, ok=(2,)), 0.25),
             ("rsm-tune run experiments/apfa_ccd.yaml (up to date)",
              timed([EXE, "run", "experiments/apfa_ccd.yaml", "--quiet"], work), 1.5),
             ("rsm-tune optimize reports/apfa-ccd --force",
@@ -85,7 +92,7 @@ def main() -> int:
     for label, pf in (("defaults", None), ("tuned gains", ROOT / "reports" / "apfa-ccd" / "tuned.yaml")):
         ratio = planner_ratio(pf)
         ok &= ratio <= 2.0
-        print(f"5. planner.plan(apfa, {label}): whole call {ratio:.2f} x its runtime_s  "
+        print(f"7. planner.plan(apfa, {label}): whole call {ratio:.2f} x its runtime_s  "
               f"[{'PASS' if ratio <= 2.0 else 'FAIL'} <= 2 x]")
     return 0 if ok else 1
 

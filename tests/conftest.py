@@ -1,6 +1,7 @@
 import contextlib
 import io
 import os
+import shutil
 import subprocess
 import sys
 import traceback
@@ -81,6 +82,29 @@ def _isolated_imports():
     path_before, modules_before = list(sys.path), set(sys.modules)
     yield
     _forget_local_imports(path_before, modules_before)
+
+
+@pytest.fixture(scope="session")
+def _toy_run(tmp_path_factory):
+    """The reference toy campaign (``campaign_helpers.toy_campaign``) run once per worker, without figures."""
+    from tests.campaign_helpers import toy_campaign
+
+    base = tmp_path_factory.mktemp("toy-run")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("RSM_TUNE_FIGURES", "off")
+        done = run_cli("run", toy_campaign(base), "--quiet")
+    assert done.returncode == 0, done.stderr
+    return base
+
+
+@pytest.fixture
+def toy_run(_toy_run, tmp_path):
+    """A copy of the run toy campaign in this test's folder: ``(campaign file, output folder)``.
+
+    Its report has no figures (``RSM_TUNE_FIGURES=off``); a later command with figures on redraws it.
+    """
+    shutil.copytree(_toy_run, tmp_path, dirs_exist_ok=True)
+    return tmp_path / "toy.yaml", tmp_path / "out"
 
 
 def run_console(*args, cwd=None, timeout=600):

@@ -20,6 +20,57 @@ def test_every_command_has_an_example_and_shows_its_defaults(command):
         assert re.search(r"output format\s+\(default:\s+\w+\)|which report to write\s+\(default:", proc.stdout)
 
 
+_HEAVY = ("pyDOE3", "statsmodels", "matplotlib", "scipy.stats", "pandas")
+_PROBE = """
+import contextlib, io, json, sys
+from rsm_tune import cli
+seen = []
+for argv in json.loads(sys.argv[1]):
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        try:
+            code = cli.main(argv)
+        except SystemExit as exc:
+            code = exc.code
+    seen.append([argv, code, sorted(m for m in HEAVY if m in sys.modules)])
+print(json.dumps(seen))
+"""
+
+
+def test_cheap_commands_import_no_statistics_or_plotting():
+    """--help, a missing file, a bad option and plan never import pyDOE3, statsmodels or matplotlib (issue 22).
+
+    One fresh interpreter runs the cases in turn and lists the heavy modules loaded after each; a case that
+    loaded one shows it in its own row and every row after.
+    """
+    import json
+    import subprocess
+    import sys
+
+    from tests.conftest import EXPERIMENTS
+
+    cases = [["--help"], ["run", "--help"], ["design", "missing.yaml"], ["run", "missing.yaml"],
+             ["compare", "missing.yaml"], ["tuners", "missing.yaml"], ["run", "x.yaml", "--workers", "0"],
+             ["design", "x.yaml", "--colour"], ["plan", str(EXPERIMENTS / "workshop.yaml"), "--format", "json"],
+             ["plan", str(EXPERIMENTS / "workshop.yaml"), "--method", "nope"]]
+    code = f"HEAVY = {_HEAVY!r}\n" + _PROBE
+    proc = subprocess.run([sys.executable, "-c", code, json.dumps(cases)], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    rows = json.loads(proc.stdout)
+    assert [r[1] for r in rows] == [0, 0, 2, 2, 2, 2, 2, 2, 0, 2]
+    assert [r[2] for r in rows] == [[]] * len(cases), rows
+
+
+def test_the_console_script_itself(tmp_path):
+    """The installed ``rsm-tune`` script: its version, a missing file as one line and exit 2, a bad option."""
+    from tests.conftest import assert_input_error, run_console
+
+    v = run_console("--version")
+    assert v.returncode == 0 and v.stdout.strip() == f"rsm-tune {rsm_tune.__version__}"
+    assert_input_error(run_console("run", tmp_path / "missing.yaml"), "missing.yaml: file not found")
+    assert_input_error(run_console("run", tmp_path / "x.yaml", "--workers", "0"), "--workers")
+
+
 def test_version_and_bare_command():
     v = run_cli("--version")
     assert v.returncode == 0 and v.stdout.strip() == f"rsm-tune {rsm_tune.__version__}"

@@ -128,7 +128,9 @@ def test_sigkill_while_drawing_leaves_no_worker_and_no_lock(campaign_dir):
         proc.kill()
         proc.wait()
         start = time.monotonic()
-        again = run_cli("report", campaign_dir)
+        with pytest.MonkeyPatch.context() as env:  # without figures: what is timed is the wait for the lock
+            env.setenv("RSM_TUNE_FIGURES", "off")
+            again = run_cli("report", campaign_dir)
         assert again.returncode == 0, again.stderr
         assert time.monotonic() - start < 10
         deadline = time.monotonic() + 5

@@ -20,13 +20,15 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import __version__
 from .errors import InputError
-from .paths import digest
+from .paths import digest, inside
+from .sources import step_code
 from .store import write_if_changed
 
 MANIFEST = "manifest.json"
@@ -45,9 +47,30 @@ def file_sha(path: Path) -> str | None:
         return None
 
 
-def inputs_hash(*parts) -> str:
-    """The inputs hash of a step: its parts and the rsm-tune version."""
-    return digest({"rsm_tune": __version__, "parts": list(parts)})
+#: the environment variable that turns a report's figures off (``off``), for tests and quick looks
+FIGURES_VARIABLE = "RSM_TUNE_FIGURES"
+
+
+def figures_wanted() -> bool:
+    """Whether reports draw their figures: yes unless ``RSM_TUNE_FIGURES=off``.
+
+    A report made without figures says so in its inputs hash, so that the next command with figures on
+    redraws it rather than calling it up to date.
+    """
+    value = os.environ.get(FIGURES_VARIABLE, "on").strip().lower()
+    if value not in ("on", "off"):
+        raise InputError(f"{FIGURES_VARIABLE}={value!r}: expected on or off")
+    return value == "on"
+
+
+def inputs_hash(kind: str, *parts) -> str:
+    """The inputs hash of a step: its kind, its parts, the rsm-tune version and the code that shapes it.
+
+    ``kind`` names the output (``analysis``, ``report``, ``comparison report``, ...; see
+    :data:`rsm_tune.sources.SHAPED_BY`): the source of the modules and templates that make it enters
+    the hash, so that changed code makes exactly the outputs it shapes out of date.
+    """
+    return digest({"rsm_tune": __version__, "code": step_code(kind), "parts": [kind, *parts]})
 
 
 class Outputs:
@@ -73,6 +96,25 @@ class Outputs:
             except (ValueError, KeyError, TypeError, UnicodeDecodeError):
                 raise InputError(f"{self.path}: damaged manifest (not the JSON rsm-tune writes); "
                                  "delete it to rebuild every output") from None
+            self._check_steps()
+
+    def _check_steps(self) -> None:
+        """Every step ``{"inputs": str, "files": {name: sha or null}}``, every name inside the folder.
+
+        A manifest names the files that a later command may delete as stale: an absolute name or
+        one that leads out of the folder (``../x``, a symlink) is damage, and nothing is deleted.
+        """
+        for step, entry in self.steps.items():
+            ok = (isinstance(entry, dict) and isinstance(entry.get("inputs"), str)
+                  and isinstance(entry.get("files", {}), dict)
+                  and all(isinstance(v, (str, type(None))) for v in entry.get("files", {}).values()))
+            if not ok:
+                raise InputError(f"{self.path}: damaged manifest (step '{step}' is not the JSON rsm-tune writes); "
+                                 "delete it to rebuild every output")
+            bad = next((n for n in entry.get("files", {}) if not inside(self.folder, n)), None)
+            if bad is not None:
+                raise InputError(f"{self.path}: damaged manifest (step '{step}' lists {bad!r}, which is not "
+                                 "inside the folder); nothing was deleted; delete the manifest to rebuild every output")
 
     def up_to_date(self, step: str, inputs: str) -> bool:
         """True when ``step`` was made from ``inputs`` and its files are as it wrote them."""
@@ -90,6 +132,9 @@ class Outputs:
         to leave alone although not written this time).  Returns the names of the
         files whose content changed.
         """
+        outside = next((n for n in files if not inside(self.folder, n)), None)
+        if outside is not None:  # names come from the code and file_stem; this is the last line of defence
+            raise ValueError(f"output {outside!r} would be written outside {self.folder}")
         self.remove_stale(step, [*files, *keep])
         changed = []
         for name, content in files.items():
@@ -123,13 +168,50 @@ class Outputs:
         write_if_changed(self.path, json.dumps(data, indent=1, sort_keys=True) + "\n")
 
 
-def read_json(path: Path):
-    """An output's JSON; a damaged file is an InputError that says how to rebuild it (the file is kept)."""
+#: the top-level keys, and their types, of each JSON output as its writer makes them; a file read back
+#: without them is damaged (``solutions`` must hold at least one solution)
+SHAPES: dict[str, dict[str, type]] = {
+    "analysis.json": {"responses": dict},
+    "optimum.json": {"goals": dict, "solutions": list},
+    "confirmation.json": {"point": dict, "runs": int, "responses": dict},
+    "validation.json": {"points": dict, "scenarios": list, "responses": dict},
+    "steepest.json": {"response": str, "path": list},
+    "comparison.json": {"arms": list, "scenarios": list, "metrics": dict},
+}
+
+
+def _damaged(path: Path, what: str) -> InputError:
+    return InputError(f"{path}: damaged ({what}); run `rsm-tune run` on its campaign, or delete the file, "
+                      "to rebuild it")
+
+
+def read_json(path: Path, parse=None):
+    """An output's JSON, checked against its :data:`SHAPES` entry and, with ``parse``, turned into what the
+    caller uses (``Optimum.from_dict``).
+
+    A file that is not JSON, lacks a key its writer always writes, or that ``parse`` cannot read is an
+    InputError that names the file and says how to rebuild it; the file is kept as it is.
+    """
     try:
-        return json.loads(Path(path).read_text())
+        data = json.loads(Path(path).read_text())
     except (ValueError, UnicodeDecodeError):
-        raise InputError(f"{path}: damaged (not the JSON rsm-tune writes); run `rsm-tune run` on its campaign, "
-                         "or delete the file, to rebuild it") from None
+        raise _damaged(path, "not the JSON rsm-tune writes") from None
+    shape = SHAPES.get(Path(path).name)
+    if shape is not None:
+        if not isinstance(data, dict):
+            raise _damaged(path, f"a JSON {type(data).__name__}, not an object")
+        for key, kind in shape.items():
+            value = data.get(key)
+            if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
+                raise _damaged(path, f"'{key}' missing or not a JSON {kind.__name__}")
+        if "solutions" in shape and not all(isinstance(x, dict) for x in data["solutions"] or [None]):
+            raise _damaged(path, "'solutions' holds no solution")
+    if parse is None:
+        return data
+    try:
+        return parse(data)
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+        raise _damaged(path, f"{type(exc).__name__}: {exc}") from None
 
 
 def json_text(data) -> str:

@@ -112,3 +112,31 @@ def digest(obj: Any, length: int = 16) -> str:
     """A short SHA-256 of ``obj``'s canonical JSON (sorted keys)."""
     text = json.dumps(obj, sort_keys=True, default=str, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:length]
+
+
+def file_stem(name: str) -> str:
+    """A user's name (a response, factor, arm or scenario) as it may enter a file name.
+
+    ASCII letters, digits, ``_`` and ``-`` are kept; every other character (``/``, ``\\``, ``.``,
+    spaces, control characters) becomes ``_``.  A name that had to change gets the first six hex
+    digits of its SHA-256 after a ``-``, so that ``a/b`` and ``a_b`` never share a file.  The result
+    is never empty, never starts with a dot and never names a folder.
+    """
+    text = str(name)
+    stem = "".join(ch if (ch.isascii() and ch.isalnum()) or ch in "_-" else "_" for ch in text)
+    if stem != text or not stem:
+        stem = f"{stem}-{hashlib.sha256(text.encode('utf-8', 'surrogatepass')).hexdigest()[:6]}"
+    return stem
+
+
+def inside(folder: Path, name: str) -> bool:
+    """Whether ``folder / name`` is a relative name that stays inside ``folder`` (symlinks resolved)."""
+    rel = Path(name)
+    if not name or rel.is_absolute() or ".." in rel.parts or "\x00" in name:
+        return False
+    root = Path(folder).resolve()
+    try:
+        (root / rel).resolve().relative_to(root)
+    except (ValueError, OSError, RuntimeError):
+        return False
+    return True

@@ -40,7 +40,7 @@ from .outputs import (
     read_json,
     timing_warning,
 )
-from .paths import digest, fingerprint, resolve_paths
+from .paths import digest, fingerprint, inside, resolve_paths
 from .runner import run_pending
 from .specfile import RandomScenarios, RunSections, output_dir, read_yaml, validate
 from .store import SUPERSEDED, Store, claim, write_csv
@@ -362,6 +362,9 @@ def _figures_step(study: Study, outputs: Outputs, notes: list) -> list[str]:
     # sorted, as the manifest lists them: the report does not depend on whether the figures were redrawn
     figures = sorted(Path(os.path.relpath(Path(p).resolve(), out_dir.resolve())).as_posix()
                      for p in hook(study.study_dict(), str(out_dir / "figures")))
+    outside = next((f for f in figures if not inside(out_dir, f)), None)
+    if outside is not None:
+        raise InputError(f"{study.path}: figures: the hook returned {outside!r}, which is not inside {out_dir}")
     outputs.remove_stale("figures", figures)
     outputs.record("figures", inputs, figures)
     notes.append(f"figures: {len(figures)} drawn")
@@ -371,7 +374,7 @@ def _figures_step(study: Study, outputs: Outputs, notes: list) -> list[str]:
 def _report_step(study: Study, outputs: Outputs, frame: pd.DataFrame, result: dict, figures: list,
                  notes: list) -> None:
     out_dir = outputs.folder
-    inputs = inputs_hash("report", study.raw, study.fingerprint(), file_sha(out_dir / "comparison.json"),
+    inputs = inputs_hash("comparison report", study.raw, study.fingerprint(), file_sha(out_dir / "comparison.json"),
                          {f: file_sha(out_dir / f) for f in figures})
     if outputs.up_to_date("report", inputs):
         notes.append("report.html, report.md: up to date")

@@ -25,6 +25,7 @@ from .optimize import Optimum, optimize_campaign
 from .outputs import (
     Outputs,
     check_output_folder,
+    figures_wanted,
     file_sha,
     inputs_hash,
     json_text,
@@ -318,7 +319,7 @@ def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None
         return None
     inputs = ctx.inputs("optimum", overrides or {})
     if ctx.outputs.up_to_date("optimum", inputs):
-        ctx.optimum = Optimum.from_dict(read_json(ctx.out / "optimum.json"))
+        ctx.optimum = read_json(ctx.out / "optimum.json", Optimum.from_dict)
         state = "up to date"
     else:
         spec = ctx.campaign.spec.optimize
@@ -341,7 +342,7 @@ def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
     inputs = ctx.inputs("confirmation", *parts, kind=None)
     executed = 0
     if ctx.outputs.up_to_date("confirmation", inputs) and not ctx.store.pending("confirm"):
-        ctx.confirmation = Confirmation.from_dict(read_json(ctx.out / "confirmation.json"))
+        ctx.confirmation = read_json(ctx.out / "confirmation.json", Confirmation.from_dict)
         state = "up to date"
     else:
         started = time.time()
@@ -394,7 +395,7 @@ def tuned_step(ctx: StepContext) -> str | None:
     if ctx.optimum is None:
         return None
     if ctx.confirmation is None and (ctx.out / "confirmation.json").exists():
-        saved = Confirmation.from_dict(read_json(ctx.out / "confirmation.json"))
+        saved = read_json(ctx.out / "confirmation.json", Confirmation.from_dict)
         ctx.confirmation = saved if confirms(saved, ctx.optimum) else None
     conf = ctx.confirmation if confirms(ctx.confirmation, ctx.optimum) else None
     date = ctx.store.results_date()
@@ -411,7 +412,9 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     """Write DIR/report.html and DIR/report.md (and their figures) from what the earlier steps stored."""
     names = [n for n in ("analysis.json", "optimum.json", "confirmation.json", "validation.json", "steepest.json")
              if (ctx.out / n).exists()]
-    inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), kind=None)
+    figures = figures_wanted()
+    inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), *([] if figures else ["no figures"]),
+                        kind=None)
     if ctx.outputs.up_to_date("report", inputs):
         return ", ".join(f"report.{f}" for f in formats) + ": up to date"
     from .report import render  # matplotlib and Jinja2 load only when a report is drawn
@@ -419,7 +422,7 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     load = {n: read_json(ctx.out / n) for n in names}
     files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
                    load.get("confirmation.json"), formats, validation=load.get("validation.json"),
-                   steepest=load.get("steepest.json"), quiet=ctx.quiet)
+                   steepest=load.get("steepest.json"), quiet=ctx.quiet, figures=figures)
     others = [f"report.{f}" for f in ("html", "md") if f not in formats]  # a --format the user did not ask for
     changed = ctx.outputs.write("report", inputs, files, keep=others)
     reports = ", ".join(n for n in ("report.html", "report.md") if n in files)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import io
 import multiprocessing as mp
 import os
+import re
 import sys
 from itertools import combinations
 from pathlib import Path
@@ -22,15 +23,30 @@ from ..analysis import block_numbers
 from ..contracts import RunStatus
 from ..design import outside_levels
 from ..executors import short_pool
+from ..paths import file_stem
 from ..summary import number, pvalue
 from . import plots
 
 FIGURES = "figures"
 
 
+#: what makes Markdown text live: links and images ([...](...), [x]: url), inline HTML and autolinks
+#: (<...>), code spans (`); each becomes its escaped, inert form
+_MD_LIVE = str.maketrans({"[": "\\[", "]": "\\]", "`": "\\`", "<": "&lt;", ">": "&gt;"})
+#: GitHub's extended autolinks (and schemes a link could carry), broken by escaping their colon or dot
+_MD_AUTOLINK = re.compile(r"(?i)\b(https?|ftp|mailto|javascript|data|file|vbscript)(:)|\b(www)(\.)")
+
+
 def _md_text(value):
-    # Markdown is not HTML-escaped (no `&amp;gt;`); only tags are neutralised, so that a name stays text
-    return value.replace("<", "&lt;").replace(">", "&gt;") if isinstance(value, str) else value
+    """Every piece of text the Markdown templates print, inert: no link, image, tag or code span of its own.
+
+    Markdown is not HTML-escaped (no ``&amp;gt;``); brackets, backticks and angle brackets are
+    escaped, and ``http:``, ``javascript:`` or ``www.`` become ``http\\:`` and ``www\\.``, which render
+    as text (a name such as ``![x](http://a)`` shows as itself)."""
+    if not isinstance(value, str):
+        return value
+    text = value.translate(_MD_LIVE)
+    return _MD_AUTOLINK.sub(lambda m: f"{m.group(1)}\\:" if m.group(1) else f"{m.group(3)}\\.", text)
 
 
 def _env(markdown: bool = False):
@@ -79,6 +95,8 @@ class _Figures:
         self.tasks: list[tuple[str, str, tuple]] = []
 
     def save(self, fn, args: tuple, name: str) -> str:
+        if "/" in name or "\\" in name or name.startswith("."):
+            raise ValueError(f"figure name {name!r} is not a plain file name (pass user names through file_stem)")
         rel = f"{FIGURES}/{name}"
         self.tasks.append((rel, fn.__name__, args))
         return rel
@@ -148,7 +166,7 @@ def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, re
         resp = (analysis or {}).get("responses", {}).get(r)
         if resp is None:
             continue
-        safe = "".join(ch if ch.isalnum() else "_" for ch in r)
+        safe = file_stem(r)
         u = units.get(r, "")
         entry = {"name": r, "units": u, "data": resp, "figures": []}
         for fn, args, title in ((plots.normal_probability, (resp, r), "normal probability"),
@@ -162,7 +180,7 @@ def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, re
                 fn, args, f"{safe}_{title.replace(' ', '_').replace(chr(39), '')}.png")})
         for i, j in _pairs(resp, names, campaign.spec.analysis.alpha):
             pts = frame[[names[i], names[j]]].to_numpy() if not frame.empty else None
-            tag = f"{names[i]}_{names[j]}"
+            tag = f"{file_stem(names[i])}_{file_stem(names[j])}"
             entry["figures"].append({"title": f"{r}: surface {names[i]} x {names[j]}", "path": figs.save(
                 plots.surface, (resp, r, factors, i, j, ref, u, optimum), f"{safe}_surface_{tag}.png")})
             entry["figures"].append({"title": f"{r}: contours {names[i]} x {names[j]}", "path": figs.save(
@@ -182,7 +200,7 @@ def _optimum_figures(campaign, analysis: dict | None, optimum: dict, best: dict,
             continue
         out.append({"title": f"{r}: desirability", "path": figs.save(
             plots.desirability_ramp, (g, r, best["predicted"][r]["mean"], units.get(r, "")),
-            f"desirability_{r}.png")})
+            f"desirability_{file_stem(r)}.png")})
     if len(names) >= 2 and analysis:
         score = np.zeros(len(names))
         for r in optimum["goals"]:
@@ -269,7 +287,7 @@ def _answer(campaign, analysis: dict | None, optimum: dict | None, confirmation:
 def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
            confirmation: dict | None = None, formats=("html", "md"), validation: dict | None = None,
            steepest: dict | None = None,
-           quiet: bool = True) -> dict:
+           quiet: bool = True, figures: bool = True) -> dict:
     """The campaign report's files, from what the earlier steps stored.
 
     Parameters
@@ -289,6 +307,8 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         The content of steepest.json (a path that ``rsm-tune steepest --run`` ran).
     quiet : bool
         No progress bar while the figures are drawn.
+    figures : bool
+        Draw the figures; without them (``RSM_TUNE_FIGURES=off``) the report has none and lists none.
 
     Returns
     -------
@@ -312,7 +332,11 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         "executor": campaign.spec.executor, "analysis_claims": (analysis or {}).get("claims", []),
         **_runs_context(campaign, frame),
     }
-    files: dict = figs.draw(quiet)
+    files: dict = figs.draw(quiet) if figures else {}
+    if not figures:
+        ctx["opt_figs"] = []
+        for entry in ctx["responses"]:
+            entry["figures"] = []
     if "html" in formats:
         files["report.html"] = _env().get_template("campaign.html.j2").render(**ctx)
     if "md" in formats:
