@@ -19,6 +19,8 @@ from rsm_tune.design import (
     randomized_order,
 )
 from rsm_tune.errors import InputError
+from tests.campaign_helpers import toy_campaign
+from tests.conftest import assert_input_error, run_cli
 
 
 def _factors(k):
@@ -184,3 +186,24 @@ def test_axial_block():
     assert X.tolist() == [[-1.5, 0], [1.5, 0], [0, -1.5], [0, 1.5], [0, 0], [0, 0]]
     assert list(b.point_type) == ["axial"] * 4 + ["center"] * 2
     assert b["b"].tolist() == [15, 15, 7.5, 22.5, 15, 15]
+
+
+def _wide(k):
+    return [{"name": f"x{i + 1}", "low": 0, "high": 1} for i in range(k)]
+
+
+def test_a_12_factor_ccd_is_shown(tmp_path):
+    """issue 23 item 5: 2^12 + 24 + 6 runs; its 91-term estimability check no longer takes an SVD per term."""
+    proc = run_cli("design", toy_campaign(tmp_path, factors=_wide(12)), "--format", "csv")
+    assert proc.returncode == 0, proc.stderr
+    assert len(proc.stdout.splitlines()) == 1 + 2 ** 12 + 2 * 12 + 5
+
+
+def test_designs_too_large_to_model_are_refused(tmp_path):
+    """issue 23 item 5: a 16-factor CCD (5 centre points) with the cubic model (65,573 runs x 969 terms) and the
+    largest BBD that max_runs allows (224 factors: 99,907 runs x 25,425 quadratic terms) are refused, not built."""
+    path = toy_campaign(tmp_path, factors=_wide(16), analysis={"model": "cubic"})
+    assert_input_error(run_cli("design", path), "65,573 runs x 969 terms", "over the bound of 12,000,000",
+                       "fewer factors or a smaller model")
+    path = toy_campaign(tmp_path, factors=_wide(224), design={"type": "bbd"})
+    assert_input_error(run_cli("design", path), "99,907 runs x 25,425 terms", "over the bound")

@@ -64,3 +64,51 @@ def test_a_ridge_has_no_stationary_point():
     sp = fit(d, F2, "y").stationary_point
     assert sp.nature == "ridge" and sp.coded is None
     assert "predicted_model_scale" not in sp.to_dict() and sp["nature"] == "ridge"
+
+
+def _exact(f, factors=F2, alpha="rotatable"):
+    d = ccd(factors, alpha=alpha, center=5)
+    X = d[[f"{g.name}_coded" for g in factors]].to_numpy()
+    d["y"] = f(X)
+    return d
+
+
+@pytest.mark.parametrize("alpha", ["rotatable", "face"])
+def test_an_exact_ridge_reads_flat_along_its_direction(alpha):
+    """issue 23 item 10: y = 5 - (a - b)^2 (coded): B = [[-1, 1], [1, -1]], eigenvalues -2 and 0, flat along a + b."""
+    sp = fit(_exact(lambda X: 5 - (X[:, 0] - X[:, 1]) ** 2, alpha=alpha), F2, "y").stationary_point
+    assert sp.nature == "ridge" and sp.coded is None and sp.actual is None and sp.predicted is None
+    assert sorted(sp.eigenvalues) == [pytest.approx(-2.0), 0.0]
+    assert sp.note == "no unique stationary point (the fitted surface is flat along a + b, in coded units)"
+    assert sp.to_dict()["note"] == sp.note
+
+
+def test_a_perfect_plane_has_no_stationary_point_far_away():
+    """issue 23 item 10: y = 5 + a - 2 b fitted with squares: B is rounding noise (about 1e-16), so zero."""
+    sp = fit(_exact(lambda X: 5 + X[:, 0] - 2 * X[:, 1]), F2, "y").stationary_point
+    assert sp.nature == "ridge" and sp.coded is None and sp.eigenvalues == (0.0, 0.0)
+    assert sp.note == "no stationary point (the fitted surface has no curvature in any direction: it is a plane)"
+
+
+def test_a_ridge_in_three_factors_names_a_basis_of_its_flat_plane():
+    """issue 23 item 10: y = 5 - (x1 - x2)^2 + x3: B's null space is spanned by (1, 1, 0) and (0, 0, 1), and the
+    surface slopes along x3."""
+    F3 = [Factor("x1", 0, 1), Factor("x2", 0, 1), Factor("x3", 0, 1)]
+    sp = fit(_exact(lambda X: 5 - (X[:, 0] - X[:, 1]) ** 2 + X[:, 2], F3), F3, "y").stationary_point
+    assert sp.nature == "ridge" and sorted(sp.eigenvalues) == [pytest.approx(-2.0), 0.0, 0.0]
+    assert sp.note == "no stationary point (the fitted surface has no curvature along x1 + x2 and x3, in coded " \
+                      "units, and slopes)"
+
+
+def test_an_exact_maximum_is_where_numpy_puts_it():
+    """issue 23 item 10: a regular perfect fit keeps its stationary point, -B^-1 b / 2 by numpy."""
+    d = _exact(lambda X: 5 - (X[:, 0] - 0.4) ** 2 - 2 * (X[:, 1] + 0.3) ** 2 + 0.5 * X[:, 0] * X[:, 1])
+    X = d[["a_coded", "b_coded"]].to_numpy()
+    M = np.column_stack([np.ones(len(X)), X, X[:, 0] * X[:, 1], X ** 2])
+    beta, *_ = np.linalg.lstsq(M, d.y.to_numpy(), rcond=None)
+    B = np.array([[beta[4], beta[3] / 2], [beta[3] / 2, beta[5]]])
+    xs = -0.5 * np.linalg.solve(B, beta[1:3])
+    sp = fit(d, F2, "y").stationary_point
+    assert sp.nature == "maximum" and sp.note is None and "note" not in sp.to_dict()
+    assert [sp.coded["a"], sp.coded["b"]] == pytest.approx(xs.tolist(), rel=1e-9)
+    np.testing.assert_allclose(sorted(sp.eigenvalues), np.linalg.eigvalsh(B), rtol=1e-9)

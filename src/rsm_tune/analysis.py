@@ -110,25 +110,62 @@ def _blocks(campaign, data: pd.DataFrame, scenarios: str) -> tuple[pd.DataFrame,
     return data.assign(block_scenario=parts[0] + "/" + parts[1]), "block_scenario"
 
 
+ZERO_BASE_RTOL = 1e-3
+"""A claim's base ``y(from)`` is at or near zero, and no percentage is given, when ``|y(from)|`` is at most this
+times the largest ``|y|`` observed for the response."""
+
+
 def check_claims(fits: dict, factors, claims) -> list[dict]:
     """Each claim with the fitted model's own change of its response (original scale) and whether they agree.
 
-    ``predicted_pct = 100 (y(to) - y(from)) / y(from)``, with ``y`` the model's
+    ``predicted_pct = 100 (y(to) - y(from)) / |y(from)|``, with ``y`` the model's
     back-transformed prediction at the claim's factor value and the other
-    factors at ``at`` (actual units) or at their centre; ``agrees`` is true when
-    the predicted and the stated change have the same sign.
+    factors at ``at`` (actual units) or at their centre: its sign is the sign of
+    the change, also for a negative response.  ``agrees`` is true when the
+    predicted change (``y(to) - y(from)``) and the stated one have the same sign.
+    ``note`` (None when there is nothing to say) flags what makes the claim's
+    check weak: a base at or near zero (``|y(from)|`` at most
+    :data:`ZERO_BASE_RTOL` times the largest ``|y|`` observed; then
+    ``predicted_pct`` is None, as a percentage of it means nothing), and a
+    ``from``, ``to`` or ``at`` value outside the range the fitted runs cover in
+    that factor (``[low, high]``, or a CCD's axial points beyond), where the
+    model extrapolates.
     """
     out = []
     for cl in claims:
+        m = fits[cl.response]
         point = {f.name: (f.low + f.high) / 2 for f in factors}
         point.update(cl.at)
         ys = []
         for value in (cl.from_, cl.to):
             point[cl.factor] = value
-            ys.append(float(fits[cl.response].predict(dict(point)).mean))
-        pct = 100.0 * (ys[1] - ys[0]) / ys[0] if ys[0] != 0 else None
+            ys.append(float(m.predict(dict(point)).mean))
+        change = ys[1] - ys[0]
+        scale = float(np.abs(m.observed).max())
+        near_zero = abs(ys[0]) <= ZERO_BASE_RTOL * scale
+        pct = None if near_zero else 100.0 * change / abs(ys[0])
+        notes = _outside_runs(m, cl)
+        if near_zero:
+            notes.insert(0, f"the base y(from) = {ys[0]:.4g} is at or near zero (|y(from)| <= {ZERO_BASE_RTOL:g} x "
+                            f"the largest |{cl.response}| observed, {scale:.4g}): no percentage")
         out.append({"response": cl.response, "factor": cl.factor, "from": cl.from_, "to": cl.to, "at": dict(cl.at),
                     "change_pct": cl.change_pct, "source": cl.source, "predicted_from": ys[0],
                     "predicted_to": ys[1], "predicted_pct": pct,
-                    "agrees": None if pct is None else bool(np.sign(pct) == np.sign(cl.change_pct))})
+                    "agrees": bool(np.sign(change) == np.sign(cl.change_pct)),
+                    "note": "; ".join(notes) or None})
     return out
+
+
+def _outside_runs(m, cl) -> list[str]:
+    """A note for each of the claim's settings outside the range of the fitted runs in its factor."""
+    notes = []
+    settings = [(cl.factor, "from", cl.from_), (cl.factor, "to", cl.to)] + [(k, f"at.{k}", v) for k, v in cl.at.items()]
+    for name, label, value in settings:
+        j = m.names.index(name)
+        f = m.factors[j]
+        lo, hi = (float(f.decode(c)) for c in (m.coded_runs[:, j].min(), m.coded_runs[:, j].max()))
+        slack = 1e-9 * (hi - lo)
+        if not lo - slack <= value <= hi + slack:
+            notes.append(f"{label} = {value:g} lies outside the runs' {name} range [{lo:.6g}, {hi:.6g}]: "
+                         f"the model extrapolates")
+    return notes

@@ -48,7 +48,7 @@ from scipy import stats
 from statsmodels.stats.outliers_influence import variance_inflation_factor
 
 from .design import Factor, as_factor, is_two_level
-from .equations import actual_coefficients, canonical, equation
+from .equations import actual_coefficients, equation
 from .errors import InputError
 from .modelfit import Curvature, FitStatistics, LackOfFit, ModelFit, Predictor, StationaryPoint
 from .reduce import select_terms
@@ -428,13 +428,13 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
     coded = dict(zip(coef_df.term, coef_df.coef))
     actual = actual_coefficients(coded, factors)
     lhs = label(transform, response)
-    sp = None if model == "cubic" else canonical(coded, factors, region_radius, backward(transform))
+    sp = None if model == "cubic" else StationaryPoint.of_model(coded, factors, region_radius, backward(transform))
     return ModelFit(
         response=response, model=model, transform=transform, factors=factors, terms=tuple(terms),
         removed_terms=tuple(t for t in full if t not in terms), reduction_steps=tuple(steps),
         coefficients=coef_df, anova=anova, lack_of_fit=lof, lack_of_fit_note=note, stats=fit_stats,
         flags=tuple(_flags(fit_stats, diag, p, curv)), equation_coded=equation(coded, lhs),
         equation_actual=equation(actual, lhs), coefficients_actual=actual,
-        stationary_point=StationaryPoint.from_canonical(sp), box_cox=box_cox(data.y_raw, X), diagnostics=diag,
+        stationary_point=sp, box_cox=box_cox(data.y_raw, X), diagnostics=diag,
         predictor=_predictor(data, X, np.asarray(res.params), terms, transform, sse / (n - p), n - p),
         coded_runs=data.X_coded, observed=data.y_raw, warnings=data.warnings, alpha=alpha, curvature=curv)

@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from .equations import quadratic_parts
 from .records import Record, plain
 from .summary import model_summary
 from .transforms import backward, decreasing
@@ -103,14 +104,22 @@ class Curvature(Record):
     note: str | None = None
 
 
+FLAT_RTOL = 1e-8
+"""An eigenvalue of B (the canonical analysis) is zero when its size is at most this times the coefficient
+scale: the largest size of an eigenvalue of B or of a first-order coefficient (coded units)."""
+
+
 @dataclass(frozen=True)
 class StationaryPoint(Record):
     """Canonical analysis of a second-order model: where its gradient is zero, and what kind of point that is.
 
-    ``nature`` is maximum, minimum, saddle or ridge (an eigenvalue near zero:
-    then there is no single stationary point and ``coded``, ``actual`` and
-    ``predicted`` are None).  ``inside_region``: inside the cube of the
-    factorial levels, or the design's sphere.
+    ``nature`` is maximum, minimum, saddle or ridge: an eigenvalue of B at or
+    below :data:`FLAT_RTOL` times the coefficient scale counts as zero (it is
+    reported as 0), so that a perfect fit's rounding noise makes no stationary
+    point far away.  A ridge has no single stationary point: ``coded``,
+    ``actual`` and ``predicted`` are None and ``note`` names the directions
+    (coded units) along which the fitted surface is flat.  ``inside_region``:
+    inside the cube of the factorial levels, or the design's sphere.
     """
 
     coded: dict | None
@@ -120,17 +129,97 @@ class StationaryPoint(Record):
     nature: str
     inside_region: bool | None
     predicted_model_scale: float | None = None
+    note: str | None = None
 
     @classmethod
-    def from_canonical(cls, data: dict | None) -> "StationaryPoint | None":
-        return None if data is None else cls(**{**data, "eigenvalues": tuple(data["eigenvalues"])})
+    def of_model(cls, coded: dict, factors, radius: float | None = None, back=None) -> "StationaryPoint | None":
+        """The canonical analysis of a model's coded coefficients (see :mod:`rsm_tune.equations`).
+
+        Parameters
+        ----------
+        coded : dict
+            Term name -> coefficient, coded units.
+        factors : sequence of Factor
+        radius : float, optional
+            None for the cube of the factorial levels, else the coded radius of the design's sphere.
+        back : callable, optional
+            Transforms a prediction back to the response's units.
+
+        Returns
+        -------
+        StationaryPoint or None
+            None when the model has no squares, or cubic terms.
+        """
+        names = [f.name for f in factors]
+        parts = quadratic_parts(coded, names)
+        if parts is None:
+            return None
+        b0, b, B = parts
+        eig, vecs = np.linalg.eigh(B)
+        scale = max(float(np.abs(eig).max()), float(np.abs(b).max()))
+        flat = np.abs(eig) <= FLAT_RTOL * scale
+        eig = np.where(flat, 0.0, eig)
+        if flat.any():
+            return cls(None, None, None, tuple(eig.tolist()), "ridge", None,
+                       note=_ridge_note(vecs[:, flat], b, FLAT_RTOL * scale, names))
+        xs = -0.5 * np.linalg.solve(B, b)
+        ys = float(b0 + 0.5 * xs @ b)
+        nature = "maximum" if np.all(eig < 0) else "minimum" if np.all(eig > 0) else "saddle"
+        inside = bool(np.all(np.abs(xs) <= 1 + 1e-9)) if radius is None else bool(np.linalg.norm(xs) <= radius + 1e-9)
+        return cls(dict(zip(names, xs.tolist())), {f.name: float(f.decode(x)) for f, x in zip(factors, xs)},
+                   float(back(np.array([ys]))[0]) if back else ys, tuple(eig.tolist()), nature, inside, ys)
 
     def to_dict(self) -> dict:
         out = {"coded": plain(self.coded), "actual": plain(self.actual), "predicted": plain(self.predicted)}
         if self.predicted_model_scale is not None:  # a ridge has no stationary point to predict at
             out["predicted_model_scale"] = plain(self.predicted_model_scale)
-        return {**out, "eigenvalues": list(self.eigenvalues), "nature": self.nature,
-                "inside_region": self.inside_region}
+        out.update({"eigenvalues": list(self.eigenvalues), "nature": self.nature, "inside_region": self.inside_region})
+        if self.note is not None:
+            out["note"] = self.note
+        return out
+
+
+def _ridge_note(V: np.ndarray, b: np.ndarray, tol: float, names) -> str:
+    """What a ridge reads: the flat directions (the columns of ``V``, orthonormal) and whether it slopes there."""
+    k, d = V.shape
+    sloped = bool(np.any(np.abs(V.T @ b) > tol))
+    if d == k:
+        return ("no stationary point (the fitted surface has no curvature in any direction: it is a plane)" if sloped
+                else "no unique stationary point (the fitted surface is flat in every direction)")
+    where = " and ".join(_combination(r, names) for r in _echelon(V.T))
+    if sloped:
+        return f"no stationary point (the fitted surface has no curvature along {where}, in coded units, and slopes)"
+    return f"no unique stationary point (the fitted surface is flat along {where}, in coded units)"
+
+
+def _echelon(A: np.ndarray) -> np.ndarray:
+    """The reduced row echelon form of ``A`` (full row rank): a basis of its row space that does not depend
+    on which basis ``A`` was (eigenvectors of a repeated eigenvalue are any basis of their space)."""
+    A = np.array(A, dtype=float)
+    row = 0
+    for col in range(A.shape[1]):
+        if row == len(A):
+            break
+        piv = row + int(np.argmax(np.abs(A[row:, col])))
+        if abs(A[piv, col]) < 1e-6:
+            continue
+        A[[row, piv]] = A[[piv, row]]
+        A[row] /= A[row, col]
+        others = np.arange(len(A)) != row
+        A[others] -= np.outer(A[others, col], A[row])
+        row += 1
+    return A
+
+
+def _combination(coefs: np.ndarray, names) -> str:
+    """``x1 - 0.5 x2`` from the coefficients of a direction (its leading one 1)."""
+    out = ""
+    for c, n in zip(coefs, names):
+        if abs(c) < 1e-6:
+            continue
+        size = "" if abs(abs(c) - 1) < 1e-6 else f"{abs(c):.3g} "
+        out += (f"{'-' if c < 0 else ''}{size}{n}" if not out else f" {'-' if c < 0 else '+'} {size}{n}")
+    return out
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,15 @@ from __future__ import annotations
 from itertools import combinations_with_replacement
 
 import numpy as np
+import scipy.linalg
+
+from .errors import InputError
+
+MAX_MODEL_ENTRIES = 12_000_000
+"""Largest model matrix (runs x terms) that :func:`design_matrix` builds: 96 MB of float64, and the
+estimability check of one that size takes a few seconds.  A 16-factor CCD's quadratic model (65,574 x 153)
+fits; a 224-factor BBD's (99,907 x 25,425, inside max_runs) would need 20 GB and hours."""
+_BLOCK = 64  # columns projected together (matrix-matrix products) in aliased_terms
 
 MODELS = ("linear", "2fi", "quadratic", "cubic")
 
@@ -60,8 +69,15 @@ def model_terms(names, model: str = "quadratic") -> list[str]:
 
 
 def design_matrix(X: np.ndarray, terms, names) -> np.ndarray:
-    """Model matrix (n x p) of coded settings ``X`` (n x k) for ``terms``."""
+    """Model matrix (n x p) of coded settings ``X`` (n x k) for ``terms``.
+
+    Raises
+    ------
+    InputError
+        When n x p exceeds :data:`MAX_MODEL_ENTRIES` (checked before anything is allocated).
+    """
     X = np.atleast_2d(np.asarray(X, dtype=float))
+    check_model_size(len(X), len(terms))
     cols = []
     for t in terms:
         e = parse_term(t, names)
@@ -73,6 +89,25 @@ def design_matrix(X: np.ndarray, terms, names) -> np.ndarray:
     return np.column_stack(cols)
 
 
+def check_model_size(n_runs: int, n_terms: int) -> None:
+    """Refuse a model matrix of more than :data:`MAX_MODEL_ENTRIES` entries (runs x terms).
+
+    Parameters
+    ----------
+    n_runs, n_terms : int
+        The matrix's rows (runs) and columns (model terms).
+
+    Raises
+    ------
+    InputError
+        Saying the size, the bound and what to do.
+    """
+    if n_runs * n_terms > MAX_MODEL_ENTRIES:
+        raise InputError(f"the model matrix would have {n_runs:,} runs x {n_terms:,} terms = {n_runs * n_terms:,} "
+                         f"entries, over the bound of {MAX_MODEL_ENTRIES:,} (runs x terms); use fewer factors or "
+                         f"a smaller model (analysis.model linear or 2fi)")
+
+
 def contains(parent: str, child: str, names) -> bool:
     """True when ``parent`` is a lower-order term contained in ``child`` (hierarchy)."""
     a, b = parse_term(parent, names), parse_term(child, names)
@@ -80,14 +115,69 @@ def contains(parent: str, child: str, names) -> bool:
 
 
 def aliased_terms(M: np.ndarray, terms) -> list[str]:
-    """Terms whose columns are linear combinations of earlier ones (a singular design)."""
-    out = []
-    basis = np.zeros((M.shape[0], 0))
-    for j, t in enumerate(terms):
-        cand = np.column_stack([basis, M[:, j]])
-        if np.linalg.matrix_rank(cand, tol=1e-8 * max(1.0, np.abs(M).max()) * M.shape[0]) > basis.shape[1]:
-            basis = cand
-        else:
-            out.append(t)
+    """Terms whose columns are linear combinations of earlier ones (a singular design).
+
+    Column ``j`` is aliased when its residual, after projecting it on the columns
+    kept before it, has a norm of at most ``1e-8 * max(1, max|M|) * n``.  That is
+    the tolerance of the rank test this replaces (``numpy.linalg.matrix_rank`` of
+    ``[kept columns, column j]``, one SVD a term), and the answer is the same on
+    designs, whose kept columns are well conditioned; here it takes O(n p rank) in
+    all.  One Householder QR of ``M`` answers when no diagonal element of R is
+    at or below the tolerance (none is aliased; an aliased column's noise could
+    only make later diagonals smaller, never hide one).  Otherwise the columns are
+    orthogonalized in order: blocks of them are projected off the kept ones twice
+    (for stability) and factored by a QR; a block with a column at or below the
+    tolerance is redone column by column, so that the noise left of an aliased
+    column never becomes a direction that later columns are projected on.
+
+    Parameters
+    ----------
+    M : ndarray (n x p)
+        Model matrix, one column a term, in hierarchical order.
+    terms : sequence of str
+        The columns' names.
+
+    Returns
+    -------
+    list of str
+        The aliased terms, in order.
+    """
+    M = np.asarray(M, dtype=float)
+    n, p = M.shape
+    tol = 1e-8 * max(1.0, float(np.abs(M).max(initial=0.0))) * n
+    if p <= n and np.all(np.abs(np.diag(scipy.linalg.qr(M, mode="r", check_finite=False)[0])) > tol):
+        return []
+    Q = np.empty((n, min(n, p)), order="F")  # the kept columns, orthonormal; contiguous by column
+    rank, out = 0, []
+    for start in range(0, p, _BLOCK):
+        W = np.array(M[:, start:start + _BLOCK], order="F")
+        W -= Q[:, :rank] @ (Q[:, :rank].T @ W)
+        live = np.linalg.norm(W, axis=0) > tol  # a projection only shrinks a column: the others are aliased
+        W[:, live] -= Q[:, :rank] @ (Q[:, :rank].T @ W[:, live])
+        b = W.shape[1]
+        if live.all() and rank + b <= n:
+            Qb, R = scipy.linalg.qr(W, mode="economic", check_finite=False)
+            if np.all(np.abs(np.diag(R)) > tol):
+                Q[:, rank:rank + b] = Qb
+                rank += b
+                continue
+        kept = _orthogonalize_columns(W, np.flatnonzero(live), Q, rank, tol)
+        out += [terms[start + i] for i in range(b) if i not in kept]
+        rank += len(kept)
     return out
 
+
+def _orthogonalize_columns(W: np.ndarray, cols, Q: np.ndarray, rank: int, tol: float) -> set[int]:
+    """Append to ``Q[:, rank:]`` those columns ``cols`` of ``W`` (already orthogonal to ``Q[:, :rank]``) whose
+    residual on the ones appended before them exceeds ``tol``; the indices appended."""
+    first, kept = rank, set()
+    for i in cols:
+        w = W[:, i]
+        for _ in range(2):
+            w -= Q[:, first:rank] @ (Q[:, first:rank].T @ w)
+        norm = float(np.linalg.norm(w))
+        if norm > tol and rank < Q.shape[1]:
+            Q[:, rank] = w / norm
+            rank += 1
+            kept.add(int(i))
+    return kept
