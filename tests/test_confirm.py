@@ -135,3 +135,28 @@ def test_confirmation_verdicts_in_words_and_strict_exit_codes(tmp_path, shift, v
     assert "out: observed mean" in proc.stdout and proc.stdout.strip().endswith(verdict)
     strict = run_cli("confirm", out, "--runs", "3", "--quiet", "--strict", "--format", "json")
     assert strict.returncode == 4 and json.loads(strict.stdout)["responses"]["out"]["verdict"] == verdict
+
+
+def test_commands_that_make_runs_refuse_a_changed_file_or_campaign(tmp_path):
+    """issue 23 item 8: confirm (and validate, steepest --run, augment) check the folder's campaign hash, as
+    run does, before any run: a changed data file or campaign file leaves a passing confirmation as it was."""
+    (tmp_path / "data.txt").write_text("0.5\n")
+    path = toy_campaign(tmp_path, target="toy_targets:from_file", fixed={"data_file": "data.txt"}, confirm={"runs": 2})
+    assert run_cli("run", path, "--quiet").returncode == 0
+    out = tmp_path / "out"
+    saved = {n: (out / n).read_bytes() for n in ("confirmation.json", "runs.sqlite", "tuned.yaml")}
+    (tmp_path / "data.txt").write_text("0.9\n")
+    for cmd in (["confirm", out, "--runs", "3"], ["validate", out],
+                ["steepest", out, "--response", "out", "--goal", "max", "--run"], ["augment", out]):
+        assert_input_error(run_cli(*cmd, "--quiet"), "its runs were made for another version of toy.yaml",
+                           "fixed.data_file = data.txt", "--fresh")
+    assert {n: (out / n).read_bytes() for n in saved} == saved
+    (tmp_path / "data.txt").write_text("0.5\n")
+    spec = yaml.safe_load(path.read_text())
+    path.write_text(yaml.safe_dump({**spec, "design": {**spec["design"], "seed": 8}}))
+    assert_input_error(run_cli("confirm", out, "--quiet"), "toy.yaml: changed since the runs in", "--fresh")
+    assert {n: (out / n).read_bytes() for n in saved} == saved
+    path.write_text(yaml.safe_dump({**spec, "confirm": {"runs": 5}}))  # no run depends on it: not a change
+    proc = run_cli("confirm", out, "--quiet", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["passed"] is True

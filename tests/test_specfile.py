@@ -1,10 +1,13 @@
 """Spec files: bounded YAML, one-line validation errors, and the sections campaigns and comparisons share."""
+import re
 from pathlib import Path
 
 import pytest
 
+from rsm_tune.campaign import load_campaign
 from rsm_tune.errors import InputError
 from rsm_tune.specfile import ExecutorSpec, RandomScenarios, output_dir, read_yaml, validate
+from tests.campaign_helpers import toy_campaign
 
 
 def test_read_and_validate(tmp_path):
@@ -34,3 +37,23 @@ def test_output_dir_resolution(tmp_path, monkeypatch):
     assert output_dir(folder, "/abs/o") == Path("/abs/o")
     with pytest.raises(InputError, match="--out: the folder name holds a NUL byte"):
         output_dir(folder, "out", override="a\0b")
+
+
+def test_numbers_with_an_exponent_are_numbers_and_counts_are_no_booleans(tmp_path):
+    """issue 23 minor: YAML 1.1 reads 1e300 and even 1.0e300 as strings (PyYAML wants 1.0e+300); a spec file
+    reads them as the numbers they are.  And a whole-number field refuses true (which pydantic took for 1)."""
+    p = tmp_path / "n.yaml"
+    p.write_text("a: [1e300, 1.0e300, -2E-3, .5e3, 1.0e+300, 10, 1e, e3, name1e3, '1e3']\n")
+    assert read_yaml(p) == {"a": [1e300, 1e300, -0.002, 500.0, 1e300, 10, "1e", "e3", "name1e3", "1e3"]}
+    c = toy_campaign(tmp_path, design={"type": "ccd", "alpha": 1.5, "center": 5})
+    c.write_text(c.read_text().replace("alpha: 1.5", "alpha: 1.5e0"))
+    assert load_campaign(c, check_target=False).spec.design.alpha == 1.5
+    c.write_text(c.read_text().replace("alpha: 1.5e0", "alpha: 1e300"))
+    with pytest.raises(InputError, match=r"toy\.yaml: design\.alpha: must be a positive number up to 100 "
+                                         r"\(.*coded units\), got 1e\+300$"):
+        load_campaign(c, check_target=False)
+    for over, field in (({"replicates": True}, "replicates"), ({"confirm": {"runs": True}}, "confirm.runs"),
+                        ({"design": {"type": "ccd", "seed": True}}, "design.seed"),
+                        ({"executor": {"kind": "process", "workers": True}}, "executor.workers")):
+        with pytest.raises(InputError, match=rf"b\.yaml: {re.escape(field)}: Input should be a valid integer$"):
+            load_campaign(toy_campaign(tmp_path, "b.yaml", **over), check_target=False)

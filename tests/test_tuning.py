@@ -143,3 +143,60 @@ def test_random_heldout_flights_from_a_sampler(tmp_path):
     e = saved["methods"]["defaults"]
     np.testing.assert_allclose(e["heldout"]["out"][0], truth(-0.5, 0.5, shifts), rtol=1e-12)
     assert "Held-out desirability" in (tmp_path / "tout" / "report.md").read_text()
+
+
+def test_the_whole_tuners_file_is_checked_before_any_run(tmp_path):
+    """issue 23 item 12: seeds outside 0 to 2**32 - 1 (NumPy's RandomState, which TPE and the GP use) and a
+    budget too small for a method are refused before the design runs, and nothing is written."""
+    for over, needles in (({"seeds": [-1, 2, 3, 4, 5]}, ("seeds[0]", "greater than or equal to 0")),
+                          ({"seeds": [1, 2, 3, 4, 2 ** 32]}, ("seeds[4]", "less than or equal to 4294967295")),
+                          ({"seeds": [1, 2, 3, 4, True]}, ("seeds[4]", "valid integer")),
+                          ({"budget": 11}, ("budget: rsm needs the campaign's 11 design points",)),
+                          ({"budget": 2, "methods": ["lhs-gp"]}, ("budget: lhs-gp needs at least 3 evaluations",))):
+        path = _files(tmp_path, **over)
+        assert_input_error(run_cli("tuners", path, "--quiet"), "tuners.yaml", *needles)
+        assert not (tmp_path / "tout").exists()
+
+
+def test_random_heldout_flights_without_a_sampler_name_the_key_to_add(tmp_path):
+    """issue 23 item 11: the planner's default sampler does not serve another target's held-out flights."""
+    path = _files(tmp_path, heldout={"random": {"count": 3, "seed": 4}})
+    assert_input_error(run_cli("tuners", path, "--quiet"), "tuners.yaml: sampler: missing", "toy_targets:quad_defaults")
+    assert not (tmp_path / "tout").exists()
+
+
+def test_a_changed_campaign_file_is_refused_before_any_run(tmp_path):
+    """issue 23 item 8: tuners checks its folder's campaign hash with the same check as confirm, and says how
+    to start afresh with the options tuners has (it has no --fresh)."""
+    (tmp_path / "data.txt").write_text("0.5\n")
+    path = _files(tmp_path, budget=2, methods=["random"], target="toy_targets:from_file",
+                  fixed={"data_file": "data.txt"})
+    assert run_cli("tuners", path, "--quiet").returncode == 0
+    store = (tmp_path / "tout" / "runs.sqlite").read_bytes()
+    (tmp_path / "data.txt").write_text("0.9\n")
+    assert_input_error(run_cli("tuners", path, "--quiet"), "its runs were made for another version of toy.yaml",
+                       "fixed.data_file = data.txt", "--out")
+    assert (tmp_path / "tout" / "runs.sqlite").read_bytes() == store
+
+
+def test_run_counts_add_up_between_a_first_run_and_a_rerun(tmp_path):
+    """issue 23 minor: a re-run reuses every run the first one made or reused (TPE's finished trials too), and
+    a run asked for twice in one call (rsm's design, which also fills the limits) counts once."""
+    for i, (budget, methods) in enumerate(((2, ["tpe", "defaults"]), (12, ["rsm"]))):
+        path = _files(tmp_path, budget=budget, methods=methods, output=f"tout{i}")
+        first = run_cli("tuners", path, "--quiet", "--format", "json")
+        assert first.returncode == 0, first.stderr
+        again = run_cli("tuners", path, "--quiet", "--format", "json")
+        a, b = json.loads(first.stdout), json.loads(again.stdout)
+        con = sqlite3.connect(tmp_path / f"tout{i}" / "runs.sqlite")
+        (stored,) = con.execute("SELECT COUNT(*) FROM runs").fetchone()
+        con.close()
+        assert (a["executed"], a["reused"]) == (stored, 0) and (b["executed"], b["reused"]) == (0, stored)
+
+
+def test_a_design_whose_every_run_failed_names_the_campaign_file(tmp_path):
+    """issue 23 minor: not "goals: no model for response 'out' (models: )" but the campaign file, that every
+    run failed, and the first error."""
+    path = _files(tmp_path, budget=12, methods=["rsm"], fixed={"shift": 9.0})
+    assert_input_error(run_cli("tuners", path, "--quiet"), "toy.yaml: every run of the campaign's 11 design points",
+                       "failed", "the first error: RuntimeError: planner status no_path")

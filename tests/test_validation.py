@@ -6,7 +6,8 @@ import pytest
 import yaml
 from scipy import stats
 
-from rsm_tune.validation import paired_test
+from rsm_tune.campaign import load_campaign
+from rsm_tune.validation import paired_test, validation_points
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import assert_input_error, run_cli
 
@@ -144,3 +145,28 @@ def test_paired_test_against_scipy():
     same = paired_test(a, a.copy())
     assert same["t"] is None and "all zero" in same["note"]
     assert "too few" in paired_test(np.array([1.0, np.nan]), np.array([2.0, 3.0]))["note"]
+
+
+def test_random_heldout_scenarios_without_a_sampler_name_the_key_to_add(tmp_path):
+    """issue 23 item 11: the planner's default sampler serves the planner's targets only; for another target
+    a missing sampler is an input error naming validation.sampler, before anything runs."""
+    path = _campaign(tmp_path, validation={"scenarios": {"random": {"count": 3, "seed": 1}}})
+    assert_input_error(run_cli("run", path, "--quiet"), "toy.yaml: validation.sampler: missing",
+                       "toy_targets:quad_defaults", "planner.adapter:random_scenarios")
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_baseline_sets_factors_or_fixed_values_unless_the_target_validates(tmp_path):
+    """issue 23 minor: a baseline parameter that is no factor and no fixed key is refused before anything runs
+    when the target has no validate hook (it would be ignored silently); with the hook, the hook decides."""
+    path = _campaign(tmp_path, fixed={"shift": 0.0},
+                     validation={"scenarios": HELDOUT, "baselines": {"corner": {"x": 1.0, "tilt": 2.0}}})
+    assert_input_error(run_cli("run", path, "--quiet"), "toy.yaml: validation.baselines.corner",
+                       "unknown parameter 'tilt'", "shift, x, y")
+    assert not (tmp_path / "out").exists()
+    fixed = _campaign(tmp_path, "f.yaml", fixed={"shift": 0.0},
+                      validation={"scenarios": HELDOUT, "baselines": {"up": {"shift": 0.5, "x": 1.0}}})
+    assert validation_points(load_campaign(fixed), {})["up"] == {"shift": 0.5, "x": 1.0}
+    checked = _campaign(tmp_path, "c.yaml", target="toy_targets:quad_checked",
+                        validation={"scenarios": HELDOUT, "baselines": {"corner": {"x": 1.0, "tilt": 2.0}}})
+    assert validation_points(load_campaign(checked), {})["corner"] == {"x": 1.0, "tilt": 2.0}

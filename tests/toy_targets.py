@@ -157,3 +157,17 @@ def sigint_self(p):
         while time.monotonic() < deadline:  # the handler raises here, at once
             time.sleep(0.01)
     return {"out": p["x"]}
+
+
+def quad_checked(p):
+    """quad_defaults with a ``validate`` hook that knows one more parameter, ``tilt`` (ignored)."""
+    return quad_defaults({k: v for k, v in p.items() if k != "tilt"})
+
+
+def _quad_checked_validate(p):
+    unknown = set(p) - {"x", "y", "shift", "tilt", "seed"}
+    if unknown:
+        raise ValueError(f"unknown parameter(s): {', '.join(sorted(unknown))}")
+
+
+quad_checked.validate = _quad_checked_validate

@@ -10,8 +10,9 @@ target is imported, so a target can live in a module beside the file.
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 import pandas as pd
@@ -19,6 +20,7 @@ import pandas as pd
 from .campaignspec import RESERVED_NAMES, AugmentSpec, CampaignSpec, ResponseSpec  # noqa: F401 - re-exported
 from .design import Factor, augment_alpha, axial_block, make_design, randomized_order, region_radius
 from .errors import InputError
+from .outputs import shown_path
 from .paths import digest, fingerprint, resolve_paths
 from .specfile import output_dir, read_yaml, validate
 from .store import Store
@@ -128,6 +130,16 @@ class Campaign:
                 "scenarios": [fingerprint(sc, self.folder) for sc in self.scenarios],
                 "responses": sorted(r.name for r in s.responses)}
         return digest(keep)
+
+    def named_files(self) -> list[str]:
+        """The files that ``fixed`` and the scenarios name (what enters :meth:`content_hash` by content), as
+        ``fixed.workshop = workshop.yaml``."""
+        out = []
+        for where, values in [("fixed", self.fixed)] + [(f"scenarios[{i}]", s) for i, s in enumerate(self.scenarios)]:
+            for key, mark in fingerprint(values, self.folder).items():
+                if str(mark).startswith("sha256:"):
+                    out.append(f"{where}.{key} = {Path(os.path.relpath(values[key], self.folder)).as_posix()}")
+        return out
 
     def to_dict(self) -> dict:
         return self.spec.model_dump(mode="json")
@@ -268,3 +280,51 @@ def load_stored_campaign(folder: str | Path) -> Campaign:
                          f"{'compare' if meta['kind'] == 'comparison' else 'tuners'})")
     path = Path(meta.get("path", "campaign.yaml"))
     return parse_campaign(meta["spec"], path if path.is_absolute() else (folder / path).resolve(), check_target=False)
+
+
+def check_unchanged(c: Campaign, folder: str | Path, redo: str | None = None,
+                    recorded_as: Callable[[str], str] | None = None) -> None:
+    """Refuse to make runs in an output folder whose runs were made for another version of the campaign.
+
+    The folder's store records the :meth:`Campaign.content_hash` of the campaign
+    its runs were made for.  ``rsm-tune run`` is refused a changed campaign when
+    it binds the store; every other command that makes runs calls this first
+    (``confirm``, ``validate``, ``steepest --run``, ``augment`` with the stored
+    campaign, ``tuners`` with its campaign file's), so that nothing runs and no
+    result is overwritten.  Two things must hash as recorded: ``c`` with the
+    files it names as they are now (a changed workshop or data file), and the
+    campaign file ``c.path`` as it reads now, when it exists and differs from
+    ``c`` (a changed campaign file).
+
+    Parameters
+    ----------
+    c : Campaign
+    folder : str or Path
+        The output folder; without a store there is nothing to check.
+    redo : str, optional
+        What the message advises (default: restore what changed, or start afresh with ``rsm-tune run FILE --fresh``).
+    recorded_as : callable, optional
+        The folder's hash made from the campaign's (a tuners folder records ``digest({"tuners": hash})``).
+
+    Raises
+    ------
+    InputError
+        Naming the folder or the campaign file, and what changed.
+    """
+    folder = Path(folder)
+    if not (folder / "runs.sqlite").is_file():
+        return
+    with Store(folder) as store:
+        recorded = store.get_meta("campaign_hash")
+    wrap = recorded_as or (lambda h: h)
+    if recorded is None:
+        return
+    redo = redo or f"restore what changed, or run `rsm-tune run {shown_path(c.path)} --fresh` to start afresh"
+    data = read_yaml(c.path) if c.path.is_file() else c.raw
+    if data != c.raw and wrap(parse_campaign(data, c.path, check_target=False).content_hash()) != recorded:
+        raise InputError(f"{c.path}: changed since the runs in {shown_path(folder)} were made (its target, fixed "
+                         f"values, factors, design, replicates, scenarios or responses); {redo}")
+    if wrap(c.content_hash()) != recorded:
+        files = "; ".join(c.named_files()) or "none"
+        raise InputError(f"{shown_path(folder)}: its runs were made for another version of {c.path.name} or of the "
+                         f"files it names ({files}); {redo}")

@@ -1,10 +1,13 @@
-"""The campaign file's pydantic models: what ``load_campaign`` validates (see :mod:`rsm_tune.campaign`)."""
+"""The campaign file's pydantic models: what ``load_campaign`` validates (see :mod:`rsm_tune.campaign`).
+
+Whole-number fields (``replicates``, ``seed``, ``runs``, ...) are strict: ``true`` or ``3.0`` is no count.
+"""
 from __future__ import annotations
 
 import math
 from typing import Any, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictInt, field_validator, model_validator
 
 from .design import ALPHAS, design_size
 from .errors import InputError
@@ -73,7 +76,7 @@ class AugmentSpec(Strict):
 
     to: Literal["ccd"] = "ccd"
     alpha: Union[float, str] = "rotatable"
-    center: int = Field(default=2, ge=0, le=1000)
+    center: StrictInt = Field(default=2, ge=0, le=1000)
 
     @field_validator("alpha", mode="before")
     @classmethod
@@ -81,13 +84,19 @@ class AugmentSpec(Strict):
         return _check_alpha(v)
 
 
+#: the largest numeric axial distance (coded units), far beyond any design's (a rotatable CCD on 2^20
+#: corners has 32)
+MAX_ALPHA = 100.0
+
+
 def _check_alpha(v):
     if isinstance(v, bool) or not isinstance(v, (int, float, str)):
         raise ValueError(f"a number or one of {', '.join(ALPHAS)}, got {v!r}")
     if isinstance(v, str) and v not in ALPHAS:
         raise ValueError(f"unknown alpha '{v}' (known: {', '.join(ALPHAS)} or a number)")
-    if not isinstance(v, str) and not (math.isfinite(v) and v > 0):
-        raise ValueError(f"must be a positive finite number, got {v}")
+    if not isinstance(v, str) and not (math.isfinite(v) and 0 < v <= MAX_ALPHA):
+        raise ValueError(f"must be a positive number up to {MAX_ALPHA:g} (the axial points' distance from the "
+                         f"centre in coded units), got {v:g}")
     return v
 
 
@@ -101,9 +110,9 @@ class DesignSpec(Strict):
     center: Optional[Union[int, tuple[int, int]]] = None  # default: ccd 6, bbd 3, the screening designs 0
     levels: Literal[2, 3] = 2
     generators: Optional[str] = None  # fracfact: pyDOE3's generators, "a b c abc"
-    resolution: Optional[int] = Field(default=None, ge=3, le=12)  # fracfact: instead of generators
+    resolution: Optional[StrictInt] = Field(default=None, ge=3, le=12)  # fracfact: instead of generators
     randomize: bool = True
-    seed: int = 0
+    seed: StrictInt = 0
     augment: Optional[AugmentSpec] = None  # block 2, added by `rsm-tune augment` (or written here)
 
     @field_validator("alpha", mode="before")
@@ -157,7 +166,7 @@ class ResponseSpec(Strict):
     weight: float = Field(default=1.0, ge=0.1, le=10)
     lower_weight: Optional[float] = Field(default=None, ge=0.1, le=10)
     upper_weight: Optional[float] = Field(default=None, ge=0.1, le=10)
-    importance: int = Field(default=3, ge=1, le=5)
+    importance: StrictInt = Field(default=3, ge=1, le=5)
     transform: str = "none"
 
     _name = field_validator("name")(classmethod(lambda cls, v: _check_name(v)))
@@ -195,8 +204,8 @@ class AnalysisSpec(Strict):
 
 
 class OptimizeSpec(Strict):
-    starts: int = Field(default=20, ge=0, le=10_000)
-    seed: int = 0
+    starts: StrictInt = Field(default=20, ge=0, le=10_000)
+    seed: StrictInt = 0
     region: Literal["cube", "sphere", "auto"] = "auto"
     ranges: dict[str, tuple[float, float]] = Field(default_factory=dict)
     fixed: dict[str, float] = Field(default_factory=dict)
@@ -234,7 +243,7 @@ class ClaimSpec(Strict):
 
 
 class ConfirmSpec(Strict):
-    runs: int = Field(default=3, ge=1, le=10_000)
+    runs: StrictInt = Field(default=3, ge=1, le=10_000)
 
 
 class ScenarioSpec(BaseModel):
@@ -249,7 +258,7 @@ class CampaignSpec(RunSections):
     fixed: dict[str, Any] = Field(default_factory=dict)
     factors: list[FactorSpec] = Field(min_length=1)
     design: DesignSpec = Field(default_factory=DesignSpec)
-    replicates: int = Field(default=1, ge=1)
+    replicates: StrictInt = Field(default=1, ge=1)
     scenarios: list[ScenarioSpec] = Field(default_factory=list)
     responses: list[ResponseSpec] = Field(min_length=1)
     analysis: AnalysisSpec = Field(default_factory=AnalysisSpec)

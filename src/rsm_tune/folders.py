@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .campaign import load_stored_campaign
+from .campaign import check_unchanged, load_stored_campaign
 from .confirm import Confirmation
 from .errors import InputError
 from .executors import executor_settings
@@ -15,14 +15,18 @@ from .store import Store
 from .workflow import StepContext, confirm_step, optimize_step, report_step, tuned_step, validation_step
 
 
-def folder_context(folder, lock: bool = False, force: bool = False, **analysis_options) -> StepContext:
-    """A StepContext for a campaign output folder (the campaign from its store)."""
+def folder_context(folder, lock: bool = False, force: bool = False, runs: bool = False,
+                   **analysis_options) -> StepContext:
+    """A StepContext for a campaign output folder (the campaign from its store); ``runs``: for a command that
+    makes runs, refused (after taking the lock) when the campaign changed since (:func:`check_unchanged`)."""
     folder = Path(folder)
     c = load_stored_campaign(folder)
     store = Store(folder)
     try:
         if lock:
             store.lock()
+        if runs:
+            check_unchanged(c, folder)
     except BaseException:
         store.close()
         raise
@@ -56,7 +60,7 @@ def report_folder(folder, force: bool = False, formats=("html", "md")) -> str:
 
 def confirm_folder(folder, runs=None, executor=None, workers=None, address=None, quiet=False) -> Confirmation:
     """Confirmation runs at a campaign folder's best solution (from optimum.json when present)."""
-    ctx = folder_context(folder, lock=True)
+    ctx = folder_context(folder, lock=True, runs=True)
     with ctx.store:
         c = ctx.campaign
         ctx.executor = executor_settings(c.spec.executor, executor, workers, address)
@@ -76,7 +80,7 @@ def validate_folder(folder, executor=None, workers=None, address=None, quiet=Fal
 
     Returns the content of validation.json and the step notes.
     """
-    ctx = folder_context(folder, lock=True, force=force)
+    ctx = folder_context(folder, lock=True, force=force, runs=True)
     with ctx.store:
         c = ctx.campaign
         if c.spec.validation is None:

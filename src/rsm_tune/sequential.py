@@ -24,7 +24,7 @@ import pandas as pd
 import yaml
 
 from .analysis import analyze_campaign
-from .campaign import Campaign, build_runs, load_stored_campaign, parse_campaign
+from .campaign import Campaign, build_runs, check_unchanged, load_stored_campaign, parse_campaign
 from .campaignspec import TWO_LEVEL
 from .design import limit_breach
 from .errors import InputError
@@ -57,6 +57,7 @@ def steepest_folder(folder, response: str, goal: str, steps: int = 10, step_size
     path = steepest_path(fit, goal, steps, step_size, by, c.limits)
     if not run:
         return path
+    check_unchanged(c, folder)
     settings = executor_settings(c.spec.executor, executor, workers, address)
     with prepare_store(c, folder) as store:
         done = _run_path(c, store, path, settings, quiet)
@@ -118,6 +119,7 @@ def augment_folder(folder, to: str = "ccd", alpha="rotatable", center: int = 2, 
     where = f"{shown_path(folder)}"
     if to != "ccd":
         raise InputError(f"--to: only ccd is known, got {to!r}")
+    check_unchanged(c, folder)
     if c.augmentation is not None:
         raise InputError(f"{where}: already augmented into a CCD (block 2 with alpha {c.augmentation.alpha}); "
                          "a design is augmented once")

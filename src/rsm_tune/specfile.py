@@ -10,11 +10,12 @@ are defined here once.
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 from typing import Any, Literal, Optional
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, StrictInt, ValidationError
 
 from .errors import InputError
 
@@ -33,7 +34,7 @@ class ExecutorSpec(Strict):
     """The ``executor`` section: ``kind``, ``workers`` and a Dask ``address``."""
 
     kind: Literal["serial", "process", "dask"] = "serial"
-    workers: int = Field(default=2, ge=1, le=1024)
+    workers: StrictInt = Field(default=2, ge=1, le=1024)
     address: Optional[str] = None
 
 
@@ -42,15 +43,15 @@ class RunSections(Strict):
 
     executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
     timeout_s: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
-    retries: int = Field(default=0, ge=0, le=100)
-    max_runs: int = Field(default=DEFAULT_MAX_RUNS, ge=1)
+    retries: StrictInt = Field(default=0, ge=0, le=100)
+    max_runs: StrictInt = Field(default=DEFAULT_MAX_RUNS, ge=1)
 
 
 class RandomScenarios(Strict):
     """``{random: {count, seed}}``: scenarios drawn by a sampler."""
 
-    count: int = Field(ge=1, le=10_000)
-    seed: int = 0
+    count: StrictInt = Field(ge=1, le=10_000)
+    seed: StrictInt = 0
 
 
 def output_dir(folder: Path, output: str, override: str | None = None, source: Path | str = "") -> Path:
@@ -110,8 +111,22 @@ def require_file(path) -> Path:
     return path
 
 
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, reading numbers with an exponent as YAML 1.2 does.
+
+    YAML 1.1 (PyYAML) takes ``1e300`` and ``1.0e300`` for strings (its floats need a dot and a signed
+    exponent, ``1.0e+300``); here they are floats, as anyone writing them means.
+    """
+
+
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float",
+                              re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+                              list("-+0123456789."))
+
+
 def read_yaml(path: Path) -> Any:
-    """Read a YAML file; a missing or unreadable file, bad YAML or a file that expands too far is an InputError."""
+    """Read a YAML file (numbers such as ``1e300`` are floats, see :class:`_Loader`); a missing or unreadable
+    file, bad YAML or a file that expands too far is an InputError."""
     try:
         text = Path(path).read_bytes().decode("utf-8")
     except FileNotFoundError:
@@ -122,7 +137,7 @@ def read_yaml(path: Path) -> Any:
         raise InputError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     except OSError as exc:
         raise InputError(f"{path}: cannot read ({exc.strerror})") from None
-    loader = yaml.SafeLoader(text)
+    loader = _Loader(text)
     try:
         node = loader.get_single_node()
         if node is None:

@@ -23,29 +23,31 @@ from __future__ import annotations
 import os
 from itertools import combinations
 from pathlib import Path
-from typing import Any, Literal, Optional
+from typing import Annotated, Any, Literal, Optional
 
 import numpy as np
 import pandas as pd
-from pydantic import Field, model_validator
+from pydantic import Field, StrictInt, model_validator
 
-from .campaign import load_campaign
+from .campaign import check_unchanged, load_campaign
 from .contracts import RunStatus
 from .errors import InputError
 from .executors import executor_settings
 from .goals import campaign_goals
-from .outputs import CommandRun, Outputs, check_output_folder, inputs_hash, json_text
+from .outputs import CommandRun, Outputs, check_output_folder, inputs_hash, json_text, shown_path
 from .paths import digest, fingerprint, relative
 from .specfile import ExecutorSpec, Strict, output_dir, read_yaml, validate
 from .store import claim
 from .summary import number, table
 from .targets import check_runs, target_params
 from .tuned import target_parameter_names, tuned_params
-from .tuners import METHODS, RANDOMISED, Problem, Tuned, filled_goals
+from .tuners import CHECKS, METHODS, RANDOMISED, Problem, Tuned, filled_goals
 from .tuners.rsm import design_points
 from .validation import ValidationSpec, flight_desirabilities, paired_test, resolve_heldout
 
 Method = Literal["rsm", "random", "lhs-gp", "tpe", "defaults"]
+#: the largest seed: NumPy's RandomState, which TPE and the GP's restarts use, takes 0 to 2**32 - 1
+MAX_SEED = 2 ** 32 - 1
 
 
 class TunersSpec(Strict):
@@ -53,8 +55,8 @@ class TunersSpec(Strict):
 
     name: str = "tuners"
     campaign: str
-    budget: int = Field(ge=1, le=100_000)
-    seeds: list[int] = Field(min_length=5)
+    budget: StrictInt = Field(ge=1, le=100_000)
+    seeds: list[Annotated[StrictInt, Field(ge=0, le=MAX_SEED)]] = Field(min_length=5)
     methods: list[Method] = Field(default_factory=lambda: list(METHODS), min_length=1)
     heldout: Any
     sampler: Optional[str] = None
@@ -98,10 +100,52 @@ def _limits_problem(c, store, settings, quiet) -> Problem:
     """The problem, with missing goal limits filled from the observed range of the campaign's design."""
     goals = campaign_goals(c)
     problem = Problem(c, store, settings, goals, quiet)
-    evals = problem.evaluate_many(design_points(problem), "rsm", 0)  # rsm's own first evaluations
+    evals = problem.evaluate_many(design_points(c), "rsm", 0)  # rsm's own first evaluations
     observed = {r: [e.means.get(r, np.nan) for e in evals] for r in c.response_names}
+    _check_design(problem, evals, observed)
     problem.goals = [g for g in filled_goals(goals, observed) if g.goal != "none"]
     return problem
+
+
+def _check_design(problem: Problem, evals: list, observed: dict) -> None:
+    """Refuse a design whose every run failed, or that observed a goal's response nowhere: no limits to
+    fill from, no model for rsm to fit.  The message names the campaign file and the first error."""
+    c = problem.campaign
+    if all(e.failed == len(problem.scenarios) for e in evals):
+        bad = problem.store.frame("tune")
+        errors = [e for e in bad.loc[bad.status != RunStatus.OK, "error"] if isinstance(e, str) and e]
+        first = f"; the first error: {errors[0].splitlines()[0]}" if errors else ""
+        raise InputError(f"{c.path}: every run of the campaign's {len(evals)} design points failed, so there is "
+                         f"nothing to tune (their errors are in {shown_path(problem.store.path)}){first}")
+    for g in problem.goals:
+        if not np.isfinite(np.asarray(observed.get(g.response, []), dtype=float)).any():
+            raise InputError(f"{c.path}: responses: no run of the campaign's {len(evals)} design points returned "
+                             f"'{g.response}', so its goal has nothing to go by")
+
+
+def _checked(spec: TunersSpec, c, path: Path, default_sampler: str | None) -> list[dict]:
+    """Check the whole tuners file before any run; returns the held-out scenarios.
+
+    Each method's budget and packages (``check`` of :data:`rsm_tune.tuners.CHECKS`), the
+    campaign's goals (something for the desirability to weigh), and the runs the target can be asked
+    for in advance (the design's points on the training scenarios, the defaults on the held-out ones)
+    against the target's own checks.
+    """
+    for m in spec.methods:
+        try:
+            CHECKS.get(m, lambda *_: None)(c, spec.budget)
+        except InputError as exc:
+            raise InputError(f"{path}: {exc}") from None
+    if all(g.goal == "none" for g in campaign_goals(c)):
+        raise InputError(f"{path}: campaign: {c.path.name} gives no response a goal (minimize, maximize, target "
+                         "or in_range), so there is no desirability to compare the tuners by")
+    heldout = resolve_heldout(c, ValidationSpec(scenarios=spec.heldout).scenarios, spec.sampler, f"{path}: heldout",
+                              folder=path.parent, default_sampler=default_sampler, sampler_key=f"{path}: sampler")
+    runs = [(f"design point {i + 1}, scenario '{sc['name']}'", target_params(c.fixed, sc, point))
+            for i, point in enumerate(design_points(c)) for sc in c.scenarios or [{"name": ""}]]
+    runs += [(f"held-out scenario '{sc['name']}'", target_params(c.fixed, sc, {})) for sc in heldout]
+    check_runs(c.import_target(), c.response_names, runs, str(path))
+    return heldout
 
 
 def _tune_all(spec: TunersSpec, problem: Problem) -> dict[str, list[tuple[int, Tuned]]]:
@@ -185,6 +229,11 @@ def _verdict(methods: dict, n_flights: int) -> tuple[list, dict]:
     return tests, verdict
 
 
+def _folder_hash(campaign_hash: str) -> str:
+    """The hash a tuners folder's store is bound to: its campaign's, marked as a tuners folder's."""
+    return digest({"tuners": campaign_hash})
+
+
 def run_tuners(path, out=None, executor=None, workers=None, address=None, quiet=False, force=False,
                default_sampler=None) -> TunersRun:
     """Run (or resume) a tuner comparison and write tuners.json, report.html and report.md.
@@ -201,13 +250,12 @@ def run_tuners(path, out=None, executor=None, workers=None, address=None, quiet=
     c = _campaign(spec, path)
     out_dir = output_dir(path.parent, spec.output, out, path)
     settings = executor_settings(spec.executor, executor, workers, address)
-    heldout = resolve_heldout(c, ValidationSpec(scenarios=spec.heldout).scenarios, spec.sampler or default_sampler,
-                              f"{path}: heldout", folder=path.parent)
-    check_runs(c.import_target(), c.response_names,
-               [(f"held-out scenario '{sc['name']}'", target_params(c.fixed, sc, {})) for sc in heldout], str(path))
+    heldout = _checked(spec, c, path, default_sampler)
     check_output_folder(path, out_dir)
+    check_unchanged(c, out_dir, f"restore what changed, or move {shown_path(out_dir)} aside (or give --out) to start "
+                    "afresh", recorded_as=_folder_hash)
     meta = {"path": Path(os.path.relpath(path, out_dir)).as_posix(), "spec": raw, "kind": "tuners"}
-    with claim(out_dir, digest({"tuners": c.content_hash()}), meta) as store:
+    with claim(out_dir, _folder_hash(c.content_hash()), meta) as store:
         problem = _limits_problem(c, store, settings, quiet)
         answers = _tune_all(spec, problem)
         names = target_parameter_names(c)

@@ -10,7 +10,8 @@ point's runs; its old ones stay ``superseded``):
 * ``tuned``: the optimum's factor values (the fixed values and the scenario as
   for any run);
 * ``defaults``: no factor values at all: the target's own defaults;
-* each baseline: its parameters over the fixed values.
+* each baseline: its parameters over the fixed values: factors or fixed keys, or, for a target
+  that declares ``validate(params)``, whatever that hook accepts.
 
 A held-out run that fails (no path) is final: it is the point's outcome on that
 flight, counted in its success rate.  Statistics, per response:
@@ -90,16 +91,32 @@ class ValidationSpec(Strict):
 _DRAWN: dict = {}  # drawn scenarios by key, for the checks before the runs and the step after them
 
 
+def heldout_sampler(target: str, named: str | None, default: str | None, where: str) -> str:
+    """The sampler of random scenarios for ``target`` ("module:function"): the one ``named``, else
+    ``default`` when it serves the target, else an InputError naming ``where`` (the file and the key to add).
+
+    A default sampler (the command line's is the planner's, ``planner.adapter:random_scenarios``) serves
+    the targets of its own module only: it draws scenarios from what such a target reads (a workshop).
+    """
+    if named:
+        return named
+    if default and default.partition(":")[0] == target.partition(":")[0]:
+        return default
+    hint = f"; the default, {default}, draws scenarios for the targets of its module only" if default else ""
+    raise InputError(f"{where}: missing: random scenarios need a sampler 'module:function' that draws them for "
+                     f"{target}{hint}")
+
+
 def _drawn(campaign, random, sampler: str, where: str, store=None) -> list[dict]:
-    """Random held-out scenarios from ``sampler``; kept in the store's meta, keyed by what they depend on,
-    so that a run with nothing to do does not draw them again."""
+    """Random held-out scenarios from ``sampler`` (``where``: its key, for errors); kept in the store's meta,
+    keyed by what they depend on, so that a run with nothing to do does not draw them again."""
     key = digest({"sampler": sampler, "fixed": fingerprint(campaign.fixed, campaign.folder), "count": random.count,
                   "seed": random.seed})
     saved = store.get_meta("heldout_scenarios") if store is not None else None
     if isinstance(saved, dict) and saved.get("key") == key and isinstance(saved.get("scenarios"), list):
         return saved["scenarios"]
     if key not in _DRAWN:
-        fn = import_target(sampler, campaign.folder, f"{where}.sampler")
+        fn = import_target(sampler, campaign.folder, where)
         drawn = [dict(s) for s in fn(dict(campaign.fixed), random.count, random.seed)]
         _DRAWN[key] = [{**s, "name": f"heldout-{i + 1}"} for i, s in enumerate(drawn)]
     if store is not None:
@@ -107,19 +124,20 @@ def _drawn(campaign, random, sampler: str, where: str, store=None) -> list[dict]
     return _DRAWN[key]
 
 
-def resolve_heldout(campaign, scenarios, sampler: str | None, where: str, store=None,
-                    folder=None) -> list[dict]:
+def resolve_heldout(campaign, scenarios, sampler: str | None, where: str, store=None, folder=None,
+                    default_sampler: str | None = None, sampler_key: str | None = None) -> list[dict]:
     """Held-out scenarios from a spec's ``scenarios`` (a list, or ``{random: RandomScenarios}``), resolved
     against ``folder`` (default: the campaign's); one that coincides with a training scenario is an InputError.
 
-    Random ones are drawn by ``sampler`` from the campaign's fixed values and are
-    named ``heldout-1``, ``heldout-2``, ... (``store``: where they are kept between
+    Random ones are drawn by ``sampler`` (else ``default_sampler``, see :func:`heldout_sampler`;
+    ``sampler_key`` names its key in errors, default ``{where}.sampler``) from the campaign's fixed
+    values and are named ``heldout-1``, ``heldout-2``, ... (``store``: where they are kept between
     runs).  Two scenarios coincide when every key but the name is equal (files by content).
     """
     if isinstance(scenarios, dict):
-        if not sampler:
-            raise InputError(f"{where}.sampler: random held-out scenarios need a sampler 'module:function'")
-        out = _drawn(campaign, scenarios["random"], sampler, where, store)
+        at = sampler_key or f"{where}.sampler"
+        out = _drawn(campaign, scenarios["random"], heldout_sampler(campaign.spec.target, sampler, default_sampler, at),
+                     at, store)
     else:
         out = [resolve_paths(s, folder or campaign.folder) for s in scenarios]
 
@@ -139,12 +157,32 @@ def resolve_heldout(campaign, scenarios, sampler: str | None, where: str, store=
 def heldout_scenarios(campaign, default_sampler: str | None = None, store=None) -> list[dict]:
     """The held-out scenarios of a campaign's ``validation`` section (see :func:`resolve_heldout`)."""
     v = campaign.spec.validation
-    return resolve_heldout(campaign, v.scenarios, v.sampler or default_sampler, f"{campaign.path}: validation",
-                           store)
+    return resolve_heldout(campaign, v.scenarios, v.sampler, f"{campaign.path}: validation", store,
+                           default_sampler=default_sampler)
+
+
+def check_baselines(campaign) -> None:
+    """Refuse a baseline parameter that is neither a factor nor a fixed key, unless the target declares
+    ``validate(params)`` (see :mod:`rsm_tune.targets`), which then judges every baseline's runs.
+
+    A target without that hook would take a misspelt parameter silently, and the baseline would be the
+    defaults under another name.
+    """
+    if callable(getattr(campaign.import_target(), "validate", None)):
+        return
+    known = set(campaign.factor_names) | set(campaign.fixed)
+    for name, params in campaign.spec.validation.baselines.items():
+        unknown = sorted(set(params) - known)
+        if unknown:
+            raise InputError(f"{campaign.path}: validation.baselines.{name}: unknown parameter '{unknown[0]}' "
+                             f"(a baseline sets factors or fixed values: {', '.join(sorted(known))}; the target "
+                             f"{campaign.spec.target} has no validate hook to accept others)")
 
 
 def validation_points(campaign, point: dict) -> dict[str, dict]:
-    """Point name -> the parameters it sets over the fixed values: tuned, defaults, then the baselines."""
+    """Point name -> the parameters it sets over the fixed values: tuned, defaults, then the baselines
+    (checked by :func:`check_baselines`)."""
+    check_baselines(campaign)
     out = {TUNED: {k: float(v) for k, v in point.items()}, DEFAULTS: {}}
     for name, params in campaign.spec.validation.baselines.items():
         out[name] = resolve_paths(dict(params), campaign.folder)

@@ -79,8 +79,19 @@ class Problem:
         self.goals = [g for g in goals if g.goal != "none"]
         self.factors = campaign.factors
         self.scenarios = campaign.scenarios or [{"name": ""}]
-        self.executed = 0
-        self.reused = 0
+        self._ran: set[int] = set()  # the run ids made by this problem's calls
+        self._used: set[int] = set()  # every run id its calls asked for
+
+    @property
+    def executed(self) -> int:
+        """How many distinct runs the calls made."""
+        return len(self._ran)
+
+    @property
+    def reused(self) -> int:
+        """How many distinct runs the calls found stored (a run asked for twice counts once), so that a
+        re-run's reused runs are the first run's executed and reused ones."""
+        return len(self._used - self._ran)
 
     @property
     def names(self) -> list[str]:
@@ -131,8 +142,8 @@ class Problem:
         pending = self.store.pending_runs(dict(zip(ids, table["params"])), kind, failed=False)
         run_pending(self.store, pending, c.spec.target, str(c.folder), c.response_names, self.executor,
                     c.spec.timeout_s, c.spec.retries, quiet=self.quiet, desc=desc)
-        self.executed += len(pending)
-        self.reused += len(ids) - len(pending)
+        self._ran.update(int(r["run_id"]) for r in pending)
+        self._used.update(int(i) for i in ids)
         return ids, self.store.outcomes(ids)
 
     def score(self, e: Evaluation) -> float:

@@ -14,6 +14,7 @@ is the method's answer, with the D observed there.
 """
 from __future__ import annotations
 
+import importlib.util
 import warnings
 
 import numpy as np
@@ -24,6 +25,8 @@ from ..errors import InputError
 from ..transforms import backward, forward
 from ._base import Problem, Tuned
 
+NO_SKLEARN = "method lhs-gp needs scikit-learn: pip install 'rsm-tune[tuners]'"
+
 
 def fit_gp(X: np.ndarray, y: np.ndarray, seed: int = 0):
     """A Gaussian process on coded points ``X`` (n x k) with the kernel of the module docstring."""
@@ -31,7 +34,7 @@ def fit_gp(X: np.ndarray, y: np.ndarray, seed: int = 0):
         from sklearn.gaussian_process import GaussianProcessRegressor
         from sklearn.gaussian_process.kernels import ConstantKernel, Matern
     except ImportError:
-        raise InputError("method lhs-gp needs scikit-learn: pip install 'rsm-tune[tuners]'") from None
+        raise InputError(NO_SKLEARN) from None
     from sklearn.exceptions import ConvergenceWarning
 
     k = X.shape[1]
@@ -71,12 +74,19 @@ class _Surrogate:
         return np.array([self.problem.value({r: v[i] for r, v in m.items()}, tie=True) for i in range(len(Z))])
 
 
+def check(campaign, budget: int) -> None:
+    """Refuse a budget below 3 evaluations (2 to fit, 1 to confirm), or a missing scikit-learn, before any run."""
+    if budget < 3:
+        raise InputError(f"budget: lhs-gp needs at least 3 evaluations, got {budget}")
+    if importlib.util.find_spec("sklearn") is None:
+        raise InputError(NO_SKLEARN)
+
+
 def tune(problem: Problem, budget: int, seed: int) -> Tuned:
     """The surrogate's answer within ``budget`` evaluations (see the module docstring)."""
+    check(problem.campaign, budget)
     k = len(problem.names)
     n = budget - 1
-    if n < 2:
-        raise InputError(f"budget: lhs-gp needs at least 3 evaluations, got {budget}")
     low, high = problem.low, problem.high
     X = qmc.scale(qmc.LatinHypercube(d=k, seed=seed).random(n), low, high)
     evals = problem.evaluate_many([problem.point(x) for x in X], "lhs-gp", seed)

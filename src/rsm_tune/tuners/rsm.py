@@ -16,22 +16,27 @@ from ..optimize import optimize_campaign
 from ._base import Problem, Tuned
 
 
-def design_points(problem: Problem) -> list[dict]:
+def design_points(campaign) -> list[dict]:
     """The campaign's design points (actual units), in standard order, each replicate once."""
-    c = problem.campaign
-    design = c.design()
-    points = [{f.name: float(row[f.name]) for f in c.factors} for _, row in design.iterrows()]
-    return points * c.spec.replicates
+    design = campaign.design()
+    points = [{f.name: float(row[f.name]) for f in campaign.factors} for _, row in design.iterrows()]
+    return points * campaign.spec.replicates
+
+
+def check(campaign, budget: int) -> None:
+    """Refuse a budget without room for the design's points and one confirmation run (before any run)."""
+    n = len(design_points(campaign))
+    if budget < n + 1:
+        raise InputError(f"budget: rsm needs the campaign's {n} design points and at least one "
+                         f"confirmation run, {n + 1} evaluations; the budget is {budget}")
 
 
 def tune(problem: Problem, budget: int, seed: int) -> Tuned:
     """The RSM answer within ``budget`` evaluations (see the module docstring)."""
     c = problem.campaign
-    points = design_points(problem)
+    check(c, budget)
+    points = design_points(c)
     confirm = budget - len(points)
-    if confirm < 1:
-        raise InputError(f"budget: rsm needs the campaign's {len(points)} design points and at least one "
-                         f"confirmation run, {len(points) + 1} evaluations; the budget is {budget}")
     evals = problem.evaluate_many(points, "rsm", seed)
     data = pd.DataFrame([{**e.point, **e.means, "run_order": i + 1} for i, e in enumerate(evals)])
     a = c.spec.analysis

@@ -3,13 +3,25 @@
 The study lives in ``DIR/optuna.sqlite`` (one study per seed), so an
 interrupted comparison resumes: finished trials are kept, and a trial that was
 under way is finished first, its evaluation reusing the runs already stored
-(only the run in flight at the interruption runs again).  The best trial is
+(only the run in flight at the interruption runs again).  The trials an
+earlier call finished are evaluated again from their stored runs, so that a
+re-run reuses (and counts) every run the first one made.  The best trial is
 the answer (ties broken as for random search).
 """
 from __future__ import annotations
 
+import importlib.util
+
 from ..errors import InputError
 from ._base import Problem, Tuned
+
+NO_OPTUNA = "method tpe needs optuna: pip install 'rsm-tune[tuners]'"
+
+
+def check(campaign, budget: int) -> None:
+    """Refuse a missing optuna before any run (any budget of 1 or more will do)."""
+    if importlib.util.find_spec("optuna") is None:
+        raise InputError(NO_OPTUNA)
 
 
 def tune(problem: Problem, budget: int, seed: int) -> Tuned:
@@ -19,7 +31,7 @@ def tune(problem: Problem, budget: int, seed: int) -> Tuned:
         from optuna.distributions import FloatDistribution
         from optuna.trial import TrialState
     except ImportError:
-        raise InputError("method tpe needs optuna: pip install 'rsm-tune[tuners]'") from None
+        raise InputError(NO_OPTUNA) from None
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     storage = f"sqlite:///{problem.store.folder / 'optuna.sqlite'}"
     study = optuna.create_study(study_name=f"tpe-seed-{seed}", storage=storage, direction="maximize",
@@ -45,7 +57,10 @@ def tune(problem: Problem, budget: int, seed: int) -> Tuned:
         trial = study.ask(dists)
         run(trial.number, trial.params)
     done = complete()
+    for t in done:  # trials an earlier call finished: their runs are stored, reused (and counted so)
+        if t.number not in evals:
+            evals[t.number] = problem.evaluate(problem.point([t.params[n] for n in problem.names]), "tpe", seed,
+                                               t.number)
     best = max(done, key=lambda t: (t.value, -t.number))
     point = problem.point([best.params[n] for n in problem.names])
-    e = evals.get(best.number) or problem.evaluate(point, "tpe", seed, best.number)  # stored: reused
-    return Tuned(point, len(done), e.desirability, tuple(evals.values()))
+    return Tuned(point, len(done), evals[best.number].desirability, tuple(evals[t.number] for t in done))
