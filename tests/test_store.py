@@ -1,10 +1,20 @@
 import csv
+import errno
+import shlex
+import shutil
+import sqlite3
+import subprocess
+import sys
+from pathlib import Path
 
 import pandas as pd
 import pytest
 
+from rsm_tune import store as store_module
 from rsm_tune.errors import InputError
-from rsm_tune.store import csv_columns, fresh, open_store, write_csv
+from rsm_tune.store import csv_columns, fresh, open_store, write_csv, write_if_changed
+from tests.campaign_helpers import toy_campaign
+from tests.conftest import assert_input_error, run_cli
 
 
 def _runs(n=3):
@@ -118,3 +128,229 @@ def test_a_damaged_store_is_an_input_error_and_kept(tmp_path):
     with pytest.raises(InputError, match="damaged run store"):
         open_store(tmp_path)
     assert (tmp_path / "runs.sqlite").read_bytes() == before
+
+
+# -- issue 23 -----------------------------------------------------------------
+def _db(folder):
+    return sqlite3.connect(folder / "runs.sqlite")
+
+
+def _toy_run(tmp_path, **over):
+    path = toy_campaign(tmp_path, **over)
+    proc = run_cli("run", path, "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    return path, tmp_path / "out"
+
+
+def _tree(folder):
+    return {p.relative_to(folder).as_posix(): (p.read_bytes(), p.stat().st_mtime_ns)
+            for p in sorted(folder.rglob("*")) if p.is_file() and p.name != ".lock"}
+
+
+def _filling_connections(monkeypatch, after_starts: int):
+    """sqlite3.connect made to fill the database: 512-byte pages, and after the ``after_starts``-th run
+    started no page more (SQLite's own ``max_page_count``, so SQLite itself says the disk is full)."""
+    real = sqlite3.connect
+    started = [0]
+
+    class Filling(sqlite3.Connection):
+        def execute(self, sql, *args):
+            if sql.startswith("UPDATE runs SET status = 'running'"):
+                started[0] += 1
+                if started[0] == after_starts:
+                    pages = super().execute("PRAGMA page_count").fetchone()[0]
+                    super().execute(f"PRAGMA max_page_count = {pages}")
+            return super().execute(sql, *args)
+
+    def connect(*args, **kwargs):
+        con = real(*args, factory=Filling, **kwargs)
+        con.execute("PRAGMA page_size = 512")  # before the database is made; nothing once it is
+        return con
+
+    monkeypatch.setattr(sqlite3, "connect", connect)
+
+
+def test_a_full_disk_stops_the_run_and_it_resumes_with_every_run_stored_once(tmp_path, monkeypatch):
+    """issue 23 item 13: a full database is exit 2 naming the store and its stored runs, not an
+    OperationalError; the store stays consistent and the next run, with space again, goes on."""
+    log = tmp_path / "calls.log"
+    path = toy_campaign(tmp_path, target="toy_targets:counted", fixed={"log": str(log), "sleep": 0})
+    _filling_connections(monkeypatch, after_starts=4)
+    proc = run_cli("run", path, "--quiet")
+    assert_input_error(proc, str(tmp_path / "out" / "runs.sqlite"), "no space left on device (")
+    monkeypatch.undo()
+    con = _db(tmp_path / "out")
+    assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+    ok = con.execute("SELECT COUNT(*) FROM runs WHERE status = 'ok'").fetchone()[0]
+    total = con.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+    con.close()
+    assert f"({ok} runs stored)" in proc.stderr
+    assert 0 < ok < total == 13
+    first = len(log.read_text().splitlines())
+    assert run_cli("run", path, "--quiet").returncode == 0
+    assert len(log.read_text().splitlines()) - first == total - ok  # only the runs not stored are made again
+    con = _db(tmp_path / "out")
+    rows = con.execute("SELECT std_order, replicate, scenario, status FROM runs WHERE kind = 'design'").fetchall()
+    con.close()
+    assert len(rows) == 13 and len({r[:3] for r in rows}) == 13 and {r[3] for r in rows} == {"ok"}
+
+
+def test_no_space_for_the_csv_is_an_input_error_that_keeps_the_old_file(tmp_path, monkeypatch):
+    """issue 23 item 13: ENOSPC writing runs.csv names the store and its stored runs; the old CSV is
+    kept and no half-written copy is left."""
+    s = open_store(tmp_path)
+    s.add_runs(_runs(), ["x"])
+    s.record(2, {"status": "ok", "responses": {"out": 4.5}})
+    (tmp_path / "runs.csv").write_text("old\n")
+
+    def full(self, data):
+        Path.write_text(self, "half")
+        raise OSError(errno.ENOSPC, "No space left on device", str(self))
+
+    monkeypatch.setattr(Path, "write_bytes", full)
+    with pytest.raises(InputError, match=r"runs.sqlite: no space left on device \(1 runs stored\)"):
+        write_csv(s, tmp_path / "runs.csv", ["x"], ["out"])
+    with pytest.raises(InputError, match=r"report.md: no space left on device"):
+        write_if_changed(tmp_path / "report.md", "text")
+    monkeypatch.undo()
+    assert (tmp_path / "runs.csv").read_text() == "old\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["runs.csv", "runs.sqlite", "runs.sqlite-shm",
+                                                         "runs.sqlite-wal"]
+    s.close()
+
+
+def _read_only_folder(monkeypatch, folder):
+    """As if ``folder`` could not be written (the tests run as root, where chmod stops nothing): SQLite
+    cannot open its store for writing, and its lock file cannot be made."""
+    real = sqlite3.connect
+    store = str(folder / "runs.sqlite")
+
+    def connect(database, *args, **kwargs):
+        if str(database) == store:
+            raise sqlite3.OperationalError("attempt to write a readonly database")
+        return real(database, *args, **kwargs)
+
+    def no_lock(where):
+        raise PermissionError(errno.EACCES, "Permission denied", str(Path(where) / ".lock"))
+
+    monkeypatch.setattr(sqlite3, "connect", connect)
+    monkeypatch.setattr(store_module, "FolderLock", no_lock)
+
+
+def test_a_read_only_folder_is_read_and_not_called_damaged(tmp_path, monkeypatch):
+    """issue 23 item 14: commands that only read work in a read-only folder (and write nothing); those
+    that write say the folder is read-only, not that the store is damaged."""
+    path, out = _toy_run(tmp_path)
+    before = _tree(out)
+    _read_only_folder(monkeypatch, out)
+    for args in (("analyze", out), ("predict", out, "--at", "x=0", "--at", "y=0"), ("report", out)):
+        proc = run_cli(*args)
+        assert proc.returncode == 0, (args, proc.stderr)
+    assert _tree(out) == before
+    for args in (("run", path, "--quiet"), ("run", path, "--quiet", "--fresh")):
+        assert_input_error(run_cli(*args), f"{out} is read-only (cannot write the run store)")
+    with store_module.Store(out) as store:
+        store.lock()
+        assert store.frame().shape[0] == 13
+        with pytest.raises(InputError, match="is read-only .cannot write the run store.$"):
+            store.set_meta("note", 1)
+    assert _tree(out) == before
+
+
+def test_a_store_opened_to_read_writes_nothing(tmp_path):
+    """issue 23 item 14: ``Store(folder)`` reads through a connection that refuses writes, so that a
+    reading command cannot change the store; a write method turns it into a writing one."""
+    s = open_store(tmp_path)
+    s.add_runs(_runs(), ["x"])
+    s.close()
+    before = _tree(tmp_path)
+    with store_module.Store(tmp_path) as s:
+        assert len(s.frame()) == 3
+        with pytest.raises(sqlite3.OperationalError, match="readonly"):
+            s.con.execute("UPDATE runs SET status = 'ok'")
+    assert _tree(tmp_path) == before
+    with store_module.Store(tmp_path) as s:
+        s.record(1, {"status": "ok", "responses": {"out": 1.0}})
+        assert s.counts() == {"ok": 1, "pending": 2}
+
+
+@pytest.mark.parametrize("column", ["responses", "attempts"])
+def test_a_dropped_column_is_a_damaged_store(tmp_path, column):
+    """issue 23 item 15: a store that lost a column is "damaged run store ...: table runs lacks column X"
+    (exit 2), not a traceback; nothing in the folder changes."""
+    path, out = _toy_run(tmp_path)
+    con = _db(out)
+    con.execute(f"ALTER TABLE runs DROP COLUMN {column}")
+    con.commit()
+    con.close()
+    before = _tree(out)
+    for args in (("analyze", out), ("run", path, "--quiet")):
+        assert_input_error(run_cli(*args), "runs.sqlite: damaged run store", f"table runs lacks column {column}")
+    assert _tree(out) == before
+
+
+def test_a_renumbered_run_is_damage_not_a_second_run(tmp_path):
+    """issue 23 item 15: a design run whose run id was changed by hand is reported as damage; it is not
+    made again and counted twice."""
+    path, out = _toy_run(tmp_path)
+    con = _db(out)
+    con.execute("UPDATE runs SET run_id = 99 WHERE run_id = 3")
+    con.commit()
+    con.close()
+    before = _tree(out)
+    for args in (("run", path, "--quiet"), ("analyze", out)):
+        assert_input_error(run_cli(*args), "runs.sqlite: damaged run store", "design run 99 is in run order 3")
+    assert _tree(out) == before
+
+
+def test_run_ids_that_do_not_match_their_design_points_are_damage(tmp_path):
+    """issue 23 item 15: one design point under two run ids, or a design run stored under another's id,
+    or one key twice, is a damaged store."""
+    s = open_store(tmp_path)
+    s.add_runs(_runs(), ["x"])
+    s.con.execute("UPDATE runs SET run_id = 7, run_order = 7 WHERE run_id = 3")  # renumbered, order and all
+    with pytest.raises(InputError, match=r"damaged run store \(run 7 holds run 3's design point"):
+        s.add_runs(_runs(), ["x"])
+    s.con.execute("INSERT INTO runs (run_id, kind, std_order, run_order, replicate, scenario) "
+                  "VALUES (3, 'design', 9, 3, 1, '')")  # another point under run 3's id
+    with pytest.raises(InputError, match=r"run 3 holds std_order 9, replicate 1, scenario ''"):
+        s.add_runs(_runs(), ["x"])
+    s.con.execute("UPDATE runs SET std_order = 2 WHERE run_id = 3")  # two runs of one design point
+    s.close()
+    with pytest.raises(InputError, match=r"damaged run store \(runs 2, 3 are one design run \(std_order 2"):
+        open_store(tmp_path)
+    k = tmp_path / "keyed"
+    s = open_store(k)
+    s.sync_keyed(_keyed(["a1", "b1"]))
+    s.con.execute("UPDATE runs SET key = 'a1' WHERE run_id = 2")
+    s.close()
+    with pytest.raises(InputError, match=r"damaged run store \(design runs 1, 2 have one key"):
+        open_store(k)
+
+
+def _read_only_mount(folder, *command):
+    """Run ``command`` where ``folder`` is bind-mounted read-only onto itself (a private mount namespace);
+    None when this machine does not allow it."""
+    if shutil.which("unshare") is None:
+        return None
+    f = shlex.quote(str(folder))
+    mount = f"mount --bind {f} {f} && mount -o remount,ro,bind {f} && [ ! -w {f} ]"
+    if subprocess.run(["unshare", "-m", "sh", "-c", mount], capture_output=True).returncode != 0:
+        return None
+    return subprocess.run(["unshare", "-m", "sh", "-c", f"{mount} && exec {shlex.join(map(str, command))}"],
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_a_really_read_only_folder(tmp_path):
+    """issue 23 item 14: on a read-only mount, analyze reads the store (SQLite cannot make its -wal there)
+    and confirm, which would add runs, says the folder is read-only."""
+    path, out = _toy_run(tmp_path)
+    before = _tree(out)
+    exe = Path(sys.executable).with_name("rsm-tune")
+    proc = _read_only_mount(out, exe, "analyze", out)
+    if proc is None:
+        pytest.skip("no read-only bind mount here (needs unshare and mount privileges)")
+    assert proc.returncode == 0 and "Response out" in proc.stdout, proc.stderr
+    proc = _read_only_mount(out, exe, "confirm", out)
+    assert_input_error(proc, f"{out} is read-only (cannot write the run store)")
+    assert _tree(out) == before

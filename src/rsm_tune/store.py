@@ -10,13 +10,23 @@ and a comparison's runs whose parameters changed stay as ``superseded``.
 
 ``params`` are stored with paths relative to the campaign file's folder, and a
 run may carry a ``key`` (the hash of what made it: a comparison keys each run by
-its arm, effective parameters, scenario and replicate).  A store that opens
-only to be read is never written: binding, migrating and CSV exports write
-only what differs.
+its arm, effective parameters, scenario and replicate); a design's block-1 run is
+keyed by its run id, its place in the run order.  A store that opens only to be
+read is never written: ``Store(folder)`` reads through a connection that refuses
+writes until a write asks for one (a folder that cannot be written is read
+read-only, and only a write is refused, as "FOLDER is read-only"); binding,
+migrating and CSV exports write only what differs.
+
+Every write is a transaction, so a full disk ("no space left on device", an
+InputError naming the store) leaves the store as it was, and the next run goes
+on from there.  Opening checks the store: its tables and their columns, and that
+no run is held twice (a run id changed by hand would have a run made and counted
+twice); what fails is a "damaged run store", kept as it is.
 """
 from __future__ import annotations
 
 import csv
+import errno
 import hashlib
 import io
 import json
@@ -25,6 +35,8 @@ import os
 import sqlite3
 import sys
 import time
+from contextlib import contextmanager
+from functools import lru_cache
 from pathlib import Path
 from typing import Iterable
 
@@ -60,44 +72,162 @@ _RESUME = "the store is kept as it is; move it aside (or run with --fresh) to st
 class Store:
     """A campaign's run store.
 
-    ``Store(folder)`` opens an existing folder's store to read (:func:`open_store`
-    creates the folder first; :func:`claim` also locks it and ties it to a
-    campaign).  A store is a context manager: ``with Store(folder) as store:``
-    closes it (and releases its lock) on the way out.
+    ``Store(folder)`` opens an existing folder's store to read: nothing is written
+    through it until a method that writes is called, which turns the connection into
+    a writing one (a folder that cannot be written is opened read-only, and such a
+    write is refused as an InputError naming the folder).  ``Store(folder, write=True)``
+    opens it for writing at once; :func:`open_store` creates the folder first;
+    :func:`claim` also locks it and ties it to a campaign.  Each write is a
+    transaction: a full disk leaves the store as it was before the write.  A store is
+    a context manager: ``with Store(folder) as store:`` closes it (and releases its
+    lock) on the way out.
     """
 
-    def __init__(self, folder: Path):
+    def __init__(self, folder: Path, write: bool = False):
         self.folder = Path(folder)
         self.path = self.folder / "runs.sqlite"
         self._lock: FolderLock | None = None
+        self._reading = False  # a read-write connection kept to reads (query_only) until a write asks
+        self._read_only = False  # nothing here can be written: a read-only connection, or the lock refused
         existed = self.path.exists()
         try:
-            self.con = sqlite3.connect(self.path, timeout=30, isolation_level=None)
+            if existed and not write:
+                self.con, self._read_only = _read_connection(self.path)
+                self._reading = not self._read_only
+            else:
+                self.con = _connect(self.path)
         except sqlite3.Error as exc:
-            raise InputError(f"{self.path}: cannot open the run store ({exc})") from None
+            raise _open_error(self.path, exc) from None
         try:
             if existed:
                 self._check_readable()
-            if self.con.execute("PRAGMA journal_mode").fetchone()[0].lower() != "wal":
-                self.con.execute("PRAGMA journal_mode=WAL")
-            self.con.execute("PRAGMA synchronous=NORMAL")
-            tables = {r[0] for r in self.con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
-            if tables and not {"meta", "runs"} <= tables:  # a store that lost a table is not re-created empty
-                missing = sorted({"meta", "runs"} - tables)
-                raise sqlite3.DatabaseError(f"its {' and '.join(missing)} table is missing")
-            if not tables:
-                self.con.executescript(SCHEMA)
-            columns = {r[1] for r in self.con.execute("PRAGMA table_info(runs)")}
-            if "key" not in columns:  # stores made before runs had keys
-                self.con.execute("ALTER TABLE runs ADD COLUMN key TEXT")
-        except sqlite3.DatabaseError as exc:
+            self._check_schema()
+            if self._reading:
+                self.con.execute("PRAGMA query_only = 1")
+            elif not self._read_only:
+                self._prepare_writing()
+            if existed:
+                self._check_run_ids()
+        except BaseException as exc:
             self.con.close()
-            raise InputError(f"{self.path}: damaged run store ({exc}); {_RESUME}") from None
+            if isinstance(exc, sqlite3.Error):
+                raise self._error(exc, opening=True) from None
+            raise
 
     def _check_readable(self) -> None:
         ok = self.con.execute("PRAGMA quick_check").fetchone()[0]
         if ok != "ok":
             raise sqlite3.DatabaseError(ok)
+
+    def _check_schema(self) -> None:
+        """Refuse a store that lost a table or a column (an old store without ``runs.key`` is migrated)."""
+        tables = {r[0] for r in self.con.execute("SELECT name FROM main.sqlite_master WHERE type = 'table'")}
+        if not tables:
+            self._writable()
+            self.con.executescript(SCHEMA)
+            return
+        if not {"meta", "runs"} <= tables:  # a store that lost a table is not re-created empty
+            missing = sorted({"meta", "runs"} - tables)
+            raise sqlite3.DatabaseError(f"its {' and '.join(missing)} table is missing")
+        for table, wanted in _columns().items():
+            have = {r[1] for r in self.con.execute(f"PRAGMA main.table_info({table})")}
+            lost = [c for c in wanted if c not in have and (table, c) != ("runs", "key")]
+            if lost:
+                raise sqlite3.DatabaseError(f"table {table} lacks column {lost[0]}")
+            if table == "runs" and "key" not in have:  # stores made before runs had keys
+                if self._reading or self._read_only:  # read as if migrated; a write migrates it
+                    self.con.execute("CREATE TEMP VIEW runs AS SELECT *, NULL AS key FROM main.runs")
+                else:
+                    self.con.execute("ALTER TABLE main.runs ADD COLUMN key TEXT")
+
+    def _prepare_writing(self) -> None:
+        self.con.execute("PRAGMA synchronous=NORMAL")
+        if self.con.execute("PRAGMA journal_mode").fetchone()[0].lower() != "wal":
+            self.con.execute("PRAGMA journal_mode=WAL")
+        if self.con.execute("SELECT 1 FROM temp.sqlite_master WHERE name = 'runs'").fetchone():
+            self.con.execute("DROP VIEW temp.runs")
+            self.con.execute("ALTER TABLE main.runs ADD COLUMN key TEXT")
+
+    def _check_run_ids(self) -> None:
+        """Refuse a store where one run is held twice, or a design run's id is not its run order.
+
+        A block-1 design run is keyed by its run id, which is its place in the run order
+        (:func:`rsm_tune.campaign.build_runs`); a run id changed by hand would have the run
+        made and counted twice.  A keyed run is held once per key.
+        """
+        row = self.con.execute(
+            f"SELECT run_id, run_order FROM runs WHERE {_BLOCK1} AND run_id != run_order LIMIT 1").fetchone()
+        if row:
+            raise sqlite3.DatabaseError(f"design run {row[0]} is in run order {row[1]}: its run id was changed "
+                                        "(a design run's id is its run order)")
+        row = self.con.execute(
+            f"SELECT GROUP_CONCAT(run_id, ', '), std_order, replicate, scenario FROM runs WHERE {_BLOCK1} "
+            "GROUP BY std_order, replicate, scenario HAVING COUNT(*) > 1 LIMIT 1").fetchone()
+        if row:
+            raise sqlite3.DatabaseError(f"runs {row[0]} are one design run (std_order {row[1]}, replicate "
+                                        f"{row[2]}, scenario '{row[3] or ''}'): a run id was changed")
+        row = self.con.execute("SELECT GROUP_CONCAT(run_id, ', '), kind FROM runs WHERE key IS NOT NULL "
+                               "GROUP BY kind, key HAVING COUNT(*) > 1 LIMIT 1").fetchone()
+        if row:
+            raise sqlite3.DatabaseError(f"{row[1]} runs {row[0]} have one key: a run was copied or its id changed")
+
+    # -- writing ----------------------------------------------------------
+    def _writable(self) -> None:
+        """Turn a reading store into a writing one, or refuse if nothing here can be written."""
+        if self._read_only:
+            raise InputError(f"{self.folder} is read-only (cannot write the run store)")
+        if self._reading:
+            self.con.execute("PRAGMA query_only = 0")
+            self._reading = False
+            try:
+                self._prepare_writing()
+            except sqlite3.Error as exc:
+                raise self._error(exc) from None
+
+    @contextmanager
+    def _writing(self):
+        """A write transaction (joined when one is open); a full disk or a read-only folder is an InputError."""
+        self._writable()
+        if self.con.in_transaction:
+            yield self.con
+            return
+        try:
+            self.con.execute("BEGIN IMMEDIATE")
+            yield self.con
+            self.con.execute("COMMIT")
+        except BaseException as exc:
+            if self.con.in_transaction:  # SQLite may have rolled a full disk's transaction back itself
+                try:
+                    self.con.execute("ROLLBACK")
+                except sqlite3.Error:
+                    pass
+            if isinstance(exc, sqlite3.Error):
+                raise self._error(exc) from None
+            raise
+
+    def _error(self, exc: sqlite3.Error, opening: bool = False) -> Exception:
+        """What to raise for ``exc``: a full disk, a read-only folder and a damaged store are InputErrors
+        (``opening``: and anything else that stops the store from opening)."""
+        what = _sqlite_trouble(exc)
+        if what == "full":
+            return self.full_error()
+        if what == "read-only":
+            return InputError(f"{self.folder} is read-only (cannot write the run store)")
+        if what == "damaged" or (opening and not isinstance(exc, sqlite3.OperationalError)):
+            return InputError(f"{self.path}: damaged run store ({exc}); {_RESUME}")
+        return _open_error(self.path, exc) if opening else exc
+
+    def full_error(self) -> InputError:
+        """The InputError of a full disk: the store's name and how many runs it holds with a result.
+
+        Returns
+        -------
+        InputError
+            ``runs.sqlite: no space left on device (N runs stored); ...``; every write is a
+            transaction, so the store holds what it held before the write that failed.
+        """
+        return InputError(f"{self.path}: no space left on device ({_results(self.con)} runs stored); free some "
+                          "space and run again: it goes on from the stored runs")
 
     # -- meta -------------------------------------------------------------
     def get_meta(self, key: str, default=None):
@@ -114,7 +244,8 @@ class Store:
         text = json.dumps(value, default=str)
         row = self.con.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
         if row is None or row[0] != text:
-            self.con.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, text))
+            with self._writing() as con:
+                con.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, text))
 
     def bind(self, campaign_hash: str, campaign: dict) -> None:
         """Tie the store to a campaign, or refuse if it was made for a different one."""
@@ -129,9 +260,20 @@ class Store:
 
     # -- locking ----------------------------------------------------------
     def lock(self) -> None:
-        """Take the folder's exclusive lock, or raise InputError when another run holds it."""
-        if self._lock is None:
-            self._lock = FolderLock(self.folder)
+        """Take the folder's exclusive lock, or raise InputError when another run holds it.
+
+        A folder that cannot be written is not locked (nothing can be written there,
+        nor through this store: a write then says the folder is read-only).
+        """
+        if self._lock is None and not self._read_only:
+            try:
+                self._lock = FolderLock(self.folder)
+            except OSError as exc:
+                if exc.errno == errno.ENOSPC:
+                    raise self.full_error() from None
+                if exc.errno not in _READ_ONLY_ERRNOS:
+                    raise
+                self._read_only = True
 
     def unlock(self) -> None:
         if self._lock is not None:
@@ -154,59 +296,90 @@ class Store:
         """Insert the runs not yet in the store (by run_id).
 
         ``base``: the campaign file's folder; paths below it are stored relative to it.
+        A block-1 design run (no key, no arm) must be stored as the design point it is
+        (its standard order, replicate and scenario) under its run id, and under no
+        other: a store whose run ids were changed is refused as damaged (its runs would
+        be made, and counted, twice).
         """
         have = {r[0] for r in self.con.execute("SELECT run_id FROM runs")}
+        records = runs.to_dict("records")
+        new = [r for r in records if int(r["run_id"]) not in have]
+        if kind == "design":
+            self._check_design_points(records)
+        if not new:
+            return
+        with self._writing() as con:
+            self._insert(con, new, factor_names, kind, base)
+
+    def _check_design_points(self, records: list[dict]) -> None:
+        """Refuse block-1 design runs whose design point the store holds under another run id."""
+        mine = [r for r in records if _blank(r.get("key")) and _blank(r.get("arm"))]
+        if not mine:
+            return
+        stored = {rid: (so, rep, sc or "") for rid, so, rep, sc in self.con.execute(
+            f"SELECT run_id, std_order, replicate, scenario FROM runs WHERE {_BLOCK1}")}
+        where = {point: rid for rid, point in stored.items()}
+        for r in mine:
+            rid, point = int(r["run_id"]), (int(r["std_order"]), int(r["replicate"]), r["scenario"] or "")
+            held = stored.get(rid)
+            other = where.get(point)
+            if held not in (None, point) or other not in (None, rid):
+                said = (f"run {rid} holds std_order {held[0]}, replicate {held[1]}, scenario '{held[2]}'"
+                        if held not in (None, point) else f"run {other} holds run {rid}'s design point")
+                raise InputError(f"{self.path}: damaged run store ({said}: a run id was changed; the design has "
+                                 f"run {rid} at std_order {point[0]}, replicate {point[1]}, scenario "
+                                 f"'{point[2]}'); {_RESUME}")
+
+    @staticmethod
+    def _insert(con: sqlite3.Connection, records: list[dict], factor_names: list[str], kind: str,
+                base: Path | None) -> None:
         rows = []
-        for r in runs.to_dict("records"):
-            if int(r["run_id"]) in have:
-                continue
+        for r in records:
             params = relative(r["params"], base) if base is not None else r["params"]
             rows.append((int(r["run_id"]), kind, int(r["std_order"]), int(r["run_order"]), r.get("point_type"),
                          int(r["replicate"]), r["scenario"],
                          json.dumps({f: r[f"{f}_coded"] for f in factor_names}),
                          json.dumps({f: r[f] for f in factor_names}), json.dumps(params, default=str),
                          r.get("arm"), r.get("key")))
-        if not rows:
-            return
-        with self.con:
-            self.con.executemany("INSERT INTO runs (run_id, kind, std_order, run_order, point_type, replicate, "
-                                 "scenario, coded, actual, params, arm, key) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)", rows)
+        con.executemany("INSERT INTO runs (run_id, kind, std_order, run_order, point_type, replicate, "
+                        "scenario, coded, actual, params, arm, key) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)", rows)
 
     def sync_keyed(self, runs: pd.DataFrame, kind: str = "design", base: Path | None = None) -> pd.DataFrame:
         """Match runs that carry a ``key`` with the stored ones; returns ``runs`` with their run ids.
 
         A stored run whose key is wanted keeps its run id (and its result); a
-        wanted key that is not stored becomes a new run; a stored run whose key is
-        no longer wanted is marked ``superseded`` (kept, with its responses), and
-        comes back (``ok`` if it had succeeded, else to run again) if its key is
-        wanted again.
+        wanted key that is not stored becomes a new run (one run for a key wanted
+        twice); a stored run whose key is no longer wanted is marked ``superseded``
+        (kept, with its responses), and comes back (``ok`` if it had succeeded, else
+        to run again) if its key is wanted again.  All of it is one transaction.
         """
         stored = {k: (rid, st, err) for rid, k, st, err in self.con.execute(
             "SELECT run_id, key, status, error FROM runs WHERE kind = ?", (kind,))}
         wanted = set(runs["key"])
-        gone = [rid for k, (rid, st, _) in stored.items() if k not in wanted and st != SUPERSEDED]
+        gone = [(rid,) for k, (rid, st, _) in stored.items() if k not in wanted and st != SUPERSEDED]
         back = [((OK if err is None else FAILED), rid) for k, (rid, st, err) in stored.items()
                 if k in wanted and st == SUPERSEDED]
         runs = runs.copy()
         nxt = self.next_run_id()
         order = (self.con.execute("SELECT MAX(run_order) FROM runs").fetchone()[0] or 0) + 1
-        ids, orders, new = [], [], []
+        ids, new, given = [], [], {}
         for i, k in enumerate(runs["key"]):
             if k in stored:
                 ids.append(stored[k][0])
-                orders.append(None)
+            elif k in given:
+                ids.append(given[k])
             else:
+                given[k] = nxt
                 ids.append(nxt)
-                orders.append(order)
                 new.append(i)
-                nxt, order = nxt + 1, order + 1
+                nxt += 1
         runs["run_id"] = ids
-        runs.loc[runs.index[new], "run_order"] = [orders[i] for i in new]
-        with self.con:
-            self.con.executemany("UPDATE runs SET status = ? WHERE run_id = ?", back)
-            self.con.executemany(f"UPDATE runs SET status = '{SUPERSEDED}' WHERE run_id = ?", [(r,) for r in gone])
-        if new:
-            self.add_runs(runs.iloc[new], [], kind, base)
+        runs.loc[runs.index[new], "run_order"] = list(range(order, order + len(new)))
+        if back or gone or new:
+            with self._writing() as con:
+                con.executemany("UPDATE runs SET status = ? WHERE run_id = ?", back)
+                con.executemany(f"UPDATE runs SET status = '{SUPERSEDED}' WHERE run_id = ?", gone)
+                self._insert(con, runs.iloc[new].to_dict("records"), [], kind, base)
         return runs
 
     def ensure_keyed(self, runs: pd.DataFrame, kind: str, base: Path | None = None,
@@ -216,19 +389,22 @@ class Store:
 
         Unlike :meth:`sync_keyed`, nothing else is touched: for runs that are asked for a
         few at a time (a sequential tuner's evaluations, a path's steps, an augmentation's block).
+        A key asked for twice is one run.
         """
         keys = list(runs["key"])
         marks = ",".join("?" * len(keys))
         stored = dict(self.con.execute(f"SELECT key, run_id FROM runs WHERE kind = ? AND key IN ({marks})",
                                        (kind, *keys)).fetchall()) if keys else {}
-        new = [i for i, k in enumerate(keys) if k not in stored]
+        first = {k: i for i, k in reversed(list(enumerate(keys)))}
+        new = [i for i, k in enumerate(keys) if k not in stored and first[k] == i]
         if new:
             nxt = self.next_run_id()
             order = (self.con.execute("SELECT MAX(run_order) FROM runs").fetchone()[0] or 0) + 1
             rows = runs.iloc[new].copy()
             rows["run_id"] = range(nxt, nxt + len(new))
             rows["run_order"] = range(order, order + len(new))
-            self.add_runs(rows, factor_names or [], kind, base)
+            with self._writing() as con:
+                self._insert(con, rows.to_dict("records"), factor_names or [], kind, base)
             stored.update(zip(rows["key"], rows["run_id"]))
         return [int(stored[k]) for k in keys]
 
@@ -285,21 +461,24 @@ class Store:
         return None if last is None else time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(last))
 
     def mark_started(self, run_id: int, worker: str = "") -> None:
-        self.con.execute("UPDATE runs SET status = 'running', attempts = attempts + 1, started = ?, worker = ? "
-                         "WHERE run_id = ?", (time.time(), worker, run_id))
+        with self._writing() as con:
+            con.execute("UPDATE runs SET status = 'running', attempts = attempts + 1, started = ?, worker = ? "
+                        "WHERE run_id = ?", (time.time(), worker, run_id))
 
     def mark_pending(self, run_id: int) -> None:
         """Put a started run back to ``pending`` (its execution was interrupted)."""
-        self.con.execute("UPDATE runs SET status = 'pending' WHERE run_id = ? AND status = 'running'", (run_id,))
+        with self._writing() as con:
+            con.execute("UPDATE runs SET status = 'pending' WHERE run_id = ? AND status = 'running'", (run_id,))
 
     def record(self, run_id: int, outcome: dict) -> None:
         """Commit one finished run (status, error, responses, times, worker)."""
-        self.con.execute(
-            "UPDATE runs SET status = ?, error = ?, responses = ?, started = ?, finished = ?, duration = ?, "
-            "worker = ? WHERE run_id = ?",
-            (outcome["status"], outcome.get("error"), json.dumps(outcome.get("responses") or {}),
-             outcome.get("started"), outcome.get("finished"), outcome.get("duration"),
-             outcome.get("worker", ""), run_id))
+        with self._writing() as con:
+            con.execute(
+                "UPDATE runs SET status = ?, error = ?, responses = ?, started = ?, finished = ?, duration = ?, "
+                "worker = ? WHERE run_id = ?",
+                (outcome["status"], outcome.get("error"), json.dumps(outcome.get("responses") or {}),
+                 outcome.get("started"), outcome.get("finished"), outcome.get("duration"),
+                 outcome.get("worker", ""), run_id))
 
     def progress(self) -> tuple[int, int]:
         """(finished, total): the runs of every kind with an outcome (or superseded), and all runs."""
@@ -330,7 +509,7 @@ def stored_ok(folder: str | Path, run_ids, kind: str = "design") -> int:
     if not path.is_file():
         return 0
     try:
-        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=30)
+        con, _ = _read_connection(path)
         try:
             ok = {r[0] for r in con.execute("SELECT run_id FROM runs WHERE kind = ? AND status = ?", (kind, OK))}
         finally:
@@ -346,7 +525,7 @@ def stored_spec(folder: str | Path) -> dict | None:
     if not path.is_file():
         return None
     try:
-        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=30)
+        con, _ = _read_connection(path)
         try:
             row = con.execute("SELECT value FROM meta WHERE key = 'campaign'").fetchone()
         finally:
@@ -369,17 +548,24 @@ def claim(folder: str | Path, content_hash: str, meta: dict, fresh_start: bool =
 
     The lock comes first: a folder in use is refused before anything in it is
     touched.  With ``fresh_start`` an old store is then moved aside (said on
-    stderr).  The lock is released again if opening or binding is refused.
+    stderr).  The lock is released again if opening or binding is refused.  A
+    folder that cannot be written, or a full disk, is an InputError.
     """
     folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    lock = FolderLock(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        lock = FolderLock(folder)
+    except OSError as exc:
+        raise _os_error(folder / "runs.sqlite", exc) from None
     try:
         if fresh_start:
-            aside = fresh(folder)
+            try:
+                aside = fresh(folder)
+            except OSError as exc:
+                raise _os_error(folder / "runs.sqlite", exc) from None
             if aside:
                 print(f"moved the old store aside to {aside}", file=sys.stderr)
-        store = Store(folder)
+        store = Store(folder, write=True)
     except BaseException:
         lock.release()
         raise
@@ -427,6 +613,8 @@ def write_csv(store: Store, path: Path, factor_names: Iterable[str], response_na
 
     ``first_block``: the number of design points in block 1 of an augmented design; a
     ``block`` column then says 1 or 2 (a run whose std_order is beyond it is in block 2).
+    A full disk is the store's InputError (:meth:`Store.full_error`): the runs are stored,
+    only their CSV is not rewritten.
     """
     cols = csv_columns(list(factor_names), list(response_names), arms, blocks=first_block is not None)
     df = store.frame(kind)
@@ -438,22 +626,165 @@ def write_csv(store: Store, path: Path, factor_names: Iterable[str], response_na
         if first_block is not None:
             r["block"] = 2 if int(r["std_order"]) > first_block else 1
         w.writerow([_cell(r.get(c)) for c in cols])
-    write_if_changed(path, fh.getvalue())
+    try:
+        _write_if_changed(Path(path), fh.getvalue().encode())
+    except OSError as exc:
+        raise (store.full_error() if exc.errno == errno.ENOSPC else _os_error(Path(path), exc)) from None
 
 
 def write_if_changed(path: Path, text: str | bytes) -> bool:
     """Write ``path`` atomically (a temporary file, then a rename), unless it already holds ``text``.
 
-    Returns whether the file was written.
+    Parameters
+    ----------
+    path : Path
+        The file; its folder must exist.
+    text : str or bytes
+        The new content (a str is written as UTF-8).
+
+    Returns
+    -------
+    bool
+        Whether the file was written.
+
+    Raises
+    ------
+    InputError
+        When the disk is full or the folder is read-only: ``path`` keeps its old content.
     """
     data = text.encode() if isinstance(text, str) else text
-    path = Path(path)
+    try:
+        return _write_if_changed(Path(path), data)
+    except OSError as exc:
+        raise _os_error(Path(path), exc) from None
+
+
+def _write_if_changed(path: Path, data: bytes) -> bool:
     try:
         if path.read_bytes() == data:
             return False
     except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
         pass
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
+    try:
+        tmp.write_bytes(data)
+        os.replace(tmp, path)
+    except OSError:
+        tmp.unlink(missing_ok=True)  # a half-written copy is not left behind
+        raise
     return True
+
+
+# -- connections and their troubles -------------------------------------------
+_BLOCK1 = "kind = 'design' AND key IS NULL AND arm IS NULL"  # a design's block-1 runs: keyed by their run id
+_READ_ONLY_ERRNOS = (errno.EACCES, errno.EPERM, errno.EROFS)
+
+
+def _connect(path: Path, uri: str | None = None) -> sqlite3.Connection:
+    return sqlite3.connect(uri or path, uri=uri is not None, timeout=30, isolation_level=None)
+
+
+def _read_connection(path: Path) -> tuple[sqlite3.Connection, bool]:
+    """A connection to read ``path`` that writes nothing, and whether it is a read-only one.
+
+    The store is opened read-write but kept to reads (SQLite's own ``-wal`` and
+    ``-shm`` files come and go with it, as for any reader).  Where that cannot be
+    done (a folder or a file that cannot be written, a full disk) it is opened
+    read-only: ``mode=ro`` beside a ``-wal`` file (a writer may be at work), else
+    ``immutable`` (without a ``-wal`` nobody writes to it, and a read-only
+    connection would leave ``-wal`` and ``-shm`` files behind).
+    """
+    con = None
+    try:
+        con = _connect(path)
+        con.execute("SELECT COUNT(*) FROM main.sqlite_master").fetchone()
+        return con, False
+    except sqlite3.Error as exc:
+        if con is not None:
+            con.close()
+        if _sqlite_trouble(exc) not in ("read-only", "full"):
+            raise
+    wal = path.with_name(path.name + "-wal").exists()
+    con = _connect(path, f"{path.resolve().as_uri()}?mode=ro" + ("" if wal else "&immutable=1"))
+    try:
+        con.execute("SELECT COUNT(*) FROM main.sqlite_master").fetchone()
+    except BaseException:
+        con.close()
+        raise
+    return con, True
+
+
+def _sqlite_trouble(exc: sqlite3.Error) -> str | None:
+    """``full``, ``read-only`` or ``damaged`` for what SQLite says of a full disk, a file or folder it cannot
+    write, a damaged file; None for anything else."""
+    code = (getattr(exc, "sqlite_errorcode", None) or 0) & 0xFF
+    text = str(exc).lower()
+    if code == sqlite3.SQLITE_FULL or "database or disk is full" in text:
+        return "full"
+    if code in (sqlite3.SQLITE_READONLY, sqlite3.SQLITE_CANTOPEN, sqlite3.SQLITE_PERM) or "readonly" in text \
+            or "unable to open database file" in text:
+        return "read-only"
+    if code in (sqlite3.SQLITE_CORRUPT, sqlite3.SQLITE_NOTADB) or "malformed" in text or "not a database" in text:
+        return "damaged"
+    return None
+
+
+def _open_error(path: Path, exc: sqlite3.Error) -> InputError:
+    what = _sqlite_trouble(exc)
+    if what == "damaged":
+        return InputError(f"{path}: damaged run store ({exc}); {_RESUME}")
+    if what == "full":
+        return InputError(f"{path}: no space left on device ({_stored_results(path)} runs stored); free some "
+                          "space and run again: it goes on from the stored runs")
+    if what == "read-only":
+        return InputError(f"{path.parent} is read-only (cannot write the run store)")
+    return InputError(f"{path}: cannot open the run store ({exc})")
+
+
+def _os_error(path: Path, exc: OSError) -> Exception:
+    """An InputError for a full disk or a read-only folder met writing ``path`` (``exc`` itself otherwise)."""
+    if exc.errno == errno.ENOSPC:
+        if path.name == "runs.sqlite":
+            return _open_error(path, sqlite3.OperationalError("database or disk is full"))
+        return InputError(f"{path}: no space left on device; free some space and run again")
+    if exc.errno in _READ_ONLY_ERRNOS:
+        what = "the run store" if path.name == "runs.sqlite" else path.name
+        return InputError(f"{path.parent} is read-only (cannot write {what})")
+    return exc
+
+
+def _results(con: sqlite3.Connection) -> int:
+    """How many runs have a result (ok, failed or timed out) in the store of ``con``."""
+    try:
+        q = f"SELECT COUNT(*) FROM runs WHERE status IN ({', '.join('?' * len(FINAL))})"
+        return int(con.execute(q, tuple(FINAL)).fetchone()[0])
+    except sqlite3.Error:
+        return 0
+
+
+def _stored_results(path: Path) -> int | str:
+    if not path.is_file():
+        return 0
+    try:
+        con, _ = _read_connection(path)
+    except sqlite3.Error:
+        return "?"
+    try:
+        return _results(con)
+    finally:
+        con.close()
+
+
+@lru_cache(maxsize=None)
+def _columns() -> dict[str, tuple[str, ...]]:
+    """Every table's columns, as :data:`SCHEMA` makes them."""
+    con = sqlite3.connect(":memory:")
+    try:
+        con.executescript(SCHEMA)
+        return {t: tuple(r[1] for r in con.execute(f"PRAGMA table_info({t})")) for t in ("meta", "runs")}
+    finally:
+        con.close()
+
+
+def _blank(value) -> bool:
+    return value is None or (isinstance(value, float) and math.isnan(value)) or value == ""
