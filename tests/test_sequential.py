@@ -201,3 +201,19 @@ def test_bad_sequential_input(screened, tmp_path):
     assert_input_error(run_cli("design", bad), "bad.yaml", "generators")
     squares = toy_campaign(tmp_path, "sq.yaml", design={"type": "factorial", "levels": 2, "center": 2})
     assert_input_error(run_cli("design", squares), "sq.yaml", "the quadratic model", "analysis.model linear or 2fi")
+
+
+def test_recentre_at_the_optimum_centres_on_the_best_solution(screened):
+    """`recentre --at optimum` takes optimum.json's first (best) solution.  The linear model of the hill has slopes
+    6 and 2 at the centre (dy/dx1 = -2 (x1 - 3), dy/dx2 = -(x2 - 2)), so y is maximised at the corner (1, 1)."""
+    path, _, out = screened
+    new = path.parent / "around_optimum.yaml"
+    done = run_cli("recentre", out, "--at", "optimum", "--shrink", "0.5", "--out", new)
+    assert done.returncode == 0, done.stderr
+    spec = yaml.safe_load(new.read_text())
+    assert spec["provenance"]["point"] == pytest.approx({"x1": 1.0, "x2": 1.0}, abs=1e-6)
+    lows_highs = [(f["low"], f["high"]) for f in spec["factors"]]
+    assert lows_highs == [pytest.approx((0.5, 1.5), abs=1e-6)] * 2
+    (out / "optimum.json").write_text('{"goals": {}, "solutions": []}')
+    assert_input_error(run_cli("recentre", out, "--at", "optimum", "--out", path.parent / "x.yaml"),
+                       "optimum.json", "damaged", "no solution")

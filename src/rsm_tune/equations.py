@@ -1,4 +1,4 @@
-"""Equations in coded and actual units, and canonical analysis of second-order models.
+"""Equations in coded and actual units, and the parts (b0, b, B) of a second-order model.
 
 The actual-units equation is the exact expansion of the coded model, with
 ``coded_j = (x_j - mid_j) / half_range_j`` substituted into every term and the
@@ -87,30 +87,3 @@ def quadratic_parts(coded: dict, names) -> tuple[float, np.ndarray, np.ndarray] 
         else:
             return None
     return (b0, b, B) if has_square else None
-
-
-def canonical(coded: dict, factors, radius: float | None = None, back=None) -> dict | None:
-    """Stationary point, its predicted response, eigenvalues, nature and whether it is inside the region.
-
-    ``radius`` None means the cube of the factorial levels ([-1, 1] in every
-    coded factor); a number means the sphere of that coded radius.  ``back``
-    transforms the prediction back to the response's units.
-    """
-    names = [f.name for f in factors]
-    parts = quadratic_parts(coded, names)
-    if parts is None:
-        return None
-    b0, b, B = parts
-    eig = np.linalg.eigvalsh(B)
-    scale = max(np.abs(eig).max(), 1e-300)
-    if np.abs(eig).min() <= 1e-9 * scale:
-        return {"coded": None, "actual": None, "predicted": None, "eigenvalues": eig.tolist(),
-                "nature": "ridge", "inside_region": None}
-    xs = -0.5 * np.linalg.solve(B, b)
-    ys = float(b0 + 0.5 * xs @ b)
-    nature = "maximum" if np.all(eig < 0) else "minimum" if np.all(eig > 0) else "saddle"
-    inside = bool(np.all(np.abs(xs) <= 1 + 1e-9)) if radius is None else bool(np.linalg.norm(xs) <= radius + 1e-9)
-    return {"coded": dict(zip(names, xs.tolist())),
-            "actual": {f.name: float(f.decode(x)) for f, x in zip(factors, xs)},
-            "predicted": float(back(np.array([ys]))[0]) if back else ys,
-            "predicted_model_scale": ys, "eigenvalues": eig.tolist(), "nature": nature, "inside_region": inside}

@@ -27,11 +27,11 @@ def folder_context(folder, lock: bool = False, force: bool = False, runs: bool =
             store.lock()
         if runs:
             check_unchanged(c, folder)
-    except BaseException:
+        options = {k: v for k, v in analysis_options.items() if v is not None}
+        return StepContext(c, store, folder, executor_settings(c.spec.executor), False, force, options)
+    except BaseException:  # a damaged manifest, too: the lock is released
         store.close()
         raise
-    options = {k: v for k, v in analysis_options.items() if v is not None}
-    return StepContext(c, store, folder, executor_settings(c.spec.executor), False, force, options)
 
 
 def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None, scenarios="mean", force=False,
@@ -66,7 +66,7 @@ def confirm_folder(folder, runs=None, executor=None, workers=None, address=None,
         ctx.executor = executor_settings(c.spec.executor, executor, workers, address)
         ctx.quiet = quiet
         saved = Path(folder) / "optimum.json"
-        ctx.optimum = (Optimum.from_dict(read_json(saved)) if saved.exists()
+        ctx.optimum = (read_json(saved, Optimum.from_dict) if saved.exists()
                        else optimize_campaign(c, ctx.analysis.fits))
         n = runs or (c.spec.confirm.runs if c.spec.confirm else 3)
         confirm_step(ctx, n)
@@ -91,7 +91,7 @@ def validate_folder(folder, executor=None, workers=None, address=None, quiet=Fal
             raise InputError(f"{folder}: no optimum.json (run `rsm-tune run` or `rsm-tune optimize` first)")
         ctx.executor = executor_settings(c.spec.executor, executor, workers, address)
         ctx.quiet, ctx.default_sampler = quiet, default_sampler
-        ctx.optimum = Optimum.from_dict(read_json(saved))
+        ctx.optimum = read_json(saved, Optimum.from_dict)
         notes = [validation_step(ctx)]
         if (ctx.out / "analysis.json").exists():
             notes.append(report_step(ctx))
@@ -105,7 +105,7 @@ def predict_folder(folder, at: dict, scenarios: str = "mean", **analysis_over) -
     with ctx.store:
         c = ctx.campaign
         saved = Path(folder) / "optimum.json"
-        goals = list(Optimum.from_dict(read_json(saved)).goals.values()) if saved.exists() else campaign_goals(c)
+        goals = list(read_json(saved, Optimum.from_dict).goals.values()) if saved.exists() else campaign_goals(c)
         radius = c.region_radius()
         return point_prediction(ctx.analysis.fits, at, goals, radius)
 

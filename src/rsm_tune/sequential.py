@@ -161,7 +161,8 @@ def _point(c: Campaign, folder: Path, at: str) -> dict:
     if at == "optimum":
         if not (folder / "optimum.json").exists():
             raise InputError(f"--at optimum: {shown_path(folder)} has no optimum.json (run the campaign first)")
-        return dict(read_json(folder / "optimum.json")["best"]["factors_actual"])
+        best = read_json(folder / "optimum.json")["solutions"][0]  # ranked best first; read_json checks one is there
+        return dict(best["factors_actual"])
     if at == "best-path":
         saved = folder / "steepest.json"
         data = read_json(saved) if saved.exists() else {}
