@@ -24,6 +24,18 @@ def test_design_formats(tmp_path):
     assert not (tmp_path / "out").exists()  # design runs nothing
 
 
+def test_a_long_design_prints_its_first_runs_as_text(tmp_path, monkeypatch):
+    """Text shows the first TEXT_ROWS runs and how many more there are; csv shows every run."""
+    from rsm_tune import cli
+
+    monkeypatch.setattr(cli, "TEXT_ROWS", 5)
+    path = toy_campaign(tmp_path)
+    text = run_cli("design", path).stdout.splitlines()
+    assert text[-2] == "... and 8 more runs (--format csv or json prints every run)"
+    assert len(text) == 1 + 1 + 5 + 1 + 1  # title, header, 5 runs, the count, the axial note
+    assert len(run_cli("design", path, "--format", "csv").stdout.splitlines()) == 1 + 13
+
+
 def _variant(tmp_path, **over):
     return toy_campaign(tmp_path, "bad.yaml", **over)
 

@@ -151,3 +151,11 @@ def test_notes_are_said_once_and_captions_are_words():
     assert notes == [same, "no error left"] and ids == {"a": [1], "b": [1, 2], "c": []}
     assert caption("figures/path_3_APFA__tuned.png") == "Path 3 APFA tuned"
     assert caption("figures/paths_3d.png") == "Paths 3d"
+
+
+def test_random_scenarios_without_a_sampler_name_the_key_to_add(tmp_path):
+    """Issue 23 item 11, in `compare`: random scenarios on a target that is not the planner's, with no sampler,
+    are one line naming the key (before: the planner's sampler ran and failed with KeyError: 'workshop')."""
+    path = _study(tmp_path, scenarios={"random": {"count": 3, "seed": 1}})
+    assert_input_error(run_cli("compare", path), "compare.yaml: sampler: missing", "toy_targets:arm_metric")
+    assert not (tmp_path / "cmp").exists()

@@ -25,7 +25,7 @@ from .paths import digest, fingerprint, resolve_paths
 from .specfile import output_dir, read_yaml, validate
 from .store import Store
 from .targets import import_target, seeded, seeding, target_params
-from .terms import aliased_terms, design_matrix, model_terms
+from .terms import aliased_terms, check_model_size, design_matrix, model_terms
 
 
 class Campaign:
@@ -202,6 +202,10 @@ def _check_model_estimable(c: Campaign) -> None:
     names, model = c.factor_names, c.analysis_model
     terms = model_terms(names, model)
     coded = design[[f"{n}_coded" for n in names]].to_numpy()
+    try:
+        check_model_size(len(coded), len(terms))
+    except InputError as exc:
+        raise InputError(f"{c.path}: design: {exc}") from None
     distinct = len(np.unique(coded.round(9), axis=0))
     hint = ("; a two-level screen estimates no squares: choose analysis.model linear or 2fi (and augment "
             "it into a CCD for the quadratic)" if c.augmentation is None and model in ("quadratic", "cubic")
@@ -223,16 +227,18 @@ def _block_rows(c: Campaign, design: pd.DataFrame, seed: int) -> list[dict]:
     block["point_order"] = randomized_order(len(block), c.spec.design.randomize, seed)
     block = block.sort_values("point_order", kind="stable").reset_index(drop=True)
     rows = []
-    for _, pt in block.iterrows():
+    names = c.factor_names
+    for pt in block.to_dict("records"):  # plain dicts: iterrows builds a Series a row (seconds for 10^5 runs)
+        actual = {n: float(pt[n]) for n in names}
         for sc in c.scenarios or [{"name": ""}]:
             row = {"std_order": int(pt["std_order"]), "point_type": pt["point_type"],
                    "replicate": int(pt["replicate"]), "scenario": sc["name"]}
             if "block" in pt:
                 row["block"] = int(pt["block"])
-            for f in c.factors:
-                row[f.name] = float(pt[f.name])
-                row[f"{f.name}_coded"] = float(pt[f"{f.name}_coded"])
-            params = target_params(c.fixed, sc, {f.name: float(pt[f.name]) for f in c.factors})
+            for n in names:
+                row[n] = actual[n]
+                row[f"{n}_coded"] = float(pt[f"{n}_coded"])
+            params = target_params(c.fixed, sc, actual)
             row["params"] = seeded(hook, params, c.spec.design.seed,
                                    ("design", row["std_order"], row["replicate"], sc["name"]))
             rows.append(row)

@@ -20,6 +20,7 @@ from .specfile import require_file
 EXIT_INPUT = 2
 EXIT_NO_PATH = 3
 EXIT_CONFIRMATION = 4  # with --strict: a confirmation verdict outside its prediction interval
+TEXT_ROWS = 1000  # the most runs `rsm-tune design` prints as text
 
 
 class _Parser(argparse.ArgumentParser):
@@ -113,7 +114,10 @@ def cmd_design(args) -> int:
     else:
         print(f"{c.name}: {d.type} design{' augmented into a CCD' if d.augment else ''}, {len(runs)} runs "
               f"({c.spec.replicates} replicate(s), {max(1, len(c.scenarios))} scenario(s))")
-        print(table.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
+        shown = table.head(TEXT_ROWS)  # pandas lays out 10^5 rows x 40 columns in seconds; csv and json give all
+        print(shown.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
+        if len(table) > TEXT_ROWS:
+            print(f"... and {len(table) - TEXT_ROWS:,} more runs (--format csv or json prints every run)")
         if outside:
             print(f"note: axial points lie outside [low, high] for {', '.join(outside)}")
         if aliases:

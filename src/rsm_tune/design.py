@@ -103,12 +103,10 @@ def alpha_value(k: int, alpha, center=(4, 4)) -> float:
 
 
 def _frame(coded: np.ndarray, types: list[str], factors: list[Factor]) -> pd.DataFrame:
-    df = pd.DataFrame({"std_order": np.arange(1, len(coded) + 1), "point_type": types})
-    for j, f in enumerate(factors):
-        df[f.name] = f.decode(coded[:, j])
-    for j, f in enumerate(factors):
-        df[f"{f.name}_coded"] = coded[:, j] + 0.0
-    return df
+    columns = {"std_order": np.arange(1, len(coded) + 1), "point_type": types}
+    columns.update({f.name: f.decode(coded[:, j]) for j, f in enumerate(factors)})
+    columns.update({f"{f.name}_coded": coded[:, j] + 0.0 for j, f in enumerate(factors)})
+    return pd.DataFrame(columns)
 
 
 def _classify(coded: np.ndarray) -> list[str]:

@@ -46,6 +46,7 @@ from .specfile import RandomScenarios, RunSections, output_dir, read_yaml, valid
 from .store import SUPERSEDED, Store, claim, write_csv
 from .summary import note_numbers, table
 from .targets import check_runs, import_target, seeded, seeding, target_params
+from .validation import heldout_sampler
 
 
 class ArmSpec(BaseModel):
@@ -126,9 +127,7 @@ class Study:
             params.update(arm.params)
             self.arms.append({"name": arm.name, "params": params})
         if isinstance(spec.scenarios, dict):
-            sampler = spec.sampler or default_sampler
-            if not sampler:
-                raise InputError(f"{path}: sampler: random scenarios need a sampler 'module:function'")
+            sampler = heldout_sampler(self.target, spec.sampler, default_sampler, f"{path}: sampler")
             fn = import_target(sampler, self.folder, f"{path}: sampler")
             r = spec.scenarios["random"]
             self.scenarios = [dict(s) for s in fn(dict(self.fixed), r.count, r.seed)]

@@ -284,7 +284,7 @@ def _write(out_dir: Path, raw: dict, result: dict, force: bool) -> list[str]:
     else:
         outputs.write("tuners", inputs, {"tuners.json": text})
         notes.append("tuners.json: written")
-    inputs = inputs_hash("report", raw, text)
+    inputs = inputs_hash("tuners report", raw, text)
     if outputs.up_to_date("report", inputs):
         notes.append("report.html, report.md: up to date")
     else:
