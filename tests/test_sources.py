@@ -59,3 +59,34 @@ def test_the_closure_follows_imports_through_other_modules():
     assert {"rsm_tune.analysis", "rsm_tune.model", "rsm_tune.modelfit", "rsm_tune.terms"} <= set(analysis)
     assert "rsm_tune.modelfit" not in sources.module_closure("rsm_tune.tuned")
     assert "rsm_tune.report.render" not in analysis
+
+
+def _closure_by_ast(*modules: str) -> set[str]:
+    """The reference: every rsm_tune module imported anywhere in the source, read with :mod:`ast`."""
+    import ast
+
+    seen, todo = set(), list(modules)
+    while todo:
+        m = todo.pop()
+        path = sources._module_path(m)
+        if m in seen or path is None:
+            continue
+        seen.add(m)
+        package = m if path.name == "__init__.py" else m.rpartition(".")[0]
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package if node.level else ""
+                name = ".".join(x for x in (base, node.module or "") if x)
+                names = [f"{name}.{a.name}" for a in node.names] + [name]
+            elif isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            else:
+                continue
+            todo.extend(n for n in names if n.startswith("rsm_tune.") and sources._module_path(n) is not None)
+    return seen
+
+
+@pytest.mark.parametrize("kind", sorted(sources.SHAPED_BY))
+def test_the_fast_import_reader_finds_what_ast_finds(kind):
+    modules = sources.SHAPED_BY[kind][0]
+    assert set(sources.module_closure(*modules)) == _closure_by_ast(*modules)

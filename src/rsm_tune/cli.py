@@ -15,7 +15,6 @@ from pathlib import Path
 
 from . import __version__
 from .errors import InputError
-from .specfile import require_file
 
 EXIT_INPUT = 2
 EXIT_NO_PATH = 3
@@ -89,6 +88,8 @@ def cmd_plan(args) -> int:
 
 
 def cmd_design(args) -> int:
+    from .specfile import require_file
+
     require_file(args.campaign)
     from .aliases import alias_structure
     from .campaign import build_runs, load_campaign
@@ -127,6 +128,8 @@ def cmd_design(args) -> int:
 
 
 def cmd_run(args) -> int:
+    from .specfile import require_file
+
     require_file(args.campaign)
     from .workflow import run_campaign
 
@@ -341,6 +344,8 @@ DEFAULT_COMPARE_SAMPLER = "planner.adapter:random_scenarios"
 
 
 def cmd_compare(args) -> int:
+    from .specfile import require_file
+
     require_file(args.compare)
     from .study import run_study
 
@@ -352,6 +357,8 @@ def cmd_compare(args) -> int:
 
 
 def cmd_tuners(args) -> int:
+    from .specfile import require_file
+
     require_file(args.tuners)
     from .tuning import run_tuners
 

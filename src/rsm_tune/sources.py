@@ -2,15 +2,15 @@
 
 An output (analysis.json, a report) is up to date when it was made from the same inputs *and the same
 code*: :func:`code_digest` of a step's entry modules is the SHA-256 of every rsm_tune module they
-import, directly or through others (read from the source with :mod:`ast`, not by importing), and of
+import, directly or through others (read from the source, not by importing), and of
 the report templates they render.  A change to ``model.py`` makes analysis.json, and what reads the
 model, out of date; a change to ``campaign.md.j2`` only the campaign report.  The version string
 alone would let a changed renderer call an old report up to date.
 """
 from __future__ import annotations
 
-import ast
 import hashlib
+import re
 from functools import lru_cache
 from pathlib import Path
 
@@ -28,24 +28,32 @@ def _module_path(module: str) -> Path | None:
     return None
 
 
-def _imported(module: str, path: Path) -> set[str]:
-    """The rsm_tune modules that ``module`` (at ``path``) imports anywhere in its source."""
+#: ``from X import names`` (names in parentheses over several lines too) and ``import X``, at any indent
+_IMPORT = re.compile(r"^[ \t]*(?:from[ \t]+(\.*[\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\n#]*)|import[ \t]+([\w., \t]+))",
+                     re.MULTILINE)
+
+
+@lru_cache(maxsize=None)
+def _imported(module: str, path: Path) -> frozenset[str]:
+    """The rsm_tune modules that ``module`` (at ``path``) imports anywhere in its source.
+
+    Read with a regular expression, not :mod:`ast` (a tenth of the time; tests/test_sources.py checks
+    that both find the same closure): a command computes this for each of its steps.
+    """
     package = module if path.name == "__init__.py" else module.rpartition(".")[0]
     found = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        if isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
-                name = f"{base}.{node.module}" if node.module else base
-            else:
-                name = node.module or ""
-            names = [f"{name}.{a.name}" for a in node.names] + [name]
-        elif isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
+    for source, names, plain in _IMPORT.findall(path.read_text(encoding="utf-8")):
+        if plain:
+            candidates = [n.strip() for n in plain.split(",")]
         else:
-            continue
-        found.update(n for n in names if n.startswith("rsm_tune.") and _module_path(n) is not None)
-    return found
+            dots = len(source) - len(source.lstrip("."))
+            rest = source[dots:]
+            base = (package.rsplit(".", dots - 1)[0] if dots > 1 else package) if dots else ""
+            name = ".".join(x for x in (base, rest) if x)
+            listed = [n.split(" as ")[0].strip() for n in names.strip("()").replace("\n", ",").split(",")]
+            candidates = [f"{name}.{n}" for n in listed if n] + [name]
+        found.update(n for n in candidates if n.startswith("rsm_tune.") and _module_path(n) is not None)
+    return frozenset(found)
 
 
 @lru_cache(maxsize=None)
