@@ -1,5 +1,28 @@
-"""Hostile but fair input, through the real console script: one line naming file and field, exit 2,
-no traceback, and nothing on disk changed."""
+"""Hostile but fair input, through the command line: one line naming file and field, exit 2,
+no traceback, and nothing on disk changed.
+
+Issue 23's items, each with a test that failed before its fix, live beside the module they concern; each
+test's docstring names its item:
+
+==========  ==================================================================================
+item        tests
+==========  ==================================================================================
+1, 3        test_hostile_names.py: hostile names through run and compare, file_stem
+2, 16       test_hostile_names.py: manifests outside the folder or of the wrong shape, outputs
+            read back in the wrong shape
+4           test_report.py: SIGKILL while drawing; test_executors.py: every pool's initializer
+5           test_terms.py (the rank check, the bound), test_design.py (`rsm-tune design` of large designs)
+6, 9        test_runner.py: Dask timeouts; a target's KeyboardInterrupt, a real SIGINT
+7           test_analysis.py: claims on a negative response, a zero base, extrapolation
+8           test_confirm.py, test_tuning.py: commands that make runs refuse a changed campaign
+10          test_modelfit.py: a ridge, a plane, no stationary point at 1e15
+11          test_validation.py, test_tuning.py, test_study.py: random scenarios without a sampler
+12          test_tuning.py: the whole tuners file checked before any run
+13, 14, 15  test_store.py: a full disk, a read-only folder, a dropped column, a renumbered run
+17          test_executors.py: one dying pool worker, the others quiet
+minor       test_specfile.py, test_validation.py, test_tuning.py
+==========  ==================================================================================
+"""
 import hashlib
 import json
 
