@@ -263,7 +263,7 @@ def test_killed_process_pool_leaves_no_workers_and_resumes(tmp_path, sig):
         time.sleep(0.1)
     assert not _pids_alive(children), "pool workers outlived their parent"
     calls = len(log.read_text().splitlines())
-    time.sleep(1.0)
+    time.sleep(0.5)  # longer than one run (0.4 s): a runner still going would have logged one by now
     assert len(log.read_text().splitlines()) == calls  # nobody goes on running targets
     done = run_cli("run", path, "--quiet", "--format", "json")
     assert done.returncode == 0, done.stderr
