@@ -14,6 +14,7 @@ import pandas as pd
 from .contracts import RunStatus
 from .errors import InputError
 from .model import fit
+from .verdicts import model_trust
 
 
 @dataclass(frozen=True)
@@ -22,9 +23,15 @@ class Analysis:
 
     fits: dict
     claims: tuple = ()
+    alpha: float = 0.05  # the significance level of the lack-of-fit test in each model's verdict
 
     def to_dict(self) -> dict:
-        out = {"responses": {name: f.to_dict() for name, f in self.fits.items()}}
+        """analysis.json: each response's fit with its verdict (:func:`rsm_tune.verdicts.model_trust`), the claims."""
+        out = {"responses": {}}
+        for name, f in self.fits.items():
+            d = f.to_dict()
+            d["verdict"] = model_trust(d, self.alpha)
+            out["responses"][name] = d
         if self.claims:
             out["claims"] = [dict(c) for c in self.claims]
         return out
@@ -50,7 +57,7 @@ def analyze_frame(df: pd.DataFrame, factors, responses, model="quadratic", reduc
         fits[r] = fit(df, factors, r, model=model, reduce=reduce, alpha=alpha, alpha_in=alpha_in,
                       alpha_out=alpha_out, hierarchy=hierarchy, transform=transforms.get(r, "none"), block=block,
                       run_labels=run_labels, region_radius=region_radius, source=source)
-    return Analysis(fits)
+    return Analysis(fits, alpha=alpha)
 
 
 def campaign_table(frame: pd.DataFrame, factor_names, response_names, scenarios: str = "mean") -> pd.DataFrame:
@@ -84,7 +91,8 @@ def analyze_campaign(campaign, frame: pd.DataFrame, scenarios: str = "mean", **o
                            region_radius=campaign.region_radius(),
                            source=str(campaign.path), **opts)
     if campaign.spec.claims:
-        result = Analysis(result.fits, tuple(check_claims(result.fits, campaign.factors, campaign.spec.claims)))
+        result = Analysis(result.fits, tuple(check_claims(result.fits, campaign.factors, campaign.spec.claims)),
+                          result.alpha)
     return result
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy import optimize as sopt
@@ -25,6 +25,7 @@ from .executors import short_pool
 from .goals import Goal, as_goal, beyond, campaign_goals, default_limits, desirability, overall, shortfall
 from .records import Record
 from .transforms import backward
+from .verdicts import optimum_verdict
 
 TIE = 1e-3
 MERGE = 0.02  # coded distance under which two solutions are one
@@ -98,6 +99,7 @@ class Optimum:
     goals: dict
     solutions: list
     region: dict = field(default_factory=dict)
+    verdict: dict = field(default_factory=dict)  # rsm_tune.verdicts.optimum_verdict: factors at a limit, next step
 
     @property
     def best(self) -> Solution:
@@ -107,11 +109,14 @@ class Optimum:
     def from_dict(cls, data: dict) -> "Optimum":
         """Rebuild an Optimum from its ``to_dict()`` JSON (optimum.json)."""
         goals = {name: Goal(name, **g) for name, g in data["goals"].items()}
-        return cls(goals, [Solution(**s) for s in data["solutions"]], data.get("region", {}))
+        return cls(goals, [Solution(**s) for s in data["solutions"]], data.get("region", {}), data.get("verdict", {}))
 
     def to_dict(self) -> dict:
-        return {"goals": {k: g.to_dict() for k, g in self.goals.items()}, "region": self.region,
-                "solutions": [s.to_dict() for s in self.solutions]}
+        out = {"goals": {k: g.to_dict() for k, g in self.goals.items()}, "region": self.region,
+               "solutions": [s.to_dict() for s in self.solutions]}
+        if self.verdict:
+            out["verdict"] = self.verdict
+        return out
 
     def summary(self, top: int = 5) -> str:
         lines = ["Goals: " + ", ".join(f"{k} {g.goal}" + (f" (importance {g.importance})" if g.goal != "none" else "")
@@ -121,6 +126,8 @@ class Optimum:
             pr = ", ".join(f"{k} = {v['mean']:.5g} [PI {v['pi'][0]:.4g}, {v['pi'][1]:.4g}]"
                            for k, v in s.predicted.items())
             lines.append(f"#{s.rank}: D = {s.desirability['overall']:.4f}; {fx}; {pr}")
+        if self.verdict.get("meaning"):
+            lines.append(f"note: {self.verdict['meaning']}; next: " + " or ".join(self.verdict["next"]))
         return "\n".join(lines)
 
 
@@ -333,10 +340,11 @@ def optimize_campaign(campaign, fits, overrides=None, importance=None, starts=No
         radius = None
     elif region == "sphere" and radius is None:
         raise InputError(f"{campaign.path}: optimize.region: 'sphere' needs a rotatable or spherical CCD")
-    return optimize(fits, campaign_goals(campaign, overrides, importance), radius=radius,
-                    ranges=dict(spec.ranges) if spec else None, fixed=dict(spec.fixed) if spec else None,
-                    starts=starts if starts is not None else (spec.starts if spec else 20),
-                    seed=seed if seed is not None else (spec.seed if spec else 0))
+    found = optimize(fits, campaign_goals(campaign, overrides, importance), radius=radius,
+                     ranges=dict(spec.ranges) if spec else None, fixed=dict(spec.fixed) if spec else None,
+                     starts=starts if starts is not None else (spec.starts if spec else 20),
+                     seed=seed if seed is not None else (spec.seed if spec else 0))
+    return replace(found, verdict=optimum_verdict(found.to_dict(), campaign.factors))
 
 
 def _explain_unsatisfiable(goals, X, preds, ds):

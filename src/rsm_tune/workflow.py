@@ -291,6 +291,7 @@ def run_loaded(c: Campaign, out_dir: Path, settings: ExecutorSettings, fresh=Fal
 def _fit_line(analysis: dict) -> str:
     parts = [f"{r}: R2 {f['fit']['r2']:.4f}, adj R2 {f['fit']['adj_r2']:.4f}, pred R2 "
              f"{'n/a' if f['fit']['pred_r2'] is None else format(f['fit']['pred_r2'], '.4f')}"
+             + (f" ({f['verdict']['trust']})" if f.get("verdict") else "")
              for r, f in analysis["responses"].items()]
     return "; ".join(parts)
 
@@ -329,7 +330,9 @@ def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None
         ctx.outputs.write("optimum", inputs, {"optimum.json": json_text(ctx.optimum.to_dict())})
         state = "written"
     fx = ", ".join(f"{k} = {v:.4g}" for k, v in ctx.optimum.best.factors_actual.items())
-    return f"optimum.json: {state}: D = {ctx.optimum.best.desirability['overall']:.4f} at {fx}"
+    edge = [e["factor"] for e in ctx.optimum.verdict.get("at_limits", [])]
+    at_edge = f" (at a limit of the box: {', '.join(edge)}; see the report for the next step)" if edge else ""
+    return f"optimum.json: {state}: D = {ctx.optimum.best.desirability['overall']:.4f} at {fx}{at_edge}"
 
 
 def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:

@@ -25,6 +25,7 @@ from ..design import outside_levels
 from ..executors import short_pool
 from ..paths import file_stem
 from ..summary import number, pvalue
+from ..verdicts import heldout_verdict, model_trust, optimum_verdict
 from . import plots
 
 FIGURES = "figures"
@@ -271,17 +272,20 @@ def _answer(campaign, analysis: dict | None, optimum: dict | None, confirmation:
                           "pi": p["pi"], "verdict": verdict, "passed": None if c is None else c.get("pass"),
                           "lower": g.get("lower"), "upper": g.get("upper")})
     models = []
+    alpha = campaign.spec.analysis.alpha
     for r, d in (analysis or {}).get("responses", {}).items():
         f = d["fit"]
         models.append({"name": r, "model": d["model"], "transform": d["transform"], "adj_r2": f["adj_r2"],
                        "pred_r2": f["pred_r2"], "adeq": f["adeq_precision"], "perfect": f.get("perfect_fit", False),
-                       "lof": _lof_words(d)})
+                       "lof": _lof_words(d), **model_trust(d, alpha, checks.get(r))})
     held = (validation or {}).get("desirability", {}).get("summary")
     return {"settings": [(n, v, funits.get(n, "")) for n, v in best["factors_actual"].items()],
             "D": best["desirability"]["overall"], "responses": responses, "models": models,
             "confirmation_runs": (confirmation or {}).get("runs"),
             "constraints": [x for x in responses if x["goal"] == "in_range"],
-            "heldout": held, "heldout_n": len((validation or {}).get("scenarios", []))}
+            "heldout": held, "heldout_n": len((validation or {}).get("scenarios", [])),
+            "edge": optimum_verdict(optimum, campaign.factors, "DIR"),
+            "heldout_verdict": heldout_verdict(validation, alpha)}
 
 
 def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,

@@ -1,0 +1,152 @@
+"""Whether to trust an answer: a verdict on each response's model and on the optimum, in words.
+
+The rules are Design-Expert's and the RSM textbooks' (Myers, Montgomery and Anderson-Cook, ch. 2-3):
+
+* a model is **do not use** when its adequate precision is below 4 (the signal does not stand out of
+  the noise) or its predicted R² is negative (the overall mean predicts new runs better);
+* it is **use with care** when its lack of fit is significant at ``alpha``, its predicted R² is
+  below 0.5, or its adjusted R² exceeds the predicted R² by more than 0.2 (Design-Expert's flag);
+  a confirmation outside its 95 % prediction interval makes it *use with care* too;
+* else **use**.
+
+An optimum with a factor at a limit of the region it was searched in may lie outside that region:
+the verdict names the factors and the commands that look further (``rsm-tune recentre DIR --at
+optimum`` for a new design around it, ``rsm-tune steepest DIR`` to follow the surface out).  A
+held-out gain over the defaults is said to be significant or not at ``alpha``.
+"""
+from __future__ import annotations
+
+import math
+
+TRUST = ("use", "use with care", "do not use")
+ADEQ_PRECISION_MIN = 4.0
+PRED_R2_MIN = 0.5
+ADJ_PRED_GAP_MAX = 0.2
+#: a coded value this close to a limit is at it (the optimiser stops on the bound to rounding)
+AT_LIMIT_TOL = 1e-6
+
+
+def _p(p) -> str:
+    return "< 0.0001" if p < 1e-4 else f"{p:.3g}"
+
+
+def model_trust(resp: dict, alpha: float = 0.05, confirmation: dict | None = None) -> dict:
+    """The verdict on one response's fitted model.
+
+    Parameters
+    ----------
+    resp : dict
+        The response's entry of analysis.json (``ModelFit.to_dict()``): its ``fit`` statistics and
+        ``lack_of_fit``.
+    alpha : float
+        The significance level of the lack-of-fit test.
+    confirmation : dict, optional
+        The response's entry of confirmation.json (``pass`` and ``verdict``).
+
+    Returns
+    -------
+    dict
+        ``{"trust": "use" | "use with care" | "do not use", "reasons": [str, ...]}``; the reasons
+        say, in words, what decided it (empty for a clean *use*).
+    """
+    fit, lof = resp.get("fit", {}), resp.get("lack_of_fit") or {}
+    severe, care = [], []
+    if fit.get("perfect_fit"):
+        return {"trust": "use with care", "reasons": ["a perfect fit: no residual, so no test of the model"]}
+    adeq, pred, adj = fit.get("adeq_precision"), fit.get("pred_r2"), fit.get("adj_r2")
+    if adeq is not None and adeq < ADEQ_PRECISION_MIN:
+        severe.append(f"adequate precision {adeq:.3g} is below {ADEQ_PRECISION_MIN:g}: the signal does not "
+                      "stand out of the noise")
+    if pred is not None and pred < 0:
+        severe.append(f"predicted R² {pred:.3g} is negative: the overall mean predicts new runs better")
+    elif pred is not None and pred < PRED_R2_MIN:
+        care.append(f"predicted R² {pred:.3g} is below {PRED_R2_MIN:g}: it predicts new runs poorly")
+    if pred is not None and adj is not None and adj - pred > ADJ_PRED_GAP_MAX:
+        care.append(f"adjusted R² {adj:.3g} exceeds predicted R² {pred:.3g} by more than {ADJ_PRED_GAP_MAX:g}")
+    p = lof.get("p")
+    if p is not None and math.isfinite(p):
+        if p < alpha:
+            care.append(f"lack of fit is significant (p {_p(p)}): the model misses structure the replicates see")
+    if confirmation is not None and confirmation.get("pass") is False:
+        care.append(f"the confirmation runs fell outside the 95 % PI ({confirmation.get('verdict') or 'fail'})")
+    trust = "do not use" if severe else "use with care" if care else "use"
+    return {"trust": trust, "reasons": severe + care}
+
+
+def at_limits(optimum: dict, factors) -> list[dict]:
+    """The factors at a limit of the region the best solution was searched in.
+
+    Parameters
+    ----------
+    optimum : dict
+        optimum.json (``Optimum.to_dict()``): its ``region`` (``shape`` cube or sphere, ``radius``,
+        ``ranges`` in actual units, ``fixed``) and ranked ``solutions``.
+    factors : sequence of Factor
+        The campaign's factors (``name``, ``low``, ``high``, ``decode``).
+
+    Returns
+    -------
+    list of dict
+        ``{"factor", "value", "limit": "low" | "high"}`` in the factors' order (for a sphere, every
+        factor of a solution on its surface, with the side its coordinate lies on).
+    """
+    best = optimum["solutions"][0]
+    region = optimum.get("region") or {}
+    fixed, ranges = region.get("fixed") or {}, region.get("ranges") or {}
+    coded = best["factors_coded"]
+    out = []
+    if region.get("shape") == "sphere" and region.get("radius"):
+        norm = math.sqrt(sum(v * v for k, v in coded.items() if k not in fixed))
+        if norm < region["radius"] - AT_LIMIT_TOL:
+            return []
+        return [{"factor": f.name, "value": best["factors_actual"][f.name], "limit": "high" if coded[f.name] > 0
+                 else "low"} for f in factors if f.name not in fixed and abs(coded[f.name]) > AT_LIMIT_TOL]
+    for f in factors:
+        if f.name in fixed:
+            continue
+        lo, hi = ranges.get(f.name, (f.low, f.high))
+        x, span = best["factors_actual"][f.name], hi - lo
+        for side, bound in (("low", lo), ("high", hi)):
+            if abs(x - bound) <= AT_LIMIT_TOL * max(span, 1e-300):
+                out.append({"factor": f.name, "value": x, "limit": side})
+    return out
+
+
+def optimum_verdict(optimum: dict, factors, folder: str = "DIR") -> dict:
+    """What the optimum's place in its region means, and the next command.
+
+    ``folder`` stands for the campaign's output folder in the commands (the report says what it is).
+
+    Returns
+    -------
+    dict
+        ``{"at_limits": [...], "meaning": str or None, "next": [command, ...]}`` (see :func:`at_limits`);
+        ``meaning`` and ``next`` are None and empty when no factor is at a limit.
+    """
+    edge = at_limits(optimum, factors)
+    if not edge:
+        return {"at_limits": [], "meaning": None, "next": []}
+    named = ", ".join(f"{e['factor']} at its {e['limit']} limit ({e['value']:.4g})" for e in edge)
+    meaning = (f"{named}: the optimum may lie outside the region searched, where the models do not "
+               "reach")
+    nxt = [f"rsm-tune recentre {folder} --at optimum --out NEXT.yaml"]
+    goal = next(((r, g["goal"]) for r, g in optimum.get("goals", {}).items()
+                 if g.get("goal") in ("minimize", "maximize")), None)
+    if goal is not None:
+        nxt.append(f"rsm-tune steepest {folder} --response {goal[0]} --goal {goal[1][:3]}")
+    return {"at_limits": edge, "meaning": meaning, "next": nxt}
+
+
+def heldout_verdict(validation: dict | None, alpha: float = 0.05, against: str = "defaults") -> str | None:
+    """The held-out gain of the tuned point over ``against`` in words, significant or not at ``alpha``.
+
+    Uses validation.json's paired test of the overall desirability (``desirability.tests``).
+    """
+    tests = ((validation or {}).get("desirability") or {}).get("tests") or []
+    t = next((x for x in tests if x.get("against") == against), None)
+    if t is None or t.get("p_t") is None or not math.isfinite(t["p_t"]):
+        return None
+    diff, p = t["mean_diff"], t["p_t"]
+    word = "significant" if p < alpha else "not significant"
+    return (f"held-out D {'gain' if diff >= 0 else 'loss'} over the {against} {diff:+.3g} on {t['n']} flights: "
+            f"{word} at {alpha:g} (paired t-test p {_p(p)})")
