@@ -148,3 +148,20 @@ def test_predict_in_a_campaign_folder_with_its_goals(tmp_path):
     # the rotatable design's region is the sphere of radius 2^(2/4) = 1.414 in coded units
     assert json.loads(run_cli("predict", tmp_path / "out", "--at", "x=1", "--at", "y=1.1",
                               "--format", "json").stdout)["outside"] is True
+
+
+def test_predict_at_takes_a_comma_separated_list(csv_file):
+    """issue 24: --at time=86,temp=174 is --at time=86 --at temp=174; a malformed item names --at."""
+    fac = ["--factor", "time:80:90", "--factor", "temp:170:180", "--response", "y"]
+    listed = run_cli("predict", csv_file, *fac, "--at", "time=86,temp=174", "--format", "json")
+    assert listed.returncode == 0, listed.stderr
+    repeated = run_cli("predict", csv_file, *fac, "--at", "time=86", "--at", "temp=174", "--format", "json")
+    assert json.loads(listed.stdout)["at"] == {"time": 86.0, "temp": 174.0}
+    assert json.loads(listed.stdout) == json.loads(repeated.stdout)
+    mixed = run_cli("predict", csv_file, *fac, "--at", " time = 86 ", "--at", "temp=174", "--format", "json")
+    assert json.loads(mixed.stdout)["at"] == {"time": 86.0, "temp": 174.0}
+    assert_input_error(run_cli("predict", csv_file, *fac, "--at", "time=86,temp"),
+                       "--at: expected NAME=VALUE, got 'temp' in 'time=86,temp'")
+    assert_input_error(run_cli("predict", csv_file, *fac, "--at", "time=86,,temp=174"),
+                       "--at: expected NAME=VALUE, got '' in 'time=86,,temp=174'")
+    assert_input_error(run_cli("predict", csv_file, *fac, "--at", "time=86,temp=1,5"), "--at", "got '5'")

@@ -115,3 +115,35 @@ def test_phases_are_said_on_a_terminal_and_not_in_a_pipe(tmp_path):
     for line in ("analysing 1 response(s) ...", "optimising desirability (20 random starts and the design points) ...",
                  "drawing the report's figures ...", "figures: 100%"):
         assert line in said, said
+
+
+def test_a_mistyped_command_or_option_is_named_with_its_near_miss():
+    """issue 24: one line, exit 2, "did you mean" when a command, a choice or an option is close to the typo."""
+    from tests.conftest import assert_input_error
+
+    proc = run_cli("rnu", "x.yaml")
+    assert_input_error(proc)
+    assert proc.stderr.strip() == "error: rsm-tune: invalid choice: 'rnu' (did you mean 'run'?)"
+    proc = run_cli("run", "x.yaml", "--forse")
+    assert_input_error(proc)
+    assert proc.stderr.strip() == "error: rsm-tune: unrecognized arguments: --forse (did you mean --force?)"
+    proc = run_cli("run", "x.yaml", "--forse=1", "--quite", "extra")
+    assert_input_error(proc)
+    assert proc.stderr.strip() == ("error: rsm-tune: unrecognized arguments: --forse=1 --quite extra "
+                                   "(did you mean --force, --quiet?)")
+    assert_input_error(run_cli("plan", "w.yaml", "--format", "jsn"),
+                       "rsm-tune plan: argument --format: invalid choice: 'jsn' (did you mean 'json'?)")
+    # the options are the command's own: --strict is run's, not design's
+    assert_input_error(run_cli("run", "x.yaml", "--strikt"), "(did you mean --strict?)")
+    design = run_cli("design", "x.yaml", "--strikt")
+    assert_input_error(design, "unrecognized arguments: --strikt")
+    assert "did you mean" not in design.stderr
+    # nothing close: argparse's own words, the choices listed
+    far = run_cli("zzzz")
+    assert_input_error(far, "rsm-tune: invalid choice: 'zzzz' (choose from 'plan', 'design', 'run',")
+    assert "did you mean" not in far.stderr
+    assert_input_error(run_cli("plan", "w.yaml", "--format", "xml"),
+                       "invalid choice: 'xml' (choose from 'text', 'json')")
+    nothing = run_cli("run", "x.yaml", "--colour")
+    assert_input_error(nothing, "rsm-tune: unrecognized arguments: --colour")
+    assert "did you mean" not in nothing.stderr

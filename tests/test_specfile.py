@@ -57,3 +57,30 @@ def test_numbers_with_an_exponent_are_numbers_and_counts_are_no_booleans(tmp_pat
                         ({"executor": {"kind": "process", "workers": True}}, "executor.workers")):
         with pytest.raises(InputError, match=rf"b\.yaml: {re.escape(field)}: Input should be a valid integer$"):
             load_campaign(toy_campaign(tmp_path, "b.yaml", **over), check_target=False)
+
+
+def test_yaml_errors_say_where(tmp_path):
+    """issue 24: a YAML error names the file, the 1-based line and column, and the problem, on one line."""
+    from tests.conftest import assert_input_error, run_cli
+
+    p = tmp_path / "s.yaml"
+    p.write_text("a: 1\nb: c: d\n")  # the second ':' of line 2 is its 5th character
+    with pytest.raises(InputError, match=r"s\.yaml: YAML syntax error at line 2, column 5: "
+                                         r"mapping values are not allowed here$"):
+        read_yaml(p)
+    p.write_text("name: [oops\n")  # the sequence is still open where the file ends: line 2, column 1
+    with pytest.raises(InputError, match=r"s\.yaml: YAML syntax error at line 2, column 1: "
+                                         r"expected ',' or ']', but got '<stream end>'$"):
+        read_yaml(p)
+    p.write_text("a: 1\nb: !nope 2\n")  # a tag the safe loader cannot build, starting at column 4
+    with pytest.raises(InputError, match=r"s\.yaml: YAML error at line 2, column 4: could not determine a "
+                                         r"constructor for the tag '!nope'$"):
+        read_yaml(p)
+    p.write_text("a: 1\nb: x\x07\n")  # a control character, the 5th of line 2 (it was a traceback, exit 1)
+    with pytest.raises(InputError, match=r"s\.yaml: YAML syntax error at line 2, column 5: unacceptable character "
+                                         r"#x0007: special characters are not allowed$"):
+        read_yaml(p)
+    c = toy_campaign(tmp_path)
+    c.write_text(c.read_text() + "replicates: [1\n")
+    lines = len(c.read_text().splitlines())
+    assert_input_error(run_cli("design", c), f"toy.yaml: YAML syntax error at line {lines + 1}, column 1")

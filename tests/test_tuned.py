@@ -40,3 +40,18 @@ def test_text_and_whether_a_confirmation_belongs(tmp_path):
     assert prov["predicted"] == {"out": {"mean": 9.0, "pi": [7, 11]}}
     assert prov["confirmation"]["passed"] is True and prov["confirmation"]["responses"]["out"]["pass"] is True
     assert yaml.safe_load(tuned_text(c, _optimum(0.5), None))["provenance"]["confirmation"] is None
+
+
+def test_numbers_are_written_without_float_noise(tmp_path):
+    """issue 24: tuned.yaml's numbers have at most 10 significant digits; the optimum itself is not rounded."""
+    c = _campaign(tmp_path)
+    x, y = 3.9999999999999996, 1.23456789012345
+    sol = Solution(1, {"x": x, "y": y}, {"x": x, "y": y},
+                   {"out": {"mean": 9.000000000000002, "ci": [8, 10], "pi": [6.999999999999999, 11.00000000000001]}},
+                   {"out": 0.30000000000000004, "overall": 0.30000000000000004})
+    text = tuned_text(c, Optimum({"out": Goal("out", "maximize", lower=0, upper=10)}, [sol]), names=["x", "y"])
+    assert "x: 4.0\n" in text and "y: 1.23456789\n" in text and "desirability: 0.3\n" in text
+    data = yaml.safe_load(text)
+    assert data["params"] == {"x": 4.0, "y": 1.23456789}
+    assert data["provenance"]["predicted"] == {"out": {"mean": 9.0, "pi": [7.0, 11.0]}}
+    assert sol.factors_actual == {"x": 3.9999999999999996, "y": 1.23456789012345}

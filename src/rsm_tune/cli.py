@@ -9,7 +9,10 @@ traceback.
 from __future__ import annotations
 
 import argparse
+import ast
+import difflib
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -23,8 +26,63 @@ TEXT_ROWS = 1000  # the most runs `rsm-tune design` prints as text
 
 
 class _Parser(argparse.ArgumentParser):
+    """argparse's parser, whose errors are one line and exit 2, and name the near miss of a mistyped word.
+
+    ``commands`` (set by :func:`build_parser` on the top parser) are the subcommands' parsers: an
+    unrecognized option is matched against the options of the command it was given to.
+    """
+
+    commands: dict | None = None
+
     def error(self, message):  # one line, exit 2, as for every other input error
-        self.exit(EXIT_INPUT, f"error: {self.prog}: {message}\n")
+        self.exit(EXIT_INPUT, f"error: {self.prog}: {_choice_hint(message)}\n")
+
+    def parse_args(self, args=None, namespace=None):
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            command = (self.commands or {}).get(getattr(parsed, "command", None), self)
+            self.error(f"unrecognized arguments: {' '.join(extras)}{_option_hint(extras, command)}")
+        return parsed
+
+
+_INVALID_CHOICE = re.compile(r"invalid choice: (?P<value>.+?) \(choose from (?P<choices>.*)\)$")
+
+
+def _literal(text: str, fallback):
+    try:
+        return ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return fallback
+
+
+def _choice_hint(message: str) -> str:
+    """argparse's ``message``, its "(choose from ...)" turned into "(did you mean 'X'?)" when a choice is close.
+
+    "argument command: " goes: the subcommand's destination is no word the user typed.
+    """
+    message = message.removeprefix("argument command: ")
+    found = _INVALID_CHOICE.search(message)
+    if not found:
+        return message
+    value = _literal(found["value"], found["value"])
+    choices = _literal(f"[{found['choices']}]", found["choices"].split(", "))  # reprs in 3.11; else split
+    near = difflib.get_close_matches(str(value), [str(c) for c in choices], n=1)
+    if not near:
+        return message
+    return f"{message[:found.start()]}invalid choice: {found['value']} (did you mean {near[0]!r}?)"
+
+
+def _option_hint(extras: list[str], parser: argparse.ArgumentParser) -> str:
+    """`` (did you mean --X?)`` naming the options of ``parser`` closest to the unrecognized ones, or ``""``.
+
+    Names are compared without their dashes, which would make ``--colour`` look like ``--out``.
+    """
+    options = {s.lstrip("-"): s for action in parser._actions for s in action.option_strings}
+    near = []
+    for extra in extras:
+        if extra.startswith("-"):
+            near += [options[m] for m in difflib.get_close_matches(extra.partition("=")[0].lstrip("-"), options, n=1)]
+    return f" (did you mean {', '.join(dict.fromkeys(near))}?)" if near else ""
 
 
 def _point(text: str, label: str):
@@ -37,13 +95,16 @@ def _point(text: str, label: str):
     return vals
 
 
-def _assignments(items, option: str) -> dict:
+def _assignments(items, option: str, commas: bool = False) -> dict:
+    """The NAME=VALUE items of a repeatable option; with ``commas`` an item may hold several, NAME=V,NAME=V."""
     out = {}
     for item in items or []:
-        name, sep, value = item.partition("=")
-        if not sep or not name:
-            raise InputError(f"{option}: expected NAME=VALUE, got {item!r}")
-        out[name.strip()] = value.strip()
+        for part in item.split(",") if commas else [item]:
+            name, sep, value = part.partition("=")
+            if not sep or not name.strip():
+                within = f" in {item!r}" if part != item else ""
+                raise InputError(f"{option}: expected NAME=VALUE, got {part!r}{within}")
+            out[name.strip()] = value.strip()
     return out
 
 
@@ -235,7 +296,7 @@ def cmd_optimize(args) -> int:
 
 
 def cmd_predict(args) -> int:
-    at = {k: _number(v) for k, v in _assignments(args.at, "--at").items()}
+    at = {k: _number(v) for k, v in _assignments(args.at, "--at", commas=True).items()}
     bad = [k for k, v in at.items() if isinstance(v, str)]
     if bad:
         raise InputError(f"--at {bad[0]}: expected a number, got {at[bad[0]]!r}")
@@ -427,6 +488,7 @@ def build_parser() -> argparse.ArgumentParser:
                 epilog=f"example: {EXAMPLES['run']}  (rsm-tune COMMAND --help for each command)")
     p.add_argument("--version", action="version", version=f"rsm-tune {__version__}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    p.commands = sub.choices
     _planning_commands(sub)
     _campaign_commands(sub)
     _folder_commands(sub)
@@ -522,7 +584,8 @@ def _folder_commands(sub) -> None:
     sp = sub.add_parser("predict", help="the models' predictions with 95%% CI and PI at one setting")
     sp.add_argument("data", help="a campaign output folder or DATA.csv")
     _analysis_options(sp)
-    sp.add_argument("--at", action="append", metavar="NAME=V", help="a factor's value in actual units (one for each)")
+    sp.add_argument("--at", action="append", metavar="NAME=V[,NAME=V...]",
+                    help="factors' values in actual units (one for each; repeatable)")
     sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.set_defaults(func=cmd_predict)
 

@@ -124,9 +124,52 @@ _Loader.add_implicit_resolver("tag:yaml.org,2002:float",
                               list("-+0123456789."))
 
 
+def yaml_error_text(exc: yaml.YAMLError, text: str = "") -> str:
+    """One line for a PyYAML error: where it is (1-based line and column) and what is wrong.
+
+    Parameters
+    ----------
+    exc : yaml.YAMLError
+        The error PyYAML raised.
+    text : str, optional
+        The text that was read: it places a ``ReaderError`` (a character YAML refuses), which holds an
+        offset rather than a line and column.
+
+    Returns
+    -------
+    str
+        ``YAML syntax error at line L, column C: PROBLEM`` when the error has a position
+        (``YAML error ...`` for a value the safe loader cannot build, such as an unknown tag), else
+        ``not valid YAML (FIRST LINE OF THE ERROR)``.
+    """
+    first = str(exc).splitlines()[0]
+    if isinstance(exc, yaml.reader.ReaderError) and text and 0 <= exc.position <= len(text):
+        line = text.count("\n", 0, exc.position)
+        column = exc.position - (text.rfind("\n", 0, exc.position) + 1)
+        return f"YAML syntax error at line {line + 1}, column {column + 1}: {first}"
+    mark = getattr(exc, "problem_mark", None)
+    if mark is None:
+        return f"not valid YAML ({first})"
+    problem = " ".join(str(exc.problem or exc.context or "not valid YAML").split())
+    kind = "YAML error" if isinstance(exc, yaml.constructor.ConstructorError) else "YAML syntax error"
+    return f"{kind} at line {mark.line + 1}, column {mark.column + 1}: {problem}"
+
+
+def _document(loader: _Loader, path: Path) -> Any:
+    """The one document ``loader`` holds, refused when it expands to more than :data:`MAX_YAML_NODES` nodes."""
+    node = loader.get_single_node()
+    if node is None:
+        return None
+    if _expanded_size(node, {}) > MAX_YAML_NODES:
+        raise InputError(f"{path}: expands to more than {MAX_YAML_NODES:,} YAML nodes (anchors and aliases "
+                         "counted each time they are used)")
+    return loader.construct_document(node)
+
+
 def read_yaml(path: Path) -> Any:
     """Read a YAML file (numbers such as ``1e300`` are floats, see :class:`_Loader`); a missing or unreadable
-    file, bad YAML or a file that expands too far is an InputError."""
+    file, bad YAML (named by line and column, see :func:`yaml_error_text`) or a file that expands too far is
+    an InputError."""
     try:
         text = Path(path).read_bytes().decode("utf-8")
     except FileNotFoundError:
@@ -137,21 +180,16 @@ def read_yaml(path: Path) -> Any:
         raise InputError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     except OSError as exc:
         raise InputError(f"{path}: cannot read ({exc.strerror})") from None
-    loader = _Loader(text)
     try:
-        node = loader.get_single_node()
-        if node is None:
-            return None
-        if _expanded_size(node, {}) > MAX_YAML_NODES:
-            raise InputError(f"{path}: expands to more than {MAX_YAML_NODES:,} YAML nodes (anchors and aliases "
-                             "counted each time they are used)")
-        return loader.construct_document(node)
+        loader = _Loader(text)  # refuses control characters here, before any parsing
+        try:
+            return _document(loader, path)
+        finally:
+            loader.dispose()
     except yaml.YAMLError as exc:
-        raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+        raise InputError(f"{path}: {yaml_error_text(exc, text)}") from None
     except RecursionError:
         raise InputError(f"{path}: nested too deeply to read") from None
-    finally:
-        loader.dispose()
 
 
 def validate(model: type[BaseModel], data: Any, path: Path, what: str = "campaign"):

@@ -53,7 +53,8 @@ def tuned_text(campaign, optimum, confirmation=None, date: str | None = None,
     """The text of DIR/tuned.yaml: ``params`` and ``provenance``.
 
     ``date`` is when the results were made (the last stored run's finish time),
-    so that the file's text depends on the results only.
+    so that the file's text depends on the results only.  Numbers are written
+    with :data:`TUNED_DIGITS` significant digits (the optimum itself is not rounded).
     """
     best = optimum.best
     data = {
@@ -68,7 +69,23 @@ def tuned_text(campaign, optimum, confirmation=None, date: str | None = None,
                 "responses": {k: v.to_dict() for k, v in confirmation.responses.items()}},
         },
     }
-    return yaml.safe_dump(data, sort_keys=False)
+    return yaml.safe_dump(_rounded(data), sort_keys=False)
+
+
+#: significant digits of the numbers written to tuned.yaml: enough for any planner setting, and no float
+#: noise (3.9999999999999996 is written 4.0)
+TUNED_DIGITS = 10
+
+
+def _rounded(value):
+    """``value`` with every float, in nested dicts and lists, rounded to :data:`TUNED_DIGITS` significant digits."""
+    if isinstance(value, float):
+        return float(f"{value:.{TUNED_DIGITS}g}")
+    if isinstance(value, dict):
+        return {k: _rounded(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_rounded(v) for v in value]
+    return value
 
 
 def confirms(confirmation, optimum) -> bool:
