@@ -77,6 +77,6 @@ def test_missing_keys_missing_file_and_not_yaml(tmp_path):
     assert_input_error(run_cli("run", tmp_path / "nores.yaml"), "nores.yaml", "responses: missing key")
     assert_input_error(run_cli("run", tmp_path / "nope.yaml"), "nope.yaml: file not found")
     (tmp_path / "junk.yaml").write_text("name: [oops\n")
-    assert_input_error(run_cli("design", tmp_path / "junk.yaml"), "junk.yaml: not valid YAML")
+    assert_input_error(run_cli("design", tmp_path / "junk.yaml"), "junk.yaml: YAML syntax error at line 2, column 1")
     (tmp_path / "list.yaml").write_text("- 1\n- 2\n")
     assert_input_error(run_cli("run", tmp_path / "list.yaml"), "list.yaml: a campaign file must be a mapping")
