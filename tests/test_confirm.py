@@ -9,6 +9,7 @@ import yaml
 import planner
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import assert_input_error, run_cli, small_workshop
+from tests.test_targets import assert_seeded
 
 
 def test_confirmation_passes_then_fails_on_a_shifted_target(tmp_path):
@@ -160,3 +161,26 @@ def test_commands_that_make_runs_refuse_a_changed_file_or_campaign(tmp_path):
     proc = run_cli("confirm", out, "--quiet", "--format", "json")
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["passed"] is True
+
+
+def test_a_random_target_gets_a_stable_seed_in_every_confirmation_run(tmp_path):
+    """issue 24: confirmation runs of a target that declares ``seeded`` (KeyError without a seed) are ok, each
+    with run_seed(design seed, ("confirm", replicate, scenario)), in `rsm-tune run` and `rsm-tune confirm`;
+    a repeated confirm reuses them."""
+    path = toy_campaign(tmp_path, target="toy_targets:quad_seeded", confirm={"runs": 2})
+    proc = run_cli("run", path, "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    out = tmp_path / "out"
+
+    def identity(r):
+        return (7, ["confirm", r["replicate"], ""]) if r["kind"] == "confirm" else None
+
+    assert len([r for r in assert_seeded(out, identity) if r["kind"] == "confirm"]) == 2
+    assert json.loads((out / "confirmation.json").read_text())["responses"]["out"]["n"] == 2
+    for _ in range(2):
+        done = run_cli("confirm", out, "--runs", "3", "--format", "json", "--quiet")
+        assert done.returncode == 0, done.stderr
+        assert json.loads(done.stdout)["responses"]["out"]["n"] == 3
+        runs = assert_seeded(out, identity)
+    confirm = [r for r in runs if r["kind"] == "confirm"]
+    assert sorted(r["replicate"] for r in confirm) == [1, 1, 2, 2, 3]  # 2 from `run`, 3 from `confirm`, once

@@ -10,6 +10,7 @@ import yaml
 
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import assert_input_error, run_cli
+from tests.test_targets import assert_seeded
 
 
 def _screen(tmp_path, **over):
@@ -217,3 +218,24 @@ def test_recentre_at_the_optimum_centres_on_the_best_solution(screened):
     (out / "optimum.json").write_text('{"goals": {}, "solutions": []}')
     assert_input_error(run_cli("recentre", out, "--at", "optimum", "--out", path.parent / "x.yaml"),
                        "optimum.json", "damaged", "no solution")
+
+
+def test_a_random_target_gets_a_stable_seed_in_every_path_run(tmp_path):
+    """issue 24: `steepest --run` on a target that declares ``seeded`` (KeyError without a seed) runs every
+    step, each run with run_seed(design seed, ("path", step, scenario)); running it again reuses them."""
+    path, _ = _screen(tmp_path, target="toy_targets:quad_seeded", responses=[{"name": "out", "goal": "maximize"}],
+                      factors=[{"name": "x", "low": -1, "high": 1}, {"name": "y", "low": -1, "high": 1}])
+    assert run_cli("run", path, "--quiet").returncode == 0
+    args = ("steepest", tmp_path / "out", "--response", "out", "--goal", "max", "--run", "--quiet", "--steps", "3",
+            "--format", "json")
+    ran = run_cli(*args)
+    assert ran.returncode == 0, ran.stderr
+    assert all("observed" in s for s in json.loads(ran.stdout)["path"][:3])
+
+    def identity(r):  # the screen's design seed is 3; a step's std_order is its number
+        return (3, ["path", r["std_order"], ""]) if r["kind"] == "path" else None
+
+    runs = assert_seeded(tmp_path / "out", identity)
+    assert len([r for r in runs if r["kind"] == "path"]) >= 3
+    again = run_cli(*args)
+    assert again.returncode == 0 and assert_seeded(tmp_path / "out", identity) == runs

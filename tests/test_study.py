@@ -14,6 +14,7 @@ from statsmodels.stats.multicomp import pairwise_tukeyhsd
 from rsm_tune.study import metric_stats
 from tests.campaign_helpers import HERE
 from tests.conftest import assert_input_error, run_cli
+from tests.test_targets import assert_seeded
 
 
 def _frame(seed=0, scenarios=("s1", "s2", "s3")):
@@ -159,3 +160,21 @@ def test_random_scenarios_without_a_sampler_name_the_key_to_add(tmp_path):
     path = _study(tmp_path, scenarios={"random": {"count": 3, "seed": 1}})
     assert_input_error(run_cli("compare", path), "compare.yaml: sampler: missing", "toy_targets:arm_metric")
     assert not (tmp_path / "cmp").exists()
+
+
+def test_a_random_target_gets_a_stable_seed_in_every_comparison_run(tmp_path):
+    """issue 24: every comparison run of a target that declares ``seeded`` (KeyError without a seed) is ok, with
+    run_seed(0, ("compare", arm, scenario, replicate)) (a comparison file has no seed of its own: 0), but for
+    an arm whose parameters fix ``seed``, which keeps it; a re-run reuses every run."""
+    path = _study(tmp_path, target="toy_targets:quad_seeded", metrics=["out"],
+                  arms=[{"name": "low", "x": -0.5}, {"name": "fixed", "x": 0.5, "seed": 42}])
+
+    def identity(r):
+        return None if r["arm"] == "fixed" else (0, ["compare", r["arm"], r["scenario"], r["replicate"]])
+
+    proc = run_cli("compare", path, "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    runs = assert_seeded(tmp_path / "cmp", identity)
+    assert len(runs) == 8 and {r["params"]["seed"] for r in runs if r["arm"] == "fixed"} == {42}
+    again = run_cli("compare", path, "--quiet")
+    assert again.returncode == 0 and "0 run(s) executed now, 8 reused" in again.stdout

@@ -1,4 +1,10 @@
 """Targets: importing one, the parameters of one run, and the checks a target declares."""
+import hashlib
+import json
+import random
+import sqlite3
+from pathlib import Path
+
 import pytest
 
 from rsm_tune.errors import InputError
@@ -45,11 +51,8 @@ def test_declared_responses_and_validate_hook():
 
 
 def test_run_seeds_are_sha256_of_the_seed_and_the_identity():
-    import hashlib
-    import json
-
     from rsm_tune.targets import run_seed, seeded, seeding
-    want = int(hashlib.sha256(json.dumps([5, ["design", 3, 2, "paper"]]).encode()).hexdigest()[:8], 16) % 2 ** 31
+    want = seed_by_hand(5, ["design", 3, 2, "paper"])
     assert run_seed(5, ("design", 3, 2, "paper")) == want
     assert run_seed(5, ("design", 3, 1, "paper")) != want and run_seed(6, ("design", 3, 2, "paper")) != want
 
@@ -62,3 +65,35 @@ def test_run_seeds_are_sha256_of_the_seed_and_the_identity():
     assert seeded(hook, {"method": "rrt"}, 5, ("design", 3, 2, "paper")) == {"method": "rrt", "seed": want}
     assert seeded(hook, {"method": "apfa"}, 5, ("x",)) == {"method": "apfa"}  # deterministic: unchanged
     assert seeded(hook, {"method": "rrt", "seed": 9}, 5, ("x",)) == {"method": "rrt", "seed": 9}  # fixed
+
+
+def seed_by_hand(base: int, identity: list) -> int:
+    """``targets.run_seed``'s documented formula, computed here: the first 8 hex digits of SHA-256 of the
+    JSON of ``[base, identity]``, modulo 2^31."""
+    return int(hashlib.sha256(json.dumps([base, list(identity)]).encode()).hexdigest()[:8], 16) % 2 ** 31
+
+
+def assert_seeded(folder, identity) -> list[dict]:
+    """Check every run stored in ``folder``/runs.sqlite by ``toy_targets:quad_seeded`` (issue 24): it is ok,
+    the target received the seed its params hold (its ``drawn`` is ``random.Random(seed).random()``), and
+    where ``identity(run)`` gives ``(base, identity)`` the seed is :func:`seed_by_hand` of them.
+
+    Returns
+    -------
+    list of dict
+        The runs: kind, arm, std_order, replicate, scenario, status, error, params, responses.
+    """
+    con = sqlite3.connect(Path(folder) / "runs.sqlite")
+    con.row_factory = sqlite3.Row
+    rows = [dict(r) for r in con.execute("SELECT kind, arm, std_order, replicate, scenario, status, error, params, "
+                                         "responses FROM runs ORDER BY run_id")]
+    con.close()
+    assert rows
+    for r in rows:
+        r["params"], r["responses"] = json.loads(r["params"]), json.loads(r["responses"] or "{}")
+        assert r["status"] == "ok", r["error"]
+        assert r["responses"]["drawn"] == random.Random(r["params"]["seed"]).random()
+        want = identity(r)
+        if want is not None:
+            assert r["params"]["seed"] == seed_by_hand(*want), r
+    return rows

@@ -16,6 +16,7 @@ from scipy.stats import qmc
 from rsm_tune.tuners import fit_gp
 from tests.campaign_helpers import HERE
 from tests.conftest import assert_input_error, run_cli
+from tests.test_targets import assert_seeded, seed_by_hand
 
 HELDOUT = [{"name": "h1", "shift": 0.5}, {"name": "h2", "shift": -1.0}, {"name": "h3", "shift": 2.0}]
 
@@ -200,3 +201,32 @@ def test_a_design_whose_every_run_failed_names_the_campaign_file(tmp_path):
     path = _files(tmp_path, budget=12, methods=["rsm"], fixed={"shift": 9.0})
     assert_input_error(run_cli("tuners", path, "--quiet"), "toy.yaml: every run of the campaign's 11 design points",
                        "failed", "the first error: RuntimeError: planner status no_path")
+
+
+
+def test_a_random_target_gets_a_stable_seed_in_every_tuners_run(tmp_path):
+    """issue 24: a target that declares ``seeded`` gets run_seed(the campaign's design seed, the run's identity)
+    in every method's evaluations (identity ("tune", method, tuner seed, evaluation index, scenario)) and in
+    the held-out runs (("heldout", the point's sorted [factor, value] pairs, scenario)); it failed with
+    KeyError 'seed'.  A re-run reuses every run: the seeds are part of the stored runs' keys."""
+    def identity(r):  # the campaign's design seed is 1; rsm and defaults run with tuner seed 0
+        if r["kind"] == "heldout":
+            return 1, ["heldout", sorted([k, r["params"][k]] for k in ("x", "y") if k in r["params"]), r["scenario"]]
+        return (1, ["tune", r["arm"], 0, r["replicate"] - 1, ""]) if r["arm"] in ("rsm", "defaults") else None
+
+    for i, (budget, methods) in enumerate(((12, ["rsm", "defaults"]), (3, ["random", "lhs-gp", "tpe"]))):
+        path = _files(tmp_path, budget=budget, methods=methods, target="toy_targets:quad_seeded", output=f"s{i}")
+        proc = run_cli("tuners", path, "--quiet", "--format", "json")
+        assert proc.returncode == 0, proc.stderr
+        runs = assert_seeded(tmp_path / f"s{i}", identity)
+        tune = [r for r in runs if r["kind"] == "tune"]
+        assert {r["arm"] for r in tune} == {"rsm", *methods}  # rsm's design fills the goals' limits
+        for m in methods if i else ():  # one run a tuner seed and evaluation index: the seeds of all of them
+            assert sorted(r["params"]["seed"] for r in tune if r["arm"] == m) == sorted(
+                seed_by_hand(1, ["tune", m, s, k, ""]) for s in (1, 2, 3, 4, 5) for k in range(budget))
+        held = [r for r in runs if r["kind"] == "heldout"]
+        assert len(held) >= 3 and len({r["params"]["seed"] for r in held}) == len(held)
+        if not i:
+            assert {r["scenario"] for r in held if "x" not in r["params"]} == {"h1", "h2", "h3"}  # the defaults
+        again = run_cli("tuners", path, "--quiet", "--format", "json")
+        assert again.returncode == 0 and json.loads(again.stdout)["executed"] == 0

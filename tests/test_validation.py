@@ -10,6 +10,7 @@ from rsm_tune.campaign import load_campaign
 from rsm_tune.validation import paired_test, validation_points
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import assert_input_error, run_cli
+from tests.test_targets import assert_seeded
 
 
 def truth(x, y, shift):
@@ -170,3 +171,22 @@ def test_a_baseline_sets_factors_or_fixed_values_unless_the_target_validates(tmp
     checked = _campaign(tmp_path, "c.yaml", target="toy_targets:quad_checked",
                         validation={"scenarios": HELDOUT, "baselines": {"corner": {"x": 1.0, "tilt": 2.0}}})
     assert validation_points(load_campaign(checked), {})["corner"] == {"x": 1.0, "tilt": 2.0}
+
+
+def test_a_random_target_gets_a_stable_seed_in_every_validation_run(tmp_path):
+    """issue 24: with a target that declares ``seeded`` (KeyError without a seed), every run of `rsm-tune run`
+    is ok, the design's with run_seed(design seed, ("design", std_order, replicate, scenario)) and the
+    held-out runs with ("validate", point, scenario); a re-run reuses them all."""
+    path = _campaign(tmp_path, target="toy_targets:quad_seeded")
+    proc = run_cli("run", path, "--quiet", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    ids = {"design": lambda r: ["design", r["std_order"], r["replicate"], ""],
+           "validate": lambda r: ["validate", r["arm"], r["scenario"]]}
+    runs = assert_seeded(tmp_path / "out", lambda r: (7, ids[r["kind"]](r)) if r["kind"] in ids else None)
+    held = [r for r in runs if r["kind"] == "validate"]
+    assert len(held) == 9 and {r["arm"] for r in held} == {"tuned", "defaults", "corner"}
+    assert json.loads((tmp_path / "out" / "validation.json").read_text())["responses"]["out"]["summary"]
+    again = run_cli("run", path, "--quiet", "--format", "json")
+    assert again.returncode == 0 and json.loads(again.stdout)["executed"] == 0
+    assert run_cli("validate", tmp_path / "out", "--quiet").returncode == 0
+    assert assert_seeded(tmp_path / "out", lambda r: None) == runs  # `rsm-tune validate` reused every run

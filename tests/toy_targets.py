@@ -171,3 +171,16 @@ def _quad_checked_validate(p):
 
 
 quad_checked.validate = _quad_checked_validate
+
+
+def quad_seeded(p):
+    """quad_defaults as a random target (issue 24): it needs ``p["seed"]`` (KeyError without one) and
+    declares ``seeded``; ``drawn`` is the first ``random.Random(seed).random()``, so that a test can tell
+    which seed a run received, and ``out`` moves by at most 1e-3 with it."""
+    import random
+    drawn = random.Random(p["seed"]).random()
+    out = quad_defaults({k: v for k, v in p.items() if k != "seed"})
+    return {**out, "out": out["out"] + 1e-3 * (drawn - 0.5), "drawn": drawn}
+
+
+quad_seeded.seeded = lambda p: True

@@ -10,7 +10,11 @@ seed; ``rsm`` runs once (its design and analysis do not depend on the seed);
 ``defaults`` uses no budget.  Each chosen point is then planned on every
 held-out scenario (runs of kind ``heldout``, keyed by parameters and scenario,
 so that identical points share their runs), with per-flight desirability from
-the problem's goals and limits (0 for a failed flight).
+the problem's goals and limits (0 for a failed flight).  A random target's runs
+(see :mod:`rsm_tune.targets`) get their seeds from the campaign's design seed:
+an evaluation's from its method, tuner seed, index and scenario
+(:func:`rsm_tune.tuners.evaluation_params`), a held-out run's from its point and
+scenario (:func:`heldout_params`).
 
 The verdict: each method's held-out desirability is the mean over its seeds of
 the mean over the flights; the method with the highest one wins, and the
@@ -41,7 +45,7 @@ from .store import claim
 from .summary import number, table
 from .targets import check_runs, target_params
 from .tuned import target_parameter_names, tuned_params
-from .tuners import CHECKS, METHODS, RANDOMISED, Problem, Tuned, filled_goals
+from .tuners import CHECKS, METHODS, RANDOMISED, Problem, Tuned, evaluation_params, filled_goals
 from .tuners.rsm import design_points
 from .validation import ValidationSpec, flight_desirabilities, paired_test, resolve_heldout
 
@@ -141,9 +145,9 @@ def _checked(spec: TunersSpec, c, path: Path, default_sampler: str | None) -> li
                          "or in_range), so there is no desirability to compare the tuners by")
     heldout = resolve_heldout(c, ValidationSpec(scenarios=spec.heldout).scenarios, spec.sampler, f"{path}: heldout",
                               folder=path.parent, default_sampler=default_sampler, sampler_key=f"{path}: sampler")
-    runs = [(f"design point {i + 1}, scenario '{sc['name']}'", target_params(c.fixed, sc, point))
+    runs = [(f"design point {i + 1}, scenario '{sc['name']}'", evaluation_params(c, sc, point, "rsm", 0, i))
             for i, point in enumerate(design_points(c)) for sc in c.scenarios or [{"name": ""}]]
-    runs += [(f"held-out scenario '{sc['name']}'", target_params(c.fixed, sc, {})) for sc in heldout]
+    runs += [(f"held-out scenario '{sc['name']}'", heldout_params(c, sc, {})) for sc in heldout]
     check_runs(c.import_target(), c.response_names, runs, str(path))
     return heldout
 
@@ -157,13 +161,35 @@ def _tune_all(spec: TunersSpec, problem: Problem) -> dict[str, list[tuple[int, T
     return out
 
 
+def heldout_params(c, scenario: dict, point: dict) -> dict:
+    """The parameters of a chosen point's run on a held-out scenario.
+
+    Parameters
+    ----------
+    c : Campaign
+    scenario : dict
+        The held-out scenario.
+    point : dict
+        The chosen factor values (actual units; ``{}`` for the target's defaults).
+
+    Returns
+    -------
+    dict
+        :func:`rsm_tune.targets.target_params`, with the run's seed where the target is random
+        (:meth:`rsm_tune.campaign.Campaign.seeded`, identity ``("heldout", the point's sorted [factor, value]
+        pairs, scenario name)``: a point's runs are the same whichever method chose it).
+    """
+    identity = ("heldout", sorted([k, v] for k, v in point.items()), scenario["name"])
+    return c.seeded(target_params(c.fixed, scenario, point), identity)
+
+
 def _heldout_values(problem: Problem, points: list[dict], scenarios: list[dict]) -> list[dict]:
     """Per point: response -> per-scenario values (NaN for a failed flight) on the held-out flights."""
     c = problem.campaign
     rows = []
     for point in points:
         for sc in scenarios:
-            params = target_params(c.fixed, sc, point)
+            params = heldout_params(c, sc, point)
             key = digest({"params": fingerprint(params, c.folder), "scenario": sc["name"]})
             rows.append({"run_id": 0, "std_order": 0, "run_order": 0, "point_type": "heldout", "arm": "heldout",
                          "replicate": 1, "scenario": sc["name"], "params": params, "key": key})

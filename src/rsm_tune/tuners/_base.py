@@ -10,6 +10,10 @@ design: the limits its RSM optimisation uses).  A training flight that fails
 makes the evaluation's D zero.  Evaluations run through the runner and the
 store, keyed by method, seed, evaluation index, parameters and scenario, so
 that a comparison that is run again reuses every evaluation already stored.
+A random target's run (see :mod:`rsm_tune.targets`) gets the seed
+:func:`rsm_tune.targets.run_seed` of the campaign's design seed and the
+identity ``("tune", method, seed, index, scenario)`` (:func:`evaluation_params`),
+which enters its parameters and so its key: a re-run gets the same seed.
 
 A tuner is a module with ``tune(problem, budget, seed) -> Tuned`` (see
 :class:`Tuner`): the method's chosen point and how many evaluations it used.
@@ -28,6 +32,29 @@ from ..paths import digest, fingerprint
 from ..records import Record
 from ..runner import run_pending
 from ..targets import target_params
+
+
+def evaluation_params(campaign, scenario: dict, point: dict, method: str, seed: int, index: int) -> dict:
+    """The parameters of one training run of an evaluation.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    scenario : dict
+        A training scenario (``{"name": ""}`` for a campaign without scenarios).
+    point : dict
+        The factor values (actual units).
+    method, seed, index
+        The evaluation's method, tuner seed and index.
+
+    Returns
+    -------
+    dict
+        :func:`rsm_tune.targets.target_params`, with the run's seed where the target is random
+        (:meth:`rsm_tune.campaign.Campaign.seeded`, identity ``("tune", method, seed, index, scenario name)``).
+    """
+    params = target_params(campaign.fixed, scenario, point)
+    return campaign.seeded(params, ("tune", method, seed, index, scenario["name"]))
 
 
 @dataclass(frozen=True)
@@ -125,7 +152,7 @@ class Problem:
         rows = []
         for i, point in enumerate(points):
             for sc in self.scenarios:
-                params = target_params(self.campaign.fixed, sc, point)
+                params = evaluation_params(self.campaign, sc, point, method, seed, first + i)
                 key = digest({"method": method, "seed": seed, "index": first + i,
                               "params": fingerprint(params, self.campaign.folder), "scenario": sc["name"]})
                 rows.append({"run_id": 0, "std_order": 0, "run_order": 0, "point_type": method, "arm": method,
