@@ -1,7 +1,7 @@
 params:
   k_att: 10.0
-  k_rep: 6.75048808233122
-  step: 0.9827240402669875
+  k_rep: 6.750488082
+  step: 0.9827240403
   rho0: 2.0
 provenance:
   campaign: apfa-ccd-robust
@@ -10,20 +10,20 @@ provenance:
   desirability: 1.0
   predicted:
     path_length:
-      mean: 22.30635886782655
+      mean: 22.30635887
       pi:
-      - 22.160528256951633
-      - 22.452189478701467
+      - 22.16052826
+      - 22.45218948
     runtime:
-      mean: 0.003772439680234616
+      mean: 0.00377243968
       pi:
-      - 0.0030627983605493103
-      - 0.004646502794410624
+      - 0.003062798361
+      - 0.004646502794
     min_clearance_m:
-      mean: 0.5981117663534264
+      mean: 0.5981117664
       pi:
-      - 0.5136666990604459
-      - 0.682556833646407
+      - 0.5136666991
+      - 0.6825568336
   confirmation:
     passed: true
     runs: 3
@@ -32,35 +32,35 @@ provenance:
         n: 3
         failed: 0
         deterministic: true
-        observed_mean: 22.430865968969584
+        observed_mean: 22.43086597
         observed_sd: 0.0
-        predicted: 22.30635886782655
+        predicted: 22.30635887
         pi:
-        - 22.160528256951633
-        - 22.452189478701467
+        - 22.16052826
+        - 22.45218948
         pass: true
         verdict: within the 95 % PI
       runtime:
         n: 3
         failed: 0
         deterministic: false
-        observed_mean: 0.003377743305640656
-        observed_sd: 7.21256546677286e-05
-        predicted: 0.003772439680234616
+        observed_mean: 0.003377743306
+        observed_sd: 7.212565467e-05
+        predicted: 0.00377243968
         pi:
-        - 0.0032424316686414396
-        - 0.004389082822822133
+        - 0.003242431669
+        - 0.004389082823
         pass: true
         verdict: within the 95 % PI
       min_clearance_m:
         n: 3
         failed: 0
         deterministic: true
-        observed_mean: 0.6096016798059903
+        observed_mean: 0.6096016798
         observed_sd: 0.0
-        predicted: 0.5981117663534264
+        predicted: 0.5981117664
         pi:
-        - 0.5136666990604459
-        - 0.682556833646407
+        - 0.5136666991
+        - 0.6825568336
         pass: true
         verdict: within the 95 % PI

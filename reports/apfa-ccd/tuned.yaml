@@ -1,29 +1,29 @@
 params:
   k_att: 50.0
   k_rep: 30.0
-  step: 1.0061122298912335
-  rho0: 3.9999999999999996
+  step: 1.00611223
+  rho0: 4.0
 provenance:
   campaign: apfa-ccd
   campaign_hash: dd19650187af3e2f
   date: '2026-12-14T01:47:18'
-  desirability: 0.9897329650259598
+  desirability: 0.989732965
   predicted:
     path_length:
-      mean: 35.32656659731771
+      mean: 35.3265666
       pi:
-      - 34.44306453424244
-      - 36.21006866039298
+      - 34.44306453
+      - 36.21006866
     runtime:
-      mean: 0.0006859951609239077
+      mean: 0.0006859951609
       pi:
-      - 0.000399951609722222
-      - 0.0011766157439342623
+      - 0.0003999516097
+      - 0.001176615744
     min_clearance_m:
-      mean: 0.554351901222104
+      mean: 0.5543519012
       pi:
-      - 0.3569106957604967
-      - 0.7517931066837112
+      - 0.3569106958
+      - 0.7517931067
   confirmation:
     passed: true
     runs: 5
@@ -32,35 +32,35 @@ provenance:
         n: 5
         failed: 0
         deterministic: true
-        observed_mean: 36.012294247893294
+        observed_mean: 36.01229425
         observed_sd: 0.0
-        predicted: 35.32656659731771
+        predicted: 35.3265666
         pi:
-        - 34.44306453424244
-        - 36.21006866039298
+        - 34.44306453
+        - 36.21006866
         pass: true
         verdict: within the 95 % PI
       runtime:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.0006270237998251104
-        observed_sd: 2.2671181515562306e-05
-        predicted: 0.0006859951609239077
+        observed_mean: 0.0006270237998
+        observed_sd: 2.267118152e-05
+        predicted: 0.0006859951609
         pi:
-        - 0.0004921825637451247
-        - 0.0009561276556207124
+        - 0.0004921825637
+        - 0.0009561276556
         pass: true
         verdict: within the 95 % PI
       min_clearance_m:
         n: 5
         failed: 0
         deterministic: true
-        observed_mean: 0.515392647730641
+        observed_mean: 0.5153926477
         observed_sd: 0.0
-        predicted: 0.554351901222104
+        predicted: 0.5543519012
         pi:
-        - 0.3569106957604967
-        - 0.7517931066837112
+        - 0.3569106958
+        - 0.7517931067
         pass: true
         verdict: within the 95 % PI

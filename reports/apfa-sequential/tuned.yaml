@@ -1,29 +1,29 @@
 params:
-  k_att: 61.10499197098196
+  k_att: 61.10499197
   k_rep: 36.0
-  step: 1.5999999999999994
+  step: 1.6
   rho0: 4.5
 provenance:
   campaign: apfa-sequential
   campaign_hash: 102530a8755601b1
   date: '2026-12-14T04:09:38'
-  desirability: 0.8699079606676602
+  desirability: 0.8699079607
   predicted:
     path_length:
-      mean: 35.92837137093931
+      mean: 35.92837137
       pi:
-      - 34.49255721593521
-      - 37.36418552594341
+      - 34.49255722
+      - 37.36418553
     runtime:
-      mean: 0.004088568573728302
+      mean: 0.004088568574
       pi:
-      - 0.00304829616166341
-      - 0.005483848056599853
+      - 0.003048296162
+      - 0.005483848057
     min_clearance_m:
-      mean: 0.745149740402218
+      mean: 0.7451497404
       pi:
-      - 0.023686564711730362
-      - 1.4666129160927057
+      - 0.02368656471
+      - 1.466612916
   confirmation:
     passed: false
     runs: 5
@@ -32,35 +32,35 @@ provenance:
         n: 5
         failed: 0
         deterministic: true
-        observed_mean: 35.64830410550607
+        observed_mean: 35.64830411
         observed_sd: 0.0
-        predicted: 35.9283713709393
+        predicted: 35.92837137
         pi:
-        - 34.4925572159352
-        - 37.364185525943405
+        - 34.49255722
+        - 37.36418553
         pass: true
         verdict: within the 95 % PI
       runtime:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.0014627598007791675
-        observed_sd: 5.994181501557487e-05
-        predicted: 0.004088568573728305
+        observed_mean: 0.001462759801
+        observed_sd: 5.994181502e-05
+        predicted: 0.004088568574
         pi:
-        - 0.003353942190087791
-        - 0.004984102895834693
+        - 0.00335394219
+        - 0.004984102896
         pass: false
         verdict: 'outside: better than predicted'
       min_clearance_m:
         n: 5
         failed: 0
         deterministic: true
-        observed_mean: 0.5104028466873569
+        observed_mean: 0.5104028467
         observed_sd: 0.0
-        predicted: 0.745149740402218
+        predicted: 0.7451497404
         pi:
-        - 0.023686564711730362
-        - 1.4666129160927057
+        - 0.02368656471
+        - 1.466612916
         pass: true
         verdict: within the 95 % PI

@@ -1,29 +1,29 @@
 params:
   max_iterations: 250
   range: 1.0
-  goal_bias: 0.18846875045876177
-  rewire_factor: 1.3686788454369199
+  goal_bias: 0.1884687505
+  rewire_factor: 1.368678845
 provenance:
   campaign: rrtstar-ccd
   campaign_hash: 25f3ce654bf52965
   date: '2026-12-14T04:47:54'
-  desirability: 0.7695590262417713
+  desirability: 0.7695590262
   predicted:
     path_length:
-      mean: 33.57894974203183
+      mean: 33.57894974
       pi:
-      - 32.29882112066137
-      - 34.85907836340229
+      - 32.29882112
+      - 34.85907836
     runtime:
-      mean: 0.0036307392569929434
+      mean: 0.003630739257
       pi:
-      - 0.0028441534475793545
-      - 0.004634865099662269
+      - 0.002844153448
+      - 0.0046348651
     success:
-      mean: 0.895257640100108
+      mean: 0.8952576401
       pi:
-      - 0.4217938703092016
-      - 1.3687214098910143
+      - 0.4217938703
+      - 1.36872141
   confirmation:
     passed: true
     runs: 5
@@ -32,24 +32,24 @@ provenance:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 33.44969586258901
-        observed_sd: 0.4548471907062347
-        predicted: 33.57894974203183
+        observed_mean: 33.44969586
+        observed_sd: 0.4548471907
+        predicted: 33.57894974
         pi:
-        - 32.87779441959924
-        - 34.28010506446442
+        - 32.87779442
+        - 34.28010506
         pass: true
         verdict: within the 95 % PI
       runtime:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.004000608799833572
-        observed_sd: 0.0005299811299513877
-        predicted: 0.0036307392569929434
+        observed_mean: 0.0040006088
+        observed_sd: 0.00052998113
+        predicted: 0.003630739257
         pi:
-        - 0.003195311320598797
-        - 0.00412550334838714
+        - 0.003195311321
+        - 0.004125503348
         pass: true
         verdict: within the 95 % PI
       success:
@@ -58,9 +58,9 @@ provenance:
         deterministic: true
         observed_mean: 1.0
         observed_sd: 0.0
-        predicted: 0.895257640100108
+        predicted: 0.8952576401
         pi:
-        - 0.4217938703092016
-        - 1.3687214098910143
+        - 0.4217938703
+        - 1.36872141
         pass: true
         verdict: within the 95 % PI
