@@ -143,3 +143,37 @@ def test_sigkill_while_drawing_leaves_no_worker_and_no_lock(campaign_dir):
             proc.wait()
         for pid in _alive(workers):  # a failing run leaves none behind either
             os.kill(pid, signal.SIGKILL)
+
+
+# Issue 24, figures that say what they show: each figure's labels, legend and levels read back from its artists.
+
+def _fitted(transform: str = "none", units: str = "ms"):
+    """A small fitted model of a positive response over two factors, as the report's response dict."""
+    import numpy as np
+    import pandas as pd
+
+    from rsm_tune.design import Factor
+    from rsm_tune.model import fit
+
+    factors = [Factor("x", 0.0, 10.0, "A", "m"), Factor("y", 0.0, 1.0, "B")]
+    a = 1.414
+    u = np.array([[-1, -1], [1, -1], [-1, 1], [1, 1], [-a, 0], [a, 0], [0, -a], [0, a], [0, 0], [0, 0], [0, 0]])
+    noise = np.random.default_rng(0).standard_normal(len(u))
+    t = np.exp(1 + 0.5 * u[:, 0] - 0.3 * u[:, 1] - 0.4 * u[:, 0] ** 2 - 0.3 * u[:, 1] ** 2 + 0.05 * noise)
+    df = pd.DataFrame({"x": factors[0].decode(u[:, 0]), "y": factors[1].decode(u[:, 1]), "t": t})
+    return fit(df, factors, "t", transform=transform).to_dict(), factors, units
+
+
+def _legend_texts(fig) -> list[str]:
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend()] + list(fig.legends)
+    return [t.get_text() for leg in legends for t in leg.get_texts()]
+
+
+@pytest.mark.parametrize("transform", ["log", "none"])
+def test_box_cox_names_the_transform_in_use(transform):
+    from rsm_tune.report import plots
+
+    resp, _, _ = _fitted(transform)
+    texts = _legend_texts(plots.box_cox_plot(resp, "t"))
+    assert any(t.startswith(f"current: {transform}") for t in texts), texts
+    assert not any(t.startswith("current (") for t in texts), texts

@@ -17,7 +17,7 @@ from scipy import stats  # noqa: E402
 
 from ..goals import Goal, desirability, overall  # noqa: E402
 from ..terms import design_matrix  # noqa: E402
-from ..transforms import backward  # noqa: E402
+from ..transforms import backward, parse_transform  # noqa: E402
 from ..transforms import label as transform_label  # noqa: E402
 
 STYLE = {"figure.dpi": 90, "axes.grid": True, "grid.alpha": 0.3, "axes.titlesize": 11, "axes.labelsize": 10,
@@ -116,7 +116,14 @@ def predicted_vs_actual(resp: dict, name: str, units: str = ""):
     return fig
 
 
+def _transform_lambda(transform: str) -> float:
+    """The Box-Cox lambda of a transform: 1 for none, 0 for log and log10, L for power:L."""
+    kind, lam = parse_transform(transform)
+    return {"none": 1.0, "log": 0.0, "log10": 0.0, "sqrt": 0.5, "inverse": -1.0}.get(kind, lam)
+
+
 def box_cox_plot(resp: dict, name: str):
+    """The Box-Cox curve, its 95 % interval, the best lambda and the transform in use, marked by name."""
     bc = resp.get("box_cox")
     fig, ax = plt.subplots(figsize=(5, 4))
     if not bc or "curve" not in bc:
@@ -129,7 +136,9 @@ def box_cox_plot(resp: dict, name: str):
     ax.plot(c["lambda"], c["ln_sse"], color=POINT)
     ax.axhline(c["limit"], color=LIMIT, linestyle="--", linewidth=1, label="95% limit")
     ax.axvline(bc["lambda"], color="green", linewidth=1, label=f"best lambda {bc['lambda']:.2f}")
-    ax.axvline(1.0, color="0.3", linestyle=":", linewidth=1, label="current (1)")
+    t = resp.get("transform", "none")
+    lam = _transform_lambda(t)
+    ax.axvline(lam, color="0.3", linestyle=":", linewidth=1, label=f"current: {t} (lambda {lam:g})")
     ax.axvspan(bc["ci"][0], bc["ci"][1], color="green", alpha=0.08)
     ax.set_xlabel("lambda")
     ax.set_ylabel("ln(residual SS)")
