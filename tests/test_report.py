@@ -177,3 +177,24 @@ def test_box_cox_names_the_transform_in_use(transform):
     texts = _legend_texts(plots.box_cox_plot(resp, "t"))
     assert any(t.startswith(f"current: {transform}") for t in texts), texts
     assert not any(t.startswith("current (") for t in texts), texts
+
+
+def test_perturbation_says_it_plots_the_deviation_in_coded_units():
+    import numpy as np
+
+    from rsm_tune.report import plots
+
+    resp, factors, units = _fitted("log")
+    ax = plots.perturbation(resp, "t", factors, np.zeros(2), units).axes[0]
+    assert ax.get_xlabel() == "deviation from the reference point (coded units)"
+    assert ax.get_ylabel() == "t (ms)"  # the model is drawn back-transformed, in the response's units
+
+
+@pytest.mark.parametrize("transform, label", [("log", "ln(t) (log scale)"), ("sqrt", "sqrt(t) (sqrt scale)"),
+                                              ("power:2", "(t)^2 (power 2 scale)"), ("none", "t (ms)")])
+def test_predicted_vs_actual_names_its_scale(transform, label):
+    from rsm_tune.report import plots
+
+    resp, _, units = _fitted(transform)
+    ax = plots.predicted_vs_actual(resp, "t", units).axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == (f"actual {label}", f"predicted {label}")

@@ -49,6 +49,15 @@ def _model_label(resp: dict, name: str, units: str = "") -> str:
     return _resp_label(name, units) if t == "none" else transform_label(t, name)
 
 
+def _scaled_label(resp: dict, name: str, units: str = "") -> str:
+    """The response on the model's scale, naming it: ``ln(t) (log scale)``, or ``t (ms)`` untransformed."""
+    t = resp.get("transform", "none")
+    if t == "none":
+        return _resp_label(name, units)
+    kind, lam = parse_transform(t)
+    return f"{_model_label(resp, name, units)} ({kind if lam is None else f'power {lam:g}'} scale)"
+
+
 def _title(ax, text: str, width: int = 48) -> None:
     """A title wrapped onto lines of at most ``width`` characters, so that it is never clipped."""
     ax.set_title("\n".join(textwrap.wrap(text, width)) or text)
@@ -101,6 +110,7 @@ def residuals_vs_run(resp: dict, name: str):
 
 
 def predicted_vs_actual(resp: dict, name: str, units: str = ""):
+    """Predicted against actual on the scale the model was fitted on, which the axis labels name."""
     d = resp["diagnostics"]
     a = np.array([x["actual"] for x in d])
     p = np.array([x["predicted"] for x in d])
@@ -108,9 +118,9 @@ def predicted_vs_actual(resp: dict, name: str, units: str = ""):
     ax.plot(a, p, "o", color=POINT)
     lo, hi = min(a.min(), p.min()), max(a.max(), p.max())
     ax.plot([lo, hi], [lo, hi], color="0.4", linewidth=1)
-    scale = "" if resp["transform"] == "none" else f" [{resp['transform']} scale]"
-    ax.set_xlabel(f"actual {_resp_label(name, units)}{scale}")
-    ax.set_ylabel(f"predicted {_resp_label(name, units)}{scale}")
+    label = _scaled_label(resp, name, units)
+    ax.set_xlabel(f"actual {label}")
+    ax.set_ylabel(f"predicted {label}")
     ax.set_title(f"{name}: predicted vs actual")
     fig.tight_layout()
     return fig
