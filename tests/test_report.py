@@ -198,3 +198,34 @@ def test_predicted_vs_actual_names_its_scale(transform, label):
     resp, _, units = _fitted(transform)
     ax = plots.predicted_vs_actual(resp, "t", units).axes[0]
     assert (ax.get_xlabel(), ax.get_ylabel()) == (f"actual {label}", f"predicted {label}")
+
+
+def _contour_set(ax):
+    from matplotlib.contour import ContourSet
+
+    return next(c for c in ax.collections if isinstance(c, ContourSet) and c.filled)
+
+
+def test_log_response_contours_and_surface_colour_on_a_log_scale_in_its_units():
+    import numpy as np
+    from matplotlib.colors import LogNorm
+
+    from rsm_tune.report import plots
+
+    resp, factors, units = _fitted("log")
+    fig = plots.contour(resp, "t", factors, 0, 1, np.zeros(2), units)
+    cs = _contour_set(fig.axes[0])
+    assert isinstance(cs.norm, LogNorm)
+    ratios = cs.levels[1:] / cs.levels[:-1]
+    assert np.allclose(ratios, ratios[0]) and ratios[0] > 1  # geometric levels
+    Z = plots.evaluate(resp, ["x", "y"], np.zeros((1, 2)))[0]  # the centre, in ms (about e)
+    assert cs.levels[0] < Z <= cs.levels[-1] and 1 < Z < 4
+    fig.canvas.draw()
+    bar = fig.axes[1]
+    assert bar.get_ylabel() == "t (ms) (log colour scale)"
+    ticks = [float(t.get_text()) for t in bar.get_yticklabels() if t.get_text()]  # plain numbers, in ms
+    assert len(ticks) >= 3 and np.allclose(ticks, cs.levels[::3], rtol=5e-3)
+    surf = plots.surface(resp, "t", factors, 0, 1, np.zeros(2), units).axes[0].collections[0]
+    assert isinstance(surf.norm, LogNorm)
+    plain = _contour_set(plots.contour(_fitted("none")[0], "t", factors, 0, 1, np.zeros(2), units).axes[0])
+    assert not isinstance(plain.norm, LogNorm) and np.allclose(np.diff(plain.levels), np.diff(plain.levels)[0])

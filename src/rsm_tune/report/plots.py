@@ -13,6 +13,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.colors import LogNorm  # noqa: E402
+from matplotlib.ticker import FormatStrFormatter  # noqa: E402
 from scipy import stats  # noqa: E402
 
 from ..goals import Goal, desirability, overall  # noqa: E402
@@ -198,6 +200,31 @@ def _grid(factors, i, j, ref_coded, lim=1.0, n=41):
     return X, fa.decode(A), fb.decode(B)
 
 
+def _colour_scale(resp: dict, Z: np.ndarray, n: int = 14):
+    """Contour levels and colour norm for ``Z``, in the response's units.
+
+    Parameters
+    ----------
+    resp : dict
+        The response's stored analysis entry (its ``transform`` is read).
+    Z : numpy.ndarray
+        The back-transformed model over the grid.
+    n : int
+        The number of levels.
+
+    Returns
+    -------
+    tuple
+        ``(levels, norm)``: for a log-transformed, positive response, ``n`` geometrically spaced levels and a
+        ``LogNorm``; otherwise ``(n, None)``, linear levels chosen by matplotlib.
+    """
+    kind, _ = parse_transform(resp.get("transform", "none"))
+    lo, hi = float(np.nanmin(Z)), float(np.nanmax(Z))
+    if kind in ("log", "log10") and np.all(np.isfinite(Z)) and 0 < lo < hi:
+        return np.geomspace(lo, hi, n), LogNorm(lo, hi)
+    return n, None
+
+
 def surface(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarray, units: str = "",
             optimum: bool = False):
     X, A, B = _grid(factors, i, j, ref_coded)
@@ -205,7 +232,8 @@ def surface(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
     Z = evaluate(resp, names, X).reshape(A.shape)
     fig = plt.figure(figsize=(6, 4.6))
     ax = fig.add_subplot(projection="3d")
-    ax.plot_surface(A, B, Z, cmap="viridis", linewidth=0, antialiased=True, alpha=0.9)
+    ax.plot_surface(A, B, Z, cmap="viridis", norm=_colour_scale(resp, Z)[1], linewidth=0, antialiased=True,
+                    alpha=0.9)
     if optimum:
         z = float(evaluate(resp, names, np.asarray(ref_coded, float)[None, :])[0])
         ax.scatter([factors[i].decode(ref_coded[i])], [factors[j].decode(ref_coded[j])], [z], marker="*", s=160,
@@ -227,9 +255,14 @@ def contour(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
     X, A, B = _grid(factors, i, j, ref_coded, lim)
     Z = evaluate(resp, [f.name for f in factors], X).reshape(A.shape)
     fig, ax = plt.subplots(figsize=(5.2, 4.2))
-    cs = ax.contourf(A, B, Z, levels=14, cmap="viridis")
-    ax.contour(A, B, Z, levels=14, colors="k", linewidths=0.3)
-    fig.colorbar(cs, ax=ax, label=_resp_label(name, units))
+    levels, norm = _colour_scale(resp, Z)
+    cs = ax.contourf(A, B, Z, levels=levels, cmap="viridis", norm=norm)
+    ax.contour(A, B, Z, levels=cs.levels, colors="k", linewidths=0.3)
+    bar = fig.colorbar(cs, ax=ax, label=_resp_label(name, units) + (" (log colour scale)" if norm else ""))
+    if norm is not None:  # ticks at every third level, in the response's own units
+        bar.set_ticks(levels[::3])
+        bar.ax.yaxis.set_major_formatter(FormatStrFormatter("%.3g"))
+        bar.minorticks_off()
     if points is not None:
         ax.plot(points[:, 0], points[:, 1], "o", color="white", markeredgecolor="k", markersize=4, label="runs",
                 clip_on=False, zorder=3)
