@@ -229,3 +229,31 @@ def test_log_response_contours_and_surface_colour_on_a_log_scale_in_its_units():
     assert isinstance(surf.norm, LogNorm)
     plain = _contour_set(plots.contour(_fitted("none")[0], "t", factors, 0, 1, np.zeros(2), units).axes[0])
     assert not isinstance(plain.norm, LogNorm) and np.allclose(np.diff(plain.levels), np.diff(plain.levels)[0])
+
+
+def _assert_legend_clear_of_optimum(fig):
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    star = next(line for line in ax.get_lines() if line.get_label() == "optimum")
+    legends = [a.get_legend() for a in fig.axes if a.get_legend()] + list(fig.legends)
+    assert legends and "optimum" in _legend_texts(fig)
+    xy = ax.transData.transform(star.get_xydata()[0])
+    for leg in legends:
+        box = leg.get_window_extent()
+        assert not box.contains(*xy) and not box.overlaps(star.get_window_extent()), (box, xy)
+
+
+@pytest.mark.parametrize("corner", [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (0.0, 0.0)])
+def test_contour_legends_never_cover_the_optimum(corner):
+    import numpy as np
+
+    from rsm_tune.report import plots
+
+    resp, factors, units = _fitted("log")
+    ref = np.array(corner)
+    points = np.array([[f.decode(a), factors[1].decode(b)] for f in factors[:1] for a in (-1, 1) for b in (-1, 1)])
+    _assert_legend_clear_of_optimum(plots.contour(resp, "t", factors, 0, 1, ref, units, points, optimum=True))
+    goal = {"goal": "maximize", "lower": 0.5, "upper": 3.0, "target": None, "weight": 1.0, "lower_weight": 1.0,
+            "upper_weight": 1.0, "importance": 3}
+    best = (factors[0].decode(ref[0]), factors[1].decode(ref[1]))
+    _assert_legend_clear_of_optimum(plots.desirability_contour({"t": resp}, {"t": goal}, factors, 0, 1, ref, best))

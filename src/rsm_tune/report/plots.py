@@ -246,6 +246,26 @@ def surface(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
     return fig
 
 
+def _layout(fig, ax, legend: bool = False) -> None:
+    """Lay the figure out; with ``legend``, the axes' legend goes below the plot, outside every axes.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    ax : matplotlib.axes.Axes
+        The axes whose labelled artists the legend names.
+    legend : bool
+        Draw the legend: outside the axes, so that it never covers the optimum or a run, wherever they lie.
+    """
+    if not legend:
+        fig.tight_layout()
+        return
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(handles), frameon=False, fontsize=8)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+
+
 def contour(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarray, units: str = "",
             points=None, optimum: bool = False):
     lim = 1.0
@@ -269,11 +289,10 @@ def contour(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
     if optimum:
         ax.plot([factors[i].decode(ref_coded[i])], [factors[j].decode(ref_coded[j])], "*", color="cyan",
                 markersize=14, markeredgecolor="k", label="optimum", clip_on=False, zorder=4)
-        ax.legend(loc="upper right", fontsize=8)
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
     _title(ax, f"{name}: contours over {factors[i].name} and {factors[j].name}")
-    fig.tight_layout()
+    _layout(fig, ax, legend=optimum)
     return fig
 
 
@@ -316,11 +335,10 @@ def desirability_contour(analysis: dict, goals: dict, factors, i: int, j: int, r
     fig.colorbar(cs, ax=ax, label="overall desirability D")
     if best is not None:
         ax.plot([best[0]], [best[1]], "*", color="cyan", markersize=14, markeredgecolor="k", label="optimum")
-        ax.legend()
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
     _title(ax, f"Overall desirability over {factors[i].name} and {factors[j].name}")
-    fig.tight_layout()
+    _layout(fig, ax, legend=best is not None)
     return fig
 
 
