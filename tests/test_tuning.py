@@ -230,3 +230,70 @@ def test_a_random_target_gets_a_stable_seed_in_every_tuners_run(tmp_path):
             assert {r["scenario"] for r in held if "x" not in r["params"]} == {"h1", "h2", "h3"}  # the defaults
         again = run_cli("tuners", path, "--quiet", "--format", "json")
         assert again.returncode == 0 and json.loads(again.stdout)["executed"] == 0
+
+
+def _given_limits(tmp_path, lower=0.0, upper=12.0):
+    """Give the toy campaign's goal both its limits, so that a failed design is not needed to fill them."""
+    campaign = yaml.safe_load((tmp_path / "toy.yaml").read_text())
+    campaign["responses"] = [{"name": "out", "goal": "maximize", "lower": lower, "upper": upper}]
+    (tmp_path / "toy.yaml").write_text(yaml.safe_dump(campaign))
+
+
+def test_a_method_whose_every_run_failed_is_left_out_of_the_verdict(tmp_path):
+    """issue 24: the defaults' every run fails; its row says so with the first error, it has no desirability,
+    and the verdict and the paired tests name only the methods with successful runs."""
+    path = _files(tmp_path, budget=12, methods=["rsm", "random", "defaults"], target="toy_targets:raises_at_defaults")
+    proc = run_cli("tuners", path, "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    text = "failed: 1 of 1 runs (training); the first error: RuntimeError: no default for x"
+    assert text in proc.stdout
+    saved = json.loads((tmp_path / "tout" / "tuners.json").read_text())
+    d = saved["methods"]["defaults"]
+    assert d["failed"]["text"] == text and d["failed"]["runs"] == 1
+    assert d["summary"]["desirability"]["mean"] is None and d["summary"]["training_desirability"]["mean"] is None
+    assert all("failed" not in saved["methods"][m] for m in ("rsm", "random"))
+    v = saved["verdict"]
+    assert v["compared"] and {v["method"], v["runner_up"]} == {"rsm", "random"}
+    assert v["statement"].startswith(v["method"] + " wins") and "Left out, every run failed: defaults (" in v[
+        "statement"]
+    assert [{t["a"], t["b"]} for t in saved["tests"]] == [{"rsm", "random"}]
+    for report in ("report.md", "report.html"):
+        assert text in (tmp_path / "tout" / report).read_text()
+
+
+def test_every_run_failed_exits_3_with_the_first_error(tmp_path):
+    """issue 24: a target that always raises, with the goal's limits given: every method fails (rsm's design
+    too, named as such and not as a later symptom), the summary says so with the first error, and it exits 3."""
+    path = _files(tmp_path, budget=12, methods=["rsm", "random", "lhs-gp", "tpe", "defaults"],
+                  target="toy_targets:always_raises")
+    _given_limits(tmp_path)
+    proc = run_cli("tuners", path, "--quiet")
+    assert proc.returncode == 3, (proc.stdout, proc.stderr)
+    assert "Traceback" not in proc.stderr and "error:" not in proc.stderr
+    assert "Nothing could be compared: no method has a successful run" in proc.stdout
+    assert "failed: 11 of 11 runs (training); the first error: RuntimeError: toy failure at x = " in proc.stdout
+    assert "held-out desirability 0.000" not in proc.stdout
+    saved = json.loads((tmp_path / "tout" / "tuners.json").read_text())
+    runs = {m: e["failed"]["runs"] for m, e in saved["methods"].items()}
+    # lhs-gp stops after its 11 space-filling points: no surrogate to fit, so no confirmation run
+    assert runs == {"rsm": 11, "random": 60, "lhs-gp": 55, "tpe": 60, "defaults": 1}
+    assert saved["tests"] == [] and saved["verdict"]["method"] is None and not saved["verdict"]["compared"]
+    assert saved["methods"]["random"]["points"] == [None] * 5  # no point chosen, none flown
+    assert "(none: every evaluation failed)" in (tmp_path / "tout" / "report.md").read_text()
+    con = sqlite3.connect(tmp_path / "tout" / "runs.sqlite")
+    assert con.execute("SELECT COUNT(*) FROM runs WHERE kind = 'heldout'").fetchone() == (0,)  # nothing to fly
+    con.close()
+
+
+def test_every_heldout_run_failed_exits_3(tmp_path):
+    """issue 24: the training runs succeed but every held-out flight fails: each method's row says so, and with
+    one method left the command exits 3 naming it alone."""
+    heldout = [{"name": "h1", "shift": 6.0}, {"name": "h2", "shift": 7.0}, {"name": "h3", "shift": 8.0}]
+    path = _files(tmp_path, methods=["random", "defaults"], heldout=heldout)
+    proc = run_cli("tuners", path, "--quiet", "--format", "json")
+    assert proc.returncode == 3, (proc.stdout, proc.stderr)
+    saved = json.loads((tmp_path / "tout" / "tuners.json").read_text())
+    for m, n in (("random", 15), ("defaults", 3)):
+        assert saved["methods"][m]["failed"]["text"] == (
+            f"failed: {n} of {n} runs (held-out); the first error: RuntimeError: planner status no_path")
+    assert saved["verdict"]["statement"].startswith("Nothing could be compared: no method has a successful run")

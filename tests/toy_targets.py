@@ -184,3 +184,15 @@ def quad_seeded(p):
 
 
 quad_seeded.seeded = lambda p: True
+
+
+def always_raises(p):
+    """Fails every run (issue 24): a noisy function that never returns."""
+    raise RuntimeError(f"toy failure at x = {p.get('x')}")
+
+
+def raises_at_defaults(p):
+    """quad_defaults, except that a run without ``x`` (the target's defaults) raises (issue 24)."""
+    if "x" not in p:
+        raise RuntimeError("no default for x")
+    return quad_defaults(p)

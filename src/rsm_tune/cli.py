@@ -2,9 +2,11 @@
 
 This is the one module that imports both ``rsm_tune`` and ``planner``.  Input
 errors of either package print ``error: <message>`` on one line and exit 2; a
-planner that finds no path exits 3; with ``--strict``, a confirmation outside its
-prediction interval exits 4; anything else is a bug and exits 1 with its
-traceback.
+planner that finds no path exits 3, and so does ``tuners`` when nothing could
+be compared (a method's every run failed and fewer than two methods have
+successful runs: it prints the summary first); with ``--strict``, a
+confirmation outside its prediction interval exits 4; anything else is a bug
+and exits 1 with its traceback.
 """
 from __future__ import annotations
 
@@ -427,7 +429,7 @@ def cmd_tuners(args) -> int:
                       address=args.address, quiet=args.quiet, force=args.force,
                       default_sampler=DEFAULT_COMPARE_SAMPLER)
     print(json.dumps(done.to_dict(), indent=1) if args.format == "json" else done.summary())
-    return 0
+    return 0 if done.result["verdict"]["compared"] else EXIT_NO_PATH
 
 
 def _analysis_options(sp, campaign_defaults: bool = True) -> None:

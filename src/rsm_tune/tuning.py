@@ -21,6 +21,14 @@ the mean over the flights; the method with the highest one wins, and the
 paired tests (``scipy.stats.ttest_rel`` and ``wilcoxon`` over the flights, each
 method's per-flight D averaged over its seeds) say whether it wins by more than
 chance.
+
+A method every run of which failed (every one of its evaluations' training
+runs, or every one of its held-out runs) is no number: its entry has
+``failed`` (``{"runs", "stage", "error", "text"}``, the text ``failed: N of N
+runs (stage); the first error: ...``), no desirability (and a seed whose every
+evaluation failed chose no point: ``None``, not flown), and it is left out of
+the verdict and the paired tests.  With a method failed and fewer than two
+methods left, nothing is compared: the verdict's ``compared`` is false.
 """
 from __future__ import annotations
 
@@ -45,7 +53,7 @@ from .store import claim
 from .summary import number, table
 from .targets import check_runs, target_params
 from .tuned import target_parameter_names, tuned_params
-from .tuners import CHECKS, METHODS, RANDOMISED, Problem, Tuned, evaluation_params, filled_goals
+from .tuners import CHECKS, METHODS, RANDOMISED, Problem, Tuned, evaluation_params, filled_goals, first_error
 from .tuners.rsm import design_points
 from .validation import ValidationSpec, flight_desirabilities, paired_test, resolve_heldout
 
@@ -112,13 +120,16 @@ def _limits_problem(c, store, settings, quiet) -> Problem:
 
 
 def _check_design(problem: Problem, evals: list, observed: dict) -> None:
-    """Refuse a design whose every run failed, or that observed a goal's response nowhere: no limits to
-    fill from, no model for rsm to fit.  The message names the campaign file and the first error."""
+    """Refuse a design whose every run failed while a goal's limits are to be filled from it, or that observed
+    a goal's response nowhere: no limits to fill from, no model for rsm to fit.  The message names the
+    campaign file and the first error.  With every limit given, a design whose every run failed is rsm's
+    failure (its row says so), not the file's."""
     c = problem.campaign
-    if all(e.failed == len(problem.scenarios) for e in evals):
-        bad = problem.store.frame("tune")
-        errors = [e for e in bad.loc[bad.status != RunStatus.OK, "error"] if isinstance(e, str) and e]
-        first = f"; the first error: {errors[0].splitlines()[0]}" if errors else ""
+    if problem.all_failed(evals):
+        if all(g.lower is not None and g.upper is not None for g in problem.goals):
+            return
+        error = first_error(problem.store.frame("tune"))
+        first = f"; the first error: {error}" if error else ""
         raise InputError(f"{c.path}: every run of the campaign's {len(evals)} design points failed, so there is "
                          f"nothing to tune (their errors are in {shown_path(problem.store.path)}){first}")
     for g in problem.goals:
@@ -183,26 +194,41 @@ def heldout_params(c, scenario: dict, point: dict) -> dict:
     return c.seeded(target_params(c.fixed, scenario, point), identity)
 
 
-def _heldout_values(problem: Problem, points: list[dict], scenarios: list[dict]) -> list[dict]:
-    """Per point: response -> per-scenario values (NaN for a failed flight) on the held-out flights."""
+def _heldout_values(problem: Problem, points: list, scenarios: list[dict]) -> tuple[list[dict], list[int]]:
+    """Per point: response -> per-scenario values (NaN for a failed flight) on the held-out flights; and the
+    runs' ids.  A point of ``None`` (a failed answer's) is not flown: NaN on every flight."""
     c = problem.campaign
+    flown = [p for p in points if p is not None]
     rows = []
-    for point in points:
+    for point in flown:
         for sc in scenarios:
             params = heldout_params(c, sc, point)
             key = digest({"params": fingerprint(params, c.folder), "scenario": sc["name"]})
             rows.append({"run_id": 0, "std_order": 0, "run_order": 0, "point_type": "heldout", "arm": "heldout",
                          "replicate": 1, "scenario": sc["name"], "params": params, "key": key})
-    ids, outcomes = problem.run_keyed(pd.DataFrame(rows), "heldout", "held-out")
+    ids, outcomes = problem.run_keyed(pd.DataFrame(rows), "heldout", "held-out") if rows else ([], {})
     n = len(scenarios)
+    chunks = iter([[outcomes[r] for r in ids[i * n:(i + 1) * n]] for i in range(len(flown))])
     out = []
-    for i in range(len(points)):
-        chunk = [outcomes[r] for r in ids[i * n:(i + 1) * n]]
+    for point in points:
+        chunk = next(chunks) if point is not None else [(RunStatus.FAILED, {})] * n
         vals = {r: np.array([resp.get(r, np.nan) if st == RunStatus.OK else np.nan for st, resp in chunk])
                 for r in c.response_names}
         vals["desirability"] = flight_desirabilities(problem.goals, vals)
         out.append(vals)
-    return out
+    return out, ids
+
+
+def _failure(problem: Problem, kind: str, ids: list[int]) -> dict | None:
+    """``{"runs", "stage", "error", "text"}`` when every one of the runs ``ids`` (of ``kind``) failed, else None."""
+    frame = problem.store.frame(kind)
+    runs = frame[frame.run_id.isin(ids)] if len(frame) else frame
+    if runs.empty or (runs.status == RunStatus.OK).any():
+        return None
+    stage = "training" if kind == "tune" else "held-out"
+    error = first_error(runs)
+    text = f"failed: {len(runs)} of {len(runs)} runs ({stage})" + (f"; the first error: {error}" if error else "")
+    return {"runs": int(len(runs)), "stage": stage, "error": error, "text": text}
 
 
 def _lists(a: np.ndarray) -> list:
@@ -215,10 +241,11 @@ def _spread(values: list[float]) -> dict:
             "n": int(len(v))}
 
 
-def _method_entry(c, answers, heldout: list[dict], names) -> dict:
+def _method_entry(c, answers, heldout: list[dict], names, failed: dict | None = None) -> dict:
+    """tuners.json's entry of one method; ``failed`` (see :func:`_failure`) leaves it without a desirability."""
     keys = list(c.response_names) + ["desirability"]
     entry = {"seeds": [s for s, _ in answers], "calls": [t.calls for _, t in answers],
-             "points": [tuned_params(c, t.point, names) if t.point else {} for _, t in answers],
+             "points": [None if t.failed else tuned_params(c, t.point, names) if t.point else {} for _, t in answers],
              "training_desirability": [t.training_desirability for _, t in answers],
              "heldout": {k: [_lists(h[k]) for h in heldout] for k in keys},
              "note": answers[0][1].note}
@@ -226,11 +253,20 @@ def _method_entry(c, answers, heldout: list[dict], names) -> dict:
                         "calls": _spread(entry["calls"]),
                         **{k: _spread([float(np.nanmean(h[k])) if np.isfinite(h[k]).any() else None for h in heldout])
                            for k in keys}}
+    if failed:
+        entry["failed"] = failed
+        for k in ("training_desirability", "desirability"):
+            entry["summary"][k] = _spread([])
     return entry
 
 
-def _verdict(methods: dict, n_flights: int) -> tuple[list, dict]:
-    """Paired tests between the methods over the flights (per-flight D averaged over seeds), and the winner."""
+def _verdict(every: dict, n_flights: int) -> tuple[list, dict]:
+    """Paired tests between the methods with successful runs over the flights (per-flight D averaged over
+    seeds), and the winner; ``compared`` is false when a method failed and fewer than two are left."""
+    methods = {m: e for m, e in every.items() if "failed" not in e}
+    failed = [m for m in every if m not in methods]
+    if failed and len(methods) < 2:
+        return [], _nothing_compared(every, methods, failed)
     per_flight = {m: np.nanmean(np.array([[np.nan if x is None else x for x in seed]
                                           for seed in e["heldout"]["desirability"]], dtype=float), axis=0)
                   for m, e in methods.items()}
@@ -238,7 +274,7 @@ def _verdict(methods: dict, n_flights: int) -> tuple[list, dict]:
     ranked = sorted(methods, key=lambda m: -(methods[m]["summary"]["desirability"]["mean"] or 0.0))
     win = ranked[0]
     d = {m: methods[m]["summary"]["desirability"]["mean"] or 0.0 for m in methods}
-    verdict = {"method": win, "heldout_desirability": d[win]}
+    verdict = {"method": win, "heldout_desirability": d[win], "compared": True}
     if len(ranked) > 1:
         second = ranked[1]
         t = next(x for x in tests if {x["a"], x["b"]} == {win, second})
@@ -252,7 +288,35 @@ def _verdict(methods: dict, n_flights: int) -> tuple[list, dict]:
             f"{'significant' if sig else 'not significant'} at 0.05) over {n_flights} held-out flights.")})
     else:
         verdict["statement"] = f"{win}: held-out desirability {d[win]:.3f} (the only method)."
+    if failed:
+        verdict["statement"] += f" Left out, every run failed: {_failed_list(every, failed)}."
     return tests, verdict
+
+
+def _failed_list(every: dict, failed: list[str]) -> str:
+    """The failed methods with their counts, then the first error (of the first method that has one)."""
+    fs = [every[m]["failed"] for m in failed]
+    errors = [f["error"] for f in fs if f["error"]]
+    return ", ".join(f"{m} ({f['runs']} of {f['runs']} {f['stage']} runs)" for m, f in zip(failed, fs)) + (
+        f"; the first error: {errors[0]}" if errors else "")
+
+
+def _nothing_compared(every: dict, methods: dict, failed: list[str]) -> dict:
+    """The verdict when a method failed and fewer than two methods have successful runs."""
+    left = "no method has a successful run"
+    for m, e in methods.items():  # at most one
+        left = f"{m} alone has successful runs, held-out desirability {e['summary']['desirability']['mean'] or 0.0:.3f}"
+    return {"method": None, "heldout_desirability": None, "compared": False,
+            "statement": f"Nothing could be compared: {left}. Left out, every run failed: "
+                         f"{_failed_list(every, failed)}."}
+
+
+def _judged(problem: Problem, m: str, answers: list, heldout: list[dict], names) -> dict:
+    """A method's entry: its answers flown on the held-out scenarios (not a failed answer), and whether every
+    one of its training runs, or of its held-out runs, failed."""
+    values, ids = _heldout_values(problem, [None if t.failed else t.point for _, t in answers], heldout)
+    failed = _failure(problem, "tune", list(problem.runs.get(m, {}))) or _failure(problem, "heldout", ids)
+    return _method_entry(problem.campaign, answers, values, names, failed)
 
 
 def _folder_hash(campaign_hash: str) -> str:
@@ -285,9 +349,7 @@ def run_tuners(path, out=None, executor=None, workers=None, address=None, quiet=
         problem = _limits_problem(c, store, settings, quiet)
         answers = _tune_all(spec, problem)
         names = target_parameter_names(c)
-        methods = {}
-        for m, ans in answers.items():
-            methods[m] = _method_entry(c, ans, _heldout_values(problem, [t.point for _, t in ans], heldout), names)
+        methods = {m: _judged(problem, m, ans, heldout, names) for m, ans in answers.items()}
         tests, verdict = _verdict(methods, len(heldout))
         where = relative({"campaign": str(c.path), "workshop": c.fixed.get("workshop")}, path.parent)
         result = {"name": spec.name, "campaign": where["campaign"], "budget": spec.budget,
@@ -330,8 +392,10 @@ def tuners_summary(result: dict) -> str:
     rows = []
     for m, e in result["methods"].items():
         s = e["summary"]
-        rows.append([m, ms(s, "calls", ".3g"), ms(s, "training_desirability", ".3f"), ms(s, "desirability", ".3f")]
-                    + [ms(s, r) for r in result["responses"]] + [len(e["seeds"])])
+        held = [ms(s, "desirability", ".3f")] + [ms(s, r) for r in result["responses"]]
+        if "failed" in e:
+            held = [e["failed"]["text"]] + [""] * (len(held) - 1)
+        rows.append([m, ms(s, "calls", ".3g"), ms(s, "training_desirability", ".3f")] + held + [len(e["seeds"])])
     head = ["method", "calls", "training D", "held-out D"] + result["responses"] + ["seeds"]
     return "\n".join([f"{result['name']}: budget {result['budget']} evaluations, "
                       f"{len(result['heldout_scenarios'])} held-out flights", table(head, rows), "",

@@ -5,7 +5,7 @@ checks before any run.  The problem, the evaluation and the result types are in
 :mod:`rsm_tune.tuners._base`; optuna and
 scikit-learn load only when ``tpe`` or ``lhs-gp`` runs (the ``tuners`` extra).
 """
-from ._base import Evaluation, Problem, Tuned, Tuner, evaluation_params, filled_goals
+from ._base import Evaluation, Problem, Tuned, Tuner, evaluation_params, filled_goals, first_error
 from .defaults import tune as defaults
 from .lhs_gp import check as lhs_gp_check
 from .lhs_gp import fit_gp
@@ -24,4 +24,4 @@ RANDOMISED = ("random", "lhs-gp", "tpe")
 CHECKS = {"rsm": rsm_check, "lhs-gp": lhs_gp_check, "tpe": tpe_check}
 
 __all__ = ["CHECKS", "METHODS", "RANDOMISED", "Evaluation", "Problem", "Tuned", "Tuner", "evaluation_params",
-           "filled_goals", "fit_gp"]
+           "filled_goals", "first_error", "fit_gp"]

@@ -77,6 +77,7 @@ class Tuned(Record):
     training_desirability: float | None
     history: tuple = field(default=(), repr=False)
     note: str = ""
+    failed: bool = False
 
 
 class Tuner(Protocol):
@@ -108,6 +109,7 @@ class Problem:
         self.scenarios = campaign.scenarios or [{"name": ""}]
         self._ran: set[int] = set()  # the run ids made by this problem's calls
         self._used: set[int] = set()  # every run id its calls asked for
+        self.runs: dict[str, dict[int, None]] = {}  # method -> the run ids of its evaluations (an ordered set)
 
     @property
     def executed(self) -> int:
@@ -158,6 +160,7 @@ class Problem:
                 rows.append({"run_id": 0, "std_order": 0, "run_order": 0, "point_type": method, "arm": method,
                              "replicate": first + i + 1, "scenario": sc["name"], "params": params, "key": key})
         ids, outcomes = self.run_keyed(pd.DataFrame(rows), "tune", f"{method} {seed}")
+        self.runs.setdefault(method, {}).update(dict.fromkeys(ids))
         per = len(self.scenarios)
         return [self._evaluation(p, [outcomes[r] for r in ids[i * per:(i + 1) * per]]) for i, p in enumerate(points)]
 
@@ -181,12 +184,30 @@ class Problem:
         """Evaluate one point (evaluation ``index`` of this method and seed)."""
         return self.evaluate_many([point], method, seed, index)[0]
 
+    def all_failed(self, evals: list[Evaluation]) -> bool:
+        """Whether every training run of every one of ``evals`` failed (nothing to choose a point from)."""
+        return bool(evals) and all(e.failed == len(self.scenarios) for e in evals)
+
+    def failed_answer(self, evals: list[Evaluation], calls: int | None = None) -> Tuned:
+        """The answer of a method whose every evaluation failed (see :meth:`all_failed`): no point, no D;
+        ``calls`` the budget it used (default: one an evaluation)."""
+        return Tuned({}, len(evals) if calls is None else calls, None, tuple(evals), note="every evaluation failed",
+                     failed=True)
+
     def _evaluation(self, point: dict, outcomes: list) -> Evaluation:
         ok = [resp for status, resp in outcomes if status == RunStatus.OK]
         failed = len(outcomes) - len(ok)
         means = {r: float(np.mean([resp[r] for resp in ok])) for r in self.campaign.response_names
                  if ok and all(r in resp for resp in ok)}
         return Evaluation(point, means, 0.0 if failed else self.value(means), failed)
+
+
+def first_error(runs: pd.DataFrame) -> str:
+    """The first line of the first error among ``runs`` (a store frame's rows), or ``""``."""
+    if runs.empty or "error" not in runs:
+        return ""
+    errors = [e for e in runs.loc[runs.status != RunStatus.OK, "error"] if isinstance(e, str) and e]
+    return errors[0].splitlines()[0] if errors else ""
 
 
 def filled_goals(goals: list[Goal], observed: dict) -> list[Goal]:

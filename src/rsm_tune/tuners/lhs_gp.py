@@ -90,6 +90,8 @@ def tune(problem: Problem, budget: int, seed: int) -> Tuned:
     low, high = problem.low, problem.high
     X = qmc.scale(qmc.LatinHypercube(d=k, seed=seed).random(n), low, high)
     evals = problem.evaluate_many([problem.point(x) for x in X], "lhs-gp", seed)
+    if problem.all_failed(evals):  # nothing to fit a surrogate to: the failure, not a later symptom of it
+        return problem.failed_answer(evals)
     coded = 2 * (X - low) / (high - low) - 1
     surrogate = _Surrogate(problem, coded, evals, seed)
     cand = np.vstack([2 * qmc.Sobol(d=k, seed=seed).random(4096) - 1, coded])

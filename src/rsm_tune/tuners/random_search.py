@@ -12,6 +12,8 @@ def tune(problem: Problem, budget: int, seed: int) -> Tuned:
     rng = np.random.default_rng(seed)
     X = rng.uniform(problem.low, problem.high, size=(budget, len(problem.names)))
     evals = problem.evaluate_many([problem.point(x) for x in X], "random", seed)
+    if problem.all_failed(evals):
+        return problem.failed_answer(evals)
     scores = [problem.score(e) for e in evals]
     best = evals[int(np.argmax(scores))]
     return Tuned(best.point, budget, best.desirability, tuple(evals))

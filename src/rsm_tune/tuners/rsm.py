@@ -38,12 +38,16 @@ def tune(problem: Problem, budget: int, seed: int) -> Tuned:
     points = design_points(c)
     confirm = budget - len(points)
     evals = problem.evaluate_many(points, "rsm", seed)
+    if problem.all_failed(evals):  # no model to fit: the failure, not a later symptom of it
+        return problem.failed_answer(evals)
     data = pd.DataFrame([{**e.point, **e.means, "run_order": i + 1} for i, e in enumerate(evals)])
     a = c.spec.analysis
-    analysis = analyze_frame(data, c.factors, [r for r in c.response_names if r in data], model=a.model,
+    responses = [r for r in c.response_names if r in data]
+    analysis = analyze_frame(data, c.factors, responses, model=a.model,
                              reduce=a.reduce, alpha=a.alpha, alpha_in=a.alpha_in, alpha_out=a.alpha_out,
                              hierarchy=a.hierarchy, run_labels=data["run_order"].to_numpy(),
-                             transforms={r.name: r.transform for r in c.responses if r.transform != "none"},
+                             transforms={r.name: r.transform for r in c.responses
+                                         if r.transform != "none" and r.name in responses},
                              region_radius=c.region_radius(),
                              source=f"{c.path} (rsm)")
     best = optimize_campaign(c, analysis.fits).best.factors_actual

@@ -62,5 +62,7 @@ def tune(problem: Problem, budget: int, seed: int) -> Tuned:
             evals[t.number] = problem.evaluate(problem.point([t.params[n] for n in problem.names]), "tpe", seed,
                                                t.number)
     best = max(done, key=lambda t: (t.value, -t.number))
+    if problem.all_failed(list(evals.values())):
+        return problem.failed_answer([evals[t.number] for t in done])
     point = problem.point([best.params[n] for n in problem.names])
     return Tuned(point, len(done), evals[best.number].desirability, tuple(evals[t.number] for t in done))
