@@ -14,6 +14,16 @@ import pytest
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import assert_input_error, run_cli
 
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    """The figure tests read artists from figures they never save: close them, or the worker that runs
+    them keeps every one open (matplotlib warns past 20)."""
+    yield
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+
 HOSTILE = '<script>alert("x")</script>'
 
 
