@@ -99,9 +99,10 @@ def _expanded_size(node, memo: dict) -> int:
 
 
 def require_file(path) -> Path:
-    """``path`` if it names a file; a missing path or a folder is an InputError, with :func:`read_yaml`'s words.
+    """``path`` if it names a file; a missing path or a folder is an InputError.
 
-    The command line calls this before it imports the statistics, so that a mistyped name costs nothing.
+    :func:`read_yaml` checks its file with this, and the command line calls it before it imports the
+    statistics, so that a mistyped name costs nothing.
     """
     path = Path(path)
     if not path.exists():
@@ -171,11 +172,7 @@ def read_yaml(path: Path) -> Any:
     file, bad YAML (named by line and column, see :func:`yaml_error_text`) or a file that expands too far is
     an InputError."""
     try:
-        text = Path(path).read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise InputError(f"{path}: file not found") from None
-    except IsADirectoryError:
-        raise InputError(f"{path}: is a folder, not a file") from None
+        text = require_file(path).read_bytes().decode("utf-8")
     except UnicodeDecodeError as exc:
         raise InputError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     except OSError as exc:
