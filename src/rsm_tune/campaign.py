@@ -265,8 +265,9 @@ def _check_model_estimable(c: Campaign) -> None:
 def ordered_points(c: Campaign, design: pd.DataFrame, seed: int) -> pd.DataFrame:
     """The design's points x replicates in their run order (a seeded shuffle when ``randomize``), one row a
     point and replicate (before scenarios and params): the order :func:`build_runs` runs them in."""
-    reps = c.spec.replicates
-    block = pd.concat([design.assign(replicate=r + 1) for r in range(reps)], ignore_index=True)
+    reps, n = c.spec.replicates, len(design)
+    block = design.iloc[np.tile(np.arange(n), reps)].reset_index(drop=True)  # the design once a replicate
+    block["replicate"] = np.repeat(np.arange(1, reps + 1), n)
     block["point_order"] = randomized_order(len(block), c.spec.design.randomize, seed)
     return block.sort_values("point_order", kind="stable").reset_index(drop=True)
 

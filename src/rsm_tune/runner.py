@@ -27,13 +27,13 @@ import threading
 import time
 from collections import deque
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Callable
 
 from tqdm import tqdm
 
 from .contracts import OUTCOMES, RunStatus
-from .executors import ExecutorSettings, make_executor
+from .executors import ExecutorSettings, SerialExecutor, make_executor
 from .targets import import_target
 
 _TARGETS: dict = {}
@@ -41,6 +41,14 @@ _TARGETS: dict = {}
 RESTART_POLL_S = 0.25
 #: seconds between looks at which worker holds each run (Dask), to restart the clock of a run whose worker was lost
 REASSIGN_POLL_S = 0.5
+#: the runner commits a batch of outcomes once it holds this many runs (see :class:`RunBuffer`) ...
+FLUSH_RUNS = 1000
+#: ... or once this many seconds passed since its last commit
+FLUSH_S = 0.5
+#: a chunk (the runs one task executes in a worker) is sized to take about this many seconds ...
+CHUNK_S = 0.05
+#: ... and holds at most this many runs
+MAX_CHUNK = 256
 
 
 @dataclass(frozen=True)
@@ -56,7 +64,8 @@ class RunOutcome:
     worker: str = ""
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        return {"status": self.status, "error": self.error, "responses": dict(self.responses),
+                "started": self.started, "finished": self.finished, "duration": self.duration, "worker": self.worker}
 
 
 class _Timeout(Exception):
@@ -100,6 +109,17 @@ def _alarm(signum, frame):
     raise _Timeout()
 
 
+_WORKER: list = [None, ""]  # (pid, "host:pid") of this process, asked once a process
+
+
+def _worker_name() -> str:
+    """``host:pid`` of the process running a target (a forked worker has its own)."""
+    pid = os.getpid()
+    if _WORKER[0] != pid:
+        _WORKER[:] = [pid, f"{socket.gethostname()}:{pid}"]
+    return _WORKER[1]
+
+
 def execute_one(target: str, search_dir: str | None, params: dict, responses: list[str],
                 timeout_s: float | None = None) -> dict:
     """Call the target once and turn whatever happens into a RunOutcome dict.
@@ -108,7 +128,7 @@ def execute_one(target: str, search_dir: str | None, params: dict, responses: li
     (see :class:`_SignalWatch`); the target's own exceptions, ``SystemExit`` and
     ``KeyboardInterrupt`` included, make a ``failed`` run.
     """
-    worker = f"{socket.gethostname()}:{os.getpid()}"
+    worker = _worker_name()
     started = time.time()
     t0 = time.perf_counter()
     use_alarm = bool(timeout_s) and threading.current_thread() is threading.main_thread()
@@ -146,7 +166,8 @@ def execute_one(target: str, search_dir: str | None, params: dict, responses: li
     duration = time.perf_counter() - t0
     if status == RunStatus.OK and timeout_s and duration > timeout_s:
         status, error = RunStatus.TIMEOUT.value, f"took {duration:.3g} s, over timeout_s = {timeout_s:g}"
-    return RunOutcome(status, error, values, started, time.time(), duration, worker).to_dict()
+    return {"status": status, "error": error, "responses": values, "started": started, "finished": time.time(),
+            "duration": duration, "worker": worker}
 
 
 #: a run stores its declared responses and at most this many other numeric values the target returned
@@ -223,19 +244,75 @@ class _Done:
         return self._value
 
 
+class RunBuffer:
+    """The runner's news for the store, committed in batches: one transaction a batch, not one a run.
+
+    A batch is committed once it holds ``limit`` finished runs (1 at first, doubling up to
+    :data:`FLUSH_RUNS`, so that the first results are in the store at once), once
+    :data:`FLUSH_S` seconds passed since the last commit, at the end, and when the campaign
+    is interrupted (Ctrl-C, SIGTERM).  A process that is killed loses the runs of the batch
+    it had not committed (at most :data:`FLUSH_RUNS`, finished within the last
+    :data:`FLUSH_S` seconds): they are pending again, and a resumed campaign makes them again.
+    ``on_commit`` is called after each batch committed while the runs go on.
+    """
+
+    def __init__(self, store, on_commit: Callable[[], None] | None = None):
+        self.store, self.on_commit = store, on_commit
+        self.started: list[tuple] = []
+        self.finished: list[tuple] = []
+        self.limit, self.last = 1, time.monotonic()
+
+    def start(self, run_id: int) -> None:
+        """A run handed to the executor (marked ``running``, its attempt counted, at the next commit)."""
+        self.started.append((run_id, time.time(), ""))
+
+    def finish(self, run_id: int, outcome: dict) -> None:
+        """A run's final outcome; commits the batch when it is full or old enough."""
+        self.finished.append((run_id, outcome))
+        if len(self.finished) >= self.limit or time.monotonic() - self.last >= FLUSH_S:
+            self.commit()
+            if self.on_commit:
+                self.on_commit()
+
+    def commit(self, back_to_pending=()) -> None:
+        """Commit what is buffered (and put ``back_to_pending`` runs back) in one transaction."""
+        if self.started or self.finished or back_to_pending:
+            self.store.commit_batch(self.started, self.finished, back_to_pending)
+            self.started, self.finished = [], []
+            self.limit = min(FLUSH_RUNS, 2 * self.limit)
+        self.last = time.monotonic()
+
+
 class _Batch:
-    """The runs of one :func:`execute_runs` call: a queue, the runs in flight, and the outcomes recorded."""
+    """The runs of one :func:`execute_runs` call: a queue, the chunks in flight, and the outcomes recorded.
+
+    A chunk is the runs one task executes, one after another, in a worker
+    (:func:`execute_chunk`): one run while the run times are unknown, then as many as take
+    about :data:`CHUNK_S` seconds (at most :data:`MAX_CHUNK`, and no more than a share of the
+    queue per worker).  Runs are chunked only where the worker enforces the timeout
+    itself (the serial executor and the process pool; on Dask with ``timeout_s``, one run a task).
+    """
 
     def __init__(self, store, runs: list[dict], executor, call: tuple, retries: int, on_record, bar):
-        self.store, self.executor, self.call, self.retries, self.on_record, self.bar = (
-            store, executor, call, retries, on_record, bar)
+        self.store, self.executor, self.call, self.retries, self.bar = store, executor, call, retries, bar
+        self.buffer = RunBuffer(store, on_record)
         self.queue = deque(runs)
         self.tries = {r["run_id"]: 0 for r in runs}
         self.breaks = {r["run_id"]: 0 for r in runs}
-        self.inflight: dict = {}
+        self.inflight: dict = {}  # future -> the runs of its chunk
         self.started_at: dict = {}
         self.suspects: set = set()
         self.counts = {s: 0 for s in OUTCOMES}
+        self.mean_s: float | None = None  # the mean run time seen so far (it sizes the chunks)
+        self.chunked = not isinstance(executor, SerialExecutor) and (
+            not call[3] or getattr(executor, "enforces_timeout", True))
+
+    def chunk_size(self, window: int) -> int:
+        """How many runs the next task takes."""
+        if not self.chunked or self.suspects or self.mean_s is None:
+            return 1
+        size = MAX_CHUNK if self.mean_s <= 0 else int(CHUNK_S / self.mean_s)
+        return max(1, min(size, MAX_CHUNK, -(-len(self.queue) // window)))
 
     def submit_ready(self) -> None:
         """Fill the window (one run at a time while a broken pool's suspects are retried)."""
@@ -244,25 +321,35 @@ class _Batch:
         # worker still restarting would spend its timeout waiting
         limit = 1 if self.suspects else max(1, _capacity(self.executor) * getattr(self.executor, "per_worker", 2))
         while self.queue and len(self.inflight) < limit:
-            run = self.queue.popleft()
-            self.tries[run["run_id"]] += 1
+            size = self.chunk_size(limit)
+            chunk = [self.queue.popleft() for _ in range(min(size, len(self.queue)))]
+            for run in chunk:
+                self.tries[run["run_id"]] += 1
             try:
-                fut = self.executor.submit(execute_one, self.call[0], self.call[1], run["params"], self.call[2],
-                                           self.call[3])
+                fut = self._submit(chunk)
             except BrokenProcessPool:
-                # a worker died before the break surfaced in a result: this run never started
-                self.tries[run["run_id"]] -= 1
-                self.queue.appendleft(run)
+                # a worker died before the break surfaced in a result: these runs never started
+                for run in reversed(chunk):
+                    self.tries[run["run_id"]] -= 1
+                    self.queue.appendleft(run)
                 if not self.inflight:
                     self.executor.restart()
                     continue
                 break
-            self.store.mark_started(run["run_id"])
-            self.inflight[fut] = run
+            for run in chunk:
+                self.buffer.start(run["run_id"])
+            self.inflight[fut] = chunk
             self.started_at[fut] = time.monotonic()
 
+    def _submit(self, chunk: list[dict]):
+        target, search_dir, responses, timeout_s = self.call
+        if len(chunk) == 1:
+            return self.executor.submit(execute_one, target, search_dir, chunk[0]["params"], responses, timeout_s)
+        return self.executor.submit(execute_chunk, target, search_dir, [r["params"] for r in chunk], responses,
+                                    timeout_s)
+
     def next_finished(self):
-        """The next finished future and its run (an overdue run on an executor without timeouts, abandoned);
+        """The next finished future and its chunk (an overdue run on an executor without timeouts, abandoned);
         ``(None, None)`` when a restarted worker is back and can take a run."""
         timeout_s = self.call[3]
         if timeout_s and not getattr(self.executor, "enforces_timeout", True):
@@ -274,17 +361,22 @@ class _Batch:
         self.started_at.pop(fut, None)
         return fut, self.inflight.pop(fut)
 
-    def worker_died(self, run: dict, exc: BaseException) -> None:
+    def retry_alone(self, runs: list[dict]) -> None:
+        """Queue ``runs`` again at the front, to run one at a time (a chunk lost as a whole: which run?)."""
+        for r in reversed(runs):
+            self.tries[r["run_id"]] -= 1
+            self.suspects.add(r["run_id"])
+            self.queue.appendleft(r)
+
+    def worker_died(self, chunk: list[dict], exc: BaseException) -> None:
         """A broken pool: the run alone in flight killed its worker; with others, run them one at a time."""
-        affected = [run] + list(self.inflight.values())
+        affected = chunk + [r for runs in self.inflight.values() for r in runs]
         self.inflight.clear()
         self.executor.restart()
         if len(affected) > 1:  # cannot tell which one: run the suspects one at a time
-            for r in reversed(affected):
-                self.tries[r["run_id"]] -= 1
-                self.suspects.add(r["run_id"])
-                self.queue.appendleft(r)
+            self.retry_alone(affected)
             return
+        run = chunk[0]
         rid = run["run_id"]
         self.breaks[rid] += 1
         if self.breaks[rid] <= self.retries:
@@ -292,60 +384,73 @@ class _Batch:
             return
         now = time.time()
         self.suspects.discard(rid)
-        self.store.record(rid, RunOutcome(RunStatus.FAILED.value, f"worker died ({exc})"[:500],
-                                          started=now, finished=now).to_dict())
-        self.counts[RunStatus.FAILED.value] += 1
-        self.bar.update(1)
+        self._record(rid, RunOutcome(RunStatus.FAILED.value, f"worker died ({exc})"[:500],
+                                     started=now, finished=now).to_dict())
 
     def finish(self, run: dict, outcome: dict) -> None:
         """Record a run's outcome, or queue it again while it has retries left."""
         rid = run["run_id"]
         self.suspects.discard(rid)
+        d = outcome.get("duration") or 0.0
+        self.mean_s = d if self.mean_s is None else 0.8 * self.mean_s + 0.2 * d
         if outcome["status"] != RunStatus.OK and self.tries[rid] <= self.retries:
             self.queue.append(run)
             return
-        self.store.record(rid, outcome)
+        self._record(rid, outcome)
+
+    def _record(self, rid: int, outcome: dict) -> None:
+        self.buffer.finish(rid, outcome)
         self.counts[outcome["status"]] = self.counts.get(outcome["status"], 0) + 1
-        self.bar.update(1)
-        c = self.counts
-        self.bar.set_postfix(ok=c[RunStatus.OK.value], failed=c[RunStatus.FAILED.value] + c[RunStatus.TIMEOUT.value],
-                             refresh=False)
-        if self.on_record:
-            self.on_record()
+        if not self.bar.disable:
+            self.bar.update(1)
+            c = self.counts
+            self.bar.set_postfix(ok=c[RunStatus.OK.value],
+                                 failed=c[RunStatus.FAILED.value] + c[RunStatus.TIMEOUT.value], refresh=False)
 
     def step(self) -> None:
-        """Submit what fits, then take one finished run."""
+        """Submit what fits, then take one finished chunk."""
         self.submit_ready()
-        fut, run = self.next_finished()
+        fut, chunk = self.next_finished()
         if fut is None:
             return
         try:
-            outcome = fut.result()
+            result = fut.result()
         except BrokenProcessPool as exc:
-            self.worker_died(run, exc)
+            self.worker_died(chunk, exc)
             return
         except Exception as exc:  # noqa: BLE001 - e.g. dask's KilledWorker
+            if len(chunk) > 1:
+                self.retry_alone(chunk)
+                return
             now = time.time()
-            outcome = RunOutcome(RunStatus.FAILED.value, f"{type(exc).__name__}: {exc}"[:500], started=now,
-                                 finished=now).to_dict()
-            self.tries[run["run_id"]] = self.retries + 1
-        self.finish(run, outcome)
+            result = RunOutcome(RunStatus.FAILED.value, f"{type(exc).__name__}: {exc}"[:500], started=now,
+                                finished=now).to_dict()
+            self.tries[chunk[0]["run_id"]] = self.retries + 1
+        for run, outcome in zip(chunk, result if len(chunk) > 1 else [result]):
+            self.finish(run, outcome)
 
     def interrupted(self) -> None:
-        """Stop the workers, and leave the runs in flight pending for a resume."""
+        """Stop the workers, commit what finished, and leave the runs in flight pending for a resume."""
         self.executor.terminate()
-        for run in self.inflight.values():
-            self.store.mark_pending(run["run_id"])
+        self.buffer.commit(back_to_pending=[r["run_id"] for runs in self.inflight.values() for r in runs])
+
+
+def execute_chunk(target: str, search_dir: str | None, params: list[dict], responses: list[str],
+                  timeout_s: float | None = None) -> list[dict]:
+    """:func:`execute_one` for each of ``params`` in turn: the runs of one task (a chunk); their outcome dicts."""
+    return [execute_one(target, search_dir, p, responses, timeout_s) for p in params]
 
 
 def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, responses: list[str],
                  executor, timeout_s: float | None = None, retries: int = 0,
                  on_record: Callable[[], None] | None = None, quiet: bool = False,
                  desc: str = "runs") -> dict[str, int]:
-    """Run ``runs`` (dicts with run_id and params) and record each outcome in ``store``.
+    """Run ``runs`` (dicts with run_id and params) and record their outcomes in ``store``, a batch at a time.
 
-    Interrupted (Ctrl-C, SIGTERM), the workers are stopped and the runs in
-    flight put back to ``pending``, and the interruption goes on up.
+    Outcomes are committed in batches (:class:`RunBuffer`); ``on_record`` is called after
+    each batch committed while the runs go on, and the last batch is committed before this
+    returns.  Interrupted (Ctrl-C, SIGTERM), the workers are stopped, what finished is
+    committed, the runs in flight are put back to ``pending``, and the interruption goes on up.
 
     Returns
     -------
@@ -359,6 +464,7 @@ def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, r
         with _SignalWatch():
             while batch.queue or batch.inflight:
                 batch.step()
+            batch.buffer.commit()
     except BaseException as exc:
         batch.interrupted()
         if isinstance(exc, KeyboardInterrupt):

@@ -1,6 +1,7 @@
 """The SQLite run store: one file per campaign output folder, ``DIR/runs.sqlite``.
 
-Each finished run is committed at once (WAL mode).  The store keeps the
+The runner commits finished runs in batches, one transaction a batch (WAL mode; see
+:class:`rsm_tune.runner.RunBuffer`).  The store keeps the
 campaign it was made for and that campaign's content hash; running a changed
 campaign against it is refused.  A lock file (``DIR/.lock``, an exclusive
 ``flock``) keeps a second ``rsm-tune run`` out of a folder in use; it is taken
@@ -310,7 +311,7 @@ class Store:
         be made, and counted, twice).
         """
         have = {r[0] for r in self.con.execute("SELECT run_id FROM runs")}
-        records = runs.to_dict("records")
+        records = _records(runs)
         new = [r for r in records if int(r["run_id"]) not in have]
         if kind == "design":
             self._check_design_points(records)
@@ -341,9 +342,9 @@ class Store:
     @staticmethod
     def _insert(con: sqlite3.Connection, records: list[dict], factor_names: list[str], kind: str,
                 base: Path | None) -> None:
-        rows = []
+        rows, made = [], {}
         for r in records:
-            params = relative(r["params"], base) if base is not None else r["params"]
+            params = r["params"] if base is None else _relative_params(r["params"], base, made)
             rows.append((int(r["run_id"]), kind, int(r["std_order"]), int(r["run_order"]), r.get("point_type"),
                          int(r["replicate"]), r["scenario"],
                          json.dumps({f: r[f"{f}_coded"] for f in factor_names}),
@@ -387,7 +388,7 @@ class Store:
             with self._writing() as con:
                 con.executemany("UPDATE runs SET status = ? WHERE run_id = ?", back)
                 con.executemany(f"UPDATE runs SET status = '{SUPERSEDED}' WHERE run_id = ?", gone)
-                self._insert(con, runs.iloc[new].to_dict("records"), [], kind, base)
+                self._insert(con, _records(runs.iloc[new]), [], kind, base)
         return runs
 
     def ensure_keyed(self, runs: pd.DataFrame, kind: str, base: Path | None = None,
@@ -412,7 +413,7 @@ class Store:
             rows["run_id"] = range(nxt, nxt + len(new))
             rows["run_order"] = range(order, order + len(new))
             with self._writing() as con:
-                self._insert(con, rows.to_dict("records"), factor_names or [], kind, base)
+                self._insert(con, _records(rows), factor_names or [], kind, base)
             stored.update(zip(rows["key"], rows["run_id"]))
         return [int(stored[k]) for k in keys]
 
@@ -431,17 +432,31 @@ class Store:
     def pending(self, kind: str = "design", failed: bool = True) -> list[dict]:
         """Runs of ``kind`` that still need running, in run order: unfinished ones, and failed or timed-out
         ones unless ``failed`` is False (a comparison keeps a planner's failure as its outcome)."""
-        done = (OK, SUPERSEDED) if failed else (OK, SUPERSEDED, FAILED, TIMEOUT)
-        cur = self.con.execute("SELECT run_id, params, attempts FROM runs WHERE kind = ? AND status NOT IN "
-                               f"({', '.join('?' * len(done))}) ORDER BY run_order, run_id", (kind, *done))
+        cur = self._pending("run_id, params, attempts", kind, failed)
         return [{"run_id": r[0], "params": self._json(r[1], "params"), "attempts": r[2]} for r in cur]
+
+    def _pending(self, columns: str, kind: str, failed: bool):
+        done = (OK, SUPERSEDED) if failed else (OK, SUPERSEDED, FAILED, TIMEOUT)
+        return self.con.execute(f"SELECT {columns} FROM runs WHERE kind = ? AND status NOT IN "
+                                f"({', '.join('?' * len(done))}) ORDER BY run_order, run_id", (kind, *done))
 
     def pending_runs(self, params: dict, kind: str = "design", failed: bool = True) -> list[dict]:
         """The runs of ``kind`` still to make (see :meth:`pending`) among ``params`` (run id -> the caller's
         parameters, with resolved paths: the store keeps them relative), as ``{run_id, params}`` for the
         runner."""
-        return [{"run_id": r["run_id"], "params": params[r["run_id"]]} for r in self.pending(kind, failed)
-                if r["run_id"] in params]
+        return [{"run_id": r[0], "params": params[r[0]]} for r in self._pending("run_id", kind, failed)
+                if r[0] in params]
+
+    def _json_column(self, texts, what: str) -> list:
+        """Each of ``texts`` read as :meth:`_json` reads it, in one parse of them all (one a row where that fails)."""
+        texts = [t if isinstance(t, str) else "{}" for t in texts]
+        try:
+            values = json.loads("[" + ",".join(texts) + "]")
+            if len(values) == len(texts):
+                return values
+        except ValueError:
+            pass
+        return [self._json(t, what) for t in texts]
 
     def _json(self, text, what: str):
         try:
@@ -469,24 +484,42 @@ class Store:
         return None if last is None else time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(last))
 
     def mark_started(self, run_id: int, worker: str = "") -> None:
-        with self._writing() as con:
-            con.execute("UPDATE runs SET status = 'running', attempts = attempts + 1, started = ?, worker = ? "
-                        "WHERE run_id = ?", (time.time(), worker, run_id))
+        self.commit_batch([(run_id, time.time(), worker)], [])
 
     def mark_pending(self, run_id: int) -> None:
         """Put a started run back to ``pending`` (its execution was interrupted)."""
-        with self._writing() as con:
-            con.execute("UPDATE runs SET status = 'pending' WHERE run_id = ? AND status = 'running'", (run_id,))
+        self.commit_batch([], [], back_to_pending=[run_id])
 
     def record(self, run_id: int, outcome: dict) -> None:
         """Commit one finished run (status, error, responses, times, worker)."""
+        self.commit_batch([], [(run_id, outcome)])
+
+    def commit_batch(self, started: list[tuple], finished: list[tuple], back_to_pending=()) -> None:
+        """Commit a batch of the runner's news in one transaction: runs started, runs finished, runs put back.
+
+        Parameters
+        ----------
+        started : list of (run_id, time, worker)
+            Runs handed to an executor (each marked ``running``, its attempts counted), in order.
+        finished : list of (run_id, outcome dict)
+            Finished runs (status, error, responses, times, worker), applied after ``started``.
+        back_to_pending : iterable of int
+            Started runs whose execution was interrupted, put back to ``pending`` last.
+
+        A full disk or an interruption leaves the store as it was before the batch.
+        """
         with self._writing() as con:
-            con.execute(
-                "UPDATE runs SET status = ?, error = ?, responses = ?, started = ?, finished = ?, duration = ?, "
-                "worker = ? WHERE run_id = ?",
-                (outcome["status"], outcome.get("error"), json.dumps(outcome.get("responses") or {}),
-                 outcome.get("started"), outcome.get("finished"), outcome.get("duration"),
-                 outcome.get("worker", ""), run_id))
+            for run_id, t, worker in started:
+                con.execute("UPDATE runs SET status = 'running', attempts = attempts + 1, started = ?, worker = ? "
+                            "WHERE run_id = ?", (t, worker, run_id))
+            for run_id, o in finished:
+                con.execute(
+                    "UPDATE runs SET status = ?, error = ?, responses = ?, started = ?, finished = ?, duration = ?, "
+                    "worker = ? WHERE run_id = ?",
+                    (o["status"], o.get("error"), json.dumps(o.get("responses") or {}), o.get("started"),
+                     o.get("finished"), o.get("duration"), o.get("worker", ""), run_id))
+            for run_id in back_to_pending:
+                con.execute("UPDATE runs SET status = 'pending' WHERE run_id = ? AND status = 'running'", (run_id,))
 
     def progress(self) -> tuple[int, int]:
         """(finished, total): the runs of every kind with an outcome (or superseded), and all runs."""
@@ -498,15 +531,22 @@ class Store:
         cur = self.con.execute("SELECT status, COUNT(*) FROM runs WHERE kind = ? GROUP BY status", (kind,))
         return dict(cur.fetchall())
 
+    def with_status(self, statuses: list[str], kind: str = "design") -> list[dict]:
+        """The runs of ``kind`` in one of ``statuses``, in run order: run_id, actual (factor values), status, error."""
+        cur = self.con.execute(f"SELECT run_id, actual, status, error FROM runs WHERE kind = ? AND status IN "
+                               f"({', '.join('?' * len(statuses))}) ORDER BY run_order, run_id", (kind, *statuses))
+        return [{"run_id": r[0], "actual": self._json(r[1], "factor values"), "status": r[2], "error": r[3]}
+                for r in cur]
+
     def frame(self, kind: str | None = "design") -> pd.DataFrame:
         """All runs (of one kind, or all) as a DataFrame with factor and response columns expanded."""
         q = "SELECT * FROM runs" + (" WHERE kind = ?" if kind else "") + " ORDER BY run_order, run_id"
         df = pd.read_sql_query(q, self.con, params=(kind,) if kind else ())
         if df.empty:
             return df
-        coded = pd.DataFrame([self._json(v, "coded values") for v in df["coded"]], index=df.index).add_suffix("_coded")
-        actual = pd.DataFrame([self._json(v, "factor values") for v in df["actual"]], index=df.index)
-        resp = pd.DataFrame([self._json(v, "responses") for v in df["responses"]], index=df.index)
+        coded = pd.DataFrame(self._json_column(df["coded"], "coded values"), index=df.index).add_suffix("_coded")
+        actual = pd.DataFrame(self._json_column(df["actual"], "factor values"), index=df.index)
+        resp = pd.DataFrame(self._json_column(df["responses"], "responses"), index=df.index)
         out = pd.concat([df.drop(columns=["coded", "actual", "responses"]), actual, coded, resp], axis=1)
         return out.loc[:, ~out.columns.duplicated()]
 
@@ -643,6 +683,16 @@ def _cell(v):
     return v
 
 
+def _csv_column(df: pd.DataFrame, column: str, first_block: int | None) -> list:
+    """One column of runs.csv from a store frame, its cells as :func:`_cell` writes them (blank where absent)."""
+    if column == "block":
+        return [2 if int(v) > first_block else 1 for v in df["std_order"].tolist()]
+    name = "duration" if column == "duration_s" else column
+    if name not in df:
+        return [""] * len(df)
+    return [_cell(v) for v in df[name].tolist()]
+
+
 def write_csv(store: Store, path: Path, factor_names: Iterable[str], response_names: Iterable[str],
               kind: str = "design", arms: bool = False, first_block: int | None = None) -> None:
     """Rewrite ``path`` from the store, atomically (a temporary file, then a rename).
@@ -657,11 +707,8 @@ def write_csv(store: Store, path: Path, factor_names: Iterable[str], response_na
     fh = io.StringIO(newline="")
     w = csv.writer(fh)
     w.writerow(cols)
-    for r in df.to_dict("records") if not df.empty else []:
-        r["duration_s"] = r.get("duration")
-        if first_block is not None:
-            r["block"] = 2 if int(r["std_order"]) > first_block else 1
-        w.writerow([_cell(r.get(c)) for c in cols])
+    if not df.empty:
+        w.writerows(zip(*(_csv_column(df, c, first_block) for c in cols)))
     try:
         _write_if_changed(Path(path), fh.getvalue().encode())
     except OSError as exc:
@@ -820,6 +867,23 @@ def _columns() -> dict[str, tuple[str, ...]]:
         return {t: tuple(r[1] for r in con.execute(f"PRAGMA table_info({t})")) for t in ("meta", "runs")}
     finally:
         con.close()
+
+
+def _records(df: pd.DataFrame) -> list[dict]:
+    """``df.to_dict("records")``, column by column (Python values, as there, in a fraction of the time)."""
+    cols = list(df.columns)
+    return [dict(zip(cols, row)) for row in zip(*(df[c].tolist() for c in cols))]
+
+
+def _relative_params(params: dict, base: Path, made: dict) -> dict:
+    """:func:`rsm_tune.paths.relative` of a run's ``params``, worked out once per distinct set of absolute
+    paths among them (``made`` keeps them: a campaign's runs share their few files)."""
+    paths = tuple((k, v) for k, v in params.items() if isinstance(v, str) and os.path.isabs(v))
+    if not paths:
+        return params
+    if paths not in made:
+        made[paths] = relative(dict(paths), base)
+    return {**params, **made[paths]}
 
 
 def _blank(value) -> bool:

@@ -74,21 +74,32 @@ class RunSummary:
                 "compared": self.compared}
 
 
+#: while runs go on, runs.csv is rewritten at most every this many seconds ...
+CSV_EVERY_S = 1.0
+#: ... and at most this share of the time (a rewrite of a long table waits for the runs to outweigh it)
+CSV_SHARE = 0.05
+
+
 class _CsvWriter:
-    """Rewrites runs.csv from the store at most once a second, and on ``flush``."""
+    """Rewrites runs.csv from the store as batches of runs are committed, at a bounded rate (at most every
+    :data:`CSV_EVERY_S` seconds and :data:`CSV_SHARE` of the time, so that its cost stays linear in the
+    runs), and on ``flush``."""
 
     def __init__(self, store: Store, campaign: Campaign, path: Path):
-        self.store, self.campaign, self.path, self.last = store, campaign, path, 0.0
+        self.store, self.campaign, self.path = store, campaign, path
+        self.last, self.cost = time.monotonic(), 0.0
 
     def __call__(self):
-        if time.monotonic() - self.last >= 1.0:
+        if time.monotonic() - self.last >= max(CSV_EVERY_S, self.cost / CSV_SHARE):
             self.flush()
 
     def flush(self):
+        t0 = time.monotonic()
         c = self.campaign
         first = len(c.base_design()) if c.augmentation is not None else None
         write_csv(self.store, self.path, c.factor_names, c.response_names, first_block=first)
         self.last = time.monotonic()
+        self.cost = self.last - t0
 
 
 def prepare_store(c: Campaign, out: Path, fresh: bool = False) -> Store:
@@ -202,12 +213,9 @@ def _design_runs(c: Campaign, store: Store, runs, out_dir: Path, settings: Execu
 
 def _failed_runs(store: Store, names: list[str]) -> list[dict]:
     """The design runs that failed or timed out: run id, factor settings, status and message."""
-    frame = store.frame()
-    if frame.empty:
-        return []
-    bad = frame[frame.status.isin([RunStatus.FAILED.value, RunStatus.TIMEOUT.value])]
-    return [{"run_id": int(r["run_id"]), "settings": {n: float(r[n]) for n in names}, "status": r["status"],
-             "error": r["error"]} for r in bad.to_dict("records")]
+    bad = store.with_status([RunStatus.FAILED.value, RunStatus.TIMEOUT.value])
+    return [{"run_id": r["run_id"], "settings": {n: float(r["actual"].get(n, math.nan)) for n in names},
+             "status": r["status"], "error": r["error"]} for r in bad]
 
 
 def _analysis_steps(ctx: StepContext, summary: RunSummary) -> None:
