@@ -13,3 +13,8 @@ def cpu(p):
     for i in range(n):
         s += math.sqrt(i)
     return {"y": s * 0.0 + p["x"]}
+
+
+def free(p):
+    """A target that costs nothing (the scale benchmark's)."""
+    return {"out": p["a"]}

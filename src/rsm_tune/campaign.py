@@ -24,7 +24,7 @@ from .outputs import shown_path
 from .paths import digest, fingerprint, resolve_paths
 from .region import parse_constraint
 from .specfile import output_dir, read_yaml, validate
-from .store import Store
+from .store import Store, frame_records
 from .targets import import_target, seeded, seeding, target_params
 from .terms import aliased_terms, check_model_size, design_matrix, model_terms
 
@@ -286,9 +286,11 @@ def _block_rows(c: Campaign, design: pd.DataFrame, seed: int) -> list[dict]:
     block = ordered_points(c, design, seed)
     rows = []
     names = c.factor_names
-    for pt in block.to_dict("records"):  # plain dicts: iterrows builds a Series a row (seconds for 10^5 runs)
+    scenarios = c.scenarios or [{"name": ""}]
+    common = [target_params(c.fixed, sc) for sc in scenarios]  # a run's params: these, then its factor values
+    for pt in frame_records(block):  # plain dicts: iterrows builds a Series a row (seconds for 10^5 runs)
         actual = {n: float(pt[n]) for n in names}
-        for sc in c.scenarios or [{"name": ""}]:
+        for sc, fixed in zip(scenarios, common):
             row = {"std_order": int(pt["std_order"]), "point_type": pt["point_type"],
                    "replicate": int(pt["replicate"]), "scenario": sc["name"]}
             if "block" in pt:
@@ -296,7 +298,7 @@ def _block_rows(c: Campaign, design: pd.DataFrame, seed: int) -> list[dict]:
             for n in names:
                 row[n] = actual[n]
                 row[f"{n}_coded"] = float(pt[f"{n}_coded"])
-            params = target_params(c.fixed, sc, actual)
+            params = {**fixed, **actual}
             row["params"] = seeded(hook, params, c.spec.design.seed,
                                    ("design", row["std_order"], row["replicate"], sc["name"]))
             rows.append(row)

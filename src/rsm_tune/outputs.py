@@ -19,6 +19,7 @@ is rewritten only when its new content differs (:func:`write_if_changed`).
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 import sys
@@ -211,8 +212,17 @@ def read_json(path: Path, parse=None):
 
 
 def json_text(data) -> str:
-    """The JSON text of an output file (indented, finite floats)."""
-    return json.dumps(data, indent=1, default=float) + "\n"
+    """The JSON text of an output file (indented, finite floats).
+
+    The text of ``json.dumps(data, indent=1, default=float)``, written piece by piece into one buffer:
+    ``json.dumps`` with an indent lists every piece first (millions of small strings for the analysis of
+    100,000 runs, several times the text's size).
+    """
+    out = io.StringIO()
+    for piece in json.JSONEncoder(indent=1, default=float).iterencode(data):
+        out.write(piece)
+    out.write("\n")
+    return out.getvalue()
 
 
 def phase(message: str, quiet: bool = False) -> None:

@@ -311,7 +311,7 @@ class Store:
         be made, and counted, twice).
         """
         have = {r[0] for r in self.con.execute("SELECT run_id FROM runs")}
-        records = _records(runs)
+        records = frame_records(runs)
         new = [r for r in records if int(r["run_id"]) not in have]
         if kind == "design":
             self._check_design_points(records)
@@ -343,13 +343,13 @@ class Store:
     def _insert(con: sqlite3.Connection, records: list[dict], factor_names: list[str], kind: str,
                 base: Path | None) -> None:
         rows, made = [], {}
+        coded = [f"{f}_coded" for f in factor_names]
         for r in records:
             params = r["params"] if base is None else _relative_params(r["params"], base, made)
             rows.append((int(r["run_id"]), kind, int(r["std_order"]), int(r["run_order"]), r.get("point_type"),
-                         int(r["replicate"]), r["scenario"],
-                         json.dumps({f: r[f"{f}_coded"] for f in factor_names}),
-                         json.dumps({f: r[f] for f in factor_names}), json.dumps(params, default=str),
-                         r.get("arm"), r.get("key")))
+                         int(r["replicate"]), r["scenario"], _to_json({f: r[c] for f, c in zip(factor_names, coded)}),
+                         _to_json({f: r[f] for f in factor_names}), _params_json(params), r.get("arm"),
+                         r.get("key")))
         con.executemany("INSERT INTO runs (run_id, kind, std_order, run_order, point_type, replicate, "
                         "scenario, coded, actual, params, arm, key) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)", rows)
 
@@ -388,7 +388,7 @@ class Store:
             with self._writing() as con:
                 con.executemany("UPDATE runs SET status = ? WHERE run_id = ?", back)
                 con.executemany(f"UPDATE runs SET status = '{SUPERSEDED}' WHERE run_id = ?", gone)
-                self._insert(con, _records(runs.iloc[new]), [], kind, base)
+                self._insert(con, frame_records(runs.iloc[new]), [], kind, base)
         return runs
 
     def ensure_keyed(self, runs: pd.DataFrame, kind: str, base: Path | None = None,
@@ -413,7 +413,7 @@ class Store:
             rows["run_id"] = range(nxt, nxt + len(new))
             rows["run_order"] = range(order, order + len(new))
             with self._writing() as con:
-                self._insert(con, _records(rows), factor_names or [], kind, base)
+                self._insert(con, frame_records(rows), factor_names or [], kind, base)
             stored.update(zip(rows["key"], rows["run_id"]))
         return [int(stored[k]) for k in keys]
 
@@ -869,8 +869,22 @@ def _columns() -> dict[str, tuple[str, ...]]:
         con.close()
 
 
-def _records(df: pd.DataFrame) -> list[dict]:
-    """``df.to_dict("records")``, column by column (Python values, as there, in a fraction of the time)."""
+_to_json = json.JSONEncoder().encode  # json.dumps(value), without building its call a value
+_params_json = json.JSONEncoder(default=str).encode  # json.dumps(value, default=str), likewise
+
+
+def frame_records(df: pd.DataFrame) -> list[dict]:
+    """``df.to_dict("records")``, column by column: the same Python values, in a fraction of the time.
+
+    Parameters
+    ----------
+    df : DataFrame
+
+    Returns
+    -------
+    list of dict
+        One dict a row, column name -> value.
+    """
     cols = list(df.columns)
     return [dict(zip(cols, row)) for row in zip(*(df[c].tolist() for c in cols))]
 
