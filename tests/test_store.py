@@ -354,3 +354,27 @@ def test_a_really_read_only_folder(tmp_path):
     proc = _read_only_mount(out, exe, "confirm", out)
     assert_input_error(proc, f"{out} is read-only (cannot write the run store)")
     assert _tree(out) == before
+
+
+def test_a_batch_is_one_transaction_of_starts_outcomes_and_runs_put_back(tmp_path):
+    """issue 28: the runner's batch: starts (attempts counted), outcomes, then started runs put back to
+    pending, all or nothing."""
+    s = open_store(tmp_path)
+    s.add_runs(_runs(4), ["x"])
+    ok = {"status": "ok", "responses": {"out": 2.5}, "started": 5.0, "finished": 6.0, "duration": 1.0, "worker": "w"}
+    s.commit_batch([(1, 1.0, ""), (2, 2.0, ""), (2, 3.0, ""), (3, 4.0, "")], [(1, ok)], back_to_pending=[3, 1])
+    rows = s.con.execute("SELECT run_id, status, attempts, started, responses FROM runs ORDER BY run_id").fetchall()
+    # run 1 finished (not put back: it is no longer running); run 2 started twice; run 3 put back; run 4 untouched
+    assert rows == [(1, "ok", 1, 5.0, '{"out": 2.5}'), (2, "running", 2, 3.0, None), (3, "pending", 1, 4.0, None),
+                    (4, "pending", 0, None, None)]
+    with pytest.raises(sqlite3.IntegrityError):  # a bad row fails the whole batch
+        s.commit_batch([(4, 7.0, "")], [(2, {**ok, "status": None})])
+    assert s.con.execute("SELECT status, attempts FROM runs WHERE run_id = 4").fetchone() == ("pending", 0)
+    s.close()
+
+
+def test_frame_records_are_to_dict_records(tmp_path):
+    df = pd.DataFrame({"i": [1, 2], "f": [0.5, float("nan")], "s": ["a", None], "o": [{"k": 1}, None],
+                       "b": [True, False]})
+    assert repr(store_module.frame_records(df)) == repr(df.to_dict("records"))  # repr: nan is not nan
+    assert [type(v) for v in store_module.frame_records(df)[0].values()] == [int, float, str, dict, bool]

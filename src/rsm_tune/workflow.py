@@ -7,6 +7,7 @@ inputs did not change says ``up to date`` and leaves its files as they are.
 """
 from __future__ import annotations
 
+import gc
 import math
 import os
 import sys
@@ -294,7 +295,8 @@ def run_loaded(c: Campaign, out_dir: Path, settings: ExecutorSettings, fresh=Fal
     check_output_folder(c.path, out_dir)
     with prepare_store(c, out_dir, fresh) as store:
         executed = _design_runs(c, store, runs, out_dir, settings, quiet)
-        summary = RunSummary(out_dir, store.counts(), executed, len(runs) - executed,
+        total, runs = len(runs), None  # the run table is not needed after the runs: its memory goes back
+        summary = RunSummary(out_dir, store.counts(), executed, total - executed,
                              failed=_failed_runs(store, c.factor_names))
         if analyse:
             ctx = StepContext(c, store, out_dir, settings, quiet, force, default_sampler=default_sampler)
@@ -477,6 +479,8 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
         return ", ".join(f"report.{f}" for f in formats) + ": up to date"
     from .report import render  # matplotlib and Jinja2 load only when a report is drawn
     phase("drawing the report's figures", ctx.quiet)
+    ctx._analysis = None  # the report reads analysis.json: the fits' memory goes back first (made again if asked)
+    gc.collect()
     load = {n: read_json(ctx.out / n) for n in names}
     stale = _of_another_optimum(load)
     files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
