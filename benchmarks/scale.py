@@ -3,20 +3,23 @@
 Prints, measured in this one run (issue 28):
 
 1. ``rsm-tune run`` of a campaign of a target that costs nothing (benchmarks/targets.py:free) and of
-   APFA* on the reference workshop (planner.adapter:evaluate, experiments/workshop.yaml), at about
-   1,000, 10,000 and 100,000 runs (100,000: the free target, serially), through the serial executor,
-   the process pool and a local Dask cluster (2 workers): runs per second, the framework's time per
-   run (the command's runs phase minus the same target called in a plain loop over the same
-   parameters, in another process of this run), and the peak memory of the command's process.
+   APFA* on the reference workshop (planner.adapter:evaluate, experiments/workshop.yaml, one plan a run),
+   at about 1,000, 10,000 and 100,000 runs (100,000: the free target, serially), through the serial
+   executor, the process pool and a local Dask cluster (2 workers): runs per second (wall and CPU), the
+   framework's time per run (the runs phase minus the same target called in a plain loop over the same
+   parameters, in the same process after the command, its caches warm), the same beyond the fixed cost
+   (against the smallest campaign of the same target and executor), and the peak memory of the
+   command's process.
 2. How the cost of design, analysis (the fit of a quadratic model) and optimisation (desirability,
    20 starts) grows with the number of factors (2 to 10, a rotatable CCD) and with the number of runs.
 
 Each ``rsm-tune run`` is a child process (``--child``) that calls the command line's ``main``; the
 runs phase is the time from that call to the first analysis step (loading the campaign, building,
-checking and storing the run table, executing and committing every run, writing runs.csv); the
-whole command (imports, the analysis, optimisation and report of every run included) is timed by
-this process, which reads the child's peak resident memory from ``os.wait4``.  Times are wall times
-on a shared machine: the ratios and the growth are the figures to read.
+checking and storing the run table, executing and committing every run, writing runs.csv).  The
+analysis steps are left out but at 100,000 runs, where the whole command (analysis, optimisation and
+report) runs, for its peak memory: ``ru_maxrss`` of the child when the command returns (the plain loop
+after it holds less).  Times are wall times on a shared machine: the CPU rates, the ratios and the
+growth are the figures to read.
 """
 from __future__ import annotations
 
@@ -75,10 +78,14 @@ def _write(folder: Path, spec: dict) -> Path:
 
 
 def child(path: str, whole: bool) -> int:
-    """``rsm-tune run PATH --quiet`` in this process, the runs phase timed (``whole``: the analysis steps too,
-    else they are left out); prints one JSON line."""
+    """``rsm-tune run PATH --quiet`` in this process, its runs phase timed (``whole``: the analysis steps too,
+    else they are left out), then the campaign's target called on each run's parameters in a plain loop;
+    prints one JSON line."""
+    import resource
+
     import rsm_tune.workflow as wf
     from rsm_tune import cli
+    from rsm_tune.campaign import build_runs, load_campaign
 
     marks = {}
     steps = wf._analysis_steps
@@ -91,23 +98,17 @@ def child(path: str, whole: bool) -> int:
     wf._analysis_steps = timed_steps
     t0, c0 = time.perf_counter(), time.process_time()
     code = cli.main(["run", path, "--quiet", "--format", "json"])
-    print(json.dumps({"code": code, "runs_s": marks["runs"] - t0, "cpu_s": marks["cpu"] - c0,
-                      "command_s": time.perf_counter() - t0}))
-    return 0
-
-
-def plain_loop(path: str) -> int:
-    """The campaign's target imported, then called on each run's parameters in a plain loop; prints its
-    seconds (the import and the first call's compilation included, as in the runs phase)."""
-    from rsm_tune.campaign import build_runs, load_campaign
-
-    c = load_campaign(path, check_target=False)
-    params = list(build_runs(c)["params"])
-    t0 = time.perf_counter()
+    command_s = time.perf_counter() - t0
+    rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # the command's peak, before the loop
+    c = load_campaign(path)
     fn = c.import_target()
+    params = list(build_runs(c)["params"])
+    t1, c1 = time.perf_counter(), time.process_time()
     for p in params:
         fn(dict(p))
-    print(json.dumps({"loop_s": time.perf_counter() - t0, "runs": len(params)}))
+    print(json.dumps({"code": code, "runs_s": marks["runs"] - t0, "cpu_s": marks["cpu"] - c0, "command_s": command_s,
+                      "loop_s": time.perf_counter() - t1, "loop_cpu_s": time.process_time() - c1, "runs": len(params),
+                      "rss_mb": rss_mb}))
     return 0
 
 
@@ -134,20 +135,17 @@ def _python(args: list[str], cwd: Path) -> tuple[dict, float, float]:
     return json.loads(out.strip().splitlines()[-1]), wall, rss_mb
 
 
-def measure(folder: Path, make, runs: int, kind: str, loops: dict, whole: bool = False) -> dict:
+def measure(folder: Path, make, runs: int, kind: str, whole: bool = False) -> dict:
     """One ``rsm-tune run`` of the campaign ``make(folder, runs, kind)`` (``whole``: its analysis steps too)
-    and its plain loop (one a campaign size)."""
+    and the plain loop of its target, in one child process."""
     path = make(folder, runs, kind)
     out, wall, rss = _python(["--child", str(path)] + (["--whole"] if whole else []), folder)
-    key = (make.__name__, runs)
-    if key not in loops:
-        loops[key] = _python(["--loop", str(path)], folder)[0]
-    loop = loops[key]
-    n = loop["runs"]
+    n = out["runs"]
     return {"target": make.__name__.split("_")[0], "executor": kind, "runs": n, "runs_s": out["runs_s"],
-            "cpu_s": out["cpu_s"], "rate": n / out["runs_s"], "cpu_rate": n / out["cpu_s"], "loop_s": loop["loop_s"],
-            "framework_us": 1e6 * (out["runs_s"] - loop["loop_s"]) / n, "command_s": wall, "rss_mb": rss,
-            "whole": whole}
+            "cpu_s": out["cpu_s"], "rate": n / out["runs_s"], "cpu_rate": n / out["cpu_s"], "loop_s": out["loop_s"],
+            "framework_us": 1e6 * (out["runs_s"] - out["loop_s"]) / n,
+            "framework_cpu_us": 1e6 * (out["cpu_s"] - out["loop_cpu_s"]) / n, "command_s": out["command_s"],
+            "rss_mb": out["rss_mb"], "child_rss_mb": rss, "whole": whole}
 
 
 def _marginal(rows: list[dict]) -> None:
@@ -163,11 +161,12 @@ def _marginal(rows: list[dict]) -> None:
 
 def run_table(rows: list[dict]) -> str:
     head = (f"{'target':7} {'executor':8} {'runs':>8} {'runs s':>7} {'runs/s':>7} {'cpu runs/s':>10} {'loop s':>7} "
-            f"{'us/run':>7} {'marginal':>8} {'command s':>9} {'peak MB':>7}")
+            f"{'us/run':>7} {'cpu us/run':>10} {'marginal':>8} {'command s':>9} {'peak MB':>7}")
     lines = [head]
     for r in rows:
         lines.append(f"{r['target']:7} {r['executor']:8} {r['runs']:>8,} {r['runs_s']:>7.2f} {r['rate']:>7,.0f} "
                      f"{r['cpu_rate']:>10,.0f} {r['loop_s']:>7.2f} {r['framework_us']:>7.1f} "
+                     f"{r['framework_cpu_us']:>10.1f} "
                      f"{r.get('marginal_us', math.nan):>8.1f} {r['command_s']:>8.1f}{'*' if r['whole'] else ' '} "
                      f"{r['rss_mb']:>7.0f}")
     return "\n".join(lines)
@@ -205,15 +204,22 @@ def stats_costs(ks: list[int], sizes: list[int]) -> tuple[list[dict], list[dict]
         data = _synthetic(pd.concat([design] * reps, ignore_index=True), names, k)
         fits = analyze_frame(data, factors, ["y"], model="quadratic").fits
         goal = [Goal("y", "maximize")]
+        repeats = 3 if len(data) <= 2_000 else 1  # one fit of a long table takes seconds
         return {"k": k, "runs": len(data), "terms": (k + 1) * (k + 2) // 2,
                 "design_s": _median_s(lambda: make_design(factors, spec)),
-                "fit_s": _median_s(lambda: analyze_frame(data, factors, ["y"], model="quadratic")),
-                "optimize_s": _median_s(lambda: optimize(fits, goal, starts=20, seed=0))}
+                "fit_s": _median_s(lambda: analyze_frame(data, factors, ["y"], model="quadratic"), repeats),
+                "optimize_s": _median_s(lambda: optimize(fits, goal, starts=20, seed=0), repeats)}
 
-    by_k = [cost(k, 1) for k in ks]
+    by_k = []
+    for k in ks:
+        by_k.append(cost(k, 1))
+        print(stats_table(by_k[-1:], None).splitlines()[1], flush=True)
     base = len(make_design([Factor(f"x{i}", -1.0, 1.0) for i in range(4)],
                            {"type": "ccd", "alpha": "rotatable", "center": 4}))
-    by_n = [cost(4, max(1, round(n / base))) for n in sizes]
+    by_n = []
+    for n in sizes:
+        by_n.append(cost(4, max(1, round(n / base))))
+        print(stats_table(by_n[-1:], None).splitlines()[1], flush=True)
     return by_k, by_n
 
 
@@ -222,11 +228,13 @@ def _slope(x, y) -> float:
     return float(np.polyfit(np.log(x), np.log(y), 1)[0])
 
 
-def stats_table(rows: list[dict], by: str) -> str:
+def stats_table(rows: list[dict], by: str | None) -> str:
     lines = [f"{'factors':>7} {'runs':>8} {'terms':>5} {'design ms':>10} {'fit ms':>9} {'optimise ms':>11}"]
     for r in rows:
         lines.append(f"{r['k']:>7} {r['runs']:>8,} {r['terms']:>5} {1e3 * r['design_s']:>10.1f} "
                      f"{1e3 * r['fit_s']:>9.1f} {1e3 * r['optimize_s']:>11.1f}")
+    if by is None:
+        return "\n".join(lines)
     x = [r[by] for r in rows]
     lines.append(f"growth exponent in {by} (log-log slope): design {_slope(x, [r['design_s'] for r in rows]):.2f}, "
                  f"fit {_slope(x, [r['fit_s'] for r in rows]):.2f}, "
@@ -245,10 +253,9 @@ def runner_rows(folder: Path, quick: bool) -> list[dict]:
         plan += [(free_campaign, 100_000, "serial"), (free_campaign, 10_010, "process"),
                  (free_campaign, 10_010, "dask"), (apfa_campaign, 10_000, "serial"), (apfa_campaign, 30, "process"),
                  (apfa_campaign, 1_000, "process"), (apfa_campaign, 30, "dask"), (apfa_campaign, 1_000, "dask")]
-    loops: dict = {}
     rows = []
     for make, n, kind in plan:
-        rows.append(measure(folder, make, n, kind, loops, whole=n == 100_000))
+        rows.append(measure(folder, make, n, kind, whole=n == 100_000))
         print(run_table(rows[-1:]).splitlines()[1], flush=True)
     order = {"free": 0, "apfa": 1}
     rows.sort(key=lambda r: (order[r["target"]], r["executor"] != "serial", r["executor"], r["runs"]))
@@ -283,19 +290,17 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="fewer sizes: no 100,000-run case, factors 2 to 6")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     ap.add_argument("--whole", action="store_true", help=argparse.SUPPRESS)
-    ap.add_argument("--loop", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
         return child(args.child, args.whole)
-    if args.loop:
-        return plain_loop(args.loop)
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the start")
     with tempfile.TemporaryDirectory() as d:
         rows = runner_rows(Path(d), args.quick)
     print("\n1. rsm-tune run: the runs phase (load, run table, runs, store, runs.csv; wall and CPU), the plain "
-          "loop of the same target, the framework's time per run (runs phase - loop) / runs and beyond the fixed "
-          "cost (marginal), the command's wall time (* with its analysis, optimisation and report; else those "
-          "are left out) and the peak memory of its process")
+          "loop of the same target, the framework's time per run (runs phase - loop) / runs, wall and CPU (the "
+          "command's CPU: on a pool or a cluster the workers' is not in it), and beyond the fixed cost "
+          "(marginal), the command's wall time (* with its analysis, optimisation and report; else those are "
+          "left out) and the peak memory of its process")
     print(run_table(rows))
     ks = list(range(2, 7 if args.quick else 11))
     sizes = [1_000, 10_000] if args.quick else [1_000, 10_000, 100_000]
