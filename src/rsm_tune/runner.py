@@ -1,4 +1,4 @@
-"""Running a campaign's runs through an executor and recording each outcome as it arrives.
+"""Running a campaign's runs through an executor and recording their outcomes, in batches, as they arrive.
 
 Executors (serial, process pool, Dask) live in :mod:`rsm_tune.executors`.
 
@@ -12,8 +12,10 @@ run ``timeout`` (a SIGALRM timer in the worker's main thread; on Dask, where a
 target runs in a worker thread, the runner gives up a run that overruns by a
 second, records it as ``timeout`` with the time it had, and has the executor
 restart its worker; runs go to the workers that are up meanwhile).
-Interrupted (Ctrl-C, SIGTERM), the runner stops the workers and puts the runs
-in flight back to ``pending``: execution is at least once.
+Interrupted (Ctrl-C, SIGTERM), the runner stops the workers, commits what finished and puts the
+runs in flight back to ``pending``: execution is at least once.  Outcomes are committed in
+batches (:class:`RunBuffer`), so a process killed outright loses the runs of its last batch,
+which a resumed campaign makes again; runs go to a process pool in chunks (:class:`_Batch`).
 """
 from __future__ import annotations
 
@@ -289,8 +291,9 @@ class _Batch:
     A chunk is the runs one task executes, one after another, in a worker
     (:func:`execute_chunk`): one run while the run times are unknown, then as many as take
     about :data:`CHUNK_S` seconds (at most :data:`MAX_CHUNK`, and no more than a share of the
-    queue per worker).  Runs are chunked only where the worker enforces the timeout
-    itself (the serial executor and the process pool; on Dask with ``timeout_s``, one run a task).
+    queue per worker).  Runs are chunked on the process pool, whose workers enforce
+    ``timeout_s`` themselves, and on Dask without ``timeout_s`` (with it, one run a task, so
+    that the runner can give up the one that overruns); the serial executor gains nothing by it.
     """
 
     def __init__(self, store, runs: list[dict], executor, call: tuple, retries: int, on_record, bar):
