@@ -483,7 +483,8 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     gc.collect()
     load = {n: read_json(ctx.out / n) for n in names}
     stale = _of_another_optimum(load)
-    files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
+    frame = ctx.store.frame().drop(columns=["params", "worker"])  # what the report never shows (their memory)
+    files = render(ctx.campaign, frame, ctx.out, load.get("analysis.json"), load.get("optimum.json"),
                    load.get("confirmation.json"), formats, validation=load.get("validation.json"),
                    steepest=load.get("steepest.json"), quiet=ctx.quiet, figures=figures)
     others = [f"report.{f}" for f in ("html", "md") if f not in formats]  # a --format the user did not ask for
