@@ -52,8 +52,9 @@ from .equations import actual_coefficients, equation
 from .errors import InputError
 from .fitsummary import FitSummary, GroupRow, fit_summary, grouped_anova
 from .modelfit import Curvature, FitStatistics, LackOfFit, ModelFit, Predictor, StationaryPoint
+from .modelspec import ModelSpec
 from .reduce import select_terms
-from .terms import MAX_MODEL_ENTRIES, MODELS, aliased_terms, design_matrix, model_terms, parse_term
+from .terms import MAX_MODEL_ENTRIES, MODELS, aliased_terms, design_matrix, model_terms
 from .transforms import backward, box_cox, check_domain, forward, label, parse_transform
 
 
@@ -365,12 +366,11 @@ def _coefficients(res, X: np.ndarray, terms: list, nbase: int, perfect: bool = F
 
 
 def _predictor(data: _Data, X: np.ndarray, beta: np.ndarray, terms: list, transform: str, mse: float,
-               dfr: int) -> Predictor:
+               dfr: int, factors) -> Predictor:
     keep = np.r_[0, np.arange(data.base.shape[1], len(beta))]
-    exps = np.array([parse_term(t, data.names) for t in terms], dtype=float).reshape(len(terms), -1)
     xtx_inv = np.linalg.inv(X.T @ X)
-    return Predictor(exps, np.asarray(beta, float)[keep], xtx_inv[np.ix_(keep, keep)], mse, dfr,
-                     float(stats.t.ppf(0.975, dfr)), transform)
+    spec = ModelSpec.of(data.names, terms, np.asarray(beta, float)[keep], transform, factors)
+    return Predictor(spec, xtx_inv[np.ix_(keep, keep)], mse, dfr, float(stats.t.ppf(0.975, dfr)))
 
 
 def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str = "quadratic",
@@ -446,7 +446,8 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
         flags=tuple(_flags(fit_stats, diag, p, curv)), equation_coded=equation(coded, lhs),
         equation_actual=equation(actual, lhs), coefficients_actual=actual,
         stationary_point=sp, box_cox=box_cox(data.y_raw, X), diagnostics=diag,
-        predictor=_predictor(data, X, np.asarray(res.params), terms, transform, float(res.ssr) / (n - p), n - p),
+        predictor=_predictor(data, X, np.asarray(res.params), terms, transform, float(res.ssr) / (n - p), n - p,
+                             factors),
         coded_runs=data.X_coded, observed=data.y_raw,
         warnings=data.warnings + ((sp.warning,) if sp is not None and sp.warning else ()), alpha=alpha,
         curvature=curv, fit_summary=summary, grouped_anova=tuple(groups), model_requested=requested,

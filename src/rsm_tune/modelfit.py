@@ -1,7 +1,8 @@
 """The result of :func:`rsm_tune.model.fit`: ``ModelFit`` and its parts, each a small frozen type.
 
 Definitions of every statistic are in :mod:`rsm_tune.model`'s docstring.
-``Predictor`` is a fitted model reduced to arrays (for fast predictions);
+``Predictor`` is a fitted model's :class:`rsm_tune.modelspec.ModelSpec` (what predicts) with what its
+intervals need;
 ``Prediction`` holds means and intervals at N settings.
 """
 from __future__ import annotations
@@ -14,6 +15,7 @@ from scipy import stats
 
 from .equations import quadratic_parts
 from .fitsummary import FitSummary
+from .modelspec import ModelSpec
 from .records import Record, plain
 from .summary import model_summary
 from .transforms import backward, decreasing
@@ -21,37 +23,45 @@ from .transforms import backward, decreasing
 
 @dataclass(frozen=True)
 class Predictor:
-    """A fitted model reduced to arrays, for fast predictions at many coded points.
+    """A fitted model's :class:`rsm_tune.modelspec.ModelSpec` with what its intervals need.
 
-    ``exponents`` (p x k) are the terms' powers, ``beta`` the coefficients of the
-    model terms (block columns dropped: predictions average over blocks),
-    ``xtx_inv`` the matching block of (X'X)^-1, ``t95`` the two-sided 95 %
-    t quantile with the residual degrees of freedom.  Each row's mean is summed
-    term by term in one fixed order, so a point gets the same value alone or
-    in a batch (finite differences rely on it).
+    ``spec`` predicts (the model terms' coefficients; block columns dropped:
+    predictions average over blocks), ``xtx_inv`` is the matching block of
+    (X'X)^-1, ``t95`` the two-sided 95 % t quantile with the residual degrees of
+    freedom.
     """
 
-    exponents: np.ndarray
-    beta: np.ndarray
+    spec: ModelSpec
     xtx_inv: np.ndarray
     mse: float
     df_resid: int
     t95: float
-    transform: str
+
+    @property
+    def exponents(self) -> np.ndarray:
+        """The terms' powers (p x k)."""
+        return self.spec.exponents
+
+    @property
+    def beta(self) -> np.ndarray:
+        """The model terms' coefficients (coded units, the model's scale)."""
+        return self.spec.coef
+
+    @property
+    def transform(self) -> str:
+        return self.spec.transform
 
     def matrix(self, X: np.ndarray) -> np.ndarray:
         """Model matrix (n x p) of coded points ``X`` (n x k)."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
-        return np.prod(X[:, None, :] ** self.exponents[None, :, :], axis=2)
+        return self.spec.matrix(X)
 
     def linear(self, X: np.ndarray) -> np.ndarray:
         """Predictions on the model's (transformed) scale."""
-        return (self.matrix(X) * self.beta).sum(axis=1)
+        return self.spec.linear(X)
 
     def mean(self, X: np.ndarray) -> np.ndarray:
         """Predictions in the response's own units."""
-        z = self.linear(X)
-        return z if self.transform == "none" else backward(self.transform)(z)
+        return self.spec.mean(X)
 
 
 @dataclass(frozen=True)
@@ -307,8 +317,8 @@ class ModelFit:
     """A fitted response-surface model with its ANOVA, statistics, equations and diagnostics.
 
     ``coded_runs`` holds the coded factor settings of the runs fitted and
-    ``observed`` their responses in the original units; ``predictor`` is the
-    model as arrays, for fast predictions.
+    ``observed`` their responses in the original units; ``predictor`` holds the
+    model's :class:`rsm_tune.modelspec.ModelSpec` (``spec``) and its intervals' parts.
     """
 
     response: str
@@ -352,6 +362,11 @@ class ModelFit:
         return self.stats
 
     @property
+    def spec(self) -> ModelSpec:
+        """What the model predicts with (terms, coefficients, coding, transform)."""
+        return self.predictor.spec
+
+    @property
     def mse(self) -> float:
         """The residual mean square, MS_res = std_dev^2."""
         return self.stats.std_dev ** 2
@@ -389,8 +404,8 @@ class ModelFit:
         if not coded:
             X = np.column_stack([f.code(X[:, j]) for j, f in enumerate(self.factors)])
         pr = self.predictor
-        M = pr.matrix(X)
-        mean = (M * pr.beta).sum(axis=1)
+        M = pr.spec.matrix(X)
+        mean = (M * pr.spec.coef).sum(axis=1)  # spec.linear, with M kept for the intervals
         h = np.einsum("ij,jk,ik->i", M, pr.xtx_inv, M)
         t = pr.t95 if level == 0.95 else stats.t.ppf(0.5 + level / 2, self.df_resid)
         se_ci = np.sqrt(self.mse * h)

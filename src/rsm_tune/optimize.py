@@ -24,9 +24,9 @@ from scipy import optimize as sopt
 from .errors import InputError
 from .executors import short_pool
 from .goals import Goal, as_goal, beyond, campaign_goals, default_limits, desirability, overall, shortfall
+from .modelspec import SpecStack
 from .records import Record
 from .summary import human
-from .transforms import backward
 from .verdicts import optimum_verdict
 
 TIE = 1e-3
@@ -57,26 +57,6 @@ def _map_starts(solve, starts: list) -> list:
             return list(pool.map(_solve_start, starts, chunksize=max(1, len(starts) // (4 * workers))))
     finally:
         _SOLVE = None
-
-
-class _Stacked:
-    """Every goal's model in one model matrix and one coefficient matrix (one product per batch)."""
-
-    def __init__(self, predictors: list, responses: list[str]):
-        rows = {tuple(e) for p in predictors for e in p.exponents}
-        self.exponents = np.array(sorted(rows), dtype=float)
-        index = {tuple(e): i for i, e in enumerate(self.exponents)}
-        self.coef = np.zeros((len(self.exponents), len(predictors)))
-        for r, p in enumerate(predictors):
-            for e, b in zip(p.exponents, p.beta):
-                self.coef[index[tuple(e)], r] = b
-        self.responses = responses
-        self.back = [None if p.transform == "none" else backward(p.transform) for p in predictors]
-
-    def predict(self, X: np.ndarray) -> dict:
-        """Response name -> predictions (original units) at coded points ``X`` (n x k)."""
-        Z = np.prod(X[:, None, :] ** self.exponents[None, :, :], axis=2) @ self.coef
-        return {r: (Z[:, i] if b is None else b(Z[:, i])) for i, (r, b) in enumerate(zip(self.responses, self.back))}
 
 
 @dataclass(frozen=True)
@@ -197,7 +177,7 @@ def _region(factors, radius, ranges, fixed, constraints=()) -> _Region:
 class _Objective:
     """The minimised objective over the free coded factors: -(D + tie-break), or the penalty where D is 0."""
 
-    def __init__(self, goals: list[Goal], stacked: _Stacked, region: _Region, single: bool):
+    def __init__(self, goals: list[Goal], stacked: SpecStack, region: _Region, single: bool):
         self.goals, self.stacked, self.region = goals, stacked, region
         self.active = [g for g in goals if g.goal != "none"]
         self.one = single and len(self.active) == 1 and self.active[0].goal in ("minimize", "maximize")
@@ -344,7 +324,7 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
     first = next(iter(fits.values()))
     factors = list(first.factors)
     region = _region(factors, radius, ranges, fixed, constraints)
-    stacked = _Stacked([fits[g.response].predictor for g in goals], [g.response for g in goals])
+    stacked = SpecStack.of({g.response: fits[g.response].spec for g in goals})
     objective = _Objective(goals, stacked, region, single)
     begin = _starts(first.coded_runs, region, starts, seed)
     X = np.array(_map_starts(_solver(objective, region), begin))

@@ -1,8 +1,8 @@
 """One function per report figure; each returns a matplotlib Figure (Agg backend).
 
 Figures are drawn from stored results (analysis.json entries, optimum.json,
-the runs table); model surfaces are evaluated from the stored coefficients,
-never refitted.
+the runs table); model surfaces are evaluated from the stored coefficients
+(each entry's :class:`rsm_tune.modelspec.ModelSpec`), never refitted.
 """
 from __future__ import annotations
 
@@ -18,10 +18,10 @@ from matplotlib.ticker import FormatStrFormatter  # noqa: E402
 from scipy import stats  # noqa: E402
 
 from ..goals import Goal, desirability, overall  # noqa: E402
+from ..modelspec import ModelSpec  # noqa: E402
 from ..summary import scenario_words  # noqa: E402
-from ..terms import design_matrix  # noqa: E402
-from ..transforms import backward, parse_transform  # noqa: E402
 from ..transforms import label as transform_label  # noqa: E402
+from ..transforms import parse_transform  # noqa: E402
 
 STYLE = {"figure.dpi": 90, "axes.grid": True, "grid.alpha": 0.3, "axes.titlesize": 11, "axes.labelsize": 10,
          "font.size": 9, "axes.spines.top": False, "axes.spines.right": False, "legend.fontsize": 8}
@@ -31,11 +31,9 @@ LIMIT = "#d62728"
 
 
 def evaluate(resp: dict, names: list[str], X_coded: np.ndarray) -> np.ndarray:
-    """The stored model of one response at coded settings, in the response's units."""
-    terms = [t["term"] for t in resp["terms"]]
-    coefs = np.array([t["coef"] for t in resp["terms"]])
-    z = design_matrix(np.atleast_2d(X_coded), terms, names) @ coefs
-    return backward(resp["transform"])(z)
+    """The stored model of one response at coded settings, in the response's units (its
+    :class:`rsm_tune.modelspec.ModelSpec`, as ``predict`` and the optimiser evaluate it)."""
+    return ModelSpec.from_stored(resp, names).mean(X_coded)
 
 
 def axis_label(factor) -> str:
