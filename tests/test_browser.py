@@ -1,4 +1,5 @@
 """The HTML reports in a real headless Chromium (Debian's chromium and chromium-driver)."""
+import json
 import shutil
 from pathlib import Path
 
@@ -24,9 +25,9 @@ def browser():
     opts.binary_location = CHROMIUM
     for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                 "--disable-dev-shm-usage"):
+                 "--disable-dev-shm-usage", "--enable-unsafe-swiftshader"):  # software WebGL for plotly's surfaces
         opts.add_argument(flag)
-    opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    opts.set_capability("goog:loggingPrefs", {"browser": "ALL", "performance": "ALL"})  # performance: requests
     driver = webdriver.Chrome(service=Service(DRIVER), options=opts)
     yield driver
     driver.quit()
@@ -46,10 +47,40 @@ def _check(browser, html: Path, anova_tables: int):
     assert not errors, errors
 
 
+def _requests(browser) -> list[str]:
+    """The URLs the page requested since the performance log was last read."""
+    messages = [json.loads(e["message"])["message"] for e in browser.get_log("performance")]
+    return [m["params"]["request"]["url"] for m in messages if m["method"] == "Network.requestWillBeSent"]
+
+
 def test_campaign_report_in_chromium(browser, tmp_path):
+    """The campaign report's images load with no console error; with plotly (issue 27) its interactive surface
+    turns under a drag, and the page asks the network for nothing (plotly.js is inlined; every request is a
+    file of the report's folder)."""
     path = toy_campaign(tmp_path, responses=[{"name": "out", "goal": "maximize"}])
     assert run_cli("run", path, "--quiet").returncode == 0
-    _check(browser, tmp_path / "out" / "report.html", 1)
+    report = tmp_path / "out" / "report.html"
+    browser.get_log("performance")
+    browser.set_window_size(1280, 900)
+    _check(browser, report, 1)
+    urls = _requests(browser)
+    assert urls and all(u.startswith((tmp_path / "out").resolve().as_uri()) for u in urls), urls
+    try:
+        import plotly  # noqa: F401
+    except ImportError:  # the plotly extra: without it the surfaces are the static PNGs _check loaded
+        return
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    surface = browser.find_element("css selector", "div.plotly-surface")
+    browser.execute_script("arguments[0].scrollIntoView()", surface)  # a surface is drawn when it comes on screen
+    WebDriverWait(browser, 30).until(lambda b: b.execute_script("return !!arguments[0].dataset.drawn", surface))
+    eye = "return JSON.stringify(arguments[0]._fullLayout.scene.camera.eye)"
+    before = json.loads(browser.execute_script(eye, surface))
+    ActionChains(browser).move_to_element(surface).click_and_hold().move_by_offset(120, 30).release().perform()
+    after = json.loads(browser.execute_script(eye, surface))
+    assert before == {"x": 1.25, "y": 1.25, "z": 1.25} and after != before  # plotly's default eye, turned
+    assert not _requests(browser) and not [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
 
 
 def test_comparison_report_in_chromium(browser, tmp_path):

@@ -11,7 +11,7 @@ from rsm_tune.design import Factor, ccd
 from rsm_tune.errors import InputError
 from rsm_tune.goals import Goal, desirability
 from rsm_tune.model import fit
-from rsm_tune.optimize import _map_starts, optimize
+from rsm_tune.optimize import Optimum, _map_starts, optimize, pareto_front
 
 F2 = [Factor("a", 0, 10), Factor("b", -2, 2)]
 
@@ -216,3 +216,45 @@ def test_a_discrete_factor_s_optimum_is_rounded_and_predicted_there():
     by_hand = 100 - ((1200 - 1234.5) / 950) ** 2 - ((best.factors_actual["range"] - 7) / 5) ** 2
     assert best.predicted["y"]["mean"] == pytest.approx(by_hand, abs=1e-9)
     assert found.to_dict()["rounded"] == found.rounded and "rounded to allowed values" in found.summary()
+
+
+def _segment_distance(P, a, b):
+    """Distances of points ``P`` (n x 2) from the segment a-b."""
+    t = np.clip((P - a) @ (b - a) / ((b - a) @ (b - a)), 0, 1)
+    return np.linalg.norm(P - (a + t[:, None] * (b - a)), axis=1)
+
+
+def test_the_pareto_front_is_the_non_dominated_set_of_the_predictions_on_a_grid():
+    truths = {"y1": lambda X: (X[:, 0] - 0.5) ** 2 + X[:, 1] ** 2, "y2": lambda X: -(X[:, 0] + 0.5) ** 2
+              - (X[:, 1] - 0.3) ** 2, "y3": lambda X: X[:, 0] + X[:, 1]}
+    fits = {r: _fit(t, r) for r, t in truths.items()}
+    goals = [Goal("y1", "minimize", 0, 2), Goal("y2", "maximize", -4, 0), Goal("y3", "in_range", -1, 0.3)]
+    # the models' own predictions on a grid, and the non-dominated set by brute force (y2 maximised)
+    u = np.linspace(-1, 1, 31)
+    G = np.column_stack([g.ravel() for g in np.meshgrid(u, u)])
+    preds = {r: m.predict(G, coded=True).mean for r, m in fits.items()}
+    for r, t in truths.items():
+        assert preds[r] == pytest.approx(t(G), abs=1e-9)
+    F = np.column_stack([preds["y1"], -preds["y2"]])
+    ok = (preds["y3"] >= -1) & (preds["y3"] <= 0.3)
+    dominates = np.all(F[:, None, :] <= F[None, :, :], axis=2) & np.any(F[:, None, :] < F[None, :, :], axis=2)
+    dominated = np.any(dominates & ok[:, None], axis=0)  # [j, i]: j dominates i
+    expected = set(np.flatnonzero(ok & ~dominated).tolist())
+    assert set(pareto_front(goals, preds).tolist()) == expected and len(expected) > 5
+    # the optimiser's front (samples and solutions): predictions as the truth, the constraint met, none dominated
+    opt = optimize(fits, goals, starts=4, seed=3, pareto=500)
+    pts = opt.to_dict()["pareto"]
+    assert len(pts) >= 5 and Optimum.from_dict(opt.to_dict()).pareto == opt.pareto
+    X = np.array([[F2[0].code(p["factors"]["a"]), F2[1].code(p["factors"]["b"])] for p in pts])
+    for r, t in truths.items():
+        assert [p["responses"][r] for p in pts] == pytest.approx(t(X), abs=1e-9)
+    assert np.all((truths["y3"](X) >= -1 - 1e-9) & (truths["y3"](X) <= 0.3 + 1e-9))
+    Fp = np.column_stack([truths["y1"](X), -truths["y2"](X)])
+    assert not np.any(np.all(Fp[:, None] <= Fp[None], axis=2) & np.any(Fp[:, None] < Fp[None], axis=2))
+    # the two bowls' Pareto set is the segment between their minima, cut by a + b <= 0.3 at q, then that line
+    # down to (0.4, -0.1), nearest y1's minimum: the sampled front lies along them
+    q = np.array([-0.5, 0.3]) + 5 / 7 * np.array([1.0, -0.3])
+    near = np.minimum(_segment_distance(X, np.array([-0.5, 0.3]), q), _segment_distance(X, q, np.array([0.4, -0.1])))
+    assert near.max() < 0.2 and np.median(near) < 0.05  # 500 samples: near it, not on it
+    assert "Pareto front of y1, y2" in opt.summary()
+    assert optimize(fits, goals[:1] + goals[2:], starts=2).pareto == ()  # one objective: no front

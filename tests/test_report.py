@@ -45,7 +45,7 @@ def test_every_section_and_figure(campaign_dir):
     for heading in ("1. Campaign", "2. Design in run order", "3. Models", "4. Optimisation", "Confirmation"):
         assert heading in html and heading in md
     assert html.count('class="anova"') == 2 and "Lack of Fit" in html and "Pure Error" in html
-    imgs = re.findall(r'<img src="([^"]+)"', html)
+    imgs = re.findall(r'<img src="([^"]+)"', html) + re.findall(r'<a href="([^"]+)">static image</a>', html)
     md_imgs = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
     assert sorted(imgs) == sorted(md_imgs)
     kinds = ["normal_probability", "residuals_vs_predicted", "residuals_vs_run", "predicted_vs_actual", "Box-Cox",
@@ -57,7 +57,9 @@ def test_every_section_and_figure(campaign_dir):
     for rel in imgs:
         data = (campaign_dir / rel).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000, rel
-    assert "http://" not in html and "https://" not in html  # offline
+    assert "figures/overlay_x_y.png" in imgs and "figures/pareto_front.png" in imgs
+    bundle = re.sub(r"<script>.*?</script>", "", html, flags=re.S)  # plotly.js names its own sites
+    assert "http://" not in bundle and "https://" not in bundle  # offline
 
 
 def test_the_models_section_shows_the_fit_summary_grouped_anova_and_eigenvectors(campaign_dir):
@@ -82,6 +84,107 @@ def test_hostile_names_are_escaped(campaign_dir):
     assert "<b>m</b>" not in html and "&lt;b&gt;m&lt;/b&gt;" in html
     md = (campaign_dir / "report.md").read_text()
     assert "<script>" not in md
+
+
+def _toy_truth(X, Y):
+    """tests/toy_targets.py's quad, which the toy campaign's quadratic models fit exactly."""
+    import numpy as np
+
+    return {"out": 10 - (X - 0.5) ** 2 - 2 * (Y + 0.25) ** 2 + 0.5 * X * Y, "other": X + Y + 0 * np.asarray(Y)}
+
+
+def _stored(folder):
+    return (json.loads((folder / "analysis.json").read_text()), json.loads((folder / "optimum.json").read_text()))
+
+
+def test_the_overlay_shades_where_every_goal_s_limits_are_met(campaign_dir):
+    """Issue 27: the overlay plot's region is where the models' predictions on a grid, computed here, meet every
+    goal's limits (out maximize: at least its lower limit; other minimize: at most its upper)."""
+    import numpy as np
+
+    from rsm_tune.design import Factor
+    from rsm_tune.report import plots
+
+    analysis, optimum = _stored(campaign_dir)
+    assert all(r["fit"]["r2"] > 1 - 1e-9 for r in analysis["responses"].values())  # the toy's own functions
+    factors = [Factor("x", -1, 1), Factor("y", -1, 1)]
+    ref = np.array([optimum["solutions"][0]["factors_coded"][n] for n in "xy"])
+    radius = optimum["region"]["radius"]
+    A, B, ok, _ = plots.feasible_region(analysis["responses"], optimum["goals"], factors, 0, 1, ref, radius, 61)
+    u = np.linspace(-radius, radius, 61)
+    X, Y = np.meshgrid(u, u)
+    truth, g = _toy_truth(X, Y), optimum["goals"]
+    margin = np.minimum(truth["out"] - g["out"]["lower"], g["other"]["upper"] - truth["other"])
+    sure = np.abs(margin) > 1e-9  # away from a limit, where rounding cannot decide
+    assert np.array_equal(ok[sure], (margin >= 0)[sure]) and 0 < ok.mean() < 1
+    assert np.allclose(A, X) and np.allclose(B, Y)
+    fig = plots.overlay(analysis["responses"], g, factors, 0, 1, ref, radius)
+    assert {"every limit met", "out maximize limit", "other minimize limit", "optimum",
+            "optimisation region"} <= set(_legend_texts(fig))
+    html, md = (campaign_dir / "report.html").read_text(), (campaign_dir / "report.md").read_text()
+    for text in (html, md):
+        assert "figures/overlay_x_y.png" in text and "figures/pareto_front.png" in text
+        assert "Graphical optimisation and the Pareto front" in text
+
+
+def test_the_pareto_figure_draws_optimum_json_s_front(campaign_dir):
+    import numpy as np
+
+    from rsm_tune.report import plots
+
+    _, optimum = _stored(campaign_dir)
+    ax = plots.pareto_plot(optimum, {"out": "<b>m</b>"}).axes[0]
+    xs, ys = ax.lines[0].get_data()
+    assert np.allclose(xs, [p["responses"]["out"] for p in optimum["pareto"]])
+    assert np.allclose(ys, [p["responses"]["other"] for p in optimum["pareto"]])
+    best = optimum["solutions"][0]["predicted"]
+    assert ax.lines[1].get_data()[0][0] == best["out"]["mean"] and ax.lines[1].get_data()[1][0] == best["other"]["mean"]
+
+
+def _plotly_figures(html: str) -> list[dict]:
+    return [json.loads(s) for s in re.findall(r'<script type="application/json" class="plotly-figure">(.*?)</script>',
+                                              html)]
+
+
+def test_the_html_surfaces_are_interactive_with_plotly_inlined_once(campaign_dir):
+    """Issue 27: with plotly installed, each surface of the HTML report is a plotly figure of the models'
+    predictions (the toy's functions, computed here), plotly.js inlined once and nothing fetched."""
+    import numpy as np
+
+    pytest.importorskip("plotly")
+    from plotly.offline import get_plotlyjs
+
+    html = (campaign_dir / "report.html").read_text()
+    js = get_plotlyjs()
+    assert html.count(js) == 1 and "<script src" not in html
+    rest = html.replace(js, "")
+    assert "http://" not in rest and "https://" not in rest
+    figures = _plotly_figures(html)
+    assert len(figures) == 2  # out and other over x and y
+    for fig in figures:
+        surface = fig["data"][0]
+        X, Y = np.meshgrid(surface["x"], surface["y"])
+        truth = _toy_truth(X, Y)[surface["name"]]
+        assert np.allclose(np.array(surface["z"], float), truth, rtol=1e-5, atol=1e-9)
+        assert fig["data"][1]["name"] == "optimum"
+    assert "\\u003cb\\u003em\\u003c/b\\u003e" in html  # the units' markup, escaped inside the script
+
+
+def test_without_plotly_the_surfaces_stay_static_pngs(campaign_dir, monkeypatch):
+    from rsm_tune.campaign import load_stored_campaign
+    from rsm_tune.report import interactive
+    from rsm_tune.store import Store
+
+    render = sys.modules["rsm_tune.report.render"]  # the module (the package exports its function render)
+
+    monkeypatch.setattr(interactive, "plotly_js", lambda: None)
+    monkeypatch.setattr(render._Figures, "draw", lambda self, quiet=True: {})  # the figures' names suffice here
+    analysis, optimum = _stored(campaign_dir)
+    with Store(campaign_dir) as store:
+        files = render.render(load_stored_campaign(campaign_dir), store.frame(), campaign_dir, analysis, optimum)
+    html = files["report.html"]
+    assert not _plotly_figures(html) and "<script" not in html
+    assert '<img src="figures/out_surface_x_y.png"' in html
 
 
 def test_report_command(campaign_dir, tmp_path):
@@ -338,3 +441,4 @@ def test_ctrl_c_while_the_figures_are_drawn_stops_within_2_s(tmp_path, monkeypat
     again = run_cli("run", path, "--quiet", "--format", "json")
     assert again.returncode == 0 and json.loads(again.stdout)["executed"] == 0, again.stderr
     assert (tmp_path / "out" / "report.md").exists()
+

@@ -10,6 +10,13 @@ coded units are merged, and the rest ranked by ``D + 1e-3 * beyond`` (the
 tie-break of :func:`rsm_tune.goals.beyond`, which leads the search on past a
 plateau of D = 1 to the model's own optimum).  With a single min/max goal and
 ``single=True`` the prediction itself is optimised instead of its desirability.
+
+The Pareto front (:func:`pareto_front`) is the set of predicted points, among
+seeded uniform samples of the region and the solutions, that no other point
+dominates on the objectives of the goals (:func:`pareto_objectives`: each
+min/max response, and a target's distance to it), among the points that meet
+the in_range goals.  Every prediction here is the models'
+:class:`rsm_tune.modelspec.ModelSpec` (stacked into one product).
 """
 from __future__ import annotations
 
@@ -31,6 +38,11 @@ from .verdicts import optimum_verdict
 
 TIE = 1e-3
 MERGE = 0.02  # coded distance under which two solutions are one
+PARETO_SAMPLES = 2000
+"""Uniform samples of the region that, with the optimiser's solutions, are the Pareto front's candidates."""
+PARETO_POINTS = 200
+"""The most points of the Pareto front that optimum.json keeps (evenly spaced in the order of the first
+objective): with three objectives or more most samples are non-dominated."""
 _FD_STEP = float(np.sqrt(np.finfo(float).eps))  # scipy's default finite-difference step
 
 
@@ -84,6 +96,7 @@ class Optimum:
     verdict: dict = field(default_factory=dict)  # rsm_tune.verdicts.optimum_verdict: factors at a limit, next step
     rounded: dict = field(default_factory=dict)  # discrete factor -> {from, to}: the best solution's rounding
     units: dict = field(default_factory=dict, compare=False)  # response -> units, for summary(); not in its JSON
+    pareto: tuple = ()  # the Pareto front of the fitted responses (pareto_points): {factors, responses, desirability}
 
     @property
     def best(self) -> Solution:
@@ -94,7 +107,7 @@ class Optimum:
         """Rebuild an Optimum from its ``to_dict()`` JSON (optimum.json)."""
         goals = {name: Goal(name, **g) for name, g in data["goals"].items()}
         return cls(goals, [Solution(**s) for s in data["solutions"]], data.get("region", {}), data.get("verdict", {}),
-                   data.get("rounded", {}))
+                   data.get("rounded", {}), pareto=tuple(data.get("pareto", ())))
 
     def to_dict(self) -> dict:
         out = {"goals": {k: g.to_dict() for k, g in self.goals.items()}, "region": self.region,
@@ -103,6 +116,8 @@ class Optimum:
             out["verdict"] = self.verdict
         if self.rounded:
             out["rounded"] = self.rounded
+        if self.pareto:
+            out["pareto"] = list(self.pareto)
         return out
 
     def summary(self, top: int = 5) -> str:
@@ -119,6 +134,9 @@ class Optimum:
                 f"{k} {v['from']:.6g} -> {v['to']:.6g}" for k, v in self.rounded.items()))
         if self.verdict.get("meaning"):
             lines.append(f"note: {self.verdict['meaning']}; next: " + " or ".join(self.verdict["next"]))
+        if self.pareto:
+            lines.append(f"Pareto front of {', '.join(pareto_objectives(self.goals.values()))}: "
+                         f"{len(self.pareto)} non-dominated predicted points (optimum.json's pareto)")
         return "\n".join(lines)
 
 
@@ -152,6 +170,21 @@ class _Region:
         for j, v in self.fixed.items():
             X[:, j] = v
         return X
+
+    def sample(self, n: int, seed: int) -> np.ndarray:
+        """Up to ``n`` seeded uniform points of the region (full coded points): uniform in the box of the
+        bounds, those outside the sphere or the constraints rejected (a few rounds, so fewer may come back)."""
+        rng = np.random.default_rng(seed)
+        free, found = self.free, []
+        for _ in range(20):
+            X = self.full_x(rng.uniform(self.lo[free], self.hi[free], (n, len(free))))
+            keep = self.feasible(X)
+            if self.radius:
+                keep &= np.sum(X ** 2, axis=1) <= self.radius ** 2
+            found.append(X[keep])
+            if sum(map(len, found)) >= n:
+                break
+        return np.vstack(found)[:n]
 
     def into_sphere(self, z: np.ndarray) -> np.ndarray:
         """Free coordinates pulled onto the free factors' share of the sphere where they lie outside it."""
@@ -290,7 +323,7 @@ def _checked_goals(fits: dict, goals: list[Goal], ranges, fixed) -> list[Goal]:
 
 def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges: dict | None = None,
              fixed: dict | None = None, starts: int = 20, seed: int = 0, single: bool = False,
-             constraints: list | None = None) -> Optimum:
+             constraints: list | None = None, pareto: int = PARETO_SAMPLES) -> Optimum:
     """Maximise the overall desirability of the fitted models.
 
     Parameters
@@ -315,6 +348,9 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
     constraints : list of LinearConstraint, optional
         Linear constraints in actual units (:func:`rsm_tune.region.parse_constraint`): every
         solution keeps them (SLSQP constraints; a solution that leaves them is dropped).
+    pareto : int
+        Seeded uniform samples of the region (``seed``) which, with the solutions, make the candidates of the
+        Pareto front (:func:`pareto_points`); 0 for none.
 
     Returns
     -------
@@ -346,7 +382,8 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
                    "fixed": fixed or {}}
     if constraints:
         region_info["constraints"] = [c.text for c in constraints]
-    return Optimum({g.response: g for g in goals}, solutions, region_info)
+    front = pareto_points(goals, stacked, np.vstack([X, region.sample(pareto, seed)]), factors) if pareto else ()
+    return Optimum({g.response: g for g in goals}, solutions, region_info, pareto=front)
 
 
 def _rounding_choices(factors, x: np.ndarray, discrete: list[int], nearest: int) -> np.ndarray:
@@ -403,7 +440,7 @@ def round_to_allowed(found: Optimum, fits: dict, constraints=None, radius: float
         held = {**(fixed or {}), **{factors[j].name: float(factors[j].decode(z[j])) for j in discrete}}
         try:
             s = optimize(fits, list(found.goals.values()), radius, ranges, held, starts=4, seed=0,
-                         constraints=constraints).best
+                         constraints=constraints, pareto=0).best
         except InputError:  # no desirability with the factors held there
             continue
         if best is None or s.desirability["overall"] > best.desirability["overall"] + 1e-12:
@@ -417,8 +454,10 @@ def round_to_allowed(found: Optimum, fits: dict, constraints=None, radius: float
     return replace(found, solutions=[replace(best, rank=1), *found.solutions[1:]], rounded=rounded)
 
 
-def optimize_campaign(campaign, fits, overrides=None, importance=None, starts=None, seed=None) -> Optimum:
-    """Optimise a campaign's fitted models with its goals (:func:`rsm_tune.goals.campaign_goals`) and region."""
+def optimize_campaign(campaign, fits, overrides=None, importance=None, starts=None, seed=None,
+                      pareto: int = PARETO_SAMPLES) -> Optimum:
+    """Optimise a campaign's fitted models with its goals (:func:`rsm_tune.goals.campaign_goals`) and region
+    (``pareto``: the samples of the Pareto front, :func:`optimize`; 0 for none)."""
     spec = campaign.spec.optimize
     region = spec.region if spec else "auto"
     radius = campaign.region_radius()
@@ -430,7 +469,8 @@ def optimize_campaign(campaign, fits, overrides=None, importance=None, starts=No
     found = optimize(fits, campaign_goals(campaign, overrides, importance), radius=radius,
                      ranges=ranges, fixed=dict(spec.fixed) if spec else None,
                      starts=starts if starts is not None else (spec.starts if spec else 20),
-                     seed=seed if seed is not None else (spec.seed if spec else 0), constraints=constraints)
+                     seed=seed if seed is not None else (spec.seed if spec else 0), constraints=constraints,
+                     pareto=pareto)
     found = round_to_allowed(found, fits, constraints, radius, ranges, dict(spec.fixed) if spec else None)
     return replace(found, verdict=optimum_verdict(found.to_dict(), campaign.factors), units=campaign.response_units)
 
@@ -443,6 +483,62 @@ def _explain_unsatisfiable(goals, X, preds, ds):
                              f"its predictions over the region reach [{y.min():.4g}, {y.max():.4g}] against "
                              f"limits [{g.lower:.4g}, {g.upper:.4g}]")
     raise InputError("goals: D is 0 everywhere: the goals cannot be satisfied together in the region")
+
+
+def pareto_objectives(goals) -> dict:
+    """Response -> what the Pareto front minimises or maximises: each min/max goal's response, and a target
+    goal's distance to its target (minimised); in_range goals are constraints, ``none`` goals ignored."""
+    return {g.response: {"target": "distance to target"}.get(g.goal, g.goal) for g in goals
+            if g.goal in ("minimize", "maximize", "target")}
+
+
+def non_dominated(F: np.ndarray) -> np.ndarray:
+    """Which rows of ``F`` (n x m, every column minimised) no other row dominates (at most as large in every
+    column and smaller in one).
+
+    The rows are taken by rising sum (ties by the columns in order), so that a row's dominators all come
+    before it; by transitivity a row is dominated exactly when a row already on the front dominates it.
+    """
+    F = np.asarray(F, dtype=float)
+    keep = np.zeros(len(F), dtype=bool)
+    front = np.empty((0, F.shape[1]))
+    for i in np.lexsort(tuple(F[:, c] for c in reversed(range(F.shape[1]))) + (F.sum(axis=1),)):
+        if not np.any(np.all(front <= F[i], axis=1) & np.any(front < F[i], axis=1)):
+            keep[i] = True
+            front = np.vstack([front, F[i]])
+    return keep
+
+
+def pareto_front(goals: list[Goal], preds: dict) -> np.ndarray:
+    """Indices of the predicted points ``preds`` (response -> (n,) values) on the Pareto front of the goals'
+    objectives (:func:`pareto_objectives`), among those that meet every in_range goal, by the first
+    objective; a point whose objectives repeat an earlier one is left out.  Fewer than two objectives: none."""
+    objectives = [g for g in goals if g.goal in ("minimize", "maximize", "target")]
+    if len(objectives) < 2:
+        return np.zeros(0, dtype=int)
+    F = np.column_stack([preds[g.response] if g.goal == "minimize" else -preds[g.response] if g.goal == "maximize"
+                         else np.abs(preds[g.response] - g.target) for g in objectives])
+    ok = np.all([shortfall(g, preds[g.response]) <= 0 for g in goals if g.goal == "in_range"] or
+                [np.ones(len(F), dtype=bool)], axis=0) & np.all(np.isfinite(F), axis=1)
+    idx = np.flatnonzero(ok)
+    idx = idx[non_dominated(F[idx])]
+    _, first = np.unique(F[idx], axis=0, return_index=True)
+    idx = idx[np.sort(first)]
+    return idx[np.argsort(F[idx, 0], kind="stable")]
+
+
+def pareto_points(goals: list[Goal], stacked: SpecStack, X: np.ndarray, factors) -> tuple:
+    """The Pareto front among the coded points ``X``: ``{factors (actual units), responses (predicted
+    means), desirability (overall D)}`` each, as optimum.json's ``pareto`` holds them (at most
+    :data:`PARETO_POINTS`, evenly spaced along the first objective)."""
+    preds = stacked.predict(X)
+    idx = pareto_front(goals, preds)
+    if len(idx) > PARETO_POINTS:
+        idx = idx[np.unique(np.round(np.linspace(0, len(idx) - 1, PARETO_POINTS)).astype(int))]
+    D = overall(goals, {g.response: desirability(g, preds[g.response]) for g in goals})
+    return tuple({"factors": {f.name: float(f.decode(X[i, j])) for j, f in enumerate(factors)},
+                  "responses": {r: float(v[i]) for r, v in preds.items()}, "desirability": float(D[i])}
+                 for i in idx)
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from matplotlib.colors import LogNorm  # noqa: E402
 from matplotlib.ticker import FormatStrFormatter  # noqa: E402
 from scipy import stats  # noqa: E402
 
-from ..goals import Goal, desirability, overall  # noqa: E402
+from ..goals import Goal, desirability, overall, shortfall  # noqa: E402
 from ..modelspec import ModelSpec  # noqa: E402
 from ..summary import scenario_words  # noqa: E402
 from ..transforms import label as transform_label  # noqa: E402
@@ -375,4 +375,120 @@ def tuner_desirability(result: dict):
                  f"{scenario_words(result)['flights']} "
                  f"(budget {result['budget']})")
     fig.tight_layout()
+    return fig
+
+
+def _limits_met(g: Goal, y: np.ndarray) -> np.ndarray:
+    """Where predictions ``y`` meet the goal's limits: at least the lower for maximize, at most the upper for
+    minimize, between them for target and in_range (where its desirability is above 0, or 1 for in_range)."""
+    return shortfall(g, y) <= 0
+
+
+def feasible_region(analysis: dict, goals: dict, factors, i: int, j: int, ref_coded: np.ndarray,
+                    lim: float = 1.0, n: int = 81):
+    """The overlay plot's numbers: a grid over factors ``i`` and ``j`` (the others at ``ref_coded``) and where
+    every constrained response (a goal other than none) meets its goal's limits there.
+
+    Parameters
+    ----------
+    analysis : dict
+        analysis.json's ``responses``.
+    goals : dict
+        optimum.json's ``goals`` (their limits filled in).
+    factors : sequence of Factor
+    i, j : int
+        The factors of the axes.
+    ref_coded : numpy.ndarray
+        Every factor's coded value (the optimum's); ``i`` and ``j`` vary.
+    lim : float
+        The grid spans [-lim, lim] coded units.
+    n : int
+        Grid points along each axis.
+
+    Returns
+    -------
+    tuple
+        ``(A, B, ok, each)``: the factors' actual values over the grid (n x n), where every constrained
+        response meets its limits, and response -> (its goal, its predictions over the grid).
+    """
+    X, A, B = _grid(factors, i, j, ref_coded, lim, n)
+    names = [f.name for f in factors]
+    ok = np.ones(A.shape, dtype=bool)
+    each = {}
+    for r, g in goals.items():
+        if g["goal"] == "none" or r not in analysis:
+            continue
+        goal, y = _goal(g, r), evaluate(analysis[r], names, X).reshape(A.shape)
+        ok &= _limits_met(goal, y)
+        each[r] = (goal, y)
+    return A, B, ok, each
+
+
+def overlay(analysis: dict, goals: dict, factors, i: int, j: int, ref_coded: np.ndarray, radius: float | None = None):
+    """Design-Expert's overlay plot: the region where every constrained response meets its goal's limits, shaded,
+    each response's limits drawn, the optimum marked (the other factors held at it); over the cube of the
+    factorial levels, or the sphere of coded ``radius`` (its section drawn)."""
+    lim = radius or 1.0
+    A, B, ok, each = feasible_region(analysis, goals, factors, i, j, ref_coded, lim)
+    fig, ax = plt.subplots(figsize=(5.6, 5.0))
+    ax.contourf(A, B, ok.astype(float), levels=[-0.5, 0.5, 1.5], colors=["0.82", "#f7e463"])
+    ax.plot([], [], "s", color="#f7e463", markersize=10, label="every limit met")
+    for k, (r, (g, y)) in enumerate(each.items()):
+        colour = plt.get_cmap("tab10")(k % 10)
+        bounds = {"maximize": [g.lower], "minimize": [g.upper]}.get(g.goal, [g.lower, g.upper])
+        met = _limits_met(g, y)
+        where = "" if met.any() and not met.all() else " (met everywhere here)" if met.all() else " (met nowhere here)"
+        if np.nanmin(y) < max(bounds) and np.nanmax(y) > min(bounds):
+            ax.contour(A, B, y, levels=sorted(bounds), colors=[colour], linewidths=1.2)
+        ax.plot([], [], color=colour, label=f"{r} {g.goal} limit{where}")
+    rest = float(np.sum(np.delete(np.asarray(ref_coded, float), [i, j]) ** 2))
+    if radius and radius ** 2 > rest:  # the sphere's section through the optimum: the searched region
+        t = np.linspace(0, 2 * np.pi, 200)
+        r = np.sqrt(radius ** 2 - rest)
+        ax.plot(factors[i].decode(r * np.cos(t)), factors[j].decode(r * np.sin(t)), color="0.3", linestyle="--",
+                linewidth=1, label="optimisation region")
+    ax.plot([factors[i].decode(ref_coded[i])], [factors[j].decode(ref_coded[j])], "*", color="cyan",
+            markersize=14, markeredgecolor="k", label="optimum", clip_on=False, zorder=4)
+    ax.set_xlabel(axis_label(factors[i]))
+    ax.set_ylabel(axis_label(factors[j]))
+    _title(ax, f"Overlay: where every limit is met, over {factors[i].name} and {factors[j].name}")
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=2, frameon=False, fontsize=8)
+    fig.tight_layout(rect=(0, 0.045 * (1 + (len(handles) - 1) // 2), 1, 1))
+    return fig
+
+
+def _in_ms(optimum: dict, response: str, units: str) -> tuple[float, str]:
+    """``(1000, "ms")`` for a response in seconds whose Pareto front lies below one second, else ``(1, units)``."""
+    top = max(abs(p["responses"][response]) for p in optimum["pareto"])
+    return (1e3, "ms") if units == "s" and top < 1 else (1.0, units)
+
+
+def pareto_plot(optimum: dict, units: dict | None = None):
+    """The Pareto front of optimum.json (its ``pareto`` points) on each pair of objectives, with the desirability
+    optimum marked: a target goal's response is drawn itself, its target as a line."""
+    goals = optimum["goals"]
+    objectives = [r for r, g in goals.items() if g["goal"] in ("minimize", "maximize", "target")]
+    pairs = [(a, b) for k, a in enumerate(objectives) for b in objectives[k + 1:]][:6]
+    cols = min(len(pairs), 3)
+    rows = -(-len(pairs) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 4.0 * rows), squeeze=False)
+    best = optimum["solutions"][0]["predicted"]
+    units = units or {}
+    for ax, (a, b) in zip(axes.flat, pairs):
+        (sa, ua), (sb, ub) = (_in_ms(optimum, r, units.get(r, "")) for r in (a, b))
+        xs = sa * np.array([p["responses"][a] for p in optimum["pareto"]])
+        ys = sb * np.array([p["responses"][b] for p in optimum["pareto"]])
+        ax.plot(xs, ys, "o", color=POINT, markersize=4, label="non-dominated")
+        ax.plot([sa * best[a]["mean"]], [sb * best[b]["mean"]], "*", color="cyan", markersize=14,
+                markeredgecolor="k", label="desirability optimum", zorder=4)
+        for r, s, line in ((a, sa, ax.axvline), (b, sb, ax.axhline)):
+            if goals[r]["goal"] == "target":
+                line(s * goals[r]["target"], color="0.4", linestyle=":", linewidth=1)
+        ax.set_xlabel(f"{_resp_label(a, ua)} ({goals[a]['goal']})")
+        ax.set_ylabel(f"{_resp_label(b, ub)} ({goals[b]['goal']})")
+        _title(ax, f"Pareto front: {a} and {b}")
+    for ax in list(axes.flat)[len(pairs):]:
+        ax.set_visible(False)
+    _layout(fig, axes.flat[0], legend=True)
     return fig

@@ -2,7 +2,9 @@
 
 The report reads what earlier steps stored (the runs, analysis.json,
 optimum.json, confirmation.json) and computes nothing new beyond evaluating the
-stored equations for its figures.
+stored equations for its figures.  With plotly installed (the ``plotly`` extra)
+the HTML report's surfaces are interactive (:mod:`rsm_tune.report.interactive`,
+plotly.js inlined once); report.md keeps the PNGs.
 """
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 from jinja2 import Environment, PackageLoader, select_autoescape
+from markupsafe import Markup
 from tqdm import tqdm
 
 from ..analysis import block_numbers
@@ -27,7 +30,7 @@ from ..executors import short_pool
 from ..paths import file_stem
 from ..summary import human, number, pvalue, scenario_words, tidy
 from ..verdicts import heldout_verdict, model_trust, optimum_verdict
-from . import plots
+from . import interactive, plots
 
 FIGURES = "figures"
 
@@ -151,9 +154,10 @@ def _influential(resp: dict, names: list[str]) -> list[int]:
 
 
 def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, ref: np.ndarray,
-                      optimum: bool = False) -> list[dict]:
+                      optimum: bool = False, interactive_surfaces: bool = False) -> list[dict]:
     """Per response: its name, units, stored analysis and figures (diagnostics, perturbation, surfaces);
-    ``optimum``: ``ref`` is the optimum, marked on the surfaces and contours."""
+    ``optimum``: ``ref`` is the optimum, marked on the surfaces and contours; ``interactive_surfaces``: each
+    surface carries its plotly figure too (``interactive``), which the HTML report draws instead of the PNG."""
     factors, names = campaign.factors, campaign.factor_names
     units = {r.name: r.units for r in campaign.responses}
     entries = []
@@ -178,6 +182,9 @@ def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, re
             tag = f"{file_stem(names[i])}_{file_stem(names[j])}"
             entry["figures"].append({"title": f"{r}: surface {names[i]} x {names[j]}", "path": figs.save(
                 plots.surface, (resp, r, factors, i, j, ref, u, optimum), f"{safe}_surface_{tag}.png")})
+            if interactive_surfaces:
+                entry["figures"][-1]["interactive"] = interactive.surface_figure(resp, r, factors, i, j, ref, u,
+                                                                                 optimum)
             entry["figures"].append({"title": f"{r}: contours {names[i]} x {names[j]}", "path": figs.save(
                 plots.contour, (resp, r, factors, i, j, ref, u, pts, optimum), f"{safe}_contour_{tag}.png")})
         entries.append(entry)
@@ -208,6 +215,25 @@ def _optimum_figures(campaign, analysis: dict | None, optimum: dict, best: dict,
         out.append({"title": "overall desirability", "path": figs.save(
             plots.desirability_contour, (analysis["responses"], optimum["goals"], factors, i, j, ref, b),
             "desirability_overall.png")})
+    return out
+
+
+def _graphical_figures(campaign, analysis: dict | None, optimum: dict, figs: _Figures, ref: np.ndarray) -> list[dict]:
+    """Graphical optimisation: the overlay plot of every pair of factors (where every constrained response meets
+    its goal's limits, the other factors at the optimum), and the Pareto front of optimum.json."""
+    factors, names = campaign.factors, campaign.factor_names
+    out = []
+    constrained = [r for r, g in optimum["goals"].items() if g["goal"] != "none"]
+    if analysis and constrained and len(names) >= 2:
+        radius = optimum.get("region", {}).get("radius")
+        for i, j in combinations(range(len(names)), 2):
+            tag = f"{file_stem(names[i])}_{file_stem(names[j])}"
+            out.append({"title": f"overlay {names[i]} x {names[j]}", "path": figs.save(
+                plots.overlay, (analysis["responses"], optimum["goals"], factors, i, j, ref, radius),
+                f"overlay_{tag}.png")})
+    if optimum.get("pareto"):
+        out.append({"title": "Pareto front of the fitted responses", "path": figs.save(
+            plots.pareto_plot, (optimum, {r.name: r.units for r in campaign.responses}), "pareto_front.png")})
     return out
 
 
@@ -316,13 +342,15 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
     """
     figs = _Figures()
     names = campaign.factor_names
+    js = interactive.plotly_js() if figures and "html" in formats else None
     best = optimum["solutions"][0] if optimum and optimum.get("solutions") else None
     ref = np.array([best["factors_coded"][n] for n in names]) if best else np.zeros(len(names))
     ctx = {
         "c": campaign, "spec": campaign.spec, "factors": campaign.factors, "names": names,
-        "responses": _response_entries(campaign, frame, analysis, figs, ref, best is not None),
+        "responses": _response_entries(campaign, frame, analysis, figs, ref, best is not None, js is not None),
         "optimum": optimum, "best": best,
         "opt_figs": _optimum_figures(campaign, analysis, optimum, best, figs, ref) if optimum and best else [],
+        "graphical_figs": _graphical_figures(campaign, analysis, optimum, figs, ref) if optimum and best else [],
         "confirmation": confirmation, "validation": validation, "steepest": steepest,
         "units": {r.name: r.units for r in campaign.responses},
         "w": scenario_words(campaign.fixed), "planner": bool(campaign.fixed.get("workshop")),
@@ -333,9 +361,10 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         "executor": campaign.spec.executor, "analysis_claims": (analysis or {}).get("claims", []),
         **_runs_context(campaign, frame),
     }
+    ctx["plotly_js"] = Markup(js) if any("interactive" in f for e in ctx["responses"] for f in e["figures"]) else None
     files: dict = figs.draw(quiet) if figures else {}
     if not figures:
-        ctx["opt_figs"] = []
+        ctx["opt_figs"] = ctx["graphical_figs"] = []
         for entry in ctx["responses"]:
             entry["figures"] = []
     if "html" in formats:

@@ -50,7 +50,7 @@ def tune(problem: Problem, budget: int, seed: int) -> Tuned:
                                          if r.transform != "none" and r.name in responses},
                              region_radius=c.region_radius(),
                              source=f"{c.path} (rsm)")
-    best = optimize_campaign(c, analysis.fits).best.factors_actual
+    best = optimize_campaign(c, analysis.fits, pareto=0).best.factors_actual  # no Pareto front: only the best
     confirmed = problem.evaluate_many([best] * confirm, "rsm", seed, first=len(points))
     d = sum(e.desirability for e in confirmed) / len(confirmed)
     return Tuned(best, len(points) + confirm, d, tuple(evals) + tuple(confirmed),

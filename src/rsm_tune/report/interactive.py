@@ -1,0 +1,81 @@
+"""Interactive 3D response surfaces for the HTML report, drawn by plotly.js (the ``plotly`` extra).
+
+plotly.js is inlined once per report (no CDN: the report works offline); each surface is a JSON
+figure (a grid of the stored model's predictions, :func:`rsm_tune.report.plots.evaluate`) in a
+``<script type="application/json">`` beside its ``<div>``.  Without plotly the report keeps its
+static PNG surfaces and has no script at all.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+from markupsafe import Markup
+
+from . import plots
+
+GRID = 41  # points along each axis of an interactive surface, as the static one's
+
+
+def plotly_js() -> str | None:
+    """The plotly.js bundle that the installed plotly ships, or None when plotly is not installed."""
+    try:
+        from plotly.offline import get_plotlyjs  # the optional extra: absent, the report keeps its PNGs
+    except ImportError:
+        return None
+    return get_plotlyjs()
+
+
+def _safe_json(value) -> Markup:
+    """JSON that can stand inside a ``<script>`` element: ``<``, ``>`` and ``&`` written as escapes, so that no
+    name can close the element or open a tag."""
+    text = json.dumps(value, allow_nan=False, separators=(",", ":"))
+    return Markup(text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026"))
+
+
+def _values(Z: np.ndarray) -> list:
+    """Rows of 6-significant-digit floats (None where a prediction is not finite: plotly leaves a gap)."""
+    return [[float(f"{v:.6g}") if np.isfinite(v) else None for v in row] for row in np.asarray(Z, float)]
+
+
+def surface_figure(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarray, units: str = "",
+                   optimum: bool = False) -> Markup:
+    """The plotly figure (JSON, safe in a script element) of one response's surface over factors ``i`` and ``j``.
+
+    Parameters
+    ----------
+    resp : dict
+        The response's analysis.json entry.
+    name, units : str
+        The response and its units.
+    factors : sequence of Factor
+    i, j : int
+        The factors of the x and y axes; the others are held at ``ref_coded``.
+    ref_coded : numpy.ndarray
+        Every factor's coded value.
+    optimum : bool
+        ``ref_coded`` is the optimum: mark it on the surface.
+
+    Returns
+    -------
+    markupsafe.Markup
+        ``{"data": [surface, (optimum marker)], "layout": ...}`` as JSON.
+    """
+    X, A, B = plots._grid(factors, i, j, ref_coded, n=GRID)
+    names = [f.name for f in factors]
+    Z = plots.evaluate(resp, names, X).reshape(A.shape)
+    label = plots._resp_label(name, units)
+    data = [{"type": "surface", "x": _values(A[:1])[0], "y": _values(B[:, :1].T)[0], "z": _values(Z),
+             "colorscale": "Viridis", "colorbar": {"title": {"text": label}}, "name": name}]
+    if optimum:
+        z = float(plots.evaluate(resp, names, np.asarray(ref_coded, float)[None, :])[0])
+        data.append({"type": "scatter3d", "mode": "markers", "name": "optimum",
+                     "x": [float(factors[i].decode(ref_coded[i]))], "y": [float(factors[j].decode(ref_coded[j]))],
+                     "z": [z], "marker": {"size": 6, "color": "cyan", "line": {"color": "black", "width": 1}}})
+    scene = {"xaxis": {"title": {"text": plots.axis_label(factors[i])}},
+             "yaxis": {"title": {"text": plots.axis_label(factors[j])}}, "zaxis": {"title": {"text": label}}}
+    layout = {"title": {"text": f"{name}: response surface over {factors[i].name} and {factors[j].name}",
+                        "font": {"size": 13}},
+              "scene": scene, "width": 560, "height": 460, "margin": {"l": 0, "r": 0, "t": 40, "b": 0},
+              "showlegend": False}
+    return _safe_json({"data": data, "layout": layout})
