@@ -27,6 +27,7 @@ _EXPORTS = {
     "Analysis": "analysis", "Campaign": "campaign", "Factor": "design", "InputError": "errors",
     "Goal": "goals", "GoalKind": "goals", "ModelFit": "modelfit", "FitStatistics": "modelfit",
     "LackOfFit": "modelfit", "StationaryPoint": "modelfit", "Prediction": "modelfit", "Predictor": "modelfit",
+    "ModelSpec": "modelspec", "SpecStack": "modelspec",
     "Optimum": "optimize", "Solution": "optimize", "Confirmation": "confirm", "ResponseCheck": "confirm",
     "RunSummary": "workflow", "StepContext": "workflow", "Study": "study", "StudyRun": "study",
     "RunOutcome": "runner", "ExecutorSettings": "executors", "Store": "store", "TunersRun": "tuning",
