@@ -203,3 +203,93 @@ def test_steepest_canonical_on_a_csv(csv_file):
     assert abs(np.dot(u, sp["eigenvectors"][1])) == pytest.approx(1.0)
     assert run_cli("steepest", csv_file, "--factor", "time:80:90", "--factor", "temp:170:180", "--response", "y",
                    "--goal", "min", "--canonical", "0").returncode == 2
+
+
+def _vignette_csv(tmp_path):
+    """R desirability's vignette (cran/desirability, vignettes/desirability.Rnw, "An Example"): Derringer and
+    Suich's percent conversion and thermal activity over time, temperature and catalyst, as the vignette's fitted
+    second-order models (conversionPred, activityPred), on their rotatable CCD with axial points at +-1.682 and
+    six centre runs; noise is added orthogonal to the model's columns, so that least squares returns the
+    vignette's coefficients exactly and the fit is not perfect."""
+    corners = [[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]
+    axial = [[s * 1.682 if j == i else 0.0 for j in range(3)] for i in range(3) for s in (-1, 1)]
+    Z = np.array(corners + axial + [[0.0] * 3] * 6)
+    x1, x2, x3 = Z.T
+    X = np.column_stack([np.ones(20), x1, x2, x3, x1 ** 2, x2 ** 2, x3 ** 2, x1 * x2, x1 * x3, x2 * x3])
+    conversion = X @ [81.09, 1.0284, 4.043, 6.2037, -1.8366, 2.9382, -5.1915, 2.2150, 11.375, -3.875]
+    activity = X @ [59.85, 3.583, 0.2546, 2.2298, 0.83479, 0.07484, 0.05716, -0.3875, -0.375, 0.3125]
+    rng = np.random.default_rng(7)
+    resid = np.eye(20) - X @ np.linalg.pinv(X)
+    frame = pd.DataFrame({"time": x1, "temperature": x2, "catalyst": x3,
+                          "conversion": conversion + resid @ rng.normal(0, 1.0, 20),
+                          "activity": activity + resid @ rng.normal(0, 0.5, 20)})
+    path = tmp_path / "derringer.csv"
+    frame.to_csv(path, index=False, float_format="%.12g")
+    return path
+
+
+VIGNETTE_FACTORS = ["--factor", "time:-1:1", "--factor", "temperature:-1:1", "--factor", "catalyst:-1:1",
+                    "--response", "conversion", "--response", "activity"]
+
+
+def test_the_desirability_vignette_is_reproduced_from_the_command_line(tmp_path):
+    """The vignette's optima: D 0.9425094 in the cube +-1.682 and 0.8581525 in the sphere of radius 1.682
+    (its printed best$value), with dMax(80, 97) and dTarget(55, 57.5, 60); the goals written in full, one from
+    --goal and one from a --goals file."""
+    csv = _vignette_csv(tmp_path)
+    (tmp_path / "goals.yaml").write_text("conversion: {goal: max, low: 80, high: 97, weight: 1}\n")
+    got = {}
+    for region in ("alpha", "sphere"):
+        proc = run_cli("optimize", csv, *VIGNETTE_FACTORS, "--goals", tmp_path / "goals.yaml",
+                       "--goal", "activity=target:57.5:low=55:high=60:importance=3", "--region", region,
+                       "--starts", "0", "--format", "json")
+        assert proc.returncode == 0, proc.stderr
+        got[region] = json.loads(proc.stdout)
+    cube, sphere = (got[r]["solutions"][0] for r in ("alpha", "sphere"))
+    assert cube["desirability"]["overall"] == pytest.approx(0.9425094, abs=5e-7)
+    assert sphere["desirability"]["overall"] == pytest.approx(0.8581525, abs=5e-7)
+    assert max(abs(v) for v in cube["factors_coded"].values()) <= 1.682 + 1e-6
+    assert np.linalg.norm(list(sphere["factors_coded"].values())) <= 1.682 + 1e-6
+    assert got["sphere"]["region"]["radius"] == pytest.approx(1.682)
+    g = got["sphere"]["goals"]
+    assert (g["conversion"]["lower"], g["conversion"]["upper"]) == (80, 97)
+    assert (g["activity"]["lower"], g["activity"]["target"], g["activity"]["upper"]) == (55, 57.5, 60)
+
+
+def test_a_csv_s_hard_limits_are_kept_by_optimize(tmp_path):
+    csv = _vignette_csv(tmp_path)
+    factors = [a.replace("temperature:-1:1", "temperature:-1:1::1.2") for a in VIGNETTE_FACTORS]
+    proc = run_cli("optimize", csv, *factors, "--goal", "conversion=max:low=80:high=97",
+                   "--goal", "activity=target:57.5:low=55:high=60", "--region", "alpha", "--starts", "0",
+                   "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    best = json.loads(proc.stdout)["solutions"][0]
+    assert best["factors_actual"]["temperature"] <= 1.2 + 1e-9  # the unlimited optimum has it at 1.682
+    assert best["desirability"]["overall"] < 0.9425094
+
+
+@pytest.mark.parametrize("option, value, needle", [
+    ("--goal", "conversion=max:low=90:high=80", "--goal conversion: low 90 must be below high 80"),
+    ("--goal", "conversion=max:heigh=80", "--goal conversion: unknown setting 'heigh'"),
+    ("--goal", "conversion=max:importance=7", "--goal conversion: importance must be"),
+    ("--goal", "conversion=upward", "--goal conversion: expected min, max"),
+    ("--region", "ball", "--region"),
+    ("--factor", "time:-1:1:0", "--factor: expected NAME, NAME:LOW:HIGH or NAME:LOW:HIGH:MIN:MAX"),
+    ("--factor", "time:-1:1:x:2", "--factor time: MIN must be a number"),
+    ("--factor", "time:-1:1:0:2", "--factor time: the hard limits"),
+])
+def test_bad_goal_region_and_limit_text_exits_2_naming_the_option(tmp_path, option, value, needle):
+    csv = _vignette_csv(tmp_path)
+    args = [*VIGNETTE_FACTORS, "--goal", "activity=target:57.5:low=55:high=60"]
+    if option == "--factor":
+        args = [value if a == "time:-1:1" else a for a in args]
+    else:
+        args = [*args, option, value]
+    assert_input_error(run_cli("optimize", csv, *args), needle)
+
+
+def test_a_goals_file_names_its_field(tmp_path):
+    csv = _vignette_csv(tmp_path)
+    (tmp_path / "g.yaml").write_text("conversion: {goal: max, low: x}\n")
+    assert_input_error(run_cli("optimize", csv, *VIGNETTE_FACTORS, "--goals", tmp_path / "g.yaml"),
+                       "g.yaml: conversion: low must be a number")

@@ -56,6 +56,36 @@ def test_parse_goal_forms_and_errors():
             parse_goal(bad, "y")
 
 
+def test_a_goal_written_in_full():
+    assert parse_goal("max:low=70:high=85:weight=1:importance=3", "y") == {
+        "goal": "maximize", "lower": 70.0, "upper": 85.0, "weight": 1.0, "importance": 3}
+    assert parse_goal("target:57.5:lower=55:upper=60:lower_weight=2", "y") == {
+        "goal": "target", "target": 57.5, "lower": 55.0, "upper": 60.0, "lower_weight": 2.0}
+    assert parse_goal("target:low=1:target=2:high=3", "y") == {"goal": "target", "lower": 1.0, "target": 2.0,
+                                                              "upper": 3.0}
+    for bad, words in (("max:low=5:high=5", "low 5 must be below high 5"), ("max:weight=20", "weight must be"),
+                       ("min:imp=2", "unknown setting 'imp'"), ("target:low=1", "a target goal needs its value"),
+                       ("max:low=inf", "low must be finite"), ("max:3", "expected min, max")):
+        with pytest.raises(InputError, match=f"--goal y: {words}"):
+            parse_goal(bad, "y")
+
+
+def test_goals_file_as_texts_and_mappings(tmp_path):
+    from rsm_tune.goals import goals_file
+    path = tmp_path / "g.yaml"
+    path.write_text("a: max:low=1:high=2\nb: {goal: target, target: 5, lower: 4, upper: 6, importance: 5}\n")
+    texts = goals_file(path)
+    assert parse_goal(texts["a"], "a") == {"goal": "maximize", "lower": 1.0, "upper": 2.0}
+    assert parse_goal(texts["b"], "b") == {"goal": "target", "target": 5.0, "lower": 4.0, "upper": 6.0,
+                                           "importance": 5}
+    path.write_text("a: [1, 2]\n")
+    with pytest.raises(InputError, match="g.yaml: a: expected a goal's text or a mapping"):
+        goals_file(path)
+    path.write_text("a: {low: 1}\n")
+    with pytest.raises(InputError, match=r"g.yaml: a.goal: expected"):
+        goals_file(path)
+
+
 def test_campaign_goals_with_overrides_and_importance(tmp_path):
     path = toy_campaign(tmp_path, responses=[{"name": "out", "goal": "maximize", "lower": 1, "upper": 9}],
                         optimize={"goals": {"out": "target:5"}})

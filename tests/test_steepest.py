@@ -149,3 +149,46 @@ def test_canonical_path_from_rsm_near_stationary_point_of_codata():
         steepest_path(m, "max", canonical=3)
     with pytest.raises(InputError, match="no canonical analysis"):
         steepest_path(fit(CODATA, ["x1", "x2"], "y", model="linear"), "max", canonical=1)
+
+
+# R rsm's "illus" vignette (cran/rsm, vignettes/illus.rmd): the baking experiment's cube (expt3), its foldover
+# (expt4) and the star block (expt5, alpha orthogonal = 1.414214), flour, sugar and butter in cups, coded
+# (flour - 1.25)/0.1, (sugar - 0.45)/0.1, (butter - 0.25)/0.1; its anal5 is rating ~ Block + SO(x1, x2, x3)
+_A = 1.4142136
+BAKING = pd.DataFrame(
+    [(1, 1.25, .45, .25, 26.6), (1, 1.35, .35, .15, 25.3), (1, 1.35, .55, .35, 23.7), (1, 1.15, .55, .15, 26.0),
+     (1, 1.25, .45, .25, 27.8), (1, 1.25, .45, .25, 26.2), (1, 1.15, .35, .35, 27.3), (1, 1.25, .45, .25, 27.2),
+     (2, 1.15, .35, .15, 34.0), (2, 1.25, .45, .25, 35.1), (2, 1.35, .55, .15, 31.0), (2, 1.15, .55, .35, 34.6),
+     (2, 1.25, .45, .25, 35.5), (2, 1.25, .45, .25, 34.9), (2, 1.25, .45, .25, 35.1), (2, 1.35, .35, .35, 33.3),
+     (3, 1.25, .45 + .1 * _A, .25, 26.0), (3, 1.25 + .1 * _A, .45, .25, 23.9), (3, 1.25, .45, .25 + .1 * _A, 27.6),
+     (3, 1.25, .45, .25, 26.7), (3, 1.25 - .1 * _A, .45, .25, 26.7), (3, 1.25, .45, .25 - .1 * _A, 27.3),
+     (3, 1.25, .45 - .1 * _A, .25, 29.3), (3, 1.25, .45, .25, 27.4)],
+    columns=["block", "flour", "sugar", "butter", "rating"])
+
+
+def test_the_baking_ridge_path_keeps_sugar_s_hard_limit_from_the_command_line(tmp_path):
+    """rsm's steepest(anal5) prints the ridge path to dist 5 in steps of 0.5, reaching sugar -0.0461 cups at
+    dist 5 (x = 0.339, -4.961, 0.525) and 0.0041 at 4.5 (0.258, -4.459, 0.538); with sugar's hard limit
+    MIN 0 the same path ends at dist 4.5 and says why.  rsm finds its points on a grid of the multiplier (its
+    printed point at dist 4.5 lies at distance 4.4988), hence the tolerance of 2.5e-3 coded units."""
+    from tests.conftest import run_cli
+    csv = tmp_path / "baking.csv"
+    BAKING.to_csv(csv, index=False)
+    args = ["steepest", csv, "--factor", "flour:1.15:1.35", "--factor", "sugar:0.35:0.55", "--factor",
+            "butter:0.15:0.35", "--response", "rating", "--block", "block", "--goal", "max", "--steps", "10",
+            "--step-size", "0.5", "--format", "json"]
+    free = run_cli(*args)
+    assert free.returncode == 0, free.stderr
+    import json
+    path = json.loads(free.stdout)["path"]
+    assert json.loads(free.stdout)["method"] == "ridge" and len(path) == 11
+    for step, coded, sugar in ((9, (0.258, -4.459, 0.538), 0.0041), (10, (0.339, -4.961, 0.525), -0.0461)):
+        assert [path[step]["coded"][n] for n in ("flour", "sugar", "butter")] == pytest.approx(coded, abs=2.5e-3)
+        assert path[step]["actual"]["sugar"] == pytest.approx(sugar, abs=2.5e-4)
+    limited = run_cli(*[a if a != "sugar:0.35:0.55" else "sugar:0.35:0.55:0:" for a in args])
+    assert limited.returncode == 0, limited.stderr
+    out = json.loads(limited.stdout)
+    assert len(out["path"]) == 10 and min(s["actual"]["sugar"] for s in out["path"]) > 0
+    assert any("at step 10 sugar would fall below its min 0" in w for w in out["warnings"])
+    text = run_cli(*[a if a != "sugar:0.35:0.55" else "sugar:0.35:0.55:0:" for a in args[:-2]])
+    assert "warning: the path ends at step 9" in text.stdout

@@ -16,6 +16,7 @@ import argparse
 import ast
 import difflib
 import json
+import math
 import re
 import sys
 from pathlib import Path
@@ -272,11 +273,72 @@ def _transforms(items) -> dict:
     return _assignments(items, "--transform")
 
 
+def _csv_limit(value: str, name: str, side: str):
+    if not value.strip():
+        return None
+    try:
+        v = float(value)
+    except ValueError:
+        raise InputError(f"--factor {name}: {side} must be a number or empty (no limit), got {value!r}") from None
+    if not math.isfinite(v):
+        raise InputError(f"--factor {name}: {side} must be finite, got {value!r}")
+    return v
+
+
+def _csv_factors(items) -> tuple[list, dict]:
+    """A CSV's factors, ``--factor NAME[:LOW:HIGH[:MIN:MAX]]``, and their hard limits ``{name: (MIN, MAX)}``
+    (actual units; an empty MIN or MAX is no limit)."""
+    from .design import parse_factor_option
+
+    factors, limits = [], {}
+    for text in items or []:
+        parts = text.split(":")
+        if len(parts) not in (1, 3, 5):
+            raise InputError(f"--factor: expected NAME, NAME:LOW:HIGH or NAME:LOW:HIGH:MIN:MAX, got {text!r}")
+        f = parse_factor_option(":".join(parts[:3]))
+        factors.append(f)
+        if len(parts) == 5:
+            lo, hi = _csv_limit(parts[3], f.name, "MIN"), _csv_limit(parts[4], f.name, "MAX")
+            if (lo is not None and lo > f.low) or (hi is not None and hi < f.high):
+                raise InputError(f"--factor {f.name}: the hard limits [{parts[3]}, {parts[4]}] must hold LOW and "
+                                 f"HIGH [{f.low:g}, {f.high:g}]")
+            limits[f.name] = (lo, hi)
+    return factors, limits
+
+
+def _csv_region(region: str | None, analysis) -> dict:
+    """:func:`rsm_tune.optimize.optimize`'s region keywords for ``--region`` on a CSV: ``cube`` [-1, 1] (coded),
+    ``sphere`` of radius alpha or ``alpha`` the cube [-alpha, alpha], alpha the design's largest coded distance
+    along a factor (a CCD's axial distance; 1 for a factorial)."""
+    if region in (None, "cube"):
+        return {}
+    alpha = max(float(abs(fit.coded_runs).max()) for fit in analysis.fits.values())
+    return {"radius": alpha} if region == "sphere" else {"cube": alpha}
+
+
+def _limit_ranges(factors, limits: dict, half: float) -> dict:
+    """``optimize``'s ``ranges`` (actual units) from hard limits: each side its limit, or the region's edge
+    (``half`` coded units from the centre) where it has none."""
+    by = {f.name: f for f in factors}
+    return {k: (by[k].decode(-half) if lo is None else lo, by[k].decode(half) if hi is None else hi)
+            for k, (lo, hi) in limits.items()}
+
+
+def _goal_texts(args) -> dict:
+    """Goal texts by response: ``--goals FILE.yaml``'s, then ``--goal NAME=TEXT``'s (which win)."""
+    from .goals import goals_file, parse_goal
+
+    texts = goals_file(args.goals) if args.goals else {}
+    given = _assignments(args.goal, "--goal")
+    for name, text in given.items():
+        parse_goal(text, name)
+    return {**texts, **given}
+
+
 def _analyze_csv(args, target: Path):
     import pandas as pd
 
     from .analysis import analyze_frame
-    from .design import parse_factor_option
     if not target.exists():
         raise InputError(f"{target}: file not found")
     try:
@@ -285,7 +347,7 @@ def _analyze_csv(args, target: Path):
         raise InputError(f"{target}: not a readable CSV ({exc})") from None
     if not args.factor or not args.response:
         raise InputError(f"{target}: give --factor and --response for a CSV file")
-    return analyze_frame(df, [parse_factor_option(f) for f in args.factor], args.response,
+    return analyze_frame(df, _csv_factors(args.factor)[0], args.response,
                          model=args.model or "quadratic", reduce=args.reduce or "none",
                          alpha=args.alpha or 0.05, alpha_in=args.alpha_in, alpha_out=args.alpha_out,
                          hierarchy=not args.no_hierarchy, transforms=_transforms(args.transform),
@@ -333,10 +395,13 @@ def cmd_optimize(args) -> int:
     from .goals import Goal, parse_goal
     from .optimize import optimize
 
-    goals = _assignments(args.goal, "--goal")
+    goals = _goal_texts(args)
     importance = _int_assignments(args.importance, "--importance")
     target = Path(args.data)
     if target.is_dir():
+        if args.region:
+            raise InputError(f"--region: {target} is a campaign folder, which searches its design's region; "
+                             "--region is for a CSV file")
         from .folders import optimize_folder
         result, notes = optimize_folder(target, goals=goals, importance=importance, starts=args.starts,
                                         seed=args.seed, scenarios=args.scenarios, force=args.force, model=args.model,
@@ -348,13 +413,16 @@ def cmd_optimize(args) -> int:
     else:
         analysis = _analyze_csv(args, target)
         if not goals:
-            raise InputError("--goal: give at least one goal, e.g. --goal y=max")
+            raise InputError("--goal: give at least one goal, e.g. --goal y=max (or --goals FILE.yaml)")
         unknown = [k for k in list(goals) + list(importance) if k not in analysis.fits]
         if unknown:
             raise InputError(f"--goal: no model for response '{unknown[0]}' (responses: {', '.join(analysis.fits)})")
-        gl = [Goal(k, importance=importance.get(k, 3), **parse_goal(v, k)) for k, v in goals.items()]
-        result = optimize(analysis.fits, gl, starts=args.starts if args.starts is not None else 20,
-                          seed=args.seed or 0)
+        gl = [Goal(k, **{"importance": importance.get(k, 3), **parse_goal(v, k)}) for k, v in goals.items()]
+        factors, limits = _csv_factors(args.factor)
+        region = _csv_region(args.region, analysis)
+        ranges = _limit_ranges(factors, limits, region.get("radius") or region.get("cube") or 1.0)
+        result = optimize(analysis.fits, gl, ranges=ranges or None, starts=args.starts if args.starts is not None
+                          else 20, seed=args.seed or 0, **region)
     if args.format == "json":
         print(json.dumps(result.to_dict(), indent=1))
     else:
@@ -439,7 +507,8 @@ def cmd_steepest(args) -> int:
         if args.run:
             raise InputError(f"--run: {target} is a CSV file; a path runs from a campaign output folder")
         from .steepest import steepest_path
-        result = steepest_path(_analyze_csv(args, target).fits[response], args.goal, **opts)
+        result = steepest_path(_analyze_csv(args, target).fits[response], args.goal,
+                               limits=_csv_factors(args.factor)[1], **opts)
     print(json.dumps(result.to_dict(), indent=1) if args.format == "json" else result.summary())
     return 0
 
@@ -511,8 +580,9 @@ def cmd_export(args) -> int:
 
 
 def _analysis_options(sp, campaign_defaults: bool = True) -> None:
-    sp.add_argument("--factor", action="append", metavar="NAME[:LOW:HIGH]",
-                    help="a factor column: NAME if already coded, NAME:LOW:HIGH in actual units")
+    sp.add_argument("--factor", action="append", metavar="NAME[:LOW:HIGH[:MIN:MAX]]",
+                    help="a factor column: NAME if already coded, NAME:LOW:HIGH in actual units, and a CSV's hard "
+                         "limits MIN:MAX (either empty for none), kept by steepest, ridge and optimize")
     sp.add_argument("--response", action="append", metavar="NAME", help="a response column (repeatable)")
     sp.add_argument("--model", choices=["linear", "2fi", "quadratic", "cubic", "suggested"],
                     help="model order, or the fit summary's suggestion (default: the campaign's analysis section, "
@@ -687,7 +757,15 @@ def _folder_commands(sub) -> None:
     sp = sub.add_parser("optimize", help="desirability optimisation of the fitted models")
     sp.add_argument("data", help="a campaign output folder or DATA.csv")
     _analysis_options(sp)
-    sp.add_argument("--goal", action="append", metavar="NAME=GOAL", help="min, max, target:V or range:LO:HI")
+    sp.add_argument("--goal", action="append", metavar="NAME=GOAL",
+                    help="min, max, target:V or range:LO:HI, then any of :low=L :high=H :weight=W :importance=R "
+                         "(e.g. y=max:low=70:high=85:weight=1:importance=3); repeatable")
+    sp.add_argument("--goals", metavar="FILE.yaml",
+                    help="goals by response, each a goal's text or a mapping {goal, low, high, target, weight, "
+                         "importance}; --goal wins for its response")
+    sp.add_argument("--region", choices=["cube", "sphere", "alpha"],
+                    help="a CSV's search region (coded): cube [-1, 1] (default), sphere of radius alpha or the cube "
+                         "[-alpha, alpha], alpha the design's largest coded distance along a factor (a CCD's axial)")
     sp.add_argument("--importance", action="append", metavar="NAME=1..5",
                     help="a goal's weight in the overall desirability, 1 (least) to 5 (most) (default: 3)")
     sp.add_argument("--starts", type=_count(0), help="random starts besides the design points (default 20)")

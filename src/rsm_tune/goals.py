@@ -15,7 +15,9 @@ min/max goal goes, weighted by importance, ``sum r_i beyond_i / sum r_i`` with
 ``beyond = (L - y) / (U - L)`` for minimize and ``(y - U) / (U - L)`` for
 maximize when positive.  Goals come from a campaign's responses and its
 ``optimize.goals`` (:func:`campaign_goals`), or from the command line's
-``--goal NAME=GOAL`` (:func:`parse_goal`).
+``--goal NAME=GOAL`` (:func:`parse_goal`; written in full as
+``NAME=max:low=70:high=85:weight=1:importance=3``) and ``--goals FILE.yaml``
+(:func:`goals_file`).
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ from typing import Literal, get_args
 import numpy as np
 
 from .errors import InputError
+from .specfile import read_yaml
 
 #: the kinds of goal a response can have
 GoalKind = Literal["minimize", "maximize", "target", "in_range", "none"]
@@ -145,24 +148,97 @@ def default_limits(goal: Goal, observed: np.ndarray) -> Goal:
     return replace(goal, lower=lo, upper=hi)
 
 
-def parse_goal(text: str, response: str) -> dict:
-    """``min``, ``max``, ``target:V``, ``range:LO:HI`` or ``none`` -> Goal fields."""
-    kind, _, rest = text.partition(":")
+#: the settings a goal's text may add as ``KEY=V`` (``low``/``high`` are the limits' short names)
+GOAL_KEYS = {"low": "lower", "lower": "lower", "high": "upper", "upper": "upper", "target": "target",
+             "weight": "weight", "lower_weight": "lower_weight", "upper_weight": "upper_weight",
+             "importance": "importance"}
+_GOAL_FORMS = ("min, max, target:V, range:LO:HI or none, then any of :low=L :high=H :target=T :weight=W "
+               ":lower_weight=W :upper_weight=W :importance=1..5")
+
+
+def _kind(kind: str, positional: list[str]) -> dict:
+    """The goal's kind and its positional values (``target:V``, ``range:LO:HI``)."""
+    plain = {"min": "minimize", "minimize": "minimize", "max": "maximize", "maximize": "maximize", "none": "none"}
+    if kind in plain and not positional:
+        return {"goal": plain[kind]}
+    if kind == "target" and len(positional) <= 1:
+        return {"goal": "target", **({"target": float(positional[0])} if positional else {})}
+    if kind in ("range", "in_range") and len(positional) in (0, 2):
+        return {"goal": "in_range", **({"lower": float(positional[0]), "upper": float(positional[1])}
+                                       if positional else {})}
+    raise ValueError(kind)
+
+
+def _keyed(items: list[str], where: str) -> dict:
+    """``KEY=V`` settings of a goal's text (see :data:`GOAL_KEYS`), checked one by one."""
+    out = {}
+    for item in items:
+        key, _, value = item.partition("=")
+        field = GOAL_KEYS.get(key.strip())
+        if field is None:
+            raise InputError(f"{where}: unknown setting {key.strip()!r} (known: {', '.join(GOAL_KEYS)})")
+        try:
+            v = float(value)
+        except ValueError:
+            raise InputError(f"{where}: {key.strip()} must be a number, got {value!r}") from None
+        if not np.isfinite(v):
+            raise InputError(f"{where}: {key.strip()} must be finite, got {value!r}")
+        if field == "importance" and (v != int(v) or not 1 <= v <= 5):
+            raise InputError(f"{where}: importance must be a whole number from 1 to 5, got {value}")
+        if field.endswith("weight") and not 0.1 <= v <= 10:
+            raise InputError(f"{where}: {key.strip()} must be from 0.1 to 10, got {value}")
+        out[field] = int(v) if field == "importance" else v
+    return out
+
+
+def parse_goal(text: str, response: str, where: str | None = None) -> dict:
+    """A goal's text -> Goal fields: ``min``, ``max``, ``target:V``, ``range:LO:HI`` or ``none``, each
+    followed by any of ``:low=L``, ``:high=H``, ``:target=T``, ``:weight=W``, ``:lower_weight=W``,
+    ``:upper_weight=W`` and ``:importance=R`` (``max:low=70:high=85:weight=1:importance=3``).
+
+    Errors name ``where`` (default ``--goal RESPONSE``)."""
+    where = where or f"--goal {response}"
+    items = [t.strip() for t in str(text).split(":")]
+    keyed = [t for t in items[1:] if "=" in t]
+    positional = [t for t in items[1:] if "=" not in t]
     try:
-        if kind in ("min", "minimize"):
-            return {"goal": "minimize"}
-        if kind in ("max", "maximize"):
-            return {"goal": "maximize"}
-        if kind == "none":
-            return {"goal": "none"}
-        if kind == "target":
-            return {"goal": "target", "target": float(rest)}
-        if kind in ("range", "in_range"):
-            lo, hi = rest.split(":")
-            return {"goal": "in_range", "lower": float(lo), "upper": float(hi)}
+        out = _kind(items[0], positional)
     except ValueError:
-        pass
-    raise InputError(f"--goal {response}: expected min, max, target:V or range:LO:HI, got {text!r}")
+        raise InputError(f"{where}: expected {_GOAL_FORMS}; got {text!r}") from None
+    out.update(_keyed(keyed, where))
+    lo, hi = out.get("lower"), out.get("upper")
+    if lo is not None and hi is not None and lo >= hi:
+        raise InputError(f"{where}: low {lo:g} must be below high {hi:g}")
+    if out["goal"] == "target" and "target" not in out:
+        raise InputError(f"{where}: a target goal needs its value (target:V or :target=V)")
+    return out
+
+
+def goals_file(path) -> dict:
+    """The goals of a YAML file (``rsm-tune optimize --goals FILE.yaml``) as goal texts by response.
+
+    The file maps each response to its goal's text (``max:low=70:high=85``) or to a mapping of the same
+    settings (``{goal: max, low: 70, high: 85, weight: 1, importance: 3}``; ``lower``/``upper`` too).
+    """
+    data = read_yaml(path)
+    if not isinstance(data, dict) or not data:
+        raise InputError(f"{path}: expected a mapping of responses to goals, e.g. 'y: max:low=70:high=85'")
+    out = {}
+    for name, spec in data.items():
+        where = f"{path}: {name}"
+        if isinstance(spec, dict):
+            spec = dict(spec)
+            kind = spec.pop("goal", None)
+            if not isinstance(kind, str):
+                raise InputError(f"{where}.goal: expected min, max, target, range or none")
+            text = ":".join([kind] + [f"{k}={v}" for k, v in spec.items()])
+        elif isinstance(spec, str):
+            text = spec
+        else:
+            raise InputError(f"{where}: expected a goal's text or a mapping, got {type(spec).__name__}")
+        parse_goal(text, str(name), where)
+        out[str(name)] = text
+    return out
 
 
 def campaign_goals(campaign, overrides: dict | None = None, importance: dict | None = None) -> list[Goal]:

@@ -180,12 +180,12 @@ class _Region:
         return np.where(n > r, z * r / np.maximum(n, 1e-12), z)
 
 
-def _region(factors, radius, ranges, fixed, constraints=()) -> _Region:
+def _region(factors, radius, ranges, fixed, constraints=(), cube: float | None = None) -> _Region:
     names = [f.name for f in factors]
     rows = [c.coded(factors) for c in constraints or ()]
     A = np.array([a for a, _ in rows]).reshape(len(rows), len(names)) if rows else None
     b = np.array([v for _, v in rows]) if rows else None
-    lo = np.full(len(names), -radius if radius else -1.0)
+    lo = np.full(len(names), -radius if radius else -(cube or 1.0))
     hi = -lo
     for k, (a, b) in (ranges or {}).items():
         j = names.index(k)
@@ -310,7 +310,7 @@ def _checked_goals(fits: dict, goals: list[Goal], ranges, fixed) -> list[Goal]:
 
 def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges: dict | None = None,
              fixed: dict | None = None, starts: int = 20, seed: int = 0, single: bool = False,
-             constraints: list | None = None) -> Optimum:
+             constraints: list | None = None, cube: float | None = None) -> Optimum:
     """Maximise the overall desirability of the fitted models.
 
     Parameters
@@ -335,6 +335,9 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
     constraints : list of LinearConstraint, optional
         Linear constraints in actual units (:func:`rsm_tune.region.parse_constraint`): every
         solution keeps them (SLSQP constraints; a solution that leaves them is dropped).
+    cube : float, optional
+        Without ``radius``, search the cube [-cube, cube]^k in coded units (default 1: the factorial
+        levels; a CCD's alpha for its axial points' cube).
 
     Returns
     -------
@@ -343,7 +346,7 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
     goals = _checked_goals(fits, goals, ranges, fixed)
     first = next(iter(fits.values()))
     factors = list(first.factors)
-    region = _region(factors, radius, ranges, fixed, constraints)
+    region = _region(factors, radius, ranges, fixed, constraints, cube)
     stacked = _Stacked([fits[g.response].predictor for g in goals], [g.response for g in goals])
     objective = _Objective(goals, stacked, region, single)
     begin = _starts(first.coded_runs, region, starts, seed)
@@ -364,6 +367,8 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
                  for rank, i in enumerate(_distinct(X, score), start=1)]
     region_info = {"shape": "sphere" if radius else "cube", "radius": radius, "ranges": ranges or {},
                    "fixed": fixed or {}}
+    if cube and not radius and cube != 1.0:
+        region_info["half_width"] = float(cube)
     if constraints:
         region_info["constraints"] = [c.text for c in constraints]
     return Optimum({g.response: g for g in goals}, solutions, region_info)
