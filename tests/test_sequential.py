@@ -239,3 +239,96 @@ def test_a_random_target_gets_a_stable_seed_in_every_path_run(tmp_path):
     assert len([r for r in runs if r["kind"] == "path"]) >= 3
     again = run_cli(*args)
     assert again.returncode == 0 and assert_seeded(tmp_path / "out", identity) == runs
+
+
+def _rows(Z):
+    """The quadratic model's columns in two factors, written out here."""
+    a, b = Z[..., 0], Z[..., 1]
+    return np.stack([np.ones_like(a), a, b, a * b, a ** 2, b ** 2], axis=-1)
+
+
+def _log_det(Z) -> float:
+    X = _rows(np.asarray(Z, dtype=float))
+    return float(np.linalg.slogdet(X.T @ X)[1])
+
+
+def _log_dets(prior: np.ndarray, grid: np.ndarray, n: int) -> np.ndarray:
+    """log det(X'X) of the quadratic model for the runs ``prior`` with every multiset of ``n`` rows of ``grid``
+    added (the brute force)."""
+    import itertools
+    sets = np.array(list(itertools.combinations_with_replacement(range(len(grid)), n)))
+    X0, new = _rows(prior), _rows(grid[sets])
+    sign, logdet = np.linalg.slogdet(X0.T @ X0 + np.einsum("sni,snj->sij", new, new))
+    return np.where(sign > 0, logdet, -np.inf)
+
+
+def test_optimal_augmentation_maximises_det_against_brute_force():
+    """Three runs added to four, over x + y <= 15 (coded zx + zy <= 1) with y discrete (0, 2.5, ..., 10): the
+    exchange's choice reaches the largest det(X'X) of old + new among all 2,024 multisets of the 22 grid points
+    (found here by enumeration); the same seed gives the same runs, another seed the same det."""
+    from rsm_tune.design import Factor
+    from rsm_tune.optimal import augment_points
+    from rsm_tune.region import Region, parse_constraint
+
+    factors = [Factor("x", 0, 10), Factor("y", 0, 10, values=(0.0, 2.5, 5.0, 7.5, 10.0))]
+    region = Region.box(2, [parse_constraint("x + y <= 15", ["x", "y"])], factors)
+    prior = np.array([[-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [0.0, 0.0]])
+    levels = np.linspace(-1, 1, 5)
+    grid = np.array([(a, b) for a in levels for b in levels if a + b <= 1 + 1e-12])
+    assert len(grid) == 22
+    best = _log_dets(prior, grid, 3).max()
+    got = augment_points(region, ["x", "y"], "quadratic", 3, prior, candidates=grid, seed=5)
+    assert _log_det(np.vstack([prior, got])) == pytest.approx(best, abs=1e-9)
+    assert np.array_equal(got, augment_points(region, ["x", "y"], "quadratic", 3, prior, candidates=grid, seed=5))
+    other = augment_points(region, ["x", "y"], "quadratic", 3, prior, candidates=grid, seed=11)
+    assert _log_det(np.vstack([prior, other])) == pytest.approx(best, abs=1e-9)
+    # over the region's own candidates (the grid, its vertices and centroids): at least as good, and inside
+    own = augment_points(region, ["x", "y"], "quadratic", 3, prior, [None, factors[1].allowed_coded], seed=5)
+    assert _log_det(np.vstack([prior, own])) >= best - 1e-9
+    assert np.all(own.sum(axis=1) <= 1 + 1e-9) and np.all(np.isin(own[:, 1], [-1, -0.5, 0, 0.5, 1]))
+
+
+def test_a_campaign_s_optimal_block_keeps_its_constraints_and_discrete_values(tmp_path):
+    from rsm_tune.campaign import parse_campaign
+
+    spec = {"name": "c", "target": "toy_targets:quad",
+            "factors": [{"name": "x", "low": 0, "high": 10}, {"name": "y", "low": 0, "high": 10, "step": 2.5}],
+            "design": {"type": "optimal", "runs": 8, "constraints": ["x + y <= 15"], "seed": 2,
+                       "augment": {"to": "optimal", "runs": 3, "model": "cubic"}},
+            "responses": [{"name": "out"}]}
+    c = parse_campaign(spec, tmp_path / "c.yaml", check_target=False)
+    d = c.design()
+    second = d[d.block == 2]
+    assert len(second) == 3 and set(second.point_type) == {"optimal"} and c.analysis_model == "cubic"
+    assert list(second.std_order) == [9, 10, 11]
+    assert np.all(second.x + second.y <= 15 + 1e-9) and set(second.y) <= {0, 2.5, 5, 7.5, 10}
+
+
+def test_augment_optimal_adds_a_d_optimal_block_to_the_runs_made(screened, tmp_path):
+    """The screen (2^2 and 3 centre runs) gains 4 runs for the quadratic model: det(X'X) of the 7 runs and the
+    4 is the largest over every multiset of 4 points of the 5 x 5 grid (20,475, enumerated here)."""
+    from rsm_tune.campaign import load_stored_campaign
+
+    path, log, out = screened
+    twin = tmp_path / "twin" / "out"
+    shutil.copytree(out.parent, twin.parent)
+    done = run_cli("augment", out, "--optimal", "4", "--no-run")
+    assert done.returncode == 0, done.stderr
+    assert "pending 4" in done.stdout and _calls(log) == 7
+    d = load_stored_campaign(out).design()
+    assert list(d.block) == [1] * 7 + [2] * 4
+    Z = d[["x1_coded", "x2_coded"]].to_numpy()
+    levels = np.linspace(-1, 1, 5)
+    grid = np.array([(a, b) for a in levels for b in levels])
+    assert _log_det(Z) == pytest.approx(_log_dets(Z[:7], grid, 4).max(), abs=1e-9)
+    assert run_cli("augment", twin, "--optimal", "4", "--no-run").returncode == 0
+    assert np.array_equal(load_stored_campaign(twin).design()[["x1_coded", "x2_coded"]].to_numpy(), Z)
+
+
+def test_bad_optimal_augmentation_exits_2_in_one_line(screened):
+    out = screened[2]
+    assert_input_error(run_cli("augment", out, "--optimal", "0"), "argument --optimal: must be from 1")
+    assert_input_error(run_cli("augment", out, "--optimal", "two"), "argument --optimal: expected a whole number")
+    assert_input_error(run_cli("augment", out, "--optimal", "2", "--model", "cubic"),
+                       "--optimal: 2 run(s): give at least 5 (the 7 design points estimate 5 of the cubic")
+    assert_input_error(run_cli("augment", out, "--seed", "3"), "--seed: belongs to --optimal N")

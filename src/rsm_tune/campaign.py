@@ -18,7 +18,15 @@ import numpy as np
 import pandas as pd
 
 from .campaignspec import RESERVED_NAMES, AugmentSpec, CampaignSpec, ResponseSpec  # noqa: F401 - re-exported
-from .design import Factor, augment_alpha, axial_block, make_design, randomized_order, region_radius
+from .design import (
+    Factor,
+    augment_alpha,
+    axial_block,
+    make_design,
+    optimal_augmentation,
+    randomized_order,
+    region_radius,
+)
 from .errors import InputError
 from .outputs import shown_path
 from .paths import digest, fingerprint, resolve_paths
@@ -27,6 +35,9 @@ from .specfile import output_dir, read_yaml, validate
 from .store import Store
 from .targets import import_target, seeded, seeding, target_params
 from .terms import aliased_terms, check_model_size, design_matrix, model_terms
+
+#: the model orders, lowest first
+ORDERS = ("linear", "2fi", "quadratic", "cubic")
 
 
 class Campaign:
@@ -81,8 +92,10 @@ class Campaign:
     def analysis_model(self) -> str:
         """The model fitted: the analysis section's, raised to ``quadratic`` once the design is augmented
         into a CCD (the purpose of the axial block); a ``cubic`` and ``suggested`` are kept."""
-        m = self.spec.analysis.model
-        return "quadratic" if self.augmentation is not None and m in ("linear", "2fi") else m
+        m, aug = self.spec.analysis.model, self.augmentation
+        if aug is not None and aug.to == "optimal":  # the model the runs were added for, where it is higher
+            return max(m, aug.model or "quadratic", key=ORDERS.index) if m in ORDERS else m
+        return "quadratic" if aug is not None and m in ("linear", "2fi") else m
 
     def base_design(self) -> pd.DataFrame:
         """The design of the file's ``design`` section, without a second block (an optimal design's model
@@ -115,7 +128,7 @@ class Campaign:
     def augment_alpha(self) -> float | None:
         """The axial distance of the second block (see :func:`rsm_tune.design.augment_alpha`), or None."""
         aug = self.augmentation
-        if aug is None:
+        if aug is None or aug.to != "ccd":
             return None
         base = self.base_design()
         corners = int((base["point_type"] == "factorial").sum())
@@ -125,16 +138,23 @@ class Campaign:
     def design(self) -> pd.DataFrame:
         """The design points in standard order; an augmented design has a ``block`` column (1, then 2)."""
         base = self.base_design()
-        if self.augmentation is None:
+        aug = self.augmentation
+        if aug is None:
             return base
-        axial = axial_block(self.factors, self.augment_alpha(), self.augmentation.center)
-        axial["std_order"] += len(base)
-        return pd.concat([base.assign(block=1), axial.assign(block=2)], ignore_index=True)
+        if aug.to == "optimal":
+            if getattr(self, "_added", None) is None:  # built once: the exchange takes a while
+                self._added = optimal_augmentation(self.factors, base, self.constraints, aug.model or "quadratic",
+                                                   aug.runs, self.spec.design.seed if aug.seed is None else aug.seed)
+            second = self._added.copy()
+        else:
+            second = axial_block(self.factors, self.augment_alpha(), aug.center)
+        second["std_order"] += len(base)
+        return pd.concat([base.assign(block=1), second.assign(block=2)], ignore_index=True)
 
     def region_radius(self) -> float | None:
         """The coded radius of a spherical design region, or None (the cube); see :func:`region_radius`."""
         aug = self.augmentation
-        if aug is not None:
+        if aug is not None and aug.to == "ccd":
             return self.augment_alpha() if aug.alpha in ("rotatable", "spherical") else None
         return region_radius(self.spec.design.model_dump(), len(self.factors))
 
@@ -144,7 +164,8 @@ class Campaign:
         return {f.name: (f.min_, f.max_) for f in self.spec.factors}
 
     def with_augmentation(self, augment: dict) -> "Campaign":
-        """This campaign with ``augment`` ({to, alpha, center}) as its design's second block."""
+        """This campaign with ``augment`` ({to, alpha, center} or {to: optimal, runs, model, seed}) as its
+        design's second block."""
         raw = dict(self.raw)
         raw["design"] = {**(raw.get("design") or {}), "augment": dict(augment)}
         return parse_campaign(raw, self.path, check_target=False)

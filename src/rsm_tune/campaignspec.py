@@ -113,16 +113,28 @@ class FactorSpec(Strict):
 
 
 class AugmentSpec(Strict):
-    """A second block that augments a two-level factorial into a central composite design."""
+    """A second block: a two-level factorial augmented into a central composite design (``to: ccd``), or
+    ``runs`` points added D-optimally for ``model`` to any design's (``to: optimal``, seeded)."""
 
-    to: Literal["ccd"] = "ccd"
+    to: Literal["ccd", "optimal"] = "ccd"
     alpha: Union[float, str] = "rotatable"
     center: StrictInt = Field(default=2, ge=0, le=1000)
+    runs: Optional[StrictInt] = Field(default=None, ge=1, le=10_000)  # optimal: the points added
+    model: Optional[Literal["linear", "2fi", "quadratic", "cubic"]] = None  # optimal: default quadratic
+    seed: Optional[StrictInt] = None  # optimal: default the design's seed
 
     @field_validator("alpha", mode="before")
     @classmethod
     def _alpha(cls, v):
         return _check_alpha(v)
+
+    @model_validator(mode="after")
+    def _kind(self):
+        if self.to == "optimal" and self.runs is None:
+            raise ValueError("an optimal augmentation needs runs (the number of points to add)")
+        if self.to == "ccd" and (self.runs, self.model, self.seed) != (None, None, None):
+            raise ValueError("runs, model and seed belong to an optimal augmentation (to: optimal), not a ccd")
+        return self
 
 
 #: the largest numeric axial distance (coded units), far beyond any design's (a rotatable CCD on 2^20
@@ -186,8 +198,8 @@ class DesignSpec(Strict):
             raise ValueError("an optimal design takes no center; replicates_for_lack_of_fit repeats its points")
         if isinstance(self.center, tuple) and self.type != "ccd":
             raise ValueError(f"a pair of centre-point counts is for a ccd; a {self.type} takes one number")
-        if self.augment is not None and not (self.type in TWO_LEVEL and (self.type != "factorial"
-                                                                          or self.levels == 2)):
+        if self.augment is not None and self.augment.to == "ccd" and not (
+                self.type in TWO_LEVEL and (self.type != "factorial" or self.levels == 2)):
             raise ValueError(f"augment: only a two-level factorial design can be augmented into a CCD "
                              f"(factorial with levels 2, fracfact or pb), not a {self.type}"
                              + (" with 3 levels" if self.type == "factorial" else ""))
@@ -382,7 +394,7 @@ class CampaignSpec(RunSections):
         except InputError as exc:
             raise ValueError(str(exc)) from None
         if d.augment is not None:
-            n += 2 * len(self.factors) + d.augment.center
+            n += d.augment.runs if d.augment.to == "optimal" else 2 * len(self.factors) + d.augment.center
         total = n * self.replicates * max(1, len(self.scenarios))
         if total > self.max_runs:
             raise ValueError(f"design: {total:,} runs exceed max_runs = {self.max_runs:,} (a {self.design.type} "

@@ -228,7 +228,7 @@ def cmd_design(args) -> int:
         print(json.dumps({"campaign": c.name, "design": d.model_dump(mode="json"), "runs": table.to_dict("records"),
                           "outside_levels": outside, "aliases": aliases.to_dict() if aliases else None}, indent=1))
     else:
-        print(f"{c.name}: {d.type} design{' augmented into a CCD' if d.augment else ''}, {len(runs)} runs "
+        print(f"{c.name}: {d.type} design{_augmented_words(d.augment)}, {len(runs)} runs "
               f"({c.spec.replicates} replicate(s), {max(1, len(c.scenarios))} scenario(s))")
         shown = table.head(TEXT_ROWS)  # pandas lays out 10^5 rows x 40 columns in seconds; csv and json give all
         print(shown.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
@@ -240,6 +240,12 @@ def cmd_design(args) -> int:
             symbols = ", ".join(f"{f.symbol} = {f.name}" for f in c.factors)
             print(f"{aliases.summary()}\n  ({symbols})")
     return 0
+
+
+def _augmented_words(aug) -> str:
+    if aug is None:
+        return ""
+    return " augmented into a CCD" if aug.to == "ccd" else f" augmented by {aug.runs} D-optimal runs"
 
 
 def cmd_evaluate(args) -> int:
@@ -518,8 +524,11 @@ def cmd_augment(args) -> int:
 
     if not Path(args.folder).is_dir():
         raise InputError(f"{args.folder}: not a campaign output folder")
+    if args.optimal is None and (args.model or args.seed is not None):
+        raise InputError(f"{'--model' if args.model else '--seed'}: belongs to --optimal N (D-optimal augmentation)")
     summary = augment_folder(args.folder, args.to, args.alpha, args.center, run=not args.no_run,
-                             quiet=args.quiet, default_sampler=DEFAULT_COMPARE_SAMPLER)
+                             quiet=args.quiet, default_sampler=DEFAULT_COMPARE_SAMPLER, optimal=args.optimal,
+                             model=args.model, seed=args.seed)
     print(json.dumps(summary.to_dict(), indent=1) if args.format == "json" else summary.summary())
     return 0
 
@@ -822,9 +831,16 @@ def _sequential_commands(sub) -> None:
     sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.set_defaults(func=cmd_steepest)
 
-    sp = sub.add_parser("augment", help="augment a two-level factorial campaign into a CCD (block 2)")
-    sp.add_argument("folder", help="a campaign output folder of a two-level factorial design")
+    sp = sub.add_parser("augment", help="augment a two-level factorial campaign into a CCD, or any design by N "
+                                        "D-optimal runs (block 2)")
+    sp.add_argument("folder", help="a campaign output folder (of a two-level factorial design, for --to ccd)")
     sp.add_argument("--to", choices=["ccd"], default="ccd", help="the design to augment into")
+    sp.add_argument("--optimal", type=_count(1, 10_000), metavar="N",
+                    help="add N runs chosen D-optimally given the runs already made, over the design region "
+                         "(its constraints; discrete factors on their allowed values), instead of a CCD block")
+    sp.add_argument("--model", choices=["linear", "2fi", "quadratic", "cubic"],
+                    help="--optimal: the model the runs are chosen for (default quadratic, or the campaign's cubic)")
+    sp.add_argument("--seed", type=int, help="--optimal: seed of the exchange's starts (default: the design's)")
     sp.add_argument("--alpha", type=_number, default="rotatable",
                     help="rotatable, orthogonal, spherical, face, practical or a number")
     sp.add_argument("--center", type=_count(0, 1000), default=2, help="centre runs in block 2")

@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 
 from .errors import InputError
-from .optimal import OptimalOptions, check_region, optimal_points
+from .optimal import OptimalOptions, augment_points, check_region, optimal_points
 from .region import Region, parse_constraint
 from .terms import model_terms
 
@@ -302,6 +302,18 @@ def optimal(factors: list[Factor], spec: dict) -> pd.DataFrame:
                           candidates=kind, grid_levels=levels, seed=int(spec.get("seed") or 0))
     coded, types = optimal_points(Region.box(len(factors), constraints, factors), names, opts, allowed, cand)
     return _frame(coded, types, factors)
+
+
+def optimal_augmentation(factors: list[Factor], base: pd.DataFrame, constraints: list, model: str, runs: int,
+                         seed: int = 0) -> pd.DataFrame:
+    """``runs`` points added D-optimally for ``model`` to the points of ``base`` (a design frame), over the
+    factors' box cut by ``constraints`` (:class:`rsm_tune.region.LinearConstraint`), discrete factors on their
+    allowed values (see :func:`rsm_tune.optimal.augment_points`); point type ``optimal``, std order 1 on."""
+    names = [f.name for f in factors]
+    prior = base[[f"{n}_coded" for n in names]].to_numpy(dtype=float)
+    region = Region.box(len(factors), constraints, factors)
+    coded = augment_points(region, names, model, runs, prior, [f.allowed_coded for f in factors], seed)
+    return _frame(coded, ["optimal"] * len(coded), factors)
 
 
 def optimal_runs(k: int, model: str, replicates: int = 0) -> int:

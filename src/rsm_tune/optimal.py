@@ -265,3 +265,108 @@ def check_region(constraints, factors, names: list[str], model: str, kind: str =
         if found:
             raise InputError(found)
     raise InputError(message)
+
+
+# --- optimal augmentation: runs added D-optimally to the runs already made ------------------------------------
+
+
+def _augment_start(F: np.ndarray, n: int, M0: np.ndarray, rng) -> list[int]:
+    """A seeded random candidate, then the candidate of largest prediction variance given ``M0`` and the
+    points chosen so far, until ``n`` points."""
+    p = F.shape[1]
+    chosen = [int(rng.integers(len(F)))]
+    while len(chosen) < n:
+        M = M0 + F[chosen].T @ F[chosen] + 1e-6 * np.eye(p)
+        d = np.einsum("ij,jk,ik->i", F, np.linalg.inv(M), F)
+        chosen.append(int(np.argmax(d)))
+    return chosen
+
+
+def _augment_passes(F: np.ndarray, chosen: list[int], M0: np.ndarray) -> tuple[list[int], float]:
+    """Modified Fedorov passes over the added points (the prior ``M0`` stays) until no swap raises
+    ``log det(M0 + X'X)``; the points and that value."""
+    p = F.shape[1]
+    chosen = list(chosen)
+    for _ in range(100):
+        improved = False
+        for pos in range(len(chosen)):
+            M = M0 + F[chosen].T @ F[chosen]
+            ridge = 0.0 if np.linalg.slogdet(M)[0] > 0 else 1e-6
+            scores = _swap_scores(F, F[chosen[pos]], np.linalg.inv(M + ridge * np.eye(p)), "D", None)
+            if scores is None:
+                continue
+            j = int(np.argmax(scores))
+            if j != chosen[pos] and scores[j] > 1e-9:
+                chosen[pos], improved = j, True
+        if not improved:
+            break
+    return chosen, _value(M0 + F[chosen].T @ F[chosen], "D", None)
+
+
+def augment_exchange(F: np.ndarray, n: int, M0: np.ndarray, seed: int = 0, starts: int = STARTS) -> list[int]:
+    """Indices of ``n`` rows (a row may repeat) of the candidate model matrix ``F`` that, added to the runs
+    whose information matrix is ``M0``, maximise ``log det(M0 + X'X)``: D-optimal augmentation.
+
+    Parameters
+    ----------
+    F : ndarray (N x p)
+        The candidates' model matrix.
+    n : int
+        Runs to add (at least 1).
+    M0 : ndarray (p x p)
+        ``X0'X0`` of the runs already made (singular where they cannot estimate the model alone).
+    seed : int
+        Seed of the starts: the same seed gives the same runs.
+    starts : int
+        Random starts; the best is kept (the first of equals).
+
+    Returns
+    -------
+    list of int
+        Sorted row indices.
+    """
+    rng = np.random.default_rng(seed)
+    best, best_value = None, -np.inf
+    for _ in range(starts):
+        chosen, value = _augment_passes(F, _augment_start(F, n, M0, rng), M0)
+        if best is None or value > best_value + 1e-12 * max(1.0, abs(best_value)):
+            best, best_value = chosen, value
+    return sorted(best)
+
+
+def runs_missing(prior: np.ndarray, names: list[str], model: str) -> int:
+    """How many runs the runs ``prior`` (coded) lack at least to estimate ``model``: its terms less the rank."""
+    terms = model_terms(names, model)
+    X0 = design_matrix(np.atleast_2d(np.asarray(prior, dtype=float)), terms, names)
+    return len(terms) - int(np.linalg.matrix_rank(X0))
+
+
+def augment_points(region: Region, names: list[str], model: str, n: int, prior: np.ndarray, allowed=None,
+                   seed: int = 0, candidates: np.ndarray | None = None,
+                   where: str = "design.augment.runs") -> np.ndarray:
+    """``n`` coded points that, added to the runs ``prior`` (coded, one row a run), make the combined design
+    D-optimal for ``model`` among the candidates of ``region`` (:func:`candidate_set`, discrete factors on
+    their allowed values; or ``candidates``).
+
+    Raises
+    ------
+    InputError
+        Naming ``where``: ``n`` too few for the runs made and the new ones to estimate the model, or no
+        choice of the candidates that estimates it.
+    """
+    terms = model_terms(names, model)
+    p = len(terms)
+    X0 = design_matrix(np.atleast_2d(np.asarray(prior, dtype=float)), terms, names)
+    missing = runs_missing(prior, names, model)
+    if n < max(missing, 1):
+        raise InputError(f"{where}: {n} run(s) cannot complete the {model} model: the {len(X0)} runs made "
+                         f"estimate {p - missing} of its {p} terms, so at least {missing} more are needed")
+    Z = candidate_set(region, "grid", None, allowed) if candidates is None else np.asarray(candidates, float)
+    F = design_matrix(Z, terms, names)
+    M0 = X0.T @ X0
+    chosen = Z[augment_exchange(F, n, M0, seed)]
+    X = design_matrix(np.vstack([prior, chosen]), terms, names)
+    if np.linalg.matrix_rank(X) < p:
+        raise InputError(f"{where}: no {n} run(s) of the design region complete the {model} model with the runs "
+                         "made (the region's candidates cannot estimate it)")
+    return chosen

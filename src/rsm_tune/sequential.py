@@ -7,8 +7,10 @@ runner and the store, as runs of kind ``path`` keyed by their settings and
 scenario (so a repeated call reuses them), step by step, until the observed
 response has failed to improve on the best step for two steps in a row; the
 result is written to DIR/steepest.json.  ``augment_folder`` records a second
-block in the folder's stored campaign, adds its runs (no stored run changes)
-and runs the loop of ``rsm-tune run`` on the result.  ``recentre`` writes a new
+block in the folder's stored campaign (a CCD's axial block, or N points added
+D-optimally given the design's, :func:`rsm_tune.optimal.augment_points`), adds
+its runs (no stored run changes) and runs the loop of ``rsm-tune run`` on the
+result.  ``recentre`` writes a new
 campaign file around a point of a folder.
 """
 from __future__ import annotations
@@ -29,16 +31,20 @@ from .campaignspec import TWO_LEVEL
 from .design import limit_breach
 from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
+from .optimal import runs_missing
 from .outputs import json_text, read_json, shown_path
 from .paths import digest
 from .runner import run_pending
 from .steepest import SteepestPath, steepest_path
 from .store import Store, write_if_changed
 from .targets import check_runs, target_params
+from .terms import model_terms
 from .workflow import RunSummary, StepContext, prepare_store, report_step, run_loaded, store_design_runs
 
 #: steps without improvement on the best one after which a run path stops
 PATIENCE = 2
+#: the most runs ``augment --optimal`` adds (the campaign's max_runs also holds)
+MAX_AUGMENT = 10_000
 
 
 def steepest_folder(folder, response: str, goal: str, steps: int = 10, step_size: float = 1.0,
@@ -111,30 +117,27 @@ def _run_path(c: Campaign, store: Store, path: SteepestPath, settings: ExecutorS
 
 def augment_folder(folder, to: str = "ccd", alpha="rotatable", center: int = 2, run: bool = True,
                    executor: ExecutorSettings | None = None, quiet: bool = True,
-                   default_sampler: str | None = None) -> RunSummary:
-    """Augment a two-level factorial campaign folder into a CCD: block 2 (axial points and ``center``
-    centre runs) is recorded in the stored campaign and its runs added; with ``run``, they run and the
-    analysis, optimisation, confirmation, validation and report follow (the quadratic model, with blocks)."""
+                   default_sampler: str | None = None, optimal: int | None = None, model: str | None = None,
+                   seed: int | None = None) -> RunSummary:
+    """Augment a campaign folder's design with a second block, recorded in the stored campaign, its runs added:
+    a two-level factorial into a CCD (axial points and ``center`` centre runs), or, with ``optimal`` N, any
+    design by N points chosen D-optimally for ``model`` (default: quadratic, or the campaign's cubic) given
+    the runs already made, over the design region (its constraints, discrete factors on their allowed
+    values), seeded by ``seed`` (default: the design's).  With ``run``, they run and the analysis,
+    optimisation, confirmation, validation and report follow (with blocks)."""
     folder = Path(folder)
     c = load_stored_campaign(folder)
     where = f"{shown_path(folder)}"
-    if to != "ccd":
-        raise InputError(f"--to: only ccd is known, got {to!r}")
+    if optimal is None and to != "ccd":
+        raise InputError(f"--to: only ccd is known, got {to!r} (--optimal N adds N D-optimal runs)")
     check_unchanged(c, folder)
     if c.augmentation is not None:
-        raise InputError(f"{where}: already augmented into a CCD (block 2 with alpha {c.augmentation.alpha}); "
-                         "a design is augmented once")
-    d = c.spec.design
-    if d.type not in TWO_LEVEL or (d.type == "factorial" and d.levels != 2):
-        raise InputError(f"{where}: a {d.type} design{' with 3 levels' if d.type == 'factorial' else ''} is not a "
-                         "two-level factorial; only factorial (levels 2), fracfact and pb designs can be augmented")
-    try:
-        c2 = c.with_augmentation({"to": to, "alpha": alpha, "center": int(center)})
-    except InputError as exc:
-        hint = ("; axial points do not separate two-factor interactions that a fraction aliases: run a full "
-                "factorial or a resolution V fraction around the region (rsm-tune recentre --design factorial)"
-                if d.type in ("fracfact", "pb") and "aliased" in str(exc) else "")
-        raise InputError(f"{where}: cannot augment: {str(exc).split(': ', 1)[-1]}{hint}") from None
+        a = c.augmentation
+        done = (f"into a CCD (block 2 with alpha {a.alpha})" if a.to == "ccd"
+                else f"with {a.runs} D-optimal runs (block 2)")
+        raise InputError(f"{where}: already augmented {done}; a design is augmented once")
+    c2 = _ccd_augmented(c, where, alpha, center) if optimal is None else _optimal_augmented(c, where, optimal,
+                                                                                             model, seed)
     _check_limits(c2, where)
     c2.import_target()
     settings = executor or executor_settings(c.spec.executor)
@@ -146,10 +149,47 @@ def augment_folder(folder, to: str = "ccd", alpha="rotatable", center: int = 2, 
     return run_loaded(c2, folder, settings, quiet=quiet, default_sampler=default_sampler)
 
 
+def _ccd_augmented(c: Campaign, where: str, alpha, center: int) -> Campaign:
+    """``c`` with a CCD's axial block, refused for a design that is not a two-level factorial."""
+    d = c.spec.design
+    if d.type not in TWO_LEVEL or (d.type == "factorial" and d.levels != 2):
+        raise InputError(f"{where}: a {d.type} design{' with 3 levels' if d.type == 'factorial' else ''} is not a "
+                         "two-level factorial; only factorial (levels 2), fracfact and pb designs can be augmented "
+                         "into a CCD (--optimal N augments any design)")
+    try:
+        return c.with_augmentation({"to": "ccd", "alpha": alpha, "center": int(center)})
+    except InputError as exc:
+        hint = ("; axial points do not separate two-factor interactions that a fraction aliases: run a full "
+                "factorial or a resolution V fraction around the region (rsm-tune recentre --design factorial)"
+                if d.type in ("fracfact", "pb") and "aliased" in str(exc) else "")
+        raise InputError(f"{where}: cannot augment: {str(exc).split(': ', 1)[-1]}{hint}") from None
+
+
+def _optimal_augmented(c: Campaign, where: str, runs: int, model: str | None, seed: int | None) -> Campaign:
+    """``c`` with ``runs`` D-optimal points as block 2, refused (naming ``--optimal``) when they are too few."""
+    model = model or ("cubic" if c.analysis_model == "cubic" else "quadratic")
+    base = c.base_design()[[f"{n}_coded" for n in c.factor_names]].to_numpy(dtype=float)
+    missing = runs_missing(base, c.factor_names, model)
+    if not 1 <= runs <= MAX_AUGMENT or runs < missing:
+        need = f"at least {max(missing, 1)}" + (f" (the {len(base)} design points estimate "
+                                                f"{len(model_terms(c.factor_names, model)) - missing} of the "
+                                                f"{model} model's terms)" if missing > 0 else "")
+        raise InputError(f"--optimal: {runs} run(s): give {need} and at most {MAX_AUGMENT}")
+    spec = {"to": "optimal", "runs": int(runs), "model": model, "seed": seed}
+    try:
+        return c.with_augmentation({k: v for k, v in spec.items() if v is not None})
+    except InputError as exc:
+        raise InputError(f"{where}: cannot augment: {str(exc).split(': ', 1)[-1]}") from None
+
+
 def _check_limits(c: Campaign, where: str) -> None:
     """Refuse an augmentation whose axial points leave a factor's hard limits."""
     for point in c.design()[c.factor_names].to_dict("records"):
         breach = limit_breach(point, c.limits)
+        if breach and c.augmentation.to == "optimal":  # its candidates are the box's: a limit inside the levels
+            name, value, side, bound = breach
+            raise InputError(f"{where}: cannot augment: an optimal point puts {name} at {value:.4g}, "
+                             f"{'below' if side == 'min' else 'above'} its {side} {bound:g}")
         if breach:
             name, value, side, bound = breach
             raise InputError(f"{where}: cannot augment with alpha {c.augmentation.alpha}: an axial point puts "
