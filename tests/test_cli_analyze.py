@@ -275,7 +275,7 @@ def test_a_csv_s_hard_limits_are_kept_by_optimize(tmp_path):
     ("--goal", "conversion=upward", "--goal conversion: expected min, max"),
     ("--region", "ball", "--region"),
     ("--factor", "time:-1:1:0", "--factor: expected NAME, NAME:LOW:HIGH or NAME:LOW:HIGH:MIN:MAX"),
-    ("--factor", "time:-1:1:x:2", "--factor time: MIN must be a number"),
+    ("--factor", "time:-1:1:x:2", "--factor time: MIN must be a finite number"),
     ("--factor", "time:-1:1:0:2", "--factor time: the hard limits"),
 ])
 def test_bad_goal_region_and_limit_text_exits_2_naming_the_option(tmp_path, option, value, needle):

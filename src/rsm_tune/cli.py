@@ -282,12 +282,9 @@ def _transforms(items) -> dict:
 def _csv_limit(value: str, name: str, side: str):
     if not value.strip():
         return None
-    try:
-        v = float(value)
-    except ValueError:
-        raise InputError(f"--factor {name}: {side} must be a number or empty (no limit), got {value!r}") from None
-    if not math.isfinite(v):
-        raise InputError(f"--factor {name}: {side} must be finite, got {value!r}")
+    v = _number(value)
+    if isinstance(v, str) or not math.isfinite(v):
+        raise InputError(f"--factor {name}: {side} must be a finite number or empty (no limit), got {value!r}")
     return v
 
 

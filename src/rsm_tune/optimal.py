@@ -326,12 +326,9 @@ def augment_exchange(F: np.ndarray, n: int, M0: np.ndarray, seed: int = 0, start
         Sorted row indices.
     """
     rng = np.random.default_rng(seed)
-    best, best_value = None, -np.inf
-    for _ in range(starts):
-        chosen, value = _augment_passes(F, _augment_start(F, n, M0, rng), M0)
-        if best is None or value > best_value + 1e-12 * max(1.0, abs(best_value)):
-            best, best_value = chosen, value
-    return sorted(best)
+    found = [_augment_passes(F, _augment_start(F, n, M0, rng), M0) for _ in range(starts)]
+    top = max(value for _, value in found)
+    return sorted(next(chosen for chosen, value in found if value >= top - 1e-12 * max(1.0, abs(top))))
 
 
 def runs_missing(prior: np.ndarray, names: list[str], model: str) -> int:
