@@ -76,6 +76,37 @@ def test_the_models_section_shows_the_fit_summary_grouped_anova_and_eigenvectors
     assert 'class="anova grouped"' in html
 
 
+def test_the_design_s_evaluation_is_stored_and_reported(campaign_dir):
+    """Issue 26: `run` writes evaluation.json beside the report, and the report shows its df, SE, VIF, power,
+    efficiencies, leverage, FDS figure and warnings; the numbers again from numpy on the runs (the toy's
+    rotatable CCD: 4 corners, 4 axial points at sqrt(2), 5 centre runs, the quadratic model)."""
+    import csv
+
+    import numpy as np
+    from scipy import stats
+    ev = json.loads((campaign_dir / "evaluation.json").read_text())
+    rows = sorted(csv.DictReader(open(campaign_dir / "runs.csv")), key=lambda r: int(r["run_order"]))
+    Z = np.array([[float(r["x_coded"]), float(r["y_coded"])] for r in rows])
+    a, b = Z.T
+    X = np.column_stack([np.ones(len(Z)), a, b, a * b, a ** 2, b ** 2])
+    C = np.linalg.inv(X.T @ X)
+    assert ev["terms"] == ["Intercept", "x", "y", "x:y", "x^2", "y^2"] and ev["runs"] == 13
+    assert ev["df"] == {"model": 5, "residual": 7, "pure_error": 4, "lack_of_fit": 3}
+    assert ev["leverage"] == pytest.approx(list(np.einsum("ij,jk,ik->i", X, C, X)), abs=1e-12)
+    assert ev["d_efficiency"] == pytest.approx(100 * np.linalg.det(X.T @ X) ** (1 / 6) / 13, rel=1e-10)
+    lam = (2.0 / 2) ** 2 / C[1, 1]  # ratio 2 over a main effect's span of 2
+    assert ev["power"]["x"]["2"] == pytest.approx(stats.ncf.sf(stats.f.ppf(0.95, 1, 7), 1, 7, lam), rel=1e-9)
+    html = (campaign_dir / "report.html").read_text()
+    md = (campaign_dir / "report.md").read_text()
+    for text in (html, md):
+        assert "Evaluation of the design (before its runs)" in text
+        assert "Degrees of freedom: model 5, residual 7, lack of fit 3, pure error 4." in text
+        assert f"D {ev['d_efficiency']:.4g} %" in text and f"{100 * ev['power']['x']['2']:.3g} %" in text
+        assert f"{np.sqrt(C[4, 4]):.4g}" in text and "figures/fraction_of_design_space.png" in text
+        assert "by run, in run order: " + ", ".join(f"{h:.3g}" for h in ev["leverage"]) in text
+    assert (campaign_dir / "figures" / "fraction_of_design_space.png").read_bytes()[:4] == b"\x89PNG"
+
+
 def test_hostile_names_are_escaped(campaign_dir):
     html = (campaign_dir / "report.html").read_text()
     assert HOSTILE not in html and "&lt;script&gt;" in html

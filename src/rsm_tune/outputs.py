@@ -172,6 +172,7 @@ SHAPES: dict[str, dict[str, type]] = {
     "confirmation.json": {"point": dict, "runs": int, "responses": dict},
     "validation.json": {"points": dict, "scenarios": list, "responses": dict},
     "steepest.json": {"response": str, "path": list},
+    "evaluation.json": {"df": dict, "leverage": list, "fds": dict},
     "comparison.json": {"arms": list, "scenarios": list, "metrics": dict},
 }
 

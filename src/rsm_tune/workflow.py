@@ -21,6 +21,7 @@ from .campaign import Campaign, build_runs, load_campaign
 from .confirm import Confirmation, confirm
 from .contracts import RunStatus
 from .errors import InputError
+from .evaluation import evaluate_campaign
 from .executors import ExecutorSettings, executor_settings
 from .goals import campaign_goals
 from .optimize import Optimum, optimize_campaign
@@ -458,10 +459,22 @@ def tuned_step(ctx: StepContext) -> str | None:
     return "tuned.yaml: written" + (" (with its confirmation)" if conf else "")
 
 
+def evaluation_step(ctx: StepContext) -> None:
+    """Write DIR/evaluation.json: the design's evaluation before its runs (:mod:`rsm_tune.evaluation`; what
+    ``rsm-tune evaluate --format json`` prints), for the report; it depends on the campaign alone."""
+    inputs = ctx.inputs("evaluation", kind=None)
+    if ctx.outputs.up_to_date("evaluation", inputs):
+        return
+    data = {"campaign": ctx.campaign.name, **evaluate_campaign(ctx.campaign).to_dict()}
+    ctx.outputs.write("evaluation", inputs, {"evaluation.json": json_text(data)})
+
+
 def report_step(ctx: StepContext, formats=("html", "md")) -> str:
-    """Write DIR/report.html and DIR/report.md (and their figures) from what the earlier steps stored."""
-    names = [n for n in ("analysis.json", "optimum.json", "confirmation.json", "validation.json", "steepest.json")
-             if (ctx.out / n).exists()]
+    """Write DIR/report.html and DIR/report.md (and their figures) from what the earlier steps stored (and
+    the design's evaluation, written first when it is out of date)."""
+    evaluation_step(ctx)
+    names = [n for n in ("analysis.json", "optimum.json", "confirmation.json", "validation.json", "steepest.json",
+                         "evaluation.json") if (ctx.out / n).exists()]
     figures = figures_wanted()
     inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), *([] if figures else ["no figures"]),
                         kind=None)
@@ -473,7 +486,8 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     stale = _of_another_optimum(load)
     files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
                    load.get("confirmation.json"), formats, validation=load.get("validation.json"),
-                   steepest=load.get("steepest.json"), quiet=ctx.quiet, figures=figures)
+                   steepest=load.get("steepest.json"), quiet=ctx.quiet, figures=figures,
+                   evaluation=load.get("evaluation.json"))
     others = [f"report.{f}" for f in ("html", "md") if f not in formats]  # a --format the user did not ask for
     changed = ctx.outputs.write("report", inputs, files, keep=others)
     reports = ", ".join(n for n in ("report.html", "report.md") if n in files)

@@ -177,6 +177,21 @@ def cooks_distance(resp: dict, name: str):
     return fig
 
 
+def fds(evaluation: dict):
+    """The design's fraction-of-design-space curve (evaluation.json's ``fds``): the standard error of the
+    predicted mean, in units of sigma, against the fraction of the design region at or below it."""
+    curve = evaluation["fds"]
+    fig, ax = plt.subplots(figsize=(5, 4))
+    ax.plot(curve["fractions"], curve["std_error"], "-", color=POINT)
+    ax.set_xlabel("fraction of the design space")
+    ax.set_ylabel("standard error of the mean (sigma)")
+    ax.set_xlim(0, 1)
+    ax.set_title(f"fraction of design space: {evaluation['model']} model, {evaluation['runs']} runs")
+    ax.grid(True, linewidth=0.3)
+    fig.tight_layout()
+    return fig
+
+
 def perturbation(resp: dict, name: str, factors, ref_coded: np.ndarray, units: str = ""):
     fig, ax = plt.subplots(figsize=(5, 4))
     t = np.linspace(-1, 1, 41)

@@ -226,6 +226,22 @@ def _runs_context(campaign, frame) -> dict:
             "design_cols": cols, "design_rows": frame.sort_values("run_order")[cols].to_dict("records")}
 
 
+def _evaluation_context(evaluation: dict | None, figs: _Figures) -> dict:
+    """The design evaluation's section: the stored evaluation, its terms' rows and its FDS figure."""
+    if not evaluation:
+        return {"evaluation": None, "eval_rows": [], "eval_fig": None}
+    rows = []
+    for t in evaluation["terms"]:
+        pw = (evaluation["power"] or {}).get(t) or {}
+        rows.append({"term": t, "se": evaluation["std_error"][t], "vif": evaluation["vif"].get(t),
+                     "intercept": t not in evaluation["vif"],
+                     "power": [None if pw.get(r) is None else 100 * pw[r] for r in ("0.5", "1", "2")]})
+    h = evaluation["leverage"]
+    return {"evaluation": evaluation, "eval_rows": rows,
+            "eval_leverage": {"min": min(h), "mean": sum(h) / len(h), "max": max(h)} if h else None,
+            "eval_fig": figs.save(plots.fds, (evaluation,), "fraction_of_design_space.png")}
+
+
 def _lof_words(resp: dict) -> str:
     lof = resp.get("lack_of_fit")
     if lof:
@@ -286,7 +302,7 @@ def _answer(campaign, analysis: dict | None, optimum: dict | None, confirmation:
 def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
            confirmation: dict | None = None, formats=("html", "md"), validation: dict | None = None,
            steepest: dict | None = None,
-           quiet: bool = True, figures: bool = True) -> dict:
+           quiet: bool = True, figures: bool = True, evaluation: dict | None = None) -> dict:
     """The campaign report's files, from what the earlier steps stored.
 
     Parameters
@@ -308,6 +324,9 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         No progress bar while the figures are drawn.
     figures : bool
         Draw the figures; without them (``RSM_TUNE_FIGURES=off``) the report has none and lists none.
+    evaluation : dict or None
+        The content of evaluation.json (the design's evaluation, :mod:`rsm_tune.evaluation`): its section
+        and its fraction-of-design-space figure.
 
     Returns
     -------
@@ -332,10 +351,11 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         "outside": outside_levels(campaign.design(), campaign.factors), "n_runs": len(frame),
         "executor": campaign.spec.executor, "analysis_claims": (analysis or {}).get("claims", []),
         **_runs_context(campaign, frame),
+        **_evaluation_context(evaluation, figs),
     }
     files: dict = figs.draw(quiet) if figures else {}
     if not figures:
-        ctx["opt_figs"] = []
+        ctx["opt_figs"], ctx["eval_fig"] = [], None
         for entry in ctx["responses"]:
             entry["figures"] = []
     if "html" in formats:
