@@ -296,9 +296,9 @@ class OptimizeSpec(Strict):
             _finite(v, f"fixed.{k}")
         for k, v in self.goals.items():
             try:
-                parse_goal(v, k)
+                parse_goal(v, k, f"goals.{k}")
             except InputError as exc:
-                raise ValueError(f"goals.{k}: {str(exc).split(': ', 2)[-1]}") from None
+                raise ValueError(str(exc)) from None
         return self
 
 
