@@ -163,3 +163,17 @@ def test_a_campaign_whose_model_the_fit_summary_suggests_is_designed_and_evaluat
     ev = json.loads(out.stdout)
     assert ev["model"] == "quadratic" and ev["df"]["model"] == 5  # x, y, xy, x², y²
     assert len(ev["leverage"]) == 11  # 6 terms + 5 runs for error, Design-Expert's default
+
+
+def test_lack_of_fit_df_of_a_ccd_give_stat_ease_s_critical_f():
+    """Stat-Ease's blog, "The Importance of Center Points in Central Composite Designs" (Pat Whitcomb, March 10,
+    2023, https://www.statease.com/blog/category/intermediate/): for a three-factor CCD "the 6 center point design
+    will require a critical F-value for lack of fit of 5.05, while the 3 center point design uses a critical
+    F-value of 19.30" (5 % risk).  The critical values follow from the evaluation's lack-of-fit and pure-error df."""
+    corners = [list(c) for c in itertools.product((-1, 1), repeat=3)]
+    a = 8 ** 0.25
+    axial = [[s * a if j == i else 0 for j in range(3)] for i in range(3) for s in (-1, 1)]
+    for centre, printed in ((6, 5.05), (3, 19.30)):
+        df = evaluate_design(np.array(corners + axial + [[0, 0, 0]] * centre), NAMES, "quadratic").df
+        assert df["lack_of_fit"] == 5 and df["pure_error"] == centre - 1
+        assert round(stats.f.ppf(0.95, df["lack_of_fit"], df["pure_error"]), 2) == printed
