@@ -24,6 +24,7 @@ reference measured beside them (this machine is shared and noisy):
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import sys
 import time
@@ -294,16 +295,32 @@ def _boxes_as_meshes(reference, repeats) -> list:
               f"(one STL) against the boxes and cylinders themselves, {len(flights)} flights, median ms per plan")
         out = []
         for m, label in (("astar", "A*"), ("apfa", "APFA*")):
-            times = {}
-            for name, w in (("boxes", ws), ("mesh", mws)):
-                planner.plan(w, start=flights[0][0], goal=flights[0][1], method=m)
-                times[name] = statistics.median(
-                    statistics.median(planner.plan(w, start=a, goal=b, method=m).metrics["runtime_s"]
-                                      for _ in range(max(3, repeats // 2))) for a, b in flights)
-            ratio = times["mesh"] / times["boxes"]
-            print(f"  {label:<6} boxes {times['boxes'] * 1e3:8.2f}  mesh {times['mesh'] * 1e3:8.2f}  ratio {ratio:.2f}")
+            boxes, mesh, ratio, same = _paired_times(ws, mws, flights, m, max(5, repeats))
+            print(f"  {label:<6} boxes {boxes * 1e3:8.2f}  mesh {mesh * 1e3:8.2f}  ratio {ratio:.2f}"
+                  f"  (the same path on {same} of {len(flights)} flights)")
             out.append((f"{label} on the mesh / on the boxes <= 1.5", ratio <= 1.5, f"{ratio:.2f}"))
     return out
+
+
+def _paired_times(ws, mws, flights, method, repeats):
+    """Median over flights of the fastest plan on the boxes and on the mesh, the geometric mean over flights of
+    the ratio of those fastest plans (plans timed back to back, the fastest of each, as timeit advises: a busy
+    spell of this shared machine inflates single plans of a millisecond ten-fold), and the number of flights
+    whose paths are identical."""
+    boxes, mesh, logs, same = [], [], [], 0
+    for a, b in flights:
+        planner.plan(ws, start=a, goal=b, method=method), planner.plan(mws, start=a, goal=b, method=method)
+        pairs = []
+        for _ in range(repeats):
+            p = planner.plan(ws, start=a, goal=b, method=method)
+            q = planner.plan(mws, start=a, goal=b, method=method)
+            pairs.append((p.metrics["runtime_s"], q.metrics["runtime_s"]))
+        same += int(p.path.shape == q.path.shape and np.array_equal(p.path, q.path))
+        fast_boxes, fast_mesh = min(t for t, _ in pairs), min(t for _, t in pairs)
+        boxes.append(fast_boxes)
+        mesh.append(fast_mesh)
+        logs.append(math.log(fast_mesh / fast_boxes))
+    return statistics.median(boxes), statistics.median(mesh), math.exp(statistics.mean(logs)), same
 
 
 if __name__ == "__main__":

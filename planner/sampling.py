@@ -427,6 +427,66 @@ def _crossings(obs, part, origin, res, nx, ny, nz, fill, col, owner, level):
     return k
 
 
+@njit(cache=True, inline="always")
+def _separates(ax, ay, az, x0, y0, z0, x1, y1, z1, x2, y2, z2, h, eps):
+    """Whether axis (ax, ay, az) separates a triangle (vertices relative to a cube's centre) from the open
+    cube of half side ``h``: touching counts as separate; a zero axis separates nothing."""
+    r = h * (abs(ax) + abs(ay) + abs(az))
+    if r <= eps:
+        return False
+    p0, p1, p2 = ax * x0 + ay * y0 + az * z0, ax * x1 + ay * y1 + az * z1, ax * x2 + ay * y2 + az * z2
+    return min(p0, p1, p2) >= r - eps * r or max(p0, p1, p2) <= -r + eps * r
+
+
+@njit(cache=True)
+def _crosses_cube(obs, i, cx, cy, cz, h, eps):
+    """Whether triangle row ``i`` meets the open cube of half side ``h`` centred at (cx, cy, cz), once its
+    bounding box overlaps the cube's: the separating-axis test of Akenine-Moller (2001), the plane's
+    normal and the nine edge-axis cross products."""
+    x0, y0, z0 = obs[i, 1] - cx, obs[i, 2] - cy, obs[i, 3] - cz
+    x1, y1, z1 = obs[i, 4] - cx, obs[i, 5] - cy, obs[i, 6] - cz
+    x2, y2, z2 = obs[i, 16] - cx, obs[i, 17] - cy, obs[i, 18] - cz
+    nx, ny, nz = obs[i, 19], obs[i, 20], obs[i, 21]
+    if _separates(nx, ny, nz, x0, y0, z0, x1, y1, z1, x2, y2, z2, h, eps):
+        return False
+    ex = (x1 - x0, x2 - x1, x0 - x2)
+    ey = (y1 - y0, y2 - y1, y0 - y2)
+    ez = (z1 - z0, z2 - z1, z0 - z2)
+    for j in range(3):
+        if (_separates(0.0, -ez[j], ey[j], x0, y0, z0, x1, y1, z1, x2, y2, z2, h, eps)
+                or _separates(ez[j], 0.0, -ex[j], x0, y0, z0, x1, y1, z1, x2, y2, z2, h, eps)
+                or _separates(-ey[j], ex[j], 0.0, x0, y0, z0, x1, y1, z1, x2, y2, z2, h, eps)):
+            return False
+    return True
+
+
+@njit(cache=True)
+def crossed_cells(obs, origin, res, nx, ny, nz):
+    """Cells (C order) whose open cube meets a triangle row: what the rasterisation of a box marks when the
+    box is given as its faces (a face on a cell boundary marks neither cell; the cells inside a closed
+    mesh come from :func:`inside_cells`)."""
+    out = np.zeros(nx * ny * nz, dtype=np.bool_)
+    h, eps = 0.5 * res, 1e-9
+    for i in range(obs.shape[0]):
+        if obs[i, 0] != 2.0:
+            continue
+        a0 = max(0, int(math.floor((obs[i, 10] - origin[0]) / res + eps)))
+        a1 = min(nx, int(math.ceil((obs[i, 13] - origin[0]) / res - eps)))
+        b0 = max(0, int(math.floor((obs[i, 11] - origin[1]) / res + eps)))
+        b1 = min(ny, int(math.ceil((obs[i, 14] - origin[1]) / res - eps)))
+        c0 = max(0, int(math.floor((obs[i, 12] - origin[2]) / res + eps)))
+        c1 = min(nz, int(math.ceil((obs[i, 15] - origin[2]) / res - eps)))
+        for a in range(a0, a1):
+            x = origin[0] + (a + 0.5) * res
+            for b in range(b0, b1):
+                y = origin[1] + (b + 0.5) * res
+                base = (a * ny + b) * nz
+                for c in range(c0, c1):
+                    if not out[base + c] and _crosses_cube(obs, i, x, y, origin[2] + (c + 0.5) * res, h, eps):
+                        out[base + c] = True
+    return out
+
+
 def inside_cells(obs, part, origin, res, shape) -> np.ndarray:
     """Cells whose centres lie inside a closed part: an odd number of its triangles below them.
 

@@ -734,6 +734,10 @@ def _mesh_fields(ws: Workshop, rows: np.ndarray, origin, res: float, shape
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The triangles' part of the fields: (distance to the triangles, cells they cross, cells inside).
 
+    A cell is crossed when a triangle meets its open cube (:func:`planner.sampling.crossed_cells`), so a
+    closed mesh marks in ``occ`` exactly the cells that the rasterisation of the same solid as a primitive
+    marks: those its interior overlaps.
+
     The distance from each cell centre to the nearest triangle is exact within ``band`` of the
     triangles (:func:`check_reach`: where every clearance check takes its exact distances).  Beyond it, each cell
     takes the nearest of its neighbours' nearest triangles (:func:`planner.sampling.propagate_nearest`):
@@ -741,7 +745,7 @@ def _mesh_fields(ws: Workshop, rows: np.ndarray, origin, res: float, shape
     check built on it stays safe; it is the exact distance wherever the nearest triangle's region is
     connected in the grid (what the potential fields of APF and APFA* read).
     """
-    from .sampling import TRIANGLE, inside_cells, nearest_in_band, propagate_nearest, row_owner
+    from .sampling import TRIANGLE, crossed_cells, inside_cells, nearest_in_band, propagate_nearest, row_owner
 
     tri = rows[:, 0] == TRIANGLE
     obs, owner = np.ascontiguousarray(rows[tri]), row_owner(ws)[tri]
@@ -752,7 +756,7 @@ def _mesh_fields(ws: Workshop, rows: np.ndarray, origin, res: float, shape
     closed = np.array([ws.obstacles[i].closed for i in owner], dtype=bool)
     inside = (inside_cells(np.ascontiguousarray(obs[closed]), owner[closed], origin, res, shape).ravel()
               if closed.any() else np.zeros(d.size, dtype=bool))
-    return d, d <= res / 2.0, inside
+    return d, crossed_cells(obs, origin, res, *shape), inside
 
 
 def _fields(ws: Workshop, origin, res: float, shape) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -86,9 +86,59 @@ def test_a_box_as_an_stl_mesh_and_as_a_yaml_box_give_the_same_free_cells_and_a_s
     assert np.array_equal(inside, g2.edt == 0)
     near = g1.edt < 1.0  # within the exact band the fields agree to rounding
     np.testing.assert_allclose(g2.edt[near], g1.edt[near], atol=1e-9)
-    a, b = planner.plan(prim, method="astar"), planner.plan(mesh, method="astar")
-    assert a.ok and b.ok
-    np.testing.assert_array_equal(a.path, b.path)
+    assert np.array_equal(g1.occ, g2.occ)  # so APFA*'s obstacle density and variable step agree too
+    for method in ("astar", "apfa"):
+        a, b = planner.plan(prim, method=method), planner.plan(mesh, method=method)
+        assert a.ok and b.ok
+        np.testing.assert_array_equal(a.path, b.path)
+
+
+def test_a_box_off_the_lattice_marks_the_same_occupied_cells_as_a_mesh(tmp_path):
+    lo, hi = np.float32([2.1, 4.3, 0.0]), np.float32([5.05, 6.8, 3.4])  # the STL's float32 values
+    _box_stl(tmp_path, lo, hi)
+    prim = parse_workshop({**BASE, "obstacles": [{"name": "b", "min": lo.tolist(), "max": hi.tolist()}]},
+                          source="p")
+    mesh = parse_workshop({**BASE, "obstacles": [{"mesh": "box.stl"}]}, source="m", folder=tmp_path)
+    assert np.array_equal(grid(prim).occ, grid(mesh).occ)
+
+
+def _meets_open_cube(tri: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
+    """How far inside the box (its nearest face) the centroid of the triangle clipped to the closed box lies
+    (Sutherland-Hodgman clipping): > 0 exactly when the triangle meets the open box, since a convex polygon
+    in the closed box that meets the open box has its relative interior there; -1 when nothing is left."""
+    poly = list(tri)
+    for k in range(3):
+        for bound, sign in ((lo[k], 1.0), (hi[k], -1.0)):
+            out = []
+            for p, q in zip(poly, poly[1:] + poly[:1]):
+                dp, dq = sign * (p[k] - bound), sign * (q[k] - bound)
+                if dp >= 0:
+                    out.append(p)
+                if dp * dq < 0:
+                    out.append(p + (q - p) * (dp / (dp - dq)))
+            poly = out
+            if not poly:
+                return -1.0
+    c = np.mean(poly, axis=0)
+    return float(min((c - lo).min(), (hi - c).min()))
+
+
+def test_crossed_cells_are_the_cells_whose_open_cube_a_triangle_meets():
+    from planner.sampling import crossed_cells, triangle_rows
+
+    rng = np.random.default_rng(5)
+    origin, res, shape = np.zeros(3), 0.5, (4, 4, 4)
+    checked = 0
+    for _ in range(60):
+        tri = rng.uniform(-0.2, 2.2, (1, 3, 3))
+        got = crossed_cells(triangle_rows(tri), origin, res, *shape).reshape(shape)
+        for idx in np.ndindex(shape):
+            lo = origin + np.array(idx) * res
+            t = _meets_open_cube(tri[0], lo, lo + res)
+            if abs(t) > 1e-7:  # leave out contacts within rounding of a face
+                assert got[idx] == (t > 0), (tri, idx, t)
+                checked += 1
+    assert checked > 3000
 
 
 def test_a_rotated_box_mesh_matches_its_analytic_distance(tmp_path):
