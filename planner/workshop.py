@@ -395,8 +395,8 @@ def _extent(obstacles: list[Obstacle], floor: float | None, source: str) -> tupl
 
 
 def _inside_bounds(obstacles: list[Obstacle], entries: list[int], lo, hi, source: str) -> list[Obstacle]:
-    """Primitives must lie in the bounds; triangles wholly outside them (by more than
-    :data:`OUTSIDE_KEPT`) are left out, and a mesh left with none is dropped.  ``entries`` holds each
+    """Primitives must lie in the bounds, but a map's boxes are cut to them; triangles wholly outside them (by
+    more than :data:`OUTSIDE_KEPT`) are left out, and a mesh left with none is dropped.  ``entries`` holds each
     obstacle's index among the file's ``obstacles``, for the message."""
     kept: list[Obstacle] = []
     for i, o in zip(entries, obstacles):
@@ -410,9 +410,21 @@ def _inside_bounds(obstacles: list[Obstacle], entries: list[int], lo, hi, source
                 kept.append(Mesh(o.name, np.ascontiguousarray(t[keep]), False, o.source))  # no longer closed
             continue
         if np.any(np.array(o.min) < lo - 1e-9) or np.any(np.array(o.max) > hi + 1e-9):
+            if isinstance(o, Box) and o.kind == "map":
+                kept.extend(_clipped(o, lo, hi))
+                continue
             raise PlanInputError(f"{source}: obstacles[{i}] ('{o.name}'): lies outside the bounds")
         kept.append(o)
     return kept
+
+
+def _clipped(box: Box, lo, hi) -> list[Box]:
+    """A map's box cut to the bounds (nothing when none of it is inside).  Every point in the bounds keeps its
+    distance to the box: its nearest point of the box lies in the bounds too."""
+    a, b = np.maximum(box.min, lo), np.minimum(box.max, hi)
+    if np.any(b - a <= 1e-9):
+        return []
+    return [Box(box.name, tuple(map(float, a)), tuple(map(float, b)), box.clearance, box.kind)]
 
 
 def parse_workshop(data: Any, source: str = "<workshop>", content_hash: str = "", folder: str | Path | None = None

@@ -405,3 +405,20 @@ def test_a_box_outside_the_bounds_is_named_by_its_own_index_after_a_mesh_entry(t
     out = run_cli("plan", tmp_path / "w.yaml")
     # the mesh entry is two obstacles (two closed parts), but the message names the file's own entry
     assert out.returncode == 2 and "obstacles[1] ('stray'): lies outside the bounds" in out.stderr, out.stderr
+
+
+def test_a_maps_boxes_are_cut_to_explicit_bounds_and_keep_their_distances(tmp_path):
+    # a 3 x 1 map of 1 m pixels, all occupied, from x = -1 to 2 at y 0..1; the bounds start at x = 0.5
+    (tmp_path / "m.pgm").write_bytes(b"P5\n3 1\n255\n" + bytes([0, 0, 0]))
+    (tmp_path / "map.yaml").write_text(yaml.safe_dump({"image": "m.pgm", "resolution": 1.0, "origin": [-1, 0, 0],
+                                                        "negate": 0, "occupied_thresh": 0.65, "free_thresh": 0.2}))
+    spec = {"bounds": {"min": [0.5, -2, 0], "max": [5, 3, 3]}, "resolution": 0.25, "uav": {"radius": 0.3}}
+    ws = parse_workshop({**spec, "obstacles": [{"map": "map.yaml", "height": 2.0}]}, source="w", folder=tmp_path)
+    assert [(o.min, o.max) for o in ws.obstacles] == [((0.5, 0.0, 0.0), (2.0, 1.0, 2.0))]
+    g = grid(ws)
+    centres = g.origin + (np.argwhere(np.ones(g.shape, dtype=bool)) + 0.5) * g.resolution
+    # the distance to the whole map box, x from -1, computed here
+    d = np.linalg.norm(np.maximum(np.maximum([-1, 0, 0] - centres, centres - [2, 1, 2]), 0), axis=1)
+    np.testing.assert_allclose(g.edt.ravel(), d, atol=1e-12)
+    far = {**spec, "bounds": {"min": [3, -2, 0], "max": [5, 3, 3]}, "obstacles": [{"map": "map.yaml"}]}
+    assert parse_workshop(far, source="w", folder=tmp_path).obstacles == ()
