@@ -7,8 +7,14 @@ import sys
 import traceback
 from pathlib import Path
 
-import pytest
-import yaml
+# One BLAS thread per process: the suite already runs a process per core (xdist), and OpenBLAS's own threads
+# on top of them spin against each other (a 150-column rank test took 20 s instead of 2 s).  Set before numpy
+# is imported here or in the workers, which inherit the environment, as do the console scripts the tests start.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import pytest  # noqa: E402
+import yaml  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENTS = ROOT / "experiments"
