@@ -18,8 +18,10 @@ reference measured beside them (this machine is shared and noisy):
   distance field, the free cells, the candidate lists) at most 3 x the reference's; and planning on
   meshes at the speed of boxes: the reference workshop written as one STL of its obstacles (each
   raised by its clearance zone; columns as circumscribed prisms) against the workshop itself, A* and
-  APFA* at most 1.5 x its time per plan on the same flights.  (The warehouse's own planning times
-  are printed beside the reference's; its clutter, not its meshes, sets their pace.)
+  APFA* at most 1.5 x its time per plan on the same flights (the fastest of plans timed back to back,
+  with the number of flights whose paths are identical).  (The warehouse's own planning times are
+  printed beside the reference's, per plan and per expanded node; its clutter, not its meshes, sets
+  their pace.)
 """
 from __future__ import annotations
 
