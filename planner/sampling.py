@@ -470,21 +470,26 @@ def crossed_cells(obs, origin, res, nx, ny, nz):
     for i in range(obs.shape[0]):
         if obs[i, 0] != 2.0:
             continue
-        a0 = max(0, int(math.floor((obs[i, 10] - origin[0]) / res + eps)))
-        a1 = min(nx, int(math.ceil((obs[i, 13] - origin[0]) / res - eps)))
-        b0 = max(0, int(math.floor((obs[i, 11] - origin[1]) / res + eps)))
-        b1 = min(ny, int(math.ceil((obs[i, 14] - origin[1]) / res - eps)))
-        c0 = max(0, int(math.floor((obs[i, 12] - origin[2]) / res + eps)))
-        c1 = min(nz, int(math.ceil((obs[i, 15] - origin[2]) / res - eps)))
+        a0, a1 = _open_span(obs[i, 10], obs[i, 13], origin[0], res, nx)
+        b0, b1 = _open_span(obs[i, 11], obs[i, 14], origin[1], res, ny)
+        c0, c1 = _open_span(obs[i, 12], obs[i, 15], origin[2], res, nz)
         for a in range(a0, a1):
-            x = origin[0] + (a + 0.5) * res
             for b in range(b0, b1):
-                y = origin[1] + (b + 0.5) * res
                 base = (a * ny + b) * nz
                 for c in range(c0, c1):
-                    if not out[base + c] and _crosses_cube(obs, i, x, y, origin[2] + (c + 0.5) * res, h, eps):
+                    if not out[base + c] and _crosses_cube(obs, i, origin[0] + (a + 0.5) * res,
+                                                           origin[1] + (b + 0.5) * res,
+                                                           origin[2] + (c + 0.5) * res, h, eps):
                         out[base + c] = True
     return out
+
+
+@njit(cache=True)
+def _open_span(lo, hi, origin, res, n):
+    """Cells ``[a, b)`` whose open interval meets [lo, hi] (none when it is one point on a cell boundary), as
+    the workshop's rasterisation takes them."""
+    return (max(0, int(math.floor((lo - origin) / res + 1e-9))),
+            min(n, int(math.ceil((hi - origin) / res - 1e-9))))
 
 
 def inside_cells(obs, part, origin, res, shape) -> np.ndarray:
