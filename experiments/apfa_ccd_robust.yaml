@@ -1,9 +1,13 @@
 # The paper's factors tuned over a suite of start/goal scenarios, because a gain set tuned for one
 # flight need not generalise (the paper's own critique of empirical tuning). Every design point runs
-# once per scenario; the responses are averaged over the scenarios per design point, so the model
-# and the optimum are for the suite. The confirmation runs every scenario at the tuned point and the
-# report shows the spread across scenarios there. The scenarios are the paper's start and goal plus
-# 11 free pairs drawn by `planner.adapter:random_scenarios` (seed 11) and written out here.
+# once per scenario. Path length and planning time are taken relative to A* on the same flight
+# (reference: {method: astar}; path_length_ratio = APFA*'s path length / A*'s, runtime_ratio likewise),
+# so that flights of 14 m and 36 m average as one quantity and the limits mean the same on every flight.
+# Dual response (robust parameter design): per design point the model is fitted to the mean over the 12
+# flights and to the log SD across them (the *_sd responses, spread_of); the optimum minimises the
+# means subject to the path-length ratio's SD across flights staying at most 0.03 (3 % of A*'s length).
+# The scenarios are the paper's start and goal plus 11 free pairs drawn by
+# `planner.adapter:random_scenarios` (seed 11) and written out here.
 name: apfa-ccd-robust
 description: APFA* gains tuned by RSM over 12 start/goal scenarios in the reference workshop
 target: planner.adapter:evaluate
@@ -15,19 +19,25 @@ factors:
   - {name: rho0, symbol: D, low: 2, high: 4, units: m}
 design: {type: ccd, alpha: face, center: 6, randomize: true, seed: 1}
 replicates: 1
+reference: {method: astar}
 responses:
-  - {name: path_length, symbol: L, units: m, goal: minimize}
-  - {name: runtime, symbol: T, units: s, goal: minimize, transform: log}
+  - {name: path_length_ratio, symbol: L, ratio_of: path_length, goal: minimize, lower: 1.0, upper: 1.15}
+  - {name: runtime_ratio, symbol: T, ratio_of: runtime, goal: minimize, lower: 0.01, upper: 1.0, transform: log}
   - {name: min_clearance_m, symbol: S, units: m, goal: in_range, lower: 0.5, upper: 5.0}
+  - {name: path_length_ratio_sd, symbol: V, spread_of: path_length_ratio, goal: in_range, lower: 0, upper: 0.03,
+     transform: log}
+  - {name: runtime_ratio_sd, symbol: W, spread_of: runtime_ratio, transform: log}
+  - {name: min_clearance_m_sd, symbol: X, units: m, spread_of: min_clearance_m, transform: log}
 analysis: {model: quadratic, reduce: backward, alpha: 0.05, hierarchy: true}
 optimize: {starts: 40, seed: 1}
 confirm: {runs: 3}
 # Held-out validation: after the confirmation, the tuned gains, APFA*'s defaults, the design centre
-# (what a hand tuner picking the middle of the box would fly) and A* plan 20 random free flights that
+# (what a hand tuner picking the middle of the box would fly) and A* plan 50 random free flights that
 # no training run used (planner.adapter:random_scenarios, seed 23: the robust campaign's training
-# flights are seed 11, the comparison suite's seed 7). validation.json and section 5 of the report.
+# flights are seed 11, the comparison suite's seed 7), with A* as the reference on each of them too.
+# validation.json and section 5 of the report: each difference with its 95 % CI and effect size.
 validation:
-  scenarios: {random: {count: 20, seed: 23}}
+  scenarios: {random: {count: 50, seed: 23}}
   baselines:
     centre: {k_att: 30, k_rep: 18, step: 0.7, rho0: 3}
     "A*": {method: astar}

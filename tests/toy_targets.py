@@ -219,3 +219,15 @@ def hang_or_die(p):
     with open(p["log"], "a") as fh:
         fh.write(f"{p['x']},{p['y']}\n")
     return {"out": p["x"] + 2 * p["y"]}
+
+
+def flights(p):
+    """A toy 'planner' on flights of different lengths (``length``) and difficulty (``z``) with a known mean and
+    spread of its path-length ratio to the reference (``method: ref``, which flies exactly ``length``):
+    ratio = 1 + m(x, y) + z v(x), m = 0.1 + 0.2 (x - 0.5)^2 + 0.1 y^2, v = 0.2 - 0.1 x."""
+    length, z = float(p["length"]), float(p.get("z", 0.0))
+    if p.get("method") == "ref":
+        return {"path_length": length, "clearance": 1.0}
+    x, y = float(p.get("x", 0.0)), float(p.get("y", 0.0))
+    m, v = 0.1 + 0.2 * (x - 0.5) ** 2 + 0.1 * y ** 2, 0.2 - 0.1 * x
+    return {"path_length": length * (1 + m + z * v), "clearance": 1.0 + 0.1 * x}

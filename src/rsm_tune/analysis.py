@@ -14,6 +14,7 @@ import pandas as pd
 from .contracts import RunStatus
 from .errors import InputError
 from .model import fit
+from .reference import spreads_by
 from .verdicts import model_trust
 
 
@@ -60,16 +61,25 @@ def analyze_frame(df: pd.DataFrame, factors, responses, model="quadratic", reduc
     return Analysis(fits, alpha=alpha)
 
 
-def campaign_table(frame: pd.DataFrame, factor_names, response_names, scenarios: str = "mean") -> pd.DataFrame:
-    """One row per design run: ok runs only, scenarios averaged (``mean``), kept as rows (``all``) or as a block."""
+def campaign_table(frame: pd.DataFrame, factor_names, response_names, scenarios: str = "mean",
+                   spreads: dict | None = None) -> pd.DataFrame:
+    """One row per design run: ok runs only, scenarios averaged (``mean``), kept as rows (``all``) or as a block.
+
+    ``spreads`` (a spread response's name -> the response it is of) adds, with scenarios averaged, each design
+    run's SD across its scenarios (the dual response's second surface; :func:`rsm_tune.reference.spreads_by`).
+    """
+    spreads = spreads or {}
     ok = frame[frame.status == RunStatus.OK].copy()
-    for r in response_names:
+    for r in list(response_names) + list(spreads.values()):
         if r not in ok.columns:
             ok[r] = np.nan
+    means = [r for r in response_names if r not in spreads]
     if scenarios == "mean" and ok["scenario"].nunique() > 1:
         keys = ["std_order", "replicate"]
         agg = ok.groupby(keys, as_index=False).agg({**{f: "first" for f in factor_names},
-                                                    **{r: "mean" for r in response_names}, "run_order": "min"})
+                                                    **{r: "mean" for r in means}, "run_order": "min"})
+        if spreads:
+            agg = agg.merge(spreads_by(ok, keys, spreads), on=keys, how="left")
         return agg.sort_values("run_order").reset_index(drop=True)
     return ok.sort_values("run_order").reset_index(drop=True)
 
@@ -78,15 +88,17 @@ def analyze_campaign(campaign, frame: pd.DataFrame, scenarios: str = "mean", **o
     """Analyse a campaign's stored runs with the options of its ``analysis`` section (``over`` overrides)."""
     a = campaign.spec.analysis
     names = campaign.factor_names
-    data = campaign_table(frame, names, campaign.response_names, scenarios)
+    responses = campaign.response_names if scenarios == "mean" else campaign.per_run_names  # a spread needs means
+    data = campaign_table(frame, names, responses, scenarios, campaign.spreads if scenarios == "mean" else None)
     if data.empty:
         raise InputError(f"{campaign.path}: no ok runs to analyse")
     opts = dict(model=campaign.analysis_model, reduce=a.reduce, alpha=a.alpha, alpha_in=a.alpha_in,
                 alpha_out=a.alpha_out, hierarchy=a.hierarchy, conventions=a.conventions,
-                transforms={r.name: r.transform for r in campaign.responses if r.transform != "none"})
+                transforms={r.name: r.transform for r in campaign.responses
+                            if r.transform != "none" and r.name in responses})
     opts.update({k: v for k, v in over.items() if v is not None})
     data, block = _blocks(campaign, data, scenarios)
-    result = analyze_frame(data, campaign.factors, campaign.response_names, block=block,
+    result = analyze_frame(data, campaign.factors, responses, block=block,
                            run_labels=data["run_order"].to_numpy(),
                            region_radius=campaign.region_radius(),
                            source=str(campaign.path), **opts)

@@ -41,6 +41,7 @@ class Campaign:
                         for i, f in enumerate(spec.factors)]
         self.fixed = resolve_paths(spec.fixed, self.folder)
         self.scenarios = [resolve_paths(s.model_dump(), self.folder) for s in spec.scenarios]
+        self.reference = None if spec.reference is None else resolve_paths(dict(spec.reference), self.folder)
 
     @property
     def name(self) -> str:
@@ -57,6 +58,28 @@ class Campaign:
     @property
     def response_names(self) -> list[str]:
         return [r.name for r in self.spec.responses]
+
+    @property
+    def ratios(self) -> dict[str, str]:
+        """Each ratio response's name -> the target's response it divides by the reference's (``ratio_of``)."""
+        return {r.name: r.ratio_of for r in self.spec.responses if r.ratio_of}
+
+    @property
+    def spreads(self) -> dict[str, str]:
+        """Each spread response's name -> the response whose SD across the scenarios it is (``spread_of``)."""
+        return {r.name: r.spread_of for r in self.spec.responses if r.spread_of}
+
+    @property
+    def recorded_names(self) -> list[str]:
+        """What the target returns and each run stores: the responses that are not derived, then the ones the
+        ratios divide (without repeats); the campaign's responses when none is derived."""
+        direct = [r.name for r in self.spec.responses if not (r.ratio_of or r.spread_of)]
+        return list(dict.fromkeys(direct + list(self.ratios.values())))
+
+    @property
+    def per_run_names(self) -> list[str]:
+        """The responses that have a value per run (every response but the spreads)."""
+        return [n for n in self.response_names if n not in self.spreads]
 
     @property
     def response_units(self) -> dict[str, str]:
@@ -150,7 +173,8 @@ class Campaign:
         return parse_campaign(raw, self.path, check_target=False)
 
     def content_hash(self) -> str:
-        """Hash of what the runs depend on: target, fixed, factors, design, replicates, scenarios, responses.
+        """Hash of what the runs depend on: target, fixed, factors, design, replicates, scenarios, the responses
+        the runs record (:attr:`recorded_names`).
 
         The design enters without its second block (:meth:`augmentation`), so that
         an augmented folder still belongs to its campaign file.  Files named in
@@ -164,7 +188,7 @@ class Campaign:
                 "factors": [f.identity() for f in s.factors],
                 "design": s.design.identity(), "replicates": s.replicates,
                 "scenarios": [fingerprint(sc, self.folder) for sc in self.scenarios],
-                "responses": sorted(r.name for r in s.responses)}
+                "responses": sorted(self.recorded_names)}  # a ratio or spread needs no new design run
         return digest(keep)
 
     def named_files(self) -> list[str]:

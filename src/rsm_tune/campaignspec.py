@@ -226,6 +226,8 @@ class ResponseSpec(Strict):
     upper_weight: Optional[float] = Field(default=None, ge=0.1, le=10)
     importance: StrictInt = Field(default=3, ge=1, le=5)
     transform: str = "none"
+    ratio_of: Optional[str] = None  # derived: the target's response of this name over the reference's, per flight
+    spread_of: Optional[str] = None  # derived: the SD across the scenarios of this response, per design point
 
     _name = field_validator("name")(classmethod(lambda cls, v: _check_name(v)))
 
@@ -328,8 +330,14 @@ class CampaignSpec(RunSections):
     confirm: Optional[ConfirmSpec] = None
     claims: list[ClaimSpec] = Field(default_factory=list)
     validation: Optional[ValidationSpec] = None
+    reference: Optional[dict[str, Any]] = None  # parameters over the fixed values: the runs the ratios divide by
     provenance: dict[str, Any] = Field(default_factory=dict)  # written by `rsm-tune recentre`: where it came from
     output: str = "output"
+
+    @model_validator(mode="after")
+    def _derived(self):
+        check_derived(self)
+        return self
 
     @model_validator(mode="after")
     def _unique(self):
@@ -391,3 +399,46 @@ class CampaignSpec(RunSections):
         return self
 
 
+
+
+# ---- responses relative to a reference, and spreads across scenarios (see rsm_tune.reference) ----
+
+def check_derived(spec: CampaignSpec) -> None:
+    """Check the derived responses: each ``ratio_of`` names a response the target returns (not a derived one)
+    and needs the ``reference``; each ``spread_of`` names a declared per-run response and needs two scenarios
+    or more, averaged; a ``reference`` serves at least one ratio.
+
+    Raises
+    ------
+    ValueError
+        Naming the field (pydantic turns it into the file's InputError).
+    """
+    derived = {r.name for r in spec.responses if r.ratio_of or r.spread_of}
+    factors = {f.name for f in spec.factors}
+    for i, r in enumerate(spec.responses):
+        where = f"responses[{i}]"
+        if r.ratio_of and r.spread_of:
+            raise ValueError(f"{where}: give ratio_of or spread_of, not both")
+        if r.ratio_of is not None:
+            if spec.reference is None:
+                raise ValueError(f"{where}.ratio_of: a ratio needs a reference section (the parameters of the "
+                                 "runs it divides by, e.g. reference: {{method: astar}})")
+            if r.ratio_of in derived or r.ratio_of in factors or r.ratio_of == r.name:
+                raise ValueError(f"{where}.ratio_of: '{r.ratio_of}' must be a response the target returns, "
+                                 "not a factor, a derived response or the ratio itself")
+            _check_name(r.ratio_of)
+        if r.spread_of is not None:
+            _check_spread(spec, r, where)
+    if spec.reference is not None and not any(r.ratio_of for r in spec.responses):
+        raise ValueError("reference: no response has ratio_of, so nothing is taken relative to the reference")
+
+
+def _check_spread(spec: CampaignSpec, r: ResponseSpec, where: str) -> None:
+    names = {x.name for x in spec.responses}
+    spreads = {x.name for x in spec.responses if x.spread_of}
+    if r.spread_of not in names or r.spread_of in spreads:
+        raise ValueError(f"{where}.spread_of: '{r.spread_of}' is not a declared response (a spread is of one "
+                         f"of: {', '.join(sorted(names - spreads))})")
+    if len(spec.scenarios) < 2:
+        raise ValueError(f"{where}.spread_of: a spread across scenarios needs two scenarios or more; this "
+                         f"campaign has {len(spec.scenarios)}")

@@ -298,10 +298,11 @@ def cmd_analyze(args) -> int:
     target = Path(args.data)
     if target.is_dir():
         from .campaign import load_stored_campaign
+        from .reference import relative_frame
         from .store import Store
         c = load_stored_campaign(target)
         with Store(target) as store:
-            frame = store.frame()
+            frame = relative_frame(c, store)
         result = analyze_campaign(c, frame, scenarios=args.scenarios, model=args.model, reduce=args.reduce,
                                   alpha=args.alpha, alpha_in=args.alpha_in, alpha_out=args.alpha_out,
                                   hierarchy=False if args.no_hierarchy else None,

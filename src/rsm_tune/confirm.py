@@ -30,6 +30,7 @@ import pandas as pd
 
 from .contracts import RunStatus
 from .records import Record
+from .reference import relative_frame
 from .runner import run_pending
 from .summary import human
 from .targets import target_params
@@ -190,6 +191,18 @@ def _scenario_spread(ok: pd.DataFrame, names, scenarios: list) -> dict:
     return spread
 
 
+def _per_replicate(ok: pd.DataFrame, name: str, spreads: dict) -> np.ndarray:
+    """A response's value per confirmation replicate: its mean over the scenarios, or for a spread response the
+    SD (``ddof=1``) of its response across them (NaN-free; empty when no run is ok)."""
+    source = spreads.get(name)
+    col = source or name
+    if col not in ok or ok.empty:
+        return np.array([])
+    per = ok.groupby("replicate")[col]
+    values = (per.std() if source else per.mean()).to_numpy(dtype=float)
+    return values[np.isfinite(values)]
+
+
 def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool = True,
             goals: dict | None = None) -> Confirmation:
     """Run the target ``runs`` times at ``point`` (actual units) and test each response.
@@ -203,13 +216,13 @@ def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool
     ids = [r["run_id"] for r in rows]
     params = {r["run_id"]: r["params"] for r in rows}  # resolved paths (the store keeps them relative)
     todo = store.pending_runs(params, "confirm")
-    run_pending(store, todo, campaign.spec.target, str(campaign.folder), campaign.response_names, executor,
+    run_pending(store, todo, campaign.spec.target, str(campaign.folder), campaign.recorded_names, executor,
                 campaign.spec.timeout_s, campaign.spec.retries, quiet=quiet, desc="confirm")
-    frame = store.frame("confirm")
+    frame = relative_frame(campaign, store, "confirm")
     ok = frame[frame.run_id.isin(ids) & (frame.status == RunStatus.OK)]
     x = np.array([[point[f.name] for f in campaign.factors]])
     goals = goals if goals is not None else {r.name: r.goal for r in campaign.responses}
-    checks = {name: check_response(m, x, ok.groupby("replicate")[name].mean().to_numpy() if name in ok
-                                   else np.array([]), runs, goals.get(name)) for name, m in fits.items()}
+    checks = {name: check_response(m, x, _per_replicate(ok, name, campaign.spreads), runs, goals.get(name))
+              for name, m in fits.items()}
     spread = _scenario_spread(ok, fits, campaign.scenarios) if ok["scenario"].nunique() > 1 else None
     return Confirmation(point, runs, checks, spread, campaign.response_units)

@@ -31,6 +31,7 @@ from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
 from .outputs import json_text, read_json, shown_path
 from .paths import digest
+from .reference import relative_frame
 from .runner import run_pending
 from .steepest import SteepestPath, steepest_path
 from .store import Store, write_if_changed
@@ -52,7 +53,7 @@ def steepest_folder(folder, response: str, goal: str, steps: int = 10, step_size
     if response not in c.response_names:
         raise InputError(f"--response: no response '{response}' (responses: {', '.join(c.response_names)})")
     with Store(folder) as store:
-        frame = store.frame()
+        frame = relative_frame(c, store)
     over = {k: v for k, v in analysis_over.items() if v is not None}
     fit = analyze_campaign(c, frame, **over).fits[response]
     path = steepest_path(fit, goal, steps, step_size, by, c.limits, canonical)

@@ -48,6 +48,7 @@ from .executors import executor_settings
 from .goals import campaign_goals
 from .outputs import CommandRun, Outputs, check_output_folder, inputs_hash, json_text, shown_path
 from .paths import digest, fingerprint, relative
+from .reference import reference_runs
 from .specfile import ExecutorSpec, Strict, output_dir, read_yaml, validate
 from .store import claim, every_run_failed
 from .summary import human, number, scenario_words, table
@@ -159,7 +160,10 @@ def _checked(spec: TunersSpec, c, path: Path, default_sampler: str | None) -> li
     runs = [(f"design point {i + 1}, scenario '{sc['name']}'", evaluation_params(c, sc, point, "rsm", 0, i))
             for i, point in enumerate(design_points(c)) for sc in c.scenarios or [{"name": ""}]]
     runs += [(f"held-out scenario '{sc['name']}'", heldout_params(c, sc, {})) for sc in heldout]
-    check_runs(c.import_target(), c.response_names, runs, str(path))
+    if c.reference is not None:
+        table = reference_runs(c, (c.scenarios or [{"name": ""}]) + heldout)
+        runs += [(f"reference run, scenario '{s}'", prm) for s, prm in zip(table["scenario"], table["params"])]
+    check_runs(c.import_target(), c.recorded_names, runs, str(path))
     return heldout
 
 
@@ -210,11 +214,11 @@ def _heldout_values(problem: Problem, points: list, scenarios: list[dict]) -> tu
     n = len(scenarios)
     chunks = iter([[outcomes[r] for r in ids[i * n:(i + 1) * n]] for i in range(len(flown))])
     out = []
+    per_flight = [g for g in problem.goals if g.response not in c.spreads]  # a spread has no value per flight
     for point in points:
         chunk = next(chunks) if point is not None else [(RunStatus.FAILED, {})] * n
-        vals = {r: np.array([resp.get(r, np.nan) if st == RunStatus.OK else np.nan for st, resp in chunk])
-                for r in c.response_names}
-        vals["desirability"] = flight_desirabilities(problem.goals, vals)
+        vals = problem.flight_values(chunk, scenarios)
+        vals["desirability"] = flight_desirabilities(per_flight, vals)
         out.append(vals)
     return out, ids
 
@@ -230,6 +234,12 @@ def _lists(a: np.ndarray) -> list:
     return [None if not np.isfinite(x) else float(x) for x in a]
 
 
+def _sd(v: np.ndarray) -> float | None:
+    """The SD (``ddof=1``) of the finite values (a spread response's held-out value), None for fewer than two."""
+    ok = v[np.isfinite(v)]
+    return float(ok.std(ddof=1)) if len(ok) > 1 else None
+
+
 def _spread(values: list[float]) -> dict:
     v = np.array([x for x in values if x is not None and np.isfinite(x)], dtype=float)
     return {"mean": float(v.mean()) if len(v) else None, "sd": float(v.std(ddof=1)) if len(v) > 1 else None,
@@ -238,7 +248,7 @@ def _spread(values: list[float]) -> dict:
 
 def _method_entry(c, answers, heldout: list[dict], names, failed: dict | None = None) -> dict:
     """tuners.json's entry of one method; ``failed`` (see :func:`_failure`) leaves it without a desirability."""
-    keys = list(c.response_names) + ["desirability"]
+    keys = list(c.per_run_names) + ["desirability"]
     entry = {"seeds": [s for s, _ in answers], "calls": [t.calls for _, t in answers],
              "points": [None if t.failed else tuned_params(c, t.point, names) if t.point else {} for _, t in answers],
              "training_desirability": [t.training_desirability for _, t in answers],
@@ -247,7 +257,8 @@ def _method_entry(c, answers, heldout: list[dict], names, failed: dict | None = 
     entry["summary"] = {"training_desirability": _spread(entry["training_desirability"]),
                         "calls": _spread(entry["calls"]),
                         **{k: _spread([float(np.nanmean(h[k])) if np.isfinite(h[k]).any() else None for h in heldout])
-                           for k in keys}}
+                           for k in keys},
+                        **{k: _spread([_sd(h[src]) for h in heldout]) for k, src in c.spreads.items()}}
     if failed:
         entry["failed"] = failed
         for k in ("training_desirability", "desirability"):
@@ -278,7 +289,7 @@ def _verdict(every: dict, n_flights: int, w: dict) -> tuple[list, dict]:
         ps = [p for p in (t["p_t"], t["p_wilcoxon"]) if p is not None]
         sig = bool(ps) and max(ps) < 0.05
         tested = t["note"] or (f"paired over {t['n']} {w['flights']}: t-test p = {t['p_t']:.3g}, Wilcoxon p = "
-                               f"{t['p_wilcoxon']:.3g}")
+                               f"{t['p_wilcoxon']:.3g}; {effect_words(t, w['flights'])}")
         verdict.update({"runner_up": second, "by": d[win] - d[second], "significant": sig, "statement": (
             f"{win} wins: held-out desirability {d[win]:.3f} against {d[second]:.3f} for {second} "
             f"(+{d[win] - d[second]:.3f}; {tested}; "
@@ -288,6 +299,18 @@ def _verdict(every: dict, n_flights: int, w: dict) -> tuple[list, dict]:
     if failed:
         verdict["statement"] += f" Left out, every run failed: {_failed_list(every, failed)}."
     return tests, verdict
+
+
+def effect_words(t: dict, flights: str = "flights") -> str:
+    """A paired test's difference (a - b, or tuned - other) with its 95 % CI, effect size and power, in words:
+    ``difference +0.012, 95 % CI [-0.010, +0.034], effect size d_z 0.12, power 0.10; 80 % power needs 540 flights``."""
+    if t.get("ci95") is None or t.get("effect_size") is None:
+        return f"difference {t['mean_diff']:+.3g}" if t.get("mean_diff") is not None else "no difference"
+    lo, hi = t["ci95"]
+    need = (f"80 % power needs {t['n_needed']:,} {flights}" if t.get("n_needed") is not None
+            else "80 % power needs more than a million")
+    return (f"difference {t['mean_diff']:+.3g}, 95 % CI [{lo:+.3g}, {hi:+.3g}], effect size d_z "
+            f"{t['effect_size']:.2f}, power {t['power']:.2f}; {need}")
 
 
 def _failed_list(every: dict, failed: list[str]) -> str:

@@ -46,6 +46,7 @@ import numpy as np
 import pandas as pd
 from pydantic import Discriminator, Field, Tag, model_validator
 from scipy import stats
+from statsmodels.stats.power import TTestPower
 
 from .contracts import RunStatus
 from .errors import InputError
@@ -247,7 +248,53 @@ def paired_test(a: np.ndarray, b: np.ndarray, unit: str = "flight") -> dict:
         w = stats.wilcoxon(x, y)
         out.update({"t": float(t.statistic), "p_t": float(t.pvalue), "w": float(w.statistic),
                     "p_wilcoxon": float(w.pvalue)})
+    out.update(paired_effect(d))
     return out
+
+
+#: the power a paired comparison is planned for, and its two-sided significance level
+POWER, ALPHA = 0.8, 0.05
+#: the most pairs :func:`paired_effect` names as needed (a difference nearly zero needs millions)
+MAX_PAIRS = 1_000_000
+
+
+def paired_effect(d: np.ndarray) -> dict:
+    """The paired differences ``d``'s 95 % confidence interval of the mean, effect size and power.
+
+    ``ci95`` is ``mean ± t(0.975, n - 1) sd / sqrt(n)``; ``effect_size`` is Cohen's d_z, ``mean / sd``
+    (``sd`` with ``ddof=1``); ``power`` is the paired t-test's power to find that effect at two-sided
+    alpha 0.05 with these ``n`` pairs, and ``n_needed`` the number of pairs that would give it 80 % power
+    (``statsmodels.stats.power.TTestPower``, rounded up; None beyond :data:`MAX_PAIRS`).  With fewer
+    than two pairs, or differences all equal (no SD), each is None, or for equal non-zero differences
+    the interval is the point itself.
+    """
+    out = {"ci95": None, "sd_diff": None, "effect_size": None, "power": None, "n_needed": None}
+    n = len(d)
+    if n < 2:
+        return out
+    mean, sd = float(d.mean()), float(d.std(ddof=1))
+    out["sd_diff"] = sd
+    if not sd > 1e-12 * max(1.0, abs(mean)):
+        out["ci95"] = [mean, mean]
+        return out
+    half = float(stats.t.ppf(0.975, n - 1) * sd / np.sqrt(n))
+    dz = mean / sd
+    out.update({"ci95": [mean - half, mean + half], "effect_size": dz, "power": float(
+        TTestPower().power(effect_size=abs(dz), nobs=n, alpha=ALPHA, alternative="two-sided"))})
+    out["n_needed"] = pairs_needed(dz)
+    return out
+
+
+def pairs_needed(effect_size: float, power: float = POWER, alpha: float = ALPHA) -> int | None:
+    """How many pairs a two-sided paired t-test needs to find ``effect_size`` (d_z) with ``power`` at ``alpha``
+    (rounded up; None for no effect or beyond :data:`MAX_PAIRS`)."""
+    es = abs(float(effect_size))
+    if not es > 0 or TTestPower().power(effect_size=es, nobs=MAX_PAIRS, alpha=alpha) < power:
+        return None
+    if TTestPower().power(effect_size=es, nobs=2, alpha=alpha) >= power:
+        return 2
+    n = TTestPower().solve_power(effect_size=es, power=power, alpha=alpha, alternative="two-sided")
+    return int(np.ceil(float(np.asarray(n).ravel()[0]) - 1e-9))
 
 
 def flight_desirabilities(goals: list[Goal], values: dict[str, np.ndarray]) -> np.ndarray:
@@ -299,7 +346,8 @@ def _desirability(goals, values: dict, points: dict, tested: list[str], failed: 
 
 
 def validation_stats(frame: pd.DataFrame, points: dict, scenarios: list[dict], responses: list[str], goals,
-                     fits: dict, point: dict, units: dict | None = None, unit: str = "flight") -> dict:
+                     fits: dict, point: dict, units: dict | None = None, unit: str = "flight",
+                     spreads: dict | None = None) -> dict:
     """validation.json: per response and point the per-scenario values, summaries, paired tests, the gap,
     and the held-out desirability (see the module docstring).
 
@@ -307,7 +355,8 @@ def validation_stats(frame: pd.DataFrame, points: dict, scenarios: list[dict], r
     ``failed: N of N runs; the first error: ...``): it has no D and no paired test.  ``compared`` is
     false when the tuned point failed or every other point did: nothing could be compared.  ``units``
     (response -> units) are kept for the tables (seconds below one in ms); ``unit`` is what the tests' notes
-    call a held-out scenario.
+    call a held-out scenario.  ``spreads`` (a spread response -> the response it is of) adds ``spreads``:
+    per spread response and point, the SD of its response across the held-out flights, and its gap.
     """
     names = [s["name"] for s in scenarios]
     frame = frame[frame.status != RunStatus.SUPERSEDED] if len(frame) else frame
@@ -330,6 +379,23 @@ def validation_stats(frame: pd.DataFrame, points: dict, scenarios: list[dict], r
         out["desirability"] = _desirability(goals, values, points, tested, failed, unit)
     out["success_rate"] = {p: float(np.isfinite(np.vstack([values[r][p] for r in responses])).all(axis=0).mean())
                            for p in points}
+    if spreads:
+        out["spreads"] = heldout_spreads(values, spreads, fits, point)
+    return out
+
+
+def heldout_spreads(values: dict, spreads: dict, fits: dict, point: dict) -> dict:
+    """validation.json's ``spreads``: per spread response, its response (``of``), each point's SD across the
+    held-out flights it flew (``sd``, with ``n``; None for fewer than two), and the gap of the tuned point's
+    SD from the spread model's prediction (:func:`_gap`, one suite SD as the new observation)."""
+    out = {}
+    for name, source in spreads.items():
+        if source not in values:
+            continue
+        per = {p: _summary(v) for p, v in values[source].items()}
+        sd = per[TUNED]["sd"]
+        out[name] = {"of": source, "sd": {p: s["sd"] for p, s in per.items()}, "n": {p: s["n"] for p, s in per.items()},
+                     "gap": _gap(fits.get(name), point, np.array([np.nan if sd is None else sd]))}
     return out
 
 

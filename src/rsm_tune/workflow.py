@@ -36,6 +36,7 @@ from .outputs import (
     shown_path,
     timing_warning,
 )
+from .reference import REFERENCE, reference_runs, relative_frame, run_reference
 from .runner import run_pending
 from .store import Store, claim, stored_ok, stored_spec, write_csv, write_if_changed
 from .summary import scenario_words
@@ -87,7 +88,7 @@ class _CsvWriter:
     def flush(self):
         c = self.campaign
         first = len(c.base_design()) if c.augmentation is not None else None
-        write_csv(self.store, self.path, c.factor_names, c.response_names, first_block=first)
+        write_csv(self.store, self.path, c.factor_names, c.recorded_names, first_block=first)
         self.last = time.monotonic()
 
 
@@ -133,14 +134,16 @@ class StepContext:
     def analysis(self) -> Analysis:
         """The campaign's fits (its stored ok runs, with ``analysis_options``), made on first use."""
         if self._analysis is None:
-            self._analysis = analyze_campaign(self.campaign, self.store.frame(), **self.analysis_options)
+            self._analysis = analyze_campaign(self.campaign, relative_frame(self.campaign, self.store),
+                                              **self.analysis_options)
             for w in self._analysis.warnings:
                 print(f"warning: {w}", file=sys.stderr)
         return self._analysis
 
     def inputs(self, step: str, *parts, kind: str | None = "design") -> str:
         """The inputs hash of ``step``: the spec, the stored runs of ``kind`` and ``parts``."""
-        return inputs_hash(step, self.campaign.raw, self.store.digest(kind), self.analysis_options, *parts)
+        ref = (self.store.digest(REFERENCE),) if self.campaign.reference is not None else ()  # what ratios divide by
+        return inputs_hash(step, self.campaign.raw, self.store.digest(kind), self.analysis_options, *parts, *ref)
 
     def sha(self, name: str) -> str | None:
         """The SHA-256 (16 hex digits) of a file in the folder, or None."""
@@ -163,7 +166,10 @@ def _checked_runs(c: Campaign, out_dir: Path, fresh: bool, default_sampler: str 
             points = {k: v for k, v in validation_points(c, {}).items() if k != "tuned"}
             table = validation_runs(c, points, heldout_scenarios(c, default_sampler))
             labelled += _validation_labels(table)
-        check_runs(c.import_target(), c.response_names, labelled, str(c.path))
+        if c.reference is not None:
+            ref = reference_runs(c, c.scenarios or [{"name": ""}])
+            labelled += [(f"reference run, scenario '{s}'", prm) for s, prm in zip(ref["scenario"], ref["params"])]
+        check_runs(c.import_target(), c.recorded_names, labelled, str(c.path))
     return runs
 
 
@@ -190,11 +196,11 @@ def _design_runs(c: Campaign, store: Store, runs, out_dir: Path, settings: Execu
     store.set_meta("parameter_names", target_parameter_names(c))
     runs = store_design_runs(c, store, runs)
     pending = store.pending_runs(dict(zip(runs["run_id"], runs["params"])))
-    warn = timing_warning(c.response_names, settings)
+    warn = timing_warning(c.recorded_names, settings)
     if warn and pending:
         print(warn, file=sys.stderr)
     csvw = _CsvWriter(store, c, out_dir / "runs.csv")
-    run_pending(store, pending, c.spec.target, str(c.folder), c.response_names, settings,
+    run_pending(store, pending, c.spec.target, str(c.folder), c.recorded_names, settings,
                 c.spec.timeout_s, c.spec.retries, on_record=csvw, quiet=quiet, desc=c.name)
     csvw.flush()
     return len(pending)
@@ -286,7 +292,8 @@ def run_loaded(c: Campaign, out_dir: Path, settings: ExecutorSettings, fresh=Fal
     check_output_folder(c.path, out_dir)
     with prepare_store(c, out_dir, fresh) as store:
         executed = _design_runs(c, store, runs, out_dir, settings, quiet)
-        summary = RunSummary(out_dir, store.counts(), executed, len(runs) - executed,
+        made, n_ref = run_reference(c, store, c.scenarios or [{"name": ""}], settings, quiet)  # what ratios divide by
+        summary = RunSummary(out_dir, store.counts(), executed + made, len(runs) - executed + n_ref - made,
                              failed=_failed_runs(store, c.factor_names))
         if analyse:
             ctx = StepContext(c, store, out_dir, settings, quiet, force, default_sampler=default_sampler)
@@ -424,16 +431,17 @@ def validation_step(ctx: StepContext) -> str | None:
         ctx.reused += len(table)
         return "validation.json: up to date (" + validation_line(ctx.validation) + ")"
     phase(f"validating on {len(scenarios)} held-out flight(s)", ctx.quiet)
-    check_runs(c.import_target(), c.response_names, _validation_labels(table), str(c.path))
+    check_runs(c.import_target(), c.recorded_names, _validation_labels(table), str(c.path))
     runs = ctx.store.sync_keyed(table, kind="validate", base=c.folder)
     pending = ctx.store.pending_runs(dict(zip(runs["run_id"], runs["params"])), "validate", failed=False)
-    run_pending(ctx.store, pending, c.spec.target, str(c.folder), c.response_names, ctx.executor,
+    run_pending(ctx.store, pending, c.spec.target, str(c.folder), c.recorded_names, ctx.executor,
                 c.spec.timeout_s, c.spec.retries, quiet=ctx.quiet, desc="validate")
-    ctx.executed += len(pending)
-    ctx.reused += len(table) - len(pending)
-    ctx.validation = validation_stats(ctx.store.frame("validate"), points, scenarios, c.response_names,
-                                      list(ctx.optimum.goals.values()), ctx.analysis.fits, point, c.response_units,
-                                      scenario_words(c.fixed)["flight"])
+    made, n_ref = run_reference(c, ctx.store, scenarios, ctx.executor, ctx.quiet)
+    ctx.executed += len(pending) + made
+    ctx.reused += len(table) - len(pending) + n_ref - made
+    ctx.validation = validation_stats(relative_frame(c, ctx.store, "validate", scenarios), points, scenarios,
+                                      c.per_run_names, list(ctx.optimum.goals.values()), ctx.analysis.fits, point,
+                                      c.response_units, scenario_words(c.fixed)["flight"], c.spreads)
     ctx.outputs.write("validation", ctx.inputs("validation", *parts, kind=None),
                       {"validation.json": json_text(ctx.validation)})
     return f"validation.json: {len(pending)} run(s) on {len(scenarios)} held-out flight(s) (" + \
@@ -471,7 +479,8 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     phase("drawing the report's figures", ctx.quiet)
     load = {n: read_json(ctx.out / n) for n in names}
     stale = _of_another_optimum(load)
-    files = render(ctx.campaign, ctx.store.frame(), ctx.out, load.get("analysis.json"), load.get("optimum.json"),
+    frame = relative_frame(ctx.campaign, ctx.store)
+    files = render(ctx.campaign, frame, ctx.out, load.get("analysis.json"), load.get("optimum.json"),
                    load.get("confirmation.json"), formats, validation=load.get("validation.json"),
                    steepest=load.get("steepest.json"), quiet=ctx.quiet, figures=figures)
     others = [f"report.{f}" for f in ("html", "md") if f not in formats]  # a --format the user did not ask for

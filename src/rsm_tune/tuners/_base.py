@@ -30,6 +30,7 @@ from ..contracts import RunStatus
 from ..goals import Goal, beyond, desirability, overall
 from ..paths import digest, fingerprint
 from ..records import Record
+from ..reference import REFERENCE, flight_values, reference_runs, reference_values, suite_means
 from ..runner import run_pending
 from ..store import first_error  # noqa: F401 - re-exported by the package
 from ..targets import target_params
@@ -111,6 +112,7 @@ class Problem:
         self._ran: set[int] = set()  # the run ids made by this problem's calls
         self._used: set[int] = set()  # every run id its calls asked for
         self.runs: dict[str, dict[int, None]] = {}  # method -> the run ids of its evaluations (an ordered set)
+        self._reference: dict[str, dict] = {}  # scenario name -> the reference's values (ratios divide by them)
 
     @property
     def executed(self) -> int:
@@ -171,11 +173,25 @@ class Problem:
         c = self.campaign
         ids = self.store.ensure_keyed(table, kind, c.folder)
         pending = self.store.pending_runs(dict(zip(ids, table["params"])), kind, failed=False)
-        run_pending(self.store, pending, c.spec.target, str(c.folder), c.response_names, self.executor,
+        run_pending(self.store, pending, c.spec.target, str(c.folder), c.recorded_names, self.executor,
                     c.spec.timeout_s, c.spec.retries, quiet=self.quiet, desc=desc)
         self._ran.update(int(r["run_id"]) for r in pending)
         self._used.update(int(i) for i in ids)
         return ids, self.store.outcomes(ids)
+
+    def reference(self, scenarios: list[dict]) -> dict[str, dict]:
+        """The reference's values on ``scenarios`` (:func:`rsm_tune.reference.reference_values`), its runs made
+        once (kind ``reference``); ``{}`` without a reference."""
+        c = self.campaign
+        todo = [sc for sc in scenarios if sc["name"] not in self._reference]
+        if c.reference is not None and todo:
+            self.run_keyed(reference_runs(c, todo), REFERENCE, REFERENCE)
+            self._reference.update(reference_values(c, self.store, todo))
+        return {sc["name"]: self._reference.get(sc["name"], {}) for sc in scenarios}
+
+    def flight_values(self, outcomes: list, scenarios: list[dict]) -> dict[str, np.ndarray]:
+        """Each per-run response's value (ratios included) per flight of ``scenarios`` from run ``outcomes``."""
+        return flight_values(self.campaign, outcomes, scenarios, self.reference(scenarios))
 
     def score(self, e: Evaluation) -> float:
         """What a tuner maximises: the evaluation's D with the tie-break, 0 when a training flight failed."""
@@ -196,10 +212,8 @@ class Problem:
                      failed=True)
 
     def _evaluation(self, point: dict, outcomes: list) -> Evaluation:
-        ok = [resp for status, resp in outcomes if status == RunStatus.OK]
-        failed = len(outcomes) - len(ok)
-        means = {r: float(np.mean([resp[r] for resp in ok])) for r in self.campaign.response_names
-                 if ok and all(r in resp for resp in ok)}
+        failed = sum(status != RunStatus.OK for status, _ in outcomes)
+        means = suite_means(self.campaign, self.flight_values(outcomes, self.scenarios))
         return Evaluation(point, means, 0.0 if failed else self.value(means), failed)
 
 

@@ -1,0 +1,149 @@
+"""Responses relative to a reference on the same flight, and their spread across flights.
+
+A campaign's ``reference`` section is a parameter set over the fixed values
+(``{method: astar}``: another planner; or fixed factor values).  A response
+with ``ratio_of: path_length`` is, per run, the target's ``path_length``
+divided by the reference's ``path_length`` on the same scenario (the same
+flight), so that flights of 14 m and 36 m average as one quantity and a limit
+such as ``upper: 1.5`` means the same on each.  The reference is planned once
+per scenario, as runs of kind ``reference`` in the campaign's store, keyed by
+their parameters and scenario (:func:`reference_runs`): the training
+scenarios for the design and the confirmation, the held-out ones for the
+validation and the tuner comparison.  A reference run that fails is final;
+the ratios on its flight are then NaN (no number), as are those over a
+reference value of zero.
+
+The target is called with the reference's parameters as with any others, so
+nothing here knows what a planner is: a target that takes ``method`` compares
+with another method, one that takes only its factors compares with fixed
+factor values.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from .contracts import RunStatus
+from .paths import digest, fingerprint
+from .runner import run_pending
+from .targets import target_params
+
+#: the store's kind of the reference runs
+REFERENCE = "reference"
+
+
+def reference_runs(campaign, scenarios: list[dict]) -> pd.DataFrame:
+    """The reference's run table on ``scenarios`` (each ``{"name", ...}``): one keyed run a scenario.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        With a ``reference`` section.
+    scenarios : list of dict
+        The flights (``[{"name": ""}]`` for a campaign without scenarios).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns run_id, std_order, run_order, point_type, arm, replicate, scenario, params and key
+        (``digest`` of the parameters' fingerprint and the scenario's name).
+    """
+    rows = []
+    for sc in scenarios:
+        params = campaign.seeded(target_params(campaign.fixed, sc, campaign.reference), (REFERENCE, sc["name"]))
+        key = digest({"point": REFERENCE, "params": fingerprint(params, campaign.folder), "scenario": sc["name"]})
+        rows.append({"run_id": 0, "std_order": 0, "run_order": 0, "point_type": REFERENCE, "arm": REFERENCE,
+                     "replicate": 1, "scenario": sc["name"], "params": params, "key": key})
+    return pd.DataFrame(rows)
+
+
+def run_reference(campaign, store, scenarios: list[dict], executor, quiet: bool = True) -> tuple[int, int]:
+    """Make the reference's runs on ``scenarios`` that the store does not hold yet (a failure is final).
+
+    Returns
+    -------
+    tuple of int
+        How many runs were made now, and how many the reference has on these scenarios (0, 0 without a
+        reference).
+    """
+    if campaign.reference is None or not scenarios:
+        return 0, 0
+    table = reference_runs(campaign, scenarios)
+    ids = store.ensure_keyed(table, REFERENCE, campaign.folder)
+    pending = store.pending_runs(dict(zip(ids, table["params"])), REFERENCE, failed=False)
+    run_pending(store, pending, campaign.spec.target, str(campaign.folder), campaign.recorded_names, executor,
+                campaign.spec.timeout_s, campaign.spec.retries, quiet=quiet, desc=REFERENCE)
+    return len(pending), len(table)
+
+
+def reference_values(campaign, store, scenarios: list[dict]) -> dict[str, dict[str, float]]:
+    """Scenario name -> the reference's value of each response a ratio divides (NaN where its run failed or
+    was not made)."""
+    if campaign.reference is None:
+        return {}
+    table = reference_runs(campaign, scenarios)
+    frame = store.frame(REFERENCE)
+    sources = sorted(set(campaign.ratios.values()))
+    out = {sc: {s: float("nan") for s in sources} for sc in table["scenario"]}
+    if frame.empty:
+        return out
+    ok = frame[frame.key.isin(set(table["key"])) & (frame.status == RunStatus.OK)]
+    for row in ok.to_dict("records"):
+        out[row["scenario"] or ""] = {s: float(row.get(s, np.nan)) for s in sources}
+    return out
+
+
+def with_ratios(campaign, frame: pd.DataFrame, reference: dict[str, dict[str, float]]) -> pd.DataFrame:
+    """``frame`` (a store's runs) with a column per ratio response: the run's ``ratio_of`` response over the
+    reference's on the run's scenario (``reference`` from :func:`reference_values`); NaN where either is
+    missing or the reference's is zero."""
+    if not campaign.ratios or frame.empty:
+        return frame
+    frame = frame.copy()
+    scen = frame["scenario"].fillna("").astype(str)
+    for name, source in campaign.ratios.items():
+        mine = frame[source] if source in frame else pd.Series(np.nan, index=frame.index)
+        ref = scen.map({k: v.get(source, np.nan) for k, v in reference.items()}).astype(float)
+        ref = ref.where(ref != 0)
+        frame[name] = pd.to_numeric(mine, errors="coerce") / ref
+    return frame
+
+
+def relative_frame(campaign, store, kind: str = "design", scenarios: list[dict] | None = None) -> pd.DataFrame:
+    """The store's runs of ``kind`` with the ratio responses (against the reference on ``scenarios``, default
+    the campaign's training scenarios)."""
+    frame = store.frame(kind)
+    if campaign.reference is None:
+        return frame
+    flights = scenarios if scenarios is not None else (campaign.scenarios or [{"name": ""}])
+    return with_ratios(campaign, frame, reference_values(campaign, store, flights))
+
+
+def spreads_by(frame: pd.DataFrame, keys: list[str], spreads: dict[str, str]) -> pd.DataFrame:
+    """Per group of ``keys`` (a design point and replicate), each spread response: the SD (``ddof=1``) of its
+    ``spread_of`` response across the group's rows (its scenarios); NaN for a group of one row."""
+    out = frame.groupby(keys, as_index=False).agg(**{name: (source, "std") for name, source in spreads.items()})
+    return out
+
+
+def flight_values(campaign, outcomes: list, scenarios: list[dict], reference: dict) -> dict[str, np.ndarray]:
+    """Each per-run response's value on each of ``scenarios`` from run ``outcomes`` (``(status, responses)``
+    in scenario order), the ratios against ``reference`` (:func:`reference_values`); NaN where the run did
+    not succeed."""
+    rows = [dict(resp) if status == RunStatus.OK else {} for status, resp in outcomes]
+    frame = pd.DataFrame(rows, index=range(len(rows))).assign(scenario=[sc["name"] for sc in scenarios])
+    frame = with_ratios(campaign, frame, reference)
+    return {r: (pd.to_numeric(frame[r], errors="coerce").to_numpy(dtype=float) if r in frame
+                else np.full(len(rows), np.nan)) for r in campaign.per_run_names}
+
+
+def suite_means(campaign, values: dict[str, np.ndarray]) -> dict[str, float]:
+    """Per-run responses' means over the flights where they are known, and each spread response's SD
+    (``ddof=1``) of its response across them (two flights or more): one evaluation's responses over a suite."""
+    out = {r: float(np.mean(v[np.isfinite(v)])) for r, v in values.items() if np.isfinite(v).any()}
+    for name, source in campaign.spreads.items():
+        v = values.get(source, np.array([]))
+        v = v[np.isfinite(v)]
+        if len(v) > 1:
+            out[name] = float(v.std(ddof=1))
+    return out
