@@ -345,3 +345,34 @@ def test_a_plain_function_is_told_in_its_own_words(tmp_path):
     proc = run_cli("tuners", path, "--quiet")
     assert proc.returncode == 0, proc.stderr
     assert "3 held-out flights" in proc.stdout and "3 held-out flights" in (tmp_path / "t2" / "report.md").read_text()
+
+
+def test_tuners_on_responses_relative_to_a_reference_with_the_power_of_each_difference(tmp_path, monkeypatch):
+    """The toy flights (tests/test_reference.py): ratios to the reference on every training and held-out flight,
+    the spread across the training flights in each evaluation's D, and every paired difference with its CI,
+    effect size and the flights 80 % power would need."""
+    from tests.test_reference import HELD, _campaign, m, v
+    monkeypatch.setenv("RSM_TUNE_FIGURES", "off")
+    _campaign(tmp_path, validation=None)
+    spec = {"name": "flight-tuners", "campaign": "flights.yaml", "budget": 12, "seeds": [1, 2, 3, 4, 5],
+            "methods": ["rsm", "defaults"], "heldout": HELD, "output": "tout"}
+    (tmp_path / "tuners.yaml").write_text(yaml.safe_dump(spec))
+    proc = run_cli("tuners", tmp_path / "tuners.yaml", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    saved = json.loads((tmp_path / "tout" / "tuners.json").read_text())
+    con = sqlite3.connect(tmp_path / "tout" / "runs.sqlite")
+    assert con.execute("SELECT COUNT(*) FROM runs WHERE kind = 'reference'").fetchone()[0] == 3 + len(HELD)
+    con.close()
+    zh = np.array([s["z"] for s in HELD])
+    for e in saved["methods"].values():
+        for point, ratios, ds in zip(e["points"], e["heldout"]["path_length_ratio"], e["heldout"]["desirability"]):
+            x, y = point.get("x", 0.0), point.get("y", 0.0)
+            np.testing.assert_allclose(ratios, 1 + m(x, y) + zh * v(x), rtol=1e-9)
+            # per flight, D is the ratio's alone (limits 1 and 2): a spread has no value per flight
+            np.testing.assert_allclose(ds, np.clip(2.0 - np.array(ratios), 0, 1), rtol=1e-9)
+        sds = [v(p.get("x", 0.0)) * np.std(zh, ddof=1) for p in e["points"]]
+        assert e["summary"]["path_length_ratio_sd"]["mean"] == pytest.approx(np.mean(sds), rel=1e-9)
+    for t in saved["tests"]:
+        assert len(t["ci95"]) == 2 and t["ci95"][0] <= t["mean_diff"] <= t["ci95"][1]
+        assert "effect_size" in t and "n_needed" in t and "power" in t
+    assert "95 % CI" in saved["verdict"]["statement"] and "80 % power needs" in saved["verdict"]["statement"]

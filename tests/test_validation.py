@@ -7,7 +7,7 @@ import yaml
 from scipy import stats
 
 from rsm_tune.campaign import load_campaign
-from rsm_tune.validation import paired_test, validation_points
+from rsm_tune.validation import paired_test, pairs_needed, validation_points
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import assert_input_error, run_cli
 from tests.test_targets import assert_seeded
@@ -147,6 +147,33 @@ def test_paired_test_against_scipy():
     same = paired_test(a, a.copy())
     assert same["t"] is None and "all zero" in same["note"]
     assert "too few" in paired_test(np.array([1.0, np.nan]), np.array([2.0, 3.0]))["note"]
+
+
+def _power_by_nct(dz: float, n: int) -> float:
+    """The two-sided paired t-test's power at alpha 0.05 from scipy's noncentral t (independent of statsmodels)."""
+    df, tc = n - 1, stats.t.ppf(0.975, n - 1)
+    nc = dz * np.sqrt(n)
+    return float(stats.nct.sf(tc, df, nc) + stats.nct.cdf(-tc, df, nc))
+
+
+def test_each_difference_has_its_confidence_interval_effect_size_and_power():
+    d = np.array([0.31, -0.12, 0.52, 0.18, 0.44, 0.02, 0.27, 0.36, -0.05, 0.21])
+    a = np.linspace(1.0, 2.0, len(d))
+    got = paired_test(a + d, a)
+    ci = stats.ttest_1samp(d, 0.0).confidence_interval(0.95)
+    assert got["ci95"] == pytest.approx([ci.low, ci.high], rel=1e-12)
+    dz = d.mean() / d.std(ddof=1)
+    assert got["effect_size"] == pytest.approx(dz, rel=1e-12)
+    assert got["power"] == pytest.approx(_power_by_nct(dz, len(d)), rel=1e-6)
+    # the fewest pairs with 80 % power, by counting up with the noncentral t
+    need = next(n for n in range(2, 10_000) if _power_by_nct(dz, n) >= 0.8)
+    assert got["n_needed"] == need
+    small = 0.2  # a small effect: hundreds of pairs
+    assert pairs_needed(small) == next(n for n in range(2, 10_000) if _power_by_nct(small, n) >= 0.8)
+    assert pairs_needed(0.0) is None and pairs_needed(1e-6) is None  # no effect, or beyond a million pairs
+    # every difference the same: the interval is the point, no SD, no effect size
+    same = paired_test(a + 0.5, a)
+    assert same["ci95"] == pytest.approx([0.5, 0.5]) and same["effect_size"] is None and same["n_needed"] is None
 
 
 def test_random_heldout_scenarios_without_a_sampler_name_the_key_to_add(tmp_path):

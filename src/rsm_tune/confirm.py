@@ -10,7 +10,8 @@ repeat exactly (a deterministic target), averaging them removes nothing of the
 model's error, so the interval is the one for a single observation,
 ``sqrt(MS_res * (1 + h0))``, and the entry says ``deterministic: true``.  With several scenarios the
 result also holds each response's spread across the scenarios at the point
-(``scenario_spread``: per-scenario means, their mean, SD, min and max).  A floating-point
+(``scenario_spread``: per-scenario means, their mean, SD, min and max); a spread response
+(``spread_of``) is checked with one SD across the scenarios per replicate.  A floating-point
 tolerance of 1e-9 (relative) lets a target that the model reproduces exactly
 pass although its interval has only rounding width.
 

@@ -20,7 +20,12 @@ The verdict: each method's held-out desirability is the mean over its seeds of
 the mean over the flights; the method with the highest one wins, and the
 paired tests (``scipy.stats.ttest_rel`` and ``wilcoxon`` over the flights, each
 method's per-flight D averaged over its seeds) say whether it wins by more than
-chance.
+chance, with the difference's 95 % CI, effect size, power and the number of
+flights that 80 % power would need (:func:`rsm_tune.validation.paired_effect`).
+Ratio responses are taken against the campaign's reference on each training and
+held-out flight (its runs of kind ``reference``); a spread response enters each
+evaluation's D as the SD across the training flights, and the held-out
+summary as the SD across the held-out ones (not the per-flight D).
 
 A method every run of which failed (every one of its evaluations' training
 runs, or every one of its held-out runs) is no number: its entry has

@@ -21,7 +21,10 @@ flight, counted in its success rate.  Statistics, per response:
   flew: ``scipy.stats.ttest_rel`` and ``scipy.stats.wilcoxon`` (two-sided;
   Wilcoxon drops zero differences).  When every difference is zero, or every
   difference is the same number (t is then infinite), the tests are left out
-  with a note saying so; fewer than two pairs, likewise;
+  with a note saying so; fewer than two pairs, likewise.  Each gives the
+  difference's size, not only p (:func:`paired_effect`): its 95 % confidence
+  interval, the effect size d_z (mean difference / SD of the differences), the
+  power to find it with these flights and how many flights 80 % power needs;
 * the generalisation gap: the model's prediction at the tuned point with its
   95 % prediction interval for one new observation (what the model was fitted
   to: a training run, or the mean over the training scenarios) against the
@@ -31,7 +34,11 @@ flight, counted in its success rate.  Statistics, per response:
 Desirability on held-out flights uses the optimum's goals with the limits the
 optimisation used (optimum.json): per scenario, the overall D of that flight's
 responses (0 for a failed flight); a point's held-out desirability is their
-mean, and ``at_means`` is D of its mean responses.
+mean, and ``at_means`` is D of its mean responses.  Ratio responses
+(:mod:`rsm_tune.reference`) are taken against the reference on each held-out
+flight, so their limits mean the same there.  A spread response (the SD across
+flights) has no value per flight: it is left out of the per-flight D, and
+``spreads`` gives each point's SD across the held-out flights instead.
 
 A point whose every held-out run failed is no number: it is in ``failed``
 (``failed: N of N runs; the first error: ...``), has no D (None, not 0) and no

@@ -1,6 +1,7 @@
 """``tpe``: Optuna's TPESampler (seeded), maximising the same desirability, ``budget`` trials.
 
-The study lives in ``DIR/optuna.sqlite`` (one study per seed), so an
+The study lives in ``DIR/optuna.sqlite`` (one study per seed and set of goals with their limits: a study's
+values are desirabilities under those goals, so changed goals start a new study), so an
 interrupted comparison resumes: finished trials are kept, and a trial that was
 under way is finished first, its evaluation reusing the runs already stored
 (only the run in flight at the interruption runs again).  The trials an
@@ -13,6 +14,7 @@ from __future__ import annotations
 import importlib.util
 
 from ..errors import InputError
+from ..paths import digest
 from ._base import Problem, Tuned
 
 NO_OPTUNA = "method tpe needs optuna: pip install 'rsm-tune[tuners]'"
@@ -34,7 +36,8 @@ def tune(problem: Problem, budget: int, seed: int) -> Tuned:
         raise InputError(NO_OPTUNA) from None
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     storage = f"sqlite:///{problem.store.folder / 'optuna.sqlite'}"
-    study = optuna.create_study(study_name=f"tpe-seed-{seed}", storage=storage, direction="maximize",
+    goals = digest([g.to_dict() for g in problem.goals])[:12]  # a study's values are D under these goals only
+    study = optuna.create_study(study_name=f"tpe-seed-{seed}-{goals}", storage=storage, direction="maximize",
                                 sampler=optuna.samplers.TPESampler(seed=seed), load_if_exists=True)
     dists = {f.name: FloatDistribution(f.low, f.high) for f in problem.factors}
     evals = {}
