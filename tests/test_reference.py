@@ -95,6 +95,7 @@ def test_ratios_to_the_reference_and_the_spread_across_flights_are_modelled_and_
     ({"responses": [{"name": "r", "ratio_of": "path_length"}, {"name": "s", "spread_of": "nothing"}]},
      "responses[1].spread_of: 'nothing' is not a declared response"),
     ({"responses": [{"name": "r", "ratio_of": "r"}]}, "responses[0].ratio_of: 'r' must be a response the target"),
+    ({"reference": {"methd": "ref"}}, "reference: unknown parameter 'methd' (the reference sets factors or fixed"),
 ])
 def test_bad_reference_and_derived_responses_are_refused_before_any_run(tmp_path, over, needle):
     path = _campaign(tmp_path, **over)

@@ -31,7 +31,7 @@ from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
 from .outputs import json_text, read_json, shown_path
 from .paths import digest
-from .reference import relative_frame
+from .reference import flight_values, reference_values, relative_frame, run_reference, suite_means
 from .runner import run_pending
 from .steepest import SteepestPath, steepest_path
 from .store import Store, write_if_changed
@@ -80,6 +80,19 @@ def _path_runs(c: Campaign, step) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _observed(c: Campaign, store: Store, table: pd.DataFrame, response: str, settings, quiet: bool):
+    """A path step's observed ``response`` (its mean over the scenarios, a ratio against the reference on each,
+    or a spread's SD across them) and how many of its runs gave it; ``(None, 0)`` when none did."""
+    flights = c.scenarios or [{"name": ""}]
+    run_reference(c, store, flights, settings, quiet)  # stored by `run`: made here only if missing
+    results = store.outcomes(table["run_id"])
+    values = flight_values(c, [results[int(r)] for r in table["run_id"]], [{"name": s} for s in table["scenario"]],
+                           reference_values(c, store, flights))
+    y = suite_means(c, values).get(response)
+    per_run = values.get(c.spreads.get(response, response), np.array([]))
+    return (None if y is None else float(y)), int(np.isfinite(per_run).sum())
+
+
 def _better(y: float, best: float | None, goal: str) -> bool:
     return best is None or (y > best if goal == "max" else y < best)
 
@@ -90,15 +103,13 @@ def _run_path(c: Campaign, store: Store, path: SteepestPath, settings: ExecutorS
     out, best, best_step, misses, stopped = [], None, None, 0, "the path ran to its last step"
     for step in path.path:
         table = _path_runs(c, step)
-        check_runs(target, c.response_names, [(f"path step {step.step}", p) for p in table["params"]], str(c.path))
+        check_runs(target, c.recorded_names, [(f"path step {step.step}", p) for p in table["params"]], str(c.path))
         table["run_id"] = store.ensure_keyed(table, "path", base=c.folder)
         pending = store.pending_runs(dict(zip(table["run_id"], table["params"])), "path", failed=False)
-        run_pending(store, pending, c.spec.target, str(c.folder), c.response_names, settings, c.spec.timeout_s,
+        run_pending(store, pending, c.spec.target, str(c.folder), c.recorded_names, settings, c.spec.timeout_s,
                     c.spec.retries, quiet=quiet, desc=f"path step {step.step}")
-        results = store.outcomes(table["run_id"])
-        ys = [r.get(path.response) for st, r in results.values() if st == "ok" and r.get(path.response) is not None]
-        y = float(np.mean(ys)) if ys else None
-        out.append(replace(step, observed=y, runs=len(table), ok=len(ys)))
+        y, ok = _observed(c, store, table, path.response, settings, quiet)
+        out.append(replace(step, observed=y, runs=len(table), ok=ok))
         if y is not None and _better(y, best, path.goal):
             best, best_step, misses = y, step.step, 0
         else:

@@ -61,7 +61,7 @@ from .targets import check_runs, target_params
 from .tuned import target_parameter_names, tuned_params
 from .tuners import CHECKS, METHODS, RANDOMISED, Problem, Tuned, evaluation_params, filled_goals, first_error
 from .tuners.rsm import design_points
-from .validation import ValidationSpec, flight_desirabilities, paired_test, resolve_heldout
+from .validation import ValidationSpec, check_point_params, flight_desirabilities, paired_test, resolve_heldout
 
 Method = Literal["rsm", "random", "lhs-gp", "tpe", "defaults"]
 #: the largest seed: NumPy's RandomState, which TPE and the GP's restarts use, takes 0 to 2**32 - 1
@@ -166,6 +166,7 @@ def _checked(spec: TunersSpec, c, path: Path, default_sampler: str | None) -> li
             for i, point in enumerate(design_points(c)) for sc in c.scenarios or [{"name": ""}]]
     runs += [(f"held-out scenario '{sc['name']}'", heldout_params(c, sc, {})) for sc in heldout]
     if c.reference is not None:
+        check_point_params(c, "reference", c.reference, "the reference")
         table = reference_runs(c, (c.scenarios or [{"name": ""}]) + heldout)
         runs += [(f"reference run, scenario '{s}'", prm) for s, prm in zip(table["scenario"], table["params"])]
     check_runs(c.import_target(), c.recorded_names, runs, str(path))
@@ -308,13 +309,14 @@ def _verdict(every: dict, n_flights: int, w: dict) -> tuple[list, dict]:
 
 def effect_words(t: dict, flights: str = "flights") -> str:
     """A paired test's difference (a - b, or tuned - other) with its 95 % CI, effect size and power, in words:
-    ``difference +0.012, 95 % CI [-0.010, +0.034], effect size d_z 0.12, power 0.10; 80 % power needs 540 flights``."""
+    ``difference +0.012, 95 % CI -0.010 to +0.034, effect size d_z 0.12, power 0.10; 80 % power needs 540 flights``
+    (no brackets: the statement goes into Markdown as it is)."""
     if t.get("ci95") is None or t.get("effect_size") is None:
         return f"difference {t['mean_diff']:+.3g}" if t.get("mean_diff") is not None else "no difference"
     lo, hi = t["ci95"]
     need = (f"80 % power needs {t['n_needed']:,} {flights}" if t.get("n_needed") is not None
             else "80 % power needs more than a million")
-    return (f"difference {t['mean_diff']:+.3g}, 95 % CI [{lo:+.3g}, {hi:+.3g}], effect size d_z "
+    return (f"difference {t['mean_diff']:+.3g}, 95 % CI {lo:+.3g} to {hi:+.3g}, effect size d_z "
             f"{t['effect_size']:.2f}, power {t['power']:.2f}; {need}")
 
 

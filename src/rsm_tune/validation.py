@@ -183,15 +183,21 @@ def check_baselines(campaign) -> None:
     A target without that hook would take a misspelt parameter silently, and the baseline would be the
     defaults under another name.
     """
+    for name, params in campaign.spec.validation.baselines.items():
+        check_point_params(campaign, f"validation.baselines.{name}", params, "a baseline")
+
+
+def check_point_params(campaign, where: str, params: dict, what: str) -> None:
+    """Refuse a parameter of ``params`` (a baseline's, the reference's: ``what``, at the file's key ``where``)
+    that is neither a factor nor a fixed key, unless the target declares ``validate(params)``."""
     if callable(getattr(campaign.import_target(), "validate", None)):
         return
     known = set(campaign.factor_names) | set(campaign.fixed)
-    for name, params in campaign.spec.validation.baselines.items():
-        unknown = sorted(set(params) - known)
-        if unknown:
-            raise InputError(f"{campaign.path}: validation.baselines.{name}: unknown parameter '{unknown[0]}' "
-                             f"(a baseline sets factors or fixed values: {', '.join(sorted(known))}; the target "
-                             f"{campaign.spec.target} has no validate hook to accept others)")
+    unknown = sorted(set(params) - known)
+    if unknown:
+        raise InputError(f"{campaign.path}: {where}: unknown parameter '{unknown[0]}' ({what} sets factors or "
+                         f"fixed values: {', '.join(sorted(known))}; the target {campaign.spec.target} has no "
+                         "validate hook to accept others)")
 
 
 def validation_points(campaign, point: dict) -> dict[str, dict]:

@@ -156,7 +156,7 @@ def heldout_verdict(validation: dict | None, alpha: float = 0.05, against: str =
         return None
     diff, p = t["mean_diff"], t["p_t"]
     word = "significant" if p < alpha else "not significant"
-    ci = (f" (95 % CI [{t['ci95'][0]:+.3g}, {t['ci95'][1]:+.3g}], effect size d_z {t['effect_size']:.2f})"
+    ci = (f" (95 % CI {t['ci95'][0]:+.3g} to {t['ci95'][1]:+.3g}, effect size d_z {t['effect_size']:.2f})"
           if t.get("ci95") and t.get("effect_size") is not None else "")
     return (f"held-out D {'gain' if diff >= 0 else 'loss'} over the {against} {diff:+.3g}{ci} on {t['n']} {unit}s: "
             f"{word} at {alpha:g} (paired t-test p {_p(p)})")

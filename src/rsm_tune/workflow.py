@@ -42,7 +42,14 @@ from .store import Store, claim, stored_ok, stored_spec, write_csv, write_if_cha
 from .summary import scenario_words
 from .targets import check_runs
 from .tuned import confirms, target_parameter_names, tuned_text
-from .validation import heldout_scenarios, validation_line, validation_points, validation_runs, validation_stats
+from .validation import (
+    check_point_params,
+    heldout_scenarios,
+    validation_line,
+    validation_points,
+    validation_runs,
+    validation_stats,
+)
 
 
 @dataclass
@@ -162,12 +169,15 @@ def _checked_runs(c: Campaign, out_dir: Path, fresh: bool, default_sampler: str 
     runs = build_runs(c)
     if fresh or stored_ok(out_dir, runs["run_id"]) < len(runs):
         labelled = [(f"run {i}", p) for i, p in zip(runs["run_id"], runs["params"])]
+        flights = c.scenarios or [{"name": ""}]
         if c.spec.validation is not None:
             points = {k: v for k, v in validation_points(c, {}).items() if k != "tuned"}
-            table = validation_runs(c, points, heldout_scenarios(c, default_sampler))
-            labelled += _validation_labels(table)
+            heldout = heldout_scenarios(c, default_sampler)
+            labelled += _validation_labels(validation_runs(c, points, heldout))
+            flights = flights + (heldout if c.reference is not None else [])
         if c.reference is not None:
-            ref = reference_runs(c, c.scenarios or [{"name": ""}])
+            check_point_params(c, "reference", c.reference, "the reference")
+            ref = reference_runs(c, flights)
             labelled += [(f"reference run, scenario '{s}'", prm) for s, prm in zip(ref["scenario"], ref["params"])]
         check_runs(c.import_target(), c.recorded_names, labelled, str(c.path))
     return runs
