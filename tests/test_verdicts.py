@@ -85,6 +85,10 @@ def test_the_heldout_gain_is_said_significant_or_not():
                                             "at 0.05 (paired t-test p 0.0837)")
     assert "gain over the defaults +0.14 on 20 flights: significant at 0.05" in heldout_verdict(val(0.01))
     assert "loss" in heldout_verdict(val(0.01, -0.1)) and heldout_verdict(None) is None
+    sized = val(0.0837)
+    sized["desirability"]["tests"][0].update({"ci95": [-0.02, 0.3], "effect_size": 0.4})
+    assert heldout_verdict(sized) == ("held-out D gain over the defaults +0.14 (95 % CI -0.02 to +0.3, effect size "
+                                      "d_z 0.40) on 20 flights: not significant at 0.05 (paired t-test p 0.0837)")
 
 
 def test_a_campaign_whose_optimum_lies_on_the_edge_says_so_everywhere(tmp_path, monkeypatch):
