@@ -32,15 +32,21 @@ design:
   randomize: true
   seed: 1
 replicates: 1
+reference:
+  method: astar
 responses:
-- name: path_length
+- name: path_length_ratio
   symbol: L
-  units: m
+  ratio_of: path_length
   goal: minimize
-- name: runtime
+  lower: 1.0
+  upper: 1.15
+- name: runtime_ratio
   symbol: T
-  units: s
+  ratio_of: runtime
   goal: minimize
+  lower: 0.01
+  upper: 1.0
   transform: log
 - name: min_clearance_m
   symbol: S
@@ -48,6 +54,22 @@ responses:
   goal: in_range
   lower: 0.5
   upper: 5.0
+- name: path_length_ratio_sd
+  symbol: V
+  spread_of: path_length_ratio
+  goal: in_range
+  lower: 0
+  upper: 0.03
+  transform: log
+- name: runtime_ratio_sd
+  symbol: W
+  spread_of: runtime_ratio
+  transform: log
+- name: min_clearance_m_sd
+  symbol: X
+  units: m
+  spread_of: min_clearance_m
+  transform: log
 analysis:
   model: quadratic
   reduce: backward
@@ -61,7 +83,7 @@ confirm:
 validation:
   scenarios:
     random:
-      count: 20
+      count: 50
       seed: 23
   baselines:
     centre:
