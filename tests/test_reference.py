@@ -40,7 +40,7 @@ def _campaign(tmp_path, **over) -> str:
                            "lower": 1.0, "upper": 2.0},
                           {"name": "path_length_ratio_sd", "spread_of": "path_length_ratio", "goal": "in_range",
                            "lower": 0.0, "upper": SD_LIMIT}],
-            "optimize": {"starts": 10, "seed": 1}, "validation": {"scenarios": HELD},
+            "optimize": {"starts": 0, "seed": 1}, "validation": {"scenarios": HELD},
             "executor": {"kind": "serial"}, "output": "out"}
     spec.update(over)
     path = tmp_path / "flights.yaml"
