@@ -41,11 +41,11 @@ claims:
 optimize: {starts: 40, seed: 1}
 confirm: {runs: 5}
 # Held-out validation: after the confirmation, the tuned gains, APFA*'s defaults, the design centre
-# (what a hand tuner picking the middle of the box would fly) and A* plan 20 random free flights that
+# (what a hand tuner picking the middle of the box would fly) and A* plan 50 random free flights that
 # no training run used (planner.adapter:random_scenarios, seed 23: the robust campaign's training
 # flights are seed 11, the comparison suite's seed 7). validation.json and section 5 of the report.
 validation:
-  scenarios: {random: {count: 20, seed: 23}}
+  scenarios: {random: {count: 50, seed: 23}}
   baselines:
     centre: {k_att: 30, k_rep: 18, step: 0.7, rho0: 3}
     "A*": {method: astar}

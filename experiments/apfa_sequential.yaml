@@ -27,7 +27,7 @@ optimize: {starts: 40, seed: 1}
 confirm: {runs: 5}
 # The held-out flights and baselines of apfa_ccd.yaml: each stage's answer is judged on them.
 validation:
-  scenarios: {random: {count: 20, seed: 23}}
+  scenarios: {random: {count: 50, seed: 23}}
   baselines:
     centre: {k_att: 30, k_rep: 18, step: 0.7, rho0: 3}
     "A*": {method: astar}

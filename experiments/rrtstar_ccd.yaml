@@ -25,10 +25,10 @@ responses:
 analysis: {model: quadratic, reduce: backward, alpha: 0.05, hierarchy: true}
 optimize: {starts: 40, seed: 1}
 confirm: {runs: 5}
-# Held-out: the tuned parameters, RRT*'s OMPL defaults and RRTConnect on 20 random free flights
+# Held-out: the tuned parameters, RRT*'s OMPL defaults and RRTConnect on 50 random free flights
 # (seed 23, as the APFA* campaigns).
 validation:
-  scenarios: {random: {count: 20, seed: 23}}
+  scenarios: {random: {count: 50, seed: 23}}
   baselines:
     RRTConnect: {method: rrtconnect}
 executor: {kind: serial}

@@ -3,7 +3,7 @@
 # paper (30 points) runs on 8 random free flights under the roof (planner.adapter:random_scenarios,
 # seed 11, written out here); the responses are averaged over the flights per design point, so the
 # model and the optimum are for the building. Held-out validation flies the tuned gains, the defaults,
-# the design centre and A* on 20 other random flights (seed 23).
+# the design centre and A* on 50 other random flights (seed 23).
 name: warehouse-ccd
 description: APFA* gains tuned by RSM over 8 flights in the AWS RoboMaker small warehouse (Gazebo)
 target: planner.adapter:evaluate
@@ -23,7 +23,7 @@ analysis: {model: quadratic, reduce: backward, alpha: 0.05, hierarchy: true}
 optimize: {starts: 40, seed: 1}
 confirm: {runs: 3}
 validation:
-  scenarios: {random: {count: 20, seed: 23}}
+  scenarios: {random: {count: 50, seed: 23}}
   baselines:
     centre: {k_att: 30, k_rep: 18, step: 0.7, rho0: 3}
     "A*": {method: astar}
