@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from .campaignspec import RESERVED_NAMES, AugmentSpec, CampaignSpec, ResponseSpec  # noqa: F401 - re-exported
-from .design import Factor, augment_alpha, axial_block, make_design, randomized_order, region_radius
+from .design import Factor, augment_alpha, axial_block, category_levels, make_design, randomized_order, region_radius
 from .errors import InputError
 from .outputs import shown_path
 from .paths import digest, fingerprint, resolve_paths
@@ -26,7 +26,7 @@ from .region import parse_constraint
 from .specfile import output_dir, read_yaml, validate
 from .store import Store
 from .targets import import_target, seeded, seeding, target_params
-from .terms import aliased_terms, check_model_size, design_matrix, model_terms
+from .terms import aliased_terms, check_model_size, model_matrix, model_terms
 
 
 class Campaign:
@@ -37,7 +37,9 @@ class Campaign:
         self.path = path
         self.folder = path.parent
         self.raw = raw
-        self.factors = [Factor(f.name, f.low, f.high, f.symbol or chr(ord("A") + i), f.units, f.allowed())
+        self.factors = [Factor(f.name, 0.0, len(f.levels) - 1.0, f.symbol or chr(ord("A") + i), f.units,
+                               levels=tuple(f.levels)) if f.categorical else
+                        Factor(f.name, f.low, f.high, f.symbol or chr(ord("A") + i), f.units, f.allowed())
                         for i, f in enumerate(spec.factors)]
         self.fixed = resolve_paths(spec.fixed, self.folder)
         self.scenarios = [resolve_paths(s.model_dump(), self.folder) for s in spec.scenarios]
@@ -53,6 +55,16 @@ class Campaign:
     @property
     def factor_names(self) -> list[str]:
         return [f.name for f in self.factors]
+
+    @property
+    def numeric_factors(self) -> list[Factor]:
+        """The factors that are not categorical (a constraint's, a steepest path's, a contour's axes)."""
+        return [f for f in self.factors if not f.categorical]
+
+    @property
+    def levels(self) -> dict:
+        """Each categorical factor's name -> its number of levels (empty without categorical factors)."""
+        return category_levels(self.factors)
 
     @property
     def response_names(self) -> list[str]:
@@ -97,7 +109,7 @@ class Campaign:
     @property
     def constraints(self) -> list:
         """The design region's linear constraints (:class:`rsm_tune.region.LinearConstraint`), in file order."""
-        return [parse_constraint(t, self.factor_names, f"design.constraints[{i}]")
+        return [parse_constraint(t, [f.name for f in self.numeric_factors], f"design.constraints[{i}]")
                 for i, t in enumerate(self.spec.design.constraints)]
 
     def design_warnings(self) -> list[str]:
@@ -132,7 +144,10 @@ class Campaign:
         return pd.concat([base.assign(block=1), axial.assign(block=2)], ignore_index=True)
 
     def region_radius(self) -> float | None:
-        """The coded radius of a spherical design region, or None (the cube); see :func:`region_radius`."""
+        """The coded radius of a spherical design region, or None (the cube; always with categorical factors,
+        whose level index is no coordinate of a sphere); see :func:`region_radius`."""
+        if self.levels:
+            return None
         aug = self.augmentation
         if aug is not None:
             return self.augment_alpha() if aug.alpha in ("rotatable", "spherical") else None
@@ -242,20 +257,21 @@ def _check_model_estimable(c: Campaign) -> None:
         raise InputError(f"{c.path}: {exc}") from None
     names, model = c.factor_names, c.analysis_model
     model = "linear" if model == "suggested" else model  # the fit summary picks an order the design estimates
-    terms = model_terms(names, model)
-    coded = design[[f"{n}_coded" for n in names]].to_numpy()
+    terms = model_terms(names, model, c.levels)
+    coded = design[[f"{n}_coded" for n in names]].to_numpy(dtype=float)
     try:
         check_model_size(len(coded), len(terms))
     except InputError as exc:
         raise InputError(f"{c.path}: design: {exc}") from None
     distinct = len(np.unique(coded.round(9), axis=0))
+    M, columns, _ = model_matrix(coded, terms, names, c.levels)
     hint = ("; a two-level screen estimates no squares: choose analysis.model linear or 2fi (and augment "
             "it into a CCD for the quadratic)" if c.augmentation is None and model in ("quadratic", "cubic")
             and c.spec.design.type in ("fracfact", "pb", "factorial") and c.spec.design.levels == 2 else "")
-    if distinct < len(terms):
+    if distinct < len(columns):
         raise InputError(f"{c.path}: design: {distinct} distinct design points are too few for the "
-                         f"{model} model, which needs at least {len(terms)}{hint}")
-    bad = aliased_terms(design_matrix(coded, terms, names), terms)
+                         f"{model} model, which needs at least {len(columns)}{hint}")
+    bad = aliased_terms(M, columns)
     if bad:
         raise InputError(f"{c.path}: design: cannot estimate the {model} model"
                          + (" of the augmented design" if c.augmentation is not None else "")
@@ -286,7 +302,7 @@ def _block_rows(c: Campaign, design: pd.DataFrame, seed: int) -> list[dict]:
     rows = []
     names = c.factor_names
     for pt in block.to_dict("records"):  # plain dicts: iterrows builds a Series a row (seconds for 10^5 runs)
-        actual = {n: float(pt[n]) for n in names}
+        actual = {f.name: pt[f.name] if f.categorical else float(pt[f.name]) for f in c.factors}
         for sc in c.scenarios or [{"name": ""}]:
             row = {"std_order": int(pt["std_order"]), "point_type": pt["point_type"],
                    "replicate": int(pt["replicate"]), "scenario": sc["name"]}

@@ -5,9 +5,9 @@ Whole-number fields (``replicates``, ``seed``, ``runs``, ...) are strict: ``true
 from __future__ import annotations
 
 import math
-from typing import Any, Literal, Optional, Union
+from typing import Annotated, Any, ClassVar, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, StrictInt, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, StrictInt, Tag, field_validator, model_validator
 
 from .design import ALPHAS, design_size, optimal_runs
 from .errors import InputError
@@ -26,9 +26,9 @@ RESERVED_NAMES = {"run_id", "std_order", "run_order", "point_type", "replicate",
 def _check_name(v: str) -> str:
     if not v or v != v.strip():
         raise ValueError(f"name {v!r}: must be non-empty, without leading or trailing spaces")
-    bad = [c for c in (":", "^", "\0") if c in v]
+    bad = [c for c in (":", "^", "[", "]", "\0") if c in v]
     if bad:
-        raise ValueError(f"name {v!r}: '{bad[0]}' is reserved (model terms are written x:y and x^2)")
+        raise ValueError(f"name {v!r}: '{bad[0]}' is reserved (model terms are written x:y, x^2 and c[1])")
     if v in RESERVED_NAMES or v.endswith("_coded"):
         raise ValueError(f"name {v!r} is reserved (a run-table column); choose another")
     return v
@@ -54,6 +54,7 @@ class FactorSpec(Strict):
     max_: Optional[float] = Field(default=None, alias="max")
     step: Optional[float] = None  # a discrete factor: the allowed values are low, low + step, ..., high
     values: Optional[list[float]] = None  # a discrete factor: its allowed values (low and high default to the ends)
+    categorical: ClassVar[bool] = False
 
     _name = field_validator("name")(classmethod(lambda cls, v: _check_name(v)))
 
@@ -110,6 +111,48 @@ class FactorSpec(Strict):
             if out[k] is None:
                 del out[k]
         return out
+
+
+class CategoricalFactorSpec(Strict):
+    """A categorical factor: its ``levels`` (text, at least two, distinct), passed to the target as the
+    factor's value; the model codes them with effect (sum-to-zero) contrasts (:mod:`rsm_tune.terms`)."""
+
+    name: str
+    levels: list[Union[str, int, float]] = Field(min_length=2, max_length=50)
+    symbol: str = ""
+    units: str = ""
+
+    _name = field_validator("name")(classmethod(lambda cls, v: _check_name(v)))
+
+    @field_validator("levels", mode="after")
+    @classmethod
+    def _distinct(cls, v):
+        if any(isinstance(x, bool) for x in v):
+            raise ValueError("a level is text (or a number), not true/false")
+        text = [str(x) for x in v]
+        if any(not t.strip() for t in text):
+            raise ValueError("a level must be non-empty text")
+        if len(set(text)) < len(text):
+            raise ValueError(f"duplicate level '{next(t for t in text if text.count(t) > 1)}'")
+        return text
+
+    categorical: ClassVar[bool] = True
+    min_: ClassVar[None] = None
+    max_: ClassVar[None] = None
+
+    def allowed(self) -> None:
+        return None
+
+    def identity(self) -> dict:
+        return self.model_dump()
+
+
+def _factor_kind(v) -> str:
+    return "categorical" if isinstance(v, dict) and "levels" in v else "numeric"
+
+
+AnyFactorSpec = Annotated[Union[Annotated[FactorSpec, Tag("numeric")],
+                                Annotated[CategoricalFactorSpec, Tag("categorical")]], Discriminator(_factor_kind)]
 
 
 class AugmentSpec(Strict):
@@ -270,7 +313,7 @@ class OptimizeSpec(Strict):
     seed: StrictInt = 0
     region: Literal["cube", "sphere", "auto"] = "auto"
     ranges: dict[str, tuple[float, float]] = Field(default_factory=dict)
-    fixed: dict[str, float] = Field(default_factory=dict)
+    fixed: dict[str, Union[float, str]] = Field(default_factory=dict)  # text: a categorical factor's level
     goals: dict[str, str] = Field(default_factory=dict)
 
     @model_validator(mode="after")
@@ -281,7 +324,8 @@ class OptimizeSpec(Strict):
             if a >= b:
                 raise ValueError(f"ranges.{k}: low {a:g} must be below high {b:g}")
         for k, v in self.fixed.items():
-            _finite(v, f"fixed.{k}")
+            if not isinstance(v, str):
+                _finite(v, f"fixed.{k}")
         for k, v in self.goals.items():
             try:
                 parse_goal(v, k)
@@ -318,7 +362,7 @@ class CampaignSpec(RunSections):
     target: str
     description: str = ""
     fixed: dict[str, Any] = Field(default_factory=dict)
-    factors: list[FactorSpec] = Field(min_length=1)
+    factors: list[AnyFactorSpec] = Field(min_length=1)
     design: DesignSpec = Field(default_factory=DesignSpec)
     replicates: StrictInt = Field(default=1, ge=1)
     scenarios: list[ScenarioSpec] = Field(default_factory=list)
@@ -330,6 +374,20 @@ class CampaignSpec(RunSections):
     validation: Optional[ValidationSpec] = None
     provenance: dict[str, Any] = Field(default_factory=dict)  # written by `rsm-tune recentre`: where it came from
     output: str = "output"
+
+    def _categorical_options(self) -> None:
+        """optimize.fixed holds a categorical factor at one of its levels (text), a numeric one at a number;
+        optimize.ranges are for numeric factors."""
+        kinds = {f.name: f for f in self.factors}
+        for k, v in self.optimize.fixed.items():
+            f = kinds[k]
+            if f.categorical and str(v) not in f.levels:
+                raise ValueError(f"optimize.fixed.{k}: unknown level {v!r} (levels: {', '.join(f.levels)})")
+            if not f.categorical and isinstance(v, str):
+                raise ValueError(f"optimize.fixed.{k}: a numeric factor is fixed at a number, got {v!r}")
+        for k in self.optimize.ranges:
+            if kinds[k].categorical:
+                raise ValueError(f"optimize.ranges.{k}: '{k}' is categorical (fix it at a level in optimize.fixed)")
 
     @model_validator(mode="after")
     def _unique(self):
@@ -353,6 +411,7 @@ class CampaignSpec(RunSections):
                     if k not in known:
                         raise ValueError(f"optimize.{label}: unknown {'response' if label == 'goals' else 'factor'} "
                                          f"'{k}' (known: {', '.join(sorted(known))})")
+            self._categorical_options()
             for k, (a, b) in self.optimize.ranges.items():
                 f = next(f for f in self.factors if f.name == k)
                 if b < f.low or a > f.high:
@@ -366,19 +425,27 @@ class CampaignSpec(RunSections):
             for k in [cl.factor, *cl.at]:
                 if k not in names:
                     raise ValueError(f"{where}: unknown factor '{k}' (known: {', '.join(sorted(names))})")
+            if any(f.categorical for f in self.factors if f.name == cl.factor):
+                raise ValueError(f"{where}.factor: '{cl.factor}' is categorical; a claim is about a numeric factor")
             if cl.from_ == cl.to:
                 raise ValueError(f"{where}: from and to are the same ({cl.to:g})")
         d = self.design
+        numeric = [f.name for f in self.factors if not f.categorical]
+        cats = [len(f.levels) for f in self.factors if f.categorical]
         for i, text in enumerate(d.constraints):
             try:
-                parse_constraint(text, [f.name for f in self.factors], f"design.constraints[{i}]")
+                parse_constraint(text, numeric, f"design.constraints[{i}]")
             except InputError as exc:
-                raise ValueError(str(exc)) from None
+                raise ValueError(str(exc) + ("; a constraint is over the numeric factors" if cats else "")) from None
+        if not numeric:
+            raise ValueError("factors: a design needs at least one numeric factor besides the categorical ones")
+        if cats and d.augment is not None:
+            raise ValueError("design.augment: a design with categorical factors cannot be augmented into a CCD here")
         try:
-            n = (design_size(d.type, len(self.factors), d.levels, d.center, d.generators, d.resolution)
+            n = (design_size(d.type, len(numeric), d.levels, d.center, d.generators, d.resolution) * math.prod(cats)
                  if d.type != "optimal" else d.runs or optimal_runs(
-                     len(self.factors), d.model or ("quadratic" if self.analysis.model == "suggested"
-                                                    else self.analysis.model), d.replicates_for_lack_of_fit or 0))
+                     len(numeric), d.model or ("quadratic" if self.analysis.model == "suggested"
+                                               else self.analysis.model), d.replicates_for_lack_of_fit or 0, cats))
         except InputError as exc:
             raise ValueError(str(exc)) from None
         if d.augment is not None:

@@ -32,9 +32,9 @@ import numpy as np
 import pandas as pd
 
 from .errors import InputError
-from .optimal import OptimalOptions, check_region, optimal_points
+from .optimal import OptimalOptions, check_region, cross_levels, optimal_points
 from .region import Region, parse_constraint
-from .terms import model_terms
+from .terms import model_matrix, model_terms
 
 
 def _pydoe3():
@@ -58,6 +58,11 @@ class Factor:
     symbol: str = ""
     units: str = ""
     values: tuple | None = None  # a discrete factor's allowed values (actual units), ascending
+    levels: tuple | None = None  # a categorical factor's levels (text); coded, a level is its index 0..k-1
+
+    @property
+    def categorical(self) -> bool:
+        return self.levels is not None
 
     @property
     def allowed_coded(self) -> np.ndarray | None:
@@ -81,12 +86,32 @@ class Factor:
         return (self.high - self.low) / 2.0
 
     def code(self, x):
-        """Actual units -> coded units."""
+        """Actual units -> coded units (a categorical factor: level -> its index)."""
+        if self.levels is not None:
+            return self.level_index(x)
         return (np.asarray(x, dtype=float) - self.mid) / self.half_range
 
     def decode(self, c):
-        """Coded units -> actual units."""
+        """Coded units -> actual units (a categorical factor: index -> its level, text)."""
+        if self.levels is not None:
+            idx = np.rint(np.asarray(c, dtype=float)).astype(int)
+            out = np.asarray(self.levels, dtype=object)[idx]
+            return str(out) if np.ndim(out) == 0 else out
         return self.mid + np.asarray(c, dtype=float) * self.half_range
+
+    def level_index(self, x):
+        """A categorical factor's level (text; an index passes) -> its index, as float; ValueError for another."""
+        where = {str(v): i for i, v in enumerate(self.levels)}
+        arr = np.asarray(x, dtype=object)
+        flat = [where[str(v)] if str(v) in where else _index_of(v, len(self.levels)) for v in arr.ravel()]
+        out = np.asarray(flat, dtype=float).reshape(arr.shape)
+        return float(out) if out.ndim == 0 else out
+
+
+def _index_of(v, k: int) -> float:
+    if isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and float(v) in range(k):
+        return float(v)
+    raise ValueError(f"unknown level {v!r}")
 
 
 def split_center(center, k: int | None = None) -> tuple[int, int]:
@@ -121,7 +146,8 @@ def alpha_value(k: int, alpha, center=(4, 4)) -> float:
 
 def _frame(coded: np.ndarray, types: list[str], factors: list[Factor]) -> pd.DataFrame:
     columns = {"std_order": np.arange(1, len(coded) + 1), "point_type": types}
-    columns.update({f.name: f.decode(coded[:, j]) for j, f in enumerate(factors)})
+    columns.update({f.name: (list(f.decode(coded[:, j])) if f.categorical else f.decode(coded[:, j]))
+                    for j, f in enumerate(factors)})
     columns.update({f"{f.name}_coded": coded[:, j] + 0.0 for j, f in enumerate(factors)})
     return pd.DataFrame(columns)
 
@@ -279,7 +305,8 @@ def optimal(factors: list[Factor], spec: dict) -> pd.DataFrame:
     Parameters
     ----------
     factors : list of Factor
-        Discrete factors (``values``) give the candidates only allowed values.
+        Discrete factors (``values``) give the candidates only allowed values; categorical ones
+        (``levels``) cross the numeric candidates with every combination of their levels.
     spec : dict
         ``runs``, ``model``, ``criterion``, ``constraints`` (text), ``candidates``,
         ``grid_levels``, ``replicates_for_lack_of_fit``, ``seed``.
@@ -289,32 +316,66 @@ def optimal(factors: list[Factor], spec: dict) -> pd.DataFrame:
     DataFrame
         The chosen points (point type ``optimal``) in candidate order, then the replicates (``replicate``).
     """
-    names = [f.name for f in factors]
-    constraints = [parse_constraint(t, names, f"design.constraints[{i}]")
+    numeric = [f for f in factors if not f.categorical]
+    names, levels = [f.name for f in factors], category_levels(factors)
+    num_names = [f.name for f in numeric]
+    constraints = [parse_constraint(t, num_names, f"design.constraints[{i}]")
                    for i, t in enumerate(spec.get("constraints") or [])]
     model = spec.get("model") or "quadratic"
-    allowed = [f.allowed_coded for f in factors]
-    kind, levels = spec.get("candidates") or "grid", spec.get("grid_levels")
-    cand = check_region(constraints, factors, names, model, kind, levels, allowed)
+    allowed = [f.allowed_coded for f in numeric]
+    kind, levels_n = spec.get("candidates") or "grid", spec.get("grid_levels")
+    cand = check_region(constraints, numeric, num_names, model, kind, levels_n, allowed)
     reps = int(spec.get("replicates_for_lack_of_fit") or 0)
-    runs = spec.get("runs") or optimal_runs(len(factors), model, reps)
+    runs = spec.get("runs") or optimal_runs(len(numeric), model, reps, list(levels.values()))
     opts = OptimalOptions(runs=int(runs), model=model, criterion=spec.get("criterion") or "D", replicates=reps,
-                          candidates=kind, grid_levels=levels, seed=int(spec.get("seed") or 0))
-    coded, types = optimal_points(Region.box(len(factors), constraints, factors), names, opts, allowed, cand)
+                          candidates=kind, grid_levels=levels_n, seed=int(spec.get("seed") or 0))
+    coded, types = optimal_points(Region.box(len(numeric), constraints, numeric), names, opts, allowed, cand,
+                                  levels)
     return _frame(coded, types, factors)
 
 
-def optimal_runs(k: int, model: str, replicates: int = 0) -> int:
-    """An optimal design's default size: the model's terms, 5 more points for lack of fit, and the replicates."""
-    return len(model_terms([f"x{i}" for i in range(k)], model)) + 5 + int(replicates)
+def category_levels(factors) -> dict:
+    """Each categorical factor's name -> its number of levels (the ``levels`` of :mod:`rsm_tune.terms`)."""
+    return {f.name: len(f.levels) for f in factors if getattr(f, "categorical", False)}
+
+
+def optimal_runs(k: int, model: str, replicates: int = 0, levels=()) -> int:
+    """An optimal design's default size: the model's columns, 5 more points for lack of fit, and the replicates;
+    ``levels`` are the level counts of any categorical factors besides the ``k`` numeric ones."""
+    names = [f"x{i}" for i in range(k)] + [f"c{i}" for i in range(len(levels))]
+    cats = {f"c{i}": n for i, n in enumerate(levels)}
+    return len(model_matrix(np.zeros((1, len(names))), model_terms(names, model, cats), names, cats)[1]) + 5 \
+        + int(replicates)
+
+
+def cross_design(design: pd.DataFrame, factors: list[Factor]) -> pd.DataFrame:
+    """A classical design of the numeric factors crossed by a full factorial of the categorical factors' levels:
+    the whole design at the first level combination, then at the next (standard order renumbered)."""
+    numeric = [f for f in factors if not f.categorical]
+    coded = cross_levels(design[[f"{f.name}_coded" for f in numeric]].to_numpy(dtype=float),
+                         [f.name for f in factors], category_levels(factors))
+    copies = len(coded) // max(len(design), 1)
+    out = _frame(coded, list(design["point_type"]) * copies, factors)
+    for f in numeric:  # keep the snapped actual values exactly (no decode round trip)
+        out[f.name] = np.tile(design[f.name].to_numpy(dtype=float), copies)
+    return out
 
 
 def make_design(factors: list[Factor], spec: dict) -> pd.DataFrame:
     """Dispatch on ``spec['type']``, then move discrete factors to allowed values (:func:`snap_to_allowed`;
-    the moves are in ``attrs["moved"]``)."""
-    design = _make_design(factors, spec)
-    if any(f.values is not None for f in factors):
-        design, moved = snap_to_allowed(design, factors)
+    the moves are in ``attrs["moved"]``); a classical design is crossed with the categorical factors' levels
+    (:func:`cross_design`)."""
+    numeric = [f for f in factors if not f.categorical]
+    if not numeric:
+        raise InputError("factors: a design needs at least one numeric factor besides the categorical ones")
+    optimal_type = spec.get("type", "ccd") == "optimal"
+    design = _make_design(factors if optimal_type else numeric, spec)
+    moved = []
+    if any(f.values is not None for f in numeric):
+        design, moved = snap_to_allowed(design, numeric)
+    if len(numeric) < len(factors) and not optimal_type:
+        design = cross_design(design, factors)
+    if moved:
         design.attrs["moved"] = moved
     return design
 

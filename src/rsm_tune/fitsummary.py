@@ -39,7 +39,7 @@ from scipy import stats
 
 from .records import Record, plain
 from .summary import number, pvalue, table
-from .terms import MODELS, aliased_terms, design_matrix, model_terms, parse_term
+from .terms import MODELS, aliased_terms, model_matrix, model_terms, parse_term
 
 PERFECT = 1e-20  # residual SS at or below this share of the total: a perfect fit (as rsm_tune.model's)
 
@@ -159,7 +159,7 @@ def suggest(orders, alpha: float) -> str:
 
 
 def fit_summary(X_coded: np.ndarray, y: np.ndarray, names, base: np.ndarray, pure_error: tuple[float, int],
-                alpha: float = 0.05, orders=MODELS) -> FitSummary:
+                alpha: float = 0.05, orders=MODELS, levels: dict | None = None) -> FitSummary:
     """The fit summary of the response ``y`` (module docstring).
 
     Parameters
@@ -178,6 +178,8 @@ def fit_summary(X_coded: np.ndarray, y: np.ndarray, names, base: np.ndarray, pur
         The significance level of the sequential and lack-of-fit tests.
     orders : sequence of str
         The orders to fit, lowest first.
+    levels : dict, optional
+        Categorical factor -> its number of levels (its column in ``X_coded`` the level index).
 
     Returns
     -------
@@ -188,10 +190,9 @@ def fit_summary(X_coded: np.ndarray, y: np.ndarray, names, base: np.ndarray, pur
     prev = (base_sse, base_rank, "mean" if base.shape[1] == 1 else "blocks")
     rows = []
     for model in orders:
-        terms = model_terms(names, model)
-        M = design_matrix(X_coded, terms, names)
+        M, cols, _ = model_matrix(X_coded, model_terms(names, model, levels), names, levels)
         X = np.column_stack([base, M[:, 1:]])
-        labels = ["Intercept"] + [f"Block{j + 2}" for j in range(base.shape[1] - 1)] + terms[1:]
+        labels = ["Intercept"] + [f"Block{j + 2}" for j in range(base.shape[1] - 1)] + cols[1:]
         aliased = X.shape[1] >= n or bool(aliased_terms(X, labels))
         sse, rank, _ = _lstsq(X, y)
         rows.append(_order_row(model, prev, (sse, rank, X, aliased), y, (base_sse, base_rank), pure_error, alpha))
@@ -270,6 +271,6 @@ def grouped_anova(base: np.ndarray, columns: dict, names, y: np.ndarray, residua
             continue
         X = np.column_stack([X] + [columns[t] for t in terms])
         sse1 = _lstsq(X, y)[0]
-        row(group, max(sse0 - sse1, 0.0), len(terms), terms)
+        row(group, max(sse0 - sse1, 0.0), sum(np.atleast_2d(columns[t].T).shape[0] for t in terms), terms)
         sse0 = sse1
     return out

@@ -53,7 +53,16 @@ from .errors import InputError
 from .fitsummary import FitSummary, GroupRow, fit_summary, grouped_anova
 from .modelfit import Curvature, FitStatistics, LackOfFit, ModelFit, Predictor, StationaryPoint
 from .reduce import select_terms
-from .terms import MAX_MODEL_ENTRIES, MODELS, aliased_terms, design_matrix, model_terms, parse_term
+from .terms import (
+    MAX_MODEL_ENTRIES,
+    MODELS,
+    aliased_terms,
+    column_names,
+    model_matrix,
+    model_terms,
+    parse_term,
+    term_columns,
+)
 from .transforms import backward, box_cox, check_domain, forward, label, parse_transform
 
 
@@ -121,6 +130,12 @@ class _Data:
     labels: np.ndarray
     warnings: tuple
     C: np.ndarray | None = None  # the centred centre-point indicator (n x 1) of a curvature-adjusted model
+    levels: dict | None = None  # categorical factor -> its number of levels (X_coded holds its level index)
+
+    @property
+    def numeric(self) -> np.ndarray:
+        """The coded settings of the numeric factors."""
+        return self.X_coded[:, [j for j, n in enumerate(self.names) if n not in (self.levels or {})]]
 
     @property
     def n(self) -> int:
@@ -134,8 +149,8 @@ class _Data:
 
 def _curvature_column(data: _Data, model: str) -> np.ndarray | None:
     """The centred centre-point indicator, where the curvature test applies (see the module docstring)."""
-    centre = np.all(np.abs(data.X_coded) < 1e-9, axis=1)
-    if model not in ("linear", "2fi") or data.B.shape[1] or not centre.any() or not is_two_level(data.X_coded):
+    centre = np.all(np.abs(data.numeric) < 1e-9, axis=1)
+    if model not in ("linear", "2fi") or data.B.shape[1] or not centre.any() or not is_two_level(data.numeric):
         return None
     c = centre.astype(float)
     return (c - c.mean())[:, None]
@@ -145,7 +160,7 @@ def _curvature(data: _Data, pure_error: tuple[float, int], residual: tuple[float
                conventions: str, res) -> Curvature:
     """The curvature test of a curvature-adjusted model: against pure error (``textbook``) or the residual
     (``design-expert``), with the centre-point coefficient and its standard error (the last base column's)."""
-    centre = np.all(np.abs(data.X_coded) < 1e-9, axis=1)
+    centre = np.all(np.abs(data.numeric) < 1e-9, axis=1)
     yf, yc = data.y[~centre], data.y[centre]
     nf, nc = len(yf), len(yc)
     ss = nf * nc * (yf.mean() - yc.mean()) ** 2 / (nf + nc)
@@ -181,7 +196,7 @@ def _check_options(factors, response, alpha, alpha_in, alpha_out, transform, sou
 def _data(df, factors, response, transform, block, run_labels, source) -> _Data:
     """The runs with a response, coded; a column that is missing, non-numeric or empty is an InputError."""
     yall = _numeric(df, response, source)
-    cols = {f.name: _numeric(df, f.name, source) for f in factors}
+    cols = {f.name: _levels(df, f, source) if f.categorical else _numeric(df, f.name, source) for f in factors}
     keep = ~np.isnan(yall)
     warnings = []
     if (~keep).sum():
@@ -200,26 +215,45 @@ def _data(df, factors, response, transform, block, run_labels, source) -> _Data:
     else:
         B, block_keys = np.zeros((len(y_raw), 0)), np.zeros((len(y_raw), 0))
     check_domain(transform, y_raw, f"{source}: {response}")
+    levels = {f.name: len(f.levels) for f in factors if f.categorical}
     return _Data([f.name for f in factors], X_coded, y_raw, forward(transform)(y_raw), B, block_keys, labels,
-                 tuple(warnings))
+                 tuple(warnings), levels=levels)
 
 
-def _full_model(data: _Data, response: str, model: str, source: str) -> tuple[list, np.ndarray]:
-    """The full model's terms and matrix, after checking there are runs enough and nothing is aliased."""
-    full = model_terms(data.names, model)
-    p_full = len(full) + data.base.shape[1] - 1
+def _levels(df: pd.DataFrame, f: Factor, source: str) -> np.ndarray:
+    """A categorical factor's column as level indices (NaN where empty); an unknown level is an InputError."""
+    if f.name not in df.columns:
+        raise InputError(f"{source}: no column '{f.name}' (columns: {', '.join(map(str, df.columns))})")
+    out = np.full(len(df), np.nan)
+    for i, v in enumerate(df[f.name].tolist()):
+        if v is None or (isinstance(v, float) and np.isnan(v)):
+            continue
+        try:
+            out[i] = f.level_index(v)
+        except ValueError:
+            raise InputError(f"{source}: column '{f.name}' row {i + 1}: unknown level {v!r} "
+                             f"(levels: {', '.join(map(str, f.levels))})") from None
+    return out
+
+
+def _full_model(data: _Data, response: str, model: str, source: str) -> tuple[list, dict]:
+    """The full model's terms and each one's columns (n x its df), after checking there are runs enough and
+    nothing is aliased."""
+    full = model_terms(data.names, model, data.levels)
+    M, cols, owner = model_matrix(data.X_coded, full, data.names, data.levels)
+    p_full = len(cols) + data.base.shape[1] - 1
     if data.n < p_full + 1:
         raise InputError(f"{source}: {response}: {data.n} runs are too few for the {model} model, which needs at "
                          f"least {p_full + 1} ({p_full} parameters and 1 for error)")
     if np.ptp(data.y_raw) == 0:
         raise InputError(f"{source}: {response}: the response is constant ({data.y_raw[0]:g}); nothing to model")
-    M = design_matrix(data.X_coded, full, data.names)
-    labels = ["Intercept"] + [f"Block{j + 2}" for j in range(data.B.shape[1])] + full[1:]
+    labels = ["Intercept"] + [f"Block{j + 2}" for j in range(data.B.shape[1])] + cols[1:]
     aliased = aliased_terms(np.column_stack([M[:, :1], data.B, M[:, 1:]]), labels)
     if aliased:
         raise InputError(f"{source}: {response}: the design is singular for the {model} model; aliased terms: "
                          f"{', '.join(aliased)}")
-    return full, M
+    owner = np.asarray(owner)
+    return full, {t: M[:, owner == t] for t in full}
 
 
 def _anova_rows(data: _Data, X: np.ndarray, terms: list, sse: float, res, perfect: bool) -> list:
@@ -236,7 +270,7 @@ def _anova_rows(data: _Data, X: np.ndarray, terms: list, sse: float, res, perfec
     sst = float(((data.y - data.y.mean()) ** 2).sum())
     sse_base = _sse(data.base, data.y)
     ss_block, ss_model = max(sst - _sse(data.base[:, :1 + data.B.shape[1]], data.y), 0.0), sse_base - sse
-    df_model = len(terms) - 1
+    df_model = p - data.base.shape[1]  # model columns (a categorical term has several)
     nb = data.base.shape[1] - 1
     rows = []
     if data.B.shape[1]:
@@ -244,13 +278,28 @@ def _anova_rows(data: _Data, X: np.ndarray, terms: list, sse: float, res, perfec
     f_model = (ss_model / df_model) / mse if df_model and not perfect else None
     rows.append(("Model", ss_model, df_model, ss_model / df_model if df_model else None, f_model,
                  float(stats.f.sf(f_model, df_model, dfr)) if f_model is not None else None))
-    for i, t in enumerate(terms[1:]):
-        j = 1 + nb + i
-        tval = float(res.tvalues[j])
-        ss_t = tval ** 2 * mse
-        rows.append((t, ss_t, 1, ss_t, None if perfect else tval ** 2, None if perfect else float(res.pvalues[j])))
+    j = 1 + nb
+    for t in terms[1:]:
+        w = len(term_columns(t, data.names, data.levels))
+        if w == 1:
+            tval = float(res.tvalues[j])
+            ss_t, df_t, f_t, p_t = tval ** 2 * mse, 1, tval ** 2, float(res.pvalues[j])
+        else:  # a categorical term: the rise in residual SS when its w columns are dropped (Type III)
+            ss_t, df_t = _group_ss(res, X, range(j, j + w)), w
+            f_t = ss_t / w / mse if mse > 0 else np.inf
+            p_t = float(stats.f.sf(f_t, w, dfr))
+        rows.append((t, ss_t, df_t, ss_t / df_t, None if perfect else f_t, None if perfect else p_t))
+        j += w
     rows.append(("Residual", sse, dfr, mse, None, None))
     return rows
+
+
+def _group_ss(res, X: np.ndarray, cols) -> float:
+    """The partial SS of the columns ``cols`` together: b' [(X'X)^-1 restricted to them]^-1 b."""
+    cols = list(cols)
+    b = np.asarray(res.params)[cols]
+    V = np.linalg.inv(X.T @ X)[np.ix_(cols, cols)]
+    return float(b @ np.linalg.solve(V, b))
 
 
 def _lack_of_fit(data: _Data, sse: float, dfr: int) -> tuple[LackOfFit | None, str | None, list]:
@@ -364,13 +413,22 @@ def _coefficients(res, X: np.ndarray, terms: list, nbase: int, perfect: bool = F
     return pd.DataFrame(rows)
 
 
-def _predictor(data: _Data, X: np.ndarray, beta: np.ndarray, terms: list, transform: str, mse: float,
+def _predictor(data: _Data, X: np.ndarray, beta: np.ndarray, columns: list, transform: str, mse: float,
                dfr: int) -> Predictor:
+    """The model as arrays: ``columns`` are the model columns' names (:func:`rsm_tune.terms.model_matrix`)."""
     keep = np.r_[0, np.arange(data.base.shape[1], len(beta))]
-    exps = np.array([parse_term(t, data.names) for t in terms], dtype=float).reshape(len(terms), -1)
+    over = column_names(data.names, data.levels)
+    exps = np.array([parse_term(t, over) for t in columns], dtype=float).reshape(len(columns), -1)
     xtx_inv = np.linalg.inv(X.T @ X)
     return Predictor(exps, np.asarray(beta, float)[keep], xtx_inv[np.ix_(keep, keep)], mse, dfr,
-                     float(stats.t.ppf(0.975, dfr)), transform)
+                     float(stats.t.ppf(0.975, dfr)), transform, tuple(data.names), tuple((data.levels or {}).items()))
+
+
+def _column_factors(factors) -> list:
+    """The factors of the model's columns: each numeric factor, and for a categorical one its effect columns
+    (coded as they are, so that the actual-units equation leaves them as they are)."""
+    return [g for f in factors for g in ([f] if not f.categorical else
+                                         [Factor(f"{f.name}[{j}]", -1.0, 1.0) for j in range(1, len(f.levels))])]
 
 
 def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str = "quadratic",
@@ -423,8 +481,7 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
     summary = _fit_summary(data, alpha)
     requested, model = model, summary.suggested if model == "suggested" else model
     data = replace(data, C=_curvature_column(data, model))
-    full, M = _full_model(data, response, model, source)
-    columns = {t: M[:, i] for i, t in enumerate(full)}
+    full, columns = _full_model(data, response, model, source)
     terms, steps = select_terms(data.base, columns, full, data.y, data.names, reduce, alpha_in or alpha,
                                 alpha_out or alpha, hierarchy)
     X = np.column_stack([data.base] + [columns[t] for t in terms[1:]])
@@ -434,11 +491,13 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
     diag, press = _diagnostics(data, res, p)
     fit_stats = _fit_statistics(data, res, anova, p, press, perfect,
                                 curv.ss if curv is not None and conventions == "design-expert" else 0.0)
-    coef_df = _coefficients(res, X, terms, data.base.shape[1], perfect)
+    kept = [c for t in terms for c in term_columns(t, data.names, data.levels)]
+    coef_df = _coefficients(res, X, kept, data.base.shape[1], perfect)
     coded = dict(zip(coef_df.term, coef_df.coef))
-    actual = actual_coefficients(coded, factors)
+    actual = actual_coefficients(coded, _column_factors(factors))
     lhs = label(transform, response)
-    sp = None if model == "cubic" else StationaryPoint.of_model(coded, factors, region_radius, backward(transform))
+    sp = None if model == "cubic" or data.levels else StationaryPoint.of_model(coded, factors, region_radius,
+                                                                               backward(transform))
     return ModelFit(
         response=response, model=model, transform=transform, factors=factors, terms=tuple(terms),
         removed_terms=tuple(t for t in full if t not in terms), reduction_steps=tuple(steps),
@@ -446,7 +505,7 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
         flags=tuple(_flags(fit_stats, diag, p, curv)), equation_coded=equation(coded, lhs),
         equation_actual=equation(actual, lhs), coefficients_actual=actual,
         stationary_point=sp, box_cox=box_cox(data.y_raw, X), diagnostics=diag,
-        predictor=_predictor(data, X, np.asarray(res.params), terms, transform, float(res.ssr) / (n - p), n - p),
+        predictor=_predictor(data, X, np.asarray(res.params), kept, transform, float(res.ssr) / (n - p), n - p),
         coded_runs=data.X_coded, observed=data.y_raw,
         warnings=data.warnings + ((sp.warning,) if sp is not None and sp.warning else ()), alpha=alpha,
         curvature=curv, fit_summary=summary, grouped_anova=tuple(groups), model_requested=requested,
@@ -460,7 +519,7 @@ def _fit_summary(data: _Data, alpha: float) -> FitSummary:
     """The fit summary of the data (intercept and blocks in every order; orders too large to build left out)."""
     pe = _pure_error(np.column_stack([data.X_coded.round(9), data.block_keys]), data.y)
     orders = [m for m in MODELS if data.n * len(model_terms(data.names, m)) <= MAX_MODEL_ENTRIES]
-    return fit_summary(data.X_coded, data.y, data.names, data.base, pe, alpha, orders)
+    return fit_summary(data.X_coded, data.y, data.names, data.base, pe, alpha, orders, data.levels)
 
 
 def _tables(data: _Data, X: np.ndarray, terms: list, columns: dict, res, alpha: float, conventions: str):

@@ -16,6 +16,7 @@ from .equations import quadratic_parts
 from .fitsummary import FitSummary
 from .records import Record, plain
 from .summary import model_summary
+from .terms import expand
 from .transforms import backward, decreasing
 
 
@@ -28,7 +29,10 @@ class Predictor:
     ``xtx_inv`` the matching block of (X'X)^-1, ``t95`` the two-sided 95 %
     t quantile with the residual degrees of freedom.  Each row's mean is summed
     term by term in one fixed order, so a point gets the same value alone or
-    in a batch (finite differences rely on it).
+    in a batch (finite differences rely on it).  With categorical factors (``levels``: pairs of a
+    factor's name and its number of levels) the exponents are over the model's columns
+    (:func:`rsm_tune.terms.column_names` of ``names``), and :meth:`expand` turns the coded points
+    (a categorical factor's coordinate its level index) into them.
     """
 
     exponents: np.ndarray
@@ -38,10 +42,17 @@ class Predictor:
     df_resid: int
     t95: float
     transform: str
+    names: tuple = ()
+    levels: tuple = ()
+
+    def expand(self, X: np.ndarray) -> np.ndarray:
+        """Coded points (n x k) as the model's column factors (the same points without categorical factors)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        return expand(X, self.names, dict(self.levels)) if self.levels else X
 
     def matrix(self, X: np.ndarray) -> np.ndarray:
         """Model matrix (n x p) of coded points ``X`` (n x k)."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
+        X = self.expand(X)
         return np.prod(X[:, None, :] ** self.exponents[None, :, :], axis=2)
 
     def linear(self, X: np.ndarray) -> np.ndarray:
@@ -385,9 +396,11 @@ class ModelFit:
         one = isinstance(x, dict)
         if one:
             x = [[x[n] for n in self.names]]
-        X = np.atleast_2d(np.asarray(x, dtype=float))
-        if not coded:
-            X = np.column_stack([f.code(X[:, j]) for j, f in enumerate(self.factors)])
+        if coded:
+            X = np.atleast_2d(np.asarray(x, dtype=float))
+        else:  # a categorical factor's values are its levels (text)
+            A = np.atleast_2d(np.asarray(x, dtype=object))
+            X = np.column_stack([np.asarray(f.code(A[:, j]), dtype=float) for j, f in enumerate(self.factors)])
         pr = self.predictor
         M = pr.matrix(X)
         mean = (M * pr.beta).sum(axis=1)

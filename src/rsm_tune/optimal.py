@@ -22,17 +22,21 @@ over a constrained region.  Criteria (maximised): D ``log det(X'X)``;
 A ``-trace((X'X)^-1)``; I ``-trace(W (X'X)^-1)``, with ``W`` the moment matrix of
 the model over the region (2,000 seeded uniform points).  The exchange chooses
 ``runs - K`` points; the ``K`` replicates for lack of fit repeat the points of highest
-leverage among them, as Design-Expert's do.
+leverage among them, as Design-Expert's do.  Categorical factors: the candidates are the
+numeric candidates crossed with every combination of levels (:func:`cross_levels`), the
+model has their effect-coded columns (:mod:`rsm_tune.terms`), and the I criterion's moment
+matrix weighs the levels equally.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import product
 
 import numpy as np
 
 from .errors import InputError
 from .region import Region, distinct_rows
-from .terms import design_matrix, model_terms
+from .terms import model_matrix, model_terms
 
 MAX_GRID = 20_000
 STARTS = 4
@@ -70,6 +74,24 @@ def _snap(Z: np.ndarray, allowed: list) -> np.ndarray:
             vals = np.asarray(vals, dtype=float)
             Z[:, j] = vals[np.argmin(np.abs(Z[:, j][:, None] - vals[None, :]), axis=1)]
     return Z
+
+
+def cross_levels(Z: np.ndarray, names: list[str], levels: dict | None) -> np.ndarray:
+    """Coded points over every factor ``names``: each row of ``Z`` (the numeric factors, in order) at each
+    combination of the categorical factors' level indices (``levels``: name -> k), the first level
+    combination first (the numeric rows in order within each)."""
+    levels = levels or {}
+    num = [j for j, n in enumerate(names) if n not in levels]
+    cat = [j for j, n in enumerate(names) if n in levels]
+    combos = list(product(*[range(levels[names[j]]) for j in cat])) if cat else [()]
+    Z = np.asarray(Z, dtype=float).reshape(-1, len(num))
+    out = np.zeros((len(Z) * len(combos), len(names)))
+    for c, combo in enumerate(combos):
+        rows = slice(c * len(Z), (c + 1) * len(Z))
+        out[rows][:, num] = Z
+        for j, i in zip(cat, combo):
+            out[rows, j] = i
+    return out
 
 
 def candidate_set(region: Region, kind: str = "grid", levels: int | None = None, allowed=None) -> np.ndarray:
@@ -207,27 +229,32 @@ def _replicates(X: np.ndarray, k: int) -> list[int]:
 
 
 def optimal_points(region: Region, names: list[str], opts: OptimalOptions, allowed=None,
-                   candidates: np.ndarray | None = None) -> tuple[np.ndarray, list[str]]:
+                   candidates: np.ndarray | None = None, levels: dict | None = None) -> tuple[np.ndarray, list[str]]:
     """An optimal design's coded points (chosen points, then the replicates) and their point types.
+
+    ``region``, ``allowed`` and ``candidates`` are over the numeric factors; ``names`` are every factor's,
+    ``levels`` the categorical ones' level counts (see :func:`cross_levels`).
 
     Raises
     ------
     InputError
         ``design.runs`` too few for the model or more than the candidates allow.
     """
-    terms = model_terms(names, opts.model)
-    p, n = len(terms), opts.runs - opts.replicates
+    terms = model_terms(names, opts.model, levels)
+    p, n = len(model_matrix(np.zeros((1, len(names))), terms, names, levels)[1]), opts.runs - opts.replicates
     if n < p:
         raise InputError(f"design.runs: {opts.runs} runs less {opts.replicates} replicate(s) leave {n} points, "
-                         f"fewer than the {len(terms)} terms of the {opts.model} model")
+                         f"fewer than the {p} columns of the {opts.model} model")
     Z = candidate_set(region, opts.candidates, opts.grid_levels, allowed) if candidates is None else candidates
-    F = design_matrix(Z, terms, names)
+    Z = cross_levels(Z, names, levels)
+    F = model_matrix(Z, terms, names, levels)[0]
     W = None
     if opts.criterion == "I":
-        S = design_matrix(region.sample(2000, opts.seed), terms, names)
+        S = cross_levels(region.sample(2000, opts.seed), names, levels)  # every level equally
+        S = model_matrix(S, terms, names, levels)[0]
         W = S.T @ S / len(S)
     chosen = Z[exchange(F, n, opts.criterion, W, opts.seed)]
-    reps = _replicates(design_matrix(chosen, terms, names), opts.replicates)
+    reps = _replicates(model_matrix(chosen, terms, names, levels)[0], opts.replicates)
     return np.vstack([chosen, chosen[reps]]), ["optimal"] * n + ["replicate"] * len(reps)
 
 
@@ -250,7 +277,7 @@ def check_region(constraints, factors, names: list[str], model: str, kind: str =
             return None, (f"design.constraints[{i - 1}]: {constraints[i - 1].text!r} leaves no point of the box"
                           + (" with the constraints before it" if i > 1 else "") + ": the region is empty")
         Z = candidate_set(region, kind, levels, allowed)
-        rank = np.linalg.matrix_rank(design_matrix(Z, terms, names)) if len(Z) else 0
+        rank = np.linalg.matrix_rank(model_matrix(Z, terms, names)[0]) if len(Z) else 0
         if rank >= len(terms):
             return Z, None
         what = f"design.constraints[{i - 1}]: {constraints[i - 1].text!r} leaves" if i else "design: the box holds"

@@ -13,6 +13,7 @@ plateau of D = 1 to the model's own optimum).  With a single min/max goal and
 """
 from __future__ import annotations
 
+import math
 import multiprocessing as mp
 import os
 from dataclasses import dataclass, field, replace
@@ -72,9 +73,11 @@ class _Stacked:
                 self.coef[index[tuple(e)], r] = b
         self.responses = responses
         self.back = [None if p.transform == "none" else backward(p.transform) for p in predictors]
+        self.expand = predictors[0].expand  # categorical factors' level indices -> their effect columns
 
     def predict(self, X: np.ndarray) -> dict:
         """Response name -> predictions (original units) at coded points ``X`` (n x k)."""
+        X = self.expand(X)
         Z = np.prod(X[:, None, :] ** self.exponents[None, :, :], axis=2) @ self.coef
         return {r: (Z[:, i] if b is None else b(Z[:, i])) for i, (r, b) in enumerate(zip(self.responses, self.back))}
 
@@ -103,6 +106,7 @@ class Optimum:
     region: dict = field(default_factory=dict)
     verdict: dict = field(default_factory=dict)  # rsm_tune.verdicts.optimum_verdict: factors at a limit, next step
     rounded: dict = field(default_factory=dict)  # discrete factor -> {from, to}: the best solution's rounding
+    per_level: list = field(default_factory=list)  # categorical factors: the best solution at each level combination
     units: dict = field(default_factory=dict, compare=False)  # response -> units, for summary(); not in its JSON
 
     @property
@@ -114,7 +118,7 @@ class Optimum:
         """Rebuild an Optimum from its ``to_dict()`` JSON (optimum.json)."""
         goals = {name: Goal(name, **g) for name, g in data["goals"].items()}
         return cls(goals, [Solution(**s) for s in data["solutions"]], data.get("region", {}), data.get("verdict", {}),
-                   data.get("rounded", {}))
+                   data.get("rounded", {}), [Solution(**s) for s in data.get("per_level", [])])
 
     def to_dict(self) -> dict:
         out = {"goals": {k: g.to_dict() for k, g in self.goals.items()}, "region": self.region,
@@ -123,17 +127,23 @@ class Optimum:
             out["verdict"] = self.verdict
         if self.rounded:
             out["rounded"] = self.rounded
+        if self.per_level:
+            out["per_level"] = [s.to_dict() for s in self.per_level]
         return out
 
     def summary(self, top: int = 5) -> str:
         lines = ["Goals: " + ", ".join(f"{k} {g.goal}" + (f" (importance {g.importance})" if g.goal != "none" else "")
                                        for k, g in self.goals.items())]
         for s in self.solutions[:top]:
-            fx = ", ".join(f"{k} = {v:.5g}" for k, v in s.factors_actual.items())
+            fx = ", ".join(f"{k} = {shown(v)}" for k, v in s.factors_actual.items())
             u = self.units
             pr = ", ".join(f"{k} = {human(v['mean'], u.get(k), 5)} [PI {human(v['pi'][0], u.get(k))}, "
                            f"{human(v['pi'][1], u.get(k))}]" for k, v in s.predicted.items())
             lines.append(f"#{s.rank}: D = {s.desirability['overall']:.4f}; {fx}; {pr}")
+        for s in self.per_level:
+            lines.append("best at " + ", ".join(f"{k} = {v}" for k, v in s.factors_actual.items() if isinstance(v, str))
+                         + f": D = {s.desirability['overall']:.4f} at " + ", ".join(
+                             f"{k} = {v:.5g}" for k, v in s.factors_actual.items() if not isinstance(v, str)))
         if self.rounded:
             lines.append("rounded to allowed values (#1 re-predicted there): " + ", ".join(
                 f"{k} {v['from']:.6g} -> {v['to']:.6g}" for k, v in self.rounded.items()))
@@ -284,8 +294,48 @@ def _solution(rank: int, x: np.ndarray, fits: dict, factors, des: dict) -> Solut
     for r, m in fits.items():
         p = m.predict(x[None, :], coded=True)
         pred[r] = {"mean": float(p.mean[0]), "ci": [float(v) for v in p.ci[0]], "pi": [float(v) for v in p.pi[0]]}
-    return Solution(rank, {f.name: float(f.decode(v)) for f, v in zip(factors, x)},
+    return Solution(rank, {f.name: f.decode(v) if f.categorical else float(f.decode(v)) for f, v in zip(factors, x)},
                     {f.name: float(v) for f, v in zip(factors, x)}, pred, des)
+
+
+def same_point(a: dict | None, b: dict) -> bool:
+    """Whether the setting ``a`` holds every factor of ``b`` at the same value (a level the same text, a number
+    within 1e-12)."""
+    def same(x, y):
+        if isinstance(x, str) or isinstance(y, str):
+            return str(x) == str(y)
+        return math.isclose(x, y, rel_tol=0, abs_tol=1e-12)
+
+    return bool(a) and all(k in a and same(a[k], v) for k, v in b.items())
+
+
+def shown(v) -> str:
+    """A factor's value as text: a categorical factor's level as it is, a number to 5 significant digits."""
+    return v if isinstance(v, str) else f"{v:.5g}"
+
+
+def _per_level(fits: dict, goals, radius, ranges, fixed, starts, seed, single, constraints) -> Optimum:
+    """:func:`optimize` at each combination of the free categorical factors' levels: every level's solutions
+    ranked together (solution #1 the overall best), and each level's best in ``per_level``."""
+    factors = list(next(iter(fits.values())).factors)
+    cats = [f for f in factors if f.categorical and f.name not in (fixed or {})]
+    found, errors = [], []
+    for combo in product(*[f.levels for f in cats]):
+        held = {**(fixed or {}), **{f.name: v for f, v in zip(cats, combo)}}
+        try:
+            found.append(optimize(fits, goals, radius, ranges, held, starts, seed, single, constraints))
+        except InputError as exc:  # no desirability at this level: the others may have one
+            errors.append(exc)
+    if not found:
+        raise errors[0]
+    best = [o.best for o in found]
+    key = [(-s.desirability["overall"], i) for i, s in enumerate(best)]
+    order = sorted(range(len(found)), key=lambda i: key[i])
+    pooled = sorted([s for o in found for s in o.solutions], key=lambda s: -s.desirability["overall"])
+    pooled = [replace(s, rank=r) for r, s in enumerate([best[order[0]]] + [s for s in pooled
+                                                                            if s is not best[order[0]]], start=1)]
+    region = {**found[0].region, "fixed": fixed or {}}
+    return Optimum(found[0].goals, pooled, region, per_level=[replace(best[i], rank=1) for i in order])
 
 
 def _checked_goals(fits: dict, goals: list[Goal], ranges, fixed) -> list[Goal]:
@@ -343,6 +393,8 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
     goals = _checked_goals(fits, goals, ranges, fixed)
     first = next(iter(fits.values()))
     factors = list(first.factors)
+    if any(f.categorical and f.name not in (fixed or {}) for f in factors):
+        return _per_level(fits, goals, radius, ranges, fixed, starts, seed, single, constraints)
     region = _region(factors, radius, ranges, fixed, constraints)
     stacked = _Stacked([fits[g.response].predictor for g in goals], [g.response for g in goals])
     objective = _Objective(goals, stacked, region, single)
@@ -407,6 +459,7 @@ def round_to_allowed(found: Optimum, fits: dict, constraints=None, radius: float
     discrete = [j for j, f in enumerate(factors) if f.values is not None and f.name not in (fixed or {})]
     if not discrete:
         return found
+    fixed = {**(fixed or {}), **{f.name: found.best.factors_actual[f.name] for f in factors if f.categorical}}
     region = _region(factors, radius, ranges, None, constraints)
     x = np.array([found.best.factors_coded[f.name] for f in factors])
     for nearest in (2, 4):

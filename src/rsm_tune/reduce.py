@@ -1,7 +1,8 @@
 """Model reduction: backward elimination, forward selection and stepwise.
 
 A term's p-value is its t test in the current model (the same as its partial
-F test with 1 df).  With ``hierarchy`` on, a term stays while any higher-order
+F test with 1 df); a categorical term's (several columns) is its partial F test, and it is
+removed or added whole.  With ``hierarchy`` on, a term stays while any higher-order
 term containing it stays (``x1`` while ``x1:x2`` or ``x1^2`` is in), and
 forward selection offers a term only once every lower-order term it contains
 is in.  Every step is recorded as ``{"action": "remove"|"add", "term", "p"}``.
@@ -32,9 +33,33 @@ def term_pvalues(X: np.ndarray, y: np.ndarray, cols: list[int]) -> np.ndarray:
 
 def _p_of(base: np.ndarray, columns: dict, current: list[str], y: np.ndarray) -> dict:
     model_terms = [t for t in current if t != "Intercept"]
-    X = np.column_stack([base] + [columns[t] for t in model_terms]) if model_terms else base
-    ps = term_pvalues(X, y, list(range(base.shape[1], X.shape[1])))
-    return dict(zip(model_terms, ps))
+    blocks = [np.asarray(columns[t], dtype=float).reshape(len(y), -1) for t in model_terms]
+    X = np.column_stack([base] + blocks) if model_terms else base
+    widths = [b.shape[1] for b in blocks]
+    if all(w == 1 for w in widths):
+        ps = term_pvalues(X, y, list(range(base.shape[1], X.shape[1])))
+        return dict(zip(model_terms, ps))
+    starts = base.shape[1] + np.cumsum([0] + widths[:-1])
+    return {t: group_pvalue(X, y, list(range(s, s + w))) for t, s, w in zip(model_terms, starts, widths)}
+
+
+def group_pvalue(X: np.ndarray, y: np.ndarray, cols: list[int]) -> float:
+    """The partial F test's p-value of the coefficients at ``cols`` together (a categorical term's columns);
+    for one column the same as its t test's."""
+    n, p = X.shape
+    if n - p <= 0:
+        return float("nan")
+    if len(cols) == 1:
+        return float(term_pvalues(X, y, cols)[0])
+    XtX_inv = np.linalg.pinv(X.T @ X)
+    beta = XtX_inv @ X.T @ y
+    r = y - X @ beta
+    mse = float(r @ r) / (n - p)
+    b = beta[cols]
+    ss = float(b @ np.linalg.pinv(XtX_inv[np.ix_(cols, cols)]) @ b)
+    if mse <= 0:
+        return 0.0 if ss > 0 else 1.0
+    return float(stats.f.sf(ss / len(cols) / mse, len(cols), n - p))
 
 
 def _removable(term, current, names, hierarchy):

@@ -3,6 +3,15 @@
 A term is an exponent vector over the factors; its name joins the factors
 with ``:`` (in the order the factors were given) and writes powers as ``^2``:
 ``x1``, ``x1:x2``, ``x1^2``, ``x1^2:x2``.  ``Intercept`` is the zero vector.
+
+A categorical factor (``levels``: a mapping name -> its number of levels ``k``) enters a term
+at most once (no squares of it, no products within it), and a term that holds it stands for
+``k - 1`` model columns, Design-Expert's effect (sum-to-zero) coding: the factor's coded value
+is its level's index ``i`` (0 to k - 1), and its column ``j`` (named ``planner[j]``, 1-based)
+is +1 at level j, -1 at the last level and 0 otherwise (:func:`effect_codes`).  The term
+``range:planner`` holds the columns ``range:planner[1]``, ..., ``range:planner[k-1]``
+(:func:`term_columns`); :func:`model_matrix` builds them all.  Without categorical
+factors every term is one column and :func:`model_matrix` is :func:`design_matrix`.
 """
 from __future__ import annotations
 
@@ -43,8 +52,9 @@ def _missing(base):
     raise KeyError(base)
 
 
-def model_terms(names, model: str = "quadratic") -> list[str]:
-    """Term names (intercept first) of a ``linear``, ``2fi``, ``quadratic`` or ``cubic`` model."""
+def model_terms(names, model: str = "quadratic", levels=None) -> list[str]:
+    """Term names (intercept first) of a ``linear``, ``2fi``, ``quadratic`` or ``cubic`` model; a factor in
+    ``levels`` (categorical) enters a term at most once."""
     if model not in MODELS:
         raise ValueError(f"unknown model '{model}' (known: {', '.join(MODELS)})")
     k = len(names)
@@ -57,6 +67,8 @@ def model_terms(names, model: str = "quadratic") -> list[str]:
             for i in combo:
                 e[i] += 1
             if order == 1 and max(e) > 1:  # 2FI: no squares
+                continue
+            if levels and any(e[j] > 1 for j, n in enumerate(names) if n in levels):
                 continue
             out.append(tuple(e))
     # hierarchical order: by degree, then main effects in factor order, interactions, powers
@@ -181,3 +193,77 @@ def _orthogonalize_columns(W: np.ndarray, cols, Q: np.ndarray, rank: int, tol: f
             rank += 1
             kept.add(int(i))
     return kept
+
+
+def effect_codes(k: int) -> np.ndarray:
+    """The k x (k - 1) effect (sum-to-zero) coding of a k-level factor: row i is level i's columns."""
+    return np.vstack([np.eye(k - 1), -np.ones((1, k - 1))])
+
+
+def column_names(names, levels=None) -> list[str]:
+    """The model's column factors: each numeric factor, and ``planner[1]``, ..., ``planner[k-1]`` for a
+    categorical one of ``k`` levels."""
+    levels = levels or {}
+    return [c for n in names for c in ([n] if n not in levels else [f"{n}[{j}]" for j in range(1, levels[n])])]
+
+
+def expand(X: np.ndarray, names, levels=None) -> np.ndarray:
+    """Coded settings (n x k; a categorical factor's column its level index) as the model's column factors
+    (:func:`column_names`): each categorical column replaced by its effect-coded columns."""
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    if not levels:
+        return X
+    parts = []
+    for j, n in enumerate(names):
+        if n in levels:
+            idx = np.rint(X[:, j]).astype(int)
+            if len(idx) and (idx.min() < 0 or idx.max() >= levels[n]):
+                raise ValueError(f"{n}: a level index outside 0..{levels[n] - 1}")
+            parts.append(effect_codes(levels[n])[idx])
+        else:
+            parts.append(X[:, j:j + 1])
+    return np.column_stack(parts)
+
+
+def term_columns(term: str, names, levels=None) -> list[str]:
+    """The model columns of ``term``: itself, or one per effect column of each categorical factor in it."""
+    if not levels or term == "Intercept":
+        return [term]
+    out = [[]]
+    for part in term.split(":"):
+        base = part.partition("^")[0]
+        opts = [part] if base not in levels else [f"{base}[{j}]" for j in range(1, levels[base])]
+        out = [o + [p] for o in out for p in opts]
+    return [":".join(o) for o in out]
+
+
+def levels_of(columns) -> dict:
+    """The categorical factors' level counts as the model's column names show them (``planner[2]``: at
+    least 3 levels); a reduced model may not show a factor's every column, but keeps its main effect's."""
+    out: dict = {}
+    for c in columns:
+        for part in c.split(":"):
+            base = part.partition("^")[0]
+            if base.endswith("]") and "[" in base:
+                name, _, j = base[:-1].rpartition("[")
+                out[name] = max(out.get(name, 2), int(j) + 1)
+    return out
+
+
+def model_matrix(X: np.ndarray, terms, names, levels=None) -> tuple[np.ndarray, list[str], list[str]]:
+    """The model matrix of coded settings ``X`` (n x k) for ``terms``, a column per model column.
+
+    Returns
+    -------
+    M : ndarray (n x q)
+    columns : list of str
+        Each column's name (``range:planner[1]``).
+    owner : list of str
+        Each column's term (``range:planner``).
+    """
+    columns, owner = [], []
+    for t in terms:
+        cols = term_columns(t, names, levels)
+        columns += cols
+        owner += [t] * len(cols)
+    return design_matrix(expand(X, names, levels), columns, column_names(names, levels)), columns, owner

@@ -10,13 +10,13 @@ at this point, the confirmation.
 """
 from __future__ import annotations
 
-import math
 import os
 from pathlib import Path
 
 import yaml
 
 from .errors import InputError
+from .optimize import same_point
 
 #: fixed settings that are never planner/target parameters when the target does not say which are
 RUN_SETTINGS = {"timing_repeats", "repeats", "resolution", "timeout_s"}
@@ -48,7 +48,7 @@ def tuned_params(campaign, point: dict, names=None) -> dict:
             keep = isinstance(v, (int, float)) and not isinstance(v, bool) and k not in RUN_SETTINGS
         if keep:
             params[k] = v
-    params.update({k: float(v) for k, v in point.items()})
+    params.update({k: v if isinstance(v, str) else float(v) for k, v in point.items()})  # a level stays text
     return params
 
 
@@ -113,6 +113,4 @@ def confirms(confirmation, optimum) -> bool:
     """True when ``confirmation`` (a Confirmation, or None) was made at ``optimum``'s best point."""
     if not confirmation:
         return False
-    pt = confirmation.point
-    return all(math.isclose(pt.get(k, math.nan), v, rel_tol=0, abs_tol=1e-12)
-               for k, v in optimum.best.factors_actual.items())
+    return same_point(confirmation.point, optimum.best.factors_actual)

@@ -102,7 +102,7 @@ def at_limits(optimum: dict, factors) -> list[dict]:
         return [{"factor": f.name, "value": best["factors_actual"][f.name], "limit": "high" if coded[f.name] > 0
                  else "low"} for f in factors if f.name not in fixed and abs(coded[f.name]) > AT_LIMIT_TOL]
     for f in factors:
-        if f.name in fixed:
+        if f.name in fixed or getattr(f, "categorical", False):  # a level is no limit
             continue
         lo, hi = ranges.get(f.name, (f.low, f.high))
         x, span = best["factors_actual"][f.name], hi - lo

@@ -7,7 +7,6 @@ inputs did not change says ``up to date`` and leaves its files as they are.
 """
 from __future__ import annotations
 
-import math
 import os
 import sys
 import time
@@ -23,7 +22,7 @@ from .contracts import RunStatus
 from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
 from .goals import campaign_goals
-from .optimize import Optimum, optimize_campaign
+from .optimize import Optimum, optimize_campaign, same_point
 from .outputs import (
     Outputs,
     check_output_folder,
@@ -345,7 +344,8 @@ def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None
         ctx.optimum = optimize_campaign(ctx.campaign, ctx.analysis.fits, **(overrides or {}))
         ctx.outputs.write("optimum", inputs, {"optimum.json": json_text(ctx.optimum.to_dict())})
         state = "written"
-    fx = ", ".join(f"{k} = {v:.4g}" for k, v in ctx.optimum.best.factors_actual.items())
+    fx = ", ".join(f"{k} = {v if isinstance(v, str) else format(v, '.4g')}"
+                   for k, v in ctx.optimum.best.factors_actual.items())
     edge = [e["factor"] for e in ctx.optimum.verdict.get("at_limits", [])]
     at_edge = f" (at a limit of the box: {', '.join(edge)}; see the report for the next step)" if edge else ""
     return f"optimum.json: {state}: D = {ctx.optimum.best.desirability['overall']:.4f} at {fx}{at_edge}"
@@ -482,7 +482,7 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
 
 
 def _same_point(a: dict | None, b: dict) -> bool:
-    return bool(a) and all(math.isclose(a.get(k, math.nan), v, rel_tol=0, abs_tol=1e-12) for k, v in b.items())
+    return same_point(a, b)
 
 
 def _of_another_optimum(load: dict) -> list[str]:

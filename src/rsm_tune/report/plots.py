@@ -19,7 +19,7 @@ from scipy import stats  # noqa: E402
 
 from ..goals import Goal, desirability, overall  # noqa: E402
 from ..summary import scenario_words  # noqa: E402
-from ..terms import design_matrix  # noqa: E402
+from ..terms import column_names, design_matrix, expand, levels_of  # noqa: E402
 from ..transforms import backward, parse_transform  # noqa: E402
 from ..transforms import label as transform_label  # noqa: E402
 
@@ -34,8 +34,15 @@ def evaluate(resp: dict, names: list[str], X_coded: np.ndarray) -> np.ndarray:
     """The stored model of one response at coded settings, in the response's units."""
     terms = [t["term"] for t in resp["terms"]]
     coefs = np.array([t["coef"] for t in resp["terms"]])
-    z = design_matrix(np.atleast_2d(X_coded), terms, names) @ coefs
+    levels = levels_of(terms)  # categorical factors: their level index in X_coded, effect columns in the terms
+    z = design_matrix(expand(X_coded, names, levels), terms, column_names(names, levels)) @ coefs
     return backward(resp["transform"])(z)
+
+
+def at_levels(factors, ref_coded) -> str:
+    """`` at planner = rrtstar``: the categorical factors' levels a figure is drawn at (empty without them)."""
+    held = [f"{f.name} = {f.decode(ref_coded[j])}" for j, f in enumerate(factors) if f.categorical]
+    return f" at {', '.join(held)}" if held else ""
 
 
 def axis_label(factor) -> str:
@@ -181,12 +188,14 @@ def perturbation(resp: dict, name: str, factors, ref_coded: np.ndarray, units: s
     fig, ax = plt.subplots(figsize=(5, 4))
     t = np.linspace(-1, 1, 41)
     for j, f in enumerate(factors):
+        if f.categorical:  # held at the reference level (named in the title)
+            continue
         X = np.tile(ref_coded, (len(t), 1))
         X[:, j] = t
         ax.plot(t, evaluate(resp, [g.name for g in factors], X), label=f"{f.symbol or ''} {f.name}".strip())
     ax.set_xlabel("deviation from the reference point (coded units)")
     ax.set_ylabel(_resp_label(name, units))
-    ax.set_title(f"{name}: perturbation")
+    ax.set_title(f"{name}: perturbation{at_levels(factors, ref_coded)}")
     ax.legend()
     fig.tight_layout()
     return fig
@@ -242,7 +251,8 @@ def surface(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
     ax.set_zlabel(_resp_label(name, units))
-    _title(ax, f"{name}: response surface over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"{name}: response surface over {factors[i].name} and {factors[j].name}"
+               f"{at_levels(factors, ref_coded)}")
     fig.tight_layout()
     return fig
 
@@ -292,7 +302,7 @@ def contour(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
                 markersize=14, markeredgecolor="k", label="optimum", clip_on=False, zorder=4)
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
-    _title(ax, f"{name}: contours over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"{name}: contours over {factors[i].name} and {factors[j].name}{at_levels(factors, ref_coded)}")
     _layout(fig, ax, legend=optimum)
     return fig
 
@@ -338,7 +348,7 @@ def desirability_contour(analysis: dict, goals: dict, factors, i: int, j: int, r
         ax.plot([best[0]], [best[1]], "*", color="cyan", markersize=14, markeredgecolor="k", label="optimum")
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
-    _title(ax, f"Overall desirability over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"Overall desirability over {factors[i].name} and {factors[j].name}{at_levels(factors, ref_coded)}")
     _layout(fig, ax, legend=best is not None)
     return fig
 

@@ -128,26 +128,31 @@ def _draw(task) -> bytes:
     return buf.getvalue()
 
 
-def _pairs(resp: dict, names: list[str], alpha: float) -> list[tuple[int, int]]:
+def _pairs(resp: dict, names: list[str], alpha: float, numeric=None) -> list[tuple[int, int]]:
+    """The factor pairs whose surfaces are drawn (of the ``numeric`` factors' indices, default all)."""
+    numeric = list(range(len(names))) if numeric is None else list(numeric)
     sig = [r["source"] for r in resp["anova"] if r["source"].count(":") == 1 and "^" not in r["source"]
            and r["p"] is not None and r["p"] < alpha]
     pairs = [(names.index(a), names.index(b)) for a, b in (s.split(":") for s in sig)]
-    if len(names) <= 3:
-        pairs = list(combinations(range(len(names)), 2))
-    if not pairs and len(names) >= 2:
-        pairs = [tuple(sorted(_influential(resp, names)[:2]))]
+    pairs = [p for p in pairs if p[0] in numeric and p[1] in numeric]
+    if len(numeric) <= 3:
+        pairs = list(combinations(numeric, 2))
+    if not pairs and len(numeric) >= 2:
+        pairs = [tuple(sorted(_influential(resp, names, numeric)[:2]))]
     return pairs
 
 
-def _influential(resp: dict, names: list[str]) -> list[int]:
+def _influential(resp: dict, names: list[str], numeric=None) -> list[int]:
+    """The (numeric) factors' indices by the span of the response along each from the centre, widest first."""
+    numeric = list(range(len(names))) if numeric is None else list(numeric)
     ref = np.zeros(len(names))
     spans = []
-    for j in range(len(names)):
+    for j in numeric:
         X = np.tile(ref, (21, 1))
         X[:, j] = np.linspace(-1, 1, 21)
         y = plots.evaluate(resp, names, X)
         spans.append(float(np.ptp(y)))
-    return list(np.argsort(spans)[::-1])
+    return [numeric[i] for i in np.argsort(spans)[::-1]]
 
 
 def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, ref: np.ndarray,
@@ -173,15 +178,37 @@ def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, re
                                 (plots.perturbation, (resp, r, factors, ref, u), "perturbation")):
             entry["figures"].append({"title": f"{r}: {title}", "path": figs.save(
                 fn, args, f"{safe}_{title.replace(' ', '_').replace(chr(39), '')}.png")})
-        for i, j in _pairs(resp, names, campaign.spec.analysis.alpha):
-            pts = frame[[names[i], names[j]]].to_numpy() if not frame.empty else None
-            tag = f"{file_stem(names[i])}_{file_stem(names[j])}"
-            entry["figures"].append({"title": f"{r}: surface {names[i]} x {names[j]}", "path": figs.save(
-                plots.surface, (resp, r, factors, i, j, ref, u, optimum), f"{safe}_surface_{tag}.png")})
-            entry["figures"].append({"title": f"{r}: contours {names[i]} x {names[j]}", "path": figs.save(
-                plots.contour, (resp, r, factors, i, j, ref, u, pts, optimum), f"{safe}_contour_{tag}.png")})
+        numeric = [j for j, f in enumerate(factors) if not f.categorical]
+        for i, j in _pairs(resp, names, campaign.spec.analysis.alpha, numeric):
+            for at, here, rows, tail in _levels_drawn(factors, ref, frame):
+                pts = rows[[names[i], names[j]]].to_numpy(dtype=float) if not rows.empty else None
+                tag, where = f"{file_stem(names[i])}_{file_stem(names[j])}{tail}", plots.at_levels(factors, at)
+                for kind, fn, args in (("surface", plots.surface, (at, u, optimum and here)),
+                                       ("contours", plots.contour, (at, u, pts, optimum and here))):
+                    entry["figures"].append({"title": f"{r}: {kind} {names[i]} x {names[j]}{where}", "path": figs.save(
+                        fn, (resp, r, factors, i, j, *args), f"{safe}_{kind.rstrip('s')}_{tag}.png")})
         entries.append(entry)
     return entries
+
+
+#: a categorical factor of at most this many levels has its surfaces and contours drawn at every level
+LEVELS_DRAWN = 4
+
+
+def _levels_drawn(factors, ref: np.ndarray, frame):
+    """``(point, is_ref, runs, file tail)`` for each drawing of a surface: the reference point itself without
+    categorical factors (or with more than one, or one of many levels), else the reference point at each level
+    of the one categorical factor, with the runs made there."""
+    cats = [j for j, f in enumerate(factors) if f.categorical]
+    if len(cats) != 1 or len(factors[cats[0]].levels) > LEVELS_DRAWN:
+        yield ref, True, frame, ""
+        return
+    j, f = cats[0], factors[cats[0]]
+    for i, level in enumerate(f.levels):
+        at = np.array(ref, dtype=float)
+        at[j] = i
+        rows = frame[frame[f.name].astype(str) == str(level)] if not frame.empty else frame
+        yield at, abs(ref[j] - i) < 1e-9, rows, f"_at_{file_stem(str(level))}"
 
 
 def _optimum_figures(campaign, analysis: dict | None, optimum: dict, best: dict, figs: _Figures,
@@ -196,13 +223,15 @@ def _optimum_figures(campaign, analysis: dict | None, optimum: dict, best: dict,
         out.append({"title": f"{r}: desirability", "path": figs.save(
             plots.desirability_ramp, (g, r, best["predicted"][r]["mean"], units.get(r, "")),
             f"desirability_{file_stem(r)}.png")})
-    if len(names) >= 2 and analysis:
+    if len([f for f in factors if not f.categorical]) >= 2 and analysis:
         score = np.zeros(len(names))
         for r in optimum["goals"]:
             if r in analysis["responses"]:
-                order = _influential(analysis["responses"][r], names)
+                order = _influential(analysis["responses"][r], names,
+                                     [j for j, f in enumerate(factors) if not f.categorical])
                 for rank, j in enumerate(order):
                     score[j] += len(names) - rank
+        score[[j for j, f in enumerate(factors) if f.categorical]] = -1  # a level is no axis
         i, j = sorted(np.argsort(score)[::-1][:2])
         b = (factors[i].decode(ref[i]), factors[j].decode(ref[j]))
         out.append({"title": "overall desirability", "path": figs.save(
