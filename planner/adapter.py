@@ -11,7 +11,18 @@ from .ompl import OMPL_METHODS, load_ompl
 from .params import PARAMS
 from .workshop import load_workshop
 
-RUN_KEYS = {"workshop", "method", "start", "goal", "timing_repeats", "resolution", "failure"}
+RUN_KEYS = {"workshop", "method", "planner", "start", "goal", "timing_repeats", "resolution", "failure"}
+
+
+def method_of(params: dict[str, Any]) -> str:
+    """The planning method of a run: ``planner`` (a campaign's categorical factor that chooses it) or ``method``
+    (default ``apfa``); both given, they must agree."""
+    method = params.get("method", "apfa")
+    if "planner" in params:
+        if "method" in params and params["method"] != params["planner"]:
+            raise ValueError(f"planner: '{params['planner']}' and method: '{params['method']}' disagree; give one")
+        method = params["planner"]
+    return method
 
 
 def plan_from(params: dict[str, Any], workshop=None):
@@ -21,7 +32,7 @@ def plan_from(params: dict[str, Any], workshop=None):
     are neither run keys nor planner parameters are ignored here.
     """
     return plan(workshop if workshop is not None else params["workshop"], start=params.get("start"),
-                goal=params.get("goal"), method=params.get("method", "apfa"),
+                goal=params.get("goal"), method=method_of(params),
                 params={k: v for k, v in params.items() if k in PARAMS}, resolution=params.get("resolution"))
 
 
@@ -31,7 +42,7 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
     Parameters
     ----------
     params : dict
-        Planner parameters plus ``workshop`` (a path), ``method``, optionally
+        Planner parameters plus ``workshop`` (a path), ``method`` (or ``planner``, the same), optionally
         ``start``, ``goal``, ``resolution`` and ``timing_repeats``.
 
     Returns
@@ -100,7 +111,7 @@ def validate(params: dict[str, Any]) -> None:
         raise ValueError("params: 'workshop' (a path) is required")
     if params.get("failure", "raise") not in ("raise", "record"):
         raise ValueError(f"failure: expected raise or record, got {params['failure']!r}")
-    method = params.get("method", "apfa")
+    method = method_of(params)
     if method not in METHODS:
         raise ValueError(f"method: unknown method '{method}' (known: {', '.join(METHODS)})")
     if method in OMPL_METHODS:
@@ -164,7 +175,7 @@ evaluate.response_names = frozenset(
 def seeded(params: dict[str, Any]) -> bool:
     """Whether a run is random under its ``seed``: OMPL's planners are (the others are deterministic, APF's
     escapes aside, whose seed the campaign does not vary)."""
-    return params.get("method", "apfa") in OMPL_METHODS
+    return method_of(params) in OMPL_METHODS
 
 
 #: Says which runs are random under ``seed`` (rsm-tune then gives each run its own stable seed).

@@ -219,3 +219,13 @@ def hang_or_die(p):
     with open(p["log"], "a") as fh:
         fh.write(f"{p['x']},{p['y']}\n")
     return {"out": p["x"] + 2 * p["y"]}
+
+
+LEVEL_OFFSET = {"a": 0.0, "b": 3.0, "c": 1.0}
+LEVEL_SLOPE = {"a": 0.0, "b": 0.5, "c": 0.0}
+
+
+def levels(p):
+    """A surface per level of the categorical factor ``lv``: best at level b, x = 0.55, y = -0.2 (3.2125)."""
+    x, y, lv = p["x"], p["y"], p["lv"]
+    return {"out": LEVEL_OFFSET[lv] - (x - 0.3) ** 2 - (y + 0.2) ** 2 + LEVEL_SLOPE[lv] * x}

@@ -37,10 +37,11 @@ import numpy as np
 from scipy import stats
 
 from .campaign import run_points
+from .optimal import cross_levels
 from .records import Record, plain
 from .region import Region
 from .summary import table
-from .terms import aliased_terms, design_matrix, model_terms, parse_term
+from .terms import aliased_terms, column_names, model_matrix, model_terms, parse_term
 
 RATIOS = (0.5, 1.0, 2.0)
 FDS_POINTS = 2000
@@ -187,7 +188,8 @@ def _warnings(aliased, vif, leverage, power, df_resid) -> list[str]:
 
 
 def evaluate_design(coded, names: list[str], model: str = "quadratic", region: Region | None = None,
-                    points: np.ndarray | None = None, alpha: float = 0.05, seed: int = 0) -> DesignEvaluation:
+                    points: np.ndarray | None = None, alpha: float = 0.05, seed: int = 0,
+                    levels: dict | None = None) -> DesignEvaluation:
     """Evaluate a design before it runs.
 
     Parameters
@@ -206,17 +208,27 @@ def evaluate_design(coded, names: list[str], model: str = "quadratic", region: R
         The significance level of the power.
     seed : int
         Seed of the region's uniform samples.
+    levels : dict, optional
+        Categorical factor -> its number of levels (its coded column the level index): the statistics are
+        per model column (``planner[1]``), ``region`` is over the numeric factors, and its samples are
+        taken at every level.
 
     Returns
     -------
     DesignEvaluation
     """
     coded = np.atleast_2d(np.asarray(coded, dtype=float))
-    region = region or Region.box(coded.shape[1])
-    terms = model_terms(names, model)
-    aliased = aliased_terms(design_matrix(coded, terms, names), terms)
-    terms = [t for t in terms if t not in aliased]
-    X = design_matrix(coded, terms, names)
+    region = region or Region.box(coded.shape[1] - len(levels or {}))
+    full = model_terms(names, model, levels)
+    M, columns, _ = model_matrix(coded, full, names, levels)
+    aliased = aliased_terms(M, columns)
+    keep = [i for i, t in enumerate(columns) if t not in aliased]
+    terms = [columns[i] for i in keep]
+    X = M[:, keep]
+
+    def at(Z, cross=True):  # the model's columns at points (numeric points: at every level)
+        return model_matrix(cross_levels(Z, names, levels) if cross else Z, full, names, levels)[0][:, keep]
+
     n, p = X.shape
     C = np.linalg.pinv(X.T @ X)
     leverage = np.einsum("ij,jk,ik->i", X, C, X)
@@ -224,18 +236,17 @@ def evaluate_design(coded, names: list[str], model: str = "quadratic", region: R
     df = {"model": p - 1, "residual": df_resid, "pure_error": pe if df_resid > 0 else 0,
           "lack_of_fit": max(df_resid - pe, 0) if df_resid > 0 else 0}
     vif = _vif(X, terms)
-    power = term_power(C, terms, names, df_resid, alpha)
+    power = term_power(C, terms, column_names(names, levels), df_resid, alpha)
     samples = region.sample(FDS_POINTS, seed)
-    S = design_matrix(samples, terms, names)
+    S = at(samples)
     se = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", S, C, S), 0.0))
     fds = {"fractions": list(FDS_FRACTIONS), "std_error": [float(v) for v in np.quantile(se, FDS_FRACTIONS)],
            "points": FDS_POINTS, "seed": seed}
     if points is None:  # G: the worst of the region's corners, sphere and samples; I: the samples' mean
-        worst = design_matrix(np.vstack([region.geometric_points(), region.sphere_points(FDS_POINTS, seed),
-                                         samples]), terms, names)
+        worst = at(np.vstack([region.geometric_points(), region.sphere_points(FDS_POINTS, seed), samples]))
         mean = S
     else:
-        worst = mean = design_matrix(points, terms, names)
+        worst = mean = at(points, cross=False)
     return DesignEvaluation(model, n, tuple(terms), df, tuple(float(h) for h in leverage), vif,
                             {t: float(np.sqrt(C[j, j])) for j, t in enumerate(terms)}, power, alpha,
                             **_efficiencies(X, C, worst, mean), fds=fds, aliased=tuple(aliased),
@@ -252,5 +263,6 @@ def evaluate_campaign(campaign) -> DesignEvaluation:
     pts = run_points(c)
     coded = pts[[f"{n}_coded" for n in names]].to_numpy(dtype=float)
     radius = c.region_radius()
-    region = Region.box(len(names), c.constraints, c.factors, radius)
-    return evaluate_design(coded, names, c.design_model, region, seed=c.spec.design.seed)
+    region = Region.box(len(c.numeric_factors), c.constraints, c.numeric_factors, radius)
+    return evaluate_design(coded, names, c.design_model, region, seed=c.spec.design.seed, levels=c.levels)
+

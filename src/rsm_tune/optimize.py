@@ -273,7 +273,7 @@ def _starts(coded_runs: np.ndarray, region: _Region, starts: int, seed: int) -> 
         return [np.zeros(0)]
     lo, hi = region.lo[free], region.hi[free]
     rng = np.random.default_rng(seed)
-    design_pts = np.unique(np.round(coded_runs, 9), axis=0)[:, free]
+    design_pts = np.unique(np.round(coded_runs[:, free], 9), axis=0)  # once each (a level's runs share them)
     rand = rng.uniform(lo, hi, size=(starts, len(free)))
     if region.radius:
         rand = region.into_sphere(rand)

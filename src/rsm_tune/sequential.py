@@ -201,6 +201,9 @@ def recentre(folder, at: str, out, shrink: float = 1.0, design: str | None = Non
     """
     folder, out = Path(folder), Path(out)
     c = load_stored_campaign(folder)
+    if c.levels:
+        raise InputError(f"{folder}: the campaign has categorical factor(s) ({', '.join(c.levels)}): recentre moves "
+                         "numeric ranges; write the next campaign with the chosen level in fixed")
     if not (np.isfinite(shrink) and shrink > 0):
         raise InputError(f"--shrink: must be a positive number, got {shrink}")
     if out.suffix not in (".yaml", ".yml"):
