@@ -61,7 +61,7 @@ def _noisy_frame(seed=4):
     g = np.array([-1.0, 0.0, 1.0])
     X1, X2 = [a.ravel() for a in np.meshgrid(g, g)]
     rows = []
-    for rep in range(2):
+    for _ in range(2):
         for lv, off, slope in (("a", 0.0, 0.3), ("b", 1.5, -0.4), ("c3", 0.4, 0.0)):
             y = 5 + off + (1 + slope) * X1 - 0.7 * X2 + 0.5 * X1 * X2 - 0.8 * X1 ** 2 + rng.normal(0, 0.3, X1.size)
             rows.append(pd.DataFrame({"x1": X1, "x2": X2, "c": lv, "y": y}))

@@ -363,10 +363,7 @@ def cmd_optimize(args) -> int:
 
 
 def cmd_predict(args) -> int:
-    at = {k: _number(v) for k, v in _assignments(args.at, "--at", commas=True).items()}
-    bad = [k for k, v in at.items() if isinstance(v, str)]
-    if bad:
-        raise InputError(f"--at {bad[0]}: expected a number, got {at[bad[0]]!r}")
+    at = {k: _number(v) for k, v in _assignments(args.at, "--at", commas=True).items()}  # a level stays text
     target = Path(args.data)
     if target.is_dir():
         from .folders import predict_folder

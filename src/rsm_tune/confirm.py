@@ -22,13 +22,13 @@ succeeded.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
 from .contracts import RunStatus
+from .optimize import same_point
 from .records import Record
 from .runner import run_pending
 from .summary import human
@@ -149,8 +149,7 @@ def confirm_runs(campaign, point: dict, runs: int, first: int) -> list[dict]:
 def _stored_runs(campaign, store, point: dict, runs: int) -> list[dict]:
     """The confirmation runs at ``point``: the stored ones when they were made there, else new ones."""
     meta = store.get_meta("confirm")
-    same = meta and meta.get("runs") == runs and all(
-        math.isclose(meta["point"].get(k, math.nan), v, rel_tol=0, abs_tol=1e-12) for k, v in point.items())
+    same = meta and meta.get("runs") == runs and same_point(meta["point"], point)
     first = meta["run_ids"][0] if same else store.next_run_id()
     rows = confirm_runs(campaign, point, runs, first)
     ids = [r["run_id"] for r in rows]

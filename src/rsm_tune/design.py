@@ -459,7 +459,7 @@ def randomized_order(n: int, randomize: bool, seed: int) -> np.ndarray:
 
 def outside_levels(design: pd.DataFrame, factors: list[Factor]) -> list[str]:
     """Factors whose design values leave [low, high] (axial points beyond the factorial levels)."""
-    return [f.name for f in factors if (design[f"{f.name}_coded"].abs() > 1 + 1e-9).any()]
+    return [f.name for f in factors if not f.categorical and (design[f"{f.name}_coded"].abs() > 1 + 1e-9).any()]
 
 
 def limit_breach(values: dict, limits: dict) -> tuple[str, float, str, float] | None:

@@ -148,7 +148,8 @@ class Optimum:
             lines.append("rounded to allowed values (#1 re-predicted there): " + ", ".join(
                 f"{k} {v['from']:.6g} -> {v['to']:.6g}" for k, v in self.rounded.items()))
         if self.verdict.get("meaning"):
-            lines.append(f"note: {self.verdict['meaning']}; next: " + " or ".join(self.verdict["next"]))
+            lines.append(f"note: {self.verdict['meaning']}" + ("; next: " + " or ".join(self.verdict["next"])
+                                                                if self.verdict.get("next") else ""))
         return "\n".join(lines)
 
 
@@ -531,7 +532,7 @@ class PointPrediction(Record):
     units: dict = field(default_factory=dict)  # response -> units, where known (a campaign's)
 
     def summary(self) -> str:
-        at = ", ".join(f"{k} = {v:.6g}" for k, v in self.at.items())
+        at = ", ".join(f"{k} = {v if isinstance(v, str) else format(v, '.6g')}" for k, v in self.at.items())
         lines = [f"at {at}" + (" (outside the design region: an extrapolation)" if self.outside else "")]
         for r, p in self.responses.items():
             u = self.units.get(r, "")
@@ -556,10 +557,11 @@ def point_prediction(fits: dict, at: dict, goals: list[Goal] | None = None,
     missing = [n for n in names if n not in at]
     if missing:
         raise InputError(f"--at: give a value for every factor; missing: {', '.join(missing)}")
-    x = np.array([[float(at[n]) for n in names]])
-    coded = np.array([f.code(x[0, j]) for j, f in enumerate(factors)])
+    at = {f.name: _at_value(f, at[f.name]) for f in factors}
+    x = np.array([[at[n] for n in names]], dtype=object)
+    coded = np.array([f.code(x[0, j]) for j, f in enumerate(factors) if not f.categorical])
     outside = bool(np.linalg.norm(coded) > radius + 1e-9) if radius else bool(np.any(np.abs(coded) > 1 + 1e-9))
-    outside = outside or not all(c.holds({n: float(at[n]) for n in names}) for c in constraints or ())
+    outside = outside or not all(c.holds(at) for c in constraints or ())
     out = {}
     for r, m in fits.items():
         p = m.predict(x)
@@ -570,5 +572,17 @@ def point_prediction(fits: dict, at: dict, goals: list[Goal] | None = None,
         counted = [default_limits(g, fits[g.response].observed) for g in counted]
         ds = {g.response: desirability(g, np.array([out[g.response]["mean"]])) for g in counted}
         des = {**{k: float(v[0]) for k, v in ds.items()}, "overall": float(overall(counted, ds)[0])}
-    return PointPrediction({n: float(at[n]) for n in names}, out, des, outside, dict(units or {}))
+    return PointPrediction(at, out, des, outside, dict(units or {}))
+
+
+def _at_value(f, v):
+    """A point's value of factor ``f``: a number, or a categorical factor's level (text)."""
+    if f.categorical:
+        if str(v) not in map(str, f.levels):
+            raise InputError(f"--at {f.name}: unknown level {v!r} (levels: {', '.join(map(str, f.levels))})")
+        return str(v)
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        raise InputError(f"--at {f.name}: expected a number, got {v!r}") from None
 

@@ -129,6 +129,9 @@ def optimum_verdict(optimum: dict, factors, folder: str = "DIR") -> dict:
     named = ", ".join(f"{e['factor']} at its {e['limit']} limit ({e['value']:.4g})" for e in edge)
     meaning = (f"{named}: the optimum may lie outside the region searched, where the models do not "
                "reach")
+    if any(getattr(f, "categorical", False) for f in factors):  # steepest and recentre move numeric factors only
+        return {"at_limits": edge, "meaning": meaning + "; widen those ranges in the campaign file (recentre and "
+                "steepest refuse a campaign with a categorical factor)", "next": []}
     nxt = [f"rsm-tune recentre {folder} --at optimum --out NEXT.yaml"]
     goal = next(((r, g["goal"]) for r, g in optimum.get("goals", {}).items()
                  if g.get("goal") in ("minimize", "maximize")), None)
