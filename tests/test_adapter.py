@@ -16,6 +16,18 @@ def test_evaluate_returns_every_metric_as_float():
     assert out["length_m"] == direct.metrics["length_m"]
 
 
+def test_a_planner_key_selects_the_method_as_method_does():
+    # a campaign's categorical factor named `planner` chooses the method (experiments/ompl_planner_choice.yaml)
+    ws = str(EXPERIMENTS / "workshop.yaml")
+    by_planner = evaluate({"workshop": ws, "planner": "astar"})
+    assert by_planner["length_m"] == evaluate({"workshop": ws, "method": "astar"})["length_m"]
+    assert by_planner["length_m"] != evaluate({"workshop": ws})["length_m"]  # not APFA*, the default
+    with pytest.raises(ValueError, match="disagree"):
+        evaluate({"workshop": ws, "planner": "astar", "method": "apfa"})
+    with pytest.raises(ValueError, match="unknown method 'nope'"):
+        evaluate.validate({"workshop": ws, "planner": "nope"})
+
+
 def test_evaluate_failure_names_the_status(write_yaml):
     walls = [{"name": "wall", "min": [5, 0, 0], "max": [5.5, 10, 6]}]
     ws = write_yaml(small_workshop(obstacles=walls))

@@ -101,13 +101,40 @@ def test_backward_elimination_drops_a_categorical_term_whole():
     assert {"c", "x1:c"} <= set(m.terms)  # the level shifts and slopes are real
 
 
+def test_steepest_paths_refuse_a_categorical_model():
+    from rsm_tune.errors import InputError
+    from rsm_tune.steepest import steepest_path
+    m = fit(_noisy_frame(), [Factor("x1", -1, 1), Factor("x2", -1, 1), LV], "y", model="2fi")
+    assert m.stationary_point is None  # canonical analysis is not conditioned on a level (README)
+    with pytest.raises(InputError, match="categorical factor"):
+        steepest_path(m, "max")
+
+
+def test_the_design_evaluation_is_per_model_column():
+    from rsm_tune.evaluation import evaluate_design
+    # a 2^2 factorial at each of 3 levels (12 runs), the 2fi model: 1 + 2 + 2 + 1 + 2 + 2 = 10 columns
+    corners = np.array([[-1, -1], [1, -1], [-1, 1], [1, 1]], float)
+    coded = np.vstack([np.column_stack([corners, np.full(4, i)]) for i in range(3)])
+    ev = evaluate_design(coded, ["x", "y", "c"], "2fi", levels={"c": 3})
+    E = {0: [1, 0], 1: [0, 1], 2: [-1, -1]}  # effect coding, written out by hand
+    X = np.array([[1, x, y, *E[int(c)], x * y, *(x * np.array(E[int(c)])), *(y * np.array(E[int(c)]))]
+                  for x, y, c in coded])
+    H = X @ np.linalg.inv(X.T @ X) @ X.T
+    np.testing.assert_allclose(ev.leverage, np.diag(H), atol=1e-12)
+    assert ev.df["model"] == 9 and ev.df["residual"] == 2
+    assert set(ev.vif) == {"x", "y", "c[1]", "c[2]", "x:y", "x:c[1]", "x:c[2]", "y:c[1]", "y:c[2]"}
+    R = np.corrcoef(X[:, 1:], rowvar=False)
+    np.testing.assert_allclose([ev.vif[t] for t in ["x", "c[1]", "x:c[2]"]], np.diag(np.linalg.inv(R))[[0, 2, 6]],
+                               rtol=1e-9)
+
+
 def test_a_campaign_finds_the_best_level_and_its_optimum(tmp_path, monkeypatch):
     monkeypatch.setenv("RSM_TUNE_FIGURES", "off")
     path = toy_campaign(tmp_path, target="toy_targets:levels",
                         factors=[{"name": "x", "low": -1, "high": 1}, {"name": "lv", "levels": ["a", "b", "c"]},
                                  {"name": "y", "low": -1, "high": 1}],
                         design={"type": "ccd", "alpha": "face", "center": 2, "seed": 2},
-                        optimize={"starts": 4, "seed": 0})
+                        optimize={"starts": 0, "seed": 0})
     done = run_cli("run", path, "--quiet")
     assert done.returncode == 0, done.stderr
     out = tmp_path / "out"
@@ -129,6 +156,10 @@ def test_a_campaign_finds_the_best_level_and_its_optimum(tmp_path, monkeypatch):
     assert anova["lv"]["df"] == 2 and anova["x:lv"]["df"] == 2 and anova["Model"]["df"] == 11
     runs = pd.read_csv(out / "runs.csv")
     assert sorted(set(runs["lv"])) == ["a", "b", "c"] and len(runs) == 3 * 10
+    assert "best solution at each level" in (out / "report.md").read_text()
+    said = run_cli("predict", out, "--at", "x=0.3,y=-0.2,lv=c")  # level c's peak, 1 by hand
+    assert said.returncode == 0 and "out: 1," in said.stdout, said.stdout + said.stderr
+    assert_input_error(run_cli("predict", out, "--at", "x=0.3,y=-0.2,lv=q"), "--at lv", "unknown level")
 
 
 @pytest.mark.parametrize("factor, field", [

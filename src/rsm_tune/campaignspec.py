@@ -148,11 +148,13 @@ class CategoricalFactorSpec(Strict):
 
 
 def _factor_kind(v) -> str:
-    return "categorical" if isinstance(v, dict) and "levels" in v else "numeric"
+    return "categorical-factor" if isinstance(v, dict) and "levels" in v else "numeric-factor"
 
 
-AnyFactorSpec = Annotated[Union[Annotated[FactorSpec, Tag("numeric")],
-                                Annotated[CategoricalFactorSpec, Tag("categorical")]], Discriminator(_factor_kind)]
+#: a factor: categorical when it has ``levels``, else numeric (the tags are left out of error messages)
+AnyFactorSpec = Annotated[Union[Annotated[FactorSpec, Tag("numeric-factor")],
+                                Annotated[CategoricalFactorSpec, Tag("categorical-factor")]],
+                          Discriminator(_factor_kind)]
 
 
 class AugmentSpec(Strict):

@@ -65,7 +65,7 @@ def output_dir(folder: Path, output: str, override: str | None = None, source: P
 
 
 #: union tags that pydantic puts into an error's location: not field names
-_TAGS = {"scenario-list", "random-scenarios"}
+_TAGS = {"scenario-list", "random-scenarios", "numeric-factor", "categorical-factor"}
 
 
 def _field(loc) -> str:
