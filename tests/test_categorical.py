@@ -41,6 +41,9 @@ def test_a_classical_design_is_crossed_with_every_level():
         rows = d.iloc[10 * i:10 * (i + 1)]
         assert set(rows["c"]) == {level} and set(rows["c_coded"]) == {float(i)}
         assert sorted(zip(rows["x"], rows["y"])) == sorted(zip(d["x"][:10], d["y"][:10]))
+    two = make_design([x, y, LV], {"type": "factorial", "levels": 2})  # 2^2 corners at each of 3 levels
+    assert len(two) == 12 and sorted(two.groupby("c").size().tolist()) == [4, 4, 4]
+    assert set(map(tuple, two[["x_coded", "y_coded"]].to_numpy())) == {(-1, -1), (-1, 1), (1, -1), (1, 1)}
 
 
 def test_an_optimal_design_chooses_points_at_every_level():
