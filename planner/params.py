@@ -92,11 +92,23 @@ def resolve_params(params: Mapping[str, Any] | None, source: str = "params") -> 
     return out
 
 
+#: keys under a tuned file's ``params`` that name the planning method (a campaign's categorical factor
+#: ``planner`` chose it), not a parameter: :func:`load_method` reads them, :func:`load_params` leaves them out
+METHOD_KEYS = ("planner", "method")
+
+
+def load_method(path: str | Path) -> str | None:
+    """The planning method a tuned-parameter file records under ``params`` (``planner`` or ``method``), or None."""
+    return _read_params(Path(path))[1]
+
+
 def load_params(path: str | Path) -> dict[str, float]:
     """Read a tuned-parameter file ``{params: {k_att: ..., ...}}``.
 
     Other top-level keys (``provenance``, ...) are ignored.  Only planner
     parameter names are kept under ``params``; an unknown name is an error.
+    A method named there (``planner: rrtconnect``, see :data:`METHOD_KEYS`) is
+    left out (:func:`load_method` reads it).
 
     Parameters
     ----------
@@ -108,7 +120,13 @@ def load_params(path: str | Path) -> dict[str, float]:
     dict
         The parameters found in the file (not merged with the defaults).
     """
-    path = Path(path)
+    params = _read_params(Path(path))[0]
+    resolve_params(params, source=f"{path}: params")
+    return params
+
+
+def _read_params(path: Path) -> tuple[dict, str | None]:
+    """A tuned file's ``params`` without the method keys, and the method they name (or None)."""
     try:
         data = yaml.safe_load(path.read_bytes())
     except FileNotFoundError:
@@ -122,5 +140,8 @@ def load_params(path: str | Path) -> dict[str, float]:
     if not isinstance(data, dict) or not isinstance(data.get("params"), dict):
         raise PlanInputError(f"{path}: field 'params' is missing or not a mapping")
     params = dict(data["params"])
-    resolve_params(params, source=f"{path}: params")
-    return params
+    named = {k: params.pop(k) for k in METHOD_KEYS if k in params}
+    if any(not isinstance(v, str) for v in named.values()) or len(set(named.values())) > 1:
+        raise PlanInputError(f"{path}: params: {' and '.join(named)} must name one method (text), got "
+                             f"{', '.join(repr(v) for v in named.values())}")
+    return params, next(iter(named.values()), None)

@@ -37,6 +37,11 @@ def test_plan_text_params_file_and_override(tmp_path):
     assert "apf_window" not in used and "range" not in used  # APF's and OMPL's own are not APFA*'s
     rrt = run_cli("plan", REF, "--method", "astar").stdout.splitlines()[1]
     assert rrt == "  parameters: max_pitch_deg 45, max_turn_deg 90, raise_pitch 1"
+    # a tuned file whose planner a categorical factor chose plans with that method (unless --method says another)
+    chosen = tmp_path / "chosen.yaml"
+    chosen.write_text(yaml.safe_dump({"params": {"planner": "astar", "max_turn_deg": 80.0}}))
+    assert run_cli("plan", REF, "--params", chosen).stdout.startswith("A*: ok")
+    assert run_cli("plan", REF, "--params", chosen, "--method", "apfa").stdout.startswith("APFA*: ok")
 
 
 def test_no_path_exits_3_with_json(write_yaml):

@@ -153,6 +153,19 @@ def test_run_settings_map_or_drop_with_a_warning(tmp_path):
     assert len(warned) == 2 and "allowed_planning_time to 0.25 s" in warned[0] + warned[1]
 
 
+def test_a_planner_chosen_by_a_categorical_factor_is_the_method(tmp_path):
+    # experiments/ompl_planner_choice.yaml: tuned.yaml's params hold the level, planner: rrtconnect
+    f = _tuned(tmp_path, {"planner": "rrtconnect", "range": 1.5, "max_iterations": 500}, method=None)
+    done, doc = _export(f, "--to", "moveit")
+    assert doc["planner_configs"]["RRTConnectTuned"] == {"type": "geometric::RRTConnect", "range": 1.5,
+                                                         "termination_condition": "Iteration[500]"}
+    out = json.loads(run_cli("export", f, "--to", "json").stdout)
+    assert out["method"] == "rrtconnect" and out["params"] == {"range": 1.5, "max_iterations": 500}
+    assert planner.load_method(f) == "rrtconnect" and planner.load_params(f) == {"range": 1.5,
+                                                                                 "max_iterations": 500}
+    assert planner.load_method(_tuned(tmp_path, {"range": 1.5}, name="plain.yaml")) is None
+
+
 # --- ROS 2 and JSON --------------------------------------------------------------------------------------
 
 def test_ros2_parameters_file_for_any_target(tmp_path):

@@ -160,6 +160,7 @@ def cmd_plan(args) -> int:
     import planner
 
     params = {}
+    method = args.method or (planner.load_method(args.params) if args.params else None) or "apfa"
     if args.params:
         params.update(planner.load_params(args.params))
     params.update({k: _number(v) for k, v in _assignments(args.param, "--param").items()})
@@ -170,7 +171,7 @@ def cmd_plan(args) -> int:
     ws = planner.load_workshop(args.workshop, **_world_options(args))
     for warning in ws.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    result = planner.plan(ws, start=start, goal=goal, method=args.method, params=params,
+    result = planner.plan(ws, start=start, goal=goal, method=method, params=params,
                           resolution=args.resolution)
     if args.format == "json":
         print(json.dumps({**result.to_dict(), "world": ws.describe(args.resolution)}, indent=1))
@@ -180,8 +181,8 @@ def cmd_plan(args) -> int:
         import matplotlib.pyplot as plt
 
         from planner.figures import paths_figure
-        fig = paths_figure(ws, {planner.METHOD_LABELS[args.method]: result.path},
-                           f"{planner.METHOD_LABELS[args.method]}: {result.status}")
+        fig = paths_figure(ws, {planner.METHOD_LABELS[method]: result.path},
+                           f"{planner.METHOD_LABELS[method]}: {result.status}")
         try:
             fig.savefig(args.plot, dpi=100)
         except OSError as exc:
@@ -630,9 +631,9 @@ def _planning_commands(sub) -> None:
     sp = sub.add_parser("plan", help="plan one path through a workshop, a Gazebo world, a mesh or a map")
     sp.add_argument("workshop", help="a workshop YAML file, a Gazebo world (.world, .sdf), a mesh (STL, OBJ, PLY, "
                                      "DAE, GLB) or a ROS occupancy map (its YAML)")
-    sp.add_argument("--method", default="apfa",
+    sp.add_argument("--method",
                     help="apfa | astar | apf; with the ompl extra also rrtconnect | rrtstar | informedrrtstar | "
-                         "prmstar | bitstar")
+                         "prmstar | bitstar (default: the one --params records as planner, else apfa)")
     sp.add_argument("--start", help="X,Y,Z in metres (default: the workshop's)")
     sp.add_argument("--goal", help="X,Y,Z in metres (default: the workshop's)")
     sp.add_argument("--param", action="append", metavar="NAME=VALUE", help="a planner parameter (repeatable)")

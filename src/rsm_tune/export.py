@@ -14,8 +14,9 @@
 * ``ros2``: ``NODE: {ros__parameters: {...}}`` with every parameter, for any target;
 * ``json``: the parameters, the method and the provenance, as tuned.yaml has it.
 
-The method is ``--method``, else the one the campaign fixed (tuned.yaml's
-``provenance.fixed.method``).  Nothing here imports the planner.
+The method is ``--method``, else the one a categorical factor ``planner`` chose (tuned.yaml's
+``params.planner``, not exported as a parameter), else the one the campaign fixed
+(``provenance.fixed.method``).  Nothing here imports the planner.
 """
 from __future__ import annotations
 
@@ -54,10 +55,14 @@ class TunedFile(Record):
     path: str
     params: dict
     provenance: dict = field(default_factory=dict)
+    chosen: str | None = None  # the method a categorical factor chose (params.planner), kept out of params
 
     @property
     def method(self) -> str | None:
-        """The method the campaign fixed (``provenance.fixed.method``), or None."""
+        """The method a categorical factor chose (``params.planner``), else the one the campaign fixed
+        (``provenance.fixed.method``), or None."""
+        if self.chosen is not None:
+            return self.chosen
         fixed = self.provenance.get("fixed")
         method = fixed.get("method") if isinstance(fixed, dict) else None
         return method if isinstance(method, str) else None
@@ -112,7 +117,11 @@ def read_tuned(path) -> TunedFile:
     data = read_yaml(Path(path))
     if not isinstance(data, dict) or not isinstance(data.get("params"), dict) or not data["params"]:
         raise InputError(f"{path}: field 'params' is missing, empty or not a mapping (not a tuned.yaml?)")
-    for name, value in data["params"].items():
+    params = dict(data["params"])
+    chosen = params.pop("planner", None)
+    if chosen is not None and not isinstance(chosen, str):
+        raise InputError(f"{path}: params.planner: expected a method's name, got {chosen!r}")
+    for name, value in params.items():
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise InputError(f"{path}: params.{name}: expected a finite number, got {value!r}")
     provenance = data.get("provenance") or {}
@@ -121,7 +130,7 @@ def read_tuned(path) -> TunedFile:
     fixed = provenance.get("fixed")
     if fixed is not None and not isinstance(fixed, dict):
         raise InputError(f"{path}: provenance.fixed is not a mapping")
-    return TunedFile(str(path), dict(data["params"]), provenance)
+    return TunedFile(str(path), params, provenance, chosen)
 
 
 def _planner(tuned: TunedFile, method: str | None) -> tuple[str, Planner]:
@@ -129,7 +138,8 @@ def _planner(tuned: TunedFile, method: str | None) -> tuple[str, Planner]:
     known = ", ".join(PLANNERS)
     if method is None:
         method = tuned.method
-        where = f"{tuned.path}: provenance.fixed.method {method!r}"
+        field_ = "params.planner" if tuned.chosen is not None else "provenance.fixed.method"
+        where = f"{tuned.path}: {field_} {method!r}"
         if method is None:
             raise InputError(f"--method: {tuned.path} records no method (provenance.fixed.method); "
                              f"give --method {'|'.join(PLANNERS)}")
