@@ -95,6 +95,13 @@ def test_the_anovas_categorical_rows_match_statsmodels_sum_coding():
     # a prediction at a level, by its name, is statsmodels' prediction there
     at = pd.DataFrame({"x1": [0.3], "x2": [-0.5], "c": ["c3"]})
     assert m.predict({"x1": 0.3, "x2": -0.5, "c": "c3"}).mean == pytest.approx(float(ref.predict(at)[0]), rel=1e-9)
+    # the one prediction path: the stored entry's spec (levels read from its terms) and the fit's agree
+    from rsm_tune.modelspec import ModelSpec
+    X = np.array([[0.3, -0.5, 2.0], [-1.0, 1.0, 0.0], [0.2, 0.1, 1.0]])
+    stored = ModelSpec.from_stored(m.to_dict(), ["x1", "x2", "c"])
+    assert dict(stored.levels) == {"c": 3}
+    np.testing.assert_allclose(stored.mean(X), m.predict(X, coded=True).mean, rtol=1e-12)
+    np.testing.assert_allclose(stored.mean(X[:1]), float(ref.predict(at)[0]), rtol=1e-9)
 
 
 def test_backward_elimination_drops_a_categorical_term_whole():

@@ -52,15 +52,14 @@ from .equations import actual_coefficients, equation
 from .errors import InputError
 from .fitsummary import FitSummary, GroupRow, fit_summary, grouped_anova
 from .modelfit import Curvature, FitStatistics, LackOfFit, ModelFit, Predictor, StationaryPoint
+from .modelspec import ModelSpec
 from .reduce import select_terms
 from .terms import (
     MAX_MODEL_ENTRIES,
     MODELS,
     aliased_terms,
-    column_names,
     model_matrix,
     model_terms,
-    parse_term,
     term_columns,
 )
 from .transforms import backward, box_cox, check_domain, forward, label, parse_transform
@@ -414,14 +413,13 @@ def _coefficients(res, X: np.ndarray, terms: list, nbase: int, perfect: bool = F
 
 
 def _predictor(data: _Data, X: np.ndarray, beta: np.ndarray, columns: list, transform: str, mse: float,
-               dfr: int) -> Predictor:
-    """The model as arrays: ``columns`` are the model columns' names (:func:`rsm_tune.terms.model_matrix`)."""
+               dfr: int, factors) -> Predictor:
+    """The model's spec and its intervals' parts: ``columns`` are the model columns' names
+    (:func:`rsm_tune.terms.model_matrix`)."""
     keep = np.r_[0, np.arange(data.base.shape[1], len(beta))]
-    over = column_names(data.names, data.levels)
-    exps = np.array([parse_term(t, over) for t in columns], dtype=float).reshape(len(columns), -1)
     xtx_inv = np.linalg.inv(X.T @ X)
-    return Predictor(exps, np.asarray(beta, float)[keep], xtx_inv[np.ix_(keep, keep)], mse, dfr,
-                     float(stats.t.ppf(0.975, dfr)), transform, tuple(data.names), tuple((data.levels or {}).items()))
+    spec = ModelSpec.of(data.names, columns, np.asarray(beta, float)[keep], transform, factors)
+    return Predictor(spec, xtx_inv[np.ix_(keep, keep)], mse, dfr, float(stats.t.ppf(0.975, dfr)))
 
 
 def _column_factors(factors) -> list:
@@ -505,7 +503,8 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
         flags=tuple(_flags(fit_stats, diag, p, curv)), equation_coded=equation(coded, lhs),
         equation_actual=equation(actual, lhs), coefficients_actual=actual,
         stationary_point=sp, box_cox=box_cox(data.y_raw, X), diagnostics=diag,
-        predictor=_predictor(data, X, np.asarray(res.params), kept, transform, float(res.ssr) / (n - p), n - p),
+        predictor=_predictor(data, X, np.asarray(res.params), kept, transform, float(res.ssr) / (n - p), n - p,
+                             factors),
         coded_runs=data.X_coded, observed=data.y_raw,
         warnings=data.warnings + ((sp.warning,) if sp is not None and sp.warning else ()), alpha=alpha,
         curvature=curv, fit_summary=summary, grouped_anova=tuple(groups), model_requested=requested,
