@@ -182,3 +182,14 @@ def test_bad_categorical_factors_are_refused(tmp_path, factor, field):
                                                                       {"name": "y", "low": -1, "high": 1}])
     assert_input_error(run_cli("design", path), field)
     assert not (tmp_path / "out").exists()
+
+
+def test_the_tuner_comparison_refuses_a_categorical_campaign(tmp_path):
+    toy_campaign(tmp_path, target="toy_targets:levels", factors=[{"name": "x", "low": -1, "high": 1},
+                                                               {"name": "lv", "levels": ["a", "b", "c"]},
+                                                               {"name": "y", "low": -1, "high": 1}])
+    spec = {"name": "t", "campaign": "toy.yaml", "budget": 30, "seeds": [1, 2, 3, 4, 5], "methods": ["random"],
+            "heldout": [{"name": "h1", "shift": 1.0}], "output": "tout"}
+    (tmp_path / "tuners.yaml").write_text(yaml.safe_dump(spec))
+    assert_input_error(run_cli("tuners", tmp_path / "tuners.yaml"), "tuners.yaml: campaign", "categorical")
+    assert not (tmp_path / "tout").exists()

@@ -103,9 +103,13 @@ def _campaign(spec: TunersSpec, path: Path):
     cpath = Path(spec.campaign)
     cpath = cpath if cpath.is_absolute() else path.parent / cpath
     try:
-        return load_campaign(cpath)
+        c = load_campaign(cpath)
     except InputError as exc:
         raise InputError(f"{path}: campaign: {exc}") from None
+    if c.levels:  # the tuners sample numeric boxes
+        raise InputError(f"{path}: campaign: {cpath.name} has categorical factor(s) ({', '.join(c.levels)}); the "
+                         "tuner comparison searches numeric factors only: fix the level in the campaign's fixed")
+    return c
 
 
 def _limits_problem(c, store, settings, quiet) -> Problem:

@@ -190,7 +190,7 @@ def validation_points(campaign, point: dict) -> dict[str, dict]:
     """Point name -> the parameters it sets over the fixed values: tuned, defaults, then the baselines
     (checked by :func:`check_baselines`)."""
     check_baselines(campaign)
-    out = {TUNED: {k: float(v) for k, v in point.items()}, DEFAULTS: {}}
+    out = {TUNED: {k: v if isinstance(v, str) else float(v) for k, v in point.items()}, DEFAULTS: {}}  # a level: text
     for name, params in campaign.spec.validation.baselines.items():
         out[name] = resolve_paths(dict(params), campaign.folder)
     return out
