@@ -231,3 +231,13 @@ def flights(p):
     x, y = float(p.get("x", 0.0)), float(p.get("y", 0.0))
     m, v = 0.1 + 0.2 * (x - 0.5) ** 2 + 0.1 * y ** 2, 0.2 - 0.1 * x
     return {"path_length": length * (1 + m + z * v), "clearance": 1.0 + 0.1 * x}
+
+
+LEVEL_OFFSET = {"a": 0.0, "b": 3.0, "c": 1.0}
+LEVEL_SLOPE = {"a": 0.0, "b": 0.5, "c": 0.0}
+
+
+def levels(p):
+    """A surface per level of the categorical factor ``lv``: best at level b, x = 0.55, y = -0.2 (3.2125)."""
+    x, y, lv = p["x"], p["y"], p["lv"]
+    return {"out": LEVEL_OFFSET[lv] - (x - 0.3) ** 2 - (y + 0.2) ** 2 + LEVEL_SLOPE[lv] * x}

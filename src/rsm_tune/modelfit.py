@@ -400,9 +400,11 @@ class ModelFit:
         one = isinstance(x, dict)
         if one:
             x = [[x[n] for n in self.names]]
-        X = np.atleast_2d(np.asarray(x, dtype=float))
-        if not coded:
-            X = np.column_stack([f.code(X[:, j]) for j, f in enumerate(self.factors)])
+        if coded:
+            X = np.atleast_2d(np.asarray(x, dtype=float))
+        else:  # a categorical factor's values are its levels (text)
+            A = np.atleast_2d(np.asarray(x, dtype=object))
+            X = np.column_stack([np.asarray(f.code(A[:, j]), dtype=float) for j, f in enumerate(self.factors)])
         pr = self.predictor
         M = pr.spec.matrix(X)
         mean = (M * pr.spec.coef).sum(axis=1)  # spec.linear, with M kept for the intervals

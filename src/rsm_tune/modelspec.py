@@ -13,6 +13,12 @@ product of the coded factors raised to each term's exponents, and each row is su
 one fixed order, so that a point gets the same value alone or in a batch (finite differences rely on
 it).  A :class:`SpecStack` evaluates the union of its specs' terms once and multiplies by a
 coefficient matrix; it agrees with each spec to rounding (a few units in the last place).
+
+Categorical factors (``levels``: pairs of a factor's name and its number of levels) are coded by
+their level's index (0 to k - 1); the terms are the model's columns (``planner[1]``,
+``range:planner[2]``, :mod:`rsm_tune.terms`), their exponents over :func:`rsm_tune.terms.column_names`,
+and :meth:`ModelSpec.expand` turns coded points into those columns (Design-Expert's effect coding)
+before the product.  A spec from a stored entry with names only reads the levels from its terms.
 """
 from __future__ import annotations
 
@@ -20,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .terms import parse_term
+from .terms import column_names, expand, levels_of, parse_term
 from .transforms import backward
 
 
@@ -40,7 +46,9 @@ class ModelSpec:
 
     Build it with :meth:`of` (from names, terms and coefficients) or :meth:`from_stored` (an
     analysis.json response entry); ``exponents`` (p x k) follows from the terms.  ``centre`` and
-    ``half_range`` (one per factor) code actual settings; empty when the spec knows coded units only.
+    ``half_range`` (one per factor) code actual settings; empty when the spec knows coded units only (a
+    categorical factor's are 0 and 1: its coded value is its level's index).  ``levels`` names the
+    categorical factors and their numbers of levels (see the module docstring).
     """
 
     names: tuple
@@ -50,6 +58,7 @@ class ModelSpec:
     exponents: np.ndarray
     centre: tuple = ()
     half_range: tuple = ()
+    levels: tuple = ()
 
     @classmethod
     def of(cls, names, terms, coef, transform: str = "none", factors=None) -> "ModelSpec":
@@ -66,16 +75,21 @@ class ModelSpec:
         transform : str
             The response transform.
         factors : sequence of Factor, optional
-            The factors (their ``mid`` and ``half_range`` code actual settings).
+            The factors (their ``mid`` and ``half_range`` code actual settings; a categorical one's
+            ``levels`` say how many levels it has); without them the levels are read from the terms.
 
         Returns
         -------
         ModelSpec
         """
         coef = np.asarray(coef, dtype=float).reshape(len(terms))
-        centre = tuple(float(f.mid) for f in factors) if factors is not None else ()
-        half = tuple(float(f.half_range) for f in factors) if factors is not None else ()
-        return cls(tuple(names), tuple(terms), coef, transform, _exponents(terms, names), centre, half)
+        cat = [getattr(f, "categorical", False) for f in factors] if factors is not None else []
+        centre = tuple(0.0 if c else float(f.mid) for f, c in zip(factors, cat)) if factors is not None else ()
+        half = tuple(1.0 if c else float(f.half_range) for f, c in zip(factors, cat)) if factors is not None else ()
+        levels = ({f.name: len(f.levels) for f, c in zip(factors, cat) if c} if factors is not None
+                  else levels_of(terms))
+        return cls(tuple(names), tuple(terms), coef, transform, _exponents(terms, column_names(names, levels)),
+                   centre, half, tuple(levels.items()))
 
     @classmethod
     def from_stored(cls, resp: dict, factors) -> "ModelSpec":
@@ -103,9 +117,15 @@ class ModelSpec:
             raise ValueError("this model spec has no factor coding: give coded settings")
         return (np.atleast_2d(np.asarray(X_actual, dtype=float)) - np.array(self.centre)) / np.array(self.half_range)
 
+    def expand(self, X: np.ndarray) -> np.ndarray:
+        """Coded points (n x k) as the model's column factors: a categorical factor's level index as its
+        effect-coded columns (the points themselves without categorical factors)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        return expand(X, self.names, dict(self.levels)) if self.levels else X
+
     def matrix(self, X: np.ndarray) -> np.ndarray:
         """Model matrix (n x p) of coded points ``X`` (n x k)."""
-        return term_matrix(X, self.exponents)
+        return term_matrix(self.expand(X), self.exponents)
 
     def linear(self, X: np.ndarray) -> np.ndarray:
         """Predictions on the model's (transformed) scale at coded points ``X``."""
@@ -125,6 +145,8 @@ class ModelSpec:
                "transform": self.transform}
         if self.centre:
             out.update({"centre": list(self.centre), "half_range": list(self.half_range)})
+        if self.levels:
+            out["levels"] = dict(self.levels)
         return out
 
 
@@ -155,5 +177,5 @@ class SpecStack:
 
     def predict(self, X: np.ndarray) -> dict:
         """Response name -> predictions (original units) at coded points ``X`` (n x k)."""
-        Z = term_matrix(X, self.exponents) @ self.coef
+        Z = term_matrix(self.specs[0].expand(X), self.exponents) @ self.coef
         return {r: s.back(Z[:, i]) for i, (r, s) in enumerate(zip(self.responses, self.specs))}

@@ -13,6 +13,7 @@ plateau of D = 1 to the model's own optimum).  With a single min/max goal and
 """
 from __future__ import annotations
 
+import math
 import multiprocessing as mp
 import os
 from dataclasses import dataclass, field, replace
@@ -83,6 +84,7 @@ class Optimum:
     region: dict = field(default_factory=dict)
     verdict: dict = field(default_factory=dict)  # rsm_tune.verdicts.optimum_verdict: factors at a limit, next step
     rounded: dict = field(default_factory=dict)  # discrete factor -> {from, to}: the best solution's rounding
+    per_level: list = field(default_factory=list)  # categorical factors: the best solution at each level combination
     units: dict = field(default_factory=dict, compare=False)  # response -> units, for summary(); not in its JSON
 
     @property
@@ -94,7 +96,7 @@ class Optimum:
         """Rebuild an Optimum from its ``to_dict()`` JSON (optimum.json)."""
         goals = {name: Goal(name, **g) for name, g in data["goals"].items()}
         return cls(goals, [Solution(**s) for s in data["solutions"]], data.get("region", {}), data.get("verdict", {}),
-                   data.get("rounded", {}))
+                   data.get("rounded", {}), [Solution(**s) for s in data.get("per_level", [])])
 
     def to_dict(self) -> dict:
         out = {"goals": {k: g.to_dict() for k, g in self.goals.items()}, "region": self.region,
@@ -103,22 +105,29 @@ class Optimum:
             out["verdict"] = self.verdict
         if self.rounded:
             out["rounded"] = self.rounded
+        if self.per_level:
+            out["per_level"] = [s.to_dict() for s in self.per_level]
         return out
 
     def summary(self, top: int = 5) -> str:
         lines = ["Goals: " + ", ".join(f"{k} {g.goal}" + (f" (importance {g.importance})" if g.goal != "none" else "")
                                        for k, g in self.goals.items())]
         for s in self.solutions[:top]:
-            fx = ", ".join(f"{k} = {v:.5g}" for k, v in s.factors_actual.items())
+            fx = ", ".join(f"{k} = {shown(v)}" for k, v in s.factors_actual.items())
             u = self.units
             pr = ", ".join(f"{k} = {human(v['mean'], u.get(k), 5)} [PI {human(v['pi'][0], u.get(k))}, "
                            f"{human(v['pi'][1], u.get(k))}]" for k, v in s.predicted.items())
             lines.append(f"#{s.rank}: D = {s.desirability['overall']:.4f}; {fx}; {pr}")
+        for s in self.per_level:
+            lines.append("best at " + ", ".join(f"{k} = {v}" for k, v in s.factors_actual.items() if isinstance(v, str))
+                         + f": D = {s.desirability['overall']:.4f} at " + ", ".join(
+                             f"{k} = {v:.5g}" for k, v in s.factors_actual.items() if not isinstance(v, str)))
         if self.rounded:
             lines.append("rounded to allowed values (#1 re-predicted there): " + ", ".join(
                 f"{k} {v['from']:.6g} -> {v['to']:.6g}" for k, v in self.rounded.items()))
         if self.verdict.get("meaning"):
-            lines.append(f"note: {self.verdict['meaning']}; next: " + " or ".join(self.verdict["next"]))
+            lines.append(f"note: {self.verdict['meaning']}" + ("; next: " + " or ".join(self.verdict["next"])
+                                                                if self.verdict.get("next") else ""))
         return "\n".join(lines)
 
 
@@ -243,7 +252,7 @@ def _starts(coded_runs: np.ndarray, region: _Region, starts: int, seed: int) -> 
         return [np.zeros(0)]
     lo, hi = region.lo[free], region.hi[free]
     rng = np.random.default_rng(seed)
-    design_pts = np.unique(np.round(coded_runs, 9), axis=0)[:, free]
+    design_pts = np.unique(np.round(coded_runs[:, free], 9), axis=0)  # once each (a level's runs share them)
     rand = rng.uniform(lo, hi, size=(starts, len(free)))
     if region.radius:
         rand = region.into_sphere(rand)
@@ -264,8 +273,48 @@ def _solution(rank: int, x: np.ndarray, fits: dict, factors, des: dict) -> Solut
     for r, m in fits.items():
         p = m.predict(x[None, :], coded=True)
         pred[r] = {"mean": float(p.mean[0]), "ci": [float(v) for v in p.ci[0]], "pi": [float(v) for v in p.pi[0]]}
-    return Solution(rank, {f.name: float(f.decode(v)) for f, v in zip(factors, x)},
+    return Solution(rank, {f.name: f.decode(v) if f.categorical else float(f.decode(v)) for f, v in zip(factors, x)},
                     {f.name: float(v) for f, v in zip(factors, x)}, pred, des)
+
+
+def same_point(a: dict | None, b: dict) -> bool:
+    """Whether the setting ``a`` holds every factor of ``b`` at the same value (a level the same text, a number
+    within 1e-12)."""
+    def same(x, y):
+        if isinstance(x, str) or isinstance(y, str):
+            return str(x) == str(y)
+        return math.isclose(x, y, rel_tol=0, abs_tol=1e-12)
+
+    return bool(a) and all(k in a and same(a[k], v) for k, v in b.items())
+
+
+def shown(v) -> str:
+    """A factor's value as text: a categorical factor's level as it is, a number to 5 significant digits."""
+    return v if isinstance(v, str) else f"{v:.5g}"
+
+
+def _per_level(fits: dict, goals, radius, ranges, fixed, starts, seed, single, constraints, cube=None) -> Optimum:
+    """:func:`optimize` at each combination of the free categorical factors' levels: every level's solutions
+    ranked together (solution #1 the overall best), and each level's best in ``per_level``."""
+    factors = list(next(iter(fits.values())).factors)
+    cats = [f for f in factors if f.categorical and f.name not in (fixed or {})]
+    found, errors = [], []
+    for combo in product(*[f.levels for f in cats]):
+        held = {**(fixed or {}), **{f.name: v for f, v in zip(cats, combo)}}
+        try:
+            found.append(optimize(fits, goals, radius, ranges, held, starts, seed, single, constraints, cube))
+        except InputError as exc:  # no desirability at this level: the others may have one
+            errors.append(exc)
+    if not found:
+        raise errors[0]
+    best = [o.best for o in found]
+    key = [(-s.desirability["overall"], i) for i, s in enumerate(best)]
+    order = sorted(range(len(found)), key=lambda i: key[i])
+    pooled = sorted([s for o in found for s in o.solutions], key=lambda s: -s.desirability["overall"])
+    pooled = [replace(s, rank=r) for r, s in enumerate([best[order[0]]] + [s for s in pooled
+                                                                            if s is not best[order[0]]], start=1)]
+    region = {**found[0].region, "fixed": fixed or {}}
+    return Optimum(found[0].goals, pooled, region, per_level=[replace(best[i], rank=1) for i in order])
 
 
 def _checked_goals(fits: dict, goals: list[Goal], ranges, fixed) -> list[Goal]:
@@ -326,6 +375,8 @@ def optimize(fits: dict, goals: list[Goal], radius: float | None = None, ranges:
     goals = _checked_goals(fits, goals, ranges, fixed)
     first = next(iter(fits.values()))
     factors = list(first.factors)
+    if any(f.categorical and f.name not in (fixed or {}) for f in factors):
+        return _per_level(fits, goals, radius, ranges, fixed, starts, seed, single, constraints, cube)
     region = _region(factors, radius, ranges, fixed, constraints, cube)
     stacked = SpecStack.of({g.response: fits[g.response].spec for g in goals})
     objective = _Objective(goals, stacked, region, single)
@@ -392,6 +443,7 @@ def round_to_allowed(found: Optimum, fits: dict, constraints=None, radius: float
     discrete = [j for j, f in enumerate(factors) if f.values is not None and f.name not in (fixed or {})]
     if not discrete:
         return found
+    fixed = {**(fixed or {}), **{f.name: found.best.factors_actual[f.name] for f in factors if f.categorical}}
     region = _region(factors, radius, ranges, None, constraints)
     x = np.array([found.best.factors_coded[f.name] for f in factors])
     for nearest in (2, 4):
@@ -463,7 +515,7 @@ class PointPrediction(Record):
     units: dict = field(default_factory=dict)  # response -> units, where known (a campaign's)
 
     def summary(self) -> str:
-        at = ", ".join(f"{k} = {v:.6g}" for k, v in self.at.items())
+        at = ", ".join(f"{k} = {v if isinstance(v, str) else format(v, '.6g')}" for k, v in self.at.items())
         lines = [f"at {at}" + (" (outside the design region: an extrapolation)" if self.outside else "")]
         for r, p in self.responses.items():
             u = self.units.get(r, "")
@@ -488,10 +540,11 @@ def point_prediction(fits: dict, at: dict, goals: list[Goal] | None = None,
     missing = [n for n in names if n not in at]
     if missing:
         raise InputError(f"--at: give a value for every factor; missing: {', '.join(missing)}")
-    x = np.array([[float(at[n]) for n in names]])
-    coded = np.array([f.code(x[0, j]) for j, f in enumerate(factors)])
+    at = {f.name: _at_value(f, at[f.name]) for f in factors}
+    x = np.array([[at[n] for n in names]], dtype=object)
+    coded = np.array([f.code(x[0, j]) for j, f in enumerate(factors) if not f.categorical])
     outside = bool(np.linalg.norm(coded) > radius + 1e-9) if radius else bool(np.any(np.abs(coded) > 1 + 1e-9))
-    outside = outside or not all(c.holds({n: float(at[n]) for n in names}) for c in constraints or ())
+    outside = outside or not all(c.holds(at) for c in constraints or ())
     out = {}
     for r, m in fits.items():
         p = m.predict(x)
@@ -502,5 +555,17 @@ def point_prediction(fits: dict, at: dict, goals: list[Goal] | None = None,
         counted = [default_limits(g, fits[g.response].observed) for g in counted]
         ds = {g.response: desirability(g, np.array([out[g.response]["mean"]])) for g in counted}
         des = {**{k: float(v[0]) for k, v in ds.items()}, "overall": float(overall(counted, ds)[0])}
-    return PointPrediction({n: float(at[n]) for n in names}, out, des, outside, dict(units or {}))
+    return PointPrediction(at, out, des, outside, dict(units or {}))
+
+
+def _at_value(f, v):
+    """A point's value of factor ``f``: a number, or a categorical factor's level (text)."""
+    if f.categorical:
+        if str(v) not in map(str, f.levels):
+            raise InputError(f"--at {f.name}: unknown level {v!r} (levels: {', '.join(map(str, f.levels))})")
+        return str(v)
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        raise InputError(f"--at {f.name}: expected a number, got {v!r}") from None
 

@@ -102,7 +102,7 @@ def at_limits(optimum: dict, factors) -> list[dict]:
         return [{"factor": f.name, "value": best["factors_actual"][f.name], "limit": "high" if coded[f.name] > 0
                  else "low"} for f in factors if f.name not in fixed and abs(coded[f.name]) > AT_LIMIT_TOL]
     for f in factors:
-        if f.name in fixed:
+        if f.name in fixed or getattr(f, "categorical", False):  # a level is no limit
             continue
         lo, hi = ranges.get(f.name, (f.low, f.high))
         x, span = best["factors_actual"][f.name], hi - lo
@@ -129,6 +129,9 @@ def optimum_verdict(optimum: dict, factors, folder: str = "DIR") -> dict:
     named = ", ".join(f"{e['factor']} at its {e['limit']} limit ({e['value']:.4g})" for e in edge)
     meaning = (f"{named}: the optimum may lie outside the region searched, where the models do not "
                "reach")
+    if any(getattr(f, "categorical", False) for f in factors):  # steepest and recentre move numeric factors only
+        return {"at_limits": edge, "meaning": meaning + "; widen those ranges in the campaign file (recentre and "
+                "steepest refuse a campaign with a categorical factor)", "next": []}
     nxt = [f"rsm-tune recentre {folder} --at optimum --out NEXT.yaml"]
     goal = next(((r, g["goal"]) for r, g in optimum.get("goals", {}).items()
                  if g.get("goal") in ("minimize", "maximize")), None)

@@ -36,6 +36,12 @@ def evaluate(resp: dict, names: list[str], X_coded: np.ndarray) -> np.ndarray:
     return ModelSpec.from_stored(resp, names).mean(X_coded)
 
 
+def at_levels(factors, ref_coded) -> str:
+    """`` at planner = rrtstar``: the categorical factors' levels a figure is drawn at (empty without them)."""
+    held = [f"{f.name} = {f.decode(ref_coded[j])}" for j, f in enumerate(factors) if f.categorical]
+    return f" at {', '.join(held)}" if held else ""
+
+
 def axis_label(factor) -> str:
     return f"{factor.name} ({factor.units})" if factor.units else factor.name
 
@@ -194,12 +200,14 @@ def perturbation(resp: dict, name: str, factors, ref_coded: np.ndarray, units: s
     fig, ax = plt.subplots(figsize=(5, 4))
     t = np.linspace(-1, 1, 41)
     for j, f in enumerate(factors):
+        if f.categorical:  # held at the reference level (named in the title)
+            continue
         X = np.tile(ref_coded, (len(t), 1))
         X[:, j] = t
         ax.plot(t, evaluate(resp, [g.name for g in factors], X), label=f"{f.symbol or ''} {f.name}".strip())
     ax.set_xlabel("deviation from the reference point (coded units)")
     ax.set_ylabel(_resp_label(name, units))
-    ax.set_title(f"{name}: perturbation")
+    ax.set_title(f"{name}: perturbation{at_levels(factors, ref_coded)}")
     ax.legend()
     fig.tight_layout()
     return fig
@@ -255,7 +263,8 @@ def surface(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
     ax.set_zlabel(_resp_label(name, units))
-    _title(ax, f"{name}: response surface over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"{name}: response surface over {factors[i].name} and {factors[j].name}"
+               f"{at_levels(factors, ref_coded)}")
     fig.tight_layout()
     return fig
 
@@ -305,7 +314,7 @@ def contour(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
                 markersize=14, markeredgecolor="k", label="optimum", clip_on=False, zorder=4)
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
-    _title(ax, f"{name}: contours over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"{name}: contours over {factors[i].name} and {factors[j].name}{at_levels(factors, ref_coded)}")
     _layout(fig, ax, legend=optimum)
     return fig
 
@@ -351,7 +360,7 @@ def desirability_contour(analysis: dict, goals: dict, factors, i: int, j: int, r
         ax.plot([best[0]], [best[1]], "*", color="cyan", markersize=14, markeredgecolor="k", label="optimum")
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
-    _title(ax, f"Overall desirability over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"Overall desirability over {factors[i].name} and {factors[j].name}{at_levels(factors, ref_coded)}")
     _layout(fig, ax, legend=best is not None)
     return fig
 
