@@ -395,8 +395,8 @@ def _extent(obstacles: list[Obstacle], floor: float | None, source: str) -> tupl
 
 
 def _inside_bounds(obstacles: list[Obstacle], entries: list[int], lo, hi, source: str) -> list[Obstacle]:
-    """Primitives must lie in the bounds; triangles wholly outside them (by more than
-    :data:`OUTSIDE_KEPT`) are left out, and a mesh left with none is dropped.  ``entries`` holds each
+    """Primitives must lie in the bounds, but a map's boxes are cut to them; triangles wholly outside them (by
+    more than :data:`OUTSIDE_KEPT`) are left out, and a mesh left with none is dropped.  ``entries`` holds each
     obstacle's index among the file's ``obstacles``, for the message."""
     kept: list[Obstacle] = []
     for i, o in zip(entries, obstacles):
@@ -410,9 +410,21 @@ def _inside_bounds(obstacles: list[Obstacle], entries: list[int], lo, hi, source
                 kept.append(Mesh(o.name, np.ascontiguousarray(t[keep]), False, o.source))  # no longer closed
             continue
         if np.any(np.array(o.min) < lo - 1e-9) or np.any(np.array(o.max) > hi + 1e-9):
+            if isinstance(o, Box) and o.kind == "map":
+                kept.extend(_clipped(o, lo, hi))
+                continue
             raise PlanInputError(f"{source}: obstacles[{i}] ('{o.name}'): lies outside the bounds")
         kept.append(o)
     return kept
+
+
+def _clipped(box: Box, lo, hi) -> list[Box]:
+    """A map's box cut to the bounds (nothing when none of it is inside).  Every point in the bounds keeps its
+    distance to the box: its nearest point of the box lies in the bounds too."""
+    a, b = np.maximum(box.min, lo), np.minimum(box.max, hi)
+    if np.any(b - a <= 1e-9):
+        return []
+    return [Box(box.name, tuple(map(float, a)), tuple(map(float, b)), box.clearance, box.kind)]
 
 
 def parse_workshop(data: Any, source: str = "<workshop>", content_hash: str = "", folder: str | Path | None = None
@@ -734,6 +746,10 @@ def _mesh_fields(ws: Workshop, rows: np.ndarray, origin, res: float, shape
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The triangles' part of the fields: (distance to the triangles, cells they cross, cells inside).
 
+    A cell is crossed when a triangle meets its open cube (:func:`planner.sampling.crossed_cells`), so a
+    closed mesh marks in ``occ`` exactly the cells that the rasterisation of the same solid as a primitive
+    marks: those its interior overlaps.
+
     The distance from each cell centre to the nearest triangle is exact within ``band`` of the
     triangles (:func:`check_reach`: where every clearance check takes its exact distances).  Beyond it, each cell
     takes the nearest of its neighbours' nearest triangles (:func:`planner.sampling.propagate_nearest`):
@@ -741,7 +757,7 @@ def _mesh_fields(ws: Workshop, rows: np.ndarray, origin, res: float, shape
     check built on it stays safe; it is the exact distance wherever the nearest triangle's region is
     connected in the grid (what the potential fields of APF and APFA* read).
     """
-    from .sampling import TRIANGLE, inside_cells, nearest_in_band, propagate_nearest, row_owner
+    from .sampling import TRIANGLE, crossed_cells, inside_cells, nearest_in_band, propagate_nearest, row_owner
 
     tri = rows[:, 0] == TRIANGLE
     obs, owner = np.ascontiguousarray(rows[tri]), row_owner(ws)[tri]
@@ -752,7 +768,7 @@ def _mesh_fields(ws: Workshop, rows: np.ndarray, origin, res: float, shape
     closed = np.array([ws.obstacles[i].closed for i in owner], dtype=bool)
     inside = (inside_cells(np.ascontiguousarray(obs[closed]), owner[closed], origin, res, shape).ravel()
               if closed.any() else np.zeros(d.size, dtype=bool))
-    return d, d <= res / 2.0, inside
+    return d, crossed_cells(obs, origin, res, *shape), inside
 
 
 def _fields(ws: Workshop, origin, res: float, shape) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

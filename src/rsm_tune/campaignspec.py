@@ -5,9 +5,9 @@ Whole-number fields (``replicates``, ``seed``, ``runs``, ...) are strict: ``true
 from __future__ import annotations
 
 import math
-from typing import Any, Literal, Optional, Union
+from typing import Annotated, Any, ClassVar, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, StrictInt, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, StrictInt, Tag, field_validator, model_validator
 
 from .design import ALPHAS, design_size, optimal_runs
 from .errors import InputError
@@ -26,9 +26,9 @@ RESERVED_NAMES = {"run_id", "std_order", "run_order", "point_type", "replicate",
 def _check_name(v: str) -> str:
     if not v or v != v.strip():
         raise ValueError(f"name {v!r}: must be non-empty, without leading or trailing spaces")
-    bad = [c for c in (":", "^", "\0") if c in v]
+    bad = [c for c in (":", "^", "[", "]", "\0") if c in v]
     if bad:
-        raise ValueError(f"name {v!r}: '{bad[0]}' is reserved (model terms are written x:y and x^2)")
+        raise ValueError(f"name {v!r}: '{bad[0]}' is reserved (model terms are written x:y, x^2 and c[1])")
     if v in RESERVED_NAMES or v.endswith("_coded"):
         raise ValueError(f"name {v!r} is reserved (a run-table column); choose another")
     return v
@@ -54,6 +54,7 @@ class FactorSpec(Strict):
     max_: Optional[float] = Field(default=None, alias="max")
     step: Optional[float] = None  # a discrete factor: the allowed values are low, low + step, ..., high
     values: Optional[list[float]] = None  # a discrete factor: its allowed values (low and high default to the ends)
+    categorical: ClassVar[bool] = False
 
     _name = field_validator("name")(classmethod(lambda cls, v: _check_name(v)))
 
@@ -112,17 +113,73 @@ class FactorSpec(Strict):
         return out
 
 
-class AugmentSpec(Strict):
-    """A second block that augments a two-level factorial into a central composite design."""
+class CategoricalFactorSpec(Strict):
+    """A categorical factor: its ``levels`` (text, at least two, distinct), passed to the target as the
+    factor's value; the model codes them with effect (sum-to-zero) contrasts (:mod:`rsm_tune.terms`)."""
 
-    to: Literal["ccd"] = "ccd"
+    name: str
+    levels: list[Union[str, int, float]] = Field(min_length=2, max_length=50)
+    symbol: str = ""
+    units: str = ""
+
+    _name = field_validator("name")(classmethod(lambda cls, v: _check_name(v)))
+
+    @field_validator("levels", mode="after")
+    @classmethod
+    def _distinct(cls, v):
+        if any(isinstance(x, bool) for x in v):
+            raise ValueError("a level is text (or a number), not true/false")
+        text = [str(x) for x in v]
+        if any(not t.strip() for t in text):
+            raise ValueError("a level must be non-empty text")
+        if len(set(text)) < len(text):
+            raise ValueError(f"duplicate level '{next(t for t in text if text.count(t) > 1)}'")
+        return text
+
+    categorical: ClassVar[bool] = True
+    min_: ClassVar[None] = None
+    max_: ClassVar[None] = None
+
+    def allowed(self) -> None:
+        return None
+
+    def identity(self) -> dict:
+        return self.model_dump()
+
+
+def _factor_kind(v) -> str:
+    return "categorical-factor" if isinstance(v, dict) and "levels" in v else "numeric-factor"
+
+
+#: a factor: categorical when it has ``levels``, else numeric (the tags are left out of error messages)
+AnyFactorSpec = Annotated[Union[Annotated[FactorSpec, Tag("numeric-factor")],
+                                Annotated[CategoricalFactorSpec, Tag("categorical-factor")]],
+                          Discriminator(_factor_kind)]
+
+
+class AugmentSpec(Strict):
+    """A second block: a two-level factorial augmented into a central composite design (``to: ccd``), or
+    ``runs`` points added D-optimally for ``model`` to any design's (``to: optimal``, seeded)."""
+
+    to: Literal["ccd", "optimal"] = "ccd"
     alpha: Union[float, str] = "rotatable"
     center: StrictInt = Field(default=2, ge=0, le=1000)
+    runs: Optional[StrictInt] = Field(default=None, ge=1, le=10_000)  # optimal: the points added
+    model: Optional[Literal["linear", "2fi", "quadratic", "cubic"]] = None  # optimal: default quadratic
+    seed: Optional[StrictInt] = None  # optimal: default the design's seed
 
     @field_validator("alpha", mode="before")
     @classmethod
     def _alpha(cls, v):
         return _check_alpha(v)
+
+    @model_validator(mode="after")
+    def _kind(self):
+        if self.to == "optimal" and self.runs is None:
+            raise ValueError("an optimal augmentation needs runs (the number of points to add)")
+        if self.to == "ccd" and (self.runs, self.model, self.seed) != (None, None, None):
+            raise ValueError("runs, model and seed belong to an optimal augmentation (to: optimal), not a ccd")
+        return self
 
 
 #: the largest numeric axial distance (coded units), far beyond any design's (a rotatable CCD on 2^20
@@ -186,8 +243,8 @@ class DesignSpec(Strict):
             raise ValueError("an optimal design takes no center; replicates_for_lack_of_fit repeats its points")
         if isinstance(self.center, tuple) and self.type != "ccd":
             raise ValueError(f"a pair of centre-point counts is for a ccd; a {self.type} takes one number")
-        if self.augment is not None and not (self.type in TWO_LEVEL and (self.type != "factorial"
-                                                                          or self.levels == 2)):
+        if self.augment is not None and self.augment.to == "ccd" and not (
+                self.type in TWO_LEVEL and (self.type != "factorial" or self.levels == 2)):
             raise ValueError(f"augment: only a two-level factorial design can be augmented into a CCD "
                              f"(factorial with levels 2, fracfact or pb), not a {self.type}"
                              + (" with 3 levels" if self.type == "factorial" else ""))
@@ -226,6 +283,8 @@ class ResponseSpec(Strict):
     upper_weight: Optional[float] = Field(default=None, ge=0.1, le=10)
     importance: StrictInt = Field(default=3, ge=1, le=5)
     transform: str = "none"
+    ratio_of: Optional[str] = None  # derived: the target's response of this name over the reference's, per flight
+    spread_of: Optional[str] = None  # derived: the SD across the scenarios of this response, per design point
 
     _name = field_validator("name")(classmethod(lambda cls, v: _check_name(v)))
 
@@ -270,7 +329,7 @@ class OptimizeSpec(Strict):
     seed: StrictInt = 0
     region: Literal["cube", "sphere", "auto"] = "auto"
     ranges: dict[str, tuple[float, float]] = Field(default_factory=dict)
-    fixed: dict[str, float] = Field(default_factory=dict)
+    fixed: dict[str, Union[float, str]] = Field(default_factory=dict)  # text: a categorical factor's level
     goals: dict[str, str] = Field(default_factory=dict)
 
     @model_validator(mode="after")
@@ -281,12 +340,13 @@ class OptimizeSpec(Strict):
             if a >= b:
                 raise ValueError(f"ranges.{k}: low {a:g} must be below high {b:g}")
         for k, v in self.fixed.items():
-            _finite(v, f"fixed.{k}")
+            if not isinstance(v, str):
+                _finite(v, f"fixed.{k}")
         for k, v in self.goals.items():
             try:
-                parse_goal(v, k)
+                parse_goal(v, k, f"goals.{k}")
             except InputError as exc:
-                raise ValueError(f"goals.{k}: {str(exc).split(': ', 2)[-1]}") from None
+                raise ValueError(str(exc)) from None
         return self
 
 
@@ -318,7 +378,7 @@ class CampaignSpec(RunSections):
     target: str
     description: str = ""
     fixed: dict[str, Any] = Field(default_factory=dict)
-    factors: list[FactorSpec] = Field(min_length=1)
+    factors: list[AnyFactorSpec] = Field(min_length=1)
     design: DesignSpec = Field(default_factory=DesignSpec)
     replicates: StrictInt = Field(default=1, ge=1)
     scenarios: list[ScenarioSpec] = Field(default_factory=list)
@@ -328,8 +388,28 @@ class CampaignSpec(RunSections):
     confirm: Optional[ConfirmSpec] = None
     claims: list[ClaimSpec] = Field(default_factory=list)
     validation: Optional[ValidationSpec] = None
+    reference: Optional[dict[str, Any]] = None  # parameters over the fixed values: the runs the ratios divide by
     provenance: dict[str, Any] = Field(default_factory=dict)  # written by `rsm-tune recentre`: where it came from
     output: str = "output"
+
+    def _categorical_options(self) -> None:
+        """optimize.fixed holds a categorical factor at one of its levels (text), a numeric one at a number;
+        optimize.ranges are for numeric factors."""
+        kinds = {f.name: f for f in self.factors}
+        for k, v in self.optimize.fixed.items():
+            f = kinds[k]
+            if f.categorical and str(v) not in f.levels:
+                raise ValueError(f"optimize.fixed.{k}: unknown level {v!r} (levels: {', '.join(f.levels)})")
+            if not f.categorical and isinstance(v, str):
+                raise ValueError(f"optimize.fixed.{k}: a numeric factor is fixed at a number, got {v!r}")
+        for k in self.optimize.ranges:
+            if kinds[k].categorical:
+                raise ValueError(f"optimize.ranges.{k}: '{k}' is categorical (fix it at a level in optimize.fixed)")
+
+    @model_validator(mode="after")
+    def _derived(self):
+        check_derived(self)
+        return self
 
     @model_validator(mode="after")
     def _unique(self):
@@ -353,6 +433,7 @@ class CampaignSpec(RunSections):
                     if k not in known:
                         raise ValueError(f"optimize.{label}: unknown {'response' if label == 'goals' else 'factor'} "
                                          f"'{k}' (known: {', '.join(sorted(known))})")
+            self._categorical_options()
             for k, (a, b) in self.optimize.ranges.items():
                 f = next(f for f in self.factors if f.name == k)
                 if b < f.low or a > f.high:
@@ -366,23 +447,32 @@ class CampaignSpec(RunSections):
             for k in [cl.factor, *cl.at]:
                 if k not in names:
                     raise ValueError(f"{where}: unknown factor '{k}' (known: {', '.join(sorted(names))})")
+            if any(f.categorical for f in self.factors if f.name == cl.factor):
+                raise ValueError(f"{where}.factor: '{cl.factor}' is categorical; a claim is about a numeric factor")
             if cl.from_ == cl.to:
                 raise ValueError(f"{where}: from and to are the same ({cl.to:g})")
         d = self.design
+        numeric = [f.name for f in self.factors if not f.categorical]
+        cats = [len(f.levels) for f in self.factors if f.categorical]
         for i, text in enumerate(d.constraints):
             try:
-                parse_constraint(text, [f.name for f in self.factors], f"design.constraints[{i}]")
+                parse_constraint(text, numeric, f"design.constraints[{i}]")
             except InputError as exc:
-                raise ValueError(str(exc)) from None
+                raise ValueError(str(exc) + ("; a constraint is over the numeric factors" if cats else "")) from None
+        if not numeric:
+            raise ValueError("factors: a design needs at least one numeric factor besides the categorical ones")
+        if cats and d.augment is not None:
+            raise ValueError("design.augment: a design with categorical factors cannot be augmented (into a CCD "
+                             "or optimally)")
         try:
-            n = (design_size(d.type, len(self.factors), d.levels, d.center, d.generators, d.resolution)
+            n = (design_size(d.type, len(numeric), d.levels, d.center, d.generators, d.resolution) * math.prod(cats)
                  if d.type != "optimal" else d.runs or optimal_runs(
-                     len(self.factors), d.model or ("quadratic" if self.analysis.model == "suggested"
-                                                    else self.analysis.model), d.replicates_for_lack_of_fit or 0))
+                     len(numeric), d.model or ("quadratic" if self.analysis.model == "suggested"
+                                               else self.analysis.model), d.replicates_for_lack_of_fit or 0, cats))
         except InputError as exc:
             raise ValueError(str(exc)) from None
         if d.augment is not None:
-            n += 2 * len(self.factors) + d.augment.center
+            n += d.augment.runs if d.augment.to == "optimal" else 2 * len(self.factors) + d.augment.center
         total = n * self.replicates * max(1, len(self.scenarios))
         if total > self.max_runs:
             raise ValueError(f"design: {total:,} runs exceed max_runs = {self.max_runs:,} (a {self.design.type} "
@@ -391,3 +481,46 @@ class CampaignSpec(RunSections):
         return self
 
 
+
+
+# ---- responses relative to a reference, and spreads across scenarios (see rsm_tune.reference) ----
+
+def check_derived(spec: CampaignSpec) -> None:
+    """Check the derived responses: each ``ratio_of`` names a response the target returns (not a derived one)
+    and needs the ``reference``; each ``spread_of`` names a declared per-run response and needs two scenarios
+    or more, averaged; a ``reference`` serves at least one ratio.
+
+    Raises
+    ------
+    ValueError
+        Naming the field (pydantic turns it into the file's InputError).
+    """
+    derived = {r.name for r in spec.responses if r.ratio_of or r.spread_of}
+    factors = {f.name for f in spec.factors}
+    for i, r in enumerate(spec.responses):
+        where = f"responses[{i}]"
+        if r.ratio_of and r.spread_of:
+            raise ValueError(f"{where}: give ratio_of or spread_of, not both")
+        if r.ratio_of is not None:
+            if spec.reference is None:
+                raise ValueError(f"{where}.ratio_of: a ratio needs a reference section (the parameters of the "
+                                 "runs it divides by, e.g. reference: {{method: astar}})")
+            if r.ratio_of in derived or r.ratio_of in factors or r.ratio_of == r.name:
+                raise ValueError(f"{where}.ratio_of: '{r.ratio_of}' must be a response the target returns, "
+                                 "not a factor, a derived response or the ratio itself")
+            _check_name(r.ratio_of)
+        if r.spread_of is not None:
+            _check_spread(spec, r, where)
+    if spec.reference is not None and not any(r.ratio_of for r in spec.responses):
+        raise ValueError("reference: no response has ratio_of, so nothing is taken relative to the reference")
+
+
+def _check_spread(spec: CampaignSpec, r: ResponseSpec, where: str) -> None:
+    names = {x.name for x in spec.responses}
+    spreads = {x.name for x in spec.responses if x.spread_of}
+    if r.spread_of not in names or r.spread_of in spreads:
+        raise ValueError(f"{where}.spread_of: '{r.spread_of}' is not a declared response (a spread is of one "
+                         f"of: {', '.join(sorted(names - spreads))})")
+    if len(spec.scenarios) < 2:
+        raise ValueError(f"{where}.spread_of: a spread across scenarios needs two scenarios or more; this "
+                         f"campaign has {len(spec.scenarios)}")

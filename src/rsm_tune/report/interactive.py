@@ -74,7 +74,8 @@ def surface_figure(resp: dict, name: str, factors, i: int, j: int, ref_coded: np
                      "z": [z], "marker": {"size": 6, "color": "cyan", "line": {"color": "black", "width": 1}}})
     scene = {"xaxis": {"title": {"text": plots.axis_label(factors[i])}},
              "yaxis": {"title": {"text": plots.axis_label(factors[j])}}, "zaxis": {"title": {"text": label}}}
-    layout = {"title": {"text": f"{name}: response surface over {factors[i].name} and {factors[j].name}",
+    where = plots.at_levels(factors, ref_coded)
+    layout = {"title": {"text": f"{name}: response surface over {factors[i].name} and {factors[j].name}{where}",
                         "font": {"size": 13}},
               "scene": scene, "width": 560, "height": 460, "margin": {"l": 0, "r": 0, "t": 40, "b": 0},
               "showlegend": False}

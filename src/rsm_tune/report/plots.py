@@ -36,6 +36,12 @@ def evaluate(resp: dict, names: list[str], X_coded: np.ndarray) -> np.ndarray:
     return ModelSpec.from_stored(resp, names).mean(X_coded)
 
 
+def at_levels(factors, ref_coded) -> str:
+    """`` at planner = rrtstar``: the categorical factors' levels a figure is drawn at (empty without them)."""
+    held = [f"{f.name} = {f.decode(ref_coded[j])}" for j, f in enumerate(factors) if f.categorical]
+    return f" at {', '.join(held)}" if held else ""
+
+
 def axis_label(factor) -> str:
     return f"{factor.name} ({factor.units})" if factor.units else factor.name
 
@@ -175,16 +181,33 @@ def cooks_distance(resp: dict, name: str):
     return fig
 
 
+def fds(evaluation: dict):
+    """The design's fraction-of-design-space curve (evaluation.json's ``fds``): the standard error of the
+    predicted mean, in units of sigma, against the fraction of the design region at or below it."""
+    curve = evaluation["fds"]
+    fig, ax = plt.subplots(figsize=(5, 4))
+    ax.plot(curve["fractions"], curve["std_error"], "-", color=POINT)
+    ax.set_xlabel("fraction of the design space")
+    ax.set_ylabel("standard error of the mean (sigma)")
+    ax.set_xlim(0, 1)
+    ax.set_title(f"fraction of design space: {evaluation['model']} model, {evaluation['runs']} runs")
+    ax.grid(True, linewidth=0.3)
+    fig.tight_layout()
+    return fig
+
+
 def perturbation(resp: dict, name: str, factors, ref_coded: np.ndarray, units: str = ""):
     fig, ax = plt.subplots(figsize=(5, 4))
     t = np.linspace(-1, 1, 41)
     for j, f in enumerate(factors):
+        if f.categorical:  # held at the reference level (named in the title)
+            continue
         X = np.tile(ref_coded, (len(t), 1))
         X[:, j] = t
         ax.plot(t, evaluate(resp, [g.name for g in factors], X), label=f"{f.symbol or ''} {f.name}".strip())
     ax.set_xlabel("deviation from the reference point (coded units)")
     ax.set_ylabel(_resp_label(name, units))
-    ax.set_title(f"{name}: perturbation")
+    ax.set_title(f"{name}: perturbation{at_levels(factors, ref_coded)}")
     ax.legend()
     fig.tight_layout()
     return fig
@@ -240,7 +263,8 @@ def surface(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
     ax.set_zlabel(_resp_label(name, units))
-    _title(ax, f"{name}: response surface over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"{name}: response surface over {factors[i].name} and {factors[j].name}"
+               f"{at_levels(factors, ref_coded)}")
     fig.tight_layout()
     return fig
 
@@ -290,7 +314,7 @@ def contour(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
                 markersize=14, markeredgecolor="k", label="optimum", clip_on=False, zorder=4)
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
-    _title(ax, f"{name}: contours over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"{name}: contours over {factors[i].name} and {factors[j].name}{at_levels(factors, ref_coded)}")
     _layout(fig, ax, legend=optimum)
     return fig
 
@@ -336,7 +360,7 @@ def desirability_contour(analysis: dict, goals: dict, factors, i: int, j: int, r
         ax.plot([best[0]], [best[1]], "*", color="cyan", markersize=14, markeredgecolor="k", label="optimum")
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
-    _title(ax, f"Overall desirability over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"Overall desirability over {factors[i].name} and {factors[j].name}{at_levels(factors, ref_coded)}")
     _layout(fig, ax, legend=best is not None)
     return fig
 
@@ -424,11 +448,12 @@ def feasible_region(analysis: dict, goals: dict, factors, i: int, j: int, ref_co
     return A, B, ok, each
 
 
-def overlay(analysis: dict, goals: dict, factors, i: int, j: int, ref_coded: np.ndarray, radius: float | None = None):
+def overlay(analysis: dict, goals: dict, factors, i: int, j: int, ref_coded: np.ndarray, radius: float | None = None,
+            half_width: float = 1.0):
     """Design-Expert's overlay plot: the region where every constrained response meets its goal's limits, shaded,
-    each response's limits drawn, the optimum marked (the other factors held at it); over the cube of the
-    factorial levels, or the sphere of coded ``radius`` (its section drawn)."""
-    lim = radius or 1.0
+    each response's limits drawn, the optimum marked (the other factors held at it); over the optimisation
+    region: the cube [-half_width, half_width] (coded), or the sphere of coded ``radius`` (its section drawn)."""
+    lim = radius or half_width
     A, B, ok, each = feasible_region(analysis, goals, factors, i, j, ref_coded, lim)
     fig, ax = plt.subplots(figsize=(5.6, 5.0))
     ax.contourf(A, B, ok.astype(float), levels=[-0.5, 0.5, 1.5], colors=["0.82", "#f7e463"])
@@ -451,7 +476,8 @@ def overlay(analysis: dict, goals: dict, factors, i: int, j: int, ref_coded: np.
             markersize=14, markeredgecolor="k", label="optimum", clip_on=False, zorder=4)
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
-    _title(ax, f"Overlay: where every limit is met, over {factors[i].name} and {factors[j].name}")
+    _title(ax, f"Overlay: where every limit is met, over {factors[i].name} and {factors[j].name}"
+               f"{at_levels(factors, ref_coded)}")
     handles, labels = ax.get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=2, frameon=False, fontsize=8)
     fig.tight_layout(rect=(0, 0.045 * (1 + (len(handles) - 1) // 2), 1, 1))
