@@ -258,3 +258,23 @@ def test_the_pareto_front_is_the_non_dominated_set_of_the_predictions_on_a_grid(
     assert near.max() < 0.2 and np.median(near) < 0.05  # 500 samples: near it, not on it
     assert "Pareto front of y1, y2" in opt.summary()
     assert optimize(fits, goals[:1] + goals[2:], starts=2).pareto == ()  # one objective: no front
+
+
+def test_a_categorical_factor_s_pareto_front_pools_its_levels():
+    """The front of a campaign with a categorical factor is taken over every level's points together: a point's
+    level is its text, and no point of the pooled front dominates another (the models' own predictions)."""
+    import pandas as pd
+
+    factors = [Factor("x1", -1, 1), Factor("lv", 0.0, 1.0, levels=("a", "b"))]
+    g = np.linspace(-1, 1, 5)
+    frame = pd.concat([pd.DataFrame({"x1": g, "lv": lv, "y1": off + g - g ** 2 + 0.01 * np.sin(7 * g),
+                                     "y2": off2 + (g - 0.5) ** 2 + 0.01 * np.cos(5 * g)})
+                       for lv, off, off2 in (("a", 0.0, 0.0), ("b", 0.5, 0.4))], ignore_index=True)
+    fits = {r: fit(frame, factors, r) for r in ("y1", "y2")}
+    opt = optimize(fits, [Goal("y1", "maximize", -2, 1), Goal("y2", "minimize", 0, 2)], starts=2, pareto=200)
+    pts = opt.to_dict()["pareto"]
+    assert {p["factors"]["lv"] for p in pts} == {"a", "b"} and len(pts) >= 3  # b: higher y1, higher y2
+    X = np.array([[factors[0].code(p["factors"]["x1"]), factors[1].code(p["factors"]["lv"])] for p in pts])
+    F = np.column_stack([-fits["y1"].predict(X, coded=True).mean, fits["y2"].predict(X, coded=True).mean])
+    assert F[:, 0] == pytest.approx([-p["responses"]["y1"] for p in pts], abs=1e-9)
+    assert not np.any(np.all(F[:, None] <= F[None], axis=2) & np.any(F[:, None] < F[None], axis=2))
