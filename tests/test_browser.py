@@ -55,8 +55,8 @@ def _requests(browser) -> list[str]:
 
 def test_campaign_report_in_chromium(browser, tmp_path):
     """The campaign report's images load with no console error; with plotly (issue 27) its interactive surface
-    turns under a drag, and the page asks the network for nothing (plotly.js is inlined; every request is a
-    file of the report's folder)."""
+    turns under a drag, and the page asks the network for nothing (plotly.js is a file beside the figures; every
+    request is a file of the report's folder)."""
     path = toy_campaign(tmp_path, responses=[{"name": "out", "goal": "maximize"}])
     assert run_cli("run", path, "--quiet").returncode == 0
     report = tmp_path / "out" / "report.html"

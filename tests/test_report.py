@@ -177,19 +177,19 @@ def _plotly_figures(html: str) -> list[dict]:
                                               html)]
 
 
-def test_the_html_surfaces_are_interactive_with_plotly_inlined_once(campaign_dir):
+def test_the_html_surfaces_are_interactive_with_plotly_beside_the_figures(campaign_dir):
     """Issue 27: with plotly installed, each surface of the HTML report is a plotly figure of the models'
-    predictions (the toy's functions, computed here), plotly.js inlined once and nothing fetched."""
+    predictions (the toy's functions, computed here); plotly.js is one file of the report's folder (the same
+    blob in git for every report, and the page works offline) and nothing is fetched from elsewhere."""
     import numpy as np
 
     pytest.importorskip("plotly")
     from plotly.offline import get_plotlyjs
 
     html = (campaign_dir / "report.html").read_text()
-    js = get_plotlyjs()
-    assert html.count(js) == 1 and "<script src" not in html
-    rest = html.replace(js, "")
-    assert "http://" not in rest and "https://" not in rest
+    assert (campaign_dir / "figures" / "plotly.min.js").read_text() == get_plotlyjs()
+    assert re.findall(r'<script src="([^"]*)"', html) == ["figures/plotly.min.js"]
+    assert "http://" not in html and "https://" not in html
     figures = _plotly_figures(html)
     assert len(figures) == 2  # out and other over x and y
     for fig in figures:

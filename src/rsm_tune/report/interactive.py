@@ -1,6 +1,6 @@
 """Interactive 3D response surfaces for the HTML report, drawn by plotly.js (the ``plotly`` extra).
 
-plotly.js is inlined once per report (no CDN: the report works offline); each surface is a JSON
+plotly.js is written once per report, figures/plotly.min.js (no CDN: the report works offline); each surface is a JSON
 figure (a grid of the stored model's predictions, :func:`rsm_tune.report.plots.evaluate`) in a
 ``<script type="application/json">`` beside its ``<div>``.  Without plotly the report keeps its
 static PNG surfaces and has no script at all.

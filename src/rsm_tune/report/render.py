@@ -4,7 +4,8 @@ The report reads what earlier steps stored (the runs, analysis.json,
 optimum.json, confirmation.json) and computes nothing new beyond evaluating the
 stored equations for its figures.  With plotly installed (the ``plotly`` extra)
 the HTML report's surfaces are interactive (:mod:`rsm_tune.report.interactive`,
-plotly.js inlined once); report.md keeps the PNGs.
+plotly.js written once beside the figures, figures/plotly.min.js, so that the page works offline); report.md keeps
+the PNGs.
 """
 from __future__ import annotations
 
@@ -19,7 +20,6 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 from jinja2 import Environment, PackageLoader, select_autoescape
-from markupsafe import Markup
 from tqdm import tqdm
 
 from ..analysis import block_numbers
@@ -355,6 +355,10 @@ def _answer(campaign, analysis: dict | None, optimum: dict | None, confirmation:
             "heldout_verdict": heldout_verdict(validation, alpha, unit=scenario_words(campaign.fixed)["flight"])}
 
 
+#: plotly.js, written beside the figures of a report whose surfaces are interactive
+PLOTLY_FILE = "figures/plotly.min.js"
+
+
 def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
            confirmation: dict | None = None, formats=("html", "md"), validation: dict | None = None,
            steepest: dict | None = None,
@@ -411,8 +415,13 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         **_runs_context(campaign, frame),
         **_evaluation_context(evaluation, figs),
     }
-    ctx["plotly_js"] = Markup(js) if any("interactive" in f for e in ctx["responses"] for f in e["figures"]) else None
+    interactive_used = js is not None and any("interactive" in f for e in ctx["responses"] for f in e["figures"])
+    ctx["plotly_js"] = PLOTLY_FILE if interactive_used else None
     files: dict = figs.draw(quiet) if figures else {}
+    if interactive_used and "html" in formats:
+        # a file beside the figures, not inlined: every report's copy is the same blob in git, and the page
+        # still works offline
+        files[PLOTLY_FILE] = js
     if not figures:
         ctx["opt_figs"], ctx["eval_fig"], ctx["graphical_figs"] = [], None, []
         for entry in ctx["responses"]:
