@@ -13,6 +13,7 @@ import yaml
 from rsm_tune.design import Factor, make_design
 from rsm_tune.model import fit
 from rsm_tune.terms import effect_codes, model_matrix, model_terms, term_columns
+from rsm_tune.workflow import RunSummary
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import assert_input_error, run_cli
 
@@ -193,3 +194,17 @@ def test_the_tuner_comparison_refuses_a_categorical_campaign(tmp_path):
     (tmp_path / "tuners.yaml").write_text(yaml.safe_dump(spec))
     assert_input_error(run_cli("tuners", tmp_path / "tuners.yaml"), "tuners.yaml: campaign", "categorical")
     assert not (tmp_path / "tout").exists()
+
+
+def test_a_failed_run_at_a_level_is_reported_with_its_level(tmp_path, monkeypatch):
+    monkeypatch.setenv("RSM_TUNE_FIGURES", "off")
+    path = toy_campaign(tmp_path, target="toy_targets:levels_or_fail",
+                        factors=[{"name": "x", "low": -1, "high": 1}, {"name": "lv", "levels": ["a", "b"]},
+                                 {"name": "y", "low": -1, "high": 1}],
+                        design={"type": "factorial", "center": 2}, analysis={"model": "2fi"})
+    done = run_cli("run", path, "--quiet", "--format", "json")
+    assert done.returncode == 0, done.stderr
+    failed = json.loads(done.stdout)["failed"]
+    assert [f["settings"] for f in failed] == [{"x": 1.0, "lv": "a", "y": 1.0}]
+    text = RunSummary(tmp_path / "out", {"ok": 9, "failed": 1}, 10, 0, failed=failed).summary()
+    assert "(x = 1, lv = a, y = 1) failed: RuntimeError: no path at this corner" in text

@@ -241,3 +241,10 @@ def levels(p):
     """A surface per level of the categorical factor ``lv``: best at level b, x = 0.55, y = -0.2 (3.2125)."""
     x, y, lv = p["x"], p["y"], p["lv"]
     return {"out": LEVEL_OFFSET[lv] - (x - 0.3) ** 2 - (y + 0.2) ** 2 + LEVEL_SLOPE[lv] * x}
+
+
+def levels_or_fail(p):
+    """:func:`levels`, failing at level a's corner x = y = 1."""
+    if p["lv"] == "a" and p["x"] == 1 and p["y"] == 1:
+        raise RuntimeError("no path at this corner")
+    return levels(p)

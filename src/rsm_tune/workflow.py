@@ -70,7 +70,7 @@ class RunSummary:
         c = ", ".join(f"{k} {v}" for k, v in sorted(self.counts.items()))
         lines = [f"{shown_path(self.out)}: {self.executed} run(s) executed now, {self.reused} reused; store: {c}"]
         for f in self.failed[:20]:
-            at = ", ".join(f"{k} = {v:.4g}" for k, v in f["settings"].items())
+            at = ", ".join(f"{k} = {v if isinstance(v, str) else format(v, '.4g')}" for k, v in f["settings"].items())
             lines.append(f"  run {f['run_id']} ({at}) {f['status']}: {f['error']}")
         if len(self.failed) > 20:
             lines.append(f"  ... and {len(self.failed) - 20} more (runs.csv lists them all)")
@@ -223,8 +223,8 @@ def _failed_runs(store: Store, names: list[str]) -> list[dict]:
     if frame.empty:
         return []
     bad = frame[frame.status.isin([RunStatus.FAILED.value, RunStatus.TIMEOUT.value])]
-    return [{"run_id": int(r["run_id"]), "settings": {n: float(r[n]) for n in names}, "status": r["status"],
-             "error": r["error"]} for r in bad.to_dict("records")]
+    return [{"run_id": int(r["run_id"]), "settings": {n: r[n] if isinstance(r[n], str) else float(r[n]) for n in names},
+             "status": r["status"], "error": r["error"]} for r in bad.to_dict("records")]
 
 
 def _analysis_steps(ctx: StepContext, summary: RunSummary) -> None:
