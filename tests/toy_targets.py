@@ -219,3 +219,32 @@ def hang_or_die(p):
     with open(p["log"], "a") as fh:
         fh.write(f"{p['x']},{p['y']}\n")
     return {"out": p["x"] + 2 * p["y"]}
+
+
+def flights(p):
+    """A toy 'planner' on flights of different lengths (``length``) and difficulty (``z``) with a known mean and
+    spread of its path-length ratio to the reference (``method: ref``, which flies exactly ``length``):
+    ratio = 1 + m(x, y) + z v(x), m = 0.1 + 0.2 (x - 0.5)^2 + 0.1 y^2, v = 0.2 - 0.1 x."""
+    length, z = float(p["length"]), float(p.get("z", 0.0))
+    if p.get("method") == "ref":
+        return {"path_length": length, "clearance": 1.0}
+    x, y = float(p.get("x", 0.0)), float(p.get("y", 0.0))
+    m, v = 0.1 + 0.2 * (x - 0.5) ** 2 + 0.1 * y ** 2, 0.2 - 0.1 * x
+    return {"path_length": length * (1 + m + z * v), "clearance": 1.0 + 0.1 * x}
+
+
+LEVEL_OFFSET = {"a": 0.0, "b": 3.0, "c": 1.0}
+LEVEL_SLOPE = {"a": 0.0, "b": 0.5, "c": 0.0}
+
+
+def levels(p):
+    """A surface per level of the categorical factor ``lv``: best at level b, x = 0.55, y = -0.2 (3.2125)."""
+    x, y, lv = p["x"], p["y"], p["lv"]
+    return {"out": LEVEL_OFFSET[lv] - (x - 0.3) ** 2 - (y + 0.2) ** 2 + LEVEL_SLOPE[lv] * x}
+
+
+def levels_or_fail(p):
+    """:func:`levels`, failing at level a's corner x = y = 1."""
+    if p["lv"] == "a" and p["x"] == 1 and p["y"] == 1:
+        raise RuntimeError("no path at this corner")
+    return levels(p)

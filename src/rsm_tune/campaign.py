@@ -18,7 +18,16 @@ import numpy as np
 import pandas as pd
 
 from .campaignspec import RESERVED_NAMES, AugmentSpec, CampaignSpec, ResponseSpec  # noqa: F401 - re-exported
-from .design import Factor, augment_alpha, axial_block, make_design, randomized_order, region_radius
+from .design import (
+    Factor,
+    augment_alpha,
+    axial_block,
+    category_levels,
+    make_design,
+    optimal_augmentation,
+    randomized_order,
+    region_radius,
+)
 from .errors import InputError
 from .outputs import shown_path
 from .paths import digest, fingerprint, resolve_paths
@@ -26,7 +35,10 @@ from .region import parse_constraint
 from .specfile import output_dir, read_yaml, validate
 from .store import Store, frame_records
 from .targets import import_target, seeded, seeding, target_params
-from .terms import aliased_terms, check_model_size, design_matrix, model_terms
+from .terms import aliased_terms, check_model_size, model_matrix, model_terms
+
+#: the model orders, lowest first
+ORDERS = ("linear", "2fi", "quadratic", "cubic")
 
 
 class Campaign:
@@ -37,10 +49,13 @@ class Campaign:
         self.path = path
         self.folder = path.parent
         self.raw = raw
-        self.factors = [Factor(f.name, f.low, f.high, f.symbol or chr(ord("A") + i), f.units, f.allowed())
+        self.factors = [Factor(f.name, 0.0, len(f.levels) - 1.0, f.symbol or chr(ord("A") + i), f.units,
+                               levels=tuple(f.levels)) if f.categorical else
+                        Factor(f.name, f.low, f.high, f.symbol or chr(ord("A") + i), f.units, f.allowed())
                         for i, f in enumerate(spec.factors)]
         self.fixed = resolve_paths(spec.fixed, self.folder)
         self.scenarios = [resolve_paths(s.model_dump(), self.folder) for s in spec.scenarios]
+        self.reference = None if spec.reference is None else resolve_paths(dict(spec.reference), self.folder)
 
     @property
     def name(self) -> str:
@@ -55,8 +70,40 @@ class Campaign:
         return [f.name for f in self.factors]
 
     @property
+    def numeric_factors(self) -> list[Factor]:
+        """The factors that are not categorical (a constraint's, a steepest path's, a contour's axes)."""
+        return [f for f in self.factors if not f.categorical]
+
+    @property
+    def levels(self) -> dict:
+        """Each categorical factor's name -> its number of levels (empty without categorical factors)."""
+        return category_levels(self.factors)
+
+    @property
     def response_names(self) -> list[str]:
         return [r.name for r in self.spec.responses]
+
+    @property
+    def ratios(self) -> dict[str, str]:
+        """Each ratio response's name -> the target's response it divides by the reference's (``ratio_of``)."""
+        return {r.name: r.ratio_of for r in self.spec.responses if r.ratio_of}
+
+    @property
+    def spreads(self) -> dict[str, str]:
+        """Each spread response's name -> the response whose SD across the scenarios it is (``spread_of``)."""
+        return {r.name: r.spread_of for r in self.spec.responses if r.spread_of}
+
+    @property
+    def recorded_names(self) -> list[str]:
+        """What the target returns and each run stores: the responses that are not derived, then the ones the
+        ratios divide (without repeats); the campaign's responses when none is derived."""
+        direct = [r.name for r in self.spec.responses if not (r.ratio_of or r.spread_of)]
+        return list(dict.fromkeys(direct + list(self.ratios.values())))
+
+    @property
+    def per_run_names(self) -> list[str]:
+        """The responses that have a value per run (every response but the spreads)."""
+        return [n for n in self.response_names if n not in self.spreads]
 
     @property
     def response_units(self) -> dict[str, str]:
@@ -81,8 +128,10 @@ class Campaign:
     def analysis_model(self) -> str:
         """The model fitted: the analysis section's, raised to ``quadratic`` once the design is augmented
         into a CCD (the purpose of the axial block); a ``cubic`` and ``suggested`` are kept."""
-        m = self.spec.analysis.model
-        return "quadratic" if self.augmentation is not None and m in ("linear", "2fi") else m
+        m, aug = self.spec.analysis.model, self.augmentation
+        if aug is not None and aug.to == "optimal":  # the model the runs were added for, where it is higher
+            return max(m, aug.model or "quadratic", key=ORDERS.index) if m in ORDERS else m
+        return "quadratic" if aug is not None and m in ("linear", "2fi") else m
 
     def base_design(self) -> pd.DataFrame:
         """The design of the file's ``design`` section, without a second block (an optimal design's model
@@ -97,7 +146,7 @@ class Campaign:
     @property
     def constraints(self) -> list:
         """The design region's linear constraints (:class:`rsm_tune.region.LinearConstraint`), in file order."""
-        return [parse_constraint(t, self.factor_names, f"design.constraints[{i}]")
+        return [parse_constraint(t, [f.name for f in self.numeric_factors], f"design.constraints[{i}]")
                 for i, t in enumerate(self.spec.design.constraints)]
 
     def design_warnings(self) -> list[str]:
@@ -115,7 +164,7 @@ class Campaign:
     def augment_alpha(self) -> float | None:
         """The axial distance of the second block (see :func:`rsm_tune.design.augment_alpha`), or None."""
         aug = self.augmentation
-        if aug is None:
+        if aug is None or aug.to != "ccd":
             return None
         base = self.base_design()
         corners = int((base["point_type"] == "factorial").sum())
@@ -125,16 +174,26 @@ class Campaign:
     def design(self) -> pd.DataFrame:
         """The design points in standard order; an augmented design has a ``block`` column (1, then 2)."""
         base = self.base_design()
-        if self.augmentation is None:
+        aug = self.augmentation
+        if aug is None:
             return base
-        axial = axial_block(self.factors, self.augment_alpha(), self.augmentation.center)
-        axial["std_order"] += len(base)
-        return pd.concat([base.assign(block=1), axial.assign(block=2)], ignore_index=True)
+        if aug.to == "optimal":
+            if getattr(self, "_added", None) is None:  # built once: the exchange takes a while
+                self._added = optimal_augmentation(self.factors, base, self.constraints, aug.model or "quadratic",
+                                                   aug.runs, self.spec.design.seed if aug.seed is None else aug.seed)
+            second = self._added.copy()
+        else:
+            second = axial_block(self.factors, self.augment_alpha(), aug.center)
+        second["std_order"] += len(base)
+        return pd.concat([base.assign(block=1), second.assign(block=2)], ignore_index=True)
 
     def region_radius(self) -> float | None:
-        """The coded radius of a spherical design region, or None (the cube); see :func:`region_radius`."""
+        """The coded radius of a spherical design region, or None (the cube; always with categorical factors,
+        whose level index is no coordinate of a sphere); see :func:`region_radius`."""
+        if self.levels:
+            return None
         aug = self.augmentation
-        if aug is not None:
+        if aug is not None and aug.to == "ccd":
             return self.augment_alpha() if aug.alpha in ("rotatable", "spherical") else None
         return region_radius(self.spec.design.model_dump(), len(self.factors))
 
@@ -144,13 +203,15 @@ class Campaign:
         return {f.name: (f.min_, f.max_) for f in self.spec.factors}
 
     def with_augmentation(self, augment: dict) -> "Campaign":
-        """This campaign with ``augment`` ({to, alpha, center}) as its design's second block."""
+        """This campaign with ``augment`` ({to, alpha, center} or {to: optimal, runs, model, seed}) as its
+        design's second block."""
         raw = dict(self.raw)
         raw["design"] = {**(raw.get("design") or {}), "augment": dict(augment)}
         return parse_campaign(raw, self.path, check_target=False)
 
     def content_hash(self) -> str:
-        """Hash of what the runs depend on: target, fixed, factors, design, replicates, scenarios, responses.
+        """Hash of what the runs depend on: target, fixed, factors, design, replicates, scenarios, the responses
+        the runs record (:attr:`recorded_names`).
 
         The design enters without its second block (:meth:`augmentation`), so that
         an augmented folder still belongs to its campaign file.  Files named in
@@ -164,7 +225,7 @@ class Campaign:
                 "factors": [f.identity() for f in s.factors],
                 "design": s.design.identity(), "replicates": s.replicates,
                 "scenarios": [fingerprint(sc, self.folder) for sc in self.scenarios],
-                "responses": sorted(r.name for r in s.responses)}
+                "responses": sorted(self.recorded_names)}  # a ratio or spread needs no new design run
         return digest(keep)
 
     def named_files(self) -> list[str]:
@@ -242,20 +303,21 @@ def _check_model_estimable(c: Campaign) -> None:
         raise InputError(f"{c.path}: {exc}") from None
     names, model = c.factor_names, c.analysis_model
     model = "linear" if model == "suggested" else model  # the fit summary picks an order the design estimates
-    terms = model_terms(names, model)
-    coded = design[[f"{n}_coded" for n in names]].to_numpy()
+    terms = model_terms(names, model, c.levels)
+    coded = design[[f"{n}_coded" for n in names]].to_numpy(dtype=float)
     try:
         check_model_size(len(coded), len(terms))
     except InputError as exc:
         raise InputError(f"{c.path}: design: {exc}") from None
     distinct = len(np.unique(coded.round(9), axis=0))
+    M, columns, _ = model_matrix(coded, terms, names, c.levels)
     hint = ("; a two-level screen estimates no squares: choose analysis.model linear or 2fi (and augment "
             "it into a CCD for the quadratic)" if c.augmentation is None and model in ("quadratic", "cubic")
             and c.spec.design.type in ("fracfact", "pb", "factorial") and c.spec.design.levels == 2 else "")
-    if distinct < len(terms):
+    if distinct < len(columns):
         raise InputError(f"{c.path}: design: {distinct} distinct design points are too few for the "
-                         f"{model} model, which needs at least {len(terms)}{hint}")
-    bad = aliased_terms(design_matrix(coded, terms, names), terms)
+                         f"{model} model, which needs at least {len(columns)}{hint}")
+    bad = aliased_terms(M, columns)
     if bad:
         raise InputError(f"{c.path}: design: cannot estimate the {model} model"
                          + (" of the augmented design" if c.augmentation is not None else "")
@@ -289,7 +351,7 @@ def _block_rows(c: Campaign, design: pd.DataFrame, seed: int) -> list[dict]:
     scenarios = c.scenarios or [{"name": ""}]
     common = [target_params(c.fixed, sc) for sc in scenarios]  # a run's params: these, then its factor values
     for pt in frame_records(block):  # plain dicts: iterrows builds a Series a row (seconds for 10^5 runs)
-        actual = {n: float(pt[n]) for n in names}
+        actual = {f.name: pt[f.name] if f.categorical else float(pt[f.name]) for f in c.factors}
         for sc, fixed in zip(scenarios, common):
             row = {"std_order": int(pt["std_order"]), "point_type": pt["point_type"],
                    "replicate": int(pt["replicate"]), "scenario": sc["name"]}

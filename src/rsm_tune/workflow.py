@@ -13,6 +13,7 @@ import os
 import sys
 import time
 from dataclasses import dataclass, field, replace
+from importlib import metadata
 from pathlib import Path
 
 import yaml
@@ -22,9 +23,10 @@ from .campaign import Campaign, build_runs, load_campaign
 from .confirm import Confirmation, confirm
 from .contracts import RunStatus
 from .errors import InputError
+from .evaluation import evaluate_campaign
 from .executors import ExecutorSettings, executor_settings
 from .goals import campaign_goals
-from .optimize import Optimum, optimize_campaign
+from .optimize import Optimum, optimize_campaign, same_point
 from .outputs import (
     Outputs,
     check_output_folder,
@@ -37,12 +39,20 @@ from .outputs import (
     shown_path,
     timing_warning,
 )
+from .reference import REFERENCE, reference_runs, relative_frame, run_reference
 from .runner import run_pending
 from .store import Store, claim, stored_ok, stored_spec, write_csv, write_if_changed
 from .summary import scenario_words
 from .targets import check_runs
 from .tuned import confirms, target_parameter_names, tuned_text
-from .validation import heldout_scenarios, validation_line, validation_points, validation_runs, validation_stats
+from .validation import (
+    check_point_params,
+    heldout_scenarios,
+    validation_line,
+    validation_points,
+    validation_runs,
+    validation_stats,
+)
 
 
 @dataclass
@@ -62,7 +72,7 @@ class RunSummary:
         c = ", ".join(f"{k} {v}" for k, v in sorted(self.counts.items()))
         lines = [f"{shown_path(self.out)}: {self.executed} run(s) executed now, {self.reused} reused; store: {c}"]
         for f in self.failed[:20]:
-            at = ", ".join(f"{k} = {v:.4g}" for k, v in f["settings"].items())
+            at = ", ".join(f"{k} = {v if isinstance(v, str) else format(v, '.4g')}" for k, v in f["settings"].items())
             lines.append(f"  run {f['run_id']} ({at}) {f['status']}: {f['error']}")
         if len(self.failed) > 20:
             lines.append(f"  ... and {len(self.failed) - 20} more (runs.csv lists them all)")
@@ -98,7 +108,7 @@ class _CsvWriter:
         t0 = time.monotonic()
         c = self.campaign
         first = len(c.base_design()) if c.augmentation is not None else None
-        write_csv(self.store, self.path, c.factor_names, c.response_names, first_block=first)
+        write_csv(self.store, self.path, c.factor_names, c.recorded_names, first_block=first)
         self.last = time.monotonic()
         self.cost = self.last - t0
 
@@ -145,14 +155,16 @@ class StepContext:
     def analysis(self) -> Analysis:
         """The campaign's fits (its stored ok runs, with ``analysis_options``), made on first use."""
         if self._analysis is None:
-            self._analysis = analyze_campaign(self.campaign, self.store.frame(), **self.analysis_options)
+            self._analysis = analyze_campaign(self.campaign, relative_frame(self.campaign, self.store),
+                                              **self.analysis_options)
             for w in self._analysis.warnings:
                 print(f"warning: {w}", file=sys.stderr)
         return self._analysis
 
     def inputs(self, step: str, *parts, kind: str | None = "design") -> str:
         """The inputs hash of ``step``: the spec, the stored runs of ``kind`` and ``parts``."""
-        return inputs_hash(step, self.campaign.raw, self.store.digest(kind), self.analysis_options, *parts)
+        ref = (self.store.digest(REFERENCE),) if self.campaign.reference is not None else ()  # what ratios divide by
+        return inputs_hash(step, self.campaign.raw, self.store.digest(kind), self.analysis_options, *parts, *ref)
 
     def sha(self, name: str) -> str | None:
         """The SHA-256 (16 hex digits) of a file in the folder, or None."""
@@ -171,11 +183,17 @@ def _checked_runs(c: Campaign, out_dir: Path, fresh: bool, default_sampler: str 
     runs = build_runs(c)
     if fresh or stored_ok(out_dir, runs["run_id"]) < len(runs):
         labelled = [(f"run {i}", p) for i, p in zip(runs["run_id"], runs["params"])]
+        flights = c.scenarios or [{"name": ""}]
         if c.spec.validation is not None:
             points = {k: v for k, v in validation_points(c, {}).items() if k != "tuned"}
-            table = validation_runs(c, points, heldout_scenarios(c, default_sampler))
-            labelled += _validation_labels(table)
-        check_runs(c.import_target(), c.response_names, labelled, str(c.path))
+            heldout = heldout_scenarios(c, default_sampler)
+            labelled += _validation_labels(validation_runs(c, points, heldout))
+            flights = flights + (heldout if c.reference is not None else [])
+        if c.reference is not None:
+            check_point_params(c, "reference", c.reference, "the reference")
+            ref = reference_runs(c, flights)
+            labelled += [(f"reference run, scenario '{s}'", prm) for s, prm in zip(ref["scenario"], ref["params"])]
+        check_runs(c.import_target(), c.recorded_names, labelled, str(c.path))
     return runs
 
 
@@ -202,11 +220,11 @@ def _design_runs(c: Campaign, store: Store, runs, out_dir: Path, settings: Execu
     store.set_meta("parameter_names", target_parameter_names(c))
     runs = store_design_runs(c, store, runs)
     pending = store.pending_runs(dict(zip(runs["run_id"], runs["params"])))
-    warn = timing_warning(c.response_names, settings)
+    warn = timing_warning(c.recorded_names, settings)
     if warn and pending:
         print(warn, file=sys.stderr)
     csvw = _CsvWriter(store, c, out_dir / "runs.csv")
-    run_pending(store, pending, c.spec.target, str(c.folder), c.response_names, settings,
+    run_pending(store, pending, c.spec.target, str(c.folder), c.recorded_names, settings,
                 c.spec.timeout_s, c.spec.retries, on_record=csvw, quiet=quiet, desc=c.name)
     csvw.flush()
     return len(pending)
@@ -215,8 +233,13 @@ def _design_runs(c: Campaign, store: Store, runs, out_dir: Path, settings: Execu
 def _failed_runs(store: Store, names: list[str]) -> list[dict]:
     """The design runs that failed or timed out: run id, factor settings, status and message."""
     bad = store.with_status([RunStatus.FAILED.value, RunStatus.TIMEOUT.value])
-    return [{"run_id": r["run_id"], "settings": {n: float(r["actual"].get(n, math.nan)) for n in names},
+    return [{"run_id": r["run_id"], "settings": {n: _setting(r["actual"].get(n, math.nan)) for n in names},
              "status": r["status"], "error": r["error"]} for r in bad]
+
+
+def _setting(value):
+    """A factor's value as a failed run's settings show it: a categorical level as text, else a float."""
+    return value if isinstance(value, str) else float(value)
 
 
 def _analysis_steps(ctx: StepContext, summary: RunSummary) -> None:
@@ -295,8 +318,9 @@ def run_loaded(c: Campaign, out_dir: Path, settings: ExecutorSettings, fresh=Fal
     check_output_folder(c.path, out_dir)
     with prepare_store(c, out_dir, fresh) as store:
         executed = _design_runs(c, store, runs, out_dir, settings, quiet)
+        made, n_ref = run_reference(c, store, c.scenarios or [{"name": ""}], settings, quiet)  # what ratios divide by
         total, runs = len(runs), None  # the run table is not needed after the runs: its memory goes back
-        summary = RunSummary(out_dir, store.counts(), executed, total - executed,
+        summary = RunSummary(out_dir, store.counts(), executed + made, total - executed + n_ref - made,
                              failed=_failed_runs(store, c.factor_names))
         if analyse:
             ctx = StepContext(c, store, out_dir, settings, quiet, force, default_sampler=default_sampler)
@@ -355,7 +379,8 @@ def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None
         ctx.optimum = optimize_campaign(ctx.campaign, ctx.analysis.fits, **(overrides or {}))
         ctx.outputs.write("optimum", inputs, {"optimum.json": json_text(ctx.optimum.to_dict())})
         state = "written"
-    fx = ", ".join(f"{k} = {v:.4g}" for k, v in ctx.optimum.best.factors_actual.items())
+    fx = ", ".join(f"{k} = {v if isinstance(v, str) else format(v, '.4g')}"
+                   for k, v in ctx.optimum.best.factors_actual.items())
     edge = [e["factor"] for e in ctx.optimum.verdict.get("at_limits", [])]
     at_edge = f" (at a limit of the box: {', '.join(edge)}; see the report for the next step)" if edge else ""
     return f"optimum.json: {state}: D = {ctx.optimum.best.desirability['overall']:.4f} at {fx}{at_edge}"
@@ -434,16 +459,17 @@ def validation_step(ctx: StepContext) -> str | None:
         ctx.reused += len(table)
         return "validation.json: up to date (" + validation_line(ctx.validation) + ")"
     phase(f"validating on {len(scenarios)} held-out flight(s)", ctx.quiet)
-    check_runs(c.import_target(), c.response_names, _validation_labels(table), str(c.path))
+    check_runs(c.import_target(), c.recorded_names, _validation_labels(table), str(c.path))
     runs = ctx.store.sync_keyed(table, kind="validate", base=c.folder)
     pending = ctx.store.pending_runs(dict(zip(runs["run_id"], runs["params"])), "validate", failed=False)
-    run_pending(ctx.store, pending, c.spec.target, str(c.folder), c.response_names, ctx.executor,
+    run_pending(ctx.store, pending, c.spec.target, str(c.folder), c.recorded_names, ctx.executor,
                 c.spec.timeout_s, c.spec.retries, quiet=ctx.quiet, desc="validate")
-    ctx.executed += len(pending)
-    ctx.reused += len(table) - len(pending)
-    ctx.validation = validation_stats(ctx.store.frame("validate"), points, scenarios, c.response_names,
-                                      list(ctx.optimum.goals.values()), ctx.analysis.fits, point, c.response_units,
-                                      scenario_words(c.fixed)["flight"])
+    made, n_ref = run_reference(c, ctx.store, scenarios, ctx.executor, ctx.quiet)
+    ctx.executed += len(pending) + made
+    ctx.reused += len(table) - len(pending) + n_ref - made
+    ctx.validation = validation_stats(relative_frame(c, ctx.store, "validate", scenarios), points, scenarios,
+                                      c.per_run_names, list(ctx.optimum.goals.values()), ctx.analysis.fits, point,
+                                      c.response_units, scenario_words(c.fixed)["flight"], c.spreads)
     ctx.outputs.write("validation", ctx.inputs("validation", *parts, kind=None),
                       {"validation.json": json_text(ctx.validation)})
     return f"validation.json: {len(pending)} run(s) on {len(scenarios)} held-out flight(s) (" + \
@@ -468,13 +494,25 @@ def tuned_step(ctx: StepContext) -> str | None:
     return "tuned.yaml: written" + (" (with its confirmation)" if conf else "")
 
 
+def evaluation_step(ctx: StepContext) -> None:
+    """Write DIR/evaluation.json: the design's evaluation before its runs (:mod:`rsm_tune.evaluation`; what
+    ``rsm-tune evaluate --format json`` prints), for the report; it depends on the campaign alone."""
+    inputs = ctx.inputs("evaluation", kind=None)
+    if ctx.outputs.up_to_date("evaluation", inputs):
+        return
+    data = {"campaign": ctx.campaign.name, **evaluate_campaign(ctx.campaign).to_dict()}
+    ctx.outputs.write("evaluation", inputs, {"evaluation.json": json_text(data)})
+
+
 def report_step(ctx: StepContext, formats=("html", "md")) -> str:
-    """Write DIR/report.html and DIR/report.md (and their figures) from what the earlier steps stored."""
-    names = [n for n in ("analysis.json", "optimum.json", "confirmation.json", "validation.json", "steepest.json")
-             if (ctx.out / n).exists()]
+    """Write DIR/report.html and DIR/report.md (and their figures) from what the earlier steps stored (and
+    the design's evaluation, written first when it is out of date)."""
+    evaluation_step(ctx)
+    names = [n for n in ("analysis.json", "optimum.json", "confirmation.json", "validation.json", "steepest.json",
+                         "evaluation.json") if (ctx.out / n).exists()]
     figures = figures_wanted()
-    inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), *([] if figures else ["no figures"]),
-                        kind=None)
+    drawn = (_plotly() if "html" in formats else []) if figures else ["no figures"]
+    inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), *drawn, kind=None)
     if ctx.outputs.up_to_date("report", inputs):
         return ", ".join(f"report.{f}" for f in formats) + ": up to date"
     from .report import render  # matplotlib and Jinja2 load only when a report is drawn
@@ -483,10 +521,11 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     gc.collect()
     load = {n: read_json(ctx.out / n) for n in names}
     stale = _of_another_optimum(load)
-    frame = ctx.store.frame().drop(columns=["params", "worker"])  # what the report never shows (their memory)
+    frame = relative_frame(ctx.campaign, ctx.store).drop(columns=["params", "worker"], errors="ignore")  # unshown
     files = render(ctx.campaign, frame, ctx.out, load.get("analysis.json"), load.get("optimum.json"),
                    load.get("confirmation.json"), formats, validation=load.get("validation.json"),
-                   steepest=load.get("steepest.json"), quiet=ctx.quiet, figures=figures)
+                   steepest=load.get("steepest.json"), quiet=ctx.quiet, figures=figures,
+                   evaluation=load.get("evaluation.json"))
     others = [f"report.{f}" for f in ("html", "md") if f not in formats]  # a --format the user did not ask for
     changed = ctx.outputs.write("report", inputs, files, keep=others)
     reports = ", ".join(n for n in ("report.html", "report.md") if n in files)
@@ -494,8 +533,17 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     return f"{reports}: written ({len(files)} files, {len(changed)} changed{left})"
 
 
+def _plotly() -> list[str]:
+    """``["plotly VERSION"]`` when the plotly extra is installed (report.html's surfaces are then interactive),
+    else nothing: installing or upgrading it makes the HTML report out of date."""
+    try:
+        return [f"plotly {metadata.version('plotly')}"]
+    except metadata.PackageNotFoundError:
+        return []
+
+
 def _same_point(a: dict | None, b: dict) -> bool:
-    return bool(a) and all(math.isclose(a.get(k, math.nan), v, rel_tol=0, abs_tol=1e-12) for k, v in b.items())
+    return same_point(a, b)
 
 
 def _of_another_optimum(load: dict) -> list[str]:

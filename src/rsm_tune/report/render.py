@@ -2,7 +2,10 @@
 
 The report reads what earlier steps stored (the runs, analysis.json,
 optimum.json, confirmation.json) and computes nothing new beyond evaluating the
-stored equations for its figures.
+stored equations for its figures.  With plotly installed (the ``plotly`` extra)
+the HTML report's surfaces are interactive (:mod:`rsm_tune.report.interactive`,
+plotly.js written once beside the figures, figures/plotly.min.js, so that the page works offline); report.md keeps
+the PNGs.
 """
 from __future__ import annotations
 
@@ -27,7 +30,7 @@ from ..executors import short_pool
 from ..paths import file_stem
 from ..summary import human, number, pvalue, scenario_words, tidy
 from ..verdicts import heldout_verdict, model_trust, optimum_verdict
-from . import plots
+from . import interactive, plots
 
 FIGURES = "figures"
 
@@ -128,32 +131,38 @@ def _draw(task) -> bytes:
     return buf.getvalue()
 
 
-def _pairs(resp: dict, names: list[str], alpha: float) -> list[tuple[int, int]]:
+def _pairs(resp: dict, names: list[str], alpha: float, numeric=None) -> list[tuple[int, int]]:
+    """The factor pairs whose surfaces are drawn (of the ``numeric`` factors' indices, default all)."""
+    numeric = list(range(len(names))) if numeric is None else list(numeric)
     sig = [r["source"] for r in resp["anova"] if r["source"].count(":") == 1 and "^" not in r["source"]
            and r["p"] is not None and r["p"] < alpha]
     pairs = [(names.index(a), names.index(b)) for a, b in (s.split(":") for s in sig)]
-    if len(names) <= 3:
-        pairs = list(combinations(range(len(names)), 2))
-    if not pairs and len(names) >= 2:
-        pairs = [tuple(sorted(_influential(resp, names)[:2]))]
+    pairs = [p for p in pairs if p[0] in numeric and p[1] in numeric]
+    if len(numeric) <= 3:
+        pairs = list(combinations(numeric, 2))
+    if not pairs and len(numeric) >= 2:
+        pairs = [tuple(sorted(_influential(resp, names, numeric)[:2]))]
     return pairs
 
 
-def _influential(resp: dict, names: list[str]) -> list[int]:
+def _influential(resp: dict, names: list[str], numeric=None) -> list[int]:
+    """The (numeric) factors' indices by the span of the response along each from the centre, widest first."""
+    numeric = list(range(len(names))) if numeric is None else list(numeric)
     ref = np.zeros(len(names))
     spans = []
-    for j in range(len(names)):
+    for j in numeric:
         X = np.tile(ref, (21, 1))
         X[:, j] = np.linspace(-1, 1, 21)
         y = plots.evaluate(resp, names, X)
         spans.append(float(np.ptp(y)))
-    return list(np.argsort(spans)[::-1])
+    return [numeric[i] for i in np.argsort(spans)[::-1]]
 
 
 def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, ref: np.ndarray,
-                      optimum: bool = False) -> list[dict]:
+                      optimum: bool = False, interactive_surfaces: bool = False) -> list[dict]:
     """Per response: its name, units, stored analysis and figures (diagnostics, perturbation, surfaces);
-    ``optimum``: ``ref`` is the optimum, marked on the surfaces and contours."""
+    ``optimum``: ``ref`` is the optimum, marked on the surfaces and contours; ``interactive_surfaces``: each
+    surface carries its plotly figure too (``interactive``), which the HTML report draws instead of the PNG."""
     factors, names = campaign.factors, campaign.factor_names
     units = {r.name: r.units for r in campaign.responses}
     entries = []
@@ -173,15 +182,40 @@ def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, re
                                 (plots.perturbation, (resp, r, factors, ref, u), "perturbation")):
             entry["figures"].append({"title": f"{r}: {title}", "path": figs.save(
                 fn, args, f"{safe}_{title.replace(' ', '_').replace(chr(39), '')}.png")})
-        for i, j in _pairs(resp, names, campaign.spec.analysis.alpha):
-            pts = frame[[names[i], names[j]]].to_numpy() if not frame.empty else None
-            tag = f"{file_stem(names[i])}_{file_stem(names[j])}"
-            entry["figures"].append({"title": f"{r}: surface {names[i]} x {names[j]}", "path": figs.save(
-                plots.surface, (resp, r, factors, i, j, ref, u, optimum), f"{safe}_surface_{tag}.png")})
-            entry["figures"].append({"title": f"{r}: contours {names[i]} x {names[j]}", "path": figs.save(
-                plots.contour, (resp, r, factors, i, j, ref, u, pts, optimum), f"{safe}_contour_{tag}.png")})
+        numeric = [j for j, f in enumerate(factors) if not f.categorical]
+        for i, j in _pairs(resp, names, campaign.spec.analysis.alpha, numeric):
+            for at, here, rows, tail in _levels_drawn(factors, ref, frame):
+                pts = rows[[names[i], names[j]]].to_numpy(dtype=float) if not rows.empty else None
+                tag, where = f"{file_stem(names[i])}_{file_stem(names[j])}{tail}", plots.at_levels(factors, at)
+                for kind, fn, args in (("surface", plots.surface, (at, u, optimum and here)),
+                                       ("contours", plots.contour, (at, u, pts, optimum and here))):
+                    entry["figures"].append({"title": f"{r}: {kind} {names[i]} x {names[j]}{where}", "path": figs.save(
+                        fn, (resp, r, factors, i, j, *args), f"{safe}_{kind.rstrip('s')}_{tag}.png")})
+                    if kind == "surface" and interactive_surfaces:  # drawn by plotly in report.html
+                        entry["figures"][-1]["interactive"] = interactive.surface_figure(resp, r, factors, i, j,
+                                                                                         *args)
         entries.append(entry)
     return entries
+
+
+#: a categorical factor of at most this many levels has its surfaces and contours drawn at every level
+LEVELS_DRAWN = 4
+
+
+def _levels_drawn(factors, ref: np.ndarray, frame):
+    """``(point, is_ref, runs, file tail)`` for each drawing of a surface: the reference point itself without
+    categorical factors (or with more than one, or one of many levels), else the reference point at each level
+    of the one categorical factor, with the runs made there."""
+    cats = [j for j, f in enumerate(factors) if f.categorical]
+    if len(cats) != 1 or len(factors[cats[0]].levels) > LEVELS_DRAWN:
+        yield ref, True, frame, ""
+        return
+    j, f = cats[0], factors[cats[0]]
+    for i, level in enumerate(f.levels):
+        at = np.array(ref, dtype=float)
+        at[j] = i
+        rows = frame[frame[f.name].astype(str) == str(level)] if not frame.empty else frame
+        yield at, abs(ref[j] - i) < 1e-9, rows, f"_at_{file_stem(str(level))}"
 
 
 def _optimum_figures(campaign, analysis: dict | None, optimum: dict, best: dict, figs: _Figures,
@@ -196,18 +230,40 @@ def _optimum_figures(campaign, analysis: dict | None, optimum: dict, best: dict,
         out.append({"title": f"{r}: desirability", "path": figs.save(
             plots.desirability_ramp, (g, r, best["predicted"][r]["mean"], units.get(r, "")),
             f"desirability_{file_stem(r)}.png")})
-    if len(names) >= 2 and analysis:
+    if len([f for f in factors if not f.categorical]) >= 2 and analysis:
         score = np.zeros(len(names))
         for r in optimum["goals"]:
             if r in analysis["responses"]:
-                order = _influential(analysis["responses"][r], names)
+                order = _influential(analysis["responses"][r], names,
+                                     [j for j, f in enumerate(factors) if not f.categorical])
                 for rank, j in enumerate(order):
                     score[j] += len(names) - rank
+        score[[j for j, f in enumerate(factors) if f.categorical]] = -1  # a level is no axis
         i, j = sorted(np.argsort(score)[::-1][:2])
         b = (factors[i].decode(ref[i]), factors[j].decode(ref[j]))
         out.append({"title": "overall desirability", "path": figs.save(
             plots.desirability_contour, (analysis["responses"], optimum["goals"], factors, i, j, ref, b),
             "desirability_overall.png")})
+    return out
+
+
+def _graphical_figures(campaign, analysis: dict | None, optimum: dict, figs: _Figures, ref: np.ndarray) -> list[dict]:
+    """Graphical optimisation: the overlay plot of every pair of factors (where every constrained response meets
+    its goal's limits, the other factors at the optimum), and the Pareto front of optimum.json."""
+    factors, names = campaign.factors, campaign.factor_names
+    out = []
+    constrained = [r for r, g in optimum["goals"].items() if g["goal"] != "none"]
+    if analysis and constrained:
+        region = optimum.get("region", {})
+        shape = (region.get("radius"), float(region.get("half_width") or 1.0))
+        for i, j in combinations([j for j, f in enumerate(factors) if not f.categorical], 2):
+            tag = f"{file_stem(names[i])}_{file_stem(names[j])}"
+            out.append({"title": f"overlay {names[i]} x {names[j]}", "path": figs.save(
+                plots.overlay, (analysis["responses"], optimum["goals"], factors, i, j, ref, *shape),
+                f"overlay_{tag}.png")})
+    if optimum.get("pareto"):
+        out.append({"title": "Pareto front of the fitted responses", "path": figs.save(
+            plots.pareto_plot, (optimum, {r.name: r.units for r in campaign.responses}), "pareto_front.png")})
     return out
 
 
@@ -224,6 +280,22 @@ def _runs_context(campaign, frame) -> dict:
     return {"counts": frame["status"].value_counts().to_dict(),
             "failed": frame[frame.status != RunStatus.OK][["run_id", "status", "error"]].to_dict("records"),
             "design_cols": cols, "design_rows": frame.sort_values("run_order")[cols].to_dict("records")}
+
+
+def _evaluation_context(evaluation: dict | None, figs: _Figures) -> dict:
+    """The design evaluation's section: the stored evaluation, its terms' rows and its FDS figure."""
+    if not evaluation:
+        return {"evaluation": None, "eval_rows": [], "eval_fig": None}
+    rows = []
+    for t in evaluation["terms"]:
+        pw = (evaluation["power"] or {}).get(t) or {}
+        rows.append({"term": t, "se": evaluation["std_error"][t], "vif": evaluation["vif"].get(t),
+                     "intercept": t not in evaluation["vif"],
+                     "power": [None if pw.get(r) is None else 100 * pw[r] for r in ("0.5", "1", "2")]})
+    h = evaluation["leverage"]
+    return {"evaluation": evaluation, "eval_rows": rows,
+            "eval_leverage": {"min": min(h), "mean": sum(h) / len(h), "max": max(h)} if h else None,
+            "eval_fig": figs.save(plots.fds, (evaluation,), "fraction_of_design_space.png")}
 
 
 def _lof_words(resp: dict) -> str:
@@ -283,10 +355,14 @@ def _answer(campaign, analysis: dict | None, optimum: dict | None, confirmation:
             "heldout_verdict": heldout_verdict(validation, alpha, unit=scenario_words(campaign.fixed)["flight"])}
 
 
+#: plotly.js, written beside the figures of a report whose surfaces are interactive
+PLOTLY_FILE = "figures/plotly.min.js"
+
+
 def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
            confirmation: dict | None = None, formats=("html", "md"), validation: dict | None = None,
            steepest: dict | None = None,
-           quiet: bool = True, figures: bool = True) -> dict:
+           quiet: bool = True, figures: bool = True, evaluation: dict | None = None) -> dict:
     """The campaign report's files, from what the earlier steps stored.
 
     Parameters
@@ -308,6 +384,9 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         No progress bar while the figures are drawn.
     figures : bool
         Draw the figures; without them (``RSM_TUNE_FIGURES=off``) the report has none and lists none.
+    evaluation : dict or None
+        The content of evaluation.json (the design's evaluation, :mod:`rsm_tune.evaluation`): its section
+        and its fraction-of-design-space figure.
 
     Returns
     -------
@@ -316,13 +395,15 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
     """
     figs = _Figures()
     names = campaign.factor_names
+    js = interactive.plotly_js() if figures and "html" in formats else None
     best = optimum["solutions"][0] if optimum and optimum.get("solutions") else None
     ref = np.array([best["factors_coded"][n] for n in names]) if best else np.zeros(len(names))
     ctx = {
         "c": campaign, "spec": campaign.spec, "factors": campaign.factors, "names": names,
-        "responses": _response_entries(campaign, frame, analysis, figs, ref, best is not None),
+        "responses": _response_entries(campaign, frame, analysis, figs, ref, best is not None, js is not None),
         "optimum": optimum, "best": best,
         "opt_figs": _optimum_figures(campaign, analysis, optimum, best, figs, ref) if optimum and best else [],
+        "graphical_figs": _graphical_figures(campaign, analysis, optimum, figs, ref) if optimum and best else [],
         "confirmation": confirmation, "validation": validation, "steepest": steepest,
         "units": {r.name: r.units for r in campaign.responses},
         "w": scenario_words(campaign.fixed), "planner": bool(campaign.fixed.get("workshop")),
@@ -332,10 +413,17 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         "outside": outside_levels(campaign.design(), campaign.factors), "n_runs": len(frame),
         "executor": campaign.spec.executor, "analysis_claims": (analysis or {}).get("claims", []),
         **_runs_context(campaign, frame),
+        **_evaluation_context(evaluation, figs),
     }
+    interactive_used = js is not None and any("interactive" in f for e in ctx["responses"] for f in e["figures"])
+    ctx["plotly_js"] = PLOTLY_FILE if interactive_used else None
     files: dict = figs.draw(quiet) if figures else {}
+    if interactive_used and "html" in formats:
+        # a file beside the figures, not inlined: every report's copy is the same blob in git, and the page
+        # still works offline
+        files[PLOTLY_FILE] = js
     if not figures:
-        ctx["opt_figs"] = []
+        ctx["opt_figs"], ctx["eval_fig"], ctx["graphical_figs"] = [], None, []
         for entry in ctx["responses"]:
             entry["figures"] = []
     if "html" in formats:
