@@ -473,3 +473,22 @@ def test_ctrl_c_while_the_figures_are_drawn_stops_within_2_s(tmp_path, monkeypat
     assert again.returncode == 0 and json.loads(again.stdout)["executed"] == 0, again.stderr
     assert (tmp_path / "out" / "report.md").exists()
 
+
+
+def test_the_run_tables_stop_at_shown_runs_and_say_how_many_more(campaign_dir, monkeypatch):
+    from rsm_tune.campaign import load_stored_campaign
+    from rsm_tune.store import Store
+
+    render = sys.modules["rsm_tune.report.render"]
+    monkeypatch.setattr(render, "SHOWN_RUNS", 3)
+    monkeypatch.setattr(render._Figures, "draw", lambda self, quiet=True: {})
+    analysis, optimum = _stored(campaign_dir)
+    with Store(campaign_dir) as store:
+        frame = store.frame()
+        files = render.render(load_stored_campaign(campaign_dir), frame, campaign_dir, analysis, optimum)
+    first = sorted(frame["run_order"])[:3]
+    for text in (files["report.md"], files["report.html"]):
+        assert f"The first 3 of {len(frame)} runs; runs.csv lists them all." in text
+    table = files["report.md"].split("## 2. Design in run order")[1].split("The first 3 of")[0]
+    rows = re.findall(r"^\| (\d+) \| ", table, flags=re.M)
+    assert [int(r) for r in rows] == first

@@ -70,7 +70,8 @@ SUPERSEDED = RunStatus.SUPERSEDED.value
 #: files an output folder holds that rsm-tune itself writes (anything else there is the user's)
 OWN_FILES = {"runs.sqlite", "runs.sqlite-wal", "runs.sqlite-shm", "runs.csv", "campaign.yaml", "analysis.json",
              "optimum.json", "confirmation.json", "validation.json", "tuned.yaml", "report.html", "report.md",
-             "comparison.json", "tuners.json", "optuna.sqlite", "manifest.json", ".lock", "steepest.json"}
+             "comparison.json", "tuners.json", "optuna.sqlite", "manifest.json", ".lock", "steepest.json",
+             "evaluation.json"}
 
 #: the folder inside an output folder where ``--fresh`` puts the old store and outputs, one subfolder a time
 SUPERSEDED_FOLDER = ".superseded"

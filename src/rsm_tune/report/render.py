@@ -267,19 +267,28 @@ def _graphical_figures(campaign, analysis: dict | None, optimum: dict, figs: _Fi
     return out
 
 
+#: rows of the report's run tables at the most (the design in run order, the runs that did not succeed): past
+#: them the report says how many more runs.csv lists (a campaign of 100,000 flights would otherwise render a
+#: page of 100,000 rows, and hold them all in memory to do it)
+SHOWN_RUNS = 2_000
+
+
 def _runs_context(campaign, frame) -> dict:
-    """The run counts, the runs that did not succeed, and the design table."""
+    """The run counts, the runs that did not succeed, and the design table (at most :data:`SHOWN_RUNS` rows
+    of each)."""
     names = campaign.factor_names
     if frame.empty:
-        return {"counts": {}, "failed": [], "design_cols": [], "design_rows": []}
+        return {"counts": {}, "failed": [], "n_failed": 0, "design_cols": [], "design_rows": [], "n_design": 0}
     if campaign.augmentation is not None and not frame.empty:
         frame = frame.assign(block=block_numbers(campaign, frame["std_order"]))
     cols = ["run_order", "std_order", "block", "scenario"] + names + [f"{n}_coded" for n in names] + \
         [r for r in campaign.response_names if r in frame.columns] + ["status"]
     cols = [c for c in cols if c in frame.columns]
+    bad = frame[frame.status != RunStatus.OK]
     return {"counts": frame["status"].value_counts().to_dict(),
-            "failed": frame[frame.status != RunStatus.OK][["run_id", "status", "error"]].to_dict("records"),
-            "design_cols": cols, "design_rows": frame.sort_values("run_order")[cols].to_dict("records")}
+            "failed": bad[["run_id", "status", "error"]].head(SHOWN_RUNS).to_dict("records"), "n_failed": len(bad),
+            "design_cols": cols, "n_design": len(frame),
+            "design_rows": frame.sort_values("run_order")[cols].head(SHOWN_RUNS).to_dict("records")}
 
 
 def _evaluation_context(evaluation: dict | None, figs: _Figures) -> dict:
