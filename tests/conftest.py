@@ -26,6 +26,8 @@ def pytest_configure(config):
     The kernels are cached on disk (``cache=True``); without this each xdist worker would compile
     them at once on a fresh clone, each paying several seconds of the same work.
     """
+    config.addinivalue_line("markers", "figures: the test looks at a campaign report's figures (drawn for it "
+                                       "alone; every other test's campaigns skip them, see _figures_off)")
     if hasattr(config, "workerinput"):  # an xdist worker: the controller has warmed the cache
         return
     import importlib.util
@@ -44,6 +46,15 @@ def pytest_configure(config):
                     (2.5, 2.5, 2.0), (mesh,), source="<warm-up mesh>", content_hash="warm-up-mesh")
     grid(tiny).near_obstacles()
     planner.plan(tiny, method="astar")
+
+
+@pytest.fixture(autouse=True)
+def _figures_off(request, monkeypatch):
+    """Campaign reports without figures (``RSM_TUNE_FIGURES=off``, which the subprocesses a test starts
+    inherit) unless the test is marked ``figures``: drawing a toy report's 15 figures takes seconds, and
+    most tests look at its numbers."""
+    if request.node.get_closest_marker("figures") is None:
+        monkeypatch.setenv("RSM_TUNE_FIGURES", "off")
 
 
 def small_workshop(**over):

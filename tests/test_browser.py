@@ -11,7 +11,7 @@ from tests.conftest import EXPERIMENTS, run_cli
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 DRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
-pytestmark = [pytest.mark.browser,
+pytestmark = [pytest.mark.browser, pytest.mark.figures,
               pytest.mark.skipif(not (Path(CHROMIUM).exists() and Path(DRIVER).exists()),
                                  reason="chromium and chromedriver are not installed")]
 

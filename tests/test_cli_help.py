@@ -79,7 +79,8 @@ def test_version_and_bare_command():
     assert "Traceback" not in bare.stderr
 
 
-def test_phases_are_said_on_a_terminal_and_not_in_a_pipe(tmp_path):
+@pytest.mark.figures  # the figures' progress is one of the phases
+def test_phases_are_said_on_a_terminal_and_not_in_a_pipe(tmp_path, monkeypatch):
     import os
     import pty
     import subprocess
@@ -89,7 +90,9 @@ def test_phases_are_said_on_a_terminal_and_not_in_a_pipe(tmp_path):
     from tests.campaign_helpers import toy_campaign
 
     path = toy_campaign(tmp_path)
-    piped = run_cli("run", path)
+    with monkeypatch.context() as mp:
+        mp.setenv("RSM_TUNE_FIGURES", "off")  # only the terminal's run below draws them
+        piped = run_cli("run", path)
     assert piped.returncode == 0 and piped.stderr == ""  # captured: warnings and errors only
     master, slave = pty.openpty()
     import fcntl

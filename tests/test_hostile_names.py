@@ -48,6 +48,7 @@ def _live_markdown(md: str, out: Path) -> list[str]:
     return live
 
 
+@pytest.mark.figures  # figure file names made from hostile names
 def test_hostile_names_stay_inside_the_folder_and_inert(tmp_path):
     """Issue 23 items 1 and 3: hostile factor, response, arm, scenario and metric names, and a description and a
     claim's source with live Markdown, through run (figures, report) and compare: no file outside the output

@@ -14,6 +14,8 @@ import pytest
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import assert_input_error, run_cli
 
+pytestmark = pytest.mark.figures  # the report's figures are what these tests look at
+
 
 @pytest.fixture(autouse=True)
 def _close_figures():

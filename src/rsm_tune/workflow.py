@@ -13,7 +13,6 @@ import os
 import sys
 import time
 from dataclasses import dataclass, field, replace
-from importlib import metadata
 from pathlib import Path
 
 import yaml
@@ -511,7 +510,9 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     names = [n for n in ("analysis.json", "optimum.json", "confirmation.json", "validation.json", "steepest.json",
                          "evaluation.json") if (ctx.out / n).exists()]
     figures = figures_wanted()
-    drawn = (_plotly() if "html" in formats else []) if figures else ["no figures"]
+    # whether plotly is installed is not an input: a report made with its interactive surfaces stays up to date
+    # in a clone without the extra (the main job needs none), and `--force` redraws it after installing it
+    drawn = [] if figures else ["no figures"]
     inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), *drawn, kind=None)
     if ctx.outputs.up_to_date("report", inputs):
         return ", ".join(f"report.{f}" for f in formats) + ": up to date"
@@ -531,15 +532,6 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     reports = ", ".join(n for n in ("report.html", "report.md") if n in files)
     left = f"; left out, made at an earlier optimum: {', '.join(stale)}" if stale else ""
     return f"{reports}: written ({len(files)} files, {len(changed)} changed{left})"
-
-
-def _plotly() -> list[str]:
-    """``["plotly VERSION"]`` when the plotly extra is installed (report.html's surfaces are then interactive),
-    else nothing: installing or upgrading it makes the HTML report out of date."""
-    try:
-        return [f"plotly {metadata.version('plotly')}"]
-    except metadata.PackageNotFoundError:
-        return []
 
 
 def _same_point(a: dict | None, b: dict) -> bool:
