@@ -10,7 +10,7 @@ provenance:
     workshop: workshop.yaml
     method: apfa
     timing_repeats: 7
-  date: '2026-12-14T01:47:18'
+  date: '2026-12-16T13:18:02'
   desirability: 0.989732965
   predicted:
     path_length:

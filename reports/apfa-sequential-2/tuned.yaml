@@ -10,7 +10,7 @@ provenance:
     workshop: workshop.yaml
     method: apfa
     timing_repeats: 7
-  date: '2026-12-14T04:09:54'
+  date: '2026-12-16T13:18:53'
   desirability: 0.9943157583
   predicted:
     path_length:

@@ -75,7 +75,7 @@ confirm:
 validation:
   scenarios:
     random:
-      count: 20
+      count: 50
       seed: 23
   baselines:
     centre:

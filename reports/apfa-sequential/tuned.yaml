@@ -10,7 +10,7 @@ provenance:
     workshop: workshop.yaml
     method: apfa
     timing_repeats: 7
-  date: '2026-12-14T04:09:38'
+  date: '2026-12-16T13:18:35'
   desirability: 0.8699079607
   predicted:
     path_length:

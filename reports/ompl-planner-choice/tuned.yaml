@@ -1,16 +1,16 @@
 params:
   max_iterations: 250
   planner: rrtconnect
-  range: 1.0
-  goal_bias: 0.2
+  range: 7.0
+  goal_bias: 0.02
 provenance:
   campaign: ompl-planner-choice
   campaign_hash: f9f148ee12782622
   fixed:
     workshop: workshop.yaml
     failure: record
-  date: '2026-12-16T12:09:55'
-  desirability: 0.612908226
+  date: '2026-12-16T13:17:43'
+  desirability: 0.6153121073
   predicted:
     path_length:
       mean: 22.30826046
@@ -18,25 +18,25 @@ provenance:
       - 19.65791537
       - 24.95860554
     runtime:
-      mean: 0.002174518462
+      mean: 0.0008895222622
       pi:
-      - 0.0007561808155
-      - 0.006253174433
+      - 0.0006235557049
+      - 0.001268932108
     success:
       mean: 1.0
       pi:
-      - 0.7333904999
-      - 1.2666095
+      - 0.7371460605
+      - 1.26285394
   confirmation:
-    passed: false
+    passed: true
     runs: 5
     responses:
       path_length:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 22.59240538
-        observed_sd: 0.1884351986
+        observed_mean: 23.24126757
+        observed_sd: 0.4361485187
         predicted: 22.30826046
         pi:
         - 21.04115315
@@ -47,14 +47,14 @@ provenance:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.0078506105
-        observed_sd: 0.00541363879
-        predicted: 0.002174518462
+        observed_mean: 0.0009695386248
+        observed_sd: 0.0001556090149
+        predicted: 0.0008895222622
         pi:
-        - 0.001137905188
-        - 0.004155469711
-        pass: false
-        verdict: 'outside: worse than predicted'
+        - 0.0006995693263
+        - 0.001131052814
+        pass: true
+        verdict: within the 95 % PI
       success:
         n: 5
         failed: 0
@@ -63,7 +63,7 @@ provenance:
         observed_sd: 0.0
         predicted: 1.0
         pi:
-        - 0.7333904999
-        - 1.2666095
+        - 0.7371460605
+        - 1.26285394
         pass: true
         verdict: within the 95 % PI

@@ -10,7 +10,7 @@ provenance:
     workshop: workshop.yaml
     method: rrtstar
     failure: record
-  date: '2026-12-14T04:47:54'
+  date: '2026-12-16T13:19:28'
   desirability: 0.7695590262
   predicted:
     path_length:
