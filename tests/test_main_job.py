@@ -69,6 +69,7 @@ def _comparison_runs(name) -> int:
     return len(_yaml(name)["arms"]) * _arm_runs(name)
 
 
+@pytest.mark.figures  # the main job as a user runs it: its reports have their figures
 def test_main_job_runs_nothing_and_changes_nothing(clone):
     before = _digests(clone / "reports")
     run = run_cli("run", "experiments/apfa_ccd.yaml", "--quiet", "--format", "json", cwd=clone)
