@@ -294,7 +294,8 @@ def _boxes_as_meshes(reference, repeats) -> list:
         flights = [(ws.start, ws.goal)] + [(s["start"], s["goal"]) for s in random_scenarios({"workshop": reference},
                                                                                                   4, 3)]
         print(f"\nBoxes as a mesh: the reference workshop's {len(ws.obstacles)} obstacles as {len(tris)} triangles "
-              f"(one STL) against the boxes and cylinders themselves, {len(flights)} flights, median ms per plan")
+              f"(one STL) against the boxes and cylinders themselves, {len(flights)} flights, ms per plan (the median "
+              "over the flights of the fastest of plans timed back to back)")
         out = []
         for m, label in (("astar", "A*"), ("apfa", "APFA*")):
             boxes, mesh, ratio, same = _paired_times(ws, mws, flights, m, max(5, repeats))
