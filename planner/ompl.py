@@ -40,6 +40,7 @@ the states it checked: its planner data leaks in ompl 2.0.1's bindings).
 """
 from __future__ import annotations
 
+import atexit
 import gc
 import time
 
@@ -232,6 +233,28 @@ def _solve(ob, og, si, pdef, pl, method: str, p: dict) -> tuple[np.ndarray | Non
 
 
 
+#: when the last full collection ran and what it cost (perf_counter seconds)
+_GC = {"last": -float("inf"), "cost": 0.0}
+#: a full collection at most this many times its own cost apart
+GC_SPACING = 20.0
+
+
+def _collect_cycles() -> None:
+    """Collect the reference cycles of finished plans (each a handful of OMPL objects), at most one part in
+    :data:`GC_SPACING` of the time: a full collection scans every object of the process, 0.1 to 0.3 s
+    once pandas and statsmodels are loaded, which a collection after every plan of a few milliseconds
+    made most of a campaign's time.  What is left in between is small and the next collection (or the
+    one at exit, registered once) frees it before OMPL's bindings check for leaked objects."""
+    now = time.perf_counter()
+    if now - _GC["last"] < GC_SPACING * _GC["cost"]:
+        return
+    if _GC["last"] == -float("inf"):
+        atexit.register(gc.collect)
+    gc.collect()
+    done = time.perf_counter()
+    _GC["last"], _GC["cost"] = done, done - now
+
+
 def _exact(path: np.ndarray | None, checks: _Checks) -> bool:
     return path is not None and len(path) >= 2 and all(checks.segment(a, b) for a, b in zip(path[:-1], path[1:]))
 
@@ -274,7 +297,7 @@ def ompl_plan(g, start, goal, params: dict, method: str, motion: str = "segment"
     finally:
         pl.clear()
         del pl, pdef, si
-        gc.collect()  # the planner, the space information and the validator hold each other
+        _collect_cycles()  # the planner, the space information and the validator hold each other
     if best is None:
         return np.asarray(start, float)[None, :], "no_path", expanded, runtime, "no exact solution within the budget"
     for path in (best, raw):

@@ -4,6 +4,7 @@ import json
 import sqlite3
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pandas as pd
@@ -139,3 +140,18 @@ def test_a_replicated_rrtstar_campaign_has_pure_error_and_a_lack_of_fit_test(tmp
     assert len(set(seeds)) == len(seeds) == 27  # a seed per run, none repeated
     again = run_cli("run", path, "--quiet")
     assert again.returncode == 0 and "0 run(s) executed now, 27 reused" in again.stdout
+
+
+def test_a_full_collection_runs_at_most_one_part_in_gc_spacing_of_the_time(tmp_path, monkeypatch):
+    """A collection after every plan of milliseconds scanned the whole process (0.1 to 0.3 s) each time."""
+    ws = tmp_path / "ws.yaml"
+    ws.write_text(yaml.safe_dump(small_workshop()))
+    calls = []
+    monkeypatch.setattr(po.gc, "collect", lambda *a: calls.append(time.perf_counter()) or 0)
+    monkeypatch.setattr(po, "_GC", {"last": time.perf_counter(), "cost": 3600.0})  # one just now, of an hour
+    for _ in range(3):
+        assert planner.plan(ws, method="rrtconnect").ok
+    assert calls == []
+    monkeypatch.setattr(po, "_GC", {"last": time.perf_counter() - 10.0, "cost": 0.1})  # 10 s ago, 0.1 s long
+    assert planner.plan(ws, method="rrtconnect").ok
+    assert len(calls) == 1 and po._GC["last"] >= calls[0]
