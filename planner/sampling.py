@@ -470,9 +470,9 @@ def crossed_cells(obs, origin, res, nx, ny, nz):
     for i in range(obs.shape[0]):
         if obs[i, 0] != 2.0:
             continue
-        a0, a1 = _open_span(obs[i, 10], obs[i, 13], origin[0], res, nx)
-        b0, b1 = _open_span(obs[i, 11], obs[i, 14], origin[1], res, ny)
-        c0, c1 = _open_span(obs[i, 12], obs[i, 15], origin[2], res, nz)
+        a0, a1 = open_span(obs[i, 10], obs[i, 13], origin[0], res, nx)
+        b0, b1 = open_span(obs[i, 11], obs[i, 14], origin[1], res, ny)
+        c0, c1 = open_span(obs[i, 12], obs[i, 15], origin[2], res, nz)
         for a in range(a0, a1):
             for b in range(b0, b1):
                 base = (a * ny + b) * nz
@@ -485,9 +485,9 @@ def crossed_cells(obs, origin, res, nx, ny, nz):
 
 
 @njit(cache=True)
-def _open_span(lo, hi, origin, res, n):
-    """Cells ``[a, b)`` whose open interval meets [lo, hi] (none when it is one point on a cell boundary), as
-    the workshop's rasterisation takes them."""
+def open_span(lo, hi, origin, res, n):
+    """Cells ``[a, b)`` whose open interval meets [lo, hi] (none when it is one point on a cell boundary): the
+    one rule of the workshop's rasterisation of boxes and cylinders and of :func:`crossed_cells`."""
     return (max(0, int(math.floor((lo - origin) / res + 1e-9))),
             min(n, int(math.ceil((hi - origin) / res - 1e-9))))
 

@@ -704,27 +704,22 @@ class Grid:
 _GRID_CACHE: dict[tuple[str, float, str], Grid] = {}
 
 
-def _cell_ranges(lo: float, hi: float, origin: float, res: float, n: int) -> tuple[int, int]:
-    """Index range [a, b) of cells whose open interval overlaps (lo, hi)."""
-    a = int(math.floor((lo - origin) / res + 1e-9))
-    b = int(math.ceil((hi - origin) / res - 1e-9))
-    return max(a, 0), min(b, n)
-
-
 def _rasterize(ws: Workshop, origin: np.ndarray, res: float, shape: tuple[int, int, int]) -> np.ndarray:
+    from .sampling import open_span
+
     occ = np.zeros(shape, dtype=bool)
     for o in ws.obstacles:
         if isinstance(o, Mesh):
             continue  # see _mesh_fields
         top = o.top + o.clearance
-        z0, z1 = _cell_ranges(o.min[2], top, origin[2], res, shape[2])
+        z0, z1 = open_span(o.min[2], top, origin[2], res, shape[2])
         if isinstance(o, Box):
-            x0, x1 = _cell_ranges(o.min[0], o.max[0], origin[0], res, shape[0])
-            y0, y1 = _cell_ranges(o.min[1], o.max[1], origin[1], res, shape[1])
+            x0, x1 = open_span(o.min[0], o.max[0], origin[0], res, shape[0])
+            y0, y1 = open_span(o.min[1], o.max[1], origin[1], res, shape[1])
             occ[x0:x1, y0:y1, z0:z1] = True
         else:
-            x0, x1 = _cell_ranges(o.min[0], o.max[0], origin[0], res, shape[0])
-            y0, y1 = _cell_ranges(o.min[1], o.max[1], origin[1], res, shape[1])
+            x0, x1 = open_span(o.min[0], o.max[0], origin[0], res, shape[0])
+            y0, y1 = open_span(o.min[1], o.max[1], origin[1], res, shape[1])
             xs = origin[0] + np.arange(x0, x1) * res
             ys = origin[1] + np.arange(y0, y1) * res
             # nearest point of each cell's xy square to the axis
