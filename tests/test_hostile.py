@@ -144,8 +144,8 @@ def test_bad_csv_and_analysis_options(tmp_path):
     base = ("analyze", tmp_path / "d.csv", "--factor", "x", "--factor", "y", "--response", "out")
     assert_input_error(run_cli(*base), "d.csv", "column 'out' row 2: infinite value inf")
     (tmp_path / "d.csv").write_text(rows.replace("1,0,inf", "1,0,2"))
-    assert_input_error(run_cli(*base, "--alpha", "5"), "alpha must lie strictly between 0 and 1")
-    assert_input_error(run_cli(*base, "--alpha", "nan"), "alpha")
+    assert_input_error(run_cli(*base, "--alpha", "5"), "--alpha: must lie strictly between 0 and 1")
+    assert_input_error(run_cli(*base, "--alpha", "nan"), "--alpha: ")
     assert_input_error(run_cli("analyze", tmp_path / "d.csv", "--factor", "x:nan:90", "--factor", "y",
                                "--response", "out"), "--factor x", "finite")
     assert_input_error(run_cli("analyze", tmp_path / "d.csv", "--factor", "x", "--factor", "y",

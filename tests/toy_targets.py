@@ -248,3 +248,13 @@ def levels_or_fail(p):
     if p["lv"] == "a" and p["x"] == 1 and p["y"] == 1:
         raise RuntimeError("no path at this corner")
     return levels(p)
+
+
+def ramp_seeded(p):
+    """out = 10 + x + 1e-4 y plus noise of 1e-3 (U(-0.5, 0.5)) from the run's seed: x is certain, y and every
+    other term so weak that a backward reduction's alpha_out decides whether they stay."""
+    import random
+    return {"out": 10 + p["x"] + 1e-4 * p["y"] + 1e-3 * (random.Random(p["seed"]).random() - 0.5)}
+
+
+ramp_seeded.seeded = lambda p: True

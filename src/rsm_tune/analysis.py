@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .analysisoptions import AnalysisChanges, AnalysisOptions
 from .contracts import RunStatus
 from .errors import InputError
 from .model import fit
@@ -20,15 +21,22 @@ from .verdicts import model_trust
 
 @dataclass(frozen=True)
 class Analysis:
-    """Fits by response name, and the campaign's claims checked against them."""
+    """Fits by response name, the options they were fitted with, and the campaign's claims checked against
+    them."""
 
     fits: dict
     claims: tuple = ()
-    alpha: float = 0.05  # the significance level of the lack-of-fit test in each model's verdict
+    options: AnalysisOptions = AnalysisOptions()
+
+    @property
+    def alpha(self) -> float:
+        """The significance level of every test, and of the lack-of-fit test in each model's verdict."""
+        return self.options.alpha
 
     def to_dict(self) -> dict:
-        """analysis.json: each response's fit with its verdict (:func:`rsm_tune.verdicts.model_trust`), the claims."""
-        out = {"responses": {}}
+        """analysis.json: each response's fit with its verdict (:func:`rsm_tune.verdicts.model_trust`), the
+        options the fits were made with, the claims."""
+        out = {"options": self.options.to_dict(), "responses": {}}
         for name, f in self.fits.items():
             d = f.to_dict()
             d["verdict"] = model_trust(d, self.alpha)
@@ -45,20 +53,20 @@ class Analysis:
         return [w for f in self.fits.values() for w in f.warnings]
 
 
-def analyze_frame(df: pd.DataFrame, factors, responses, model="quadratic", reduce="none", alpha=0.05,
-                  alpha_in=None, alpha_out=None, hierarchy=True, transforms=None, block=None, run_labels=None,
-                  region_radius=None, source="data", conventions="textbook") -> Analysis:
-    """Fit every response of ``df`` (see :func:`rsm_tune.model.fit` for the options)."""
-    transforms = transforms or {}
-    unknown = set(transforms) - set(responses)
+def analyze_frame(df: pd.DataFrame, factors, responses, options: AnalysisOptions | None = None, *,
+                  block=None, run_labels=None, region_radius=None, source="data", **changes) -> Analysis:
+    """Fit every response of ``df`` with ``options`` (see :func:`rsm_tune.model.fit`; ``changes`` are fields of
+    :class:`rsm_tune.analysisoptions.AnalysisOptions` changed, a notebook's shorthand)."""
+    try:
+        options = (options or AnalysisOptions()).updated(**changes)
+    except InputError as exc:
+        raise InputError(f"{source}: {exc}") from None
+    unknown = {r for r, _ in options.transforms} - set(responses)
     if unknown:
         raise InputError(f"--transform: no response named '{sorted(unknown)[0]}'")
-    fits = {}
-    for r in responses:
-        fits[r] = fit(df, factors, r, model=model, reduce=reduce, alpha=alpha, alpha_in=alpha_in,
-                      alpha_out=alpha_out, hierarchy=hierarchy, transform=transforms.get(r, "none"), block=block,
-                      run_labels=run_labels, region_radius=region_radius, source=source, conventions=conventions)
-    return Analysis(fits, alpha=alpha)
+    fits = {r: fit(df, factors, r, options, block=block, run_labels=run_labels, region_radius=region_radius,
+                   source=source) for r in responses}
+    return Analysis(fits, options=options)
 
 
 def campaign_table(frame: pd.DataFrame, factor_names, response_names, scenarios: str = "mean",
@@ -84,27 +92,27 @@ def campaign_table(frame: pd.DataFrame, factor_names, response_names, scenarios:
     return ok.sort_values("run_order").reset_index(drop=True)
 
 
-def analyze_campaign(campaign, frame: pd.DataFrame, scenarios: str = "mean", **over) -> Analysis:
-    """Analyse a campaign's stored runs with the options of its ``analysis`` section (``over`` overrides)."""
-    a = campaign.spec.analysis
-    names = campaign.factor_names
+def analyze_campaign(campaign, frame: pd.DataFrame, changes: AnalysisChanges | None = None) -> Analysis:
+    """Analyse a campaign's stored runs with the options of its ``analysis`` section and responses
+    (:meth:`rsm_tune.campaign.Campaign.analysis_options`), changed by ``changes``."""
+    options = campaign.analysis_options.updated(changes)
+    scenarios = options.scenarios
     responses = campaign.response_names if scenarios == "mean" else campaign.per_run_names  # a spread needs means
-    data = campaign_table(frame, names, responses, scenarios, campaign.spreads if scenarios == "mean" else None)
+    unknown = {r for r, _ in options.transforms} - set(campaign.response_names) - set(responses)
+    if unknown:
+        raise InputError(f"--transform: no response named '{sorted(unknown)[0]}'")
+    options = options.of_responses(responses)
+    data = campaign_table(frame, campaign.factor_names, responses, scenarios,
+                          campaign.spreads if scenarios == "mean" else None)
     if data.empty:
         raise InputError(f"{campaign.path}: no ok runs to analyse")
-    opts = dict(model=campaign.analysis_model, reduce=a.reduce, alpha=a.alpha, alpha_in=a.alpha_in,
-                alpha_out=a.alpha_out, hierarchy=a.hierarchy, conventions=a.conventions,
-                transforms={r.name: r.transform for r in campaign.responses
-                            if r.transform != "none" and r.name in responses})
-    opts.update({k: v for k, v in over.items() if v is not None})
     data, block = _blocks(campaign, data, scenarios)
-    result = analyze_frame(data, campaign.factors, responses, block=block,
-                           run_labels=data["run_order"].to_numpy(),
-                           region_radius=campaign.region_radius(),
-                           source=str(campaign.path), **opts)
+    result = analyze_frame(data, campaign.factors, responses, options, block=block,
+                           run_labels=data["run_order"].to_numpy(), region_radius=campaign.region_radius(),
+                           source=str(campaign.path))
     if campaign.spec.claims:
         result = Analysis(result.fits, tuple(check_claims(result.fits, campaign.factors, campaign.spec.claims)),
-                          result.alpha)
+                          result.options)
     return result
 
 

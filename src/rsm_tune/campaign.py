@@ -17,6 +17,7 @@ from typing import Any, Callable
 import numpy as np
 import pandas as pd
 
+from .analysisoptions import AnalysisOptions
 from .campaignspec import RESERVED_NAMES, AugmentSpec, CampaignSpec, ResponseSpec  # noqa: F401 - re-exported
 from .design import (
     Factor,
@@ -132,6 +133,17 @@ class Campaign:
         if aug is not None and aug.to == "optimal":  # the model the runs were added for, where it is higher
             return max(m, aug.model or "quadratic", key=ORDERS.index) if m in ORDERS else m
         return "quadratic" if aug is not None and m in ("linear", "2fi") else m
+
+    @property
+    def analysis_options(self) -> AnalysisOptions:
+        """How its runs are fitted: the analysis section (with :attr:`analysis_model`; ``average_scenarios:
+        false`` keeps each flight a row) and the responses' transforms."""
+        a = self.spec.analysis
+        return AnalysisOptions(model=self.analysis_model, reduce=a.reduce, alpha=a.alpha, alpha_in=a.alpha_in,
+                               alpha_out=a.alpha_out, hierarchy=a.hierarchy, conventions=a.conventions,
+                               transforms={r.name: r.transform for r in self.spec.responses
+                                           if r.transform != "none"},
+                               scenarios="mean" if a.average_scenarios else "all")
 
     def base_design(self) -> pd.DataFrame:
         """The design of the file's ``design`` section, without a second block (an optimal design's model

@@ -276,8 +276,34 @@ def cmd_run(args) -> int:
     return EXIT_CONFIRMATION if args.strict and summary.confirmed is False else 0
 
 
-def _transforms(items) -> dict:
-    return _assignments(items, "--transform")
+#: analysis options that a campaign folder takes from its campaign file, refused there (exit 2)
+CSV_ONLY = (("factor", "--factor"), ("block", "--block"))
+
+
+def _analysis_changes(args):
+    """The command's analysis options as one :class:`rsm_tune.analysisoptions.AnalysisChanges` (None where an
+    option is not given: the campaign's value stands, else :class:`AnalysisOptions`' default)."""
+    from .analysisoptions import AnalysisChanges
+
+    values = {"model": args.model, "reduce": args.reduce, "alpha": args.alpha, "alpha_in": args.alpha_in,
+              "alpha_out": args.alpha_out, "hierarchy": False if args.no_hierarchy else None,
+              "conventions": args.conventions, "transforms": _assignments(args.transform, "--transform") or None,
+              "scenarios": args.scenarios}
+    try:
+        return AnalysisChanges(**values)
+    except InputError as exc:  # named by its field: say the option's name
+        field, _, rest = str(exc).partition(": ")
+        option = "--transform" if field == "transforms" else "--" + field.replace("_", "-")
+        raise InputError(f"{option}: {rest}") from None
+
+
+def _folder_changes(args, target: Path):
+    """:func:`_analysis_changes` for a campaign folder, whose factors and blocks are its campaign's."""
+    for attr, option in CSV_ONLY:
+        if getattr(args, attr, None):
+            raise InputError(f"{option}: {target} is a campaign folder, whose factors and blocks are its "
+                             f"campaign file's; {option} is for a CSV file")
+    return _analysis_changes(args)
 
 
 def _csv_limit(value: str, name: str, side: str):
@@ -343,6 +369,7 @@ def _analyze_csv(args, target: Path):
     import pandas as pd
 
     from .analysis import analyze_frame
+    from .analysisoptions import AnalysisOptions
     if not target.exists():
         raise InputError(f"{target}: file not found")
     try:
@@ -351,11 +378,12 @@ def _analyze_csv(args, target: Path):
         raise InputError(f"{target}: not a readable CSV ({exc})") from None
     if not args.factor or not args.response:
         raise InputError(f"{target}: give --factor and --response for a CSV file")
-    return analyze_frame(df, _csv_factors(args.factor)[0], args.response,
-                         model=args.model or "quadratic", reduce=args.reduce or "none",
-                         alpha=args.alpha or 0.05, alpha_in=args.alpha_in, alpha_out=args.alpha_out,
-                         hierarchy=not args.no_hierarchy, transforms=_transforms(args.transform),
-                         block=args.block, source=str(target), conventions=args.conventions or "textbook")
+    if args.scenarios:
+        raise InputError(f"--scenarios: {target} is a CSV file, one row a run; --scenarios is for a campaign "
+                         "folder's flights")
+    options = AnalysisOptions().updated(_analysis_changes(args))
+    return analyze_frame(df, _csv_factors(args.factor)[0], args.response, options, block=args.block,
+                         source=str(target))
 
 
 def cmd_analyze(args) -> int:
@@ -366,13 +394,11 @@ def cmd_analyze(args) -> int:
         from .campaign import load_stored_campaign
         from .reference import relative_frame
         from .store import Store
+        changes = _folder_changes(args, target)
         c = load_stored_campaign(target)
         with Store(target) as store:
             frame = relative_frame(c, store)
-        result = analyze_campaign(c, frame, scenarios=args.scenarios, model=args.model, reduce=args.reduce,
-                                  alpha=args.alpha, alpha_in=args.alpha_in, alpha_out=args.alpha_out,
-                                  hierarchy=False if args.no_hierarchy else None,
-                                  transforms=_transforms(args.transform) or None, conventions=args.conventions)
+        result = analyze_campaign(c, frame, changes)
     else:
         result = _analyze_csv(args, target)
     for w in result.warnings:
@@ -409,10 +435,7 @@ def cmd_optimize(args) -> int:
                              "--region is for a CSV file")
         from .folders import optimize_folder
         result, notes = optimize_folder(target, goals=goals, importance=importance, starts=args.starts,
-                                        seed=args.seed, scenarios=args.scenarios, force=args.force, model=args.model,
-                                        reduce=args.reduce, alpha=args.alpha,
-                                        hierarchy=False if args.no_hierarchy else None,
-                                        transforms=_transforms(args.transform) or None, conventions=args.conventions)
+                                        seed=args.seed, force=args.force, analysis=_folder_changes(args, target))
         for note in notes:
             print(note, file=sys.stderr if args.format == "json" else sys.stdout)
     else:
@@ -440,9 +463,7 @@ def cmd_predict(args) -> int:
     target = Path(args.data)
     if target.is_dir():
         from .folders import predict_folder
-        result = predict_folder(target, at, scenarios=args.scenarios, model=args.model, reduce=args.reduce,
-                                alpha=args.alpha, hierarchy=False if args.no_hierarchy else None,
-                                transforms=_transforms(args.transform) or None, conventions=args.conventions)
+        result = predict_folder(target, at, _folder_changes(args, target))
     else:
         from .optimize import point_prediction
         result = point_prediction(_analyze_csv(args, target).fits, at)
@@ -502,9 +523,7 @@ def cmd_steepest(args) -> int:
         from .sequential import steepest_folder
         result = steepest_folder(target, response, args.goal, run=args.run, executor=args.executor,
                                  workers=args.workers, address=args.address, quiet=args.quiet,
-                                 scenarios=None if args.scenarios == "mean" else args.scenarios, model=args.model,
-                                 reduce=args.reduce, alpha=args.alpha, hierarchy=False if args.no_hierarchy else None,
-                                 transforms=_transforms(args.transform) or None, conventions=args.conventions, **opts)
+                                 analysis=_folder_changes(args, target), **opts)
     else:
         if args.run:
             raise InputError(f"--run: {target} is a CSV file; a path runs from a campaign output folder")
@@ -605,8 +624,9 @@ def _analysis_options(sp, campaign_defaults: bool = True) -> None:
     sp.add_argument("--transform", action="append", metavar="NAME=T",
                     help="response transform: none, log, log10, sqrt, inverse, power:L")
     sp.add_argument("--block", metavar="COLUMN", help="a block column (fixed effect, not tested)")
-    sp.add_argument("--scenarios", choices=["mean", "block", "all"], default="mean",
-                    help="campaign folders: average scenarios per design point (default), block on them, or keep all")
+    sp.add_argument("--scenarios", choices=["mean", "block", "all"],
+                    help="campaign folders: average scenarios per design point, block on them, or keep each a row "
+                         "(default: the campaign's average_scenarios, else mean)")
 
 
 def _executor_options(sp, fresh: bool = False) -> None:

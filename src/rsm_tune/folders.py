@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .analysisoptions import AnalysisChanges
 from .campaign import check_unchanged, load_stored_campaign
 from .confirm import Confirmation
 from .errors import InputError
@@ -24,9 +25,10 @@ from .workflow import (
 
 
 def folder_context(folder, lock: bool = False, force: bool = False, runs: bool = False,
-                   **analysis_options) -> StepContext:
-    """A StepContext for a campaign output folder (the campaign from its store); ``runs``: for a command that
-    makes runs, refused (after taking the lock) when the campaign changed since (:func:`check_unchanged`)."""
+                   analysis: AnalysisChanges | None = None) -> StepContext:
+    """A StepContext for a campaign output folder (the campaign from its store), its models fitted with the
+    campaign's analysis options changed by ``analysis``; ``runs``: for a command that makes runs, refused
+    (after taking the lock) when the campaign changed since (:func:`check_unchanged`)."""
     folder = Path(folder)
     c = load_stored_campaign(folder)
     store = Store(folder)
@@ -35,16 +37,17 @@ def folder_context(folder, lock: bool = False, force: bool = False, runs: bool =
             store.lock()
         if runs:
             check_unchanged(c, folder)
-        options = {k: v for k, v in analysis_options.items() if v is not None}
-        return StepContext(c, store, folder, executor_settings(c.spec.executor), False, force, options)
+        return StepContext(c, store, folder, executor_settings(c.spec.executor), False, force,
+                           analysis or AnalysisChanges())
     except BaseException:  # a damaged manifest, too: the lock is released
         store.close()
         raise
 
 
-def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None, scenarios="mean", force=False,
-                    **analysis_over) -> tuple[Optimum, list[str]]:
-    """Re-fit a campaign folder's models, optimise them, write optimum.json, tuned.yaml and the report, together.
+def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None, force=False,
+                    analysis: AnalysisChanges | None = None) -> tuple[Optimum, list[str]]:
+    """Re-fit a campaign folder's models (its analysis options changed by ``analysis``), optimise them, write
+    optimum.json, tuned.yaml and the report, together.
 
     Goals and importances given here are the folder's until the next ``rsm-tune run`` of its campaign file,
     which uses the file's own (and says so): they are kept in the store's meta (:data:`GOAL_OVERRIDES`), and
@@ -54,8 +57,7 @@ def optimize_folder(folder, goals=None, importance=None, starts=None, seed=None,
     """
     over = {"overrides": goals or None, "importance": importance or None, "starts": starts, "seed": seed}
     over = {k: v for k, v in over.items() if v is not None}
-    ctx = folder_context(folder, lock=True, force=force, scenarios=None if scenarios == "mean" else scenarios,
-                         **analysis_over)
+    ctx = folder_context(folder, lock=True, force=force, analysis=analysis)
     with ctx.store:
         notes = [optimize_step(ctx, over), tuned_step(ctx)]
         if (ctx.out / "analysis.json").exists():
@@ -118,10 +120,10 @@ def validate_folder(folder, executor=None, workers=None, address=None, quiet=Fal
         return ctx.validation, notes
 
 
-def predict_folder(folder, at: dict, scenarios: str = "mean", **analysis_over) -> PointPrediction:
-    """A campaign folder's models (re-fitted with ``analysis_over``) at ``at``, with the goals of its
-    optimum.json when there is one (else the campaign's), and the design region's test."""
-    ctx = folder_context(folder, scenarios=None if scenarios == "mean" else scenarios, **analysis_over)
+def predict_folder(folder, at: dict, analysis: AnalysisChanges | None = None) -> PointPrediction:
+    """A campaign folder's models (its analysis options changed by ``analysis``) at ``at``, with the goals of
+    its optimum.json when there is one (else the campaign's), and the design region's test."""
+    ctx = folder_context(folder, analysis=analysis)
     with ctx.store:
         c = ctx.campaign
         saved = Path(folder) / "optimum.json"

@@ -47,6 +47,7 @@ import statsmodels.api as sm
 from scipy import stats
 from statsmodels.stats.outliers_influence import variance_inflation_factor
 
+from .analysisoptions import AnalysisOptions
 from .design import Factor, as_factor, is_two_level
 from .equations import actual_coefficients, equation
 from .errors import InputError
@@ -62,7 +63,7 @@ from .terms import (
     model_terms,
     term_columns,
 )
-from .transforms import backward, box_cox, check_domain, forward, label, parse_transform
+from .transforms import backward, box_cox, check_domain, forward, label
 
 
 def _as_factors(factors) -> tuple[Factor, ...]:
@@ -181,15 +182,6 @@ def _curvature(data: _Data, pure_error: tuple[float, int], residual: tuple[float
     return Curvature(float(ss), 1, f, p, nf, nc, float(yf.mean()), float(yc.mean()), int(df_pe),
                      None if p is None else bool(p < alpha), note, float(res.params[j]), float(res.bse[j]),
                      "residual" if de else "pure error", int(df_d))
-
-
-def _check_options(factors, response, alpha, alpha_in, alpha_out, transform, source) -> None:
-    if response in [f.name for f in factors]:
-        raise InputError(f"{source}: '{response}' is both a factor and the response")
-    for option, a in (("alpha", alpha), ("alpha_in", alpha_in), ("alpha_out", alpha_out)):
-        if a is not None and not 0 < a < 1:
-            raise InputError(f"{source}: {option} must lie strictly between 0 and 1, got {a}")
-    parse_transform(transform)
 
 
 def _data(df, factors, response, transform, block, run_labels, source) -> _Data:
@@ -429,11 +421,9 @@ def _column_factors(factors) -> list:
                                          [Factor(f"{f.name}[{j}]", -1.0, 1.0) for j in range(1, len(f.levels))])]
 
 
-def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str = "quadratic",
-        reduce: str = "none", alpha: float = 0.05, alpha_in: float | None = None,
-        alpha_out: float | None = None, hierarchy: bool = True, transform: str = "none",
+def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, options: AnalysisOptions | None = None, *,
         block: str | None = None, run_labels: Sequence | None = None, region_radius: float | None = None,
-        source: str = "data", conventions: str = "textbook") -> ModelFit:
+        source: str = "data", transform: str | None = None, **changes) -> ModelFit:
     """Fit a response-surface model to ``df``.
 
     Parameters
@@ -446,15 +436,12 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
         strings ``"name"`` (a column already coded) and ``"name:low:high"``.
     response : str
         The response column.
-    model : {"linear", "2fi", "quadratic", "cubic", "suggested"}
-        ``suggested``: the fit summary's suggestion (:mod:`rsm_tune.fitsummary`).
-    reduce : {"none", "backward", "forward", "stepwise"}
-    alpha, alpha_in, alpha_out : float
-        Significance levels (alpha_in/alpha_out default to alpha).
-    hierarchy : bool
-        Keep lower-order terms contained in kept terms.
-    transform : str
-        ``none``, ``log``, ``log10``, ``sqrt``, ``inverse`` or ``power:L``.
+    options : AnalysisOptions, optional
+        How the model is fitted: its order (``suggested``: the fit summary's suggestion,
+        :mod:`rsm_tune.fitsummary`), reduction, significance levels, hierarchy, conventions (a
+        curvature-adjusted model's curvature test against pure error and predicted R2 over the total less
+        the curvature SS, ``textbook``, or against the residual and over the whole total,
+        ``design-expert``) and the response's transform.  Default: ``AnalysisOptions()``.
     block : str, optional
         A block column, entered as a fixed effect.
     run_labels : sequence, optional
@@ -463,25 +450,40 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
         Coded radius of a spherical design region (default: the cube).
     source : str
         Where the data came from, for error messages.
-    conventions : {"textbook", "design-expert"}
-        A curvature-adjusted model's curvature test against pure error and predicted R2 over the total less
-        the curvature SS (``textbook``), or against the residual and over the whole total (``design-expert``).
+    transform : str, optional
+        This response's transform (``none``, ``log``, ``log10``, ``sqrt``, ``inverse`` or ``power:L``), for
+        ``options.transforms`` naming it.
+    **changes
+        Fields of :class:`AnalysisOptions` changed for this fit, a notebook's shorthand
+        (``fit(df, factors, "y", reduce="backward")``).
 
     Returns
     -------
     ModelFit
     """
+    try:
+        options = (options or AnalysisOptions()).updated(
+            **changes, **({"transforms": {response: transform}} if transform is not None else {}))
+    except InputError as exc:
+        raise InputError(f"{source}: {exc}") from None
+    return _fit(df, factors, response, options, block, run_labels, region_radius, source)
+
+
+def _fit(df, factors, response: str, options: AnalysisOptions, block, run_labels, region_radius,
+         source: str) -> ModelFit:
+    """:func:`fit` with its options made."""
+    transform, alpha, conventions = options.transform(response), options.alpha, options.conventions
     factors = _as_factors(factors)
-    _check_options(factors, response, alpha, alpha_in, alpha_out, transform, source)
-    if conventions not in CONVENTIONS:
-        raise InputError(f"{source}: conventions must be one of {', '.join(CONVENTIONS)}, got {conventions!r}")
+    if response in [f.name for f in factors]:
+        raise InputError(f"{source}: '{response}' is both a factor and the response")
     data = _data(df, factors, response, transform, block, run_labels, source)
     summary = _fit_summary(data, alpha)
-    requested, model = model, summary.suggested if model == "suggested" else model
+    requested = options.model
+    model = summary.suggested if requested == "suggested" else requested
     data = replace(data, C=_curvature_column(data, model))
     full, columns = _full_model(data, response, model, source)
-    terms, steps = select_terms(data.base, columns, full, data.y, data.names, reduce, alpha_in or alpha,
-                                alpha_out or alpha, hierarchy)
+    terms, steps = select_terms(data.base, columns, full, data.y, data.names, options.reduce, options.enter,
+                                options.leave, options.hierarchy)
     X = np.column_stack([data.base] + [columns[t] for t in terms[1:]])
     res = sm.OLS(data.y, X).fit()
     anova, curv, lof, note, groups, perfect = _tables(data, X, terms, columns, res, alpha, conventions)
@@ -509,9 +511,6 @@ def fit(df: pd.DataFrame, factors: Sequence[Factor], response: str, model: str =
         warnings=data.warnings + ((sp.warning,) if sp is not None and sp.warning else ()), alpha=alpha,
         curvature=curv, fit_summary=summary, grouped_anova=tuple(groups), model_requested=requested,
         conventions=conventions)
-
-
-CONVENTIONS = ("textbook", "design-expert")
 
 
 def _fit_summary(data: _Data, alpha: float) -> FitSummary:

@@ -26,6 +26,7 @@ import pandas as pd
 import yaml
 
 from .analysis import analyze_campaign
+from .analysisoptions import AnalysisChanges
 from .campaign import Campaign, build_runs, check_unchanged, load_stored_campaign, parse_campaign
 from .campaignspec import TWO_LEVEL
 from .design import limit_breach
@@ -51,17 +52,17 @@ MAX_AUGMENT = 10_000
 def steepest_folder(folder, response: str, goal: str, steps: int = 10, step_size: float = 1.0,
                     by: str = "largest", run: bool = False, executor: str | None = None, workers: int | None = None,
                     address: str | None = None, quiet: bool = True, canonical: int | None = None,
-                    **analysis_over) -> SteepestPath:
-    """The steepest path of ``response`` from a campaign folder's fitted model (see the module docstring);
-    ``executor``, ``workers`` and ``address`` override the campaign's executor section for ``run``."""
+                    analysis: AnalysisChanges | None = None) -> SteepestPath:
+    """The steepest path of ``response`` from a campaign folder's fitted model (its analysis options changed
+    by ``analysis``; see the module docstring); ``executor``, ``workers`` and ``address`` override the
+    campaign's executor section for ``run``."""
     folder = Path(folder)
     c = load_stored_campaign(folder)
     if response not in c.response_names:
         raise InputError(f"--response: no response '{response}' (responses: {', '.join(c.response_names)})")
     with Store(folder) as store:
         frame = relative_frame(c, store)
-    over = {k: v for k, v in analysis_over.items() if v is not None}
-    fit = analyze_campaign(c, frame, **over).fits[response]
+    fit = analyze_campaign(c, frame, analysis).fits[response]
     path = steepest_path(fit, goal, steps, step_size, by, c.limits, canonical)
     if not run:
         return path

@@ -18,6 +18,7 @@ from pathlib import Path
 import yaml
 
 from .analysis import Analysis, analyze_campaign
+from .analysisoptions import AnalysisChanges
 from .campaign import Campaign, build_runs, load_campaign
 from .confirm import Confirmation, confirm
 from .contracts import RunStatus
@@ -136,7 +137,7 @@ class StepContext:
     executor: ExecutorSettings
     quiet: bool = True
     force: bool = False
-    analysis_options: dict = field(default_factory=dict)
+    analysis_changes: AnalysisChanges = field(default_factory=AnalysisChanges)
     optimum: Optimum | None = None
     confirmation: Confirmation | None = None
     validation: dict | None = None
@@ -152,10 +153,11 @@ class StepContext:
 
     @property
     def analysis(self) -> Analysis:
-        """The campaign's fits (its stored ok runs, with ``analysis_options``), made on first use."""
+        """The campaign's fits (its stored ok runs, its analysis options with ``analysis_changes``), made on
+        first use."""
         if self._analysis is None:
             self._analysis = analyze_campaign(self.campaign, relative_frame(self.campaign, self.store),
-                                              **self.analysis_options)
+                                              self.analysis_changes)
             for w in self._analysis.warnings:
                 print(f"warning: {w}", file=sys.stderr)
         return self._analysis
@@ -163,7 +165,8 @@ class StepContext:
     def inputs(self, step: str, *parts, kind: str | None = "design") -> str:
         """The inputs hash of ``step``: the spec, the stored runs of ``kind`` and ``parts``."""
         ref = (self.store.digest(REFERENCE),) if self.campaign.reference is not None else ()  # what ratios divide by
-        return inputs_hash(step, self.campaign.raw, self.store.digest(kind), self.analysis_options, *parts, *ref)
+        return inputs_hash(step, self.campaign.raw, self.store.digest(kind),
+                           self.analysis_changes.given(), *parts, *ref)
 
     def sha(self, name: str) -> str | None:
         """The SHA-256 (16 hex digits) of a file in the folder, or None."""

@@ -131,6 +131,12 @@ def _draw(task) -> bytes:
     return buf.getvalue()
 
 
+def analysis_alpha(campaign, analysis: dict | None) -> float:
+    """The significance level the models of analysis.json were fitted at (a command's ``--alpha`` too), else
+    the campaign's."""
+    return ((analysis or {}).get("options") or {}).get("alpha", campaign.spec.analysis.alpha)
+
+
 def _pairs(resp: dict, names: list[str], alpha: float, numeric=None) -> list[tuple[int, int]]:
     """The factor pairs whose surfaces are drawn (of the ``numeric`` factors' indices, default all)."""
     numeric = list(range(len(names))) if numeric is None else list(numeric)
@@ -183,7 +189,7 @@ def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, re
             entry["figures"].append({"title": f"{r}: {title}", "path": figs.save(
                 fn, args, f"{safe}_{title.replace(' ', '_').replace(chr(39), '')}.png")})
         numeric = [j for j, f in enumerate(factors) if not f.categorical]
-        for i, j in _pairs(resp, names, campaign.spec.analysis.alpha, numeric):
+        for i, j in _pairs(resp, names, analysis_alpha(campaign, analysis), numeric):
             for at, here, rows, tail in _levels_drawn(factors, ref, frame):
                 pts = rows[[names[i], names[j]]].to_numpy(dtype=float) if not rows.empty else None
                 tag, where = f"{file_stem(names[i])}_{file_stem(names[j])}{tail}", plots.at_levels(factors, at)
@@ -347,7 +353,7 @@ def _answer(campaign, analysis: dict | None, optimum: dict | None, confirmation:
                           "pi": p["pi"], "verdict": verdict, "passed": None if c is None else c.get("pass"),
                           "lower": g.get("lower"), "upper": g.get("upper")})
     models = []
-    alpha = campaign.spec.analysis.alpha
+    alpha = analysis_alpha(campaign, analysis)
     for r, d in (analysis or {}).get("responses", {}).items():
         f = d["fit"]
         models.append({"name": r, "model": d["model"], "transform": d["transform"], "adj_r2": f["adj_r2"],
@@ -416,7 +422,7 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
         "confirmation": confirmation, "validation": validation, "steepest": steepest,
         "units": {r.name: r.units for r in campaign.responses},
         "w": scenario_words(campaign.fixed), "planner": bool(campaign.fixed.get("workshop")),
-        "alpha": campaign.spec.analysis.alpha,
+        "alpha": analysis_alpha(campaign, analysis),
         "answer": _answer(campaign, analysis, optimum, confirmation, validation),
         "ref_label": "the optimum" if best else "the design centre",
         "outside": outside_levels(campaign.design(), campaign.factors), "n_runs": len(frame),

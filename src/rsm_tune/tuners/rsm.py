@@ -41,14 +41,9 @@ def tune(problem: Problem, budget: int, seed: int) -> Tuned:
     if problem.all_failed(evals):  # no model to fit: the failure, not a later symptom of it
         return problem.failed_answer(evals)
     data = pd.DataFrame([{**e.point, **e.means, "run_order": i + 1} for i, e in enumerate(evals)])
-    a = c.spec.analysis
     responses = [r for r in c.response_names if r in data]
-    analysis = analyze_frame(data, c.factors, responses, model=a.model,
-                             reduce=a.reduce, alpha=a.alpha, alpha_in=a.alpha_in, alpha_out=a.alpha_out,
-                             hierarchy=a.hierarchy, run_labels=data["run_order"].to_numpy(),
-                             transforms={r.name: r.transform for r in c.responses
-                                         if r.transform != "none" and r.name in responses},
-                             region_radius=c.region_radius(),
+    analysis = analyze_frame(data, c.factors, responses, c.analysis_options.of_responses(responses),
+                             run_labels=data["run_order"].to_numpy(), region_radius=c.region_radius(),
                              source=f"{c.path} (rsm)")
     best = optimize_campaign(c, analysis.fits, pareto=0).best.factors_actual  # no Pareto front: only the best
     confirmed = problem.evaluate_many([best] * confirm, "rsm", seed, first=len(points))
