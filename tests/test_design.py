@@ -224,6 +224,9 @@ def test_a_discrete_factor_s_design_values_are_allowed_and_a_moved_point_is_said
     assert warning.startswith("x: 2 design point(s) moved to allowed values") and "-1.41421 -> -1" in warning
     res = run_cli("design", path)
     assert res.returncode == 0 and "warning: x: 2 design point(s) moved" in res.stderr
+    first, again = run_cli("run", path, "--quiet"), run_cli("run", path, "--quiet")
+    assert first.returncode == 0 and "warning: x: 2 design point(s) moved" in first.stderr
+    assert again.returncode == 0 and "moved" not in again.stderr  # nothing ran: said by the run that did
 
 
 def test_an_optimal_design_uses_only_a_discrete_factor_s_values(tmp_path):

@@ -225,6 +225,8 @@ def _design_runs(c: Campaign, store: Store, runs, out_dir: Path, settings: Execu
     warn = timing_warning(c.recorded_names, settings)
     if warn and pending:
         print(warn, file=sys.stderr)
+    for w in c.design_warnings() if pending else ():  # said once, by the command that runs the points
+        print(f"warning: {w}", file=sys.stderr)
     csvw = _CsvWriter(store, c, out_dir / "runs.csv")
     run_pending(store, pending, c.spec.target, str(c.folder), c.recorded_names, settings,
                 c.spec.timeout_s, c.spec.retries, on_record=csvw, quiet=quiet, desc=c.name)
