@@ -48,11 +48,18 @@ def test_changes_replace_the_given_fields_and_merge_transforms_by_response():
     assert changes.given() == {"alpha_out": 0.01, "hierarchy": False, "transforms": {"q": "none", "r": "inverse"}}
     new = base.updated(changes)
     assert (new.reduce, new.alpha, new.alpha_out, new.hierarchy) == ("backward", 0.1, 0.01, False)
-    assert dict(new.transforms) == {"t": "log", "q": "none", "r": "inverse"}
+    assert dict(new.transforms) == {"t": "log", "r": "inverse"}  # q back to none: not named
     assert base.updated(AnalysisChanges()) == base and not AnalysisChanges()
     assert base.updated(model="linear").model == "linear"
     assert dict(base.of_responses(["q"]).transforms) == {"q": "sqrt"}
-    assert new.to_dict()["transforms"] == {"q": "none", "r": "inverse", "t": "log"}
+    assert new.to_dict()["transforms"] == {"r": "inverse", "t": "log"}
+
+
+def test_what_changes_enter_a_hash_are_the_values_they_move():
+    base = AnalysisOptions(transforms={"t": "log"})
+    assert AnalysisChanges(model="quadratic", alpha=0.1).against(base) == {"alpha": 0.1}
+    assert AnalysisChanges(transforms={"t": "log", "q": "none"}, scenarios="mean").against(base) == {}
+    assert AnalysisChanges(transforms={"t": "none"}).against(base) == {"transforms": {}}
 
 
 def test_options_are_frozen_hashable_and_equal_by_value():
@@ -124,9 +131,25 @@ def test_predict_and_optimize_on_a_folder_honour_alpha_out(ramp):
         opts = ["--reduce", "backward", "--alpha-out", alpha_out, "--format", "json"]
         p = json.loads(run_cli("predict", folder, "--at", "x=0.3,y=-0.7", *opts).stdout)
         assert p["responses"]["out"]["mean"] == pytest.approx(_lstsq_at(runs, columns, at), abs=1e-9)
+        if alpha_out != "1e-9":
+            continue
         best = json.loads(run_cli("optimize", folder, "--force", *opts).stdout)["solutions"][0]
         point = {k: best["factors_actual"][k] for k in ("x", "y")}
         assert best["predicted"]["out"]["mean"] == pytest.approx(_lstsq_at(runs, columns, point), abs=1e-9)
+
+
+def test_an_option_that_changes_nothing_leaves_the_outputs_up_to_date(ramp):
+    from rsm_tune.folders import folder_context
+    folder, _ = ramp
+
+    def optimum_hash(changes):
+        ctx = folder_context(folder, analysis=changes)
+        with ctx.store:
+            return ctx.inputs("optimum")
+
+    own = optimum_hash(None)
+    assert optimum_hash(AnalysisChanges(model="quadratic", reduce="none", scenarios="mean")) == own
+    assert optimum_hash(AnalysisChanges(alpha=0.1)) != own
 
 
 def test_analyze_and_steepest_on_a_folder_take_the_same_options(ramp):

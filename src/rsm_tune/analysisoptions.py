@@ -3,7 +3,7 @@
 A campaign's analysis section (and its responses' transforms) make its ``AnalysisOptions``
 (:meth:`rsm_tune.campaign.Campaign.analysis_options`); a command's options (``--model``, ``--reduce``,
 ``--alpha``, ...) make an ``AnalysisChanges``, which travels unchanged through the folder commands and
-the steps' context (its :meth:`AnalysisChanges.given` enters the steps' inputs hashes) until
+the steps' context (what it changes, :meth:`AnalysisChanges.against`, enters the steps' inputs hashes) until
 :meth:`AnalysisOptions.updated` applies it; :func:`rsm_tune.model.fit` reads the result.  Options are
 checked where they are made, so that a bad value is refused before anything is read, with the option's
 name: a campaign file's by its schema, the others here.
@@ -76,7 +76,8 @@ class AnalysisOptions:
         The curvature test's denominator and predicted R2's total (:func:`rsm_tune.model.fit`).
     transforms : tuple of (str, str)
         Response -> transform (``none``, ``log``, ``log10``, ``sqrt``, ``inverse``, ``power:L``); a mapping
-        is accepted and stored as sorted pairs.  A response not named is fitted untransformed.
+        is accepted and stored as sorted pairs, without ``none`` (a response not named is fitted
+        untransformed).
     scenarios : {"mean", "block", "all"}
         A campaign's flights averaged per design point, blocked on, or each its own row.
     """
@@ -98,7 +99,7 @@ class AnalysisOptions:
         for name in ("model", "reduce", "alpha", "hierarchy", "conventions", "scenarios"):
             if getattr(self, name) is None:
                 raise InputError(f"{name}: must be given (None is only an AnalysisChanges' 'unchanged')")
-        object.__setattr__(self, "transforms", _pairs(self.transforms))
+        object.__setattr__(self, "transforms", tuple(p for p in _pairs(self.transforms) if p[1] != "none"))
 
     def transform(self, response: str) -> str:
         """The transform of ``response`` (``none`` when it is not named)."""
@@ -156,11 +157,18 @@ class AnalysisChanges:
         object.__setattr__(self, "transforms", _pairs(self.transforms) or None)
 
     def given(self) -> dict:
-        """The fields that change something, by name (``transforms`` a mapping): what enters a step's hash."""
+        """The fields given, by name (``transforms`` a mapping)."""
         out = {f.name: getattr(self, f.name) for f in fields(self) if getattr(self, f.name) is not None}
         if "transforms" in out:
             out["transforms"] = dict(out["transforms"])
         return out
+
+    def against(self, options: AnalysisOptions) -> dict:
+        """The fields these changes move away from ``options``, in JSON's terms (a change to the value that
+        stands is none): what enters a step's inputs hash, so that ``--model quadratic`` on a quadratic
+        campaign leaves its outputs up to date."""
+        new, old = options.updated(self).to_dict(), options.to_dict()
+        return {k: v for k, v in new.items() if old[k] != v}
 
     def __bool__(self) -> bool:
         return bool(self.given())

@@ -166,7 +166,7 @@ class StepContext:
         """The inputs hash of ``step``: the spec, the stored runs of ``kind`` and ``parts``."""
         ref = (self.store.digest(REFERENCE),) if self.campaign.reference is not None else ()  # what ratios divide by
         return inputs_hash(step, self.campaign.raw, self.store.digest(kind),
-                           self.analysis_changes.given(), *parts, *ref)
+                           self.analysis_changes.against(self.campaign.analysis_options), *parts, *ref)
 
     def sha(self, name: str) -> str | None:
         """The SHA-256 (16 hex digits) of a file in the folder, or None."""
