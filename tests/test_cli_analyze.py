@@ -274,7 +274,7 @@ def test_a_csv_s_hard_limits_are_kept_by_optimize(tmp_path):
     ("--goal", "conversion=max:importance=7", "--goal conversion: importance must be"),
     ("--goal", "conversion=upward", "--goal conversion: expected min, max"),
     ("--region", "ball", "--region"),
-    ("--factor", "time:-1:1:0", "--factor: expected NAME, NAME:LOW:HIGH or NAME:LOW:HIGH:MIN:MAX"),
+    ("--factor", "time:-1:1:0", "--factor: expected NAME, NAME:LOW:HIGH, NAME:LOW:HIGH:MIN:MAX or NAME=LEVEL1"),
     ("--factor", "time:-1:1:x:2", "--factor time: MIN must be a finite number"),
     ("--factor", "time:-1:1:0:2", "--factor time: the hard limits"),
 ])
@@ -293,3 +293,106 @@ def test_a_goals_file_names_its_field(tmp_path):
     (tmp_path / "g.yaml").write_text("conversion: {goal: max, low: x}\n")
     assert_input_error(run_cli("optimize", csv, *VIGNETTE_FACTORS, "--goals", tmp_path / "g.yaml"),
                        "g.yaml: conversion: low must be a number")
+
+
+OFFSETS = {"a": 1.0, "b": 3.0, "c": 2.0}  # y = offset[level] - (x - 0.3)^2: best at level b, x = 0.3, y = 3
+
+
+def _toy_levels_csv(tmp_path, column="c", offsets=None, name="levels.csv"):
+    offsets = offsets or OFFSETS
+    x = np.tile(np.linspace(-1, 1, 5), len(offsets))
+    lv = np.repeat(list(offsets), 5)
+    y = [offsets[k] - (v - 0.3) ** 2 for k, v in zip(lv, x)]
+    return _bad(tmp_path, pd.DataFrame({"x": x, column: lv, "y": y}), name)
+
+
+def test_a_categorical_csv_s_anova_is_statsmodels_sum_coding_type_iii(tmp_path):
+    smf = pytest.importorskip("statsmodels.formula.api")
+    from statsmodels.stats.anova import anova_lm
+
+    from rsm_tune import fit
+    g = np.array([-1.0, 0.0, 1.0])
+    x1, x2, c = (a.ravel() for a in np.meshgrid(g, g, ["lo", "hi", "mid"], indexing="ij"))
+    rng = np.random.default_rng(3)
+    off, slope = {"lo": -1.0, "hi": 0.8, "mid": 0.2}, {"lo": 0.0, "hi": 0.6, "mid": -0.3}
+    y = [5 + off[k] + (1 + slope[k]) * a - 0.7 * b + 0.5 * a * b - 0.8 * a * a + e
+         for k, a, b, e in zip(c, x1, x2, rng.normal(0, 0.3, c.size))]
+    df = pd.DataFrame({"x1": x1, "x2": x2, "c": c, "y": y})
+    proc = run_cli("analyze", _bad(tmp_path, df, "cat.csv"), "--factor", "x1:-1:1", "--factor", "x2:-1:1",
+                   "--factor", "c=lo,hi,mid", "--response", "y", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)["responses"]["y"]
+    ours = {r["source"]: r for r in out["anova"]}
+    coding = "C(c, Sum, levels=['lo', 'hi', 'mid'])"  # the order given: c[1] is lo's column, mid is -1 in each
+    ref = smf.ols(f"y ~ {coding} * (x1 + x2) + x1:x2 + I(x1**2) + I(x2**2)", data=df).fit()
+    table = anova_lm(ref, typ=3)
+    for our, theirs in (("x1", "x1"), ("c", coding), ("x1:c", f"{coding}:x1"), ("x2:c", f"{coding}:x2"),
+                        ("x1^2", "I(x1 ** 2)"), ("Residual", "Residual")):
+        assert ours[our]["df"] == table.loc[theirs, "df"]
+        assert ours[our]["ss"] == pytest.approx(table.loc[theirs, "sum_sq"], rel=1e-9)
+        if our != "Residual":
+            assert ours[our]["p"] == pytest.approx(table.loc[theirs, "PR(>F)"], rel=1e-9)
+    coef = {t["term"]: t["coef"] for t in out["terms"]}
+    assert coef["c[1]"] == pytest.approx(ref.params[f"{coding}[S.lo]"], rel=1e-9)
+    assert coef["c[2]"] == pytest.approx(ref.params[f"{coding}[S.hi]"], rel=1e-9)
+    # and a campaign's categorical factor (campaign.py's Factor) on the same rows gives the same table
+    camp = fit(df, [Factor("x1", -1, 1), Factor("x2", -1, 1), Factor("c", 0, 2, levels=("lo", "hi", "mid"))], "y")
+    assert [r["ss"] for r in out["anova"]] == pytest.approx(camp.anova.ss.tolist(), rel=1e-12)
+
+
+def test_optimize_a_categorical_csv_searches_every_level(tmp_path):
+    from rsm_tune.optimize import Optimum
+
+    csv = _toy_levels_csv(tmp_path)
+    args = ["--factor", "x:-1:1", "--factor", "c=a,b,c", "--response", "y", "--goal", "y=max:low=-1:high=4"]
+    proc = run_cli("optimize", csv, *args, "--starts", "2", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    # each level's best is x = 0.3, y = offset; D = (y + 1) / 5: b 0.8, c 0.6, a 0.4
+    assert [s["factors_actual"]["c"] for s in out["per_level"]] == ["b", "c", "a"]
+    for s, d in zip(out["per_level"], (0.8, 0.6, 0.4)):
+        assert s["factors_actual"]["x"] == pytest.approx(0.3, abs=1e-6)
+        assert s["desirability"]["overall"] == pytest.approx(d, abs=1e-9)
+    best = out["solutions"][0]
+    assert best["factors_actual"]["c"] == "b" and best["predicted"]["y"]["mean"] == pytest.approx(3.0, abs=1e-9)
+    text = Optimum.from_dict(out).summary()  # what the text format prints
+    assert "best at c = b: D = 0.8000 at x = 0.3" in text and "best at c = a: D = 0.4000" in text
+    assert_input_error(run_cli("optimize", csv, *args, "--region", "sphere"),
+                       "--region sphere: the categorical factor c")
+    assert_input_error(run_cli("steepest", csv, *args[:6], "--goal", "max"), "categorical factor(s) c")
+
+
+def test_numeric_looking_levels_are_text_in_the_order_given(tmp_path):
+    csv = _toy_levels_csv(tmp_path, "gear", {1: 1.0, 2: 3.0, 3: 5.0}, "gear.csv")  # the column reads 1, 2, 3
+    fac = ["--factor", "x:-1:1", "--factor", "gear=3,1,2", "--response", "y"]
+    out = json.loads(run_cli("analyze", csv, *fac, "--format", "json").stdout)["responses"]["y"]
+    coef = {t["term"]: t["coef"] for t in out["terms"]}
+    # effects about the mean offset 3: gear[1] is level "3"'s (+2), gear[2] level "1"'s (-2)
+    assert (coef["gear[1]"], coef["gear[2]"]) == pytest.approx((2.0, -2.0), abs=1e-9)
+    pred = json.loads(run_cli("predict", csv, *fac, "--at", "x=0.3,gear=3", "--format", "json").stdout)
+    assert pred["at"]["gear"] == "3" and pred["responses"]["y"]["mean"] == pytest.approx(5.0, abs=1e-9)
+    # 0 is an index of the coding, not a level
+    assert_input_error(run_cli("predict", csv, *fac, "--at", "x=0.3,gear=0"), "--at gear: unknown level '0'")
+    # a level is the cell's text: NA and None are levels, not empty cells; spaces around a level are ignored
+    d = pd.read_csv(_toy_levels_csv(tmp_path)).replace({"c": {"a": "NA", "b": " None"}})
+    proc = run_cli("analyze", _bad(tmp_path, d, "na.csv"), "--factor", "x:-1:1", "--factor", "c=NA, None ,c",
+                   "--response", "y", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    assert {r["source"]: r["df"] for r in json.loads(proc.stdout)["responses"]["y"]["anova"]}["c"] == 2
+
+
+@pytest.mark.parametrize("factor, needles", [
+    ("c=a", ["--factor c: a categorical factor needs at least two levels"]),
+    ("c=a,,b", ["--factor c: level 2 is empty"]),
+    ("c=a,b,a", ["--factor c: duplicate level 'a'"]),
+    ("=a,b", ["--factor: expected NAME=LEVEL1,LEVEL2,..."]),
+    ("c=a,b", ["levels.csv", "column 'c' row 11: unknown level 'c' (levels: a, b)"]),
+    ("c=a,b,c,d", ["levels.csv", "column 'c' has no run with a response at level 'd'"]),
+])
+def test_bad_categorical_factors_exit_2_naming_the_field(tmp_path, factor, needles):
+    csv = _toy_levels_csv(tmp_path)
+    assert_input_error(run_cli("analyze", csv, "--factor", "x:-1:1", "--factor", factor, "--response", "y"),
+                       *needles)
+    if factor == "c=a,b,c,d":
+        assert_input_error(run_cli("predict", csv, "--factor", "x:-1:1", "--factor", "c=a,b,c", "--response", "y",
+                                   "--at", "x=0,c=d"), "--at c: unknown level 'd' (levels: a, b, c)")

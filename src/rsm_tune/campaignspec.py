@@ -9,7 +9,7 @@ from typing import Annotated, Any, ClassVar, Literal, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, StrictInt, Tag, field_validator, model_validator
 
-from .design import ALPHAS, design_size, optimal_runs
+from .design import ALPHAS, MAX_LEVELS, design_size, optimal_runs
 from .errors import InputError
 from .goals import GoalKind, parse_goal
 from .region import parse_constraint
@@ -118,7 +118,7 @@ class CategoricalFactorSpec(Strict):
     factor's value; the model codes them with effect (sum-to-zero) contrasts (:mod:`rsm_tune.terms`)."""
 
     name: str
-    levels: list[Union[str, int, float]] = Field(min_length=2, max_length=50)
+    levels: list[Union[str, int, float]] = Field(min_length=2, max_length=MAX_LEVELS)
     symbol: str = ""
     units: str = ""
 

@@ -316,18 +316,22 @@ def _csv_limit(value: str, name: str, side: str):
 
 
 def _csv_factors(items) -> tuple[list, dict]:
-    """A CSV's factors, ``--factor NAME[:LOW:HIGH[:MIN:MAX]]``, and their hard limits ``{name: (MIN, MAX)}``
-    (actual units; an empty MIN or MAX is no limit)."""
+    """A CSV's factors, ``--factor NAME[:LOW:HIGH[:MIN:MAX]]`` or ``--factor NAME=LEVEL1,LEVEL2,...``
+    (categorical), and their hard limits ``{name: (MIN, MAX)}`` (actual units; an empty MIN or MAX is no
+    limit)."""
     from .design import parse_factor_option
 
     factors, limits = [], {}
     for text in items or []:
         parts = text.split(":")
-        if len(parts) not in (1, 3, 5):
-            raise InputError(f"--factor: expected NAME, NAME:LOW:HIGH or NAME:LOW:HIGH:MIN:MAX, got {text!r}")
-        f = parse_factor_option(":".join(parts[:3]))
+        if "=" not in text and len(parts) not in (1, 3, 5):
+            raise InputError("--factor: expected NAME, NAME:LOW:HIGH, NAME:LOW:HIGH:MIN:MAX or "
+                             f"NAME=LEVEL1,LEVEL2,..., got {text!r}")
+        f = parse_factor_option(text if "=" in text else ":".join(parts[:3]))
+        if f.name in [g.name for g in factors]:
+            raise InputError(f"--factor {f.name}: given twice")
         factors.append(f)
-        if len(parts) == 5:
+        if len(parts) == 5 and not f.categorical:
             lo, hi = _csv_limit(parts[3], f.name, "MIN"), _csv_limit(parts[4], f.name, "MAX")
             if (lo is not None and lo > f.low) or (hi is not None and hi < f.high):
                 raise InputError(f"--factor {f.name}: the hard limits [{parts[3]}, {parts[4]}] must hold LOW and "
@@ -339,10 +343,19 @@ def _csv_factors(items) -> tuple[list, dict]:
 def _csv_region(region: str | None, analysis) -> dict:
     """:func:`rsm_tune.optimize.optimize`'s region keywords for ``--region`` on a CSV: ``cube`` [-1, 1] (coded),
     ``sphere`` of radius alpha or ``alpha`` the cube [-alpha, alpha], alpha the design's largest coded distance
-    along a factor (a CCD's axial distance; 1 for a factorial)."""
+    along a numeric factor (a CCD's axial distance; 1 for a factorial); a categorical factor's level is no
+    coordinate of a sphere."""
     if region in (None, "cube"):
         return {}
-    alpha = max(float(abs(fit.coded_runs).max()) for fit in analysis.fits.values())
+    factors = next(iter(analysis.fits.values())).factors
+    cats = [f.name for f in factors if f.categorical]
+    if region == "sphere" and cats:
+        raise InputError(f"--region sphere: the categorical factor {cats[0]} is no coordinate of a sphere; "
+                         "give --region cube or alpha")
+    numeric = [j for j, f in enumerate(factors) if not f.categorical]
+    if not numeric:
+        return {}
+    alpha = max(float(abs(fit.coded_runs[:, numeric]).max()) for fit in analysis.fits.values())
     return {"radius": alpha} if region == "sphere" else {"cube": alpha}
 
 
@@ -372,8 +385,14 @@ def _analyze_csv(args, target: Path):
     from .analysisoptions import AnalysisOptions
     if not target.exists():
         raise InputError(f"{target}: file not found")
+    factors = _csv_factors(args.factor)[0]
     try:
         df = pd.read_csv(target)
+        text = [f.name for f in factors if f.categorical and f.name in df.columns]
+        if text:  # a level is text as written ("1", "NA" and "None" too); only an empty cell is missing
+            cells = pd.read_csv(target, usecols=text, dtype=str, keep_default_na=False)
+            for name in text:
+                df[name] = cells[name].str.strip().where(lambda c: c != "")
     except Exception as exc:  # noqa: BLE001 - any unreadable CSV is bad input
         raise InputError(f"{target}: not a readable CSV ({exc})") from None
     if not args.factor or not args.response:
@@ -382,8 +401,7 @@ def _analyze_csv(args, target: Path):
         raise InputError(f"--scenarios: {target} is a CSV file, one row a run; --scenarios is for a campaign "
                          "folder's flights")
     options = AnalysisOptions().updated(_analysis_changes(args))
-    return analyze_frame(df, _csv_factors(args.factor)[0], args.response, options, block=args.block,
-                         source=str(target))
+    return analyze_frame(df, factors, args.response, options, block=args.block, source=str(target))
 
 
 def cmd_analyze(args) -> int:
@@ -459,7 +477,7 @@ def cmd_optimize(args) -> int:
 
 
 def cmd_predict(args) -> int:
-    at = {k: _number(v) for k, v in _assignments(args.at, "--at", commas=True).items()}  # a level stays text
+    at = _assignments(args.at, "--at", commas=True)  # text: point_prediction reads a number or a level
     target = Path(args.data)
     if target.is_dir():
         from .folders import predict_folder
@@ -604,9 +622,10 @@ def cmd_export(args) -> int:
 
 
 def _analysis_options(sp, campaign_defaults: bool = True) -> None:
-    sp.add_argument("--factor", action="append", metavar="NAME[:LOW:HIGH[:MIN:MAX]]",
+    sp.add_argument("--factor", action="append", metavar="NAME[:LOW:HIGH[:MIN:MAX]]|NAME=LEVEL1,LEVEL2,...",
                     help="a factor column: NAME if already coded, NAME:LOW:HIGH in actual units, and a CSV's hard "
-                         "limits MIN:MAX (either empty for none), kept by steepest, ridge and optimize")
+                         "limits MIN:MAX (either empty for none), kept by steepest, ridge and optimize; "
+                         "NAME=LEVEL1,LEVEL2,... a categorical one (its levels, text, in the order given)")
     sp.add_argument("--response", action="append", metavar="NAME", help="a response column (repeatable)")
     sp.add_argument("--model", choices=["linear", "2fi", "quadratic", "cubic", "suggested"],
                     help="model order, or the fit summary's suggestion (default: the campaign's analysis section, "

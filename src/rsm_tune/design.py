@@ -46,6 +46,8 @@ def _pydoe3():
 
 
 ALPHAS = ("rotatable", "orthogonal", "face", "spherical", "practical")
+#: the most levels a categorical factor may have (a campaign's and the command line's)
+MAX_LEVELS = 50
 
 
 @dataclass(frozen=True)
@@ -494,20 +496,45 @@ def region_radius(design_spec: dict, k: int) -> float | None:
 
 
 def parse_factor_option(text: str, label: str = "--factor") -> Factor:
-    """``x1`` (already coded) or ``time:80:90`` (actual units with factorial levels 80 and 90).
+    """``x1`` (already coded), ``time:80:90`` (actual units with factorial levels 80 and 90) or
+    ``gear=1,2,3`` (a categorical factor: its levels, text, in the order given).
 
     ``label`` names the input in error messages (the command line's option, or an argument).
     """
+    if "=" in text:
+        return categorical_option(text, label)
     parts = text.split(":")
     if len(parts) == 1:
         return Factor(parts[0], -1.0, 1.0)
     if len(parts) != 3:
-        raise InputError(f"{label}: expected NAME or NAME:LOW:HIGH, got {text!r}")
+        raise InputError(f"{label}: expected NAME, NAME:LOW:HIGH or NAME=LEVEL1,LEVEL2,..., got {text!r}")
     try:
         lo, hi = float(parts[1]), float(parts[2])
     except ValueError:
         raise InputError(f"{label}: LOW and HIGH must be numbers in {text!r}") from None
     return _checked_factor(parts[0], lo, hi, f"{label} {parts[0]}")
+
+
+def categorical_option(text: str, label: str = "--factor") -> Factor:
+    """A categorical factor from ``NAME=LEVEL1,LEVEL2,...``: its levels are text (``gear=1,2,3`` too), in the
+    order given (the effect coding's: ``NAME[1]`` is the first level's column, the last level is -1 in every
+    column), spaces around each ignored; at least two, distinct, at most :data:`MAX_LEVELS`."""
+    name, _, rest = text.partition("=")
+    name = name.strip()
+    if not name or ":" in name:
+        raise InputError(f"{label}: expected NAME=LEVEL1,LEVEL2,... (a categorical factor), got {text!r}")
+    where = f"{label} {name}"
+    levels = [v.strip() for v in rest.split(",")]
+    if len(levels) < 2:
+        raise InputError(f"{where}: a categorical factor needs at least two levels, got {text!r}")
+    if len(levels) > MAX_LEVELS:
+        raise InputError(f"{where}: at most {MAX_LEVELS} levels, got {len(levels)}")
+    if "" in levels:
+        raise InputError(f"{where}: level {levels.index('') + 1} is empty in {text!r}")
+    twice = [v for i, v in enumerate(levels) if v in levels[:i]]
+    if twice:
+        raise InputError(f"{where}: duplicate level {twice[0]!r}")
+    return Factor(name, 0.0, len(levels) - 1.0, levels=tuple(levels))
 
 
 def _checked_factor(name: str, lo: float, hi: float, where: str, symbol: str = "", units: str = "") -> Factor:
@@ -520,7 +547,8 @@ def _checked_factor(name: str, lo: float, hi: float, where: str, symbol: str = "
 
 def as_factor(value, where: str = "factors") -> Factor:
     """A Factor from a Factor, a campaign-style mapping ``{name, low, high[, symbol, units]}`` or a string
-    ``NAME`` / ``NAME:LOW:HIGH``; errors name ``where`` (the argument), not a command-line option."""
+    ``NAME`` / ``NAME:LOW:HIGH`` / ``NAME=LEVEL1,LEVEL2,...`` (categorical); errors name ``where`` (the
+    argument), not a command-line option."""
     if isinstance(value, Factor):
         return value
     if isinstance(value, str):

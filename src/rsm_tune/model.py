@@ -195,6 +195,7 @@ def _data(df, factors, response, transform, block, run_labels, source) -> _Data:
     for n, v in cols.items():
         if np.isnan(v[keep]).any():
             raise InputError(f"{source}: column '{n}' has empty values in runs with a response")
+    _check_observed(factors, cols, keep, response, source)
     y_raw = yall[keep]
     X_coded = np.column_stack([f.code(cols[f.name][keep]) for f in factors])
     labels = np.asarray(run_labels)[keep] if run_labels is not None else np.arange(1, keep.sum() + 1)
@@ -225,6 +226,19 @@ def _levels(df: pd.DataFrame, f: Factor, source: str) -> np.ndarray:
             raise InputError(f"{source}: column '{f.name}' row {i + 1}: unknown level {v!r} "
                              f"(levels: {', '.join(map(str, f.levels))})") from None
     return out
+
+
+def _check_observed(factors, cols: dict, keep: np.ndarray, response: str, source: str) -> None:
+    """Every level of each categorical factor has a run with a response: the effect coding estimates an effect
+    for each level, and a level without runs would leave its columns aliased with the others."""
+    for f in factors:
+        if f.categorical:
+            seen = set(cols[f.name][keep].astype(int).tolist())
+            absent = [str(v) for i, v in enumerate(f.levels) if i not in seen]
+            if absent:
+                raise InputError(f"{source}: {response}: column '{f.name}' has no run with a response at level "
+                                 f"'{absent[0]}' (levels: {', '.join(map(str, f.levels))}); every level needs runs "
+                                 "to estimate its effect: leave the level out or add runs at it")
 
 
 def _full_model(data: _Data, response: str, model: str, source: str) -> tuple[list, dict]:

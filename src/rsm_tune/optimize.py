@@ -135,9 +135,9 @@ class Optimum:
                            f"{human(v['pi'][1], u.get(k))}]" for k, v in s.predicted.items())
             lines.append(f"#{s.rank}: D = {s.desirability['overall']:.4f}; {fx}; {pr}")
         for s in self.per_level:
+            at = ", ".join(f"{k} = {v:.5g}" for k, v in s.factors_actual.items() if not isinstance(v, str))
             lines.append("best at " + ", ".join(f"{k} = {v}" for k, v in s.factors_actual.items() if isinstance(v, str))
-                         + f": D = {s.desirability['overall']:.4f} at " + ", ".join(
-                             f"{k} = {v:.5g}" for k, v in s.factors_actual.items() if not isinstance(v, str)))
+                         + f": D = {s.desirability['overall']:.4f}" + (f" at {at}" if at else ""))
         if self.rounded:
             lines.append("rounded to allowed values (#1 re-predicted there): " + ", ".join(
                 f"{k} {v['from']:.6g} -> {v['to']:.6g}" for k, v in self.rounded.items()))
