@@ -396,3 +396,20 @@ def test_bad_categorical_factors_exit_2_naming_the_field(tmp_path, factor, needl
     if factor == "c=a,b,c,d":
         assert_input_error(run_cli("predict", csv, "--factor", "x:-1:1", "--factor", "c=a,b,c", "--response", "y",
                                    "--at", "x=0,c=d"), "--at c: unknown level 'd' (levels: a, b, c)")
+
+
+def test_categorical_factors_only_are_a_two_way_anova(tmp_path):
+    smf = pytest.importorskip("statsmodels.formula.api")
+    from statsmodels.stats.anova import anova_lm
+
+    a, b = (np.tile(v.ravel(), 3) for v in np.meshgrid(["p", "q", "r"], ["u", "v"], indexing="ij"))
+    df = pd.DataFrame({"a": a, "b": b, "y": np.random.default_rng(0).normal(size=a.size) + (a == "q")})
+    proc = run_cli("analyze", _bad(tmp_path, df, "two.csv"), "--factor", "a=p,q,r", "--factor", "b=u,v",
+                   "--response", "y", "--model", "2fi", "--format", "json")
+    assert proc.returncode == 0, proc.stderr  # no centre-point column: with no numeric factor no run is one
+    ours = {r["source"]: r for r in json.loads(proc.stdout)["responses"]["y"]["anova"]}
+    table = anova_lm(smf.ols("y ~ C(a, Sum) * C(b, Sum)", data=df).fit(), typ=3)
+    for our, theirs in (("a", "C(a, Sum)"), ("b", "C(b, Sum)"), ("a:b", "C(a, Sum):C(b, Sum)"),
+                        ("Residual", "Residual")):
+        assert ours[our]["df"] == table.loc[theirs, "df"]
+        assert ours[our]["ss"] == pytest.approx(table.loc[theirs, "sum_sq"], rel=1e-9)

@@ -150,7 +150,8 @@ class _Data:
 def _curvature_column(data: _Data, model: str) -> np.ndarray | None:
     """The centred centre-point indicator, where the curvature test applies (see the module docstring)."""
     centre = np.all(np.abs(data.numeric) < 1e-9, axis=1)
-    if model not in ("linear", "2fi") or data.B.shape[1] or not centre.any() or not is_two_level(data.numeric):
+    if model not in ("linear", "2fi") or data.B.shape[1] or not centre.any() or not is_two_level(data.numeric) \
+            or not data.numeric.shape[1]:  # categorical factors only: no run is a centre point
         return None
     c = centre.astype(float)
     return (c - c.mean())[:, None]
