@@ -148,6 +148,38 @@ def test_steepest_stops_after_two_steps_without_improvement(tmp_path):
     assert len(js["path"]) == 11 and _calls(log) == 7 + 6
 
 
+def _plane(tmp_path, constraint: str):
+    """A 6-run D-optimal linear design on out = x + y (toy_targets:counted, which logs every x, y it runs)
+    over [-1, 1]^2 cut by ``constraint``, run; its output folder and the log."""
+    log = tmp_path / "calls.log"
+    path = toy_campaign(tmp_path, target="toy_targets:counted", fixed={"sleep": 0, "log": str(log)},
+                        design={"type": "optimal", "model": "linear", "runs": 6, "constraints": [constraint],
+                                "seed": 1}, analysis={"model": "linear"})
+    done = run_cli("run", path, "--quiet")
+    assert done.returncode == 0, done.stderr
+    return tmp_path / "out", log
+
+
+def test_steepest_on_a_folder_ends_at_its_campaign_s_constraint_and_runs_no_step_past_it(tmp_path):
+    """out = x + y, coded = actual: by the largest effect a step of 0.25 goes to (0.25 s, 0.25 s), where
+    x + y = 0.5 s; x + y <= 1.5 keeps steps 0 to 3 and breaks at step 4, which is never run."""
+    out, log = _plane(tmp_path, "x + y <= 1.5")
+    design_calls = len(log.read_text().splitlines())
+    args = ("steepest", out, "--response", "out", "--goal", "max", "--step-size", "0.25", "--steps", "8")
+    plan = json.loads(run_cli(*args, "--format", "json").stdout)
+    assert [s["step"] for s in plan["path"]] == [0, 1, 2, 3]
+    assert [s["actual"]["x"] + s["actual"]["y"] for s in plan["path"]] == pytest.approx([0, 0.5, 1.0, 1.5])
+    why = "at step 4 it would break the constraint x + y <= 1.5"
+    assert plan["ended"] == why and f"the path ends at step 3: {why}" in plan["warnings"]
+    ran = run_cli(*args, "--run", "--quiet", "--format", "json")
+    assert ran.returncode == 0, ran.stderr
+    js = json.loads(ran.stdout)
+    assert js["best_step"] == 3 and js["stopped"] == f"the path ran to its last step ({why})"
+    calls = [tuple(map(float, line.split(","))) for line in log.read_text().splitlines()]
+    assert len(calls) == design_calls + 4 and all(x + y <= 1.5 + 1e-9 for x, y in calls)
+    assert [x + y for x, y in calls[design_calls:]] == pytest.approx([0, 0.5, 1.0, 1.5])
+
+
 def test_recentre_writes_a_campaign_around_the_best_step(screened):
     path, _, out = screened
     here = path.parent

@@ -192,3 +192,64 @@ def test_the_baking_ridge_path_keeps_sugar_s_hard_limit_from_the_command_line(tm
     assert any("at step 10 sugar would fall below its min 0" in w for w in out["warnings"])
     text = run_cli(*[a if a != "sugar:0.35:0.55" else "sugar:0.35:0.55:0:" for a in args[:-2]])
     assert "warning: the path ends at step 9" in text.stdout
+
+
+def _constraints(texts, names):
+    from rsm_tune.region import parse_constraint
+    return [parse_constraint(t, names, f"design.constraints[{i}]") for i, t in enumerate(texts)]
+
+
+def test_a_constraint_ends_a_first_order_path_as_a_hard_limit_does():
+    """y = x1 + 0.1 x2 over x1 in [0, 2], x2 in [10, 30]: coded b = (1, 1), so by the largest effect a step of
+    0.25 moves both 0.25 coded units, to x1 = 1 + 0.25 s and x2 = 20 + 2.5 s, where x1 + 0.1 x2 = 3 + 0.5 s:
+    x1 + 0.1 x2 <= 3.5 holds to step 1 (on the plane) and breaks at step 2."""
+    x1, x2 = np.array([0, 2, 0, 2, 1, 1]), np.array([10, 10, 30, 30, 20, 20])
+    factors = [Factor("x1", 0, 2), Factor("x2", 10, 30)]
+    m = fit(pd.DataFrame({"x1": x1, "x2": x2, "y": x1 + 0.1 * x2}), factors, "y", model="linear")
+    free = steepest_path(m, "max", steps=10, step_size=0.25)
+    assert len(free.path) == 11 and free.ended is None and "ended" not in free.to_dict()
+    cons = _constraints(["x1 <= 100", "x1 + 0.1 * x2 <= 3.5"], ["x1", "x2"])
+    p = steepest_path(m, "max", steps=10, step_size=0.25, constraints=cons)
+    assert [s.step for s in p.path] == [0, 1]
+    assert [s.actual["x1"] for s in p.path] == pytest.approx([1.0, 1.25])
+    assert [s.actual["x2"] for s in p.path] == pytest.approx([20.0, 22.5])
+    why = "at step 2 it would break the constraint x1 + 0.1 * x2 <= 3.5"
+    assert p.ended == why and p.to_dict()["ended"] == why
+    assert f"the path ends at step 1: {why}" in p.warnings and f"warning: the path ends at step 1: {why}" in p.summary()
+    # a hard limit that comes first still ends it first, in the same words as before
+    lim = steepest_path(m, "max", steps=10, step_size=0.25, limits={"x1": (None, 1.1)}, constraints=cons)
+    assert len(lim.path) == 1 and lim.ended == "at step 1 x1 would rise above its max 1.1"
+
+
+def test_a_constraint_ends_a_ridge_path():
+    """y = 5 + a + b - a^2 - b^2: on the circle of radius r the best point is r (1, 1) / sqrt(2), where
+    a + b = sqrt(2) r; with r = 0.25 s, a + b <= 0.6 keeps steps 0 and 1 (0.354) and breaks at step 2 (0.707)."""
+    m = _quadratic_fit(np.array([1.0, 1.0]), -np.eye(2))
+    p = steepest_path(m, "max", steps=4, step_size=0.25, constraints=_constraints(["a + b <= 0.6"], ["a", "b"]))
+    assert p.method == "ridge"
+    kept = [s for s in range(5) if np.sqrt(2) * 0.25 * s <= 0.6]
+    assert [s.step for s in p.path] == kept == [0, 1]
+    for s in p.path:
+        assert [s.coded["a"], s.coded["b"]] == pytest.approx([0.25 * s.step / np.sqrt(2)] * 2, abs=1e-9)
+    assert p.ended == "at step 2 it would break the constraint a + b <= 0.6"
+
+
+def test_a_constraint_ends_a_canonical_path_and_may_leave_no_step():
+    """y = 5 + 0.5 b - a^2 + b^2: stationary point (0, -0.25), eigenvalues -1 (a) and 1 (b); the canonical path
+    along the second eigenvector moves b by 0.25 a step from -0.25 (either sense: the surface is symmetric
+    about the stationary point), and -0.6 <= b <= 0.3 ends it where the sense taken first leaves it."""
+    m = _quadratic_fit(np.array([0.0, 0.5]), np.diag([-1.0, 1.0]))
+    cons = _constraints(["b <= 0.3", "b >= -0.6"], ["a", "b"])
+    p = steepest_path(m, "max", steps=6, step_size=0.25, canonical=2, constraints=cons)
+    assert p.path[0].coded["b"] == pytest.approx(-0.25) and p.path[0].coded["a"] == pytest.approx(0.0, abs=1e-12)
+    sense = np.sign(p.direction_coded["b"])
+    assert abs(sense) == 1 and p.direction_coded["a"] == pytest.approx(0.0, abs=1e-12)
+    inside = [-0.6 <= -0.25 + sense * 0.25 * s <= 0.3 for s in range(7)]
+    first_out = inside.index(False)
+    assert [s.step for s in p.path] == list(range(first_out))
+    assert p.ended.startswith(f"at step {first_out} it would break the constraint b ")
+    none = steepest_path(m, "max", steps=6, step_size=0.25, canonical=2,
+                         constraints=_constraints(["b >= 0"], ["a", "b"]))
+    assert none.path == () and none.warnings[-1] == ("the path has no step: at step 0 it would break the "
+                                                     "constraint b >= 0 (its start)")
+    assert "steepest ascent of y" in none.summary()

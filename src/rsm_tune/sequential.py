@@ -2,7 +2,8 @@
 factorial into a CCD, and a new campaign file recentred on a better region.
 
 ``steepest_folder`` fits the folder's model of one response and follows its
-path (:mod:`rsm_tune.steepest`); with ``run`` the path's points run through the
+path (:mod:`rsm_tune.steepest`), which ends inside the factors' hard limits and
+the campaign's linear constraints; with ``run`` the path's points run through the
 runner and the store, as runs of kind ``path`` keyed by their settings and
 scenario (so a repeated call reuses them), step by step, until the observed
 response has failed to improve on the best step for two steps in a row; the
@@ -63,9 +64,11 @@ def steepest_folder(folder, response: str, goal: str, steps: int = 10, step_size
     with Store(folder) as store:
         frame = relative_frame(c, store)
     fit = analyze_campaign(c, frame, analysis).fits[response]
-    path = steepest_path(fit, goal, steps, step_size, by, c.limits, canonical)
+    path = steepest_path(fit, goal, steps, step_size, by, c.limits, canonical, c.constraints)
     if not run:
         return path
+    if not path.path:
+        raise InputError(f"--run: {shown_path(folder)}: the path has no step to run ({path.ended})")
     check_unchanged(c, folder)
     settings = executor_settings(c.spec.executor, executor, workers, address)
     with prepare_store(c, folder) as store:
@@ -107,7 +110,8 @@ def _better(y: float, best: float | None, goal: str) -> bool:
 def _run_path(c: Campaign, store: Store, path: SteepestPath, settings: ExecutorSettings, quiet: bool) -> SteepestPath:
     """Run the path step by step until it stops improving; the path with its observations."""
     target = c.import_target()
-    out, best, best_step, misses, stopped = [], None, None, 0, "the path ran to its last step"
+    last = "the path ran to its last step" + (f" ({path.ended})" if path.ended else "")
+    out, best, best_step, misses, stopped = [], None, None, 0, last
     for step in path.path:
         table = _path_runs(c, step)
         check_runs(target, c.recorded_names, [(f"path step {step.step}", p) for p in table["params"]], str(c.path))

@@ -25,8 +25,13 @@ R's rsm ``steepest()`` and ``canonical.path()``):
   (1-based, in the order of ``stationary_point.eigenvalues``, ascending),
   ``step_size`` coded units a step, in the sense whose first step predicts the
   better response for the goal (rsm's path runs both ways, ``dist`` -5 to 5).
-* A factor's hard limits (``min``/``max`` in actual units) end the path at the
-  last step inside them.
+* A factor's hard limits (``min``/``max`` in actual units) and the campaign's
+  linear constraints (``design.constraints``, in actual units, checked as
+  :meth:`rsm_tune.region.LinearConstraint.holds` checks them) end the path at
+  the last step inside them: the first step that would leave a limit or break a
+  constraint, and every step after it, is dropped, a warning says which and why,
+  and ``ended`` holds the reason.  This holds for first-order, ridge and
+  canonical paths alike, so ``steepest --run`` never runs a step outside them.
 """
 from __future__ import annotations
 
@@ -73,7 +78,8 @@ class SteepestPath(Record):
 
     ``method`` is ``first-order``, ``ridge`` or ``canonical``; ``direction_coded`` the unit
     step of a first-order or canonical path (of the first step of a ridge path);
-    ``best_step`` and ``stopped`` are set once the path has been run.
+    ``best_step`` and ``stopped`` are set once the path has been run; ``ended`` says why the path ends before
+    its last step (a hard limit or a constraint the next step would leave), None when it does not.
     """
 
     response: str
@@ -88,12 +94,15 @@ class SteepestPath(Record):
     warnings: tuple = ()
     best_step: int | None = None
     stopped: str | None = None
+    ended: str | None = None
 
     def to_dict(self) -> dict:
         out = {"response": self.response, "goal": self.goal, "method": self.method, "by": self.by,
                "step_size": self.step_size, "direction_coded": plain(self.direction_coded),
                "path": [s.to_dict() for s in self.path], "curvature": plain(self.curvature),
                "model": plain(self.model), "warnings": list(self.warnings)}
+        if self.ended:
+            out["ended"] = self.ended
         if any(s.runs for s in self.path):
             out.update(best_step=self.best_step, stopped=self.stopped)
         return out
@@ -191,8 +200,32 @@ def _canonical_points(fit, k: int, steps: int, step_size: float, sgn: float) -> 
     return [x0 + s * step_size * u for s in range(steps + 1)], u
 
 
+def _breach(actual: dict, limits: dict | None, constraints) -> str | None:
+    """Why a step at ``actual`` may not be taken: the hard limit it leaves or the first constraint it breaks
+    (:class:`rsm_tune.region.LinearConstraint`); None when it keeps them all."""
+    breach = limit_breach(actual, limits or {})
+    if breach:
+        name, _, side, bound = breach
+        return f"{name} would {'fall below its min' if side == 'min' else 'rise above its max'} {bound:g}"
+    broken = next((c for c in constraints or () if not c.holds(actual)), None)
+    return None if broken is None else f"it would break the constraint {broken.text}"
+
+
+def _kept_steps(fit, points, pred, limits, constraints) -> tuple[list, str | None]:
+    """The path's steps up to the last one inside the hard limits and the constraints, and why the next one
+    is not taken (``at step S ...``; None when every step is inside)."""
+    path = []
+    for s, (x, y) in enumerate(zip(points, pred)):
+        actual = {f.name: float(f.decode(v)) for f, v in zip(fit.factors, x)}
+        why = _breach(actual, limits, constraints)
+        if why:
+            return path, f"at step {s} {why}"
+        path.append(PathStep(s, dict(zip(fit.names, map(float, x))), actual, float(y)))
+    return path, None
+
+
 def steepest_path(fit, goal: str, steps: int = 10, step_size: float = 1.0, by: str = "largest",
-                  limits: dict | None = None, canonical: int | None = None) -> SteepestPath:
+                  limits: dict | None = None, canonical: int | None = None, constraints=()) -> SteepestPath:
     """The path of steepest ascent (``goal="max"``) or descent (``"min"``) of a fitted model.
 
     Parameters
@@ -210,6 +243,9 @@ def steepest_path(fit, goal: str, steps: int = 10, step_size: float = 1.0, by: s
     canonical : int, optional
         The canonical path along this eigenvector (1-based) from the stationary point, instead of the
         steepest path (see the module docstring).
+    constraints : sequence of LinearConstraint, optional
+        The campaign's linear constraints (:func:`rsm_tune.region.parse_constraint`, actual units): the path
+        ends at the last step that keeps them all, as at a hard limit.
 
     Returns
     -------
@@ -252,18 +288,12 @@ def steepest_path(fit, goal: str, steps: int = 10, step_size: float = 1.0, by: s
     if fit.curvature is not None and fit.curvature.significant:
         warnings.append("curvature is significant: the first-order model may mislead beyond the design region")
     pred = fit.predict(np.array(points), coded=True).mean
-    path = []
-    for s, (x, y) in enumerate(zip(points, pred)):
-        actual = {f.name: float(f.decode(v)) for f, v in zip(fit.factors, x)}
-        breach = limit_breach(actual, limits or {})
-        if breach:
-            name, _, side, bound = breach
-            move = "fall below its min" if side == "min" else "rise above its max"
-            warnings.append(f"the path ends at step {s - 1}: at step {s} {name} would {move} {bound:g}")
-            break
-        path.append(PathStep(s, dict(zip(fit.names, map(float, x))), actual, float(y)))
+    path, ended = _kept_steps(fit, points, pred, limits, constraints)
+    if ended:
+        warnings.append(f"the path ends at step {len(path) - 1}: {ended}" if path else
+                        f"the path has no step: {ended} (its start)")
     model = {"model": fit.model, "transform": fit.transform, "terms": list(fit.terms),
              "coefficients": {t: float(c) for t, c in coded.items()}, "r2": fit.stats.r2,
              "adj_r2": fit.stats.adj_r2}
     return SteepestPath(fit.response, goal, method, by, float(step_size), dict(zip(fit.names, map(float, first))),
-                        tuple(path), plain(fit.curvature), model, tuple(warnings))
+                        tuple(path), plain(fit.curvature), model, tuple(warnings), ended=ended)
