@@ -65,3 +65,16 @@ def test_samples_are_uniform_over_the_constrained_region_and_seeded():
     assert np.mean(x) == pytest.approx(1 / 3, abs=0.02)  # the triangle's centroid
     empty = Region.box(2, [parse_constraint("x + y >= 3", ["x", "y"])], f)
     assert len(empty.vertices()[0]) == 0
+
+
+def test_kept_and_the_slack_test_the_constraints_alone_past_the_box():
+    """x in [0, 2] (coded u: x = 1 + u), y in [10, 30] (v: y = 20 + 10 v); x + 0.1 y <= 3.5 is u + v <= 0.5
+    in coded units, and y >= 15 is v >= -0.5; points past the box are tested too."""
+    from rsm_tune.region import constraint_slack, kept
+
+    factors = [Factor("x", 0, 2), Factor("y", 10, 30)]
+    cons = [parse_constraint(t, ["x", "y"]) for t in ("x + 0.1 * y <= 3.5", "y >= 15")]
+    Z = np.array([[0.0, 0.0], [0.25, 0.25], [0.3, 0.3], [-2.0, -0.4], [-2.0, -0.6], [1.5, -1.0]])
+    s = constraint_slack(cons, factors, Z)
+    assert s == pytest.approx(np.column_stack([Z[:, 0] + Z[:, 1] - 0.5, -10 * Z[:, 1] - 5]))
+    assert kept(cons, factors, Z).tolist() == [True, True, False, True, False, False]

@@ -494,3 +494,72 @@ def test_the_run_tables_stop_at_shown_runs_and_say_how_many_more(campaign_dir, m
     table = files["report.md"].split("## 2. Design in run order")[1].split("The first 3 of")[0]
     rows = re.findall(r"^\| (\d+) \| ", table, flags=re.M)
     assert [int(r) for r in rows] == first
+
+
+def _sliced():
+    """Factors x in [0, 2], y in [10, 30], z in [0, 4] and a categorical c, the constraint
+    x + 0.1 y + 0.5 z <= 3.73, and the reference point z = 3 (coded 0.5), c = b: on the slice over x and y
+    (coded u, v: x = 1 + u, y = 20 + 10 v) it holds where 4.5 + u + v <= 3.73, that is u + v <= -0.77."""
+    import numpy as np
+
+    from rsm_tune.design import Factor
+    from rsm_tune.region import parse_constraint
+
+    factors = [Factor("x", 0, 2), Factor("c", 0.0, 1.0, levels=("a", "b")), Factor("y", 10, 30), Factor("z", 0, 4)]
+    cons = (parse_constraint("x + 0.1 * y + 0.5 * z <= 3.73", ["x", "y", "z"]),)
+    return factors, cons, np.array([0.0, 1.0, 0.0, 0.5])
+
+
+def test_the_constraint_mask_is_the_constraint_evaluated_by_hand_on_the_figure_s_grid():
+    import numpy as np
+
+    from rsm_tune.report import plots
+
+    factors, cons, ref = _sliced()
+    X, A, B = plots._grid(factors, 0, 2, ref, 1.2, 41)  # the grid a contour predicts on (axial points: lim 1.2)
+    ok = plots.constraint_mask(cons, factors, X, A.shape)
+    u = np.linspace(-1.2, 1.2, 41)
+    U, V = np.meshgrid(u, u)
+    assert np.allclose(A, 1 + U) and np.allclose(B, 20 + 10 * V)
+    hand = (1 + U) + 0.1 * (20 + 10 * V) + 0.5 * 3 <= 3.73  # no grid point lies on the plane (u + v: k 0.06 - 2.4)
+    assert ok.shape == A.shape and np.array_equal(ok, hand) and 0 < ok.mean() < 1
+    lines = plots.constraint_boundaries(cons, factors, 0, 2, ref, 1.2)
+    assert len(lines) == 1
+    L = lines[0]
+    assert np.allclose(L[:, 0] + L[:, 2], -0.77) and np.allclose(L[:, [1, 3]], [1.0, 0.5])
+    assert L[0, [0, 2]] == pytest.approx([-1.2, 0.43]) and L[-1, [0, 2]] == pytest.approx([0.43, -1.2])
+    # a slice the constraint's plane misses: over x and z with y at 30 (coded 1) the whole slice is outside
+    far = np.array([0.0, 1.0, 1.0, 0.5])
+    X2, A2, _ = plots._grid(factors, 0, 3, far, 0.1, 5)
+    assert not plots.constraint_mask(cons, factors, X2, A2.shape).any()
+    assert plots.constraint_boundaries(cons, factors, 0, 3, far, 0.1) == []
+    assert plots.constraint_mask((), factors, X) is None and plots.constraint_boundaries((), factors, 0, 2, ref) == []
+
+
+def test_a_constrained_contour_hatches_the_outside_and_draws_the_boundary(campaign_dir):
+    """The toy's contour of out with x + y <= 0.5: hatched outside, the boundary on the plane, both in the
+    legend; without constraints the figure is the one drawn before (the same PNG bytes)."""
+    import io
+
+    import numpy as np
+
+    from rsm_tune.design import Factor
+    from rsm_tune.region import parse_constraint
+    from rsm_tune.report import plots
+
+    resp = _stored(campaign_dir)[0]["responses"]["out"]
+    factors, ref = [Factor("x", -1, 1), Factor("y", -1, 1)], np.zeros(2)
+    cons = (parse_constraint("x + y <= 0.5", ["x", "y"]),)
+    fig = plots.contour(resp, "out", factors, 0, 1, ref, "", None, False, cons)
+    assert {plots.OUTSIDE, "constraint boundary"} <= set(_legend_texts(fig))
+    ax = fig.axes[0]
+    assert any(plots.HATCH in (getattr(c, "hatches", None) or []) for c in ax.collections)
+    dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--" and len(ln.get_xdata()) > 2]
+    assert len(dashed) == 1 and np.allclose(dashed[0].get_xdata() + dashed[0].get_ydata(), 0.5)
+
+    def png(*extra):
+        buf = io.BytesIO()
+        plots.contour(resp, "out", factors, 0, 1, ref, "", None, True, *extra).savefig(buf, format="png")
+        return buf.getvalue()
+
+    assert png() == png(()) and png() != png(cons)

@@ -9,11 +9,13 @@ non-strict one): no text is evaluated.  :class:`Region` holds the coded box
 ``A z <= b`` (``z`` coded); it finds its vertices, edge and facet centres (the
 candidate points of an optimal design, as Design-Expert builds them) and samples it
 uniformly (for the fraction-of-design-space curve and the I criterion).
+:func:`kept` and :func:`constraint_slack` test the constraints alone (no box) at
+coded points: where a report figure's grid lies outside them.
 """
 from __future__ import annotations
 
 import ast
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import combinations, product
 
 import numpy as np
@@ -127,6 +129,21 @@ def parse_constraint(text, names: list[str], where: str = "constraint") -> Linea
     if not np.isfinite(bound):
         raise InputError(f"{where}: {text!r}: the bound is not a finite number")
     return LinearConstraint(text.strip(), tuple((n, v) for n, v in coef.items() if v != 0), bound)
+
+
+def constraint_slack(constraints, factors, Z) -> np.ndarray:
+    """``a . z - b`` of each constraint (a column each) at the coded rows ``Z`` (columns in ``factors``' order):
+    at most 0 where it holds, 0 on its plane."""
+    k = len(factors)
+    region = Region.box(k, constraints, factors)
+    return np.atleast_2d(np.asarray(Z, dtype=float)).reshape(-1, k) @ region.A.T - region.b
+
+
+def kept(constraints, factors, Z, tol: float = TOL) -> np.ndarray:
+    """Which coded rows of ``Z`` (columns in ``factors``' order) keep every constraint, as
+    :meth:`Region.contains` tests them, the box not applied (a figure's grid may reach past it)."""
+    box = Region.box(len(factors), constraints, factors)
+    return replace(box, lo=np.full(box.k, -np.inf), hi=np.full(box.k, np.inf)).contains(Z, tol)
 
 
 def distinct_rows(Z: np.ndarray, decimals: int = 9) -> np.ndarray:

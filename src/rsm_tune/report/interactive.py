@@ -38,8 +38,24 @@ def _values(Z: np.ndarray) -> list:
     return [[float(f"{v:.6g}") if np.isfinite(v) else None for v in row] for row in np.asarray(Z, float)]
 
 
+def _outside_traces(resp: dict, factors, i: int, j: int, ref_coded, A, B, Z, ok, constraints) -> list:
+    """The part of a surface outside the constraints (grey, translucent) and each constraint's boundary on it."""
+    grey = [[0, "#bfbfbf"], [1, "#bfbfbf"]]
+    out = [{"type": "surface", "x": _values(A[:1])[0], "y": _values(B[:, :1].T)[0],
+            "z": _values(np.where(ok, np.nan, Z)), "colorscale": grey, "showscale": False, "opacity": 0.4,
+            "name": plots.OUTSIDE}]
+    names = [f.name for f in factors]
+    for L in plots.constraint_boundaries(constraints, factors, i, j, ref_coded):
+        out.append({"type": "scatter3d", "mode": "lines", "name": "constraint boundary",
+                    "x": _values(factors[i].decode(L[:, i])[None, :])[0],
+                    "y": _values(factors[j].decode(L[:, j])[None, :])[0],
+                    "z": _values(plots.evaluate(resp, names, L)[None, :])[0],
+                    "line": {"color": plots.LIMIT, "width": 4, "dash": "dash"}})
+    return out
+
+
 def surface_figure(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarray, units: str = "",
-                   optimum: bool = False) -> Markup:
+                   optimum: bool = False, constraints=()) -> Markup:
     """The plotly figure (JSON, safe in a script element) of one response's surface over factors ``i`` and ``j``.
 
     Parameters
@@ -55,6 +71,9 @@ def surface_figure(resp: dict, name: str, factors, i: int, j: int, ref_coded: np
         Every factor's coded value.
     optimum : bool
         ``ref_coded`` is the optimum: mark it on the surface.
+    constraints : sequence of LinearConstraint, optional
+        The campaign's linear constraints: the surface outside them is drawn grey and translucent, apart
+        from the coloured one, and their boundaries dashed on it (:func:`rsm_tune.report.plots.constraint_mask`).
 
     Returns
     -------
@@ -65,8 +84,12 @@ def surface_figure(resp: dict, name: str, factors, i: int, j: int, ref_coded: np
     names = [f.name for f in factors]
     Z = plots.evaluate(resp, names, X).reshape(A.shape)
     label = plots._resp_label(name, units)
-    data = [{"type": "surface", "x": _values(A[:1])[0], "y": _values(B[:, :1].T)[0], "z": _values(Z),
+    ok = plots.constraint_mask(constraints, factors, X, A.shape)
+    data = [{"type": "surface", "x": _values(A[:1])[0], "y": _values(B[:, :1].T)[0],
+             "z": _values(Z if ok is None else np.where(ok, Z, np.nan)),
              "colorscale": "Viridis", "colorbar": {"title": {"text": label}}, "name": name}]
+    if ok is not None:
+        data += _outside_traces(resp, factors, i, j, ref_coded, A, B, Z, ok, constraints)
     if optimum:
         z = float(plots.evaluate(resp, names, np.asarray(ref_coded, float)[None, :])[0])
         data.append({"type": "scatter3d", "mode": "markers", "name": "optimum",

@@ -2,7 +2,12 @@
 
 Figures are drawn from stored results (analysis.json entries, optimum.json,
 the runs table); model surfaces are evaluated from the stored coefficients
-(each entry's :class:`rsm_tune.modelspec.ModelSpec`), never refitted.
+(each entry's :class:`rsm_tune.modelspec.ModelSpec`), never refitted.  The
+two-factor slices of a campaign with linear constraints (its contours, surfaces,
+overall desirability and overlay plots) hatch (grey, on a surface) the part of
+the slice outside them and draw each constraint's boundary, the other factors
+held at the figure's reference point (:func:`constraint_mask`,
+:func:`constraint_boundaries`); without constraints nothing changes.
 """
 from __future__ import annotations
 
@@ -19,6 +24,7 @@ from scipy import stats  # noqa: E402
 
 from ..goals import Goal, desirability, overall, shortfall  # noqa: E402
 from ..modelspec import ModelSpec  # noqa: E402
+from ..region import kept  # noqa: E402
 from ..summary import scenario_words  # noqa: E402
 from ..transforms import label as transform_label  # noqa: E402
 from ..transforms import parse_transform  # noqa: E402
@@ -28,6 +34,9 @@ STYLE = {"figure.dpi": 90, "axes.grid": True, "grid.alpha": 0.3, "axes.titlesize
 plt.rcParams.update(STYLE)
 POINT = "#1f77b4"
 LIMIT = "#d62728"
+#: the legend entry (and the report's caption words) of the hatched part of a slice outside the constraints
+OUTSIDE = "outside the design constraints"
+HATCH = "////"
 
 
 def evaluate(resp: dict, names: list[str], X_coded: np.ndarray) -> np.ndarray:
@@ -222,6 +231,93 @@ def _grid(factors, i, j, ref_coded, lim=1.0, n=41):
     return X, fa.decode(A), fb.decode(B)
 
 
+def constraint_mask(constraints, factors, X: np.ndarray, shape: tuple | None = None) -> np.ndarray | None:
+    """Where the coded grid a figure predicts on keeps the campaign's linear constraints.
+
+    Parameters
+    ----------
+    constraints : sequence of LinearConstraint
+        The campaign's ``design.constraints`` (:func:`rsm_tune.region.parse_constraint`), over its numeric factors.
+    factors : sequence of Factor
+        The figure's factors, in the order of ``X``'s columns (the categorical ones take no part).
+    X : numpy.ndarray
+        The coded grid, a row per point (:func:`_grid`'s).
+    shape : tuple, optional
+        The mask's shape (the grid's ``A.shape``); default one entry per row of ``X``.
+
+    Returns
+    -------
+    numpy.ndarray or None
+        True where every constraint holds (:func:`rsm_tune.region.kept`); None without constraints, when a
+        figure masks and draws nothing more.
+    """
+    if not constraints:
+        return None
+    num = [k for k, f in enumerate(factors) if not f.categorical]
+    ok = kept(constraints, [factors[k] for k in num], np.asarray(X, dtype=float)[:, num])
+    return ok if shape is None else ok.reshape(shape)
+
+
+def _segment(ai: float, aj: float, rest: float, lim: float, n: int = 101):
+    """``(u, v)``: ``n`` points of the line ``ai u + aj v = rest`` inside the square ``[-lim, lim]^2``, or None
+    when it misses the square (or involves neither axis)."""
+    swap = abs(ai) > abs(aj)  # run along the axis of the smaller coefficient: the other is solved for
+    p, q = (aj, ai) if swap else (ai, aj)
+    if abs(q) < 1e-12:
+        return None
+    if abs(p) < 1e-12:
+        lo, hi = (-lim, lim) if abs(rest / q) <= lim else (0.0, 0.0)
+    else:
+        ends = sorted(((rest - q * lim) / p, (rest + q * lim) / p))
+        lo, hi = max(-lim, ends[0]), min(lim, ends[1])
+    if hi <= lo:
+        return None
+    t = np.linspace(lo, hi, n)
+    w = (rest - p * t) / q
+    return (w, t) if swap else (t, w)
+
+
+def constraint_boundaries(constraints, factors, i: int, j: int, ref_coded: np.ndarray,
+                          lim: float = 1.0) -> list[np.ndarray]:
+    """Each constraint's boundary across the slice over factors ``i`` and ``j`` (the others at ``ref_coded``):
+    coded rows (every factor) along its plane inside ``[-lim, lim]^2``; none for a constraint that does not
+    cross the slice."""
+    num = [k for k, f in enumerate(factors) if not f.categorical]
+    ref = np.asarray(ref_coded, dtype=float)
+    lines = []
+    for c in constraints or ():
+        a = np.zeros(len(factors))
+        a[num], b = c.coded([factors[k] for k in num])
+        seg = _segment(a[i], a[j], b - a @ ref + a[i] * ref[i] + a[j] * ref[j], lim)
+        if seg is not None:
+            X = np.tile(ref, (len(seg[0]), 1))
+            X[:, i], X[:, j] = seg
+            lines.append(X)
+    return lines
+
+
+def _constrained(constraints, factors, i: int, j: int, ref_coded, X: np.ndarray, shape: tuple, lim: float = 1.0):
+    """``(mask, lines)`` of a slice's grid (:func:`constraint_mask`, :func:`constraint_boundaries`);
+    ``(None, [])`` without constraints."""
+    ok = constraint_mask(constraints, factors, X, shape)
+    return (None, []) if ok is None else (ok, constraint_boundaries(constraints, factors, i, j, ref_coded, lim))
+
+
+def _outside(ax, A, B, ok, lines, factors, i: int, j: int) -> None:
+    """Hatch the slice where ``ok`` is False, draw the constraints' boundaries (``lines``, coded rows), and name
+    both in the legend; nothing without constraints (``ok`` None)."""
+    if ok is None:
+        return
+    if not ok.all():
+        ax.contourf(A, B, (~ok).astype(float), levels=[0.5, 1.5], colors=["white"], alpha=0.55, hatches=[HATCH])
+    for L in lines:
+        ax.plot(factors[i].decode(L[:, i]), factors[j].decode(L[:, j]), color=LIMIT, linestyle="--",
+                linewidth=1.3, zorder=2)
+    ax.fill([], [], facecolor="white", edgecolor="0.3", hatch=HATCH, label=OUTSIDE)
+    if lines:
+        ax.plot([], [], color=LIMIT, linestyle="--", linewidth=1.3, label="constraint boundary")
+
+
 def _colour_scale(resp: dict, Z: np.ndarray, n: int = 14):
     """Contour levels and colour norm for ``Z``, in the response's units.
 
@@ -247,15 +343,30 @@ def _colour_scale(resp: dict, Z: np.ndarray, n: int = 14):
     return n, None
 
 
+def _surface_outside(ax, resp: dict, factors, i: int, j: int, A, B, Z, ok, lines) -> None:
+    """A constrained surface: the part outside the constraints in translucent grey, each boundary drawn on the
+    surface (the model evaluated along it), both named in the legend."""
+    ax.plot_surface(A, B, np.where(ok, np.nan, Z), color="0.75", alpha=0.35, linewidth=0, antialiased=True)
+    for L in lines:
+        ax.plot(factors[i].decode(L[:, i]), factors[j].decode(L[:, j]), evaluate(resp, [f.name for f in factors], L),
+                color=LIMIT, linestyle="--", linewidth=1.5, zorder=5)
+    ax.plot([], [], "s", color="0.75", markersize=9, label=f"{OUTSIDE} (grey)")
+    if lines:
+        ax.plot([], [], color=LIMIT, linestyle="--", linewidth=1.5, label="constraint boundary")
+
+
 def surface(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarray, units: str = "",
-            optimum: bool = False):
+            optimum: bool = False, constraints=()):
     X, A, B = _grid(factors, i, j, ref_coded)
     names = [f.name for f in factors]
     Z = evaluate(resp, names, X).reshape(A.shape)
+    ok, lines = _constrained(constraints, factors, i, j, ref_coded, X, A.shape)
     fig = plt.figure(figsize=(6, 4.6))
     ax = fig.add_subplot(projection="3d")
-    ax.plot_surface(A, B, Z, cmap="viridis", norm=_colour_scale(resp, Z)[1], linewidth=0, antialiased=True,
-                    alpha=0.9)
+    ax.plot_surface(A, B, Z if ok is None else np.where(ok, Z, np.nan), cmap="viridis",
+                    norm=_colour_scale(resp, Z)[1], linewidth=0, antialiased=True, alpha=0.9)
+    if ok is not None:
+        _surface_outside(ax, resp, factors, i, j, A, B, Z, ok, lines)
     if optimum:
         z = float(evaluate(resp, names, np.asarray(ref_coded, float)[None, :])[0])
         ax.scatter([factors[i].decode(ref_coded[i])], [factors[j].decode(ref_coded[j])], [z], marker="*", s=160,
@@ -265,7 +376,7 @@ def surface(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
     ax.set_zlabel(_resp_label(name, units))
     _title(ax, f"{name}: response surface over {factors[i].name} and {factors[j].name}"
                f"{at_levels(factors, ref_coded)}")
-    fig.tight_layout()
+    _layout(fig, ax, legend=ok is not None)
     return fig
 
 
@@ -285,12 +396,13 @@ def _layout(fig, ax, legend: bool = False) -> None:
         fig.tight_layout()
         return
     handles, labels = ax.get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=len(handles), frameon=False, fontsize=8)
-    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    rows = -(-len(handles) // 3)  # at most three entries a row
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(handles), 3), frameon=False, fontsize=8)
+    fig.tight_layout(rect=(0, 0.07 * rows, 1, 1))
 
 
 def contour(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarray, units: str = "",
-            points=None, optimum: bool = False):
+            points=None, optimum: bool = False, constraints=()):
     lim = 1.0
     if points is not None and len(points):  # cover the design: a rotatable design's axial points lie beyond 1
         coded = np.column_stack([factors[i].code(points[:, 0]), factors[j].code(points[:, 1])])
@@ -306,6 +418,8 @@ def contour(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
         bar.set_ticks(levels[::3])
         bar.ax.yaxis.set_major_formatter(FormatStrFormatter("%.3g"))
         bar.minorticks_off()
+    ok, lines = _constrained(constraints, factors, i, j, ref_coded, X, A.shape, lim)
+    _outside(ax, A, B, ok, lines, factors, i, j)
     if points is not None:
         ax.plot(points[:, 0], points[:, 1], "o", color="white", markeredgecolor="k", markersize=4, label="runs",
                 clip_on=False, zorder=3)
@@ -315,7 +429,7 @@ def contour(resp: dict, name: str, factors, i: int, j: int, ref_coded: np.ndarra
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
     _title(ax, f"{name}: contours over {factors[i].name} and {factors[j].name}{at_levels(factors, ref_coded)}")
-    _layout(fig, ax, legend=optimum)
+    _layout(fig, ax, legend=optimum or ok is not None)
     return fig
 
 
@@ -347,7 +461,7 @@ def desirability_ramp(goal: dict, name: str, value: float | None = None, units: 
 
 
 def desirability_contour(analysis: dict, goals: dict, factors, i: int, j: int, ref_coded: np.ndarray,
-                         best=None):
+                         best=None, constraints=()):
     X, A, B = _grid(factors, i, j, ref_coded)
     names = [f.name for f in factors]
     gl = [_goal(g, n) for n, g in goals.items()]
@@ -356,12 +470,14 @@ def desirability_contour(analysis: dict, goals: dict, factors, i: int, j: int, r
     fig, ax = plt.subplots(figsize=(5.2, 4.2))
     cs = ax.contourf(A, B, D, levels=np.linspace(0, 1, 11), cmap="magma")
     fig.colorbar(cs, ax=ax, label="overall desirability D")
+    ok, lines = _constrained(constraints, factors, i, j, ref_coded, X, A.shape)
+    _outside(ax, A, B, ok, lines, factors, i, j)
     if best is not None:
         ax.plot([best[0]], [best[1]], "*", color="cyan", markersize=14, markeredgecolor="k", label="optimum")
     ax.set_xlabel(axis_label(factors[i]))
     ax.set_ylabel(axis_label(factors[j]))
     _title(ax, f"Overall desirability over {factors[i].name} and {factors[j].name}{at_levels(factors, ref_coded)}")
-    _layout(fig, ax, legend=best is not None)
+    _layout(fig, ax, legend=best is not None or ok is not None)
     return fig
 
 
@@ -449,15 +565,19 @@ def feasible_region(analysis: dict, goals: dict, factors, i: int, j: int, ref_co
 
 
 def overlay(analysis: dict, goals: dict, factors, i: int, j: int, ref_coded: np.ndarray, radius: float | None = None,
-            half_width: float = 1.0):
+            half_width: float = 1.0, constraints=()):
     """Design-Expert's overlay plot: the region where every constrained response meets its goal's limits, shaded,
     each response's limits drawn, the optimum marked (the other factors held at it); over the optimisation
-    region: the cube [-half_width, half_width] (coded), or the sphere of coded ``radius`` (its section drawn)."""
+    region: the cube [-half_width, half_width] (coded), or the sphere of coded ``radius`` (its section drawn);
+    the part outside the campaign's linear ``constraints`` hatched, their boundaries drawn."""
     lim = radius or half_width
     A, B, ok, each = feasible_region(analysis, goals, factors, i, j, ref_coded, lim)
     fig, ax = plt.subplots(figsize=(5.6, 5.0))
     ax.contourf(A, B, ok.astype(float), levels=[-0.5, 0.5, 1.5], colors=["0.82", "#f7e463"])
     ax.plot([], [], "s", color="#f7e463", markersize=10, label="every limit met")
+    if constraints:
+        X = _grid(factors, i, j, ref_coded, lim, A.shape[0])[0]
+        _outside(ax, A, B, *_constrained(constraints, factors, i, j, ref_coded, X, A.shape, lim), factors, i, j)
     for k, (r, (g, y)) in enumerate(each.items()):
         colour = plt.get_cmap("tab10")(k % 10)
         bounds = {"maximize": [g.lower], "minimize": [g.upper]}.get(g.goal, [g.lower, g.upper])

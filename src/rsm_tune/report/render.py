@@ -189,19 +189,30 @@ def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, re
             entry["figures"].append({"title": f"{r}: {title}", "path": figs.save(
                 fn, args, f"{safe}_{title.replace(' ', '_').replace(chr(39), '')}.png")})
         numeric = [j for j, f in enumerate(factors) if not f.categorical]
+        cons, note = _constraints_drawn(campaign)
         for i, j in _pairs(resp, names, analysis_alpha(campaign, analysis), numeric):
             for at, here, rows, tail in _levels_drawn(factors, ref, frame):
                 pts = rows[[names[i], names[j]]].to_numpy(dtype=float) if not rows.empty else None
                 tag, where = f"{file_stem(names[i])}_{file_stem(names[j])}{tail}", plots.at_levels(factors, at)
-                for kind, fn, args in (("surface", plots.surface, (at, u, optimum and here)),
-                                       ("contours", plots.contour, (at, u, pts, optimum and here))):
-                    entry["figures"].append({"title": f"{r}: {kind} {names[i]} x {names[j]}{where}", "path": figs.save(
-                        fn, (resp, r, factors, i, j, *args), f"{safe}_{kind.rstrip('s')}_{tag}.png")})
+                for kind, fn, args in (("surface", plots.surface, (at, u, optimum and here, *cons)),
+                                       ("contours", plots.contour, (at, u, pts, optimum and here, *cons))):
+                    shown = note.format("grey" if kind == "surface" else "hatched")
+                    entry["figures"].append({"title": f"{r}: {kind} {names[i]} x {names[j]}{where}{shown}",
+                                             "path": figs.save(fn, (resp, r, factors, i, j, *args),
+                                                               f"{safe}_{kind.rstrip('s')}_{tag}.png")})
                     if kind == "surface" and interactive_surfaces:  # drawn by plotly in report.html
                         entry["figures"][-1]["interactive"] = interactive.surface_figure(resp, r, factors, i, j,
                                                                                          *args)
         entries.append(entry)
     return entries
+
+
+def _constraints_drawn(campaign) -> tuple[tuple, str]:
+    """The campaign's linear constraints as the trailing argument of its slices' figures (none without
+    constraints, so that those figures are drawn as before) and the words their captions add, ``{}`` for how
+    the outside is drawn (hatched on a plane, grey on a surface)."""
+    cons = tuple(campaign.constraints)
+    return ((cons,), " ({}: outside the design constraints; dashed: their boundaries)") if cons else ((), "")
 
 
 #: a categorical factor of at most this many levels has its surfaces and contours drawn at every level
@@ -247,8 +258,9 @@ def _optimum_figures(campaign, analysis: dict | None, optimum: dict, best: dict,
         score[[j for j, f in enumerate(factors) if f.categorical]] = -1  # a level is no axis
         i, j = sorted(np.argsort(score)[::-1][:2])
         b = (factors[i].decode(ref[i]), factors[j].decode(ref[j]))
-        out.append({"title": "overall desirability", "path": figs.save(
-            plots.desirability_contour, (analysis["responses"], optimum["goals"], factors, i, j, ref, b),
+        cons, note = _constraints_drawn(campaign)
+        out.append({"title": f"overall desirability{note.format('hatched')}", "path": figs.save(
+            plots.desirability_contour, (analysis["responses"], optimum["goals"], factors, i, j, ref, b, *cons),
             "desirability_overall.png")})
     return out
 
@@ -262,10 +274,11 @@ def _graphical_figures(campaign, analysis: dict | None, optimum: dict, figs: _Fi
     if analysis and constrained:
         region = optimum.get("region", {})
         shape = (region.get("radius"), float(region.get("half_width") or 1.0))
+        cons, note = _constraints_drawn(campaign)
         for i, j in combinations([j for j, f in enumerate(factors) if not f.categorical], 2):
             tag = f"{file_stem(names[i])}_{file_stem(names[j])}"
-            out.append({"title": f"overlay {names[i]} x {names[j]}", "path": figs.save(
-                plots.overlay, (analysis["responses"], optimum["goals"], factors, i, j, ref, *shape),
+            out.append({"title": f"overlay {names[i]} x {names[j]}{note.format('hatched')}", "path": figs.save(
+                plots.overlay, (analysis["responses"], optimum["goals"], factors, i, j, ref, *shape, *cons),
                 f"overlay_{tag}.png")})
     if optimum.get("pareto"):
         out.append({"title": "Pareto front of the fitted responses", "path": figs.save(
