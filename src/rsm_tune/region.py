@@ -132,16 +132,45 @@ def parse_constraint(text, names: list[str], where: str = "constraint") -> Linea
 
 
 def constraint_slack(constraints, factors, Z) -> np.ndarray:
-    """``a . z - b`` of each constraint (a column each) at the coded rows ``Z`` (columns in ``factors``' order):
-    at most 0 where it holds, 0 on its plane."""
+    """``a . z - b`` of each constraint at coded points: at most 0 where it holds, 0 on its plane.
+
+    Parameters
+    ----------
+    constraints : sequence of LinearConstraint
+    factors : sequence of Factor
+        The factors the constraints are over, in the order of ``Z``'s columns.
+    Z : array_like
+        Coded points, a row each.
+
+    Returns
+    -------
+    numpy.ndarray
+        A row per point, a column per constraint.
+    """
     k = len(factors)
     region = Region.box(k, constraints, factors)
     return np.atleast_2d(np.asarray(Z, dtype=float)).reshape(-1, k) @ region.A.T - region.b
 
 
 def kept(constraints, factors, Z, tol: float = TOL) -> np.ndarray:
-    """Which coded rows of ``Z`` (columns in ``factors``' order) keep every constraint, as
-    :meth:`Region.contains` tests them, the box not applied (a figure's grid may reach past it)."""
+    """Which coded points keep every constraint, as :meth:`Region.contains` tests them, the box not applied
+    (a figure's grid may reach past it).
+
+    Parameters
+    ----------
+    constraints : sequence of LinearConstraint
+    factors : sequence of Factor
+        The factors the constraints are over, in the order of ``Z``'s columns.
+    Z : array_like
+        Coded points, a row each.
+    tol : float
+        Coded units a point may lie outside a plane and still keep it (scaled as ``contains`` scales it).
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        One entry per point.
+    """
     box = Region.box(len(factors), constraints, factors)
     return replace(box, lo=np.full(box.k, -np.inf), hi=np.full(box.k, np.inf)).contains(Z, tol)
 

@@ -279,9 +279,27 @@ def _segment(ai: float, aj: float, rest: float, lim: float, n: int = 101):
 
 def constraint_boundaries(constraints, factors, i: int, j: int, ref_coded: np.ndarray,
                           lim: float = 1.0) -> list[np.ndarray]:
-    """Each constraint's boundary across the slice over factors ``i`` and ``j`` (the others at ``ref_coded``):
-    coded rows (every factor) along its plane inside ``[-lim, lim]^2``; none for a constraint that does not
-    cross the slice."""
+    """Each constraint's boundary across the slice of a figure over two factors.
+
+    Parameters
+    ----------
+    constraints : sequence of LinearConstraint
+        The campaign's, over its numeric factors.
+    factors : sequence of Factor
+        The figure's factors (the categorical ones take no part).
+    i, j : int
+        The factors of the axes; the others are held at ``ref_coded``.
+    ref_coded : numpy.ndarray
+        Every factor's coded value.
+    lim : float
+        The slice spans ``[-lim, lim]`` coded units along each axis.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        For each constraint whose plane crosses the slice, 101 coded points (every factor's column) along
+        it, from one edge of the slice to the other; a constraint that misses the slice has none.
+    """
     num = [k for k, f in enumerate(factors) if not f.categorical]
     ref = np.asarray(ref_coded, dtype=float)
     lines = []
