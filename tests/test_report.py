@@ -563,3 +563,13 @@ def test_a_constrained_contour_hatches_the_outside_and_draws_the_boundary(campai
         return buf.getvalue()
 
     assert png() == png(()) and png() != png(cons)
+    # report.html's interactive surface: no colour outside (plotly's gaps), a grey surface there, the boundary
+    from rsm_tune.report import interactive
+
+    data = json.loads(interactive.surface_figure(resp, "out", factors, 0, 1, ref, "", False, cons))["data"]
+    x, y = np.array(data[0]["x"]), np.array(data[0]["y"])
+    outside = x[None, :] + y[:, None] > 0.5 + 1e-9  # on the plane is inside
+    assert np.array_equal(np.array([[v is None for v in row] for row in data[0]["z"]]), outside)
+    assert data[1]["name"] == plots.OUTSIDE and data[2]["name"] == "constraint boundary"
+    assert np.allclose(np.add(data[2]["x"], data[2]["y"]), 0.5, atol=1e-5)
+    assert len(json.loads(interactive.surface_figure(resp, "out", factors, 0, 1, ref))["data"]) == 1
