@@ -158,11 +158,8 @@ def kept(constraints, factors, Z, tol: float = TOL) -> np.ndarray:
 
     Parameters
     ----------
-    constraints : sequence of LinearConstraint
-    factors : sequence of Factor
-        The factors the constraints are over, in the order of ``Z``'s columns.
-    Z : array_like
-        Coded points, a row each.
+    constraints, factors, Z
+        As for :func:`constraint_slack`.
     tol : float
         Coded units a point may lie outside a plane and still keep it (scaled as ``contains`` scales it).
 
