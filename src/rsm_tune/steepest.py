@@ -256,7 +256,8 @@ def steepest_path(fit, goal: str, steps: int = 10, step_size: float = 1.0, by: s
     cats = [f.name for f in fit.factors if getattr(f, "categorical", False)]
     if cats:
         raise InputError(f"{fit.response}: the model has the categorical factor(s) {', '.join(cats)}: a steepest "
-                         "path moves numeric factors only; fix the level (optimize.fixed) in a campaign without it")
+                         "path moves numeric factors only; fix the level (a campaign's optimize.fixed, or a CSV's "
+                         "rows of that level alone)")
     if by not in BY:
         raise InputError(f"--by: expected largest or distance, got {by!r}")
     if not (np.isfinite(step_size) and step_size > 0):
