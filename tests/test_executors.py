@@ -138,6 +138,67 @@ def test_every_forked_pool_starts_its_workers_with_the_run_workers_initializer(t
     assert all(s[1:] == ([], True, True) for s in states), states
 
 
+def _sleep(s):
+    time.sleep(s)
+
+
+def test_a_killed_pool_has_wound_down_and_left_the_exit_list_when_kill_pool_returns():
+    """A killed pool's manager thread has ended (its workers reaped) when :func:`kill_pool` returns, and the
+    interpreter's exit does not write to its wake-up pipe: at exit, concurrent.futures wakes every thread on
+    that list without the lock the thread closes its pipe under (CPython 3.11), an EBADF traceback when the
+    two meet; kill_pool once read the thread after ``shutdown()`` had forgotten it, and never waited."""
+    import concurrent.futures.process as cfp
+
+    from rsm_tune.executors import kill_pool, worker_pool
+    pool = worker_pool(2)
+    futures = [pool.submit(_sleep, 30) for _ in range(4)]
+    manager, workers = pool._executor_manager_thread, list(pool._processes.values())
+    assert manager in cfp._threads_wakeups and all(w.is_alive() for w in workers)
+    started = time.monotonic()
+    kill_pool(pool)
+    assert time.monotonic() - started < 2.0
+    assert not manager.is_alive() and manager not in cfp._threads_wakeups
+    assert all(w.exitcode == -signal.SIGKILL for w in workers)  # reaped, killed
+    assert all(f.done() for f in futures)
+
+
+#: a pool worker killed half-way through sending its result: the header announces 1 MB, 10 bytes follow
+_HALF_SENT = """
+import struct, sys, time
+from pathlib import Path
+from rsm_tune.executors import kill_pool, worker_pool
+
+def half_sent(flag):
+    results = sys._getframe(1).f_locals["result_queue"]  # the pool worker's loop calls this task
+    results._wlock.acquire()
+    results._writer._send(struct.pack("!i", 1 << 20) + b"x" * 10)
+    Path(flag).touch()
+    time.sleep(60)
+
+pool = worker_pool(2)
+pool.submit(half_sent, sys.argv[1])
+while not Path(sys.argv[1]).exists():
+    time.sleep(0.01)
+time.sleep(0.2)  # the manager thread reads the 10 bytes and waits for the rest
+manager = pool._executor_manager_thread
+kill_pool(pool)
+print(manager.is_alive())
+sys.exit(130)
+"""
+
+
+def test_a_pool_killed_while_a_worker_sends_a_result_winds_down_and_exits_at_once(tmp_path):
+    """A worker killed half-way through sending a result (the report's figures, hundreds of kB a task) left
+    the pool's manager thread waiting for the rest for ever (this process held a write end of the pipe
+    too): the interpreter's exit, which joins that thread, hung."""
+    started = time.monotonic()
+    proc = subprocess.run([sys.executable, "-c", _HALF_SENT, str(tmp_path / "sent")], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 130 and proc.stderr == "", proc.stderr
+    assert proc.stdout.split() == ["False"]  # wound down within kill_pool
+    assert time.monotonic() - started < 10
+
+
 def _start(cmd, env, log):
     return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
 

@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import argparse
 import ast
+import atexit
 import difflib
+import gc
 import json
 import math
 import re
@@ -954,8 +956,28 @@ def main(argv=None) -> int:
 
 
 def run() -> None:
-    """Console-script wrapper: exit with :func:`main`'s code."""
-    sys.exit(main())
+    """Console-script wrapper: exit with :func:`main`'s code (interrupted, without the teardown's collections)."""
+    interrupted: list[int] = []
+    atexit.register(_leave_to_the_system, interrupted)  # registered before the command's handlers: run after them
+    code = main()
+    if code in (130, 143):
+        interrupted.append(code)
+    sys.exit(code)
+
+
+def _leave_to_the_system(interrupted: list[int]) -> None:
+    """After an interruption, freeze every object, so that the interpreter's teardown does not collect them.
+
+    The teardown collects every object of the process several times: once pandas,
+    statsmodels and matplotlib are loaded (some 190,000 objects, 0.2 to 0.3 s of
+    processor a collection), 6 to 10 s after the command's one line on a loaded
+    machine, where Ctrl-C is to stop at once (0.5 to 1.3 s frozen).  The
+    exit handlers have run by then (the pools' threads joined, OMPL's cycles
+    collected, the logs flushed), and the stores and locks were closed on the way
+    out: the operating system takes back the memory.
+    """
+    if interrupted:
+        gc.freeze()
 
 
 if __name__ == "__main__":

@@ -33,6 +33,7 @@ parent's folder lock, ignore Ctrl-C and die of SIGTERM (:func:`worker_init`).
 from __future__ import annotations
 
 import concurrent.futures as cf
+import concurrent.futures.process as _cf_process
 import contextlib
 import logging
 import multiprocessing as mp
@@ -179,22 +180,49 @@ def worker_pool(workers: int) -> cf.ProcessPoolExecutor:
 def kill_pool(pool: cf.ProcessPoolExecutor) -> None:
     """Kill a pool's workers at once and shut it down without waiting for its tasks.
 
+    The pool's manager thread, which has nothing left to wait for, is given
+    :data:`KILL_JOIN_S` to wind down, and the interpreter's exit no longer wakes it
+    (see :func:`_unblock_manager`), so that an interrupted command exits at once and
+    without a traceback.
+
     Parameters
     ----------
     pool : concurrent.futures.ProcessPoolExecutor
     """
+    manager = getattr(pool, "_executor_manager_thread", None)  # read before shutdown(), which forgets it
     for p in list((getattr(pool, "_processes", None) or {}).values()):  # None once the pool is shut down
         try:
             p.kill()
         except (OSError, AttributeError):
             pass
+    _unblock_manager(pool, manager)
     pool.shutdown(wait=False, cancel_futures=True)
-    # let the pool's manager thread see its dead workers and close its wake-up pipe now: at exit,
-    # concurrent.futures would otherwise write to that pipe while the thread closes it, and print a
-    # traceback ("Exception ignored in threading._shutdown") after an interrupted command's one line
-    manager = getattr(pool, "_executor_manager_thread", None)
     if manager is not None and manager is not threading.current_thread():
         manager.join(timeout=KILL_JOIN_S)
+
+
+def _unblock_manager(pool: cf.ProcessPoolExecutor, manager) -> None:
+    """Let the manager thread of ``pool``, whose workers were just killed, end by itself, and not race the exit.
+
+    A worker killed half-way through sending a result (the report's figures are
+    large) leaves the thread waiting in ``recv()`` for the rest, for ever, as this
+    process holds a write end of the results' pipe too: closing this process's
+    copy makes the dead workers' the last, and the thread reads EOF and winds down
+    as for a broken pool (it reads from that pipe, never writes).  At exit,
+    concurrent.futures writes to every live manager thread's wake-up pipe (without
+    the lock the thread closes it under, before CPython gh-125451) and joins it: a
+    thread closing its pipe at that moment makes the write fail with EBADF, a
+    traceback after the command's one line.  A killed pool's thread needs no
+    waking (its workers' sentinels are ready, so it never waits again), and is
+    taken off that list; the interpreter still joins it, as every non-daemon
+    thread.
+    """
+    queue = getattr(pool, "_result_queue", None)
+    if queue is not None:
+        with contextlib.suppress(OSError, AttributeError):
+            queue._writer.close()
+    if manager is not None:
+        getattr(_cf_process, "_threads_wakeups", {}).pop(manager, None)
 
 
 @contextlib.contextmanager
