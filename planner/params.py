@@ -78,12 +78,15 @@ def resolve_params(params: Mapping[str, Any] | None, source: str = "params") -> 
             value = float(value)
         try:
             v = float(value)
+        except OverflowError:  # an integer beyond any float (a YAML 10**400)
+            v = math.inf if value > 0 else -math.inf
         except (TypeError, ValueError):
             raise PlanInputError(f"{source}: parameter '{name}' must be a number, got {value!r}") from None
         _, lo, lo_incl, hi, _desc = PARAMS[name]
         if not math.isfinite(v) or v < lo or (v == lo and not lo_incl) or v > hi:
             bound = f"{'>=' if lo_incl else '>'} {lo:g}" + (f" and <= {hi:g}" if math.isfinite(hi) else "")
-            raise PlanInputError(f"{source}: parameter '{name}' = {value!r} is out of range (must be {bound})")
+            shown = f"{v:g}" if isinstance(value, int) else repr(value)
+            raise PlanInputError(f"{source}: parameter '{name}' = {shown} is out of range (must be {bound})")
         out[name] = v
     if out["w1"] + out["w2"] <= 0:
         raise PlanInputError(f"{source}: parameters 'w1' and 'w2' cannot both be 0")

@@ -366,6 +366,14 @@ def _candidate_pairs(dist, obs, origin, res, nx, ny, nz, reach, slack, cells, ro
     return k
 
 
+def candidate_bound(obs, origin, res, nx, ny, nz, reach, slack) -> int:
+    """The most (cell, obstacle) pairs :func:`near_obstacles` can find: the cells within ``reach + 2 slack`` of
+    each obstacle's bounding box, summed over the obstacles (the arrays it fills are this long)."""
+    pad = reach + 2.0 * slack
+    ext = np.minimum((obs[:, 13:16] - obs[:, 10:13] + 2.0 * pad) / res + 3.0, np.array([nx, ny, nz], dtype=float))
+    return int(np.prod(np.maximum(ext, 1.0), axis=1).sum()) + 1
+
+
 def near_obstacles(dist, obs, origin, res, nx, ny, nz, reach, slack):
     """Per cell within ``reach`` of an obstacle: the obstacles that can be nearest within ``slack`` of its centre.
 
@@ -380,9 +388,7 @@ def near_obstacles(dist, obs, origin, res, nx, ny, nz, reach, slack):
     bound).
     """
     n = nx * ny * nz
-    pad = reach + 2.0 * slack
-    ext = np.minimum((obs[:, 13:16] - obs[:, 10:13] + 2.0 * pad) / res + 3.0, np.array([nx, ny, nz], dtype=float))
-    bound = int(np.prod(np.maximum(ext, 1.0), axis=1).sum()) + 1  # every cell an obstacle visits, at most
+    bound = candidate_bound(obs, origin, res, nx, ny, nz, reach, slack)
     cells, rows, lower = np.empty(bound, dtype=np.int64), np.empty(bound, dtype=np.int64), np.empty(bound)
     k = _candidate_pairs(dist, obs, origin, res, nx, ny, nz, reach, slack, cells, rows, lower)
     cells, rows, lower = cells[:k], rows[:k], lower[:k]

@@ -42,6 +42,9 @@ from scipy import ndimage
 from .errors import PlanInputError
 
 DEFAULT_MAX_VOXELS = 20_000_000
+#: the most entries a workshop's ``obstacles`` list may hold (a mesh, a world or a map is one entry): each
+#: box or cylinder is rasterised on its own, so 200,000 of them (an anchor repeated in YAML) took minutes
+MAX_OBSTACLES = 10_000
 #: triangles farther than this outside the bounds are left out (m)
 OUTSIDE_KEPT = 2.0
 
@@ -151,7 +154,7 @@ class _WorkshopSpec(_Strict):
     safety_distance: float = Field(default=1.0, gt=0)
     start: Optional[tuple[float, float, float]] = None
     goal: Optional[tuple[float, float, float]] = None
-    obstacles: list[_Entry] = Field(default_factory=list)
+    obstacles: list[_Entry] = Field(default_factory=list, max_length=MAX_OBSTACLES)
     max_voxels: int = Field(default=DEFAULT_MAX_VOXELS, gt=0)
     description: str = ""
 
@@ -345,6 +348,9 @@ def _validated(data: Any, source: str) -> _WorkshopSpec:
     if not isinstance(data, dict):
         raise PlanInputError(f"{source}: a workshop file must be a mapping of keys")
     if "obstacles" in data and isinstance(data["obstacles"], list):
+        if len(data["obstacles"]) > MAX_OBSTACLES:  # before thousands of entries are validated one by one
+            raise PlanInputError(f"{source}: obstacles: {len(data['obstacles']):,} entries, more than "
+                                 f"{MAX_OBSTACLES:,} (a mesh, a world or a map is one entry)")
         for i, ob in enumerate(data["obstacles"]):
             if isinstance(ob, dict) and not ({"min", "max"} <= set(ob) or {"center", "radius", "z"} <= set(ob)
                                              or set(_FILE_ENTRIES) & set(ob)):
@@ -665,11 +671,16 @@ class Grid:
         (``h``: half a cell's diagonal) of an obstacle: those cells get lists.
         """
         if "near" not in self._cache:
-            from .sampling import near_obstacles, planning_obstacles
+            from .sampling import candidate_bound, near_obstacles, planning_obstacles
             h = self.resolution * math.sqrt(3.0) / 2.0
-            self._cache["near"] = near_obstacles(self.surface.ravel(), planning_obstacles(self.workshop),
-                                                 self.origin, self.resolution, *self.shape,
-                                                 check_reach(self.workshop.uav_radius, self.resolution), h * 1.001)
+            ws, obs = self.workshop, planning_obstacles(self.workshop)
+            args = (self.origin, self.resolution, *self.shape, check_reach(ws.uav_radius, self.resolution), h * 1.001)
+            bound = candidate_bound(obs, *args)
+            if bound > ws.max_voxels:  # overlapping copies of the same obstacles: each visits the same cells
+                raise PlanInputError(f"{ws.source}: obstacles: {len(obs):,} obstacle rows would visit up to "
+                                     f"{bound:,} cells near them, over the budget max_voxels = {ws.max_voxels:,} "
+                                     "(obstacles repeated or overlapping?)")
+            self._cache["near"] = near_obstacles(self.surface.ravel(), obs, *args)
         return self._cache["near"]
 
     def checks(self) -> tuple:

@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -61,6 +62,11 @@ DEFAULT_MAP_HEIGHT = 2.0
 #: the largest amount by which a tessellated round shape may stand out, as a fraction of its radius
 ROUND_EXCESS = 0.01
 _MAX_INCLUDE_DEPTH = 32
+#: the largest magnitude of a number in a world, a mesh or a map (metres, or a factor): the products of a few
+#: such (a scale times a vertex times COLLADA's unit, a triangle's area) stay far from float overflow
+MAX_NUMBER = 1e9
+#: the most pixels an occupancy map's image may have (7071 x 7071): its cells are read as float64 (400 MB)
+MAX_MAP_PIXELS = 50_000_000
 _EXTRA_HINT = "loading meshes needs the worlds extra: pip install 'rsm-tune[worlds]'"
 
 
@@ -164,8 +170,16 @@ def _quaternion(qx, qy, qz, qw) -> np.ndarray:
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
+def _bounded(value) -> bool:
+    """Whether ``value`` is a number (not a bool) whose magnitude is at most :data:`MAX_NUMBER` (so finite)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    return abs(value) <= MAX_NUMBER  # False for NaN; an integer of any size compares exactly
+
+
 def _numbers(text, count, where, what, *, positive=False, nonzero=False) -> list[float]:
-    """``count`` finite numbers separated by white space, or a one-line error naming ``what``."""
+    """``count`` finite numbers of magnitude at most :data:`MAX_NUMBER` separated by white space, or a
+    one-line error naming ``what``."""
     words = (text or "").split()
     try:
         values = [float(w) for w in words]
@@ -175,6 +189,8 @@ def _numbers(text, count, where, what, *, positive=False, nonzero=False) -> list
         raise _fail(where, f"{what}: expected {count} numbers, got {len(values)} ({' '.join(words)!r})")
     if not all(math.isfinite(v) for v in values):
         raise _fail(where, f"{what}: numbers must be finite, got {' '.join(words)!r}")
+    if not all(_bounded(v) for v in values):
+        raise _fail(where, f"{what}: numbers must lie within +-{MAX_NUMBER:g}, got {' '.join(words)!r}")
     if positive and not all(v > 0 for v in values):
         raise _fail(where, f"{what}: must be positive, got {' '.join(words)!r}")
     if nonzero and not all(v != 0 for v in values):
@@ -408,6 +424,8 @@ def _file_triangles(path: Path, *, up_axis: bool) -> np.ndarray:
     tris = np.concatenate(pieces) if pieces else np.zeros((0, 3, 3))
     if not np.all(np.isfinite(tris)):
         raise _fail(_show(path), "does not load as a mesh (vertices that are not finite numbers)")
+    if len(tris) and np.abs(tris).max() > MAX_NUMBER:
+        raise _fail(_show(path), f"vertices beyond +-{MAX_NUMBER:g} m (the coordinate {np.abs(tris).max():.3g})")
     area = np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
     tris = tris[area > 0]
     if not len(tris):
@@ -892,14 +910,16 @@ def _load_world(path: Path, model_path) -> Scene:
 
 def _map_number(spec, key, where, default=None, lo=None, hi=None, positive=False) -> float:
     value = spec.get(key, default)
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    ok = _bounded(value)
     if ok and lo is not None:
         ok = lo <= value <= hi
     if ok and positive:
         ok = value > 0
     if not ok:
-        need = f"a number in [{lo:g}, {hi:g}]" if lo is not None else "a positive number" if positive else "a number"
-        raise _fail(where, f"{key}: must be {need}, got {value!r}")
+        need = (f"a number in [{lo:g}, {hi:g}]" if lo is not None else "a positive number" if positive else "a number")
+        need += f" of magnitude at most {MAX_NUMBER:g}" if lo is None else ""
+        shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:36] + "..."
+        raise _fail(where, f"{key}: must be {need}, got {shown}")
     return float(value)
 
 
@@ -924,9 +944,8 @@ def _map_spec(path: Path) -> dict:
     if not isinstance(spec["image"], str) or not spec["image"].strip():
         raise _fail(where, f"image: must be a file name, got {spec['image']!r}")
     origin = spec["origin"]
-    if not (isinstance(origin, (list, tuple)) and len(origin) == 3 and all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in origin)):
-        raise _fail(where, f"origin: must be [x, y, yaw], three numbers, got {origin!r}")
+    if not (isinstance(origin, (list, tuple)) and len(origin) == 3 and all(_bounded(v) for v in origin)):
+        raise _fail(where, f"origin: must be [x, y, yaw], three numbers within +-{MAX_NUMBER:g}, got {origin!r}")
     negate = spec.get("negate", 0)
     if negate not in (0, 1) or (not isinstance(negate, (bool, int))):
         raise _fail(where, f"negate: must be 0 or 1, got {negate!r}")
@@ -940,6 +959,13 @@ def _map_spec(path: Path) -> dict:
             "occupied": occ, "free": free}
 
 
+def _map_size(image: Path, size) -> None:
+    """Refuse an image of more than :data:`MAX_MAP_PIXELS` pixels (its header may claim any size)."""
+    width, height = size
+    if width * height > MAX_MAP_PIXELS:
+        raise _fail(_show(image), f"the image is {width:,} x {height:,} pixels, more than {MAX_MAP_PIXELS:,}")
+
+
 def _map_occupied(image: Path, spec: dict) -> np.ndarray:
     """The occupied cells (unknown ones included), as a boolean array whose row 0 is the map's BOTTOM (least y)."""
     try:
@@ -947,12 +973,17 @@ def _map_occupied(image: Path, spec: dict) -> np.ndarray:
     except ImportError:
         raise _fail(_show(image), "reading a map image needs Pillow: pip install pillow") from None
     try:
-        with Image.open(image) as img:
-            img.load()
-            mode = img.mode
-            if mode == "P":
-                img, mode = img.convert("RGBA"), "RGBA"
-            pixels = np.asarray(img.convert("L") if mode == "1" else img, dtype=float)
+        with warnings.catch_warnings():  # Pillow's own bomb check warns above 89 M pixels: ours refuses first
+            warnings.simplefilter("error", Image.DecompressionBombWarning)
+            with Image.open(image) as img:  # reads the header only: the size is known before any pixel
+                _map_size(image, img.size)
+                img.load()
+                mode = img.mode
+                if mode == "P":
+                    img, mode = img.convert("RGBA"), "RGBA"
+                pixels = np.asarray(img.convert("L") if mode == "1" else img, dtype=float)
+    except (Image.DecompressionBombError, Image.DecompressionBombWarning):
+        raise _fail(_show(image), f"the image has more than {MAX_MAP_PIXELS:,} pixels") from None
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
         raise _fail(_show(image), f"does not load as an image ({type(exc).__name__}: {exc})") from None
     if mode not in ("1", "L", "LA", "RGB", "RGBA"):
@@ -1022,8 +1053,8 @@ def load_occupancy_map(path, *, height=DEFAULT_MAP_HEIGHT) -> Scene:
     where = _show(path)
     if height is None:
         height = DEFAULT_MAP_HEIGHT
-    if isinstance(height, bool) or not isinstance(height, (int, float)) or not (math.isfinite(height) and height > 0):
-        raise _fail(where, f"height: must be a positive number of metres, got {height!r}")
+    if not (_bounded(height) and height > 0):
+        raise _fail(where, f"height: must be a positive number of metres (at most {MAX_NUMBER:g}), got {height!r}")
     spec = _map_spec(path)
     image = spec["image"]
     if not image.is_file():

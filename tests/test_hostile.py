@@ -25,6 +25,7 @@ minor       test_specfile.py, test_validation.py, test_tuning.py
 """
 import hashlib
 import json
+import math
 
 import pytest
 import yaml
@@ -250,3 +251,148 @@ def test_malformed_json_in_the_store_is_an_input_error(tmp_path):
     for args in (("report", out), ("analyze", out), ("optimize", out)):
         assert_input_error(run_cli(*args), "runs.sqlite", "damaged run store", "meta 'campaign'")
         assert _tree(out) == before, args
+
+
+# ---- the newer interfaces: export, worlds, meshes and maps, constraints, categorical levels, seeds ----
+# Each case failed before its fix (an exit 1 with a traceback, numpy's warnings on stderr, minutes of work or
+# gigabytes asked for, or an export whose comment line broke into the YAML); none may write anything.
+
+def _refused(tmp_path, argv, *needles):
+    """``argv`` (run in ``tmp_path``) exits 2 with one line naming every needle, and writes nothing there or
+    beside it."""
+    before, beside = _tree(tmp_path), sorted(p.name for p in tmp_path.parent.iterdir())
+    assert_input_error(run_cli(*argv, cwd=tmp_path), *needles)
+    assert _tree(tmp_path) == before
+    assert sorted(p.name for p in tmp_path.parent.iterdir()) == beside
+
+
+HUGE = "9" * 400  # a YAML integer that no float holds: float() raises OverflowError
+EXPORT_CASES = [
+    ("params: {range: " + HUGE + "}\n", "moveit", "params.range: expected a finite number"),
+    ("params: {range: " + HUGE + "}\n", "json", "params.range: expected a finite number"),
+    ('params: {range: 1.0}\nprovenance: {campaign: "x\\nplanner_configs: {evil: 1}"}\n', "ros2",
+     "provenance.campaign: expected one line of text"),
+    ("params: {range: 1.0}\nprovenance: {campaign_hash: {a: 1}}\n", "json", "provenance.campaign_hash"),
+    ("params: {max_iterations: 1.0e+300}\nprovenance: {fixed: {method: rrtstar}}\n", "moveit",
+     "params.max_iterations: expected a whole number from 1 to 4,294,967,295"),
+]
+
+
+@pytest.mark.parametrize("text,to,needle", EXPORT_CASES, ids=[f"export{i}" for i in range(len(EXPORT_CASES))])
+def test_hostile_tuned_files_are_refused_by_export(tmp_path, text, to, needle):
+    (tmp_path / "tuned.yaml").write_text(text)
+    _refused(tmp_path, ["export", tmp_path / "tuned.yaml", "--to", to], "tuned.yaml", needle)
+
+
+def test_an_export_output_name_with_a_nul_byte(tmp_path):
+    (tmp_path / "tuned.yaml").write_text("params: {range: 1.0}\n")
+    _refused(tmp_path, ["export", tmp_path / "tuned.yaml", "--to", "json", "-o", "a\0b"], "--output", "NUL byte")
+
+
+def test_a_params_file_with_an_integer_beyond_any_float(tmp_path):
+    (tmp_path / "p.yaml").write_text("params: {k_att: " + HUGE + "}\n")
+    _refused(tmp_path, ["plan", EXPERIMENTS / "workshop.yaml", "--params", tmp_path / "p.yaml"],
+             "p.yaml", "parameter 'k_att' = inf is out of range")
+
+
+def _sdf(models: str) -> str:
+    return f'<?xml version="1.0"?><sdf version="1.6"><world name="w">{models}</world></sdf>'
+
+
+def _box(pose="0 0 0 0 0 0", size="1 1 1", inner=""):
+    return (f'<model name="m"><pose>{pose}</pose>{inner}<link name="l"><collision name="c"><geometry><box>'
+            f'<size>{size}</size></box></geometry></collision></link></model>')
+
+
+_CUBE = "".join(f"v {x} {y} {z}\n" for x in (0, 1) for y in (0, 1) for z in (0, 1)) + "".join(
+    f"f {a} {b} {c}\n" for a, b, c in [(1, 2, 4), (1, 4, 3), (5, 7, 8), (5, 8, 6), (1, 5, 6), (1, 6, 2),
+                                       (3, 4, 8), (3, 8, 7), (1, 3, 7), (1, 7, 5), (2, 6, 8), (2, 8, 4)])
+_MESH = ('<model name="m"><link name="l"><collision name="c"><geometry><mesh><uri>c.obj</uri><scale>{}</scale>'
+         '</mesh></geometry></collision></link></model>')
+_MAP = "image: m.pgm\nresolution: {}\norigin: {}\n"
+WORLD_CASES = [  # (files, the file planned, needles): numbers whose products overflow, images too large
+    ({"w.world": _sdf(_box(pose="1e308 1e308 1e308 0 0 0"))}, "w.world", ["model 'm'", "<pose>", "+-1e+09"]),
+    ({"w.world": _sdf(_box(size="1e300 1 1"))}, "w.world", ["collision 'c'", "box <size>", "+-1e+09"]),
+    ({"w.world": _sdf(_MESH.format("1e300 1e300 1e300")), "c.obj": _CUBE}, "w.world", ["mesh <scale>", "+-1e+09"]),
+    ({"c.obj": _CUBE.replace("v 1 1 1", "v 1e308 1e308 1e308")}, "c.obj", ["c.obj", "vertices beyond +-1e+09"]),
+    ({"map.yaml": _MAP.format(HUGE, "[0, 0, 0]"), "m.pgm": b"P5\n2 2\n255\n\0\0\0\0"}, "map.yaml",
+     ["map.yaml", "resolution: must be a positive number"]),
+    ({"map.yaml": _MAP.format(0.1, "[1.0e+308, 0, 0]"), "m.pgm": b"P5\n2 2\n255\n\0\0\0\0"}, "map.yaml",
+     ["map.yaml", "origin: must be [x, y, yaw]"]),
+    # a header claims the size: a million squared (Pillow's bomb error), 10,000 squared (its warning) and 8,000
+    # squared (ours); none is read past its header
+    ({"map.yaml": _MAP.format(0.1, "[0, 0, 0]"), "m.pgm": b"P5\n1000000 1000000\n255\n\0"}, "map.yaml",
+     ["m.pgm", "more than 50,000,000 pixels"]),
+    ({"map.yaml": _MAP.format(0.1, "[0, 0, 0]"), "m.pgm": b"P5\n10000 10000\n255\n\0"}, "map.yaml",
+     ["m.pgm", "more than 50,000,000 pixels"]),
+    ({"map.yaml": _MAP.format(0.1, "[0, 0, 0]"), "m.pgm": b"P5\n8000 8000\n255\n\0"}, "map.yaml",
+     ["m.pgm", "8,000 x 8,000 pixels, more than 50,000,000"]),
+]
+
+
+@pytest.mark.parametrize("files,planned,needles", WORLD_CASES, ids=[f"world{i}" for i in range(len(WORLD_CASES))])
+def test_hostile_worlds_meshes_and_maps(tmp_path, files, planned, needles):
+    for name, content in files.items():
+        (tmp_path / name).write_bytes(content if isinstance(content, bytes) else content.encode())
+    _refused(tmp_path, ["plan", tmp_path / planned, "--start", "1,1,1", "--goal", "2,2,1"], *needles)
+
+
+def test_repeated_obstacles_are_refused_before_they_are_rasterised(tmp_path):
+    from tests.conftest import small_workshop
+
+    ws = small_workshop()
+    del ws["obstacles"]
+    box = "{name: b, min: [4, 3, 0], max: [6, 7, 4]}"
+    (tmp_path / "many.yaml").write_text(yaml.safe_dump(ws) + f"obstacles: [&o {box}" + ", *o" * 10_000 + "]\n")
+    _refused(tmp_path, ["plan", tmp_path / "many.yaml"], "many.yaml", "obstacles: 10,001 entries, more than 10,000")
+    # four copies of one box on a 38,400-cell grid: their nearest-obstacle lists would outgrow max_voxels
+    (tmp_path / "copies.yaml").write_text(yaml.safe_dump({**ws, "max_voxels": 40_000}) + f"obstacles: [&o {box}"
+                                          + ", *o" * 3 + "]\n")
+    _refused(tmp_path, ["plan", tmp_path / "copies.yaml", "--method", "astar"], "copies.yaml",
+             "obstacles: 4 obstacle rows would visit up to", "over the budget max_voxels = 40,000")
+
+
+_F2 = [{"name": "x", "low": -1, "high": 1}, {"name": "y", "low": -1, "high": 1}]
+_OPTIMAL = {"type": "optimal", "runs": 10, "model": "quadratic"}
+_F5 = [{"name": f"x{i}", "low": -1, "high": 1} for i in range(5)]
+# k planes meet at a vertex: s of the 40 constraints and k - s of the 10 box faces (a factor at one bound)
+_VERTEX_TRIES = sum(math.comb(40, s) * math.comb(5, s) * 2 ** (5 - s) for s in range(6))
+# the quadratic in x, y and two 50-level factors a, b: 1 + x, y + a, b (49 each) + x^2, y^2 + x:y + x:a, x:b,
+# y:a, y:b (49 each) + a:b (49 x 49); a 13-run CCD crossed with the 2,500 level pairs
+_TERMS = 1 + 2 + 2 * 49 + 2 + 1 + 4 * 49 + 49 * 49
+SPEC_CASES = [  # (the campaign's keys replaced, needles)
+    ({"factors": _F2 + [{"name": "c", "levels": [float("nan"), 1.0]}]}, ["factors[2].levels", "finite"]),
+    ({"factors": _F2 + [{"name": "c", "levels": [int(HUGE), 1]}]}, ["factors[2].levels", "finite"]),
+    ({"factors": _F2 + [{"name": "c", "levels": ["a" * 10_000, "b"]}]}, ["factors[2].levels", "100 printable"]),
+    ({"factors": _F2 + [{"name": "c", "levels": ["a\nb", "b"]}]}, ["factors[2].levels", "one line"]),
+    ({"design": {**_OPTIMAL, "constraints": ["x <= 1"] * 101}}, ["design.constraints", "at most 100 items"]),
+    ({"factors": _F2 + [{"name": c, "levels": [f"l{i}" for i in range(50)]} for c in "ab"]},
+     [f"design: the model matrix would have {13 * 50 * 50:,} runs x {_TERMS:,} terms"]),
+    ({"factors": _F5, "design": {**_OPTIMAL, "model": "linear", "runs": 30,
+                                 "constraints": [f"x0 + {0.01 * (i + 1):g} * x1 <= 3" for i in range(40)]}},
+     [f"design.constraints: 40 constraint(s) on 5 factor(s) need {_VERTEX_TRIES:,} plane combinations"]),
+    ({"design": {"seed": -1}}, ["design.seed", "greater than or equal to 0"]),
+    ({"design": {"seed": 2 ** 63}}, ["design.seed", "less than or equal to 9223372036854775807"]),
+    ({"optimize": {"seed": -1}}, ["optimize.seed"]),
+    ({"validation": {"scenarios": {"random": {"count": 3, "seed": -1}}}}, ["validation.scenarios.random.seed"]),
+    ({"validation": {"scenarios": [{"name": [1]}]}}, ["validation", "scenarios[0].name: expected text"]),
+]
+
+
+@pytest.mark.parametrize("over,needles", SPEC_CASES, ids=[f"spec{i}" for i in range(len(SPEC_CASES))])
+def test_hostile_levels_constraints_seeds_and_scenarios(tmp_path, over, needles):
+    toy_campaign(tmp_path, **over)
+    _refused(tmp_path, ["design", tmp_path / "toy.yaml"], "toy.yaml", *needles)
+
+
+@pytest.mark.parametrize("argv", [["optimize", "out", "--seed", "-1"], ["augment", "out", "--optimal", "3",
+                                                                      "--seed", str(2 ** 63)]])
+def test_seeds_on_the_command_line(tmp_path, argv):
+    _refused(tmp_path, argv, "--seed", "must be from 0 to 9,223,372,036,854,775,807")
+
+
+def test_a_ratio_over_a_zero_base_is_refused_without_numpy_warnings(tmp_path):
+    """Every ratio is undefined (the reference's other_time is 0): one line, not numpy's warnings first."""
+    path = toy_campaign(tmp_path, scenarios=[{"name": "a", "shift": 0.0}, {"name": "b", "shift": 1.0}],
+                        reference={"x": 0.5}, responses=[{"name": "r", "ratio_of": "other_time"}])
+    assert_input_error(run_cli("run", path, "--quiet"), "toy.yaml", "r: 0 run(s) with a value")

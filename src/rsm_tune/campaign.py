@@ -317,12 +317,12 @@ def _check_model_estimable(c: Campaign) -> None:
     model = "linear" if model == "suggested" else model  # the fit summary picks an order the design estimates
     terms = model_terms(names, model, c.levels)
     coded = design[[f"{n}_coded" for n in names]].to_numpy(dtype=float)
-    try:
+    try:  # the terms' columns: a categorical factor's term has one per level but one
         check_model_size(len(coded), len(terms))
+        M, columns, _ = model_matrix(coded, terms, names, c.levels)
     except InputError as exc:
         raise InputError(f"{c.path}: design: {exc}") from None
     distinct = len(np.unique(coded.round(9), axis=0))
-    M, columns, _ = model_matrix(coded, terms, names, c.levels)
     hint = ("; a two-level screen estimates no squares: choose analysis.model linear or 2fi (and augment "
             "it into a CCD for the quadratic)" if c.augmentation is None and model in ("quadratic", "cubic")
             and c.spec.design.type in ("fracfact", "pb", "factorial") and c.spec.design.levels == 2 else "")

@@ -13,7 +13,7 @@ from .design import ALPHAS, design_size, optimal_runs
 from .errors import InputError
 from .goals import GoalKind, parse_goal
 from .region import parse_constraint
-from .specfile import RunSections, Strict
+from .specfile import RunSections, Seed, Strict
 from .transforms import parse_transform
 from .validation import ValidationSpec
 
@@ -113,6 +113,11 @@ class FactorSpec(Strict):
         return out
 
 
+#: the longest text of a categorical factor's level, and the largest number one may be
+MAX_LEVEL_TEXT = 100
+MAX_LEVEL_NUMBER = 1e15
+
+
 class CategoricalFactorSpec(Strict):
     """A categorical factor: its ``levels`` (text, at least two, distinct), passed to the target as the
     factor's value; the model codes them with effect (sum-to-zero) contrasts (:mod:`rsm_tune.terms`)."""
@@ -129,9 +134,14 @@ class CategoricalFactorSpec(Strict):
     def _distinct(cls, v):
         if any(isinstance(x, bool) for x in v):
             raise ValueError("a level is text (or a number), not true/false")
+        if any(isinstance(x, (int, float)) and not (abs(x) <= MAX_LEVEL_NUMBER) for x in v):
+            raise ValueError(f"a level that is a number must be finite and at most {MAX_LEVEL_NUMBER:g} in size")
         text = [str(x) for x in v]
         if any(not t.strip() for t in text):
             raise ValueError("a level must be non-empty text")
+        if any(len(t) > MAX_LEVEL_TEXT or not t.isprintable() for t in text):
+            raise ValueError(f"a level is one line of at most {MAX_LEVEL_TEXT} printable characters (it names a "
+                             "model term and a column value)")
         if len(set(text)) < len(text):
             raise ValueError(f"duplicate level '{next(t for t in text if text.count(t) > 1)}'")
         return text
@@ -166,7 +176,7 @@ class AugmentSpec(Strict):
     center: StrictInt = Field(default=2, ge=0, le=1000)
     runs: Optional[StrictInt] = Field(default=None, ge=1, le=10_000)  # optimal: the points added
     model: Optional[Literal["linear", "2fi", "quadratic", "cubic"]] = None  # optimal: default quadratic
-    seed: Optional[StrictInt] = None  # optimal: default the design's seed
+    seed: Optional[Seed] = None  # optimal: default the design's seed
 
     @field_validator("alpha", mode="before")
     @classmethod
@@ -212,7 +222,7 @@ class DesignSpec(Strict):
     criterion: Optional[Literal["D", "I", "A"]] = None  # optimal: default D
     runs: Optional[StrictInt] = Field(default=None, ge=1, le=100_000)  # optimal: default p + 5 + replicates
     model: Optional[Literal["linear", "2fi", "quadratic", "cubic"]] = None  # optimal: default the analysis model
-    constraints: list[str] = Field(default_factory=list)  # optimal: linear inequalities in actual units
+    constraints: list[str] = Field(default_factory=list, max_length=100)  # optimal: linear inequalities in actual units
     candidates: Optional[Literal["grid", "points"]] = None  # optimal: default grid
     grid_levels: Optional[StrictInt] = Field(default=None, ge=2, le=21)
     replicates_for_lack_of_fit: Optional[StrictInt] = Field(default=None, ge=0, le=1000)
@@ -222,7 +232,7 @@ class DesignSpec(Strict):
     generators: Optional[str] = None  # fracfact: pyDOE3's generators, "a b c abc"
     resolution: Optional[StrictInt] = Field(default=None, ge=3, le=12)  # fracfact: instead of generators
     randomize: bool = True
-    seed: StrictInt = 0
+    seed: Seed = 0
     augment: Optional[AugmentSpec] = None  # block 2, added by `rsm-tune augment` (or written here)
 
     @field_validator("alpha", mode="before")
@@ -326,7 +336,7 @@ class AnalysisSpec(Strict):
 
 class OptimizeSpec(Strict):
     starts: StrictInt = Field(default=20, ge=0, le=10_000)
-    seed: StrictInt = 0
+    seed: Seed = 0
     region: Literal["cube", "sphere", "auto"] = "auto"
     ranges: dict[str, tuple[float, float]] = Field(default_factory=dict)
     fixed: dict[str, Union[float, str]] = Field(default_factory=dict)  # text: a categorical factor's level

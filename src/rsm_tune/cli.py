@@ -28,6 +28,7 @@ EXIT_INPUT = 2
 EXIT_NO_PATH = 3
 EXIT_CONFIRMATION = 4  # with --strict: a confirmation verdict outside its prediction interval
 TEXT_ROWS = 1000  # the most runs `rsm-tune design` prints as text
+_MAX_SEED = 2 ** 63 - 1  # specfile.MAX_SEED, without importing pydantic to parse the command line
 
 
 class _Parser(argparse.ArgumentParser):
@@ -794,7 +795,8 @@ def _folder_commands(sub) -> None:
     sp.add_argument("--importance", action="append", metavar="NAME=1..5",
                     help="a goal's weight in the overall desirability, 1 (least) to 5 (most) (default: 3)")
     sp.add_argument("--starts", type=_count(0), help="random starts besides the design points (default 20)")
-    sp.add_argument("--seed", type=int, help="seed of the random starts (default: the campaign's, else 0)")
+    sp.add_argument("--seed", type=_count(0, _MAX_SEED),
+                    help="seed of the random starts (default: the campaign's, else 0)")
     _force_option(sp)
     sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.set_defaults(func=cmd_optimize)
@@ -856,7 +858,8 @@ def _sequential_commands(sub) -> None:
                          "(its constraints; discrete factors on their allowed values), instead of a CCD block")
     sp.add_argument("--model", choices=["linear", "2fi", "quadratic", "cubic"],
                     help="--optimal: the model the runs are chosen for (default quadratic, or the campaign's cubic)")
-    sp.add_argument("--seed", type=int, help="--optimal: seed of the exchange's starts (default: the design's)")
+    sp.add_argument("--seed", type=_count(0, _MAX_SEED),
+                    help="--optimal: seed of the exchange's starts (default: the design's)")
     sp.add_argument("--alpha", type=_number, default="rotatable",
                     help="rotatable, orthogonal, spherical, face, practical or a number")
     sp.add_argument("--center", type=_count(0, 1000), default=2, help="centre runs in block 2")

@@ -21,7 +21,6 @@ The method is ``--method``, else the one a categorical factor ``planner`` chose 
 from __future__ import annotations
 
 import json
-import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +33,12 @@ from .records import Record
 from .specfile import read_yaml
 
 FORMATS = ("moveit", "ros2", "json")
+#: the largest magnitude of a parameter: a YAML integer may have any number of digits, and float() refuses them
+MAX_NUMBER = 1e300
+#: OMPL's IterationTerminationCondition counts in an unsigned int: termination_condition Iteration[N] at most this
+MAX_ITERATIONS = 2 ** 32 - 1
+#: the provenance keys the export's first comment line quotes
+_HEADER_KEYS = ("campaign", "campaign_hash", "date")
 #: a ROS name (node, parameter) part, as rcl validates it: a letter or underscore, then letters, digits, underscores
 _ROS_NAME = r"[A-Za-z_][A-Za-z0-9_]*"
 
@@ -122,11 +127,17 @@ def read_tuned(path) -> TunedFile:
     if chosen is not None and not isinstance(chosen, str):
         raise InputError(f"{path}: params.planner: expected a method's name, got {chosen!r}")
     for name, value in params.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise InputError(f"{path}: params.{name}: expected a finite number, got {value!r}")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not abs(value) <= MAX_NUMBER:
+            shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:36] + "..."
+            raise InputError(f"{path}: params.{name}: expected a finite number (at most {MAX_NUMBER:g} in size), "
+                             f"got {shown}")
     provenance = data.get("provenance") or {}
     if not isinstance(provenance, dict):
         raise InputError(f"{path}: field 'provenance' is not a mapping")
+    for key in _HEADER_KEYS:  # written into the export's comment line: one line of text (or a number, a date)
+        value = provenance.get(key)
+        if value is not None and (isinstance(value, (dict, list, bool)) or not str(value).isprintable()):
+            raise InputError(f"{path}: provenance.{key}: expected one line of text, got {value!r}")
     fixed = provenance.get("fixed")
     if fixed is not None and not isinstance(fixed, dict):
         raise InputError(f"{path}: provenance.fixed is not a mapping")
@@ -158,9 +169,9 @@ def _run_setting(name: str, value: float, tuned: TunedFile, row: Planner) -> tup
     """MoveIt's keys for one of our run settings (:data:`RUN_EQUIVALENTS`) and the warning, if any."""
     timed = tuned.params.get("time_limit_s", 0) > 0
     if name == "max_iterations" and not timed:
-        if value != int(value) or value < 1:
-            raise InputError(f"{tuned.path}: params.max_iterations: expected a whole number of at least 1, "
-                             f"got {value!r}")
+        if value != int(value) or not 1 <= value <= MAX_ITERATIONS:
+            raise InputError(f"{tuned.path}: params.max_iterations: expected a whole number from 1 to "
+                             f"{MAX_ITERATIONS:,} (OMPL's IterationTerminationCondition), got {value!r}")
         return {"termination_condition": f"Iteration[{int(value)}]"}, None
     if name == "max_iterations":
         return {}, "max_iterations dropped: time_limit_s > 0 made it unused by the tuning's planner"
@@ -221,9 +232,11 @@ def _header(tuned: TunedFile, to: str) -> str:
     said = [f"campaign {prov['campaign']}" if prov.get("campaign") else None,
             f"hash {prov['campaign_hash']}" if prov.get("campaign_hash") else None,
             f"results of {prov['date']}" if prov.get("date") else None,
-            f"desirability {prov['desirability']:.4g}" if isinstance(prov.get("desirability"), (int, float)) else None]
+            f"desirability {prov['desirability']:.4g}" if isinstance(prov.get("desirability"), (int, float))
+            and not isinstance(prov["desirability"], bool) else None]
     origin = "; ".join(s for s in said if s)
-    return f"# rsm-tune export --to {to} of {tuned.path}" + (f" ({origin})" if origin else "") + "\n"
+    path = tuned.path if tuned.path.isprintable() else repr(tuned.path)  # a file name with a line break in it
+    return f"# rsm-tune export --to {to} of {path}" + (f" ({origin})" if origin else "") + "\n"
 
 
 def _check_name(name: str, to: str, pattern: str) -> str:
@@ -308,6 +321,8 @@ def write_export(export: Export, output, force: bool = False) -> Path:
     A MoveIt or ROS 2 package's config file holds more than one export, so an export never replaces one
     by accident.
     """
+    if "\0" in str(output):
+        raise InputError(f"--output {output!r}: the file name holds a NUL byte")
     out = Path(output)
     if out.is_dir():
         raise InputError(f"--output {out}: is a folder; give a file name")

@@ -477,6 +477,9 @@ def _fit(df, factors, response: str, options: AnalysisOptions, block, run_labels
     if response in [f.name for f in factors]:
         raise InputError(f"{source}: '{response}' is both a factor and the response")
     data = _data(df, factors, response, transform, block, run_labels, source)
+    if data.n < 2:  # before the fit summary, whose sums over no runs are NaN with numpy's warnings
+        raise InputError(f"{source}: {response}: {data.n} run(s) with a value (the others failed or gave none), "
+                         "too few to fit any model")
     summary = _fit_summary(data, alpha)
     requested = options.model
     model = summary.suggested if requested == "suggested" else requested

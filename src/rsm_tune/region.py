@@ -15,12 +15,16 @@ from __future__ import annotations
 import ast
 from dataclasses import dataclass
 from itertools import combinations, product
+from math import comb
 
 import numpy as np
 
 from .errors import InputError
 
 MAX_TEXT = 500  # characters of one constraint
+#: the most plane combinations :meth:`Region.vertices` tries (each a small solve): beyond it, the constraints
+#: are refused rather than searched for seconds to hours (10,000 constraints on 2 factors: 50 million)
+MAX_COMBINATIONS = 250_000
 TOL = 1e-9  # coded units: a point this far outside a plane is still inside
 _OPS = {ast.LtE: "<=", ast.Lt: "<=", ast.GtE: ">=", ast.Gt: ">="}
 
@@ -182,6 +186,11 @@ class Region:
         factors solved for; those inside the region are kept, duplicates merged.
         """
         k, m = self.k, len(self.A)
+        tries = sum(comb(m, s) * comb(k, s) * 2 ** (k - s) for s in range(min(m, k) + 1))
+        if tries > MAX_COMBINATIONS:
+            raise InputError(f"design.constraints: {m} constraint(s) on {k} factor(s) need {tries:,} plane "
+                             f"combinations to find the region's vertices, over the bound of {MAX_COMBINATIONS:,}; "
+                             "use fewer constraints (or factors)")
         found: dict[tuple, np.ndarray] = {}
         for s in range(0, min(m, k) + 1):
             for rows in combinations(range(m), s):

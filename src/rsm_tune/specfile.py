@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
-from typing import Any, Literal, Optional
+from typing import Annotated, Any, Literal, Optional
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, StrictInt, ValidationError
@@ -22,6 +22,11 @@ from .errors import InputError
 #: the most runs a spec may make (design x replicates x scenarios, or arms x scenarios x replicates),
 #: checked before anything is built
 DEFAULT_MAX_RUNS = 100_000
+#: the largest seed a spec may give: numpy's generators refuse a negative one, and a seed is stored in SQLite
+#: (a signed 64-bit integer) and JSON
+MAX_SEED = 2 ** 63 - 1
+#: a seed: a whole number in [0, MAX_SEED]
+Seed = Annotated[StrictInt, Field(ge=0, le=MAX_SEED)]
 
 
 class Strict(BaseModel):
@@ -51,7 +56,7 @@ class RandomScenarios(Strict):
     """``{random: {count, seed}}``: scenarios drawn by a sampler."""
 
     count: StrictInt = Field(ge=1, le=10_000)
-    seed: StrictInt = 0
+    seed: Seed = 0
 
 
 def output_dir(folder: Path, output: str, override: str | None = None, source: Path | str = "") -> Path:

@@ -92,6 +92,8 @@ class ValidationSpec(Strict):
             for i, s in enumerate(self.scenarios):
                 if "name" not in s:
                     raise ValueError(f"scenarios[{i}]: missing key 'name'")
+                if not isinstance(s["name"], str):  # as a campaign's scenarios: a name is text
+                    raise ValueError(f"scenarios[{i}].name: expected text, got {s['name']!r}")
                 if s["name"] in names:
                     raise ValueError(f"scenarios[{i}]: duplicate name '{s['name']}'")
                 names.append(s["name"])
