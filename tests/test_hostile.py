@@ -396,3 +396,19 @@ def test_a_ratio_over_a_zero_base_is_refused_without_numpy_warnings(tmp_path):
     path = toy_campaign(tmp_path, scenarios=[{"name": "a", "shift": 0.0}, {"name": "b", "shift": 1.0}],
                         reference={"x": 0.5}, responses=[{"name": "r", "ratio_of": "other_time"}])
     assert_input_error(run_cli("run", path, "--quiet"), "toy.yaml", "r: 0 run(s) with a value")
+
+
+@pytest.mark.parametrize("argv,needles", [
+    (["steepest", "out", "--response", "out", "--goal", "max", "--step-size", "1e308"],
+     ["--step-size", "up to 1000 coded units"]),
+    (["predict", "out", "--at", "x=1e400,y=0"], ["--at x", "expected a finite number"]),
+    (["predict", "out", "--at", "x=nan,y=0"], ["--at x", "expected a finite number"]),
+    (["analyze", "out", "--transform", "out=power:nan"], ["transform", "'power:nan'", "non-zero number"]),
+    (["analyze", "out", "--transform", "out=power:1e400"], ["transform", "non-zero number from -10 to 10"]),
+    (["analyze", "out", "--transform", "out=power:0"], ["transform", "log is the power 0"]),
+    (["recentre", "out", "--at", "optimum", "--out", "a\0b.yaml"], ["--out", "NUL byte"]),
+])
+def test_hostile_numbers_on_a_campaign_folder(toy_run, argv, needles):
+    """Each was an exit 1 (OverflowError, ZeroDivisionError, ValueError) or a NaN prediction with warnings."""
+    out = toy_run[1]
+    _refused(out.parent, argv, *needles)

@@ -674,7 +674,10 @@ def _at_value(f, v):
             raise InputError(f"--at {f.name}: unknown level {v!r} (levels: {', '.join(map(str, f.levels))})")
         return str(v)
     try:
-        return float(v)
-    except (TypeError, ValueError):
+        value = float(v)
+    except (TypeError, ValueError, OverflowError):
         raise InputError(f"--at {f.name}: expected a number, got {v!r}") from None
+    if not np.isfinite(value):  # a prediction at inf is NaN, with numpy's warnings
+        raise InputError(f"--at {f.name}: expected a finite number, got {v!r}")
+    return value
 

@@ -259,6 +259,8 @@ def recentre(folder, at: str, out, shrink: float = 1.0, design: str | None = Non
                          "numeric ranges; write the next campaign with the chosen level in fixed")
     if not (np.isfinite(shrink) and shrink > 0):
         raise InputError(f"--shrink: must be a positive number, got {shrink}")
+    if "\0" in str(out):
+        raise InputError(f"--out: {str(out)!r}: the file name holds a NUL byte")
     if out.suffix not in (".yaml", ".yml"):
         raise InputError(f"--out: {out}: give a NEW.yaml path")
     point = _point(c, folder, at)

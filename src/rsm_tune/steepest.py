@@ -44,6 +44,8 @@ from .transforms import decreasing
 
 GOALS = ("max", "min")
 BY = ("largest", "distance")
+#: the longest step, in coded units (the design's box is 2 wide): a path of 1e308 a step overflowed
+MAX_STEP = 1000.0
 
 
 @dataclass(frozen=True)
@@ -223,8 +225,8 @@ def steepest_path(fit, goal: str, steps: int = 10, step_size: float = 1.0, by: s
                          "path moves numeric factors only; fix the level (optimize.fixed) in a campaign without it")
     if by not in BY:
         raise InputError(f"--by: expected largest or distance, got {by!r}")
-    if not (np.isfinite(step_size) and step_size > 0):
-        raise InputError(f"--step-size: must be a positive number, got {step_size}")
+    if not (np.isfinite(step_size) and 0 < step_size <= MAX_STEP):  # 1e308 overflowed the ridge's radius
+        raise InputError(f"--step-size: must be a positive number up to {MAX_STEP:g} coded units, got {step_size}")
     if steps < 1:
         raise InputError(f"--steps: must be at least 1, got {steps}")
     sgn, warnings = _direction(fit, goal), []

@@ -29,14 +29,22 @@ STANDARD = {-1.0: "inverse", -0.5: "power:-0.5", 0.0: "log", 0.5: "sqrt", 1.0: "
             3.0: "power:3"}
 
 
+#: the largest power ``power:L`` may raise a response to (Box-Cox's lambdas lie within -3 and 3)
+MAX_POWER = 10.0
+
+
 def parse_transform(name: str) -> tuple[str, float | None]:
     """``'power:0.3'`` -> ('power', 0.3); other names -> (name, None)."""
     base, _, arg = str(name).partition(":")
     if base == "power":
         try:
-            return "power", float(arg)
+            lam = float(arg)
         except ValueError:
             raise InputError(f"transform: power needs a number, e.g. power:0.5, got {name!r}") from None
+        if not (abs(lam) <= MAX_POWER and lam != 0):  # NaN, inf and 1e300 overflowed the fits; y^0 is constant
+            raise InputError(f"transform: {name!r}: the power must be a non-zero number from -{MAX_POWER:g} to "
+                             f"{MAX_POWER:g} (log is the power 0 of Box-Cox)")
+        return "power", lam
     if base not in ("none", "log", "ln", "log10", "sqrt", "inverse"):
         raise InputError(f"transform: unknown transform {name!r} (known: none, log, log10, sqrt, inverse, power:L)")
     return ("log" if base == "ln" else base), None
