@@ -412,3 +412,28 @@ def test_hostile_numbers_on_a_campaign_folder(toy_run, argv, needles):
     """Each was an exit 1 (OverflowError, ZeroDivisionError, ValueError) or a NaN prediction with warnings."""
     out = toy_run[1]
     _refused(out.parent, argv, *needles)
+
+
+_DEEP = "[" * 100_000 + "]" * 100_000  # JSON nested beyond Python's stack: json.loads raises RecursionError
+
+
+def _deep_store(out, sql):
+    import sqlite3
+    con = sqlite3.connect(out / "runs.sqlite")
+    con.execute(sql, (_DEEP,))
+    con.commit()
+    con.close()
+
+
+@pytest.mark.parametrize("damage,argv,needles", [
+    (lambda out: (out / "analysis.json").write_text(_DEEP), ["report", "out"], ["analysis.json", "damaged"]),
+    (lambda out: (out / "manifest.json").write_text(_DEEP), ["report", "out"], ["manifest.json", "damaged"]),
+    (lambda out: _deep_store(out, "UPDATE meta SET value = ? WHERE key = 'campaign'"), ["analyze", "out"],
+     ["runs.sqlite", "meta 'campaign' is not JSON"]),
+    (lambda out: _deep_store(out, "UPDATE runs SET responses = ? WHERE run_id = 3"), ["analyze", "out"],
+     ["runs.sqlite", "a run's responses is not JSON"]),
+])
+def test_json_nested_too_deeply_is_damage(toy_run, damage, argv, needles):
+    """Each was an exit 1 (RecursionError); the file is kept as it is."""
+    damage(toy_run[1])
+    _refused(toy_run[1].parent, argv, *needles)

@@ -90,7 +90,7 @@ class Outputs:
             try:
                 data = json.loads(self.path.read_text())
                 self.steps = dict(data["steps"])
-            except (ValueError, KeyError, TypeError, UnicodeDecodeError):
+            except (ValueError, KeyError, TypeError, UnicodeDecodeError, RecursionError):
                 raise InputError(f"{self.path}: damaged manifest (not the JSON rsm-tune writes); "
                                  "delete it to rebuild every output") from None
             self._check_steps()
@@ -192,7 +192,7 @@ def read_json(path: Path, parse=None):
     """
     try:
         data = json.loads(Path(path).read_text())
-    except (ValueError, UnicodeDecodeError):
+    except (ValueError, UnicodeDecodeError, RecursionError):  # RecursionError: nested beyond Python's stack
         raise _damaged(path, "not the JSON rsm-tune writes") from None
     shape = SHAPES.get(Path(path).name)
     if shape is not None:

@@ -246,7 +246,7 @@ class Store:
             return default
         try:
             return json.loads(row[0])
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, RecursionError):  # RecursionError: JSON nested beyond Python's stack
             raise InputError(f"{self.path}: damaged run store (meta '{key}' is not JSON); {_RESUME}") from None
 
     def set_meta(self, key: str, value) -> None:
@@ -455,14 +455,14 @@ class Store:
             values = json.loads("[" + ",".join(texts) + "]")
             if len(values) == len(texts):
                 return values
-        except ValueError:
+        except (ValueError, RecursionError):
             pass
         return [self._json(t, what) for t in texts]
 
     def _json(self, text, what: str):
         try:
             return json.loads(text) if isinstance(text, str) else {}
-        except ValueError:
+        except (ValueError, RecursionError):
             raise InputError(f"{self.path}: damaged run store (a run's {what} is not JSON); {_RESUME}") from None
 
     def digest(self, kind: str | None = None) -> str:
@@ -603,7 +603,7 @@ def stored_spec(folder: str | Path) -> dict | None:
         finally:
             con.close()
         meta = json.loads(row[0]) if row else None
-    except (sqlite3.Error, ValueError):
+    except (sqlite3.Error, ValueError, RecursionError):
         return None  # opening it properly will say what is wrong
     return meta.get("spec") if isinstance(meta, dict) and isinstance(meta.get("spec"), dict) else None
 
