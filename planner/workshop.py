@@ -36,12 +36,15 @@ from typing import Annotated, Any, Optional, Union
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, model_validator
 from scipy import ndimage
 
 from .errors import PlanInputError
 
 DEFAULT_MAX_VOXELS = 20_000_000
+#: the largest ``max_voxels`` a workshop may set: a grid holds some 20 bytes a voxel over its fields (4 GB here);
+#: a file asking for 10^12 voxels met numpy's MemoryError instead of an input error
+MAX_VOXELS = 200_000_000
 #: the most entries a workshop's ``obstacles`` list may hold (a mesh, a world or a map is one entry): each
 #: box or cylinder is rasterised on its own, so 200,000 of them (an anchor repeated in YAML) took minutes
 MAX_OBSTACLES = 10_000
@@ -110,20 +113,30 @@ class _CylinderSpec(_Strict):
         return self
 
 
+def _no_nul(text: str) -> str:
+    if "\0" in text:
+        raise ValueError(f"{text!r}: a file name with a NUL byte")
+    return text
+
+
+#: a file or folder name in a workshop (a NUL byte in one made pathlib raise ValueError)
+_PathText = Annotated[str, AfterValidator(_no_nul)]
+
+
 class _MeshSpec(_Strict):
-    mesh: str
+    mesh: _PathText
     name: str = ""
     pose: tuple[float, float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     scale: Union[float, tuple[float, float, float]] = 1.0
 
 
 class _WorldSpec(_Strict):
-    world: str
-    model_path: list[str] = Field(default_factory=list)
+    world: _PathText
+    model_path: list[_PathText] = Field(default_factory=list)
 
 
 class _MapSpec(_Strict):
-    map: str
+    map: _PathText
     height: float = Field(default=2.0, gt=0)
 
 
@@ -155,7 +168,7 @@ class _WorkshopSpec(_Strict):
     start: Optional[tuple[float, float, float]] = None
     goal: Optional[tuple[float, float, float]] = None
     obstacles: list[_Entry] = Field(default_factory=list, max_length=MAX_OBSTACLES)
-    max_voxels: int = Field(default=DEFAULT_MAX_VOXELS, gt=0)
+    max_voxels: int = Field(default=DEFAULT_MAX_VOXELS, gt=0, le=MAX_VOXELS)
     description: str = ""
 
 

@@ -520,7 +520,10 @@ def _search_path(world: Path, model_path) -> list[Path]:
     out: list[Path] = []
     for folder in [world.parent.resolve(), *world.parent.resolve().parents]:
         out += [folder, folder / "models"]
-    out += [Path(p) for p in model_path]
+    for p in model_path:
+        if "\0" in str(p):
+            raise _fail(_show(world), f"model_path: {str(p)!r} holds a NUL byte")
+        out.append(Path(p))
     for var in ("GAZEBO_MODEL_PATH", "GZ_SIM_RESOURCE_PATH"):
         out += [Path(p) for p in os.environ.get(var, "").split(os.pathsep) if p]
     seen, unique = set(), []

@@ -437,3 +437,17 @@ def test_json_nested_too_deeply_is_damage(toy_run, damage, argv, needles):
     """Each was an exit 1 (RecursionError); the file is kept as it is."""
     damage(toy_run[1])
     _refused(toy_run[1].parent, argv, *needles)
+
+
+@pytest.mark.parametrize("over,argv,needles", [
+    ({"max_voxels": 10 ** 12, "resolution": 0.002}, [], ["w.yaml", "max_voxels", "less than or equal to 200000000"]),
+    ({"obstacles": [{"world": "w.world", "model_path": ["a\0b"]}]}, [], ["w.yaml", "obstacles[0].model_path[0]", "NUL byte"]),
+    ({"obstacles": [{"mesh": "a\0b.stl"}]}, [], ["w.yaml", "obstacles[0]", "NUL byte"]),
+    ({}, ["--model-path", "a\0b"], ["--model-path", "NUL byte"]),
+])
+def test_workshop_budgets_and_names(tmp_path, over, argv, needles):
+    """max_voxels = 10^12 asked numpy for 70 GB (MemoryError, exit 1); a NUL in a path was pathlib's ValueError."""
+    from tests.conftest import small_workshop
+
+    (tmp_path / "w.yaml").write_text(yaml.safe_dump(small_workshop(**over)))
+    _refused(tmp_path, ["plan", tmp_path / "w.yaml", "--method", "astar", *argv], *needles)

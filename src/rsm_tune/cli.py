@@ -152,6 +152,8 @@ def _world_options(args) -> dict:
     if args.uav_radius is not None:
         out["uav"] = {"radius": args.uav_radius}
     if args.model_path:
+        if any("\0" in m for m in args.model_path):
+            raise InputError("--model-path: a folder name holds a NUL byte")
         out["model_path"] = [str(Path(m).resolve()) for m in args.model_path]
     if args.height is not None:
         out["height"] = args.height
