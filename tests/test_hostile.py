@@ -441,7 +441,8 @@ def test_json_nested_too_deeply_is_damage(toy_run, damage, argv, needles):
 
 @pytest.mark.parametrize("over,argv,needles", [
     ({"max_voxels": 10 ** 12, "resolution": 0.002}, [], ["w.yaml", "max_voxels", "less than or equal to 200000000"]),
-    ({"obstacles": [{"world": "w.world", "model_path": ["a\0b"]}]}, [], ["w.yaml", "obstacles[0].model_path[0]", "NUL byte"]),
+    ({"obstacles": [{"world": "w.world", "model_path": ["a\0b"]}]}, [],
+     ["w.yaml", "obstacles[0].model_path[0]", "NUL byte"]),
     ({"obstacles": [{"mesh": "a\0b.stl"}]}, [], ["w.yaml", "obstacles[0]", "NUL byte"]),
     ({}, ["--model-path", "a\0b"], ["--model-path", "NUL byte"]),
 ])
@@ -451,3 +452,13 @@ def test_workshop_budgets_and_names(tmp_path, over, argv, needles):
 
     (tmp_path / "w.yaml").write_text(yaml.safe_dump(small_workshop(**over)))
     _refused(tmp_path, ["plan", tmp_path / "w.yaml", "--method", "astar", *argv], *needles)
+
+
+def test_a_nul_byte_in_a_path_value(tmp_path):
+    """pathlib's ValueError (exit 1) when a fixed value, a scenario's file or a comparison's workshop held a NUL."""
+    toy_campaign(tmp_path, fixed={"workshop": "a\0b.yaml"})
+    _refused(tmp_path, ["design", tmp_path / "toy.yaml"], "toy.yaml", "fixed.workshop: the path holds a NUL byte")
+    toy_campaign(tmp_path, scenarios=[{"name": "s", "map_file": "x\0y"}])
+    _refused(tmp_path, ["design", tmp_path / "toy.yaml"], "toy.yaml", "scenarios[0].map_file: the path holds a NUL")
+    _study(tmp_path, workshop="a\0b.yaml")
+    _refused(tmp_path, ["compare", tmp_path / "c.yaml", "--quiet"], "c.yaml: workshop: the path holds a NUL byte")

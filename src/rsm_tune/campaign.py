@@ -54,9 +54,11 @@ class Campaign:
                                levels=tuple(f.levels)) if f.categorical else
                         Factor(f.name, f.low, f.high, f.symbol or chr(ord("A") + i), f.units, f.allowed())
                         for i, f in enumerate(spec.factors)]
-        self.fixed = resolve_paths(spec.fixed, self.folder)
-        self.scenarios = [resolve_paths(s.model_dump(), self.folder) for s in spec.scenarios]
-        self.reference = None if spec.reference is None else resolve_paths(dict(spec.reference), self.folder)
+        self.fixed = resolve_paths(spec.fixed, self.folder, f"{path}: fixed")
+        self.scenarios = [resolve_paths(s.model_dump(), self.folder, f"{path}: scenarios[{i}]")
+                          for i, s in enumerate(spec.scenarios)]
+        self.reference = (None if spec.reference is None else
+                          resolve_paths(dict(spec.reference), self.folder, f"{path}: reference"))
 
     @property
     def name(self) -> str:

@@ -24,6 +24,8 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+from .errors import InputError
+
 PATH_KEYS = ("workshop",)
 PATH_SUFFIXES = ("file", "path", "dir")
 #: keys whose files a target writes (a log, an output): they enter hashes by name, not content
@@ -41,15 +43,19 @@ def _is_path_key(key: str) -> bool:
     return key in PATH_KEYS or key.endswith(PATH_SUFFIXES)
 
 
-def resolve_paths(d: dict, folder: Path) -> dict:
+def resolve_paths(d: dict, folder: Path, where: str = "") -> dict:
     """Resolve the relative paths among ``d``'s values against ``folder``.
 
     A string value is taken for a path when its key is ``workshop`` or ends in
     ``file``, ``path`` or ``dir``, or when it names something that exists in
-    ``folder``.
+    ``folder``.  Such a path with a NUL byte is an InputError naming ``where`` (the
+    file and the section, or ``"FILE:"`` for top-level keys) and the key.
     """
     out = {}
     for k, v in d.items():
+        if isinstance(v, str) and "\0" in v and _is_path_key(str(k)):
+            sep = " " if where.endswith(":") else "." if where else ""  # "FILE:" names top-level keys
+            raise InputError(f"{where}{sep}{k}: the path holds a NUL byte: {v!r}")
         if isinstance(v, str) and v and not Path(v).is_absolute() and (
                 _is_path_key(str(k)) or _exists(folder / v)):
             out[k] = str((folder / v).resolve())

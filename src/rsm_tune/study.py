@@ -112,7 +112,7 @@ class Study:
         fixed = dict(spec.fixed)
         if spec.workshop:
             fixed["workshop"] = spec.workshop
-        self.fixed = resolve_paths(fixed, self.folder)
+        self.fixed = resolve_paths(fixed, self.folder, f"{path}:")
         self.arms = []
         for i, arm in enumerate(spec.arms):
             params: dict = {}
@@ -132,7 +132,8 @@ class Study:
             r = spec.scenarios["random"]
             self.scenarios = [dict(s) for s in fn(dict(self.fixed), r.count, r.seed)]
         else:
-            self.scenarios = [resolve_paths(s, self.folder) for s in spec.scenarios] or [{"name": ""}]
+            self.scenarios = [resolve_paths(s, self.folder, f"{path}: scenarios[{i}]")
+                              for i, s in enumerate(spec.scenarios)] or [{"name": ""}]
 
     @property
     def name(self) -> str:

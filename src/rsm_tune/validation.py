@@ -155,7 +155,7 @@ def resolve_heldout(campaign, scenarios, sampler: str | None, where: str, store=
         out = _drawn(campaign, scenarios["random"], heldout_sampler(campaign.spec.target, sampler, default_sampler, at),
                      at, store)
     else:
-        out = [resolve_paths(s, folder or campaign.folder) for s in scenarios]
+        out = [resolve_paths(s, folder or campaign.folder, f"{where}[{i}]") for i, s in enumerate(scenarios)]
 
     def key(sc):
         return digest(fingerprint({k: val for k, val in sc.items() if k != "name"}, campaign.folder))
@@ -208,7 +208,7 @@ def validation_points(campaign, point: dict) -> dict[str, dict]:
     check_baselines(campaign)
     out = {TUNED: {k: v if isinstance(v, str) else float(v) for k, v in point.items()}, DEFAULTS: {}}  # a level: text
     for name, params in campaign.spec.validation.baselines.items():
-        out[name] = resolve_paths(dict(params), campaign.folder)
+        out[name] = resolve_paths(dict(params), campaign.folder, f"{campaign.path}: validation.baselines.{name}")
     return out
 
 
