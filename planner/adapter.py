@@ -123,7 +123,7 @@ def validate(params: dict[str, Any]) -> None:
         point = params.get(label, getattr(ws, label))
         try:
             p = np.asarray(point, dtype=float).reshape(3)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond any float
             raise ValueError(f"{label}: must be three numbers, got {point!r}") from None
         check_endpoint(ws, p, label)
         _check_free(g, p, label)

@@ -121,7 +121,7 @@ def _as_point(value, label: str, source: str) -> np.ndarray:
         raise PlanInputError(f"{source}: {label}: the workshop gives none; give a {label} (X, Y, Z in metres)")
     try:
         p = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond any float
         raise PlanInputError(f"{source}: {label}: must be three numbers, got {value!r}") from None
     if p.shape != (3,):
         raise PlanInputError(f"{source}: {label}: must be three numbers, got {value!r}")

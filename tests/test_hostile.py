@@ -462,3 +462,15 @@ def test_a_nul_byte_in_a_path_value(tmp_path):
     _refused(tmp_path, ["design", tmp_path / "toy.yaml"], "toy.yaml", "scenarios[0].map_file: the path holds a NUL")
     _study(tmp_path, workshop="a\0b.yaml")
     _refused(tmp_path, ["compare", tmp_path / "c.yaml", "--quiet"], "c.yaml: workshop: the path holds a NUL byte")
+
+
+def test_held_out_and_compared_points_of_hostile_numbers(tmp_path):
+    """A tuners file's heldout seed was named as `scenarios.random.seed`; a start of 400 digits was OverflowError's
+    text without the field."""
+    toy_campaign(tmp_path)
+    spec = {"name": "t", "campaign": "toy.yaml", "budget": 14, "seeds": [1, 2, 3, 4, 5], "methods": ["rsm", "random"],
+            "heldout": {"random": {"count": 3, "seed": -1}}, "output": "tout"}
+    (tmp_path / "t.yaml").write_text(yaml.safe_dump(spec))
+    _refused(tmp_path, ["tuners", tmp_path / "t.yaml"], "t.yaml", "heldout.random.seed: Input should be greater")
+    _study(tmp_path, scenarios=[{"name": "s", "start": [int(HUGE), 2, 2], "goal": [19, 28, 9]}])
+    _refused(tmp_path, ["compare", tmp_path / "c.yaml", "--quiet"], "c.yaml", "start: must be three numbers")

@@ -44,7 +44,7 @@ from typing import Annotated, Any, Literal, Optional
 
 import numpy as np
 import pandas as pd
-from pydantic import Field, StrictInt, model_validator
+from pydantic import Field, StrictInt, ValidationError, model_validator
 
 from .campaign import check_unchanged, load_campaign
 from .contracts import RunStatus
@@ -87,7 +87,13 @@ class TunersSpec(Strict):
             raise ValueError("seeds: the seeds must differ")
         if len(set(self.methods)) != len(self.methods):
             raise ValueError("methods: a method is named twice")
-        ValidationSpec(scenarios=self.heldout)  # the same held-out forms as a campaign's validation
+        try:  # the same held-out forms as a campaign's validation, named as this file's heldout
+            ValidationSpec(scenarios=self.heldout)
+        except ValidationError as exc:
+            err = exc.errors()[0]
+            where = ".".join(str(x) for x in err["loc"][1:] if x not in ("random-scenarios", "scenario-list"))
+            msg = err["msg"].removeprefix("Value error, ")
+            raise ValueError(f"heldout{'.' + where if where else ''}: {msg}") from None
         return self
 
 
