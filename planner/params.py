@@ -13,7 +13,7 @@ from typing import Any, Mapping
 
 import yaml
 
-from .errors import PlanInputError
+from .errors import PlanInputError, read_input
 
 #: name -> (default, lower bound, lower bound inclusive, upper bound, description)
 PARAMS: dict[str, tuple[float, float, bool, float, str]] = {
@@ -131,11 +131,7 @@ def load_params(path: str | Path) -> dict[str, float]:
 def _read_params(path: Path) -> tuple[dict, str | None]:
     """A tuned file's ``params`` without the method keys, and the method they name (or None)."""
     try:
-        data = yaml.safe_load(path.read_bytes())
-    except FileNotFoundError:
-        raise PlanInputError(f"{path}: file not found") from None
-    except IsADirectoryError:
-        raise PlanInputError(f"{path}: is a folder, not a file") from None
+        data = yaml.safe_load(read_input(path))
     except yaml.YAMLError as exc:
         raise PlanInputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
     except RecursionError:

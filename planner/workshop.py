@@ -39,7 +39,7 @@ import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, model_validator
 from scipy import ndimage
 
-from .errors import PlanInputError
+from .errors import PlanInputError, read_input
 
 DEFAULT_MAX_VOXELS = 20_000_000
 #: the largest ``max_voxels`` a workshop may set: a grid holds some 20 bytes a voxel over its fields (4 GB here);
@@ -528,14 +528,7 @@ MESH_SUFFIXES = (".stl", ".obj", ".ply", ".dae", ".glb", ".gltf")
 
 
 def _read_yaml(path: Path) -> tuple[Any, bytes]:
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise PlanInputError(f"{path}: file not found") from None
-    except IsADirectoryError:
-        raise PlanInputError(f"{path}: is a folder, not a file") from None
-    except OSError as exc:
-        raise PlanInputError(f"{path}: cannot be read ({exc.strerror})") from None
+    raw = read_input(path)
     try:
         return yaml.safe_load(raw), raw
     except yaml.YAMLError as exc:

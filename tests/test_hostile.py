@@ -474,3 +474,17 @@ def test_held_out_and_compared_points_of_hostile_numbers(tmp_path):
     _refused(tmp_path, ["tuners", tmp_path / "t.yaml"], "t.yaml", "heldout.random.seed: Input should be greater")
     _study(tmp_path, scenarios=[{"name": "s", "start": [int(HUGE), 2, 2], "goal": [19, 28, 9]}])
     _refused(tmp_path, ["compare", tmp_path / "c.yaml", "--quiet"], "c.yaml", "start: must be three numbers")
+
+
+@pytest.mark.parametrize("argv", [
+    ["design", "{dev}"], ["run", "{fifo}", "--quiet"], ["export", "{dev}", "--to", "json"], ["plan", "{fifo}"],
+    ["plan", str(EXPERIMENTS / "workshop.yaml"), "--params", "{dev}"], ["analyze", "{dev}", "--factor", "x",
+                                                                       "--response", "y"],
+])
+def test_devices_and_pipes_are_not_read(tmp_path, argv):
+    """/dev/zero was read until memory ran out (MemoryError, exit 1), a FIFO until someone wrote to it."""
+    import os
+    fifo = tmp_path / "in.yaml"
+    os.mkfifo(fifo)
+    argv = [a.format(dev="/dev/zero", fifo=fifo) for a in argv]
+    _refused(tmp_path, argv, "not a regular file (a device or a pipe)")

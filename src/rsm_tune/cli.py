@@ -375,6 +375,8 @@ def _analyze_csv(args, target: Path):
     from .analysisoptions import AnalysisOptions
     if not target.exists():
         raise InputError(f"{target}: file not found")
+    if not target.is_file():  # /dev/zero: pandas read it until memory ran out
+        raise InputError(f"{target}: not a regular file (a device or a pipe)")
     try:
         df = pd.read_csv(target)
     except Exception as exc:  # noqa: BLE001 - any unreadable CSV is bad input

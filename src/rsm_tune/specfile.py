@@ -85,6 +85,8 @@ def _field(loc) -> str:
 #: the most YAML nodes a file may expand to, aliases counted each time they are used (an alias bomb
 #: of nine levels would expand to billions)
 MAX_YAML_NODES = 100_000
+#: the largest spec file read (the node bound would refuse it after a parse of minutes)
+MAX_YAML_BYTES = 64 * 2 ** 20
 
 
 def _expanded_size(node, memo: dict) -> int:
@@ -114,6 +116,10 @@ def require_file(path) -> Path:
         raise InputError(f"{path}: file not found")
     if path.is_dir():
         raise InputError(f"{path}: is a folder, not a file")
+    if not path.is_file():  # /dev/zero was read until memory ran out, a FIFO until someone wrote to it
+        raise InputError(f"{path}: not a regular file (a device or a pipe)")
+    if path.stat().st_size > MAX_YAML_BYTES:
+        raise InputError(f"{path}: larger than {MAX_YAML_BYTES // 2 ** 20} MiB")
     return path
 
 
