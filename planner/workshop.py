@@ -621,7 +621,8 @@ def _load(path: Path, options: dict) -> Workshop:
     options = _normal_options(options)
     if suffix in WORLD_SUFFIXES + MESH_SUFFIXES:
         if not path.is_file():
-            raise PlanInputError(f"{path}: file not found" if not path.exists() else f"{path}: is a folder, not a file")
+            raise PlanInputError(f"{path}: file not found" if not path.exists() else f"{path}: is a folder, not a file"
+                                 if path.is_dir() else f"{path}: not a regular file (a device or a pipe)")
         kind = "world" if suffix in WORLD_SUFFIXES else "mesh"
         entry = {kind: path.name, **({"model_path": entry["model_path"]} if kind == "world" and "model_path" in entry
                                      else {})}

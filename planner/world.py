@@ -137,8 +137,10 @@ def _fail(where, what: str) -> PlanInputError:
 def _require_file(path: Path) -> Path:
     if not path.exists():
         raise _fail(_show(path), "file not found")
-    if not path.is_file():
+    if path.is_dir():
         raise _fail(_show(path), "is a folder, not a file")
+    if not path.is_file():  # a FIFO named x.stl would be read until someone wrote to it
+        raise _fail(_show(path), "not a regular file (a device or a pipe)")
     return path
 
 

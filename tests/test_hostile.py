@@ -480,11 +480,13 @@ def test_held_out_and_compared_points_of_hostile_numbers(tmp_path):
     ["design", "{dev}"], ["run", "{fifo}", "--quiet"], ["export", "{dev}", "--to", "json"], ["plan", "{fifo}"],
     ["plan", str(EXPERIMENTS / "workshop.yaml"), "--params", "{dev}"], ["analyze", "{dev}", "--factor", "x",
                                                                        "--response", "y"],
+    ["plan", "{stl}", "--start", "1,1,1", "--goal", "2,2,1"],
 ])
 def test_devices_and_pipes_are_not_read(tmp_path, argv):
     """/dev/zero was read until memory ran out (MemoryError, exit 1), a FIFO until someone wrote to it."""
     import os
-    fifo = tmp_path / "in.yaml"
+    fifo, stl = tmp_path / "in.yaml", tmp_path / "in.stl"
     os.mkfifo(fifo)
-    argv = [a.format(dev="/dev/zero", fifo=fifo) for a in argv]
+    os.mkfifo(stl)
+    argv = [a.format(dev="/dev/zero", fifo=fifo, stl=stl) for a in argv]
     _refused(tmp_path, argv, "not a regular file (a device or a pipe)")
