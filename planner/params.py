@@ -13,7 +13,7 @@ from typing import Any, Mapping
 
 import yaml
 
-from .errors import PlanInputError
+from .errors import PlanInputError, read_input
 
 #: name -> (default, lower bound, lower bound inclusive, upper bound, description)
 PARAMS: dict[str, tuple[float, float, bool, float, str]] = {
@@ -78,12 +78,15 @@ def resolve_params(params: Mapping[str, Any] | None, source: str = "params") -> 
             value = float(value)
         try:
             v = float(value)
+        except OverflowError:  # an integer beyond any float (a YAML 10**400)
+            v = math.inf if value > 0 else -math.inf
         except (TypeError, ValueError):
             raise PlanInputError(f"{source}: parameter '{name}' must be a number, got {value!r}") from None
         _, lo, lo_incl, hi, _desc = PARAMS[name]
         if not math.isfinite(v) or v < lo or (v == lo and not lo_incl) or v > hi:
             bound = f"{'>=' if lo_incl else '>'} {lo:g}" + (f" and <= {hi:g}" if math.isfinite(hi) else "")
-            raise PlanInputError(f"{source}: parameter '{name}' = {value!r} is out of range (must be {bound})")
+            shown = f"{v:g}" if isinstance(value, int) else repr(value)
+            raise PlanInputError(f"{source}: parameter '{name}' = {shown} is out of range (must be {bound})")
         out[name] = v
     if out["w1"] + out["w2"] <= 0:
         raise PlanInputError(f"{source}: parameters 'w1' and 'w2' cannot both be 0")
@@ -128,11 +131,7 @@ def load_params(path: str | Path) -> dict[str, float]:
 def _read_params(path: Path) -> tuple[dict, str | None]:
     """A tuned file's ``params`` without the method keys, and the method they name (or None)."""
     try:
-        data = yaml.safe_load(path.read_bytes())
-    except FileNotFoundError:
-        raise PlanInputError(f"{path}: file not found") from None
-    except IsADirectoryError:
-        raise PlanInputError(f"{path}: is a folder, not a file") from None
+        data = yaml.safe_load(read_input(path))
     except yaml.YAMLError as exc:
         raise PlanInputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
     except RecursionError:

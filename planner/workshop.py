@@ -36,12 +36,18 @@ from typing import Annotated, Any, Optional, Union
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, model_validator
 from scipy import ndimage
 
-from .errors import PlanInputError
+from .errors import PlanInputError, read_input
 
 DEFAULT_MAX_VOXELS = 20_000_000
+#: the largest ``max_voxels`` a workshop may set: a grid holds some 20 bytes a voxel over its fields (4 GB here);
+#: a file asking for 10^12 voxels met numpy's MemoryError instead of an input error
+MAX_VOXELS = 200_000_000
+#: the most entries a workshop's ``obstacles`` list may hold (a mesh, a world or a map is one entry): each
+#: box or cylinder is rasterised on its own, so 200,000 of them (an anchor repeated in YAML) took minutes
+MAX_OBSTACLES = 10_000
 #: triangles farther than this outside the bounds are left out (m)
 OUTSIDE_KEPT = 2.0
 
@@ -107,20 +113,30 @@ class _CylinderSpec(_Strict):
         return self
 
 
+def _no_nul(text: str) -> str:
+    if "\0" in text:
+        raise ValueError(f"{text!r}: a file name with a NUL byte")
+    return text
+
+
+#: a file or folder name in a workshop (a NUL byte in one made pathlib raise ValueError)
+_PathText = Annotated[str, AfterValidator(_no_nul)]
+
+
 class _MeshSpec(_Strict):
-    mesh: str
+    mesh: _PathText
     name: str = ""
     pose: tuple[float, float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     scale: Union[float, tuple[float, float, float]] = 1.0
 
 
 class _WorldSpec(_Strict):
-    world: str
-    model_path: list[str] = Field(default_factory=list)
+    world: _PathText
+    model_path: list[_PathText] = Field(default_factory=list)
 
 
 class _MapSpec(_Strict):
-    map: str
+    map: _PathText
     height: float = Field(default=2.0, gt=0)
 
 
@@ -151,8 +167,8 @@ class _WorkshopSpec(_Strict):
     safety_distance: float = Field(default=1.0, gt=0)
     start: Optional[tuple[float, float, float]] = None
     goal: Optional[tuple[float, float, float]] = None
-    obstacles: list[_Entry] = Field(default_factory=list)
-    max_voxels: int = Field(default=DEFAULT_MAX_VOXELS, gt=0)
+    obstacles: list[_Entry] = Field(default_factory=list, max_length=MAX_OBSTACLES)
+    max_voxels: int = Field(default=DEFAULT_MAX_VOXELS, gt=0, le=MAX_VOXELS)
     description: str = ""
 
 
@@ -345,6 +361,9 @@ def _validated(data: Any, source: str) -> _WorkshopSpec:
     if not isinstance(data, dict):
         raise PlanInputError(f"{source}: a workshop file must be a mapping of keys")
     if "obstacles" in data and isinstance(data["obstacles"], list):
+        if len(data["obstacles"]) > MAX_OBSTACLES:  # before thousands of entries are validated one by one
+            raise PlanInputError(f"{source}: obstacles: {len(data['obstacles']):,} entries, more than "
+                                 f"{MAX_OBSTACLES:,} (a mesh, a world or a map is one entry)")
         for i, ob in enumerate(data["obstacles"]):
             if isinstance(ob, dict) and not ({"min", "max"} <= set(ob) or {"center", "radius", "z"} <= set(ob)
                                              or set(_FILE_ENTRIES) & set(ob)):
@@ -509,14 +528,7 @@ MESH_SUFFIXES = (".stl", ".obj", ".ply", ".dae", ".glb", ".gltf")
 
 
 def _read_yaml(path: Path) -> tuple[Any, bytes]:
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise PlanInputError(f"{path}: file not found") from None
-    except IsADirectoryError:
-        raise PlanInputError(f"{path}: is a folder, not a file") from None
-    except OSError as exc:
-        raise PlanInputError(f"{path}: cannot be read ({exc.strerror})") from None
+    raw = read_input(path)
     try:
         return yaml.safe_load(raw), raw
     except yaml.YAMLError as exc:
@@ -609,7 +621,8 @@ def _load(path: Path, options: dict) -> Workshop:
     options = _normal_options(options)
     if suffix in WORLD_SUFFIXES + MESH_SUFFIXES:
         if not path.is_file():
-            raise PlanInputError(f"{path}: file not found" if not path.exists() else f"{path}: is a folder, not a file")
+            raise PlanInputError(f"{path}: file not found" if not path.exists() else f"{path}: is a folder, not a file"
+                                 if path.is_dir() else f"{path}: not a regular file (a device or a pipe)")
         kind = "world" if suffix in WORLD_SUFFIXES else "mesh"
         entry = {kind: path.name, **({"model_path": entry["model_path"]} if kind == "world" and "model_path" in entry
                                      else {})}
@@ -665,11 +678,16 @@ class Grid:
         (``h``: half a cell's diagonal) of an obstacle: those cells get lists.
         """
         if "near" not in self._cache:
-            from .sampling import near_obstacles, planning_obstacles
+            from .sampling import candidate_bound, near_obstacles, planning_obstacles
             h = self.resolution * math.sqrt(3.0) / 2.0
-            self._cache["near"] = near_obstacles(self.surface.ravel(), planning_obstacles(self.workshop),
-                                                 self.origin, self.resolution, *self.shape,
-                                                 check_reach(self.workshop.uav_radius, self.resolution), h * 1.001)
+            ws, obs = self.workshop, planning_obstacles(self.workshop)
+            args = (self.origin, self.resolution, *self.shape, check_reach(ws.uav_radius, self.resolution), h * 1.001)
+            bound = candidate_bound(obs, *args)
+            if bound > ws.max_voxels:  # overlapping copies of the same obstacles: each visits the same cells
+                raise PlanInputError(f"{ws.source}: obstacles: {len(obs):,} obstacle rows would visit up to "
+                                     f"{bound:,} cells near them, over the budget max_voxels = {ws.max_voxels:,} "
+                                     "(obstacles repeated or overlapping?)")
+            self._cache["near"] = near_obstacles(self.surface.ravel(), obs, *args)
         return self._cache["near"]
 
     def checks(self) -> tuple:

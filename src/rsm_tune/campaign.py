@@ -54,9 +54,11 @@ class Campaign:
                                levels=tuple(f.levels)) if f.categorical else
                         Factor(f.name, f.low, f.high, f.symbol or chr(ord("A") + i), f.units, f.allowed())
                         for i, f in enumerate(spec.factors)]
-        self.fixed = resolve_paths(spec.fixed, self.folder)
-        self.scenarios = [resolve_paths(s.model_dump(), self.folder) for s in spec.scenarios]
-        self.reference = None if spec.reference is None else resolve_paths(dict(spec.reference), self.folder)
+        self.fixed = resolve_paths(spec.fixed, self.folder, f"{path}: fixed")
+        self.scenarios = [resolve_paths(s.model_dump(), self.folder, f"{path}: scenarios[{i}]")
+                          for i, s in enumerate(spec.scenarios)]
+        self.reference = (None if spec.reference is None else
+                          resolve_paths(dict(spec.reference), self.folder, f"{path}: reference"))
 
     @property
     def name(self) -> str:
@@ -317,12 +319,12 @@ def _check_model_estimable(c: Campaign) -> None:
     model = "linear" if model == "suggested" else model  # the fit summary picks an order the design estimates
     terms = model_terms(names, model, c.levels)
     coded = design[[f"{n}_coded" for n in names]].to_numpy(dtype=float)
-    try:
+    try:  # the terms' columns: a categorical factor's term has one per level but one
         check_model_size(len(coded), len(terms))
+        M, columns, _ = model_matrix(coded, terms, names, c.levels)
     except InputError as exc:
         raise InputError(f"{c.path}: design: {exc}") from None
     distinct = len(np.unique(coded.round(9), axis=0))
-    M, columns, _ = model_matrix(coded, terms, names, c.levels)
     hint = ("; a two-level screen estimates no squares: choose analysis.model linear or 2fi (and augment "
             "it into a CCD for the quadratic)" if c.augmentation is None and model in ("quadratic", "cubic")
             and c.spec.design.type in ("fracfact", "pb", "factorial") and c.spec.design.levels == 2 else "")

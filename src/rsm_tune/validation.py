@@ -92,6 +92,8 @@ class ValidationSpec(Strict):
             for i, s in enumerate(self.scenarios):
                 if "name" not in s:
                     raise ValueError(f"scenarios[{i}]: missing key 'name'")
+                if not isinstance(s["name"], str):  # as a campaign's scenarios: a name is text
+                    raise ValueError(f"scenarios[{i}].name: expected text, got {s['name']!r}")
                 if s["name"] in names:
                     raise ValueError(f"scenarios[{i}]: duplicate name '{s['name']}'")
                 names.append(s["name"])
@@ -153,7 +155,7 @@ def resolve_heldout(campaign, scenarios, sampler: str | None, where: str, store=
         out = _drawn(campaign, scenarios["random"], heldout_sampler(campaign.spec.target, sampler, default_sampler, at),
                      at, store)
     else:
-        out = [resolve_paths(s, folder or campaign.folder) for s in scenarios]
+        out = [resolve_paths(s, folder or campaign.folder, f"{where}[{i}]") for i, s in enumerate(scenarios)]
 
     def key(sc):
         return digest(fingerprint({k: val for k, val in sc.items() if k != "name"}, campaign.folder))
@@ -206,7 +208,7 @@ def validation_points(campaign, point: dict) -> dict[str, dict]:
     check_baselines(campaign)
     out = {TUNED: {k: v if isinstance(v, str) else float(v) for k, v in point.items()}, DEFAULTS: {}}  # a level: text
     for name, params in campaign.spec.validation.baselines.items():
-        out[name] = resolve_paths(dict(params), campaign.folder)
+        out[name] = resolve_paths(dict(params), campaign.folder, f"{campaign.path}: validation.baselines.{name}")
     return out
 
 
