@@ -19,12 +19,19 @@ import difflib
 import gc
 import json
 import math
+import os
 import re
 import sys
 from pathlib import Path
 
 from . import __version__
 from .errors import InputError
+
+# One BLAS thread, set before numpy loads (neither import above loads it): a threaded BLAS sums in an order
+# that depends on the machine's cores, so that the same runs gave an optimum different in its last digits (and
+# new confirmation runs) on another machine; and the response-surface matrices are small: more threads spin.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 EXIT_INPUT = 2
 EXIT_NO_PATH = 3
