@@ -278,3 +278,15 @@ def test_a_categorical_factor_s_pareto_front_pools_its_levels():
     F = np.column_stack([-fits["y1"].predict(X, coded=True).mean, fits["y2"].predict(X, coded=True).mean])
     assert F[:, 0] == pytest.approx([-p["responses"]["y1"] for p in pts], abs=1e-9)
     assert not np.any(np.all(F[:, None] <= F[None], axis=2) & np.any(F[:, None] < F[None], axis=2))
+
+
+def test_a_solution_a_rounding_error_from_a_bound_is_on_it():
+    """A BLAS build's last digits once turned k_att = 50 (coded 1) into 49.99999999999999 and new confirmation
+    runs: within 1e-9 coded units a bound is the bound, farther a value is kept as it is."""
+    from rsm_tune.optimize import on_bounds
+    lo, hi = np.array([-1.0, -1.0, -1.0, -1.0]), np.array([1.0, 1.0, 1.0, 1.0])
+    z = np.array([1.0 - 1e-15, -1.0 + 5e-10, 1.0 - 2e-9, 1.3])
+    assert list(on_bounds(z, lo, hi)) == [1.0, -1.0, 1.0 - 2e-9, 1.0]
+    factors = [Factor("k_att", 10, 50), Factor("k_rep", 6, 30)]
+    assert float(factors[0].decode(on_bounds(np.array([1.0 - 1e-15]), lo[:1], hi[:1])[0])) == 50.0
+    assert float(factors[0].decode(1.0 - 1e-15)) != 50.0  # the test can fail: decoding keeps the ulp

@@ -39,6 +39,9 @@ from .verdicts import optimum_verdict
 
 TIE = 1e-3
 MERGE = 0.02  # coded distance under which two solutions are one
+#: a solution this close (coded units) to a bound of the box is on it: SLSQP's last digits, which differ between
+#: BLAS builds, then make no new tuned point (k_att 49.99999999999999 for 50) and no new confirmation runs
+AT_BOUND = 1e-9
 PARETO_SAMPLES = 2000
 """Uniform samples of the region that, with the optimiser's solutions, are the Pareto front's candidates."""
 PARETO_POINTS = 200
@@ -271,12 +274,18 @@ def _solver(objective: _Objective, region: _Region):
             return region.full_x(z0)[0]
         res = sopt.minimize(objective, z0, jac=objective.gradient, method="SLSQP", bounds=bounds,
                             constraints=cons, options=options)
-        z = np.clip(res.x, lo, hi)
+        z = on_bounds(res.x, lo, hi)
         if radius and np.sum(region.full_x(z)[0] ** 2) > radius ** 2 * (1 + 1e-6):
             z = region.into_sphere(z)
         return region.full_x(z)[0]
 
     return solve
+
+
+def on_bounds(z: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """``z`` clipped into [lo, hi], and each value within :data:`AT_BOUND` of a bound set to it exactly."""
+    z = np.clip(np.asarray(z, dtype=float), lo, hi)
+    return np.where(z - lo <= AT_BOUND, lo, np.where(hi - z <= AT_BOUND, hi, z))
 
 
 def _starts(coded_runs: np.ndarray, region: _Region, starts: int, seed: int) -> list:
