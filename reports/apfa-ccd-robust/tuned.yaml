@@ -1,7 +1,7 @@
 params:
   k_att: 10.0
-  k_rep: 6.635013474
-  step: 0.8983727717
+  k_rep: 6.635003386
+  step: 0.898373256
   rho0: 2.0
 provenance:
   campaign: apfa-ccd-robust
@@ -10,39 +10,39 @@ provenance:
     workshop: workshop.yaml
     method: apfa
     timing_repeats: 3
-  date: '2026-12-16T12:04:31'
+  date: '2026-12-16T15:49:48'
   desirability: 0.9382804168
   predicted:
     path_length_ratio:
-      mean: 1.011819799
+      mean: 1.011819801
       pi:
       - 1.005607292
-      - 1.018032306
+      - 1.018032309
     runtime_ratio:
-      mean: 0.05388062175
+      mean: 0.05388060959
       pi:
-      - 0.04255303455
-      - 0.06822360453
+      - 0.04255302474
+      - 0.06822358945
     min_clearance_m:
-      mean: 0.5909687163
+      mean: 0.590968664
       pi:
-      - 0.5067074484
-      - 0.6752299842
+      - 0.5067073856
+      - 0.6752299425
     path_length_ratio_sd:
-      mean: 0.02302900102
+      mean: 0.02302901058
       pi:
-      - 0.01714535697
-      - 0.03093169125
+      - 0.01714536368
+      - 0.03093170481
     runtime_ratio_sd:
-      mean: 0.07299361401
+      mean: 0.07299362307
       pi:
-      - 0.05313312218
-      - 0.1002777075
+      - 0.05313312564
+      - 0.1002777259
     min_clearance_m_sd:
-      mean: 0.1885926803
+      mean: 0.1885926216
       pi:
-      - 0.1492247315
-      - 0.2383465442
+      - 0.149224681
+      - 0.2383464766
   confirmation:
     passed: false
     runs: 3
@@ -51,71 +51,71 @@ provenance:
         n: 3
         failed: 0
         deterministic: true
-        observed_mean: 1.021833638
+        observed_mean: 1.021833828
         observed_sd: 0.0
-        predicted: 1.011819799
+        predicted: 1.011819801
         pi:
         - 1.005607292
-        - 1.018032306
+        - 1.018032309
         pass: false
         verdict: 'outside: worse than predicted'
       runtime_ratio:
         n: 3
         failed: 0
         deterministic: false
-        observed_mean: 0.07197406529
-        observed_sd: 0.007497689269
-        predicted: 0.05388062175
+        observed_mean: 0.0535384182
+        observed_sd: 0.0006597640304
+        predicted: 0.05388060959
         pi:
-        - 0.04505998621
-        - 0.06442792475
-        pass: false
-        verdict: 'outside: worse than predicted'
+        - 0.04505997576
+        - 0.0644279106
+        pass: true
+        verdict: within the 95 % PI
       min_clearance_m:
         n: 3
         failed: 0
         deterministic: true
-        observed_mean: 0.5862839577
+        observed_mean: 0.5862832297
         observed_sd: 0.0
-        predicted: 0.5909687163
+        predicted: 0.590968664
         pi:
-        - 0.5067074484
-        - 0.6752299842
+        - 0.5067073856
+        - 0.6752299425
         pass: true
         verdict: within the 95 % PI
       path_length_ratio_sd:
         n: 3
         failed: 0
         deterministic: true
-        observed_mean: 0.01669531488
+        observed_mean: 0.01669531145
         observed_sd: 0.0
-        predicted: 0.02302900102
+        predicted: 0.02302901058
         pi:
-        - 0.01714535697
-        - 0.03093169125
+        - 0.01714536368
+        - 0.03093170481
         pass: false
         verdict: 'outside: below the PI'
       runtime_ratio_sd:
         n: 3
         failed: 0
         deterministic: false
-        observed_mean: 0.0981767042
-        observed_sd: 0.01644934666
-        predicted: 0.07299361401
+        observed_mean: 0.05765189764
+        observed_sd: 0.0005432973849
+        predicted: 0.07299362307
         pi:
-        - 0.05801065487
-        - 0.09184636337
+        - 0.05801065733
+        - 0.09184638226
         pass: false
-        verdict: 'outside: above the PI'
+        verdict: 'outside: below the PI'
       min_clearance_m_sd:
         n: 3
         failed: 0
         deterministic: true
-        observed_mean: 0.1938262193
+        observed_mean: 0.1938253881
         observed_sd: 0.0
-        predicted: 0.1885926803
+        predicted: 0.1885926216
         pi:
-        - 0.1492247315
-        - 0.2383465442
+        - 0.149224681
+        - 0.2383464766
         pass: true
         verdict: within the 95 % PI

@@ -1,7 +1,7 @@
 params:
   k_att: 50.0
   k_rep: 30.0
-  step: 1.00611223
+  step: 1.006112265
   rho0: 4.0
 provenance:
   campaign: apfa-ccd
@@ -10,61 +10,61 @@ provenance:
     workshop: workshop.yaml
     method: apfa
     timing_repeats: 7
-  date: '2026-12-16T13:18:02'
+  date: '2026-12-16T15:49:36'
   desirability: 0.989732965
   predicted:
     path_length:
-      mean: 35.3265666
+      mean: 35.32656663
       pi:
-      - 34.44306453
-      - 36.21006866
+      - 34.44306457
+      - 36.2100687
     runtime:
-      mean: 0.0006859951609
+      mean: 0.0006859951607
       pi:
-      - 0.0003999516097
-      - 0.001176615744
+      - 0.0003999516109
+      - 0.00117661574
     min_clearance_m:
-      mean: 0.5543519012
+      mean: 0.5543519015
       pi:
-      - 0.3569106958
-      - 0.7517931067
+      - 0.3569106949
+      - 0.7517931081
   confirmation:
-    passed: true
+    passed: false
     runs: 5
     responses:
       path_length:
         n: 5
         failed: 0
         deterministic: true
-        observed_mean: 36.01229425
+        observed_mean: 36.01229469
         observed_sd: 0.0
-        predicted: 35.3265666
+        predicted: 35.32656663
         pi:
-        - 34.44306453
-        - 36.21006866
+        - 34.44306457
+        - 36.2100687
         pass: true
         verdict: within the 95 % PI
       runtime:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.0006270237998
-        observed_sd: 2.267118152e-05
-        predicted: 0.0006859951609
+        observed_mean: 0.001216106801
+        observed_sd: 0.0001991713172
+        predicted: 0.0006859951607
         pi:
-        - 0.0004921825637
-        - 0.0009561276556
-        pass: true
-        verdict: within the 95 % PI
+        - 0.0004921825662
+        - 0.0009561276503
+        pass: false
+        verdict: 'outside: worse than predicted'
       min_clearance_m:
         n: 5
         failed: 0
         deterministic: true
-        observed_mean: 0.5153926477
+        observed_mean: 0.5153923158
         observed_sd: 0.0
-        predicted: 0.5543519012
+        predicted: 0.5543519015
         pi:
-        - 0.3569106958
-        - 0.7517931067
+        - 0.3569106949
+        - 0.7517931081
         pass: true
         verdict: within the 95 % PI

@@ -10,7 +10,7 @@ provenance:
     workshop: workshop.yaml
     method: apfa
     timing_repeats: 7
-  date: '2026-12-16T13:18:53'
+  date: '2026-12-16T15:50:16'
   desirability: 0.9943157583
   predicted:
     path_length:
@@ -26,8 +26,8 @@ provenance:
     min_clearance_m:
       mean: 0.5057162451
       pi:
-      - 0.01944566472
-      - 0.9919868255
+      - 0.01944566471
+      - 0.9919868256
   confirmation:
     passed: true
     runs: 5
@@ -48,12 +48,12 @@ provenance:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.0007525529996
-        observed_sd: 3.404828455e-05
+        observed_mean: 0.0008194294001
+        observed_sd: 0.0001087144494
         predicted: 0.000507072417
         pi:
         - 0.000303523384
-        - 0.0008471256241
+        - 0.0008471256242
         pass: true
         verdict: within the 95 % PI
       min_clearance_m:
@@ -64,7 +64,7 @@ provenance:
         observed_sd: 0.0
         predicted: 0.5057162451
         pi:
-        - 0.01944566472
-        - 0.9919868255
+        - 0.01944566471
+        - 0.9919868256
         pass: true
         verdict: within the 95 % PI

@@ -1,5 +1,5 @@
 params:
-  k_att: 61.10499197
+  k_att: 61.10501761
   k_rep: 36.0
   step: 1.6
   rho0: 4.5
@@ -10,24 +10,24 @@ provenance:
     workshop: workshop.yaml
     method: apfa
     timing_repeats: 7
-  date: '2026-12-16T13:18:35'
+  date: '2026-12-16T15:50:04'
   desirability: 0.8699079607
   predicted:
     path_length:
-      mean: 35.92837137
+      mean: 35.92837146
       pi:
-      - 34.49255722
-      - 37.36418553
+      - 34.49255728
+      - 37.36418564
     runtime:
-      mean: 0.004088568574
+      mean: 0.004088567842
       pi:
-      - 0.003048296162
-      - 0.005483848057
+      - 0.003048295602
+      - 0.005483847099
     min_clearance_m:
-      mean: 0.7451497404
+      mean: 0.7451496419
       pi:
-      - 0.02368656471
-      - 1.466612916
+      - 0.02368645525
+      - 1.466612828
   confirmation:
     passed: false
     runs: 5
@@ -38,22 +38,22 @@ provenance:
         deterministic: true
         observed_mean: 35.64830411
         observed_sd: 0.0
-        predicted: 35.92837137
+        predicted: 35.92837146
         pi:
-        - 34.49255722
-        - 37.36418553
+        - 34.49255728
+        - 37.36418564
         pass: true
         verdict: within the 95 % PI
       runtime:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.001462759801
-        observed_sd: 5.994181502e-05
-        predicted: 0.004088568574
+        observed_mean: 0.0014222362
+        observed_sd: 0.0002546031707
+        predicted: 0.004088567842
         pi:
-        - 0.00335394219
-        - 0.004984102896
+        - 0.003353941567
+        - 0.004984102036
         pass: false
         verdict: 'outside: better than predicted'
       min_clearance_m:
@@ -62,9 +62,9 @@ provenance:
         deterministic: true
         observed_mean: 0.5104028467
         observed_sd: 0.0
-        predicted: 0.7451497404
+        predicted: 0.7451496419
         pi:
-        - 0.02368656471
-        - 1.466612916
+        - 0.02368645525
+        - 1.466612828
         pass: true
         verdict: within the 95 % PI

@@ -1,8 +1,8 @@
 params:
   max_iterations: 250
   range: 1.0
-  goal_bias: 0.1884687505
-  rewire_factor: 1.368678845
+  goal_bias: 0.1884687561
+  rewire_factor: 1.368678897
 provenance:
   campaign: rrtstar-ccd
   campaign_hash: 25f3ce654bf52965
@@ -10,7 +10,7 @@ provenance:
     workshop: workshop.yaml
     method: rrtstar
     failure: record
-  date: '2026-12-16T13:19:28'
+  date: '2026-12-16T15:50:28'
   desirability: 0.7695590262
   predicted:
     path_length:
@@ -19,17 +19,17 @@ provenance:
       - 32.29882112
       - 34.85907836
     runtime:
-      mean: 0.003630739257
+      mean: 0.00363073931
       pi:
-      - 0.002844153448
-      - 0.0046348651
+      - 0.002844153493
+      - 0.004634865162
     success:
-      mean: 0.8952576401
+      mean: 0.8952576494
       pi:
-      - 0.4217938703
-      - 1.36872141
+      - 0.4217938746
+      - 1.368721424
   confirmation:
-    passed: true
+    passed: false
     runs: 5
     responses:
       path_length:
@@ -48,23 +48,23 @@ provenance:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.0040006088
-        observed_sd: 0.00052998113
-        predicted: 0.003630739257
+        observed_mean: 0.0047978508
+        observed_sd: 0.0009023544962
+        predicted: 0.00363073931
         pi:
-        - 0.003195311321
-        - 0.004125503348
-        pass: true
-        verdict: within the 95 % PI
+        - 0.003195311374
+        - 0.0041255034
+        pass: false
+        verdict: 'outside: worse than predicted'
       success:
         n: 5
         failed: 0
         deterministic: true
         observed_mean: 1.0
         observed_sd: 0.0
-        predicted: 0.8952576401
+        predicted: 0.8952576494
         pi:
-        - 0.4217938703
-        - 1.36872141
+        - 0.4217938746
+        - 1.368721424
         pass: true
         verdict: within the 95 % PI
