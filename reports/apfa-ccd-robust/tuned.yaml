@@ -10,7 +10,7 @@ provenance:
     workshop: workshop.yaml
     method: apfa
     timing_repeats: 3
-  date: '2026-12-16T15:49:48'
+  date: '2026-12-16T15:58:21'
   desirability: 0.9382804168
   predicted:
     path_length_ratio:
@@ -63,8 +63,8 @@ provenance:
         n: 3
         failed: 0
         deterministic: false
-        observed_mean: 0.0535384182
-        observed_sd: 0.0006597640304
+        observed_mean: 0.0516129895
+        observed_sd: 0.001512655987
         predicted: 0.05388060959
         pi:
         - 0.04505997576
@@ -99,8 +99,8 @@ provenance:
         n: 3
         failed: 0
         deterministic: false
-        observed_mean: 0.05765189764
-        observed_sd: 0.0005432973849
+        observed_mean: 0.05267157189
+        observed_sd: 0.001288224365
         predicted: 0.07299362307
         pi:
         - 0.05801065733

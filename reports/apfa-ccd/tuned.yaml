@@ -10,7 +10,7 @@ provenance:
     workshop: workshop.yaml
     method: apfa
     timing_repeats: 7
-  date: '2026-12-16T15:49:36'
+  date: '2026-12-16T15:58:08'
   desirability: 0.989732965
   predicted:
     path_length:
@@ -29,7 +29,7 @@ provenance:
       - 0.3569106949
       - 0.7517931081
   confirmation:
-    passed: false
+    passed: true
     runs: 5
     responses:
       path_length:
@@ -48,14 +48,14 @@ provenance:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.001216106801
-        observed_sd: 0.0001991713172
+        observed_mean: 0.0008250111998
+        observed_sd: 0.0002288991531
         predicted: 0.0006859951607
         pi:
         - 0.0004921825662
         - 0.0009561276503
-        pass: false
-        verdict: 'outside: worse than predicted'
+        pass: true
+        verdict: within the 95 % PI
       min_clearance_m:
         n: 5
         failed: 0

@@ -10,7 +10,7 @@ provenance:
     workshop: workshop.yaml
     method: apfa
     timing_repeats: 7
-  date: '2026-12-16T15:50:16'
+  date: '2026-12-16T15:58:51'
   desirability: 0.9943157583
   predicted:
     path_length:
@@ -29,7 +29,7 @@ provenance:
       - 0.01944566471
       - 0.9919868256
   confirmation:
-    passed: true
+    passed: false
     runs: 5
     responses:
       path_length:
@@ -48,14 +48,14 @@ provenance:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.0008194294001
-        observed_sd: 0.0001087144494
+        observed_mean: 0.0009334959999
+        observed_sd: 0.0001605270357
         predicted: 0.000507072417
         pi:
         - 0.000303523384
         - 0.0008471256242
-        pass: true
-        verdict: within the 95 % PI
+        pass: false
+        verdict: 'outside: worse than predicted'
       min_clearance_m:
         n: 5
         failed: 0

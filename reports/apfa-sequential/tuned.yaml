@@ -10,7 +10,7 @@ provenance:
     workshop: workshop.yaml
     method: apfa
     timing_repeats: 7
-  date: '2026-12-16T15:50:04'
+  date: '2026-12-16T15:58:36'
   desirability: 0.8699079607
   predicted:
     path_length:
@@ -48,8 +48,8 @@ provenance:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.0014222362
-        observed_sd: 0.0002546031707
+        observed_mean: 0.0021253126
+        observed_sd: 0.0002573924743
         predicted: 0.004088567842
         pi:
         - 0.003353941567

@@ -10,7 +10,7 @@ provenance:
     workshop: workshop.yaml
     method: rrtstar
     failure: record
-  date: '2026-12-16T15:50:28'
+  date: '2026-12-16T15:59:03'
   desirability: 0.7695590262
   predicted:
     path_length:
@@ -48,8 +48,8 @@ provenance:
         n: 5
         failed: 0
         deterministic: false
-        observed_mean: 0.0047978508
-        observed_sd: 0.0009023544962
+        observed_mean: 0.004663702999
+        observed_sd: 0.0005583801121
         predicted: 0.00363073931
         pi:
         - 0.003195311374
