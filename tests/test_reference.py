@@ -50,7 +50,7 @@ def _campaign(tmp_path, **over) -> str:
 
 def test_ratios_to_the_reference_and_the_spread_across_flights_are_modelled_and_optimised(tmp_path, monkeypatch):
     monkeypatch.setenv("RSM_TUNE_FIGURES", "off")
-    path = _campaign(tmp_path)
+    path = _campaign(tmp_path, confirm={"runs": 1})
     proc = run_cli("run", path, "--quiet")
     assert proc.returncode == 0, proc.stderr
     out = tmp_path / "out"
@@ -84,8 +84,13 @@ def test_ratios_to_the_reference_and_the_spread_across_flights_are_modelled_and_
         np.testing.assert_allclose(got, 1 + m(x, y) + zh * v(x), rtol=1e-9)
         assert val["spreads"]["path_length_ratio_sd"]["sd"][p] == pytest.approx(v(x) * np.std(zh, ddof=1), rel=1e-9)
     assert "path_length_ratio_sd" not in val["responses"]  # a spread has no value per flight: its own section
+    manifest = (out / "manifest.json").read_bytes()
     again = run_cli("run", path, "--quiet")
     assert again.returncode == 0 and "0 run(s) executed now" in again.stdout
+    # a later step's runs (the held-out flights' and their reference runs) left every earlier step up to date
+    steps = [line for line in again.stdout.splitlines() if line.startswith("  ")]
+    assert steps and all(": up to date" in line for line in steps), again.stdout
+    assert (out / "manifest.json").read_bytes() == manifest
 
 
 @pytest.mark.parametrize("over, needle", [

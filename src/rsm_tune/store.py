@@ -465,12 +465,15 @@ class Store:
         except (ValueError, RecursionError):
             raise InputError(f"{self.path}: damaged run store (a run's {what} is not JSON); {_RESUME}") from None
 
-    def digest(self, kind: str | None = None) -> str:
-        """A hash of the runs' (of one kind, or all) identity, status and responses: what outputs are made of."""
+    def digest(self, kind: str | None = None, scenarios=None) -> str:
+        """A hash of the runs' (of one kind, or all; on the named ``scenarios``, or all) identity, status and
+        responses: what outputs are made of."""
         h = hashlib.sha256()
+        where = ([("kind = ?", (kind,))] if kind else []) + (
+            [(f"scenario IN ({', '.join('?' * len(scenarios))})", tuple(scenarios))] if scenarios is not None else [])
         q = ("SELECT run_id, kind, key, scenario, replicate, actual, status, error, responses FROM runs"
-             + (" WHERE kind = ?" if kind else "") + " ORDER BY run_id")
-        for row in self.con.execute(q, (kind,) if kind else ()):
+             + (" WHERE " + " AND ".join(w for w, _ in where) if where else "") + " ORDER BY run_id")
+        for row in self.con.execute(q, tuple(v for _, args in where for v in args)):
             h.update(repr(row).encode())
         return h.hexdigest()[:16]
 

@@ -162,10 +162,15 @@ class StepContext:
                 print(f"warning: {w}", file=sys.stderr)
         return self._analysis
 
-    def inputs(self, step: str, *parts, kind: str | None = "design") -> str:
-        """The inputs hash of ``step``: the spec, the stored runs of ``kind`` and ``parts``."""
-        ref = (self.store.digest(REFERENCE),) if self.campaign.reference is not None else ()  # what ratios divide by
-        return inputs_hash(step, self.campaign.raw, self.store.digest(kind),
+    def inputs(self, step: str, *parts, kind: str | None = "design", heldout: bool = False) -> str:
+        """The inputs hash of ``step``: the spec, the stored runs of ``kind`` (None: every run; ``""``: none),
+        ``parts`` and, for ratios, the reference's runs on the training flights (with ``heldout``: on every
+        flight).  A step's hash holds only what it reads, so that a later step's runs (the held-out flights'
+        and their reference runs) leave an earlier step up to date."""
+        flights = None if heldout else [sc["name"] for sc in (self.campaign.scenarios or [{"name": ""}])]
+        ref = (self.store.digest(REFERENCE, flights),) if self.campaign.reference is not None else ()
+        runs = self.store.digest(kind) if kind != "" else None
+        return inputs_hash(step, self.campaign.raw, runs,
                            self.analysis_changes.against(self.campaign.analysis_options), *parts, *ref)
 
     def sha(self, name: str) -> str | None:
@@ -426,7 +431,7 @@ def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
     if not n or ctx.optimum is None:
         return None
     parts = (ctx.sha("optimum.json"), n)
-    inputs = ctx.inputs("confirmation", *parts, kind=None)
+    inputs = ctx.inputs("confirmation", *parts, ctx.store.digest("confirm"))
     executed = 0
     if ctx.outputs.up_to_date("confirmation", inputs) and not ctx.store.pending("confirm"):
         ctx.confirmation = replace(read_json(ctx.out / "confirmation.json", Confirmation.from_dict),
@@ -438,7 +443,7 @@ def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
                                    ctx.executor, quiet=ctx.quiet,
                                    goals={k: g.goal for k, g in ctx.optimum.goals.items()})
         executed = ctx.store.executed_since(started, "confirm")
-        ctx.outputs.write("confirmation", ctx.inputs("confirmation", *parts, kind=None),
+        ctx.outputs.write("confirmation", ctx.inputs("confirmation", *parts, ctx.store.digest("confirm")),
                           {"confirmation.json": json_text(ctx.confirmation.to_dict())})
         state = f"{n} run(s)"
     ctx.executed += executed
@@ -457,7 +462,8 @@ def validation_step(ctx: StepContext) -> str | None:
     points = validation_points(c, point)
     table = validation_runs(c, points, scenarios)
     parts = (ctx.sha("optimum.json"), list(table["key"]))
-    if ctx.outputs.up_to_date("validation", ctx.inputs("validation", *parts, kind=None)) and \
+    if ctx.outputs.up_to_date("validation", ctx.inputs("validation", *parts, ctx.store.digest("validate"),
+                                                       heldout=True)) and \
             not ctx.store.pending("validate", failed=False):
         ctx.validation = read_json(ctx.out / "validation.json")
         ctx.reused += len(table)
@@ -474,7 +480,7 @@ def validation_step(ctx: StepContext) -> str | None:
     ctx.validation = validation_stats(relative_frame(c, ctx.store, "validate", scenarios), points, scenarios,
                                       c.per_run_names, list(ctx.optimum.goals.values()), ctx.analysis.fits, point,
                                       c.response_units, scenario_words(c.fixed)["flight"], c.spreads)
-    ctx.outputs.write("validation", ctx.inputs("validation", *parts, kind=None),
+    ctx.outputs.write("validation", ctx.inputs("validation", *parts, ctx.store.digest("validate"), heldout=True),
                       {"validation.json": json_text(ctx.validation)})
     return f"validation.json: {len(pending)} run(s) on {len(scenarios)} held-out flight(s) (" + \
         validation_line(ctx.validation) + ")"
@@ -501,7 +507,7 @@ def tuned_step(ctx: StepContext) -> str | None:
 def evaluation_step(ctx: StepContext) -> None:
     """Write DIR/evaluation.json: the design's evaluation before its runs (:mod:`rsm_tune.evaluation`; what
     ``rsm-tune evaluate --format json`` prints), for the report; it depends on the campaign alone."""
-    inputs = ctx.inputs("evaluation", kind=None)
+    inputs = ctx.inputs("evaluation", kind="")
     if ctx.outputs.up_to_date("evaluation", inputs):
         return
     data = {"campaign": ctx.campaign.name, **evaluate_campaign(ctx.campaign).to_dict()}
@@ -518,7 +524,7 @@ def report_step(ctx: StepContext, formats=("html", "md")) -> str:
     # whether plotly is installed is not an input: a report made with its interactive surfaces stays up to date
     # in a clone without the extra (the main job needs none), and `--force` redraws it after installing it
     drawn = [] if figures else ["no figures"]
-    inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), *drawn, kind=None)
+    inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), *drawn, kind=None, heldout=True)
     if ctx.outputs.up_to_date("report", inputs):
         return ", ".join(f"report.{f}" for f in formats) + ": up to date"
     from .report import render  # matplotlib and Jinja2 load only when a report is drawn
