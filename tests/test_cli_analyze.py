@@ -80,6 +80,10 @@ def test_bad_inputs(csv_file, tmp_path):
     fac = ["--factor", "time:80:90", "--factor", "temp:170:180"]
     assert_input_error(run_cli("analyze", tmp_path / "none.csv", *fac, "--response", "y"), "none.csv: file not found")
     assert_input_error(run_cli("analyze", csv_file, *fac, "--response", "zzz"), "data.csv", "no column 'zzz'")
+    twice = tmp_path / "twice.csv"
+    twice.write_text(csv_file.read_text().replace("temp", "time", 1))  # two columns named time
+    assert_input_error(run_cli("analyze", twice, *fac, "--response", "y"), "twice.csv",
+                       "column 'time' is named 2 times in the header")
     d = pd.read_csv(csv_file).astype({"temp": object})
     d.loc[3, "temp"] = "hot"
     assert_input_error(run_cli("analyze", _bad(tmp_path, d), *fac, "--response", "y"),

@@ -401,6 +401,7 @@ def _analyze_csv(args, target: Path):
         raise InputError(f"{target}: not a regular file (a device or a pipe)")
     factors = _csv_factors(args.factor)[0]
     try:
+        header = [str(h).strip() for h in pd.read_csv(target, header=None, nrows=1, dtype=str).iloc[0]]
         df = pd.read_csv(target)
         text = [f.name for f in factors if f.categorical and f.name in df.columns]
         if text:  # a level is text as written ("1", "NA" and "None" too); only an empty cell is missing
@@ -409,6 +410,10 @@ def _analyze_csv(args, target: Path):
                 df[name] = cells[name].str.strip().where(lambda c: c != "")
     except Exception as exc:  # noqa: BLE001 - any unreadable CSV is bad input
         raise InputError(f"{target}: not a readable CSV ({exc})") from None
+    twice = sorted({h for h in header if header.count(h) > 1})
+    if twice:  # pandas would rename the second 'x' to 'x.1', and a factor would read the first alone
+        raise InputError(f"{target}: column '{twice[0]}' is named {header.count(twice[0])} times in the header; "
+                         "name each column once")
     if not args.factor or not args.response:
         raise InputError(f"{target}: give --factor and --response for a CSV file")
     if args.scenarios:
