@@ -98,7 +98,7 @@ def analyze_campaign(campaign, frame: pd.DataFrame, changes: AnalysisChanges | N
     options = campaign.analysis_options.updated(changes)
     scenarios = options.scenarios
     responses = campaign.response_names if scenarios == "mean" else campaign.per_run_names  # a spread needs means
-    unknown = {r for r, _ in options.transforms} - set(campaign.response_names) - set(responses)
+    unknown = {r for r, _ in options.transforms} - set(campaign.response_names)
     if unknown:
         raise InputError(f"--transform: no response named '{sorted(unknown)[0]}'")
     options = options.of_responses(responses)

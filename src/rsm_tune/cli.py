@@ -395,10 +395,8 @@ def _analyze_csv(args, target: Path):
 
     from .analysis import analyze_frame
     from .analysisoptions import AnalysisOptions
-    if not target.exists():
-        raise InputError(f"{target}: file not found")
-    if not target.is_file():  # /dev/zero: pandas read it until memory ran out
-        raise InputError(f"{target}: not a regular file (a device or a pipe)")
+    from .specfile import require_file
+    require_file(target, max_bytes=None)  # /dev/zero: pandas read it until memory ran out
     factors = _csv_factors(args.factor)[0]
     try:
         header = [str(h).strip() for h in pd.read_csv(target, header=None, nrows=1, dtype=str).iloc[0]]

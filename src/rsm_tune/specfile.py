@@ -105,11 +105,12 @@ def _expanded_size(node, memo: dict) -> int:
     return n
 
 
-def require_file(path) -> Path:
-    """``path`` if it names a file; a missing path or a folder is an InputError.
+def require_file(path, max_bytes: int | None = MAX_YAML_BYTES) -> Path:
+    """``path`` if it names a regular file of at most ``max_bytes`` (None: any size); a missing path, a folder,
+    a device or a pipe is an InputError.
 
     :func:`read_yaml` checks its file with this, and the command line calls it before it imports the
-    statistics, so that a mistyped name costs nothing.
+    statistics, so that a mistyped name costs nothing (and a CSV's, without the YAML bound).
     """
     path = Path(path)
     if not path.exists():
@@ -118,8 +119,8 @@ def require_file(path) -> Path:
         raise InputError(f"{path}: is a folder, not a file")
     if not path.is_file():  # /dev/zero was read until memory ran out, a FIFO until someone wrote to it
         raise InputError(f"{path}: not a regular file (a device or a pipe)")
-    if path.stat().st_size > MAX_YAML_BYTES:
-        raise InputError(f"{path}: larger than {MAX_YAML_BYTES // 2 ** 20} MiB")
+    if max_bytes is not None and path.stat().st_size > max_bytes:
+        raise InputError(f"{path}: larger than {max_bytes // 2 ** 20} MiB")
     return path
 
 
