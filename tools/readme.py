@@ -1,15 +1,19 @@
-"""The README's tables and figure lists quoted from the committed reports, made from the reports' JSON.
+"""The tables, figure lists and sentences that README.md and the pages of docs/ quote from the committed
+reports, made from the reports' JSON.
 
     python tools/readme.py --check    # exit 1 naming each block that differs from the reports
     python tools/readme.py --write    # rewrite every block from the reports
 
-A block is the text between ``<!-- generated: NAME -->`` and ``<!-- end: NAME -->`` in README.md (the two
-comments at the same indentation, which the block's lines take too; NAME in lower case, digits and
-hyphens, so that the upper-case NAME of this text and the README's is not a block). Each NAME has a function below that
-reads the reports under reports/ and returns the block's text, or is written by a benchmark from its own
-output (:data:`WRITTEN_BY`: this tool leaves those as they are); numbers are never typed here, only the
-formats and, where the README sets our figures beside a paper's, the paper's published values.
-Exit codes: 0 the README matches (or was written), 1 a block differs (``--check``), 2 a block or a report
+A block is the text between ``<!-- generated: NAME -->`` and ``<!-- end: NAME -->`` in README.md or a page
+of docs/ (the two comments at the same indentation, which the block's lines take too; NAME in lower case,
+digits and hyphens, so that the upper-case NAME of this text is not a block). A block may stand in any of
+those files, once among them all, and moves with its text. Each NAME has a function below that reads the
+reports under reports/ and returns the block's text, or is written by a benchmark from its own output
+(:data:`WRITTEN_BY`: this tool leaves those as they are); numbers are never typed here, only the formats
+and, where a page sets our figures beside a paper's, the paper's published values. Links a block makes
+are written from the checkout's root and made relative to the file that holds it (``../`` in docs/).
+``mkdocs build`` runs :func:`stale` first (docs/hooks.py) and fails on a block that differs.
+Exit codes: 0 every block matches (or was written), 1 a block differs (``--check``), 2 a block or a report
 is missing or malformed.
 """
 from __future__ import annotations
@@ -28,6 +32,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
+DOCS = ROOT / "docs"
 MINUS = "\u2212"
 BLOCK = re.compile(r"^(?P<indent>[ \t]*)<!-- generated: (?P<name>[a-z0-9-]+) -->\n(?P<body>.*?)"
                    r"^(?P=indent)<!-- end: (?P=name) -->$", re.M | re.S)
@@ -594,6 +599,10 @@ def features_interactions(folder: str) -> str:
     return table(["response", "gain x feature", "coefficient (coded)", "p"], "llrr", rows)
 
 BLOCKS = {
+    "readme-figure": lambda: figures(("The planners' paths through the paper's workshop: A*, APF, APFA* at its "
+                                      "defaults and tuned", "planners", "paths_3d.png")),
+    "index-figure": lambda: figures(("The path length's response surface over k_rep and step, from the paper's "
+                                     "campaign", "apfa-ccd", "path_length_surface_k_rep_step.png")),
     "apfa-ccd-console": apfa_ccd_console,
     "apfa-ccd-verdicts": lambda: prose(apfa_ccd_verdicts()),
     "apfa-ccd-anova": apfa_ccd_anova,
@@ -631,7 +640,7 @@ BLOCKS = {
 WRITTEN_BY = {"benchmark-planners": "python benchmarks/planners.py --write-readme"}
 
 
-# --- the README ----------------------------------------------------------------------------------------
+# --- the pages -----------------------------------------------------------------------------------------
 
 #: a line that Markdown would read as a list item, heading, quote or table row, not as a paragraph's words
 NOT_PROSE = re.compile(r"^(\d+[.)]|[-+*>#|])(\s|$)", re.M)
@@ -651,35 +660,69 @@ def _indent(text: str, indent: str) -> str:
     return "".join(indent + line if line.strip() else line for line in text.splitlines(keepends=True))
 
 
-def blocks_in(text: str) -> dict[str, str]:
-    """Each generated block's current text (its lines as they stand, indentation included)."""
+def pages() -> list[Path]:
+    """The files whose blocks this tool keeps: README.md and every page of docs/."""
+    return [README, *sorted(DOCS.glob("*.md"))]
+
+
+def _name(path: Path) -> str:
+    try:
+        return path.resolve().relative_to(ROOT).as_posix()
+    except ValueError:
+        return path.name
+
+
+def blocks_in(text: str, where: str = "README.md") -> dict[str, str]:
+    """Each generated block's current text in one file (its lines as they stand, indentation included)."""
     found: dict[str, str] = {}
     for m in BLOCK.finditer(text):
         if m["name"] in found:
-            raise ReadmeError(f"README.md: block {m['name']} appears twice")
+            raise ReadmeError(f"{where}: block {m['name']} appears twice")
         found[m["name"]] = m["body"]
     opened = [n for kind, n in MARKER.findall(text) if kind == "generated"]
     unclosed = sorted(set(opened) - set(found))
     if unclosed:
-        raise ReadmeError(f"README.md: block {unclosed[0]} has no '<!-- end: {unclosed[0]} -->' at its indentation")
+        raise ReadmeError(f"{where}: block {unclosed[0]} has no '<!-- end: {unclosed[0]} -->' at its indentation")
     unknown = sorted(set(found) - set(BLOCKS) - set(WRITTEN_BY))
     if unknown:
-        raise ReadmeError(f"README.md: block {unknown[0]} has no generator in tools/readme.py")
-    missing = sorted(set(BLOCKS) - set(found))
-    if missing:
-        raise ReadmeError(f"README.md: block {missing[0]} is missing (tools/readme.py makes it)")
+        raise ReadmeError(f"{where}: block {unknown[0]} has no generator in tools/readme.py")
     return found
 
 
-def regenerate(text: str) -> tuple[str, list[str]]:
-    """The README with every block made from the reports, and the names of the blocks that changed."""
-    blocks_in(text)
+def blocks_of(texts: dict[str, str]) -> dict[str, str]:
+    """Where each block stands among ``texts`` (a file's name: its text): a block once in all of them, every
+    block of :data:`BLOCKS` somewhere."""
+    where: dict[str, str] = {}
+    for name, text in texts.items():
+        for block in blocks_in(text, name):
+            if block in where:
+                raise ReadmeError(f"{name}: block {block} appears in {where[block]} too")
+            where[block] = name
+    missing = sorted(set(BLOCKS) - set(where))
+    if missing:
+        raise ReadmeError(f"{', '.join(texts)}: block {missing[0]} is missing (tools/readme.py makes it)")
+    return where
+
+
+#: a Markdown link's or image's target that is relative to the checkout (not a URL, an anchor or absolute)
+RELATIVE = re.compile(r"\]\((?![a-z]+:|#|/)")
+
+
+def relink(body: str, up: str) -> str:
+    """A generated body's links (written from the checkout's root) as seen from a file ``up`` below it."""
+    return RELATIVE.sub("](" + up, body) if up else body
+
+
+def regenerate(text: str, up: str = "", where: str = "README.md") -> tuple[str, list[str]]:
+    """A file with every block made from the reports, and the names of the blocks that changed; ``up`` is
+    the way from the file's folder to the checkout's root (``../`` for docs/), for the links it makes."""
+    blocks_in(text, where)
     changed: list[str] = []
 
     def made(m: re.Match) -> str:
         if m["name"] in WRITTEN_BY:
             return m[0]
-        body = _indent(BLOCKS[m["name"]]().rstrip("\n") + "\n", m["indent"])
+        body = _indent(relink(BLOCKS[m["name"]]().rstrip("\n"), up) + "\n", m["indent"])
         if body != m["body"]:
             changed.append(m["name"])
         return f"{m['indent']}<!-- generated: {m['name']} -->\n{body}{m['indent']}<!-- end: {m['name']} -->"
@@ -687,12 +730,48 @@ def regenerate(text: str) -> tuple[str, list[str]]:
     return BLOCK.sub(made, text), changed
 
 
-def write_block(text: str, name: str, body: str) -> str:
-    """``text`` (a README) with block ``name``'s lines replaced by ``body`` (at the block's indentation); a
+def _up(path: Path) -> str:
+    """``../`` once a folder between the checkout's root and ``path``'s (none outside the checkout)."""
+    try:
+        depth = len(path.resolve().parent.relative_to(ROOT).parts)
+    except ValueError:
+        depth = 0
+    return "../" * depth
+
+
+def regenerate_all(paths: list[Path]) -> dict[Path, tuple[str, str, list[str]]]:
+    """Each file's (text, text made from the reports, blocks that changed); a :class:`ReadmeError` for a
+    block missing from all of them, twice among them or broken."""
+    texts = {path: path.read_text() for path in paths}
+    blocks_of({_name(path): text for path, text in texts.items()})
+    return {path: (text, *regenerate(text, _up(path), _name(path))) for path, text in texts.items()}
+
+
+def stale(paths: list[Path] | None = None) -> list[str]:
+    """One line for each block that differs from the reports (none when all match); a :class:`ReadmeError`
+    as :func:`regenerate_all` raises (the MkDocs build calls this before it builds)."""
+    return _differing(regenerate_all(pages() if paths is None else paths))
+
+
+def _differing(made: dict[Path, tuple[str, str, list[str]]]) -> list[str]:
+    return [f"{_name(path)}: block {name} differs from the reports (python tools/readme.py --write)"
+            for path, (_, _, changed) in made.items() for name in changed]
+
+
+def holding(name: str, paths: list[Path] | None = None) -> Path:
+    """The file among ``paths`` (the default: :func:`pages`) that holds block ``name``."""
+    for path in pages() if paths is None else paths:
+        if f"<!-- generated: {name} -->" in path.read_text():
+            return path
+    raise ReadmeError(f"block {name} is in none of README.md and docs/*.md")
+
+
+def write_block(text: str, name: str, body: str, where: str = "README.md") -> str:
+    """``text`` (a page) with block ``name``'s lines replaced by ``body`` (at the block's indentation); a
     :class:`ReadmeError` when the block is not there once."""
     found = [m for m in BLOCK.finditer(text) if m["name"] == name]
     if len(found) != 1:
-        raise ReadmeError(f"README.md: block {name} appears {len(found)} times (once expected: "
+        raise ReadmeError(f"{where}: block {name} appears {len(found)} times (once expected: "
                           f"'<!-- generated: {name} -->' ... '<!-- end: {name} -->')")
     m = found[0]
     made = f"{m['indent']}<!-- generated: {name} -->\n{_indent(body.rstrip(chr(10)) + chr(10), m['indent'])}" \
@@ -705,24 +784,27 @@ def main(argv: list[str] | None = None) -> int:
     mode = ap.add_mutually_exclusive_group(required=True)
     mode.add_argument("--check", action="store_true", help="exit 1 naming each block that differs from the reports")
     mode.add_argument("--write", action="store_true", help="rewrite the blocks from the reports")
-    ap.add_argument("--readme", type=Path, default=README, help="the README (default: the checkout's)")
+    ap.add_argument("--pages", type=Path, nargs="+", metavar="FILE",
+                    help="the files that hold the blocks, between them (default: README.md and docs/*.md)")
     args = ap.parse_args(argv)
+    paths = args.pages or pages()
     try:
-        text = args.readme.read_text()
-        new, changed = regenerate(text)
+        made = regenerate_all(paths)
     except (ReadmeError, OSError, KeyError, ValueError, TypeError, StopIteration) as exc:
         kind = "" if isinstance(exc, (ReadmeError, OSError)) else f"{type(exc).__name__} "
         print(f"error: {kind}{exc}", file=sys.stderr)
         return 2
     if args.write:
-        if new != text:
-            args.readme.write_text(new)
-        print(f"{args.readme.name}: {len(changed)} block(s) rewritten" + (f": {', '.join(changed)}" if changed else ""))
+        names = [name for _, _, changed in made.values() for name in changed]
+        for path, (text, new, _) in made.items():
+            if new != text:
+                path.write_text(new)
+        print(f"{len(paths)} file(s): {len(names)} block(s) rewritten" + (f": {', '.join(names)}" if names else ""))
         return 0
-    for name in changed:
-        print(f"{args.readme.name}: block {name} differs from the reports (python tools/readme.py --write)",
-              file=sys.stderr)
-    return 1 if changed else 0
+    lines = _differing(made)
+    for line in lines:
+        print(line, file=sys.stderr)
+    return 1 if lines else 0
 
 
 if __name__ == "__main__":

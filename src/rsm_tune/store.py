@@ -553,6 +553,8 @@ class Store:
     def commit_batch(self, started: list[tuple], finished: list[tuple], back_to_pending=()) -> None:
         """Commit a batch of the runner's news in one transaction: runs started, runs finished, runs put back.
 
+        A full disk or an interruption leaves the store as it was before the batch.
+
         Parameters
         ----------
         started : list of (run_id, time, worker)
@@ -562,8 +564,6 @@ class Store:
             ``stderr``, absent when nothing), applied after ``started``.
         back_to_pending : iterable of int
             Started runs whose execution was interrupted, put back to ``pending`` last.
-
-        A full disk or an interruption leaves the store as it was before the batch.
         """
         with self._writing() as con:
             for run_id, t, worker in started:
