@@ -1,5 +1,5 @@
 # The documentation site: `mkdocs serve`, or `mkdocs build --strict` (the docs extra; .ci/run builds it).
-# tools/site.py's hooks check the pages' generated blocks against the reports, bring the committed reports
+# tools/docsite.py's hooks check the pages' generated blocks against the reports, bring the committed reports
 # and their figures into the site, and write the command-line and Python API references.
 site_name: rsm-tune
 site_description: Tune path planners by response surface methodology.
@@ -15,7 +15,7 @@ theme:
     - search.highlight
     - content.code.copy
 hooks:
-  - tools/site.py
+  - tools/docsite.py
 plugins:
   - search
   - mkdocstrings:
@@ -24,6 +24,7 @@ plugins:
         python:
           paths: [src, .]
           options:
+            extensions: [tools/docsite.py:SphinxRoles]
             docstring_style: numpy
             show_source: false
             show_root_heading: true
@@ -42,7 +43,7 @@ markdown_extensions:
   - pymdownx.highlight
   - pymdownx.inlinehilite
 # a broken link, a missing page or anchor, and a page of docs/ left out of the nav are warnings, so
-# errors under --strict; the committed reports (tools/site.py adds them) are linked, not listed
+# errors under --strict; the committed reports (tools/docsite.py adds them) are linked, not listed
 validation:
   omitted_files: warn
   not_found: warn

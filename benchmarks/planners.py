@@ -24,8 +24,9 @@ reference measured beside them (this machine is shared and noisy):
   expanded node in the warehouse at most 1.3 x its time on the reference workshop's boxes (the
   warehouse's own planning times are printed beside the reference's, per plan and per node).
 
-``--write-readme`` writes this run's output into README.md, between ``<!-- generated: benchmark-planners -->``
-and ``<!-- end: benchmark-planners -->`` (tools/readme.py leaves that block to this script).
+``--write-readme`` writes this run's output into the page that quotes it (docs/benchmarks.md), between
+``<!-- generated: benchmark-planners -->`` and ``<!-- end: benchmark-planners -->`` (tools/readme.py leaves
+that block to this script).
 """
 from __future__ import annotations
 
@@ -90,12 +91,16 @@ class _Tee(io.StringIO):
         self.out.flush()
 
 
-def write_readme(output: str, readme: Path = ROOT / "README.md") -> None:
-    """Put ``output`` (a run's printed lines) into the README's benchmark-planners block, as a code block."""
+def write_readme(output: str) -> Path:
+    """Put ``output`` (a run's printed lines) into the benchmark-planners block, as a code block, in the page
+    that holds it (docs/benchmarks.md); that page's path."""
     spec = importlib.util.spec_from_file_location("readme_tool", ROOT / "tools" / "readme.py")
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
-    readme.write_text(tool.write_block(readme.read_text(), "benchmark-planners", f"```\n{output.rstrip()}\n```"))
+    page = tool.holding("benchmark-planners")
+    page.write_text(tool.write_block(page.read_text(), "benchmark-planners", f"```\n{output.rstrip()}\n```",
+                                     page.relative_to(ROOT).as_posix()))
+    return page
 
 
 def main(argv=None):
@@ -103,15 +108,16 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--workshop", default=str(ROOT / "experiments" / "workshop.yaml"))
     ap.add_argument("--write-readme", action="store_true",
-                    help="write this run's output into README.md's benchmark-planners block")
+                    help="write this run's output into the benchmark-planners block of docs/benchmarks.md")
     args = ap.parse_args(argv)
     if not args.write_readme:
         return run(args)
     tee = _Tee(sys.stdout)
     with contextlib.redirect_stdout(tee):
         code = run(args)
-    write_readme(tee.getvalue())
-    print(f"README.md: block benchmark-planners written ({len(tee.getvalue().splitlines())} lines)")
+    page = write_readme(tee.getvalue())
+    print(f"{page.relative_to(ROOT).as_posix()}: block benchmark-planners written "
+          f"({len(tee.getvalue().splitlines())} lines)")
     return code
 
 

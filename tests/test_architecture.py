@@ -79,7 +79,7 @@ def test_no_import_cycle_between_modules():
     for m in graph:
         if m not in state:
             visit(m, [])
-    # and the layers named in the README read straight down
+    # and the layers named in docs/layout.md read straight down
     assert "rsm_tune.analysis" in graph["rsm_tune.workflow"] and "rsm_tune.workflow" not in graph["rsm_tune.analysis"]
     above = {"rsm_tune.cli", "rsm_tune.folders", "rsm_tune.sequential"}  # the loop's steps serve the folder commands
     assert not any(d.startswith("rsm_tune.workflow") for m, ds in graph.items() for d in ds if m not in above)
@@ -143,3 +143,11 @@ def test_the_public_api_exports_what_its_functions_return():
     # and every name the package lists resolves
     for name in rsm_tune.__all__:
         assert getattr(rsm_tune, name) is not None
+
+
+def test_the_layout_page_names_every_module():
+    """issue 38: docs/layout.md (the README's "Layout" until the docs became a site) names each module of
+    both packages by its file name, so that a new module cannot be left out of the layers it lists."""
+    text = (ROOT / "docs" / "layout.md").read_text()
+    names = {path.name for folder in (PKG, PLANNER) for path in folder.rglob("*.py") if path.name != "__init__.py"}
+    assert names and not sorted(n for n in names if not re.search(rf"(?<![\w.]){re.escape(n)}\b", text))

@@ -1,18 +1,21 @@
-"""The README's notebook example runs as written and finds the process's true optimum."""
+"""The examples of the README and docs/ run as written, and tools/readme.py keeps the blocks they quote from
+the reports (in README.md and docs/*.md) made from the reports' JSON."""
 import re
+import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 README = Path(__file__).resolve().parents[1] / "README.md"
+DOCS = README.parent / "docs"
 
 
 def test_the_notebook_example_runs_and_finds_the_optimum(capsys):
-    text = README.read_text()
-    block = re.search(r"### In a notebook.*?```python\n(.*?)```", text, re.S).group(1)
+    text = (DOCS / "own-function.md").read_text()
+    block = re.search(r"## In a notebook.*?```python\n(.*?)```", text, re.S).group(1)
     scope: dict = {}
-    exec(compile(block, "README.md", "exec"), scope)  # noqa: S102 - the README's own example
+    exec(compile(block, "docs/own-function.md", "exec"), scope)  # noqa: S102 - the page's own example
     fit, optimum, p = scope["fit"], scope["optimum"], scope["p"]
     assert fit.lack_of_fit is not None and fit.stats.adj_r2 > 0.9
     # the process's maximum, by hand: d/dtime = -(t - 86)/5 + 0.05 (T - 175) = 0,
@@ -27,16 +30,16 @@ def test_the_notebook_example_runs_and_finds_the_optimum(capsys):
 
 
 def test_the_planner_example_runs_and_prints_what_the_readme_says(capsys, monkeypatch):
-    """issue 24: the README's `planner.plan` example, run from the checkout's root, plans the paper's flight
-    with the committed tuned gains: the path joins the start to the goal, its length is the sum of its
-    segments, and the first line it prints is the one the README quotes."""
+    """issue 24: the `planner.plan` example of Getting started, run from the checkout's root, plans the paper's
+    flight with the committed tuned gains: the path joins the start to the goal, its length is the sum of its
+    segments, and the first line it prints is the one the page quotes."""
     import yaml
 
-    text = README.read_text()
-    block = re.search(r"### The planner from Python.*?```python\n(.*?)```", text, re.S).group(1)
+    text = (DOCS / "getting-started.md").read_text()
+    block = re.search(r"## The planner from Python.*?```python\n(.*?)```", text, re.S).group(1)
     monkeypatch.chdir(README.parent)
     scope: dict = {}
-    exec(compile(block, "README.md", "exec"), scope)  # noqa: S102 - the README's own example
+    exec(compile(block, "docs/getting-started.md", "exec"), scope)  # noqa: S102 - the page's own example
     params, result = scope["params"], scope["result"]
     tuned = yaml.safe_load((README.parent / "reports" / "apfa-ccd" / "tuned.yaml").read_text())["params"]
     assert params == tuned and result.ok
@@ -82,7 +85,7 @@ def test_the_planner_comparison_has_every_arm_with_its_runs_means():
     runs = list(csv.DictReader(open(README.parent / "reports" / "planners" / "runs.csv", newline="")))
     arms = list(dict.fromkeys(r["arm"] for r in runs))
     assert "APFA* coarse" in arms and len(arms) == 5
-    rows = {r[0]: r for r in _table_rows(README.read_text(), "planners-table7")}
+    rows = {r[0]: r for r in _table_rows((DOCS / "walkthrough.md").read_text(), "planners-table7")}
     assert len(rows) == len(arms)
     astar = np.mean([float(r["runtime_s"]) for r in runs if r["arm"] == "A*"])
     for arm in arms:
@@ -98,30 +101,77 @@ def test_the_planner_comparison_has_every_arm_with_its_runs_means():
     assert rows["APFA* (defaults)" if shortest == "APFA*" else shortest][4].startswith("**")
 
 
+def _copy(tmp_path) -> list[Path]:
+    """README.md and docs/*.md copied to tmp_path (docs/ beside the README, as in the checkout)."""
+    (tmp_path / "docs").mkdir()
+    paths = [Path(shutil.copy(README, tmp_path / "README.md"))]
+    return paths + [Path(shutil.copy(p, tmp_path / "docs" / p.name)) for p in sorted(DOCS.glob("*.md"))]
+
+
+def _pages(paths: list[Path]) -> list[str]:
+    return ["--root", str(paths[0].parent)]
+
+
 def test_check_names_the_block_that_differs_and_write_mends_it(tmp_path, capsys):
     tool = _tool()
-    text = README.read_text()
-    copy = tmp_path / "README.md"
-    copy.write_text(text.replace("| APFA* coarse |", "| APFA* coarse (typed) |", 1))
-    assert tool.main(["--check", "--readme", str(copy)]) == 1
+    paths = _copy(tmp_path)
+    page = tmp_path / "docs" / "walkthrough.md"
+    text = page.read_text()
+    page.write_text(text.replace("| APFA* coarse |", "| APFA* coarse (typed) |", 1))
+    assert tool.main(["--check", *_pages(paths)]) == 1
     err = capsys.readouterr().err
-    assert "block planners-table7 differs" in err and err.count("differs") == 1
-    assert tool.main(["--write", "--readme", str(copy)]) == 0
-    assert copy.read_text() == text
-    assert tool.main(["--check", "--readme", str(copy)]) == 0
+    assert "docs/walkthrough.md: block planners-table7 differs" in err
+    assert err.count("differs") == 1
+    assert tool.main(["--write", *_pages(paths)]) == 0
+    assert page.read_text() == text
+    assert tool.main(["--check", *_pages(paths)]) == 0
 
 
-@pytest.mark.parametrize("edit, said", [
-    (lambda t: t.replace("<!-- end: tuners -->", "", 1), "block tuners has no '<!-- end: tuners -->'"),
-    (lambda t: t.replace("<!-- generated: ompl-anova -->", "<!-- generated: nosuch -->", 1)
+def test_a_figure_block_links_from_the_file_that_holds_it(tmp_path):
+    """issue 38: a figure list made from the checkout's root reads ``reports/...`` in README.md and
+    ``../reports/...`` in docs/ (right on GitHub from either; the site's hook maps the second back)."""
+    tool = _tool()
+    text = "<!-- generated: readme-figure -->\n<!-- end: readme-figure -->\n"
+    made, changed = tool.regenerate(text)
+    assert changed == ["readme-figure"] and "](reports/planners/figures/paths_3d.png)" in made
+    made, _ = tool.regenerate(text, "../")
+    assert "](../reports/planners/figures/paths_3d.png)" in made
+    assert tool.relink("[a](x.md) [b](https://e.org) [c](#here) ![d](reports/f.png)", "../") == \
+        "[a](../x.md) [b](https://e.org) [c](#here) ![d](../reports/f.png)"
+    assert tool._up(README) == "" and tool._up(DOCS / "index.md") == "../"
+    paths = _copy(tmp_path)
+    assert tool._up(paths[1], tmp_path) == "../" and tool.main(["--check", *_pages(paths)]) == 0
+
+
+def test_a_block_moves_with_its_text_but_stands_once(tmp_path, capsys):
+    """issue 38: a block may stand in any page; the same block in two pages is exit 2 naming both."""
+    tool = _tool()
+    paths = _copy(tmp_path)
+    block = re.search(r"<!-- generated: tuners -->\n.*?<!-- end: tuners -->\n", (DOCS / "tuners.md").read_text(),
+                      re.S).group(0)
+    tests_page = tmp_path / "docs" / "tests.md"
+    tests_page.write_text(tests_page.read_text() + "\n" + block)
+    assert tool.main(["--check", *_pages(paths)]) == 2
+    err = capsys.readouterr().err
+    assert "block tuners appears in" in err and "tuners.md" in err and "tests.md" in err
+    tuners = tmp_path / "docs" / "tuners.md"
+    tuners.write_text(tuners.read_text().replace(block, "", 1))
+    assert tool.main(["--check", *_pages(paths)]) == 0
+
+
+@pytest.mark.parametrize("page, edit, said", [
+    ("tuners.md", lambda t: t.replace("<!-- end: tuners -->", "", 1), "block tuners has no '<!-- end: tuners -->'"),
+    ("ompl.md", lambda t: t.replace("<!-- generated: ompl-anova -->", "<!-- generated: nosuch -->", 1)
      .replace("<!-- end: ompl-anova -->", "<!-- end: nosuch -->", 1), "block nosuch has no generator"),
-    (lambda t: re.sub(r"<!-- generated: rrtstar-models -->.*?<!-- end: rrtstar-models -->\n", "", t, flags=re.S),
-     "block rrtstar-models is missing"),
+    ("ompl.md", lambda t: re.sub(r"<!-- generated: rrtstar-models -->.*?<!-- end: rrtstar-models -->\n", "", t,
+                                 flags=re.S), "block rrtstar-models is missing"),
 ])
-def test_a_broken_or_missing_block_is_exit_2_naming_it(tmp_path, capsys, edit, said):
-    copy = tmp_path / "README.md"
-    copy.write_text(edit(README.read_text()))
-    assert _tool().main(["--check", "--readme", str(copy)]) == 2
+def test_a_broken_or_missing_block_is_exit_2_naming_it(tmp_path, capsys, page, edit, said):
+    paths = _copy(tmp_path)
+    path = tmp_path / "docs" / page
+    assert "<!-- generated: " + said.split()[1] + " -->" in path.read_text() or "nosuch" in said
+    path.write_text(edit(path.read_text()))
+    assert _tool().main(["--check", *_pages(paths)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and said in err and err.count("\n") == 1
 
@@ -143,11 +193,12 @@ def test_number_formats_by_hand():
 
 
 def test_a_block_a_benchmark_writes_is_left_to_it_and_replaced_whole(tmp_path, monkeypatch):
-    """issue 39: the README's planner benchmark is the output of `benchmarks/planners.py --write-readme`,
-    which replaces the benchmark-planners block's lines (and nothing else); tools/readme.py's --check and
-    --write leave that block as it stands."""
+    """issue 39: the planner benchmark that docs/benchmarks.md quotes is the output of
+    `benchmarks/planners.py --write-readme`, which replaces the benchmark-planners block's lines (and nothing
+    else) in the page that holds it; tools/readme.py's --check and --write leave that block as it stands."""
     tool = _tool()
-    text = README.read_text()
+    assert tool.holding("benchmark-planners") == DOCS / "benchmarks.md"
+    text = (DOCS / "benchmarks.md").read_text()
     assert text.count("<!-- generated: benchmark-planners -->") == 1
     new = tool.write_block(text, "benchmark-planners", "```\nline one\n  line two\n```")
     before, _, rest = text.partition("<!-- generated: benchmark-planners -->\n")
@@ -159,8 +210,8 @@ def test_a_block_a_benchmark_writes_is_left_to_it_and_replaced_whole(tmp_path, m
             "<!-- end: benchmark-planners -->\nend\n")
     copy.write_text(kept)
     monkeypatch.setattr(tool, "BLOCKS", {})  # only this block: --write and --check leave it as it is
-    assert tool.main(["--write", "--readme", str(copy)]) == 0
+    assert tool.main(["--write", "--root", str(tmp_path)]) == 0
     assert copy.read_text() == kept
-    assert tool.main(["--check", "--readme", str(copy)]) == 0
+    assert tool.main(["--check", "--root", str(tmp_path)]) == 0
     with pytest.raises(tool.ReadmeError, match="benchmark-planners appears 0 times"):
         tool.write_block(text.replace("generated: benchmark-planners", "generated: other"), "benchmark-planners", "")

@@ -12,7 +12,7 @@ reports under reports/ and returns the block's text, or is written by a benchmar
 (:data:`WRITTEN_BY`: this tool leaves those as they are); numbers are never typed here, only the formats
 and, where a page sets our figures beside a paper's, the paper's published values. Links a block makes
 are written from the checkout's root and made relative to the file that holds it (``../`` in docs/).
-``mkdocs build`` runs :func:`stale` first (docs/hooks.py) and fails on a block that differs.
+``mkdocs build`` runs :func:`stale` first (tools/docsite.py) and fails on a block that differs.
 Exit codes: 0 every block matches (or was written), 1 a block differs (``--check``), 2 a block or a report
 is missing or malformed.
 """
@@ -660,16 +660,14 @@ def _indent(text: str, indent: str) -> str:
     return "".join(indent + line if line.strip() else line for line in text.splitlines(keepends=True))
 
 
-def pages() -> list[Path]:
-    """The files whose blocks this tool keeps: README.md and every page of docs/."""
-    return [README, *sorted(DOCS.glob("*.md"))]
+def pages(root: Path = ROOT) -> list[Path]:
+    """The files whose blocks this tool keeps: README.md and every page of docs/ (in ``root``, the checkout
+    unless a test gives a copy of them)."""
+    return [root / README.name, *sorted((root / DOCS.name).glob("*.md"))]
 
 
-def _name(path: Path) -> str:
-    try:
-        return path.resolve().relative_to(ROOT).as_posix()
-    except ValueError:
-        return path.name
+def _name(path: Path, root: Path = ROOT) -> str:
+    return path.relative_to(root).as_posix()
 
 
 def blocks_in(text: str, where: str = "README.md") -> dict[str, str]:
@@ -730,37 +728,33 @@ def regenerate(text: str, up: str = "", where: str = "README.md") -> tuple[str, 
     return BLOCK.sub(made, text), changed
 
 
-def _up(path: Path) -> str:
-    """``../`` once a folder between the checkout's root and ``path``'s (none outside the checkout)."""
-    try:
-        depth = len(path.resolve().parent.relative_to(ROOT).parts)
-    except ValueError:
-        depth = 0
-    return "../" * depth
+def _up(path: Path, root: Path = ROOT) -> str:
+    """``../`` once a folder between ``root`` and ``path``'s folder."""
+    return "../" * len(path.parent.relative_to(root).parts)
 
 
-def regenerate_all(paths: list[Path]) -> dict[Path, tuple[str, str, list[str]]]:
-    """Each file's (text, text made from the reports, blocks that changed); a :class:`ReadmeError` for a
+def regenerate_all(root: Path = ROOT) -> dict[Path, tuple[str, str, list[str]]]:
+    """Each page's (text, text made from the reports, blocks that changed); a :class:`ReadmeError` for a
     block missing from all of them, twice among them or broken."""
-    texts = {path: path.read_text() for path in paths}
-    blocks_of({_name(path): text for path, text in texts.items()})
-    return {path: (text, *regenerate(text, _up(path), _name(path))) for path, text in texts.items()}
+    texts = {path: path.read_text() for path in pages(root)}
+    blocks_of({_name(path, root): text for path, text in texts.items()})
+    return {path: (text, *regenerate(text, _up(path, root), _name(path, root))) for path, text in texts.items()}
 
 
-def stale(paths: list[Path] | None = None) -> list[str]:
+def stale(root: Path = ROOT) -> list[str]:
     """One line for each block that differs from the reports (none when all match); a :class:`ReadmeError`
     as :func:`regenerate_all` raises (the MkDocs build calls this before it builds)."""
-    return _differing(regenerate_all(pages() if paths is None else paths))
+    return _differing(regenerate_all(root), root)
 
 
-def _differing(made: dict[Path, tuple[str, str, list[str]]]) -> list[str]:
-    return [f"{_name(path)}: block {name} differs from the reports (python tools/readme.py --write)"
+def _differing(made: dict[Path, tuple[str, str, list[str]]], root: Path) -> list[str]:
+    return [f"{_name(path, root)}: block {name} differs from the reports (python tools/readme.py --write)"
             for path, (_, _, changed) in made.items() for name in changed]
 
 
-def holding(name: str, paths: list[Path] | None = None) -> Path:
-    """The file among ``paths`` (the default: :func:`pages`) that holds block ``name``."""
-    for path in pages() if paths is None else paths:
+def holding(name: str, root: Path = ROOT) -> Path:
+    """The page (README.md or one of docs/) that holds block ``name``."""
+    for path in pages(root):
         if f"<!-- generated: {name} -->" in path.read_text():
             return path
     raise ReadmeError(f"block {name} is in none of README.md and docs/*.md")
@@ -784,12 +778,12 @@ def main(argv: list[str] | None = None) -> int:
     mode = ap.add_mutually_exclusive_group(required=True)
     mode.add_argument("--check", action="store_true", help="exit 1 naming each block that differs from the reports")
     mode.add_argument("--write", action="store_true", help="rewrite the blocks from the reports")
-    ap.add_argument("--pages", type=Path, nargs="+", metavar="FILE",
-                    help="the files that hold the blocks, between them (default: README.md and docs/*.md)")
+    ap.add_argument("--root", type=Path, default=ROOT, metavar="DIR",
+                    help="the folder of the README.md and docs/ to keep (default: the checkout's; the reports "
+                         "are always the checkout's)")
     args = ap.parse_args(argv)
-    paths = args.pages or pages()
     try:
-        made = regenerate_all(paths)
+        made = regenerate_all(args.root)
     except (ReadmeError, OSError, KeyError, ValueError, TypeError, StopIteration) as exc:
         kind = "" if isinstance(exc, (ReadmeError, OSError)) else f"{type(exc).__name__} "
         print(f"error: {kind}{exc}", file=sys.stderr)
@@ -799,9 +793,9 @@ def main(argv: list[str] | None = None) -> int:
         for path, (text, new, _) in made.items():
             if new != text:
                 path.write_text(new)
-        print(f"{len(paths)} file(s): {len(names)} block(s) rewritten" + (f": {', '.join(names)}" if names else ""))
+        print(f"{len(made)} file(s): {len(names)} block(s) rewritten" + (f": {', '.join(names)}" if names else ""))
         return 0
-    lines = _differing(made)
+    lines = _differing(made, args.root)
     for line in lines:
         print(line, file=sys.stderr)
     return 1 if lines else 0

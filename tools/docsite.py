@@ -16,9 +16,13 @@ from __future__ import annotations
 import argparse
 import importlib
 import importlib.util
+import os
 import re
 import sys
+import textwrap
 from pathlib import Path
+
+import griffe  # the docs extra's, with mkdocstrings-python
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the one function that assembles the command line's parser (module:function)
@@ -75,11 +79,11 @@ def _help(parser: argparse.ArgumentParser, action: argparse.Action) -> str:
 
 
 def _value(action: argparse.Action) -> str:
-    if action.nargs == 0:
+    if action.nargs == 0 or not action.option_strings and action.choices is None:
         return ""
     if action.choices is not None:
         return " \\| ".join(_code(c) for c in action.choices)
-    return _code(action.metavar or (action.dest.upper() if action.option_strings else action.dest))
+    return _code(action.metavar or action.dest.upper())
 
 
 def _arguments(parser: argparse.ArgumentParser) -> list[str]:
@@ -89,12 +93,30 @@ def _arguments(parser: argparse.ArgumentParser) -> list[str]:
             continue
         names = ", ".join(_code(s) for s in action.option_strings) or _code(action.dest)
         rows.append(f"| {names} | {_value(action)} | {_cell(_help(parser, action))} |")
-    return ["| argument | value | what it does |", "|---|---|---|", *rows] if rows else []
+    return ["| argument | value | what it does |", "|---|---|---|", *rows, ""] if rows else []
+
+
+WIDTH = 100  # the columns a usage is wrapped at, whatever the terminal
 
 
 def _usage(parser: argparse.ArgumentParser) -> str:
-    usage = parser.format_usage().strip()
-    return usage[len("usage: "):] if usage.startswith("usage: ") else usage
+    """A parser's usage as ``--help`` prints it at :data:`WIDTH` columns, without its ``usage:``."""
+    saved = os.environ.get("COLUMNS")
+    os.environ["COLUMNS"] = str(WIDTH + 2)  # argparse wraps at the terminal's columns less two
+    try:
+        usage = parser.format_usage().strip()
+    finally:
+        if saved is None:
+            del os.environ["COLUMNS"]
+        else:
+            os.environ["COLUMNS"] = saved
+    return textwrap.dedent(" " * 7 + usage.removeprefix("usage: "))
+
+
+def _epilog(text: str) -> str:
+    """A command's epilog (``example: COMMAND``, and any words after two spaces), the example as code."""
+    example, _, rest = text.removeprefix("example: ").partition("  ")
+    return f"Example: `{example}`" + (f". {_cell(rest)}" if rest else "")
 
 
 def cli_reference(parser: argparse.ArgumentParser | None = None) -> str:
@@ -103,12 +125,13 @@ def cli_reference(parser: argparse.ArgumentParser | None = None) -> str:
     parser = build_parser() if parser is None else parser
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     summaries = {a.dest: a.help for a in sub._choices_actions}
-    lines = [f"```\n{_usage(parser)}\n```", "", _cell(parser.description or ""), "", *_arguments(parser), ""]
+    lines = [f"```\n{_usage(parser)}\n```", "", _cell(parser.description or ""), "", *_arguments(parser)]
     for name, command in sub.choices.items():
         lines += [f"### {parser.prog} {name}", "", _cell(summaries.get(name) or command.description or ""), "",
-                  f"```\n{_usage(command)}\n```", "", *_arguments(command), ""]
+                  f"```\n{_usage(command)}\n```", "", *_arguments(command)]
         if command.epilog:
-            lines += [_cell(command.epilog), ""]
+            lines += [_epilog(command.epilog) if command.epilog.startswith("example: ") else _cell(command.epilog),
+                      ""]
     return "\n".join(lines)
 
 
@@ -136,6 +159,24 @@ def api_reference() -> str:
     return "\n".join(lines)
 
 
+#: a Sphinx role in a docstring (:func:`name`, :class:`~a.b.Name`), which Markdown does not know
+ROLE = re.compile(r":(?:py:)?(?:func|class|meth|attr|mod|data|exc|obj|const):`~?([^`]+)`")
+
+
+def plain_roles(text: str) -> str:
+    """A docstring's Sphinx roles as Markdown code spans (``:func:`rsm_tune.fit``` reads ```rsm_tune.fit```)."""
+    return ROLE.sub(r"`\1`", text)
+
+
+class SphinxRoles(griffe.Extension):
+    """A griffe extension (mkdocs.yml's ``extensions: [tools/docsite.py:SphinxRoles]``) that writes each
+    docstring's Sphinx roles as code spans before mkdocstrings reads it."""
+
+    def on_instance(self, *, obj, **kwargs) -> None:
+        if obj.docstring is not None:
+            obj.docstring.value = plain_roles(obj.docstring.value)
+
+
 # --- the hooks -----------------------------------------------------------------------------------------
 
 def on_pre_build(config) -> None:
@@ -145,7 +186,7 @@ def on_pre_build(config) -> None:
     _checkout_first()
     tool = _readme_tool()
     try:
-        stale = tool.stale()
+        stale = tool.stale(Path(config["docs_dir"]).parent)  # README.md beside docs/
     except tool.ReadmeError as exc:
         raise PluginError(f"tools/readme.py: {exc}") from None
     if stale:
