@@ -118,14 +118,16 @@ def test_the_cli_reference_of_a_small_parser_by_hand():
     go.add_argument("--speed", type=float, default=2.0, help="in m/s (default: %(default)s)")
     go.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     go.add_argument("--dry", action="store_true", help="say, do not go")
+    go.add_argument("--via", metavar="A|B", help="a way")
     assert site.cli_reference(top) == "\n".join([
         "```", "tool [-h] {go} ...", "```", "", "Does things.", "", "### tool go", "", "go somewhere \\| fast", "",
-        "```", "tool go [-h] [--speed SPEED] [--format {text,json}] [--dry] where", "```", "",
+        "```", "tool go [-h] [--speed SPEED] [--format {text,json}] [--dry] [--via A|B] where", "```", "",
         "| argument | value | what it does |", "|---|---|---|",
         "| `where` |  | a \\*place\\* |",
         "| `--speed` | `SPEED` | in m/s (default: 2.0) |",
         "| `--format` | `text` \\| `json` | output format |",
-        "| `--dry` |  | say, do not go |", "",
+        "| `--dry` |  | say, do not go |",
+        "| `--via` | `A|B` | a way |", "",
         "Example: `tool go x`. Exit 3: nowhere.", ""])
 
 
@@ -156,6 +158,16 @@ def test_the_api_reference_names_every_export_where_it_is_defined():
             module = importlib.import_module(path.rsplit(".", 1)[0])
             assert name in vars(module), path
     assert len(entries) == 2 + len(rsm_tune.__all__) + len(planner.__all__)
+
+
+def test_a_table_s_escaped_pipe_in_code_reads_as_github_shows_it():
+    site = _site()
+    import markdown
+
+    text = "| command | what |\n|---|---|\n| `plan [--format text\\|json]` | a \\| b |\nnot `a\\|b` in a table"
+    html = markdown.markdown(site.table_pipes(text), extensions=["tables"])
+    assert "<code>plan [--format text|json]</code>" in html and "<td>a | b</td>" in html
+    assert site.table_pipes(text).endswith("not `a\\|b` in a table")
 
 
 def test_sphinx_roles_read_as_code():

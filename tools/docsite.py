@@ -66,7 +66,8 @@ def _cell(text: str) -> str:
 
 
 def _code(text: str) -> str:
-    return "`" + str(text).replace("|", "\\|") + "`" if text else ""
+    """A code span (a table's cell separator inside one is the span's: Python-Markdown keeps it)."""
+    return f"`{text}`" if text else ""
 
 
 def _help(parser: argparse.ArgumentParser, action: argparse.Action) -> str:
@@ -205,10 +206,23 @@ def on_files(files, config):
     return files
 
 
+#: a code span in a table row
+ROW_CODE = re.compile(r"`[^`\n]*`")
+
+
+def table_pipes(markdown: str) -> str:
+    """GitHub's tables read ``\\|`` in a code span as the span's ``|``; Python-Markdown's keep the pipe in a
+    code span and would show the backslash, so a table row's code spans lose it for the site."""
+    return "\n".join(ROW_CODE.sub(lambda m: m[0].replace("\\|", "|"), line) if line.startswith("|") else line
+                     for line in markdown.split("\n"))
+
+
 def on_page_markdown(markdown: str, page, config, files) -> str:
-    """A docs page's links out of docs/ as the site has them, and the references at their marks."""
+    """A docs page's links out of docs/ as the site has them, tables' pipes as Python-Markdown reads them,
+    and the references at their marks."""
     if page.file.abs_src_path and Path(page.file.abs_src_path).parent == Path(config["docs_dir"]):
         markdown = UP.sub("](", markdown)
+    markdown = table_pipes(markdown)
     if CLI_MARK in markdown:
         markdown = markdown.replace(CLI_MARK, cli_reference())
     if API_MARK in markdown:
