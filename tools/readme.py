@@ -599,8 +599,8 @@ def features_interactions(folder: str) -> str:
     return table(["response", "gain x feature", "coefficient (coded)", "p"], "llrr", rows)
 
 BLOCKS = {
-    "readme-figure": lambda: figures(("The planners' paths through the paper's workshop: A*, APF, APFA* at its "
-                                      "defaults and tuned", "planners", "paths_3d.png")),
+    "readme-figure": lambda: figures(("The planner comparison's paths through the paper's workshop", "planners",
+                                      "paths_3d.png")),
     "index-figure": lambda: figures(("The path length's response surface over k_rep and step, from the paper's "
                                      "campaign", "apfa-ccd", "path_length_surface_k_rep_step.png")),
     "apfa-ccd-console": apfa_ccd_console,
