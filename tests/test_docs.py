@@ -71,12 +71,12 @@ def _site():
 
 
 def test_the_build_stops_on_a_block_out_of_date(tmp_path):
+    """As committed the blocks match (tests/test_readme.py); a table typed over, or a block left out, stops it."""
     site = _site()
     from mkdocs.exceptions import PluginError
 
     shutil.copy(ROOT / "README.md", tmp_path / "README.md")
     shutil.copytree(DOCS, tmp_path / "docs")
-    site.on_pre_build({"docs_dir": str(tmp_path / "docs")})  # as committed: the build goes on
     page = tmp_path / "docs" / "walkthrough.md"
     page.write_text(page.read_text().replace("| APFA* coarse |", "| APFA* coarse (typed) |", 1))
     with pytest.raises(PluginError, match="docs/walkthrough.md: block planners-table7 differs"):
