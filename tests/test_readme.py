@@ -101,6 +101,27 @@ def test_the_planner_comparison_has_every_arm_with_its_runs_means():
     assert rows["APFA* (defaults)" if shortest == "APFA*" else shortest][4].startswith("**")
 
 
+def test_the_paragraph_on_tuned_apfa_against_a_star_quotes_the_runs():
+    """issue 38: the walkthrough's sentences on tuned APFA* beside A* are made from the comparison (they said
+    "54 times faster" when the report's runtimes gave 77): A*'s numbers and every arm's risk points as
+    runs.csv has them (read here with the csv module; those arms' runs are all today's)."""
+    import csv
+
+    runs = list(csv.DictReader(open(README.parent / "reports" / "planners" / "runs.csv", newline="")))
+    body = re.search(r"<!-- generated: planners-beside-astar -->\n(.*?)<!-- end", (DOCS / "walkthrough.md").read_text(),
+                     re.S).group(1)
+    words = " ".join(body.split())
+
+    def mean(arm, column):
+        return np.mean([float(r[column]) for r in runs if r["arm"] == arm])
+
+    assert f"A* expands {mean('A*', 'expanded_nodes'):,.0f} grid cells; its path has " \
+        f"{mean('A*', 'waypoints'):.0f} waypoints" in words
+    assert f"A*'s path keeps {mean('A*', 'min_clearance_m'):.3f} m" in words
+    assert f"(APF {mean('APF', 'risk_points'):.0f}, APFA* at its defaults {mean('APFA*', 'risk_points'):.0f})" in words
+    assert f"{mean('A*', 'runtime_s') * 1e3:.0f} against 27 ms" in words
+
+
 def _copy(tmp_path) -> list[Path]:
     """README.md and docs/*.md copied to tmp_path (docs/ beside the README, as in the checkout)."""
     (tmp_path / "docs").mkdir()

@@ -551,6 +551,53 @@ def planners_verdicts() -> str:
             f"{best('risk_points', lambda x: f'{x:.0f}')}.")
 
 
+#: the paper's peak altitudes (section 6) and A*'s runtime in this project before its exact geometry check
+PAPER_PEAKS = {"APF": "12.984", "A*": "9", "APFA*": "11.453"}
+ASTAR_BEFORE_MS = 27
+
+
+def bullet(text: str) -> str:
+    """A list item wrapped as the pages' are (105 columns, continuation lines indented two)."""
+    return textwrap.fill(text, 105, initial_indent="- ", subsequent_indent="  ", break_long_words=False,
+                         break_on_hyphens=False)
+
+
+def planners_beside_astar() -> str:
+    """The walkthrough's paragraph on tuned APFA* against A* in the comparison, and its notes on A*'s runtime,
+    clearance, expanded nodes and the peak altitudes beside the paper's."""
+    m = {k: {arm: s["mean"] for arm, s in v["summary"].items()} for k, v in
+         report("planners", "comparison.json")["metrics"].items()}
+    tuned, astar = "APFA* tuned", REFERENCE_ARM
+    run = report("planners", "comparison.json")["metrics"]["runtime_s"]["summary"][tuned]
+    risk = m["risk_points"]
+    times = m["runtime_s"][astar] / m["runtime_s"][tuned]
+    fewer = risk[tuned] < risk[astar]
+    text = (f"Tuned APFA* flies a {'shorter' if m['length_m'][tuned] < m['length_m'][astar] else 'longer'} path "
+            f"than A* ({m['length_m'][tuned]:.2f} against {m['length_m'][astar]:.2f} m; the paper claims a shorter "
+            f"one), keeps {'more' if m['min_clearance_m'][tuned] > m['min_clearance_m'][astar] else 'less'} "
+            f"clearance ({m['min_clearance_m'][tuned]:.3f} against {m['min_clearance_m'][astar]:.3f} m) and plans "
+            + (f"{times:.0f} times faster" if times >= 1 else f"{1 / times:.0f} times slower")
+            + f" (runtime is a measurement: over its {run['n']} runs the tuned plan took {ms(run['mean'])} ms, SD "
+            f"{ms(run['std'])} ms). It passes the safety distance at {'fewer' if fewer else 'more'} waypoints"
+            f"{'' if fewer else ', though'}: {risk[tuned]:.0f} risk points against A*'s {risk[astar]:.0f} (APF "
+            f"{risk['APF']:.0f}, APFA* at its defaults {risk['APFA*']:.0f}), as the report's verdicts say.")
+    a_ms = m["runtime_s"][astar] * 1e3
+    radius = yaml.safe_load((ROOT / "experiments" / "workshop.yaml").read_text())["uav"]["radius"]
+    peaks = ", ".join(f"{arm} {m['max_altitude_m'][arm]:g} m" for arm in PAPER_PEAKS)
+    paper = list(PAPER_PEAKS.values())
+    notes = [
+        f"A* is {'slower' if a_ms > ASTAR_BEFORE_MS else 'faster'} than before ({a_ms:.0f} against "
+        f"{ASTAR_BEFORE_MS} ms) because it now checks every move near an obstacle against the true geometry.",
+        "With exact free space every planner may pass closer to obstacles than before: the UAV radius is "
+        f"{radius:g} m (the workshop's), and A*'s path keeps {m['min_clearance_m'][astar]:.3f} m.",
+        "Our APF finds a short path on this map because its escape and wall-sliding rules get it out of the "
+        "rack row.",
+        f'"Nodes" differ in meaning: the paper counts path nodes; we count expanded nodes (A* expands '
+        f"{m['expanded_nodes'][astar]:,.0f} grid cells; its path has {m['waypoints'][astar]:.0f} waypoints).",
+        f"Peak altitudes: {peaks} (paper: {', '.join(paper[:-1])} and {paper[-1]} m)."]
+    return prose(text) + "\n" + "\n".join(bullet(n) for n in notes)
+
+
 def figures(*items: tuple[str, str, str]) -> str:
     """Image lines, each (caption, report folder, figure file) checked against the report's manifest."""
     lines = []
@@ -614,6 +661,7 @@ BLOCKS = {
     "apfa-ccd-claims": apfa_ccd_claims,
     "planners-table7": planners_table7,
     "planners-verdicts": lambda: prose(planners_verdicts()),
+    "planners-beside-astar": planners_beside_astar,
     "planners-figures": lambda: figures(("all planners in 3D", "planners", "paths_3d.png"),
                                         ("altitude profile", "planners", "altitude.png")),
     "robust-models": robust_models,
