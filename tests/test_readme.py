@@ -122,6 +122,40 @@ def test_the_paragraph_on_tuned_apfa_against_a_star_quotes_the_runs():
     assert f"{mean('A*', 'runtime_s') * 1e3:.0f} against 27 ms" in words
 
 
+def test_the_paper_campaign_s_held_out_paragraph_is_its_stored_runs():
+    """issue 38: the suite walkthrough's means and paired tests of the paper's campaign on its held-out flights,
+    recomputed here from the runs in reports/apfa-ccd/runs.sqlite (sqlite3 and scipy, not validation.json):
+    the latest run of the tuned arm (the store keeps an earlier optimum's runs too) and of the defaults on
+    each flight."""
+    import json
+    import sqlite3
+
+    from scipy import stats
+
+    folder = README.parent / "reports" / "apfa-ccd"
+    con = sqlite3.connect(f"file:{folder / 'runs.sqlite'}?mode=ro", uri=True)
+    by = {"tuned": {}, "defaults": {}}
+    for arm, scenario, responses in con.execute(
+            "SELECT arm, scenario, responses FROM runs WHERE kind = 'validate' AND status = 'ok' AND arm IN "
+            "('tuned', 'defaults') ORDER BY finished"):
+        by[arm][scenario] = json.loads(responses)
+    flights = sorted(by["defaults"])
+    assert len(flights) == 50 and sorted(by["tuned"]) == flights
+    words = " ".join(re.search(r"<!-- generated: ccd-heldout-means -->\n(.*?)<!-- end",
+                               (DOCS / "suite.md").read_text(), re.S).group(1).split())
+
+    def pair(name):
+        return [np.array([by[arm][f][name] for f in flights]) for arm in ("tuned", "defaults")]
+
+    length, clear = pair("path_length"), pair("min_clearance_m")
+    lp, cp = stats.ttest_rel(*length).pvalue, stats.ttest_rel(*clear).pvalue
+    cw = stats.wilcoxon(*clear).pvalue
+    assert f"length {length[0].mean():.2f} vs {length[1].mean():.2f} m for tuned vs defaults" in words
+    assert f"({100 * (length[0].mean() / length[1].mean() - 1):+.1f} %, p {_tool().p2(lp)}," in words
+    assert f"clearance {clear[0].mean():.2f} vs {clear[1].mean():.2f} m (p {_tool().p2(cp)}, {_tool().p2(cw)})" \
+        in words
+
+
 def _copy(tmp_path) -> list[Path]:
     """README.md and docs/*.md copied to tmp_path (docs/ beside the README, as in the checkout)."""
     (tmp_path / "docs").mkdir()

@@ -598,6 +598,54 @@ def planners_beside_astar() -> str:
     return prose(text) + "\n" + "\n".join(bullet(n) for n in notes)
 
 
+def _vs(tests: list[dict], against: str = "defaults") -> dict:
+    return next(t for t in tests if t["against"] == against)
+
+
+def ccd_heldout_means() -> str:
+    """The suite walkthrough's paragraph on the paper's campaign on its held-out flights: the means of tuned
+    and defaults with their paired tests, every arm's held-out D, and the gap to the training flight."""
+    v, best = report("apfa-ccd", "validation.json"), report("apfa-ccd", "optimum.json")["solutions"][0]
+    r, d = v["responses"], v["desirability"]
+    mean = {name: {p: s["mean"] for p, s in x["summary"].items()} for name, x in r.items()}
+    length, runtime, clear = (_vs(r[n]["tests"]) for n in ("path_length", "runtime", "min_clearance_m"))
+    gain = _vs(d["tests"])
+    faster = mean["runtime"]["tuned"] < mean["runtime"]["defaults"]
+    plan = ("plan them faster" if faster and runtime["p_t"] < 0.05 else
+            "do not plan them significantly faster" if faster else "do not plan them faster")
+    change = 100 * (mean["path_length"]["tuned"] / mean["path_length"]["defaults"] - 1)
+    outside = [n for n, m in mean.items() if not best["predicted"][n]["pi"][0] <= m["tuned"]
+               <= best["predicted"][n]["pi"][1]]
+    lie = ("every prediction interval" if len(outside) == len(mean) else
+           f"the prediction intervals of {', '.join(outside) or 'none of the responses'}")
+    arms = list(d["summary"])
+    ds = [f"{d['summary'][a]['mean']:.2f}" for a in arms]
+
+    t_sig, w_sig = gain["p_t"] < 0.05, gain["p_wilcoxon"] < 0.05
+    tests = (f"{'' if t_sig else 'not '}significant in the t-test and in the Wilcoxon test" if t_sig == w_sig else
+             f"significant in the {'t-test' if t_sig else 'Wilcoxon test'} but not in the "
+             f"{'Wilcoxon test' if t_sig else 't-test'}")
+
+    return prose(
+        f"**The paper's campaign, on {len(v['scenarios'])} held-out flights** (means; p from the paired t-test, then "
+        f"Wilcoxon; not re-run with relative responses): length {mean['path_length']['tuned']:.2f} vs "
+        f"{mean['path_length']['defaults']:.2f} m for tuned vs defaults ({change:+.1f} %, p {p2(length['p_t'])}, "
+        f"{p2(length['p_wilcoxon'])}), runtime {ms(mean['runtime']['tuned'])} vs {ms(mean['runtime']['defaults'])} ms "
+        f"(p {p2(runtime['p_t'])}), clearance {mean['min_clearance_m']['tuned']:.2f} vs "
+        f"{mean['min_clearance_m']['defaults']:.2f} m (p {p2(clear['p_t'])}, {p2(clear['p_wilcoxon'])}); D "
+        f"{', '.join(ds[:-1])} and {ds[-1]} for {', '.join(arms[:-1])} and {arms[-1]}. The gains tuned on one "
+        f"flight keep "
+        f"{'more' if clear['mean_diff'] > 0 else 'less'} clearance on new flights but {plan}; their held-out D gain "
+        f"over the defaults, {interval(gain['mean_diff'], gain['ci95'], 3).replace(MINUS, '-')} (p {p2(gain['p_t'])}), "
+        f"is {tests} (p "
+        f"{p2(gain['p_wilcoxon'])}). The generalisation gap is large by construction: the model predicts the "
+        f"training flight ({best['predicted']['path_length']['mean']:.1f} m), and the held-out flights are "
+        f"{'shorter' if mean['path_length']['tuned'] < best['predicted']['path_length']['mean'] else 'longer'} "
+        f"({mean['path_length']['tuned']:.1f} m on average), so the held-out means lie outside {lie}; that "
+        "campaign's desirability keeps its absolute training limits, so on held-out flights its D mostly counts "
+        "the flights whose clearance stays at 0.5 m or more.")
+
+
 def figures(*items: tuple[str, str, str]) -> str:
     """Image lines, each (caption, report folder, figure file) checked against the report's manifest."""
     lines = []
@@ -662,6 +710,7 @@ BLOCKS = {
     "planners-table7": planners_table7,
     "planners-verdicts": lambda: prose(planners_verdicts()),
     "planners-beside-astar": planners_beside_astar,
+    "ccd-heldout-means": ccd_heldout_means,
     "planners-figures": lambda: figures(("all planners in 3D", "planners", "paths_3d.png"),
                                         ("altitude profile", "planners", "altitude.png")),
     "robust-models": robust_models,
