@@ -156,6 +156,27 @@ def test_the_paper_campaign_s_held_out_paragraph_is_its_stored_runs():
         in words
 
 
+def test_the_suite_optimum_s_flights_are_its_confirmation_runs_over_a_star_s():
+    """issue 38: the suite walkthrough's spread of the confirmed optimum over its 12 flights, recomputed from
+    reports/apfa-ccd-robust/runs.sqlite: each flight's latest confirmation run over A*'s reference run."""
+    import json
+    import sqlite3
+
+    con = sqlite3.connect(f"file:{README.parent / 'reports' / 'apfa-ccd-robust' / 'runs.sqlite'}?mode=ro", uri=True)
+    confirm, reference = {}, {}
+    for kind, scenario, responses in con.execute("SELECT kind, scenario, responses FROM runs WHERE status = 'ok' "
+                                                  "AND kind IN ('confirm', 'reference') ORDER BY finished"):
+        (confirm if kind == "confirm" else reference)[scenario] = json.loads(responses)
+    assert len(confirm) == 12
+    ratio = [confirm[s]["path_length"] / reference[s]["path_length"] for s in confirm]
+    clearance = [confirm[s]["min_clearance_m"] for s in confirm]
+    words = " ".join(re.search(r"<!-- generated: robust-optimum -->\n(.*?)<!-- end", (DOCS / "suite.md").read_text(),
+                               re.S).group(1).split())
+    assert f"the 12 flights fly {min(ratio):.3f} to {max(ratio):.3f} times A*'s length and keep " \
+        f"{min(clearance):.2f} to {max(clearance):.2f} m of clearance" in words
+    assert ("not for every flight" in words) == (min(clearance) < 0.5)
+
+
 def _copy(tmp_path) -> list[Path]:
     """README.md and docs/*.md copied to tmp_path (docs/ beside the README, as in the checkout)."""
     (tmp_path / "docs").mkdir()

@@ -646,6 +646,74 @@ def ccd_heldout_means() -> str:
         "the flights whose clearance stays at 0.5 m or more.")
 
 
+#: significant digits of each gain where the suite walkthrough quotes its optimum
+ROBUST_DIGITS = {"k_att": 2, "k_rep": 3, "step": 2, "rho0": 2}
+SUITE_WORDS = {"path_length_ratio": "path-length ratio", "runtime_ratio": "runtime ratio",
+               "min_clearance_m": "clearance"}
+
+
+def _suite_word(name: str) -> str:
+    """``the runtime ratio``, ``the path-length ratio's SD``."""
+    return f"the {SUITE_WORDS[name[:-3]]}'s SD" if name.endswith("_sd") else f"the {SUITE_WORDS[name]}"
+
+
+def _and(items: list[str]) -> str:
+    return ", ".join(items[:-1]) + f" and {items[-1]}" if len(items) > 1 else "".join(items)
+
+
+def _three(v: float) -> str:
+    """Three decimals, or three significant digits below 0.1 (0.0167 beside its interval's 0.0171)."""
+    return f"{v:.3f}" if abs(v) >= 0.1 else sig(v, 3)
+
+
+def _check_words(name: str, r: dict) -> str:
+    """A confirmed response beside its interval: ``the runtime ratio (0.0516, within [0.0451, 0.0644])``,
+    ``the path-length ratio comes out 1.022 (worse than its interval, [1.006, 1.018])``; a spread below its
+    interval is steadier than predicted."""
+    pi = f"[{_three(r['pi'][0])}, {_three(r['pi'][1])}]"
+    if r["pass"]:
+        return f"{_suite_word(name)} ({_three(r['observed_mean'])}, within {pi})"
+    below = r["observed_mean"] < r["pi"][0]
+    how = ("worse than its interval, " if "worse" in r["verdict"] else
+           f"{'below' if below else 'above'} its interval ")
+    note = ": steadier than predicted" if name.endswith("_sd") and below else ""
+    return f"{_suite_word(name)} comes out {_three(r['observed_mean'])} ({how}{pi}{note})"
+
+
+def robust_optimum() -> str:
+    """The suite walkthrough's paragraph on the suite's optimum, its confirmation and its flights' spread."""
+    folder = "apfa-ccd-robust"
+    o, c, fs = report(folder, "optimum.json"), report(folder, "confirmation.json"), factors(folder)
+    limits = {r["name"]: r for r in report(folder, "campaign.yaml")["responses"]}
+    best = o["solutions"][0]
+    gains = ", ".join(f"`{k}` {sig(v, ROBUST_DIGITS.get(k, 3))}" + (f" {fs[k]['units']}" if fs[k].get("units") else "")
+                      for k, v in best["factors_actual"].items())
+    edge = [e["factor"] for e in o["verdict"].get("at_limits") or []]
+    where = (f"at a corner of the box in {_and([f'`{e}`' for e in edge])}" if len(edge) > 1 else
+             f"at the edge of the box in `{edge[0]}`" if edge else "inside the box")
+    pred = {k: v["mean"] for k, v in best["predicted"].items()}
+    longer = 100 * (pred["path_length_ratio"] - 1)
+    sd_limit = limits["path_length_ratio_sd"]["upper"]
+    within = "within" if pred["path_length_ratio_sd"] <= sd_limit else "over"
+    checks = c["responses"]
+    passed = [_check_words(n, r) for n, r in checks.items() if r["pass"]]
+    failed = [_check_words(n, r) for n, r in checks.items() if not r["pass"]]
+    spread = c["scenario_spread"]
+    length, clear = spread["path_length_ratio"], spread["min_clearance_m"]
+    floor = limits["min_clearance_m"]["lower"]
+    holds = "not for every flight" if clear["min"] < floor else "and on every flight"
+    text = (f"The suite's optimum is {gains} (D = {best['desirability']['overall']:.3f}; {where}): predicted "
+            f"{abs(longer):.1f} % {'longer' if longer >= 0 else 'shorter'} than A* and "
+            f"{1 / pred['runtime_ratio']:.0f} times faster, with the path-length ratio's SD across flights at "
+            f"{sig(pred['path_length_ratio_sd'], 2)} ({within} its {sd_limit:g} limit) and "
+            f"{pred['min_clearance_m']:.2f} m of clearance. The confirmation passes for "
+            f"{_and(passed) or 'none of the responses'}" + (f"; {_and(failed)}" if failed else "") +
+            f". At that point the {len(length['per_scenario'])} flights fly {length['min']:.3f} to {length['max']:.3f} "
+            f"times A*'s length and keep {clear['min']:.2f} to {clear['max']:.2f} m of clearance, so the {floor:g} m "
+            f"constraint holds for the suite mean, {holds}: the report lists each scenario.")
+    return prose(text)
+
+
 def figures(*items: tuple[str, str, str]) -> str:
     """Image lines, each (caption, report folder, figure file) checked against the report's manifest."""
     lines = []
@@ -711,6 +779,7 @@ BLOCKS = {
     "planners-verdicts": lambda: prose(planners_verdicts()),
     "planners-beside-astar": planners_beside_astar,
     "ccd-heldout-means": ccd_heldout_means,
+    "robust-optimum": robust_optimum,
     "planners-figures": lambda: figures(("all planners in 3D", "planners", "paths_3d.png"),
                                         ("altitude profile", "planners", "altitude.png")),
     "robust-models": robust_models,
