@@ -177,6 +177,30 @@ def test_the_suite_optimum_s_flights_are_its_confirmation_runs_over_a_star_s():
     assert ("not for every flight" in words) == (min(clearance) < 0.5)
 
 
+def test_the_suite_s_held_out_flights_within_the_clearance_limit_are_counted_from_the_runs():
+    """issue 38: how many of the 50 held-out flights each arm flies at 0.5 m of clearance or more, as the
+    suite walkthrough says it, counted from reports/apfa-ccd-robust/runs.sqlite (each arm's latest run on
+    each flight), and the tuned path-length ratio's SD across them (numpy, ddof 1) over A*'s reference."""
+    import json
+    import sqlite3
+
+    con = sqlite3.connect(f"file:{README.parent / 'reports' / 'apfa-ccd-robust' / 'runs.sqlite'}?mode=ro", uri=True)
+    runs: dict = {}
+    for kind, arm, scenario, responses in con.execute(
+            "SELECT kind, arm, scenario, responses FROM runs WHERE status = 'ok' AND kind IN ('validate', "
+            "'reference') ORDER BY finished"):
+        runs.setdefault("reference" if kind == "reference" else arm, {})[scenario] = json.loads(responses)
+    flights = sorted(runs["defaults"])
+    assert len(flights) == 50
+    kept = {arm: sum(runs[arm][f]["min_clearance_m"] >= 0.5 for f in flights) for arm in ("tuned", "defaults", "A*")}
+    sd = np.std([runs["tuned"][f]["path_length"] / runs["reference"][f]["path_length"] for f in flights], ddof=1)
+    words = " ".join(re.search(r"<!-- generated: robust-heldout-words -->\n(.*?)<!-- end",
+                               (DOCS / "suite.md").read_text(), re.S).group(1).split())
+    assert f"{kept['tuned']} of the 50 flights keep it with the tuned gains, {kept['defaults']} with the defaults" \
+        in words and f"{kept['A*']} with A*" in words
+    assert f"the tuned path-length ratio varies by SD {sd:.3f}" in words
+
+
 def _copy(tmp_path) -> list[Path]:
     """README.md and docs/*.md copied to tmp_path (docs/ beside the README, as in the checkout)."""
     (tmp_path / "docs").mkdir()

@@ -714,6 +714,49 @@ def robust_optimum() -> str:
     return prose(text)
 
 
+def robust_heldout_words() -> str:
+    """The suite walkthrough's paragraph on the suite's gains on their held-out flights: the gain in D over the
+    defaults with its power, the ratios' means, the spread beside its model, and the flights each arm keeps
+    within the clearance limit."""
+    folder = "apfa-ccd-robust"
+    v = report(folder, "validation.json")
+    floor = next(r for r in report(folder, "campaign.yaml")["responses"] if r["name"] == "min_clearance_m")["lower"]
+    r, d = v["responses"], v["desirability"]
+    mean = {name: {p: s["mean"] for p, s in x["summary"].items()} for name, x in r.items()}
+    gain, beats = _vs(d["tests"]), _vs(d["tests"], "A*")
+    fast = _vs(r["runtime_ratio"]["tests"])
+    n = gain["n"]
+    tells = "a gain that" if gain["p_t"] < 0.05 else "no gain that"
+    spread = v["spreads"]["path_length_ratio_sd"]
+    kept = {p: sum(x >= floor for x in xs) for p, xs in r["min_clearance_m"]["per_scenario"].items()}
+    rt, ln = mean["runtime_ratio"], mean["path_length_ratio"]
+    faster = 100 * (1 - rt["tuned"] / rt["defaults"])
+    d_words = "significant" if fast["p_t"] < 0.05 else "not significant"
+    keep = (f"{kept['tuned']} of the {n} flights keep it with the tuned gains, {kept['defaults']} with the defaults"
+            + (f" and the centre, {kept['A*']}" if kept["centre"] == kept["defaults"] else
+               f", {kept['centre']} with the centre, {kept['A*']}") + " with A*")
+    gap = spread["gap"]
+    return prose(
+        f"So the gains tuned for the suite gain {gain['mean_diff']:+.3f} in held-out desirability over APFA*'s "
+        f"defaults, with a 95 % confidence interval from {signed(gain['ci95'][0], 3)} to {signed(gain['ci95'][1], 3)}: "
+        f"{tells} {n} flights can tell from none (power {gain['power']:.2f}; 80 % power to find an effect this small "
+        f"would take {gain['n_needed']:,} flights). They plan new flights {abs(faster):.0f} % "
+        f"{'faster' if faster >= 0 else 'slower'} than the defaults relative to A* (interval "
+        f"{signed(fast['ci95'][0], 3)} to {signed(fast['ci95'][1], 3)}, {d_words}) for paths "
+        f"{abs(100 * (ln['tuned'] - ln['defaults'])):.1f} % {'longer' if ln['tuned'] >= ln['defaults'] else 'shorter'}"
+        ", "
+        f"and both plan them in {100 * rt['tuned']:.0f} and {100 * rt['defaults']:.0f} % of A*'s time for paths "
+        f"{100 * (ln['tuned'] - 1):.1f} and {100 * (ln['defaults'] - 1):.1f} % longer. Against A* the tuned gains "
+        f"{'win clearly' if beats['p_t'] < 0.05 and beats['mean_diff'] > 0 else 'do not win'} (D "
+        f"{interval(beats['mean_diff'], beats['ci95'], 2)}, p {p2(beats['p_t'])}). Across the {n} flights the tuned "
+        f"path-length ratio varies by SD {spread['sd']['tuned']:.3f} (the spread model predicts {gap['predicted']:.3f} "
+        f"[{gap['pi'][0]:.3f}, {gap['pi'][1]:.3f}]) against {spread['sd']['defaults']:.3f} for the defaults. With the "
+        "ratios, the length and time limits mean the same on every flight; what still makes held-out D coarse is "
+        f"the clearance goal, a hard {floor:g} m limit per flight: {keep}, and a flight that breaks it has D 0. A* "
+        f"itself flies at ratio 1 but its runtime ratio is {rt['A*']:.2f}, not 1: a ratio of two timings is a "
+        "measurement, and the reference's run and A*'s baseline run are timed separately.")
+
+
 def figures(*items: tuple[str, str, str]) -> str:
     """Image lines, each (caption, report folder, figure file) checked against the report's manifest."""
     lines = []
@@ -780,6 +823,7 @@ BLOCKS = {
     "planners-beside-astar": planners_beside_astar,
     "ccd-heldout-means": ccd_heldout_means,
     "robust-optimum": robust_optimum,
+    "robust-heldout-words": robust_heldout_words,
     "planners-figures": lambda: figures(("all planners in 3D", "planners", "paths_3d.png"),
                                         ("altitude profile", "planners", "altitude.png")),
     "robust-models": robust_models,
