@@ -200,6 +200,35 @@ def apfa_ccd_fit() -> str:
     return table(["", "paper, L", "ours, L", "paper, T", f"ours, T{ln}"], "lrrrr", rows)
 
 
+def apfa_ccd_fit_words() -> str:
+    """The walkthrough's sentences on the three models' fit: the length model's predicted against adjusted R²,
+    the runtime model's F beside the paper's and its lack of fit, the clearance model's R²."""
+    r = report("apfa-ccd", "analysis.json")["responses"]
+    length, runtime, clear = (r[n] for n in ("path_length", "runtime", "min_clearance_m"))
+    gap = length["fit"]["adj_r2"] - length["fit"]["pred_r2"]
+    well = gap <= 0.2 and length["fit"]["adeq_precision"] > 4
+    model_f = next(row["f"] for row in runtime["anova"] if row["source"] == "Model")
+    stronger = model_f > float(PAPER_FIT["runtime"]["Model F"])
+    ln = "ln T" if runtime["transform"] == "log" else "T"
+    lof = runtime["lack_of_fit"]
+    lof_words = "Its lack of fit is not significant."
+    if lof and lof["p"] < 0.05:
+        lof_words = ("Its lack of fit is significant because its pure error is tiny next to the structure that a "
+                     f"quadratic in {ln} misses: the spread of the medians of 7 plans at the centre.")
+    weak = clear["fit"]["pred_r2"] < 0.5
+    return prose(
+        f"{'As in the paper, the' if well else 'Unlike the paper, the'} length model predicts "
+        f"{'well' if well else 'poorly'}: predicted R² ({length['fit']['pred_r2']:.2f}) is "
+        f"{'within' if gap <= 0.2 else 'more than'} 0.2 of adjusted R² ({length['fit']['adj_r2']:.2f}), and adequate "
+        f"precision is {length['fit']['adeq_precision']:.0f} {'>' if length['fit']['adeq_precision'] > 4 else '<='} 4. "
+        f"Our runtime model ({ln}) is {'far stronger' if stronger else 'no stronger'} than the paper's (F "
+        f"{model_f:.0f} against {PAPER_FIT['runtime']['Model F']}), because the attraction and the step size now set "
+        f"how many nodes the search expands. {lof_words} The clearance model is "
+        f"{'the weak one' if weak else 'usable'} (adjusted R² {clear['fit']['adj_r2']:.2f}, predicted "
+        f"{clear['fit']['pred_r2']:.2f}" + ("; the report flags it): the closest approach is a step function of the "
+                                           "route." if weak else ")."))
+
+
 def _value(v: float, units: str | None) -> str:
     return f"{v:g}" + (f" {units}" if units else "")
 
@@ -817,6 +846,7 @@ BLOCKS = {
         ("path length over k_rep and step", "apfa-ccd", "path_length_surface_k_rep_step.png"),
         ("normal probability plot", "apfa-ccd", "path_length_normal_probability.png")),
     "apfa-ccd-fit": apfa_ccd_fit,
+    "apfa-ccd-fit-words": apfa_ccd_fit_words,
     "apfa-ccd-claims": apfa_ccd_claims,
     "planners-table7": planners_table7,
     "planners-verdicts": lambda: prose(planners_verdicts()),
