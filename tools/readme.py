@@ -376,6 +376,13 @@ def _heldout(folder: str) -> tuple[str, str, str, int]:
 
 def _sequential_runs() -> tuple[str, str]:
     """The planner runs to the answer and the confirmation runs of the screen, steepest descent and stage 2."""
+    counts, per_stage, stages = _sequential_counts()
+    return (" + ".join(map(str, counts)) + f" = {sum(counts)}", f"{stages * per_stage} ({per_stage} a stage)")
+
+
+def _sequential_counts() -> tuple[list[int], int, int]:
+    """The runs of the screen, the steepest path and each block of stage 2; the confirmation runs a stage and
+    the stages that confirmed."""
     screen = len(runs_csv("apfa-sequential"))
     path = sum(p.get("runs") or 0 for p in report("apfa-sequential", "steepest.json")["path"]
                if p.get("observed") is not None)
@@ -384,8 +391,51 @@ def _sequential_runs() -> tuple[str, str]:
         blocks[row["block"]] = blocks.get(row["block"], 0) + 1
     counts = [screen, path, *(blocks[b] for b in sorted(blocks, key=int))]
     per_stage = report("apfa-sequential-2", "confirmation.json")["runs"]
-    stages = 1 + len(blocks)
-    return (" + ".join(map(str, counts)) + f" = {sum(counts)}", f"{stages * per_stage} ({per_stage} a stage)")
+    return counts, per_stage, 1 + len(blocks)
+
+
+def _more(a: float, b: float, more: str, less: str) -> str:
+    return more if a > b else less
+
+
+def sequential_words() -> str:
+    """The sequential walkthrough's paragraph setting the sequential answer beside the one-shot CCD's."""
+    counts, per_stage, stages = _sequential_counts()
+    one_runs, one_confirms = len(runs_csv("apfa-ccd")), report("apfa-ccd", "confirmation.json")["runs"]
+    extra = sum(counts) - one_runs
+    extra_all = extra + stages * per_stage - one_confirms
+    conf = {f: {n: r["observed_mean"] for n, r in report(f, "confirmation.json")["responses"].items()}
+            for f in ("apfa-ccd", "apfa-sequential-2")}
+    held = {f: report(f, "validation.json") for f in ("apfa-ccd", "apfa-sequential-2")}
+    tuned = {f: {n: r["summary"]["tuned"]["mean"] for n, r in v["responses"].items()} for f, v in held.items()}
+    dees = {f: v["desirability"]["summary"]["tuned"]["mean"] for f, v in held.items()}
+    tests = {f: _vs(v["desirability"]["tests"]) for f, v in held.items()}
+    one, seq = "apfa-ccd", "apfa-sequential-2"
+    dl = conf[seq]["path_length"] - conf[one]["path_length"]
+    dt = 100 * (tuned[seq]["runtime"] / tuned[one]["runtime"] - 1)
+    dc = 100 * (tuned[seq]["min_clearance_m"] - tuned[one]["min_clearance_m"])
+    dlen = 100 * (tuned[seq]["path_length"] / tuned[one]["path_length"] - 1)
+    same = abs(dees[seq] - dees[one]) < 0.01
+    d_words = "the same" if same else _more(dees[seq], dees[one], "higher", "lower")
+    ts, to = tests[seq], tests[one]
+    seq_sig = ts["p_t"] < 0.05
+    one_sig = ("is in the t-test" if to["p_t"] < 0.05 else "is not in the t-test") + \
+        f" (p {p2(to['p_t'])}) and {'in' if to['p_wilcoxon'] < 0.05 else 'not in'} the Wilcoxon test " \
+        f"(p {p2(to['p_wilcoxon'])})"
+    edges = [f"`{e['factor']}`" for e in report(seq, "optimum.json")["verdict"].get("at_limits") or []]
+    box = (f"Its optimum lies on the stage-2 box's edge in {_and(edges)}: another `recentre --at optimum` would be "
+           "the next stage." if edges else "Its optimum lies inside the stage-2 box.")
+    return prose(
+        f"For {extra} more planner runs ({extra_all} more counting both sides' confirmation runs), the sequential "
+        f"answer flies the paper's flight {abs(dl):.2f} m {_more(0, dl, 'shorter', 'longer')} with "
+        f"{_more(conf[seq]['min_clearance_m'], conf[one]['min_clearance_m'], 'more', 'less')} clearance, and on the "
+        f"{len(held[seq]['scenarios'])} held-out flights it plans {abs(dt):.0f} % {_more(dt, 0, 'slower', 'faster')} "
+        f"and keeps {abs(dc):.0f} cm {_more(dc, 0, 'more', 'less')} clearance, for paths {abs(dlen):.1f} % "
+        f"{_more(dlen, 0, 'longer', 'shorter')}; its held-out desirability is {d_words} ({dees[seq]:.3f} against "
+        f"{dees[one]:.3f}), {'and' if seq_sig == (to['p_t'] < 0.05) else 'but'} its gain over the defaults is "
+        f"{'significant' if seq_sig else 'not significant'} (p {p2(ts['p_t'])}), where the one-shot CCD's {one_sig}. "
+        f"{box} Runtime is measured, so these figures move a little from run to run (the committed reports are "
+        "one run).")
 
 
 def sequential_beside_ccd() -> str:
@@ -862,6 +912,7 @@ BLOCKS = {
     "tuners-pairs": tuners_pairs,
     "sequential-steepest": sequential_steepest,
     "sequential-beside-ccd": sequential_beside_ccd,
+    "sequential-words": sequential_words,
     "rrtstar-models": rrtstar_models,
     "planners-suite-rrt": planners_suite_rrt,
     "ompl-anova": ompl_anova,
