@@ -201,6 +201,24 @@ def test_the_suite_s_held_out_flights_within_the_clearance_limit_are_counted_fro
     assert f"the tuned path-length ratio varies by SD {sd:.3f}" in words
 
 
+def test_the_screen_s_curvature_is_montgomery_s_single_df_ss_of_its_runs():
+    """issue 38: the sequential walkthrough's curvature sentence, by hand from the screen's runs.csv:
+    SS_curvature = n_F n_C (mean_F - mean_C)^2 / (n_F + n_C) (Montgomery, Design and Analysis of Experiments,
+    section 6.8), the centre runs' mean and the corners' range."""
+    import csv
+
+    rows = list(csv.DictReader(open(README.parent / "reports" / "apfa-sequential" / "runs.csv", newline="")))
+    coded = [c for c in rows[0] if c.endswith("_coded")]
+    corners = [float(r["path_length"]) for r in rows if all(abs(float(r[c])) == 1 for c in coded)]
+    centre = [float(r["path_length"]) for r in rows if all(float(r[c]) == 0 for c in coded)]
+    assert len(corners) == 8 and len(centre) == 4
+    ss = len(corners) * len(centre) * (np.mean(corners) - np.mean(centre)) ** 2 / (len(corners) + len(centre))
+    words = " ".join(re.search(r"<!-- generated: sequential-curvature -->\n(.*?)<!-- end",
+                               (DOCS / "sequential.md").read_text(), re.S).group(1).split())
+    assert f"the centre runs' path ({np.mean(centre):.2f} m)" in words
+    assert f"({min(corners):.2f} to {max(corners):.2f} m), SS_curvature {ss:.2f}" in words
+
+
 def _copy(tmp_path) -> list[Path]:
     """README.md and docs/*.md copied to tmp_path (docs/ beside the README, as in the checkout)."""
     (tmp_path / "docs").mkdir()

@@ -394,6 +394,28 @@ def _sequential_counts() -> tuple[list[int], int, int]:
     return counts, per_stage, 1 + len(blocks)
 
 
+def sequential_curvature() -> str:
+    """The screen's curvature in words: the centre runs' path beside the corners', the curvature SS beside the
+    model's, and whether the test has an F."""
+    folder = "apfa-sequential"
+    r = report(folder, "analysis.json")["responses"]["path_length"]
+    c = r["curvature"]
+    names = list(factors(folder))
+    corners = [float(row["path_length"]) for row in runs_csv(folder)
+               if all(abs(float(row[f"{n}_coded"])) == 1 for n in names)]
+    model_ss = next(row["ss"] for row in r["anova"] if row["source"] == "Model")
+    big = c["ss"] > model_ss
+    side = ("shorter than every corner's" if c["mean_center"] < min(corners) else
+            "longer than every corner's" if c["mean_center"] > max(corners) else "among the corners'")
+    test = ("For path length the test has no F (the planner is deterministic, so the centre runs repeat exactly "
+            "and pure error is zero); for runtime, whose repeats differ, it is" if c["f"] is None else
+            f"For path length the test gives F = {c['f']:.3g} (p {p2(c['p'])}), as it does for runtime")
+    return prose(
+        f"Its curvature is {'large' if big else 'small'}: the centre runs' path ({c['mean_center']:.2f} m) is {side} "
+        f"({min(corners):.2f} to {max(corners):.2f} m), SS_curvature {c['ss']:.2f} against a Model SS of "
+        f"{model_ss:.2f}. {test} (`Curvature` row of the ANOVA, `curvature` in analysis.json).")
+
+
 def _more(a: float, b: float, more: str, less: str) -> str:
     return more if a > b else less
 
@@ -913,6 +935,7 @@ BLOCKS = {
     "sequential-steepest": sequential_steepest,
     "sequential-beside-ccd": sequential_beside_ccd,
     "sequential-words": sequential_words,
+    "sequential-curvature": sequential_curvature,
     "rrtstar-models": rrtstar_models,
     "planners-suite-rrt": planners_suite_rrt,
     "ompl-anova": ompl_anova,
