@@ -219,6 +219,34 @@ def test_the_screen_s_curvature_is_montgomery_s_single_df_ss_of_its_runs():
     assert f"({min(corners):.2f} to {max(corners):.2f} m), SS_curvature {ss:.2f}" in words
 
 
+def test_the_tuners_paragraph_names_every_pair_a_paired_t_test_separates():
+    """issue 38: the tuner walkthrough said "only the GP surrogate loses by more than chance" while TPE lost
+    to SMAC3 (p 0.023). Each method's per-flight held-out D (tuners.json's per-seed values, averaged over
+    seeds) paired with scipy: every pair below 0.05 is said, and no other."""
+    import itertools
+    import json
+
+    from scipy import stats
+
+    methods = json.loads((README.parent / "reports" / "tuners" / "tuners.json").read_text())["methods"]
+    per_flight = {m: np.mean(v["heldout"]["desirability"], axis=0) for m, v in methods.items()}
+    words = " ".join(re.search(r"<!-- generated: tuners-words -->\n(.*?)<!-- end", (DOCS / "tuners.md").read_text(),
+                               re.S).group(1).split())
+    tool = _tool()
+    lost: dict = {}
+    for a, b in itertools.combinations(per_flight, 2):
+        p = stats.ttest_rel(per_flight[a], per_flight[b]).pvalue
+        if p < 0.05:
+            winner, loser = (a, b) if per_flight[a].mean() > per_flight[b].mean() else (b, a)
+            lost.setdefault(loser, []).append(tool.TUNER_WORDS[winner])
+    assert lost
+    for loser, winners in lost.items():
+        said = re.search(rf"{re.escape(tool._cap(tool.TUNER_WORDS[loser]))} loses by more than chance, to (.*?) \(p",
+                         words)
+        assert said and sorted(re.split(r", | and ", said.group(1))) == sorted(winners), loser
+    assert words.count("loses by more than chance") == len(lost)
+
+
 def _copy(tmp_path) -> list[Path]:
     """README.md and docs/*.md copied to tmp_path (docs/ beside the README, as in the checkout)."""
     (tmp_path / "docs").mkdir()

@@ -221,7 +221,7 @@ def on_page_markdown(markdown: str, page, config, files) -> str:
     """A docs page's links out of docs/ as the site has them, tables' pipes as Python-Markdown reads them,
     and the references at their marks."""
     if page.file.abs_src_path and Path(page.file.abs_src_path).parent == Path(config["docs_dir"]):
-        markdown = UP.sub("](", markdown)
+        markdown = UP.sub("](", markdown.replace("](../docs/", "]("))
     markdown = table_pipes(markdown)
     if CLI_MARK in markdown:
         markdown = markdown.replace(CLI_MARK, cli_reference())

@@ -341,6 +341,83 @@ def tuners_pairs() -> str:
 STEEPEST_DECIMALS = {"k_att": 1, "k_rep": 0, "step": 2, "rho0": 2}
 
 
+#: the tuner comparison's methods in words
+TUNER_WORDS = {"rsm": "`rsm`", "random": "random search", "lhs-gp": "the GP surrogate", "tpe": "TPE", "smac": "SMAC3",
+               "rsm-schedule": "`rsm-schedule`", "defaults": "the defaults"}
+
+
+def _cap(text: str) -> str:
+    return text[:1].upper() + text[1:]
+
+
+def _pair(tests: list[dict], a: str, b: str) -> tuple[float, list[float], dict]:
+    """The paired test of ``a`` against ``b``, as ``a − b`` (its difference, CI and the test)."""
+    for t in tests:
+        if (t["a"], t["b"]) == (a, b):
+            return t["mean_diff"], t["ci95"], t
+        if (t["a"], t["b"]) == (b, a):
+            return -t["mean_diff"], [-t["ci95"][1], -t["ci95"][0]], t
+    raise ReadmeError(f"reports/tuners/tuners.json: no test of {a} against {b}")
+
+
+def tuners_words() -> str:
+    """The tuner walkthrough's paragraph: who beats RSM, the best held-out D beside the others, the lead's
+    power, the schedule against RSM's single gains, and who loses by more than chance."""
+    data = report("tuners", "tuners.json")
+    tests, methods = data["tests"], data["methods"]
+    held = {m: v["summary"]["desirability"]["mean"] for m, v in methods.items()}
+    train = {m: v["summary"]["training_desirability"]["mean"] for m, v in methods.items()}
+    word = lambda m: TUNER_WORDS.get(m, f"`{m}`")  # noqa: E731
+    n = len(data["heldout_scenarios"])
+    beats = {m: _pair(tests, m, "rsm") for m in methods if m != "rsm"}
+    beat = [m for m, (d, _, t) in beats.items() if d > 0 and t["p_t"] < 0.05]
+    first = (f"{_cap(_and([word(m) for m in beat]))} beat{'s' if len(beat) == 1 else ''} RSM by more than chance"
+             if beat else "No method beats RSM by more than chance")
+    best = max(held, key=held.get)
+    others = _and([f"{held[m]:.3f} for {word(m)}" for m in sorted(held, key=held.get, reverse=True) if m != best])
+    tuners = [m for m in methods if m != "defaults"]
+    lowest = min(tuners, key=train.get) == best
+    text = (f"{first} on the {n} held-out flights. {_cap(word(best))} has the best held-out D "
+            f"({held[best]:.3f}, against {others}), with "
+            + (f"the lowest training D of the tuners ({train[best]:.3f})" if lowest else
+               f"a training D of {train[best]:.3f}"))
+    if best == "smac":
+        text += (": it evaluates a configuration one flight at a time and keeps an incumbent only once it has raced "
+                 "it over the flights, which here carried over to new flights best")
+    text += "."
+    if best != "rsm":
+        rivals = [m for m in ("rsm", "rsm-schedule") if m != best and m in methods]
+        leads = [(m, *_pair(tests, best, m)) for m in rivals]
+        said = [f"over {'RSM' if m == 'rsm' else 'the schedule'}, {d:+.3f}" +
+                (f" [{signed(ci[0], 3)}, {signed(ci[1], 3)}]" if m == "rsm" else "") + f" (p {p2(t['p_t'])})"
+                for m, d, ci, t in leads]
+        if all(t["p_t"] >= 0.05 for _, _, _, t in leads):
+            need = sorted(t["n_needed"] for _, _, _, t in leads)
+            text += (f" But its lead {', and '.join(said)}, needs {need[0]:,} to {need[-1]:,} flights for 80 % power."
+                     if len(need) > 1 else f" But its lead {said[0]} needs {need[0]:,} flights for 80 % power.")
+        else:
+            text += f" Its lead {', and '.join(said)}."
+    if "rsm-schedule" in methods:
+        d, _, t = _pair(tests, "rsm-schedule", "rsm")
+        text += (f" The schedule (each held-out flight flying the gains its features look up) is {d:+.3f} over RSM's "
+                 f"single gains (p {p2(t['p_t'])})")
+        link = "docs/suite.md#flights-as-noise-variables-features-limits-on-every-flight-gain-schedules"
+        text += (": the features model finds real gain x flight interactions (see [Flights as noise "
+                 f"variables]({link})), but on these flights they are too small to pay." if t["p_t"] >= 0.05 else ".")
+    lost = {m: [w for w in methods if w != m and _pair(tests, w, m)[0] > 0 and _pair(tests, w, m)[2]["p_t"] < 0.05]
+            for m in methods}
+    losers = [m for m, ws in lost.items() if ws]
+    if not losers:
+        text += " No method loses by more than chance."
+    for m in losers:
+        ps = sorted(_pair(tests, w, m)[2]["p_t"] for w in lost[m])
+        span = p2(ps[0]) if len(ps) == 1 else f"{p2(ps[0])} to {p2(ps[-1])}"
+        only = "only " if len(losers) == 1 else ""
+        text += (f" {_cap(only + word(m))} loses by more than chance, to "
+                 f"{_and([word(w) for w in sorted(lost[m], key=lambda w: _pair(tests, w, m)[2]['p_t'])])} (p {span}).")
+    return prose(text)
+
+
 def sequential_steepest() -> str:
     s, fs = report("apfa-sequential", "steepest.json"), factors("apfa-sequential")
     walked = [p for p in s["path"] if p.get("observed") is not None]
@@ -932,6 +1009,7 @@ BLOCKS = {
     "robust-heldout": robust_heldout,
     "tuners": tuners_table,
     "tuners-pairs": tuners_pairs,
+    "tuners-words": tuners_words,
     "sequential-steepest": sequential_steepest,
     "sequential-beside-ccd": sequential_beside_ccd,
     "sequential-words": sequential_words,
