@@ -247,6 +247,25 @@ def test_the_tuners_paragraph_names_every_pair_a_paired_t_test_separates():
     assert words.count("loses by more than chance") == len(lost)
 
 
+def test_the_rrt_star_held_out_flights_solved_are_counted_from_the_runs():
+    """issue 38: how many of the 50 held-out flights each RRT* arm solves, as the OMPL walkthrough says it,
+    counted from reports/rrtstar-ccd/runs.sqlite (each arm's latest run on each flight)."""
+    import json
+    import sqlite3
+
+    con = sqlite3.connect(f"file:{README.parent / 'reports' / 'rrtstar-ccd' / 'runs.sqlite'}?mode=ro", uri=True)
+    runs: dict = {}
+    for arm, scenario, responses in con.execute("SELECT arm, scenario, responses FROM runs WHERE kind = 'validate' "
+                                                "AND status = 'ok' ORDER BY finished"):
+        runs.setdefault(arm, {})[scenario] = json.loads(responses)
+    solved = {arm: sum(r["success"] == 1 for r in flights.values()) for arm, flights in runs.items()}
+    assert all(len(flights) == 50 for flights in runs.values())
+    words = " ".join(re.search(r"<!-- generated: rrtstar-heldout -->\n(.*?)<!-- end", (DOCS / "ompl.md").read_text(),
+                               re.S).group(1).split())
+    assert f"{solved['tuned']} of 50 flights against {solved['defaults']} (p" in words
+    assert f"which solves {solved['RRTConnect']} of the 50" in words
+
+
 def _copy(tmp_path) -> list[Path]:
     """README.md and docs/*.md copied to tmp_path (docs/ beside the README, as in the checkout)."""
     (tmp_path / "docs").mkdir()

@@ -566,6 +566,73 @@ def rrtstar_models() -> str:
     return table(headers, "llrrl", rows)
 
 
+def _confirm_words(r: dict, show, unit: str) -> str:
+    """A confirmation outside its interval: ``above its interval ([3.20, 4.13] ms: worse than predicted)``."""
+    side = "above" if r["observed_mean"] > r["pi"][1] else "below"
+    how = ": worse than predicted" if "worse" in r["verdict"] else ""
+    return f"{side} its interval ([{show(r['pi'][0])}, {show(r['pi'][1])}]{unit}{how})"
+
+
+def rrtstar_optimum() -> str:
+    """The RRT* walkthrough's paragraph on the replicates' spread, the optimum and its confirmation."""
+    folder = "rrtstar-ccd"
+    a = report(folder, "analysis.json")["responses"]["path_length"]["fit"]
+    o, c = report(folder, "optimum.json"), report(folder, "confirmation.json")
+    best, fs = o["solutions"][0], factors(folder)
+    edges = {e["factor"] for e in o["verdict"].get("at_limits") or []}
+    gains = [f"`{k}` {sig(v, 3) if k != 'range' else f'{v:.1f}'}" + (f" {fs[k]['units']}" if fs[k].get("units") else "")
+             + (" (the box's edge)" if k in edges else "") for k, v in best["factors_actual"].items()]
+    pred = {k: v["mean"] for k, v in best["predicted"].items()}
+    r = c["responses"]
+    fine = [n.replace("path_", "") for n, x in r.items() if x["pass"]]
+    shows = {"runtime": (ms, " ms"), "path_length": (lambda v: f"{v:.2f}", " m")}
+    off = [f"{n.replace('path_', '')} {_confirm_words(x, *shows.get(n, (lambda v: f'{v:.2f}', '')))}"
+           for n, x in r.items() if not x["pass"]]
+    verdicts = f"{_and(fine)} within their prediction intervals" + (f", {_and(off)}" if off else "")
+    return prose(
+        "The replicates' spread is most of RRT*'s variation: path length barely depends on the parameters (a "
+        f"{a['std_dev']:.2f} m standard deviation a run around {a['mean']:.1f} m). The optimum is {_and(gains)} (D = "
+        f"{best['desirability']['overall']:.3f}; predicted {pred['path_length']:.2f} m, {ms(pred['runtime'])} ms, "
+        f"success {pred['success']:.2f}); its {c['runs']} confirmation runs found "
+        f"{r['path_length']['observed_mean']:.2f} m in {ms(r['runtime']['observed_mean'])} ms: {verdicts}.")
+
+
+def rrtstar_heldout() -> str:
+    """The RRT* walkthrough's paragraph on the tuned RRT* against OMPL's defaults and RRTConnect on its
+    held-out flights."""
+    v = report("rrtstar-ccd", "validation.json")
+    r, d = v["responses"], v["desirability"]
+    n = len(v["scenarios"])
+    s = {name: x["summary"] for name, x in r.items()}
+    solved = {p: round(x["mean"] * x["n"]) for p, x in s["success"].items()}
+    length, runtime, success = (_vs(r[name]["tests"]) for name in ("path_length", "runtime", "success"))
+    gain, conn = _vs(d["tests"]), "RRTConnect"
+
+    def pp(p: float) -> str:
+        return "p < 0.0001" if p < 1e-4 else f"p = {p2(p)}"
+
+    shorter = s["path_length"]["tuned"]["mean"] < s["path_length"]["defaults"]["mean"]
+    no = "no " if length["p_t"] >= 0.05 or not shorter else ""
+    faster = s["runtime"]["tuned"]["mean"] < s["runtime"]["defaults"]["mean"]
+    dees = d["summary"]
+    drawn = report("rrtstar-ccd", "campaign.yaml")["validation"]["scenarios"]
+    reach = v["points"]["tuned"]["params"]["range"]
+    seed = f" (seed {drawn['random']['seed']})" if isinstance(drawn, dict) and "random" in drawn else ""
+    return prose(
+        f"On {n} held-out flights{seed} the tuned RRT* plans {no}shorter paths than RRT* at OMPL's defaults "
+        f"({s['path_length']['tuned']['mean']:.2f} against {s['path_length']['defaults']['mean']:.2f} m over the "
+        f"flights each solved; paired over the {length['n']} both solved, {pp(length['p_t'])}) "
+        f"{'but' if no else 'and'} {'faster' if faster else 'slower'} ({ms(s['runtime']['tuned']['mean'])} against "
+        f"{ms(s['runtime']['defaults']['mean'])} ms, paired {pp(runtime['p_t'])}), and solves "
+        f"{'only ' if solved['tuned'] < solved['defaults'] else ''}{solved['tuned']} of {n} flights against "
+        f"{solved['defaults']} ({pp(success['p_t'])}): a {reach:g} m range reaches the goal of the paper's flight in "
+        f"250 iterations, not of every longer one. Its held-out desirability is "
+        f"{'nonetheless higher' if dees['tuned']['mean'] > dees['defaults']['mean'] else 'lower'} "
+        f"({dees['tuned']['mean']:.2f} against {dees['defaults']['mean']:.2f}, {pp(gain['p_t'])}), and {conn}'s, "
+        f"which solves {solved[conn]} of the {n} and plans in {ms(s['runtime'][conn]['mean'])} ms, is "
+        f"{dees[conn]['mean']:.2f}.")
+
+
 def _arm_table(folder: str, arms: dict[str, str], columns: list[str], bold_best: bool) -> str:
     """Arms (name: label) of a comparison: the chosen columns' means, and the flights each solved; with
     ``bold_best`` the shortest mean length in bold."""
@@ -1015,6 +1082,8 @@ BLOCKS = {
     "sequential-words": sequential_words,
     "sequential-curvature": sequential_curvature,
     "rrtstar-models": rrtstar_models,
+    "rrtstar-optimum": rrtstar_optimum,
+    "rrtstar-heldout": rrtstar_heldout,
     "planners-suite-rrt": planners_suite_rrt,
     "ompl-anova": ompl_anova,
     "ompl-per-level": ompl_per_level,
