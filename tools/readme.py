@@ -633,6 +633,67 @@ def rrtstar_heldout() -> str:
         f"{dees[conn]['mean']:.2f}.")
 
 
+PLANNER_WORDS = {"rrtconnect": "RRTConnect", "rrtstar": "RRT*", "bitstar": "BIT*", "prmstar": "PRM*",
+                 "informedrrtstar": "Informed RRT*"}
+
+
+def ompl_choice_words() -> str:
+    """The planner-choice walkthrough's reading of its models, its answer and the answer's confirmation."""
+    folder = "ompl-planner-choice"
+    a = report(folder, "analysis.json")["responses"]
+    o, c = report(folder, "optimum.json"), report(folder, "confirmation.json")
+    rows = {n: {row["source"]: row for row in r["anova"]} for n, r in a.items()}
+    times: dict[str, list[float]] = {}
+    for row in runs_csv(folder):
+        if row["status"] == "ok" and row["runtime"]:
+            times.setdefault(row["planner"], []).append(float(row["runtime"]))
+    median = {k: sorted(v)[len(v) // 2] if len(v) % 2 else sum(sorted(v)[len(v) // 2 - 1:len(v) // 2 + 1]) / 2
+              for k, v in times.items()}
+    best = o["solutions"][0]["factors_actual"]
+    chosen = best["planner"]
+    others = sorted((k for k in median if k != chosen), key=median.get)
+    ratio = [median[k] / median[chosen] for k in others]
+    edges = {e["factor"]: e["limit"] for e in o["verdict"].get("at_limits") or []}
+    length, runtime, success = a["path_length"], rows["runtime"], rows["success"]
+    kept = [t["term"] for t in length["terms"] if t["term"] != "Intercept"]
+    conf = c["responses"]["runtime"]
+
+    def edge(factor: str, unit: str = "", which: str = "the box's") -> str:
+        at = f"{best[factor]:g}{unit}"
+        return f"{at}, {which} edge" if factor in edges else at
+
+    notes = [
+        ("**Path length does not depend on the planner or its settings** over these flights at 250 iterations: "
+         f"backward elimination removes every term (the model is the mean, {length['fit']['mean']:.2f} m; its verdict "
+         f"is *{length['verdict']['trust']}*, which here means \"no factor matters\", not \"no answer\"): RRT*'s "
+         "and BIT*'s rewiring buys nothing in 250 iterations.") if not kept else
+        f"**Path length depends on {_and(kept)}** over these flights at 250 iterations.",
+        f"**Runtime is the planner** (F = {runtime['planner']['f']:.0f} on {runtime['planner']['df']} df): "
+        f"{PLANNER_WORDS[chosen]} plans about {ratio[0]:.0f} to {ratio[-1]:.0f} times faster than "
+        f"{_and([PLANNER_WORDS[k] for k in others])} (the design runs' median plans); the planner x range row "
+        f"({runtime['planner:range']['df']} df, p = {p2(runtime['planner:range']['p'])}) is RRTConnect planning "
+        "faster with longer motions.",
+        "**Success** depends on `range` and `goal_bias` for RRT* only: the planner x range and planner x goal_bias "
+        f"rows ({success['planner:range']['df']} df each, p = {p2(success['planner:range']['p'])} and "
+        f"{p2(success['planner:goal_bias']['p'])}) are where RRTConnect and BIT*, which solve every flight, are flat "
+        "(their coefficients cancel the main effects'); RRT* needs long motions.",
+        f"So: **{PLANNER_WORDS[chosen]}**, with the {'longest' if edges.get('range') == 'high' else 'chosen'} "
+        f"`range` ({edge('range', ' m')}, which the report names: widen the range in the campaign file); the "
+        f"`goal_bias` that tuned.yaml carries ({edge('goal_bias', which='the other')}) is where the "
+        "model's common range x goal_bias term happens to put it and means nothing to RRTConnect, which does not "
+        f"take the parameter. tuned.yaml holds `planner: {chosen}`: `rsm-tune plan experiments/workshop.yaml "
+        "--params reports/ompl-planner-choice/tuned.yaml` plans with RRTConnect (and says on stderr that "
+        "RRTConnect does not read `goal_bias`), and `rsm-tune export ... --to moveit` drops `goal_bias` for it "
+        "with a warning (`--to ros2` or `json` keeps it), which says the same. The "
+        f"{c['runs']} confirmation runs averaged {ms(conf['observed_mean'])} ms against {ms(conf['predicted'])} ms "
+        f"predicted (PI {ms(conf['pi'][0])} to {ms(conf['pi'][1])} ms), {'within' if conf['pass'] else 'outside'} it, "
+        "on an idle machine (the design runs' median plan: "
+        + _and([f"{PLANNER_WORDS[k]}'s {ms(median[k])} ms" for k in [chosen, *others]])
+        + "); the runtime's size is still a measurement of the day, and the ranking of the planners the robust "
+          "part."]
+    return "\n".join(bullet(n) for n in notes)
+
+
 def _arm_table(folder: str, arms: dict[str, str], columns: list[str], bold_best: bool) -> str:
     """Arms (name: label) of a comparison: the chosen columns' means, and the flights each solved; with
     ``bold_best`` the shortest mean length in bold."""
@@ -1087,6 +1148,7 @@ BLOCKS = {
     "planners-suite-rrt": planners_suite_rrt,
     "ompl-anova": ompl_anova,
     "ompl-per-level": ompl_per_level,
+    "ompl-choice-words": ompl_choice_words,
     "warehouse-figures": lambda: figures(("The planners' paths on a held-out flight in the small warehouse",
                                           "warehouse-planners", "paths_3d.png")),
     "warehouse-planners": warehouse_planners,
