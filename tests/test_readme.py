@@ -266,6 +266,23 @@ def test_the_rrt_star_held_out_flights_solved_are_counted_from_the_runs():
     assert f"which solves {solved['RRTConnect']} of the 50" in words
 
 
+def test_the_planner_choice_s_median_plans_are_its_design_runs():
+    """issue 38: the planner-choice walkthrough's median plan of each planner and how many times faster the
+    chosen one plans, from reports/ompl-planner-choice/runs.csv by the statistics module."""
+    import csv
+    import statistics
+
+    rows = list(csv.DictReader(open(README.parent / "reports" / "ompl-planner-choice" / "runs.csv", newline="")))
+    median = {k: statistics.median(float(r["runtime"]) * 1e3 for r in rows if r["planner"] == k and r["runtime"])
+              for k in ("rrtconnect", "bitstar", "rrtstar")}
+    words = " ".join(re.search(r"<!-- generated: ompl-choice-words -->\n(.*?)<!-- end", (DOCS / "ompl.md").read_text(),
+                               re.S).group(1).split())
+    assert f"RRTConnect's {median['rrtconnect']:.2f} ms, BIT*'s {median['bitstar']:.2f} ms and RRT*'s " \
+        f"{median['rrtstar']:.2f} ms" in words
+    fast = sorted(median[k] / median["rrtconnect"] for k in ("bitstar", "rrtstar"))
+    assert f"RRTConnect plans about {fast[0]:.0f} to {fast[1]:.0f} times faster" in words
+
+
 def _copy(tmp_path) -> list[Path]:
     """README.md and docs/*.md copied to tmp_path (docs/ beside the README, as in the checkout)."""
     (tmp_path / "docs").mkdir()
