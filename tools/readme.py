@@ -694,6 +694,45 @@ def ompl_choice_words() -> str:
     return "\n".join(bullet(n) for n in notes)
 
 
+def warehouse_ccd_words() -> str:
+    """The warehouse walkthrough's paragraph on its campaign: each model's fit and verdict, the confirmation,
+    the optimum and its edges, and the held-out flights against APFA*'s defaults."""
+    folder = "warehouse-ccd"
+    a, o = report(folder, "analysis.json")["responses"], report(folder, "optimum.json")
+    c, v, fs = report(folder, "confirmation.json")["responses"], report(folder, "validation.json"), factors(folder)
+    fits = [f"{RESPONSE_WORDS.get(n, n)} (adjusted R² {r['fit']['adj_r2']:.2f}, predicted {r['fit']['pred_r2']:.2f}: "
+            f"*{r['verdict']['trust']}*)" for n, r in a.items()]
+    verdicts: dict[str, list[str]] = {}
+    for n, r in c.items():
+        said = ("within the prediction interval" if r["pass"] else
+                "worse than predicted" if "worse" in r["verdict"] else
+                r["verdict"].removeprefix("outside: ").replace("the PI", "the prediction interval"))
+        verdicts.setdefault(said, []).append(RESPONSE_WORDS.get(n, n))
+    confirmed = _and([f"{said} for {_and(ns)}" for said, ns in verdicts.items()])
+    best = o["solutions"][0]
+    gains = ", ".join(f"`{k}` {x:.3g}" + (f" {fs[k]['units']}" if fs[k].get("units") else "")
+                      for k, x in best["factors_actual"].items())
+    edges = o["verdict"].get("at_limits") or []
+    where = (f"sits at {NUMBER_WORDS.get(len(edges), len(edges)).lower()} edge{'s' if len(edges) > 1 else ''} of the "
+             "box" if edges else "lies inside the box")
+    names = " and the `recentre` and `steepest` commands" if edges else ""
+    d, gain = v["desirability"]["summary"], _vs(v["desirability"]["tests"])
+    length = v["responses"]["path_length"]["summary"]
+    better = gain["p_t"] < 0.05 and gain["mean_diff"] > 0
+    close = 100 * (length["defaults"]["mean"] / length["A*"]["mean"] - 1)
+    why = (": in this warehouse the flights are short and open, and APFA*'s defaults already fly within "
+           f"{math.ceil(close * 10) / 10:.1f} % of A*'s length. That is the answer the validation exists to give."
+           if not better else ".")
+    return prose(
+        f"The campaign ([reports/{folder}/](reports/{folder}/report.md), {len(runs_csv(folder))} runs) fits "
+        f"{_and(fits)}. Its confirmation runs came out {confirmed}. Its optimum {where} ({gains}; D = "
+        f"{best['desirability']['overall']:.3g}){', and the report names them' + names if edges else ''}. On the "
+        f"{len(v['scenarios'])} held-out flights the tuned gains {'do better than' if better else 'do no better than'} "
+        f"APFA*'s defaults (held-out D {d['tuned']['mean']:.3f} against {d['defaults']['mean']:.3f}, paired p "
+        f"{p2(gain['p_t'])}; path length {length['tuned']['mean']:.2f} against {length['defaults']['mean']:.2f} m)"
+        f"{why}")
+
+
 def _arm_table(folder: str, arms: dict[str, str], columns: list[str], bold_best: bool) -> str:
     """Arms (name: label) of a comparison: the chosen columns' means, and the flights each solved; with
     ``bold_best`` the shortest mean length in bold."""
@@ -1152,6 +1191,7 @@ BLOCKS = {
     "warehouse-figures": lambda: figures(("The planners' paths on a held-out flight in the small warehouse",
                                           "warehouse-planners", "paths_3d.png")),
     "warehouse-planners": warehouse_planners,
+    "warehouse-ccd-words": warehouse_ccd_words,
     "features-apfa-heldout": lambda: features_heldout("apfa-ccd-features"),
     "features-apfa-interactions": lambda: features_interactions("apfa-ccd-features"),
     "features-warehouse-heldout": lambda: features_heldout("warehouse-ccd-features"),
