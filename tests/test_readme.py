@@ -283,6 +283,27 @@ def test_the_planner_choice_s_median_plans_are_its_design_runs():
     assert f"RRTConnect plans about {fast[0]:.0f} to {fast[1]:.0f} times faster" in words
 
 
+def test_the_warehouse_campaign_s_held_out_lengths_are_its_runs():
+    """issue 38: the warehouse walkthrough's held-out path lengths (tuned and defaults) and the runs it counts,
+    from reports/warehouse-ccd/runs.sqlite and runs.csv (each arm's latest run on each flight)."""
+    import csv
+    import json
+    import sqlite3
+
+    folder = README.parent / "reports" / "warehouse-ccd"
+    con = sqlite3.connect(f"file:{folder / 'runs.sqlite'}?mode=ro", uri=True)
+    runs: dict = {}
+    for arm, scenario, responses in con.execute("SELECT arm, scenario, responses FROM runs WHERE kind = 'validate' "
+                                                "AND status = 'ok' ORDER BY finished"):
+        runs.setdefault(arm, {})[scenario] = json.loads(responses)["path_length"]
+    words = " ".join(re.search(r"<!-- generated: warehouse-ccd-words -->\n(.*?)<!-- end",
+                               (DOCS / "own-building.md").read_text(), re.S).group(1).split())
+    design = list(csv.DictReader(open(folder / "runs.csv", newline="")))
+    assert f"report.md), {len(design)} runs) fits" in words
+    assert f"path length {np.mean(list(runs['tuned'].values())):.2f} against " \
+        f"{np.mean(list(runs['defaults'].values())):.2f} m" in words
+
+
 def _copy(tmp_path) -> list[Path]:
     """README.md and docs/*.md copied to tmp_path (docs/ beside the README, as in the checkout)."""
     (tmp_path / "docs").mkdir()

@@ -633,10 +633,6 @@ def rrtstar_heldout() -> str:
         f"{dees[conn]['mean']:.2f}.")
 
 
-PLANNER_WORDS = {"rrtconnect": "RRTConnect", "rrtstar": "RRT*", "bitstar": "BIT*", "prmstar": "PRM*",
-                 "informedrrtstar": "Informed RRT*"}
-
-
 def ompl_choice_words() -> str:
     """The planner-choice walkthrough's reading of its models, its answer and the answer's confirmation."""
     folder = "ompl-planner-choice"
@@ -669,15 +665,15 @@ def ompl_choice_words() -> str:
          "and BIT*'s rewiring buys nothing in 250 iterations.") if not kept else
         f"**Path length depends on {_and(kept)}** over these flights at 250 iterations.",
         f"**Runtime is the planner** (F = {runtime['planner']['f']:.0f} on {runtime['planner']['df']} df): "
-        f"{PLANNER_WORDS[chosen]} plans about {ratio[0]:.0f} to {ratio[-1]:.0f} times faster than "
-        f"{_and([PLANNER_WORDS[k] for k in others])} (the design runs' median plans); the planner x range row "
+        f"{PLANNER_NAMES[chosen]} plans about {ratio[0]:.0f} to {ratio[-1]:.0f} times faster than "
+        f"{_and([PLANNER_NAMES[k] for k in others])} (the design runs' median plans); the planner x range row "
         f"({runtime['planner:range']['df']} df, p = {p2(runtime['planner:range']['p'])}) is RRTConnect planning "
         "faster with longer motions.",
         "**Success** depends on `range` and `goal_bias` for RRT* only: the planner x range and planner x goal_bias "
         f"rows ({success['planner:range']['df']} df each, p = {p2(success['planner:range']['p'])} and "
         f"{p2(success['planner:goal_bias']['p'])}) are where RRTConnect and BIT*, which solve every flight, are flat "
         "(their coefficients cancel the main effects'); RRT* needs long motions.",
-        f"So: **{PLANNER_WORDS[chosen]}**, with the {'longest' if edges.get('range') == 'high' else 'chosen'} "
+        f"So: **{PLANNER_NAMES[chosen]}**, with the {'longest' if edges.get('range') == 'high' else 'chosen'} "
         f"`range` ({edge('range', ' m')}, which the report names: widen the range in the campaign file); the "
         f"`goal_bias` that tuned.yaml carries ({edge('goal_bias', which='the other')}) is where the "
         "model's common range x goal_bias term happens to put it and means nothing to RRTConnect, which does not "
@@ -688,7 +684,7 @@ def ompl_choice_words() -> str:
         f"{c['runs']} confirmation runs averaged {ms(conf['observed_mean'])} ms against {ms(conf['predicted'])} ms "
         f"predicted (PI {ms(conf['pi'][0])} to {ms(conf['pi'][1])} ms), {'within' if conf['pass'] else 'outside'} it, "
         "on an idle machine (the design runs' median plan: "
-        + _and([f"{PLANNER_WORDS[k]}'s {ms(median[k])} ms" for k in [chosen, *others]])
+        + _and([f"{PLANNER_NAMES[k]}'s {ms(median[k])} ms" for k in [chosen, *others]])
         + "); the runtime's size is still a measurement of the day, and the ranking of the planners the robust "
           "part."]
     return "\n".join(bullet(n) for n in notes)
@@ -766,6 +762,36 @@ def warehouse_planners() -> str:
             "RRTConnect": "RRTConnect, 250 iterations", "RRT*": "RRT*, 250 iterations"}
     return _arm_table("warehouse-planners", arms, ["length_m", "runtime_s", "expanded_nodes", "min_clearance_m"],
                       bold_best=False)
+
+
+ORDINALS = {2: "a half", 3: "a third", 4: "a quarter", 5: "a fifth", 6: "a sixth", 7: "a seventh", 8: "an eighth",
+            9: "a ninth", 10: "a tenth", 11: "an eleventh", 12: "a twelfth"}
+
+
+def _part(ratio: float) -> str:
+    """A share in words: ``a seventh`` for 1/7 (to the nearest whole denominator), else a percentage."""
+    whole = round(1 / ratio) if ratio > 0 else 0
+    return ORDINALS.get(whole, f"{100 * ratio:.0f} %")
+
+
+def warehouse_planners_words() -> str:
+    """The warehouse comparison in words: APFA*'s length and time against A*'s, and the flights the sampling
+    planners miss."""
+    data = report("warehouse-planners", "comparison.json")
+    m, n = data["metrics"], len(data["scenarios"])
+    length = {a: s["mean"] for a, s in m["length_m"]["summary"].items()}
+    time = {a: s["mean"] for a, s in m["runtime_s"]["summary"].items()}
+    solved = {a: round(s["success_rate"] * n) for a, s in m["length_m"]["summary"].items()}
+    apfa = ["APFA*", "APFA* tuned"]
+    pcts = sorted(100 * (length[a] / length["A*"] - 1) for a in apfa)
+    sampling = [a for a in data["arms"] if a not in ("A*", *apfa)]
+    missed = [n - solved[a] for a in sampling]
+    return prose(
+        f"APFA* plans a path as long as A*'s ({pcts[0]:+.1f} to {pcts[1]:+.1f} %) in "
+        f"{_part(time['APFA*'] / time['A*'])} of its time at its defaults and "
+        f"{_part(time['APFA* tuned'] / time['A*'])} tuned. The sampling planners fly "
+        "any-angle paths, shorter than the grid's (their means are over the flights each solved), but at 250 "
+        f"iterations they miss {_and([str(k) for k in missed])} of the {n} flights.")
 
 
 def ompl_anova() -> str:
@@ -1192,6 +1218,7 @@ BLOCKS = {
                                           "warehouse-planners", "paths_3d.png")),
     "warehouse-planners": warehouse_planners,
     "warehouse-ccd-words": warehouse_ccd_words,
+    "warehouse-planners-words": warehouse_planners_words,
     "features-apfa-heldout": lambda: features_heldout("apfa-ccd-features"),
     "features-apfa-interactions": lambda: features_interactions("apfa-ccd-features"),
     "features-warehouse-heldout": lambda: features_heldout("warehouse-ccd-features"),
