@@ -304,6 +304,30 @@ def test_the_warehouse_campaign_s_held_out_lengths_are_its_runs():
         f"{np.mean(list(runs['defaults'].values())):.2f} m" in words
 
 
+def test_the_suite_comparison_s_sentences_quote_its_runs():
+    """issue 38: the suite and OMPL walkthroughs' sentences on the planner comparison over 20 random flights
+    (their runtime F and the tuned arms' speed-up had moved since they were typed), for the arms whose
+    runs.csv holds only today's 20 runs, by the csv module: A*'s, APF's and RRT*'s means."""
+    import csv
+
+    rows = list(csv.DictReader(open(README.parent / "reports" / "planners-suite" / "runs.csv", newline="")))
+
+    def mean(arm, column):
+        values = [float(r[column]) for r in rows if r["arm"] == arm]
+        assert len(values) == 20
+        return np.mean(values)
+
+    suite = " ".join(re.search(r"<!-- generated: suite-planners-words -->\n(.*?)<!-- end",
+                               (DOCS / "suite.md").read_text(), re.S).group(1).split())
+    assert f"APF {mean('APF', 'length_m'):.1f} m, RRT* {mean('RRT*', 'length_m'):.1f} m). A* averages " \
+        f"{mean('A*', 'length_m'):.2f} m" in suite
+    assert f"against A*'s {mean('A*', 'total_yaw_change_deg'):.0f}" in suite
+    assert f"against {mean('A*', 'runtime_s') * 1e3:.1f} ms" in suite
+    ompl = " ".join(re.search(r"<!-- generated: suite-rrt-words -->\n(.*?)<!-- end", (DOCS / "ompl.md").read_text(),
+                              re.S).group(1).split())
+    assert f"{100 * (1 - mean('RRT*', 'length_m') / mean('A*', 'length_m')):.0f} % shorter than A*'s" in ompl
+
+
 def _copy(tmp_path) -> list[Path]:
     """README.md and docs/*.md copied to tmp_path (docs/ beside the README, as in the checkout)."""
     (tmp_path / "docs").mkdir()

@@ -794,6 +794,98 @@ def warehouse_planners_words() -> str:
         f"iterations they miss {_and([str(k) for k in missed])} of the {n} flights.")
 
 
+def _separated(tukey: list[dict]) -> list[tuple[str, str]]:
+    return [(x["a"], x["b"]) for x in tukey if x["reject"]]
+
+
+def _tukey_words(metric: dict, name: str) -> str:
+    pairs = _separated(metric["tukey"])
+    if not pairs:
+        return f"no pair in {name}"
+    froms: dict[str, list[str]] = {}
+    for a, b in pairs:
+        froms.setdefault(a, []).append(b)
+    return f"in {name} " + "; ".join(f"{a} from {_and(bs)}" for a, bs in froms.items())
+
+
+def suite_planners_words() -> str:
+    """The suite walkthrough's reading of the planner comparison over random flights: who solves every flight,
+    the blocked ANOVA of each metric with the tuned arms beside A*, and Tukey's HSD."""
+    data = report("planners-suite", "comparison.json")
+    m, n = data["metrics"], len(data["scenarios"])
+    mean = {k: {a: s["mean"] for a, s in v["summary"].items()} for k, v in m.items()}
+    solved = {a: round(s["success_rate"] * n) for a, s in m["length_m"]["summary"].items()}
+    missed = [a for a in data["arms"] if solved[a] < n]
+    tuned, robust = "APFA* tuned", "APFA* robust"
+
+    def blocked(k: str) -> str:
+        b = m[k]["blocked"]
+        return f"F = {b['f']:.2f}, p = {p2(b['p'])}"
+
+    def differ(k: str) -> str:
+        return "the arms differ" if m[k]["blocked"]["p"] < 0.05 else "the arms do not differ by more than chance"
+
+    misses = _and([f"{a} ({n - solved[a]} of the {n} flights without an exact solution within its budget)"
+                   for a in missed])
+    first = (f"Over the {n} random pairs of [reports/planners-suite/](reports/planners-suite/report.md), every "
+             f"planner but {misses} reaches the goal on every flight." if missed else
+             f"Over the {n} random pairs of [reports/planners-suite/](reports/planners-suite/report.md), every "
+             "planner reaches the goal on every flight.")
+    if "APF" not in missed:
+        first += (" APF does so too now that free space is exact (before, 20 % of its flights ended in a local "
+                  f"minimum), but it flies much longer paths ({mean['length_m']['APF']:.1f} m on average).")
+    seps = [_tukey_words(m["length_m"], "length"), _tukey_words(m["min_clearance_m"], "clearance"),
+            _tukey_words(m["runtime_s"], "runtime")]
+    longer = sorted(100 * (mean["length_m"][a] / mean["length_m"]["A*"] - 1) for a in (tuned, robust))
+    times = [mean["runtime_s"]["A*"] / mean["runtime_s"][a] for a in (tuned, robust)]
+    risk = mean["risk_points"]
+    heading = mean["total_yaw_change_deg"]
+    clear = mean["min_clearance_m"]
+    most = max(clear, key=clear.get)
+    notes = [
+        f"Length: {differ('length_m')} ({blocked('length_m')}; APF {mean['length_m']['APF']:.1f} m, RRT* "
+        f"{mean['length_m']['RRT*']:.1f} m). A* averages {mean['length_m']['A*']:.2f} m, APFA* tuned for the paper's "
+        f"flight {mean['length_m'][tuned]:.2f} m and APFA* tuned for the suite {mean['length_m'][robust]:.2f} m: on "
+        f"unseen flights the tuned paths are {longer[0]:.1f} to {longer[1]:.1f} % longer than A*'s.",
+        f"Runtime: the tuned arms plan {times[0]:.1f} and {times[1]:.1f} times faster "
+        f"({ms(mean['runtime_s'][tuned])} and {ms(mean['runtime_s'][robust])} ms against "
+        f"{ms(mean['runtime_s']['A*'])} ms; {blocked('runtime_s')}).",
+        f"Risk points: the paper-tuned gains pass the safety distance at {risk[tuned]:.1f} waypoints a flight, A* and "
+        f"the defaults at {risk['A*']:.1f} and {risk['APFA*']:.1f} ({blocked('risk_points').split(', ')[1]}, with "
+        f"APF's {risk['APF']:.1f} the outlier: Tukey's HSD separates only APF from "
+        f"{NUMBER_WORDS.get(len(_separated(m['risk_points']['tukey'])), 'some').lower()} arms).",
+        f"Heading change: {heading[tuned]:.0f} and {heading[robust]:.0f} degrees for the tuned arms against A*'s "
+        f"{heading['A*']:.0f} ({blocked('total_yaw_change_deg').split(', ')[1]}, APF's {heading['APF']:,.0f} the "
+        "outlier).",
+        f"Clearance: {'the paper-tuned gains keep' if most == tuned else f'{most} keeps'} the most of the "
+        f"{NUMBER_WORDS.get(len(data['arms']), len(data['arms'])).lower()} arms ({clear[most]:.2f} against A*'s "
+        f"{clear['A*']:.2f} m; {blocked('min_clearance_m')})."]
+    return (prose(f"{first} Blocked on the scenario, over the {len(data['arms'])} arms (Tukey's HSD separates "
+                  f"{_and(seps)}):") + "\n" + "\n".join(bullet(x) for x in notes))
+
+
+def suite_rrt_words() -> str:
+    """The OMPL walkthrough's reading of the RRT* arms in the suite comparison."""
+    data = report("planners-suite", "comparison.json")
+    m, n = data["metrics"], len(data["scenarios"])
+    mean = {k: {a: s["mean"] for a, s in v["summary"].items()} for k, v in m.items()}
+    solved = {a: round(s["success_rate"] * n) for a, s in m["length_m"]["summary"].items()}
+    shortest = min(mean["length_m"], key=mean["length_m"].get)
+    least = min(mean["min_clearance_m"], key=mean["min_clearance_m"].get)
+    b = m["length_m"]["blocked"]
+    lost = solved["RRT*"] - solved["RRT* tuned"]
+    rt = mean["runtime_s"]
+    bought = ("bought no runtime as measured today" if rt["RRT* tuned"] >= rt["RRT*"] else "bought runtime")
+    first = (f"{'RRT* at its defaults' if shortest == 'RRT*' else shortest} flies the shortest paths of every arm "
+             f"(blocked on the flight, the arms {'differ' if b['p'] < 0.05 else 'do not differ by more than chance'}: "
+             f"p = {p2(b['p'])}), {100 * (1 - mean['length_m'][shortest] / mean['length_m']['A*']):.0f} % shorter than "
+             f"A*'s; tuning on one flight cost {NUMBER_WORDS.get(lost, lost).lower()} flight{'s' if lost != 1 else ''}"
+             + (" and the least clearance of any arm" if least == "RRT* tuned" else "")
+             + f", and here {bought} ({ms(rt['RRT* tuned'])} against {ms(rt['RRT*'])} ms).")
+    return prose(first + " As for APFA*, tuning over a suite of flights (and a larger iteration budget as a factor) "
+                 "is the remedy the campaign files make a one-line change.")
+
+
 def ompl_anova() -> str:
     return anova("ompl-planner-choice", "runtime", mean_square=False, last="Lack of Fit")
 
@@ -877,7 +969,8 @@ def apfa_ccd_runtime_terms() -> str:
 
 
 RESPONSE_WORDS = {"path_length": "path length", "min_clearance_m": "clearance", "length_m": "length"}
-NUMBER_WORDS = {0: "None", 1: "One", 2: "Two", 3: "Three", 4: "Four", 5: "Five", 6: "Six"}
+NUMBER_WORDS = {0: "None", 1: "One", 2: "Two", 3: "Three", 4: "Four", 5: "Five", 6: "Six", 7: "Seven",
+                8: "Eight", 9: "Nine", 10: "Ten"}
 
 
 def apfa_ccd_verdicts() -> str:
@@ -1219,6 +1312,8 @@ BLOCKS = {
     "warehouse-planners": warehouse_planners,
     "warehouse-ccd-words": warehouse_ccd_words,
     "warehouse-planners-words": warehouse_planners_words,
+    "suite-planners-words": suite_planners_words,
+    "suite-rrt-words": suite_rrt_words,
     "features-apfa-heldout": lambda: features_heldout("apfa-ccd-features"),
     "features-apfa-interactions": lambda: features_interactions("apfa-ccd-features"),
     "features-warehouse-heldout": lambda: features_heldout("warehouse-ccd-features"),
