@@ -41,7 +41,7 @@ from .outputs import shown_path
 from .paths import digest, file_marks, fingerprint, resolve_paths
 from .region import parse_constraint
 from .specfile import output_dir, read_yaml, validate
-from .store import Store, frame_records
+from .store import Store, frame_records, stored_spec
 from .targets import FEATURES, import_target, scenario_features, seeded, seeding, target_params
 from .terms import aliased_terms, check_model_size, model_matrix, model_terms, reduced_cubic
 
@@ -397,6 +397,33 @@ def load_campaign(path: str | Path, check_target: bool = True) -> Campaign:
     """
     path = Path(path).resolve() if Path(path).exists() else Path(path)
     return parse_campaign(read_yaml(path), path, check_target)
+
+
+def open_campaign(path: str | Path, out: str | None = None, adopt: bool = True) -> tuple[Campaign, Path]:
+    """The campaign of ``path`` (its target imported) and its output folder (``out``, else its ``output``); with
+    ``adopt``, with the second block that ``rsm-tune augment`` recorded in that folder (:func:`adopt_augmentation`)."""
+    c = load_campaign(path)
+    out_dir = c.output_dir(out)
+    return (adopt_augmentation(c, out_dir) if adopt else c), out_dir
+
+
+def adopt_augmentation(c: Campaign, out_dir: Path) -> Campaign:
+    """``c`` with the second block that ``rsm-tune augment`` recorded in ``out_dir``'s store, if any.
+
+    A campaign file that names its own, different augmentation is refused: the
+    stored block-2 runs were made at other points.
+    """
+    stored = stored_spec(out_dir)
+    aug = ((stored or {}).get("design") or {}).get("augment")
+    if aug is None:
+        return c
+    if c.augmentation is None:
+        return c.with_augmentation(aug)
+    if c.augmentation != c.with_augmentation(aug).augmentation:
+        mine = c.raw["design"]["augment"]
+        raise InputError(f"{c.path}: design.augment: {shown_path(out_dir)} was augmented with {aug}, this file "
+                         f"says {mine}; choose another output folder, or run with --fresh")
+    return c
 
 
 def design_model(model: str) -> str:

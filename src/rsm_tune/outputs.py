@@ -15,6 +15,7 @@ to date* when its inputs hash is the recorded one and each of its files is
 still there with the recorded content; it is then skipped and its files stay
 byte for byte as they are.  ``force`` recomputes every step; even then a file
 is rewritten only when its new content differs (:func:`write_if_changed`).
+The steps themselves and the one loop that runs them are :mod:`rsm_tune.pipeline`'s.
 """
 from __future__ import annotations
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 import os
 import re
 import sys
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
@@ -36,7 +37,6 @@ from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
 from .outputs import (
     CommandRun,
-    Outputs,
     check_output_folder,
     file_sha,
     inputs_hash,
@@ -45,9 +45,10 @@ from .outputs import (
     timing_warning,
 )
 from .paths import digest, file_marks, fingerprint, inside, resolve_paths
+from .pipeline import Made, Pipeline, Step
 from .runner import run_pending
 from .specfile import RandomScenarios, RunSections, output_dir, read_yaml, validate
-from .store import SUPERSEDED, Store, claim, every_run_failed, write_csv
+from .store import SUPERSEDED, Store, every_run_failed, write_csv
 from .summary import human, note_numbers, table
 from .targets import check_runs, import_target, seeded, seeding, target_params
 from .validation import heldout_sampler
@@ -366,80 +367,137 @@ class StudyRun(CommandRun):
         return comparison_summary(self.result)
 
 
-def _study_runs(study: Study, store: Store, settings: ExecutorSettings, quiet: bool) -> tuple[int, int]:
-    """Match the study's runs with the store and run the missing ones; returns (executed, reused)."""
-    table = study.runs()
-    runs = store.sync_keyed(table, base=study.folder)
-    pending = store.pending_runs(dict(zip(runs["run_id"], runs["params"])), failed=False)
-    warn = timing_warning(study.spec.metrics, settings, "metric")
-    if warn and pending:
-        print(warn, file=sys.stderr)
-    run_pending(store, pending, study.target, str(study.folder), study.spec.metrics, settings,
-                study.spec.timeout_s, study.spec.retries, quiet=quiet, desc=study.name)
-    return len(pending), len(runs) - len(pending)
+@dataclass
+class StudyContext:
+    """What the comparison's steps share: the study, its store (its folder's lock held), the executor, and what
+    earlier steps made (the current runs' frame, the statistics, the figures' paths, the runs' counts)."""
+
+    study: Study
+    store: Store
+    settings: ExecutorSettings
+    quiet: bool = False
+    frame: pd.DataFrame | None = None
+    result: dict | None = None
+    figures: list = field(default_factory=list)
+    executed: int = 0
+    reused: int = 0
+
+    @property
+    def folder(self) -> Path:
+        return self.store.folder
 
 
-def _statistics_step(study: Study, store: Store, outputs: Outputs, frame: pd.DataFrame, notes: list) -> dict:
-    inputs = inputs_hash("comparison", study.fingerprint(), store.digest())
-    if outputs.up_to_date("comparison", inputs):
-        notes.append("comparison.json: up to date")
-        return read_json(outputs.folder / "comparison.json")
-    result = study_stats(frame, study)
-    outputs.write("comparison", inputs, {"comparison.json": json_text(result)})
-    notes.append("comparison.json: written")
-    return result
+class StudyRunsStep(Step):
+    """Match the study's runs with the store and run the missing ones; runs.csv; the current runs' frame.  The
+    store keeps the runs up to date one by one: no inputs hash."""
+
+    name, writes = "runs", ("runs.csv",)
+
+    def inputs(self) -> None:
+        return None
+
+    def make(self) -> Made:
+        ctx, study, store = self.ctx, self.ctx.study, self.ctx.store
+        table = study.runs()
+        runs = store.sync_keyed(table, base=study.folder)
+        pending = store.pending_runs(dict(zip(runs["run_id"], runs["params"])), failed=False)
+        warn = timing_warning(study.spec.metrics, ctx.settings, "metric")
+        if warn and pending:
+            print(warn, file=sys.stderr)
+        run_pending(store, pending, study.target, str(study.folder), study.spec.metrics, ctx.settings,
+                    study.spec.timeout_s, study.spec.retries, quiet=ctx.quiet, desc=study.name)
+        ctx.executed, ctx.reused = len(pending), len(runs) - len(pending)
+        write_csv(store, ctx.folder / "runs.csv", [], study.spec.metrics, arms=True)
+        frame = store.frame()
+        ctx.frame = frame[frame.status != SUPERSEDED] if len(frame) else frame
+        return Made()
 
 
-def _figures_step(study: Study, outputs: Outputs, notes: list) -> list[str]:
-    """The study's own figures (its ``figures`` hook), drawn when the study changed; their paths."""
-    figures = outputs.files("figures")
-    if not study.spec.figures:
-        return figures
-    inputs = inputs_hash("figures", study.fingerprint(), study.spec.figures)
-    if outputs.up_to_date("figures", inputs):
-        return figures
-    out_dir = outputs.folder
-    hook = import_target(study.spec.figures, study.folder, f"{study.path}: figures")
-    # sorted, as the manifest lists them: the report does not depend on whether the figures were redrawn
-    figures = sorted(Path(os.path.relpath(Path(p).resolve(), out_dir.resolve())).as_posix()
-                     for p in hook(study.study_dict(), str(out_dir / "figures")))
-    outside = next((f for f in figures if not inside(out_dir, f)), None)
-    if outside is not None:
-        raise InputError(f"{study.path}: figures: the hook returned {outside!r}, which is not inside {out_dir}")
-    outputs.remove_stale("figures", figures)
-    outputs.record("figures", inputs, figures)
-    notes.append(f"figures: {len(figures)} drawn")
-    return figures
+class StatisticsStep(Step):
+    """comparison.json: the statistics of the current runs."""
+
+    name, writes = "comparison", ("comparison.json",)
+
+    def inputs(self) -> str:
+        return inputs_hash("comparison", self.ctx.study.fingerprint(), self.ctx.store.digest())
+
+    def reuse(self) -> str:
+        self.ctx.result = read_json(self.ctx.folder / "comparison.json")
+        return "comparison.json: up to date"
+
+    def make(self) -> Made:
+        self.ctx.result = study_stats(self.ctx.frame, self.ctx.study)
+        return Made({"comparison.json": json_text(self.ctx.result)}, "comparison.json: written")
 
 
-def _benchmark_step(study: Study, store: Store, outputs: Outputs, frame: pd.DataFrame, notes: list) -> None:
+class BenchmarkStep(Step):
     """benchmark.db: every current run in OMPL's benchmark database (Planner Arena opens it)."""
-    inputs = inputs_hash("benchmark", study.fingerprint(), study.spec.benchmark, store.digest())
-    if outputs.up_to_date("benchmark", inputs):
-        notes.append("benchmark.db: up to date")
-        return
-    arms = [{"name": a["name"], "settings": fingerprint(a["params"], study.folder)} for a in study.arms]
-    scenarios = [{"name": sc["name"], "setup": {"scenario": fingerprint(sc, study.folder),
-                                                "fixed": fingerprint(study.fixed, study.folder)}}
-                 for sc in study.scenarios]
-    meta = {"name": study.name, "version": f"rsm-tune {__version__}", "timelimit": float(study.spec.timeout_s or 0),
-            "runcount": study.spec.replicates}
-    data = benchmark_db(frame, arms, scenarios, study.spec.metrics, meta, study.spec.benchmark)
-    outputs.write("benchmark", inputs, {"benchmark.db": data})
-    notes.append("benchmark.db: written")
+
+    name, writes = "benchmark", ("benchmark.db",)
+
+    def inputs(self) -> str:
+        study = self.ctx.study
+        return inputs_hash("benchmark", study.fingerprint(), study.spec.benchmark, self.ctx.store.digest())
+
+    def make(self) -> Made:
+        study = self.ctx.study
+        arms = [{"name": a["name"], "settings": fingerprint(a["params"], study.folder)} for a in study.arms]
+        scenarios = [{"name": sc["name"], "setup": {"scenario": fingerprint(sc, study.folder),
+                                                    "fixed": fingerprint(study.fixed, study.folder)}}
+                     for sc in study.scenarios]
+        meta = {"name": study.name, "version": f"rsm-tune {__version__}",
+                "timelimit": float(study.spec.timeout_s or 0), "runcount": study.spec.replicates}
+        data = benchmark_db(self.ctx.frame, arms, scenarios, study.spec.metrics, meta, study.spec.benchmark)
+        return Made({"benchmark.db": data}, "benchmark.db: written")
 
 
-def _report_step(study: Study, outputs: Outputs, frame: pd.DataFrame, result: dict, figures: list,
-                 notes: list) -> None:
-    out_dir = outputs.folder
-    inputs = inputs_hash("comparison report", study.raw, study.fingerprint(), file_sha(out_dir / "comparison.json"),
-                         {f: file_sha(out_dir / f) for f in figures})
-    if outputs.up_to_date("report", inputs):
-        notes.append("report.html, report.md: up to date")
-        return
-    from .report.comparison import render_comparison  # matplotlib and Jinja2 load only for a report
-    outputs.write("report", inputs, render_comparison(study, frame, result, figures))
-    notes.append("report.html, report.md: written")
+class FiguresStep(Step):
+    """The study's own figures (its ``figures`` hook), drawn when the study changed; the hook writes them, the
+    manifest records them as they are."""
+
+    name, writes = "figures", ("figures/",)
+
+    def left_out(self) -> str | None:
+        self.ctx.figures = self.outputs.files("figures")
+        return None if self.ctx.study.spec.figures else "the comparison names no figures hook"
+
+    def inputs(self) -> str:
+        return inputs_hash("figures", self.ctx.study.fingerprint(), self.ctx.study.spec.figures)
+
+    def reuse(self) -> None:
+        return None
+
+    def make(self) -> Made:
+        study, out_dir = self.ctx.study, self.ctx.folder
+        hook = import_target(study.spec.figures, study.folder, f"{study.path}: figures")
+        # sorted, as the manifest lists them: the report does not depend on whether the figures were redrawn
+        figures = sorted(Path(os.path.relpath(Path(p).resolve(), out_dir.resolve())).as_posix()
+                         for p in hook(study.study_dict(), str(out_dir / "figures")))
+        outside = next((f for f in figures if not inside(out_dir, f)), None)
+        if outside is not None:
+            raise InputError(f"{study.path}: figures: the hook returned {outside!r}, which is not inside {out_dir}")
+        self.ctx.figures = figures
+        return Made(own=figures, note=f"figures: {len(figures)} drawn")
+
+
+class ComparisonReportStep(Step):
+    """report.html and report.md of the comparison."""
+
+    name, reads, writes = "report", ("comparison.json", "figures/"), ("report.html", "report.md")
+
+    def inputs(self) -> str:
+        ctx, out_dir = self.ctx, self.ctx.folder
+        return inputs_hash("comparison report", ctx.study.raw, ctx.study.fingerprint(),
+                           file_sha(out_dir / "comparison.json"), {f: file_sha(out_dir / f) for f in ctx.figures})
+
+    def make(self) -> Made:
+        from .report.comparison import render_comparison  # matplotlib and Jinja2 load only for a report
+        ctx = self.ctx
+        return Made(render_comparison(ctx.study, ctx.frame, ctx.result, ctx.figures), "report.html, report.md: written")
+
+
+#: the comparison's steps, in order (``rsm-tune compare``)
+COMPARISON_STEPS: list = [StudyRunsStep, StatisticsStep, BenchmarkStep, FiguresStep, ComparisonReportStep]
 
 
 def run_study(path, out=None, executor=None, workers=None, address=None, fresh=False, quiet=False,
@@ -467,18 +525,10 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
                str(study.path))
     check_output_folder(study.path, out_dir)
     inputs = file_marks(study.fixed, study.folder)  # kept, to name the file that changed
-    with claim(out_dir, study.content_hash(), meta, fresh, inputs, study.folder) as store:
-        executed, reused = _study_runs(study, store, settings, quiet)
-        write_csv(store, out_dir / "runs.csv", [], study.spec.metrics, arms=True)
-        frame = store.frame()
-        frame = frame[frame.status != SUPERSEDED] if len(frame) else frame
-        outputs = Outputs(out_dir, force)
-        notes: list = []
-        result = _statistics_step(study, store, outputs, frame, notes)
-        _benchmark_step(study, store, outputs, frame, notes)
-        figures = _figures_step(study, outputs, notes)
-        _report_step(study, outputs, frame, result, figures, notes)
-        return StudyRun(result, out_dir, executed, reused, notes)
+    with Pipeline.claim(out_dir, study.content_hash(), meta, fresh, inputs, study.folder) as store:
+        ctx = StudyContext(study, store, settings, quiet)
+        notes = Pipeline(COMPARISON_STEPS, out_dir, force).run(ctx)
+        return StudyRun(ctx.result, out_dir, ctx.executed, ctx.reused, notes)
 
 
 def comparison_summary(result: dict) -> str:

@@ -38,6 +38,7 @@ methods left, nothing is compared: the verdict's ``compared`` is false.
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 from itertools import combinations
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional
@@ -52,12 +53,13 @@ from .errors import InputError
 from .executors import executor_settings
 from .flightlimits import campaign_limits, count_held
 from .goals import campaign_goals
-from .outputs import CommandRun, Outputs, check_output_folder, inputs_hash, json_text, shown_path
+from .outputs import CommandRun, check_output_folder, inputs_hash, json_text, shown_path
 from .paths import digest, fingerprint, relative
+from .pipeline import Made, Pipeline, Step
 from .reference import reference_runs
 from .schedule import Schedule
 from .specfile import ExecutorSpec, Strict, output_dir, read_yaml, validate
-from .store import claim, every_run_failed
+from .store import every_run_failed
 from .summary import human, number, scenario_words, table
 from .targets import check_runs, target_params
 from .tuned import target_parameter_names, tuned_params
@@ -413,7 +415,7 @@ def run_tuners(path, out=None, executor=None, workers=None, address=None, quiet=
     check_unchanged(c, out_dir, f"restore what changed, or move {shown_path(out_dir)} aside (or give --out) to start "
                     "afresh", recorded_as=_folder_hash)
     meta = {"path": Path(os.path.relpath(path, out_dir)).as_posix(), "spec": raw, "kind": "tuners"}
-    with claim(out_dir, _folder_hash(c.content_hash()), meta) as store:
+    with Pipeline.claim(out_dir, _folder_hash(c.content_hash()), meta) as store:
         problem = _limits_problem(c, store, settings, quiet)
         answers = _tune_all(spec, problem)
         names = target_parameter_names(c)
@@ -431,24 +433,46 @@ def run_tuners(path, out=None, executor=None, workers=None, address=None, quiet=
         return TunersRun(result, out_dir, problem.executed, problem.reused, notes)
 
 
-def _write(out_dir: Path, raw: dict, result: dict, force: bool) -> list[str]:
-    outputs = Outputs(out_dir, force)
-    notes = []
-    text = json_text(result)
-    inputs = inputs_hash("tuners", raw, text)
-    if outputs.up_to_date("tuners", inputs):
-        notes.append("tuners.json: up to date")
-    else:
-        outputs.write("tuners", inputs, {"tuners.json": text})
-        notes.append("tuners.json: written")
-    inputs = inputs_hash("tuners report", raw, text)
-    if outputs.up_to_date("report", inputs):
-        notes.append("report.html, report.md: up to date")
-    else:
+@dataclass(frozen=True)
+class TunersContext:
+    """What the tuner comparison's output steps read: the tuners file's mapping and tuners.json's content."""
+
+    raw: dict
+    result: dict
+    text: str
+
+
+class TunersStep(Step):
+    """tuners.json: every method's answers judged on the held-out flights, and the verdict."""
+
+    name, writes = "tuners", ("tuners.json",)
+
+    def inputs(self) -> str:
+        return inputs_hash("tuners", self.ctx.raw, self.ctx.text)
+
+    def make(self) -> Made:
+        return Made({"tuners.json": self.ctx.text}, "tuners.json: written")
+
+
+class TunersReportStep(Step):
+    """report.html and report.md of the tuner comparison."""
+
+    name, reads, writes = "report", ("tuners.json",), ("report.html", "report.md")
+
+    def inputs(self) -> str:
+        return inputs_hash("tuners report", self.ctx.raw, self.ctx.text)
+
+    def make(self) -> Made:
         from .report.tuners import render_tuners  # matplotlib and Jinja2 load only for a report
-        outputs.write("report", inputs, render_tuners(result))
-        notes.append("report.html, report.md: written")
-    return notes
+        return Made(render_tuners(self.ctx.result), "report.html, report.md: written")
+
+
+#: the tuner comparison's output steps, in order (after its runs, which the store keeps)
+TUNERS_STEPS: list = [TunersStep, TunersReportStep]
+
+
+def _write(out_dir: Path, raw: dict, result: dict, force: bool) -> list[str]:
+    return Pipeline(TUNERS_STEPS, out_dir, force).run(TunersContext(raw, result, json_text(result)))
 
 
 def tuners_summary(result: dict) -> str:

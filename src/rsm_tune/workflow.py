@@ -1,9 +1,13 @@
 """The whole loop of ``rsm-tune run``: store, runs, then analysis, optimisation, confirmation, report.
 
-Each step is a function of what the step before produced; this module only
-chains them and writes their files into the campaign's output folder.  Every
-step checks the folder's manifest (:mod:`rsm_tune.outputs`) first: a step whose
-inputs did not change says ``up to date`` and leaves its files as they are.
+This module makes the runs (the design's and the reference's), then runs the
+folder's steps (:data:`ANALYSIS_STEPS`: analysis, optimum, confirmation,
+validation, tuned, evaluation, report; each a :class:`rsm_tune.pipeline.Step`
+over a :class:`StepContext`) through one :class:`rsm_tune.pipeline.Pipeline`:
+a step whose inputs did not change says ``up to date`` and leaves its files as
+they are.  The folder commands (``optimize``, ``confirm``, ``validate``,
+``report``, ``steepest --run``) run the steps they need through the functions
+at the end (:func:`optimize_step`, ...).
 """
 from __future__ import annotations
 
@@ -13,13 +17,19 @@ import os
 import sys
 import time
 from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 
 import yaml
 
 from .analysis import Analysis, analyze_campaign
 from .analysisoptions import AnalysisChanges
-from .campaign import Campaign, build_runs, load_campaign
+from .campaign import (  # noqa: F401 - adopt_augmentation: imported from here before it moved
+    Campaign,
+    adopt_augmentation,
+    build_runs,
+    open_campaign,
+)
 from .confirm import Confirmation, confirm
 from .contracts import RunStatus
 from .errors import InputError
@@ -41,10 +51,11 @@ from .outputs import (
     shown_path,
     timing_warning,
 )
+from .pipeline import Made, Pipeline, Step
 from .reference import REFERENCE, reference_runs, relative_frame, run_reference
 from .runner import bounded_output, run_pending
 from .schedule import Schedule, build_schedule
-from .store import Store, claim, stored_ok, stored_spec, write_csv, write_if_changed
+from .store import Store, stored_ok, write_csv, write_if_changed
 from .summary import scenario_words
 from .targets import check_runs
 from .tuned import confirms, target_parameter_names, tuned_text
@@ -105,8 +116,9 @@ class _CsvWriter:
     :data:`CSV_EVERY_S` seconds and :data:`CSV_SHARE` of the time, so that its cost stays linear in the
     runs), and on ``flush``."""
 
-    def __init__(self, store: Store, campaign: Campaign, path: Path):
-        self.store, self.campaign, self.path = store, campaign, path
+    def __init__(self, store: Store, path: Path, factors: list[str], recorded: list[str], first_block: int | None):
+        self.store, self.path = store, path
+        self.columns = {"factor_names": factors, "response_names": recorded, "first_block": first_block}
         self.last, self.cost = time.monotonic(), 0.0
 
     def __call__(self):
@@ -115,17 +127,15 @@ class _CsvWriter:
 
     def flush(self):
         t0 = time.monotonic()
-        c = self.campaign
-        first = len(c.base_design()) if c.augmentation is not None else None
-        write_csv(self.store, self.path, c.factor_names, c.recorded_names, first_block=first)
+        write_csv(self.store, self.path, **self.columns)
         self.last = time.monotonic()
         self.cost = self.last - t0
 
 
 def prepare_store(c: Campaign, out: Path, fresh: bool = False) -> Store:
     """Lock the output folder, open its store and tie it to the campaign; copy the campaign file in."""
-    store = claim(out, c.content_hash(), {"path": Path(os.path.relpath(c.path, out)).as_posix(), "spec": c.raw},
-                  fresh, c.input_marks(), c.folder)
+    meta = {"path": Path(os.path.relpath(c.path, out)).as_posix(), "spec": c.raw}
+    store = Pipeline.claim(out, c.content_hash(), meta, fresh, c.input_marks(), c.folder)
     write_if_changed(out / "campaign.yaml", yaml.safe_dump(c.raw, sort_keys=False))
     return store
 
@@ -225,6 +235,97 @@ def _validation_labels(table) -> list[tuple[str, dict]]:
             for p, s, prm in zip(table["arm"], table["scenario"], table["params"])]
 
 
+def _fit_line(analysis: dict) -> str:
+    """Each response's R2s and verdict, and the fit summary's suggestion where it is not the model fitted."""
+    def said(f: dict) -> str:
+        words = [f["verdict"]["trust"]] if f.get("verdict") else []
+        suggested = [o["model"] for o in f.get("fit_summary", []) if o["suggested"]]
+        if suggested and suggested[0] != f["model"]:
+            words.append(f"the fit summary suggests {suggested[0]}")
+        return f" ({'; '.join(words)})" if words else ""
+
+    def r2s(f: dict) -> str:
+        if f["r2"] is None:
+            return f"constant {f['mean']:.6g}, R2 undefined"
+        return (f"R2 {f['r2']:.4f}, adj R2 {f['adj_r2']:.4f}, pred R2 "
+                f"{'n/a' if f['pred_r2'] is None else format(f['pred_r2'], '.4f')}")
+
+    parts = [f"{r}: {r2s(f['fit'])}" + said(f) for r, f in analysis["responses"].items()]
+    return "; ".join(parts)
+
+
+def _has_goals(c) -> bool:
+    return any(r.goal != "none" for r in c.responses) or bool(c.spec.optimize and c.spec.optimize.goals)
+
+
+#: the store's meta key of the goals and importances `rsm-tune optimize DIR --goal ...` gave the folder
+GOAL_OVERRIDES = "goal_overrides"
+
+
+def _goal_options(saved: dict) -> str:
+    """The command-line options of saved goal overrides (``{"goals", "importance"}``): ``--goal out=min ...``."""
+    return " ".join([f"--goal {k}={v}" for k, v in (saved.get("goals") or {}).items()]
+                    + [f"--importance {k}={v}" for k, v in (saved.get("importance") or {}).items()])
+
+
+def _replaced_goals(ctx: StepContext) -> None:
+    """Say in one line (stderr) that the folder's goals, from `rsm-tune optimize DIR --goal ...`, differ from the
+    campaign file's, which `run` uses (they replace them), and how to get them back; then forget them."""
+    saved = ctx.store.get_meta(GOAL_OVERRIDES)
+    if not saved:
+        return
+    c = ctx.campaign
+    theirs = campaign_goals(c, saved.get("goals"), saved.get("importance"))
+    mine = campaign_goals(c)
+    if [g.to_dict() for g in theirs] != [g.to_dict() for g in mine]:
+        words = ", ".join(f"{g.response} {g.goal}" + (f" (importance {g.importance})" if g.importance != 3 else "")
+                          for g in mine if g.goal != "none")
+        folder, options = shown_path(ctx.out), _goal_options(saved)
+        print(f"note: {folder}: the folder's goals (from `rsm-tune optimize {folder} {options}`) differ from "
+              f"{c.path.name}'s; run uses the campaign file's ({words}), so they replace them "
+              f"(`rsm-tune optimize {folder} {options}` makes them again)", file=sys.stderr)
+    ctx.store.set_meta(GOAL_OVERRIDES, None)
+
+
+def scheduled_gains(c: Campaign, optimum: Optimum, scenarios: list[dict]) -> dict:
+    """Held-out scenario name -> the gains the optimum's schedule gives for its features (``{}`` without a
+    schedule): the ``scheduled`` point of the held-out validation."""
+    if not optimum.schedule:
+        return {}
+    schedule = Schedule.from_dict(optimum.schedule, "optimum.json")
+    features = c.flight_features(scenarios, "validation.scenarios")
+    return {name: schedule.lookup(z).params for name, z in features.items()}
+
+
+def _validated_point(ctx: StepContext) -> dict:
+    """The optimum's best point, or the tuned point of DIR/validation.json when it is the same point (within
+    POINT_TOL coded units): its held-out runs, keyed by their parameters, then stand for this optimum."""
+    point = ctx.optimum.best.factors_actual
+    path = ctx.out / "validation.json"
+    made = ((((read_json(path) if path.exists() else None) or {}).get("points") or {}).get("tuned") or {}).get("params")
+    if isinstance(made, dict) and set(made) == set(point) and same_point(made, point, ctx.campaign.factors):
+        return dict(made)
+    return point
+
+
+def _of_another_optimum(load: dict, factors=None) -> list[str]:
+    """Drop from ``load`` (file name -> content) the confirmation and the validation made at another point than
+    optimum.json's best (as after `rsm-tune optimize DIR --goal ...`; within POINT_TOL coded units of each of
+    ``factors`` it is the same point); returns their names."""
+    optimum = load.get("optimum.json") or {}
+    if not optimum.get("solutions"):
+        return []
+    best = optimum["solutions"][0]["factors_actual"]
+    points = {"confirmation.json": (load.get("confirmation.json") or {}).get("point"),
+              "validation.json": (((load.get("validation.json") or {}).get("points") or {}).get("tuned") or {})
+              .get("params")}
+    stale = [n for n, point in points.items() if n in load and not same_point(point, best, factors)]
+    for n in stale:
+        del load[n]
+    return stale
+
+
+
 def _checked_runs(c: Campaign, out_dir: Path, fresh: bool, default_sampler: str | None):
     """The campaign's run table; when runs are still to make, each checked by the target's hooks first,
     with the held-out flights of the defaults and the baselines (the tuned point's are design-like)."""
@@ -273,7 +374,8 @@ def _design_runs(c: Campaign, store: Store, runs, out_dir: Path, settings: Execu
         print(warn, file=sys.stderr)
     for w in c.design_warnings() if pending else ():  # said once, by the command that runs the points
         print(f"warning: {w}", file=sys.stderr)
-    csvw = _CsvWriter(store, c, out_dir / "runs.csv")
+    first = len(c.base_design()) if c.augmentation is not None else None
+    csvw = _CsvWriter(store, out_dir / "runs.csv", c.factor_names, c.recorded_names, first)
     run_pending(store, pending, c.spec.target, str(c.folder), c.recorded_names, settings,
                 c.spec.timeout_s, c.spec.retries, on_record=csvw, quiet=quiet, desc=c.name)
     csvw.flush()
@@ -299,10 +401,7 @@ def _analysis_steps(ctx: StepContext, summary: RunSummary) -> None:
     """Run :data:`ANALYSIS_STEPS`, adding their notes and the confirmation runs to ``summary``."""
     if summary.counts.get(RunStatus.OK.value, 0) != sum(summary.counts.values()):
         summary.steps.append("not every run is ok: the analysis uses the ok runs only")
-    for step in ANALYSIS_STEPS:
-        note = step(ctx)
-        if note:
-            summary.steps.append(note)
+    summary.steps += run_steps(ctx, ANALYSIS_STEPS)
     summary.executed += ctx.executed
     summary.reused += ctx.reused
     summary.confirmed = ctx.confirmation.passed if ctx.confirmation else None
@@ -337,31 +436,9 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
     -------
     RunSummary
     """
-    c = load_campaign(path)
-    out_dir = c.output_dir(out)
-    if not fresh:
-        c = adopt_augmentation(c, out_dir)
+    c, out_dir = open_campaign(path, out, adopt=not fresh)
     return run_loaded(c, out_dir, executor_settings(c.spec.executor, executor, workers, address), fresh, quiet,
                       analyse, force, default_sampler)
-
-
-def adopt_augmentation(c: Campaign, out_dir: Path) -> Campaign:
-    """``c`` with the second block that ``rsm-tune augment`` recorded in ``out_dir``'s store, if any.
-
-    A campaign file that names its own, different augmentation is refused: the
-    stored block-2 runs were made at other points.
-    """
-    stored = stored_spec(out_dir)
-    aug = ((stored or {}).get("design") or {}).get("augment")
-    if aug is None:
-        return c
-    if c.augmentation is None:
-        return c.with_augmentation(aug)
-    if c.augmentation != c.with_augmentation(aug).augmentation:
-        mine = c.raw["design"]["augment"]
-        raise InputError(f"{c.path}: design.augment: {shown_path(out_dir)} was augmented with {aug}, this file "
-                         f"says {mine}; choose another output folder, or run with --fresh")
-    return c
 
 
 def run_loaded(c: Campaign, out_dir: Path, settings: ExecutorSettings, fresh=False, quiet=False, analyse=True,
@@ -385,270 +462,305 @@ def run_loaded(c: Campaign, out_dir: Path, settings: ExecutorSettings, fresh=Fal
         return summary
 
 
-def _fit_line(analysis: dict) -> str:
-    """Each response's R2s and verdict, and the fit summary's suggestion where it is not the model fitted."""
-    def said(f: dict) -> str:
-        words = [f["verdict"]["trust"]] if f.get("verdict") else []
-        suggested = [o["model"] for o in f.get("fit_summary", []) if o["suggested"]]
-        if suggested and suggested[0] != f["model"]:
-            words.append(f"the fit summary suggests {suggested[0]}")
-        return f" ({'; '.join(words)})" if words else ""
-
-    def r2s(f: dict) -> str:
-        if f["r2"] is None:
-            return f"constant {f['mean']:.6g}, R2 undefined"
-        return (f"R2 {f['r2']:.4f}, adj R2 {f['adj_r2']:.4f}, pred R2 "
-                f"{'n/a' if f['pred_r2'] is None else format(f['pred_r2'], '.4f')}")
-
-    parts = [f"{r}: {r2s(f['fit'])}" + said(f) for r, f in analysis["responses"].items()]
-    return "; ".join(parts)
 
 
-def analysis_step(ctx: StepContext) -> str:
-    """Fit every response and write DIR/analysis.json."""
-    inputs = ctx.inputs("analysis")
-    if ctx.outputs.up_to_date("analysis", inputs):
-        return "analysis.json: up to date (" + _fit_line(read_json(ctx.out / "analysis.json")) + ")"
-    phase(f"analysing {len(ctx.campaign.response_names)} response(s)", ctx.quiet)
-    data = ctx.analysis.to_dict()
-    ctx.outputs.write("analysis", inputs, {"analysis.json": json_text(data)})
-    return "analysis.json: " + _fit_line(data)
+class AnalysisStep(Step):
+    """Fit every response; DIR/analysis.json."""
+
+    name, writes = "analysis", ("analysis.json",)
+
+    def inputs(self) -> str:
+        return self.ctx.inputs("analysis")
+
+    def reuse(self) -> str:
+        return "analysis.json: up to date (" + _fit_line(read_json(self.ctx.out / "analysis.json")) + ")"
+
+    def make(self) -> Made:
+        phase(f"analysing {len(self.ctx.campaign.response_names)} response(s)", self.ctx.quiet)
+        data = self.ctx.analysis.to_dict()
+        return Made({"analysis.json": json_text(data)}, "analysis.json: " + _fit_line(data))
 
 
-def _has_goals(c) -> bool:
-    return any(r.goal != "none" for r in c.responses) or bool(c.spec.optimize and c.spec.optimize.goals)
+class OptimumStep(Step):
+    """Optimise the fitted models; DIR/optimum.json.  ``overrides``: goals, importance, starts and seed of
+    ``rsm-tune optimize`` (None: ``rsm-tune run``, the campaign file's goals)."""
 
+    name, reads, writes = "optimum", ("analysis.json",), ("optimum.json",)
 
-def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None:
-    """Optimise the fitted models; write DIR/optimum.json.
+    def __init__(self, ctx: StepContext, pipeline: Pipeline, overrides: dict | None = None):
+        super().__init__(ctx, pipeline)
+        self.overrides = overrides
 
-    ``overrides``: goals, importance, starts and seed of ``rsm-tune optimize``.
-    """
-    if not _has_goals(ctx.campaign) and not (overrides or {}).get("overrides"):
+    def left_out(self) -> str | None:
+        if not _has_goals(self.ctx.campaign) and not (self.overrides or {}).get("overrides"):
+            return "no response has a goal"
         return None
-    if overrides is None:  # `rsm-tune run`: the campaign file's goals, whatever `optimize --goal` gave the folder
-        _replaced_goals(ctx)
-    inputs = ctx.inputs("optimum", overrides or {})
-    if ctx.outputs.up_to_date("optimum", inputs):
-        ctx.optimum = replace(read_json(ctx.out / "optimum.json", Optimum.from_dict),
-                              units=ctx.campaign.response_units)  # for its summary: seconds in ms
-        state = "up to date"
-    else:
-        spec = ctx.campaign.spec.optimize
-        starts = (overrides or {}).get("starts", spec.starts if spec else 20)
+
+    def inputs(self) -> str:
+        if self.overrides is None:  # `rsm-tune run`: the campaign file's goals, whatever `optimize --goal` gave
+            _replaced_goals(self.ctx)
+        return self.ctx.inputs("optimum", self.overrides or {})
+
+    def reuse(self) -> str:
+        self.ctx.optimum = replace(read_json(self.ctx.out / "optimum.json", Optimum.from_dict),
+                                   units=self.ctx.campaign.response_units)  # for its summary: seconds in ms
+        return self._line("up to date")
+
+    def make(self) -> Made:
+        ctx, c, over = self.ctx, self.ctx.campaign, self.overrides or {}
+        starts = over.get("starts", c.spec.optimize.starts if c.spec.optimize else 20)
         phase(f"optimising desirability ({starts} random starts and the design points)", ctx.quiet)
-        ctx.optimum = optimize_campaign(ctx.campaign, ctx.analysis.fits, **(overrides or {}),
-                                        flights={r: ctx.analysis.flight_fits(r) for r in ctx.campaign.over})
-        if ctx.campaign.spec.optimize and ctx.campaign.spec.optimize.schedule:
-            ctx.optimum = replace(ctx.optimum, schedule=build_schedule(ctx.campaign, ctx.analysis,
-                                                                       ctx.optimum).to_dict())
-        ctx.outputs.write("optimum", inputs, {"optimum.json": json_text(ctx.optimum.to_dict())})
-        state = "written"
-    fx = ", ".join(f"{k} = {v if isinstance(v, str) else format(v, '.4g')}"
-                   for k, v in ctx.optimum.best.factors_actual.items())
-    edge = [e["factor"] for e in ctx.optimum.verdict.get("at_limits", [])]
-    at_edge = f" (at a limit of the box: {', '.join(edge)}; see the report for the next step)" if edge else ""
-    return f"optimum.json: {state}: D = {ctx.optimum.best.desirability['overall']:.4f} at {fx}{at_edge}"
+        ctx.optimum = optimize_campaign(c, ctx.analysis.fits, **over,
+                                        flights={r: ctx.analysis.flight_fits(r) for r in c.over})
+        if c.spec.optimize and c.spec.optimize.schedule:
+            ctx.optimum = replace(ctx.optimum, schedule=build_schedule(c, ctx.analysis, ctx.optimum).to_dict())
+        return Made({"optimum.json": json_text(ctx.optimum.to_dict())}, self._line("written"))
+
+    def _line(self, state: str) -> str:
+        optimum = self.ctx.optimum
+        fx = ", ".join(f"{k} = {v if isinstance(v, str) else format(v, '.4g')}"
+                       for k, v in optimum.best.factors_actual.items())
+        edge = [e["factor"] for e in optimum.verdict.get("at_limits", [])]
+        at_edge = f" (at a limit of the box: {', '.join(edge)}; see the report for the next step)" if edge else ""
+        return f"optimum.json: {state}: D = {optimum.best.desirability['overall']:.4f} at {fx}{at_edge}"
 
 
-#: the store's meta key of the goals and importances `rsm-tune optimize DIR --goal ...` gave the folder
-GOAL_OVERRIDES = "goal_overrides"
+class ConfirmationStep(Step):
+    """The campaign's confirmation runs at the best solution (``runs`` of them: None, the campaign's);
+    DIR/confirmation.json."""
 
+    name, reads, writes = "confirmation", ("optimum.json",), ("confirmation.json",)
 
-def _goal_options(saved: dict) -> str:
-    """The command-line options of saved goal overrides (``{"goals", "importance"}``): ``--goal out=min ...``."""
-    return " ".join([f"--goal {k}={v}" for k, v in (saved.get("goals") or {}).items()]
-                    + [f"--importance {k}={v}" for k, v in (saved.get("importance") or {}).items()])
+    def __init__(self, ctx: StepContext, pipeline: Pipeline, runs: int | None = None):
+        super().__init__(ctx, pipeline)
+        c = ctx.campaign
+        self.n = runs or (c.spec.confirm.runs if c.spec.confirm else None)
 
+    def left_out(self) -> str | None:
+        if not self.n:
+            return "the campaign asks for no confirmation runs"
+        return "no optimum" if self.ctx.optimum is None else None
 
-def _replaced_goals(ctx: StepContext) -> None:
-    """Say in one line (stderr) that the folder's goals, from `rsm-tune optimize DIR --goal ...`, differ from the
-    campaign file's, which `run` uses (they replace them), and how to get them back; then forget them."""
-    saved = ctx.store.get_meta(GOAL_OVERRIDES)
-    if not saved:
-        return
-    c = ctx.campaign
-    theirs = campaign_goals(c, saved.get("goals"), saved.get("importance"))
-    mine = campaign_goals(c)
-    if [g.to_dict() for g in theirs] != [g.to_dict() for g in mine]:
-        words = ", ".join(f"{g.response} {g.goal}" + (f" (importance {g.importance})" if g.importance != 3 else "")
-                          for g in mine if g.goal != "none")
-        folder, options = shown_path(ctx.out), _goal_options(saved)
-        print(f"note: {folder}: the folder's goals (from `rsm-tune optimize {folder} {options}`) differ from "
-              f"{c.path.name}'s; run uses the campaign file's ({words}), so they replace them "
-              f"(`rsm-tune optimize {folder} {options}` makes them again)", file=sys.stderr)
-    ctx.store.set_meta(GOAL_OVERRIDES, None)
+    def inputs(self) -> str:
+        self.parts = (self.ctx.sha("optimum.json"), self.n)
+        return self.ctx.inputs("confirmation", *self.parts, self.ctx.store.digest("confirm"))
 
+    def current(self) -> bool:
+        return not self.ctx.store.pending("confirm")
 
-def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
-    """Run the campaign's confirmation runs at the best solution; write DIR/confirmation.json."""
-    c = ctx.campaign
-    n = runs or (c.spec.confirm.runs if c.spec.confirm else None)
-    if not n or ctx.optimum is None:
-        return None
-    parts = (ctx.sha("optimum.json"), n)
-    inputs = ctx.inputs("confirmation", *parts, ctx.store.digest("confirm"))
-    executed = 0
-    if ctx.outputs.up_to_date("confirmation", inputs) and not ctx.store.pending("confirm"):
-        ctx.confirmation = replace(read_json(ctx.out / "confirmation.json", Confirmation.from_dict),
-                                   units=c.response_units)
-        state = "up to date"
-    else:
+    def reuse(self) -> str:
+        self.ctx.confirmation = replace(read_json(self.ctx.out / "confirmation.json", Confirmation.from_dict),
+                                        units=self.ctx.campaign.response_units)
+        return self._line("up to date", 0)
+
+    def make(self) -> Made:
+        ctx, c = self.ctx, self.ctx.campaign
         started = time.time()
-        ctx.confirmation = confirm(c, ctx.store, ctx.analysis.fits, ctx.optimum.best.factors_actual, n,
+        ctx.confirmation = confirm(c, ctx.store, ctx.analysis.fits, ctx.optimum.best.factors_actual, self.n,
                                    ctx.executor, quiet=ctx.quiet,
                                    goals={k: g.goal for k, g in ctx.optimum.goals.items()},
                                    limits=campaign_limits(c) or None)
         executed = ctx.store.executed_since(started, "confirm")
-        ctx.outputs.write("confirmation", ctx.inputs("confirmation", *parts, ctx.store.digest("confirm")),
-                          {"confirmation.json": json_text(ctx.confirmation.to_dict())})
-        state = f"{n} run(s)"
-    ctx.executed += executed
-    ctx.reused += n * max(1, len(c.scenarios)) - executed
-    verdicts = [f"{k} {v.verdict}" for k, v in ctx.confirmation.responses.items()]
-    return f"confirmation.json: {state}: " + ", ".join(verdicts)
+        return Made({"confirmation.json": json_text(ctx.confirmation.to_dict())},
+                    self._line(f"{self.n} run(s)", executed),
+                    inputs=ctx.inputs("confirmation", *self.parts, ctx.store.digest("confirm")))
+
+    def _line(self, state: str, executed: int) -> str:
+        self.ctx.executed += executed
+        self.ctx.reused += self.n * max(1, len(self.ctx.campaign.scenarios)) - executed
+        verdicts = [f"{k} {v.verdict}" for k, v in self.ctx.confirmation.responses.items()]
+        return f"confirmation.json: {state}: " + ", ".join(verdicts)
 
 
-def validation_step(ctx: StepContext) -> str | None:
-    """Plan the tuned point, the defaults and the baselines on the held-out flights; write DIR/validation.json."""
-    c = ctx.campaign
-    if c.spec.validation is None or ctx.optimum is None:
+class ValidationStep(Step):
+    """Plan the tuned point, the defaults and the baselines on the held-out flights; DIR/validation.json."""
+
+    name, reads, writes = "validation", ("optimum.json", "validation.json"), ("validation.json",)
+
+    def left_out(self) -> str | None:
+        if self.ctx.campaign.spec.validation is None:
+            return "the campaign has no validation section"
+        return "no optimum" if self.ctx.optimum is None else None
+
+    def inputs(self) -> str:
+        ctx, c = self.ctx, self.ctx.campaign
+        self.scenarios = heldout_scenarios(c, ctx.default_sampler, ctx.store)
+        self.point = _validated_point(ctx)
+        points = validation_points(c, self.point)
+        self.scheduled = scheduled_gains(c, ctx.optimum, self.scenarios)
+        self.points = {**points, SCHEDULED: {}} if self.scheduled else points
+        self.table = validation_runs(c, {k: v for k, v in self.points.items() if k != SCHEDULED}, self.scenarios,
+                                     self.scheduled)
+        self.parts = (ctx.sha("optimum.json"), list(self.table["key"]))
+        return ctx.inputs("validation", *self.parts, ctx.store.digest("validate"), heldout=True)
+
+    def current(self) -> bool:
+        return not self.ctx.store.pending("validate", failed=False)
+
+    def reuse(self) -> str:
+        self.ctx.validation = read_json(self.ctx.out / "validation.json")
+        self.ctx.reused += len(self.table)
+        return "validation.json: up to date (" + validation_line(self.ctx.validation) + ")"
+
+    def make(self) -> Made:
+        ctx, c, scenarios = self.ctx, self.ctx.campaign, self.scenarios
+        phase(f"validating on {len(scenarios)} held-out flight(s)", ctx.quiet)
+        check_runs(c.import_target(), c.recorded_names, _validation_labels(self.table), str(c.path))
+        runs = ctx.store.sync_keyed(self.table, kind="validate", base=c.folder)
+        pending = ctx.store.pending_runs(dict(zip(runs["run_id"], runs["params"])), "validate", failed=False)
+        run_pending(ctx.store, pending, c.spec.target, str(c.folder), c.recorded_names, ctx.executor,
+                    c.spec.timeout_s, c.spec.retries, quiet=ctx.quiet, desc="validate")
+        made, n_ref = run_reference(c, ctx.store, scenarios, ctx.executor, ctx.quiet)
+        ctx.executed += len(pending) + made
+        ctx.reused += len(self.table) - len(pending) + n_ref - made
+        ctx.validation = validation_stats(relative_frame(c, ctx.store, "validate", scenarios), self.points,
+                                          scenarios, c.per_run_names, list(ctx.optimum.goals.values()),
+                                          ctx.analysis.fits, self.point, c.response_units,
+                                          scenario_words(c.fixed)["flight"], c.spreads, campaign_limits(c),
+                                          c.spec.validation.equivalence, self.scheduled)
+        return Made({"validation.json": json_text(ctx.validation)},
+                    f"validation.json: {len(pending)} run(s) on {len(scenarios)} held-out flight(s) ("
+                    + validation_line(ctx.validation) + ")",
+                    inputs=ctx.inputs("validation", *self.parts, ctx.store.digest("validate"), heldout=True))
+
+
+class TunedStep(Step):
+    """DIR/tuned.yaml from the optimum (and its confirmation, when made at that point)."""
+
+    name, reads, writes = "tuned", ("optimum.json", "confirmation.json"), ("tuned.yaml",)
+
+    def left_out(self) -> str | None:
+        return "no optimum" if self.ctx.optimum is None else None
+
+    def inputs(self) -> str:
+        ctx, factors = self.ctx, self.ctx.campaign.factors
+        if ctx.confirmation is None and (ctx.out / "confirmation.json").exists():
+            saved = read_json(ctx.out / "confirmation.json", Confirmation.from_dict)
+            ctx.confirmation = saved if confirms(saved, ctx.optimum, factors) else None
+        self.conf = ctx.confirmation if confirms(ctx.confirmation, ctx.optimum, factors) else None
+        self.date = ctx.store.results_date()
+        return ctx.inputs("tuned", ctx.sha("optimum.json"), self.conf.to_dict() if self.conf else None, self.date)
+
+    def make(self) -> Made:
+        names = self.ctx.store.get_meta("parameter_names")  # recorded by `run`, which imported the target anyway
+        text = tuned_text(self.ctx.campaign, self.ctx.optimum, self.conf, self.date, names)
+        return Made({"tuned.yaml": text}, "tuned.yaml: written" + (" (with its confirmation)" if self.conf else ""))
+
+
+class EvaluationStep(Step):
+    """DIR/evaluation.json: the design's evaluation before its runs (:mod:`rsm_tune.evaluation`; what
+    ``rsm-tune evaluate --format json`` prints), for the report; it depends on the campaign alone, and says
+    nothing."""
+
+    name, writes = "evaluation", ("evaluation.json",)
+
+    def inputs(self) -> str:
+        return self.ctx.inputs("evaluation", kind="")
+
+    def reuse(self) -> None:
         return None
-    scenarios = heldout_scenarios(c, ctx.default_sampler, ctx.store)
-    point = _validated_point(ctx)
-    points = validation_points(c, point)
-    scheduled = scheduled_gains(c, ctx.optimum, scenarios)
-    if scheduled:
-        points = {**points, SCHEDULED: {}}
-    table = validation_runs(c, {k: v for k, v in points.items() if k != SCHEDULED}, scenarios, scheduled)
-    parts = (ctx.sha("optimum.json"), list(table["key"]))
-    if ctx.outputs.up_to_date("validation", ctx.inputs("validation", *parts, ctx.store.digest("validate"),
-                                                       heldout=True)) and \
-            not ctx.store.pending("validate", failed=False):
-        ctx.validation = read_json(ctx.out / "validation.json")
-        ctx.reused += len(table)
-        return "validation.json: up to date (" + validation_line(ctx.validation) + ")"
-    phase(f"validating on {len(scenarios)} held-out flight(s)", ctx.quiet)
-    check_runs(c.import_target(), c.recorded_names, _validation_labels(table), str(c.path))
-    runs = ctx.store.sync_keyed(table, kind="validate", base=c.folder)
-    pending = ctx.store.pending_runs(dict(zip(runs["run_id"], runs["params"])), "validate", failed=False)
-    run_pending(ctx.store, pending, c.spec.target, str(c.folder), c.recorded_names, ctx.executor,
-                c.spec.timeout_s, c.spec.retries, quiet=ctx.quiet, desc="validate")
-    made, n_ref = run_reference(c, ctx.store, scenarios, ctx.executor, ctx.quiet)
-    ctx.executed += len(pending) + made
-    ctx.reused += len(table) - len(pending) + n_ref - made
-    ctx.validation = validation_stats(relative_frame(c, ctx.store, "validate", scenarios), points, scenarios,
-                                      c.per_run_names, list(ctx.optimum.goals.values()), ctx.analysis.fits, point,
-                                      c.response_units, scenario_words(c.fixed)["flight"], c.spreads,
-                                      campaign_limits(c), c.spec.validation.equivalence, scheduled)
-    ctx.outputs.write("validation", ctx.inputs("validation", *parts, ctx.store.digest("validate"), heldout=True),
-                      {"validation.json": json_text(ctx.validation)})
-    return f"validation.json: {len(pending)} run(s) on {len(scenarios)} held-out flight(s) (" + \
-        validation_line(ctx.validation) + ")"
+
+    def make(self) -> Made:
+        data = {"campaign": self.ctx.campaign.name, **evaluate_campaign(self.ctx.campaign).to_dict()}
+        return Made({"evaluation.json": json_text(data)})
 
 
-def scheduled_gains(c: Campaign, optimum: Optimum, scenarios: list[dict]) -> dict:
-    """Held-out scenario name -> the gains the optimum's schedule gives for its features (``{}`` without a
-    schedule): the ``scheduled`` point of the held-out validation."""
-    if not optimum.schedule:
-        return {}
-    schedule = Schedule.from_dict(optimum.schedule, "optimum.json")
-    features = c.flight_features(scenarios, "validation.scenarios")
-    return {name: schedule.lookup(z).params for name, z in features.items()}
+#: the files the report reads, those that exist
+REPORT_READS = ("analysis.json", "optimum.json", "confirmation.json", "validation.json", "steepest.json",
+                "evaluation.json")
 
 
-def _validated_point(ctx: StepContext) -> dict:
-    """The optimum's best point, or the tuned point of DIR/validation.json when it is the same point (within
-    POINT_TOL coded units): its held-out runs, keyed by their parameters, then stand for this optimum."""
-    point = ctx.optimum.best.factors_actual
-    path = ctx.out / "validation.json"
-    made = ((((read_json(path) if path.exists() else None) or {}).get("points") or {}).get("tuned") or {}).get("params")
-    if isinstance(made, dict) and set(made) == set(point) and same_point(made, point, ctx.campaign.factors):
-        return dict(made)
-    return point
-
-
-def tuned_step(ctx: StepContext) -> str | None:
-    """Write DIR/tuned.yaml from the optimum (and its confirmation, when made at that point)."""
-    if ctx.optimum is None:
-        return None
-    if ctx.confirmation is None and (ctx.out / "confirmation.json").exists():
-        saved = read_json(ctx.out / "confirmation.json", Confirmation.from_dict)
-        ctx.confirmation = saved if confirms(saved, ctx.optimum, ctx.campaign.factors) else None
-    conf = ctx.confirmation if confirms(ctx.confirmation, ctx.optimum, ctx.campaign.factors) else None
-    date = ctx.store.results_date()
-    inputs = ctx.inputs("tuned", ctx.sha("optimum.json"), conf.to_dict() if conf else None, date)
-    if ctx.outputs.up_to_date("tuned", inputs):
-        return "tuned.yaml: up to date"
-    names = ctx.store.get_meta("parameter_names")  # recorded by `run`, which imported the target anyway
-    text = tuned_text(ctx.campaign, ctx.optimum, conf, date, names)
-    ctx.outputs.write("tuned", inputs, {"tuned.yaml": text})
-    return "tuned.yaml: written" + (" (with its confirmation)" if conf else "")
-
-
-def evaluation_step(ctx: StepContext) -> None:
-    """Write DIR/evaluation.json: the design's evaluation before its runs (:mod:`rsm_tune.evaluation`; what
-    ``rsm-tune evaluate --format json`` prints), for the report; it depends on the campaign alone."""
-    inputs = ctx.inputs("evaluation", kind="")
-    if ctx.outputs.up_to_date("evaluation", inputs):
-        return
-    data = {"campaign": ctx.campaign.name, **evaluate_campaign(ctx.campaign).to_dict()}
-    ctx.outputs.write("evaluation", inputs, {"evaluation.json": json_text(data)})
-
-
-def report_step(ctx: StepContext, formats=("html", "md"), redraw: bool = False) -> str:
-    """Write DIR/report.html and DIR/report.md (and their figures) from what the earlier steps stored (and
-    the design's evaluation, written first when it is out of date).
+class ReportStep(Step):
+    """DIR/report.html and DIR/report.md (and their figures) from what the earlier steps stored.
 
     A figure whose own inputs hash (:func:`rsm_tune.report.render.render_report`) and file are unchanged is
     reused, even when the step is forced; ``redraw`` (``rsm-tune report --force``) draws every one again.
     """
-    evaluation_step(ctx)
-    names = [n for n in ("analysis.json", "optimum.json", "confirmation.json", "validation.json", "steepest.json",
-                         "evaluation.json") if (ctx.out / n).exists()]
-    figures = figures_wanted()
-    # whether plotly is installed is not an input: a report made with its interactive surfaces stays up to date
-    # in a clone without the extra (the main job needs none), and `--force` redraws it after installing it
-    drawn = [] if figures else ["no figures"]
-    inputs = ctx.inputs("report", {n: ctx.sha(n) for n in names}, list(formats), *drawn, kind=None, heldout=True)
-    if ctx.outputs.up_to_date("report", inputs):
-        return ", ".join(f"report.{f}" for f in formats) + ": up to date"
-    from .report.render import render_report  # matplotlib and Jinja2 load only when a report is drawn
-    phase("drawing the report's figures", ctx.quiet)
-    ctx._analysis = None  # the report reads analysis.json: the fits' memory goes back first (made again if asked)
-    gc.collect()
-    load = {n: read_json(ctx.out / n) for n in names}
-    stale = _of_another_optimum(load, ctx.campaign.factors)
-    frame = relative_frame(ctx.campaign, ctx.store).drop(columns=["params", "worker"], errors="ignore")  # unshown
-    made = render_report(ctx.campaign, frame, ctx.out, load.get("analysis.json"), load.get("optimum.json"),
-                         load.get("confirmation.json"), formats, validation=load.get("validation.json"),
-                         steepest=load.get("steepest.json"), quiet=ctx.quiet, figures=figures,
-                         evaluation=load.get("evaluation.json"),
-                         previous=None if redraw else ctx.outputs.figure_hashes("report"))
-    others = [f"report.{f}" for f in ("html", "md") if f not in formats]  # a --format the user did not ask for
-    changed = ctx.outputs.write("report", inputs, made.files, keep=others, figures=made.figure_hashes)
-    reports = ", ".join(n for n in ("report.html", "report.md") if n in made.files)
-    left = f"; left out, made at an earlier optimum: {', '.join(stale)}" if stale else ""
-    drew = f"; {made.redrawn} figures redrawn, {made.reused} reused" if made.figure_hashes else ""
-    return f"{reports}: written ({len(made.files)} files, {len(changed)} changed{drew}{left})"
+
+    name, reads, writes = "report", REPORT_READS, ("report.html", "report.md")
+
+    def __init__(self, ctx: StepContext, pipeline: Pipeline, formats=("html", "md"), redraw: bool = False):
+        super().__init__(ctx, pipeline)
+        self.formats, self.redraw = tuple(formats), redraw
+
+    def inputs(self) -> str:
+        ctx = self.ctx
+        self.names = [n for n in self.reads if (ctx.out / n).exists()]
+        self.figures = figures_wanted()
+        # whether plotly is installed is not an input: a report made with its interactive surfaces stays up to
+        # date in a clone without the extra (the main job needs none), and `--force` redraws it after installing it
+        drawn = [] if self.figures else ["no figures"]
+        return ctx.inputs("report", {n: ctx.sha(n) for n in self.names}, list(self.formats), *drawn, kind=None,
+                          heldout=True)
+
+    def reuse(self) -> str:
+        return ", ".join(f"report.{f}" for f in self.formats) + ": up to date"
+
+    def make(self) -> Made:
+        from .report.render import render_report  # matplotlib and Jinja2 load only when a report is drawn
+        ctx = self.ctx
+        phase("drawing the report's figures", ctx.quiet)
+        ctx._analysis = None  # the report reads analysis.json: the fits' memory goes back first (made again if asked)
+        gc.collect()
+        load = {n: read_json(ctx.out / n) for n in self.names}
+        self.stale = _of_another_optimum(load, ctx.campaign.factors)
+        frame = relative_frame(ctx.campaign, ctx.store).drop(columns=["params", "worker"], errors="ignore")  # unshown
+        self.drawn = render_report(ctx.campaign, frame, ctx.out, load.get("analysis.json"), load.get("optimum.json"),
+                                   load.get("confirmation.json"), self.formats, validation=load.get("validation.json"),
+                                   steepest=load.get("steepest.json"), quiet=ctx.quiet, figures=self.figures,
+                                   evaluation=load.get("evaluation.json"),
+                                   previous=None if self.redraw else self.outputs.figure_hashes("report"))
+        others = tuple(f"report.{f}" for f in ("html", "md") if f not in self.formats)  # a --format not asked for
+        return Made(self.drawn.files, keep=others, figures=self.drawn.figure_hashes)
+
+    def said(self, made: Made, changed: list[str]) -> str:
+        drawn = self.drawn
+        reports = ", ".join(n for n in ("report.html", "report.md") if n in drawn.files)
+        left = f"; left out, made at an earlier optimum: {', '.join(self.stale)}" if self.stale else ""
+        drew = f"; {drawn.redrawn} figures redrawn, {drawn.reused} reused" if drawn.figure_hashes else ""
+        return f"{reports}: written ({len(drawn.files)} files, {len(changed)} changed{drew}{left})"
 
 
-def _of_another_optimum(load: dict, factors=None) -> list[str]:
-    """Drop from ``load`` (file name -> content) the confirmation and the validation made at another point than
-    optimum.json's best (as after `rsm-tune optimize DIR --goal ...`; within POINT_TOL coded units of each of
-    ``factors`` it is the same point); returns their names."""
-    optimum = load.get("optimum.json") or {}
-    if not optimum.get("solutions"):
-        return []
-    best = optimum["solutions"][0]["factors_actual"]
-    points = {"confirmation.json": (load.get("confirmation.json") or {}).get("point"),
-              "validation.json": (((load.get("validation.json") or {}).get("points") or {}).get("tuned") or {})
-              .get("params")}
-    stale = [n for n, point in points.items() if n in load and not same_point(point, best, factors)]
-    for n in stale:
-        del load[n]
-    return stale
+#: Steps after the runs, in order (``rsm-tune run``).
+ANALYSIS_STEPS: list = [AnalysisStep, OptimumStep, ConfirmationStep, ValidationStep, TunedStep, EvaluationStep,
+                        ReportStep]
 
 
-#: Steps after the runs, in order: each ``step(ctx) -> note or None``.
-ANALYSIS_STEPS: list = [analysis_step, optimize_step, confirm_step, validation_step, tuned_step, report_step]
+def run_steps(ctx: StepContext, steps) -> list[str]:
+    """Run ``steps`` over the campaign folder of ``ctx`` (its manifest, under the lock its store holds)."""
+    return Pipeline(steps, ctx.out, ctx.force, outputs=ctx.outputs).run(ctx)
+
+
+def _one(ctx: StepContext, step) -> str | None:
+    notes = run_steps(ctx, [step])
+    return notes[0] if notes else None
+
+
+def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None:
+    """:class:`OptimumStep` alone (``overrides``: those of ``rsm-tune optimize``); its line or None."""
+    return _one(ctx, partial(OptimumStep, overrides=overrides))
+
+
+def confirm_step(ctx: StepContext, runs: int | None = None) -> str | None:
+    """:class:`ConfirmationStep` alone (``runs`` confirmation runs); its line or None."""
+    return _one(ctx, partial(ConfirmationStep, runs=runs))
+
+
+def validation_step(ctx: StepContext) -> str | None:
+    """:class:`ValidationStep` alone; its line or None."""
+    return _one(ctx, ValidationStep)
+
+
+def tuned_step(ctx: StepContext) -> str | None:
+    """:class:`TunedStep` alone; its line or None."""
+    return _one(ctx, TunedStep)
+
+
+def evaluation_step(ctx: StepContext) -> None:
+    """:class:`EvaluationStep` alone."""
+    run_steps(ctx, [EvaluationStep])
+
+
+def report_step(ctx: StepContext, formats=("html", "md"), redraw: bool = False) -> str:
+    """The design's evaluation (written first when out of date), then :class:`ReportStep`; the report's line."""
+    return run_steps(ctx, [EvaluationStep, partial(ReportStep, formats=formats, redraw=redraw)])[-1]
