@@ -143,3 +143,16 @@ def test_the_public_api_exports_what_its_functions_return():
     # and every name the package lists resolves
     for name in rsm_tune.__all__:
         assert getattr(rsm_tune, name) is not None
+
+
+#: packages split into parts by what they do, and the most lines one of their modules may have (issue 37)
+MAX_PART_LINES = {"store": 250}
+
+
+def test_the_split_rooms_stay_small():
+    """issue 37, smaller rooms: the run store is a package of parts, none over 250 lines."""
+    for package, most in MAX_PART_LINES.items():
+        parts = sorted((PKG / package).glob("*.py"))
+        assert len(parts) > 1, f"rsm_tune.{package} is not split into parts"
+        long = [f"{p.name} ({n} lines)" for p in parts if (n := len(p.read_text().splitlines())) > most]
+        assert not long, f"rsm_tune.{package}: {long}"

@@ -61,6 +61,13 @@ def test_the_closure_follows_imports_through_other_modules():
     assert "rsm_tune.report.render" not in analysis
 
 
+
+def test_the_closure_enters_a_package_through_its_init():
+    """issue 37, smaller rooms: a module split into a package (the run store) is followed into every part."""
+    study = set(sources.module_closure("rsm_tune.study"))
+    parts = {f"rsm_tune.store.{p.stem}" for p in (sources.PACKAGE / "store").glob("*.py") if p.stem != "__init__"}
+    assert len(parts) > 1 and {"rsm_tune.store"} | parts <= study
+
 def _closure_by_ast(*modules: str) -> set[str]:
     """The reference: every rsm_tune module imported anywhere in the source, read with :mod:`ast`."""
     import ast
