@@ -250,12 +250,12 @@ def ompl_section(ws, g, repeats) -> list:
 
 def _fresh_build(path, resolution, repeats):
     """Median (load seconds, build seconds, grid) of loading ``path`` and building its grid from nothing."""
-    from planner import workshop as wmod
+    from planner import voxelgrid, workshop
 
     loads, builds, g = [], [], None
     for _ in range(repeats):
-        wmod._LOADED.clear()
-        wmod._GRID_CACHE.clear()
+        workshop._LOADED.clear()
+        voxelgrid._GRID_CACHE.clear()
         t0 = time.perf_counter()
         ws = planner.load_workshop(path)
         t1 = time.perf_counter()
@@ -321,7 +321,7 @@ def _boxes_as_meshes(reference, repeats) -> list:
     import trimesh
     import yaml
 
-    from planner.world import box_triangles, cylinder_triangles
+    from planner.worlds import box_triangles, cylinder_triangles
 
     ws = planner.load_workshop(reference)
     tris = []

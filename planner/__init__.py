@@ -6,7 +6,8 @@ imports ``rsm_tune``.
 from .core import METHOD_LABELS, METHODS, PlanResult, method_params, plan
 from .errors import PlanInputError
 from .params import DEFAULTS, PARAMS, Params, load_method, load_params, lookup_schedule, resolve_params, schedule_lookup
-from .workshop import Workshop, grid, load_workshop, parse_workshop
+from .voxelgrid import grid
+from .workshop import Workshop, load_workshop, parse_workshop
 
 __all__ = ["METHODS", "METHOD_LABELS", "PlanResult", "method_params", "plan", "PlanInputError", "DEFAULTS",
            "PARAMS", "Params", "load_method", "load_params", "lookup_schedule", "resolve_params", "schedule_lookup",

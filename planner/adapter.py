@@ -104,7 +104,8 @@ def validate(params: dict[str, Any]) -> None:
     """
     from .core import METHODS, _check_free
     from .params import resolve_params
-    from .workshop import check_endpoint, grid
+    from .voxelgrid import grid
+    from .workshop import check_endpoint
 
     unknown = set(params) - RUN_KEYS - set(PARAMS)
     if unknown:
@@ -138,7 +139,7 @@ def random_scenarios(fixed: dict[str, Any], count: int, seed: int) -> list[dict]
     is kept when its ends lie at least a third of the workshop's diagonal
     apart and A* finds a path between them.
     """
-    from .workshop import grid
+    from .voxelgrid import grid
 
     ws = load_workshop(fixed["workshop"])
     g = grid(ws, fixed.get("resolution"))

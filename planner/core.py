@@ -19,7 +19,8 @@ from .ompl import OMPL_METHODS, load_ompl, ompl_plan
 from .params import resolve_params
 from .search import segment_clear
 from .sipp import safe_intervals, sipp
-from .workshop import Grid, Workshop, check_endpoint, grid, load_workshop
+from .voxelgrid import Grid, grid
+from .workshop import Workshop, check_endpoint, load_workshop
 
 
 def _ompl_method(name: str) -> Callable:

@@ -27,7 +27,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .workshop import Workshop, grid, load_workshop
+from .voxelgrid import grid
+from .workshop import Workshop, load_workshop
 
 #: how far from the straight segment a cell counts towards ``clutter`` (m)
 CLUTTER_RADIUS_M = 1.0

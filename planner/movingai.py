@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import PlanInputError
-from .world import Scene, _merge_cells, _require_file, _show
+from .worlds.common import Scene, _require_file, _show
+from .worlds.occupancy import _merge_cells
 
 VOXEL_SUFFIX = ".3dmap"
 #: the most voxels (X * Y * Z) a voxel map may have: its occupancy is held as one byte a voxel
@@ -114,7 +115,7 @@ def map_bounds(path, voxel: float = 1.0) -> tuple[list[float], list[float]]:
 
 
 def load_voxel_map(path, voxel: float = 1.0) -> Scene:
-    """A ``.3dmap`` as a :class:`planner.world.Scene` of axis-aligned boxes (metres: voxel indices x ``voxel``)."""
+    """A ``.3dmap`` as a :class:`planner.worlds.Scene` of axis-aligned boxes (metres: voxel indices x ``voxel``)."""
     path = Path(path)
     if not (np.isfinite(voxel) and 0 < voxel <= 1e3):
         raise PlanInputError(f"{_show(path)}: voxel: the voxel size must be a positive number of metres, got {voxel!r}")

@@ -1,7 +1,7 @@
 """Compiled inner loops (numba) shared by the grid planners, and the A* kernel.
 
 All kernels take plain arrays: ``free`` is the flattened uint8 free-cell mask
-of a :class:`planner.workshop.Grid` (C order, index ``(i * ny + j) * nz + k``).
+of a :class:`planner.voxelgrid.Grid` (C order, index ``(i * ny + j) * nz + k``).
 The open list is an indexed binary heap keyed by ``(f, h)``: ties on ``f`` go to
 the node nearer the goal.  A node, once moved to the closed list, is never
 reopened (paper section 4.2, step 3).
@@ -183,7 +183,7 @@ def segment_clear(p, q, dist, obs, cstart, cindex, origin, res, nx, ny, nz, zmin
     cell (``delta / 2 <= res / 2``) of the radius somewhere.  The band and the
     bounds are convex: both end points in them put the segment in them.  The
     exact distance is taken among the point's cell's candidate obstacles
-    (``cstart``, ``cindex``: :meth:`planner.workshop.Grid.near_obstacles`).
+    (``cstart``, ``cindex``: :meth:`planner.voxelgrid.Grid.near_obstacles`).
     """
     field = dist.reshape((dist.shape[0], 1))  # no clear-run column: every point is visited
     return clear_along(p, q, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin, zmax, radius)

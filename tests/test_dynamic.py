@@ -340,7 +340,7 @@ def test_safe_intervals_of_a_box_sweeping_along_x_by_hand():
     x in [2, 2.5] meets it for k = 2..5 (t 1 to 3 s), the cell x in [3.5, 4] from k = 5 on, for ever (the box
     stops at x 3..3.5)."""
     from planner.sipp import safe_intervals
-    from planner.workshop import grid
+    from planner.voxelgrid import grid
 
     ws = parse_workshop({"bounds": {"min": [0, 0, 0], "max": [4, 1, 1]}, "resolution": 0.5, "uav": {"radius": 0.1},
                          "altitude": {"min": 0.2, "max": 0.8}, "time_step_s": 0.5,

@@ -734,7 +734,7 @@ def test_includes_that_fan_out_are_refused_with_their_chain(tmp_path, monkeypatc
     parsed once, and the refusal names the include chain."""
     import xml.etree.ElementTree as ET
 
-    from planner import world
+    from planner.worlds import sdf as world
 
     _fan_out_models(tmp_path)
     monkeypatch.setattr(world, "MAX_WORLD_MODELS", 300)
@@ -748,7 +748,7 @@ def test_includes_that_fan_out_are_refused_with_their_chain(tmp_path, monkeypatc
 
 def test_a_world_of_too_many_triangles_is_refused(tmp_path, monkeypatch):
     """issue 35 item 1: the triangles a world expands to are bounded too (lowered here: 9 models of 12)."""
-    from planner import world
+    from planner.worlds import sdf_files as world
 
     _fan_out_models(tmp_path, levels=4)  # 1 + 2 + 4 + 8 = 15 boxes of 12 triangles
     monkeypatch.setattr(world, "MAX_WORLD_TRIANGLES", 100)
@@ -787,7 +787,7 @@ def test_a_small_collada_fan_out_still_loads():
     import tempfile
     from pathlib import Path
 
-    from planner.world import load_mesh
+    from planner.worlds import load_mesh
 
     with tempfile.TemporaryDirectory() as d:
         (Path(d) / "ok.dae").write_text(_dae_fan_out(2))

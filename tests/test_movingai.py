@@ -12,7 +12,8 @@ import yaml
 import planner
 from planner.errors import PlanInputError
 from planner.movingai import load_voxel_scenarios, read_voxel_map, voxel_boxes
-from planner.workshop import grid, load_workshop
+from planner.voxelgrid import grid
+from planner.workshop import load_workshop
 from tests.conftest import assert_input_error, run_cli
 
 

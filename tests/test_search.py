@@ -143,7 +143,7 @@ def test_enclosed_goal_ends_with_no_path():
 def _mesh_and_boxes(rng):
     """The small workshop with random boxes beside a closed mesh (a box given as its 12 triangles)."""
     from planner.workshop import Mesh, parse_workshop
-    from planner.world import box_triangles
+    from planner.worlds import box_triangles
 
     ws = parse_workshop(small_workshop(obstacles=_random_boxes(rng, 6)))
     mesh = Mesh("slab", box_triangles((2.0, 6.5, 0.0), (3.5, 8.0, 2.5)), closed=True)

@@ -15,7 +15,8 @@ import yaml
 
 import planner
 from planner.errors import PlanInputError
-from planner.workshop import grid, parse_workshop
+from planner.voxelgrid import grid
+from planner.workshop import parse_workshop
 
 from .conftest import run_cli
 

@@ -1,4 +1,4 @@
-"""planner.world: Gazebo worlds, mesh files and occupancy maps, checked against values computed here.
+"""planner.worlds: Gazebo worlds, mesh files and occupancy maps, checked against values computed here.
 
 Expected values come from the files themselves (read with xml.etree and pycollada, poses applied with
 scipy's rotations) or from hand arithmetic, never from the loader's output.
@@ -15,7 +15,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from planner.errors import PlanInputError
-from planner.world import (
+from planner.worlds import (
     MESH_SUFFIXES,
     WORLD_SUFFIXES,
     Part,
@@ -450,7 +450,7 @@ def test_ear_clipping_covers_a_non_convex_outline_exactly(shape):
     whose areas add up to the outline's (shoelace), so none overlaps and none is missing."""
     from matplotlib.path import Path as Outline
 
-    from planner.world import triangulate_polygon
+    from planner.worlds import triangulate_polygon
 
     if shape == "star":
         a = np.linspace(0, 2 * np.pi, 24, endpoint=False)
@@ -726,7 +726,7 @@ def test_a_plane_is_the_floor(tmp_path):
 
 def test_a_primitive_world_does_not_import_trimesh(tmp_path):
     w = write(tmp_path / "w.world", world(box_model("m")))
-    code = ("import sys, planner, planner.world as pw; s = pw.load_scene(sys.argv[1]); "
+    code = ("import sys, planner, planner.worlds as pw; s = pw.load_scene(sys.argv[1]); "
             "planner.load_workshop(sys.argv[2]); assert 'trimesh' not in sys.modules, 'imported'; print(len(s.parts))")
     out = subprocess.run([sys.executable, "-c", code, str(w), str(ROOT / "experiments" / "workshop.yaml")],
                          capture_output=True, text=True, cwd=ROOT)
