@@ -17,7 +17,8 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 from .metrics import segment_angles  # noqa: E402
-from .workshop import Box, Mesh, Workshop, load_workshop  # noqa: E402
+from .obstacles import Box, Mesh  # noqa: E402
+from .workshop import Workshop, load_workshop  # noqa: E402
 
 #: the drawn height at least this share of the longest horizontal side: a flat hall (a map extruded to 2 m,
 #: 40 x 30 x 2.5 m) drawn to scale has a z axis a few pixels tall, its ticks on top of each other and no

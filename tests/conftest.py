@@ -38,8 +38,9 @@ def pytest_configure(config):
     for method in methods:
         planner.plan(EXPERIMENTS / "workshop.yaml", method=method)
     # and the kernels only a mesh's triangles use (the distance band, its propagation, the inside test)
+    from planner.obstacles import Mesh
     from planner.voxelgrid import grid
-    from planner.workshop import Mesh, Workshop
+    from planner.workshop import Workshop
     from planner.worlds import box_triangles
 
     mesh = Mesh("warm-up", box_triangles((1.0, 1.0, 0.0), (2.0, 2.0, 1.5)), closed=True)

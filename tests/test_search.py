@@ -142,7 +142,8 @@ def test_enclosed_goal_ends_with_no_path():
 
 def _mesh_and_boxes(rng):
     """The small workshop with random boxes beside a closed mesh (a box given as its 12 triangles)."""
-    from planner.workshop import Mesh, parse_workshop
+    from planner.obstacles import Mesh
+    from planner.workshop import parse_workshop
     from planner.worlds import box_triangles
 
     ws = parse_workshop(small_workshop(obstacles=_random_boxes(rng, 6)))

@@ -14,11 +14,12 @@ One module a format, on what they share:
 * :mod:`~planner.worlds.sdf` (Gazebo worlds: frames, poses, includes, models) on
   :mod:`~planner.worlds.sdf_files` (the search path, ``model://`` URIs, each file parsed once) and
   :mod:`~planner.worlds.sdf_geometry` (a collision's shapes, the world's unit check);
-* :mod:`~planner.worlds.occupancy`: ROS map_server maps (:func:`load_occupancy_map`).
+* :mod:`~planner.worlds.occupancy`: ROS map_server maps (:func:`load_occupancy_map`);
+* and, beside this package, :mod:`planner.movingai`: MovingAI's 3D voxel maps (a ``.3dmap``).
 
-A new format is a module here whose loader returns a :class:`Scene`, its suffix in :func:`load_scene`, and
-(for a workshop entry of its own) a spec in :mod:`planner.workshopspec` and a line in
-:func:`planner.obstacles.file_obstacles`.
+A new format is a module here whose loader returns a :class:`Scene` and its suffix in :func:`load_scene`;
+a workshop entry of its own is a spec in :mod:`planner.workshopspec` (``_FILE_ENTRIES``) and a branch in
+:func:`planner.obstacles._file_obstacles`.
 
 Every bad input raises :class:`~planner.errors.PlanInputError` with one line naming the file and the
 element.  trimesh is imported only when a mesh is loaded (it is the ``worlds`` extra).
