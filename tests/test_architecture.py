@@ -143,6 +143,18 @@ def test_planner_modules_are_small():
     assert not (PLANNER / "world.py").exists() and (PLANNER / "worlds" / "__init__.py").is_file()
 
 
+def test_every_package_is_in_the_wheel():
+    """pyproject.toml lists its packages by name: a new subpackage (planner/worlds/) left out of the list
+    would be missing from an installed wheel though every test from the checkout passes."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(init.parent.relative_to(base).parts)
+             for base, folder in ((ROOT / "src", PKG), (ROOT, PLANNER)) for init in folder.rglob("__init__.py")
+             if "templates" not in init.parts}
+    assert found <= listed, sorted(found - listed)
+
+
 def test_the_public_api_exports_what_its_functions_return():
     exported = set(rsm_tune.__all__)
     for name in rsm_tune.__all__:
