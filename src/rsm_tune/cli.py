@@ -634,7 +634,6 @@ def cmd_confirm(args) -> int:
 
 def cmd_validate(args) -> int:
     from .folders import validate_folder
-    from .validation import validation_summary
 
     if not Path(args.folder).is_dir():
         raise InputError(f"{args.folder}: not a campaign output folder")
@@ -642,8 +641,8 @@ def cmd_validate(args) -> int:
                                   quiet=args.quiet, force=args.force, default_sampler=DEFAULT_COMPARE_SAMPLER)
     for note in notes:
         print(note, file=sys.stderr if args.format == "json" else sys.stdout)
-    print(json.dumps(data, indent=1) if args.format == "json" else validation_summary(data))
-    return 0 if data.get("compared", True) else EXIT_NO_PATH
+    print(json.dumps(data.to_dict(), indent=1) if args.format == "json" else data.summary())
+    return 0 if data.compared is not False else EXIT_NO_PATH
 
 
 def cmd_report(args) -> int:

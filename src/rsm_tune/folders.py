@@ -13,6 +13,7 @@ from .goals import campaign_goals
 from .optimize import Optimum, PointPrediction, optimize_campaign, point_prediction
 from .outputs import read_json
 from .store import Store
+from .validation import ValidationResult
 from .workflow import (
     GOAL_OVERRIDES,
     StepContext,
@@ -97,10 +98,10 @@ def confirm_folder(folder, runs=None, executor=None, workers=None, address=None,
 
 
 def validate_folder(folder, executor=None, workers=None, address=None, quiet=False, force=False,
-                    default_sampler=None) -> tuple[dict, list[str]]:
+                    default_sampler=None) -> tuple[ValidationResult, list[str]]:
     """Held-out validation of a campaign folder's optimum (optimum.json); then its report.
 
-    Returns the content of validation.json and the step notes.
+    Returns the validation (validation.json is its ``to_dict()``) and the step notes.
     """
     ctx = folder_context(folder, lock=True, force=force, runs=True)
     with ctx.store:

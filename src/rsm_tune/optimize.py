@@ -36,7 +36,7 @@ from .goals import Goal, as_goal, beyond, campaign_goals, default_limits, desira
 from .modelspec import SpecStack
 from .records import Record
 from .summary import human
-from .verdicts import optimum_verdict
+from .verdicts import OptimumVerdict, optimum_verdict
 
 TIE = 1e-3
 MERGE = 0.02  # coded distance under which two solutions are one
@@ -105,7 +105,7 @@ class Optimum:
     goals: dict
     solutions: list
     region: dict = field(default_factory=dict)
-    verdict: dict = field(default_factory=dict)  # rsm_tune.verdicts.optimum_verdict: factors at a limit, next step
+    verdict: OptimumVerdict | None = None  # factors at a limit, and the next step (rsm_tune.verdicts.optimum_verdict)
     rounded: dict = field(default_factory=dict)  # discrete factor -> {from, to}: the best solution's rounding
     per_level: list = field(default_factory=list)  # categorical factors: the best solution at each level combination
     units: dict = field(default_factory=dict, compare=False)  # response -> units, for summary(); not in its JSON
@@ -121,7 +121,8 @@ class Optimum:
     def from_dict(cls, data: dict) -> "Optimum":
         """Rebuild an Optimum from its ``to_dict()`` JSON (optimum.json)."""
         goals = {name: Goal(name, **g) for name, g in data["goals"].items()}
-        return cls(goals, [Solution(**s) for s in data["solutions"]], data.get("region", {}), data.get("verdict", {}),
+        verdict = OptimumVerdict.from_dict(data["verdict"]) if data.get("verdict") else None
+        return cls(goals, [Solution(**s) for s in data["solutions"]], data.get("region", {}), verdict,
                    data.get("rounded", {}), [Solution(**s) for s in data.get("per_level", [])],
                    pareto=tuple(data.get("pareto", ())), flights=data.get("flights", {}),
                    schedule=data.get("schedule", {}))
@@ -129,8 +130,8 @@ class Optimum:
     def to_dict(self) -> dict:
         out = {"goals": {k: g.to_dict() for k, g in self.goals.items()}, "region": self.region,
                "solutions": [s.to_dict() for s in self.solutions]}
-        if self.verdict:
-            out["verdict"] = self.verdict
+        if self.verdict is not None:
+            out["verdict"] = self.verdict.to_dict()
         if self.rounded:
             out["rounded"] = self.rounded
         if self.per_level:
@@ -159,9 +160,8 @@ class Optimum:
         if self.rounded:
             lines.append("rounded to allowed values (#1 re-predicted there): " + ", ".join(
                 f"{k} {v['from']:.6g} -> {v['to']:.6g}" for k, v in self.rounded.items()))
-        if self.verdict.get("meaning"):
-            lines.append(f"note: {self.verdict['meaning']}" + ("; next: " + " or ".join(self.verdict["next"])
-                                                                if self.verdict.get("next") else ""))
+        if self.verdict is not None and self.verdict.meaning:
+            lines.append(f"note: {self.verdict.summary()}")
         for f in self.flights.values():
             lines.append(f["text"] + ("" if f["kept"] else "; no gains in the box keep it on enough flights: "
                                       + ", ".join(f"{b['flight']} by {b['by']:.3g}" for b in f["broken"][:5])))

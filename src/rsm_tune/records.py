@@ -43,3 +43,20 @@ class Record:
 
     def __contains__(self, key: str) -> bool:
         return key in self.to_dict()
+
+    def keys(self):
+        """The JSON shape's keys (so that ``dict(record)`` and ``{**record}`` read it as the mapping it was)."""
+        return self.to_dict().keys()
+
+
+class Shaped(Record):
+    """A :class:`Record` that equals its JSON shape too: ``record == record.to_dict()`` (for the results that
+    were dicts: code that compared them with a dict keeps working).  Declare it with
+    ``@dataclass(frozen=True, eq=False)`` so that this ``__eq__`` is the one used."""
+
+    def __eq__(self, other):
+        if isinstance(other, (dict, Record)):
+            return self.to_dict() == (other if isinstance(other, dict) else other.to_dict())
+        return NotImplemented
+
+    __hash__ = None

@@ -17,6 +17,9 @@ held-out gain over the defaults is said to be significant or not at ``alpha``.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+
+from .records import Shaped
 
 TRUST = ("use", "use with care", "do not use")
 ADEQ_PRECISION_MIN = 4.0
@@ -26,11 +29,53 @@ ADJ_PRED_GAP_MAX = 0.2
 AT_LIMIT_TOL = 1e-6
 
 
+@dataclass(frozen=True, eq=False)
+class Verdict(Shaped):
+    """The verdict on one response's model: analysis.json's ``verdict`` of each response, ``{"trust", "reasons"}``.
+
+    ``trust`` is one of :data:`TRUST`; ``reasons`` say, in words, what decided it (empty for a clean *use*).
+    """
+
+    trust: str
+    reasons: tuple = ()
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "Verdict":
+        return cls(data["trust"], tuple(data.get("reasons") or ()))
+
+    def summary(self) -> str:
+        return self.trust + (f" ({'; '.join(self.reasons)})" if self.reasons else "")
+
+
+@dataclass(frozen=True, eq=False)
+class OptimumVerdict(Shaped):
+    """What the optimum's place in its region means: optimum.json's ``verdict``, ``{"at_limits", "meaning", "next"}``.
+
+    ``at_limits`` holds ``{"factor", "value", "limit": "low" | "high"}`` for each factor at a limit (see
+    :func:`at_limits`); ``meaning`` says what that means (None when no factor is at a limit) and ``next`` the
+    commands that look further (empty when none applies).
+    """
+
+    at_limits: tuple = ()
+    meaning: str | None = None
+    next: tuple = ()
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "OptimumVerdict":
+        return cls(tuple(dict(e) for e in data.get("at_limits") or ()), data.get("meaning"),
+                   tuple(data.get("next") or ()))
+
+    def summary(self) -> str:
+        if not self.meaning:
+            return "no factor at a limit of the region searched"
+        return self.meaning + ("; next: " + " or ".join(self.next) if self.next else "")
+
+
 def _p(p) -> str:
     return "< 0.0001" if p < 1e-4 else f"{p:.3g}"
 
 
-def model_trust(resp: dict, alpha: float = 0.05, confirmation: dict | None = None) -> dict:
+def model_trust(resp: dict, alpha: float = 0.05, confirmation: dict | None = None) -> Verdict:
     """The verdict on one response's fitted model.
 
     Parameters
@@ -45,17 +90,16 @@ def model_trust(resp: dict, alpha: float = 0.05, confirmation: dict | None = Non
 
     Returns
     -------
-    dict
-        ``{"trust": "use" | "use with care" | "do not use", "reasons": [str, ...]}``; the reasons
-        say, in words, what decided it (empty for a clean *use*).
+    Verdict
+        ``trust`` "use", "use with care" or "do not use", and the ``reasons`` in words.
     """
     fit, lof = resp.get("fit", {}), resp.get("lack_of_fit") or {}
     severe, care = [], []
     if fit.get("perfect_fit"):
-        return {"trust": "use with care", "reasons": ["a perfect fit: no residual, so no test of the model"]}
+        return Verdict("use with care", ("a perfect fit: no residual, so no test of the model",))
     if fit and fit.get("r2", 0.0) is None:  # R2 is undefined only for a constant response
-        return {"trust": "use with care", "reasons": ["a constant response: every run gave the same value, so the "
-                                                      "model only repeats it"]}
+        return Verdict("use with care", ("a constant response: every run gave the same value, so the model only "
+                                         "repeats it",))
     adeq, pred, adj = fit.get("adeq_precision"), fit.get("pred_r2"), fit.get("adj_r2")
     if adeq is not None and adeq < ADEQ_PRECISION_MIN:
         severe.append(f"adequate precision {adeq:.3g} is below {ADEQ_PRECISION_MIN:g}: the signal does not "
@@ -73,7 +117,7 @@ def model_trust(resp: dict, alpha: float = 0.05, confirmation: dict | None = Non
     if confirmation is not None and confirmation.get("pass") is False:
         care.append(f"the confirmation runs fell outside the 95 % PI ({confirmation.get('verdict') or 'fail'})")
     trust = "do not use" if severe else "use with care" if care else "use"
-    return {"trust": trust, "reasons": severe + care}
+    return Verdict(trust, tuple(severe + care))
 
 
 def at_limits(optimum: dict, factors) -> list[dict]:
@@ -115,40 +159,41 @@ def at_limits(optimum: dict, factors) -> list[dict]:
     return out
 
 
-def optimum_verdict(optimum: dict, factors, folder: str = "DIR") -> dict:
+def optimum_verdict(optimum: dict, factors, folder: str = "DIR") -> OptimumVerdict:
     """What the optimum's place in its region means, and the next command.
 
     ``folder`` stands for the campaign's output folder in the commands (the report says what it is).
 
     Returns
     -------
-    dict
-        ``{"at_limits": [...], "meaning": str or None, "next": [command, ...]}`` (see :func:`at_limits`);
-        ``meaning`` and ``next`` are None and empty when no factor is at a limit.
+    OptimumVerdict
+        The factors at a limit (see :func:`at_limits`), what that means and the next commands; ``meaning``
+        and ``next`` are None and empty when no factor is at a limit.
     """
-    edge = at_limits(optimum, factors)
+    edge = tuple(at_limits(optimum, factors))
     if not edge:
-        return {"at_limits": [], "meaning": None, "next": []}
+        return OptimumVerdict()
     named = ", ".join(f"{e['factor']} at its {e['limit']} limit ({e['value']:.4g})" for e in edge)
     meaning = (f"{named}: the optimum may lie outside the region searched, where the models do not "
                "reach")
     if any(getattr(f, "categorical", False) for f in factors):  # steepest and recentre move numeric factors only
-        return {"at_limits": edge, "meaning": meaning + "; widen those ranges in the campaign file (recentre and "
-                "steepest refuse a campaign with a categorical factor)", "next": []}
+        return OptimumVerdict(edge, meaning + "; widen those ranges in the campaign file (recentre and steepest "
+                              "refuse a campaign with a categorical factor)")
     nxt = [f"rsm-tune recentre {folder} --at optimum --out NEXT.yaml"]
     goal = next(((r, g["goal"]) for r, g in optimum.get("goals", {}).items()
                  if g.get("goal") in ("minimize", "maximize")), None)
     if goal is not None:
         nxt.append(f"rsm-tune steepest {folder} --response {goal[0]} --goal {goal[1][:3]}")
-    return {"at_limits": edge, "meaning": meaning, "next": nxt}
+    return OptimumVerdict(edge, meaning, tuple(nxt))
 
 
-def heldout_verdict(validation: dict | None, alpha: float = 0.05, against: str = "defaults",
+def heldout_verdict(validation, alpha: float = 0.05, against: str = "defaults",
                     unit: str = "flight") -> str | None:
     """The held-out gain of the tuned point over ``against`` in words, significant or not at ``alpha``.
 
-    Uses validation.json's paired test of the overall desirability (``desirability.tests``); ``unit`` is what a
-    held-out scenario is called (a flight, or a scenario).  When every
+    Uses the paired test of the overall desirability (``desirability.tests``) of ``validation`` (a
+    :class:`~rsm_tune.validation.ValidationResult`, or validation.json's mapping; None: no validation); ``unit``
+    is what a held-out scenario is called (a flight, or a scenario).  When every
     held-out run of the tuned point or of ``against`` failed, there is no gain to test, and it says so.
     """
     failed = (validation or {}).get("failed") or {}

@@ -50,6 +50,7 @@ from .targets import check_runs
 from .tuned import confirms, target_parameter_names, tuned_text
 from .validation import (
     SCHEDULED,
+    ValidationResult,
     check_point_params,
     heldout_scenarios,
     validation_line,
@@ -149,7 +150,7 @@ class StepContext:
     analysis_changes: AnalysisChanges = field(default_factory=AnalysisChanges)
     optimum: Optimum | None = None
     confirmation: Confirmation | None = None
-    validation: dict | None = None
+    validation: ValidationResult | None = None
     default_sampler: str | None = None
     executed: int = 0
     reused: int = 0
@@ -525,7 +526,7 @@ def validation_step(ctx: StepContext) -> str | None:
     if ctx.outputs.up_to_date("validation", ctx.inputs("validation", *parts, ctx.store.digest("validate"),
                                                        heldout=True)) and \
             not ctx.store.pending("validate", failed=False):
-        ctx.validation = read_json(ctx.out / "validation.json")
+        ctx.validation = read_json(ctx.out / "validation.json", ValidationResult.from_dict)
         ctx.reused += len(table)
         return "validation.json: up to date (" + validation_line(ctx.validation) + ")"
     phase(f"validating on {len(scenarios)} held-out flight(s)", ctx.quiet)
@@ -542,7 +543,7 @@ def validation_step(ctx: StepContext) -> str | None:
                                       c.response_units, scenario_words(c.fixed)["flight"], c.spreads,
                                       campaign_limits(c), c.spec.validation.equivalence, scheduled)
     ctx.outputs.write("validation", ctx.inputs("validation", *parts, ctx.store.digest("validate"), heldout=True),
-                      {"validation.json": json_text(ctx.validation)})
+                      {"validation.json": json_text(ctx.validation.to_dict())})
     return f"validation.json: {len(pending)} run(s) on {len(scenarios)} held-out flight(s) (" + \
         validation_line(ctx.validation) + ")"
 

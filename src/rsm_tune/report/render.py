@@ -34,6 +34,7 @@ from ..noise import dependence_words
 from ..paths import digest, file_stem
 from ..sources import code_digest
 from ..summary import human, number, pvalue, scenario_words, tidy
+from ..validation import ValidationResult
 from ..verdicts import heldout_verdict, model_trust, optimum_verdict
 from . import interactive, plots
 
@@ -440,7 +441,7 @@ def _curvature_words(resp: dict) -> str:
 
 
 def _answer(campaign, analysis: dict | None, optimum: dict | None, confirmation: dict | None,
-            validation: dict | None) -> dict | None:
+            validation: ValidationResult | None) -> dict | None:
     """The report's opening box: the tuned settings, D, each response's prediction and verdict, each
     model's adequacy in one line, the constraints and the held-out desirability."""
     if not optimum or not optimum.get("solutions"):
@@ -464,20 +465,21 @@ def _answer(campaign, analysis: dict | None, optimum: dict | None, confirmation:
         models.append({"name": r, "model": d["model"], "transform": d["transform"], "adj_r2": f["adj_r2"],
                        "pred_r2": f["pred_r2"], "adeq": f["adeq_precision"], "perfect": f.get("perfect_fit", False),
                        "constant": f["r2"] is None,
-                       "lof": _lof_words(d), **model_trust(d, alpha, checks.get(r))})
-    held = (validation or {}).get("desirability", {}).get("summary")
+                       "lof": _lof_words(d), "verdict": model_trust(d, alpha, checks.get(r))})
+    held = validation.desirability["summary"] if validation is not None and validation.desirability else None
     return {"first": flight_lines(optimum, validation, units, confirmation), "noise": noise_lines(analysis, optimum),
             "settings": [(n, v, funits.get(n, "")) for n, v in best["factors_actual"].items()],
             "D": best["desirability"]["overall"], "responses": responses, "models": models,
             "confirmation_runs": (confirmation or {}).get("runs"),
             "constraints": [x for x in responses if x["goal"] == "in_range"],
-            "heldout": held, "heldout_n": len((validation or {}).get("scenarios", [])),
-            "heldout_failed": (validation or {}).get("failed") or {},
+            "heldout": held, "heldout_n": len(validation.scenarios) if validation is not None else 0,
+            "heldout_failed": (validation.failed if validation is not None else None) or {},
             "edge": optimum_verdict(optimum, campaign.factors, "DIR"),
             "heldout_verdict": heldout_verdict(validation, alpha, unit=scenario_words(campaign.fixed)["flight"])}
 
 
-def flight_lines(optimum: dict, validation: dict | None, units: dict, confirmation: dict | None = None) -> list[str]:
+def flight_lines(optimum: dict, validation: ValidationResult | None, units: dict,
+                 confirmation: dict | None = None) -> list[str]:
     """What the answer box says first (issue 36): on how many flights each limit held, per arm, on the held-out
     flights, and the training flights' predictions where a limit is held ``over`` them; where no gains keep
     one, the flights that break it and by how much."""
@@ -493,11 +495,13 @@ def flight_lines(optimum: dict, validation: dict | None, units: dict, confirmati
                        f"training flight ({f['needed']} of {f['of']}): at the optimum of the other goals it holds on "
                        f"{f['held']}; {worst}{more} break it (predicted)")
     out += [c["text"] for c in ((confirmation or {}).get("limits") or {}).values()]
-    for lim in ((validation or {}).get("limits") or {}).values():
+    limits = validation.limits if validation is not None else None
+    desirability = validation.desirability if validation is not None else None
+    for lim in (limits or {}).values():
         arms = list(lim["points"].items())
         out.append(f"{arms[0][1]['text']} with the {arms[0][0]} gains; "
                    + ", ".join(f"{p} {c['held']} of {c['of']}" for p, c in arms[1:]))
-    for t in ((validation or {}).get("desirability") or {}).get("tests", []):
+    for t in (desirability or {}).get("tests", []):
         if t["against"] == "scheduled" and t.get("mean_diff") is not None and t.get("ci95"):
             significant = t.get("p_t") is not None and t["p_t"] < 0.05
             better = ("beats" if t["mean_diff"] < 0 else "does worse than") if significant else \
@@ -561,7 +565,7 @@ def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | No
 
 
 def render_report(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
-                  confirmation: dict | None = None, formats=("html", "md"), validation: dict | None = None,
+                  confirmation: dict | None = None, formats=("html", "md"), validation=None,
                   steepest: dict | None = None, quiet: bool = True, figures: bool = True,
                   evaluation: dict | None = None, previous: dict | None = None) -> Report:
     """The campaign report, from what the earlier steps stored.
@@ -577,8 +581,8 @@ def render_report(campaign, frame, out: Path, analysis: dict | None, optimum: di
         The contents of analysis.json, optimum.json and confirmation.json (written by
         :mod:`rsm_tune.workflow`'s steps).
     formats : iterable of {"html", "md"}
-    validation : dict or None
-        The content of validation.json.
+    validation : ValidationResult, dict or None
+        The held-out validation (or validation.json's content, read as one).
     steepest : dict or None
         The content of steepest.json (a path that ``rsm-tune steepest --run`` ran).
     quiet : bool
@@ -600,6 +604,8 @@ def render_report(campaign, frame, out: Path, analysis: dict | None, optimum: di
     """
     figs = _Figures()
     names = campaign.factor_names
+    if isinstance(validation, dict):
+        validation = ValidationResult.from_dict(validation)
     js = interactive.plotly_js() if figures and "html" in formats else None
     best = optimum["solutions"][0] if optimum and optimum.get("solutions") else None
     ref = np.array([best["factors_coded"][n] for n in names]) if best else np.zeros(len(names))
