@@ -11,7 +11,7 @@ from scipy import stats
 from statsmodels.stats.anova import anova_lm
 from statsmodels.stats.multicomp import pairwise_tukeyhsd
 
-from rsm_tune.study import metric_stats
+from rsm_tune.comparison import metric_stats
 from tests.campaign_helpers import HERE
 from tests.conftest import assert_input_error, run_cli
 from tests.test_targets import assert_seeded
@@ -120,7 +120,7 @@ def test_compare_bad_input(tmp_path):
 
 
 def test_verdicts_name_the_best_arm_its_margin_and_its_test():
-    from rsm_tune.study import readable, verdict
+    from rsm_tune.comparison import readable, verdict
 
     stats_ = {"summary": {"a": {"mean": 2.0e-3}, "b": {"mean": 1.5e-3}, "c": {"mean": 3.0e-3}},
               "anova": {"f": 9.0, "p": 0.01, "note": None}, "blocked": None,

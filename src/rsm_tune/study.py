@@ -1,13 +1,5 @@
-"""The comparison study: arms x scenarios x replicates through the runner and store, with statistics.
-
-Per metric (the paper's Tables 7 and 8): mean, standard deviation, n and
-success rate per arm; a one-way ANOVA over all of an arm's ok runs
-(``scipy.stats.f_oneway``); Tukey HSD pairs (``statsmodels``
-``pairwise_tukeyhsd``); and, with several scenarios, the blocked analysis
-``metric ~ arm + scenario`` (statsmodels OLS, Type II ANOVA), the honest test for
-deterministic planners whose runs vary only across scenarios.  Where there is
-no variance within arms the tests are undefined: a note says so instead of
-printing infinities.
+"""The comparison study: arms x scenarios x replicates through the runner and store, with statistics
+(:mod:`rsm_tune.comparison`: per metric and arm, the tests and a verdict per metric).
 
 Run order interleaves the arms (replicate, then scenario, then arm), so that
 drift in the machine's speed spreads over every arm.
@@ -20,18 +12,13 @@ import sys
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
-import numpy as np
 import pandas as pd
-import statsmodels.formula.api as smf
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
-from scipy import stats
-from statsmodels.stats.anova import anova_lm
-from statsmodels.stats.multicomp import pairwise_tukeyhsd
 
 from . import __version__
 from .benchmarkdb import benchmark_db
 from .command import TargetRef, command_identity
-from .contracts import RunStatus
+from .comparison import ComparisonResult, comparison_stats, comparison_summary
 from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
 from .outputs import (
@@ -47,8 +34,7 @@ from .outputs import (
 from .paths import digest, file_marks, fingerprint, inside, resolve_paths
 from .runner import run_pending
 from .specfile import RandomScenarios, RunSections, output_dir, read_yaml, validate
-from .store import SUPERSEDED, Store, claim, every_run_failed, write_csv
-from .summary import human, note_numbers, table
+from .store import SUPERSEDED, Store, claim, write_csv
 from .targets import check_runs, import_target, seeded, seeding, target_params
 from .validation import heldout_sampler
 
@@ -203,160 +189,10 @@ def load_study(path, default_target=None, default_sampler=None) -> Study:
     return study
 
 
-def _anova_note(groups: dict) -> tuple[float | None, float | None, str | None, float]:
-    vals = [np.asarray(v, float) for v in groups.values() if len(v)]
-    if len(vals) < 2:
-        return None, None, "fewer than two arms have successful runs", 0.0
-    within = float(sum(((v - v.mean()) ** 2).sum() for v in vals))
-    allv = np.concatenate(vals)
-    between = float(((allv - allv.mean()) ** 2).sum()) - within
-    if sum(len(v) for v in vals) - len(vals) < 1:
-        return None, None, "no replicated runs within arms: the one-way test has no error term", within
-    if within <= 1e-12 * max(1.0, float(np.abs(allv).max()) ** 2):
-        if between <= 1e-12 * max(1.0, float(np.abs(allv).max()) ** 2):
-            return None, None, "every run of every arm gives the same value: nothing to test", within
-        return None, None, ("no variance within arms (the planners are deterministic here): the F ratio is "
-                            "infinite and no p-value is meaningful; use several scenarios and the blocked "
-                            "analysis"), within
-    f, p = stats.f_oneway(*vals)
-    return float(f), float(p), None, within
-
-
-def metric_stats(df: pd.DataFrame, metric: str, arms: list[str]) -> dict:
-    """Summary, one-way ANOVA, blocked ANOVA and Tukey HSD of one metric over the runs ``df``."""
-    ok = df[(df.status == RunStatus.OK) & df[metric].notna()] if metric in df else df.iloc[0:0]
-    summary = {}
-    groups = {}
-    for a in arms:
-        mine = df[df.arm == a]
-        v = ok.loc[ok.arm == a, metric].to_numpy(dtype=float) if len(ok) else np.array([])
-        groups[a] = v
-        sd = float(v.std(ddof=1)) if len(v) > 1 else None
-        if sd is not None and sd <= 1e-12 * max(1.0, abs(float(v.mean()))):
-            sd = 0.0  # identical runs: rounding in the mean is not spread
-        summary[a] = {"mean": float(v.mean()) if len(v) else None, "std": sd, "n": int(len(v)),
-                      "success_rate": float((mine.status == RunStatus.OK).mean()) if len(mine) else 0.0}
-    f, p, note, within = _anova_note(groups)
-    tukey = []
-    if note is None:
-        data = ok[ok.arm.isin([a for a, v in groups.items() if len(v)])]
-        res = pairwise_tukeyhsd(data[metric].to_numpy(dtype=float), data.arm.to_numpy(), alpha=0.05)
-        g = res.groupsunique
-        k = 0
-        for i in range(len(g)):
-            for j in range(i + 1, len(g)):
-                tukey.append({"a": str(g[i]), "b": str(g[j]), "diff": float(res.meandiffs[k]),
-                              "ci": [float(res.confint[k, 0]), float(res.confint[k, 1])],
-                              "p_adj": float(res.pvalues[k]), "reject": bool(res.reject[k])})
-                k += 1
-    blocked = None
-    if ok["scenario"].nunique() > 1 if len(ok) else False:
-        blocked = _blocked(ok, metric)
-    return {"summary": summary, "anova": {"f": f, "p": p, "note": note}, "blocked": blocked, "tukey": tukey}
-
-
-def _blocked(ok: pd.DataFrame, metric: str) -> dict:
-    data = pd.DataFrame({"y": ok[metric].to_numpy(dtype=float), "arm": ok.arm.astype(str).to_numpy(),
-                         "scenario": ok.scenario.astype(str).to_numpy()})
-    if data.arm.nunique() < 2:
-        return {"f": None, "p": None, "note": "fewer than two arms have successful runs"}
-    res = smf.ols("y ~ C(arm) + C(scenario)", data=data).fit()
-    if res.df_resid < 1:
-        return {"f": None, "p": None, "note": "no degrees of freedom left for error"}
-    if res.ssr <= 1e-12 * max(1.0, float((data.y ** 2).sum())):
-        return {"f": None, "p": None, "note": "arm and scenario explain every run exactly: no error to test against"}
-    table = anova_lm(res, typ=2)
-    return {"f": float(table.loc["C(arm)", "F"]), "p": float(table.loc["C(arm)", "PR(>F)"]), "note": None}
-
-
-def failed_arms(df: pd.DataFrame, arms: list[str]) -> dict:
-    """Arm -> :func:`~rsm_tune.store.every_run_failed` of its runs ``df``, for each arm whose every run failed."""
-    out = {}
-    for a in arms:
-        failed = every_run_failed(df[df.arm == a] if len(df) else df)
-        if failed:
-            out[a] = failed
-    return out
-
-
-def left_out(result: dict) -> str | None:
-    """The sentence on the arms whose every run failed (left out of every verdict), and whether anything was
-    compared; None when no arm failed."""
-    failed = result.get("failed") or {}
-    if not failed:
-        return None
-    text = "Left out, every run failed: " + "; ".join(f"{a} ({f['text']})" for a, f in failed.items()) + "."
-    if result.get("compared", True):
-        return text
-    left = [a for a in result["arms"] if a not in failed]
-    alone = f"{left[0]} alone has successful runs" if left else "no arm has a successful run"
-    return f"Nothing could be compared: {alone}. {text}"
-
-
-def study_stats(df: pd.DataFrame, study: Study) -> dict:
-    """The comparison JSON: arms, per-metric statistics, and a verdict per metric (:func:`verdict`).
-
-    An arm whose every run failed is in ``failed`` (arm -> ``{"runs", "error", "text"}``, the text
-    ``failed: N of N runs; the first error: ...``): it has no mean and is in no verdict.  ``compared`` is
-    false when fewer than two arms have a successful run; ``left_out`` says both (:func:`left_out`).
-    """
-    arms = [a["name"] for a in study.arms]
-    metrics = {m: metric_stats(df, m, arms) for m in study.spec.metrics}
-    failed = failed_arms(df, arms)
-    result = {"arms": arms, "scenarios": [s["name"] for s in study.scenarios], "metrics": metrics,
-              "verdicts": {m: verdict(m, r, study.spec.goals.get(m)) for m, r in metrics.items()},
-              "failed": failed, "compared": len(arms) - len(failed) >= 2}
-    result["left_out"] = left_out(result)
-    return result
-
-
-def readable(metric: str, value: float | None) -> str:
-    """A metric's value in the units a person reads: seconds below one as ms, metres, degrees."""
-    if value is None:
-        return "n/a"
-    units = next((u for end, u in (("_s", "s"), ("_m", "m"), ("_deg", "degrees")) if metric.endswith(end)), "")
-    return human(value, units, 3 if units == "s" else 4)
-
-
-def verdict(metric: str, stats_: dict, goal: str | None) -> dict:
-    """The best arm of one metric (``goal`` min or max; without one, the lowest), the runner-up, the margin,
-    and whether it is significant: the blocked test where there are scenarios, else Tukey's pair, else
-    the one-way test; untested (with the reason) when no test applies."""
-    arms = [(a, s["mean"]) for a, s in stats_["summary"].items() if s["mean"] is not None]
-    if not arms:
-        return {"best": None, "statement": f"{metric}: no arm has a successful run"}
-    ranked = sorted(arms, key=lambda x: x[1], reverse=(goal == "max"))
-    best, value = ranked[0]
-    word = {"min": "best (lowest)", "max": "best (highest)", None: "lowest"}[goal]
-    out = {"goal": goal, "best": best, "value": value, "runner_up": None, "margin": None, "margin_pct": None,
-           "test": None, "p": None, "significant": None}
-    if len(ranked) == 1:
-        return {**out, "statement": f"{metric}: {word} {best}, {readable(metric, value)} (the only arm with runs)"}
-    second, v2 = ranked[1]
-    margin = value - v2
-    worst, vw = ranked[-1]
-    out.update({"runner_up": second, "margin": margin, "margin_pct": 100 * margin / v2 if v2 else None,
-                "worst": worst, "worst_value": vw})
-    blocked, tukey = stats_.get("blocked"), stats_.get("tukey") or []
-    pair = next((t for t in tukey if {t["a"], t["b"]} == {best, second}), None)
-    if blocked and blocked.get("p") is not None:
-        out.update({"test": "blocked (arm + scenario), all arms", "p": blocked["p"]})
-    elif pair is not None:
-        out.update({"test": f"Tukey HSD, {best} against {second}", "p": pair["p_adj"]})
-    elif stats_["anova"]["p"] is not None:
-        out.update({"test": "one-way ANOVA, all arms", "p": stats_["anova"]["p"]})
-    if out["p"] is not None:
-        out["significant"] = bool(out["p"] < 0.05)
-        sig = f"{out['test']} p = {out['p']:.3g}: {'significant' if out['significant'] else 'not significant'}"
-    else:
-        note = (blocked or {}).get("note") or stats_["anova"]["note"] or "no test applies"
-        sig = f"untested ({note.split(':')[0]})"
-    pct = "" if out["margin_pct"] is None else f", {out['margin_pct']:+.1f} %"
-    last = f"; last {worst}, {readable(metric, vw)}" if len(ranked) > 2 else ""
-    out["statement"] = (f"{metric}: {word} {best}, {readable(metric, value)}; next {second}, "
-                        f"{readable(metric, v2)} ({'+' if margin >= 0 else '-'}{readable(metric, abs(margin))}{pct})"
-                        f"{last}; {sig}")
-    return out
+def study_stats(df: pd.DataFrame, study: Study) -> ComparisonResult:
+    """The comparison JSON of the study's runs ``df`` (:func:`rsm_tune.comparison.comparison_stats`)."""
+    return comparison_stats(df, [a["name"] for a in study.arms], [s["name"] for s in study.scenarios],
+                            study.spec.metrics, study.spec.goals)
 
 
 class StudyRun(CommandRun):
@@ -379,13 +215,14 @@ def _study_runs(study: Study, store: Store, settings: ExecutorSettings, quiet: b
     return len(pending), len(runs) - len(pending)
 
 
-def _statistics_step(study: Study, store: Store, outputs: Outputs, frame: pd.DataFrame, notes: list) -> dict:
+def _statistics_step(study: Study, store: Store, outputs: Outputs, frame: pd.DataFrame,
+                     notes: list) -> ComparisonResult:
     inputs = inputs_hash("comparison", study.fingerprint(), store.digest())
     if outputs.up_to_date("comparison", inputs):
         notes.append("comparison.json: up to date")
-        return read_json(outputs.folder / "comparison.json")
+        return read_json(outputs.folder / "comparison.json", ComparisonResult.from_dict)
     result = study_stats(frame, study)
-    outputs.write("comparison", inputs, {"comparison.json": json_text(result)})
+    outputs.write("comparison", inputs, {"comparison.json": json_text(result.to_dict())})
     notes.append("comparison.json: written")
     return result
 
@@ -429,7 +266,7 @@ def _benchmark_step(study: Study, store: Store, outputs: Outputs, frame: pd.Data
     notes.append("benchmark.db: written")
 
 
-def _report_step(study: Study, outputs: Outputs, frame: pd.DataFrame, result: dict, figures: list,
+def _report_step(study: Study, outputs: Outputs, frame: pd.DataFrame, result: ComparisonResult, figures: list,
                  notes: list) -> None:
     out_dir = outputs.folder
     inputs = inputs_hash("comparison report", study.raw, study.fingerprint(), file_sha(out_dir / "comparison.json"),
@@ -479,34 +316,3 @@ def run_study(path, out=None, executor=None, workers=None, address=None, fresh=F
         figures = _figures_step(study, outputs, notes)
         _report_step(study, outputs, frame, result, figures, notes)
         return StudyRun(result, out_dir, executed, reused, notes)
-
-
-def comparison_summary(result: dict) -> str:
-    """Text tables of a comparison result: the verdicts, then each metric; notes said once, at the end."""
-    notes, _ = note_numbers(result)
-    failed = result.get("failed") or {}
-    lines = [v["statement"] for v in result.get("verdicts", {}).values()] + (
-        [result["left_out"]] if result.get("left_out") else []) + [""]
-
-    def said(note):
-        return f"see note [{notes.index(note) + 1}]"
-
-    for m, r in result["metrics"].items():
-        u = "s" if m.endswith("_s") else ""  # seconds below one in ms
-        rows = [[a, failed[a]["text"] if a in failed else human(s["mean"], u, 6, suffix=False),
-                 human(s["std"], u, 4, suffix=False), s["n"], f"{s['success_rate']:.2f}"]
-                for a, s in r["summary"].items()]
-        lines.append(f"{m}")
-        lines.append(table(["arm", "mean", "std", "n", "success"], rows))
-        an = r["anova"]
-        lines.append("one-way ANOVA: " + (said(an["note"]) if an["note"] else f"F = {an['f']:.4g}, p = {an['p']:.4g}"))
-        if r["blocked"]:
-            b = r["blocked"]
-            lines.append("blocked (arm + scenario): "
-                         + (said(b["note"]) if b["note"] else f"F = {b['f']:.4g}, p = {b['p']:.4g}"))
-        for t in r["tukey"]:
-            lines.append(f"  Tukey {t['a']} vs {t['b']}: diff {human(t['diff'], u, 4)}, p_adj {t['p_adj']:.4g}"
-                         f"{' (significant)' if t['reject'] else ''}")
-        lines.append("")
-    lines += [f"[{i}] {n}" for i, n in enumerate(notes, start=1)]
-    return "\n".join(lines)
