@@ -38,7 +38,6 @@ methods left, nothing is compared: the verdict's ``compared`` is false.
 from __future__ import annotations
 
 import os
-from itertools import combinations
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional
 
@@ -50,7 +49,6 @@ from .campaign import check_unchanged, load_campaign
 from .contracts import RunStatus
 from .errors import InputError
 from .executors import executor_settings
-from .flightlimits import campaign_limits, count_held
 from .goals import campaign_goals
 from .outputs import CommandRun, Outputs, check_output_folder, inputs_hash, json_text, shown_path
 from .paths import digest, fingerprint, relative
@@ -58,12 +56,13 @@ from .reference import reference_runs
 from .schedule import Schedule
 from .specfile import ExecutorSpec, Strict, output_dir, read_yaml, validate
 from .store import claim, every_run_failed
-from .summary import human, number, scenario_words, table
+from .summary import scenario_words
 from .targets import check_runs, target_params
-from .tuned import target_parameter_names, tuned_params
+from .tuned import target_parameter_names
+from .tunerresult import TunerResult, judge, method_entry, tuners_summary
 from .tuners import CHECKS, METHODS, RANDOMISED, Problem, Tuned, evaluation_params, filled_goals, first_error
 from .tuners.rsm import design_points
-from .validation import ValidationSpec, check_point_params, flight_desirabilities, paired_test, resolve_heldout
+from .validation import ValidationSpec, check_point_params, flight_desirabilities, resolve_heldout
 
 Method = Literal["rsm", "random", "lhs-gp", "tpe", "smac", "rsm-schedule", "defaults"]
 #: the methods a tuners file without ``methods`` compares (the ones before SMAC3 and the schedule, whose
@@ -254,117 +253,6 @@ def _failure(problem: Problem, kind: str, ids: list[int]) -> dict | None:
     return every_run_failed(runs, "training" if kind == "tune" else "held-out")
 
 
-def _lists(a: np.ndarray) -> list:
-    return [None if not np.isfinite(x) else float(x) for x in a]
-
-
-def _sd(v: np.ndarray) -> float | None:
-    """The SD (``ddof=1``) of the finite values (a spread response's held-out value), None for fewer than two."""
-    ok = v[np.isfinite(v)]
-    return float(ok.std(ddof=1)) if len(ok) > 1 else None
-
-
-def _spread(values: list[float]) -> dict:
-    v = np.array([x for x in values if x is not None and np.isfinite(x)], dtype=float)
-    return {"mean": float(v.mean()) if len(v) else None, "sd": float(v.std(ddof=1)) if len(v) > 1 else None,
-            "n": int(len(v))}
-
-
-def _method_entry(c, answers, heldout: list[dict], names, failed: dict | None = None) -> dict:
-    """tuners.json's entry of one method; ``failed`` (see :func:`_failure`) leaves it without a desirability."""
-    keys = list(c.per_run_names) + ["desirability"]
-    entry = {"seeds": [s for s, _ in answers], "calls": [t.calls for _, t in answers],
-             "points": [None if t.failed else tuned_params(c, t.point, names) if t.point else {} for _, t in answers],
-             "training_desirability": [t.training_desirability for _, t in answers],
-             "heldout": {k: [_lists(h[k]) for h in heldout] for k in keys},
-             "note": answers[0][1].note}
-    entry["summary"] = {"training_desirability": _spread(entry["training_desirability"]),
-                        "calls": _spread(entry["calls"]),
-                        **{k: _spread([float(np.nanmean(h[k])) if np.isfinite(h[k]).any() else None for h in heldout])
-                           for k in keys},
-                        **{k: _spread([_sd(h[src]) for h in heldout]) for k, src in c.spreads.items()}}
-    limits = campaign_limits(c)
-    if limits:  # on how many held-out flights each limit held, per seed (issue 36)
-        entry["limits"] = {r: [count_held(h[r], lo, hi) for h in heldout] for r, (lo, hi) in limits.items()
-                           if all(r in h for h in heldout)}
-    if failed:
-        entry["failed"] = failed
-        for k in ("training_desirability", "desirability"):
-            entry["summary"][k] = _spread([])
-    return entry
-
-
-def _verdict(every: dict, n_flights: int, w: dict) -> tuple[list, dict]:
-    """Paired tests between the methods with successful runs over the flights (per-flight D averaged over
-    seeds), and the winner; ``compared`` is false when a method failed and fewer than two are left.  ``w``:
-    the target's words for its scenarios (:func:`rsm_tune.summary.scenario_words`)."""
-    methods = {m: e for m, e in every.items() if "failed" not in e}
-    failed = [m for m in every if m not in methods]
-    if failed and len(methods) < 2:
-        return [], _nothing_compared(every, methods, failed)
-    per_flight = {m: _flight_means(e["heldout"]["desirability"]) for m, e in methods.items()}
-    tests = [{"a": a, "b": b, **paired_test(per_flight[a], per_flight[b], w["flight"])}
-             for a, b in combinations(methods, 2)]
-    ranked = sorted(methods, key=lambda m: -(methods[m]["summary"]["desirability"]["mean"] or 0.0))
-    win = ranked[0]
-    d = {m: methods[m]["summary"]["desirability"]["mean"] or 0.0 for m in methods}
-    verdict = {"method": win, "heldout_desirability": d[win], "compared": True}
-    if len(ranked) > 1:
-        second = ranked[1]
-        t = next(x for x in tests if {x["a"], x["b"]} == {win, second})
-        ps = [p for p in (t["p_t"], t["p_wilcoxon"]) if p is not None]
-        sig = bool(ps) and max(ps) < 0.05
-        tested = t["note"] or (f"paired over {t['n']} {w['flights']}: t-test p = {t['p_t']:.3g}, Wilcoxon p = "
-                               f"{t['p_wilcoxon']:.3g}; {effect_words(t, w['flights'])}")
-        verdict.update({"runner_up": second, "by": d[win] - d[second], "significant": sig, "statement": (
-            f"{win} wins: held-out desirability {d[win]:.3f} against {d[second]:.3f} for {second} "
-            f"(+{d[win] - d[second]:.3f}; {tested}; "
-            f"{'significant' if sig else 'not significant'} at 0.05) over {n_flights} held-out {w['flights']}.")})
-    else:
-        verdict["statement"] = f"{win}: held-out desirability {d[win]:.3f} (the only method)."
-    if failed:
-        verdict["statement"] += f" Left out, every run failed: {_failed_list(every, failed)}."
-    return tests, verdict
-
-
-def _flight_means(seeds: list[list]) -> np.ndarray:
-    """Per flight, the mean D over the seeds whose run on it succeeded (NaN where none did: no D, not 0)."""
-    d = np.array([[np.nan if x is None else x for x in seed] for seed in seeds], dtype=float)
-    n = np.isfinite(d).sum(axis=0)
-    return np.where(n > 0, np.nansum(d, axis=0) / np.maximum(n, 1), np.nan)
-
-
-def effect_words(t: dict, flights: str = "flights") -> str:
-    """A paired test's difference (a - b, or tuned - other) with its 95 % CI, effect size and power, in words:
-    ``difference +0.012, 95 % CI -0.010 to +0.034, effect size d_z 0.12, power 0.10; 80 % power needs 540 flights``
-    (no brackets: the statement goes into Markdown as it is)."""
-    if t.get("ci95") is None or t.get("effect_size") is None:
-        return f"difference {t['mean_diff']:+.3g}" if t.get("mean_diff") is not None else "no difference"
-    lo, hi = t["ci95"]
-    need = (f"80 % power needs {t['n_needed']:,} {flights}" if t.get("n_needed") is not None
-            else "80 % power needs more than a million")
-    return (f"difference {t['mean_diff']:+.3g}, 95 % CI {lo:+.3g} to {hi:+.3g}, effect size d_z "
-            f"{t['effect_size']:.2f}, power {t['power']:.2f}; {need}")
-
-
-def _failed_list(every: dict, failed: list[str]) -> str:
-    """The failed methods with their counts, then the first error (of the first method that has one)."""
-    fs = [every[m]["failed"] for m in failed]
-    errors = [f["error"] for f in fs if f["error"]]
-    return ", ".join(f"{m} ({f['runs']} of {f['runs']} {f['stage']} runs)" for m, f in zip(failed, fs)) + (
-        f"; the first error: {errors[0]}" if errors else "")
-
-
-def _nothing_compared(every: dict, methods: dict, failed: list[str]) -> dict:
-    """The verdict when a method failed and fewer than two methods have successful runs."""
-    left = "no method has a successful run"
-    for m, e in methods.items():  # at most one
-        left = f"{m} alone has successful runs, held-out desirability {e['summary']['desirability']['mean'] or 0.0:.3f}"
-    return {"method": None, "heldout_desirability": None, "compared": False,
-            "statement": f"Nothing could be compared: {left}. Left out, every run failed: "
-                         f"{_failed_list(every, failed)}."}
-
-
 def _judged(problem: Problem, m: str, answers: list, heldout: list[dict], names) -> dict:
     """A method's entry: its answers flown on the held-out scenarios (not a failed answer), and whether every
     one of its training runs, or of its held-out runs, failed."""
@@ -372,7 +260,7 @@ def _judged(problem: Problem, m: str, answers: list, heldout: list[dict], names)
              for _, t in answers]
     values, ids = _heldout_values(problem, flown, heldout)
     failed = _failure(problem, "tune", list(problem.runs.get(m, {}))) or _failure(problem, "heldout", ids)
-    entry = _method_entry(problem.campaign, answers, values, names, failed)
+    entry = method_entry(problem.campaign, answers, values, names, failed)
     if any(t.schedule for _, t in answers):
         entry["schedule"] = [t.schedule for _, t in answers]
         entry["heldout_points"] = [f if isinstance(f, list) else None for f in flown]
@@ -418,23 +306,23 @@ def run_tuners(path, out=None, executor=None, workers=None, address=None, quiet=
         answers = _tune_all(spec, problem)
         names = target_parameter_names(c)
         methods = {m: _judged(problem, m, ans, heldout, names) for m, ans in answers.items()}
-        tests, verdict = _verdict(methods, len(heldout), scenario_words(c.fixed))
+        tests, verdict = judge(methods, len(heldout), scenario_words(c.fixed))
         where = relative({"campaign": str(c.path), "workshop": c.fixed.get("workshop")}, path.parent)
-        result = {"name": spec.name, "campaign": where["campaign"], "budget": spec.budget,
-                  "workshop": where["workshop"], "seeds": spec.seeds, "responses": list(c.response_names),
-                  "units": c.response_units,
-                  "limits": {g.response: [g.lower, g.upper] for g in problem.goals},
-                  "goals": {g.response: g.to_dict() for g in problem.goals},
-                  "heldout_scenarios": [relative(dict(s), path.parent) for s in heldout],
-                  "methods": methods, "tests": tests, "verdict": verdict}
+        result = TunerResult(name=spec.name, campaign=where["campaign"], budget=spec.budget,
+                             workshop=where["workshop"], seeds=spec.seeds, responses=list(c.response_names),
+                             units=c.response_units,
+                             limits={g.response: [g.lower, g.upper] for g in problem.goals},
+                             goals={g.response: g.to_dict() for g in problem.goals},
+                             heldout_scenarios=[relative(dict(s), path.parent) for s in heldout],
+                             methods=methods, tests=tests, verdict=verdict)
         notes = _write(out_dir, raw, result, force)
         return TunersRun(result, out_dir, problem.executed, problem.reused, notes)
 
 
-def _write(out_dir: Path, raw: dict, result: dict, force: bool) -> list[str]:
+def _write(out_dir: Path, raw: dict, result: TunerResult, force: bool) -> list[str]:
     outputs = Outputs(out_dir, force)
     notes = []
-    text = json_text(result)
+    text = json_text(result.to_dict())
     inputs = inputs_hash("tuners", raw, text)
     if outputs.up_to_date("tuners", inputs):
         notes.append("tuners.json: up to date")
@@ -449,30 +337,3 @@ def _write(out_dir: Path, raw: dict, result: dict, force: bool) -> list[str]:
         outputs.write("report", inputs, render_tuners(result))
         notes.append("report.html, report.md: written")
     return notes
-
-
-def tuners_summary(result: dict) -> str:
-    """A text table of the methods, then the verdict."""
-    units = result.get("units") or {}
-
-    def ms(s, k, spec=".4g"):
-        v = s[k]
-        if k in units:  # a response: seconds below one in ms
-            return "" if v["mean"] is None else human(v["mean"], units[k], 4, suffix=False) + (
-                f" ± {human(v['sd'], units[k], 2, suffix=False)}" if v["sd"] is not None else "")
-        return "" if v["mean"] is None else number(v["mean"], spec) + (
-            f" ± {number(v['sd'], '.2g')}" if v["sd"] is not None else "")
-
-    rows = []
-    for m, e in result["methods"].items():
-        s = e["summary"]
-        held = [ms(s, "desirability", ".3f")] + [ms(s, r) for r in result["responses"]]
-        if "failed" in e:
-            held = [e["failed"]["text"]] + [""] * (len(held) - 1)
-        rows.append([m, ms(s, "calls", ".3g"), ms(s, "training_desirability", ".3f")] + held + [len(e["seeds"])])
-    head = ["method", "calls", "training D", "held-out D"] + result["responses"] + ["seeds"]
-    return "\n".join([f"{result['name']}: budget {result['budget']} evaluations, "
-                      f"{len(result['heldout_scenarios'])} held-out {scenario_words(result)['flights']}",
-                      table(head, rows), "",
-                      result["verdict"]["statement"]])
-

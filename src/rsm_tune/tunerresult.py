@@ -1,0 +1,248 @@
+"""The tuner comparison's result and its judgement: tuners.json is :class:`TunerResult`'s ``to_dict()``.
+
+Each method's entry (:func:`method_entry`): its answers per seed, their held-out values and summaries; the
+judgement (:func:`judge`): paired tests between the methods over the held-out flights (each method's
+per-flight D averaged over its seeds, ``scipy.stats.ttest_rel`` and ``wilcoxon`` with the difference's
+95 % CI, effect size and power, :func:`rsm_tune.validation.paired_test`) and the winner, the method with the
+highest held-out desirability (:class:`TunerVerdict`).  A method every run of which failed is left out of
+both; with fewer than two methods left, nothing is compared.  :mod:`rsm_tune.tuning` runs the comparison.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+from .flightlimits import campaign_limits, count_held
+from .records import Shaped
+from .summary import human, number, scenario_words, table
+from .tuned import tuned_params
+from .validation import paired_test
+
+
+@dataclass(frozen=True, eq=False)
+class TunerVerdict(Shaped):
+    """The tuner comparison's verdict (tuners.json's ``verdict``): the winning ``method`` and its
+    ``heldout_desirability`` (None when nothing was compared), ``compared``; with a runner-up, ``runner_up``,
+    ``by`` (the difference in held-out D) and ``significant`` (both paired tests below 0.05; these three are in
+    the JSON only then); ``statement`` all of it in words."""
+
+    method: str | None
+    heldout_desirability: float | None
+    compared: bool
+    statement: str
+    runner_up: str | None = None
+    by: float | None = None
+    significant: bool | None = None
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "TunerVerdict":
+        return cls(data.get("method"), data.get("heldout_desirability"), data.get("compared", True),
+                   data["statement"], data.get("runner_up"), data.get("by"), data.get("significant"))
+
+    def to_dict(self) -> dict:
+        out = {"method": self.method, "heldout_desirability": self.heldout_desirability, "compared": self.compared}
+        if self.runner_up is not None:
+            out.update(runner_up=self.runner_up, by=self.by, significant=self.significant)
+        out["statement"] = self.statement
+        return out
+
+    def summary(self) -> str:
+        return self.statement
+
+
+@dataclass(frozen=True, eq=False)
+class TunerResult(Shaped):
+    """A tuner comparison: tuners.json is its :meth:`to_dict`, these keys in this order.
+
+    name, campaign, budget, workshop, seeds
+        The tuners file's name, its campaign file and workshop (relative to the tuners file; the workshop
+        None for a target without one), the budget of evaluations and the seeds.
+    responses : list of str
+    units : dict
+        Response -> its units.
+    limits : dict
+        Response -> ``[lower, upper]`` of its goal (filled from the design where the campaign gave none).
+    goals : dict
+        Response -> its goal (``Goal.to_dict()``).
+    heldout_scenarios : list of dict
+    methods : dict
+        Method -> its entry (:func:`method_entry`): ``seeds``, ``calls``, ``points``,
+        ``training_desirability``, ``heldout`` (key -> per seed, per flight), ``note``, ``summary`` (key ->
+        ``{mean, sd, n}`` over the seeds), and where they apply ``limits``, ``failed``, ``schedule`` and
+        ``heldout_points``.
+    tests : list of dict
+        ``{"a", "b", **paired_test}`` for each pair of methods with successful runs.
+    verdict : TunerVerdict
+    """
+
+    name: str
+    campaign: str
+    budget: int
+    workshop: str | None
+    seeds: list
+    responses: list
+    units: dict
+    limits: dict
+    goals: dict
+    heldout_scenarios: list
+    methods: dict
+    tests: list
+    verdict: TunerVerdict
+
+    KEYS = ("name", "campaign", "budget", "workshop", "seeds", "responses", "units", "limits", "goals",
+            "heldout_scenarios", "methods", "tests")
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "TunerResult":
+        """The result of tuners.json's content (its :meth:`to_dict`)."""
+        return cls(**{k: data[k] for k in cls.KEYS}, verdict=TunerVerdict.from_dict(data["verdict"]))
+
+    def to_dict(self) -> dict:
+        return {**{k: getattr(self, k) for k in self.KEYS}, "verdict": self.verdict.to_dict()}
+
+    def summary(self) -> str:
+        """A text table of the methods, then the verdict."""
+        return tuners_summary(self)
+
+
+def _lists(a: np.ndarray) -> list:
+    return [None if not np.isfinite(x) else float(x) for x in a]
+
+
+def _sd(v: np.ndarray) -> float | None:
+    """The SD (``ddof=1``) of the finite values (a spread response's held-out value), None for fewer than two."""
+    ok = v[np.isfinite(v)]
+    return float(ok.std(ddof=1)) if len(ok) > 1 else None
+
+
+def _spread(values: list[float]) -> dict:
+    v = np.array([x for x in values if x is not None and np.isfinite(x)], dtype=float)
+    return {"mean": float(v.mean()) if len(v) else None, "sd": float(v.std(ddof=1)) if len(v) > 1 else None,
+            "n": int(len(v))}
+
+
+def method_entry(c, answers, heldout: list[dict], names, failed: dict | None = None) -> dict:
+    """tuners.json's entry of one method; ``failed`` (see :func:`_failure`) leaves it without a desirability."""
+    keys = list(c.per_run_names) + ["desirability"]
+    entry = {"seeds": [s for s, _ in answers], "calls": [t.calls for _, t in answers],
+             "points": [None if t.failed else tuned_params(c, t.point, names) if t.point else {} for _, t in answers],
+             "training_desirability": [t.training_desirability for _, t in answers],
+             "heldout": {k: [_lists(h[k]) for h in heldout] for k in keys},
+             "note": answers[0][1].note}
+    entry["summary"] = {"training_desirability": _spread(entry["training_desirability"]),
+                        "calls": _spread(entry["calls"]),
+                        **{k: _spread([float(np.nanmean(h[k])) if np.isfinite(h[k]).any() else None for h in heldout])
+                           for k in keys},
+                        **{k: _spread([_sd(h[src]) for h in heldout]) for k, src in c.spreads.items()}}
+    limits = campaign_limits(c)
+    if limits:  # on how many held-out flights each limit held, per seed (issue 36)
+        entry["limits"] = {r: [count_held(h[r], lo, hi) for h in heldout] for r, (lo, hi) in limits.items()
+                           if all(r in h for h in heldout)}
+    if failed:
+        entry["failed"] = failed
+        for k in ("training_desirability", "desirability"):
+            entry["summary"][k] = _spread([])
+    return entry
+
+
+def judge(every: dict, n_flights: int, w: dict) -> tuple[list, TunerVerdict]:
+    """Paired tests between the methods with successful runs over the flights (per-flight D averaged over
+    seeds), and the winner; ``compared`` is false when a method failed and fewer than two are left.  ``w``:
+    the target's words for its scenarios (:func:`rsm_tune.summary.scenario_words`)."""
+    methods = {m: e for m, e in every.items() if "failed" not in e}
+    failed = [m for m in every if m not in methods]
+    if failed and len(methods) < 2:
+        return [], TunerVerdict(**_nothing_compared(every, methods, failed))
+    per_flight = {m: _flight_means(e["heldout"]["desirability"]) for m, e in methods.items()}
+    tests = [{"a": a, "b": b, **paired_test(per_flight[a], per_flight[b], w["flight"])}
+             for a, b in combinations(methods, 2)]
+    ranked = sorted(methods, key=lambda m: -(methods[m]["summary"]["desirability"]["mean"] or 0.0))
+    win = ranked[0]
+    d = {m: methods[m]["summary"]["desirability"]["mean"] or 0.0 for m in methods}
+    verdict = {"method": win, "heldout_desirability": d[win], "compared": True}
+    if len(ranked) > 1:
+        second = ranked[1]
+        t = next(x for x in tests if {x["a"], x["b"]} == {win, second})
+        ps = [p for p in (t["p_t"], t["p_wilcoxon"]) if p is not None]
+        sig = bool(ps) and max(ps) < 0.05
+        tested = t["note"] or (f"paired over {t['n']} {w['flights']}: t-test p = {t['p_t']:.3g}, Wilcoxon p = "
+                               f"{t['p_wilcoxon']:.3g}; {effect_words(t, w['flights'])}")
+        verdict.update({"runner_up": second, "by": d[win] - d[second], "significant": sig, "statement": (
+            f"{win} wins: held-out desirability {d[win]:.3f} against {d[second]:.3f} for {second} "
+            f"(+{d[win] - d[second]:.3f}; {tested}; "
+            f"{'significant' if sig else 'not significant'} at 0.05) over {n_flights} held-out {w['flights']}.")})
+    else:
+        verdict["statement"] = f"{win}: held-out desirability {d[win]:.3f} (the only method)."
+    if failed:
+        verdict["statement"] += f" Left out, every run failed: {_failed_list(every, failed)}."
+    return tests, TunerVerdict(**verdict)
+
+
+def _flight_means(seeds: list[list]) -> np.ndarray:
+    """Per flight, the mean D over the seeds whose run on it succeeded (NaN where none did: no D, not 0)."""
+    d = np.array([[np.nan if x is None else x for x in seed] for seed in seeds], dtype=float)
+    n = np.isfinite(d).sum(axis=0)
+    return np.where(n > 0, np.nansum(d, axis=0) / np.maximum(n, 1), np.nan)
+
+
+def effect_words(t: dict, flights: str = "flights") -> str:
+    """A paired test's difference (a - b, or tuned - other) with its 95 % CI, effect size and power, in words:
+    ``difference +0.012, 95 % CI -0.010 to +0.034, effect size d_z 0.12, power 0.10; 80 % power needs 540 flights``
+    (no brackets: the statement goes into Markdown as it is)."""
+    if t.get("ci95") is None or t.get("effect_size") is None:
+        return f"difference {t['mean_diff']:+.3g}" if t.get("mean_diff") is not None else "no difference"
+    lo, hi = t["ci95"]
+    need = (f"80 % power needs {t['n_needed']:,} {flights}" if t.get("n_needed") is not None
+            else "80 % power needs more than a million")
+    return (f"difference {t['mean_diff']:+.3g}, 95 % CI {lo:+.3g} to {hi:+.3g}, effect size d_z "
+            f"{t['effect_size']:.2f}, power {t['power']:.2f}; {need}")
+
+
+def _failed_list(every: dict, failed: list[str]) -> str:
+    """The failed methods with their counts, then the first error (of the first method that has one)."""
+    fs = [every[m]["failed"] for m in failed]
+    errors = [f["error"] for f in fs if f["error"]]
+    return ", ".join(f"{m} ({f['runs']} of {f['runs']} {f['stage']} runs)" for m, f in zip(failed, fs)) + (
+        f"; the first error: {errors[0]}" if errors else "")
+
+
+def _nothing_compared(every: dict, methods: dict, failed: list[str]) -> dict:
+    """The verdict when a method failed and fewer than two methods have successful runs."""
+    left = "no method has a successful run"
+    for m, e in methods.items():  # at most one
+        left = f"{m} alone has successful runs, held-out desirability {e['summary']['desirability']['mean'] or 0.0:.3f}"
+    return {"method": None, "heldout_desirability": None, "compared": False,
+            "statement": f"Nothing could be compared: {left}. Left out, every run failed: "
+                         f"{_failed_list(every, failed)}."}
+
+
+def tuners_summary(result) -> str:
+    """A text table of the methods, then the verdict, of a :class:`TunerResult` (or tuners.json's mapping)."""
+    if isinstance(result, dict):
+        result = TunerResult.from_dict(result)
+    units = result.units or {}
+
+    def ms(s, k, spec=".4g"):
+        v = s[k]
+        if k in units:  # a response: seconds below one in ms
+            return "" if v["mean"] is None else human(v["mean"], units[k], 4, suffix=False) + (
+                f" ± {human(v['sd'], units[k], 2, suffix=False)}" if v["sd"] is not None else "")
+        return "" if v["mean"] is None else number(v["mean"], spec) + (
+            f" ± {number(v['sd'], '.2g')}" if v["sd"] is not None else "")
+
+    rows = []
+    for m, e in result.methods.items():
+        s = e["summary"]
+        held = [ms(s, "desirability", ".3f")] + [ms(s, r) for r in result.responses]
+        if "failed" in e:
+            held = [e["failed"]["text"]] + [""] * (len(held) - 1)
+        rows.append([m, ms(s, "calls", ".3g"), ms(s, "training_desirability", ".3f")] + held + [len(e["seeds"])])
+    head = ["method", "calls", "training D", "held-out D"] + list(result.responses) + ["seeds"]
+    flights = scenario_words({"workshop": result.workshop})["flights"]
+    return "\n".join([f"{result.name}: budget {result.budget} evaluations, "
+                      f"{len(result.heldout_scenarios)} held-out {flights}",
+                      table(head, rows), "",
+                      result.verdict.statement])
+
