@@ -35,6 +35,7 @@ from .flightlimits import FlightLimit, held_limits
 from .goals import Goal, as_goal, beyond, campaign_goals, default_limits, desirability, overall, shortfall
 from .modelspec import SpecStack
 from .records import Record
+from .schedule import Schedule
 from .summary import human
 from .verdicts import OptimumVerdict, optimum_verdict
 
@@ -111,7 +112,7 @@ class Optimum:
     units: dict = field(default_factory=dict, compare=False)  # response -> units, for summary(); not in its JSON
     pareto: tuple = ()  # the Pareto front of the fitted responses (pareto_points): {factors, responses, desirability}
     flights: dict = field(default_factory=dict)  # response -> its limits on the training flights (FlightLimit.report)
-    schedule: dict = field(default_factory=dict)  # a gain schedule (rsm_tune.schedule.Schedule.to_dict)
+    schedule: Schedule | None = None  # a gain schedule (rsm_tune.scheduling.build_schedule)
 
     @property
     def best(self) -> Solution:
@@ -125,7 +126,7 @@ class Optimum:
         return cls(goals, [Solution(**s) for s in data["solutions"]], data.get("region", {}), verdict,
                    data.get("rounded", {}), [Solution(**s) for s in data.get("per_level", [])],
                    pareto=tuple(data.get("pareto", ())), flights=data.get("flights", {}),
-                   schedule=data.get("schedule", {}))
+                   schedule=Schedule.from_dict(data["schedule"], "schedule") if data.get("schedule") else None)
 
     def to_dict(self) -> dict:
         out = {"goals": {k: g.to_dict() for k, g in self.goals.items()}, "region": self.region,
@@ -140,8 +141,8 @@ class Optimum:
             out["pareto"] = list(self.pareto)
         if self.flights:
             out["flights"] = self.flights
-        if self.schedule:
-            out["schedule"] = self.schedule
+        if self.schedule is not None:
+            out["schedule"] = self.schedule.to_dict()
         return out
 
     def summary(self, top: int = 5) -> str:
@@ -165,8 +166,8 @@ class Optimum:
         for f in self.flights.values():
             lines.append(f["text"] + ("" if f["kept"] else "; no gains in the box keep it on enough flights: "
                                       + ", ".join(f"{b['flight']} by {b['by']:.3g}" for b in f["broken"][:5])))
-        if self.schedule:
-            lines.append(f"gain schedule over {', '.join(self.schedule['features'])}: {len(self.schedule['table'])} "
+        if self.schedule is not None:
+            lines.append(f"gain schedule over {', '.join(self.schedule.features)}: {len(self.schedule.table)} "
                          "grid points (optimum.json's schedule; rsm-tune schedule DIR --at ...)")
         if self.pareto:
             lines.append(f"Pareto front of {', '.join(pareto_objectives(self.goals.values()))}: "

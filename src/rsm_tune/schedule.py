@@ -1,13 +1,14 @@
-"""Gain schedules (issue 36): the optimum as a function of a flight's features.
+"""Gain schedules (issue 36): the optimum as a function of a flight's features, and its lookup.
 
-With the features model (``analysis: {scenarios: features}``) and ``optimize: {schedule: true}``, the
-gains that maximise D are found at each point of a grid over the features: 5 levels per feature, evenly
-spaced over the training flights' range, at most 3 features (with more, the 3 whose control x feature
-interactions are most significant across the goals' responses; the others are held at their mean and
-named in optimum.json's ``schedule.held``).  At a grid point the flight is known, so each response is
-the features model at that point (:func:`rsm_tune.noise.conditional`), with the optimum's goals and
-their limits; a POE goal, which averages over flights not known, is left out.  Each grid point is
-searched with at most :data:`GRID_STARTS` random starts besides the design points.
+:mod:`rsm_tune.scheduling` builds one: with the features model (``analysis: {scenarios: features}``) and
+``optimize: {schedule: true}``, the gains that maximise D are found at each point of a grid over the
+features: 5 levels per feature, evenly spaced over the training flights' range, at most 3 features (with
+more, the 3 whose control x feature interactions are most significant across the goals' responses; the
+others are held at their mean and named in optimum.json's ``schedule.held``).  At a grid point the flight
+is known, so each response is the features model at that point (:func:`rsm_tune.noise.conditional`), with
+the optimum's goals and their limits; a POE goal, which averages over flights not known, is left out.
+Each grid point is searched with at most :data:`rsm_tune.scheduling.GRID_STARTS` random starts besides the
+design points.
 
 :class:`Schedule` is the table, and its lookup rule for a flight between the grid points: each feature
 clamped to the grid's range (and said so), numeric parameters interpolated multilinearly between the
@@ -17,23 +18,17 @@ desirability}]}``, the table in the grid's order (the last feature fastest).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from itertools import product
 
 import numpy as np
 
 from .errors import InputError
-from .noise import conditional
-from .optimize import campaign_optimum
-
-#: grid levels per feature, and the most features a schedule is a function of
-LEVELS, MAX_FEATURES = 5, 3
-#: the random starts of each grid point's search (besides the design points)
-GRID_STARTS = 10
+from .records import Record
 
 
 @dataclass(frozen=True)
-class ScheduledGains:
+class ScheduledGains(Record):
     """A flight's gains from a :class:`Schedule`: ``params``, the features it was looked up at (``at``,
     after clamping) and each feature clamped to the grid (name -> ``[given, used]``)."""
 
@@ -56,10 +51,14 @@ class ScheduledGains:
 
 
 @dataclass(frozen=True)
-class Schedule:
+class Schedule(Record):
     """A gain schedule: ``features`` (names), ``grid`` (name -> its levels, ascending), ``table`` (one entry
     a grid point in the grid's order: ``{features, params, desirability}``) and ``held`` (features beyond
-    the schedule's, held at their mean)."""
+    the schedule's, held at their mean).
+
+    optimum.json's ``schedule`` is its :meth:`to_dict` (``features``, ``grid``, ``table``, and ``held`` when
+    a feature is held); tuned.yaml's is ``to_dict(held=False)``, the three keys the planner's reader takes.
+    """
 
     features: tuple
     grid: dict
@@ -82,10 +81,10 @@ class Schedule:
                              "each grid ascend)")
         return cls(features, grid, table, dict(data.get("held") or {}))
 
-    def to_dict(self) -> dict:
+    def to_dict(self, held: bool = True) -> dict:
         out = {"features": list(self.features), "grid": {f: list(v) for f, v in self.grid.items()},
                "table": [dict(e) for e in self.table]}
-        if self.held:
+        if self.held and held:
             out["held"] = dict(self.held)
         return out
 
@@ -134,56 +133,3 @@ class Schedule:
                 out[k] += w * float(self.table[idx]["params"][k])
         nearest = sum((i + int(t >= 0.5)) * s for (i, t), s in zip(cells, strides))
         return {k: (float(out[k]) if k in out else self.table[nearest]["params"][k]) for k in first}
-
-
-def schedule_features(analysis, goals) -> list[str]:
-    """The features a schedule is a function of: all of them up to :data:`MAX_FEATURES`, else those whose
-    control x feature interactions (in the goals' responses) have the smallest p."""
-    names = analysis.noise.names
-    if len(names) <= MAX_FEATURES:
-        return list(names)
-    best = {n: 1.0 for n in names}
-    from_goals = {g.response for g in goals if g.goal != "none"}
-    for r, m in analysis.combined.items():
-        if r not in from_goals:
-            continue
-        for row in m.coefficients.to_dict("records"):
-            parts = row["term"].split(":")
-            if len(parts) == 2 and parts[1] in best and row["p"] is not None:
-                best[parts[1]] = min(best[parts[1]], float(row["p"]))
-    return sorted(names, key=lambda n: (best[n], names.index(n)))[:MAX_FEATURES]
-
-
-def build_schedule(campaign, analysis, optimum) -> Schedule:
-    """The campaign's gain schedule (see the module docstring) with the goals of ``optimum``.
-
-    Raises
-    ------
-    InputError
-        Without the features model.
-    """
-    if analysis.noise is None:
-        raise InputError(f"{campaign.path}: optimize.schedule: a gain schedule needs the features model "
-                         "(analysis: {scenarios: features})")
-    noise = analysis.noise
-    goals = [g if g.response not in campaign.poes else replace(g, goal="none") for g in optimum.goals.values()]
-    names = schedule_features(analysis, goals)
-    grid = {f.name: tuple(float(v) for v in np.linspace(f.low, f.high, LEVELS)) for f in noise.factors
-            if f.name in names}
-    held = {n: noise.mean[n] for n in noise.names if n not in names}
-    spec = campaign.spec.optimize
-    starts, seed = min(spec.starts, GRID_STARTS), spec.seed
-    controls = campaign.factors
-    table = []
-    for levels in product(*grid.values()):
-        z = {**held, **dict(zip(grid, levels))}
-        fits = {g.response: conditional(analysis.combined[g.response], controls, noise.coded(z))
-                for g in goals if g.response in analysis.combined}
-        entry = {"features": dict(zip(grid, levels))}
-        try:
-            best = campaign_optimum(campaign, fits, [g for g in goals if g.response in fits], starts, seed, 0).best
-            entry.update(params=dict(best.factors_actual), desirability=float(best.desirability["overall"]))
-        except InputError:  # no gains satisfy the goals on such a flight: the single optimum, with D 0
-            entry.update(params=dict(optimum.best.factors_actual), desirability=0.0)
-        table.append(entry)
-    return Schedule(tuple(grid), grid, tuple(table), held)

@@ -93,8 +93,8 @@ def tuned_text(campaign, optimum, confirmation=None, date: str | None = None,
                 "responses": {k: v.to_dict() for k, v in confirmation.responses.items()}},
         },
     }
-    if optimum.schedule:  # the planner's reader relies on exactly these three keys
-        data["schedule"] = {k: optimum.schedule[k] for k in ("features", "grid", "table")}
+    if optimum.schedule is not None:  # the planner's reader relies on exactly these three keys
+        data["schedule"] = optimum.schedule.to_dict(held=False)
     return yaml.safe_dump(_rounded(data), sort_keys=False)
 
 

@@ -43,7 +43,7 @@ from .outputs import (
 )
 from .reference import REFERENCE, reference_runs, relative_frame, run_reference
 from .runner import bounded_output, run_pending
-from .schedule import Schedule, build_schedule
+from .scheduling import build_schedule
 from .store import Store, claim, stored_ok, stored_spec, write_csv, write_if_changed
 from .summary import scenario_words
 from .targets import check_runs
@@ -441,8 +441,7 @@ def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None
         ctx.optimum = optimize_campaign(ctx.campaign, ctx.analysis.fits, **(overrides or {}),
                                         flights={r: ctx.analysis.flight_fits(r) for r in ctx.campaign.over})
         if ctx.campaign.spec.optimize and ctx.campaign.spec.optimize.schedule:
-            ctx.optimum = replace(ctx.optimum, schedule=build_schedule(ctx.campaign, ctx.analysis,
-                                                                       ctx.optimum).to_dict())
+            ctx.optimum = replace(ctx.optimum, schedule=build_schedule(ctx.campaign, ctx.analysis, ctx.optimum))
         ctx.outputs.write("optimum", inputs, {"optimum.json": json_text(ctx.optimum.to_dict())})
         state = "written"
     fx = ", ".join(f"{k} = {v if isinstance(v, str) else format(v, '.4g')}"
@@ -551,9 +550,9 @@ def validation_step(ctx: StepContext) -> str | None:
 def scheduled_gains(c: Campaign, optimum: Optimum, scenarios: list[dict]) -> dict:
     """Held-out scenario name -> the gains the optimum's schedule gives for its features (``{}`` without a
     schedule): the ``scheduled`` point of the held-out validation."""
-    if not optimum.schedule:
+    if optimum.schedule is None:
         return {}
-    schedule = Schedule.from_dict(optimum.schedule, "optimum.json")
+    schedule = optimum.schedule
     features = c.flight_features(scenarios, "validation.scenarios")
     return {name: schedule.lookup(z).params for name, z in features.items()}
 

@@ -32,6 +32,7 @@ from ..equations import equation
 from ..executors import short_pool
 from ..noise import dependence_words
 from ..paths import digest, file_stem
+from ..schedule import Schedule
 from ..sources import code_digest
 from ..summary import human, number, pvalue, scenario_words, tidy
 from ..validation import ValidationResult
@@ -522,14 +523,14 @@ def noise_lines(analysis: dict | None, optimum: dict | None) -> list[str]:
     if not noise:
         return []
     out = dependence_words(noise)
-    sched = (optimum or {}).get("schedule")
-    if sched:
+    if (optimum or {}).get("schedule"):
+        sched = Schedule.from_dict(optimum["schedule"], "optimum.json: schedule")
         lines = []
-        for name in sched["table"][0]["params"]:
-            vals = [e["params"][name] for e in sched["table"] if not isinstance(e["params"][name], str)]
+        for name in sched.table[0]["params"]:
+            vals = [e["params"][name] for e in sched.table if not isinstance(e["params"][name], str)]
             if vals and max(vals) - min(vals) > 0:
                 lines.append(f"{name} {min(vals):.4g} to {max(vals):.4g}")
-        out.append(f"gain schedule over {', '.join(sched['features'])} ({len(sched['table'])} grid points; "
+        out.append(f"gain schedule over {', '.join(sched.features)} ({len(sched.table)} grid points; "
                    "rsm-tune schedule DIR --at NAME=V,... looks a flight up): " + ("; ".join(lines) or "the same gains "
                                                                                   "at every grid point"))
     return out

@@ -3,7 +3,7 @@
 The campaign's design is evaluated as for ``rsm`` (the same runs: nothing is run twice), then fitted as the
 combined-array model (one row a run, the training flights' features as noise variables:
 ``analysis.scenarios: features``, :mod:`rsm_tune.noise`) and optimised at each point of the features' grid
-(:func:`rsm_tune.schedule.build_schedule`).  The remaining budget confirms the schedule: each confirmation
+(:func:`rsm_tune.scheduling.build_schedule`).  The remaining budget confirms the schedule: each confirmation
 flies every training flight at its own scheduled gains, and the mean D of those evaluations is the training
 desirability.  Judged on the held-out flights, each held-out flight flies the gains its own features look up
 (:meth:`rsm_tune.schedule.Schedule.lookup`); the answer's ``point`` is the mean model's optimum, which it does
@@ -25,7 +25,7 @@ from ..contracts import RunStatus
 from ..errors import InputError
 from ..goals import campaign_goals
 from ..optimize import campaign_optimum
-from ..schedule import build_schedule
+from ..scheduling import build_schedule
 from ._base import Problem, Tuned
 from .rsm import check as rsm_check
 from .rsm import design_points
