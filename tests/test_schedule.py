@@ -53,3 +53,19 @@ def test_schedule_command_prints_a_flights_gains(tmp_path):
     assert_input_error(run_cli("schedule", tmp_path, "--at", "a=1"), "missing feature 'b'")
     (tmp_path / "optimum.json").write_text(json.dumps(OPTIMUM))
     assert_input_error(run_cli("schedule", tmp_path, "--at", "a=1"), "no schedule")
+
+
+def test_a_schedule_is_optimum_jsons_and_tuned_yamls_schedule():
+    """Issue 37, typed results: the Optimum holds its Schedule; optimum.json's schedule is its to_dict (with
+    ``held``), tuned.yaml's its to_dict without it; the summary says the grid and the range of D."""
+    from rsm_tune.optimize import Optimum
+    s, ga, gb = _schedule()
+    table = [{**e, "desirability": 0.25 + 0.01 * i} for i, e in enumerate(s.to_dict()["table"])]
+    held = Schedule.from_dict({**s.to_dict(), "table": table, "held": {"c": 2.5}})
+    opt = Optimum.from_dict({**OPTIMUM, "schedule": held.to_dict()})
+    assert opt.schedule == held and opt.to_dict()["schedule"] == held.to_dict()
+    assert held.to_dict()["held"] == {"c": 2.5} and list(held.to_dict(held=False)) == ["features", "grid", "table"]
+    assert Schedule.from_dict(json.loads(json.dumps(held.to_dict()))) == held
+    assert held.summary() == ("gain schedule over a, b (25 grid points: a: 0, 1, 2, 3, 4; b: 10, 20, 30, 40, 50); "
+                              f"D from 0.250 to {0.25 + 0.01 * 24:.3f}")
+    assert Optimum.from_dict(OPTIMUM).schedule is None and "schedule" not in Optimum.from_dict(OPTIMUM).to_dict()

@@ -276,3 +276,31 @@ def test_nothing_compared_on_heldout_flights_exits_3(tmp_path):
     assert again.returncode == 3 and "nothing could be compared" in again.stdout
     assert "**Nothing could be compared:** the tuned point failed on every scenario." in \
         (tmp_path / "out" / "report.md").read_text()
+
+
+def test_validation_result_is_validation_json_and_says_its_numbers():
+    """Issue 37, typed results: validation_stats returns a ValidationResult whose to_dict is validation.json (its
+    keys in the class's order, read back as the same result), and whose summary and line say the numbers worked
+    here by hand."""
+    import pandas as pd
+
+    from rsm_tune.validation import ValidationResult, validation_stats
+    tuned, defaults = np.array([3.0, 4.5, 2.0, 5.0]), np.array([2.0, 4.0, 2.5, 3.0])
+    names = [f"h{i}" for i in range(4)]
+    frame = pd.DataFrame([{"arm": p, "scenario": s, "status": "ok", "error": None, "out": v}
+                          for p, vals in (("tuned", tuned), ("defaults", defaults)) for s, v in zip(names, vals)])
+    r = validation_stats(frame, {"tuned": {"x": 1.0}, "defaults": {}}, [{"name": n} for n in names], ["out"], [], {},
+                         {"x": 1.0})
+    assert isinstance(r, ValidationResult)
+    data = r.to_dict()
+    assert list(data) == ["points", "scenarios", "responses", "failed", "compared", "units", "success_rate"]
+    back = ValidationResult.from_dict(json.loads(json.dumps(data)))
+    assert back == r and back.to_dict() == data and set(ValidationResult.KEYS) >= set(data)
+    d = tuned - defaults
+    t = d.mean() / (d.std(ddof=1) / np.sqrt(4))
+    test = r.responses["out"]["tests"][0]
+    assert test["t"] == pytest.approx(t, rel=1e-12) and test["p_t"] == pytest.approx(2 * stats.t.sf(abs(t), 3))
+    text = r.summary()
+    assert f"out: tuned vs defaults: mean difference {d.mean():+.4g} over 4 flights: t = {t:.4g}" in text
+    assert r.line() == f"held-out mean out: tuned {tuned.mean():.5g}, defaults {defaults.mean():.5g}"
+    assert r.compared is True and r.success_rate == {"tuned": 1.0, "defaults": 1.0}

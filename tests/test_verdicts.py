@@ -108,3 +108,21 @@ def test_a_campaign_whose_optimum_lies_on_the_edge_says_so_everywhere(tmp_path, 
     analysis = json.loads((out / "analysis.json").read_text())
     assert analysis["responses"]["other"]["verdict"]["trust"] == "use with care"
     assert "**other: use with care** (a perfect fit" in md
+
+
+def test_verdicts_are_typed_and_their_json_reads_back():
+    """Issue 37, typed results: a model's Verdict and the optimum's OptimumVerdict round-trip through their JSON
+    and say themselves in a line."""
+    from rsm_tune.verdicts import OptimumVerdict, Verdict
+    v = model_trust(_resp(lof_p=0.01), 0.05)
+    assert isinstance(v, Verdict) and Verdict.from_dict(json.loads(json.dumps(v.to_dict()))) == v
+    assert v.summary() == "use with care (lack of fit is significant (p 0.01): the model misses structure the " \
+                          "replicates see)"
+    assert model_trust(_resp(), 0.05).summary() == "use"
+    opt = _optimum({"a": 1.0, "b": 0.0, "c": 0.0}, {"a": 50.0, "b": 18.0, "c": 0.7})
+    o = optimum_verdict(opt, F, "D")
+    assert isinstance(o, OptimumVerdict) and OptimumVerdict.from_dict(json.loads(json.dumps(o.to_dict()))) == o
+    assert list(o.to_dict()) == ["at_limits", "meaning", "next"]
+    assert o.summary().endswith("; next: rsm-tune recentre D --at optimum --out NEXT.yaml or rsm-tune steepest D "
+                                "--response y --goal max")
+    assert OptimumVerdict().summary() == "no factor at a limit of the region searched"

@@ -1,0 +1,83 @@
+"""The tuner comparison's typed result (issue 37, typed results): TunerResult and TunerVerdict, their JSON round
+trip, and the judgement's numbers against a paired t-test worked by hand."""
+import json
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from rsm_tune.tunerresult import TunerResult, TunerVerdict, judge
+
+#: each method's per-flight held-out D, per seed (two seeds, four flights)
+D = {"rsm": [[0.80, 0.70, 0.90, 0.60], [0.80, 0.70, 0.90, 0.60]],
+     "random": [[0.50, 0.55, 0.40, 0.45], [0.60, 0.45, 0.50, 0.35]]}
+WORDS = {"flight": "flight", "flights": "flights"}
+
+
+def _spread(v):
+    v = np.asarray(v, dtype=float)
+    return {"mean": float(v.mean()), "sd": float(v.std(ddof=1)), "n": len(v)}
+
+
+def _entry(per_seed, failed=None):
+    means = [float(np.mean(s)) for s in per_seed]
+    entry = {"seeds": [1, 2], "calls": [10, 10], "points": [{"x": 0.0}, {"x": 0.1}],
+             "training_desirability": [0.7, 0.6], "heldout": {"desirability": per_seed}, "note": None,
+             "summary": {"training_desirability": _spread([0.7, 0.6]), "calls": _spread([10, 10]),
+                         "desirability": _spread(means)}}
+    if failed:
+        entry["failed"] = failed
+    return entry
+
+
+def _result(methods, tests, verdict):
+    return TunerResult(name="toy", campaign="toy.yaml", budget=10, workshop=None, seeds=[1, 2], responses=[],
+                       units={}, limits={}, goals={}, heldout_scenarios=[{"name": f"h{i}"} for i in range(4)],
+                       methods=methods, tests=tests, verdict=verdict)
+
+
+def test_the_judgement_names_the_winner_with_a_paired_test_worked_by_hand():
+    methods = {m: _entry(v) for m, v in D.items()}
+    tests, verdict = judge(methods, 4, WORDS)
+    a, b = np.mean(D["rsm"], axis=0), np.mean(D["random"], axis=0)
+    d = a - b
+    t = d.mean() / (d.std(ddof=1) / np.sqrt(len(d)))
+    assert tests[0]["t"] == pytest.approx(t, rel=1e-12)
+    assert tests[0]["p_t"] == pytest.approx(2 * stats.t.sf(abs(t), len(d) - 1), rel=1e-9)
+    win, second = np.mean(np.mean(D["rsm"], axis=1)), np.mean(np.mean(D["random"], axis=1))
+    assert (verdict.method, verdict.runner_up) == ("rsm", "random")
+    assert verdict.by == pytest.approx(win - second) and verdict.heldout_desirability == pytest.approx(win)
+    assert verdict.statement.startswith(f"rsm wins: held-out desirability {win:.3f} against {second:.3f} for random "
+                                        f"(+{win - second:.3f}; paired over 4 flights: t-test p = ")
+    assert verdict.summary() == verdict.statement
+
+
+def test_the_json_is_the_to_dict_and_the_summary_tables_the_methods():
+    methods = {m: _entry(v) for m, v in D.items()}
+    tests, verdict = judge(methods, 4, WORDS)
+    r = _result(methods, tests, verdict)
+    data = r.to_dict()
+    assert list(data) == ["name", "campaign", "budget", "workshop", "seeds", "responses", "units", "limits", "goals",
+                          "heldout_scenarios", "methods", "tests", "verdict"]
+    assert list(data["verdict"]) == ["method", "heldout_desirability", "compared", "runner_up", "by", "significant",
+                                     "statement"]
+    back = TunerResult.from_dict(json.loads(json.dumps(data)))
+    assert back == r and isinstance(back.verdict, TunerVerdict) and back["verdict"]["method"] == "rsm"
+    lines = r.summary().splitlines()
+    assert lines[0] == "toy: budget 10 evaluations, 4 held-out scenarios"  # no workshop: scenarios
+    means = np.mean(D["random"], axis=1)
+    row = next(x for x in lines if x.startswith("random"))
+    assert f"{means.mean():.3f} ± {means.std(ddof=1):.2g}" in row
+    assert lines[-1] == verdict.statement
+
+
+def test_with_a_method_failed_and_one_left_nothing_is_compared():
+    failed = {"runs": 8, "stage": "held-out", "error": "RuntimeError: no path", "text": "failed: 8 of 8 runs"}
+    methods = {"rsm": _entry(D["rsm"]), "random": _entry(D["random"], failed)}
+    tests, verdict = judge(methods, 4, WORDS)
+    assert tests == [] and verdict.compared is False and verdict.method is None
+    assert list(verdict.to_dict()) == ["method", "heldout_desirability", "compared", "statement"]
+    assert verdict.statement == (f"Nothing could be compared: rsm alone has successful runs, held-out desirability "
+                                 f"{np.mean(np.mean(D['rsm'], axis=1)):.3f}. Left out, every run failed: random (8 of "
+                                 "8 held-out runs); the first error: RuntimeError: no path.")
+    assert TunerVerdict.from_dict(verdict.to_dict()) == verdict
