@@ -43,13 +43,14 @@ from .outputs import (
 )
 from .reference import REFERENCE, reference_runs, relative_frame, run_reference
 from .runner import bounded_output, run_pending
-from .schedule import Schedule, build_schedule
+from .scheduling import build_schedule
 from .store import Store, claim, stored_ok, stored_spec, write_csv, write_if_changed
 from .summary import scenario_words
 from .targets import check_runs
 from .tuned import confirms, target_parameter_names, tuned_text
 from .validation import (
     SCHEDULED,
+    ValidationResult,
     check_point_params,
     heldout_scenarios,
     validation_line,
@@ -149,7 +150,7 @@ class StepContext:
     analysis_changes: AnalysisChanges = field(default_factory=AnalysisChanges)
     optimum: Optimum | None = None
     confirmation: Confirmation | None = None
-    validation: dict | None = None
+    validation: ValidationResult | None = None
     default_sampler: str | None = None
     executed: int = 0
     reused: int = 0
@@ -440,8 +441,7 @@ def optimize_step(ctx: StepContext, overrides: dict | None = None) -> str | None
         ctx.optimum = optimize_campaign(ctx.campaign, ctx.analysis.fits, **(overrides or {}),
                                         flights={r: ctx.analysis.flight_fits(r) for r in ctx.campaign.over})
         if ctx.campaign.spec.optimize and ctx.campaign.spec.optimize.schedule:
-            ctx.optimum = replace(ctx.optimum, schedule=build_schedule(ctx.campaign, ctx.analysis,
-                                                                       ctx.optimum).to_dict())
+            ctx.optimum = replace(ctx.optimum, schedule=build_schedule(ctx.campaign, ctx.analysis, ctx.optimum))
         ctx.outputs.write("optimum", inputs, {"optimum.json": json_text(ctx.optimum.to_dict())})
         state = "written"
     fx = ", ".join(f"{k} = {v if isinstance(v, str) else format(v, '.4g')}"
@@ -525,7 +525,7 @@ def validation_step(ctx: StepContext) -> str | None:
     if ctx.outputs.up_to_date("validation", ctx.inputs("validation", *parts, ctx.store.digest("validate"),
                                                        heldout=True)) and \
             not ctx.store.pending("validate", failed=False):
-        ctx.validation = read_json(ctx.out / "validation.json")
+        ctx.validation = read_json(ctx.out / "validation.json", ValidationResult.from_dict)
         ctx.reused += len(table)
         return "validation.json: up to date (" + validation_line(ctx.validation) + ")"
     phase(f"validating on {len(scenarios)} held-out flight(s)", ctx.quiet)
@@ -542,7 +542,7 @@ def validation_step(ctx: StepContext) -> str | None:
                                       c.response_units, scenario_words(c.fixed)["flight"], c.spreads,
                                       campaign_limits(c), c.spec.validation.equivalence, scheduled)
     ctx.outputs.write("validation", ctx.inputs("validation", *parts, ctx.store.digest("validate"), heldout=True),
-                      {"validation.json": json_text(ctx.validation)})
+                      {"validation.json": json_text(ctx.validation.to_dict())})
     return f"validation.json: {len(pending)} run(s) on {len(scenarios)} held-out flight(s) (" + \
         validation_line(ctx.validation) + ")"
 
@@ -550,9 +550,9 @@ def validation_step(ctx: StepContext) -> str | None:
 def scheduled_gains(c: Campaign, optimum: Optimum, scenarios: list[dict]) -> dict:
     """Held-out scenario name -> the gains the optimum's schedule gives for its features (``{}`` without a
     schedule): the ``scheduled`` point of the held-out validation."""
-    if not optimum.schedule:
+    if optimum.schedule is None:
         return {}
-    schedule = Schedule.from_dict(optimum.schedule, "optimum.json")
+    schedule = optimum.schedule
     features = c.flight_features(scenarios, "validation.scenarios")
     return {name: schedule.lookup(z).params for name, z in features.items()}
 
