@@ -35,8 +35,9 @@ from .flightlimits import FlightLimit, held_limits
 from .goals import Goal, as_goal, beyond, campaign_goals, default_limits, desirability, overall, shortfall
 from .modelspec import SpecStack
 from .records import Record
+from .schedule import Schedule
 from .summary import human
-from .verdicts import optimum_verdict
+from .verdicts import OptimumVerdict, optimum_verdict
 
 TIE = 1e-3
 MERGE = 0.02  # coded distance under which two solutions are one
@@ -105,13 +106,13 @@ class Optimum:
     goals: dict
     solutions: list
     region: dict = field(default_factory=dict)
-    verdict: dict = field(default_factory=dict)  # rsm_tune.verdicts.optimum_verdict: factors at a limit, next step
+    verdict: OptimumVerdict | None = None  # factors at a limit, and the next step (rsm_tune.verdicts.optimum_verdict)
     rounded: dict = field(default_factory=dict)  # discrete factor -> {from, to}: the best solution's rounding
     per_level: list = field(default_factory=list)  # categorical factors: the best solution at each level combination
     units: dict = field(default_factory=dict, compare=False)  # response -> units, for summary(); not in its JSON
     pareto: tuple = ()  # the Pareto front of the fitted responses (pareto_points): {factors, responses, desirability}
     flights: dict = field(default_factory=dict)  # response -> its limits on the training flights (FlightLimit.report)
-    schedule: dict = field(default_factory=dict)  # a gain schedule (rsm_tune.schedule.Schedule.to_dict)
+    schedule: Schedule | None = None  # a gain schedule (rsm_tune.scheduling.build_schedule)
 
     @property
     def best(self) -> Solution:
@@ -121,16 +122,17 @@ class Optimum:
     def from_dict(cls, data: dict) -> "Optimum":
         """Rebuild an Optimum from its ``to_dict()`` JSON (optimum.json)."""
         goals = {name: Goal(name, **g) for name, g in data["goals"].items()}
-        return cls(goals, [Solution(**s) for s in data["solutions"]], data.get("region", {}), data.get("verdict", {}),
+        verdict = OptimumVerdict.from_dict(data["verdict"]) if data.get("verdict") else None
+        return cls(goals, [Solution(**s) for s in data["solutions"]], data.get("region", {}), verdict,
                    data.get("rounded", {}), [Solution(**s) for s in data.get("per_level", [])],
                    pareto=tuple(data.get("pareto", ())), flights=data.get("flights", {}),
-                   schedule=data.get("schedule", {}))
+                   schedule=Schedule.from_dict(data["schedule"], "schedule") if data.get("schedule") else None)
 
     def to_dict(self) -> dict:
         out = {"goals": {k: g.to_dict() for k, g in self.goals.items()}, "region": self.region,
                "solutions": [s.to_dict() for s in self.solutions]}
-        if self.verdict:
-            out["verdict"] = self.verdict
+        if self.verdict is not None:
+            out["verdict"] = self.verdict.to_dict()
         if self.rounded:
             out["rounded"] = self.rounded
         if self.per_level:
@@ -139,8 +141,8 @@ class Optimum:
             out["pareto"] = list(self.pareto)
         if self.flights:
             out["flights"] = self.flights
-        if self.schedule:
-            out["schedule"] = self.schedule
+        if self.schedule is not None:
+            out["schedule"] = self.schedule.to_dict()
         return out
 
     def summary(self, top: int = 5) -> str:
@@ -159,14 +161,13 @@ class Optimum:
         if self.rounded:
             lines.append("rounded to allowed values (#1 re-predicted there): " + ", ".join(
                 f"{k} {v['from']:.6g} -> {v['to']:.6g}" for k, v in self.rounded.items()))
-        if self.verdict.get("meaning"):
-            lines.append(f"note: {self.verdict['meaning']}" + ("; next: " + " or ".join(self.verdict["next"])
-                                                                if self.verdict.get("next") else ""))
+        if self.verdict is not None and self.verdict.meaning:
+            lines.append(f"note: {self.verdict.summary()}")
         for f in self.flights.values():
             lines.append(f["text"] + ("" if f["kept"] else "; no gains in the box keep it on enough flights: "
                                       + ", ".join(f"{b['flight']} by {b['by']:.3g}" for b in f["broken"][:5])))
-        if self.schedule:
-            lines.append(f"gain schedule over {', '.join(self.schedule['features'])}: {len(self.schedule['table'])} "
+        if self.schedule is not None:
+            lines.append(f"gain schedule over {', '.join(self.schedule.features)}: {len(self.schedule.table)} "
                          "grid points (optimum.json's schedule; rsm-tune schedule DIR --at ...)")
         if self.pareto:
             lines.append(f"Pareto front of {', '.join(pareto_objectives(self.goals.values()))}: "

@@ -54,13 +54,14 @@ from .outputs import (
 from .pipeline import Made, Pipeline, Step
 from .reference import REFERENCE, reference_runs, relative_frame, run_reference
 from .runner import bounded_output, run_pending
-from .schedule import Schedule, build_schedule
+from .scheduling import build_schedule
 from .store import Store, stored_ok, write_csv, write_if_changed
 from .summary import scenario_words
 from .targets import check_runs
 from .tuned import confirms, target_parameter_names, tuned_text
 from .validation import (
     SCHEDULED,
+    ValidationResult,
     check_point_params,
     heldout_scenarios,
     validation_line,
@@ -159,7 +160,7 @@ class StepContext:
     analysis_changes: AnalysisChanges = field(default_factory=AnalysisChanges)
     optimum: Optimum | None = None
     confirmation: Confirmation | None = None
-    validation: dict | None = None
+    validation: ValidationResult | None = None
     default_sampler: str | None = None
     executed: int = 0
     reused: int = 0
@@ -290,9 +291,9 @@ def _replaced_goals(ctx: StepContext) -> None:
 def scheduled_gains(c: Campaign, optimum: Optimum, scenarios: list[dict]) -> dict:
     """Held-out scenario name -> the gains the optimum's schedule gives for its features (``{}`` without a
     schedule): the ``scheduled`` point of the held-out validation."""
-    if not optimum.schedule:
+    if optimum.schedule is None:
         return {}
-    schedule = Schedule.from_dict(optimum.schedule, "optimum.json")
+    schedule = optimum.schedule
     features = c.flight_features(scenarios, "validation.scenarios")
     return {name: schedule.lookup(z).params for name, z in features.items()}
 
@@ -513,7 +514,7 @@ class OptimumStep(Step):
         ctx.optimum = optimize_campaign(c, ctx.analysis.fits, **over,
                                         flights={r: ctx.analysis.flight_fits(r) for r in c.over})
         if c.spec.optimize and c.spec.optimize.schedule:
-            ctx.optimum = replace(ctx.optimum, schedule=build_schedule(c, ctx.analysis, ctx.optimum).to_dict())
+            ctx.optimum = replace(ctx.optimum, schedule=build_schedule(c, ctx.analysis, ctx.optimum))
         return Made({"optimum.json": json_text(ctx.optimum.to_dict())}, self._line("written"))
 
     def _line(self, state: str) -> str:
@@ -598,7 +599,7 @@ class ValidationStep(Step):
         return not self.ctx.store.pending("validate", failed=False)
 
     def reuse(self) -> str:
-        self.ctx.validation = read_json(self.ctx.out / "validation.json")
+        self.ctx.validation = read_json(self.ctx.out / "validation.json", ValidationResult.from_dict)
         self.ctx.reused += len(self.table)
         return "validation.json: up to date (" + validation_line(self.ctx.validation) + ")"
 
@@ -618,7 +619,7 @@ class ValidationStep(Step):
                                           ctx.analysis.fits, self.point, c.response_units,
                                           scenario_words(c.fixed)["flight"], c.spreads, campaign_limits(c),
                                           c.spec.validation.equivalence, self.scheduled)
-        return Made({"validation.json": json_text(ctx.validation)},
+        return Made({"validation.json": json_text(ctx.validation.to_dict())},
                     f"validation.json: {len(pending)} run(s) on {len(scenarios)} held-out flight(s) ("
                     + validation_line(ctx.validation) + ")",
                     inputs=ctx.inputs("validation", *self.parts, ctx.store.digest("validate"), heldout=True))
