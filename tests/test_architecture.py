@@ -13,7 +13,7 @@ PKG = ROOT / "src" / "rsm_tune"
 PLANNER = ROOT / "planner"
 
 #: deferred imports of rsm_tune's own modules, each with its reason in a comment on the line
-DEFERRED_ALLOWED = {"cli.py", "workflow.py", "study.py", "tuning.py"}
+DEFERRED_ALLOWED = {"workflow.py", "study.py", "tuning.py"}
 MAX_FUNCTION_LINES = 80
 
 
@@ -81,8 +81,15 @@ def test_no_import_cycle_between_modules():
             visit(m, [])
     # and the layers named in the README read straight down
     assert "rsm_tune.analysis" in graph["rsm_tune.workflow"] and "rsm_tune.workflow" not in graph["rsm_tune.analysis"]
-    above = {"rsm_tune.cli", "rsm_tune.folders", "rsm_tune.sequential"}  # the loop's steps serve the folder commands
-    assert not any(d.startswith("rsm_tune.workflow") for m, ds in graph.items() for d in ds if m not in above)
+    above = {"rsm_tune.folders", "rsm_tune.sequential"}  # the loop's steps serve the folder commands
+    assert not any(d.startswith("rsm_tune.workflow") for m, ds in graph.items() for d in ds
+                   if m not in above and not _in_cli(m))
+    # and nothing below the command line imports it
+    assert not any(_in_cli(d) for m, ds in graph.items() for d in ds if not _in_cli(m))
+
+
+def _in_cli(module: str) -> bool:
+    return module == "rsm_tune.cli" or module.startswith("rsm_tune.cli.")
 
 
 def test_deferred_imports_are_few_and_say_why():
@@ -91,16 +98,16 @@ def test_deferred_imports_are_few_and_say_why():
         lines = path.read_text().splitlines()
         for lineno, name, _ in _imports(path, mod, top_level=False):
             if name and name.startswith("rsm_tune"):
-                found.append((path.name, lineno))
-                if path.name != "cli.py":  # the command line defers everything, to keep --help fast
+                if not _in_cli(mod):  # the command line defers everything, to keep --help fast
+                    found.append((path.name, lineno))
                     assert path.name in DEFERRED_ALLOWED, f"{path.name}:{lineno} defers an import of {name}"
                     assert "#" in lines[lineno - 1], f"{path.name}:{lineno}: a deferred import without its reason"
-    assert len([f for f in found if f[0] != "cli.py"]) <= 5
+    assert len(found) <= 5
 
 
 def test_the_two_packages_never_import_each_other():
     for mod, path in _modules(PKG, "rsm_tune").items():
-        if path.name == "cli.py":
+        if _in_cli(mod):  # the command line, where the two meet
             continue
         for top in (True, False):
             for lineno, name, _ in _imports(path, mod, top):

@@ -26,7 +26,7 @@ def test_design_formats(tmp_path):
 
 def test_a_long_design_prints_its_first_runs_as_text(tmp_path, monkeypatch):
     """Text shows the first TEXT_ROWS runs and how many more there are; csv shows every run."""
-    from rsm_tune import cli
+    from rsm_tune.cli import campaigns as cli
 
     monkeypatch.setattr(cli, "TEXT_ROWS", 5)
     path = toy_campaign(tmp_path)

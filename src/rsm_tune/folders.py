@@ -1,9 +1,11 @@
-"""Commands on a campaign output folder: ``optimize``, ``confirm``, ``validate`` and ``report`` on what
-``rsm-tune run`` stored there, through the same steps as the run (:mod:`rsm_tune.workflow`)."""
+"""Commands on a campaign output folder: ``analyze``, ``optimize``, ``predict``, ``schedule``, ``confirm``,
+``validate`` and ``report`` on what ``rsm-tune run`` stored there, through the same steps as the run
+(:mod:`rsm_tune.workflow`)."""
 from __future__ import annotations
 
 from pathlib import Path
 
+from .analysis import Analysis, analyze_campaign
 from .analysisoptions import AnalysisChanges
 from .campaign import check_unchanged, load_stored_campaign
 from .confirm import Confirmation
@@ -12,6 +14,8 @@ from .executors import executor_settings
 from .goals import campaign_goals
 from .optimize import Optimum, PointPrediction, optimize_campaign, point_prediction
 from .outputs import read_json
+from .reference import relative_frame
+from .schedule import Schedule, ScheduledGains
 from .store import Store
 from .workflow import (
     GOAL_OVERRIDES,
@@ -131,3 +135,26 @@ def predict_folder(folder, at: dict, analysis: AnalysisChanges | None = None) ->
         radius = c.region_radius()
         return point_prediction(ctx.analysis.fits, at, goals, radius, c.response_units, c.constraints)
 
+
+
+def analyze_folder(folder, analysis: AnalysisChanges | None = None) -> Analysis:
+    """A campaign folder's models fitted again (its analysis options changed by ``analysis``) to its runs
+    relative to the reference; nothing is written."""
+    c = load_stored_campaign(folder)
+    with Store(folder) as store:
+        frame = relative_frame(c, store)
+    return analyze_campaign(c, frame, analysis)
+
+
+def schedule_folder(folder, at: dict) -> ScheduledGains:
+    """The gains that a campaign folder's gain schedule (optimize.schedule, in its optimum.json) gives the
+    flight whose features are ``at`` (texts by feature)."""
+    folder = Path(folder)
+    saved = folder / "optimum.json"
+    if not folder.is_dir() or not saved.is_file():
+        raise InputError(f"{folder}: no optimum.json (run `rsm-tune run` on a campaign with optimize.schedule)")
+    data = read_json(saved).get("schedule")
+    if not data:
+        raise InputError(f"{saved}: no schedule (the campaign's optimize.schedule is off, or it has no features "
+                         "model)")
+    return Schedule.from_dict(data, str(saved)).lookup(at)

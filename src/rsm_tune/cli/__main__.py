@@ -1,0 +1,4 @@
+"""``python -m rsm_tune.cli``: the console script."""
+from . import run
+
+run()
