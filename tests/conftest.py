@@ -13,6 +13,9 @@ from pathlib import Path
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
+# and the CLI's pins (OpenBLAS's kernels, numpy's loops: the same digits on every machine), which act only before
+# numpy loads: the tests run the CLI in this process, as the console script runs it in its own
+import rsm_tune.cli  # noqa: E402,F401,I001
 import pytest  # noqa: E402
 import yaml  # noqa: E402
 

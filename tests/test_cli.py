@@ -1,6 +1,10 @@
 """The console-script wrapper: an interrupted command's exit skips the teardown's collections."""
 import atexit
 import gc
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -62,3 +66,39 @@ def test_openblas_kernels_are_pinned_only_where_the_cpu_runs_them_and_nothing_is
     assert blas_core({}, "x86_64", "flags\t\t: fpu sse2 avx\n") is None  # Sandy Bridge: no AVX2
     assert blas_core({}, "aarch64", "Features\t: fp asimd\n") is None
     assert blas_core({}, "x86_64", "") is None  # no /proc/cpuinfo
+
+
+def test_numpy_avx512_loops_are_left_out_only_where_the_cpu_has_them_and_nothing_is_set():
+    """numpy's AVX-512 loops round differently from its AVX2 ones in the last bit (a Box-Cox curve's 14th
+    digit, then other alternative optima on the desirability's flat ridge): they are left out on an x86-64
+    CPU with AVX-512, by the names of the numpy installed; a user's setting and other machines keep theirs."""
+    from rsm_tune.cli import numpy_simd_off
+    avx512 = "processor\t: 0\nflags\t\t: fpu sse2 avx avx2 fma avx512f avx512cd avx512bw\n"
+    avx2 = "flags\t\t: fpu sse2 avx avx2 fma bmi2\n"
+    assert numpy_simd_off({}, "x86_64", avx512, "2.4.6") == "X86_V4 AVX512_ICL AVX512_SPR"
+    assert numpy_simd_off({}, "x86_64", avx512, "2.5.0rc1") == "X86_V4 AVX512_ICL AVX512_SPR"
+    assert numpy_simd_off({}, "x86_64", avx512, "2.3.1").split() == [
+        "AVX512F", "AVX512CD", "AVX512_KNL", "AVX512_KNM", "AVX512_SKX", "AVX512_CLX", "AVX512_CNL", "AVX512_ICL",
+        "AVX512_SPR"]
+    assert numpy_simd_off({"NPY_DISABLE_CPU_FEATURES": "AVX2"}, "x86_64", avx512, "2.4.6") is None
+    assert numpy_simd_off({"NPY_ENABLE_CPU_FEATURES": "X86_V4"}, "x86_64", avx512, "2.4.6") is None
+    assert numpy_simd_off({}, "x86_64", avx2, "2.4.6") is None  # no AVX-512: numpy runs AVX2 already
+    assert numpy_simd_off({}, "aarch64", avx512, "2.4.6") is None
+    assert numpy_simd_off({}, "x86_64", "", "2.4.6") is None
+
+
+def test_the_cli_leaves_numpys_avx512_loops_out_in_its_process():
+    """On this machine's CPU (where it has AVX-512), importing the CLI before numpy leaves numpy's AVX-512
+    dispatch targets off, as numpy itself reports them; without the CLI numpy takes them."""
+    flags = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
+    if "avx512f" not in flags.split():
+        pytest.skip("no AVX-512 on this CPU")
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NPY_")}
+    code = ("import rsm_tune.cli, numpy\n"
+            "from numpy._core._multiarray_umath import __cpu_dispatch__ as d, __cpu_features__ as f\n"
+            "print(sorted(k for k in d if f.get(k) and ('512' in k or k == 'X86_V4')))")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+    free = subprocess.run([sys.executable, "-c", code.replace("rsm_tune.cli, ", "")], env=env,
+                          capture_output=True, text=True, check=True)
+    assert free.stdout.strip() != "[]"

@@ -41,8 +41,54 @@ def blas_core(environ, machine: str, cpuinfo: str) -> str | None:
     """
     if "OPENBLAS_CORETYPE" in environ or machine.lower() not in ("x86_64", "amd64"):
         return None
-    flags = next((line.split(":", 1)[1].split() for line in cpuinfo.splitlines() if line.startswith("flags")), [])
-    return "Haswell" if {"avx2", "fma"} <= set(flags) else None
+    return "Haswell" if {"avx2", "fma"} <= _cpu_flags(cpuinfo) else None
+
+
+def _cpu_flags(cpuinfo: str) -> set[str]:
+    return set(next((line.split(":", 1)[1].split() for line in cpuinfo.splitlines() if line.startswith("flags")),
+                    []))
+
+
+#: numpy's dispatch targets above AVX2, by the names numpy 2.4 gave them (x86-64 levels) and the earlier ones
+NUMPY_AVX512 = {(2, 4): "X86_V4 AVX512_ICL AVX512_SPR",
+                (0, 0): "AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL AVX512_ICL "
+                        "AVX512_SPR"}
+
+
+def numpy_simd_off(environ, machine: str, cpuinfo: str, numpy_version: str) -> str | None:
+    """numpy's SIMD loops to leave out (``NPY_DISABLE_CPU_FEATURES``), or None to leave numpy's choice alone.
+
+    numpy picks its loops (``log``, ``exp``, sums) by CPU at import, and its AVX-512 ones round differently
+    from the AVX2 ones in the last bit: the same runs gave a Box-Cox curve different in its 14th digit on an
+    AVX-512 machine, and through the flat ridge of the desirability other alternative optima and another
+    Pareto front. On an x86-64 CPU with AVX2, FMA and AVX-512 the AVX-512 loops are left out, so it runs the
+    AVX2 loops every such machine runs; a variable the user set (either of numpy's two) is never replaced, and
+    a CPU without AVX-512, another architecture or another system keeps numpy's own choice. The names are
+    numpy's for its version (2.4 renamed its x86 targets; an unknown name would only warn).
+    """
+    if {"NPY_DISABLE_CPU_FEATURES", "NPY_ENABLE_CPU_FEATURES"} & set(environ):
+        return None
+    if machine.lower() not in ("x86_64", "amd64") or not {"avx2", "fma", "avx512f"} <= _cpu_flags(cpuinfo):
+        return None
+    try:
+        version = tuple(int(part) for part in numpy_version.split(".")[:2])
+    except ValueError:  # a development build's odd version: the newest names
+        version = max(NUMPY_AVX512)
+    return NUMPY_AVX512[max(v for v in NUMPY_AVX512 if v <= version)]
+
+
+def _numpy_version() -> str:
+    """numpy's version from its ``version.py``, read as text: importing numpy would fix its loops first."""
+    import importlib.util
+    import re
+
+    spec = importlib.util.find_spec("numpy")
+    try:
+        with open(os.path.join(spec.submodule_search_locations[0], "version.py"), encoding="utf-8") as fh:
+            found = re.search(r"""^version[^=]*=\s*['"]([^'"]+)""", fh.read(), re.MULTILINE)
+    except (AttributeError, TypeError, IndexError, OSError):  # no numpy, or not laid out as a folder
+        return ""
+    return found.group(1) if found else ""
 
 
 def _cpuinfo() -> str:
@@ -53,9 +99,13 @@ def _cpuinfo() -> str:
         return ""
 
 
-_core = blas_core(os.environ, os.uname().machine if hasattr(os, "uname") else "", _cpuinfo())
+_machine, _info = (os.uname().machine if hasattr(os, "uname") else ""), _cpuinfo()
+_core = blas_core(os.environ, _machine, _info)
 if _core:
     os.environ["OPENBLAS_CORETYPE"] = _core
+_simd = numpy_simd_off(os.environ, _machine, _info, _numpy_version()) if "numpy" not in sys.modules else None
+if _simd:
+    os.environ["NPY_DISABLE_CPU_FEATURES"] = _simd
 
 from .. import __version__  # noqa: E402 - after the BLAS settings, which must precede any numpy
 from . import campaigns, export, folders, planning, sequential, studies  # noqa: E402
