@@ -177,19 +177,27 @@ def test_the_suite_optimum_s_flights_are_its_confirmation_runs_over_a_star_s():
     assert ("not for every flight" in words) == (min(clearance) < 0.5)
 
 
-def test_the_suite_s_held_out_flights_within_the_clearance_limit_are_counted_from_the_runs():
-    """issue 38: how many of the 50 held-out flights each arm flies at 0.5 m of clearance or more, as the
-    suite walkthrough says it, counted from reports/apfa-ccd-robust/runs.sqlite (each arm's latest run on
-    each flight), and the tuned path-length ratio's SD across them (numpy, ddof 1) over A*'s reference."""
+def _heldout_runs(folder: str) -> dict:
+    """reports/FOLDER/runs.sqlite's held-out and reference runs: arm (or "reference") -> flight -> responses, each
+    arm's latest run on each flight."""
     import json
     import sqlite3
 
-    con = sqlite3.connect(f"file:{README.parent / 'reports' / 'apfa-ccd-robust' / 'runs.sqlite'}?mode=ro", uri=True)
+    con = sqlite3.connect(f"file:{README.parent / 'reports' / folder / 'runs.sqlite'}?mode=ro", uri=True)
     runs: dict = {}
     for kind, arm, scenario, responses in con.execute(
             "SELECT kind, arm, scenario, responses FROM runs WHERE status = 'ok' AND kind IN ('validate', "
             "'reference') ORDER BY finished"):
         runs.setdefault("reference" if kind == "reference" else arm, {})[scenario] = json.loads(responses)
+    con.close()
+    return runs
+
+
+def test_the_suite_s_held_out_flights_within_the_clearance_limit_are_counted_from_the_runs():
+    """issue 38: how many of the 50 held-out flights each arm flies at 0.5 m of clearance or more, as the
+    suite walkthrough says it, counted from reports/apfa-ccd-robust/runs.sqlite (each arm's latest run on
+    each flight), and the tuned path-length ratio's SD across them (numpy, ddof 1) over A*'s reference."""
+    runs = _heldout_runs("apfa-ccd-robust")
     flights = sorted(runs["defaults"])
     assert len(flights) == 50
     kept = {arm: sum(runs[arm][f]["min_clearance_m"] >= 0.5 for f in flights) for arm in ("tuned", "defaults", "A*")}
@@ -199,6 +207,25 @@ def test_the_suite_s_held_out_flights_within_the_clearance_limit_are_counted_fro
     assert f"{kept['tuned']} of the 50 flights keep it with the tuned gains, {kept['defaults']} with the defaults" \
         in words and f"{kept['A*']} with A*" in words
     assert f"the tuned path-length ratio varies by SD {sd:.3f}" in words
+
+
+def test_the_features_campaigns_clearance_counts_are_their_held_out_runs():
+    """issue 38: the suite walkthrough's reading of the two features campaigns, made from their validation.json,
+    against their stores: in the hall the tuned gains keep the clearance limit (0.5 to 5 m) on at least ten
+    more held-out flights than any other single arm ("far more"), the averaged campaign's tuned gains broke it
+    on the number of flights said, and in the warehouse every arm's count is within three of the others'."""
+    def kept(folder: str) -> dict:
+        runs = _heldout_runs(folder)
+        return {arm: sum(0.5 <= r["min_clearance_m"] <= 5 for r in runs[arm].values())
+                for arm in ("tuned", "defaults", "centre", "A*", "scheduled") if arm in runs}
+
+    hall, warehouse = kept("apfa-ccd-features"), kept("warehouse-ccd-features")
+    averaged = _heldout_runs("apfa-ccd-robust")["tuned"]
+    broke = sum(r["min_clearance_m"] < 0.5 for r in averaged.values())
+    words = _block_words("suite.md", "features-words")
+    assert hall["tuned"] >= max(hall[a] for a in ("defaults", "centre", "A*")) + 10 and "keep it on far more" in words
+    assert f"the averaged campaign's gains broke it on {broke} of {len(averaged)})" in words
+    assert max(warehouse.values()) - min(warehouse.values()) <= 3 and "counts of all arms are close" in words
 
 
 def test_the_screen_s_curvature_is_montgomery_s_single_df_ss_of_its_runs():
@@ -326,6 +353,76 @@ def test_the_suite_comparison_s_sentences_quote_its_runs():
     ompl = " ".join(re.search(r"<!-- generated: suite-rrt-words -->\n(.*?)<!-- end", (DOCS / "ompl.md").read_text(),
                               re.S).group(1).split())
     assert f"{100 * (1 - mean('RRT*', 'length_m') / mean('A*', 'length_m')):.0f} % shorter than A*'s" in ompl
+
+
+def _block_words(page: str, name: str) -> str:
+    """A generated block's text in docs/PAGE, on one line."""
+    return " ".join(re.search(rf"<!-- generated: {name} -->\n(.*?)<!-- end", (DOCS / page).read_text(),
+                              re.S).group(1).split())
+
+
+def test_the_paper_s_stated_effects_are_weighed_by_the_models_refitted_from_the_runs():
+    """issue 38: the sentences under the walkthrough's claims table (how many of the paper's eight stated
+    effects agree in sign, the attraction's runtime effect) are made from analysis.json; here the two models
+    are refitted by least squares on runs.csv's coded columns (ln T for runtime), each claim of the campaign
+    file predicted from them, and its sign and percentage set against the sentences."""
+    import pandas as pd
+    import yaml
+
+    runs = pd.read_csv(README.parent / "reports" / "apfa-ccd" / "runs.csv")
+    spec = yaml.safe_load((README.parent / "experiments" / "apfa_ccd.yaml").read_text())
+    names = ["k_att", "k_rep", "step", "rho0"]
+    lo, hi = runs[names].min(), runs[names].max()
+    analysis = _tool().report("apfa-ccd", "analysis.json")["responses"]
+
+    def columns(coded: dict, terms: list[str]) -> list[float]:  # "1", "k_rep", "k_rep:step", "step^2"
+        return [np.prod([coded[f.split("^")[0]] ** (2 if f.endswith("^2") else 1) for f in term.split(":")])
+                if term != "Intercept" else 1.0 for term in terms]
+
+    def model(response: str):
+        terms = [t["term"] for t in analysis[response]["terms"]]
+        y = np.log(runs[response]) if response == "runtime" else runs[response]
+        X = np.array([columns({f: runs[f + "_coded"][i] for f in names}, terms) for i in range(len(runs))])
+        b = np.linalg.lstsq(X, y, rcond=None)[0]
+        back = np.exp if response == "runtime" else (lambda v: v)
+        return lambda point: back(float(np.dot(columns({f: (point.get(f, (lo[f] + hi[f]) / 2) - (lo[f] + hi[f]) / 2)
+                                                        / ((hi[f] - lo[f]) / 2) for f in names}, terms), b)))
+
+    models = {r: model(r) for r in ("path_length", "runtime")}
+    changes = []
+    for c in spec["claims"]:
+        y_from, y_to = (models[c["response"]]({**c["at"], c["factor"]: c[end]}) for end in ("from", "to"))
+        changes.append(100 * (y_to - y_from) / abs(y_from))
+    agree = [i for i, (c, v) in enumerate(zip(spec["claims"], changes)) if round(v, 9) and np.sign(v) == np.sign(
+        c["change_pct"])]
+    words = _block_words("walkthrough.md", "apfa-ccd-claims-words")
+    assert len(agree) == 1 and words.startswith("One of eight agrees in sign")
+    c = spec["claims"][agree[0]]
+    assert f"the effect of `{c['factor']}` on {c['response']} ({changes[agree[0]]:+.1f} %" in words
+    att = [v for c, v in zip(spec["claims"], changes) if c["factor"] == "k_att" and c["response"] == "runtime"]
+    assert f"(runtime {att[0]:+.0f} %)" in words and round(att[0]) == round(att[1])
+
+
+def test_the_comparison_s_runtime_anova_and_tukey_are_scipy_s_on_its_runs():
+    """issue 38: the walkthrough's sentence on the comparison's one-way ANOVAs, made from comparison.json, against
+    scipy's on runs.csv's current runs: length and expanded nodes the same in every run of an arm, runtime's F
+    test and Tukey's HSD of A* against every other arm each below 0.0001."""
+    import csv
+
+    from scipy import stats
+
+    rows = [r for r in csv.DictReader(open(README.parent / "reports" / "planners" / "runs.csv", newline=""))
+            if r["status"] == "ok"]  # the current runs (a tuned arm's earlier ones are "superseded")
+    arms = sorted({r["arm"] for r in rows})
+    by = {k: [[float(r[k]) for r in rows if r["arm"] == a] for a in arms] for k in ("length_m", "expanded_nodes",
+                                                                                    "runtime_s")}
+    words = _block_words("walkthrough.md", "planners-anova-words")
+    assert all(np.ptp(v) == 0 for k in ("length_m", "expanded_nodes") for v in by[k])
+    assert words.startswith("Length and expanded nodes do not vary within an arm")
+    p_anova = stats.f_oneway(*by["runtime_s"]).pvalue
+    hsd = stats.tukey_hsd(*by["runtime_s"]).pvalue[arms.index("A*")]
+    p = max([p_anova] + [hsd[j] for j in range(len(arms)) if arms[j] != "A*"])
+    assert p < 1e-4 and "separate A* from every other arm (p < 0.0001)." in words
 
 
 def _copy(tmp_path) -> list[Path]:

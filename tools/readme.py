@@ -245,6 +245,43 @@ def apfa_ccd_claims() -> str:
     return table(["response", "factor moved", "at", "paper", "our model", "agrees"], "lllrrl", rows)
 
 
+def _absent(a: dict, response: str) -> list[str]:
+    """The campaign's factors that no term of a response's reduced model holds."""
+    held = {part.split("^")[0] for t in a["responses"][response]["terms"] for part in t["term"].split(":")}
+    return [f for f in factors("apfa-ccd") if f not in held]
+
+
+def apfa_ccd_claims_words() -> str:
+    """The sentences under the claims table: how many of the paper's stated effects agree in sign and which,
+    what the attraction does to runtime, the factors the length and runtime models leave out, and what a
+    longer step does to the length, each from analysis.json's claims and models."""
+    a = report("apfa-ccd", "analysis.json")
+    claims = a["claims"]
+    agree = [c for c in claims if c["agrees"]]
+    n, k = len(agree), len(claims)
+    which = "; ".join(f"the effect of `{c['factor']}` on {RESPONSE_WORDS.get(c['response'], c['response'])} "
+                      f"({pct(c['predicted_pct'])} against the paper's {c['change_pct']:+.0f} %)" for c in agree)
+    head = (f"{NUMBER_WORDS.get(n, n)} of {NUMBER_WORDS.get(k, k).lower()} agree{'s' if n == 1 else ''} in sign"
+            + (f": {which}." if agree else ".") + (" The others do not:" if n < k else ""))
+    items = []
+    att = [c for c in claims if c["factor"] == "k_att" and c["response"] == "runtime" and not c["agrees"]]
+    if att and all(c["predicted_pct"] < 0 < c["change_pct"] for c in att):
+        items.append(f"`k_att` now acts in its own right, but it makes the search faster (runtime "
+                     f"{att[0]['predicted_pct']:+.0f} %), as the paper's description says (\"reach the goal faster\"), "
+                     "not slower, as its stated effects say.")
+    gone = [(r, fs) for r in ("path_length", "runtime") if (fs := _absent(a, r))]
+    if gone:
+        said = [f"the {RESPONSE_WORDS.get(r, r).replace(' ', '-')} model {'has ' if i == 0 else ''}no "
+                + " or ".join(f"`{f}`" for f in fs) + f" term{'s' if len(fs) > 1 else ''}"
+                for i, (r, fs) in enumerate(gone)]
+        items.append(_cap(", and ".join(said)) + ".")
+    step = [c for c in claims if c["factor"] == "step" and c["response"] == "path_length"]
+    if step and all(c["predicted_pct"] < 0 < c["change_pct"] for c in step):
+        slightly = " slightly" if all(abs(c["predicted_pct"]) < 5 for c in step) else ""
+        items.append(f"A longer base step shortens our paths{slightly}, where the paper's grow.")
+    return with_list(head, items) if items else prose(head)
+
+
 #: the paper's Table 7 (Machines 2025, 13(10), 967, section 6), for the arms it has
 PAPER_TABLE7 = {"APF": ["42.0 m", "10.31 s (1.33 x A*)", "84"], "A*": ["36.2 m", "7.75 s (1)", "27"],
                 "APFA* tuned": ["35.8 m", "5.64 s (0.73 x A*)", "179"]}
@@ -860,8 +897,8 @@ def suite_planners_words() -> str:
         f"Clearance: {'the paper-tuned gains keep' if most == tuned else f'{most} keeps'} the most of the "
         f"{NUMBER_WORDS.get(len(data['arms']), len(data['arms'])).lower()} arms ({clear[most]:.2f} against A*'s "
         f"{clear['A*']:.2f} m; {blocked('min_clearance_m')})."]
-    return (prose(f"{first} Blocked on the scenario, over the {len(data['arms'])} arms (Tukey's HSD separates "
-                  f"{_and(seps)}):") + "\n" + "\n".join(bullet(x) for x in notes))
+    return with_list(f"{first} Blocked on the scenario, over the {len(data['arms'])} arms (Tukey's HSD separates "
+                     f"{_and(seps)}):", notes)
 
 
 def suite_rrt_words() -> str:
@@ -1015,9 +1052,32 @@ def planners_verdicts() -> str:
             f"{best('risk_points', lambda x: f'{x:.0f}')}.")
 
 
+def planners_anova_words() -> str:
+    """The comparison's sentence on its one-way ANOVAs: which metrics do not vary within an arm (no F), and
+    how many of the other arms runtime's Tukey HSD separates from A* (the largest of the p-values)."""
+    m = report("planners", "comparison.json")["metrics"]
+    flat = [RESPONSE_WORDS.get(k, k.replace("_", " ")) for k in ("length_m", "expanded_nodes")
+            if m[k]["anova"]["f"] is None]
+    r = m["runtime_s"]
+    pairs = [x for x in r["tukey"] if REFERENCE_ARM in (x["a"], x["b"])]
+    apart = [x for x in pairs if x["reject"]]
+    p = max([r["anova"]["p"]] + [x["p_adj"] for x in apart])
+    whom = "every other arm" if len(apart) == len(pairs) else f"{len(apart)} of the {len(pairs)} other arms"
+    head = (_cap(" and ".join(flat)) + f" do{'es' if len(flat) == 1 else ''} not vary within an arm (the planners "
+            "are deterministic), and the comparison says so instead of printing an infinite F; runtime does, and "
+            if flat else "Runtime varies within an arm, and ")
+    return prose(f"{head}its one-way ANOVA and Tukey HSD separate {REFERENCE_ARM} from {whom} (p {pvalue(p)}).")
+
+
 #: the paper's peak altitudes (section 6) and A*'s runtime in this project before its exact geometry check
 PAPER_PEAKS = {"APF": "12.984", "A*": "9", "APFA*": "11.453"}
 ASTAR_BEFORE_MS = 27
+
+
+def with_list(head: str, items: list[str]) -> str:
+    """A paragraph and the list that follows it, a blank line between (the site's Markdown, unlike GitHub's,
+    reads a list that follows a paragraph's last line as more of the paragraph)."""
+    return prose(head) + "\n\n" + "\n".join(bullet(x) for x in items)
 
 
 def bullet(text: str) -> str:
@@ -1059,7 +1119,7 @@ def planners_beside_astar() -> str:
         f'"Nodes" differ in meaning: the paper counts path nodes; we count expanded nodes (A* expands '
         f"{m['expanded_nodes'][astar]:,.0f} grid cells; its path has {m['waypoints'][astar]:.0f} waypoints).",
         f"Peak altitudes: {peaks} (paper: {', '.join(paper[:-1])} and {paper[-1]} m)."]
-    return prose(text) + "\n" + "\n".join(bullet(n) for n in notes)
+    return with_list(text, notes)
 
 
 def _vs(tests: list[dict], against: str = "defaults") -> dict:
@@ -1261,6 +1321,64 @@ def features_heldout(folder: str) -> str:
     return text + "\n\n" + "\n".join(lines)
 
 
+FEATURES = ("apfa-ccd-features", "warehouse-ccd-features")  # the reference hall, the warehouse
+
+
+def features_words() -> str:
+    """The suite walkthrough's reading of the two features campaigns: where the clearance holds (the optimum's
+    training flights, the held-out counts beside the averaged campaign's), whether the single tuned gains beat
+    the defaults (with the TOST), and the schedule beside the single gains; from their optimum.json and
+    validation.json, and the averaged campaign's (apfa-ccd-robust) validation.json."""
+    hall, ware = FEATURES
+    train = {b: report(b, "optimum.json")["flights"]["min_clearance_m"] for b in FEATURES}
+    held = {b: {p: x["held"] for p, x in report(b, "validation.json")["limits"]["min_clearance_m"]["points"].items()}
+            for b in FEATURES}
+    tests = {b: report(b, "validation.json")["desirability"]["tests"] for b in FEATURES}
+    floor = train[hall]["lower"]
+    averaged = report("apfa-ccd-robust", "validation.json")
+    flown = averaged["responses"]["min_clearance_m"]["per_scenario"]["tuned"]
+    broke = sum(x < floor for x in flown)
+    others = max(held[hall][p] for p in ("defaults", "centre", "A*"))
+    more = "far more" if held[hall]["tuned"] >= others + 10 else "more" if held[hall]["tuned"] > others else "no more"
+    n = _vs(tests[hall])["n"]
+    kept = (f"keeps the predicted clearance at or above {floor:g} m on every training flight" if train[hall]["kept"]
+            else f"keeps the predicted clearance at or above {floor:g} m on {train[hall]['held']} of "
+                 f"{train[hall]['of']} training flights")
+    spread = max(held[ware].values()) - min(held[ware].values())
+    w = train[ware]
+    where = ("In the warehouse the optimum keeps it on every training flight" if w["kept"] else
+             "In the warehouse no gains in the box keep it on every training flight (optimum.json's `flights` names "
+             f"the {'one' if len(w['broken']) == 1 else NUMBER_WORDS.get(len(w['broken']), len(w['broken'])).lower()}"
+             " that breaks it and by how much)")
+    first = (f"**Clearance now holds on {'most' if 2 * held[hall]['tuned'] > n else 'few'} flights in the hall.** "
+             f"With `over: all` the optimum {kept}, and the tuned gains keep it on {more} held-out flights than the "
+             f"defaults, the centre or A* (the averaged campaign's gains broke it on {broke} of {len(flown)}). "
+             f"{where}, and the held-out counts of all arms are {'close' if spread <= 3 else 'far apart'}.")
+    h, a, wd = _vs(tests[hall]), _vs(averaged["desirability"]["tests"]), _vs(tests[ware])
+    beat = h["mean_diff"] > 0 and h["p_t"] < 0.05
+    tost = wd.get("tost") or {}
+    second = (f"**The single tuned gains {'beat' if beat else 'do not beat'} the defaults in the hall**"
+              + (", now significantly" if beat else "")
+              + f" (the averaged campaign's {a['mean_diff']:+.3f} {'was not' if a['p_t'] >= 0.05 else 'was too'}); "
+              "in the warehouse the difference "
+              + ("stays small and not significant" if wd["p_t"] >= 0.05 else "is significant")
+              + (f", and the TOST does not show the two equivalent within ±{tost['margin']:g} D either: {wd['n']} "
+                 "flights are too few to tell." if tost and not tost["equivalent"] and wd["p_t"] >= 0.05 else "."))
+    sched = [_vs(tests[b], "scheduled") for b in FEATURES]
+    if all(s["mean_diff"] > 0 for s in sched):
+        sure = "not significantly" if all(s["p_t"] >= 0.05 for s in sched) else "significantly on one"
+        third = ("**The schedule does not beat one set of gains.** On both buildings the scheduled arm's held-out D "
+                 f"is below the single tuned gains' ({sure}: the tests above): the schedule's grid points sit on the "
+                 "edges of the box and on the clearance limit, and its interpolated gains between them miss the "
+                 "limit more often, as the toy above showed. The schedule is written (tuned.yaml, `rsm-tune "
+                 "schedule`, the ROS 2 export) for a building where it pays; here the answer is to fly the single "
+                 "gains.")
+    else:
+        third = ("**The schedule beats one set of gains on one building at least**: the tests above say where and by "
+                 "how much.")
+    return "\n".join(bullet(x) for x in (first, second, third))
+
+
 def features_interactions(folder: str) -> str:
     """The significant gain x feature interactions of a features campaign's combined-array models."""
     n = report(folder, "analysis.json")["noise"]
@@ -1283,9 +1401,11 @@ BLOCKS = {
     "apfa-ccd-fit": apfa_ccd_fit,
     "apfa-ccd-fit-words": apfa_ccd_fit_words,
     "apfa-ccd-claims": apfa_ccd_claims,
+    "apfa-ccd-claims-words": apfa_ccd_claims_words,
     "planners-table7": planners_table7,
     "planners-verdicts": lambda: prose(planners_verdicts()),
     "planners-beside-astar": planners_beside_astar,
+    "planners-anova-words": planners_anova_words,
     "ccd-heldout-means": ccd_heldout_means,
     "robust-optimum": robust_optimum,
     "robust-heldout-words": robust_heldout_words,
@@ -1318,6 +1438,7 @@ BLOCKS = {
     "features-apfa-interactions": lambda: features_interactions("apfa-ccd-features"),
     "features-warehouse-heldout": lambda: features_heldout("warehouse-ccd-features"),
     "features-warehouse-interactions": lambda: features_interactions("warehouse-ccd-features"),
+    "features-words": features_words,
 }
 
 
