@@ -9,6 +9,9 @@ reference measured beside them (this machine is shared and noisy):
 * APFA* at its default parameters: at most 0.1 of A*'s time, a path at most
   1.05 x A*'s length, and a min clearance no smaller than A*'s;
 * each planner's time at 0.5, 0.25 and 0.125 m, to show how cost grows;
+* among moving obstacles (issue 40): the reference workshop with a forklift, a walking person and two
+  drones, SIPP-APFA* against static APFA* on the same flights of the same map without them: at most 5 x its
+  time per plan (the fastest of plans timed back to back, the geometric mean over the flights);
 * with the ompl extra, OMPL's five planners over seeds (median time, length and
   expanded states, success), the cost of the Python callbacks (calls per second
   of the state check and of the one-call segment check, against the compiled
@@ -174,12 +177,61 @@ def run(args):
         ("APFA* min clearance >= A*'s", f.metrics["min_clearance_m"] >= a.metrics["min_clearance_m"],
          f"{f.metrics['min_clearance_m']:.3f} vs {a.metrics['min_clearance_m']:.3f} m"),
     ]
+    checks += dynamic_section(args.workshop, args.repeats)
     checks += ompl_section(ws, g, args.repeats)
     checks += mesh_section(args.workshop, args.repeats)
     print("\nTargets")
     for name, ok, value in checks:
         print(f"  {'PASS' if ok else 'FAIL'}  {name:<46} {value}")
     return 0 if all(ok for _, ok, _ in checks) else 1
+
+
+#: the moving obstacles of the dynamic section: a forklift across the rack aisle's exit, a person walking along
+#: the aisle, a drone looping over the middle bay and one patrolling through the rack aisle
+MOVING = [
+    {"name": "forklift", "min": [4, 12, 0], "max": [6.5, 13.5, 2.5], "repeat": "pingpong",
+     "trajectory": [[0, 0, 0, 0], [6, 8, 0, 0]]},
+    {"name": "person", "center": [9.5, 7.5], "radius": 0.4, "z": [0, 1.9], "repeat": "pingpong",
+     "trajectory": [[0, 0, 0, 0], [8, 0, 6, 0]]},
+    {"name": "drone", "min": [8.5, 18, 4], "max": [9.5, 19, 4.6], "repeat": "loop",
+     "trajectory": [[0, 0, 0, 0], [4, 4, 0, 0], [8, 4, 4, 0], [12, 0, 4, 0], [16, 0, 0, 0]]},
+    {"name": "aisle-drone", "min": [7, 10.4, 3.6], "max": [7.6, 11.2, 4.6], "repeat": "pingpong",
+     "trajectory": [[0, 0, 0, 0], [4, 4, 0, 0]]},
+]
+
+
+def dynamic_section(reference, repeats) -> list:
+    """SIPP-APFA* among :data:`MOVING` against static APFA* on the same map without them, on the workshop's flight
+    and four random ones (seeded): time per plan, measured as :func:`_paired_times` does."""
+    import yaml
+
+    data = yaml.safe_load(Path(reference).read_text())
+    ws = planner.load_workshop(reference)
+    dws = planner.parse_workshop({**data, "moving": MOVING}, source="reference+moving",
+                                 folder=Path(reference).parent)
+    from planner.adapter import random_scenarios
+    flights = [(ws.start, ws.goal)] + [(s["start"], s["goal"]) for s in random_scenarios({"workshop": reference}, 4, 3)]
+    static, timed, ratio, _ = _paired_times(ws, dws, flights, "apfa", max(5, repeats))
+    plans = [(planner.plan(ws, start=a, goal=b, method="apfa"), planner.plan(dws, start=a, goal=b, method="apfa"))
+             for a, b in flights]
+    from planner.dynamic import dynamic_metrics
+    hit = sum(dynamic_metrics(p.path, p.times, dws.dynamics, ws.uav_radius)["dynamic_collision"] for p, _ in plans)
+    print(f"\nMoving obstacles: the reference workshop with a forklift, a walking person and two drones, "
+          f"{len(flights)} flights, ms per plan (the median over the flights of the fastest of plans timed back to "
+          "back; the ratio: the geometric mean of the flights' ratios)")
+    print(f"  APFA* static {static * 1e3:8.2f}  SIPP-APFA* {timed * 1e3:8.2f}  ratio {ratio:.2f}")
+    for n, (p, q) in enumerate(plans):
+        if q.ok:
+            m = q.metrics
+            print(f"  flight {n + 1}: static {p.metrics['length_m']:.2f} m; timed {m['length_m']:.2f} m, arrival "
+                  f"{m['arrival_s']:.2f} s, waiting {m['wait_s']:.2f} s, {m['expanded_nodes']} nodes (static "
+                  f"{p.metrics['expanded_nodes']}), min clearance to moving {m['min_dynamic_clearance_m']:.3f} m")
+        else:
+            print(f"  flight {n + 1}: SIPP-APFA* {q.status} ({q.reason})")
+    print(f"  static APFA*'s paths, flown among the moving obstacles, meet one on {hit} of {len(plans)} flights")
+    return [("SIPP-APFA* time / static APFA* time <= 5", ratio <= 5, f"{ratio:.2f}"),
+            ("SIPP-APFA* plans every flight", all(q.ok for _, q in plans), f"{sum(q.ok for _, q in plans)} of "
+                                                                           f"{len(plans)}")]
 
 
 def _calls_per_second(fn, states, repeats=3) -> float:

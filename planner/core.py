@@ -19,6 +19,8 @@ from .ompl import OMPL_METHODS, load_ompl, ompl_plan
 from .params import resolve_params
 from .search import segment_clear
 from .sipp import safe_intervals, sipp
+from .sipp_apfa import sipp_apfa
+from .sipp_apfa import workspace as sipp_apfa_workspace
 from .workshop import Grid, Workshop, check_endpoint, grid, load_workshop
 
 
@@ -126,11 +128,16 @@ def _warm_up(method: str) -> None:
     tiny = parse_workshop({"name": "warm-up", "bounds": {"min": [0, 0, 0], "max": [3, 3, 3]},
                            "resolution": 0.5, "uav": {"radius": 0.1}, "altitude": {"min": 0.2, "max": 2.8},
                            "safety_distance": 0.5, "start": [0.6, 0.6, 0.6], "goal": [2.4, 2.4, 2.4],
-                           **({"moving": moving} if method == "sipp" else {})},
+                           **({"moving": moving} if method.startswith("sipp") else {})},
                           source="<warm-up>", content_hash="warm-up")
     tg = grid(tiny)
-    if method == "sipp":
-        sipp(tg, np.array(tiny.start), np.array(tiny.goal), tiny.dynamics, safe_intervals(tg, tiny.dynamics))
+    if method in ("sipp", "sipp-apfa"):
+        si = safe_intervals(tg, tiny.dynamics)
+        if method == "sipp":
+            sipp(tg, np.array(tiny.start), np.array(tiny.goal), tiny.dynamics, si)
+        else:
+            sipp_apfa(tg, np.array(tiny.start), np.array(tiny.goal), resolve_params({"sense_radius": 1.0}),
+                      tiny.dynamics, si)
         _WARM.add(method)
         return
     tg.density(1.0)
@@ -222,8 +229,8 @@ def plan(workshop: Workshop | str | Path, start=None, goal=None, method: str | N
     if method == "astar":
         g.padded_distance()
         g.near_obstacles()
-    if ws.dynamics is not None and method == "astar":
-        return _plan_timed(g, s, t, p)
+    if ws.dynamics is not None and method in ("astar", "apfa"):
+        return _plan_timed(g, s, t, p, method)
     reason = ""
     t0 = time.perf_counter()
     out = METHODS[method](g, s, t, p)
@@ -250,8 +257,9 @@ def _with_dynamic(metrics: dict, path: np.ndarray, times: np.ndarray, ws: Worksh
     return {**metrics, **dyn, "violations": {**metrics["violations"], "dynamic_collision": hit}}
 
 
-def _plan_timed(g: Grid, s: np.ndarray, t: np.ndarray, p: dict) -> PlanResult:
-    """A* among moving obstacles: SIPP (planner.sipp), its path checked at every moment (planner.dynamic).
+def _plan_timed(g: Grid, s: np.ndarray, t: np.ndarray, p: dict, method: str = "astar") -> PlanResult:
+    """A* or APFA* among moving obstacles: SIPP-A* (planner.sipp) or SIPP-APFA* (planner.sipp_apfa), the path
+    checked at every moment (planner.dynamic).
 
     The pitch is not raised (that would move timed waypoints); a steep move is counted in the violations.
     """
@@ -259,15 +267,21 @@ def _plan_timed(g: Grid, s: np.ndarray, t: np.ndarray, p: dict) -> PlanResult:
     key = ("safe intervals", ws.dynamics)
     if key not in g._cache:  # built with the map, not timed
         g._cache[key] = safe_intervals(g, ws.dynamics)
-    _warm_up("sipp")
-    t0 = time.perf_counter()
-    path, times, status, expanded, reason = sipp(g, s, t, ws.dynamics, g._cache[key])
+    if method == "apfa":
+        _warm_up("sipp-apfa")
+        sipp_apfa_workspace(g, g._cache[key])  # built with the map, not timed
+        t0 = time.perf_counter()
+        path, times, status, expanded, reason = sipp_apfa(g, s, t, p, ws.dynamics, g._cache[key])
+    else:
+        _warm_up("sipp")
+        t0 = time.perf_counter()
+        path, times, status, expanded, reason = sipp(g, s, t, ws.dynamics, g._cache[key])
     runtime = time.perf_counter() - t0
     if status != "ok":
-        return PlanResult(status, "astar", path, {"runtime_s": float(runtime), "expanded_nodes": int(expanded)}, p,
+        return PlanResult(status, method, path, {"runtime_s": float(runtime), "expanded_nodes": int(expanded)}, p,
                           reason, times)
     still = np.concatenate([[False], np.linalg.norm(np.diff(path, axis=0), axis=1) <= 1e-12])
     metrics = _with_dynamic(compute_metrics(path[~still], ws, p, runtime, expanded), path, times, ws)
     if metrics["violations"]["dynamic_collision"]:  # never expected: the safe intervals are conservative
-        return PlanResult("no_path", "astar", path, metrics, p, "the timed path failed the exact check", times)
-    return PlanResult(status, "astar", path, metrics, p, reason, times)
+        return PlanResult("no_path", method, path, metrics, p, "the timed path failed the exact check", times)
+    return PlanResult(status, method, path, metrics, p, reason, times)

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from typing import Any, Literal, Union
 
 import numpy as np
+from numba import njit
 from pydantic import Field, ValidationError, model_validator
 
 from .errors import PlanInputError
@@ -294,3 +295,90 @@ def dynamic_metrics(path: np.ndarray, times: np.ndarray, dyn: Dynamics, radius: 
     return {"arrival_s": float(times[-1]), "wait_s": float(np.diff(times)[still].sum()) if len(still) else 0.0,
             "min_dynamic_clearance_m": float(least),
             "dynamic_collision": int(bool(lower) and min(lower) < radius - RESOLVED_M)}
+
+
+#: the modes of :func:`moving_arrays` (``repeat``)
+_MODES = {"once": 0, "loop": 1, "pingpong": 2}
+
+
+def moving_arrays(dyn: Dynamics) -> tuple[np.ndarray, ...]:
+    """The moving obstacles as plain arrays for the compiled kernels (:func:`moving_distance`): ``geom`` (M, 7)
+    (kind 0 box: min xyz, max xyz; kind 1 cylinder: cx, cy, r, z0, z1, 0), ``reach_lo``/``reach_hi`` (M, 3: the
+    bounds of every place it ever is), ``rows`` (all trajectories stacked, R x 4), ``rstart`` (M + 1) and
+    ``mode`` (M: once 0, loop 1, pingpong 2)."""
+    geom, lo, hi, rows, starts, modes = [], [], [], [], [0], []
+    for ob in dyn.moving:
+        s = ob.shape
+        geom.append([1.0, s.center[0], s.center[1], s.radius, s.z[0], s.z[1], 0.0] if isinstance(s, Cylinder)
+                    else [0.0, *s.min, *s.max])
+        r = np.asarray(ob.trajectory, dtype=float)
+        b0, b1 = ob.bounds()
+        lo.append(b0 + r[:, 1:].min(axis=0))
+        hi.append(b1 + r[:, 1:].max(axis=0))
+        rows.append(r)
+        starts.append(starts[-1] + len(r))
+        modes.append(_MODES[ob.repeat])
+    m = len(geom)
+    return (np.asarray(geom, dtype=float).reshape(m, 7), np.asarray(lo, dtype=float).reshape(m, 3),
+            np.asarray(hi, dtype=float).reshape(m, 3),
+            np.vstack(rows) if rows else np.zeros((0, 4)), np.asarray(starts, dtype=np.int64),
+            np.asarray(modes, dtype=np.int64))
+
+
+@njit(cache=True)
+def displacement_at(rows, a, b, mode, t, out):
+    """Into ``out`` (3): the displacement at time ``t`` of the trajectory ``rows[a:b]`` under ``mode`` (the
+    arithmetic of :meth:`MovingObstacle.displacement`: the time folded into the cycle, then linear between rows)."""
+    t0, span = rows[a, 0], rows[b - 1, 0] - rows[a, 0]
+    tau = t
+    if mode != 0 and span > 0:
+        u = max(t - t0, 0.0)
+        if mode == 1:
+            tau = t0 + u % span
+        else:
+            v = u % (2.0 * span)
+            tau = t0 + (v if v <= span else 2.0 * span - v)
+    if tau <= rows[a, 0]:
+        out[0], out[1], out[2] = rows[a, 1], rows[a, 2], rows[a, 3]
+        return
+    if tau >= rows[b - 1, 0]:
+        out[0], out[1], out[2] = rows[b - 1, 1], rows[b - 1, 2], rows[b - 1, 3]
+        return
+    lo, hi = a, b - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if rows[mid, 0] <= tau:
+            lo = mid
+        else:
+            hi = mid
+    f = (tau - rows[lo, 0]) / (rows[hi, 0] - rows[lo, 0])
+    for k in range(3):
+        out[k] = rows[lo, 1 + k] + f * (rows[hi, 1 + k] - rows[lo, 1 + k])
+
+
+@njit(cache=True)
+def moving_distance(geom, reach_lo, reach_hi, rows, rstart, mode, x, y, z, t, cap):
+    """The least distance from (x, y, z) at time ``t`` to the moving obstacles' surfaces (0 inside), or ``cap``
+    when none is nearer than ``cap`` (an obstacle whose whole range is at least ``cap`` away is skipped)."""
+    best = cap
+    d = np.empty(3)
+    for i in range(geom.shape[0]):
+        gx = max(reach_lo[i, 0] - x, x - reach_hi[i, 0], 0.0)
+        gy = max(reach_lo[i, 1] - y, y - reach_hi[i, 1], 0.0)
+        gz = max(reach_lo[i, 2] - z, z - reach_hi[i, 2], 0.0)
+        if gx * gx + gy * gy + gz * gz >= best * best:
+            continue
+        displacement_at(rows, rstart[i], rstart[i + 1], mode[i], t, d)
+        px, py, pz = x - d[0], y - d[1], z - d[2]
+        if geom[i, 0] == 0.0:
+            ex = max(geom[i, 1] - px, px - geom[i, 4], 0.0)
+            ey = max(geom[i, 2] - py, py - geom[i, 5], 0.0)
+            ez = max(geom[i, 3] - pz, pz - geom[i, 6], 0.0)
+            dist = math.sqrt(ex * ex + ey * ey + ez * ez)
+        else:
+            radial = max(math.sqrt((px - geom[i, 1]) ** 2 + (py - geom[i, 2]) ** 2) - geom[i, 3], 0.0)
+            vertical = max(geom[i, 4] - pz, pz - geom[i, 5], 0.0)
+            dist = math.sqrt(radial * radial + vertical * vertical)
+        if dist < best:
+            best = dist
+    return best

@@ -125,15 +125,21 @@ def _slab_boxes(ob, slabs: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
     return np.vstack([lo0 + dlo, tlo]), np.vstack([hi0 + dhi, thi])
 
 
-def safe_intervals(g, dyn: Dynamics) -> SafeIntervals:
-    """The safe intervals of every cell of grid ``g`` against the moving obstacles (see the module docstring)."""
+def horizon_slabs(g, dyn: Dynamics, flights: int = 1) -> int:
+    """The slabs up to the horizon (see the module docstring): the last trajectory row, two of the longest cycle,
+    and ``flights`` times the time to fly once along the grid's three extents."""
+    end = max((ob.end_time for ob in dyn.moving), default=0.0)
+    cycle = max((ob.period for ob in dyn.moving), default=0.0)
+    fly = flights * sum(g.shape) * g.resolution / dyn.speed_mps
+    return max(1, int(math.ceil((end + 2.0 * cycle + fly) / dyn.time_step_s)))
+
+
+def moving_runs(g, dyn: Dynamics, slabs: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The unsafe runs ``(cell, first slab, last slab)`` (flat unpadded cells; slab ``slabs``: from the horizon
+    on) of the grid's cells against the moving obstacles (see the module docstring)."""
     dt = dyn.time_step_s
     reach = g.workshop.uav_radius + dyn.margin_m
-    end = max(ob.end_time for ob in dyn.moving)
-    cycle = max(ob.period for ob in dyn.moving)
-    fly = sum(g.shape) * g.resolution / dyn.speed_mps
-    slabs = max(1, int(math.ceil((end + 2.0 * cycle + fly) / dt)))
-    nx, ny, nz = g.shape
+    ny, nz = g.shape[1], g.shape[2]
     runs = []
     for ob in dyn.moving:
         lo, hi = _slab_boxes(ob, slabs, dt)
@@ -146,8 +152,20 @@ def safe_intervals(g, dyn: Dynamics) -> SafeIntervals:
             ii, jj, kk = (np.arange(a[k0, d], b[k0, d] + 1) for d in range(3))
             cells = ((ii[:, None, None] * ny + jj[None, :, None]) * nz + kk[None, None, :]).ravel().astype(np.int64)
             runs.append((cells, np.full(len(cells), k0), np.full(len(cells), k1)))
-    cell, k0, k1 = (np.concatenate([r[n] for r in runs]) if runs else np.zeros(0, dtype=np.int64) for n in range(3))
-    return _intervals(cell, k0, k1, slabs, dt, g.shape)
+    return tuple(np.concatenate([r[n] for r in runs]).astype(np.int64) if runs else np.zeros(0, dtype=np.int64)
+                 for n in range(3))
+
+
+def safe_intervals(g, dyn: Dynamics, extra=None, slabs: int | None = None) -> SafeIntervals:
+    """The safe intervals of every cell of grid ``g`` against the moving obstacles (see the module docstring).
+
+    ``extra``: further unsafe runs ``(cell, first slab, last slab)`` (a UAV's reservations and constraints,
+    :mod:`planner.multi`); ``slabs``: the horizon in slabs (default :func:`horizon_slabs`)."""
+    slabs = horizon_slabs(g, dyn) if slabs is None else slabs
+    cell, k0, k1 = moving_runs(g, dyn, slabs)
+    if extra is not None:
+        cell, k0, k1 = (np.concatenate([a, np.asarray(b, dtype=np.int64)]) for a, b in zip((cell, k0, k1), extra))
+    return _intervals(cell, k0, k1, slabs, dyn.time_step_s, g.shape)
 
 
 def prune_timed(path: np.ndarray, times: np.ndarray, tol: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:

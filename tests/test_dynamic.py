@@ -245,13 +245,15 @@ def test_the_exact_check_says_a_collision_between_samples():
 def test_a_static_planner_among_moving_obstacles_reports_the_collision():
     data, _ = _random_map(3)
     data["moving"] = [_box("oncoming", (2.4, 2.4, 0.0), (3.0, 3.0, 1.0), [[0, 0, 0, 0], [4, -2.4, -2.4, 0]])]
-    r = plan(parse_workshop(data, source="x"), method="apfa")  # APFA* does not plan around moving obstacles yet
+    # APF plans around the static geometry only (a half-metre step, a short reach of repulsion on this tiny map)
+    r = plan(parse_workshop(data, source="x"), method="apf", params={"step": 0.5, "rho0": 0.3})
     flown = _flown_distance(data, r.path, r.times)
     assert flown < RADIUS  # head on
     assert r.metrics["min_dynamic_clearance_m"] == pytest.approx(flown, abs=0.02)
     assert r.metrics["violations"]["dynamic_collision"] == 1
-    sipp = plan(parse_workshop(data, source="x"), method="astar")
-    assert sipp.ok and _flown_distance(data, sipp.path, sipp.times) >= RADIUS - 1e-9
+    for method in ("astar", "apfa"):  # SIPP-A* and SIPP-APFA* plan around it
+        sipp = plan(parse_workshop(data, source="x"), method=method)
+        assert sipp.ok and _flown_distance(data, sipp.path, sipp.times) >= RADIUS - 1e-9
 
 
 # --- static workshops are unchanged, and the command line -----------------------------------------------------
