@@ -189,11 +189,12 @@ def prune_timed(path: np.ndarray, times: np.ndarray, tol: float = 1e-9) -> tuple
 
 @njit(cache=True)
 def sipp_kernel(free, dist, obs, cstart, cindex, origin, radius, nx, ny, nz, res, offsets, istart, ilo, ihi, icell,
-                start, goal, lead, tail, speed, best, parent, depart, closed, hpos, heap, hf, hh):
+                start, goal, lead, tail, speed, stay, best, parent, depart, closed, hpos, heap, hf, hh):
     """SIPP-A* over the padded grid (see the module docstring): a node is a safe interval (an index into
     ``ilo``/``ihi``, its cell ``icell``), node ``len(ilo)`` the arrival at the goal point.
 
-    ``start`` is the start cell's first interval, reached at ``lead``; ``goal`` the goal's padded cell.  The
+    ``start`` is the start cell's first interval, reached at ``lead``; ``goal`` the goal's padded cell (with
+    ``stay``, reached only in an interval that lasts for ever: the UAV hovers there after it).  The
     moves and their static checks are A*'s (:func:`planner.search.astar_kernel`).  Returns (arrival time or
     inf, expanded node count); ``parent`` and ``depart`` (the time each node's move left its parent) hold the
     tree.
@@ -218,7 +219,7 @@ def sipp_kernel(free, dist, obs, cstart, cindex, origin, radius, nx, ny, nz, res
         closed[st] = 1
         expanded += 1
         c, at, hi = icell[st], best[st], ihi[st]
-        if c == goal and at + tail <= hi + EPS and at + tail < best[done]:
+        if c == goal and at + tail <= hi + EPS and at + tail < best[done] and (stay == 0 or hi == np.inf):
             best[done], parent[done], depart[done] = at + tail, st, at
             size = heap_push_or_decrease(heap, hf, hh, hpos, size, done, at + tail, 0.0)
         ci, cj, ck = c // sy, (c // sz) % (ny + 2), c % sz
@@ -258,15 +259,11 @@ def _centre(g, p: int) -> np.ndarray:
     return g.origin + (idx - 0.5) * g.resolution
 
 
-def _path_back(g, si: SafeIntervals, parent, depart, best, start, goal, lead: float):
+def _path_back(g, si: SafeIntervals, parent, depart, best, start, goal, lead: float, prune: bool = True):
     """The timed waypoints of the tree's branch to the goal: start, the cells' centres (twice where it waits), goal."""
-    chain, node = [], parent[len(si.lo)]
-    while node >= 0:
-        chain.append(int(node))
-        node = parent[node]
-    chain.reverse()
-    path, times = [np.asarray(start, float), _centre(g, si.cell[chain[0]])], [0.0, lead]
-    for prev, node in zip(chain, chain[1:]):
+    nodes = chain(parent, len(si.lo))
+    path, times = [np.asarray(start, float), _centre(g, si.cell[nodes[0]])], [0.0, lead]
+    for prev, node in zip(nodes, nodes[1:]):
         if depart[node] > best[prev] + EPS:
             path.append(_centre(g, si.cell[prev]))
             times.append(depart[node])
@@ -274,17 +271,12 @@ def _path_back(g, si: SafeIntervals, parent, depart, best, start, goal, lead: fl
         times.append(best[node])
     path.append(np.asarray(goal, float))
     times.append(best[len(si.lo)])
-    return prune_timed(np.array(path), np.array(times))
+    return prune_timed(np.array(path), np.array(times)) if prune else (np.array(path), np.array(times))
 
 
-def sipp(g, start, goal, dyn: Dynamics, si: SafeIntervals):
-    """SIPP-A* on grid ``g`` against the safe intervals ``si`` (:func:`safe_intervals`; see the module docstring).
-
-    Returns
-    -------
-    tuple
-        ``(path (N x 3), times (N), status, expanded nodes, reason)``; status ``ok`` or ``no_path``.
-    """
+def search(g, start, goal, dyn: Dynamics, si: SafeIntervals, stay: bool = False) -> dict:
+    """Run :func:`sipp_kernel`: a dict of the tree (``parent``, ``depart``, ``best``), ``arrival`` (inf: none),
+    ``expanded``, ``lead`` and ``reason`` (why there is no path, or "")."""
     nx, ny, nz = g.shape
     v = dyn.speed_mps
     pad = [int(np.ravel_multi_index(np.add(g.cell_of(p), 1), (nx + 2, ny + 2, nz + 2))) for p in (start, goal)]
@@ -292,7 +284,7 @@ def sipp(g, start, goal, dyn: Dynamics, si: SafeIntervals):
     tail = float(np.linalg.norm(np.asarray(goal, float) - _centre(g, pad[1]))) / v
     first = si.start[pad[0]]
     if si.start[pad[0] + 1] == first or si.lo[first] > 0.0 or si.hi[first] < lead - EPS:
-        return np.array([start]), np.array([0.0]), "no_path", 0, "a moving obstacle is at the start at t = 0"
+        return {"arrival": np.inf, "expanded": 0, "reason": "a moving obstacle is at the start at t = 0"}
     n = len(si.lo) + 1
     best, parent, depart = np.full(n, np.inf), np.full(n, -1, dtype=np.int64), np.zeros(n)
     closed, hpos = np.zeros(n, dtype=np.uint8), np.full(n, -1, dtype=np.int64)
@@ -301,8 +293,32 @@ def sipp(g, start, goal, dyn: Dynamics, si: SafeIntervals):
     arrival, expanded = sipp_kernel(g.padded_free().ravel(), g.padded_distance().ravel(),
                                     planning_obstacles(g.workshop), cstart, cindex, g.origin, g.workshop.uav_radius,
                                     nx, ny, nz, g.resolution, OFFSETS, si.start, si.lo, si.hi, si.cell, int(first),
-                                    pad[1], lead, tail, v, best, parent, depart, closed, hpos, heap, hf, hh)
-    if not np.isfinite(arrival):
-        return np.array([start]), np.array([0.0]), "no_path", int(expanded), "no safe timed path"
-    path, times = _path_back(g, si, parent, depart, best, start, goal, lead)
-    return path, times, "ok", int(expanded), ""
+                                    pad[1], lead, tail, v, int(stay), best, parent, depart, closed, hpos, heap, hf,
+                                    hh)
+    return {"arrival": float(arrival), "expanded": int(expanded), "parent": parent, "depart": depart, "best": best,
+            "lead": lead, "reason": "" if np.isfinite(arrival) else "no safe timed path"}
+
+
+def chain(parent: np.ndarray, done: int) -> list[int]:
+    """The intervals (nodes) of the tree's branch to the goal node ``done``, from the start's."""
+    out, node = [], parent[done]
+    while node >= 0:
+        out.append(int(node))
+        node = parent[node]
+    return out[::-1]
+
+
+def sipp(g, start, goal, dyn: Dynamics, si: SafeIntervals, prune: bool = True):
+    """SIPP-A* on grid ``g`` against the safe intervals ``si`` (:func:`safe_intervals`; see the module docstring);
+    without ``prune``, every cell's centre on the path is a waypoint.
+
+    Returns
+    -------
+    tuple
+        ``(path (N x 3), times (N), status, expanded nodes, reason)``; status ``ok`` or ``no_path``.
+    """
+    tree = search(g, start, goal, dyn, si)
+    if not np.isfinite(tree["arrival"]):
+        return np.array([start]), np.array([0.0]), "no_path", tree["expanded"], tree["reason"]
+    path, times = _path_back(g, si, tree["parent"], tree["depart"], tree["best"], start, goal, tree["lead"], prune)
+    return path, times, "ok", tree["expanded"], ""

@@ -175,6 +175,9 @@ class _WorkshopSpec(_Strict):
     speed_mps: float = Field(default=1.0, gt=0)
     time_step_s: float = Field(default=0.1, gt=0)
     dynamic_margin_m: float = Field(default=0.0, ge=0)
+    # several UAVs' flights (issue 40; validated in planner.multi)
+    flights: Optional[list[Any]] = None
+    separation_m: Any = None
 
 
 @dataclass(frozen=True)
@@ -323,6 +326,7 @@ class Workshop:
     warnings: tuple[str, ...] = ()
     speed_mps: float = 1.0
     dynamics: Any = None  # a planner.dynamic.Dynamics when the workshop has moving obstacles
+    flights: Any = None  # a planner.multi.Team when the workshop declares several flights
     #: ``(file, "geometry:<hex>")`` for each mesh, world and map entry: the obstacles it loaded to
     geometry: tuple[tuple[str, str], ...] = ()
 
@@ -529,7 +533,7 @@ def parse_workshop(data: Any, source: str = "<workshop>", content_hash: str = ""
         safety_distance=spec.safety_distance, start=spec.start, goal=spec.goal, obstacles=tuple(obstacles),
         max_voxels=spec.max_voxels, source=source, content_hash=content_hash, files=tuple(files),
         warnings=tuple(warnings), geometry=_merged(geometry), speed_mps=spec.speed_mps,
-        dynamics=_dynamics(spec, source))
+        dynamics=_dynamics(spec, source), flights=_flights(spec, source))
     for label in ("start", "goal"):
         if getattr(ws, label) is not None:
             check_endpoint(ws, getattr(ws, label), label)
@@ -542,6 +546,16 @@ def _dynamics(spec: _WorkshopSpec, source: str):
         return None
     from .dynamic import parse_dynamics  # planner.dynamic builds on this module's shapes
     return parse_dynamics(spec.moving, source, spec.speed_mps, spec.time_step_s, spec.dynamic_margin_m)
+
+
+def _flights(spec: _WorkshopSpec, source: str):
+    """The workshop's several flights (:func:`planner.multi.parse_flights`), None when it declares none."""
+    if spec.flights is None:
+        if spec.separation_m is not None:
+            raise PlanInputError(f"{source}: separation_m: given without flights")
+        return None
+    from .multi import parse_flights  # planner.multi plans on this module's grids
+    return parse_flights(spec.flights, source, spec.separation_m)
 
 
 def _merged(geometry: list[tuple[str, str]]) -> tuple[tuple[str, str], ...]:

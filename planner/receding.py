@@ -1,0 +1,182 @@
+"""Reacting when the future is not known (issue 40): receding-horizon planning among moving obstacles.
+
+The planner is not told the moving obstacles' trajectories.  Every ``replan_every_s`` seconds of the flight
+(from t = 0) it sees each obstacle's current displacement d and velocity v (the motion of the moment, as a
+sensor sees it: the velocity of the piece of trajectory that ends now), predicts it at constant velocity over
+``horizon_s`` (``d + v (t - now)``, then still at the last predicted place), and plans from where the UAV is
+then to the goal with SIPP (A*'s or APFA*'s, :mod:`planner.sipp`, :mod:`planner.sipp_apfa`) against that
+prediction.  The UAV flies the new plan until the next replanning (or its arrival); a replanning that finds
+no path (the prediction puts an obstacle on the UAV, or walls it in) keeps the plan it flies.
+
+The simulation flies the true trajectories: ``collisions`` counts the moving obstacles the flown path meets
+(the certified bound of :func:`planner.dynamic.clearance_bound` under the UAV radius), ``near_misses`` those
+it comes within ``near_miss_m`` of the radius without meeting, ``min_dynamic_clearance_m`` the least distance
+to one; ``arrival_s`` the time it reaches the goal (a flight that has not arrived by ``max_time_s`` is
+``timeout``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .dynamic import RESOLVED_M, Dynamics, MovingObstacle, clearance_bound, position
+from .errors import PlanInputError
+from .sipp import prune_timed, safe_intervals, sipp
+from .sipp_apfa import sipp_apfa
+from .workshop import grid
+
+#: the backward difference (s) that measures an obstacle's velocity of the moment
+SENSE_DT = 1e-6
+
+
+@dataclass(frozen=True)
+class RecedingResult:
+    """A receding-horizon flight: status (``ok``: arrived; ``no_path``: no plan at t = 0; ``timeout``), the flown
+    timed path, the times it replanned, and its metrics."""
+
+    status: str
+    method: str
+    path: np.ndarray
+    times: np.ndarray
+    replans: tuple[float, ...] = ()
+    metrics: dict = field(default_factory=dict)
+    reason: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def to_dict(self) -> dict:
+        out = {"status": self.status, "method": self.method, "path": [[float(v) for v in p] for p in self.path],
+               "times": [float(t) for t in self.times], "replans": list(self.replans), "metrics": dict(self.metrics)}
+        return {**out, "reason": self.reason} if self.reason else out
+
+    def summary(self) -> str:
+        m = self.metrics
+        return (f"receding horizon ({self.method}, replanning every {m['replan_every_s']:g} s): {self.status}"
+                + (f" ({self.reason})" if self.reason else "")
+                + f"\n  arrival {'-' if m['arrival_s'] is None else format(m['arrival_s'], '.2f')} s, "
+                  f"{len(self.replans)} plans, collisions {m['collisions']}, "
+                  f"near misses {m['near_misses']}, min clearance to moving obstacles "
+                  f"{m['min_dynamic_clearance_m']:.3f} m")
+
+
+def predicted(ob: MovingObstacle, now: float, horizon_s: float, start: float | None = None) -> MovingObstacle:
+    """``ob`` as the planner sees it at ``now``: its current displacement moving on at its current velocity, for
+    ``horizon_s`` seconds from the plan's ``start`` (default ``now``; times relative to it), then still."""
+    d = ob.displacement([now])[0]
+    if now > 0:
+        v = (d - ob.displacement([now - SENSE_DT])[0]) / SENSE_DT
+    else:  # at the start: the motion it starts with
+        v = (ob.displacement([SENSE_DT])[0] - d) / SENSE_DT
+    lag = 0.0 if start is None else start - now
+    rows = ((0.0, *map(float, d + v * lag)), (float(horizon_s), *map(float, d + v * (lag + horizon_s))))
+    return MovingObstacle(ob.shape, rows, "once")
+
+
+def branch_point(path: np.ndarray, times: np.ndarray, now: float, finish: bool = True) -> tuple[np.ndarray, float]:
+    """Where and when a new plan may start, replanning at ``now`` along the timed path flown: where the UAV is,
+    when it hovers, is at a waypoint or (not ``finish``) anywhere; else the end of the move it is making (SIPP-A*
+    plans from a cell's centre: from inside a move it would first fly back to the centre)."""
+    i = int(np.searchsorted(times, now, side="right")) - 1
+    if i >= len(times) - 1:
+        return path[-1], float(times[-1])
+    if not finish or times[i] == now or np.linalg.norm(path[i + 1] - path[i]) <= 1e-12:
+        return position(path, times, [now])[0], now
+    return path[i + 1], float(times[i + 1])
+
+
+def _leg(path: np.ndarray, times: np.ndarray, until: float) -> tuple[np.ndarray, np.ndarray]:
+    """The part of a timed path up to ``until`` (its end point interpolated)."""
+    keep = times < until
+    end = position(path, times, [until])
+    return np.vstack([path[keep], end]), np.concatenate([times[keep], [until]])
+
+
+def _plan_from(g, p, goal, method, params, dyn: Dynamics):
+    si = safe_intervals(g, dyn)
+    if method == "apfa":
+        return sipp_apfa(g, p, goal, params, dyn, si)
+    return sipp(g, p, goal, dyn, si, prune=False)  # each cell's centre a waypoint: a move ends at one
+
+
+def simulate(ws, start, goal, method: str = "astar", params=None, replan_every_s: float = 1.0,
+             horizon_s: float = 5.0, near_miss_m: float = 0.5, max_time_s: float | None = None,
+             resolution: float | None = None) -> RecedingResult:
+    """Fly a receding-horizon plan through workshop ``ws`` among its true moving obstacles (see the module
+    docstring).
+
+    Parameters
+    ----------
+    method : str
+        ``astar`` (SIPP-A*) or ``apfa`` (SIPP-APFA*, with ``params``: :func:`planner.params.resolve_params`).
+    replan_every_s, horizon_s : float
+        The replanning period and the prediction's horizon (seconds).
+    near_miss_m : float
+        How far beyond the UAV radius a pass counts as a near miss.
+    max_time_s : float, optional
+        The flight's time limit (default: ten times the straight line's time, plus the horizon).
+
+    Raises
+    ------
+    PlanInputError
+        For a workshop without moving obstacles, an unknown method or a period or horizon not positive.
+    """
+    from .params import resolve_params  # planner.params reads tuned files; not needed by the kernels above
+
+    if ws.dynamics is None:
+        raise PlanInputError(f"{ws.source}: moving: receding-horizon planning needs moving obstacles")
+    if method not in ("astar", "apfa"):
+        raise PlanInputError(f"method: receding-horizon planning plans with astar or apfa, not '{method}'")
+    for name, v in (("replan_every_s", replan_every_s), ("horizon_s", horizon_s)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise PlanInputError(f"{name}: must be a positive number of seconds, got {v!r}")
+    truth, p = ws.dynamics, resolve_params(params)
+    g = grid(ws, resolution)
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    limit = max_time_s or 10.0 * float(np.linalg.norm(goal - start)) / truth.speed_mps + horizon_s
+    plan, replans, now = None, [], 0.0  # plan: the whole timed path from t = 0, flown and to fly
+    while now < limit:
+        p0, t0 = (start, 0.0) if plan is None else branch_point(*plan, now, finish=method == "astar")
+        if plan is not None and t0 >= plan[1][-1]:  # it finishes its last move at the goal
+            return _result("ok", method, *plan, replans, ws, replan_every_s, near_miss_m)
+        seen = Dynamics(tuple(predicted(ob, now, horizon_s, t0) for ob in truth.moving), truth.speed_mps,
+                        truth.time_step_s, truth.margin_m)
+        path, times, status, _, why = _plan_from(g, p0, goal, method, p, seen)
+        if status == "ok":
+            replans.append(now)
+            if plan is None:
+                plan = (path, times)
+            else:
+                head, at = _leg(*plan, t0) if t0 > plan[1][0] else (plan[0][:1], plan[1][:1])
+                plan = (np.vstack([head, path[1:]]), np.concatenate([at, times[1:] + t0]))
+        elif plan is None:
+            return RecedingResult("no_path", method, np.array([start]), np.zeros(1), (), {}, why)
+        if plan[1][-1] <= now + replan_every_s:  # arrives before the next replanning
+            return _result("ok", method, *plan, replans, ws, replan_every_s, near_miss_m)
+        now += replan_every_s
+    return _result("timeout", method, *_leg(*plan, limit), replans, ws, replan_every_s, near_miss_m,
+                   f"not at the goal after {limit:g} s")
+
+
+def _result(status, method, path, times, replans, ws, period, near_miss_m, reason="") -> RecedingResult:
+    """The flown path's metrics against the true moving obstacles."""
+    path, times = prune_timed(path, times)
+    radius = ws.uav_radius
+    hits = near = 0
+    least = math.inf
+    for ob in ws.dynamics.moving:
+        sampled, lower = clearance_bound(path, times, ob, radius)
+        least = min(least, sampled)
+        if lower < radius - RESOLVED_M:
+            hits += 1
+        elif sampled < radius + near_miss_m:
+            near += 1
+    still = np.linalg.norm(np.diff(path, axis=0), axis=1) <= 1e-12
+    metrics = {"arrival_s": float(times[-1]) if status == "ok" else None,
+               "wait_s": float(np.diff(times)[still].sum()) if len(still) else 0.0,
+               "collisions": hits, "near_misses": near, "min_dynamic_clearance_m": float(least),
+               "replan_every_s": float(period), "plans": len(replans)}
+    return RecedingResult(status, method, path, times, tuple(float(t) for t in replans), metrics, reason)

@@ -1,0 +1,87 @@
+"""Receding-horizon planning (issue 40): the planner sees the moving obstacles' current positions and velocities
+only and predicts them at constant velocity; the simulation flies the true trajectories.  A forklift that turns
+into the UAV's lane gives the collision constant-velocity prediction cannot avoid when the UAV replans seldom,
+and replanning more often avoids it (checked every millisecond by an independent numpy distance)."""
+import numpy as np
+import pytest
+
+from planner import PlanInputError, plan
+from planner.receding import predicted, simulate
+from planner.workshop import parse_workshop
+
+START, GOAL, RADIUS = [0.75, 1.25, 0.5], [7.25, 1.25, 0.5], 0.1
+FORK_MIN, FORK_MAX = np.array([6, 2.6, 0.0]), np.array([7, 3.4, 1.0])
+
+
+def _hall(turn=True):
+    """An 8 x 4 x 1 m hall of 0.5 m cells; the UAV flies along y = 1.25 from x 0.75 to 7.25 at 1 m/s.  A forklift
+    (x 6..7, y 2.6..3.4, the hall's height) comes down the next lane at 1 m/s in -x; with ``turn``, at t = 2 s
+    (at x 4..5) it turns into the UAV's lane and crosses the hall in -y at 1 m/s, out of it by t = 5.4 s."""
+    rows = [[0, 0, 0, 0], [2, -2, 0, 0]] + ([[5.4, -2, -3.4, 0]] if turn else [[8, -8, 0, 0]])
+    return parse_workshop({"name": "hall", "bounds": {"min": [0, 0, 0], "max": [8, 4, 1]}, "resolution": 0.5,
+                           "uav": {"radius": RADIUS}, "altitude": {"min": 0.15, "max": 0.85}, "time_step_s": 0.25,
+                           "moving": [{"name": "forklift", "min": FORK_MIN.tolist(), "max": FORK_MAX.tolist(),
+                                       "trajectory": rows}]}, source="hall"), np.array(rows, float)
+
+
+def _flown_distance(result, rows):
+    """The least distance from the flown path to the true forklift, every millisecond (numpy)."""
+    t = np.arange(0.0, result.times[-1] + 1e-12, 1e-3)
+    p = np.stack([np.interp(t, result.times, result.path[:, k]) for k in range(3)], axis=1)
+    d = np.stack([np.interp(t, rows[:, 0], rows[:, k]) for k in (1, 2, 3)], axis=1)
+    gap = np.maximum(np.maximum(FORK_MIN - (p - d), (p - d) - FORK_MAX), 0.0)
+    return float(np.sqrt((gap * gap).sum(axis=1)).min())
+
+
+@pytest.mark.parametrize("method", ["astar", "apfa"])
+def test_a_turning_forklift_hits_a_uav_that_replans_seldom_and_misses_one_that_replans_often(method):
+    ws, rows = _hall(turn=True)
+    once = simulate(ws, START, GOAL, method=method, replan_every_s=20.0)  # planned at t = 0 only
+    slow = simulate(ws, START, GOAL, method=method, replan_every_s=1.0)
+    fast = simulate(ws, START, GOAL, method=method, replan_every_s=0.5)
+    assert once.ok and slow.ok and fast.ok
+    for r in (once, slow):  # the prediction at t = 0 (and at 1 s, 2 s) has the forklift stay in its lane
+        assert _flown_distance(r, rows) < RADIUS and r.metrics["collisions"] == 1
+    assert _flown_distance(fast, rows) >= RADIUS and fast.metrics["collisions"] == 0
+    assert fast.metrics["min_dynamic_clearance_m"] == pytest.approx(_flown_distance(fast, rows), abs=0.02)
+    assert fast.metrics["arrival_s"] > once.metrics["arrival_s"]  # it waited or went round
+    assert len(fast.replans) > len(slow.replans) > len(once.replans) == 1
+    assert np.allclose(fast.path[0], START) and np.allclose(fast.path[-1], GOAL)
+    assert np.all(np.diff(fast.times) >= 0)
+
+
+def test_a_forklift_that_keeps_its_course_is_predicted_right():
+    """Constant velocity is the truth here: the UAV flies past at the earliest arrival SIPP-A* finds knowing the
+    trajectory, whatever the period; the forklift keeps 1.35 m (lane y 2.6 against the UAV's 1.25), a near miss
+    only for a margin over 1.25 m."""
+    ws, _ = _hall(turn=False)
+    known = plan(ws, start=START, goal=GOAL, method="astar")
+    for period in (0.5, 3.0):
+        r = simulate(ws, START, GOAL, method="astar", replan_every_s=period)
+        assert r.ok and r.metrics["arrival_s"] == pytest.approx(known.metrics["arrival_s"])
+        assert r.metrics["collisions"] == 0 and r.metrics["min_dynamic_clearance_m"] == pytest.approx(1.35)
+    assert simulate(ws, START, GOAL, replan_every_s=3.0, near_miss_m=1.3).metrics["near_misses"] == 1
+    assert simulate(ws, START, GOAL, replan_every_s=3.0, near_miss_m=1.2).metrics["near_misses"] == 0
+
+
+def test_the_prediction_by_hand():
+    """At t = 3 s the turning forklift is at displacement (-2, -1, 0), moving (0, -1, 0) m/s; predicted over 5 s
+    from a plan starting at 3.5 s: (-2, -1.5, 0) then, 5 s on, (-2, -6.5, 0)."""
+    ws, _ = _hall(turn=True)
+    p = predicted(ws.dynamics.moving[0], 3.0, 5.0, 3.5)
+    assert np.allclose(np.array(p.trajectory), [[0, -2, -1.5, 0], [5, -2, -6.5, 0]], atol=1e-6)
+    assert p.repeat == "once"
+    at0 = predicted(ws.dynamics.moving[0], 0.0, 2.0)  # at t = 0, the motion it starts with
+    assert np.allclose(np.array(at0.trajectory), [[0, 0, 0, 0], [2, -2, 0, 0]], atol=1e-6)
+
+
+def test_bad_receding_inputs():
+    ws, _ = _hall()
+    with pytest.raises(PlanInputError, match="replan_every_s"):
+        simulate(ws, START, GOAL, replan_every_s=0)
+    with pytest.raises(PlanInputError, match="astar or apfa"):
+        simulate(ws, START, GOAL, method="apf")
+    static = parse_workshop({"bounds": {"min": [0, 0, 0], "max": [8, 4, 1]}, "resolution": 0.5,
+                             "uav": {"radius": RADIUS}, "altitude": {"min": 0.15, "max": 0.85}}, source="s")
+    with pytest.raises(PlanInputError, match="needs moving obstacles"):
+        simulate(static, START, GOAL)
