@@ -13,7 +13,9 @@ from .ompl import OMPL_METHODS, load_ompl
 from .params import PARAMS
 from .workshop import load_workshop
 
-RUN_KEYS = {"workshop", "method", "planner", "start", "goal", "timing_repeats", "resolution", "failure"}
+RUN_KEYS = {"workshop", "method", "planner", "start", "goal", "timing_repeats", "resolution", "failure",
+            # issue 40: the flight's speed, several flights (planner.multi), receding horizon (planner.receding)
+            "speed_mps", "flights", "multi", "order", "separation_m", "replan_every_s", "horizon_s", "near_miss_m"}
 
 
 def method_of(params: dict[str, Any]) -> str:
@@ -71,7 +73,9 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
     repeats = max(1, int(params.get("timing_repeats", 1)))
     runtimes = []
     result = None
-    ws = load_workshop(params["workshop"])  # once, not once per timing repeat
+    ws = _workshop(params)  # once, not once per timing repeat
+    if _team(params, ws) or "replan_every_s" in params:
+        return timed_responses(params, ws)
     for _ in range(repeats):
         result = plan_from(params, ws)
         if not result.ok and params.get("failure") == "record":
@@ -92,6 +96,59 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
     out["runtime"] = out["runtime_s"]
     out["success"] = 1.0
     return out
+
+
+def _workshop(params: dict[str, Any]):
+    """The run's workshop, with its ``speed_mps`` when the run sets it (a control factor)."""
+    if "speed_mps" in params:
+        return load_workshop(params["workshop"], speed_mps=float(params["speed_mps"]))
+    return load_workshop(params["workshop"])
+
+
+def _team(params: dict[str, Any], ws) -> bool:
+    """Whether a run plans several flights: it gives ``flights``, or its workshop does and it gives no end point."""
+    return "flights" in params or (ws.flights is not None and "start" not in params and "goal" not in params)
+
+
+def timed_responses(params: dict[str, Any], ws) -> dict[str, float | None]:
+    """The responses of a run of several flights (:func:`planner.multi.plan_team`) or of a receding-horizon flight
+    (:func:`planner.receding.simulate`): as :func:`evaluate` returns them (``success`` 1 when every flight
+    arrives, collisions counted among the responses; with ``failure: record`` a failed run is ``success`` 0, its
+    other responses None)."""
+    import time
+
+    from .multi import plan_team
+    from .receding import simulate
+
+    p = {k: v for k, v in params.items() if k in PARAMS}
+    t0 = time.perf_counter()
+    if _team(params, ws):
+        r = plan_team(ws, params.get("flights"), mode=params.get("multi", "prioritised"), order=params.get("order"),
+                      separation_m=params.get("separation_m"), resolution=params.get("resolution"))
+        ok, m = r.ok, dict(r.metrics)
+        lengths = [float(np.linalg.norm(np.diff(f.path, axis=0), axis=1).sum()) for f in r.plans if f.ok]
+        m.update(arrival_s=m["makespan_s"], length_m=float(sum(lengths)),
+                 wait_s=float(sum(_waited(f.path, f.times) for f in r.plans if f.ok)))
+        why = next((f.reason for f in r.plans if not f.ok), "")
+    else:
+        start, goal = params.get("start", ws.start), params.get("goal", ws.goal)
+        r = simulate(ws, start, goal, method=method_of(params), params=p,
+                     replan_every_s=float(params["replan_every_s"]), horizon_s=float(params.get("horizon_s", 5.0)),
+                     near_miss_m=float(params.get("near_miss_m", 0.5)), resolution=params.get("resolution"))
+        ok, m, why = r.ok, dict(r.metrics), r.reason or r.status  # a collision is a response, not a failure
+        m["length_m"] = float(np.linalg.norm(np.diff(r.path, axis=0), axis=1).sum())
+    runtime = time.perf_counter() - t0
+    if not ok and params.get("failure") == "record":
+        return {**{name: None for name in evaluate.response_names}, "success": 0.0}
+    if not ok:
+        raise RuntimeError(f"planner status no_path ({why})")
+    out = {k: (None if v is None else float(v)) for k, v in m.items() if not isinstance(v, (list, dict))}
+    return {**out, "runtime_s": runtime, "runtime": runtime, "path_length": out["length_m"], "success": float(ok)}
+
+
+def _waited(path: np.ndarray, times: np.ndarray) -> float:
+    still = np.linalg.norm(np.diff(path, axis=0), axis=1) <= 1e-12
+    return float(np.diff(times)[still].sum())
 
 
 def validate(params: dict[str, Any]) -> None:
@@ -119,8 +176,11 @@ def validate(params: dict[str, Any]) -> None:
     if method in OMPL_METHODS:
         load_ompl(method)
     resolve_params({k: v for k, v in params.items() if k in PARAMS})
-    ws = load_workshop(params["workshop"])  # loaded once per file version (see load_workshop)
+    ws = _workshop(params)  # loaded once per file version (see load_workshop)
     g = grid(ws, params.get("resolution"))
+    if _team(params, ws):
+        _validate_team(params, ws, g)
+        return
     for label in ("start", "goal"):
         point = params.get(label, getattr(ws, label))
         try:
@@ -129,6 +189,26 @@ def validate(params: dict[str, Any]) -> None:
             raise ValueError(f"{label}: must be three numbers, got {excerpt(point)}") from None
         check_endpoint(ws, p, label)
         _check_free(g, p, label)
+
+
+def _validate_team(params: dict[str, Any], ws, g) -> None:
+    """A run of several flights: its flights (or the workshop's), mode, order and separation."""
+    from .core import _check_free
+    from .multi import MODES, Team, _order, parse_flights
+    from .workshop import check_endpoint
+
+    team = parse_flights(params["flights"], "flights") if "flights" in params else ws.flights
+    if params.get("multi", "prioritised") not in MODES:
+        raise ValueError(f"multi: expected {' or '.join(MODES)}, got {excerpt(params['multi'])}")
+    _order(params.get("order"), len(team.flights))
+    if "separation_m" in params:
+        parse_flights([{"start": f.start, "goal": f.goal} for f in team.flights], "separation_m",
+                      params["separation_m"])
+    for i, f in enumerate(Team(team.flights).flights):
+        for label in ("start", "goal"):
+            p = np.asarray(getattr(f, label), dtype=float)
+            check_endpoint(ws, p, f"flights[{i}].{label}")
+            _check_free(g, p, f"flights[{i}].{label}")
 
 
 def random_scenarios(fixed: dict[str, Any], count: int, seed: int) -> list[dict]:
@@ -166,12 +246,17 @@ def random_scenarios(fixed: dict[str, Any], count: int, seed: int) -> list[dict]
 evaluate.parameter_names = frozenset(PARAMS)
 #: Checks a run's parameters before any run (rsm-tune calls it for every run of a campaign or comparison).
 evaluate.validate = validate
-#: Every response evaluate returns: rsm-tune refuses a response or metric not among them.
-evaluate.response_names = frozenset(
+#: The responses of a plan of one flight in a static workshop.
+_BASE_RESPONSES = frozenset(
     ["length_m", "runtime_s", "expanded_nodes", "waypoints", "max_turn_deg", "total_yaw_change_deg",
      "total_pitch_change_deg", "max_pitch_deg", "max_altitude_m", "min_altitude_m", "min_clearance_m",
      "risk_points", "energy", "objective", "violations", "path_length", "runtime", "success"]
     + [f"violations_{v}" for v in ("collision", "altitude", "device_clearance", "pitch", "turn")])
+#: Every response evaluate returns: rsm-tune refuses a response or metric not among them.  Issue 40 adds the timed
+#: ones: a flight among moving obstacles, a receding-horizon flight, several flights.
+evaluate.response_names = _BASE_RESPONSES | frozenset(
+    ["arrival_s", "wait_s", "min_dynamic_clearance_m", "violations_dynamic_collision", "collisions", "near_misses",
+     "plans", "replan_every_s", "min_separation_m", "makespan_s", "sum_of_arrivals_s", "failures"])
 
 
 def seeded(params: dict[str, Any]) -> bool:

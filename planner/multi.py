@@ -439,3 +439,15 @@ def plan_team(ws, flights=None, mode: str = "prioritised", order=None, separatio
     if mode == "cbs":
         return cbs(setup, team.flights, max_nodes)
     return prioritised(setup, team.flights, _order(order, len(team.flights)))
+
+
+def flights_command(ws, mode: str | None, order: str | None, fmt: str, resolution: float | None = None
+                    ) -> tuple[str, bool]:
+    """``rsm-tune plan`` for a workshop that declares ``flights``: the text (JSON with ``world``, or the summary)
+    and whether every flight has a plan."""
+    import json
+
+    result = plan_team(ws, mode=mode or "prioritised", order=order, resolution=resolution)
+    if fmt == "json":
+        return json.dumps({**result.to_dict(), "world": ws.describe(resolution)}, indent=1), result.ok
+    return result.summary(), result.ok

@@ -89,3 +89,59 @@ def test_input_files_name_a_worlds_meshes(tmp_path):
     assert input_files("params", str(tmp_path / "w.yaml")) == []
     assert input_files("workshop", str(EXPERIMENTS / "workshop.yaml")) == []
     assert evaluate.input_files is input_files
+
+
+# --- issue 40: the timed responses ------------------------------------------------------------------------------
+
+def _write(tmp_path, data, name="w.yaml"):
+    import yaml
+    (tmp_path / name).write_text(yaml.safe_dump(data))
+    return str(tmp_path / name)
+
+
+def test_a_flight_among_moving_obstacles_returns_its_timed_responses(tmp_path):
+    from tests.test_dynamic import _random_map
+    data, _ = _random_map(1)
+    ws = _write(tmp_path, data)
+    for method in ("astar", "apfa"):
+        out = evaluate({"workshop": ws, "method": method})
+        direct = planner.plan(ws, method=method)
+        for name in ("arrival_s", "wait_s", "min_dynamic_clearance_m", "violations_dynamic_collision"):
+            assert out[name] == float(direct.metrics[name] if name in direct.metrics
+                                      else direct.metrics["violations"]["dynamic_collision"])
+            assert name in evaluate.response_names
+    fast = evaluate({"workshop": ws, "method": "astar", "speed_mps": 2.0})  # the speed as a control factor
+    assert fast["arrival_s"] == pytest.approx(planner.plan(planner.parse_workshop({**data, "speed_mps": 2.0},
+                                                                                   source="x"),
+                                                            method="astar").metrics["arrival_s"])
+
+
+def test_several_flights_return_the_team_s_responses(tmp_path):
+    from planner.multi import plan_team
+    from tests.test_multi import _team_map
+    data = _team_map(3, 2)
+    ws = _write(tmp_path, data)
+    for mode in ("prioritised", "cbs"):
+        out = evaluate({"workshop": ws, "method": "astar", "multi": mode})
+        ref = plan_team(planner.load_workshop(ws), mode=mode)
+        for name in ("makespan_s", "sum_of_arrivals_s", "min_separation_m", "failures", "min_dynamic_clearance_m"):
+            assert out[name] == pytest.approx(ref.metrics[name]) and name in evaluate.response_names
+        assert out["arrival_s"] == out["makespan_s"] and out["success"] == 1.0
+    flights = [{"start": f["start"], "goal": f["goal"]} for f in data["flights"]][::-1]
+    given = evaluate({"workshop": ws, "flights": flights, "order": "1,0"})  # flights and order as run keys
+    assert given["sum_of_arrivals_s"] == pytest.approx(evaluate({"workshop": ws})["sum_of_arrivals_s"])
+    with pytest.raises(ValueError, match="multi"):
+        evaluate.validate({"workshop": ws, "multi": "democracy"})
+
+
+def test_a_receding_horizon_run_returns_its_collisions(tmp_path):
+    rows = [[0, 0, 0, 0], [2, -2, 0, 0], [5.4, -2, -3.4, 0]]  # tests/test_receding.py's turning forklift
+    ws = _write(tmp_path, {"name": "hall", "bounds": {"min": [0, 0, 0], "max": [8, 4, 1]}, "resolution": 0.5,
+                           "uav": {"radius": 0.1}, "altitude": {"min": 0.15, "max": 0.85}, "time_step_s": 0.25,
+                           "start": [0.75, 1.25, 0.5], "goal": [7.25, 1.25, 0.5],
+                           "moving": [{"name": "f", "min": [6, 2.6, 0], "max": [7, 3.4, 1], "trajectory": rows}]})
+    seldom = evaluate({"workshop": ws, "method": "astar", "replan_every_s": 20.0})
+    often = evaluate({"workshop": ws, "method": "astar", "replan_every_s": 0.5})
+    assert seldom["collisions"] == 1.0 and often["collisions"] == 0.0 and seldom["success"] == often["success"] == 1
+    assert often["arrival_s"] > seldom["arrival_s"] and often["plans"] > seldom["plans"] == 1.0
+    assert {"collisions", "near_misses", "plans"} <= evaluate.response_names

@@ -169,3 +169,22 @@ def test_plan_with_a_schedule_flies_the_flights_own_gains(tmp_path):
     far = run_cli("plan", REF, "--params", tuned, "--start", "1,2,2", "--goal", "19,28,9")  # 32.4 m: past the grid
     assert far.returncode == 0 and far.stdout.startswith("A*: ok")
     assert "clamped to the schedule's grid: distance_m 32.39 -> 30" in far.stderr
+
+
+def test_plan_several_flights(tmp_path):
+    """Issue 40: a workshop with flights plans them together; --multi chooses CBS, --order the priorities."""
+    from tests.test_multi import _team_map
+    (tmp_path / "team.yaml").write_text(yaml.safe_dump(_team_map(3, 2)))
+    out = {}
+    for extra in ([], ["--multi", "cbs"], ["--order", "1,0"]):
+        proc = run_cli("plan", tmp_path / "team.yaml", "--format", "json", *extra)
+        assert proc.returncode == 0, proc.stderr
+        out[tuple(extra)] = json.loads(proc.stdout)
+    assert out[()]["mode"] == "prioritised" and out[("--multi", "cbs")]["mode"] == "cbs"
+    assert out[("--order", "1,0")]["order"] == [1, 0]
+    for o in out.values():
+        assert len(o["flights"]) == 2 and o["status"] == "ok" and "world" in o
+        assert {"makespan_s", "sum_of_arrivals_s", "min_separation_m", "failures"} <= set(o["metrics"])
+        assert all(len(f["times"]) == len(f["path"]) for f in o["flights"])
+    text = run_cli("plan", tmp_path / "team.yaml")
+    assert text.returncode == 0 and "min separation" in text.stdout and "uav-2" in text.stdout

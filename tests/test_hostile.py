@@ -621,6 +621,36 @@ def test_bad_speed_and_timing(tmp_path):
         assert_input_error(run_cli("plan", tmp_path / "w.yaml"), "w.yaml", key)
 
 
+_TEAM = [{"start": [1, 2, 2], "goal": [19, 28, 9]}, {"start": [1, 5, 9], "goal": [18, 26, 5]}]
+FLIGHT_CASES = [
+    ({"flights": "two"}, "flights", "valid list"),
+    ({"flights": []}, "flights", "non-empty list"),
+    ({"flights": [{"start": [1, 2, 2]}]}, "flights[0].goal", "Field required"),
+    ({"flights": [{**_TEAM[0], "colour": "red"}]}, "flights[0].colour", "unknown key"),
+    ({"flights": [{**_TEAM[0], "start": [1, 2]}]}, "flights[0].start", ""),
+    ({"flights": [{**_TEAM[0], "name": "a"}, {**_TEAM[1], "name": "a"}]}, "flights", "given twice"),
+    ({"flights": _TEAM, "separation_m": -1}, "separation_m", "positive"),
+    ({"separation_m": 1}, "separation_m", "without flights"),
+    ({"flights": [{**_TEAM[0], "goal": [5, 5, 1]}, _TEAM[1]]}, "flights[0].goal", ""),
+]
+
+
+@pytest.mark.parametrize("extra,field,needle", FLIGHT_CASES)
+def test_flight_errors_name_the_file_and_field(tmp_path, extra, field, needle):
+    """Issue 40, several UAVs: a workshop's flights and separation are checked, in one line naming the field."""
+    ws = yaml.safe_load((EXPERIMENTS / "workshop.yaml").read_text())
+    (tmp_path / "w.yaml").write_text(yaml.safe_dump({**ws, **extra}))
+    assert_input_error(run_cli("plan", tmp_path / "w.yaml"), field, needle)
+
+
+def test_a_bad_flight_order(tmp_path):
+    """Issue 40, several UAVs: --order lists each flight once."""
+    ws = yaml.safe_load((EXPERIMENTS / "workshop.yaml").read_text())
+    (tmp_path / "w.yaml").write_text(yaml.safe_dump({**ws, "flights": _TEAM}))
+    for bad in ("0,0", "0,x", "2,0,1"):
+        assert_input_error(run_cli("plan", tmp_path / "w.yaml", "--order", bad), "order")
+
+
 def _constant_csv(tmp_path):
     """A rotatable CCD in coded x1, x2 with a quadratic y, a response c that is 5 on every run, a response near
     1e200 and a success rate near 1 (issue 35, items 7 and 9)."""

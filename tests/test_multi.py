@@ -20,15 +20,15 @@ def _team_map(seed, n):
     blocks = {(int(i), int(j)) for i, j in zip(rng.integers(3, 9, 4), rng.integers(1, 11, 4))}
     static = [{"name": f"s{k}", "min": [i * RES, j * RES, 0], "max": [(i + 1) * RES, (j + 1) * RES, 1.5]}
               for k, (i, j) in enumerate(sorted(blocks))]
-    y0 = rng.uniform(0, 5.5)
+    y0 = float(rng.uniform(0, 5.5))
     moving = [{"name": "m", "min": [2.5, y0, 0], "max": [3.0, y0 + 0.5, 1.5], "repeat": "pingpong",
                "trajectory": [[0, 0, 0, 0], [4, 0, 5.5 - 2 * y0 if y0 < 2.75 else -y0, 0]]}]
     ys = 3 * rng.choice(4, n, replace=False) + 1
     gs = ys.copy()
     swap = rng.choice(n, 2, replace=False)
     gs[swap] = gs[swap[::-1]]
-    flights = [{"start": [0.25, (y + 0.5) * RES, 0.75], "goal": [5.75, (g + 0.5) * RES, 0.75 + 0.5 * (k % 3 - 1)]}
-               for k, (y, g) in enumerate(zip(ys, gs))]
+    flights = [{"start": [0.25, float(y + 0.5) * RES, 0.75],
+                "goal": [5.75, float(g + 0.5) * RES, 0.75 + 0.5 * (k % 3 - 1)]} for k, (y, g) in enumerate(zip(ys, gs))]
     return {"name": f"team-{seed}", "bounds": {"min": [0, 0, 0], "max": [6, 6, 1.5]}, "resolution": RES,
             "uav": {"radius": RADIUS}, "altitude": {"min": 0.15, "max": 1.35}, "obstacles": static,
             "moving": moving, "time_step_s": 0.5, "flights": flights}

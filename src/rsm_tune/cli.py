@@ -235,6 +235,11 @@ def cmd_plan(args) -> int:
     if args.plot and (Path(args.plot).is_dir() or not Path(args.plot).parent.is_dir()):
         raise InputError(f"--plot: {args.plot} is a folder or lies in no existing folder; give a FILE.png path")
     ws = planner.load_workshop(args.workshop, **_world_options(args))
+    if ws.flights is not None and start is None and goal is None:  # several flights (issue 40)
+        from planner.multi import flights_command
+        text, ok = flights_command(ws, args.multi, args.order, args.format, args.resolution)
+        print(text)
+        return 0 if ok else EXIT_NO_PATH
     scheduled = planner.schedule_lookup(args.params, (ws, start, goal)) if args.params else None
     method, params = _plan_params(args, planner, scheduled)
     if scheduled is not None:  # the flight's own gains from the file's schedule, said on stderr (stdout may be JSON)
@@ -896,6 +901,10 @@ def _planning_commands(sub) -> None:
                     help="a folder of Gazebo models (repeatable; also GAZEBO_MODEL_PATH, GZ_SIM_RESOURCE_PATH)")
     sp.add_argument("--height", type=float, help="an occupancy map's obstacle height in metres (default 2)")
     sp.add_argument("--speed", type=float, help="the flight's speed in m/s (default: the workshop's speed_mps, or 1)")
+    sp.add_argument("--multi", choices=["prioritised", "cbs"],
+                    help="a workshop's several flights: prioritised planning (default) or CBS")
+    sp.add_argument("--order", metavar="I,J,...",
+                    help="prioritised planning's order of the flights (default: as listed)")
     sp.add_argument("--format", choices=["text", "json"], default="text", help="output format")
     sp.add_argument("--plot", metavar="FILE.png", help="write a 3D figure of the path")
     sp.set_defaults(func=cmd_plan)
