@@ -161,7 +161,8 @@ def validate(params: dict[str, Any]) -> None:
     """
     from .core import METHODS, _check_free
     from .params import resolve_params
-    from .workshop import check_endpoint, grid
+    from .voxelgrid import grid
+    from .workshop import check_endpoint
 
     unknown = set(params) - RUN_KEYS - set(PARAMS)
     if unknown:
@@ -194,7 +195,8 @@ def validate(params: dict[str, Any]) -> None:
 def _validate_team(params: dict[str, Any], ws, g) -> None:
     """A run of several flights: its flights (or the workshop's), mode, order and separation."""
     from .core import _check_free
-    from .multi import MODES, Team, _order, parse_flights
+    from .flights import Team, parse_flights
+    from .multi import MODES, _order
     from .workshop import check_endpoint
 
     team = parse_flights(params["flights"], "flights") if "flights" in params else ws.flights
@@ -218,7 +220,7 @@ def random_scenarios(fixed: dict[str, Any], count: int, seed: int) -> list[dict]
     is kept when its ends lie at least a third of the workshop's diagonal
     apart and A* finds a path between them.
     """
-    from .workshop import grid
+    from .voxelgrid import grid
 
     ws = load_workshop(fixed["workshop"])
     g = grid(ws, fixed.get("resolution"))

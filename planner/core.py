@@ -21,7 +21,8 @@ from .search import segment_clear
 from .sipp import safe_intervals, sipp
 from .sipp_apfa import sipp_apfa
 from .sipp_apfa import workspace as sipp_apfa_workspace
-from .workshop import Grid, Workshop, check_endpoint, grid, load_workshop
+from .voxelgrid import Grid, grid
+from .workshop import Workshop, check_endpoint, load_workshop
 
 
 def _ompl_method(name: str) -> Callable:

@@ -34,77 +34,18 @@ from __future__ import annotations
 import heapq
 import math
 from dataclasses import dataclass, field
-from typing import Any, Optional
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, ValidationError
 
 from .core import _check_free
 from .dynamic import Dynamics, dynamic_metrics
 from .errors import PlanInputError
+from .flights import Flight, Team, parse_flights
 from .sipp import EPS, _intervals, _path_back, chain, horizon_slabs, moving_runs, search
-from .workshop import _field_name, check_endpoint, grid
+from .voxelgrid import grid
+from .workshop import check_endpoint
 
-#: the most flights a workshop may declare
-MAX_FLIGHTS = 64
 MODES = ("prioritised", "cbs")
-
-
-class _FlightSpec(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    name: str = ""
-    start: tuple[float, float, float]
-    goal: tuple[float, float, float]
-
-
-@dataclass(frozen=True)
-class Flight:
-    """One UAV's flight: a name, a start and a goal (metres)."""
-
-    name: str
-    start: tuple[float, float, float]
-    goal: tuple[float, float, float]
-
-
-@dataclass(frozen=True)
-class Team:
-    """A workshop's ``flights`` and their ``separation_m`` (None: twice the UAV radius)."""
-
-    flights: tuple[Flight, ...]
-    separation_m: Optional[float] = None
-
-
-def parse_flights(entries: Any, source: str, separation_m: Any = None) -> Team:
-    """Validate a workshop's ``flights`` entries and ``separation_m``.
-
-    Raises
-    ------
-    PlanInputError
-        Naming the source and the field (``flights[i].start``, ``separation_m``, ...).
-    """
-    if not isinstance(entries, list) or not entries:
-        raise PlanInputError(f"{source}: flights: must be a non-empty list of {{name, start, goal}}")
-    if len(entries) > MAX_FLIGHTS:
-        raise PlanInputError(f"{source}: flights: {len(entries):,} flights, more than {MAX_FLIGHTS}")
-    out = []
-    for i, entry in enumerate(entries):
-        try:
-            spec = _FlightSpec.model_validate(entry)
-        except ValidationError as exc:
-            err = exc.errors()[0]
-            msg = "unknown key" if err["type"] == "extra_forbidden" else err["msg"]
-            where = _field_name(tuple(err["loc"]))
-            raise PlanInputError(f"{source}: flights[{i}]{'' if where == '(top level)' else '.' + where}: {msg}") \
-                from None
-        out.append(Flight(spec.name or f"uav-{i + 1}", spec.start, spec.goal))
-    names = [f.name for f in out]
-    if len(set(names)) < len(names):
-        dup = next(n for n in names if names.count(n) > 1)
-        raise PlanInputError(f"{source}: flights: the name '{dup}' is given twice")
-    if separation_m is not None and (isinstance(separation_m, bool) or not isinstance(separation_m, (int, float))
-                                     or not math.isfinite(separation_m) or separation_m <= 0):
-        raise PlanInputError(f"{source}: separation_m: must be a positive number of metres, got {separation_m!r}")
-    return Team(tuple(out), None if separation_m is None else float(separation_m))
 
 
 @dataclass(frozen=True)
@@ -440,14 +381,3 @@ def plan_team(ws, flights=None, mode: str = "prioritised", order=None, separatio
         return cbs(setup, team.flights, max_nodes)
     return prioritised(setup, team.flights, _order(order, len(team.flights)))
 
-
-def flights_command(ws, mode: str | None, order: str | None, fmt: str, resolution: float | None = None
-                    ) -> tuple[str, bool]:
-    """``rsm-tune plan`` for a workshop that declares ``flights``: the text (JSON with ``world``, or the summary)
-    and whether every flight has a plan."""
-    import json
-
-    result = plan_team(ws, mode=mode or "prioritised", order=order, resolution=resolution)
-    if fmt == "json":
-        return json.dumps({**result.to_dict(), "world": ws.describe(resolution)}, indent=1), result.ok
-    return result.summary(), result.ok

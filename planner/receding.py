@@ -25,7 +25,7 @@ from .dynamic import RESOLVED_M, Dynamics, MovingObstacle, clearance_bound, posi
 from .errors import PlanInputError
 from .sipp import prune_timed, safe_intervals, sipp
 from .sipp_apfa import sipp_apfa
-from .workshop import grid
+from .voxelgrid import grid
 
 #: the backward difference (s) that measures an obstacle's velocity of the moment
 SENSE_DT = 1e-6

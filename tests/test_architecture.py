@@ -13,7 +13,7 @@ PKG = ROOT / "src" / "rsm_tune"
 PLANNER = ROOT / "planner"
 
 #: deferred imports of rsm_tune's own modules, each with its reason in a comment on the line
-DEFERRED_ALLOWED = {"cli.py", "workflow.py", "study.py", "tuning.py"}
+DEFERRED_ALLOWED = {"workflow.py", "study.py", "tuning.py"}
 MAX_FUNCTION_LINES = 80
 
 
@@ -81,8 +81,15 @@ def test_no_import_cycle_between_modules():
             visit(m, [])
     # and the layers named in the README read straight down
     assert "rsm_tune.analysis" in graph["rsm_tune.workflow"] and "rsm_tune.workflow" not in graph["rsm_tune.analysis"]
-    above = {"rsm_tune.cli", "rsm_tune.folders", "rsm_tune.sequential"}  # the loop's steps serve the folder commands
-    assert not any(d.startswith("rsm_tune.workflow") for m, ds in graph.items() for d in ds if m not in above)
+    above = {"rsm_tune.folders", "rsm_tune.sequential"}  # the loop's steps serve the folder commands
+    assert not any(d.startswith("rsm_tune.workflow") for m, ds in graph.items() for d in ds
+                   if m not in above and not _in_cli(m))
+    # and nothing below the command line imports it
+    assert not any(_in_cli(d) for m, ds in graph.items() for d in ds if not _in_cli(m))
+
+
+def _in_cli(module: str) -> bool:
+    return module == "rsm_tune.cli" or module.startswith("rsm_tune.cli.")
 
 
 def test_deferred_imports_are_few_and_say_why():
@@ -91,16 +98,16 @@ def test_deferred_imports_are_few_and_say_why():
         lines = path.read_text().splitlines()
         for lineno, name, _ in _imports(path, mod, top_level=False):
             if name and name.startswith("rsm_tune"):
-                found.append((path.name, lineno))
-                if path.name != "cli.py":  # the command line defers everything, to keep --help fast
+                if not _in_cli(mod):  # the command line defers everything, to keep --help fast
+                    found.append((path.name, lineno))
                     assert path.name in DEFERRED_ALLOWED, f"{path.name}:{lineno} defers an import of {name}"
                     assert "#" in lines[lineno - 1], f"{path.name}:{lineno}: a deferred import without its reason"
-    assert len([f for f in found if f[0] != "cli.py"]) <= 5
+    assert len(found) <= 5
 
 
 def test_the_two_packages_never_import_each_other():
     for mod, path in _modules(PKG, "rsm_tune").items():
-        if path.name == "cli.py":
+        if _in_cli(mod):  # the command line, where the two meet
             continue
         for top in (True, False):
             for lineno, name, _ in _imports(path, mod, top):
@@ -127,6 +134,34 @@ def test_no_long_functions_outside_the_numba_kernels():
     assert not long, long
 
 
+#: planner's modules hold at most this many lines (issue 37: world.py had 1,599, workshop.py 898) ...
+MAX_PLANNER_MODULE_LINES = 400
+#: ... but for these modules of numba kernels, not yet split
+PLANNER_LONG_KERNELS = {"search.py", "sampling.py"}
+
+
+def test_planner_modules_are_small():
+    """issue 37, smaller rooms: planner/world.py is the package planner/worlds/ (a module a format) and
+    planner/workshop.py the model beside workshopspec.py, obstacles.py and voxelgrid.py, none over 400 lines."""
+    long = [f"{path.relative_to(PLANNER)} ({n} lines)" for path in sorted(PLANNER.rglob("*.py"))
+            if path.name not in PLANNER_LONG_KERNELS
+            and (n := len(path.read_text().splitlines())) > MAX_PLANNER_MODULE_LINES]
+    assert not long, long
+    assert not (PLANNER / "world.py").exists() and (PLANNER / "worlds" / "__init__.py").is_file()
+
+
+def test_every_package_is_in_the_wheel():
+    """pyproject.toml lists its packages by name: a new subpackage (planner/worlds/) left out of the list
+    would be missing from an installed wheel though every test from the checkout passes."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(init.parent.relative_to(base).parts)
+             for base, folder in ((ROOT / "src", PKG), (ROOT, PLANNER)) for init in folder.rglob("__init__.py")
+             if "templates" not in init.parts}
+    assert found <= listed, sorted(found - listed)
+
+
 def test_the_public_api_exports_what_its_functions_return():
     exported = set(rsm_tune.__all__)
     for name in rsm_tune.__all__:
@@ -143,3 +178,16 @@ def test_the_public_api_exports_what_its_functions_return():
     # and every name the package lists resolves
     for name in rsm_tune.__all__:
         assert getattr(rsm_tune, name) is not None
+
+
+#: packages split into parts by what they do, and the most lines one of their modules may have (issue 37)
+MAX_PART_LINES = {"store": 250}
+
+
+def test_the_split_rooms_stay_small():
+    """issue 37, smaller rooms: the run store is a package of parts, none over 250 lines."""
+    for package, most in MAX_PART_LINES.items():
+        parts = sorted((PKG / package).glob("*.py"))
+        assert len(parts) > 1, f"rsm_tune.{package} is not split into parts"
+        long = [f"{p.name} ({n} lines)" for p in parts if (n := len(p.read_text().splitlines())) > most]
+        assert not long, f"rsm_tune.{package}: {long}"
