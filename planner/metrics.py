@@ -34,6 +34,8 @@ from .sampling import obstacle_array, point_distances, sample_kernel
 OBJECTIVE_WEIGHTS = {"length": 0.25, "safety": 0.20, "energy": 0.15, "turn": 0.15,
                      "height": 0.15, "pitch": 0.10}
 SAMPLE_SPACING = 0.02
+#: the slack the certified static bound refines its pieces down to (m), as planner.dynamic's RESOLVED_M
+RESOLVED_M = 1e-6
 
 
 def segment_angles(path: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -127,3 +129,52 @@ def compute_metrics(path: np.ndarray, workshop, params: dict, runtime_s: float, 
         "objective": float(sum(OBJECTIVE_WEIGHTS[k] * v for k, v in terms.items())),
         "violations": violations,
     }
+
+
+def static_bound(path: np.ndarray, workshop, radius: float) -> float:
+    """A certified lower bound of the distance from every point of the polyline ``path`` to the workshop's
+    static obstacles (exact distances, :func:`planner.sampling.point_distances`).
+
+    The distance is 1-Lipschitz along a segment, so on a piece of length L whose ends lie at d_a and d_b every
+    point is at least ``(d_a + d_b - L) / 2`` away; pieces start at :data:`SAMPLE_SPACING` and are halved
+    wherever that bound is under ``radius``, until their slack ``L / 2`` is under :data:`RESOLVED_M`.  So the
+    bound is at least ``radius - RESOLVED_M`` wherever the true distance keeps ``radius``, and under it
+    wherever the path comes nearer.  Infinite when the workshop has no obstacles.
+    """
+    obs = obstacle_array(workshop)
+    path = np.atleast_2d(np.asarray(path, dtype=float))
+    if not obs.shape[0]:
+        return np.inf
+    lower = float(point_distances(path, obs).min())
+    for p, q in zip(path[:-1], path[1:]):
+        length = float(np.linalg.norm(q - p))
+        if length <= 1e-12:
+            continue
+        ts = np.linspace(0.0, 1.0, max(1, int(math.ceil(length / SAMPLE_SPACING))) + 1)
+
+        def f(t, p=p, q=q):
+            return point_distances(p + t[:, None] * (q - p), obs)
+
+        d = f(ts)
+        a, b, da, db = ts[:-1], ts[1:], d[:-1], d[1:]
+        while len(a):
+            lb = (da + db - length * (b - a)) / 2.0
+            done = (lb >= radius) | (length * (b - a) / 2.0 <= RESOLVED_M)
+            if done.any():
+                lower = min(lower, float(lb[done].min()))
+            a, b, da, db = a[~done], b[~done], da[~done], db[~done]
+            if len(a):
+                m = (a + b) / 2.0
+                dm = f(m)
+                a, b = np.concatenate([a, m]), np.concatenate([m, b])
+                da, db = np.concatenate([da, dm]), np.concatenate([dm, db])
+    return lower
+
+
+def in_band(workshop, path: np.ndarray) -> bool:
+    """Whether every waypoint lies in the altitude band and the bounds (both convex: so does every segment)."""
+    path = np.atleast_2d(np.asarray(path, dtype=float))
+    lo, hi = np.asarray(workshop.bounds_min), np.asarray(workshop.bounds_max)
+    return bool(np.all(path >= lo - 1e-9) and np.all(path <= hi + 1e-9)
+                and np.all(path[:, 2] >= workshop.altitude_min - 1e-9)
+                and np.all(path[:, 2] <= workshop.altitude_max + 1e-9))

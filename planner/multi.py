@@ -33,14 +33,14 @@ from __future__ import annotations
 
 import heapq
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from .core import _check_free
-from .dynamic import Dynamics, dynamic_metrics
+from .dynamic import RESOLVED_M, Dynamics, dynamic_metrics
 from .errors import PlanInputError
-from .flights import Flight, Team, parse_flights
+from .flights import Flight, FlightPlan, Team, TeamResult, parse_flights
+from .metrics import in_band, static_bound
 from .sipp import EPS, _intervals, _path_back, chain, horizon_slabs, moving_runs, search
 from .voxelgrid import grid
 from .workshop import check_endpoint
@@ -48,78 +48,27 @@ from .workshop import check_endpoint
 MODES = ("prioritised", "cbs")
 
 
-@dataclass(frozen=True)
-class FlightPlan:
-    """One UAV's plan in a team: status, timed path, and why it failed."""
-
-    name: str
-    status: str
-    path: np.ndarray
-    times: np.ndarray
-    reason: str = ""
-
-    @property
-    def ok(self) -> bool:
-        return self.status == "ok"
-
-    def to_dict(self) -> dict:
-        out = {"name": self.name, "status": self.status, "path": [[float(v) for v in p] for p in self.path],
-               "times": [float(t) for t in self.times]}
-        return {**out, "reason": self.reason} if self.reason else out
-
-
-@dataclass(frozen=True)
-class TeamResult:
-    """The plans of several UAVs: ``mode`` (prioritised or cbs), the ``order`` planned in, each flight's plan,
-    the team's metrics and (CBS) the constraint-tree nodes expanded."""
-
-    mode: str
-    order: tuple[int, ...]
-    plans: tuple[FlightPlan, ...]
-    metrics: dict = field(default_factory=dict)
-    nodes: int = 0
-
-    @property
-    def ok(self) -> bool:
-        return self.metrics.get("failures", 1) == 0
-
-    def to_dict(self) -> dict:
-        """JSON-ready."""
-        return {"mode": self.mode, "order": list(self.order), "status": "ok" if self.ok else "no_path",
-                "metrics": dict(self.metrics), "nodes": self.nodes, "flights": [p.to_dict() for p in self.plans]}
-
-    def summary(self) -> str:
-        """A few lines for people."""
-        m = self.metrics
-        lines = [f"{'Prioritised planning' if self.mode == 'prioritised' else 'CBS'} over SIPP-A*, "
-                 f"{len(self.plans)} flights: {'ok' if self.ok else 'no_path'}"
-                 + (f" (order {', '.join(str(i) for i in self.order)})" if self.mode == "prioritised" else
-                    f" ({self.nodes} nodes)"),
-                 f"  makespan {m['makespan_s']:.2f} s, sum of arrivals {m['sum_of_arrivals_s']:.2f} s, min separation "
-                 f"{m['min_separation_m']:.3f} m, failures {m['failures']}"]
-        for p in self.plans:
-            lines.append(f"  {p.name}: {p.status}" + (f", arrival {p.times[-1]:.2f} s" if p.ok else f" ({p.reason})"))
-        return "\n".join(lines)
-
-
 def min_separation(plans) -> float:
     """The least distance between two UAVs' centres at one moment (each hovering at its goal after its arrival),
     over [0, the last arrival]: exact, as the relative motion is linear between the merged waypoint times."""
     ok = [p for p in plans if p.ok]
     end = max((p.times[-1] for p in ok), default=0.0)
-    best = math.inf
-    for a in range(len(ok)):
-        for b in range(a + 1, len(ok)):
-            t = np.unique(np.concatenate([ok[a].times, ok[b].times, [0.0, end]]))
-            t = t[t <= end]
-            d = (np.stack([np.interp(t, ok[a].times, ok[a].path[:, k]) for k in range(3)], axis=1)
-                 - np.stack([np.interp(t, ok[b].times, ok[b].path[:, k]) for k in range(3)], axis=1))
-            best = min(best, float(np.linalg.norm(d, axis=1).min()))
-            u, v = d[:-1], d[1:] - d[:-1]  # on each piece |u + s v|, s in [0, 1]
-            vv = (v * v).sum(axis=1)
-            s = np.clip(np.where(vv > 0, -(u * v).sum(axis=1) / np.where(vv > 0, vv, 1.0), 0.0), 0.0, 1.0)
-            if len(u):
-                best = min(best, float(np.linalg.norm(u + s[:, None] * v, axis=1).min()))
+    return min((_pair_separation(ok[a], ok[b], end) for a in range(len(ok)) for b in range(a + 1, len(ok))),
+               default=math.inf)
+
+
+def _pair_separation(a: FlightPlan, b: FlightPlan, end: float) -> float:
+    """The least distance between two UAVs' centres over [0, end] (see :func:`min_separation`)."""
+    t = np.unique(np.concatenate([a.times, b.times, [0.0, end]]))
+    t = t[t <= end]
+    d = (np.stack([np.interp(t, a.times, a.path[:, k]) for k in range(3)], axis=1)
+         - np.stack([np.interp(t, b.times, b.path[:, k]) for k in range(3)], axis=1))
+    best = float(np.linalg.norm(d, axis=1).min())
+    u, v = d[:-1], d[1:] - d[:-1]  # on each piece |u + s v|, s in [0, 1]
+    vv = (v * v).sum(axis=1)
+    s = np.clip(np.where(vv > 0, -(u * v).sum(axis=1) / np.where(vv > 0, vv, 1.0), 0.0), 0.0, 1.0)
+    if len(u):
+        best = min(best, float(np.linalg.norm(u + s[:, None] * v, axis=1).min()))
     return best
 
 
@@ -233,6 +182,36 @@ def first_conflict(setup: _Setup, occs: dict) -> tuple[tuple | None, int]:
     return best, total
 
 
+def _verified(setup: _Setup, plans) -> tuple[FlightPlan, ...]:
+    """The plans checked against the geometry itself, a plan that fails made ``no_path`` with the reason (never
+    expected: the model is conservative): every segment keeps the radius from the static obstacles and the
+    altitude band (:func:`planner.core._clear`, exact), the timed path from every moving obstacle (the certified
+    bound of :func:`planner.dynamic.dynamic_metrics`), and each UAV keeps ``separation_m`` from every earlier
+    one with a plan (exact, :func:`min_separation`)."""
+    out: list[FlightPlan] = []
+    r = setup.ws.uav_radius
+    end = max((float(p.times[-1]) for p in plans if p.ok), default=0.0)
+    for p in plans:
+        why = ""
+        if p.ok:
+            if not in_band(setup.ws, p.path) or static_bound(p.path, setup.ws, r) < r - RESOLVED_M:
+                why = "the path failed the exact check against the static obstacles"
+            elif setup.ws.dynamics is not None and dynamic_metrics(p.path, p.times, setup.ws.dynamics,
+                                                                   setup.ws.uav_radius)["dynamic_collision"]:
+                why = "the timed path failed the exact check against the moving obstacles"
+            else:
+                near = next((q.name for q in out if q.ok and _pair_separation(p, q, end) < setup.sep - 1e-9), "")
+                why = f"the timed path keeps less than {setup.sep:g} m from {near} (exact check)" if near else ""
+        out.append(FlightPlan(p.name, "no_path", p.path, p.times, why) if why else p)
+    return tuple(out)
+
+
+def _result(setup: _Setup, mode: str, order, plans, nodes: int = 0) -> TeamResult:
+    """The team's result, its plans verified (:func:`_verified`) and its metrics (:func:`_metrics`)."""
+    plans = _verified(setup, plans)
+    return TeamResult(mode, tuple(order), plans, _metrics(setup, plans), nodes)
+
+
 def _metrics(setup: _Setup, plans) -> dict:
     ok = [p for p in plans if p.ok]
     out = {"makespan_s": max((float(p.times[-1]) for p in ok), default=0.0),
@@ -252,8 +231,7 @@ def prioritised(setup: _Setup, flights, order) -> TeamResult:
         plans[i] = plan
         if occ is not None:
             reserved = [np.concatenate([a, b]) for a, b in zip(reserved, setup.reserved(occ))]
-    out = tuple(plans[i] for i in range(len(flights)))
-    return TeamResult("prioritised", tuple(order), out, _metrics(setup, out))
+    return _result(setup, "prioritised", order, [plans[i] for i in range(len(flights))])
 
 
 def _ends_apart(setup: _Setup, flights) -> str:
@@ -290,7 +268,7 @@ def cbs(setup: _Setup, flights, max_nodes: int) -> TeamResult:
         if conflict is None:
             out = tuple(alone[i] if i in alone else setup.plan(flights[i], _constraints(sol[i][2]))[0]
                         for i in range(n))
-            return TeamResult("cbs", tuple(range(n)), out, _metrics(setup, out), expanded)
+            return _result(setup, "cbs", range(n), out, expanded)
         slab, i, ci, j, cj = conflict
         children = []
         for agent, cells in ((i, setup.around(cj)), (j, [cj])):
@@ -314,7 +292,7 @@ def cbs(setup: _Setup, flights, max_nodes: int) -> TeamResult:
                   "CBS: no conflict-free plan")
     out = tuple(alone[i] if i in alone else FlightPlan(flights[i].name, "no_path", np.array([flights[i].start], float),
                                                        np.zeros(1), why) for i in range(n))
-    return TeamResult("cbs", tuple(range(n)), out, _metrics(setup, out), expanded)
+    return _result(setup, "cbs", range(n), out, expanded)
 
 
 def _constraints(cons) -> tuple:

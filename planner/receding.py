@@ -10,9 +10,10 @@ no path (the prediction puts an obstacle on the UAV, or walls it in) keeps the p
 
 The simulation flies the true trajectories: ``collisions`` counts the moving obstacles the flown path meets
 (the certified bound of :func:`planner.dynamic.clearance_bound` under the UAV radius), ``near_misses`` those
-it comes within ``near_miss_m`` of the radius without meeting, ``min_dynamic_clearance_m`` the least distance
-to one; ``arrival_s`` the time it reaches the goal (a flight that has not arrived by ``max_time_s`` is
-``timeout``).
+it comes within ``near_miss_m`` of the radius without meeting (the flown path is also checked against the
+static obstacles and the altitude band, :func:`planner.metrics.static_bound`: a path that met them would count
+one collision more), ``min_dynamic_clearance_m`` the least distance to one; ``arrival_s`` the time it reaches
+the goal (a flight that has not arrived by ``max_time_s`` is ``timeout``).
 """
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ import numpy as np
 
 from .dynamic import RESOLVED_M, Dynamics, MovingObstacle, clearance_bound, position
 from .errors import PlanInputError
+from .metrics import in_band, static_bound
 from .sipp import prune_timed, safe_intervals, sipp
 from .sipp_apfa import sipp_apfa
 from .voxelgrid import grid
@@ -174,6 +176,8 @@ def _result(status, method, path, times, replans, ws, period, near_miss_m, reaso
             hits += 1
         elif sampled < radius + near_miss_m:
             near += 1
+    if not in_band(ws, path) or static_bound(path, ws, radius) < radius - RESOLVED_M:
+        hits += 1  # never expected (each plan keeps the static radius): the static geometry counts as one more
     still = np.linalg.norm(np.diff(path, axis=0), axis=1) <= 1e-12
     metrics = {"arrival_s": float(times[-1]) if status == "ok" else None,
                "wait_s": float(np.diff(times)[still].sum()) if len(still) else 0.0,

@@ -29,7 +29,7 @@ from . import (
 from .errors import PlanInputError
 
 if TYPE_CHECKING:
-    from .multi import TeamResult
+    from .flights import TeamResult
 
 
 def _stderr(line: str) -> None:

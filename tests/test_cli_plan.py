@@ -188,3 +188,22 @@ def test_plan_several_flights(tmp_path):
         assert all(len(f["times"]) == len(f["path"]) for f in o["flights"])
     text = run_cli("plan", tmp_path / "team.yaml")
     assert text.returncode == 0 and "min separation" in text.stdout and "uav-2" in text.stdout
+
+
+def test_plan_several_flights_refusals_and_figure(tmp_path):
+    """Issue 40: --multi and --order need a workshop's flights (and no --start/--goal); the team plans with
+    SIPP-A*, so another --method or a --param is refused, as is an order for CBS; --plot draws every flight."""
+    from tests.test_multi import _team_map
+    (tmp_path / "team.yaml").write_text(yaml.safe_dump(_team_map(3, 2)))
+    team = tmp_path / "team.yaml"
+    assert_input_error(run_cli("plan", REF, "--multi", "cbs"), "--multi", "declares no flights")
+    assert_input_error(run_cli("plan", REF, "--order", "1,0"), "--order", "declares no flights")
+    assert_input_error(run_cli("plan", team, "--start", "0.25,2.25,0.75", "--goal", "5.75,2.25,0.75", "--multi",
+                               "cbs"), "--multi", "not a --start/--goal flight")
+    assert_input_error(run_cli("plan", team, "--method", "apfa"), "--method apfa", "SIPP-A*")
+    assert_input_error(run_cli("plan", team, "--param", "step=0.5"), "--param", "no planner parameters")
+    assert_input_error(run_cli("plan", team, "--multi", "cbs", "--order", "1,0"), "--order", "CBS")
+    png = tmp_path / "team.png"
+    proc = run_cli("plan", team, "--method", "astar", "--plot", png)
+    assert proc.returncode == 0, proc.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from planner import DEFAULTS, parse_workshop
-from planner.metrics import compute_metrics, turn_angles, wrap_deg
+from planner.metrics import compute_metrics, in_band, static_bound, turn_angles, wrap_deg
 from tests.conftest import small_workshop
 
 
@@ -60,3 +60,23 @@ def test_turn_and_pitch_violations_counted():
     assert m["violations"]["turn"] == 1  # the reversal; exactly 90 deg is allowed
     assert m["violations"]["pitch"] == 1  # vertical climb
     assert m["max_pitch_deg"] == pytest.approx(90.0)
+
+
+def test_the_certified_static_bound_by_hand():
+    """A wall x 5..6, y 0..10, z 0..10: a segment along x = 4.5 (0.5 m from its face) has distance 0.5 at
+    every point; one crossing towards it from (0, 5, 1) to (5.2, 5, 1) comes within 0 (it enters the wall)."""
+    ws = _ws([{"name": "wall", "min": [5, 0, 0], "max": [6, 10, 10]}])
+    along = np.array([[4.5, 1, 1], [4.5, 9, 1]], float)
+    assert static_bound(along, ws, 0.5) == pytest.approx(0.5, abs=1e-6)
+    assert 0.5 - 1e-6 <= static_bound(along, ws, 0.5) <= 0.5
+    assert static_bound(along, ws, 0.6) <= 0.5  # asked for more than there is: the bound says less
+    into = np.array([[0, 5, 1], [5.2, 5, 1]], float)
+    assert static_bound(into, ws, 0.1) <= 0.0 + 1e-12
+    # a path passing the wall's corner (5, 0) at 0.3 m between its waypoints, not at them: the line x + y = 5 -
+    # 0.3 sqrt 2 is 0.3 m from the corner, farther from both faces (by hand)
+    c = 5 - 0.3 * math.sqrt(2)
+    corner = np.array([[4.0, c - 4.0, 1], [5.5, c - 5.5, 1]], float)
+    assert 0.3 - 0.01 <= static_bound(corner, ws, 0.1) <= 0.3 + 1e-12  # 2 cm pieces: 1 cm of slack at most
+    assert 0.3 - 1e-6 <= static_bound(corner, ws, 0.3) <= 0.3 + 1e-12  # refined where it matters
+    assert static_bound(corner, ws, 0.31) < 0.31 - 1e-6  # it comes nearer than 0.31 m
+    assert in_band(ws, along) and not in_band(ws, np.array([[4.5, 1, 0.2]]))  # under the band's 0.5

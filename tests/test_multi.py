@@ -1,6 +1,7 @@
 """Several UAVs (issue 40): prioritised planning and CBS over SIPP-A*.  Every plan keeps the separation between
-the UAVs and the radius from the moving box at every millisecond (an independent numpy computation); CBS's sum
-of arrival times is never above prioritised planning's on the same flights; the order is a parameter."""
+the UAVs and the radius from the static pillars and the moving box at every millisecond (an independent numpy
+computation); CBS's sum of arrival times is never above prioritised planning's on the same flights; the order is
+a parameter; a plan that fails the exact check is refused."""
 import functools
 
 import numpy as np
@@ -53,6 +54,9 @@ def _check_every_millisecond(data, result, separation):
     disp = np.stack([np.interp(rows[0, 0] + u, rows[:, 0], rows[:, k]) for k in (1, 2, 3)], axis=1)
     least = np.inf
     for a, p in enumerate(pos):
+        for ob in data["obstacles"]:  # the static pillars, and the altitude band
+            assert _box_distance(p, np.array(ob["min"]), np.array(ob["max"])).min() >= RADIUS - 1e-9
+        assert data["altitude"]["min"] - 1e-9 <= p[:, 2].min() and p[:, 2].max() <= data["altitude"]["max"] + 1e-9
         flying = t <= plans[a].times[-1]
         assert _box_distance(p[flying] - disp[flying], np.array(m["min"]), np.array(m["max"])).min() >= RADIUS - 1e-9
         for q in pos[a + 1:]:
@@ -131,3 +135,30 @@ def test_goals_nearer_than_the_separation_cannot_both_be_kept():
     assert not cbs.ok and "goals lie nearer than the separation" in cbs.plans[0].reason
     pp = plan_team(parse_workshop(data, source="t"))
     assert pp.metrics["failures"] == 1 and pp.plans[0].ok  # the second cannot end beside the first
+
+
+def test_a_plan_that_fails_the_exact_check_is_refused():
+    """The team's plans are checked against the geometry itself: constructed plans through a pillar, into the
+    moving box's way, or 0.3 m from another UAV (under the 0.5 m separation asked) become no_path."""
+    from planner.flights import FlightPlan
+    from planner.multi import _Setup, _verified
+
+    data = _team_map(1, 2)
+    data["obstacles"] = [{"name": "pillar", "min": [2.0, 0.0, 0.0], "max": [2.5, 1.0, 1.5]}]
+    data["moving"] = [{"name": "m", "min": [4.0, 5.0, 0.0], "max": [4.5, 5.5, 1.5], "trajectory": [[0, 0, 0, 0]]}]
+    ws = parse_workshop(data, source="t")
+    setup = _Setup(ws, ws.flights, None)
+    setup.sep = 0.5
+
+    def flight(name, a, b, t1=4.0):
+        return FlightPlan(name, "ok", np.array([a, b], float), np.array([0.0, t1]))
+
+    clear = flight("clear", [0.25, 3.25, 0.75], [5.75, 3.25, 0.75])
+    through = flight("through", [0.25, 0.75, 0.75], [5.75, 0.75, 0.75])  # y 0.75: inside the pillar's 0..1
+    into = flight("into", [3.25, 5.25, 0.75], [5.75, 5.25, 0.75])  # meets the (still) moving box at x 4..4.5
+    beside = flight("beside", [0.25, 3.55, 0.75], [5.75, 3.55, 0.75])  # 0.3 m from "clear" all the way
+    out = _verified(setup, (clear, through, into, beside))
+    assert [p.status for p in out] == ["ok", "no_path", "no_path", "no_path"]
+    assert "static" in out[1].reason and "moving" in out[2].reason and "from clear" in out[3].reason
+    apart = flight("apart", [0.25, 3.85, 0.75], [5.75, 3.85, 0.75])  # 0.6 m: kept
+    assert [p.status for p in _verified(setup, (clear, apart))] == ["ok", "ok"]

@@ -85,3 +85,20 @@ def test_bad_receding_inputs():
                              "uav": {"radius": RADIUS}, "altitude": {"min": 0.15, "max": 0.85}}, source="s")
     with pytest.raises(PlanInputError, match="needs moving obstacles"):
         simulate(static, START, GOAL)
+
+
+def test_the_simulation_counts_a_flown_path_through_the_static_geometry():
+    """A constructed flown path (not a plan) through a static crate at x 3..3.5 counts one collision, the same
+    path at y 0.25 beside it (0.35 m from the crate's face y 0.6) none; the forklift is never near either."""
+    from planner.receding import _result
+
+    data = {"name": "hall", "bounds": {"min": [0, 0, 0], "max": [8, 4, 1]}, "resolution": 0.5,
+            "uav": {"radius": RADIUS}, "altitude": {"min": 0.15, "max": 0.85}, "time_step_s": 0.25,
+            "obstacles": [{"name": "crate", "min": [3, 0.6, 0], "max": [3.5, 1.9, 1]}],
+            "moving": [{"name": "forklift", "min": FORK_MIN.tolist(), "max": FORK_MAX.tolist(),
+                        "trajectory": [[0, 0, 0, 0]]}]}
+    ws = parse_workshop(data, source="hall")
+    times = np.array([0.0, 6.5])
+    through = _result("ok", "astar", np.array([START, GOAL], float), times, [0.0], ws, 1.0, 0.5)
+    beside = _result("ok", "astar", np.array([[0.75, 0.25, 0.5], [7.25, 0.25, 0.5]]), times, [0.0], ws, 1.0, 0.5)
+    assert through.metrics["collisions"] == 1 and beside.metrics["collisions"] == 0
