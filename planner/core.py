@@ -14,7 +14,7 @@ from .astar import astar
 from .constraints import raise_pitch
 from .dynamic import dynamic_metrics, timed
 from .errors import PlanInputError, excerpt
-from .metrics import compute_metrics
+from .metrics import RESOLVED_M, compute_metrics, in_band, static_bound
 from .ompl import OMPL_METHODS, load_ompl, ompl_plan
 from .params import resolve_params
 from .search import segment_clear
@@ -260,7 +260,8 @@ def _with_dynamic(metrics: dict, path: np.ndarray, times: np.ndarray, ws: Worksh
 
 def _plan_timed(g: Grid, s: np.ndarray, t: np.ndarray, p: dict, method: str = "astar") -> PlanResult:
     """A* or APFA* among moving obstacles: SIPP-A* (planner.sipp) or SIPP-APFA* (planner.sipp_apfa), the path
-    checked at every moment (planner.dynamic).
+    checked at every moment (planner.dynamic) and along its length against the static obstacles
+    (planner.metrics.static_bound).
 
     The pitch is not raised (that would move timed waypoints); a steep move is counted in the violations.
     """
@@ -285,4 +286,7 @@ def _plan_timed(g: Grid, s: np.ndarray, t: np.ndarray, p: dict, method: str = "a
     metrics = _with_dynamic(compute_metrics(path[~still], ws, p, runtime, expanded), path, times, ws)
     if metrics["violations"]["dynamic_collision"]:  # never expected: the safe intervals are conservative
         return PlanResult("no_path", method, path, metrics, p, "the timed path failed the exact check", times)
+    if not in_band(ws, path) or static_bound(path, ws, ws.uav_radius) < ws.uav_radius - RESOLVED_M:
+        return PlanResult("no_path", method, path, metrics, p, "the path failed the exact check against the static "
+                          "obstacles", times)  # never expected either: each move was checked
     return PlanResult(status, method, path, metrics, p, reason, times)

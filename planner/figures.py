@@ -84,8 +84,13 @@ def _z_axis(ax, extent: np.ndarray) -> None:
     ax.set_zlabel("z (m)" if stretch < 1.01 else f"z (m, drawn x{stretch:.1f})", labelpad=6)
 
 
-def paths_figure(ws: Workshop, paths: dict, title: str = ""):
-    """3D figure of the workshop with one or more labelled paths (label -> N x 3 array)."""
+def paths_figure(ws: Workshop, paths: dict, title: str = "", times: dict | None = None):
+    """3D figure of the workshop with one or more labelled paths (label -> N x 3 array).
+
+    With ``times`` (label -> the N waypoint times in seconds, for timed paths among moving obstacles or of
+    several UAVs), each path's waypoints are also drawn as dots coloured by their time on one shared scale,
+    with a colour bar "time (s)".
+    """
     fig = plt.figure(figsize=(7.5, 7))
     ax = fig.add_subplot(projection="3d")
     ends = [np.asarray(p) for p in paths.values() if len(p) > 1]
@@ -93,6 +98,14 @@ def paths_figure(ws: Workshop, paths: dict, title: str = ""):
     for i, (label, path) in enumerate(paths.items()):
         p = np.asarray(path)
         ax.plot(p[:, 0], p[:, 1], p[:, 2], color=COLOURS[i % len(COLOURS)], linewidth=2, label=label)
+    if times:
+        top = max(float(np.max(t)) for t in times.values()) or 1.0
+        dots = None
+        for label, t in times.items():
+            p = np.asarray(paths[label])
+            dots = ax.scatter(p[:, 0], p[:, 1], p[:, 2], c=np.asarray(t, float), cmap="viridis", vmin=0.0,
+                              vmax=top, s=14, depthshade=False)
+        fig.colorbar(dots, ax=ax, shrink=0.6, pad=0.08, label="time (s)")
     ax.view_init(elev=28, azim=-58)
     ax.set_title(title or ws.name)
     ax.legend(loc="upper left", fontsize=8)

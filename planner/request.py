@@ -96,7 +96,9 @@ class Planned:
     def write_figure(self, path) -> bool:
         """Write a 3D figure of the path to ``path`` (a PNG); a path of fewer than two points draws none (False)."""
         label = METHOD_LABELS[self.method]
-        return _write_figure(self.workshop, {label: self.result.path}, f"{label}: {self.result.status}", path)
+        timed = self.result.times is not None and self.workshop.dynamics is not None  # time as colour
+        return _write_figure(self.workshop, {label: self.result.path}, f"{label}: {self.result.status}", path,
+                             {label: self.result.times} if timed else None)
 
 
 @dataclass(frozen=True)
@@ -117,20 +119,21 @@ class PlannedTeam:
     def write_figure(self, path) -> bool:
         """Write a 3D figure of the flights' paths to ``path`` (a PNG); none when no flight has a path (False)."""
         paths = {p.name: p.path for p in self.result.plans if len(p.path) > 1}
+        times = {p.name: p.times for p in self.result.plans if len(p.path) > 1}
         status = "ok" if self.result.ok else "no_path"
         return _write_figure(self.workshop, paths, f"{self.result.mode}, {len(self.result.plans)} flights: {status}",
-                             path)
+                             path, times)
 
 
-def _write_figure(ws: Workshop, paths: dict, title: str, path) -> bool:
-    """A 3D figure of ``paths`` (label -> N x 3) written to ``path``; False (nothing written) when none has two
-    points."""
+def _write_figure(ws: Workshop, paths: dict, title: str, path, times: dict | None = None) -> bool:
+    """A 3D figure of ``paths`` (label -> N x 3; ``times``: label -> the waypoints' times, drawn as colour)
+    written to ``path``; False (nothing written) when none has two points."""
     if not any(len(p) > 1 for p in paths.values()):
         return False
     import matplotlib.pyplot as plt  # the figures' libraries load only for a figure
 
     from .figures import paths_figure
-    fig = paths_figure(ws, paths, title)
+    fig = paths_figure(ws, paths, title, times)
     try:
         fig.savefig(path, dpi=100)
     except OSError as exc:

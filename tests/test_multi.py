@@ -162,3 +162,26 @@ def test_a_plan_that_fails_the_exact_check_is_refused():
     assert "static" in out[1].reason and "moving" in out[2].reason and "from clear" in out[3].reason
     apart = flight("apart", [0.25, 3.85, 0.75], [5.75, 3.85, 0.75])  # 0.6 m: kept
     assert [p.status for p in _verified(setup, (clear, apart))] == ["ok", "ok"]
+
+
+def test_the_team_figure_draws_time_as_colour():
+    """The plan figure of timed paths: each flight's waypoints as dots coloured by their times, on one scale
+    from 0 to the last arrival, with a colour bar; without times, no dots (the static figure as before)."""
+    import matplotlib.pyplot as plt
+
+    from planner.figures import paths_figure
+
+    data, pp, _, _ = _solved(1, 2)
+    ws = parse_workshop(data, source="t")
+    paths = {p.name: p.path for p in pp.plans}
+    fig = paths_figure(ws, paths, "t", {p.name: p.times for p in pp.plans})
+    dots = [c for c in fig.axes[0].collections if c.get_array() is not None]
+    assert len(dots) == 2
+    for c, p in zip(dots, pp.plans):
+        assert np.array_equal(np.asarray(c.get_array()), p.times)
+        assert c.norm.vmin == 0.0 and c.norm.vmax == max(q.times[-1] for q in pp.plans)
+    assert fig.axes[-1].get_ylabel() == "time (s)"
+    plt.close(fig)
+    fig = paths_figure(ws, paths, "t")
+    assert not [c for c in fig.axes[0].collections if c.get_array() is not None] and len(fig.axes) == 1
+    plt.close(fig)
