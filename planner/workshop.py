@@ -32,6 +32,7 @@ from .workshopspec import (
     _CylinderSpec,
     _field_name,
     _WorkshopSpec,
+    _WorldSpec,
 )
 
 
@@ -133,7 +134,7 @@ def parse_workshop(data: Any, source: str = "<workshop>", content_hash: str = ""
     folder = Path(folder) if folder is not None else Path.cwd()
     obstacles: list[Obstacle] = []
     entries: list[int] = []  # each obstacle's index among the file's obstacles (a file entry gives several)
-    floors, files, warnings, geometry = [], [], [], []
+    floors, files, warnings, geometry, actors = [], [], [], [], []
     for i, ob in enumerate(spec.obstacles):
         if isinstance(ob, _BoxSpec):
             found = [Box(ob.name, ob.min, ob.max, ob.clearance, ob.kind)]
@@ -141,6 +142,9 @@ def parse_workshop(data: Any, source: str = "<workshop>", content_hash: str = ""
             found = [Cylinder(ob.name, ob.center, ob.radius, ob.z, ob.clearance, ob.kind)]
         else:
             found, floor, read, said = _file_obstacles(ob, folder)
+            if isinstance(ob, _WorldSpec):  # its actors with a trajectory move (planner.worlds.actors)
+                from .worlds.actors import world_actors
+                actors += world_actors((folder / ob.world).resolve())
             geometry.append((str((folder / getattr(ob, next(k for k in _FILE_ENTRIES if isinstance(
                 ob, _FILE_ENTRIES[k])))).resolve()), _geometry_digest(found, floor)))
             floors += [floor] if floor is not None else []
@@ -169,19 +173,21 @@ def parse_workshop(data: Any, source: str = "<workshop>", content_hash: str = ""
         safety_distance=spec.safety_distance, start=spec.start, goal=spec.goal, obstacles=tuple(obstacles),
         max_voxels=spec.max_voxels, source=source, content_hash=content_hash, files=tuple(files),
         warnings=tuple(warnings), geometry=_merged(geometry), speed_mps=spec.speed_mps,
-        dynamics=_dynamics(spec, source), flights=_flights(spec, source))
+        dynamics=_dynamics(spec, source, actors), flights=_flights(spec, source))
     for label in ("start", "goal"):
         if getattr(ws, label) is not None:
             check_endpoint(ws, getattr(ws, label), label)
     return ws
 
 
-def _dynamics(spec: _WorkshopSpec, source: str):
-    """The moving obstacles of a workshop (:func:`planner.dynamic.parse_dynamics`), None when it has none."""
-    if not spec.moving:
+def _dynamics(spec: _WorkshopSpec, source: str, actors: list | None = None):
+    """The moving obstacles of a workshop (:func:`planner.dynamic.parse_dynamics`): its ``moving`` entries, then
+    its worlds' actors (``actors``, as such entries); None when it has none."""
+    moving = list(spec.moving) + list(actors or [])
+    if not moving:
         return None
     from .dynamic import parse_dynamics  # planner.dynamic builds on this module's shapes
-    return parse_dynamics(spec.moving, source, spec.speed_mps, spec.time_step_s, spec.dynamic_margin_m)
+    return parse_dynamics(moving, source, spec.speed_mps, spec.time_step_s, spec.dynamic_margin_m)
 
 
 def _flights(spec: _WorkshopSpec, source: str):

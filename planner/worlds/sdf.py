@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .actors import has_trajectory
 from .common import WORLD_SUFFIXES, Part, Scene, _fail, _numbers, _quaternion, _rotation, _show, _tag, _transform
 from .primitives import polyline_triangles
 from .sdf_files import (
@@ -146,8 +147,8 @@ def _scope(elem, file: Path, frame, loader: _Loader, root: str, owner: str | Non
                            (_text(child, "uri") or "").strip())
             name = given or _name(model, _show(model_file), "model")
         else:
-            if kind in _SKIPPED and root == "world":
-                loader.skip(kind)
+            if kind in _SKIPPED and root == "world" and not (kind == "actor" and has_trajectory(child)):
+                loader.skip(kind)  # an actor with a trajectory is a moving obstacle (planner.worlds.actors)
             continue
         if name in entries:
             raise _fail(where, f"{kind} {name!r}: the name is used twice in one scope")
