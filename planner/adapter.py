@@ -1,12 +1,15 @@
 """The function campaigns call: ``target: planner.adapter:evaluate``."""
 from __future__ import annotations
 
+import math
 import statistics
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from .core import plan
+from .dynamic import MovingObstacle
 from .errors import excerpt
 from .features import features
 from .ompl import OMPL_METHODS, load_ompl
@@ -14,8 +17,10 @@ from .params import PARAMS
 from .workshop import load_workshop
 
 RUN_KEYS = {"workshop", "method", "planner", "start", "goal", "timing_repeats", "resolution", "failure",
-            # issue 40: the flight's speed, several flights (planner.multi), receding horizon (planner.receding)
-            "speed_mps", "flights", "multi", "order", "separation_m", "replan_every_s", "horizon_s", "near_miss_m"}
+            # issue 40: the flight's speed, several flights (planner.multi), receding horizon (planner.receding),
+            # the moving obstacles' speed
+            "speed_mps", "flights", "multi", "order", "separation_m", "replan_every_s", "horizon_s", "near_miss_m",
+            "moving_speed"}
 
 
 def method_of(params: dict[str, Any]) -> str:
@@ -99,10 +104,33 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
 
 
 def _workshop(params: dict[str, Any]):
-    """The run's workshop, with its ``speed_mps`` when the run sets it (a control factor)."""
-    if "speed_mps" in params:
-        return load_workshop(params["workshop"], speed_mps=float(params["speed_mps"]))
-    return load_workshop(params["workshop"])
+    """The run's workshop, with its ``speed_mps`` when the run sets it (a control factor) and its moving
+    obstacles ``moving_speed`` times as fast (the traffic's speed, a noise factor: each trajectory's times
+    divided by it, the same places in the same order)."""
+    ws = (load_workshop(params["workshop"], speed_mps=float(params["speed_mps"])) if "speed_mps" in params
+          else load_workshop(params["workshop"]))
+    if "moving_speed" not in params:
+        return ws
+    k = params["moving_speed"]
+    if isinstance(k, bool) or not isinstance(k, (int, float)) or not math.isfinite(k) or k <= 0:
+        raise ValueError(f"moving_speed: must be a positive number (a factor on the moving obstacles' speed), "
+                         f"got {excerpt(k)}")
+    if ws.dynamics is None:
+        raise ValueError(f"moving_speed: {ws.source} has no moving obstacles")
+    key = (ws.source, ws.content_hash, ws.speed_mps, float(k))
+    if key not in _TRAFFIC:
+        if len(_TRAFFIC) > 64:
+            _TRAFFIC.clear()
+        moving = tuple(MovingObstacle(ob.shape, tuple((t / k, dx, dy, dz) for t, dx, dy, dz in ob.trajectory),
+                                      ob.repeat) for ob in ws.dynamics.moving)
+        # its own content hash: its grid is cached apart from the workshop's (planner.voxelgrid.grid)
+        _TRAFFIC[key] = replace(ws, dynamics=replace(ws.dynamics, moving=moving),
+                                content_hash=f"{ws.content_hash}:moving_speed={float(k)!r}")
+    return _TRAFFIC[key]
+
+
+#: the workshops of runs with a ``moving_speed``, one per (workshop, speed, factor)
+_TRAFFIC: dict = {}
 
 
 def _team(params: dict[str, Any], ws) -> bool:

@@ -1,7 +1,8 @@
 import pytest
+import yaml
 
 import planner
-from planner.adapter import evaluate
+from planner.adapter import evaluate, validate
 from tests.conftest import EXPERIMENTS, small_workshop
 
 
@@ -115,6 +116,33 @@ def test_a_flight_among_moving_obstacles_returns_its_timed_responses(tmp_path):
                                                                                    source="x"),
                                                             method="astar").metrics["arrival_s"])
 
+
+
+def test_the_moving_obstacles_speed_is_a_run_key(tmp_path):
+    """``moving_speed: 2`` flies the traffic twice as fast: the same as a workshop whose trajectory times are
+    halved by hand; a factor not positive, or a workshop without moving obstacles, is refused."""
+    from tests.test_dynamic import _random_map
+    data, _ = _random_map(1)
+    ws = _write(tmp_path, data)
+    halved = {**data, "moving": [{**m, "trajectory": [[r[0] / 2, *r[1:]] for r in m["trajectory"]]}
+                                 for m in data["moving"]]}
+    (tmp_path / "halved.yaml").write_text(yaml.safe_dump(halved))
+    for method in ("astar", "apfa"):
+        fast = evaluate({"workshop": ws, "method": method, "moving_speed": 2})
+        by_hand = evaluate({"workshop": str(tmp_path / "halved.yaml"), "method": method})
+        for name in ("arrival_s", "wait_s", "min_dynamic_clearance_m", "length_m", "violations_dynamic_collision"):
+            assert fast[name] == by_hand[name], name
+    same = evaluate({"workshop": ws, "method": "astar", "moving_speed": 1})
+    assert same["arrival_s"] == evaluate({"workshop": ws, "method": "astar"})["arrival_s"]
+    fast = evaluate({"workshop": ws, "method": "astar", "moving_speed": 2})
+    assert fast["arrival_s"] != same["arrival_s"]  # on this map the traffic's speed changes the flight
+    for bad in (0, -1, float("nan"), "fast"):
+        with pytest.raises(ValueError, match="moving_speed"):
+            validate({"workshop": ws, "method": "astar", "moving_speed": bad})
+    static = {k: v for k, v in data.items() if k != "moving"}
+    (tmp_path / "static.yaml").write_text(yaml.safe_dump(static))
+    with pytest.raises(ValueError, match="no moving obstacles"):
+        validate({"workshop": str(tmp_path / "static.yaml"), "method": "astar", "moving_speed": 2})
 
 def test_several_flights_return_the_team_s_responses(tmp_path):
     from planner.multi import plan_team
