@@ -102,3 +102,26 @@ def test_the_simulation_counts_a_flown_path_through_the_static_geometry():
     through = _result("ok", "astar", np.array([START, GOAL], float), times, [0.0], ws, 1.0, 0.5)
     beside = _result("ok", "astar", np.array([[0.75, 0.25, 0.5], [7.25, 0.25, 0.5]]), times, [0.0], ws, 1.0, 0.5)
     assert through.metrics["collisions"] == 1 and beside.metrics["collisions"] == 0
+
+
+def test_the_warehouse_traffic_campaign_s_flights_are_valid_and_its_held_out_traffic_unseen():
+    """experiments/warehouse_dynamic.yaml (issue 40) loads; every training and held-out flight passes the
+    adapter's checks at the design centre; the held-out traffic speeds are none of the training ones; and
+    its comparison names the four arms."""
+    import yaml
+
+    from planner.adapter import validate
+    from rsm_tune.campaign import load_campaign
+    from tests.conftest import EXPERIMENTS
+
+    campaign = load_campaign(EXPERIMENTS / "warehouse_dynamic.yaml")
+    assert {f.name for f in campaign.factors} >= {"speed_mps", "replan_every_s", "k_att", "rho0"}
+    spec = yaml.safe_load((EXPERIMENTS / "warehouse_dynamic.yaml").read_text())
+    centre = {f["name"]: (f["low"] + f["high"]) / 2 for f in spec["factors"]}
+    fixed = {**spec["fixed"], "workshop": str(EXPERIMENTS / spec["fixed"]["workshop"])}
+    held = spec["validation"]["scenarios"]
+    for s in spec["scenarios"] + held:
+        validate({**fixed, **centre, **{k: v for k, v in s.items() if k != "name"}})
+    assert not {s["moving_speed"] for s in held} & {s["moving_speed"] for s in spec["scenarios"]}
+    compare = yaml.safe_load((EXPERIMENTS / "warehouse_dynamic_compare.yaml").read_text())
+    assert [a["name"] for a in compare["arms"]] == ["SIPP-APFA*", "APFA* receding", "A* receding", "RRTConnect"]

@@ -1,0 +1,25 @@
+# Issue 40's comparison among the warehouse's traffic (experiments/warehouse_traffic.yaml), on the four
+# flights of experiments/warehouse_dynamic.yaml at the traffic's own speed: SIPP-APFA* told the
+# trajectories (planned once), receding-horizon APFA* and A* that see only the obstacles' positions and
+# velocities every second (planner.receding), and OMPL's RRTConnect (the ompl extra), which plans around
+# the static geometry only and flies its path at speed_mps without waiting. min_dynamic_clearance_m is the
+# least distance to a moving obstacle over the flight: under the UAV radius (0.3 m) is a collision.
+# Not here yet: static APFA* flown among the traffic (a plan of method apfa in a workshop with moving
+# obstacles is SIPP-APFA*'s), and RRTConnect with replanning (planner.receding replans with A* or APFA*).
+name: warehouse-dynamic-planners
+workshop: warehouse_traffic.yaml
+arms:
+  - {name: "SIPP-APFA*", method: apfa}
+  - {name: "APFA* receding", method: apfa, replan_every_s: 1.0, horizon_s: 5.0}
+  - {name: "A* receding", method: astar, replan_every_s: 1.0, horizon_s: 5.0}
+  - {name: RRTConnect, method: rrtconnect, params: {max_iterations: 250}}
+scenarios:
+  - {name: west-aisle, start: [-3.7, -9.0, 1.2], goal: [-3.7, 8.0, 1.5]}
+  - {name: bay, start: [-2.0, -5.0, 1.0], goal: [2.0, -1.0, 1.0]}
+  - {name: east-lane, start: [1.5, 0.5, 1.2], goal: [-0.2, 7.5, 1.5]}
+  - {name: cross, start: [-3.5, 0.0, 1.5], goal: [1.5, 6.0, 1.0]}
+replicates: 1
+metrics: [arrival_s, min_dynamic_clearance_m, length_m, runtime_s]
+goals: {arrival_s: min, min_dynamic_clearance_m: max, length_m: min, runtime_s: min}
+executor: {kind: serial}
+output: ../reports/warehouse-dynamic-planners
