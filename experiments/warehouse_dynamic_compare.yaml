@@ -1,14 +1,15 @@
 # Issue 40's comparison among the warehouse's traffic (experiments/warehouse_traffic.yaml), on the four
-# flights of experiments/warehouse_dynamic.yaml at the traffic's own speed: SIPP-APFA* told the
-# trajectories (planned once), receding-horizon APFA* and A* that see only the obstacles' positions and
-# velocities every second (planner.receding), and OMPL's RRTConnect (the ompl extra), which plans around
-# the static geometry only and flies its path at speed_mps without waiting. min_dynamic_clearance_m is the
-# least distance to a moving obstacle over the flight: under the UAV radius (0.3 m) is a collision.
-# Not here yet: static APFA* flown among the traffic (a plan of method apfa in a workshop with moving
-# obstacles is SIPP-APFA*'s), and RRTConnect with replanning (planner.receding replans with A* or APFA*).
+# flights of experiments/warehouse_dynamic.yaml at the traffic's own speed: static APFA* (static_plan: it
+# plans around the static geometry only and flies its path at speed_mps among the traffic), SIPP-APFA* told
+# the trajectories (planned once), receding-horizon APFA* and A* that see only the obstacles' positions and
+# velocities every second (planner.receding), and OMPL's RRTConnect (the ompl extra; static geometry only,
+# as static APFA*). min_dynamic_clearance_m is the least distance to a moving obstacle over the flight: under
+# the UAV radius (0.3 m) is a collision. Not here yet: RRTConnect with replanning (planner.receding replans
+# with A* or APFA* only).
 name: warehouse-dynamic-planners
 workshop: warehouse_traffic.yaml
 arms:
+  - {name: "APFA* static", method: apfa, static_plan: true}
   - {name: "SIPP-APFA*", method: apfa}
   - {name: "APFA* receding", method: apfa, replan_every_s: 1.0, horizon_s: 5.0}
   - {name: "A* receding", method: astar, replan_every_s: 1.0, horizon_s: 5.0}

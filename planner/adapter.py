@@ -18,9 +18,9 @@ from .workshop import load_workshop
 
 RUN_KEYS = {"workshop", "method", "planner", "start", "goal", "timing_repeats", "resolution", "failure",
             # issue 40: the flight's speed, several flights (planner.multi), receding horizon (planner.receding),
-            # the moving obstacles' speed
+            # the moving obstacles' speed, a plan that does not see them
             "speed_mps", "flights", "multi", "order", "separation_m", "replan_every_s", "horizon_s", "near_miss_m",
-            "moving_speed"}
+            "moving_speed", "static_plan"}
 
 
 def method_of(params: dict[str, Any]) -> str:
@@ -81,6 +81,9 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
     ws = _workshop(params)  # once, not once per timing repeat
     if _team(params, ws) or "replan_every_s" in params:
         return timed_responses(params, ws)
+    among = ws  # the workshop whose moving obstacles the path is flown among
+    if _static_plan(params) and ws.dynamics is not None:
+        ws = _static(ws)
     for _ in range(repeats):
         result = plan_from(params, ws)
         if not result.ok and params.get("failure") == "record":
@@ -88,6 +91,9 @@ def evaluate(params: dict[str, Any]) -> dict[str, float]:
         if not result.ok:
             raise RuntimeError(f"planner status {result.status}" + (f" ({result.reason})" if result.reason else ""))
         runtimes.append(result.metrics["runtime_s"])
+    if among is not ws:  # planned around the static geometry only: flown among the moving obstacles, said
+        from .core import _with_dynamic
+        result = replace(result, metrics=_with_dynamic(result.metrics, result.path, result.times, among))
     out: dict[str, float] = {}
     for k, v in result.metrics.items():
         if k == "violations":
@@ -131,6 +137,25 @@ def _workshop(params: dict[str, Any]):
 
 #: the workshops of runs with a ``moving_speed``, one per (workshop, speed, factor)
 _TRAFFIC: dict = {}
+
+
+def _static_plan(params: dict[str, Any]) -> bool:
+    """A run's ``static_plan``: true plans around the static geometry only (the moving obstacles are not told
+    to the planner) and flies the path at ``speed_mps`` among them, its dynamic metrics saying what it met."""
+    value = params.get("static_plan", False)
+    if not isinstance(value, bool):
+        raise ValueError(f"static_plan: expected true or false, got {excerpt(value)}")
+    if value and ("replan_every_s" in params or "flights" in params):
+        raise ValueError("static_plan: a receding-horizon run or several flights plan among the moving obstacles")
+    return value
+
+
+def _static(ws):
+    """``ws`` without its moving obstacles (its own content hash: its grid is cached apart)."""
+    key = (ws.source, ws.content_hash, ws.speed_mps, "static")
+    if key not in _TRAFFIC:
+        _TRAFFIC[key] = replace(ws, dynamics=None, content_hash=f"{ws.content_hash}:static")
+    return _TRAFFIC[key]
 
 
 def _team(params: dict[str, Any], ws) -> bool:
@@ -206,6 +231,7 @@ def validate(params: dict[str, Any]) -> None:
         load_ompl(method)
     resolve_params({k: v for k, v in params.items() if k in PARAMS})
     ws = _workshop(params)  # loaded once per file version (see load_workshop)
+    _static_plan(params)
     g = grid(ws, params.get("resolution"))
     if _team(params, ws):
         _validate_team(params, ws, g)

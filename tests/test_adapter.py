@@ -173,3 +173,25 @@ def test_a_receding_horizon_run_returns_its_collisions(tmp_path):
     assert seldom["collisions"] == 1.0 and often["collisions"] == 0.0 and seldom["success"] == often["success"] == 1
     assert often["arrival_s"] > seldom["arrival_s"] and often["plans"] > seldom["plans"] == 1.0
     assert {"collisions", "near_misses", "plans"} <= evaluate.response_names
+
+
+def test_a_static_plan_is_flown_among_the_moving_obstacles(tmp_path):
+    """``static_plan: true``: APFA* plans as on the workshop without its moving obstacles (the same path
+    length) and the flown path meets the head-on box (as planner.plan's APF does; the distance by numpy
+    every millisecond in tests/test_dynamic.py); SIPP-APFA*, told the box, keeps the radius."""
+    from tests.test_dynamic import _box, _random_map
+    data, _ = _random_map(3)
+    static = _write(tmp_path, {k: v for k, v in data.items() if k != "moving"}, "static.yaml")
+    data["moving"] = [_box("oncoming", (2.4, 2.4, 0.0), (3.0, 3.0, 1.0), [[0, 0, 0, 0], [4, -2.4, -2.4, 0]])]
+    ws = _write(tmp_path, data)
+    blind = evaluate({"workshop": ws, "method": "apfa", "static_plan": True})
+    alone = evaluate({"workshop": static, "method": "apfa"})
+    told = evaluate({"workshop": ws, "method": "apfa"})
+    assert blind["length_m"] == alone["length_m"] and blind["waypoints"] == alone["waypoints"]
+    assert blind["violations_dynamic_collision"] == 1 and blind["min_dynamic_clearance_m"] < 0.1
+    assert blind["arrival_s"] == pytest.approx(alone["length_m"])  # 1 m/s, no waiting
+    assert told["violations_dynamic_collision"] == 0 and told["min_dynamic_clearance_m"] >= 0.1 - 1e-9
+    with pytest.raises(ValueError, match="static_plan"):
+        validate({"workshop": ws, "method": "apfa", "static_plan": "yes"})
+    with pytest.raises(ValueError, match="static_plan"):
+        validate({"workshop": ws, "method": "apfa", "static_plan": True, "replan_every_s": 1.0})
