@@ -14,11 +14,13 @@ from .astar import astar
 from .constraints import raise_pitch
 from .dynamic import dynamic_metrics, timed
 from .errors import PlanInputError, excerpt
-from .metrics import compute_metrics
+from .metrics import RESOLVED_M, compute_metrics, in_band, static_bound
 from .ompl import OMPL_METHODS, load_ompl, ompl_plan
 from .params import resolve_params
 from .search import segment_clear
 from .sipp import safe_intervals, sipp
+from .sipp_apfa import sipp_apfa
+from .sipp_apfa import workspace as sipp_apfa_workspace
 from .voxelgrid import Grid, grid
 from .workshop import Workshop, check_endpoint, load_workshop
 
@@ -127,11 +129,16 @@ def _warm_up(method: str) -> None:
     tiny = parse_workshop({"name": "warm-up", "bounds": {"min": [0, 0, 0], "max": [3, 3, 3]},
                            "resolution": 0.5, "uav": {"radius": 0.1}, "altitude": {"min": 0.2, "max": 2.8},
                            "safety_distance": 0.5, "start": [0.6, 0.6, 0.6], "goal": [2.4, 2.4, 2.4],
-                           **({"moving": moving} if method == "sipp" else {})},
+                           **({"moving": moving} if method.startswith("sipp") else {})},
                           source="<warm-up>", content_hash="warm-up")
     tg = grid(tiny)
-    if method == "sipp":
-        sipp(tg, np.array(tiny.start), np.array(tiny.goal), tiny.dynamics, safe_intervals(tg, tiny.dynamics))
+    if method in ("sipp", "sipp-apfa"):
+        si = safe_intervals(tg, tiny.dynamics)
+        if method == "sipp":
+            sipp(tg, np.array(tiny.start), np.array(tiny.goal), tiny.dynamics, si)
+        else:
+            sipp_apfa(tg, np.array(tiny.start), np.array(tiny.goal), resolve_params({"sense_radius": 1.0}),
+                      tiny.dynamics, si)
         _WARM.add(method)
         return
     tg.density(1.0)
@@ -223,8 +230,8 @@ def plan(workshop: Workshop | str | Path, start=None, goal=None, method: str | N
     if method == "astar":
         g.padded_distance()
         g.near_obstacles()
-    if ws.dynamics is not None and method == "astar":
-        return _plan_timed(g, s, t, p)
+    if ws.dynamics is not None and method in ("astar", "apfa"):
+        return _plan_timed(g, s, t, p, method)
     reason = ""
     t0 = time.perf_counter()
     out = METHODS[method](g, s, t, p)
@@ -251,8 +258,10 @@ def _with_dynamic(metrics: dict, path: np.ndarray, times: np.ndarray, ws: Worksh
     return {**metrics, **dyn, "violations": {**metrics["violations"], "dynamic_collision": hit}}
 
 
-def _plan_timed(g: Grid, s: np.ndarray, t: np.ndarray, p: dict) -> PlanResult:
-    """A* among moving obstacles: SIPP (planner.sipp), its path checked at every moment (planner.dynamic).
+def _plan_timed(g: Grid, s: np.ndarray, t: np.ndarray, p: dict, method: str = "astar") -> PlanResult:
+    """A* or APFA* among moving obstacles: SIPP-A* (planner.sipp) or SIPP-APFA* (planner.sipp_apfa), the path
+    checked at every moment (planner.dynamic) and along its length against the static obstacles
+    (planner.metrics.static_bound).
 
     The pitch is not raised (that would move timed waypoints); a steep move is counted in the violations.
     """
@@ -260,15 +269,24 @@ def _plan_timed(g: Grid, s: np.ndarray, t: np.ndarray, p: dict) -> PlanResult:
     key = ("safe intervals", ws.dynamics)
     if key not in g._cache:  # built with the map, not timed
         g._cache[key] = safe_intervals(g, ws.dynamics)
-    _warm_up("sipp")
-    t0 = time.perf_counter()
-    path, times, status, expanded, reason = sipp(g, s, t, ws.dynamics, g._cache[key])
+    if method == "apfa":
+        _warm_up("sipp-apfa")
+        sipp_apfa_workspace(g, g._cache[key])  # built with the map, not timed
+        t0 = time.perf_counter()
+        path, times, status, expanded, reason = sipp_apfa(g, s, t, p, ws.dynamics, g._cache[key])
+    else:
+        _warm_up("sipp")
+        t0 = time.perf_counter()
+        path, times, status, expanded, reason = sipp(g, s, t, ws.dynamics, g._cache[key])
     runtime = time.perf_counter() - t0
     if status != "ok":
-        return PlanResult(status, "astar", path, {"runtime_s": float(runtime), "expanded_nodes": int(expanded)}, p,
+        return PlanResult(status, method, path, {"runtime_s": float(runtime), "expanded_nodes": int(expanded)}, p,
                           reason, times)
     still = np.concatenate([[False], np.linalg.norm(np.diff(path, axis=0), axis=1) <= 1e-12])
     metrics = _with_dynamic(compute_metrics(path[~still], ws, p, runtime, expanded), path, times, ws)
     if metrics["violations"]["dynamic_collision"]:  # never expected: the safe intervals are conservative
-        return PlanResult("no_path", "astar", path, metrics, p, "the timed path failed the exact check", times)
-    return PlanResult(status, "astar", path, metrics, p, reason, times)
+        return PlanResult("no_path", method, path, metrics, p, "the timed path failed the exact check", times)
+    if not in_band(ws, path) or static_bound(path, ws, ws.uav_radius) < ws.uav_radius - RESOLVED_M:
+        return PlanResult("no_path", method, path, metrics, p, "the path failed the exact check against the static "
+                          "obstacles", times)  # never expected either: each move was checked
+    return PlanResult(status, method, path, metrics, p, reason, times)

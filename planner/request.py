@@ -1,12 +1,17 @@
 """One flight planned as ``rsm-tune plan`` asks for it: a world loaded with the command's options, the method
 and parameters chosen from a tuned-parameter file (its gain schedule's gains for the flight, where it has
 one), an explicit method and ``--param NAME=VALUE`` overrides; the result with its world, and its figure.
+A workshop that declares ``flights`` and no end points is planned as a team (:mod:`planner.multi`,
+``--multi``, ``--order``).
 
 The messages name the command's options (``--method``, ``--param``, ``--plot``).
 """
+from __future__ import annotations
+
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from . import (
     METHOD_LABELS,
@@ -22,6 +27,9 @@ from . import (
     schedule_lookup,
 )
 from .errors import PlanInputError
+
+if TYPE_CHECKING:
+    from .flights import TeamResult
 
 
 def _stderr(line: str) -> None:
@@ -87,26 +95,59 @@ class Planned:
 
     def write_figure(self, path) -> bool:
         """Write a 3D figure of the path to ``path`` (a PNG); a path of fewer than two points draws none (False)."""
-        if len(self.result.path) < 2:
-            return False
-        import matplotlib.pyplot as plt  # the figures' libraries load only for a figure
-
-        from .figures import paths_figure
         label = METHOD_LABELS[self.method]
-        fig = paths_figure(self.workshop, {label: self.result.path}, f"{label}: {self.result.status}")
-        try:
-            fig.savefig(path, dpi=100)
-        except OSError as exc:
-            raise PlanInputError(f"--plot: cannot write {path} ({exc.strerror or exc})") from None
-        finally:
-            plt.close(fig)
-        return True
+        timed = self.result.times is not None and self.workshop.dynamics is not None  # time as colour
+        return _write_figure(self.workshop, {label: self.result.path}, f"{label}: {self.result.status}", path,
+                             {label: self.result.times} if timed else None)
+
+
+@dataclass(frozen=True)
+class PlannedTeam:
+    """A workshop's several flights planned together (:func:`planner.multi.plan_team`): the world and the
+    team's result (``result.ok``: every flight has a plan)."""
+
+    workshop: Workshop
+    result: TeamResult
+    resolution: float | None = None
+
+    def summary(self) -> str:
+        return self.result.summary()
+
+    def to_dict(self) -> dict:
+        return {**self.result.to_dict(), "world": self.workshop.describe(self.resolution)}
+
+    def write_figure(self, path) -> bool:
+        """Write a 3D figure of the flights' paths to ``path`` (a PNG); none when no flight has a path (False)."""
+        paths = {p.name: p.path for p in self.result.plans if len(p.path) > 1}
+        times = {p.name: p.times for p in self.result.plans if len(p.path) > 1}
+        status = "ok" if self.result.ok else "no_path"
+        return _write_figure(self.workshop, paths, f"{self.result.mode}, {len(self.result.plans)} flights: {status}",
+                             path, times)
+
+
+def _write_figure(ws: Workshop, paths: dict, title: str, path, times: dict | None = None) -> bool:
+    """A 3D figure of ``paths`` (label -> N x 3; ``times``: label -> the waypoints' times, drawn as colour)
+    written to ``path``; False (nothing written) when none has two points."""
+    if not any(len(p) > 1 for p in paths.values()):
+        return False
+    import matplotlib.pyplot as plt  # the figures' libraries load only for a figure
+
+    from .figures import paths_figure
+    fig = paths_figure(ws, paths, title, times)
+    try:
+        fig.savefig(path, dpi=100)
+    except OSError as exc:
+        raise PlanInputError(f"--plot: cannot write {path} ({exc.strerror or exc})") from None
+    finally:
+        plt.close(fig)
+    return True
 
 
 def plan_request(workshop, start=None, goal=None, method: str | None = None, params_file=None, param_texts=(),
                  world: dict | None = None, resolution: float | None = None,
-                 say: Callable[[str], None] = _stderr) -> Planned:
-    """Plan one flight as ``rsm-tune plan`` states it.
+                 say: Callable[[str], None] = _stderr, multi: str | None = None,
+                 order: str | None = None) -> Planned | PlannedTeam:
+    """Plan one flight (or a workshop's several flights) as ``rsm-tune plan`` states it.
 
     Parameters
     ----------
@@ -126,16 +167,44 @@ def plan_request(workshop, start=None, goal=None, method: str | None = None, par
         Grid resolution in metres.
     say : callable
         Called with each warning and note line as it arises (default: printed on stderr).
+    multi, order : str, optional
+        For a workshop that declares ``flights`` (and no ``start`` or ``goal`` given): ``prioritised`` (default)
+        or ``cbs``, and prioritised planning's order ("1,0,2"; default as listed).
 
     Returns
     -------
-    Planned
-        The world, the method and the plan's result; the world's own warnings are ``workshop.warnings``.
+    Planned or PlannedTeam
+        The world, the method and the plan's result (or the team's); the world's own warnings are
+        ``workshop.warnings``.
     """
     ws = load_workshop(workshop, **(world or {}))
+    if ws.flights is not None and start is None and goal is None:
+        return _plan_team(ws, method, params_file, param_texts, multi, order, resolution)
+    for option, value in (("--multi", multi), ("--order", order)):
+        if value is not None:
+            raise PlanInputError(f"{option}: plans a workshop's several flights; {ws.source} declares no flights"
+                                 if ws.flights is None else f"{option}: plans the workshop's flights, not a "
+                                 "--start/--goal flight (leave those out)")
     scheduled = schedule_lookup(params_file, (ws, start, goal)) if params_file else None
     method, params = _method_and_params(method, params_file, param_texts, scheduled, say)
     if scheduled is not None:  # the flight's own gains from the file's schedule, said apart from the result
         say(f"note: {params_file}: {scheduled.summary()}")
     result = plan(ws, start=start, goal=goal, method=method, params=params, resolution=resolution)
     return Planned(ws, method, result, resolution)
+
+
+def _plan_team(ws: Workshop, method, params_file, param_texts, multi, order, resolution) -> PlannedTeam:
+    """The workshop's flights planned together with SIPP-A*: a method other than astar, tuned parameters and
+    an order for CBS are refused (the team's planners read none of them)."""
+    from .multi import plan_team  # numba's SIPP kernels, loaded for a team
+
+    if method not in (None, "astar"):
+        raise PlanInputError(f"--method {method}: a workshop's several flights are planned with SIPP-A* (astar)")
+    if params_file or param_texts:
+        raise PlanInputError(f"--param{'s' if params_file else ''}: a workshop's several flights are planned with "
+                             "SIPP-A*, which reads no planner parameters")
+    if multi == "cbs" and order is not None:
+        raise PlanInputError("--order: CBS plans the flights together, in no order (an order is prioritised "
+                             "planning's)")
+    result = plan_team(ws, mode=multi or "prioritised", order=order, resolution=resolution)
+    return PlannedTeam(ws, result, resolution)

@@ -142,6 +142,9 @@ class _WorkshopSpec(_Strict):
     speed_mps: float = Field(default=1.0, gt=0)
     time_step_s: float = Field(default=0.1, gt=0)
     dynamic_margin_m: float = Field(default=0.0, ge=0)
+    # several UAVs' flights (issue 40; validated in planner.multi)
+    flights: Optional[list[Any]] = None
+    separation_m: Any = None
 
 
 def _field_name(loc: tuple) -> str:

@@ -1,4 +1,5 @@
-"""``rsm-tune plan``: one path through a workshop, a Gazebo world, a mesh or a map (:mod:`planner.request`).
+"""``rsm-tune plan``: one path through a workshop, a Gazebo world, a mesh or a map, or a workshop's several
+flights (:mod:`planner.request`).
 
 The command line is the one place where rsm_tune meets planner: this module imports planner, no module of
 the library does.
@@ -41,7 +42,8 @@ def cmd_plan(args) -> int:
     if args.plot and (Path(args.plot).is_dir() or not Path(args.plot).parent.is_dir()):
         raise InputError(f"--plot: {args.plot} is a folder or lies in no existing folder; give a FILE.png path")
     planned = plan_request(args.workshop, start, goal, args.method, args.params, args.param, _world_options(args),
-                           args.resolution, say=lambda line: print(line, file=sys.stderr))
+                           args.resolution, say=lambda line: print(line, file=sys.stderr), multi=args.multi,
+                           order=args.order)
     say_warnings(planned.workshop.warnings)  # after the plan: a refused flight is one error line
     emit(planned, args.format)
     if args.plot:
@@ -71,6 +73,11 @@ def add_commands(sub) -> None:
                     help="a folder of Gazebo models (repeatable; also GAZEBO_MODEL_PATH, GZ_SIM_RESOURCE_PATH)")
     sp.add_argument("--height", type=float, help="an occupancy map's obstacle height in metres (default 2)")
     sp.add_argument("--speed", type=float, help="the flight's speed in m/s (default: the workshop's speed_mps, or 1)")
+    sp.add_argument("--multi", choices=["prioritised", "cbs"],
+                    help="a workshop's several flights (its flights:, no --start/--goal): prioritised planning "
+                         "(default) or CBS, over SIPP-A*")
+    sp.add_argument("--order", metavar="I,J,...",
+                    help="prioritised planning's order of the flights, by index (default: as listed)")
     format_option(sp)
     sp.add_argument("--plot", metavar="FILE.png", help="write a 3D figure of the path")
     sp.set_defaults(func=cmd_plan)
