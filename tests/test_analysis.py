@@ -26,7 +26,7 @@ def test_claims_get_the_models_own_change(tmp_path):
     path = toy_campaign(tmp_path, claims=claims)
     run_campaign(path, quiet=True, analyse=False)
     store = open_store(tmp_path / "out")
-    result = analyze_campaign(load_campaign(path), store.frame())
+    result = analyze_campaign(load_campaign(path).frozen, store.frame())
     store.close()
     got = result.to_dict()["claims"]
     want_1 = 100 * (_truth(1, 0.5) - _truth(-1, 0.5)) / _truth(-1, 0.5)

@@ -191,3 +191,46 @@ def test_the_split_rooms_stay_small():
         assert len(parts) > 1, f"rsm_tune.{package} is not split into parts"
         long = [f"{p.name} ({n} lines)" for p in parts if (n := len(p.read_text().splitlines())) > most]
         assert not long, f"rsm_tune.{package}: {long}"
+
+
+#: the loops layer and above: the modules that hold a loaded campaign (:class:`rsm_tune.campaign.Campaign`) and
+#: its runtime (:class:`rsm_tune.runtime.Runtime`); campaign.py itself and the package's lazy exports
+LOOPS = {"rsm_tune.campaign", "rsm_tune.runtime", "rsm_tune.workflow", "rsm_tune.folders", "rsm_tune.sequential",
+         "rsm_tune.tables", "rsm_tune.preview", "rsm_tune.study", "rsm_tune.tuning", "rsm_tune"}
+#: the names a campaign is handed down by (a tuner's problem holds it as ``problem.campaign``)
+CAMPAIGN_NAMES = {"campaign", "c", "spec"}
+
+
+def _campaign_methods() -> set[str]:
+    """The methods of :class:`rsm_tune.campaign.Campaign` (its properties are plain fields of the frozen spec)."""
+    tree = ast.parse((PKG / "campaign.py").read_text())
+    cls = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Campaign")
+    return {n.name for n in cls.body if isinstance(n, ast.FunctionDef) and not n.name.startswith("__")
+            and not any(ast.unparse(d) in ("property", "cached_property") for d in n.decorator_list)}
+
+
+def _held_campaign(node) -> bool:
+    """Whether ``node`` names a campaign handed down: ``campaign``, ``c``, ``spec`` or ``x.campaign``."""
+    return (isinstance(node, ast.Name) and node.id in CAMPAIGN_NAMES) or \
+        (isinstance(node, ast.Attribute) and node.attr == "campaign")
+
+
+def test_nothing_below_the_loops_calls_back_into_the_campaign():
+    """issue 37, a campaign spec handed down: below the loops layer no module imports rsm_tune.campaign or
+    calls a method of the campaign it was handed (design, seeded, flight_features, import_target, ...); they
+    read the frozen spec's fields (rsm_tune.frozen) and call what the loops hand them (rsm_tune.runtime)."""
+    methods = _campaign_methods()
+    assert {"design", "seeded", "flight_features", "import_target", "content_hash"} <= methods
+    found = []
+    for mod, path in _modules(PKG, "rsm_tune").items():
+        if mod in LOOPS or _in_cli(mod):
+            continue
+        for top in (True, False):
+            for lineno, name, names in _imports(path, mod, top):
+                if name == "rsm_tune.campaign" or (name == "rsm_tune" and "campaign" in names):
+                    found.append(f"{path.relative_to(PKG)}:{lineno} imports rsm_tune.campaign")
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and \
+                    node.func.attr in methods and _held_campaign(node.func.value):
+                found.append(f"{path.relative_to(PKG)}:{node.lineno} calls {ast.unparse(node.func)}()")
+    assert not found, found

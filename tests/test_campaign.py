@@ -213,6 +213,7 @@ def test_flight_features_are_stored_with_the_runs_and_leave_the_run_hash_alone(t
     store's meta, in the steps' inputs hashes, and never in the campaign's content hash (the runs do not
     depend on them)."""
     from rsm_tune.executors import executor_settings
+    from rsm_tune.runtime import Runtime
     from rsm_tune.store import Store
     from rsm_tune.workflow import StepContext, flight_features
     from tests.campaign_helpers import toy_campaign
@@ -230,7 +231,7 @@ def test_flight_features_are_stored_with_the_runs_and_leave_the_run_hash_alone(t
     out = tmp_path / "store"
     out.mkdir()
     with Store(out, write=True) as store:
-        assert flight_features(c, store) == {"a": {"z": 0.2}, "b": {"z": 0.75}}
+        assert flight_features(Runtime(c.frozen), store) == {"a": {"z": 0.2}, "b": {"z": 0.75}}
         assert store.get_meta("features") == {"a": {"z": 0.2}, "b": {"z": 0.75}}
         ctx, ctx0 = (StepContext(x, store, out, executor_settings(x.spec.executor)) for x in (c, plain))
         assert ctx0.features == {} and ctx.features == {"a": {"z": 0.2}, "b": {"z": 0.75}}

@@ -224,7 +224,8 @@ def test_provenance_fixed_holds_the_method_and_relative_paths(tmp_path):
                                                     "shift": 0.5, "timeout_s": 3}))
     sol = Solution(1, {"x": 0.5, "y": 0.0}, {"x": 0.5, "y": 0.0}, {"out": {"mean": 9.0, "ci": [8, 10], "pi": [7, 11]}},
                    {"out": 0.9, "overall": 0.9})
-    text = tuned_text(c, Optimum({"out": Goal("out", "maximize", lower=0, upper=10)}, [sol]), names=["x", "y", "shift"])
+    text = tuned_text(c.frozen, Optimum({"out": Goal("out", "maximize", lower=0, upper=10)}, [sol]),
+                      names=["x", "y", "shift"])
     data = yaml.safe_load(text)
     assert data["params"] == {"shift": 0.5, "x": 0.5, "y": 0.0}
     assert data["provenance"]["fixed"] == {"workshop": "maps/shop.yaml", "method": "rrtstar", "timeout_s": 3}

@@ -41,12 +41,12 @@ def valley_runs(tmp_path_factory):
 def _frame(path):
     c = load_campaign(path)
     with Store(c.output_dir()) as store:
-        return c, relative_frame(c, store)
+        return c, relative_frame(c.frozen, c.seeded, store)
 
 
 def test_the_combined_array_model_is_ols_on_controls_features_and_their_interactions(valley_runs):
     c, frame = _frame(valley_runs)
-    a = analyze_campaign(c, frame)
+    a = analyze_campaign(c.frozen, frame, features=c.flight_features)
     m = a.combined["y"]
     ok = frame[frame.status == "ok"]
     x = (ok["x"].to_numpy() - 0.5) / 1.5
@@ -108,7 +108,7 @@ def test_poe_is_the_formula_by_finite_differences_on_the_fitted_model(tmp_path):
     path = valley_campaign(tmp_path, responses=[{"name": "y"}, {"name": "y_poe", "poe_of": "y", "goal": "minimize"}])
     assert run_cli("run", path, "--quiet").returncode == 0
     c, frame = _frame(path)
-    a = analyze_campaign(c, frame)
+    a = analyze_campaign(c.frozen, frame, features=c.flight_features)
     ok = frame[frame.status == "ok"]
     x = (ok["x"].to_numpy() - 0.5) / 1.5
     z = (ok["scenario"].map({f"z{i}": v for i, v in enumerate(ZS)}).to_numpy() - 0.5) / 0.5
@@ -140,7 +140,7 @@ def test_over_all_holds_a_limit_on_every_training_flight_and_a_fraction_on_that_
         proc = run_cli("run", path, "--quiet")
         assert proc.returncode == 0, proc.stderr
         c, frame = _frame(path)
-        a = analyze_campaign(c, frame)
+        a = analyze_campaign(c.frozen, frame, features=c.flight_features)
         optimum = json.loads((tmp_path / f"o{over}" / "optimum.json").read_text())
         xa = optimum["solutions"][0]["factors_actual"]["x"]
         per_flight = [float(a.combined["clear"].predict({"x": xa, "z": zz}).mean) for zz in ZS]
@@ -207,7 +207,7 @@ def test_over_all_with_the_flights_averaged_uses_one_model_per_flight(tmp_path):
     xa = optimum["solutions"][0]["factors_actual"]["x"]
     ok = frame[frame.status == "ok"]
     per_flight = {s: np.polyval(np.polyfit(g["x"], g["clear"], 2), xa) for s, g in ok.groupby("scenario")}
-    fits = analyze_campaign(c, frame).flight_fits("clear")
+    fits = analyze_campaign(c.frozen, frame, features=c.flight_features).flight_fits("clear")
     for s, v in per_flight.items():
         assert float(fits[s].predict({"x": xa}).mean) == pytest.approx(v, rel=1e-9)
     assert min(per_flight.values()) >= 0.7 - 1e-9
@@ -223,7 +223,7 @@ def test_a_limit_no_gains_keep_on_every_flight_is_named_with_the_flights_that_br
     proc = run_cli("run", path, "--quiet")
     assert proc.returncode == 0, proc.stderr
     c, frame = _frame(path)
-    a = analyze_campaign(c, frame)
+    a = analyze_campaign(c.frozen, frame, features=c.flight_features)
     optimum = json.loads((tmp_path / "out" / "optimum.json").read_text())
     xa = optimum["solutions"][0]["factors_actual"]["x"]
     f = optimum["flights"]["clear"]

@@ -65,10 +65,10 @@ def test_ratios_to_the_reference_and_the_spread_across_flights_are_modelled_and_
     # the two surfaces are recovered: mean over the flights 1 + m, SD across them v (the quadratic is exact)
     c = load_campaign(path)
     with Store(out) as store:
-        frame = relative_frame(c, store)
+        frame = relative_frame(c.frozen, c.seeded, store)
     z = frame["scenario"].map({s["name"]: s["z"] for s in TRAIN})
     np.testing.assert_allclose(frame["path_length_ratio"], 1 + m(frame.x, frame.y) + z * v(frame.x), rtol=1e-12)
-    a = analyze_campaign(c, frame).fits
+    a = analyze_campaign(c.frozen, frame, features=c.flight_features).fits
     xs, ys = np.array([-0.7, 0.2, 1.1]), np.array([0.4, -0.9, 0.0])
     pts = np.column_stack([xs, ys])
     np.testing.assert_allclose(a["path_length_ratio"].predict(pts).mean, 1 + m(xs, ys), atol=1e-9)

@@ -20,10 +20,11 @@ def _campaign(tmp_path):
 def test_fixed_values_that_are_target_parameters_travel(tmp_path):
     c = _campaign(tmp_path)
     # without declared names: numeric, not a bool, not a run setting
-    assert tuned_params(c, {"x": 0.25, "y": -1}, names=None) == {"shift": 0.5, "x": 0.25, "y": -1.0}
+    assert tuned_params(c.frozen, {"x": 0.25, "y": -1}, names=None, target=c.import_target) == {"shift": 0.5, "x": 0.25,
+                                                                                            "y": -1.0}
     assert "timeout_s" in RUN_SETTINGS
     # with declared names: exactly those
-    assert tuned_params(c, {"x": 1, "y": 2}, names=["label", "x", "y"]) == {"label": "a", "x": 1.0, "y": 2.0}
+    assert tuned_params(c.frozen, {"x": 1, "y": 2}, names=["label", "x", "y"]) == {"label": "a", "x": 1.0, "y": 2.0}
 
 
 def _optimum(x):
@@ -36,14 +37,15 @@ def test_text_and_whether_a_confirmation_belongs(tmp_path):
     c = _campaign(tmp_path)
     conf = Confirmation({"x": 0.5, "y": 0.0}, 2, {"out": ResponseCheck(2, 0, 9.1, 9.0, (7.0, 11.0), True, True, 0.0)})
     assert confirms(conf, _optimum(0.5)) and not confirms(conf, _optimum(0.6)) and not confirms(None, _optimum(0.5))
-    data = yaml.safe_load(tuned_text(c, _optimum(0.5), conf, "2026-01-02T03:04:05", names=["x", "y"]))
+    data = yaml.safe_load(tuned_text(c.frozen, _optimum(0.5), conf, "2026-01-02T03:04:05", names=["x", "y"]))
     assert data["params"] == {"x": 0.5, "y": 0.0}
     prov = data["provenance"]
     assert prov["campaign"] == "toy" and prov["campaign_hash"] == c.content_hash()
     assert prov["date"] == "2026-01-02T03:04:05" and prov["desirability"] == 0.9
     assert prov["predicted"] == {"out": {"mean": 9.0, "pi": [7, 11]}}
     assert prov["confirmation"]["passed"] is True and prov["confirmation"]["responses"]["out"]["pass"] is True
-    assert yaml.safe_load(tuned_text(c, _optimum(0.5), None))["provenance"]["confirmation"] is None
+    made = yaml.safe_load(tuned_text(c.frozen, _optimum(0.5), None, target=c.import_target))
+    assert made["provenance"]["confirmation"] is None
 
 
 def test_numbers_are_written_without_float_noise(tmp_path):
@@ -53,7 +55,7 @@ def test_numbers_are_written_without_float_noise(tmp_path):
     sol = Solution(1, {"x": x, "y": y}, {"x": x, "y": y},
                    {"out": {"mean": 9.000000000000002, "ci": [8, 10], "pi": [6.999999999999999, 11.00000000000001]}},
                    {"out": 0.30000000000000004, "overall": 0.30000000000000004})
-    text = tuned_text(c, Optimum({"out": Goal("out", "maximize", lower=0, upper=10)}, [sol]), names=["x", "y"])
+    text = tuned_text(c.frozen, Optimum({"out": Goal("out", "maximize", lower=0, upper=10)}, [sol]), names=["x", "y"])
     assert "x: 4.0\n" in text and "y: 1.23456789\n" in text and "desirability: 0.3\n" in text
     data = yaml.safe_load(text)
     assert data["params"] == {"x": 4.0, "y": 1.23456789}
@@ -90,7 +92,7 @@ def test_a_text_level_is_written_as_text(tmp_path):
     c = load_campaign(toy_campaign(tmp_path, factors=[{"name": "x", "low": -1, "high": 1},
                                                       {"name": "y", "low": -1, "high": 1},
                                                       {"name": "mode", "levels": ["fast", 2, 0.5]}]))
-    assert tuned_params(c, {"x": 0.5, "mode": "fast"}, names=[]) == {"x": 0.5, "mode": "fast"}
-    assert tuned_params(c, {"x": 0.5, "mode": "2"}, names=[])["mode"] == 2
-    assert tuned_params(c, {"x": 0.5, "mode": "0.5"}, names=[])["mode"] == 0.5
+    assert tuned_params(c.frozen, {"x": 0.5, "mode": "fast"}, names=[]) == {"x": 0.5, "mode": "fast"}
+    assert tuned_params(c.frozen, {"x": 0.5, "mode": "2"}, names=[])["mode"] == 2
+    assert tuned_params(c.frozen, {"x": 0.5, "mode": "0.5"}, names=[])["mode"] == 0.5
     assert c.declared({"mode": "2", "x": 1.0, "other": "2"}) == {"mode": 2, "x": 1.0, "other": "2"}

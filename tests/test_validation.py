@@ -195,10 +195,12 @@ def test_a_baseline_sets_factors_or_fixed_values_unless_the_target_validates(tmp
     assert not (tmp_path / "out").exists()
     fixed = _campaign(tmp_path, "f.yaml", fixed={"shift": 0.0},
                       validation={"scenarios": HELDOUT, "baselines": {"up": {"shift": 0.5, "x": 1.0}}})
-    assert validation_points(load_campaign(fixed), {})["up"] == {"shift": 0.5, "x": 1.0}
+    f = load_campaign(fixed)
+    assert validation_points(f.frozen, f.import_target, {})["up"] == {"shift": 0.5, "x": 1.0}
     checked = _campaign(tmp_path, "c.yaml", target="toy_targets:quad_checked",
                         validation={"scenarios": HELDOUT, "baselines": {"corner": {"x": 1.0, "tilt": 2.0}}})
-    assert validation_points(load_campaign(checked), {})["corner"] == {"x": 1.0, "tilt": 2.0}
+    k = load_campaign(checked)
+    assert validation_points(k.frozen, k.import_target, {})["corner"] == {"x": 1.0, "tilt": 2.0}
 
 
 def test_a_random_target_gets_a_stable_seed_in_every_validation_run(tmp_path):

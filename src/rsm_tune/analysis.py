@@ -109,102 +109,102 @@ def campaign_table(frame: pd.DataFrame, factor_names, response_names, scenarios:
     return ok.sort_values("run_order").reset_index(drop=True)
 
 
-def analyze_campaign(campaign, frame: pd.DataFrame, changes: AnalysisChanges | None = None,
-                     features: dict | None = None) -> Analysis:
+def analyze_campaign(spec, frame: pd.DataFrame, changes: AnalysisChanges | None = None,
+                     features=None) -> Analysis:
     """Analyse a campaign's stored runs with the options of its ``analysis`` section and responses
-    (:meth:`rsm_tune.campaign.Campaign.analysis_options`), changed by ``changes``.
+    (``spec``: its :class:`rsm_tune.frozen.FrozenSpec`, whose ``analysis_options``), changed by ``changes``.
 
-    ``features`` (training scenario name -> {feature: value}; default: the campaign's
-    :meth:`~rsm_tune.campaign.Campaign.flight_features`) are what ``scenarios: features`` fits as noise
-    variables (:func:`rsm_tune.noise.analyze_features`)."""
-    options = campaign.analysis_options.updated(changes)
+    ``features`` (training scenario name -> {feature: value}, or a callable that returns them, such as
+    :meth:`rsm_tune.runtime.Runtime.flight_features`; called only when needed) are what ``scenarios:
+    features`` fits as noise variables (:func:`rsm_tune.noise.analyze_features`)."""
+    options = spec.analysis_options.updated(changes)
     scenarios = options.scenarios
     if scenarios == "features":
-        return _with_claims(campaign, _features_analysis(campaign, frame, options, campaign.flight_features()
-                                                         if features is None else features))
-    responses = campaign.response_names if scenarios == "mean" else campaign.per_run_names  # a spread needs means
-    unknown = {r for r, _ in options.transforms} - set(campaign.response_names)
+        feats = features() if callable(features) else features
+        return _with_claims(spec, _features_analysis(spec, frame, options, feats or {}))
+    responses = spec.response_names if scenarios == "mean" else spec.per_run_names  # a spread needs means
+    unknown = {r for r, _ in options.transforms} - set(spec.response_names)
     if unknown:
         raise InputError(f"--transform: no response named '{sorted(unknown)[0]}'")
     options = options.of_responses(responses)
-    data = campaign_table(frame, campaign.factor_names, responses, scenarios,
-                          campaign.spreads if scenarios == "mean" else None)
+    data = campaign_table(frame, spec.factor_names, responses, scenarios,
+                          spec.spreads if scenarios == "mean" else None)
     if data.empty:
-        raise InputError(f"{campaign.path}: no ok runs to analyse")
-    data, block = _blocks(campaign, data, scenarios)
-    result = analyze_frame(data, campaign.factors, responses, options, block=block,
-                           run_labels=data["run_order"].to_numpy(), region_radius=campaign.region_radius(),
-                           source=str(campaign.path), bounds=campaign.bounds)
-    if campaign.over:
-        result = replace(result, flights=flight_models(campaign, frame, options, list(campaign.over)))
-    return _with_claims(campaign, result)
+        raise InputError(f"{spec.path}: no ok runs to analyse")
+    data, block = _blocks(spec, data, scenarios)
+    result = analyze_frame(data, spec.factors, responses, options, block=block,
+                           run_labels=data["run_order"].to_numpy(), region_radius=spec.region_radius,
+                           source=str(spec.path), bounds=spec.bounds)
+    if spec.over:
+        result = replace(result, flights=flight_models(spec, frame, options, list(spec.over)))
+    return _with_claims(spec, result)
 
 
-def _with_claims(campaign, result: Analysis) -> Analysis:
-    if campaign.spec.claims:
-        result = replace(result, claims=tuple(check_claims(result.fits, campaign.factors, campaign.spec.claims)))
+def _with_claims(spec, result: Analysis) -> Analysis:
+    if spec.spec.claims:
+        result = replace(result, claims=tuple(check_claims(result.fits, spec.factors, spec.spec.claims)))
     return result
 
 
-def _features_analysis(campaign, frame: pd.DataFrame, options: AnalysisOptions, features: dict) -> Analysis:
+def _features_analysis(spec, frame: pd.DataFrame, options: AnalysisOptions, features: dict) -> Analysis:
     """The combined-array model (:mod:`rsm_tune.noise`): one row a run, the flights' features as noise
     factors; ``fits`` are the mean models (at the features' mean), with each POE response's."""
-    noise = noise_features(features, f"{campaign.path}: scenarios")
-    responses = [r for r in campaign.per_run_names]
+    noise = noise_features(features, f"{spec.path}: scenarios")
+    responses = [r for r in spec.per_run_names]
     options = options.of_responses(responses)
-    data = campaign_table(frame, campaign.factor_names, responses, "all")
+    data = campaign_table(frame, spec.factor_names, responses, "all")
     if data.empty:
-        raise InputError(f"{campaign.path}: no ok runs to analyse")
+        raise InputError(f"{spec.path}: no ok runs to analyse")
     unknown = sorted(set(data["scenario"]) - set(noise.values))
     if unknown:
-        raise InputError(f"{campaign.path}: scenario '{unknown[0]}' has runs but no features")
+        raise InputError(f"{spec.path}: scenario '{unknown[0]}' has runs but no features")
     for f in noise.names:
         data[f] = data["scenario"].map({s: z[f] for s, z in noise.values.items()}).astype(float)
-    data, block = _blocks(campaign, data, "all")
-    radius = campaign.region_radius()
-    combined = {r: fit(data, campaign.factors, r, options, block=block, run_labels=data["run_order"].to_numpy(),
-                       region_radius=radius, source=str(campaign.path), noise=noise.factors) for r in responses}
+    data, block = _blocks(spec, data, "all")
+    radius = spec.region_radius
+    combined = {r: fit(data, spec.factors, r, options, block=block, run_labels=data["run_order"].to_numpy(),
+                       region_radius=radius, source=str(spec.path), noise=noise.factors) for r in responses}
     zbar = noise.coded(noise.mean)
-    fits = {r: conditional(m, campaign.factors, zbar, radius) for r, m in combined.items()}
-    for name, of in campaign.poes.items():
+    fits = {r: conditional(m, spec.factors, zbar, radius) for r, m in combined.items()}
+    for name, of in spec.poes.items():
         fits[name] = poe_fit(combined[of], fits[of], noise, name)
     return Analysis(fits, options=options, combined=combined, noise=noise)
 
 
-def flight_models(campaign, frame: pd.DataFrame, options: AnalysisOptions, responses: list[str]) -> dict:
+def flight_models(spec, frame: pd.DataFrame, options: AnalysisOptions, responses: list[str]) -> dict:
     """Response -> {training flight: the model fitted to that flight's runs alone} (each flight flies the
     whole design): what ``over`` holds a limit on when the flights are averaged (``scenarios: mean``)."""
     ok = frame[frame.status == RunStatus.OK]
     out = {r: {} for r in responses}
-    for sc in campaign.scenarios:
-        data = campaign_table(ok[ok.scenario == sc["name"]], campaign.factor_names, responses, "all")
-        data, block = _blocks(campaign, data, "all")
+    for sc in spec.scenarios:
+        data = campaign_table(ok[ok.scenario == sc["name"]], spec.factor_names, responses, "all")
+        data, block = _blocks(spec, data, "all")
         for r in responses:
-            out[r][sc["name"]] = fit(data, campaign.factors, r, options.of_responses([r]), block=block,
-                                     region_radius=campaign.region_radius(),
-                                     source=f"{campaign.path}: scenario '{sc['name']}'")
+            out[r][sc["name"]] = fit(data, spec.factors, r, options.of_responses([r]), block=block,
+                                     region_radius=spec.region_radius,
+                                     source=f"{spec.path}: scenario '{sc['name']}'")
     return out
 
 
-def block_numbers(campaign, std_order) -> np.ndarray:
+def block_numbers(spec, std_order) -> np.ndarray:
     """Each run's block: 1, or 2 for the runs of an augmentation (their std_order follows the base design's)."""
-    n_base = len(campaign.base_design())
+    n_base = len(spec.base_design)
     return np.where(np.asarray(std_order, dtype=int) > n_base, 2, 1)
 
 
-def _blocks(campaign, data: pd.DataFrame, scenarios: str) -> tuple[pd.DataFrame, str | None]:
+def _blocks(spec, data: pd.DataFrame, scenarios: str) -> tuple[pd.DataFrame, str | None]:
     """The block column of the fit: the augmentation's blocks, the scenarios (``scenarios="block"``), both
     (one block per combination), or None."""
     parts = []
-    if campaign.augmentation is not None:
-        data = data.assign(block=block_numbers(campaign, data["std_order"]))
+    if spec.augmentation is not None:
+        data = data.assign(block=block_numbers(spec, data["std_order"]))
         parts.append(data["block"].astype(str))
     if scenarios == "block":
         parts.append(data["scenario"].astype(str))
     if not parts:
         return data, None
     if len(parts) == 1:
-        return data, "block" if campaign.augmentation is not None else "scenario"
+        return data, "block" if spec.augmentation is not None else "scenario"
     return data.assign(block_scenario=parts[0] + "/" + parts[1]), "block_scenario"
 
 

@@ -10,13 +10,14 @@ target is imported, so a target can live in a module beside the file.
 """
 from __future__ import annotations
 
-import os
+from functools import cached_property
 from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
 import pandas as pd
 
+from . import runtable
 from .analysisoptions import AnalysisOptions
 from .campaignspec import (  # noqa: F401 - re-exported
     RESERVED_NAMES,
@@ -25,7 +26,6 @@ from .campaignspec import (  # noqa: F401 - re-exported
     ResponseSpec,
     analysis_scenarios,
 )
-from .command import command_identity
 from .design import (
     Factor,
     augment_alpha,
@@ -33,16 +33,16 @@ from .design import (
     category_levels,
     make_design,
     optimal_augmentation,
-    randomized_order,
     region_radius,
 )
 from .errors import InputError
+from .frozen import FrozenSpec, checked_features, content_hash, declared, input_marks, named_files
 from .outputs import shown_path
-from .paths import digest, file_marks, fingerprint, resolve_paths
+from .paths import resolve_paths
 from .region import parse_constraint
 from .specfile import output_dir, read_yaml, validate
-from .store import Store, frame_records, stored_spec
-from .targets import FEATURES, import_target, scenario_features, seeded, seeding, target_params
+from .store import Store, stored_spec
+from .targets import FEATURES, import_target, seeded, seeding
 from .terms import aliased_terms, check_model_size, model_matrix, model_terms, reduced_cubic
 
 #: the model orders, lowest first
@@ -260,24 +260,8 @@ class Campaign:
         return parse_campaign(raw, self.path, check_target=False)
 
     def content_hash(self) -> str:
-        """Hash of what the runs depend on: target, fixed, factors, design, replicates, scenarios, the responses
-        the runs record (:attr:`recorded_names`).
-
-        The design enters without its second block (:meth:`augmentation`), so that
-        an augmented folder still belongs to its campaign file.  Files named in
-        ``fixed`` or a scenario enter by their content and
-        folders by their path relative to the campaign file (see
-        :func:`rsm_tune.paths.fingerprint`), so the hash does not depend on
-        where the checkout lives, and a changed workshop changes it.
-        """
-        s = self.spec
-        keep = {"target": command_identity(s.target, self.folder), "fixed": fingerprint(self.fixed, self.folder),
-                "factors": [f.identity() for f in s.factors],
-                "design": s.design.identity(), "replicates": s.replicates,
-                "scenarios": [fingerprint({k: v for k, v in sc.items() if k != FEATURES}, self.folder)
-                              for sc in self.scenarios],  # a flight's features do not change its runs
-                "responses": sorted(self.recorded_names)}  # a ratio or spread needs no new design run
-        return digest(keep)
+        """Hash of what the runs depend on (:func:`rsm_tune.frozen.content_hash`)."""
+        return content_hash(self.frozen)
 
     @property
     def uses_features(self) -> bool:
@@ -288,58 +272,35 @@ class Campaign:
                 or any(sc.get(FEATURES) is not None for sc in self.scenarios))
 
     def flight_features(self, scenarios: list[dict] | None = None, where: str = "scenarios") -> dict[str, dict]:
-        """Scenario name -> its features (:func:`rsm_tune.targets.scenario_features`), for the training
-        scenarios or ``scenarios`` (held-out flights); computed once per scenario (kept on the campaign).
-
-        Every scenario must have the same feature names; an empty mapping means no features at all.
-
-        Raises
-        ------
-        InputError
-            A feature that is not a number, a hook that fails, or scenarios whose feature names differ.
-        """
+        """Scenario name -> its features, for the training scenarios or ``scenarios`` (held-out flights)
+        (:func:`rsm_tune.frozen.checked_features`); computed once per scenario (kept on the campaign)."""
         cache = self.__dict__.setdefault("_features", {})
-        scenarios = self.scenarios if scenarios is None else scenarios
-        target = None
-        out = {}
-        for i, sc in enumerate(scenarios):
-            key = digest(fingerprint(sc, self.folder))
-            if key not in cache:
-                if target is None:
-                    target = self.import_target()
-                cache[key] = scenario_features(target, sc, self.fixed, f"{self.path}: {where}[{i}] ('{sc['name']}')")
-            out[sc["name"]] = cache[key]
-        taken = set(self.factor_names) | set(self.response_names) | RESERVED_NAMES
-        for name, v in out.items():
-            bad = sorted(k for k in v if k in taken or k.endswith("_coded") or any(c in k for c in ":^[]"))
-            if bad:
-                raise InputError(f"{self.path}: {where}: scenario '{name}': feature '{bad[0]}' is a factor's or "
-                                 "response's name, a run-table column or holds a model term's character (: ^ [ ])")
-        names = [tuple(v) for v in out.values()]
-        if names and any(set(n) != set(names[0]) for n in names):
-            bad = next(name for name, v in out.items() if set(v) != set(names[0]))
-            raise InputError(f"{self.path}: {where}: scenario '{bad}' has features {', '.join(out[bad]) or 'none'}, "
-                             f"scenario '{next(iter(out))}' has {', '.join(names[0]) or 'none'}: every flight needs "
-                             "the same features")
-        return out
+        return checked_features(self.frozen, self.import_target, self.scenarios if scenarios is None else scenarios,
+                                where, cache)
 
     def named_files(self) -> list[str]:
-        """The files that ``fixed`` and the scenarios name (what enters :meth:`content_hash` by content), as
-        ``fixed.workshop = workshop.yaml``."""
-        out = []
-        for where, values in [("fixed", self.fixed)] + [(f"scenarios[{i}]", s) for i, s in enumerate(self.scenarios)]:
-            for key, mark in fingerprint(values, self.folder).items():
-                if str(mark).startswith("sha256:"):
-                    out.append(f"{where}.{key} = {Path(os.path.relpath(values[key], self.folder)).as_posix()}")
-        return out
+        """The files that ``fixed`` and the scenarios name (:func:`rsm_tune.frozen.named_files`)."""
+        return named_files(self.frozen)
 
     def input_marks(self) -> dict[str, str]:
-        """Each input file that ``fixed`` and the scenarios name (and the files they make a run read),
-        relative to the campaign's folder, with its digest: what the run store keeps beside the hash."""
-        out: dict[str, str] = {}
-        for values in [self.fixed, *self.scenarios]:
-            out.update(file_marks(values, self.folder))
-        return out
+        """Each input file that ``fixed`` and the scenarios name, with its digest
+        (:func:`rsm_tune.frozen.input_marks`)."""
+        return input_marks(self.frozen)
+
+    @cached_property
+    def frozen(self) -> FrozenSpec:
+        """This campaign's parts as plain values (:class:`rsm_tune.frozen.FrozenSpec`), what the modules
+        below the loops receive; computed once."""
+        names = ("spec", "path", "folder", "raw", "name", "factors", "factor_names", "numeric_factors", "levels",
+                 "level_values", "limits", "fixed", "scenarios", "reference", "responses", "response_names",
+                 "ratios", "bounds", "spreads", "poes", "over", "recorded_names", "per_run_names",
+                 "response_units", "augmentation", "design_model", "analysis_model", "analysis_options",
+                 "constraints", "uses_features")
+        return FrozenSpec(**{n: getattr(self, n) for n in names},
+                          transforms={r.name: self.transform_of(r) for r in self.responses},
+                          design=self.design(),
+                          base_design=self.base_design(), region_radius=self.region_radius(),
+                          design_warnings=self.design_warnings())
 
     def to_dict(self) -> dict:
         return self.spec.model_dump(mode="json")
@@ -359,7 +320,7 @@ class Campaign:
 
     def declared(self, values: dict) -> dict:
         """``values`` with each categorical factor's level (its text) as the campaign declared it."""
-        return {k: self.level_values[k].get(str(v), v) if k in self.level_values else v for k, v in values.items()}
+        return declared(self.frozen, values)
 
     def seeded(self, params: dict, identity) -> dict:
         """A run's ``params`` (its levels as declared, :meth:`declared`) with its seed, where the target is random
@@ -463,73 +424,18 @@ def _check_model_estimable(c: Campaign) -> None:
 
 
 def ordered_points(c: Campaign, design: pd.DataFrame, seed: int) -> pd.DataFrame:
-    """The design's points x replicates in their run order (a seeded shuffle when ``randomize``), one row a
-    point and replicate (before scenarios and params): the order :func:`build_runs` runs them in."""
-    reps, n = c.spec.replicates, len(design)
-    block = design.iloc[np.tile(np.arange(n), reps)].reset_index(drop=True)  # the design once a replicate
-    block["replicate"] = np.repeat(np.arange(1, reps + 1), n)
-    block["point_order"] = randomized_order(len(block), c.spec.design.randomize, seed)
-    return block.sort_values("point_order", kind="stable").reset_index(drop=True)
+    """:func:`rsm_tune.runtable.ordered_points` of the campaign's frozen spec."""
+    return runtable.ordered_points(c.frozen, design, seed)
 
 
 def run_points(c: Campaign) -> pd.DataFrame:
-    """Every design point x replicate in run order (an augmented design's second block after the first)."""
-    design, seed = c.design(), c.spec.design.seed
-    if "block" not in design:
-        return ordered_points(c, design, seed)
-    return pd.concat([ordered_points(c, design[design.block == b], seed + b - 1) for b in (1, 2)],
-                     ignore_index=True)
-
-
-def _block_rows(c: Campaign, design: pd.DataFrame, seed: int) -> list[dict]:
-    hook = c.seed_hook()
-    block = ordered_points(c, design, seed)
-    rows = []
-    names = c.factor_names
-    scenarios = c.scenarios or [{"name": ""}]
-    common = [target_params(c.fixed, sc) for sc in scenarios]  # a run's params: these, then its factor values
-    for pt in frame_records(block):  # plain dicts: iterrows builds a Series a row (seconds for 10^5 runs)
-        actual = {f.name: pt[f.name] if f.categorical else float(pt[f.name]) for f in c.factors}
-        for sc, fixed in zip(scenarios, common):
-            row = {"std_order": int(pt["std_order"]), "point_type": pt["point_type"],
-                   "replicate": int(pt["replicate"]), "scenario": sc["name"]}
-            if "block" in pt:
-                row["block"] = int(pt["block"])
-            for n in names:
-                row[n] = actual[n]
-                row[f"{n}_coded"] = float(pt[f"{n}_coded"])
-            params = c.declared({**fixed, **actual})
-            row["params"] = seeded(hook, params, c.spec.design.seed,
-                                   ("design", row["std_order"], row["replicate"], sc["name"]))
-            rows.append(row)
-    return rows
+    """:func:`rsm_tune.runtable.run_points` of the campaign's frozen spec."""
+    return runtable.run_points(c.frozen)
 
 
 def build_runs(c: Campaign) -> pd.DataFrame:
-    """The run table: design point x replicate x scenario, with run order and params.
-
-    Runs (points x replicates) are shuffled together with the design seed when
-    ``randomize`` is on; a point's scenarios run one after another.  An augmented
-    design's second block follows the first, shuffled within itself with the seed + 1;
-    its runs carry a ``key`` (their block, standard order, replicate and scenario), and
-    their run ids here are provisional: the store gives them the next free ids
-    (:func:`rsm_tune.workflow.store_design_runs`), so that no stored run changes.
-    """
-    design = c.design()
-    seed = c.spec.design.seed
-    if "block" not in design:
-        rows = _block_rows(c, design, seed)
-    else:
-        rows = [r for b in (1, 2) for r in _block_rows(c, design[design.block == b], seed + b - 1)]
-    runs = pd.DataFrame(rows)
-    runs.insert(0, "run_order", np.arange(1, len(runs) + 1))
-    runs.insert(0, "run_id", np.arange(1, len(runs) + 1))
-    if "block" in runs:  # block 2 is keyed: the store gives it run ids after every run it holds
-        second = runs["block"] == 2
-        runs["key"] = None
-        runs.loc[second, "key"] = [digest({"block": 2, "std_order": int(r.std_order), "replicate": int(r.replicate),
-                                           "scenario": r.scenario}) for r in runs[second].itertuples()]
-    return runs
+    """The run table (:func:`rsm_tune.runtable.build_runs`), each run seeded by the target's hook."""
+    return runtable.build_runs(c.frozen, c.seed_hook())
 
 
 def load_stored_campaign(folder: str | Path) -> Campaign:

@@ -137,30 +137,31 @@ class Confirmation(Record):
         return "\n".join(lines)
 
 
-def confirm_runs(campaign, point: dict, runs: int, first: int) -> list[dict]:
-    """The run rows of ``runs`` confirmation replicates at ``point`` (each over every scenario), ids from ``first``."""
+def confirm_runs(spec, seeded, point: dict, runs: int, first: int) -> list[dict]:
+    """The run rows of ``runs`` confirmation replicates at ``point`` (each over every scenario), ids from ``first``;
+    ``seeded`` gives a run's params its seed (:meth:`rsm_tune.runtime.Runtime.seeded`)."""
     rows = []
     for rep in range(1, runs + 1):
-        for sc in campaign.scenarios or [{"name": ""}]:
+        for sc in spec.scenarios or [{"name": ""}]:
             row = {"run_id": first + len(rows), "std_order": 0, "run_order": first + len(rows),
                    "point_type": "confirm", "replicate": rep, "scenario": sc["name"],
-                   "params": campaign.seeded(target_params(campaign.fixed, sc, point), ("confirm", rep, sc["name"]))}
-            for f in campaign.factors:
+                   "params": seeded(target_params(spec.fixed, sc, point), ("confirm", rep, sc["name"]))}
+            for f in spec.factors:
                 row[f.name] = point[f.name]
                 row[f"{f.name}_coded"] = float(f.code(point[f.name]))
             rows.append(row)
     return rows
 
 
-def _stored_runs(campaign, store, point: dict, runs: int) -> list[dict]:
+def _stored_runs(spec, seeded, store, point: dict, runs: int) -> list[dict]:
     """The confirmation runs at ``point``: the stored ones when they were made there, else new ones."""
     meta = store.get_meta("confirm")
-    same = meta and meta.get("runs") == runs and same_point(meta["point"], point, campaign.factors)
+    same = meta and meta.get("runs") == runs and same_point(meta["point"], point, spec.factors)
     first = meta["run_ids"][0] if same else store.next_run_id()
-    rows = confirm_runs(campaign, point, runs, first)
+    rows = confirm_runs(spec, seeded, point, runs, first)
     ids = [r["run_id"] for r in rows]
     if not same:
-        store.add_runs(pd.DataFrame(rows), campaign.factor_names, kind="confirm", base=campaign.folder)
+        store.add_runs(pd.DataFrame(rows), spec.factor_names, kind="confirm", base=spec.folder)
         store.set_meta("confirm", {"point": point, "runs": runs, "run_ids": ids})
     return rows
 
@@ -207,40 +208,41 @@ def _per_replicate(ok: pd.DataFrame, name: str, spreads: dict) -> np.ndarray:
     return values[np.isfinite(values)]
 
 
-def confirm(campaign, store, fits, point: dict, runs: int, executor, quiet: bool = True,
+def confirm(spec, seeded, store, fits, point: dict, runs: int, executor, quiet: bool = True,
             goals: dict | None = None, limits: dict | None = None) -> Confirmation:
     """Run the target ``runs`` times at ``point`` (actual units) and test each response.
 
-    ``executor`` is an :class:`rsm_tune.executors.ExecutorSettings`; ``goals``
-    maps a response to its goal kind, for the verdicts' words (default: the
-    campaign's responses' goals).  The runs are stored as ``confirm`` runs; a
+    ``spec`` is the campaign's :class:`rsm_tune.frozen.FrozenSpec`, ``seeded`` gives a run's params its seed
+    (:meth:`rsm_tune.runtime.Runtime.seeded`).  ``executor`` is an :class:`rsm_tune.executors.ExecutorSettings`;
+    ``goals`` maps a response to its goal kind, for the verdicts' words (default: the campaign's responses'
+    goals).  The runs are stored as ``confirm`` runs; a
     repeated call at the same point re-runs only the ones that are not ``ok``.  ``limits`` (response ->
     ``(lower, upper)``) adds on how many training flights each held, the flight's mean over the runs (a
     flight without an ok run breaks it).  A POE response has no value per run and is not checked.
     """
     meta = store.get_meta("confirm")
-    if meta and same_point(meta.get("point"), point, campaign.factors):
+    if meta and same_point(meta.get("point"), point, spec.factors):
         point = dict(meta["point"])  # the runs made at it stand for this optimum, within POINT_TOL
-    rows = _stored_runs(campaign, store, point, runs)
+    rows = _stored_runs(spec, seeded, store, point, runs)
     ids = [r["run_id"] for r in rows]
     params = {r["run_id"]: r["params"] for r in rows}  # resolved paths (the store keeps them relative)
     todo = store.pending_runs(params, "confirm")
-    run_pending(store, todo, campaign.spec.target, str(campaign.folder), campaign.recorded_names, executor,
-                campaign.spec.timeout_s, campaign.spec.retries, quiet=quiet, desc="confirm")
-    frame = relative_frame(campaign, store, "confirm")
+    run_pending(store, todo, spec.spec.target, str(spec.folder), spec.recorded_names, executor,
+                spec.spec.timeout_s, spec.spec.retries, quiet=quiet, desc="confirm")
+    frame = relative_frame(spec, seeded, store, "confirm")
     ok = frame[frame.run_id.isin(ids) & (frame.status == RunStatus.OK)]
-    x = np.array([[point[f.name] for f in campaign.factors]])
-    goals = goals if goals is not None else {r.name: r.goal for r in campaign.responses}
-    checks = {name: check_response(m, x, _per_replicate(ok, name, campaign.spreads), runs, goals.get(name))
-              for name, m in fits.items() if name not in campaign.poes}
-    spread = _scenario_spread(ok, fits, campaign.scenarios) if ok["scenario"].nunique() > 1 else None
-    return Confirmation(point, runs, checks, spread, campaign.response_units,
-                        _flight_limits(ok, limits, campaign) if limits else None)
+    x = np.array([[point[f.name] for f in spec.factors]])
+    goals = goals if goals is not None else {r.name: r.goal for r in spec.responses}
+    checks = {name: check_response(m, x, _per_replicate(ok, name, spec.spreads), runs, goals.get(name))
+              for name, m in fits.items() if name not in spec.poes}
+    spread = _scenario_spread(ok, fits, spec.scenarios) if ok["scenario"].nunique() > 1 else None
+    return Confirmation(point, runs, checks, spread, spec.response_units,
+                        _flight_limits(ok, limits, spec) if limits else None)
 
 
-def _flight_limits(ok: pd.DataFrame, limits: dict, campaign) -> dict:
+def _flight_limits(ok: pd.DataFrame, limits: dict, spec) -> dict:
     """Response -> ``{held, of, text}``: on how many training flights its confirmation mean kept its limits."""
-    order = [sc["name"] for sc in campaign.scenarios] or [""]
+    order = [sc["name"] for sc in spec.scenarios] or [""]
     out = {}
     for r, (lo, hi) in limits.items():
         per = (ok.groupby("scenario")[r].mean() if r in ok else pd.Series(dtype=float)).reindex(order)

@@ -36,10 +36,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from .campaign import run_points
 from .optimal import cross_levels
 from .records import Record, plain
 from .region import Region
+from .runtable import run_points
 from .summary import table
 from .terms import aliased_terms, column_names, model_matrix, model_terms, parse_term
 
@@ -253,16 +253,17 @@ def evaluate_design(coded, names: list[str], model: str = "quadratic", region: R
                             warnings=tuple(_warnings(aliased, vif, leverage, power, df_resid)))
 
 
-def evaluate_campaign(campaign) -> DesignEvaluation:
+def evaluate_campaign(spec) -> DesignEvaluation:
     """:func:`evaluate_design` of a campaign's runs (design points x replicates, in run order; scenarios are
     averaged, as the analysis does by default) for its analysis model, over its region (the cube, a rotatable
     or spherical CCD's sphere, or the box cut by the design's constraints); imports no target, runs nothing.
-    An augmented design is evaluated without its block effect."""
-    c = campaign
+    An augmented design is evaluated without its block effect.  ``spec``: the campaign's
+    :class:`rsm_tune.frozen.FrozenSpec`."""
+    c = spec
     names = c.factor_names
     pts = run_points(c)
     coded = pts[[f"{n}_coded" for n in names]].to_numpy(dtype=float)
-    radius = c.region_radius()
+    radius = c.region_radius
     region = Region.box(len(c.numeric_factors), c.constraints, c.numeric_factors, radius)
     return evaluate_design(coded, names, c.design_model, region, seed=c.spec.design.seed, levels=c.levels)
 

@@ -15,6 +15,7 @@ from .goals import campaign_goals
 from .optimize import Optimum, PointPrediction, optimize_campaign, point_prediction
 from .outputs import read_json
 from .reference import relative_frame
+from .runtime import Runtime
 from .schedule import Schedule, ScheduledGains
 from .store import Store
 from .validation import ValidationResult
@@ -89,7 +90,7 @@ def confirm_folder(folder, runs=None, executor=None, workers=None, address=None,
     """Confirmation runs at a campaign folder's best solution (from optimum.json when present)."""
     ctx = folder_context(folder, lock=True, runs=True)
     with ctx.store:
-        c = ctx.campaign
+        c = ctx.spec
         ctx.executor = executor_settings(c.spec.executor, executor, workers, address)
         ctx.quiet = quiet
         saved = Path(folder) / "optimum.json"
@@ -109,7 +110,7 @@ def validate_folder(folder, executor=None, workers=None, address=None, quiet=Fal
     """
     ctx = folder_context(folder, lock=True, force=force, runs=True)
     with ctx.store:
-        c = ctx.campaign
+        c = ctx.spec
         if c.spec.validation is None:
             raise InputError(f"{c.path}: validation: the campaign has no validation section (held-out "
                              "scenarios and baselines) to run")
@@ -130,10 +131,10 @@ def predict_folder(folder, at: dict, analysis: AnalysisChanges | None = None) ->
     its optimum.json when there is one (else the campaign's), and the design region's test."""
     ctx = folder_context(folder, analysis=analysis)
     with ctx.store:
-        c = ctx.campaign
+        c = ctx.spec
         saved = Path(folder) / "optimum.json"
         goals = list(read_json(saved, Optimum.from_dict).goals.values()) if saved.exists() else campaign_goals(c)
-        radius = c.region_radius()
+        radius = c.region_radius
         return point_prediction(ctx.analysis.fits, at, goals, radius, c.response_units, c.constraints)
 
 
@@ -141,10 +142,10 @@ def predict_folder(folder, at: dict, analysis: AnalysisChanges | None = None) ->
 def analyze_folder(folder, analysis: AnalysisChanges | None = None) -> Analysis:
     """A campaign folder's models fitted again (its analysis options changed by ``analysis``) to its runs
     relative to the reference; nothing is written."""
-    c = load_stored_campaign(folder)
+    rt = Runtime(load_stored_campaign(folder).frozen)
     with Store(folder) as store:
-        frame = relative_frame(c, store)
-    return analyze_campaign(c, frame, analysis)
+        frame = relative_frame(rt.spec, rt.seeded, store)
+    return analyze_campaign(rt.spec, frame, analysis, rt.flight_features)
 
 
 def schedule_folder(folder, at: dict) -> ScheduledGains:

@@ -634,7 +634,8 @@ def round_to_allowed(found: Optimum, fits: dict, constraints=None, radius: float
 def optimize_campaign(campaign, fits, overrides=None, importance=None, starts=None, seed=None,
                       pareto: int = PARETO_SAMPLES, flights: dict | None = None) -> Optimum:
     """Optimise a campaign's fitted models with its goals (:func:`rsm_tune.goals.campaign_goals`) and region
-    (``pareto``: the samples of the Pareto front, :func:`optimize`; 0 for none).
+    (``campaign``: its :class:`rsm_tune.frozen.FrozenSpec`; ``pareto``: the samples of the Pareto front,
+    :func:`optimize`; 0 for none).
 
     ``flights`` (response -> {training flight: its model}) holds the limits of each response with ``over``
     on the flights (:mod:`rsm_tune.flightlimits`); where no point keeps them all, the optimum is of the rest
@@ -682,7 +683,7 @@ def campaign_optimum(campaign, fits, goals, starts, seed, pareto, limits=()) -> 
     """:func:`optimize` over the campaign's region, rounded to allowed values, with its verdict."""
     spec = campaign.spec.optimize
     region = spec.region if spec else "auto"
-    radius = campaign.region_radius()
+    radius = campaign.region_radius
     if region == "cube":
         radius = None
     elif region == "sphere" and radius is None:

@@ -98,4 +98,4 @@ class CampaignEvaluation:
 def evaluate_preview(path) -> CampaignEvaluation:
     """The evaluation of campaign file ``path``'s design (:func:`rsm_tune.evaluation.evaluate_campaign`)."""
     c = _design_campaign(path)
-    return CampaignEvaluation(c.name, c.spec.design.type, evaluate_campaign(c))
+    return CampaignEvaluation(c.name, c.spec.design.type, evaluate_campaign(c.frozen))

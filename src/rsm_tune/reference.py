@@ -35,13 +35,15 @@ from .targets import target_params
 REFERENCE = "reference"
 
 
-def reference_runs(campaign, scenarios: list[dict]) -> pd.DataFrame:
+def reference_runs(spec, seeded, scenarios: list[dict]) -> pd.DataFrame:
     """The reference's run table on ``scenarios`` (each ``{"name", ...}``): one keyed run a scenario.
 
     Parameters
     ----------
-    campaign : Campaign
-        With a ``reference`` section.
+    spec : FrozenSpec
+        With a ``reference`` section (:class:`rsm_tune.frozen.FrozenSpec`).
+    seeded : callable
+        A run's params with its seed (:meth:`rsm_tune.runtime.Runtime.seeded`).
     scenarios : list of dict
         The flights (``[{"name": ""}]`` for a campaign without scenarios).
 
@@ -53,14 +55,14 @@ def reference_runs(campaign, scenarios: list[dict]) -> pd.DataFrame:
     """
     rows = []
     for sc in scenarios:
-        params = campaign.seeded(target_params(campaign.fixed, sc, campaign.reference), (REFERENCE, sc["name"]))
-        key = digest({"point": REFERENCE, "params": fingerprint(params, campaign.folder), "scenario": sc["name"]})
+        params = seeded(target_params(spec.fixed, sc, spec.reference), (REFERENCE, sc["name"]))
+        key = digest({"point": REFERENCE, "params": fingerprint(params, spec.folder), "scenario": sc["name"]})
         rows.append({"run_id": 0, "std_order": 0, "run_order": 0, "point_type": REFERENCE, "arm": REFERENCE,
                      "replicate": 1, "scenario": sc["name"], "params": params, "key": key})
     return pd.DataFrame(rows)
 
 
-def run_reference(campaign, store, scenarios: list[dict], executor, quiet: bool = True) -> tuple[int, int]:
+def run_reference(spec, seeded, store, scenarios: list[dict], executor, quiet: bool = True) -> tuple[int, int]:
     """Make the reference's runs on ``scenarios`` that the store does not hold yet (a failure is final).
 
     Returns
@@ -69,56 +71,56 @@ def run_reference(campaign, store, scenarios: list[dict], executor, quiet: bool 
         How many runs were made now, and how many the reference has on these scenarios (0, 0 without a
         reference).
     """
-    if campaign.reference is None or not scenarios:
+    if spec.reference is None or not scenarios:
         return 0, 0
-    table = reference_runs(campaign, scenarios)
-    ids = store.ensure_keyed(table, REFERENCE, campaign.folder)
+    table = reference_runs(spec, seeded, scenarios)
+    ids = store.ensure_keyed(table, REFERENCE, spec.folder)
     pending = store.pending_runs(dict(zip(ids, table["params"])), REFERENCE, failed=False)
-    run_pending(store, pending, campaign.spec.target, str(campaign.folder), campaign.recorded_names, executor,
-                campaign.spec.timeout_s, campaign.spec.retries, quiet=quiet, desc=REFERENCE)
-    reference_values(campaign, store, scenarios)  # a reference of zero or below is refused before the analysis
+    run_pending(store, pending, spec.spec.target, str(spec.folder), spec.recorded_names, executor,
+                spec.spec.timeout_s, spec.spec.retries, quiet=quiet, desc=REFERENCE)
+    reference_values(spec, seeded, store, scenarios)  # a reference of zero or below is refused before the analysis
     return len(pending), len(table)
 
 
-def reference_values(campaign, store, scenarios: list[dict]) -> dict[str, dict[str, float]]:
+def reference_values(spec, seeded, store, scenarios: list[dict]) -> dict[str, dict[str, float]]:
     """Scenario name -> the reference's value of each response a ratio divides (NaN where its run failed or
     was not made)."""
-    if campaign.reference is None:
+    if spec.reference is None:
         return {}
-    table = reference_runs(campaign, scenarios)
+    table = reference_runs(spec, seeded, scenarios)
     frame = store.frame(REFERENCE)
-    sources = sorted(set(campaign.ratios.values()))
+    sources = sorted(set(spec.ratios.values()))
     out = {sc: {s: float("nan") for s in sources} for sc in table["scenario"]}
     if frame.empty:
         return out
     ok = frame[frame.key.isin(set(table["key"])) & (frame.status == RunStatus.OK)]
     for row in ok.to_dict("records"):
         out[row["scenario"] or ""] = {s: float(row.get(s, np.nan)) for s in sources}
-    _check_positive(campaign, out)
+    _check_positive(spec, out)
     return out
 
 
-def _check_positive(campaign, values: dict[str, dict[str, float]]) -> None:
+def _check_positive(spec, values: dict[str, dict[str, float]]) -> None:
     """Refuse a reference value of zero or below (module docstring), naming the ratio, the flight and the value."""
     for flight, by_source in values.items():
-        for name, source in campaign.ratios.items():
+        for name, source in spec.ratios.items():
             v = by_source.get(source, np.nan)
             if np.isfinite(v) and v <= 0:
                 where = f"on flight '{flight}'" if flight else "on its flight"
-                raise InputError(f"{campaign.path}: responses.{name}.ratio_of: the reference's {source} is {v:g} "
+                raise InputError(f"{spec.path}: responses.{name}.ratio_of: the reference's {source} is {v:g} "
                                  f"{where}; a ratio needs a positive reference value on every flight (over zero it "
                                  f"is no number, over a negative one its goal turns round)")
 
 
-def with_ratios(campaign, frame: pd.DataFrame, reference: dict[str, dict[str, float]]) -> pd.DataFrame:
+def with_ratios(spec, frame: pd.DataFrame, reference: dict[str, dict[str, float]]) -> pd.DataFrame:
     """``frame`` (a store's runs) with a column per ratio response: the run's ``ratio_of`` response over the
     reference's on the run's scenario (``reference`` from :func:`reference_values`); NaN where either is
     missing or the reference's is not positive."""
-    if not campaign.ratios or frame.empty:
+    if not spec.ratios or frame.empty:
         return frame
     frame = frame.copy()
     scen = frame["scenario"].fillna("").astype(str)
-    for name, source in campaign.ratios.items():
+    for name, source in spec.ratios.items():
         mine = frame[source] if source in frame else pd.Series(np.nan, index=frame.index)
         ref = scen.map({k: v.get(source, np.nan) for k, v in reference.items()}).astype(float)
         ref = ref.where(ref > 0)  # reference_values refuses the others; a table given directly too
@@ -126,14 +128,14 @@ def with_ratios(campaign, frame: pd.DataFrame, reference: dict[str, dict[str, fl
     return frame
 
 
-def relative_frame(campaign, store, kind: str = "design", scenarios: list[dict] | None = None) -> pd.DataFrame:
+def relative_frame(spec, seeded, store, kind: str = "design", scenarios: list[dict] | None = None) -> pd.DataFrame:
     """The store's runs of ``kind`` with the ratio responses (against the reference on ``scenarios``, default
     the campaign's training scenarios)."""
     frame = store.frame(kind)
-    if campaign.reference is None:
+    if spec.reference is None:
         return frame
-    flights = scenarios if scenarios is not None else (campaign.scenarios or [{"name": ""}])
-    return with_ratios(campaign, frame, reference_values(campaign, store, flights))
+    flights = scenarios if scenarios is not None else (spec.scenarios or [{"name": ""}])
+    return with_ratios(spec, frame, reference_values(spec, seeded, store, flights))
 
 
 def spreads_by(frame: pd.DataFrame, keys: list[str], spreads: dict[str, str]) -> pd.DataFrame:
@@ -143,22 +145,22 @@ def spreads_by(frame: pd.DataFrame, keys: list[str], spreads: dict[str, str]) ->
     return out
 
 
-def flight_values(campaign, outcomes: list, scenarios: list[dict], reference: dict) -> dict[str, np.ndarray]:
+def flight_values(spec, outcomes: list, scenarios: list[dict], reference: dict) -> dict[str, np.ndarray]:
     """Each per-run response's value on each of ``scenarios`` from run ``outcomes`` (``(status, responses)``
     in scenario order), the ratios against ``reference`` (:func:`reference_values`); NaN where the run did
     not succeed."""
     rows = [dict(resp) if status == RunStatus.OK else {} for status, resp in outcomes]
     frame = pd.DataFrame(rows, index=range(len(rows))).assign(scenario=[sc["name"] for sc in scenarios])
-    frame = with_ratios(campaign, frame, reference)
+    frame = with_ratios(spec, frame, reference)
     return {r: (pd.to_numeric(frame[r], errors="coerce").to_numpy(dtype=float) if r in frame
-                else np.full(len(rows), np.nan)) for r in campaign.per_run_names}
+                else np.full(len(rows), np.nan)) for r in spec.per_run_names}
 
 
-def suite_means(campaign, values: dict[str, np.ndarray]) -> dict[str, float]:
+def suite_means(spec, values: dict[str, np.ndarray]) -> dict[str, float]:
     """Per-run responses' means over the flights where they are known, and each spread response's SD
     (``ddof=1``) of its response across them (two flights or more): one evaluation's responses over a suite."""
     out = {r: float(np.mean(v[np.isfinite(v)])) for r, v in values.items() if np.isfinite(v).any()}
-    for name, source in campaign.spreads.items():
+    for name, source in spec.spreads.items():
         v = values.get(source, np.array([]))
         v = v[np.isfinite(v)]
         if len(v) > 1:

@@ -38,6 +38,7 @@ from .outputs import json_text, read_json, shown_path
 from .paths import digest
 from .reference import flight_values, reference_values, relative_frame, run_reference, suite_means
 from .runner import run_pending
+from .runtime import Runtime
 from .steepest import SteepestPath, steepest_path
 from .store import Store, write_if_changed
 from .targets import check_runs, target_params
@@ -58,46 +59,50 @@ def steepest_folder(folder, response: str, goal: str, steps: int = 10, step_size
     by ``analysis``; see the module docstring); ``executor``, ``workers`` and ``address`` override the
     campaign's executor section for ``run``."""
     folder = Path(folder)
-    c = load_stored_campaign(folder)
+    loaded = load_stored_campaign(folder)
+    rt = Runtime(loaded.frozen)
+    c = rt.spec
     if response not in c.response_names:
         raise InputError(f"--response: no response '{response}' (responses: {', '.join(c.response_names)})")
     with Store(folder) as store:
-        frame = relative_frame(c, store)
-    fit = analyze_campaign(c, frame, analysis).fits[response]
-    path = steepest_path(fit, goal, steps, step_size, by, c.limits, canonical, c.constraints, c.region_radius())
+        frame = relative_frame(c, rt.seeded, store)
+    fit = analyze_campaign(c, frame, analysis, rt.flight_features).fits[response]
+    path = steepest_path(fit, goal, steps, step_size, by, c.limits, canonical, c.constraints, c.region_radius)
     if not run:
         return path
     if not path.path:
         raise InputError(f"--run: {shown_path(folder)}: the path has no step to run ({path.ended})")
-    check_unchanged(c, folder)
+    check_unchanged(loaded, folder)
     settings = executor_settings(c.spec.executor, executor, workers, address)
     with prepare_store(c, folder) as store:
-        done = _run_path(c, store, path, settings, quiet)
+        done = _run_path(rt, store, path, settings, quiet)
         write_if_changed(folder / "steepest.json", json_text(done.to_dict()))
         if (folder / "analysis.json").exists():  # the report's section 6 shows the path
-            report_step(StepContext(c, store, folder, settings, quiet))
+            report_step(StepContext(loaded, store, folder, settings, quiet, runtime=rt))
     return done
 
 
-def _path_runs(c: Campaign, step) -> pd.DataFrame:
+def _path_runs(rt: Runtime, step) -> pd.DataFrame:
     """One run per scenario at a path step, keyed by its settings (rounded) and scenario."""
     rows = []
+    c = rt.spec
     for sc in c.scenarios or [{"name": ""}]:
         key = digest({"path": {k: round(v, 9) for k, v in step.actual.items()}, "scenario": sc["name"]})
         rows.append({"run_id": 0, "std_order": step.step, "run_order": 0, "point_type": "path", "replicate": 1,
                      "scenario": sc["name"], "arm": f"step {step.step}", "key": key,
-                     "params": c.seeded(target_params(c.fixed, sc, step.actual), ("path", step.step, sc["name"]))})
+                     "params": rt.seeded(target_params(c.fixed, sc, step.actual), ("path", step.step, sc["name"]))})
     return pd.DataFrame(rows)
 
 
-def _observed(c: Campaign, store: Store, table: pd.DataFrame, response: str, settings, quiet: bool):
+def _observed(rt: Runtime, store: Store, table: pd.DataFrame, response: str, settings, quiet: bool):
     """A path step's observed ``response`` (its mean over the scenarios, a ratio against the reference on each,
     or a spread's SD across them) and how many of its runs gave it; ``(None, 0)`` when none did."""
+    c = rt.spec
     flights = c.scenarios or [{"name": ""}]
-    run_reference(c, store, flights, settings, quiet)  # stored by `run`: made here only if missing
+    run_reference(c, rt.seeded, store, flights, settings, quiet)  # stored by `run`: made here only if missing
     results = store.outcomes(table["run_id"])
     values = flight_values(c, [results[int(r)] for r in table["run_id"]], [{"name": s} for s in table["scenario"]],
-                           reference_values(c, store, flights))
+                           reference_values(c, rt.seeded, store, flights))
     y = suite_means(c, values).get(response)
     per_run = values.get(c.spreads.get(response, response), np.array([]))
     return (None if y is None else float(y)), int(np.isfinite(per_run).sum())
@@ -107,19 +112,20 @@ def _better(y: float, best: float | None, goal: str) -> bool:
     return best is None or (y > best if goal == "max" else y < best)
 
 
-def _run_path(c: Campaign, store: Store, path: SteepestPath, settings: ExecutorSettings, quiet: bool) -> SteepestPath:
+def _run_path(rt: Runtime, store: Store, path: SteepestPath, settings: ExecutorSettings, quiet: bool) -> SteepestPath:
     """Run the path step by step until it stops improving; the path with its observations."""
-    target = c.import_target()
+    c = rt.spec
+    target = rt.target()
     last = "the path ran to its last step" + (f" ({path.ended})" if path.ended else "")
     out, best, best_step, misses, stopped = [], None, None, 0, last
     for step in path.path:
-        table = _path_runs(c, step)
+        table = _path_runs(rt, step)
         check_runs(target, c.recorded_names, [(f"path step {step.step}", p) for p in table["params"]], str(c.path))
         table["run_id"] = store.ensure_keyed(table, "path", base=c.folder)
         pending = store.pending_runs(dict(zip(table["run_id"], table["params"])), "path", failed=False)
         run_pending(store, pending, c.spec.target, str(c.folder), c.recorded_names, settings, c.spec.timeout_s,
                     c.spec.retries, quiet=quiet, desc=f"path step {step.step}")
-        y, ok = _observed(c, store, table, path.response, settings, quiet)
+        y, ok = _observed(rt, store, table, path.response, settings, quiet)
         out.append(replace(step, observed=y, runs=len(table), ok=ok))
         if y is not None and _better(y, best, path.goal):
             best, best_step, misses = y, step.step, 0
@@ -159,8 +165,8 @@ def augment_folder(folder, to: str = "ccd", alpha="rotatable", center: int = 2, 
     c2.import_target()
     settings = executor or executor_settings(c.spec.executor)
     if not run:
-        with prepare_store(c2, folder) as store:
-            store_design_runs(c2, store, build_runs(c2))
+        with prepare_store(c2.frozen, folder) as store:
+            store_design_runs(c2.frozen, store, build_runs(c2))
             return RunSummary(folder, store.counts(), 0, 0, steps=["augmented: block 2 is stored, not run "
                                                                    "(rsm-tune run or augment again runs it)"])
     return run_loaded(c2, folder, settings, quiet=quiet, default_sampler=default_sampler)

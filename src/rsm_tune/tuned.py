@@ -18,73 +18,77 @@ from pathlib import Path
 import yaml
 
 from .errors import InputError
+from .frozen import content_hash
 from .optimize import same_point
 
 #: fixed settings that are never planner/target parameters when the target does not say which are
 RUN_SETTINGS = {"timing_repeats", "repeats", "resolution", "timeout_s"}
 
 
-def target_parameter_names(campaign) -> list[str] | None:
-    """The target's ``parameter_names`` attribute (sorted), or None when it has none or cannot be imported."""
+def target_parameter_names(target) -> list[str] | None:
+    """The target's ``parameter_names`` attribute (sorted), or None when it has none or cannot be imported
+    (``target()`` imports it: :meth:`rsm_tune.runtime.Runtime.target`)."""
     try:
-        names = getattr(campaign.import_target(), "parameter_names", None)
+        names = getattr(target(), "parameter_names", None)
     except InputError:
         return None
     return None if names is None else sorted(names)
 
 
-def tuned_params(campaign, point: dict, names=None) -> dict:
+def tuned_params(spec, point: dict, names=None, target=None) -> dict:
     """The factor values plus the fixed values that are target parameters (not paths or run settings).
 
     A target may declare its parameter names as an attribute ``parameter_names``
-    (``names``: given, or found by importing the target); otherwise numeric
-    fixed values not in :data:`RUN_SETTINGS` are kept.
+    (``names``: given, or found by importing the target, ``target()``, when it is given); otherwise numeric
+    fixed values not in :data:`RUN_SETTINGS` are kept.  ``spec`` is the campaign's
+    :class:`rsm_tune.frozen.FrozenSpec`.
     """
-    if names is None:
-        names = target_parameter_names(campaign)
+    if names is None and target is not None:
+        names = target_parameter_names(target)
     params = {}
-    for k, v in campaign.fixed.items():
+    for k, v in spec.fixed.items():
         if names is not None:
             keep = k in names
         else:
             keep = isinstance(v, (int, float)) and not isinstance(v, bool) and k not in RUN_SETTINGS
         if keep:
             params[k] = v
-    levels = getattr(campaign, "level_values", {})  # a level as declared: text, or the number it was
+    levels = spec.level_values  # a level as declared: text, or the number it was
     params.update({k: levels[k].get(str(v), v) if k in levels else float(v) for k, v in point.items()})
     return params
 
 
-def other_fixed(campaign, params: dict) -> dict:
+def other_fixed(spec, params: dict) -> dict:
     """The campaign's fixed values that are not in ``params``, absolute paths written relative to its folder."""
     out = {}
-    for k, v in campaign.fixed.items():
+    for k, v in spec.fixed.items():
         if k in params:
             continue
         if isinstance(v, str) and os.path.isabs(v):
             try:
-                v = Path(os.path.relpath(v, campaign.folder)).as_posix()
+                v = Path(os.path.relpath(v, spec.folder)).as_posix()
             except ValueError:  # another drive (Windows): the name alone, never the checkout's path
                 v = Path(v).name
         out[k] = v
     return out
 
 
-def tuned_text(campaign, optimum, confirmation=None, date: str | None = None,
-               names=None) -> str:
+def tuned_text(spec, optimum, confirmation=None, date: str | None = None,
+               names=None, target=None) -> str:
     """The text of DIR/tuned.yaml: ``params`` and ``provenance``.
 
     ``date`` is when the results were made (the last stored run's finish time),
     so that the file's text depends on the results only.  Numbers are written
-    with :data:`TUNED_DIGITS` significant digits (the optimum itself is not rounded).
+    with :data:`TUNED_DIGITS` significant digits (the optimum itself is not rounded).  ``names`` and
+    ``target``: see :func:`tuned_params`.
     """
     best = optimum.best
-    params = tuned_params(campaign, best.factors_actual, names)
+    params = tuned_params(spec, best.factors_actual, names, target)
     data = {
         "params": params,
         "provenance": {
-            "campaign": campaign.name, "campaign_hash": campaign.content_hash(),
-            "fixed": other_fixed(campaign, params),
+            "campaign": spec.name, "campaign_hash": content_hash(spec),
+            "fixed": other_fixed(spec, params),
             "date": date,
             "desirability": best.desirability["overall"],
             "predicted": {k: {"mean": v["mean"], "pi": v["pi"]} for k, v in best.predicted.items()},

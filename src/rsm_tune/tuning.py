@@ -50,11 +50,13 @@ from .campaign import check_unchanged, load_campaign
 from .contracts import RunStatus
 from .errors import InputError
 from .executors import executor_settings
+from .frozen import content_hash
 from .goals import campaign_goals
 from .outputs import CommandRun, check_output_folder, inputs_hash, json_text, shown_path
 from .paths import digest, fingerprint, relative
 from .pipeline import Made, Pipeline, Step
 from .reference import reference_runs
+from .runtime import Runtime
 from .schedule import Schedule
 from .specfile import ExecutorSpec, Strict, output_dir, read_yaml, validate
 from .store import every_run_failed
@@ -130,10 +132,11 @@ def _campaign(spec: TunersSpec, path: Path):
     return c
 
 
-def _limits_problem(c, store, settings, quiet) -> Problem:
+def _limits_problem(rt: Runtime, store, settings, quiet) -> Problem:
     """The problem, with missing goal limits filled from the observed range of the campaign's design."""
+    c = rt.spec
     goals = campaign_goals(c)
-    problem = Problem(c, store, settings, goals, quiet)
+    problem = Problem(c, store, settings, goals, quiet, rt.seeded, rt.flight_features)
     evals = problem.evaluate_many(design_points(c), "rsm", 0)  # rsm's own first evaluations
     observed = {r: [e.means.get(r, np.nan) for e in evals] for r in c.response_names}
     _check_design(problem, evals, observed)
@@ -160,7 +163,7 @@ def _check_design(problem: Problem, evals: list, observed: dict) -> None:
                              f"'{g.response}', so its goal has nothing to go by")
 
 
-def _checked(spec: TunersSpec, c, path: Path, default_sampler: str | None) -> list[dict]:
+def _checked(spec: TunersSpec, rt: Runtime, path: Path, default_sampler: str | None) -> list[dict]:
     """Check the whole tuners file before any run; returns the held-out scenarios.
 
     Each method's budget and packages (``check`` of :data:`rsm_tune.tuners.CHECKS`), the
@@ -168,9 +171,10 @@ def _checked(spec: TunersSpec, c, path: Path, default_sampler: str | None) -> li
     for in advance (the design's points on the training scenarios, the defaults on the held-out ones)
     against the target's own checks.
     """
+    c = rt.spec
     for m in spec.methods:
         try:
-            CHECKS.get(m, lambda *_: None)(c, spec.budget)
+            CHECKS.get(m, lambda *_, **__: None)(c, spec.budget, features=rt.flight_features)
         except InputError as exc:
             raise InputError(f"{path}: {exc}") from None
     if all(g.goal == "none" for g in campaign_goals(c)):
@@ -178,14 +182,14 @@ def _checked(spec: TunersSpec, c, path: Path, default_sampler: str | None) -> li
                          "or in_range), so there is no desirability to compare the tuners by")
     heldout = resolve_heldout(c, ValidationSpec(scenarios=spec.heldout).scenarios, spec.sampler, f"{path}: heldout",
                               folder=path.parent, default_sampler=default_sampler, sampler_key=f"{path}: sampler")
-    runs = [(f"design point {i + 1}, scenario '{sc['name']}'", evaluation_params(c, sc, point, "rsm", 0, i))
+    runs = [(f"design point {i + 1}, scenario '{sc['name']}'", evaluation_params(c, rt.seeded, sc, point, "rsm", 0, i))
             for i, point in enumerate(design_points(c)) for sc in c.scenarios or [{"name": ""}]]
-    runs += [(f"held-out scenario '{sc['name']}'", heldout_params(c, sc, {})) for sc in heldout]
+    runs += [(f"held-out scenario '{sc['name']}'", heldout_params(c, rt.seeded, sc, {})) for sc in heldout]
     if c.reference is not None:
-        check_point_params(c, "reference", c.reference, "the reference")
-        table = reference_runs(c, (c.scenarios or [{"name": ""}]) + heldout)
+        check_point_params(c, rt.target, "reference", c.reference, "the reference")
+        table = reference_runs(c, rt.seeded, (c.scenarios or [{"name": ""}]) + heldout)
         runs += [(f"reference run, scenario '{s}'", prm) for s, prm in zip(table["scenario"], table["params"])]
-    check_runs(c.import_target(), c.recorded_names, runs, str(path))
+    check_runs(rt.target(), c.recorded_names, runs, str(path))
     return heldout
 
 
@@ -198,12 +202,15 @@ def _tune_all(spec: TunersSpec, problem: Problem) -> dict[str, list[tuple[int, T
     return out
 
 
-def heldout_params(c, scenario: dict, point: dict) -> dict:
+def heldout_params(c, seeded, scenario: dict, point: dict) -> dict:
     """The parameters of a chosen point's run on a held-out scenario.
 
     Parameters
     ----------
-    c : Campaign
+    c : FrozenSpec
+        The campaign's parts.
+    seeded : callable
+        A run's params with its seed (:meth:`rsm_tune.runtime.Runtime.seeded`).
     scenario : dict
         The held-out scenario.
     point : dict
@@ -213,11 +220,11 @@ def heldout_params(c, scenario: dict, point: dict) -> dict:
     -------
     dict
         :func:`rsm_tune.targets.target_params`, with the run's seed where the target is random
-        (:meth:`rsm_tune.campaign.Campaign.seeded`, identity ``("heldout", the point's sorted [factor, value]
+        (``seeded``, identity ``("heldout", the point's sorted [factor, value]
         pairs, scenario name)``: a point's runs are the same whichever method chose it).
     """
     identity = ("heldout", sorted([k, v] for k, v in point.items()), scenario["name"])
-    return c.seeded(target_params(c.fixed, scenario, point), identity)
+    return seeded(target_params(c.fixed, scenario, point), identity)
 
 
 def _heldout_values(problem: Problem, points: list, scenarios: list[dict]) -> tuple[list[dict], list[int]]:
@@ -229,7 +236,7 @@ def _heldout_values(problem: Problem, points: list, scenarios: list[dict]) -> tu
     rows = []
     for point in flown:
         for p, sc in zip(point if isinstance(point, list) else [point] * len(scenarios), scenarios):
-            params = heldout_params(c, sc, p)
+            params = heldout_params(c, problem.seeded, sc, p)
             key = digest({"params": fingerprint(params, c.folder), "scenario": sc["name"]})
             rows.append({"run_id": 0, "std_order": 0, "run_order": 0, "point_type": "heldout", "arm": "heldout",
                          "replicate": 1, "scenario": sc["name"], "params": params, "key": key})
@@ -258,7 +265,7 @@ def _failure(problem: Problem, kind: str, ids: list[int]) -> dict | None:
 def _judged(problem: Problem, m: str, answers: list, heldout: list[dict], names) -> dict:
     """A method's entry: its answers flown on the held-out scenarios (not a failed answer), and whether every
     one of its training runs, or of its held-out runs, failed."""
-    flown = [None if t.failed else _scheduled(problem.campaign, t.schedule, heldout) if t.schedule else t.point
+    flown = [None if t.failed else _scheduled(problem, t.schedule, heldout) if t.schedule else t.point
              for _, t in answers]
     values, ids = _heldout_values(problem, flown, heldout)
     failed = _failure(problem, "tune", list(problem.runs.get(m, {}))) or _failure(problem, "heldout", ids)
@@ -269,10 +276,10 @@ def _judged(problem: Problem, m: str, answers: list, heldout: list[dict], names)
     return entry
 
 
-def _scheduled(c, schedule: dict, heldout: list[dict]) -> list[dict]:
-    """Each held-out flight's gains: the ones its features (:meth:`rsm_tune.campaign.Campaign.flight_features`)
+def _scheduled(problem: Problem, schedule: dict, heldout: list[dict]) -> list[dict]:
+    """Each held-out flight's gains: the ones its features (:meth:`rsm_tune.runtime.Runtime.flight_features`)
     look up in ``schedule``."""
-    features = c.flight_features(heldout, "heldout")
+    features = problem.flight_features(heldout, "heldout")
     table = Schedule.from_dict(schedule)
     return [dict(table.lookup(features[sc["name"]]).params) for sc in heldout]
 
@@ -295,18 +302,20 @@ def run_tuners(path, out=None, executor=None, workers=None, address=None, quiet=
     TunersRun
     """
     spec, raw, path = load_tuners(path)
-    c = _campaign(spec, path)
+    loaded = _campaign(spec, path)
+    rt = Runtime(loaded.frozen)
+    c = rt.spec
     out_dir = output_dir(path.parent, spec.output, out, path)
     settings = executor_settings(spec.executor, executor, workers, address)
-    heldout = _checked(spec, c, path, default_sampler)
+    heldout = _checked(spec, rt, path, default_sampler)
     check_output_folder(path, out_dir)
-    check_unchanged(c, out_dir, f"restore what changed, or move {shown_path(out_dir)} aside (or give --out) to start "
-                    "afresh", recorded_as=_folder_hash)
+    check_unchanged(loaded, out_dir, f"restore what changed, or move {shown_path(out_dir)} aside (or give --out) to "
+                    "start afresh", recorded_as=_folder_hash)
     meta = {"path": Path(os.path.relpath(path, out_dir)).as_posix(), "spec": raw, "kind": "tuners"}
-    with Pipeline.claim(out_dir, _folder_hash(c.content_hash()), meta) as store:
-        problem = _limits_problem(c, store, settings, quiet)
+    with Pipeline.claim(out_dir, _folder_hash(content_hash(c)), meta) as store:
+        problem = _limits_problem(rt, store, settings, quiet)
         answers = _tune_all(spec, problem)
-        names = target_parameter_names(c)
+        names = target_parameter_names(rt.target)
         methods = {m: _judged(problem, m, ans, heldout, names) for m, ans in answers.items()}
         tests, verdict = judge(methods, len(heldout), scenario_words(c.fixed))
         where = relative({"campaign": str(c.path), "workshop": c.fixed.get("workshop")}, path.parent)

@@ -128,24 +128,24 @@ def heldout_sampler(target: str, named: str | None, default: str | None, where: 
                      f"{target}{hint}")
 
 
-def _drawn(campaign, random, sampler: str, where: str, store=None) -> list[dict]:
+def _drawn(spec, random, sampler: str, where: str, store=None) -> list[dict]:
     """Random held-out scenarios from ``sampler`` (``where``: its key, for errors); kept in the store's meta,
     keyed by what they depend on, so that a run with nothing to do does not draw them again."""
-    key = digest({"sampler": sampler, "fixed": fingerprint(campaign.fixed, campaign.folder), "count": random.count,
+    key = digest({"sampler": sampler, "fixed": fingerprint(spec.fixed, spec.folder), "count": random.count,
                   "seed": random.seed})
     saved = store.get_meta("heldout_scenarios") if store is not None else None
     if isinstance(saved, dict) and saved.get("key") == key and isinstance(saved.get("scenarios"), list):
         return saved["scenarios"]
     if key not in _DRAWN:
-        fn = import_target(sampler, campaign.folder, where)
-        drawn = [dict(s) for s in fn(dict(campaign.fixed), random.count, random.seed)]
+        fn = import_target(sampler, spec.folder, where)
+        drawn = [dict(s) for s in fn(dict(spec.fixed), random.count, random.seed)]
         _DRAWN[key] = [{**s, "name": f"heldout-{i + 1}"} for i, s in enumerate(drawn)]
     if store is not None:
         store.set_meta("heldout_scenarios", {"key": key, "scenarios": _DRAWN[key]})
     return _DRAWN[key]
 
 
-def resolve_heldout(campaign, scenarios, sampler: str | None, where: str, store=None, folder=None,
+def resolve_heldout(spec, scenarios, sampler: str | None, where: str, store=None, folder=None,
                     default_sampler: str | None = None, sampler_key: str | None = None) -> list[dict]:
     """Held-out scenarios from a spec's ``scenarios`` (a list, or ``{random: RandomScenarios}``), resolved
     against ``folder`` (default: the campaign's); one that coincides with a training scenario is an InputError.
@@ -157,18 +157,18 @@ def resolve_heldout(campaign, scenarios, sampler: str | None, where: str, store=
     """
     if isinstance(scenarios, dict):
         at = sampler_key or f"{where}.sampler"
-        out = _drawn(campaign, scenarios["random"], heldout_sampler(campaign.spec.target, sampler, default_sampler, at),
+        out = _drawn(spec, scenarios["random"], heldout_sampler(spec.spec.target, sampler, default_sampler, at),
                      at, store)
     else:
-        out = [resolve_paths(s, folder or campaign.folder, f"{where}[{i}]") for i, s in enumerate(scenarios)]
+        out = [resolve_paths(s, folder or spec.folder, f"{where}[{i}]") for i, s in enumerate(scenarios)]
 
     def key(sc):
-        return digest(fingerprint({k: val for k, val in sc.items() if k != "name"}, campaign.folder))
+        return digest(fingerprint({k: val for k, val in sc.items() if k != "name"}, spec.folder))
 
-    training = {key(sc): sc["name"] for sc in campaign.scenarios or [{"name": ""}]}
+    training = {key(sc): sc["name"] for sc in spec.scenarios or [{"name": ""}]}
     for i, sc in enumerate(out):
         if key(sc) in training:
-            words = scenario_words(campaign.fixed)
+            words = scenario_words(spec.fixed)
             label = f"'{training[key(sc)]}'" if training[key(sc)] else f"({words['fixed']})"
             raise InputError(f"{where}.scenarios[{i}] ('{sc['name']}'): coincides with the training scenario "
                              f"{label}; held-out {words['flights']} must be new" + (
@@ -176,56 +176,58 @@ def resolve_heldout(campaign, scenarios, sampler: str | None, where: str, store=
     return out
 
 
-def heldout_scenarios(campaign, default_sampler: str | None = None, store=None) -> list[dict]:
+def heldout_scenarios(spec, default_sampler: str | None = None, store=None) -> list[dict]:
     """The held-out scenarios of a campaign's ``validation`` section (see :func:`resolve_heldout`)."""
-    v = campaign.spec.validation
-    return resolve_heldout(campaign, v.scenarios, v.sampler, f"{campaign.path}: validation", store,
+    v = spec.spec.validation
+    return resolve_heldout(spec, v.scenarios, v.sampler, f"{spec.path}: validation", store,
                            default_sampler=default_sampler)
 
 
-def check_baselines(campaign) -> None:
+def check_baselines(spec, target) -> None:
     """Refuse a baseline parameter that is neither a factor nor a fixed key, unless the target declares
     ``validate(params)`` (see :mod:`rsm_tune.targets`), which then judges every baseline's runs.
 
     A target without that hook would take a misspelt parameter silently, and the baseline would be the
-    defaults under another name.
+    defaults under another name.  ``target`` returns the imported target (:meth:`rsm_tune.runtime.Runtime.target`).
     """
-    for name, params in campaign.spec.validation.baselines.items():
-        check_point_params(campaign, f"validation.baselines.{name}", params, "a baseline")
+    for name, params in spec.spec.validation.baselines.items():
+        check_point_params(spec, target, f"validation.baselines.{name}", params, "a baseline")
 
 
-def check_point_params(campaign, where: str, params: dict, what: str) -> None:
+def check_point_params(spec, target, where: str, params: dict, what: str) -> None:
     """Refuse a parameter of ``params`` (a baseline's, the reference's: ``what``, at the file's key ``where``)
-    that is neither a factor nor a fixed key, unless the target declares ``validate(params)``."""
-    if callable(getattr(campaign.import_target(), "validate", None)):
+    that is neither a factor nor a fixed key, unless the target (``target()``: :meth:`rsm_tune.runtime.Runtime.target`)
+    declares ``validate(params)``."""
+    if callable(getattr(target(), "validate", None)):
         return
-    known = set(campaign.factor_names) | set(campaign.fixed)
+    known = set(spec.factor_names) | set(spec.fixed)
     unknown = sorted(set(params) - known)
     if unknown:
-        raise InputError(f"{campaign.path}: {where}: unknown parameter '{unknown[0]}' ({what} sets factors or "
-                         f"fixed values: {', '.join(sorted(known))}; the target {campaign.spec.target} has no "
+        raise InputError(f"{spec.path}: {where}: unknown parameter '{unknown[0]}' ({what} sets factors or "
+                         f"fixed values: {', '.join(sorted(known))}; the target {spec.spec.target} has no "
                          "validate hook to accept others)")
 
 
-def validation_points(campaign, point: dict) -> dict[str, dict]:
+def validation_points(spec, target, point: dict) -> dict[str, dict]:
     """Point name -> the parameters it sets over the fixed values: tuned, defaults, then the baselines
-    (checked by :func:`check_baselines`)."""
-    check_baselines(campaign)
+    (checked by :func:`check_baselines` against ``target``)."""
+    check_baselines(spec, target)
     out = {TUNED: {k: v if isinstance(v, str) else float(v) for k, v in point.items()}, DEFAULTS: {}}  # a level: text
-    for name, params in campaign.spec.validation.baselines.items():
-        out[name] = resolve_paths(dict(params), campaign.folder, f"{campaign.path}: validation.baselines.{name}")
+    for name, params in spec.spec.validation.baselines.items():
+        out[name] = resolve_paths(dict(params), spec.folder, f"{spec.path}: validation.baselines.{name}")
     return out
 
 
-def validation_runs(campaign, points: dict, scenarios: list[dict], scheduled: dict | None = None) -> pd.DataFrame:
-    """The run table of a validation: point x scenario, each run keyed by point, parameters and scenario;
-    ``scheduled`` (held-out scenario name -> the schedule's gains for it) adds the ``scheduled`` point."""
+def validation_runs(spec, seeded, points: dict, scenarios: list[dict], scheduled: dict | None = None) -> pd.DataFrame:
+    """The run table of a validation: point x scenario, each run keyed by point, parameters and scenario (its
+    seed from ``seeded``, :meth:`rsm_tune.runtime.Runtime.seeded`); ``scheduled`` (held-out scenario name -> the
+    schedule's gains for it) adds the ``scheduled`` point."""
     rows = []
     for sc in scenarios:
         own = {SCHEDULED: scheduled[sc["name"]]} if scheduled else {}
         for name, over in {**points, **own}.items():
-            params = campaign.seeded(target_params(campaign.fixed, sc, over), ("validate", name, sc["name"]))
-            key = digest({"point": name, "params": fingerprint(params, campaign.folder), "scenario": sc["name"]})
+            params = seeded(target_params(spec.fixed, sc, over), ("validate", name, sc["name"]))
+            key = digest({"point": name, "params": fingerprint(params, spec.folder), "scenario": sc["name"]})
             n = len(rows) + 1
             rows.append({"run_id": n, "std_order": 0, "run_order": n, "point_type": "validate", "arm": name,
                          "replicate": 1, "scenario": sc["name"], "params": params, "key": key})

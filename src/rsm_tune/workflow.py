@@ -27,7 +27,6 @@ from .analysisoptions import AnalysisChanges
 from .campaign import (  # noqa: F401 - adopt_augmentation: imported from here before it moved
     Campaign,
     adopt_augmentation,
-    build_runs,
     open_campaign,
 )
 from .confirm import Confirmation, confirm
@@ -36,6 +35,7 @@ from .errors import InputError
 from .evaluation import evaluate_campaign
 from .executors import ExecutorSettings, executor_settings
 from .flightlimits import campaign_limits
+from .frozen import FrozenSpec, content_hash, input_marks
 from .goals import campaign_goals
 from .noise import noise_features
 from .optimize import Optimum, optimize_campaign, same_point
@@ -54,6 +54,8 @@ from .outputs import (
 from .pipeline import Made, Pipeline, Step
 from .reference import REFERENCE, reference_runs, relative_frame, run_reference
 from .runner import bounded_output, run_pending
+from .runtable import build_runs
+from .runtime import Runtime
 from .scheduling import build_schedule
 from .store import Store, stored_ok, write_csv, write_if_changed
 from .summary import scenario_words
@@ -133,10 +135,11 @@ class _CsvWriter:
         self.cost = self.last - t0
 
 
-def prepare_store(c: Campaign, out: Path, fresh: bool = False) -> Store:
-    """Lock the output folder, open its store and tie it to the campaign; copy the campaign file in."""
+def prepare_store(c: FrozenSpec, out: Path, fresh: bool = False) -> Store:
+    """Lock the output folder, open its store and tie it to the campaign (``c``: its frozen spec); copy the
+    campaign file in."""
     meta = {"path": Path(os.path.relpath(c.path, out)).as_posix(), "spec": c.raw}
-    store = Pipeline.claim(out, c.content_hash(), meta, fresh, c.input_marks(), c.folder)
+    store = Pipeline.claim(out, content_hash(c), meta, fresh, input_marks(c), c.folder)
     write_if_changed(out / "campaign.yaml", yaml.safe_dump(c.raw, sort_keys=False))
     return store
 
@@ -144,6 +147,9 @@ def prepare_store(c: Campaign, out: Path, fresh: bool = False) -> Store:
 @dataclass
 class StepContext:
     """What the steps after the runs share: the campaign, its store, its folder and what earlier steps made.
+
+    ``spec`` (the campaign's :class:`rsm_tune.frozen.FrozenSpec`) and ``runtime`` (its
+    :class:`rsm_tune.runtime.Runtime`: the target and its hooks) are what the steps hand down.
 
     ``analysis`` (the fits) is computed on first use; ``optimum`` and
     ``confirmation`` are set by their steps (from their files when these are up
@@ -164,6 +170,7 @@ class StepContext:
     default_sampler: str | None = None
     executed: int = 0
     reused: int = 0
+    runtime: Runtime | None = field(default=None, repr=False)
     outputs: Outputs = field(init=False)
     _analysis: Analysis | None = field(default=None, init=False, repr=False)
     _features: dict | None = field(default=None, init=False, repr=False)
@@ -171,14 +178,21 @@ class StepContext:
     def __post_init__(self):
         self.out = Path(self.out)
         self.outputs = Outputs(self.out, self.force)
+        if self.runtime is None:
+            self.runtime = Runtime(self.campaign.frozen)
+
+    @property
+    def spec(self) -> FrozenSpec:
+        """The campaign's parts, handed down to the steps' modules."""
+        return self.runtime.spec
 
     @property
     def features(self) -> dict:
         """Training scenario name -> its features, where the analysis reads them (else ``{}``): see
         :func:`flight_features`."""
         if self._features is None:
-            wanted = self.campaign.uses_features or self.analysis_changes.scenarios == "features"
-            self._features = flight_features(self.campaign, self.store) if wanted else {}
+            wanted = self.spec.uses_features or self.analysis_changes.scenarios == "features"
+            self._features = flight_features(self.runtime, self.store) if wanted else {}
         return self._features
 
     @property
@@ -186,7 +200,7 @@ class StepContext:
         """The campaign's fits (its stored ok runs, its analysis options with ``analysis_changes``), made on
         first use."""
         if self._analysis is None:
-            self._analysis = analyze_campaign(self.campaign, relative_frame(self.campaign, self.store),
+            self._analysis = analyze_campaign(self.spec, relative_frame(self.spec, self.runtime.seeded, self.store),
                                               self.analysis_changes, features=self.features)
             for w in self._analysis.warnings:
                 print(f"warning: {w}", file=sys.stderr)
@@ -197,12 +211,13 @@ class StepContext:
         ``parts`` and, for ratios, the reference's runs on the training flights (with ``heldout``: on every
         flight).  A step's hash holds only what it reads, so that a later step's runs (the held-out flights'
         and their reference runs) leave an earlier step up to date."""
-        flights = None if heldout else [sc["name"] for sc in (self.campaign.scenarios or [{"name": ""}])]
-        ref = (self.store.digest(REFERENCE, flights),) if self.campaign.reference is not None else ()
+        c = self.spec
+        flights = None if heldout else [sc["name"] for sc in (c.scenarios or [{"name": ""}])]
+        ref = (self.store.digest(REFERENCE, flights),) if c.reference is not None else ()
         runs = self.store.digest(kind) if kind != "" else None
         feats = ({"features": self.features},) if kind != "" and self.features else ()  # none: today's hash
-        return inputs_hash(step, self.campaign.raw, runs,
-                           self.analysis_changes.against(self.campaign.analysis_options), *parts, *ref, *feats)
+        return inputs_hash(step, c.raw, runs, self.analysis_changes.against(c.analysis_options), *parts, *ref,
+                           *feats)
 
     def sha(self, name: str) -> str | None:
         """The SHA-256 (16 hex digits) of a file in the folder, or None."""
@@ -213,16 +228,16 @@ class StepContext:
 FEATURES_META = "features"
 
 
-def flight_features(c: Campaign, store: Store) -> dict:
+def flight_features(rt: Runtime, store: Store) -> dict:
     """The training scenarios' features (scenario name -> {feature: value}; ``{}`` when they have none),
-    computed once per scenario (:meth:`rsm_tune.campaign.Campaign.flight_features`) and stored with the runs
+    computed once per scenario (:meth:`rsm_tune.runtime.Runtime.flight_features`) and stored with the runs
     (the store's meta ``features``, written only when it differs and the store can be written).  A folder
     read where its target does not import uses the stored ones."""
     saved = store.get_meta(FEATURES_META)
     try:
-        feats = c.flight_features()
+        feats = rt.flight_features()
     except InputError:
-        if isinstance(saved, dict) and set(saved) == {sc["name"] for sc in c.scenarios}:
+        if isinstance(saved, dict) and set(saved) == {sc["name"] for sc in rt.spec.scenarios}:
             return saved
         raise
     if feats and any(feats.values()) and saved != feats and not store.read_only:
@@ -275,7 +290,7 @@ def _replaced_goals(ctx: StepContext) -> None:
     saved = ctx.store.get_meta(GOAL_OVERRIDES)
     if not saved:
         return
-    c = ctx.campaign
+    c = ctx.spec
     theirs = campaign_goals(c, saved.get("goals"), saved.get("importance"))
     mine = campaign_goals(c)
     if [g.to_dict() for g in theirs] != [g.to_dict() for g in mine]:
@@ -288,13 +303,13 @@ def _replaced_goals(ctx: StepContext) -> None:
     ctx.store.set_meta(GOAL_OVERRIDES, None)
 
 
-def scheduled_gains(c: Campaign, optimum: Optimum, scenarios: list[dict]) -> dict:
+def scheduled_gains(rt: Runtime, optimum: Optimum, scenarios: list[dict]) -> dict:
     """Held-out scenario name -> the gains the optimum's schedule gives for its features (``{}`` without a
     schedule): the ``scheduled`` point of the held-out validation."""
     if optimum.schedule is None:
         return {}
     schedule = optimum.schedule
-    features = c.flight_features(scenarios, "validation.scenarios")
+    features = rt.flight_features(scenarios, "validation.scenarios")
     return {name: schedule.lookup(z).params for name, z in features.items()}
 
 
@@ -304,7 +319,7 @@ def _validated_point(ctx: StepContext) -> dict:
     point = ctx.optimum.best.factors_actual
     path = ctx.out / "validation.json"
     made = ((((read_json(path) if path.exists() else None) or {}).get("points") or {}).get("tuned") or {}).get("params")
-    if isinstance(made, dict) and set(made) == set(point) and same_point(made, point, ctx.campaign.factors):
+    if isinstance(made, dict) and set(made) == set(point) and same_point(made, point, ctx.spec.factors):
         return dict(made)
     return point
 
@@ -327,33 +342,34 @@ def _of_another_optimum(load: dict, factors=None) -> list[str]:
 
 
 
-def _checked_runs(c: Campaign, out_dir: Path, fresh: bool, default_sampler: str | None):
+def _checked_runs(rt: Runtime, out_dir: Path, fresh: bool, default_sampler: str | None):
     """The campaign's run table; when runs are still to make, each checked by the target's hooks first,
     with the held-out flights of the defaults and the baselines (the tuned point's are design-like)."""
-    runs = build_runs(c)
+    c = rt.spec
+    runs = build_runs(c, rt.seed_hook())
     if fresh or stored_ok(out_dir, runs["run_id"]) < len(runs):
         labelled = [(f"run {i}", p) for i, p in zip(runs["run_id"], runs["params"])]
         flights = c.scenarios or [{"name": ""}]
         if c.spec.validation is not None:
-            points = {k: v for k, v in validation_points(c, {}).items() if k != "tuned"}
+            points = {k: v for k, v in validation_points(c, rt.target, {}).items() if k != "tuned"}
             heldout = heldout_scenarios(c, default_sampler)
-            labelled += _validation_labels(validation_runs(c, points, heldout))
+            labelled += _validation_labels(validation_runs(c, rt.seeded, points, heldout))
             flights = flights + (heldout if c.reference is not None else [])
         if c.reference is not None:
-            check_point_params(c, "reference", c.reference, "the reference")
-            ref = reference_runs(c, flights)
+            check_point_params(c, rt.target, "reference", c.reference, "the reference")
+            ref = reference_runs(c, rt.seeded, flights)
             labelled += [(f"reference run, scenario '{s}'", prm) for s, prm in zip(ref["scenario"], ref["params"])]
-        check_runs(c.import_target(), c.recorded_names, labelled, str(c.path))
+        check_runs(rt.target(), c.recorded_names, labelled, str(c.path))
     return runs
 
 
-def store_design_runs(c: Campaign, store: Store, runs):
+def store_design_runs(c: FrozenSpec, store: Store, runs):
     """Add the design runs not yet stored; returns ``runs`` with their stored run ids.
 
     Block 1 keeps the run ids of :func:`build_runs`.  The runs of an augmentation's
     block 2 are keyed by their standard order, replicate and scenario and take the
     next free run ids, after every run the folder already holds (confirmation and
-    validation runs too).
+    validation runs too).  ``c`` is the campaign's frozen spec.
     """
     if "key" not in runs:
         store.add_runs(runs, c.factor_names, base=c.folder)
@@ -365,17 +381,18 @@ def store_design_runs(c: Campaign, store: Store, runs):
     return runs
 
 
-def _design_runs(c: Campaign, store: Store, runs, out_dir: Path, settings: ExecutorSettings, quiet: bool) -> int:
+def _design_runs(rt: Runtime, store: Store, runs, out_dir: Path, settings: ExecutorSettings, quiet: bool) -> int:
     """Store the design runs and run those not yet ok (runs.csv kept current); returns how many ran."""
-    store.set_meta("parameter_names", target_parameter_names(c))
+    c = rt.spec
+    store.set_meta("parameter_names", target_parameter_names(rt.target))
     runs = store_design_runs(c, store, runs)
     pending = store.pending_runs(dict(zip(runs["run_id"], runs["params"])))
     warn = timing_warning(c.recorded_names, settings)
     if warn and pending:
         print(warn, file=sys.stderr)
-    for w in c.design_warnings() if pending else ():  # said once, by the command that runs the points
+    for w in c.design_warnings if pending else ():  # said once, by the command that runs the points
         print(f"warning: {w}", file=sys.stderr)
-    first = len(c.base_design()) if c.augmentation is not None else None
+    first = len(c.base_design) if c.augmentation is not None else None
     csvw = _CsvWriter(store, out_dir / "runs.csv", c.factor_names, c.recorded_names, first)
     run_pending(store, pending, c.spec.target, str(c.folder), c.recorded_names, settings,
                 c.spec.timeout_s, c.spec.retries, on_record=csvw, quiet=quiet, desc=c.name)
@@ -445,20 +462,23 @@ def run_campaign(path, out=None, executor=None, workers=None, address=None, fres
 def run_loaded(c: Campaign, out_dir: Path, settings: ExecutorSettings, fresh=False, quiet=False, analyse=True,
                force=False, default_sampler=None) -> RunSummary:
     """:func:`run_campaign` for a loaded campaign and its output folder."""
-    runs = _checked_runs(c, out_dir, fresh, default_sampler)
-    check_output_folder(c.path, out_dir)
-    if c.uses_features:  # a feature that is no number, or no feature to model, is refused before the first run
-        feats = c.flight_features()
-        if c.analysis_options.scenarios == "features":
-            noise_features(feats, f"{c.path}: scenarios")
-    with prepare_store(c, out_dir, fresh) as store:
-        executed = _design_runs(c, store, runs, out_dir, settings, quiet)
-        made, n_ref = run_reference(c, store, c.scenarios or [{"name": ""}], settings, quiet)  # what ratios divide by
+    rt = Runtime(c.frozen)
+    spec = rt.spec
+    runs = _checked_runs(rt, out_dir, fresh, default_sampler)
+    check_output_folder(spec.path, out_dir)
+    if spec.uses_features:  # a feature that is no number, or no feature to model, is refused before the first run
+        feats = rt.flight_features()
+        if spec.analysis_options.scenarios == "features":
+            noise_features(feats, f"{spec.path}: scenarios")
+    with prepare_store(spec, out_dir, fresh) as store:
+        executed = _design_runs(rt, store, runs, out_dir, settings, quiet)
+        made, n_ref = run_reference(spec, rt.seeded, store, spec.scenarios or [{"name": ""}], settings,
+                                    quiet)  # what ratios divide by
         total, runs = len(runs), None  # the run table is not needed after the runs: its memory goes back
         summary = RunSummary(out_dir, store.counts(), executed + made, total - executed + n_ref - made,
-                             failed=_failed_runs(store, c.factor_names))
+                             failed=_failed_runs(store, spec.factor_names))
         if analyse:
-            ctx = StepContext(c, store, out_dir, settings, quiet, force, default_sampler=default_sampler)
+            ctx = StepContext(c, store, out_dir, settings, quiet, force, default_sampler=default_sampler, runtime=rt)
             _analysis_steps(ctx, summary)
         return summary
 
@@ -477,7 +497,7 @@ class AnalysisStep(Step):
         return "analysis.json: up to date (" + _fit_line(read_json(self.ctx.out / "analysis.json")) + ")"
 
     def make(self) -> Made:
-        phase(f"analysing {len(self.ctx.campaign.response_names)} response(s)", self.ctx.quiet)
+        phase(f"analysing {len(self.ctx.spec.response_names)} response(s)", self.ctx.quiet)
         data = self.ctx.analysis.to_dict()
         return Made({"analysis.json": json_text(data)}, "analysis.json: " + _fit_line(data))
 
@@ -493,7 +513,7 @@ class OptimumStep(Step):
         self.overrides = overrides
 
     def left_out(self) -> str | None:
-        if not _has_goals(self.ctx.campaign) and not (self.overrides or {}).get("overrides"):
+        if not _has_goals(self.ctx.spec) and not (self.overrides or {}).get("overrides"):
             return "no response has a goal"
         return None
 
@@ -504,11 +524,11 @@ class OptimumStep(Step):
 
     def reuse(self) -> str:
         self.ctx.optimum = replace(read_json(self.ctx.out / "optimum.json", Optimum.from_dict),
-                                   units=self.ctx.campaign.response_units)  # for its summary: seconds in ms
+                                   units=self.ctx.spec.response_units)  # for its summary: seconds in ms
         return self._line("up to date")
 
     def make(self) -> Made:
-        ctx, c, over = self.ctx, self.ctx.campaign, self.overrides or {}
+        ctx, c, over = self.ctx, self.ctx.spec, self.overrides or {}
         starts = over.get("starts", c.spec.optimize.starts if c.spec.optimize else 20)
         phase(f"optimising desirability ({starts} random starts and the design points)", ctx.quiet)
         ctx.optimum = optimize_campaign(c, ctx.analysis.fits, **over,
@@ -534,7 +554,7 @@ class ConfirmationStep(Step):
 
     def __init__(self, ctx: StepContext, pipeline: Pipeline, runs: int | None = None):
         super().__init__(ctx, pipeline)
-        c = ctx.campaign
+        c = ctx.spec
         self.n = runs or (c.spec.confirm.runs if c.spec.confirm else None)
 
     def left_out(self) -> str | None:
@@ -551,14 +571,14 @@ class ConfirmationStep(Step):
 
     def reuse(self) -> str:
         self.ctx.confirmation = replace(read_json(self.ctx.out / "confirmation.json", Confirmation.from_dict),
-                                        units=self.ctx.campaign.response_units)
+                                        units=self.ctx.spec.response_units)
         return self._line("up to date", 0)
 
     def make(self) -> Made:
-        ctx, c = self.ctx, self.ctx.campaign
+        ctx, c = self.ctx, self.ctx.spec
         started = time.time()
-        ctx.confirmation = confirm(c, ctx.store, ctx.analysis.fits, ctx.optimum.best.factors_actual, self.n,
-                                   ctx.executor, quiet=ctx.quiet,
+        ctx.confirmation = confirm(c, ctx.runtime.seeded, ctx.store, ctx.analysis.fits,
+                                   ctx.optimum.best.factors_actual, self.n, ctx.executor, quiet=ctx.quiet,
                                    goals={k: g.goal for k, g in ctx.optimum.goals.items()},
                                    limits=campaign_limits(c) or None)
         executed = ctx.store.executed_since(started, "confirm")
@@ -568,7 +588,7 @@ class ConfirmationStep(Step):
 
     def _line(self, state: str, executed: int) -> str:
         self.ctx.executed += executed
-        self.ctx.reused += self.n * max(1, len(self.ctx.campaign.scenarios)) - executed
+        self.ctx.reused += self.n * max(1, len(self.ctx.spec.scenarios)) - executed
         verdicts = [f"{k} {v.verdict}" for k, v in self.ctx.confirmation.responses.items()]
         return f"confirmation.json: {state}: " + ", ".join(verdicts)
 
@@ -579,19 +599,19 @@ class ValidationStep(Step):
     name, reads, writes = "validation", ("optimum.json", "validation.json"), ("validation.json",)
 
     def left_out(self) -> str | None:
-        if self.ctx.campaign.spec.validation is None:
+        if self.ctx.spec.spec.validation is None:
             return "the campaign has no validation section"
         return "no optimum" if self.ctx.optimum is None else None
 
     def inputs(self) -> str:
-        ctx, c = self.ctx, self.ctx.campaign
+        ctx, c = self.ctx, self.ctx.spec
         self.scenarios = heldout_scenarios(c, ctx.default_sampler, ctx.store)
         self.point = _validated_point(ctx)
-        points = validation_points(c, self.point)
-        self.scheduled = scheduled_gains(c, ctx.optimum, self.scenarios)
+        points = validation_points(c, ctx.runtime.target, self.point)
+        self.scheduled = scheduled_gains(ctx.runtime, ctx.optimum, self.scenarios)
         self.points = {**points, SCHEDULED: {}} if self.scheduled else points
-        self.table = validation_runs(c, {k: v for k, v in self.points.items() if k != SCHEDULED}, self.scenarios,
-                                     self.scheduled)
+        self.table = validation_runs(c, ctx.runtime.seeded, {k: v for k, v in self.points.items() if k != SCHEDULED},
+                                     self.scenarios, self.scheduled)
         self.parts = (ctx.sha("optimum.json"), list(self.table["key"]))
         return ctx.inputs("validation", *self.parts, ctx.store.digest("validate"), heldout=True)
 
@@ -604,17 +624,18 @@ class ValidationStep(Step):
         return "validation.json: up to date (" + validation_line(self.ctx.validation) + ")"
 
     def make(self) -> Made:
-        ctx, c, scenarios = self.ctx, self.ctx.campaign, self.scenarios
+        ctx, c, scenarios = self.ctx, self.ctx.spec, self.scenarios
         phase(f"validating on {len(scenarios)} held-out flight(s)", ctx.quiet)
-        check_runs(c.import_target(), c.recorded_names, _validation_labels(self.table), str(c.path))
+        check_runs(ctx.runtime.target(), c.recorded_names, _validation_labels(self.table), str(c.path))
         runs = ctx.store.sync_keyed(self.table, kind="validate", base=c.folder)
         pending = ctx.store.pending_runs(dict(zip(runs["run_id"], runs["params"])), "validate", failed=False)
         run_pending(ctx.store, pending, c.spec.target, str(c.folder), c.recorded_names, ctx.executor,
                     c.spec.timeout_s, c.spec.retries, quiet=ctx.quiet, desc="validate")
-        made, n_ref = run_reference(c, ctx.store, scenarios, ctx.executor, ctx.quiet)
+        made, n_ref = run_reference(c, ctx.runtime.seeded, ctx.store, scenarios, ctx.executor, ctx.quiet)
         ctx.executed += len(pending) + made
         ctx.reused += len(self.table) - len(pending) + n_ref - made
-        ctx.validation = validation_stats(relative_frame(c, ctx.store, "validate", scenarios), self.points,
+        frame = relative_frame(c, ctx.runtime.seeded, ctx.store, "validate", scenarios)
+        ctx.validation = validation_stats(frame, self.points,
                                           scenarios, c.per_run_names, list(ctx.optimum.goals.values()),
                                           ctx.analysis.fits, self.point, c.response_units,
                                           scenario_words(c.fixed)["flight"], c.spreads, campaign_limits(c),
@@ -634,7 +655,7 @@ class TunedStep(Step):
         return "no optimum" if self.ctx.optimum is None else None
 
     def inputs(self) -> str:
-        ctx, factors = self.ctx, self.ctx.campaign.factors
+        ctx, factors = self.ctx, self.ctx.spec.factors
         if ctx.confirmation is None and (ctx.out / "confirmation.json").exists():
             saved = read_json(ctx.out / "confirmation.json", Confirmation.from_dict)
             ctx.confirmation = saved if confirms(saved, ctx.optimum, factors) else None
@@ -644,7 +665,7 @@ class TunedStep(Step):
 
     def make(self) -> Made:
         names = self.ctx.store.get_meta("parameter_names")  # recorded by `run`, which imported the target anyway
-        text = tuned_text(self.ctx.campaign, self.ctx.optimum, self.conf, self.date, names)
+        text = tuned_text(self.ctx.spec, self.ctx.optimum, self.conf, self.date, names, self.ctx.runtime.target)
         return Made({"tuned.yaml": text}, "tuned.yaml: written" + (" (with its confirmation)" if self.conf else ""))
 
 
@@ -662,7 +683,7 @@ class EvaluationStep(Step):
         return None
 
     def make(self) -> Made:
-        data = {"campaign": self.ctx.campaign.name, **evaluate_campaign(self.ctx.campaign).to_dict()}
+        data = {"campaign": self.ctx.spec.name, **evaluate_campaign(self.ctx.spec).to_dict()}
         return Made({"evaluation.json": json_text(data)})
 
 
@@ -704,9 +725,10 @@ class ReportStep(Step):
         ctx._analysis = None  # the report reads analysis.json: the fits' memory goes back first (made again if asked)
         gc.collect()
         load = {n: read_json(ctx.out / n) for n in self.names}
-        self.stale = _of_another_optimum(load, ctx.campaign.factors)
-        frame = relative_frame(ctx.campaign, ctx.store).drop(columns=["params", "worker"], errors="ignore")  # unshown
-        self.drawn = render_report(ctx.campaign, frame, ctx.out, load.get("analysis.json"), load.get("optimum.json"),
+        self.stale = _of_another_optimum(load, ctx.spec.factors)
+        frame = relative_frame(ctx.spec, ctx.runtime.seeded, ctx.store).drop(columns=["params", "worker"],
+                                                                            errors="ignore")  # unshown
+        self.drawn = render_report(ctx.spec, frame, ctx.out, load.get("analysis.json"), load.get("optimum.json"),
                                    load.get("confirmation.json"), self.formats, validation=load.get("validation.json"),
                                    steepest=load.get("steepest.json"), quiet=ctx.quiet, figures=self.figures,
                                    evaluation=load.get("evaluation.json"),

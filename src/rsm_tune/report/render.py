@@ -622,7 +622,7 @@ def render_report(campaign, frame, out: Path, analysis: dict | None, optimum: di
         "alpha": analysis_alpha(campaign, analysis),
         "answer": _answer(campaign, analysis, optimum, confirmation, validation),
         "ref_label": "the optimum" if best else "the design centre",
-        "outside": outside_levels(campaign.design(), campaign.factors), "n_runs": len(frame),
+        "outside": outside_levels(campaign.design, campaign.factors), "n_runs": len(frame),
         "executor": campaign.spec.executor, "analysis_claims": (analysis or {}).get("claims", []),
         **_runs_context(campaign, frame),
         **_evaluation_context(evaluation, figs),

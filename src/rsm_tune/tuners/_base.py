@@ -36,12 +36,15 @@ from ..store import first_error  # noqa: F401 - re-exported by the package
 from ..targets import target_params
 
 
-def evaluation_params(campaign, scenario: dict, point: dict, method: str, seed: int, index: int) -> dict:
+def evaluation_params(campaign, seeded, scenario: dict, point: dict, method: str, seed: int, index: int) -> dict:
     """The parameters of one training run of an evaluation.
 
     Parameters
     ----------
-    campaign : Campaign
+    campaign : FrozenSpec
+        The campaign's parts (:class:`rsm_tune.frozen.FrozenSpec`).
+    seeded : callable
+        A run's params with its seed (:meth:`rsm_tune.runtime.Runtime.seeded`).
     scenario : dict
         A training scenario (``{"name": ""}`` for a campaign without scenarios).
     point : dict
@@ -53,10 +56,10 @@ def evaluation_params(campaign, scenario: dict, point: dict, method: str, seed: 
     -------
     dict
         :func:`rsm_tune.targets.target_params`, with the run's seed where the target is random
-        (:meth:`rsm_tune.campaign.Campaign.seeded`, identity ``("tune", method, seed, index, scenario name)``).
+        (``seeded``, identity ``("tune", method, seed, index, scenario name)``).
     """
     params = target_params(campaign.fixed, scenario, point)
-    return campaign.seeded(params, ("tune", method, seed, index, scenario["name"]))
+    return seeded(params, ("tune", method, seed, index, scenario["name"]))
 
 
 @dataclass(frozen=True)
@@ -99,7 +102,8 @@ class Problem:
 
     Parameters
     ----------
-    campaign : Campaign
+    campaign : FrozenSpec
+        The campaign's parts (:class:`rsm_tune.frozen.FrozenSpec`).
     store : Store
         Where the evaluations' runs are kept (kind ``tune``).
     executor : ExecutorSettings
@@ -107,10 +111,15 @@ class Problem:
         With every limit set.
     quiet : bool
         No progress bars.
+    seeded, flight_features : callable
+        A run's params with its seed, and the training flights' features
+        (:meth:`rsm_tune.runtime.Runtime.seeded`, :meth:`~rsm_tune.runtime.Runtime.flight_features`).
     """
 
-    def __init__(self, campaign, store, executor, goals: list[Goal], quiet: bool = True):
+    def __init__(self, campaign, store, executor, goals: list[Goal], quiet: bool = True, seeded=None,
+                 flight_features=None):
         self.campaign, self.store, self.executor, self.quiet = campaign, store, executor, quiet
+        self.seeded, self.flight_features = seeded, flight_features
         self.goals = [g for g in goals if g.goal != "none"]
         self.factors = campaign.factors
         self.scenarios = campaign.scenarios or [{"name": ""}]
@@ -170,7 +179,7 @@ class Problem:
     def _row(self, point: dict, sc: dict, method: str, seed: int, index: int) -> dict:
         """The run table row of evaluation ``index``'s run on training scenario ``sc`` (keyed by method, seed,
         index, parameters and scenario: a run asked for again, alone or in a whole evaluation, is reused)."""
-        params = evaluation_params(self.campaign, sc, point, method, seed, index)
+        params = evaluation_params(self.campaign, self.seeded, sc, point, method, seed, index)
         key = digest({"method": method, "seed": seed, "index": index,
                       "params": fingerprint(params, self.campaign.folder), "scenario": sc["name"]})
         return {"run_id": 0, "std_order": 0, "run_order": 0, "point_type": method, "arm": method,
@@ -208,8 +217,8 @@ class Problem:
         c = self.campaign
         todo = [sc for sc in scenarios if sc["name"] not in self._reference]
         if c.reference is not None and todo:
-            self.run_keyed(reference_runs(c, todo), REFERENCE, REFERENCE)
-            self._reference.update(reference_values(c, self.store, todo))
+            self.run_keyed(reference_runs(c, self.seeded, todo), REFERENCE, REFERENCE)
+            self._reference.update(reference_values(c, self.seeded, self.store, todo))
         return {sc["name"]: self._reference.get(sc["name"], {}) for sc in scenarios}
 
     def flight_values(self, outcomes: list, scenarios: list[dict]) -> dict[str, np.ndarray]:

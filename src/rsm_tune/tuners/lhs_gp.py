@@ -52,7 +52,7 @@ class _Surrogate:
 
     def __init__(self, problem: Problem, coded: np.ndarray, evals, seed: int):
         self.problem = problem
-        transforms = {r.name: problem.campaign.transform_of(r) for r in problem.campaign.responses}  # logit:LO:HI
+        transforms = dict(problem.campaign.transforms)  # logit:LO:HI
         self.models = {}
         for g in problem.goals:
             rows = [i for i, e in enumerate(evals) if g.response in e.means and not e.failed]
@@ -74,7 +74,7 @@ class _Surrogate:
         return np.array([self.problem.value({r: v[i] for r, v in m.items()}, tie=True) for i in range(len(Z))])
 
 
-def check(campaign, budget: int) -> None:
+def check(campaign, budget: int, features=None) -> None:
     """Refuse a budget below 3 evaluations (2 to fit, 1 to confirm), or a missing scikit-learn, before any run."""
     if budget < 3:
         raise InputError(f"budget: lhs-gp needs at least 3 evaluations, got {budget}")

@@ -17,13 +17,14 @@ from ._base import Problem, Tuned
 
 
 def design_points(campaign) -> list[dict]:
-    """The campaign's design points (actual units), in standard order, each replicate once."""
-    design = campaign.design()
+    """The campaign's design points (actual units), in standard order, each replicate once (``campaign``: its
+    :class:`rsm_tune.frozen.FrozenSpec`)."""
+    design = campaign.design
     points = [{f.name: float(row[f.name]) for f in campaign.factors} for _, row in design.iterrows()]
     return points * campaign.spec.replicates
 
 
-def check(campaign, budget: int) -> None:
+def check(campaign, budget: int, features=None) -> None:
     """Refuse a budget without room for the design's points and one confirmation run (before any run)."""
     n = len(design_points(campaign))
     if budget < n + 1:
@@ -43,7 +44,7 @@ def tune(problem: Problem, budget: int, seed: int) -> Tuned:
     data = pd.DataFrame([{**e.point, **e.means, "run_order": i + 1} for i, e in enumerate(evals)])
     responses = [r for r in c.response_names if r in data]
     analysis = analyze_frame(data, c.factors, responses, c.analysis_options.of_responses(responses),
-                             run_labels=data["run_order"].to_numpy(), region_radius=c.region_radius(),
+                             run_labels=data["run_order"].to_numpy(), region_radius=c.region_radius,
                              source=f"{c.path} (rsm)")
     best = optimize_campaign(c, analysis.fits, pareto=0).best.factors_actual  # no Pareto front: only the best
     confirmed = problem.evaluate_many([best] * confirm, "rsm", seed, first=len(points))

@@ -14,7 +14,7 @@ refused before any run.
 """
 from __future__ import annotations
 
-import copy
+from dataclasses import replace
 
 import pandas as pd
 
@@ -31,15 +31,16 @@ from .rsm import check as rsm_check
 from .rsm import design_points
 
 
-def check(campaign, budget: int) -> None:
+def check(campaign, budget: int, features=None) -> None:
     """Refuse a campaign whose flights have no features or that has fewer than two of them, and a budget
-    without room for the design and one confirmation (before any run)."""
+    without room for the design and one confirmation (before any run); ``features()`` gives the training
+    flights' features (:meth:`rsm_tune.runtime.Runtime.flight_features`)."""
     rsm_check(campaign, budget)
-    if len(campaign.scenarios) < 2 or not any(campaign.flight_features().values()):
+    if len(campaign.scenarios) < 2 or not any(features().values()):
         raise InputError(f"campaign: rsm-schedule needs two training flights or more with features (the target's "
                          f"features hook or the scenarios' features:); {campaign.path.name} has "
                          f"{len(campaign.scenarios)} flight(s)"
-                         + ("" if campaign.scenarios and any(campaign.flight_features().values()) else ", no features"))
+                         + ("" if campaign.scenarios and any(features().values()) else ", no features"))
 
 
 def _frame(problem: Problem, evals) -> pd.DataFrame:
@@ -57,9 +58,8 @@ def _frame(problem: Problem, evals) -> pd.DataFrame:
 def _with_schedule(campaign):
     """The campaign with an ``optimize`` section that asks for a schedule (its own starts and seed kept)."""
     spec = campaign.spec.optimize or OptimizeSpec()
-    out = copy.copy(campaign)
-    out.spec = campaign.spec.model_copy(update={"optimize": spec.model_copy(update={"schedule": True})})
-    return out
+    return replace(campaign, spec=campaign.spec.model_copy(update={"optimize": spec.model_copy(
+        update={"schedule": True})}))
 
 
 def tune(problem: Problem, budget: int, seed: int) -> Tuned:
@@ -70,13 +70,14 @@ def tune(problem: Problem, budget: int, seed: int) -> Tuned:
     evals = problem.evaluate_many(points, "rsm", 0)  # rsm's own evaluations: the same runs, reused
     if problem.all_failed(evals):
         return problem.failed_answer(evals)
-    analysis = analyze_campaign(c, _frame(problem, evals), AnalysisChanges(scenarios="features"))
+    analysis = analyze_campaign(c, _frame(problem, evals), AnalysisChanges(scenarios="features"),
+                                problem.flight_features)
     # a spread across flights has no value on one flight, so no model here: its goal is left out (a POE's is
     # left out of the grid's searches by build_schedule, for the same reason)
     goals = [g for g in campaign_goals(c) if g.response in analysis.fits]
     optimum = campaign_optimum(c, analysis.fits, goals, None, None, 0)
     schedule = build_schedule(_with_schedule(c), analysis, optimum)
-    features = c.flight_features()
+    features = problem.flight_features()
     own = [schedule.lookup(features[sc["name"]]).params for sc in problem.scenarios]
     confirmed = [problem.evaluate_flights(own, "rsm-schedule", seed, len(points) + k)
                  for k in range(budget - len(points))]

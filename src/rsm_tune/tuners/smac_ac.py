@@ -33,7 +33,7 @@ from ._base import Problem, Tuned
 NO_SMAC = "method smac needs SMAC3: pip install 'rsm-tune[tuners]'"
 
 
-def check(campaign, budget: int) -> None:
+def check(campaign, budget: int, features=None) -> None:
     """Refuse a missing SMAC3, or a budget without room for SMAC's trials and the incumbent's evaluation."""
     if importlib.util.find_spec("smac") is None:
         raise InputError(NO_SMAC)
@@ -93,7 +93,7 @@ def _ordered_parts(scenario):
 def _instances(problem: Problem) -> tuple[list[str], dict | None]:
     """SMAC's instances (the training flights' names, made unique strings) and their features (None without)."""
     names = [sc["name"] or f"flight-{i + 1}" for i, sc in enumerate(problem.scenarios)]
-    feats = problem.campaign.flight_features() if problem.campaign.scenarios else {}
+    feats = problem.flight_features() if problem.campaign.scenarios else {}
     if not feats or not any(feats.values()):
         return names, None
     keys = list(next(iter(feats.values())))

@@ -20,7 +20,7 @@ from ._base import Problem, Tuned
 NO_OPTUNA = "method tpe needs optuna: pip install 'rsm-tune[tuners]'"
 
 
-def check(campaign, budget: int) -> None:
+def check(campaign, budget: int, features=None) -> None:
     """Refuse a missing optuna before any run (any budget of 1 or more will do)."""
     if importlib.util.find_spec("optuna") is None:
         raise InputError(NO_OPTUNA)

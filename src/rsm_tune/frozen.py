@@ -1,0 +1,161 @@
+"""The frozen campaign: what a loaded campaign file says, as plain values, handed down to the modules below.
+
+:class:`FrozenSpec` holds a campaign's parts (its factors, region, responses,
+scenarios, design and analysis options) computed once when the file is loaded
+(:attr:`rsm_tune.campaign.Campaign.frozen`).  Design, runner, validation,
+reference, summary and the statistics receive it, or the parts of it they need,
+and read its fields; they never call back up into :mod:`rsm_tune.campaign`.
+What depends on the target (its import, its ``seeded`` and ``features`` hooks)
+lives in :class:`rsm_tune.runtime.Runtime`, in the loops layer, which hands the
+modules below the callables they need (a run's seed, the flights' features).
+
+The functions here derive from a frozen spec what the store and the outputs
+keep: :func:`content_hash`, :func:`input_marks`, :func:`named_files`,
+:func:`declared` and :func:`checked_features`.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from .analysisoptions import AnalysisOptions
+from .campaignspec import RESERVED_NAMES
+from .command import command_identity
+from .design import Factor
+from .errors import InputError
+from .paths import digest, file_marks, fingerprint
+from .targets import FEATURES, scenario_features
+
+
+@dataclass(frozen=True, eq=False)
+class FrozenSpec:
+    """A loaded campaign's parts, computed once (see :attr:`rsm_tune.campaign.Campaign.frozen`).
+
+    The names are those of :class:`rsm_tune.campaign.Campaign`'s attributes; what
+    the campaign computes by a method is a field here: ``design`` (the design
+    points in standard order, both blocks), ``base_design`` (the first block),
+    ``region_radius`` (the coded radius of a spherical region, or None) and
+    ``design_warnings``.  The frames are shared: a reader that changes one copies it first.
+    """
+
+    spec: Any  #: the validated :class:`rsm_tune.campaignspec.CampaignSpec`
+    path: Path
+    folder: Path
+    raw: dict
+    name: str
+    factors: list[Factor]
+    factor_names: list[str]
+    numeric_factors: list[Factor]
+    levels: dict
+    level_values: dict
+    limits: dict
+    fixed: dict
+    scenarios: list[dict]
+    reference: dict | None
+    responses: list
+    response_names: list[str]
+    ratios: dict
+    bounds: dict
+    spreads: dict
+    poes: dict
+    over: dict
+    recorded_names: list[str]
+    per_run_names: list[str]
+    response_units: dict
+    transforms: dict  #: each response's name -> its transform (``logit:LO:HI`` for a logit)
+    augmentation: Any
+    design_model: str
+    analysis_model: str
+    analysis_options: AnalysisOptions
+    constraints: list
+    uses_features: bool
+    design: pd.DataFrame
+    base_design: pd.DataFrame
+    region_radius: float | None
+    design_warnings: list[str]
+
+
+def content_hash(spec: FrozenSpec) -> str:
+    """Hash of what the runs depend on: target, fixed, factors, design, replicates, scenarios, the responses
+    the runs record (``recorded_names``).
+
+    The design enters without its second block (``augmentation``), so that
+    an augmented folder still belongs to its campaign file.  Files named in
+    ``fixed`` or a scenario enter by their content and
+    folders by their path relative to the campaign file (see
+    :func:`rsm_tune.paths.fingerprint`), so the hash does not depend on
+    where the checkout lives, and a changed workshop changes it.
+    """
+    s = spec.spec
+    keep = {"target": command_identity(s.target, spec.folder), "fixed": fingerprint(spec.fixed, spec.folder),
+            "factors": [f.identity() for f in s.factors],
+            "design": s.design.identity(), "replicates": s.replicates,
+            "scenarios": [fingerprint({k: v for k, v in sc.items() if k != FEATURES}, spec.folder)
+                          for sc in spec.scenarios],  # a flight's features do not change its runs
+            "responses": sorted(spec.recorded_names)}  # a ratio or spread needs no new design run
+    return digest(keep)
+
+
+def named_files(spec: FrozenSpec) -> list[str]:
+    """The files that ``fixed`` and the scenarios name (what enters :func:`content_hash` by content), as
+    ``fixed.workshop = workshop.yaml``."""
+    out = []
+    for where, values in [("fixed", spec.fixed)] + [(f"scenarios[{i}]", s) for i, s in enumerate(spec.scenarios)]:
+        for key, mark in fingerprint(values, spec.folder).items():
+            if str(mark).startswith("sha256:"):
+                out.append(f"{where}.{key} = {Path(os.path.relpath(values[key], spec.folder)).as_posix()}")
+    return out
+
+
+def input_marks(spec: FrozenSpec) -> dict[str, str]:
+    """Each input file that ``fixed`` and the scenarios name (and the files they make a run read),
+    relative to the campaign's folder, with its digest: what the run store keeps beside the hash."""
+    out: dict[str, str] = {}
+    for values in [spec.fixed, *spec.scenarios]:
+        out.update(file_marks(values, spec.folder))
+    return out
+
+
+def declared(spec: FrozenSpec, values: dict) -> dict:
+    """``values`` with each categorical factor's level (its text) as the campaign declared it."""
+    lv = spec.level_values
+    return {k: lv[k].get(str(v), v) if k in lv else v for k, v in values.items()}
+
+
+def checked_features(spec: FrozenSpec, target, scenarios: list[dict], where: str, cache: dict) -> dict[str, dict]:
+    """Scenario name -> its features (:func:`rsm_tune.targets.scenario_features` of ``target``, a callable that
+    imports the target), each scenario's computed once (kept in ``cache``, by the scenario's fingerprint).
+
+    Every scenario must have the same feature names; an empty mapping means no features at all.
+
+    Raises
+    ------
+    InputError
+        A feature that is not a number, a hook that fails, or scenarios whose feature names differ.
+    """
+    fn = None
+    out = {}
+    for i, sc in enumerate(scenarios):
+        key = digest(fingerprint(sc, spec.folder))
+        if key not in cache:
+            if fn is None:
+                fn = target()
+            cache[key] = scenario_features(fn, sc, spec.fixed, f"{spec.path}: {where}[{i}] ('{sc['name']}')")
+        out[sc["name"]] = cache[key]
+    taken = set(spec.factor_names) | set(spec.response_names) | RESERVED_NAMES
+    for name, v in out.items():
+        bad = sorted(k for k in v if k in taken or k.endswith("_coded") or any(c in k for c in ":^[]"))
+        if bad:
+            raise InputError(f"{spec.path}: {where}: scenario '{name}': feature '{bad[0]}' is a factor's or "
+                             "response's name, a run-table column or holds a model term's character (: ^ [ ])")
+    names = [tuple(v) for v in out.values()]
+    if names and any(set(n) != set(names[0]) for n in names):
+        bad = next(name for name, v in out.items() if set(v) != set(names[0]))
+        raise InputError(f"{spec.path}: {where}: scenario '{bad}' has features {', '.join(out[bad]) or 'none'}, "
+                         f"scenario '{next(iter(out))}' has {', '.join(names[0]) or 'none'}: every flight needs "
+                         "the same features")
+    return out

@@ -1,0 +1,84 @@
+"""The run table of a frozen campaign (:class:`rsm_tune.frozen.FrozenSpec`): its design points in run order,
+and each run's params and seed.
+
+Runs (points x replicates) are shuffled together with the design seed when
+``randomize`` is on; a point's scenarios run one after another.  An augmented
+design's second block follows the first, shuffled within itself with the seed + 1.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from .design import randomized_order
+from .frozen import FrozenSpec, declared
+from .paths import digest
+from .store import frame_records
+from .targets import seeded, target_params
+
+
+def ordered_points(spec: FrozenSpec, design: pd.DataFrame, seed: int) -> pd.DataFrame:
+    """The design's points x replicates in their run order (a seeded shuffle when ``randomize``), one row a
+    point and replicate (before scenarios and params): the order :func:`build_runs` runs them in."""
+    reps, n = spec.spec.replicates, len(design)
+    block = design.iloc[np.tile(np.arange(n), reps)].reset_index(drop=True)  # the design once a replicate
+    block["replicate"] = np.repeat(np.arange(1, reps + 1), n)
+    block["point_order"] = randomized_order(len(block), spec.spec.design.randomize, seed)
+    return block.sort_values("point_order", kind="stable").reset_index(drop=True)
+
+
+def run_points(spec: FrozenSpec) -> pd.DataFrame:
+    """Every design point x replicate in run order (an augmented design's second block after the first)."""
+    design, seed = spec.design, spec.spec.design.seed
+    if "block" not in design:
+        return ordered_points(spec, design, seed)
+    return pd.concat([ordered_points(spec, design[design.block == b], seed + b - 1) for b in (1, 2)],
+                     ignore_index=True)
+
+
+def _block_rows(spec: FrozenSpec, hook, design: pd.DataFrame, seed: int) -> list[dict]:
+    block = ordered_points(spec, design, seed)
+    rows = []
+    names = spec.factor_names
+    scenarios = spec.scenarios or [{"name": ""}]
+    common = [target_params(spec.fixed, sc) for sc in scenarios]  # a run's params: these, then its factor values
+    for pt in frame_records(block):  # plain dicts: iterrows builds a Series a row (seconds for 10^5 runs)
+        actual = {f.name: pt[f.name] if f.categorical else float(pt[f.name]) for f in spec.factors}
+        for sc, fixed in zip(scenarios, common):
+            row = {"std_order": int(pt["std_order"]), "point_type": pt["point_type"],
+                   "replicate": int(pt["replicate"]), "scenario": sc["name"]}
+            if "block" in pt:
+                row["block"] = int(pt["block"])
+            for n in names:
+                row[n] = actual[n]
+                row[f"{n}_coded"] = float(pt[f"{n}_coded"])
+            params = declared(spec, {**fixed, **actual})
+            row["params"] = seeded(hook, params, spec.spec.design.seed,
+                                   ("design", row["std_order"], row["replicate"], sc["name"]))
+            rows.append(row)
+    return rows
+
+
+def build_runs(spec: FrozenSpec, hook=None) -> pd.DataFrame:
+    """The run table: design point x replicate x scenario, with run order and params (each run's seed where the
+    target's ``seeded`` ``hook`` says it is random: :func:`rsm_tune.targets.seeded`).
+
+    An augmented design's block-2 runs carry a ``key`` (their block, standard order,
+    replicate and scenario), and their run ids here are provisional: the store gives
+    them the next free ids (:func:`rsm_tune.workflow.store_design_runs`), so that no stored run changes.
+    """
+    design = spec.design
+    seed = spec.spec.design.seed
+    if "block" not in design:
+        rows = _block_rows(spec, hook, design, seed)
+    else:
+        rows = [r for b in (1, 2) for r in _block_rows(spec, hook, design[design.block == b], seed + b - 1)]
+    runs = pd.DataFrame(rows)
+    runs.insert(0, "run_order", np.arange(1, len(runs) + 1))
+    runs.insert(0, "run_id", np.arange(1, len(runs) + 1))
+    if "block" in runs:  # block 2 is keyed: the store gives it run ids after every run it holds
+        second = runs["block"] == 2
+        runs["key"] = None
+        runs.loc[second, "key"] = [digest({"block": 2, "std_order": int(r.std_order), "replicate": int(r.replicate),
+                                           "scenario": r.scenario}) for r in runs[second].itertuples()]
+    return runs

@@ -1,0 +1,57 @@
+"""A campaign at work: its frozen spec, its target imported once, and the target's hooks.
+
+The loops (``run``, the folder commands, ``tuners``) hold one :class:`Runtime`
+and hand the modules below its :attr:`Runtime.spec` (a
+:class:`rsm_tune.frozen.FrozenSpec`) and, where they make runs or read the
+flights' features, its bound methods :meth:`Runtime.seeded` and
+:meth:`Runtime.flight_features`: nothing below calls back up into the campaign.
+"""
+from __future__ import annotations
+
+from .errors import InputError
+from .frozen import FrozenSpec, checked_features, declared
+from .targets import import_target, seeded, seeding
+
+_UNSET = object()
+
+
+class Runtime:
+    """The loaded target and hooks of one campaign.
+
+    Parameters
+    ----------
+    spec : FrozenSpec
+        The campaign's parts (:attr:`rsm_tune.campaign.Campaign.frozen`).
+    """
+
+    def __init__(self, spec: FrozenSpec):
+        self.spec = spec
+        self._target = None
+        self._hook = _UNSET
+        self._features: dict = {}
+
+    def target(self):
+        """The campaign's target (:func:`rsm_tune.targets.import_target`), imported on first use."""
+        if self._target is None:
+            self._target = import_target(self.spec.spec.target, self.spec.folder, f"{self.spec.path}: target")
+        return self._target
+
+    def seed_hook(self):
+        """The target's ``seeded`` hook, or None (also when the target does not import); looked up once."""
+        if self._hook is _UNSET:
+            try:
+                self._hook = seeding(self.target())
+            except InputError:
+                self._hook = None
+        return self._hook
+
+    def seeded(self, params: dict, identity) -> dict:
+        """A run's ``params`` (its levels as declared) with its seed, where the target is random (see
+        :mod:`rsm_tune.targets`)."""
+        return seeded(self.seed_hook(), declared(self.spec, params), self.spec.spec.design.seed, identity)
+
+    def flight_features(self, scenarios: list[dict] | None = None, where: str = "scenarios") -> dict[str, dict]:
+        """Scenario name -> its features, for the training scenarios or ``scenarios`` (held-out flights); each
+        scenario's computed once (:func:`rsm_tune.frozen.checked_features`)."""
+        return checked_features(self.spec, self.target, self.spec.scenarios if scenarios is None else scenarios,
+                                where, self._features)
