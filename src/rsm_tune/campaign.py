@@ -14,7 +14,6 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any, Callable
 
-import numpy as np
 import pandas as pd
 
 from . import runtable
@@ -36,14 +35,13 @@ from .design import (
     region_radius,
 )
 from .errors import InputError
-from .frozen import FrozenSpec, checked_features, content_hash, declared, input_marks, named_files
+from .frozen import FrozenSpec, check_estimable, checked_features, content_hash, declared, input_marks, named_files
 from .outputs import shown_path
 from .paths import resolve_paths
 from .region import parse_constraint
 from .specfile import output_dir, read_yaml, validate
 from .store import Store, stored_spec
 from .targets import FEATURES, import_target, seeded, seeding
-from .terms import aliased_terms, check_model_size, model_matrix, model_terms, reduced_cubic
 
 #: the model orders, lowest first
 ORDERS = ("linear", "2fi", "quadratic", "cubic")
@@ -329,12 +327,16 @@ class Campaign:
 
 
 def parse_campaign(data: Any, path: Path, check_target: bool = True) -> Campaign:
-    """Validate a campaign mapping read from ``path``."""
-    spec = validate(CampaignSpec, data, path)
-    c = Campaign(spec, path, data)
-    _check_model_estimable(c)
+    """Validate a campaign mapping read from ``path``: its fields, its design for its model
+    (:func:`rsm_tune.frozen.check_estimable`) and, with ``check_target``, its target's import."""
+    c = Campaign(validate(CampaignSpec, data, path), path, data)
+    try:
+        frozen = c.frozen  # the design is built here
+    except InputError as exc:
+        raise InputError(f"{c.path}: {exc}") from None
+    check_estimable(frozen)
     if check_target:
-        c.import_target()
+        import_target(frozen.spec.target, frozen.folder, f"{frozen.path}: target")
     return c
 
 
@@ -364,7 +366,7 @@ def open_campaign(path: str | Path, out: str | None = None, adopt: bool = True) 
     """The campaign of ``path`` (its target imported) and its output folder (``out``, else its ``output``); with
     ``adopt``, with the second block that ``rsm-tune augment`` recorded in that folder (:func:`adopt_augmentation`)."""
     c = load_campaign(path)
-    out_dir = c.output_dir(out)
+    out_dir = output_dir(c.folder, c.spec.output, out, c.path)
     return (adopt_augmentation(c, out_dir) if adopt else c), out_dir
 
 
@@ -378,9 +380,10 @@ def adopt_augmentation(c: Campaign, out_dir: Path) -> Campaign:
     aug = ((stored or {}).get("design") or {}).get("augment")
     if aug is None:
         return c
+    adopted = c.with_augmentation(aug)
     if c.augmentation is None:
-        return c.with_augmentation(aug)
-    if c.augmentation != c.with_augmentation(aug).augmentation:
+        return adopted
+    if c.augmentation != adopted.augmentation:
         mine = c.raw["design"]["augment"]
         raise InputError(f"{c.path}: design.augment: {shown_path(out_dir)} was augmented with {aug}, this file "
                          f"says {mine}; choose another output folder, or run with --fresh")
@@ -390,37 +393,6 @@ def adopt_augmentation(c: Campaign, out_dir: Path) -> Campaign:
 def design_model(model: str) -> str:
     """``model``, or ``quadratic`` for ``suggested`` (the order an RSM design is built for)."""
     return "quadratic" if model == "suggested" else model
-
-
-def _check_model_estimable(c: Campaign) -> None:
-    try:
-        design = c.design()
-    except InputError as exc:
-        raise InputError(f"{c.path}: {exc}") from None
-    names, model = c.factor_names, c.analysis_model
-    model = "linear" if model == "suggested" else model  # the fit summary picks an order the design estimates
-    terms = model_terms(names, model, c.levels)
-    coded = design[[f"{n}_coded" for n in names]].to_numpy(dtype=float)
-    try:  # the terms' columns: a categorical factor's term has one per level but one
-        check_model_size(len(coded), len(terms))
-        M, columns, owner = model_matrix(coded, terms, names, c.levels)
-    except InputError as exc:
-        raise InputError(f"{c.path}: design: {exc}") from None
-    bad = aliased_terms(M, columns)
-    dropped = reduced_cubic(terms, bad, dict(zip(columns, owner))) if model == "cubic" else []
-    if dropped:  # the analysis fits the reduced cubic (model.fit leaves these terms out and says so)
-        bad, columns = [], [col for col, t in zip(columns, owner) if t not in dropped]
-    distinct = len(np.unique(coded.round(9), axis=0))
-    hint = ("; a two-level screen estimates no squares: choose analysis.model linear or 2fi (and augment "
-            "it into a CCD for the quadratic)" if c.augmentation is None and model in ("quadratic", "cubic")
-            and c.spec.design.type in ("fracfact", "pb", "factorial") and c.spec.design.levels == 2 else "")
-    if distinct < len(columns):
-        raise InputError(f"{c.path}: design: {distinct} distinct design points are too few for the "
-                         f"{model} model, which needs at least {len(columns)}{hint}")
-    if bad:
-        raise InputError(f"{c.path}: design: cannot estimate the {model} model"
-                         + (" of the augmented design" if c.augmentation is not None else "")
-                         + f"; aliased terms: {', '.join(bad)}{hint}")
 
 
 def ordered_points(c: Campaign, design: pd.DataFrame, seed: int) -> pd.DataFrame:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from .analysisoptions import AnalysisOptions
@@ -29,6 +30,7 @@ from .design import Factor
 from .errors import InputError
 from .paths import digest, file_marks, fingerprint
 from .targets import FEATURES, scenario_features
+from .terms import aliased_terms, check_model_size, model_matrix, model_terms, reduced_cubic
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,3 +161,39 @@ def checked_features(spec: FrozenSpec, target, scenarios: list[dict], where: str
                          f"scenario '{next(iter(out))}' has {', '.join(names[0]) or 'none'}: every flight needs "
                          "the same features")
     return out
+
+
+def check_estimable(c: FrozenSpec) -> None:
+    """Refuse a design that cannot estimate the campaign's analysis model: too few distinct points, or aliased
+    terms (a cubic's are dropped, as the analysis does: :func:`rsm_tune.terms.reduced_cubic`).
+
+    Raises
+    ------
+    InputError
+        Naming the campaign file, the model and what is missing.
+    """
+    design = c.design
+    names, model = c.factor_names, c.analysis_model
+    model = "linear" if model == "suggested" else model  # the fit summary picks an order the design estimates
+    terms = model_terms(names, model, c.levels)
+    coded = design[[f"{n}_coded" for n in names]].to_numpy(dtype=float)
+    try:  # the terms' columns: a categorical factor's term has one per level but one
+        check_model_size(len(coded), len(terms))
+        M, columns, owner = model_matrix(coded, terms, names, c.levels)
+    except InputError as exc:
+        raise InputError(f"{c.path}: design: {exc}") from None
+    bad = aliased_terms(M, columns)
+    dropped = reduced_cubic(terms, bad, dict(zip(columns, owner))) if model == "cubic" else []
+    if dropped:  # the analysis fits the reduced cubic (model.fit leaves these terms out and says so)
+        bad, columns = [], [col for col, t in zip(columns, owner) if t not in dropped]
+    distinct = len(np.unique(coded.round(9), axis=0))
+    hint = ("; a two-level screen estimates no squares: choose analysis.model linear or 2fi (and augment "
+            "it into a CCD for the quadratic)" if c.augmentation is None and model in ("quadratic", "cubic")
+            and c.spec.design.type in ("fracfact", "pb", "factorial") and c.spec.design.levels == 2 else "")
+    if distinct < len(columns):
+        raise InputError(f"{c.path}: design: {distinct} distinct design points are too few for the "
+                         f"{model} model, which needs at least {len(columns)}{hint}")
+    if bad:
+        raise InputError(f"{c.path}: design: cannot estimate the {model} model"
+                         + (" of the augmented design" if c.augmentation is not None else "")
+                         + f"; aliased terms: {', '.join(bad)}{hint}")
