@@ -35,13 +35,13 @@ from .design import (
     region_radius,
 )
 from .errors import InputError
-from .frozen import FrozenSpec, check_estimable, checked_features, content_hash, declared, input_marks, named_files
+from .frozen import FrozenSpec, check_estimable, checked_features, content_hash, input_marks, named_files
 from .outputs import shown_path
 from .paths import resolve_paths
 from .region import parse_constraint
 from .specfile import output_dir, read_yaml, validate
 from .store import Store, stored_spec
-from .targets import FEATURES, import_target, seeded, seeding
+from .targets import FEATURES, declared, import_target, seeded, seeding
 
 #: the model orders, lowest first
 ORDERS = ("linear", "2fi", "quadratic", "cubic")
@@ -318,7 +318,7 @@ class Campaign:
 
     def declared(self, values: dict) -> dict:
         """``values`` with each categorical factor's level (its text) as the campaign declared it."""
-        return declared(self.frozen, values)
+        return declared(self.level_values, values)
 
     def seeded(self, params: dict, identity) -> dict:
         """A run's ``params`` (its levels as declared, :meth:`declared`) with its seed, where the target is random

@@ -11,7 +11,7 @@ modules below the callables they need (a run's seed, the flights' features).
 
 The functions here derive from a frozen spec what the store and the outputs
 keep: :func:`content_hash`, :func:`input_marks`, :func:`named_files`,
-:func:`declared` and :func:`checked_features`.
+:func:`check_estimable` and :func:`checked_features`.
 """
 from __future__ import annotations
 
@@ -120,12 +120,6 @@ def input_marks(spec: FrozenSpec) -> dict[str, str]:
     for values in [spec.fixed, *spec.scenarios]:
         out.update(file_marks(values, spec.folder))
     return out
-
-
-def declared(spec: FrozenSpec, values: dict) -> dict:
-    """``values`` with each categorical factor's level (its text) as the campaign declared it."""
-    lv = spec.level_values
-    return {k: lv[k].get(str(v), v) if k in lv else v for k, v in values.items()}
 
 
 def checked_features(spec: FrozenSpec, target, scenarios: list[dict], where: str, cache: dict) -> dict[str, dict]:

@@ -11,10 +11,10 @@ import numpy as np
 import pandas as pd
 
 from .design import randomized_order
-from .frozen import FrozenSpec, declared
+from .frozen import FrozenSpec
 from .paths import digest
 from .store import frame_records
-from .targets import seeded, target_params
+from .targets import declared, seeded, target_params
 
 
 def ordered_points(spec: FrozenSpec, design: pd.DataFrame, seed: int) -> pd.DataFrame:
@@ -52,7 +52,7 @@ def _block_rows(spec: FrozenSpec, hook, design: pd.DataFrame, seed: int) -> list
             for n in names:
                 row[n] = actual[n]
                 row[f"{n}_coded"] = float(pt[f"{n}_coded"])
-            params = declared(spec, {**fixed, **actual})
+            params = declared(spec.level_values, {**fixed, **actual})
             row["params"] = seeded(hook, params, spec.spec.design.seed,
                                    ("design", row["std_order"], row["replicate"], sc["name"]))
             rows.append(row)
@@ -69,10 +69,8 @@ def build_runs(spec: FrozenSpec, hook=None) -> pd.DataFrame:
     """
     design = spec.design
     seed = spec.spec.design.seed
-    if "block" not in design:
-        rows = _block_rows(spec, hook, design, seed)
-    else:
-        rows = [r for b in (1, 2) for r in _block_rows(spec, hook, design[design.block == b], seed + b - 1)]
+    blocks = [(design, seed)] if "block" not in design else [(design[design.block == b], seed + b - 1) for b in (1, 2)]
+    rows = [r for part, s in blocks for r in _block_rows(spec, hook, part, s)]
     runs = pd.DataFrame(rows)
     runs.insert(0, "run_order", np.arange(1, len(runs) + 1))
     runs.insert(0, "run_id", np.arange(1, len(runs) + 1))

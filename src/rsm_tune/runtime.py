@@ -9,8 +9,8 @@ flights' features, its bound methods :meth:`Runtime.seeded` and
 from __future__ import annotations
 
 from .errors import InputError
-from .frozen import FrozenSpec, checked_features, declared
-from .targets import import_target, seeded, seeding
+from .frozen import FrozenSpec, checked_features
+from .targets import declared, import_target, seeded, seeding
 
 _UNSET = object()
 
@@ -48,7 +48,7 @@ class Runtime:
     def seeded(self, params: dict, identity) -> dict:
         """A run's ``params`` (its levels as declared) with its seed, where the target is random (see
         :mod:`rsm_tune.targets`)."""
-        return seeded(self.seed_hook(), declared(self.spec, params), self.spec.spec.design.seed, identity)
+        return seeded(self.seed_hook(), declared(self.spec.level_values, params), self.spec.spec.design.seed, identity)
 
     def flight_features(self, scenarios: list[dict] | None = None, where: str = "scenarios") -> dict[str, dict]:
         """Scenario name -> its features, for the training scenarios or ``scenarios`` (held-out flights); each

@@ -176,6 +176,12 @@ def seeding(fn):
     return hook if callable(hook) else None
 
 
+def declared(level_values: dict, values: dict) -> dict:
+    """``values`` with each categorical factor's level (its text) as the campaign declared it (``level_values``:
+    factor -> {text: level}, :attr:`rsm_tune.frozen.FrozenSpec.level_values`)."""
+    return {k: level_values[k].get(str(v), v) if k in level_values else v for k, v in values.items()}
+
+
 def seeded(hook, params: dict, base_seed: int, identity) -> dict:
     """``params`` with the run's seed (:func:`run_seed`) when ``hook`` says the run is random and the
     parameters do not fix ``seed`` themselves; else ``params`` unchanged."""

@@ -157,8 +157,8 @@ def resolve_heldout(spec, scenarios, sampler: str | None, where: str, store=None
     """
     if isinstance(scenarios, dict):
         at = sampler_key or f"{where}.sampler"
-        out = _drawn(spec, scenarios["random"], heldout_sampler(spec.spec.target, sampler, default_sampler, at),
-                     at, store)
+        drawer = heldout_sampler(spec.spec.target, sampler, default_sampler, at)
+        out = _drawn(spec, scenarios["random"], drawer, at, store)
     else:
         out = [resolve_paths(s, folder or spec.folder, f"{where}[{i}]") for i, s in enumerate(scenarios)]
 

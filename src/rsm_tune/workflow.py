@@ -345,15 +345,16 @@ def _of_another_optimum(load: dict, factors=None) -> list[str]:
 def _checked_runs(rt: Runtime, out_dir: Path, fresh: bool, default_sampler: str | None):
     """The campaign's run table; when runs are still to make, each checked by the target's hooks first,
     with the held-out flights of the defaults and the baselines (the tuned point's are design-like)."""
-    c = rt.spec
-    runs = build_runs(c, rt.seed_hook())
+    c, hook = rt.spec, rt.seed_hook()
+    runs = build_runs(c, hook)
     if fresh or stored_ok(out_dir, runs["run_id"]) < len(runs):
         labelled = [(f"run {i}", p) for i, p in zip(runs["run_id"], runs["params"])]
         flights = c.scenarios or [{"name": ""}]
         if c.spec.validation is not None:
             points = {k: v for k, v in validation_points(c, rt.target, {}).items() if k != "tuned"}
             heldout = heldout_scenarios(c, default_sampler)
-            labelled += _validation_labels(validation_runs(c, rt.seeded, points, heldout))
+            table = validation_runs(c, rt.seeded, points, heldout)
+            labelled += _validation_labels(table)
             flights = flights + (heldout if c.reference is not None else [])
         if c.reference is not None:
             check_point_params(c, rt.target, "reference", c.reference, "the reference")
