@@ -215,7 +215,7 @@ def test_without_plotly_the_surfaces_stay_static_pngs(campaign_dir, monkeypatch)
     monkeypatch.setattr(render._Figures, "draw", lambda self, *a, meanwhile=dict, **k: ({}, meanwhile()))
     analysis, optimum = _stored(campaign_dir)
     with Store(campaign_dir) as store:
-        files = render.render(load_stored_campaign(campaign_dir), store.frame(), campaign_dir, analysis, optimum)
+        files = render.render(load_stored_campaign(campaign_dir).frozen, store.frame(), campaign_dir, analysis, optimum)
     html = files["report.html"]
     assert not _plotly_figures(html) and "<script" not in html
     assert '<img src="figures/out_surface_x_y.png"' in html
@@ -307,7 +307,7 @@ def test_compiled_templates_are_cached_and_a_full_disk_only_leaves_them_uncached
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     analysis, optimum = _stored(campaign_dir)
     with Store(campaign_dir) as store:
-        c, frame = load_stored_campaign(campaign_dir), store.frame()
+        c, frame = load_stored_campaign(campaign_dir).frozen, store.frame()
 
     def text():
         return render.render(c, frame, campaign_dir, analysis, optimum, figures=False)
@@ -670,7 +670,7 @@ def test_the_run_tables_stop_at_shown_runs_and_say_how_many_more(campaign_dir, m
     analysis, optimum = _stored(campaign_dir)
     with Store(campaign_dir) as store:
         frame = store.frame()
-        files = render.render(load_stored_campaign(campaign_dir), frame, campaign_dir, analysis, optimum)
+        files = render.render(load_stored_campaign(campaign_dir).frozen, frame, campaign_dir, analysis, optimum)
     first = sorted(frame["run_order"])[:3]
     for text in (files["report.md"], files["report.html"]):
         assert f"The first 3 of {len(frame)} runs; runs.csv lists them all." in text

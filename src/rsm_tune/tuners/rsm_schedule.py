@@ -65,7 +65,7 @@ def _with_schedule(campaign):
 def tune(problem: Problem, budget: int, seed: int) -> Tuned:
     """The schedule within ``budget`` evaluations (see the module docstring)."""
     c = problem.campaign
-    check(c, budget)
+    check(c, budget, problem.flight_features)
     points = design_points(c)
     evals = problem.evaluate_many(points, "rsm", 0)  # rsm's own evaluations: the same runs, reused
     if problem.all_failed(evals):
