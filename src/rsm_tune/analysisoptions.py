@@ -1,7 +1,7 @@
 """How runs are analysed, as one typed object: :class:`AnalysisOptions`, and its changes, :class:`AnalysisChanges`.
 
 A campaign's analysis section (and its responses' transforms) make its ``AnalysisOptions``
-(:meth:`rsm_tune.campaign.Campaign.analysis_options`); a command's options (``--model``, ``--reduce``,
+(:attr:`rsm_tune.frozen.FrozenSpec.analysis_options`); a command's options (``--model``, ``--reduce``,
 ``--alpha``, ...) make an ``AnalysisChanges``, which travels unchanged through the folder commands and
 the steps' context (what it changes, :meth:`AnalysisChanges.against`, enters the steps' inputs hashes) until
 :meth:`AnalysisOptions.updated` applies it; :func:`rsm_tune.model.fit` reads the result.  Options are

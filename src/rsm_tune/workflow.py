@@ -31,7 +31,6 @@ from .campaign import (  # noqa: F401 - adopt_augmentation: imported from here b
 )
 from .confirm import Confirmation, confirm
 from .contracts import RunStatus
-from .errors import InputError
 from .evaluation import evaluate_campaign
 from .executors import ExecutorSettings, executor_settings
 from .flightlimits import campaign_limits
@@ -55,7 +54,7 @@ from .pipeline import Made, Pipeline, Step
 from .reference import REFERENCE, reference_runs, relative_frame, run_reference
 from .runner import bounded_output, run_pending
 from .runtable import build_runs
-from .runtime import Runtime
+from .runtime import Runtime, flight_features, scheduled_gains
 from .scheduling import build_schedule
 from .store import Store, stored_ok, write_csv, write_if_changed
 from .summary import scenario_words
@@ -224,27 +223,6 @@ class StepContext:
         return file_sha(self.out / name)
 
 
-#: the store's meta key of the training flights' features (:func:`flight_features`)
-FEATURES_META = "features"
-
-
-def flight_features(rt: Runtime, store: Store) -> dict:
-    """The training scenarios' features (scenario name -> {feature: value}; ``{}`` when they have none),
-    computed once per scenario (:meth:`rsm_tune.runtime.Runtime.flight_features`) and stored with the runs
-    (the store's meta ``features``, written only when it differs and the store can be written).  A folder
-    read where its target does not import uses the stored ones."""
-    saved = store.get_meta(FEATURES_META)
-    try:
-        feats = rt.flight_features()
-    except InputError:
-        if isinstance(saved, dict) and set(saved) == {sc["name"] for sc in rt.spec.scenarios}:
-            return saved
-        raise
-    if feats and any(feats.values()) and saved != feats and not store.read_only:
-        store.set_meta(FEATURES_META, feats)
-    return feats if any(feats.values()) else {}
-
-
 def _validation_labels(table) -> list[tuple[str, dict]]:
     """``(label, params)`` of each validation run, for the target's checks."""
     return [(f"validation point '{p}', scenario '{s}'", prm)
@@ -301,16 +279,6 @@ def _replaced_goals(ctx: StepContext) -> None:
               f"{c.path.name}'s; run uses the campaign file's ({words}), so they replace them "
               f"(`rsm-tune optimize {folder} {options}` makes them again)", file=sys.stderr)
     ctx.store.set_meta(GOAL_OVERRIDES, None)
-
-
-def scheduled_gains(rt: Runtime, optimum: Optimum, scenarios: list[dict]) -> dict:
-    """Held-out scenario name -> the gains the optimum's schedule gives for its features (``{}`` without a
-    schedule): the ``scheduled`` point of the held-out validation."""
-    if optimum.schedule is None:
-        return {}
-    schedule = optimum.schedule
-    features = rt.flight_features(scenarios, "validation.scenarios")
-    return {name: schedule.lookup(z).params for name, z in features.items()}
 
 
 def _validated_point(ctx: StepContext) -> dict:

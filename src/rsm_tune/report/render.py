@@ -573,7 +573,8 @@ def render_report(campaign, frame, out: Path, analysis: dict | None, optimum: di
 
     Parameters
     ----------
-    campaign : Campaign
+    campaign : FrozenSpec
+        The campaign's parts (:class:`rsm_tune.frozen.FrozenSpec`).
     frame : DataFrame
         The stored runs (``Store.frame()``).
     out : Path

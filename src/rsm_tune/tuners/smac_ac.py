@@ -1,7 +1,7 @@
 """``smac``: SMAC3's Algorithm Configuration facade (random forest, intensification over instances), seeded.
 
 The training flights are SMAC's instances and their features
-(:meth:`rsm_tune.campaign.Campaign.flight_features`, the target's ``features`` or
+(:meth:`rsm_tune.runtime.Runtime.flight_features`, the target's ``features`` or
 the scenarios' own) its instance features; a trial runs one point on one
 flight, and its cost is 1 - that flight's desirability (the per-run goals, with
 the same tie-break as the other methods; 1 for a failed flight).  A spread
