@@ -1,7 +1,7 @@
 """``smac``: SMAC3's Algorithm Configuration facade (random forest, intensification over instances), seeded.
 
 The training flights are SMAC's instances and their features
-(:meth:`rsm_tune.campaign.Campaign.flight_features`, the target's ``features`` or
+(:meth:`rsm_tune.runtime.Runtime.flight_features`, the target's ``features`` or
 the scenarios' own) its instance features; a trial runs one point on one
 flight, and its cost is 1 - that flight's desirability (the per-run goals, with
 the same tie-break as the other methods; 1 for a failed flight).  A spread
@@ -33,7 +33,7 @@ from ._base import Problem, Tuned
 NO_SMAC = "method smac needs SMAC3: pip install 'rsm-tune[tuners]'"
 
 
-def check(campaign, budget: int) -> None:
+def check(campaign, budget: int, features=None) -> None:
     """Refuse a missing SMAC3, or a budget without room for SMAC's trials and the incumbent's evaluation."""
     if importlib.util.find_spec("smac") is None:
         raise InputError(NO_SMAC)
@@ -93,7 +93,7 @@ def _ordered_parts(scenario):
 def _instances(problem: Problem) -> tuple[list[str], dict | None]:
     """SMAC's instances (the training flights' names, made unique strings) and their features (None without)."""
     names = [sc["name"] or f"flight-{i + 1}" for i, sc in enumerate(problem.scenarios)]
-    feats = problem.campaign.flight_features() if problem.campaign.scenarios else {}
+    feats = problem.flight_features() if problem.campaign.scenarios else {}
     if not feats or not any(feats.values()):
         return names, None
     keys = list(next(iter(feats.values())))
