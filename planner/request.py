@@ -78,20 +78,24 @@ def _method_and_params(method, params_file, param_texts, scheduled, say) -> tupl
     return method, {**(tuned or {}), **overrides}
 
 
-@dataclass(frozen=True)
-class Planned:
-    """A planned flight: the world it was planned in, the method chosen and the plan's result."""
-
-    workshop: Workshop
-    method: str
-    result: PlanResult
-    resolution: float | None = None
+class _Described:
+    """A plan's words and JSON: its result's, with the world it was planned in (``workshop``, ``resolution``)."""
 
     def summary(self) -> str:
         return self.result.summary()
 
     def to_dict(self) -> dict:
         return {**self.result.to_dict(), "world": self.workshop.describe(self.resolution)}
+
+
+@dataclass(frozen=True)
+class Planned(_Described):
+    """A planned flight: the world it was planned in, the method chosen and the plan's result."""
+
+    workshop: Workshop
+    method: str
+    result: PlanResult
+    resolution: float | None = None
 
     def write_figure(self, path) -> bool:
         """Write a 3D figure of the path to ``path`` (a PNG); a path of fewer than two points draws none (False)."""
@@ -102,19 +106,13 @@ class Planned:
 
 
 @dataclass(frozen=True)
-class PlannedTeam:
+class PlannedTeam(_Described):
     """A workshop's several flights planned together (:func:`planner.multi.plan_team`): the world and the
     team's result (``result.ok``: every flight has a plan)."""
 
     workshop: Workshop
     result: TeamResult
     resolution: float | None = None
-
-    def summary(self) -> str:
-        return self.result.summary()
-
-    def to_dict(self) -> dict:
-        return {**self.result.to_dict(), "world": self.workshop.describe(self.resolution)}
 
     def write_figure(self, path) -> bool:
         """Write a 3D figure of the flights' paths to ``path`` (a PNG); none when no flight has a path (False)."""
