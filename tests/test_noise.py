@@ -184,7 +184,7 @@ def test_the_scheduled_arm_beats_the_single_tuned_gains_on_held_out_flights(sche
 def test_the_tost_is_statsmodels_ttost_paired():
     from statsmodels.stats.weightstats import ttost_paired
 
-    from rsm_tune.validation import tost_paired
+    from rsm_tune.pairedtests import tost_paired
     rng = np.random.default_rng(3)
     a = rng.normal(0.6, 0.1, 40)
     for shift, margin in ((0.0, 0.05), (0.03, 0.02), (-0.01, 0.1)):

@@ -136,14 +136,14 @@ def test_the_overlay_shades_where_every_goal_s_limits_are_met(campaign_dir):
     import numpy as np
 
     from rsm_tune.design import Factor
-    from rsm_tune.report import plots
+    from rsm_tune.report import goalplots
 
     analysis, optimum = _stored(campaign_dir)
     assert all(r["fit"]["r2"] > 1 - 1e-9 for r in analysis["responses"].values())  # the toy's own functions
     factors = [Factor("x", -1, 1), Factor("y", -1, 1)]
     ref = np.array([optimum["solutions"][0]["factors_coded"][n] for n in "xy"])
     radius = optimum["region"]["radius"]
-    A, B, ok, _ = plots.feasible_region(analysis["responses"], optimum["goals"], factors, 0, 1, ref, radius, 61)
+    A, B, ok, _ = goalplots.feasible_region(analysis["responses"], optimum["goals"], factors, 0, 1, ref, radius, 61)
     u = np.linspace(-radius, radius, 61)
     X, Y = np.meshgrid(u, u)
     truth, g = _toy_truth(X, Y), optimum["goals"]
@@ -151,7 +151,7 @@ def test_the_overlay_shades_where_every_goal_s_limits_are_met(campaign_dir):
     sure = np.abs(margin) > 1e-9  # away from a limit, where rounding cannot decide
     assert np.array_equal(ok[sure], (margin >= 0)[sure]) and 0 < ok.mean() < 1
     assert np.allclose(A, X) and np.allclose(B, Y)
-    fig = plots.overlay(analysis["responses"], g, factors, 0, 1, ref, radius)
+    fig = goalplots.overlay(analysis["responses"], g, factors, 0, 1, ref, radius)
     assert {"every limit met", "out maximize limit", "other minimize limit", "optimum",
             "optimisation region"} <= set(_legend_texts(fig))
     html, md = (campaign_dir / "report.html").read_text(), (campaign_dir / "report.md").read_text()
@@ -163,10 +163,10 @@ def test_the_overlay_shades_where_every_goal_s_limits_are_met(campaign_dir):
 def test_the_pareto_figure_draws_optimum_json_s_front(campaign_dir):
     import numpy as np
 
-    from rsm_tune.report import plots
+    from rsm_tune.report import goalplots
 
     _, optimum = _stored(campaign_dir)
-    ax = plots.pareto_plot(optimum, {"out": "<b>m</b>"}).axes[0]
+    ax = goalplots.pareto_plot(optimum, {"out": "<b>m</b>"}).axes[0]
     xs, ys = ax.lines[0].get_data()
     assert np.allclose(xs, [p["responses"]["out"] for p in optimum["pareto"]])
     assert np.allclose(ys, [p["responses"]["other"] for p in optimum["pareto"]])
@@ -246,9 +246,9 @@ def test_a_goal_change_redraws_only_that_response_s_figures(tmp_path, monkeypatc
     global _RENDER_DRAW
     import importlib
 
-    render = importlib.import_module("rsm_tune.report.render")  # the module (the package exports its render)
-    _RENDER_DRAW = render._draw
-    monkeypatch.setattr(render, "_draw", _logged_draw)
+    figuretasks = importlib.import_module("rsm_tune.report.figuretasks")  # where the report's figures are drawn
+    _RENDER_DRAW = figuretasks._draw
+    monkeypatch.setattr(figuretasks, "_draw", _logged_draw)
     log = tmp_path / "drawn.txt"
     monkeypatch.setenv("FIGURES_DRAWN", str(log))
     # other's goal is a range that the model meets over the whole box: the optimum stays where it is, to the bit
@@ -301,6 +301,7 @@ def test_compiled_templates_are_cached_and_a_full_disk_only_leaves_them_uncached
     import jinja2.bccache
 
     from rsm_tune.campaign import load_stored_campaign
+    from rsm_tune.report import templating
     from rsm_tune.store import Store
 
     render = sys.modules["rsm_tune.report.render"]
@@ -312,8 +313,8 @@ def test_compiled_templates_are_cached_and_a_full_disk_only_leaves_them_uncached
     def text():
         return render.render(c, frame, campaign_dir, analysis, optimum, figures=False)
 
-    compile_template, compiled = render.Environment.compile, []
-    monkeypatch.setattr(render.Environment, "compile",
+    compile_template, compiled = templating.Environment.compile, []
+    monkeypatch.setattr(templating.Environment, "compile",
                         lambda self, *a, **k: compiled.append(a[1:2]) or compile_template(self, *a, **k))
     first = text()
     cache = tmp_path / f"_jinja2-cache-{os.getuid()}"
@@ -446,10 +447,10 @@ def _legend_texts(fig) -> list[str]:
 
 @pytest.mark.parametrize("transform", ["log", "none"])
 def test_box_cox_names_the_transform_in_use(transform):
-    from rsm_tune.report import plots
+    from rsm_tune.report import diagnostics
 
     resp, _, _ = _fitted(transform)
-    texts = _legend_texts(plots.box_cox_plot(resp, "t"))
+    texts = _legend_texts(diagnostics.box_cox_plot(resp, "t"))
     assert any(t.startswith(f"current: {transform}") for t in texts), texts
     assert not any(t.startswith("current (") for t in texts), texts
 
@@ -457,10 +458,10 @@ def test_box_cox_names_the_transform_in_use(transform):
 def test_perturbation_says_it_plots_the_deviation_in_coded_units():
     import numpy as np
 
-    from rsm_tune.report import plots
+    from rsm_tune.report import surfaces
 
     resp, factors, units = _fitted("log")
-    ax = plots.perturbation(resp, "t", factors, np.zeros(2), units).axes[0]
+    ax = surfaces.perturbation(resp, "t", factors, np.zeros(2), units).axes[0]
     assert ax.get_xlabel().startswith("coded level of the factor moved (-1 low, +1 high)")
     assert ax.get_ylabel() == "t (ms)"  # the model is drawn back-transformed, in the response's units
 
@@ -471,11 +472,11 @@ def test_perturbation_marks_the_reference_where_its_curves_meet():
     curve at the model's prediction there (computed here from the actual-units coefficients)."""
     import numpy as np
 
-    from rsm_tune.report import plots
+    from rsm_tune.report import surfaces
 
     resp, factors, units = _fitted("log")
     ref = np.array([0.4, -0.5])
-    fig = plots.perturbation(resp, "t", factors, ref, units, "the optimum")
+    fig = surfaces.perturbation(resp, "t", factors, ref, units, "the optimum")
     ax = fig.axes[0]
     x, y = 5 + 0.4 * 5, 0.5 - 0.5 * 0.5  # the reference in actual units: x in 0..10, y in 0..1
     c = resp["coefficients_actual"]
@@ -539,10 +540,10 @@ def test_plan_plots_have_a_z_label_clear_of_z_ticks_that_do_not_overlap(tmp_path
 @pytest.mark.parametrize("transform, label", [("log", "ln(t) (log scale)"), ("sqrt", "sqrt(t) (sqrt scale)"),
                                               ("power:2", "(t)^2 (power 2 scale)"), ("none", "t (ms)")])
 def test_predicted_vs_actual_names_its_scale(transform, label):
-    from rsm_tune.report import plots
+    from rsm_tune.report import diagnostics
 
     resp, _, units = _fitted(transform)
-    ax = plots.predicted_vs_actual(resp, "t", units).axes[0]
+    ax = diagnostics.predicted_vs_actual(resp, "t", units).axes[0]
     assert (ax.get_xlabel(), ax.get_ylabel()) == (f"actual {label}", f"predicted {label}")
 
 
@@ -556,24 +557,24 @@ def test_log_response_contours_and_surface_colour_on_a_log_scale_in_its_units():
     import numpy as np
     from matplotlib.colors import LogNorm
 
-    from rsm_tune.report import plots
+    from rsm_tune.report import drawing, surfaces
 
     resp, factors, units = _fitted("log")
-    fig = plots.contour(resp, "t", factors, 0, 1, np.zeros(2), units)
+    fig = surfaces.contour(resp, "t", factors, 0, 1, np.zeros(2), units)
     cs = _contour_set(fig.axes[0])
     assert isinstance(cs.norm, LogNorm)
     ratios = cs.levels[1:] / cs.levels[:-1]
     assert np.allclose(ratios, ratios[0]) and ratios[0] > 1  # geometric levels
-    Z = plots.evaluate(resp, ["x", "y"], np.zeros((1, 2)))[0]  # the centre, in ms (about e)
+    Z = drawing.evaluate(resp, ["x", "y"], np.zeros((1, 2)))[0]  # the centre, in ms (about e)
     assert cs.levels[0] < Z <= cs.levels[-1] and 1 < Z < 4
     fig.canvas.draw()
     bar = fig.axes[1]
     assert bar.get_ylabel() == "t (ms) (log colour scale)"
     ticks = [float(t.get_text()) for t in bar.get_yticklabels() if t.get_text()]  # plain numbers, in ms
     assert len(ticks) >= 3 and np.allclose(ticks, cs.levels[::3], rtol=5e-3)
-    surf = plots.surface(resp, "t", factors, 0, 1, np.zeros(2), units).axes[0].collections[0]
+    surf = surfaces.surface(resp, "t", factors, 0, 1, np.zeros(2), units).axes[0].collections[0]
     assert isinstance(surf.norm, LogNorm)
-    plain = _contour_set(plots.contour(_fitted("none")[0], "t", factors, 0, 1, np.zeros(2), units).axes[0])
+    plain = _contour_set(surfaces.contour(_fitted("none")[0], "t", factors, 0, 1, np.zeros(2), units).axes[0])
     assert not isinstance(plain.norm, LogNorm) and np.allclose(np.diff(plain.levels), np.diff(plain.levels)[0])
 
 
@@ -593,16 +594,16 @@ def _assert_legend_clear_of_optimum(fig):
 def test_contour_legends_never_cover_the_optimum(corner):
     import numpy as np
 
-    from rsm_tune.report import plots
+    from rsm_tune.report import goalplots, surfaces
 
     resp, factors, units = _fitted("log")
     ref = np.array(corner)
     points = np.array([[f.decode(a), factors[1].decode(b)] for f in factors[:1] for a in (-1, 1) for b in (-1, 1)])
-    _assert_legend_clear_of_optimum(plots.contour(resp, "t", factors, 0, 1, ref, units, points, optimum=True))
+    _assert_legend_clear_of_optimum(surfaces.contour(resp, "t", factors, 0, 1, ref, units, points, optimum=True))
     goal = {"goal": "maximize", "lower": 0.5, "upper": 3.0, "target": None, "weight": 1.0, "lower_weight": 1.0,
             "upper_weight": 1.0, "importance": 3}
     best = (factors[0].decode(ref[0]), factors[1].decode(ref[1]))
-    _assert_legend_clear_of_optimum(plots.desirability_contour({"t": resp}, {"t": goal}, factors, 0, 1, ref, best))
+    _assert_legend_clear_of_optimum(goalplots.desirability_contour({"t": resp}, {"t": goal}, factors, 0, 1, ref, best))
 
 
 def test_a_report_of_a_plain_function_never_says_rsm_tune_plan(toy_run, tmp_path):
@@ -696,27 +697,27 @@ def _sliced():
 def test_the_constraint_mask_is_the_constraint_evaluated_by_hand_on_the_figure_s_grid():
     import numpy as np
 
-    from rsm_tune.report import plots
+    from rsm_tune.report import drawing, slices
 
     factors, cons, ref = _sliced()
-    X, A, B = plots._grid(factors, 0, 2, ref, 1.2, 41)  # the grid a contour predicts on (axial points: lim 1.2)
-    ok = plots.constraint_mask(cons, factors, X, A.shape)
+    X, A, B = drawing._grid(factors, 0, 2, ref, 1.2, 41)  # the grid a contour predicts on (axial points: lim 1.2)
+    ok = slices.constraint_mask(cons, factors, X, A.shape)
     u = np.linspace(-1.2, 1.2, 41)
     U, V = np.meshgrid(u, u)
     assert np.allclose(A, 1 + U) and np.allclose(B, 20 + 10 * V)
     hand = (1 + U) + 0.1 * (20 + 10 * V) + 0.5 * 3 <= 3.73  # no grid point lies on the plane (u + v: k 0.06 - 2.4)
     assert ok.shape == A.shape and np.array_equal(ok, hand) and 0 < ok.mean() < 1
-    lines = plots.constraint_boundaries(cons, factors, 0, 2, ref, 1.2)
+    lines = slices.constraint_boundaries(cons, factors, 0, 2, ref, 1.2)
     assert len(lines) == 1
     L = lines[0]
     assert np.allclose(L[:, 0] + L[:, 2], -0.77) and np.allclose(L[:, [1, 3]], [1.0, 0.5])
     assert L[0, [0, 2]] == pytest.approx([-1.2, 0.43]) and L[-1, [0, 2]] == pytest.approx([0.43, -1.2])
     # a slice the constraint's plane misses: over x and z with y at 30 (coded 1) the whole slice is outside
     far = np.array([0.0, 1.0, 1.0, 0.5])
-    X2, A2, _ = plots._grid(factors, 0, 3, far, 0.1, 5)
-    assert not plots.constraint_mask(cons, factors, X2, A2.shape).any()
-    assert plots.constraint_boundaries(cons, factors, 0, 3, far, 0.1) == []
-    assert plots.constraint_mask((), factors, X) is None and plots.constraint_boundaries((), factors, 0, 2, ref) == []
+    X2, A2, _ = drawing._grid(factors, 0, 3, far, 0.1, 5)
+    assert not slices.constraint_mask(cons, factors, X2, A2.shape).any()
+    assert slices.constraint_boundaries(cons, factors, 0, 3, far, 0.1) == []
+    assert slices.constraint_mask((), factors, X) is None and slices.constraint_boundaries((), factors, 0, 2, ref) == []
 
 
 def test_a_constrained_contour_hatches_the_outside_and_draws_the_boundary(campaign_dir):
@@ -728,21 +729,21 @@ def test_a_constrained_contour_hatches_the_outside_and_draws_the_boundary(campai
 
     from rsm_tune.design import Factor
     from rsm_tune.region import parse_constraint
-    from rsm_tune.report import plots
+    from rsm_tune.report import drawing, surfaces
 
     resp = _stored(campaign_dir)[0]["responses"]["out"]
     factors, ref = [Factor("x", -1, 1), Factor("y", -1, 1)], np.zeros(2)
     cons = (parse_constraint("x + y <= 0.5", ["x", "y"]),)
-    fig = plots.contour(resp, "out", factors, 0, 1, ref, "", None, False, cons)
-    assert {plots.OUTSIDE, "constraint boundary"} <= set(_legend_texts(fig))
+    fig = surfaces.contour(resp, "out", factors, 0, 1, ref, "", None, False, cons)
+    assert {drawing.OUTSIDE, "constraint boundary"} <= set(_legend_texts(fig))
     ax = fig.axes[0]
-    assert any(plots.HATCH in (getattr(c, "hatches", None) or []) for c in ax.collections)
+    assert any(drawing.HATCH in (getattr(c, "hatches", None) or []) for c in ax.collections)
     dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--" and len(ln.get_xdata()) > 2]
     assert len(dashed) == 1 and np.allclose(dashed[0].get_xdata() + dashed[0].get_ydata(), 0.5)
 
     def png(*extra):
         buf = io.BytesIO()
-        plots.contour(resp, "out", factors, 0, 1, ref, "", None, True, *extra).savefig(buf, format="png")
+        surfaces.contour(resp, "out", factors, 0, 1, ref, "", None, True, *extra).savefig(buf, format="png")
         return buf.getvalue()
 
     assert png() == png(())
@@ -753,6 +754,6 @@ def test_a_constrained_contour_hatches_the_outside_and_draws_the_boundary(campai
     x, y = np.array(data[0]["x"]), np.array(data[0]["y"])
     outside = x[None, :] + y[:, None] > 0.5 + 1e-9  # on the plane is inside
     assert np.array_equal(np.array([[v is None for v in row] for row in data[0]["z"]]), outside)
-    assert data[1]["name"] == plots.OUTSIDE and data[2]["name"] == "constraint boundary"
+    assert data[1]["name"] == drawing.OUTSIDE and data[2]["name"] == "constraint boundary"
     assert np.allclose(np.add(data[2]["x"], data[2]["y"]), 0.5, atol=1e-5)
     assert len(json.loads(interactive.surface_figure(resp, "out", factors, 0, 1, ref))["data"]) == 1

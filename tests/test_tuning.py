@@ -329,7 +329,7 @@ def test_the_figure_draws_no_failed_flight_as_zero():
     D = 0; the failed method's column says "failed".  The result is tuners.json's shape, written by hand."""
     import matplotlib.pyplot as plt
 
-    from rsm_tune.report.plots import tuner_desirability
+    from rsm_tune.report.goalplots import tuner_desirability
 
     def entry(out, d, failed=False):
         e = {"heldout": {"out": out, "desirability": d}}

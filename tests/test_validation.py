@@ -7,7 +7,8 @@ import yaml
 from scipy import stats
 
 from rsm_tune.campaign import load_campaign
-from rsm_tune.validation import paired_test, pairs_needed, validation_points
+from rsm_tune.heldout import validation_points
+from rsm_tune.pairedtests import paired_test, pairs_needed
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import assert_input_error, run_cli
 from tests.test_targets import assert_seeded
@@ -286,7 +287,8 @@ def test_validation_result_is_validation_json_and_says_its_numbers():
     here by hand."""
     import pandas as pd
 
-    from rsm_tune.validation import ValidationResult, validation_stats
+    from rsm_tune.validation import validation_stats
+    from rsm_tune.validationresult import ValidationResult
     tuned, defaults = np.array([3.0, 4.5, 2.0, 5.0]), np.array([2.0, 4.0, 2.5, 3.0])
     names = [f"h{i}" for i in range(4)]
     frame = pd.DataFrame([{"arm": p, "scenario": s, "status": "ok", "error": None, "out": v}

@@ -35,7 +35,7 @@ _EXPORTS = {
     "Problem": "tuners", "Tuned": "tuners", "Evaluation": "tuners", "AliasStructure": "aliases",
     "Curvature": "modelfit", "SteepestPath": "steepest", "PathStep": "steepest",
     "DesignEvaluation": "evaluation", "Region": "region", "LinearConstraint": "region",
-    "ValidationResult": "validation", "ComparisonResult": "comparison", "MetricVerdict": "comparison",
+    "ValidationResult": "validationresult", "ComparisonResult": "comparison", "MetricVerdict": "comparison",
     "TunerResult": "tunerresult", "TunerVerdict": "tunerresult", "Verdict": "verdicts",
     "OptimumVerdict": "verdicts", "Schedule": "schedule", "ScheduledGains": "schedule",
     # the contracts a plug-in implements

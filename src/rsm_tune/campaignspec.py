@@ -13,10 +13,10 @@ from .command import TargetRef
 from .design import ALPHAS, MAX_LEVELS, design_size, optimal_runs, span_error
 from .errors import InputError, excerpt
 from .goals import GoalKind, parse_goal
+from .heldout import ValidationSpec
 from .region import parse_constraint
 from .specfile import RunSections, Seed, Strict
 from .transforms import logit_bounds, parse_transform
-from .validation import ValidationSpec
 
 #: column names of the run table and the model's own words: no factor or response may take them
 RESERVED_NAMES = {"run_id", "std_order", "run_order", "point_type", "replicate", "scenario", "status", "error",

@@ -18,7 +18,7 @@ from .reference import relative_frame
 from .runtime import Runtime
 from .schedule import Schedule, ScheduledGains
 from .store import Store
-from .validation import ValidationResult
+from .validationresult import ValidationResult
 from .workflow import (
     GOAL_OVERRIDES,
     StepContext,

@@ -22,6 +22,7 @@ from .command import TargetRef, command_identity
 from .comparison import ComparisonResult, comparison_stats, comparison_summary
 from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
+from .heldout import heldout_sampler
 from .outputs import (
     CommandRun,
     check_output_folder,
@@ -37,7 +38,6 @@ from .runner import run_pending
 from .specfile import RandomScenarios, RunSections, output_dir, read_yaml, validate
 from .store import SUPERSEDED, Store, write_csv
 from .targets import check_runs, import_target, seeded, seeding, target_params
-from .validation import heldout_sampler
 
 
 class ArmSpec(BaseModel):

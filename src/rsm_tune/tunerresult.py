@@ -3,7 +3,7 @@
 Each method's entry (:func:`method_entry`): its answers per seed, their held-out values and summaries; the
 judgement (:func:`judge`): paired tests between the methods over the held-out flights (each method's
 per-flight D averaged over its seeds, ``scipy.stats.ttest_rel`` and ``wilcoxon`` with the difference's
-95 % CI, effect size and power, :func:`rsm_tune.validation.paired_test`) and the winner, the method with the
+95 % CI, effect size and power, :func:`rsm_tune.pairedtests.paired_test`) and the winner, the method with the
 highest held-out desirability (:class:`TunerVerdict`).  A method every run of which failed is left out of
 both; with fewer than two methods left, nothing is compared.  :mod:`rsm_tune.tuning` runs the comparison.
 """
@@ -15,10 +15,10 @@ from itertools import combinations
 import numpy as np
 
 from .flightlimits import campaign_limits, count_held
+from .pairedtests import paired_test
 from .records import Shaped
 from .summary import human, number, scenario_words, table
 from .tuned import tuned_params
-from .validation import paired_test
 
 
 @dataclass(frozen=True, eq=False)

@@ -21,7 +21,7 @@ the mean over the flights; the method with the highest one wins, and the
 paired tests (``scipy.stats.ttest_rel`` and ``wilcoxon`` over the flights, each
 method's per-flight D averaged over its seeds) say whether it wins by more than
 chance, with the difference's 95 % CI, effect size, power and the number of
-flights that 80 % power would need (:func:`rsm_tune.validation.paired_effect`).
+flights that 80 % power would need (:func:`rsm_tune.pairedtests.paired_effect`).
 Ratio responses are taken against the campaign's reference on each training and
 held-out flight (its runs of kind ``reference``); a spread response enters each
 evaluation's D as the SD across the training flights, and the held-out
@@ -52,6 +52,7 @@ from .errors import InputError
 from .executors import executor_settings
 from .frozen import content_hash
 from .goals import campaign_goals
+from .heldout import ValidationSpec, check_point_params, resolve_heldout
 from .outputs import CommandRun, check_output_folder, inputs_hash, json_text, shown_path
 from .paths import digest, fingerprint, relative
 from .pipeline import Made, Pipeline, Step
@@ -66,7 +67,7 @@ from .tuned import target_parameter_names
 from .tunerresult import TunerResult, judge, method_entry, tuners_summary
 from .tuners import CHECKS, METHODS, RANDOMISED, Problem, Tuned, evaluation_params, filled_goals, first_error
 from .tuners.rsm import design_points
-from .validation import ValidationSpec, check_point_params, flight_desirabilities, resolve_heldout
+from .validation import flight_desirabilities
 
 Method = Literal["rsm", "random", "lhs-gp", "tpe", "smac", "rsm-schedule", "defaults"]
 #: the methods a tuners file without ``methods`` compares (the ones before SMAC3 and the schedule, whose

@@ -192,7 +192,7 @@ def heldout_verdict(validation, alpha: float = 0.05, against: str = "defaults",
     """The held-out gain of the tuned point over ``against`` in words, significant or not at ``alpha``.
 
     Uses the paired test of the overall desirability (``desirability.tests``) of ``validation`` (a
-    :class:`~rsm_tune.validation.ValidationResult`, or validation.json's mapping; None: no validation); ``unit``
+    :class:`~rsm_tune.validationresult.ValidationResult`, or validation.json's mapping; None: no validation); ``unit``
     is what a held-out scenario is called (a flight, or a scenario).  When every
     held-out run of the tuned point or of ``against`` failed, there is no gain to test, and it says so.
     """

@@ -36,6 +36,7 @@ from .executors import ExecutorSettings, executor_settings
 from .flightlimits import campaign_limits
 from .frozen import FrozenSpec, content_hash, input_marks
 from .goals import campaign_goals
+from .heldout import SCHEDULED, check_point_params, heldout_scenarios, validation_points, validation_runs
 from .noise import noise_features
 from .optimize import Optimum, optimize_campaign, same_point
 from .outputs import (
@@ -60,16 +61,8 @@ from .store import Store, stored_ok, write_csv, write_if_changed
 from .summary import scenario_words
 from .targets import check_runs
 from .tuned import confirms, target_parameter_names, tuned_text
-from .validation import (
-    SCHEDULED,
-    ValidationResult,
-    check_point_params,
-    heldout_scenarios,
-    validation_line,
-    validation_points,
-    validation_runs,
-    validation_stats,
-)
+from .validation import validation_stats
+from .validationresult import ValidationResult, validation_line
 
 
 @dataclass

@@ -7,7 +7,7 @@ from pathlib import PurePosixPath
 from ..comparison import ComparisonResult
 from ..contracts import RunStatus
 from ..summary import note_numbers
-from .render import _env
+from .templating import _env
 
 
 def caption(path: str) -> str:

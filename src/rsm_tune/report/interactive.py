@@ -1,7 +1,7 @@
 """Interactive 3D response surfaces for the HTML report, drawn by plotly.js (the ``plotly`` extra).
 
 plotly.js is written once per report, figures/plotly.min.js (no CDN: the report works offline); each surface is a JSON
-figure (a grid of the stored model's predictions, :func:`rsm_tune.report.plots.evaluate`) in a
+figure (a grid of the stored model's predictions, :func:`rsm_tune.report.drawing.evaluate`) in a
 ``<script type="application/json">`` beside its ``<div>``.  Without plotly the report keeps its
 static PNG surfaces and has no script at all.
 """
@@ -12,7 +12,7 @@ import json
 import numpy as np
 from markupsafe import Markup
 
-from . import plots
+from . import drawing, slices
 
 GRID = 41  # points along each axis of an interactive surface, as the static one's
 
@@ -43,14 +43,14 @@ def _outside_traces(resp: dict, factors, i: int, j: int, ref_coded, A, B, Z, ok,
     grey = [[0, "#bfbfbf"], [1, "#bfbfbf"]]
     out = [{"type": "surface", "x": _values(A[:1])[0], "y": _values(B[:, :1].T)[0],
             "z": _values(np.where(ok, np.nan, Z)), "colorscale": grey, "showscale": False, "opacity": 0.4,
-            "name": plots.OUTSIDE}]
+            "name": drawing.OUTSIDE}]
     names = [f.name for f in factors]
-    for L in plots.constraint_boundaries(constraints, factors, i, j, ref_coded):
+    for L in slices.constraint_boundaries(constraints, factors, i, j, ref_coded):
         out.append({"type": "scatter3d", "mode": "lines", "name": "constraint boundary",
                     "x": _values(factors[i].decode(L[:, i])[None, :])[0],
                     "y": _values(factors[j].decode(L[:, j])[None, :])[0],
-                    "z": _values(plots.evaluate(resp, names, L)[None, :])[0],
-                    "line": {"color": plots.LIMIT, "width": 4, "dash": "dash"}})
+                    "z": _values(drawing.evaluate(resp, names, L)[None, :])[0],
+                    "line": {"color": drawing.LIMIT, "width": 4, "dash": "dash"}})
     return out
 
 
@@ -73,31 +73,31 @@ def surface_figure(resp: dict, name: str, factors, i: int, j: int, ref_coded: np
         ``ref_coded`` is the optimum: mark it on the surface.
     constraints : sequence of LinearConstraint, optional
         The campaign's linear constraints: the surface outside them is drawn grey and translucent, apart
-        from the coloured one, and their boundaries dashed on it (:func:`rsm_tune.report.plots.constraint_mask`).
+        from the coloured one, and their boundaries dashed on it (:func:`rsm_tune.report.slices.constraint_mask`).
 
     Returns
     -------
     markupsafe.Markup
         ``{"data": [surface, (optimum marker)], "layout": ...}`` as JSON.
     """
-    X, A, B = plots._grid(factors, i, j, ref_coded, n=GRID)
+    X, A, B = drawing._grid(factors, i, j, ref_coded, n=GRID)
     names = [f.name for f in factors]
-    Z = plots.evaluate(resp, names, X).reshape(A.shape)
-    label = plots._resp_label(name, units)
-    ok = plots.constraint_mask(constraints, factors, X, A.shape)
+    Z = drawing.evaluate(resp, names, X).reshape(A.shape)
+    label = drawing._resp_label(name, units)
+    ok = slices.constraint_mask(constraints, factors, X, A.shape)
     data = [{"type": "surface", "x": _values(A[:1])[0], "y": _values(B[:, :1].T)[0],
              "z": _values(Z if ok is None else np.where(ok, Z, np.nan)),
              "colorscale": "Viridis", "colorbar": {"title": {"text": label}}, "name": name}]
     if ok is not None:
         data += _outside_traces(resp, factors, i, j, ref_coded, A, B, Z, ok, constraints)
     if optimum:
-        z = float(plots.evaluate(resp, names, np.asarray(ref_coded, float)[None, :])[0])
+        z = float(drawing.evaluate(resp, names, np.asarray(ref_coded, float)[None, :])[0])
         data.append({"type": "scatter3d", "mode": "markers", "name": "optimum",
                      "x": [float(factors[i].decode(ref_coded[i]))], "y": [float(factors[j].decode(ref_coded[j]))],
                      "z": [z], "marker": {"size": 6, "color": "cyan", "line": {"color": "black", "width": 1}}})
-    scene = {"xaxis": {"title": {"text": plots.axis_label(factors[i])}},
-             "yaxis": {"title": {"text": plots.axis_label(factors[j])}}, "zaxis": {"title": {"text": label}}}
-    where = plots.at_levels(factors, ref_coded)
+    scene = {"xaxis": {"title": {"text": drawing.axis_label(factors[i])}},
+             "yaxis": {"title": {"text": drawing.axis_label(factors[j])}}, "zaxis": {"title": {"text": label}}}
+    where = drawing.at_levels(factors, ref_coded)
     layout = {"title": {"text": f"{name}: response surface over {factors[i].name} and {factors[j].name}{where}",
                         "font": {"size": 13}},
               "scene": scene, "width": 560, "height": 460, "margin": {"l": 0, "r": 0, "t": 40, "b": 0},

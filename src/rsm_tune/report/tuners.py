@@ -7,8 +7,8 @@ import matplotlib.pyplot as plt
 
 from ..summary import scenario_words
 from ..tunerresult import TunerResult
-from . import plots
-from .render import _env
+from . import goalplots
+from .templating import _env
 
 FIGURE = "figures/heldout_desirability.png"
 
@@ -18,7 +18,7 @@ def render_tuners(result: TunerResult) -> dict:
     one)."""
     if isinstance(result, dict):
         result = TunerResult.from_dict(result)
-    fig = plots.tuner_desirability(result)
+    fig = goalplots.tuner_desirability(result)
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     plt.close(fig)
