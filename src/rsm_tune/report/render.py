@@ -5,8 +5,12 @@ optimum.json, confirmation.json) and computes nothing new beyond evaluating the
 stored equations for its figures.  With plotly installed (the ``plotly`` extra)
 the HTML report's surfaces are interactive (:mod:`rsm_tune.report.interactive`,
 plotly.js written once beside the figures, figures/plotly.min.js, so that the page works offline); report.md keeps
-the PNGs.  Each figure has its own inputs hash (:meth:`_Figures.hashes`): a report made again draws only
+the PNGs.  Each figure has its own inputs hash (:mod:`rsm_tune.report.figuretasks`): a report made again draws only
 the figures whose hash changed, and reads the others back from their files.
+
+This module assembles the report (:func:`render_report`, its run tables and design evaluation); which
+figures it draws is :mod:`rsm_tune.report.campaignfigures`'s, its answer box :mod:`rsm_tune.report.answer`'s
+and its templates' environments :mod:`rsm_tune.report.templating`'s.
 """
 from __future__ import annotations
 
