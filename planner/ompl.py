@@ -88,8 +88,9 @@ def point_clear(x, y, z, dist, obs, cstart, cindex, origin, res, nx, ny, nz, zmi
 class _Checks:
     """The free space of one grid as OMPL callbacks, counting the calls."""
 
-    def __init__(self, g):
+    def __init__(self, g, extra=None):
         ws = g.workshop
+        self.extra = extra  # further obstacles (``state(p)``, ``segment(a, b)``): planner.swept.Sweeps
         self.args = (*g.checks(), g.origin, float(g.resolution), *g.shape,
                      float(ws.altitude_min), float(ws.altitude_max), float(ws.uav_radius))
         self.states = 0
@@ -97,10 +98,12 @@ class _Checks:
 
     def state(self, s) -> bool:
         self.states += 1
-        return bool(point_clear(s[0], s[1], s[2], *self.args))
+        ok = bool(point_clear(s[0], s[1], s[2], *self.args))
+        return ok and (self.extra is None or self.extra.state((s[0], s[1], s[2])))
 
     def segment(self, a, b) -> bool:
-        return bool(segment_clear(np.asarray(a, dtype=float), np.asarray(b, dtype=float), *self.args))
+        ok = bool(segment_clear(np.asarray(a, dtype=float), np.asarray(b, dtype=float), *self.args))
+        return ok and (self.extra is None or self.extra.segment(a, b))
 
     def motion(self, s1, s2) -> bool:
         self.motions += 1
@@ -259,15 +262,17 @@ def _exact(path: np.ndarray | None, checks: _Checks) -> bool:
     return path is not None and len(path) >= 2 and all(checks.segment(a, b) for a, b in zip(path[:-1], path[1:]))
 
 
-def ompl_plan(g, start, goal, params: dict, method: str, motion: str = "segment"
+def ompl_plan(g, start, goal, params: dict, method: str, motion: str = "segment", extra=None
               ) -> tuple[np.ndarray, str, int, float, str]:
     """Plan with an OMPL method on grid ``g``: (path, status, expanded, solve seconds, reason).
 
     ``motion="discrete"`` (for benchmarks/planners.py) leaves motions to OMPL's own validator, a state
-    check every half cell along each motion, instead of one exact segment check a motion.
+    check every half cell along each motion, instead of one exact segment check a motion.  ``extra``:
+    further obstacles every state, motion and the returned path must keep clear of (``state(p)`` and
+    ``segment(a, b)``, :class:`planner.swept.Sweeps`: the predicted moving obstacles of a replanning).
     """
     ob, og, ou = load_ompl(method)
-    checks = _Checks(g)
+    checks = _Checks(g, extra)
     space = _space(ob, g)
     si = ob.SpaceInformation(space)
     si.setStateValidityChecker(checks.state)

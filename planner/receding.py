@@ -5,8 +5,11 @@ The planner is not told the moving obstacles' trajectories.  Every ``replan_ever
 sensor sees it: the velocity of the piece of trajectory that ends now), predicts it at constant velocity over
 ``horizon_s`` (``d + v (t - now)``, then still at the last predicted place), and plans from where the UAV is
 then to the goal with SIPP (A*'s or APFA*'s, :mod:`planner.sipp`, :mod:`planner.sipp_apfa`) against that
-prediction.  The UAV flies the new plan until the next replanning (or its arrival); a replanning that finds
-no path (the prediction puts an obstacle on the UAV, or walls it in) keeps the plan it flies.
+prediction, or with OMPL's RRTConnect (:mod:`planner.ompl`) around each predicted obstacle's sweep over the
+horizon, a static box (:mod:`planner.swept`: RRTConnect's goal tree has no time to check a moving obstacle
+at), seeded ``seed + k`` at the k-th replanning (from 0).  The UAV flies the new plan until the next
+replanning (or its arrival); a replanning that finds no path (the prediction puts an obstacle on the UAV, or
+walls it in) keeps the plan it flies.
 
 The simulation flies the true trajectories: ``collisions`` counts the moving obstacles the flown path meets
 (the certified bound of :func:`planner.dynamic.clearance_bound` under the UAV radius), ``near_misses`` those
@@ -22,12 +25,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .dynamic import RESOLVED_M, Dynamics, MovingObstacle, clearance_bound, position
+from .dynamic import RESOLVED_M, Dynamics, MovingObstacle, clearance_bound, position, timed
 from .errors import PlanInputError
 from .metrics import in_band, static_bound
 from .sipp import prune_timed, safe_intervals, sipp
 from .sipp_apfa import sipp_apfa
+from .swept import Sweeps
 from .voxelgrid import grid
+
+#: the methods a receding-horizon flight replans with
+RECEDING_METHODS = ("astar", "apfa", "rrtconnect")
 
 #: the backward difference (s) that measures an obstacle's velocity of the moment
 SENSE_DT = 1e-6
@@ -97,7 +104,16 @@ def _leg(path: np.ndarray, times: np.ndarray, until: float) -> tuple[np.ndarray,
     return np.vstack([path[keep], end]), np.concatenate([times[keep], [until]])
 
 
-def _plan_from(g, p, goal, method, params, dyn: Dynamics):
+def _plan_from(g, p, goal, method, params, dyn: Dynamics, k: int):
+    """The k-th replanning's plan from ``p`` against the prediction ``dyn``: (path, times from 0, status, expanded,
+    reason)."""
+    if method == "rrtconnect":
+        from .ompl import ompl_plan
+
+        sweeps = Sweeps.of(dyn.moving, g.workshop.uav_radius + dyn.margin_m)
+        path, status, expanded, _, why = ompl_plan(g, p, goal, {**params, "seed": params["seed"] + k}, method,
+                                                   extra=sweeps)
+        return path, timed(path, dyn.speed_mps), status, expanded, why
     si = safe_intervals(g, dyn)
     if method == "apfa":
         return sipp_apfa(g, p, goal, params, dyn, si)
@@ -113,7 +129,8 @@ def simulate(ws, start, goal, method: str = "astar", params=None, replan_every_s
     Parameters
     ----------
     method : str
-        ``astar`` (SIPP-A*) or ``apfa`` (SIPP-APFA*, with ``params``: :func:`planner.params.resolve_params`).
+        ``astar`` (SIPP-A*), ``apfa`` (SIPP-APFA*) or ``rrtconnect`` (OMPL's, around the predictions' sweeps), with
+        ``params`` (:func:`planner.params.resolve_params`: APFA*'s gains, RRTConnect's range, budget and seed).
     replan_every_s, horizon_s : float
         The replanning period and the prediction's horizon (seconds).
     near_miss_m : float
@@ -130,8 +147,12 @@ def simulate(ws, start, goal, method: str = "astar", params=None, replan_every_s
 
     if ws.dynamics is None:
         raise PlanInputError(f"{ws.source}: moving: receding-horizon planning needs moving obstacles")
-    if method not in ("astar", "apfa"):
-        raise PlanInputError(f"method: receding-horizon planning plans with astar or apfa, not '{method}'")
+    if method not in RECEDING_METHODS:
+        raise PlanInputError(f"method: receding-horizon planning plans with {', '.join(RECEDING_METHODS[:-1])} or "
+                             f"{RECEDING_METHODS[-1]}, not '{method}'")
+    if method == "rrtconnect":
+        from .ompl import load_ompl
+        load_ompl(method)
     for name, v in (("replan_every_s", replan_every_s), ("horizon_s", horizon_s)):
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise PlanInputError(f"{name}: must be a positive number of seconds, got {v!r}")
@@ -139,14 +160,15 @@ def simulate(ws, start, goal, method: str = "astar", params=None, replan_every_s
     g = grid(ws, resolution)
     start, goal = np.asarray(start, float), np.asarray(goal, float)
     limit = max_time_s or 10.0 * float(np.linalg.norm(goal - start)) / truth.speed_mps + horizon_s
-    plan, replans, now = None, [], 0.0  # plan: the whole timed path from t = 0, flown and to fly
+    plan, replans, now, attempts = None, [], 0.0, 0  # plan: the whole timed path from t = 0, flown and to fly
     while now < limit:
         p0, t0 = (start, 0.0) if plan is None else branch_point(*plan, now, finish=method == "astar")
         if plan is not None and t0 >= plan[1][-1]:  # it finishes its last move at the goal
             return _result("ok", method, *plan, replans, ws, replan_every_s, near_miss_m)
         seen = Dynamics(tuple(predicted(ob, now, horizon_s, t0) for ob in truth.moving), truth.speed_mps,
                         truth.time_step_s, truth.margin_m)
-        path, times, status, _, why = _plan_from(g, p0, goal, method, p, seen)
+        path, times, status, _, why = _plan_from(g, p0, goal, method, p, seen, attempts)
+        attempts += 1
         if status == "ok":
             replans.append(now)
             if plan is None:

@@ -79,7 +79,7 @@ def test_bad_receding_inputs():
     ws, _ = _hall()
     with pytest.raises(PlanInputError, match="replan_every_s"):
         simulate(ws, START, GOAL, replan_every_s=0)
-    with pytest.raises(PlanInputError, match="astar or apfa"):
+    with pytest.raises(PlanInputError, match="plans with astar, apfa or rrtconnect"):
         simulate(ws, START, GOAL, method="apf")
     static = parse_workshop({"bounds": {"min": [0, 0, 0], "max": [8, 4, 1]}, "resolution": 0.5,
                              "uav": {"radius": RADIUS}, "altitude": {"min": 0.15, "max": 0.85}}, source="s")
