@@ -5,9 +5,9 @@ The planner is not told the moving obstacles' trajectories.  Every ``replan_ever
 sensor sees it: the velocity of the piece of trajectory that ends now), predicts it at constant velocity over
 ``horizon_s`` (``d + v (t - now)``, then still at the last predicted place), and plans from where the UAV is
 then to the goal with SIPP (A*'s or APFA*'s, :mod:`planner.sipp`, :mod:`planner.sipp_apfa`) against that
-prediction, or with OMPL's RRTConnect (:mod:`planner.ompl`) around each predicted obstacle's sweep over the
-horizon, a static box (:mod:`planner.swept`: RRTConnect's goal tree has no time to check a moving obstacle
-at), seeded ``seed + k`` at the k-th replanning (from 0).  The UAV flies the new plan until the next
+prediction, or with OMPL's RRTConnect (:mod:`planner.ompl`) around each predicted obstacle's sweep from the
+earliest time the UAV can be at a state (:mod:`planner.swept`: RRTConnect's goal tree has no time to check a
+moving obstacle at), seeded ``seed + k`` at the k-th replanning (from 0).  The UAV flies the new plan until the next
 replanning (or its arrival); a replanning that finds no path (the prediction puts an obstacle on the UAV, or
 walls it in) keeps the plan it flies.
 
@@ -110,7 +110,7 @@ def _plan_from(g, p, goal, method, params, dyn: Dynamics, k: int):
     if method == "rrtconnect":
         from .ompl import ompl_plan
 
-        sweeps = Sweeps.of(dyn.moving, g.workshop.uav_radius + dyn.margin_m)
+        sweeps = Sweeps.of(dyn.moving, g.workshop.uav_radius + dyn.margin_m, p, dyn.speed_mps)
         path, status, expanded, _, why = ompl_plan(g, p, goal, {**params, "seed": params["seed"] + k}, method,
                                                    extra=sweeps)
         return path, timed(path, dyn.speed_mps), status, expanded, why

@@ -125,4 +125,4 @@ def test_the_warehouse_traffic_campaign_s_flights_are_valid_and_its_held_out_tra
     assert not {s["moving_speed"] for s in held} & {s["moving_speed"] for s in spec["scenarios"]}
     compare = yaml.safe_load((EXPERIMENTS / "warehouse_dynamic_compare.yaml").read_text())
     assert [a["name"] for a in compare["arms"]] == ["APFA* static", "SIPP-APFA*", "APFA* receding", "A* receding",
-                                                       "RRTConnect"]
+                                                       "RRTConnect", "RRTConnect receding"]
