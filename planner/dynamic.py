@@ -1,14 +1,17 @@
 """Moving obstacles and time along a path (issue 40): the workshop's ``moving:`` entries, timed paths and the
 exact check of a timed path against the moving obstacles.
 
-A moving obstacle is a box or a vertical cylinder, declared where a static one would be, plus a
+A moving obstacle is a box, a vertical cylinder or a mesh (``{mesh: FILE, pose, scale, name}``, its triangles
+as one obstacle), declared where a static one would be, plus a
 ``trajectory`` ``[[t, dx, dy, dz], ...]``: its displacement from the declared position at time ``t``
 seconds, linear between the rows, the first row's displacement before its time.  ``repeat`` says what
 follows the last row: ``once`` (it stays there), ``loop`` (the rows again from the first, which needs the
 last displacement equal to the first: the obstacle would otherwise jump) or ``pingpong`` (the rows
 backwards, then forwards again).  Its ``clearance`` extends it upwards, as a static obstacle's does
 for planning; here it counts as part of the obstacle everywhere (the safe intervals and
-``min_dynamic_clearance_m``).
+``min_dynamic_clearance_m``).  A moving mesh's distance at time t is the declared mesh's at ``p - d(t)`` (0
+inside a closed one), a distance to a set like the others', so the check below holds for it unchanged; the safe
+intervals take its bounds, as they take a cylinder's.
 
 The UAV flies its path at the workshop's ``speed_mps`` (default 1 m/s), from t = 0, and may hover.
 A timed path is waypoints with one time each, non-decreasing; a wait is two waypoints at one place.
@@ -31,11 +34,12 @@ from dataclasses import dataclass
 from typing import Any, Literal, Union
 
 import numpy as np
-from numba import njit
 from pydantic import Field, ValidationError, model_validator
 
 from .errors import PlanInputError
+from .obstacles import Mesh
 from .workshop import Box, Cylinder, _BoxSpec, _CylinderSpec, _field_name
+from .workshopspec import _MeshSpec
 
 #: the most moving obstacles a workshop may declare, and the most rows a trajectory may hold
 MAX_MOVING = 1_000
@@ -81,14 +85,19 @@ class _MovingCylinder(_Moving, _CylinderSpec):
     repeat: Literal["once", "loop", "pingpong"] = "once"
 
 
+class _MovingMesh(_Moving, _MeshSpec):
+    trajectory: _Trajectory = Field(min_length=1, max_length=MAX_ROWS)
+    repeat: Literal["once", "loop", "pingpong"] = "once"
+
+
 
 
 @dataclass(frozen=True)
 class MovingObstacle:
-    """A box or cylinder (``shape``, at its declared position, its clearance folded into its top) that moves
-    by ``trajectory`` rows ``(t, dx, dy, dz)`` and ``repeat`` (see the module docstring)."""
+    """A box, cylinder or mesh (``shape``, at its declared position, a box's or cylinder's clearance folded into
+    its top) that moves by ``trajectory`` rows ``(t, dx, dy, dz)`` and ``repeat`` (see the module docstring)."""
 
-    shape: Union[Box, Cylinder]
+    shape: Union[Box, Cylinder, Mesh]
     trajectory: tuple[tuple[float, float, float, float], ...]
     repeat: str = "once"
 
@@ -134,8 +143,17 @@ class MovingObstacle:
         return np.stack([np.interp(tau, rows[:, 0], rows[:, 1 + k]) for k in range(3)], axis=1)
 
     def distance(self, pts: np.ndarray, t) -> np.ndarray:
-        """Distance from each point (N x 3) at its time (N) to the obstacle's surface (0 inside)."""
-        return self.shape.distance(np.atleast_2d(pts) - self.displacement(t))
+        """Distance from each point (N x 3) at its time (N) to the obstacle's surface (0 inside; a mesh's compiled,
+        :func:`planner.dynamic_kernels.mesh_distances`)."""
+        q = np.atleast_2d(np.asarray(pts, dtype=float)) - self.displacement(t)
+        if not isinstance(self.shape, Mesh):
+            return self.shape.distance(q)
+        from .dynamic_kernels import mesh_distances
+        from .sampling import triangle_rows
+
+        if "_rows" not in self.__dict__:  # a frozen dataclass: cached beside its fields
+            self.__dict__["_rows"] = triangle_rows(self.shape.triangles)
+        return mesh_distances(np.ascontiguousarray(q), self.__dict__["_rows"], bool(self.shape.closed))
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """The shape's axis-aligned bounds at its declared position."""
@@ -185,13 +203,16 @@ def _entry_error(source: str, i: int, exc: ValidationError) -> PlanInputError:
     return PlanInputError(f"{source}: moving[{i}]{'' if field == '(top level)' else '.' + field}: {msg}")
 
 
-def parse_dynamics(entries: Any, source: str, speed_mps: float, time_step_s: float, margin_m: float) -> Dynamics:
-    """Validate a workshop's ``moving`` entries (see the module docstring) into :class:`Dynamics`.
+def parse_dynamics(entries: Any, source: str, speed_mps: float, time_step_s: float, margin_m: float,
+                   folder=None) -> Dynamics:
+    """Validate a workshop's ``moving`` entries (see the module docstring) into :class:`Dynamics`; a mesh
+    entry's file is relative to ``folder`` (default: the working directory).
 
     Raises
     ------
     PlanInputError
-        Naming the source and the field (``moving[i].trajectory[j]``, ``moving[i].repeat``, ...).
+        Naming the source and the field (``moving[i].trajectory[j]``, ``moving[i].repeat``, ``moving[i].mesh``
+        for a file that does not load, ...).
     """
     if not isinstance(entries, list):
         raise PlanInputError(f"{source}: moving: must be a list of obstacles with a trajectory")
@@ -201,22 +222,43 @@ def parse_dynamics(entries: Any, source: str, speed_mps: float, time_step_s: flo
     for i, entry in enumerate(entries):
         if not isinstance(entry, dict):
             raise PlanInputError(f"{source}: moving[{i}]: must be a mapping (a box or a cylinder with a trajectory)")
-        if not ({"min", "max"} <= set(entry) or {"center", "radius", "z"} <= set(entry)):
-            raise PlanInputError(f"{source}: moving[{i}]: give min and max (a box) or center, radius and z "
-                                 "(a cylinder), and a trajectory (a moving obstacle is a box or a cylinder)")
+        if not ({"min", "max"} <= set(entry) or {"center", "radius", "z"} <= set(entry) or "mesh" in entry):
+            raise PlanInputError(f"{source}: moving[{i}]: give min and max (a box), center, radius and z "
+                                 "(a cylinder) or mesh (a file), and a trajectory (a moving obstacle is a box, a "
+                                 "cylinder or a mesh)")
         if "trajectory" not in entry:
             raise PlanInputError(f"{source}: moving[{i}].trajectory: missing ([[t, dx, dy, dz], ...])")
+        kind = _MovingMesh if "mesh" in entry else _MovingCylinder if "center" in entry else _MovingBox
         try:
-            spec = (_MovingCylinder if "center" in entry else _MovingBox).model_validate(entry)
+            spec = kind.model_validate(entry)
         except ValidationError as exc:
             raise _entry_error(source, i, exc) from None
-        if isinstance(spec, _MovingBox):
+        if isinstance(spec, _MovingMesh):
+            shape = _moving_mesh(spec, folder, f"{source}: moving[{i}].mesh")
+        elif isinstance(spec, _MovingBox):
             shape = Box(spec.name, spec.min, (*spec.max[:2], spec.max[2] + spec.clearance), 0.0, spec.kind)
         else:
             shape = Cylinder(spec.name, spec.center, spec.radius, (spec.z[0], spec.z[1] + spec.clearance), 0.0,
                              spec.kind)
         out.append(MovingObstacle(shape, tuple(tuple(float(v) for v in r) for r in spec.trajectory), spec.repeat))
     return Dynamics(tuple(out), float(speed_mps), float(time_step_s), float(margin_m))
+
+
+def _moving_mesh(spec: _MovingMesh, folder, where: str) -> Mesh:
+    """A moving mesh entry's triangles (world frame, at its declared pose) as one Mesh, closed when every part is."""
+    from pathlib import Path
+
+    from . import worlds
+
+    path = (Path(folder) if folder is not None else Path.cwd()) / spec.mesh
+    scale = (spec.scale,) * 3 if isinstance(spec.scale, (int, float)) else spec.scale
+    try:
+        parts = worlds.load_mesh(path.resolve(), pose=spec.pose, scale=scale, name=spec.name or None,
+                                 check_unit="scale" not in spec.model_fields_set)
+    except PlanInputError as exc:
+        raise PlanInputError(f"{where}: {exc}") from None
+    tris = np.ascontiguousarray(np.concatenate([p.triangles for p in parts]), dtype=float)
+    return Mesh(spec.name or path.stem, tris, all(p.closed for p in parts), str(path.resolve()))
 
 
 def timed(path: np.ndarray, speed: float) -> np.ndarray:
@@ -295,90 +337,3 @@ def dynamic_metrics(path: np.ndarray, times: np.ndarray, dyn: Dynamics, radius: 
     return {"arrival_s": float(times[-1]), "wait_s": float(np.diff(times)[still].sum()) if len(still) else 0.0,
             "min_dynamic_clearance_m": float(least),
             "dynamic_collision": int(bool(lower) and min(lower) < radius - RESOLVED_M)}
-
-
-#: the modes of :func:`moving_arrays` (``repeat``)
-_MODES = {"once": 0, "loop": 1, "pingpong": 2}
-
-
-def moving_arrays(dyn: Dynamics) -> tuple[np.ndarray, ...]:
-    """The moving obstacles as plain arrays for the compiled kernels (:func:`moving_distance`): ``geom`` (M, 7)
-    (kind 0 box: min xyz, max xyz; kind 1 cylinder: cx, cy, r, z0, z1, 0), ``reach_lo``/``reach_hi`` (M, 3: the
-    bounds of every place it ever is), ``rows`` (all trajectories stacked, R x 4), ``rstart`` (M + 1) and
-    ``mode`` (M: once 0, loop 1, pingpong 2)."""
-    geom, lo, hi, rows, starts, modes = [], [], [], [], [0], []
-    for ob in dyn.moving:
-        s = ob.shape
-        geom.append([1.0, s.center[0], s.center[1], s.radius, s.z[0], s.z[1], 0.0] if isinstance(s, Cylinder)
-                    else [0.0, *s.min, *s.max])
-        r = np.asarray(ob.trajectory, dtype=float)
-        b0, b1 = ob.bounds()
-        lo.append(b0 + r[:, 1:].min(axis=0))
-        hi.append(b1 + r[:, 1:].max(axis=0))
-        rows.append(r)
-        starts.append(starts[-1] + len(r))
-        modes.append(_MODES[ob.repeat])
-    m = len(geom)
-    return (np.asarray(geom, dtype=float).reshape(m, 7), np.asarray(lo, dtype=float).reshape(m, 3),
-            np.asarray(hi, dtype=float).reshape(m, 3),
-            np.vstack(rows) if rows else np.zeros((0, 4)), np.asarray(starts, dtype=np.int64),
-            np.asarray(modes, dtype=np.int64))
-
-
-@njit(cache=True)
-def displacement_at(rows, a, b, mode, t, out):
-    """Into ``out`` (3): the displacement at time ``t`` of the trajectory ``rows[a:b]`` under ``mode`` (the
-    arithmetic of :meth:`MovingObstacle.displacement`: the time folded into the cycle, then linear between rows)."""
-    t0, span = rows[a, 0], rows[b - 1, 0] - rows[a, 0]
-    tau = t
-    if mode != 0 and span > 0:
-        u = max(t - t0, 0.0)
-        if mode == 1:
-            tau = t0 + u % span
-        else:
-            v = u % (2.0 * span)
-            tau = t0 + (v if v <= span else 2.0 * span - v)
-    if tau <= rows[a, 0]:
-        out[0], out[1], out[2] = rows[a, 1], rows[a, 2], rows[a, 3]
-        return
-    if tau >= rows[b - 1, 0]:
-        out[0], out[1], out[2] = rows[b - 1, 1], rows[b - 1, 2], rows[b - 1, 3]
-        return
-    lo, hi = a, b - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if rows[mid, 0] <= tau:
-            lo = mid
-        else:
-            hi = mid
-    f = (tau - rows[lo, 0]) / (rows[hi, 0] - rows[lo, 0])
-    for k in range(3):
-        out[k] = rows[lo, 1 + k] + f * (rows[hi, 1 + k] - rows[lo, 1 + k])
-
-
-@njit(cache=True)
-def moving_distance(geom, reach_lo, reach_hi, rows, rstart, mode, x, y, z, t, cap):
-    """The least distance from (x, y, z) at time ``t`` to the moving obstacles' surfaces (0 inside), or ``cap``
-    when none is nearer than ``cap`` (an obstacle whose whole range is at least ``cap`` away is skipped)."""
-    best = cap
-    d = np.empty(3)
-    for i in range(geom.shape[0]):
-        gx = max(reach_lo[i, 0] - x, x - reach_hi[i, 0], 0.0)
-        gy = max(reach_lo[i, 1] - y, y - reach_hi[i, 1], 0.0)
-        gz = max(reach_lo[i, 2] - z, z - reach_hi[i, 2], 0.0)
-        if gx * gx + gy * gy + gz * gz >= best * best:
-            continue
-        displacement_at(rows, rstart[i], rstart[i + 1], mode[i], t, d)
-        px, py, pz = x - d[0], y - d[1], z - d[2]
-        if geom[i, 0] == 0.0:
-            ex = max(geom[i, 1] - px, px - geom[i, 4], 0.0)
-            ey = max(geom[i, 2] - py, py - geom[i, 5], 0.0)
-            ez = max(geom[i, 3] - pz, pz - geom[i, 6], 0.0)
-            dist = math.sqrt(ex * ex + ey * ey + ez * ez)
-        else:
-            radial = max(math.sqrt((px - geom[i, 1]) ** 2 + (py - geom[i, 2]) ** 2) - geom[i, 3], 0.0)
-            vertical = max(geom[i, 4] - pz, pz - geom[i, 5], 0.0)
-            dist = math.sqrt(radial * radial + vertical * vertical)
-        if dist < best:
-            best = dist
-    return best

@@ -17,7 +17,7 @@ reachable in time from the node (nothing is asked of the goal's cell after the a
 
 **The potential in time.**  The repulsive term of a step (APFA*'s ``U_rep`` of the distance from the end's
 cell centre to the nearest obstacle) takes the nearer of the static obstacles and the moving obstacles *at the
-time of arrival there* (:func:`planner.dynamic.moving_distance`).  A hover costs what the length flown in
+time of arrival there* (:func:`planner.dynamic_kernels.moving_distance`).  A hover costs what the length flown in
 its time would (``speed_mps`` x the wait, in metres, at APFA*'s unit weight), so that of two arrivals in one
 interval the search keeps the cheaper, as it keeps the cheaper of two points in a cell.  With no moving
 obstacles every cell has one interval, [0, inf), no step waits and no term changes: the search makes
@@ -31,7 +31,8 @@ import numpy as np
 from numba import njit
 
 from .apfa import GAIN_REF, _grid_args
-from .dynamic import Dynamics, moving_arrays, moving_distance
+from .dynamic import Dynamics
+from .dynamic_kernels import moving_arrays, moving_distance
 from .search import DIRECTIONS, _attracted, _put_back, cell_index, clear_along, heap_pop, heap_push_or_decrease
 from .sipp import EPS, SafeIntervals
 

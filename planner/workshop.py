@@ -161,6 +161,11 @@ def parse_workshop(data: Any, source: str = "<workshop>", content_hash: str = ""
     band = (spec.altitude.min, spec.altitude.max) if spec.altitude else (lo[2] + radius, hi[2] - radius)
     if band[0] >= band[1]:
         raise PlanInputError(f"{source}: altitude: the bounds leave no altitude band for a UAV of radius {radius:g} m")
+    dynamics = _dynamics(spec, source, actors, folder)
+    for ob in dynamics.moving if dynamics is not None else ():
+        if isinstance(ob.shape, Mesh):  # a moving mesh's file is read as a mesh entry's is
+            files.append(ob.shape.source)
+            geometry.append((ob.shape.source, _geometry_digest([ob.shape], None)))
     files = sorted(set(files))
     if files:
         h = hashlib.sha256(content_hash.encode())
@@ -173,21 +178,21 @@ def parse_workshop(data: Any, source: str = "<workshop>", content_hash: str = ""
         safety_distance=spec.safety_distance, start=spec.start, goal=spec.goal, obstacles=tuple(obstacles),
         max_voxels=spec.max_voxels, source=source, content_hash=content_hash, files=tuple(files),
         warnings=tuple(warnings), geometry=_merged(geometry), speed_mps=spec.speed_mps,
-        dynamics=_dynamics(spec, source, actors), flights=_flights(spec, source))
+        dynamics=dynamics, flights=_flights(spec, source))
     for label in ("start", "goal"):
         if getattr(ws, label) is not None:
             check_endpoint(ws, getattr(ws, label), label)
     return ws
 
 
-def _dynamics(spec: _WorkshopSpec, source: str, actors: list | None = None):
-    """The moving obstacles of a workshop (:func:`planner.dynamic.parse_dynamics`): its ``moving`` entries, then
-    its worlds' actors (``actors``, as such entries); None when it has none."""
+def _dynamics(spec: _WorkshopSpec, source: str, actors: list | None = None, folder: Path | None = None):
+    """The moving obstacles of a workshop (:func:`planner.dynamic.parse_dynamics`): its ``moving`` entries (mesh
+    files relative to ``folder``), then its worlds' actors (``actors``, as such entries); None when it has none."""
     moving = list(spec.moving) + list(actors or [])
     if not moving:
         return None
     from .dynamic import parse_dynamics  # planner.dynamic builds on this module's shapes
-    return parse_dynamics(moving, source, spec.speed_mps, spec.time_step_s, spec.dynamic_margin_m)
+    return parse_dynamics(moving, source, spec.speed_mps, spec.time_step_s, spec.dynamic_margin_m, folder)
 
 
 def _flights(spec: _WorkshopSpec, source: str):

@@ -1,7 +1,7 @@
 """Issue 40's RRTConnect with replanning (planner.receding, planner.swept): OMPL's RRTConnect replans every
-``replan_every_s`` around the predicted moving obstacles' sweeps over the horizon.  A box coming head-on down the
-UAV's lane meets the path static RRTConnect flies; replanning RRTConnect, predicting it right, keeps the radius, checked every
-millisecond by an independent numpy distance, and a seed reproduces its flight."""
+``replan_every_s`` around the predicted moving obstacles' sweeps over the horizon.  A box coming head-on down
+the UAV's lane meets the path static RRTConnect flies; replanning RRTConnect, predicting it right, keeps the
+radius, checked every millisecond by an independent numpy distance, and a seed reproduces its flight."""
 import numpy as np
 import pytest
 
@@ -82,10 +82,9 @@ def test_a_seed_reproduces_a_replanning_flight():
 
 def test_a_sweep_by_hand():
     """The box predicted from displacement (0, 0, 0) to (-5, 0, 0) over 5 s, seen from p0 = (0.5, 3, 0.5) at 1 m/s:
-    a point x at distance r from p0 keeps clear of the box from d(r) on, x 1 - r..7 - min(r, 5) wide... of
-    [lo + min(d(r), d1), hi + max(d(r), d1)]: at (4, 3, 0.5), r = 3.5, the box spans x 1..3.5 (y 0.85..1.65),
-    hypot(0.5, 1.35) m away; at (0.75, 1.25, 0.5), r = 1.77, it spans x 1..5.23, 0.25 m away; beyond 5 m only the last place
-    x 1..2 counts."""
+    a point x at distance r from p0 must keep clear of [lo + min(d(r), d1), hi + max(d(r), d1)], x 1..7 - min(r, 5):
+    at (4, 3, 0.5), r = 3.5, the box spans x 1..3.5 (y 0.85..1.65), hypot(0.5, 1.35) m away; at (0.75, 1.25, 0.5),
+    r = 1.77, it spans x 1..5.23, 0.25 m away; beyond 5 m only the last place x 1..2 counts."""
     ws = _hall()
     from planner.dynamic import MovingObstacle
 
