@@ -41,6 +41,7 @@ COMMANDS: tuple[tuple[str, ...], ...] = (
     ("compare", "experiments/compare.yaml"),
     ("compare", "experiments/compare_suite.yaml"),
     ("compare", "experiments/warehouse_compare.yaml"),
+    ("compare", "experiments/warehouse_dynamic_compare.yaml"),
 )
 TUNERS = ("tuners", "experiments/tuners.yaml")
 
