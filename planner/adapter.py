@@ -14,6 +14,7 @@ from .errors import excerpt
 from .features import features
 from .ompl import OMPL_METHODS, load_ompl
 from .params import PARAMS
+from .receding import RECEDING_METHODS
 from .workshop import load_workshop
 
 RUN_KEYS = {"workshop", "method", "planner", "start", "goal", "timing_repeats", "resolution", "failure",
@@ -229,6 +230,9 @@ def validate(params: dict[str, Any]) -> None:
         raise ValueError(f"method: unknown method '{method}' (known: {', '.join(METHODS)})")
     if method in OMPL_METHODS:
         load_ompl(method)
+    if "replan_every_s" in params and method not in RECEDING_METHODS:
+        raise ValueError(f"replan_every_s: receding-horizon planning plans with {', '.join(RECEDING_METHODS)}, "
+                         f"not '{method}'")
     resolve_params({k: v for k, v in params.items() if k in PARAMS})
     ws = _workshop(params)  # loaded once per file version (see load_workshop)
     _static_plan(params)

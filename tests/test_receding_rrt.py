@@ -129,3 +129,26 @@ def test_the_sweep_holds_the_prediction_whenever_the_uav_can_be_there():
     y = x + rng.normal(0, 0.3, x.shape)
     assert np.all(np.abs(sw.distance(y) - g) <= sw.rate * np.linalg.norm(y - x, axis=1) + 1e-12)
     assert sw.rate == pytest.approx(1 + np.linalg.norm(d1) / 2.5 / 1.5)
+
+
+def test_the_adapter_flies_replanning_rrtconnect_and_refuses_other_sampling_planners(tmp_path):
+    import yaml
+
+    from planner.adapter import evaluate, validate
+
+    ws = tmp_path / "hall.yaml"
+    ws.write_text(yaml.safe_dump({"name": "hall", "bounds": {"min": [0, 0, 0], "max": [8, 4, 1]}, "resolution": 0.5,
+                                  "uav": {"radius": RADIUS}, "altitude": {"min": 0.15, "max": 0.85},
+                                  "time_step_s": 0.25, "moving": [{"name": "box", "min": BOX_MIN.tolist(),
+                                                                   "max": BOX_MAX.tolist(),
+                                                                   "trajectory": ROWS.tolist()}]}))
+    run = {"workshop": str(ws), "method": "rrtconnect", "start": START, "goal": GOAL, "replan_every_s": 1.0,
+           "seed": 1}
+    validate(run)
+    out = evaluate(run)
+    direct = simulate(_hall(), START, GOAL, method="rrtconnect", params={"seed": 1}, replan_every_s=1.0)
+    assert out["success"] == 1.0 and out["collisions"] == 0.0
+    assert out["arrival_s"] == direct.metrics["arrival_s"] and out["plans"] == len(direct.replans)
+    with pytest.raises(ValueError, match="^replan_every_s: receding-horizon planning plans with astar, apfa, "
+                                         "rrtconnect, not 'rrtstar'"):
+        validate({**run, "method": "rrtstar"})
