@@ -594,7 +594,10 @@ MOVING_CASES = [
     ({**_FORKLIFT, "trajectory": [[0, 0, 0, 0]], "repeat": "pingpong"}, "moving[0].repeat", "at least two"),
     ({k: v for k, v in _FORKLIFT.items() if k != "trajectory"}, "moving[0].trajectory", "missing"),
     ({**_FORKLIFT, "colour": "red"}, "moving[0].colour", "unknown key"),
-    ({"name": "m", "mesh": "forklift.stl", "trajectory": [[0, 0, 0, 0]]}, "moving[0]", "a box or a cylinder"),
+    ({"name": "m", "mesh": "forklift.stl", "trajectory": [[0, 0, 0, 0]]}, "moving[0].mesh", "forklift.stl"),
+    ({"name": "m", "world": "hall.world", "trajectory": [[0, 0, 0, 0]]}, "moving[0]", "a box, a cylinder or a mesh"),
+    ({"name": "m", "mesh": "forklift.stl", "clearance": 1, "trajectory": [[0, 0, 0, 0]]}, "moving[0].clearance",
+     "unknown key"),
     ({**_FORKLIFT, "min": [5, 14, 0]}, "moving[0]", "min >= max on axis x"),
     ("forklift", "moving[0]", "must be a mapping"),
 ]
