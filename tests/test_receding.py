@@ -79,7 +79,7 @@ def test_bad_receding_inputs():
     ws, _ = _hall()
     with pytest.raises(PlanInputError, match="replan_every_s"):
         simulate(ws, START, GOAL, replan_every_s=0)
-    with pytest.raises(PlanInputError, match="astar or apfa"):
+    with pytest.raises(PlanInputError, match="plans with astar, apfa or rrtconnect"):
         simulate(ws, START, GOAL, method="apf")
     static = parse_workshop({"bounds": {"min": [0, 0, 0], "max": [8, 4, 1]}, "resolution": 0.5,
                              "uav": {"radius": RADIUS}, "altitude": {"min": 0.15, "max": 0.85}}, source="s")
@@ -125,4 +125,4 @@ def test_the_warehouse_traffic_campaign_s_flights_are_valid_and_its_held_out_tra
     assert not {s["moving_speed"] for s in held} & {s["moving_speed"] for s in spec["scenarios"]}
     compare = yaml.safe_load((EXPERIMENTS / "warehouse_dynamic_compare.yaml").read_text())
     assert [a["name"] for a in compare["arms"]] == ["APFA* static", "SIPP-APFA*", "APFA* receding", "A* receding",
-                                                       "RRTConnect"]
+                                                       "RRTConnect", "RRTConnect receding"]
