@@ -192,8 +192,9 @@ def _synthetic(design: pd.DataFrame, names: list[str], seed: int) -> pd.DataFram
 def stats_costs(ks: list[int], sizes: list[int]) -> tuple[list[dict], list[dict]]:
     """Seconds for design, fit and optimisation by factors (a CCD in k) and by runs (k = 4, replicated)."""
     from rsm_tune.analysis import analyze_frame
-    from rsm_tune.design import Factor, make_design
+    from rsm_tune.factors import Factor
     from rsm_tune.goals import Goal
+    from rsm_tune.makedesign import make_design
     from rsm_tune.optimize import optimize
 
     def cost(k: int, reps: int) -> dict:

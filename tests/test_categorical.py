@@ -10,7 +10,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from rsm_tune.design import Factor, make_design
+from rsm_tune.factors import Factor
+from rsm_tune.makedesign import make_design
 from rsm_tune.model import fit
 from rsm_tune.terms import effect_codes, model_matrix, model_terms, term_columns
 from rsm_tune.workflow import RunSummary

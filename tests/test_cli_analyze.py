@@ -5,7 +5,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from rsm_tune.design import Factor, ccd
+from rsm_tune.design import ccd
+from rsm_tune.factors import Factor
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import assert_input_error, run_cli
 
@@ -345,7 +346,7 @@ def test_a_categorical_csv_s_anova_is_statsmodels_sum_coding_type_iii(tmp_path):
 
 
 def test_optimize_a_categorical_csv_searches_every_level(tmp_path):
-    from rsm_tune.optimize import Optimum
+    from rsm_tune.optimum import Optimum
 
     csv = _toy_levels_csv(tmp_path)
     args = ["--factor", "x:-1:1", "--factor", "c=a,b,c", "--response", "y", "--goal", "y=max:low=-1:high=4"]

@@ -192,16 +192,17 @@ def test_an_optimum_found_again_within_the_tolerance_keeps_its_confirmation(tmp_
     import importlib
     import json
 
+    from rsm_tune.optimum import POINT_TOL
     from tests.campaign_helpers import toy_campaign
     from tests.conftest import run_cli
-    module = importlib.import_module("rsm_tune.optimize")
+    module = importlib.import_module("rsm_tune.slsqp")
     path = toy_campaign(tmp_path, confirm={"runs": 2})
     assert run_cli("run", path, "--quiet").returncode == 0
     out = tmp_path / "out"
     made = json.loads((out / "confirmation.json").read_text())["point"]
     polish = module.polish
 
-    for shift, new_runs in ((0.3 * module.POINT_TOL, 0), (3 * module.POINT_TOL, 2)):
+    for shift, new_runs in ((0.3 * POINT_TOL, 0), (3 * POINT_TOL, 2)):
         monkeypatch.setattr(module, "polish", lambda *a, s=shift: polish(*a) + s)
         assert run_cli("optimize", out, "--force").returncode == 0
         res = run_cli("run", path, "--quiet", "--format", "json")

@@ -5,20 +5,10 @@ import numpy as np
 import pytest
 
 from rsm_tune.aliases import alias_structure
-from rsm_tune.design import (
-    Factor,
-    alpha_value,
-    augment_alpha,
-    axial_block,
-    bbd,
-    ccd,
-    factorial,
-    fracfact,
-    outside_levels,
-    pb,
-    randomized_order,
-)
+from rsm_tune.design import alpha_value, bbd, ccd, factorial, fracfact, pb
 from rsm_tune.errors import InputError
+from rsm_tune.factors import Factor, outside_levels
+from rsm_tune.makedesign import augment_alpha, axial_block, randomized_order
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import assert_input_error, run_cli
 
@@ -230,7 +220,7 @@ def test_a_discrete_factor_s_design_values_are_allowed_and_a_moved_point_is_said
 
 
 def test_an_optimal_design_uses_only_a_discrete_factor_s_values(tmp_path):
-    from rsm_tune.design import optimal
+    from rsm_tune.makedesign import optimal
 
     values = (100.0, 400.0, 700.0, 1000.0, 2000.0)
     factors = [Factor("max_iterations", 100, 2000, values=values), Factor("range", 0, 5)]

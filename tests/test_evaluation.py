@@ -118,7 +118,7 @@ def test_warnings_as_design_expert_gives_them():
 
 
 def test_the_fds_curve_samples_the_constrained_region():
-    from rsm_tune.design import Factor
+    from rsm_tune.factors import Factor
     from rsm_tune.region import parse_constraint
 
     f = [Factor("x", 0, 1), Factor("y", 0, 1)]

@@ -118,14 +118,14 @@ def test_every_forked_pool_starts_its_workers_with_the_run_workers_initializer(t
     import multiprocessing as mp
 
     from rsm_tune.lock import FolderLock
-    from rsm_tune.optimize import _map_starts
+    from rsm_tune.slsqp import map_starts
     if "fork" not in mp.get_all_start_methods():
         pytest.skip("the pools fork")
     monkeypatch.setattr(os, "cpu_count", lambda: 4)
     lock = FolderLock(tmp_path)
     previous = signal.signal(signal.SIGTERM, lambda *a: None)
     try:
-        states = _map_starts(_pool_worker_state, list(range(48)))
+        states = map_starts(_pool_worker_state, list(range(48)))
         runs = ProcessExecutor(2)
         try:
             states += [runs.submit(_pool_worker_state, 0).result()]

@@ -214,7 +214,7 @@ def test_a_tuned_file_that_a_run_wrote_records_its_fixed_values(toy_run):
 def test_provenance_fixed_holds_the_method_and_relative_paths(tmp_path):
     from rsm_tune.campaign import load_campaign
     from rsm_tune.goals import Goal
-    from rsm_tune.optimize import Optimum, Solution
+    from rsm_tune.optimum import Optimum, Solution
     from rsm_tune.tuned import tuned_text
     from tests.campaign_helpers import toy_campaign
 

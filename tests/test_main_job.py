@@ -50,7 +50,8 @@ def _campaign_runs(name) -> int:
     assert design["type"] == "ccd"  # 2^k corners, 2k axial points, the centre runs (a number or [factorial, axial])
     center = design["center"]
     n_design = 2 ** k + 2 * k + (sum(center) if isinstance(center, list) else center)
-    from rsm_tune.design import Factor, make_design
+    from rsm_tune.factors import Factor
+    from rsm_tune.makedesign import make_design
     assert len(make_design([Factor(f["name"], f["low"], f["high"]) for f in spec["factors"]], design)) == n_design
     scenarios = _count(spec.get("scenarios") or [{"name": ""}])
     confirmation = spec["confirm"]["runs"] * scenarios  # each confirmation replicate flies every scenario

@@ -6,8 +6,9 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from rsm_tune.design import Factor, ccd
+from rsm_tune.design import ccd
 from rsm_tune.errors import InputError
+from rsm_tune.factors import Factor
 from rsm_tune.model import fit
 
 F3 = [Factor("x1", 10, 20), Factor("x2", 0, 1), Factor("x3", -5, 5)]
@@ -530,8 +531,8 @@ def test_an_aliased_cubic_term_is_left_out_a_reduced_cubic():
     smf = pytest.importorskip("statsmodels.formula.api")
     from statsmodels.stats.anova import anova_lm
 
-    from rsm_tune.design import Factor as F_
-    from rsm_tune.design import categorical_option
+    from rsm_tune.factors import Factor as F_
+    from rsm_tune.factors import categorical_option
     rng = np.random.default_rng(5)
     x = np.tile([-1.0, 0.0, 1.0], 9)
     c = np.repeat(["a", "b", "c3"], 9)

@@ -5,9 +5,11 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from rsm_tune.design import Factor, ccd
+from rsm_tune.design import ccd
+from rsm_tune.factors import Factor
 from rsm_tune.model import fit
-from rsm_tune.modelfit import FitStatistics, LackOfFit, Prediction, StationaryPoint
+from rsm_tune.modelfit import FitStatistics, LackOfFit, Prediction
+from rsm_tune.stationary import StationaryPoint
 
 F2 = [Factor("a", 0, 10), Factor("b", -2, 2)]
 

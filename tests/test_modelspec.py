@@ -5,11 +5,13 @@ import json
 import numpy as np
 import pytest
 
-from rsm_tune.design import Factor, ccd
+from rsm_tune.design import ccd
+from rsm_tune.factors import Factor
 from rsm_tune.goals import Goal, desirability, overall
 from rsm_tune.model import fit
 from rsm_tune.modelspec import ModelSpec, SpecStack
-from rsm_tune.optimize import optimize, point_prediction
+from rsm_tune.optimize import optimize
+from rsm_tune.pointprediction import point_prediction
 from rsm_tune.report import plots
 
 F3 = [Factor("a", 0, 10), Factor("b", -2, 2), Factor("c", 100, 300)]

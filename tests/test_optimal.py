@@ -1,10 +1,11 @@
-"""Optimal designs over a constrained region (rsm_tune.optimal, through rsm_tune.design.optimal and campaigns)."""
+"""Optimal designs over a constrained region (rsm_tune.optimal, through rsm_tune.makedesign.optimal and campaigns)."""
 import json
 
 import numpy as np
 import pytest
 
-from rsm_tune.design import Factor, optimal
+from rsm_tune.factors import Factor
+from rsm_tune.makedesign import optimal
 from tests.conftest import run_cli
 
 FACTORS = [Factor("k_att", 10, 50), Factor("k_rep", 6, 30)]
@@ -209,7 +210,7 @@ def _grid_quadratic(levels):
 def test_a_saturated_design_reaches_the_brute_force_optimum(levels, criterion):
     """Issue 34 (Design-Expert's answers): 6 runs for the 6 terms of the two-factor quadratic, every point's
     leverage 1; the exchange used to keep its random start (no point could leave)."""
-    from rsm_tune.optimal import exchange
+    from rsm_tune.exchange import exchange
     F = _grid_quadratic(levels)
     fine = np.linspace(-1, 1, 41)
     S = np.array([(a, b) for a in fine for b in fine])
@@ -227,7 +228,7 @@ def test_a_saturated_design_reaches_the_brute_force_optimum(levels, criterion):
 def test_a_saturated_a_optimal_design_on_a_finer_grid_is_near_the_brute_force_optimum():
     """Issue 34: on a 4 x 4 grid the A criterion has local optima the exchange may stop at (as any exchange
     may): within 10 % of the brute-force optimum for every seed, and at it for most."""
-    from rsm_tune.optimal import exchange
+    from rsm_tune.exchange import exchange
     F = _grid_quadratic(4)
     best = -_brute_force(F, 6, "A", None)
     traces = [np.trace(np.linalg.inv(F[c].T @ F[c])) for c in (exchange(F, 6, "A", None, s) for s in range(5))]
@@ -238,7 +239,7 @@ def test_a_saturated_a_optimal_design_on_a_finer_grid_is_near_the_brute_force_op
 def test_points_as_many_as_the_terms_after_the_replicates_are_optimal_too():
     """Issue 34: 3 factors, 14 runs with 4 replicates (10 points for the 10 quadratic terms) had D-efficiency
     13.7 % against 43.0 % with 15 runs (the 10 points were the random start); now about 39 %."""
-    from rsm_tune.design import Factor as F_
+    from rsm_tune.factors import Factor as F_
 
     def d_efficiency(runs):
         design = optimal([F_(n, 0, 1) for n in "abc"], {"runs": runs, "replicates_for_lack_of_fit": 4, "seed": 0})
@@ -254,7 +255,7 @@ def test_a_large_d_optimal_design_has_the_published_weights():
     10,000 runs gave no answer in 2 minutes). 2,000 runs of the two-factor quadratic reach the D-optimal
     continuous design of Atkinson and Donev (Optimum Experimental Designs, table 11.5): weight 0.1458 at each
     corner, 0.0802 at each edge's centre, 0.0960 at the centre."""
-    from rsm_tune.design import Factor as F_
+    from rsm_tune.factors import Factor as F_
     pts = np.array([(a, b) for a in (-1, 0, 1) for b in (-1, 0, 1)], dtype=float)
     w = np.array([{2: 0.1458, 1: 0.0802, 0: 0.0960}[int(abs(a) + abs(b))] for a, b in pts])
     X = _quadratic(pts[:, 0], pts[:, 1])

@@ -7,11 +7,15 @@ import numpy as np
 import pytest
 from scipy import optimize as sopt
 
-from rsm_tune.design import Factor, ccd
+from rsm_tune.design import ccd
 from rsm_tune.errors import InputError
+from rsm_tune.factors import Factor
 from rsm_tune.goals import Goal, desirability
 from rsm_tune.model import fit
-from rsm_tune.optimize import Optimum, _map_starts, optimize, pareto_front
+from rsm_tune.optimize import optimize
+from rsm_tune.optimum import Optimum
+from rsm_tune.pareto import pareto_front
+from rsm_tune.slsqp import map_starts
 
 F2 = [Factor("a", 0, 10), Factor("b", -2, 2)]
 
@@ -149,15 +153,15 @@ def test_the_start_pool_splits_the_starts_over_worker_processes_in_order(monkeyp
         pytest.skip("the pool needs fork")
     starts = [np.array([i, -i], float) for i in range(48)]
     spy = _spy_pools(monkeypatch, cpus=8)
-    out = np.array(_map_starts(_pid_and_start, starts))
+    out = np.array(map_starts(_pid_and_start, starts))
     assert spy.opened == [3]  # min(cpus, 4, 48 // 16) workers
     np.testing.assert_array_equal(out[:, 1:], np.array(starts))  # every start solved once, in order
     assert os.getpid() not in set(out[:, 0])  # solved in the workers, not here
     spy.opened.clear()
-    few = np.array(_map_starts(_pid_and_start, starts[:31]))  # 31 // 16 = 1 worker: no pool
+    few = np.array(map_starts(_pid_and_start, starts[:31]))  # 31 // 16 = 1 worker: no pool
     assert spy.opened == [] and set(few[:, 0]) == {os.getpid()}
     monkeypatch.setattr(os, "cpu_count", lambda: 1)  # one core: no pool however many starts
-    assert set(np.array(_map_starts(_pid_and_start, starts))[:, 0]) == {os.getpid()} and spy.opened == []
+    assert set(np.array(map_starts(_pid_and_start, starts))[:, 0]) == {os.getpid()} and spy.opened == []
 
 
 def test_the_process_pool_finds_what_the_serial_search_finds(monkeypatch):
@@ -285,7 +289,7 @@ def test_a_categorical_factor_s_pareto_front_pools_its_levels():
 def test_a_solution_a_rounding_error_from_a_bound_is_on_it():
     """A BLAS build's last digits once turned k_att = 50 (coded 1) into 49.99999999999999 and new confirmation
     runs: within 1e-9 coded units a bound is the bound, farther a value is kept as it is."""
-    from rsm_tune.optimize import on_bounds
+    from rsm_tune.slsqp import on_bounds
     lo, hi = np.array([-1.0, -1.0, -1.0, -1.0]), np.array([1.0, 1.0, 1.0, 1.0])
     z = np.array([1.0 - 1e-15, -1.0 + 5e-10, 1.0 - 2e-9, 1.3])
     assert list(on_bounds(z, lo, hi)) == [1.0, -1.0, 1.0 - 2e-9, 1.0]
@@ -298,20 +302,20 @@ def _perturbed_starts(monkeypatch, eps, seed):
     """Every start of the optimiser moved by ``eps`` (coded) in a seeded random direction."""
     import importlib
     module = importlib.import_module("rsm_tune.optimize")
-    original = module._starts
+    original = module.start_points
 
     def starts(*args, **kwargs):
         rng = np.random.default_rng(seed)
         return [z + eps * rng.standard_normal(z.shape) for z in original(*args, **kwargs)]
 
-    monkeypatch.setattr(module, "_starts", starts)
+    monkeypatch.setattr(module, "start_points", starts)
 
 
 def test_starts_1e9_apart_write_the_same_optimum(monkeypatch):
     """Issue 34: the optimum differed in its 8th digit between machines (SLSQP's last steps), so that confirmation
     and validation runs were called made at an earlier optimum. Polished (Newton steps, then the POLISH grid)
     the optimum is the same to the last digit from starts 1e-9 apart, and within POLISH of the true one."""
-    from rsm_tune.optimize import POLISH
+    from rsm_tune.slsqp import POLISH
     truth = lambda X: 10 - (X[:, 0] - 0.3123456789) ** 2 - 2 * (X[:, 1] + 0.2345678912) ** 2  # noqa: E731
     fits = {"y": _fit(truth)}
     goals = [Goal("y", "maximize", 5, 10.5)]
@@ -340,7 +344,7 @@ def test_a_polished_optimum_keeps_the_constraint_it_lies_on():
 def test_points_within_the_tolerance_are_one_point():
     """Issue 34: within POINT_TOL coded units (times each factor's half range) two settings are one point; a
     level is compared as text; without factors the old 1e-12 holds."""
-    from rsm_tune.optimize import POINT_TOL, same_point
+    from rsm_tune.optimum import POINT_TOL, same_point
     a = {"a": 7.0, "b": 0.5}
     near = {"a": 7.0 + 0.9 * POINT_TOL * 5, "b": 0.5 - 0.9 * POINT_TOL * 2}  # half ranges 5 and 2
     far = {"a": 7.0 + 1.1 * POINT_TOL * 5, "b": 0.5}

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from rsm_tune.design import Factor
 from rsm_tune.errors import InputError
+from rsm_tune.factors import Factor
 from rsm_tune.region import Region, parse_constraint
 
 NAMES = ["k_att", "k_rep", "step"]

@@ -135,7 +135,7 @@ def test_the_overlay_shades_where_every_goal_s_limits_are_met(campaign_dir):
     goal's limits (out maximize: at least its lower limit; other minimize: at most its upper)."""
     import numpy as np
 
-    from rsm_tune.design import Factor
+    from rsm_tune.factors import Factor
     from rsm_tune.report import plots
 
     analysis, optimum = _stored(campaign_dir)
@@ -427,7 +427,7 @@ def _fitted(transform: str = "none", units: str = "ms"):
     import numpy as np
     import pandas as pd
 
-    from rsm_tune.design import Factor
+    from rsm_tune.factors import Factor
     from rsm_tune.model import fit
 
     factors = [Factor("x", 0.0, 10.0, "A", "m"), Factor("y", 0.0, 1.0, "B")]
@@ -685,7 +685,7 @@ def _sliced():
     (coded u, v: x = 1 + u, y = 20 + 10 v) it holds where 4.5 + u + v <= 3.73, that is u + v <= -0.77."""
     import numpy as np
 
-    from rsm_tune.design import Factor
+    from rsm_tune.factors import Factor
     from rsm_tune.region import parse_constraint
 
     factors = [Factor("x", 0, 2), Factor("c", 0.0, 1.0, levels=("a", "b")), Factor("y", 10, 30), Factor("z", 0, 4)]
@@ -726,7 +726,7 @@ def test_a_constrained_contour_hatches_the_outside_and_draws_the_boundary(campai
 
     import numpy as np
 
-    from rsm_tune.design import Factor
+    from rsm_tune.factors import Factor
     from rsm_tune.region import parse_constraint
     from rsm_tune.report import plots
 

@@ -58,7 +58,7 @@ def test_schedule_command_prints_a_flights_gains(tmp_path):
 def test_a_schedule_is_optimum_jsons_and_tuned_yamls_schedule():
     """Issue 37, typed results: the Optimum holds its Schedule; optimum.json's schedule is its to_dict (with
     ``held``), tuned.yaml's its to_dict without it; the summary says the grid and the range of D."""
-    from rsm_tune.optimize import Optimum
+    from rsm_tune.optimum import Optimum
     s, ga, gb = _schedule()
     table = [{**e, "desirability": 0.25 + 0.01 * i} for i, e in enumerate(s.to_dict()["table"])]
     held = Schedule.from_dict({**s.to_dict(), "table": table, "held": {"c": 2.5}})

@@ -298,7 +298,7 @@ def test_optimal_augmentation_maximises_det_against_brute_force():
     """Three runs added to four, over x + y <= 15 (coded zx + zy <= 1) with y discrete (0, 2.5, ..., 10): the
     exchange's choice reaches the largest det(X'X) of old + new among all 2,024 multisets of the 22 grid points
     (found here by enumeration); the same seed gives the same runs, another seed the same det."""
-    from rsm_tune.design import Factor
+    from rsm_tune.factors import Factor
     from rsm_tune.optimal import augment_points
     from rsm_tune.region import Region, parse_constraint
 

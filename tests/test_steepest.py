@@ -4,8 +4,9 @@ import pandas as pd
 import pytest
 from scipy import optimize as sopt
 
-from rsm_tune.design import Factor, ccd
+from rsm_tune.design import ccd
 from rsm_tune.errors import InputError
+from rsm_tune.factors import Factor
 from rsm_tune.model import fit
 from rsm_tune.steepest import ridge_point, steepest_path
 

@@ -2,8 +2,9 @@
 import numpy as np
 import pytest
 
-from rsm_tune.design import Factor, bbd, ccd, factorial, fracfact, pb
+from rsm_tune.design import bbd, ccd, factorial, fracfact, pb
 from rsm_tune.errors import InputError
+from rsm_tune.factors import Factor
 from rsm_tune.terms import MAX_MODEL_ENTRIES, aliased_terms, check_model_size, design_matrix, model_terms
 
 

@@ -5,8 +5,9 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from rsm_tune.design import Factor, ccd
+from rsm_tune.design import ccd
 from rsm_tune.errors import InputError
+from rsm_tune.factors import Factor
 from rsm_tune.model import fit
 
 F2 = [Factor("a", 0, 10), Factor("b", 100, 200)]

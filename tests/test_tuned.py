@@ -7,7 +7,7 @@ import yaml
 from rsm_tune.campaign import load_campaign
 from rsm_tune.confirm import Confirmation, ResponseCheck
 from rsm_tune.goals import Goal
-from rsm_tune.optimize import Optimum, Solution
+from rsm_tune.optimum import Optimum, Solution
 from rsm_tune.tuned import RUN_SETTINGS, confirms, tuned_params, tuned_text
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import run_cli

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from rsm_tune.design import Factor
+from rsm_tune.factors import Factor
 from rsm_tune.verdicts import at_limits, heldout_verdict, model_trust, optimum_verdict
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import run_cli

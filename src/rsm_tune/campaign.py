@@ -25,17 +25,10 @@ from .campaignspec import (  # noqa: F401 - re-exported
     ResponseSpec,
     analysis_scenarios,
 )
-from .design import (
-    Factor,
-    augment_alpha,
-    axial_block,
-    category_levels,
-    make_design,
-    optimal_augmentation,
-    region_radius,
-)
 from .errors import InputError
+from .factors import Factor, category_levels
 from .frozen import FrozenSpec, check_estimable, checked_features, content_hash, input_marks, named_files
+from .makedesign import augment_alpha, axial_block, make_design, optimal_augmentation, region_radius
 from .outputs import shown_path
 from .paths import resolve_paths
 from .region import parse_constraint
@@ -210,7 +203,7 @@ class Campaign:
                 for name, ms in by.items()]
 
     def augment_alpha(self) -> float | None:
-        """The axial distance of the second block (see :func:`rsm_tune.design.augment_alpha`), or None."""
+        """The axial distance of the second block (see :func:`rsm_tune.makedesign.augment_alpha`), or None."""
         aug = self.augmentation
         if aug is None or aug.to != "ccd":
             return None

@@ -10,9 +10,11 @@ from typing import Annotated, Any, ClassVar, Literal, Optional, Union
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, StrictInt, Tag, field_validator, model_validator
 
 from .command import TargetRef
-from .design import ALPHAS, MAX_LEVELS, design_size, optimal_runs, span_error
+from .design import ALPHAS, design_size
 from .errors import InputError, excerpt
+from .factors import MAX_LEVELS, span_error
 from .goals import GoalKind, parse_goal
+from .makedesign import optimal_runs
 from .region import parse_constraint
 from .specfile import RunSections, Seed, Strict
 from .transforms import logit_bounds, parse_transform

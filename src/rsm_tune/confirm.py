@@ -30,7 +30,7 @@ import pandas as pd
 
 from .contracts import RunStatus
 from .flightlimits import count_held
-from .optimize import same_point
+from .optimum import same_point
 from .records import Record
 from .reference import relative_frame
 from .runner import run_pending

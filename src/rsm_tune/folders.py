@@ -12,8 +12,10 @@ from .confirm import Confirmation
 from .errors import InputError
 from .executors import executor_settings
 from .goals import campaign_goals
-from .optimize import Optimum, PointPrediction, optimize_campaign, point_prediction
+from .optimize import optimize_campaign
+from .optimum import Optimum
 from .outputs import read_json
+from .pointprediction import PointPrediction, point_prediction
 from .reference import relative_frame
 from .runtime import Runtime
 from .schedule import Schedule, ScheduledGains

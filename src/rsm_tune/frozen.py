@@ -26,8 +26,8 @@ import pandas as pd
 from .analysisoptions import AnalysisOptions
 from .campaignspec import RESERVED_NAMES
 from .command import command_identity
-from .design import Factor
 from .errors import InputError
+from .factors import Factor
 from .paths import digest, file_marks, fingerprint
 from .targets import FEATURES, scenario_features
 from .terms import aliased_terms, check_model_size, model_matrix, model_terms, reduced_cubic

@@ -31,11 +31,12 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from .design import Factor
 from .equations import actual_coefficients, equation
 from .errors import InputError
-from .modelfit import ModelFit, Predictor, StationaryPoint
+from .factors import Factor
+from .modelfit import ModelFit, Predictor
 from .modelspec import ModelSpec
+from .stationary import StationaryPoint
 from .terms import column_names, model_terms, parse_term, term_name
 from .transforms import backward, label
 

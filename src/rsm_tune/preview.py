@@ -11,8 +11,8 @@ import pandas as pd
 
 from .aliases import AliasStructure, alias_structure
 from .campaign import Campaign, build_runs, load_campaign
-from .design import outside_levels
 from .evaluation import DesignEvaluation, evaluate_campaign
+from .factors import outside_levels
 
 
 def _design_campaign(path) -> Campaign:

@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .design import randomized_order
 from .frozen import FrozenSpec
+from .makedesign import randomized_order
 from .paths import digest
 from .store import frame_records
 from .targets import declared, seeded, target_params

@@ -82,7 +82,7 @@ def flight_features(rt: Runtime, store: Store) -> dict:
 
 
 def scheduled_gains(rt: Runtime, optimum, scenarios: list[dict]) -> dict:
-    """Held-out scenario name -> the gains the optimum's (an :class:`rsm_tune.optimize.Optimum`) schedule gives
+    """Held-out scenario name -> the gains the optimum's (an :class:`rsm_tune.optimum.Optimum`) schedule gives
     for its features (``{}`` without a schedule): the ``scheduled`` point of the held-out validation."""
     if optimum.schedule is None:
         return {}

@@ -30,9 +30,9 @@ from .analysis import analyze_campaign
 from .analysisoptions import AnalysisChanges
 from .campaign import Campaign, build_runs, check_unchanged, load_stored_campaign, parse_campaign
 from .campaignspec import TWO_LEVEL
-from .design import limit_breach
 from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
+from .factors import limit_breach
 from .optimal import runs_missing
 from .outputs import json_text, read_json, shown_path
 from .paths import digest

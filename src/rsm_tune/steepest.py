@@ -21,7 +21,7 @@ R's rsm ``steepest()`` and ``canonical.path()``):
   eigenvector, the eigenvector's share added to reach r).
 * Canonical path (``canonical=K``, R rsm's ``canonical.path()``): from the
   stationary point (rsm's near-stationary point on a ridge, see
-  :func:`rsm_tune.modelfit.near_stationary`) along the K-th eigenvector of B
+  :func:`rsm_tune.stationary.near_stationary`) along the K-th eigenvector of B
   (1-based, in the order of ``stationary_point.eigenvalues``, ascending),
   ``step_size`` coded units a step, in the sense whose first step predicts the
   better response for the goal (rsm's path runs both ways, ``dist`` -5 to 5).
@@ -44,9 +44,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize as sopt
 
-from .design import limit_breach
 from .equations import quadratic_parts
 from .errors import InputError
+from .factors import limit_breach
 from .records import Record, plain
 from .summary import table
 from .transforms import decreasing

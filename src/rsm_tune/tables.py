@@ -18,12 +18,14 @@ import pandas as pd
 from .analysis import Analysis, analyze_frame
 from .analysisoptions import AnalysisChanges, AnalysisOptions
 from .benchmarkdb import read_benchmark_db, read_benchmark_log
-from .design import parse_factor_option
 from .errors import InputError
+from .factors import parse_factor_option
 from .folders import analyze_folder, optimize_folder, predict_folder
 from .goals import Goal, parse_goal
-from .optimize import Optimum, PointPrediction, optimize, point_prediction
+from .optimize import optimize
+from .optimum import Optimum
 from .paths import shown_path
+from .pointprediction import PointPrediction, point_prediction
 from .sequential import steepest_folder
 from .specfile import output_dir, read_yaml, require_file
 from .steepest import SteepestPath, steepest_path

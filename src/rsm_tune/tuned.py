@@ -19,7 +19,7 @@ import yaml
 
 from .errors import InputError
 from .frozen import content_hash
-from .optimize import same_point
+from .optimum import same_point
 
 #: fixed settings that are never planner/target parameters when the target does not say which are
 RUN_SETTINGS = {"timing_repeats", "repeats", "resolution", "timeout_s"}
@@ -120,7 +120,7 @@ def _rounded(value):
 
 def confirms(confirmation, optimum, factors=None) -> bool:
     """True when ``confirmation`` (a Confirmation, or None) was made at ``optimum``'s best point (within
-    :data:`rsm_tune.optimize.POINT_TOL` coded units of each of ``factors``)."""
+    :data:`rsm_tune.optimum.POINT_TOL` coded units of each of ``factors``)."""
     if not confirmation:
         return False
     return same_point(confirmation.point, optimum.best.factors_actual, factors)

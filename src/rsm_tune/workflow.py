@@ -37,7 +37,8 @@ from .flightlimits import campaign_limits
 from .frozen import FrozenSpec, content_hash, input_marks
 from .goals import campaign_goals
 from .noise import noise_features
-from .optimize import Optimum, optimize_campaign, same_point
+from .optimize import optimize_campaign
+from .optimum import Optimum, same_point
 from .outputs import (
     Outputs,
     check_output_folder,

@@ -27,9 +27,9 @@ from tqdm import tqdm
 
 from ..analysis import block_numbers
 from ..contracts import RunStatus
-from ..design import outside_levels
 from ..equations import equation
 from ..executors import short_pool
+from ..factors import outside_levels
 from ..noise import dependence_words
 from ..paths import digest, file_stem
 from ..schedule import Schedule
