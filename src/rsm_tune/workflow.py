@@ -38,7 +38,8 @@ from .frozen import FrozenSpec, content_hash, input_marks
 from .goals import campaign_goals
 from .heldout import SCHEDULED, check_point_params, heldout_scenarios, validation_points, validation_runs
 from .noise import noise_features
-from .optimize import Optimum, optimize_campaign, same_point
+from .optimize import optimize_campaign
+from .optimum import Optimum, same_point
 from .outputs import (
     Outputs,
     check_output_folder,

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..analysis import block_numbers
 from ..contracts import RunStatus
-from ..design import outside_levels
+from ..factors import outside_levels
 from ..summary import scenario_words
 from ..validationresult import ValidationResult
 from . import diagnostics, interactive
