@@ -84,7 +84,28 @@ class Workshop:
         i = inflated_hit(p, obstacle_array(self), self.uav_radius)
         if i >= 0:
             return self.obstacles[row_owner(self)[i]]
-        return next((o for o in self.obstacles if isinstance(o, Mesh) and o.contains(p[None, :])[0]), None)
+        index, lo, hi = _closed_mesh_boxes(self)
+        under = (lo[:, 0] <= p[0]) & (p[0] <= hi[:, 0]) & (lo[:, 1] <= p[1]) & (p[1] <= hi[:, 1]) & (p[2] <= hi[:, 2])
+        return next((self.obstacles[k] for k in index[under] if self.obstacles[k].contains(p[None, :])[0]), None)
+
+
+def _closed_mesh_boxes(ws: Workshop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The indices in ``ws.obstacles`` of its closed meshes and their bounding boxes (min and max corners)
+    widened by a millimetre, cached on the workshop.
+
+    :meth:`Mesh.contains` counts the triangles above a point: a point beside a mesh's box in x or y, or
+    above it, has none above it (the margin covers the ray's nudge and rounding), so only the meshes
+    whose box it lies in or under need the count.
+    """
+    cached = ws.__dict__.get("_closed_mesh_boxes")
+    if cached is None:
+        index = [k for k, o in enumerate(ws.obstacles) if isinstance(o, Mesh) and o.closed]
+        corners = [o.triangles.reshape(-1, 3) for o in (ws.obstacles[k] for k in index)]
+        lo = np.array([c.min(axis=0) for c in corners]).reshape(-1, 3) - 1e-3
+        hi = np.array([c.max(axis=0) for c in corners]).reshape(-1, 3) + 1e-3
+        cached = (np.asarray(index, dtype=np.int64), lo, hi)
+        ws.__dict__["_closed_mesh_boxes"] = cached  # a frozen dataclass: cache beside its fields
+    return cached
 
 
 def _validated(data: Any, source: str) -> _WorkshopSpec:

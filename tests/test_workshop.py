@@ -303,6 +303,37 @@ def test_an_open_surface_is_a_surface_and_a_closed_mesh_a_solid(tmp_path):
         planner.plan(ws, start=(2, 2, 1.5), goal=(9, 6, 2), method="astar")
 
 
+
+def test_an_end_point_is_in_an_inflated_mesh_exactly_where_trimesh_puts_it(tmp_path):
+    # the inside test counts triangles above a point only for the meshes whose box it lies in or under:
+    # the answers are trimesh's (its distance to the triangles and its inside test of each closed part)
+    ws = planner.load_workshop(_random_mesh_world(tmp_path, 6))
+    parts = [o for o in ws.obstacles if getattr(o, "triangles", None) is not None]
+    closed = [(o, trimesh.Trimesh(vertices=o.triangles.reshape(-1, 3), faces=np.arange(3 * len(o.triangles))
+                                  .reshape(-1, 3))) for o in parts if o.closed]
+    assert len(closed) >= 4
+    rng = np.random.default_rng(11)
+    pts = np.concatenate([rng.uniform(ws.bounds_min, ws.bounds_max, (1000, 3))]  # and about each closed part
+                         + [rng.uniform(np.subtract(o.min, 0.3), np.add(o.max, 0.3), (400, 3)) for o, _ in closed])
+    _, d, _ = trimesh.proximity.ProximityQuery(_trimesh_of(ws)).on_surface(pts)  # to the triangles
+    inside = np.array([m.contains(pts) for _, m in closed])
+    decided = np.abs(d - ws.uav_radius) > 1e-6
+    counts = {"near": 0, "inside": 0, "clear": 0}
+    for k in np.flatnonzero(decided):
+        got = ws.nearest_inflated(pts[k])
+        if d[k] <= ws.uav_radius:
+            assert got is not None, pts[k]
+            counts["near"] += 1
+        elif inside[:, k].any():
+            assert got is not None, pts[k]
+            counts["inside"] += 1
+        else:
+            assert got is None, pts[k]
+            counts["clear"] += 1
+        if got is not None and d[k] > ws.uav_radius:  # beyond the radius of every triangle: the first part
+            assert got is closed[int(np.argmax(inside[:, k]))][0]  # that holds it, by its inside test
+    assert min(counts.values()) >= 20, counts
+
 def test_the_world_json_and_a_start_with_a_leading_minus():
     out = run_cli("plan", WAREHOUSE, "--start", "-2.615,4.422,3.535", "--goal", "4.885,-7.328,6.285",
                   "--method", "astar", "--format", "json")
