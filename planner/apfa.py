@@ -56,10 +56,12 @@ GAIN_REF = 30.0
 
 def clear_run(g) -> np.ndarray:
     """The grid's distance field beside its clear runs for the UAV radius (:func:`planner.search.clear_runs`),
-    built on first use."""
-    if "clear_run" not in g._cache:  # beside the grid's other derived fields
-        g._cache["clear_run"] = clear_runs(g.edt, g.workshop.uav_radius, g.resolution)
-    return g._cache["clear_run"]
+    built on first use into the field of APFA*'s search arrays (beside each cell's cost and point)."""
+    state = g.workspace()
+    if "clear_run" not in g._cache:
+        state.field[:] = clear_runs(g.edt, g.workshop.uav_radius, g.resolution)
+        g._cache["clear_run"] = True
+    return state.field
 
 
 def apfa(g, start, goal, params):
@@ -71,7 +73,7 @@ def apfa(g, start, goal, params):
     last, expanded = apfa_kernel(
         *_grid_args(g), density, start, goal, DIRECTIONS,
         params["k_att"], params["k_rep"], params["step"], params["rho0"], params["w1"], params["w2"],
-        params["vss_min"], params["vss_max"], params["density_ref"], GAIN_REF, *state.arrays(), state.h, state.pos)
+        params["vss_min"], params["vss_max"], params["density_ref"], GAIN_REF, *state.arrays(), state.pos)
     if last < 0:
         return np.array([start]), "no_path", int(expanded)
     return tree_path(state.parent, state.pos, last, start, goal), "ok", int(expanded)

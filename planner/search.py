@@ -28,8 +28,10 @@ class GridSearch:
     ``g`` is the open cost of every cell: ``inf`` for a free cell not yet reached, ``-inf`` for a
     blocked one and for a closed one, so that one read (``g[nb] <= new cost``) refuses a neighbour that is
     blocked, closed or not improved.  A search records the cells it reaches in ``touched`` and puts them
-    back before it returns.  With ``points``, also each node's point (``pos``) and its distance to the
-    goal (``h``), as APFA* keeps them.
+    back before it returns.  With ``points``, also each node's point (``pos``) and, beside the cost, the
+    cell's distance field and clear run (``field``, :func:`clear_runs`, filled by APFA*), so that the cell a
+    step lands on costs one cache line: its cost, its point and the distance its repulsion and its segment
+    check read.
     """
 
     def __init__(self, free: np.ndarray, points: bool = False):
@@ -38,18 +40,18 @@ class GridSearch:
         self.free = free
         # np.full writes every page now (np.zeros would leave them to fault in during a timed search)
         if points:
-            # one cache line a cell: cost, h, point, parent, heap position (APFA*'s steps land on cells
-            # scattered a step apart, each a cold line per array otherwise)
+            # one cache line a cell: cost, distance field and clear run, point, parent, heap position (APFA*'s
+            # steps land on cells scattered a step apart, each a cold line per array otherwise)
             record = np.full((n, 8), -1, dtype=np.int64)
             values = record.view(np.float64)
-            self.g, self.h, self.pos = values[:, 0], values[:, 1], values[:, 2:5]
-            self.parent, self.hpos = record[:, 5], record[:, 6]
+            self.g, self.field, self.pos = values[:, 0], values[:, 1:3], values[:, 3:6]
+            self.parent, self.hpos = record[:, 6], record[:, 7]
             self.g[:] = np.where(free != 0, np.inf, -np.inf)
         else:
             self.g = np.where(free != 0, np.inf, -np.inf)
             self.parent = np.full(n, -1, dtype=np.int64)
             self.hpos = np.full(n, -1, dtype=np.int64)
-            self.h = np.full(0, 0.0)
+            self.field = np.full((0, 2), 0.0)
             self.pos = np.full((0, 3), 0.0)
         self.heap = np.full(n, 0, dtype=np.int64)
         self.hf = np.full(n, 0.0)
@@ -373,12 +375,14 @@ def _attracted(hq, att_gain, d0):
 @njit(cache=True)
 def apfa_kernel(field, obs, cstart, cindex, radius, nx, ny, nz, origin, res, zmin, zmax, density, start, goal,
                 directions, k_att, k_rep, step, rho0, w1, w2, vss_min, vss_max, density_ref, k_ref,
-                free, G, parent, hpos, heap, hf, hh, touched, h, pos):
+                free, G, parent, hpos, heap, hf, hh, touched, pos):
     """APFA*: A* with a variable step and a potential-enhanced cost (see planner.apfa).
 
-    ``field`` is :func:`clear_runs` of the distance field (the segment checks skip the points it proves clear).
-    ``free`` ... ``pos`` are a :class:`GridSearch`'s arrays (with points).  Returns (the goal's parent
-    node or -1, expanded count); ``pos`` and ``parent`` hold the tree.
+    ``field`` is :func:`clear_runs` of the distance field (the segment checks skip the points it proves clear),
+    a :class:`GridSearch`'s ``field`` beside its costs.  ``free`` ... ``pos`` are that search's arrays (with
+    points).  Returns (the goal's parent node or -1, expanded count); ``pos`` and ``parent`` hold the tree.
+    A node's distance to the goal is computed again from its point when it is expanded (the same
+    arithmetic as when it was reached, so the same value).
     """
     rep_gain = k_rep / k_ref
     att_gain = k_att / k_ref
@@ -389,8 +393,8 @@ def apfa_kernel(field, obs, cstart, cindex, radius, nx, ny, nz, origin, res, zmi
     touched[0] = s0
     nt = 1
     pos[s0, 0], pos[s0, 1], pos[s0, 2] = start[0], start[1], start[2]
-    h[s0] = math.sqrt((start[0] - goal[0]) ** 2 + (start[1] - goal[1]) ** 2 + (start[2] - goal[2]) ** 2)
-    size = heap_push_or_decrease(heap, hf, hh, hpos, 0, s0, w2 * _attracted(h[s0], att_gain, d0), h[s0])
+    h0 = math.sqrt((start[0] - goal[0]) ** 2 + (start[1] - goal[1]) ** 2 + (start[2] - goal[2]) ** 2)
+    size = heap_push_or_decrease(heap, hf, hh, hpos, 0, s0, w2 * _attracted(h0, att_gain, d0), h0)
     q = np.empty(3)
     expanded = 0
     found = -1
@@ -402,7 +406,8 @@ def apfa_kernel(field, obs, cstart, cindex, radius, nx, ny, nz, origin, res, zmi
         p = pos[c]
         scale = vss_max - (vss_max - vss_min) * min(density[c] / density_ref, 1.0)
         s = max(step * scale, res)
-        if h[c] <= s and clear_along(p, goal, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin, zmax, radius):
+        hc = math.sqrt((p[0] - goal[0]) ** 2 + (p[1] - goal[1]) ** 2 + (p[2] - goal[2]) ** 2)
+        if hc <= s and clear_along(p, goal, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin, zmax, radius):
             found = c
             break
         for m in range(26):
@@ -435,7 +440,6 @@ def apfa_kernel(field, obs, cstart, cindex, radius, nx, ny, nz, origin, res, zmi
                 G[cq] = nG
                 pos[cq, 0], pos[cq, 1], pos[cq, 2] = q[0], q[1], q[2]
                 parent[cq] = c
-                h[cq] = hq
                 size = heap_push_or_decrease(heap, hf, hh, hpos, size, cq,
                                              w1 * nG + w2 * _attracted(hq, att_gain, d0), hq)
     _put_back(free, G, hpos, touched, nt)
