@@ -195,6 +195,8 @@ def test_a_search_puts_back_every_cell_it_reaches():
         free = (np.pad(g.free, 1) if padded else np.ones(g.free.shape, dtype=np.uint8)).ravel()
         np.testing.assert_array_equal(state.g, np.where(free == 1, np.inf, -np.inf))
         assert (state.hpos == -1).all()
+        if not padded:  # APFA*'s records hold the distance field beside the costs: never written by a search
+            np.testing.assert_array_equal(state.field[:, 0], g.edt.ravel())
         again = [planner.plan(ws, start=a, goal=b, method=method) for a, b in reversed(flights)][::-1]
         for p, q in zip(first, again):
             assert p.status == q.status and p.metrics["expanded_nodes"] == q.metrics["expanded_nodes"]
