@@ -215,7 +215,9 @@ def clear_along(p, q, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin,
     run is ``R`` has every point within ``R - 2 h`` of it (``h``: half a cell's diagonal) in a cell whose
     bound clears ``radius + res`` wherever it lies in the cell: those points would take the centre's
     bound, at least ``radius + res``, and every piece between two of them passes, so they are not
-    computed; the last of them is, as the previous end of the next piece.
+    computed; the last of them is, as the previous end of the next piece.  The segment's last point proves
+    the points within its own run the same way (its run is read when a point short of it is to be
+    computed): once the walk reaches them, every piece left passes and so does the last point.
     """
     if p[2] < zmin or p[2] > zmax or q[2] < zmin or q[2] > zmax:
         return False
@@ -232,7 +234,11 @@ def clear_along(p, q, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin,
     prev = 0.0
     t = 0
     checked = True  # whether the piece ending at point t is checked (not when its start was skipped)
+    end = n + 1  # the points from ``end`` on are proven clear by the last point's run (once read)
+    read = not skip
     while t <= n:
+        if t >= end and (not checked or t - 1 >= end):
+            return True  # the piece ending here and all after it lie among proven points
         s = 1.0 if t == n else t / n
         x, y, z = p[0] + s * dx, p[1] + s * dy, p[2] + s * dz
         c, d = _point_bound(x, y, z, field, origin, res, nx, ny, nz)
@@ -245,6 +251,8 @@ def clear_along(p, q, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin,
         prev = d
         if t == n:
             break
+        if t >= end:
+            return True  # every piece after this proven point lies among proven points
         jump = int((field[c, 1] - reach) / delta) if skip and field[c, 1] > reach else 0
         if jump > 1:
             t = min(t + jump, n)  # the points between are proven clear
@@ -252,6 +260,11 @@ def clear_along(p, q, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin,
         else:
             t += 1
             checked = True
+        if t < n and not read:  # the last point (s = 1, as computed below): its run, once
+            read = True
+            ce, _ = _point_bound(p[0] + dx, p[1] + dy, p[2] + dz, field, origin, res, nx, ny, nz)
+            if ce >= 0 and field[ce, 1] > reach:
+                end = n - int((field[ce, 1] - reach) / delta)
     return prev >= radius
 
 

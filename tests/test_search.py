@@ -172,12 +172,15 @@ def test_the_segment_check_that_skips_points_proven_clear_answers_as_the_full_on
     for c in rng.choice(len(centres), 200, replace=False):
         nearest = np.sqrt(((blocked - centres[c]) ** 2).sum(axis=1)).min()
         assert field[c, 1] <= nearest + 1e-9
-    pts = rng.uniform(ws.bounds_min, ws.bounds_max, (3000, 3))
-    ends = pts + rng.normal(0.0, 2.0, pts.shape)
+    pts = rng.uniform(ws.bounds_min, ws.bounds_max, (4000, 3))
+    # steps of a cell or two, and long ones whose last point's run proves the points before it
+    ends = pts + rng.normal(0.0, 1.0, pts.shape) * rng.choice([0.5, 2.0, 4.0], (len(pts), 1))
     args = (g.origin, g.resolution, *g.shape, ws.altitude_min, ws.altitude_max, ws.uav_radius)
     full = [segment_clear(p, q, dist, obs, cstart, cindex, *args) for p, q in zip(pts, ends)]
     skipping = [clear_along(p, q, field, obs, cstart, cindex, *args) for p, q in zip(pts, ends)]
     assert 0.2 < np.mean(full) < 0.9  # both answers occur
+    long = np.linalg.norm(ends - pts, axis=1) > 4.0
+    assert np.sum(np.array(full)[long]) >= 30  # long clear segments occur
     assert skipping == full
 
 
