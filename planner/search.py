@@ -28,8 +28,10 @@ class GridSearch:
     ``g`` is the open cost of every cell: ``inf`` for a free cell not yet reached, ``-inf`` for a
     blocked one and for a closed one, so that one read (``g[nb] <= new cost``) refuses a neighbour that is
     blocked, closed or not improved.  A search records the cells it reaches in ``touched`` and puts them
-    back before it returns.  With ``points``, also each node's point (``pos``) and its distance to the
-    goal (``h``), as APFA* keeps them.
+    back before it returns.  With ``points``, also each node's point (``pos``) and, beside the cost, the
+    cell's distance field and clear run (``field``, :func:`clear_runs`, filled by APFA*), so that the cell a
+    step lands on costs one cache line: its cost, its point and the distance its repulsion and its segment
+    check read.
     """
 
     def __init__(self, free: np.ndarray, points: bool = False):
@@ -38,18 +40,18 @@ class GridSearch:
         self.free = free
         # np.full writes every page now (np.zeros would leave them to fault in during a timed search)
         if points:
-            # one cache line a cell: cost, h, point, parent, heap position (APFA*'s steps land on cells
-            # scattered a step apart, each a cold line per array otherwise)
+            # one cache line a cell: cost, distance field and clear run, point, parent, heap position (APFA*'s
+            # steps land on cells scattered a step apart, each a cold line per array otherwise)
             record = np.full((n, 8), -1, dtype=np.int64)
             values = record.view(np.float64)
-            self.g, self.h, self.pos = values[:, 0], values[:, 1], values[:, 2:5]
-            self.parent, self.hpos = record[:, 5], record[:, 6]
+            self.g, self.field, self.pos = values[:, 0], values[:, 1:3], values[:, 3:6]
+            self.parent, self.hpos = record[:, 6], record[:, 7]
             self.g[:] = np.where(free != 0, np.inf, -np.inf)
         else:
             self.g = np.where(free != 0, np.inf, -np.inf)
             self.parent = np.full(n, -1, dtype=np.int64)
             self.hpos = np.full(n, -1, dtype=np.int64)
-            self.h = np.full(0, 0.0)
+            self.field = np.full((0, 2), 0.0)
             self.pos = np.full((0, 3), 0.0)
         self.heap = np.full(n, 0, dtype=np.int64)
         self.hf = np.full(n, 0.0)
@@ -213,7 +215,9 @@ def clear_along(p, q, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin,
     run is ``R`` has every point within ``R - 2 h`` of it (``h``: half a cell's diagonal) in a cell whose
     bound clears ``radius + res`` wherever it lies in the cell: those points would take the centre's
     bound, at least ``radius + res``, and every piece between two of them passes, so they are not
-    computed; the last of them is, as the previous end of the next piece.
+    computed; the last of them is, as the previous end of the next piece.  The segment's last point proves
+    the points within its own run the same way (its run is read when a point short of it is to be
+    computed): once the walk reaches them, every piece left passes and so does the last point.
     """
     if p[2] < zmin or p[2] > zmax or q[2] < zmin or q[2] > zmax:
         return False
@@ -230,7 +234,11 @@ def clear_along(p, q, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin,
     prev = 0.0
     t = 0
     checked = True  # whether the piece ending at point t is checked (not when its start was skipped)
+    end = n + 1  # the points from ``end`` on are proven clear by the last point's run (once read)
+    read = not skip
     while t <= n:
+        if t >= end and (not checked or t - 1 >= end):
+            return True  # the piece ending here and all after it lie among proven points
         s = 1.0 if t == n else t / n
         x, y, z = p[0] + s * dx, p[1] + s * dy, p[2] + s * dz
         c, d = _point_bound(x, y, z, field, origin, res, nx, ny, nz)
@@ -243,6 +251,8 @@ def clear_along(p, q, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin,
         prev = d
         if t == n:
             break
+        if t >= end:
+            return True  # every piece after this proven point lies among proven points
         jump = int((field[c, 1] - reach) / delta) if skip and field[c, 1] > reach else 0
         if jump > 1:
             t = min(t + jump, n)  # the points between are proven clear
@@ -250,6 +260,11 @@ def clear_along(p, q, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin,
         else:
             t += 1
             checked = True
+        if t < n and not read:  # the last point (s = 1, as computed below): its run, once
+            read = True
+            ce, _ = _point_bound(p[0] + dx, p[1] + dy, p[2] + dz, field, origin, res, nx, ny, nz)
+            if ce >= 0 and field[ce, 1] > reach:
+                end = n - int((field[ce, 1] - reach) / delta)
     return prev >= radius
 
 
@@ -373,12 +388,14 @@ def _attracted(hq, att_gain, d0):
 @njit(cache=True)
 def apfa_kernel(field, obs, cstart, cindex, radius, nx, ny, nz, origin, res, zmin, zmax, density, start, goal,
                 directions, k_att, k_rep, step, rho0, w1, w2, vss_min, vss_max, density_ref, k_ref,
-                free, G, parent, hpos, heap, hf, hh, touched, h, pos):
+                free, G, parent, hpos, heap, hf, hh, touched, pos):
     """APFA*: A* with a variable step and a potential-enhanced cost (see planner.apfa).
 
-    ``field`` is :func:`clear_runs` of the distance field (the segment checks skip the points it proves clear).
-    ``free`` ... ``pos`` are a :class:`GridSearch`'s arrays (with points).  Returns (the goal's parent
-    node or -1, expanded count); ``pos`` and ``parent`` hold the tree.
+    ``field`` is :func:`clear_runs` of the distance field (the segment checks skip the points it proves clear),
+    a :class:`GridSearch`'s ``field`` beside its costs.  ``free`` ... ``pos`` are that search's arrays (with
+    points).  Returns (the goal's parent node or -1, expanded count); ``pos`` and ``parent`` hold the tree.
+    A node's distance to the goal is computed again from its point when it is expanded (the same
+    arithmetic as when it was reached, so the same value).
     """
     rep_gain = k_rep / k_ref
     att_gain = k_att / k_ref
@@ -389,8 +406,8 @@ def apfa_kernel(field, obs, cstart, cindex, radius, nx, ny, nz, origin, res, zmi
     touched[0] = s0
     nt = 1
     pos[s0, 0], pos[s0, 1], pos[s0, 2] = start[0], start[1], start[2]
-    h[s0] = math.sqrt((start[0] - goal[0]) ** 2 + (start[1] - goal[1]) ** 2 + (start[2] - goal[2]) ** 2)
-    size = heap_push_or_decrease(heap, hf, hh, hpos, 0, s0, w2 * _attracted(h[s0], att_gain, d0), h[s0])
+    h0 = math.sqrt((start[0] - goal[0]) ** 2 + (start[1] - goal[1]) ** 2 + (start[2] - goal[2]) ** 2)
+    size = heap_push_or_decrease(heap, hf, hh, hpos, 0, s0, w2 * _attracted(h0, att_gain, d0), h0)
     q = np.empty(3)
     expanded = 0
     found = -1
@@ -402,7 +419,8 @@ def apfa_kernel(field, obs, cstart, cindex, radius, nx, ny, nz, origin, res, zmi
         p = pos[c]
         scale = vss_max - (vss_max - vss_min) * min(density[c] / density_ref, 1.0)
         s = max(step * scale, res)
-        if h[c] <= s and clear_along(p, goal, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin, zmax, radius):
+        hc = math.sqrt((p[0] - goal[0]) ** 2 + (p[1] - goal[1]) ** 2 + (p[2] - goal[2]) ** 2)
+        if hc <= s and clear_along(p, goal, field, obs, cstart, cindex, origin, res, nx, ny, nz, zmin, zmax, radius):
             found = c
             break
         for m in range(26):
@@ -435,7 +453,6 @@ def apfa_kernel(field, obs, cstart, cindex, radius, nx, ny, nz, origin, res, zmi
                 G[cq] = nG
                 pos[cq, 0], pos[cq, 1], pos[cq, 2] = q[0], q[1], q[2]
                 parent[cq] = c
-                h[cq] = hq
                 size = heap_push_or_decrease(heap, hf, hh, hpos, size, cq,
                                              w1 * nG + w2 * _attracted(hq, att_gain, d0), hq)
     _put_back(free, G, hpos, touched, nt)
