@@ -258,7 +258,7 @@ def ompl_section(ws, g, repeats) -> list:
         print("\nOMPL: not installed (pip install 'rsm-tune[ompl]'); its lines are skipped")
         return []
     from planner import ompl as po
-    from planner.search import segment_clear
+    from planner.segments import segment_clear
 
     seeds = range(max(5, repeats))
     print(f"\nOMPL planners ({len(seeds)} seeds, 2000 iterations, simplified): medians over the seeds that succeed")

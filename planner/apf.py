@@ -32,7 +32,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .search import cell_index, segment_clear
+from .segments import cell_index, segment_clear
 
 D_STAR = 1.0
 

@@ -9,7 +9,7 @@ where ``delta(n)`` is the fraction of occupied cells within ``sense_radius`` of
 ``n`` (the grid's density field): ``vss_max * step`` in open space, falling
 continuously to ``vss_min * step`` in clutter.  A step whose segment is not
 clear is halved, down to one cell.  Every segment is collision-checked along
-its whole length against the true geometry (``planner.search.segment_clear``),
+its whole length against the true geometry (``planner.segments.segment_clear``),
 which guarantees the UAV radius of clearance.
 
 The cost of a node (the paper's f(n) with w1 = 0.4, w2 = 0.6): the potential
@@ -48,14 +48,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from .search import DIRECTIONS, apfa_kernel, clear_runs, tree_path
+from .search import DIRECTIONS, apfa_kernel, tree_path
+from .segments import clear_runs
 
 #: the gains' common reference (the centre of the paper's k_att range): each gain enters divided by it
 GAIN_REF = 30.0
 
 
 def clear_run(g) -> np.ndarray:
-    """The grid's distance field beside its clear runs for the UAV radius (:func:`planner.search.clear_runs`),
+    """The grid's distance field beside its clear runs for the UAV radius (:func:`planner.segments.clear_runs`),
     built on first use into the field of APFA*'s search arrays (beside each cell's cost and point)."""
     state = g.workspace()
     if "clear_run" not in g._cache:

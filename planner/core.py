@@ -17,7 +17,7 @@ from .errors import PlanInputError, excerpt
 from .metrics import RESOLVED_M, compute_metrics, in_band, static_bound
 from .ompl import OMPL_METHODS, load_ompl, ompl_plan
 from .params import resolve_params
-from .search import segment_clear
+from .segments import segment_clear
 from .sipp import safe_intervals, sipp
 from .sipp_apfa import sipp_apfa
 from .sipp_apfa import workspace as sipp_apfa_workspace
@@ -172,7 +172,7 @@ def _check_free(g: Grid, p: np.ndarray, label: str) -> None:
 
 
 def _clear(g: Grid, a, b) -> bool:
-    """Whether segment a-b keeps the UAV radius from every obstacle (see planner.search.segment_clear)."""
+    """Whether segment a-b keeps the UAV radius from every obstacle (see planner.segments.segment_clear)."""
     ws = g.workshop
     return bool(segment_clear(np.asarray(a, float), np.asarray(b, float), *g.checks(), g.origin, g.resolution,
                               *g.shape, ws.altitude_min, ws.altitude_max, ws.uav_radius))

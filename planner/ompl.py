@@ -11,7 +11,7 @@ The problem, for every method:
   (clearance zones included): the cell's exact centre distance less the offset
   from the centre where that already clears the radius, else the exact distance
   (:func:`point_clear`, compiled);
-* a motion is valid when :func:`planner.search.segment_clear` passes the whole
+* a motion is valid when :func:`planner.segments.segment_clear` passes the whole
   segment: one compiled call per motion (a ``MotionValidator``), exact, instead of
   OMPL's default of a validity call every ``resolution`` along it;
 * ``PathLengthOptimizationObjective`` for the optimising planners.
@@ -48,7 +48,7 @@ import numpy as np
 from numba import njit
 
 from .errors import PlanInputError
-from .search import cell_index, centre_bound, near_distance, segment_clear
+from .segments import cell_index, centre_bound, near_distance, segment_clear
 
 #: method -> (OMPL class, the parameters it takes)
 OMPL_METHODS = {

@@ -43,7 +43,8 @@ from numba import njit
 
 from .dynamic import Dynamics
 from .sampling import planning_obstacles
-from .search import OFFSETS, _move_clear, heap_pop, heap_push_or_decrease
+from .search import OFFSETS, heap_pop, heap_push_or_decrease
+from .segments import _move_clear
 
 #: a time tolerance (s) in the interval comparisons
 EPS = 1e-9

@@ -33,7 +33,8 @@ from numba import njit
 from .apfa import GAIN_REF, _grid_args
 from .dynamic import Dynamics
 from .dynamic_kernels import moving_arrays, moving_distance
-from .search import DIRECTIONS, _attracted, _put_back, cell_index, clear_along, heap_pop, heap_push_or_decrease
+from .search import DIRECTIONS, _attracted, _put_back, heap_pop, heap_push_or_decrease
+from .segments import cell_index, clear_along
 from .sipp import EPS, SafeIntervals
 
 

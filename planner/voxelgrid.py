@@ -6,12 +6,12 @@ The grid (:func:`grid`) holds, for all cells at once:
   obstacle density of the variable step;
 * ``edt``: the exact Euclidean distance (metres) from each cell centre to the
   nearest obstacle surface, computed from the boxes and cylinders themselves
-  (each extended upwards by its clearance; :func:`planner.sampling.centre_distances`);
+  (each extended upwards by its clearance; :func:`planner.gridkernels.centre_distances`);
 * ``free``: the cells a UAV centre may use: ``edt(c) >= radius`` with the centre
   in the altitude band.  Moves between cells are checked separately and
   exactly: a segment is clear when, on every piece of at most one cell, the
   Lipschitz bound ``(d_a + d_b - length) / 2`` of the distance keeps the radius
-  (:func:`planner.search.segment_clear`; A*'s unit moves use the same bound on
+  (:func:`planner.segments.segment_clear`; A*'s unit moves use the same bound on
   the centres' distances).  A clear segment is provably safe, and the check
   refuses only segments that come within half a cell of the radius.
 * ``density(sense_radius)``: the fraction of occupied cells in a cube of side
@@ -66,7 +66,7 @@ class Grid:
 
     def near_obstacles(self):
         """Per cell near an obstacle, the obstacles (rows of :func:`planner.sampling.planning_obstacles`)
-        that can be nearest to a point of the cell (CSR arrays, see :func:`planner.sampling.near_obstacles`),
+        that can be nearest to a point of the cell (CSR arrays, see :func:`planner.gridkernels.near_obstacles`),
         built on first use.
 
         Every check takes an exact distance only where the centre's bound (the centre's distance less
@@ -74,7 +74,8 @@ class Grid:
         (``h``: half a cell's diagonal) of an obstacle: those cells get lists.
         """
         if "near" not in self._cache:
-            from .sampling import candidate_bound, near_obstacles, planning_obstacles
+            from .gridkernels import candidate_bound, near_obstacles
+            from .sampling import planning_obstacles
             h = self.resolution * math.sqrt(3.0) / 2.0
             ws, obs = self.workshop, planning_obstacles(self.workshop)
             args = (self.origin, self.resolution, *self.shape, check_reach(ws.uav_radius, self.resolution), h * 1.001)
@@ -88,7 +89,7 @@ class Grid:
 
     def checks(self) -> tuple:
         """``(distance field, obstacle rows, candidate start, candidate index)``: the arguments every
-        compiled clearance check takes (see :func:`planner.search.segment_clear`)."""
+        compiled clearance check takes (see :func:`planner.segments.segment_clear`)."""
         from .sampling import planning_obstacles
         cstart, cindex = self.near_obstacles()
         return self.edt.ravel(), planning_obstacles(self.workshop), cstart, cindex
@@ -119,7 +120,7 @@ _GRID_CACHE: dict[tuple[str, float, str], Grid] = {}
 
 
 def _rasterize(ws: Workshop, origin: np.ndarray, res: float, shape: tuple[int, int, int]) -> np.ndarray:
-    from .sampling import open_span
+    from .gridkernels import open_span
 
     occ = np.zeros(shape, dtype=bool)
     for o in ws.obstacles:
@@ -155,18 +156,19 @@ def _mesh_fields(ws: Workshop, rows: np.ndarray, origin, res: float, shape
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The triangles' part of the fields: (distance to the triangles, cells they cross, cells inside).
 
-    A cell is crossed when a triangle meets its open cube (:func:`planner.sampling.crossed_cells`), so a
+    A cell is crossed when a triangle meets its open cube (:func:`planner.gridkernels.crossed_cells`), so a
     closed mesh marks in ``occ`` exactly the cells that the rasterisation of the same solid as a primitive
     marks: those its interior overlaps.
 
     The distance from each cell centre to the nearest triangle is exact within ``band`` of the
     triangles (:func:`check_reach`: where every clearance check takes its exact distances).  Beyond it, each cell
-    takes the nearest of its neighbours' nearest triangles (:func:`planner.sampling.propagate_nearest`):
+    takes the nearest of its neighbours' nearest triangles (:func:`planner.gridkernels.propagate_nearest`):
     a distance to a real triangle, so never below the truth, and never below ``band`` there, so every
     check built on it stays safe; it is the exact distance wherever the nearest triangle's region is
     connected in the grid (what the potential fields of APF and APFA* read).
     """
-    from .sampling import TRIANGLE, crossed_cells, inside_cells, nearest_in_band, propagate_nearest, row_owner
+    from .gridkernels import crossed_cells, inside_cells, nearest_in_band, propagate_nearest
+    from .sampling import TRIANGLE, row_owner
 
     tri = rows[:, 0] == TRIANGLE
     obs, owner = np.ascontiguousarray(rows[tri]), row_owner(ws)[tri]
@@ -182,7 +184,8 @@ def _mesh_fields(ws: Workshop, rows: np.ndarray, origin, res: float, shape
 
 def _fields(ws: Workshop, origin, res: float, shape) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``occ``, the distance to the obstacles' surfaces, and ``edt`` (that distance, 0 inside closed meshes)."""
-    from .sampling import TRIANGLE, centre_distances, planning_obstacles
+    from .gridkernels import centre_distances
+    from .sampling import TRIANGLE, planning_obstacles
 
     occ = _rasterize(ws, origin, res, shape)
     rows = planning_obstacles(ws)

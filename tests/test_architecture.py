@@ -134,18 +134,16 @@ def test_no_long_functions_outside_the_numba_kernels():
     assert not long, long
 
 
-#: planner's modules hold at most this many lines (issue 37: world.py had 1,599, workshop.py 898) ...
+#: planner's modules hold at most this many lines (issue 37: world.py had 1,599, workshop.py 898, and the
+#: numba kernels' search.py 478 and sampling.py 529 before segments.py and gridkernels.py took their parts)
 MAX_PLANNER_MODULE_LINES = 400
-#: ... but for these modules of numba kernels, not yet split
-PLANNER_LONG_KERNELS = {"search.py", "sampling.py"}
 
 
 def test_planner_modules_are_small():
     """issue 37, smaller rooms: planner/world.py is the package planner/worlds/ (a module a format) and
     planner/workshop.py the model beside workshopspec.py, obstacles.py and voxelgrid.py, none over 400 lines."""
     long = [f"{path.relative_to(PLANNER)} ({n} lines)" for path in sorted(PLANNER.rglob("*.py"))
-            if path.name not in PLANNER_LONG_KERNELS
-            and (n := len(path.read_text().splitlines())) > MAX_PLANNER_MODULE_LINES]
+            if (n := len(path.read_text().splitlines())) > MAX_PLANNER_MODULE_LINES]
     assert not long, long
     assert not (PLANNER / "world.py").exists() and (PLANNER / "worlds" / "__init__.py").is_file()
 

@@ -157,7 +157,7 @@ def test_the_segment_check_that_skips_points_proven_clear_answers_as_the_full_on
     clear-run field proves clear; on random segments among boxes and a mesh it answers exactly as the
     check that visits every point, and the field's runs reach no cell whose bound fails to clear."""
     from planner.apfa import clear_run
-    from planner.search import clear_along, segment_clear
+    from planner.segments import clear_along, segment_clear
 
     rng = np.random.default_rng(seed)
     ws = _mesh_and_boxes(rng)

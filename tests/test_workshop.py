@@ -125,7 +125,8 @@ def _meets_open_cube(tri: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
 
 
 def test_crossed_cells_are_the_cells_whose_open_cube_a_triangle_meets():
-    from planner.sampling import crossed_cells, triangle_rows
+    from planner.gridkernels import crossed_cells
+    from planner.sampling import triangle_rows
 
     rng = np.random.default_rng(5)
     origin, res, shape = np.zeros(3), 0.5, (4, 4, 4)
