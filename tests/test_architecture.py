@@ -13,7 +13,7 @@ PKG = ROOT / "src" / "rsm_tune"
 PLANNER = ROOT / "planner"
 
 #: deferred imports of rsm_tune's own modules, each with its reason in a comment on the line
-DEFERRED_ALLOWED = {"workflow.py", "study.py", "tuning.py"}
+DEFERRED_ALLOWED = {"steps.py", "study.py", "tuning.py"}
 MAX_FUNCTION_LINES = 80
 
 
@@ -80,10 +80,13 @@ def test_no_import_cycle_between_modules():
         if m not in state:
             visit(m, [])
     # and the layers named in docs/layout.md read straight down
-    assert "rsm_tune.analysis" in graph["rsm_tune.workflow"] and "rsm_tune.workflow" not in graph["rsm_tune.analysis"]
+    assert "rsm_tune.analysis" in graph["rsm_tune.stepcontext"]
+    assert "rsm_tune.stepcontext" not in graph["rsm_tune.analysis"]
+    assert "rsm_tune.steps" in graph["rsm_tune.workflow"] and "rsm_tune.workflow" not in graph["rsm_tune.steps"]
+    loop = {"rsm_tune.workflow", "rsm_tune.steps", "rsm_tune.stepcontext"}  # the run, its steps and their context
     above = {"rsm_tune.folders", "rsm_tune.sequential"}  # the loop's steps serve the folder commands
-    assert not any(d.startswith("rsm_tune.workflow") for m, ds in graph.items() for d in ds
-                   if m not in above and not _in_cli(m))
+    assert not any(d in loop for m, ds in graph.items() for d in ds
+                   if m not in above | loop and not _in_cli(m))
     # and nothing below the command line imports it
     assert not any(_in_cli(d) for m, ds in graph.items() for d in ds if not _in_cli(m))
 
@@ -203,7 +206,8 @@ def test_the_split_rooms_stay_small():
 
 #: the loops layer and above: the modules that hold a loaded campaign (:class:`rsm_tune.campaign.Campaign`) and
 #: its runtime (:class:`rsm_tune.runtime.Runtime`); campaign.py itself and the package's lazy exports
-LOOPS = {"rsm_tune.campaign", "rsm_tune.runtime", "rsm_tune.workflow", "rsm_tune.folders", "rsm_tune.sequential",
+LOOPS = {"rsm_tune.campaign", "rsm_tune.runtime", "rsm_tune.workflow", "rsm_tune.steps", "rsm_tune.stepcontext",
+         "rsm_tune.folders", "rsm_tune.sequential",
          "rsm_tune.tables", "rsm_tune.preview", "rsm_tune.study", "rsm_tune.tuning", "rsm_tune"}
 #: the names a campaign is handed down by (a tuner's problem holds it as ``problem.campaign``)
 CAMPAIGN_NAMES = {"campaign", "c", "spec"}

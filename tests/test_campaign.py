@@ -213,9 +213,9 @@ def test_flight_features_are_stored_with_the_runs_and_leave_the_run_hash_alone(t
     store's meta, in the steps' inputs hashes, and never in the campaign's content hash (the runs do not
     depend on them)."""
     from rsm_tune.executors import executor_settings
-    from rsm_tune.runtime import Runtime
+    from rsm_tune.runtime import Runtime, flight_features
+    from rsm_tune.stepcontext import StepContext
     from rsm_tune.store import Store
-    from rsm_tune.workflow import StepContext, flight_features
     from tests.campaign_helpers import toy_campaign
     scen = [{"name": "a", "z": 0.2}, {"name": "b", "z": 0.8, "features": {"z": 0.75}}]
     kw = dict(target="toy_targets:valley", factors=[{"name": "x", "low": -1, "high": 2}],

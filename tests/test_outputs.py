@@ -41,7 +41,7 @@ def test_files_a_step_no_longer_writes_are_removed_and_only_those(tmp_path):
 
 
 def test_the_console_line_names_the_fit_summary_suggestion_where_it_is_not_the_model():
-    from rsm_tune.workflow import _fit_line
+    from rsm_tune.stepcontext import _fit_line
     fit = {"r2": 0.9, "adj_r2": 0.85, "pred_r2": 0.8}
     summary = [{"model": m, "suggested": m == "2fi"} for m in ("linear", "2fi", "quadratic", "cubic")]
     line = _fit_line({"responses": {"a": {"model": "quadratic", "fit": fit, "fit_summary": summary,

@@ -953,8 +953,8 @@ def _at(point: dict) -> str:
 def apfa_ccd_console() -> str:
     """`rsm-tune run experiments/apfa_ccd.yaml --fresh` and then again, as the console says it, from the
     report's files: each line made by the function `run` makes it with (rsm_tune.workflow, validation)."""
-    from rsm_tune.validation import validation_line  # deferred: rsm_tune loads statsmodels, the tables do not
-    from rsm_tune.workflow import _fit_line
+    from rsm_tune.stepcontext import _fit_line  # deferred: rsm_tune loads statsmodels, the tables do not
+    from rsm_tune.validation import validation_line
 
     folder = "apfa-ccd"
     design = runs_csv(folder)

@@ -30,7 +30,7 @@ _EXPORTS = {
     "ModelSpec": "modelspec", "SpecStack": "modelspec", "AnalysisOptions": "analysisoptions",
     "AnalysisChanges": "analysisoptions",
     "Optimum": "optimize", "Solution": "optimize", "Confirmation": "confirm", "ResponseCheck": "confirm",
-    "RunSummary": "workflow", "StepContext": "workflow", "Study": "study", "StudyRun": "study",
+    "RunSummary": "workflow", "StepContext": "stepcontext", "Study": "study", "StudyRun": "study",
     "RunOutcome": "runner", "ExecutorSettings": "executors", "Store": "store", "TunersRun": "tuning",
     "Problem": "tuners", "Tuned": "tuners", "Evaluation": "tuners", "AliasStructure": "aliases",
     "Curvature": "modelfit", "SteepestPath": "steepest", "PathStep": "steepest",

@@ -1,6 +1,6 @@
 """Commands on a campaign output folder: ``analyze``, ``optimize``, ``predict``, ``schedule``, ``confirm``,
 ``validate`` and ``report`` on what ``rsm-tune run`` stored there, through the same steps as the run
-(:mod:`rsm_tune.workflow`)."""
+(:mod:`rsm_tune.steps`)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -17,17 +17,10 @@ from .outputs import read_json
 from .reference import relative_frame
 from .runtime import Runtime
 from .schedule import Schedule, ScheduledGains
+from .stepcontext import GOAL_OVERRIDES, StepContext
+from .steps import confirm_step, optimize_step, report_step, tuned_step, validation_step
 from .store import Store
 from .validation import ValidationResult
-from .workflow import (
-    GOAL_OVERRIDES,
-    StepContext,
-    confirm_step,
-    optimize_step,
-    report_step,
-    tuned_step,
-    validation_step,
-)
 
 
 def folder_context(folder, lock: bool = False, force: bool = False, runs: bool = False,

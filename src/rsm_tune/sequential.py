@@ -40,10 +40,12 @@ from .reference import flight_values, reference_values, relative_frame, run_refe
 from .runner import run_pending
 from .runtime import Runtime
 from .steepest import SteepestPath, steepest_path
+from .stepcontext import StepContext
+from .steps import report_step
 from .store import Store, write_if_changed
 from .targets import check_runs, target_params
 from .terms import model_terms
-from .workflow import RunSummary, StepContext, prepare_store, report_step, run_loaded, store_design_runs
+from .workflow import RunSummary, prepare_store, run_loaded, store_design_runs
 
 #: steps without improvement on the best one after which a run path stops
 PATIENCE = 2
