@@ -106,9 +106,9 @@ def _forget_local_imports(path_before: list, modules_before: set) -> None:
         file = getattr(sys.modules[name], "__file__", None)
         if file and not str(Path(file).resolve()).startswith(_INSTALLED):
             del sys.modules[name]
-    runner = sys.modules.get("rsm_tune.runner")
-    if runner is not None:  # the targets a run imported, cached for the next run of this process
-        runner._TARGETS.clear()
+    execution = sys.modules.get("rsm_tune.execution")
+    if execution is not None:  # the targets a run imported, cached for the next run of this process
+        execution._TARGETS.clear()
 
 
 @pytest.fixture(autouse=True)

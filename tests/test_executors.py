@@ -149,7 +149,7 @@ def test_a_killed_pool_has_wound_down_and_left_the_exit_list_when_kill_pool_retu
     two meet; kill_pool once read the thread after ``shutdown()`` had forgotten it, and never waited."""
     import concurrent.futures.process as cfp
 
-    from rsm_tune.executors import kill_pool, worker_pool
+    from rsm_tune.pools import kill_pool, worker_pool
     pool = worker_pool(2)
     futures = [pool.submit(_sleep, 30) for _ in range(4)]
     manager, workers = pool._executor_manager_thread, list(pool._processes.values())
@@ -166,7 +166,7 @@ def test_a_killed_pool_has_wound_down_and_left_the_exit_list_when_kill_pool_retu
 _HALF_SENT = """
 import struct, sys, time
 from pathlib import Path
-from rsm_tune.executors import kill_pool, worker_pool
+from rsm_tune.pools import kill_pool, worker_pool
 
 def half_sent(flag):
     results = sys._getframe(1).f_locals["result_queue"]  # the pool worker's loop calls this task

@@ -366,12 +366,12 @@ class _Counting:
 
 def test_outcomes_are_committed_in_growing_batches_and_at_the_end(monkeypatch):
     """issue 28: batches of 1, 2, 4 ... runs (each followed by on_commit), then the rest at the end."""
-    from rsm_tune import runner
+    from rsm_tune import runbatch
 
-    monkeypatch.setattr(runner, "FLUSH_S", 3600.0)
-    monkeypatch.setattr(runner, "FLUSH_RUNS", 4)
+    monkeypatch.setattr(runbatch, "FLUSH_S", 3600.0)
+    monkeypatch.setattr(runbatch, "FLUSH_RUNS", 4)
     store, commits = _Counting(), []
-    buf = runner.RunBuffer(store, on_commit=lambda: commits.append(len(store.batches)))
+    buf = runbatch.RunBuffer(store, on_commit=lambda: commits.append(len(store.batches)))
     for i in range(12):
         buf.start(i)
         buf.finish(i, {"status": "ok"})
@@ -379,13 +379,13 @@ def test_outcomes_are_committed_in_growing_batches_and_at_the_end(monkeypatch):
     buf.start(12)
     buf.commit(back_to_pending=[12])  # run 11 (started and finished) and run 12 (started, put back)
     assert store.batches[-1] == (2, 1, [12]) and commits == [1, 2, 3, 4]
-    monkeypatch.setattr(runner, "FLUSH_S", 0.0)  # a batch older than FLUSH_S is committed at once
+    monkeypatch.setattr(runbatch, "FLUSH_S", 0.0)  # a batch older than FLUSH_S is committed at once
     buf.finish(13, {"status": "ok"})
     assert store.batches[-1] == (0, 1, [])
 
 
 def test_chunks_take_about_chunk_s_and_a_share_of_the_queue():
-    from rsm_tune import runner
+    from rsm_tune import runbatch
     from rsm_tune.executors import SerialExecutor
 
     class Pool:
@@ -395,19 +395,19 @@ def test_chunks_take_about_chunk_s_and_a_share_of_the_queue():
         workers, enforces_timeout = 2, False
 
     runs = [{"run_id": i, "params": {}} for i in range(1000)]
-    batch = runner._Batch(_Counting(), runs, Pool(), ("t", None, [], None), 0, None, None)
+    batch = runbatch._Batch(_Counting(), runs, Pool(), ("t", None, [], None), 0, None, None)
     assert batch.chunk_size(4) == 1  # no run time known yet
     batch.mean_s = 0.01
-    assert batch.chunk_size(4) == round(runner.CHUNK_S / 0.01)
+    assert batch.chunk_size(4) == round(runbatch.CHUNK_S / 0.01)
     batch.mean_s = 0.0
-    assert batch.chunk_size(1) == runner.MAX_CHUNK and batch.chunk_size(8) == 1000 // 8
+    assert batch.chunk_size(1) == runbatch.MAX_CHUNK and batch.chunk_size(8) == 1000 // 8
     batch.queue = batch.queue.__class__(runs[:10])
     assert batch.chunk_size(4) == 3  # 10 runs over a window of 4: ceil(10 / 4)
     for executor, timeout in ((SerialExecutor(), None), (Cluster(), 2.0)):  # one run a task
-        other = runner._Batch(_Counting(), runs, executor, ("t", None, [], timeout), 0, None, None)
+        other = runbatch._Batch(_Counting(), runs, executor, ("t", None, [], timeout), 0, None, None)
         other.mean_s = 0.0
         assert other.chunk_size(4) == 1
-    assert runner._Batch(_Counting(), runs, Cluster(), ("t", None, [], None), 0, None, None).chunked
+    assert runbatch._Batch(_Counting(), runs, Cluster(), ("t", None, [], None), 0, None, None).chunked
 
 
 def _killer_run(db: Path) -> int:

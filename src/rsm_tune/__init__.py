@@ -31,7 +31,7 @@ _EXPORTS = {
     "AnalysisChanges": "analysisoptions",
     "Optimum": "optimize", "Solution": "optimize", "Confirmation": "confirm", "ResponseCheck": "confirm",
     "RunSummary": "workflow", "StepContext": "stepcontext", "Study": "study", "StudyRun": "study",
-    "RunOutcome": "runner", "ExecutorSettings": "executors", "Store": "store", "TunersRun": "tuning",
+    "RunOutcome": "execution", "ExecutorSettings": "executors", "Store": "store", "TunersRun": "tuning",
     "Problem": "tuners", "Tuned": "tuners", "Evaluation": "tuners", "AliasStructure": "aliases",
     "Curvature": "modelfit", "SteepestPath": "steepest", "PathStep": "steepest",
     "DesignEvaluation": "evaluation", "Region": "region", "LinearConstraint": "region",

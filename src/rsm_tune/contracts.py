@@ -20,7 +20,7 @@ from typing import Any, Callable, Iterable, Iterator, Mapping, Protocol, runtime
 #: under the serial executor) this many times is failed, with :data:`DIED` as its reason, and never run again
 PROCESS_DEATHS = 2
 DIED = "the process died running it"
-#: the file of an output folder where the serial executor notes the run it is executing (runner.RunningMark)
+#: the file of an output folder where the serial executor notes the run it is executing (execution.RunningMark)
 RUNNING_FILE = ".running"
 
 

@@ -109,12 +109,10 @@ class StepContext:
         return file_sha(self.out / name)
 
 
-
 def _validation_labels(table) -> list[tuple[str, dict]]:
     """``(label, params)`` of each validation run, for the target's checks."""
     return [(f"validation point '{p}', scenario '{s}'", prm)
             for p, s, prm in zip(table["arm"], table["scenario"], table["params"])]
-
 
 
 def _fit_line(analysis: dict) -> str:

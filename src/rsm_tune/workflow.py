@@ -25,13 +25,14 @@ from .campaign import (  # noqa: F401 - adopt_augmentation: imported from here b
     open_campaign,
 )
 from .contracts import RunStatus
+from .execution import bounded_output
 from .executors import ExecutorSettings, executor_settings
 from .frozen import FrozenSpec, content_hash, input_marks
 from .noise import noise_features
 from .outputs import check_output_folder, shown_path, timing_warning
 from .pipeline import Pipeline
 from .reference import reference_runs, run_reference
-from .runner import bounded_output, run_pending
+from .runner import run_pending
 from .runtable import build_runs
 from .runtime import Runtime
 from .stepcontext import StepContext, _validation_labels
@@ -75,7 +76,7 @@ class RunSummary:
 
 
 #: a failed run shows the end of what its target printed: at most this many characters of each stream in
-#: JSON, and its last lines (this many, each cut to a width) in text; the store keeps more (runner.MAX_OUTPUT_CHARS)
+#: JSON, and its last lines (this many, each cut to a width) in text; the store keeps more (execution.MAX_OUTPUT_CHARS)
 SHOWN_OUTPUT, SHOWN_LINES, SHOWN_WIDTH = 1000, 3, 200
 #: while runs go on, runs.csv is rewritten at most every this many seconds ...
 CSV_EVERY_S = 1.0
@@ -111,7 +112,6 @@ def prepare_store(c: FrozenSpec, out: Path, fresh: bool = False) -> Store:
     store = Pipeline.claim(out, content_hash(c), meta, fresh, input_marks(c), c.folder)
     write_if_changed(out / "campaign.yaml", yaml.safe_dump(c.raw, sort_keys=False))
     return store
-
 
 
 def _checked_runs(rt: Runtime, out_dir: Path, fresh: bool, default_sampler: str | None):

@@ -1,7 +1,7 @@
 """The SQLite run store: one file per campaign output folder, ``DIR/runs.sqlite``.
 
 The runner commits finished runs in batches, one transaction a batch (WAL mode; see
-:class:`rsm_tune.runner.RunBuffer`).  The store keeps the
+:class:`rsm_tune.runbatch.RunBuffer`).  The store keeps the
 campaign it was made for and that campaign's content hash; running a changed
 campaign against it is refused.  A lock file (``DIR/.lock``, an exclusive
 ``flock``) keeps a second ``rsm-tune run`` out of a folder in use; it is taken
