@@ -205,9 +205,10 @@ def test_the_split_rooms_stay_small():
 
 
 #: the loops layer and above: the modules that hold a loaded campaign (:class:`rsm_tune.campaign.Campaign`) and
-#: its runtime (:class:`rsm_tune.runtime.Runtime`); campaign.py itself and the package's lazy exports
-LOOPS = {"rsm_tune.campaign", "rsm_tune.runtime", "rsm_tune.workflow", "rsm_tune.steps", "rsm_tune.stepcontext",
-         "rsm_tune.folders", "rsm_tune.sequential",
+#: its runtime (:class:`rsm_tune.runtime.Runtime`); campaign.py itself (and campaignfolder.py, which opens one
+#: against its output folder) and the package's lazy exports
+LOOPS = {"rsm_tune.campaign", "rsm_tune.campaignfolder", "rsm_tune.runtime", "rsm_tune.workflow", "rsm_tune.steps",
+         "rsm_tune.stepcontext", "rsm_tune.folders", "rsm_tune.sequential",
          "rsm_tune.tables", "rsm_tune.preview", "rsm_tune.study", "rsm_tune.tuning", "rsm_tune"}
 #: the names a campaign is handed down by (a tuner's problem holds it as ``problem.campaign``)
 CAMPAIGN_NAMES = {"campaign", "c", "spec"}

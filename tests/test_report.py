@@ -204,7 +204,7 @@ def test_the_html_surfaces_are_interactive_with_plotly_beside_the_figures(campai
 
 
 def test_without_plotly_the_surfaces_stay_static_pngs(campaign_dir, monkeypatch):
-    from rsm_tune.campaign import load_stored_campaign
+    from rsm_tune.campaignfolder import load_stored_campaign
     from rsm_tune.report import interactive
     from rsm_tune.store import Store
 
@@ -300,7 +300,7 @@ def test_compiled_templates_are_cached_and_a_full_disk_only_leaves_them_uncached
 
     import jinja2.bccache
 
-    from rsm_tune.campaign import load_stored_campaign
+    from rsm_tune.campaignfolder import load_stored_campaign
     from rsm_tune.store import Store
 
     render = sys.modules["rsm_tune.report.render"]
@@ -661,7 +661,7 @@ def test_ctrl_c_while_the_figures_are_drawn_stops_within_2_s(tmp_path, monkeypat
 
 
 def test_the_run_tables_stop_at_shown_runs_and_say_how_many_more(campaign_dir, monkeypatch):
-    from rsm_tune.campaign import load_stored_campaign
+    from rsm_tune.campaignfolder import load_stored_campaign
     from rsm_tune.store import Store
 
     render = sys.modules["rsm_tune.report.render"]

@@ -339,7 +339,7 @@ def test_a_campaign_s_optimal_block_keeps_its_constraints_and_discrete_values(tm
 def test_augment_optimal_adds_a_d_optimal_block_to_the_runs_made(screened, tmp_path):
     """The screen (2^2 and 3 centre runs) gains 4 runs for the quadratic model: det(X'X) of the 7 runs and the
     4 is the largest over every multiset of 4 points of the 5 x 5 grid (20,475, enumerated here)."""
-    from rsm_tune.campaign import load_stored_campaign
+    from rsm_tune.campaignfolder import load_stored_campaign
 
     path, log, out = screened
     twin = tmp_path / "twin" / "out"

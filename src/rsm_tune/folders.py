@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .analysis import Analysis, analyze_campaign
 from .analysisoptions import AnalysisChanges
-from .campaign import check_unchanged, load_stored_campaign
+from .campaignfolder import check_unchanged, load_stored_campaign
 from .confirm import Confirmation
 from .errors import InputError
 from .executors import executor_settings

@@ -28,7 +28,8 @@ import yaml
 
 from .analysis import analyze_campaign
 from .analysisoptions import AnalysisChanges
-from .campaign import Campaign, build_runs, check_unchanged, load_stored_campaign, parse_campaign
+from .campaign import Campaign, build_runs, parse_campaign
+from .campaignfolder import check_unchanged, load_stored_campaign
 from .campaignspec import TWO_LEVEL
 from .design import limit_breach
 from .errors import InputError

@@ -46,7 +46,8 @@ import numpy as np
 import pandas as pd
 from pydantic import Field, StrictInt, ValidationError, model_validator
 
-from .campaign import check_unchanged, load_campaign
+from .campaign import load_campaign
+from .campaignfolder import check_unchanged
 from .contracts import RunStatus
 from .errors import InputError
 from .executors import executor_settings

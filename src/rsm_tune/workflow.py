@@ -19,8 +19,8 @@ from pathlib import Path
 
 import yaml
 
-from .campaign import (  # noqa: F401 - adopt_augmentation: imported from here before it moved
-    Campaign,
+from .campaign import Campaign
+from .campaignfolder import (  # noqa: F401 - adopt_augmentation: imported from here before it moved
     adopt_augmentation,
     open_campaign,
 )
