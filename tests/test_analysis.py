@@ -6,9 +6,9 @@ import pytest
 
 from rsm_tune.analysis import ZERO_BASE_RTOL, analyze_campaign, check_claims
 from rsm_tune.campaign import load_campaign
-from rsm_tune.campaignspec import ClaimSpec
 from rsm_tune.design import Factor, ccd
 from rsm_tune.model import fit
+from rsm_tune.responsespec import ClaimSpec
 from rsm_tune.store import open_store
 from rsm_tune.workflow import run_campaign
 from tests.campaign_helpers import toy_campaign

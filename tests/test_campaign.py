@@ -163,7 +163,7 @@ def test_a_box_behnken_campaign_runs_through(tmp_path, monkeypatch):
 def test_analysis_model_suggested_and_design_expert_conventions_in_a_campaign(tmp_path, monkeypatch):
     """``analysis: {model: suggested, conventions: design-expert}``: the fit summary picks the order, analysis.json
     says which was asked for; the default stays quadratic with the textbook conventions."""
-    from rsm_tune.campaignspec import AnalysisSpec
+    from rsm_tune.responsespec import AnalysisSpec
     assert (AnalysisSpec().model, AnalysisSpec().conventions) == ("quadratic", "textbook")
     from tests.conftest import run_cli
     monkeypatch.setenv("RSM_TUNE_FIGURES", "off")

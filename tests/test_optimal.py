@@ -179,7 +179,8 @@ def test_a_constrained_campaign_with_a_discrete_factor_runs_end_to_end(write_yam
 
 
 def test_the_hash_of_a_campaign_without_the_new_fields_is_unchanged():
-    from rsm_tune.campaignspec import DesignSpec, FactorSpec
+    from rsm_tune.designspec import DesignSpec
+    from rsm_tune.factorspec import FactorSpec
 
     assert set(DesignSpec().identity()) == {"type", "alpha", "center", "levels", "randomize", "seed"}
     assert set(FactorSpec(name="x", low=0, high=1).identity()) == {"name", "low", "high", "symbol", "units"}

@@ -20,13 +20,7 @@ import pandas as pd
 
 from . import runtable
 from .analysisoptions import AnalysisOptions
-from .campaignspec import (  # noqa: F401 - re-exported
-    RESERVED_NAMES,
-    AugmentSpec,
-    CampaignSpec,
-    ResponseSpec,
-    analysis_scenarios,
-)
+from .campaignspec import CampaignSpec, analysis_scenarios
 from .design import (
     Factor,
     augment_alpha,
@@ -36,10 +30,13 @@ from .design import (
     optimal_augmentation,
     region_radius,
 )
+from .designspec import AugmentSpec  # noqa: F401 - re-exported
 from .errors import InputError
+from .factorspec import RESERVED_NAMES  # noqa: F401 - re-exported
 from .frozen import FrozenSpec, check_estimable, checked_features, content_hash, input_marks, named_files
 from .paths import resolve_paths
 from .region import parse_constraint
+from .responsespec import ResponseSpec
 from .specfile import output_dir, read_yaml, validate
 from .targets import FEATURES, declared, import_target, seeded, seeding
 

@@ -30,8 +30,8 @@ from .analysis import analyze_campaign
 from .analysisoptions import AnalysisChanges
 from .campaign import Campaign, build_runs, parse_campaign
 from .campaignfolder import check_unchanged, load_stored_campaign
-from .campaignspec import TWO_LEVEL
 from .design import limit_breach
+from .designspec import TWO_LEVEL
 from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
 from .optimal import runs_missing

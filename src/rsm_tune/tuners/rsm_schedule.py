@@ -20,11 +20,11 @@ import pandas as pd
 
 from ..analysis import analyze_campaign
 from ..analysisoptions import AnalysisChanges
-from ..campaignspec import OptimizeSpec
 from ..contracts import RunStatus
 from ..errors import InputError
 from ..goals import campaign_goals
 from ..optimize import campaign_optimum
+from ..responsespec import OptimizeSpec
 from ..scheduling import build_schedule
 from ._base import Problem, Tuned
 from .rsm import check as rsm_check
