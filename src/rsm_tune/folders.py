@@ -1,13 +1,13 @@
 """Commands on a campaign output folder: ``analyze``, ``optimize``, ``predict``, ``schedule``, ``confirm``,
 ``validate`` and ``report`` on what ``rsm-tune run`` stored there, through the same steps as the run
-(:mod:`rsm_tune.workflow`)."""
+(:mod:`rsm_tune.steps`)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 from .analysis import Analysis, analyze_campaign
 from .analysisoptions import AnalysisChanges
-from .campaign import check_unchanged, load_stored_campaign
+from .campaignfolder import check_unchanged, load_stored_campaign
 from .confirm import Confirmation
 from .errors import InputError
 from .executors import executor_settings
@@ -19,17 +19,10 @@ from .pointprediction import PointPrediction, point_prediction
 from .reference import relative_frame
 from .runtime import Runtime
 from .schedule import Schedule, ScheduledGains
+from .stepcontext import GOAL_OVERRIDES, StepContext
+from .steps import confirm_step, optimize_step, report_step, tuned_step, validation_step
 from .store import Store
 from .validationresult import ValidationResult
-from .workflow import (
-    GOAL_OVERRIDES,
-    StepContext,
-    confirm_step,
-    optimize_step,
-    report_step,
-    tuned_step,
-    validation_step,
-)
 
 
 def folder_context(folder, lock: bool = False, force: bool = False, runs: bool = False,

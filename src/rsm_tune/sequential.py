@@ -28,8 +28,9 @@ import yaml
 
 from .analysis import analyze_campaign
 from .analysisoptions import AnalysisChanges
-from .campaign import Campaign, build_runs, check_unchanged, load_stored_campaign, parse_campaign
-from .campaignspec import TWO_LEVEL
+from .campaign import Campaign, build_runs, parse_campaign
+from .campaignfolder import check_unchanged, load_stored_campaign
+from .designspec import TWO_LEVEL
 from .errors import InputError
 from .executors import ExecutorSettings, executor_settings
 from .factors import limit_breach
@@ -40,10 +41,12 @@ from .reference import flight_values, reference_values, relative_frame, run_refe
 from .runner import run_pending
 from .runtime import Runtime
 from .steepest import SteepestPath, steepest_path
+from .stepcontext import StepContext
+from .steps import report_step
 from .store import Store, write_if_changed
 from .targets import check_runs, target_params
 from .terms import model_terms
-from .workflow import RunSummary, StepContext, prepare_store, report_step, run_loaded, store_design_runs
+from .workflow import RunSummary, prepare_store, run_loaded, store_design_runs
 
 #: steps without improvement on the best one after which a run path stops
 PATIENCE = 2
