@@ -190,6 +190,19 @@ def test_the_layout_page_names_every_module():
 
 
 #: packages split into parts by what they do, and the most lines one of their modules may have (issue 37)
+#: rsm_tune's modules hold at most this many lines, the command line's at most CLI_MODULE_LINES (issue 37:
+#: cli.py had 1,020 lines, optimize.py 850, workflow.py 758, model.py 708, report/plots.py 704)
+MAX_MODULE_LINES, CLI_MODULE_LINES = 400, 300
+
+
+def test_every_module_is_small():
+    """issue 37, smaller rooms: no module of rsm_tune over 400 lines, none of its command line over 300."""
+    long = [f"{path.relative_to(PKG)} ({n} lines)" for path in sorted(PKG.rglob("*.py"))
+            if (n := len(path.read_text().splitlines()))
+            > (CLI_MODULE_LINES if path.parent.name == "cli" else MAX_MODULE_LINES)]
+    assert not long, long
+
+
 MAX_PART_LINES = {"store": 250}
 
 
