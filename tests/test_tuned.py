@@ -96,3 +96,24 @@ def test_a_text_level_is_written_as_text(tmp_path):
     assert tuned_params(c.frozen, {"x": 0.5, "mode": "2"}, names=[])["mode"] == 2
     assert tuned_params(c.frozen, {"x": 0.5, "mode": "0.5"}, names=[])["mode"] == 0.5
     assert c.declared({"mode": "2", "x": 1.0, "other": "2"}) == {"mode": 2, "x": 1.0, "other": "2"}
+
+
+def test_tuned_yaml_follows_the_campaigns_content_hash_when_nothing_else_moved(tmp_path, monkeypatch):
+    """tuned.yaml's provenance holds the campaign's content hash, which a world's or a fixed file's content (or
+    how it is read) moves while the campaign file and its runs stay the same: the committed warehouse-ccd
+    tuned.yaml kept a hash its store no longer had, its step up to date. The step's inputs hold the hash."""
+    import rsm_tune.steps
+    import rsm_tune.tuned
+
+    monkeypatch.setenv("RSM_TUNE_FIGURES", "off")
+    path = toy_campaign(tmp_path, optimize={"starts": 0, "seed": 0})
+    assert run_cli("run", path, "--quiet").returncode == 0
+    tuned = tmp_path / "out" / "tuned.yaml"
+    first = yaml.safe_load(tuned.read_text())["provenance"]["campaign_hash"]
+    assert first == load_campaign(path).content_hash()
+    for module in (rsm_tune.steps, rsm_tune.tuned):  # the hash moves; the file, the runs and the store do not
+        monkeypatch.setattr(module, "content_hash", lambda spec: "0123456789abcdef")
+    again = run_cli("run", path, "--quiet", "--format", "json")
+    assert again.returncode == 0, again.stderr
+    assert json.loads(again.stdout)["executed"] == 0
+    assert yaml.safe_load(tuned.read_text())["provenance"]["campaign_hash"] == "0123456789abcdef"

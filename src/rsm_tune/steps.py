@@ -18,6 +18,7 @@ from functools import partial
 from .confirm import Confirmation, confirm
 from .evaluation import evaluate_campaign
 from .flightlimits import campaign_limits
+from .frozen import content_hash
 from .heldout import SCHEDULED, heldout_scenarios, validation_points, validation_runs
 from .optimize import optimize_campaign
 from .optimum import Optimum
@@ -219,7 +220,10 @@ class TunedStep(Step):
             ctx.confirmation = saved if confirms(saved, ctx.optimum, factors) else None
         self.conf = ctx.confirmation if confirms(ctx.confirmation, ctx.optimum, factors) else None
         self.date = ctx.store.results_date()
-        return ctx.inputs("tuned", ctx.sha("optimum.json"), self.conf.to_dict() if self.conf else None, self.date)
+        # the campaign's content hash, which tuned.yaml's provenance holds: a world's or a fixed file's content
+        # (or how it is read) can move it while the campaign file and the runs stay the same
+        return ctx.inputs("tuned", ctx.sha("optimum.json"), self.conf.to_dict() if self.conf else None, self.date,
+                          content_hash(ctx.spec))
 
     def make(self) -> Made:
         names = self.ctx.store.get_meta("parameter_names")  # recorded by `run`, which imported the target anyway
