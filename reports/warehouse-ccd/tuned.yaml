@@ -5,7 +5,7 @@ params:
   rho0: 2.0
 provenance:
   campaign: warehouse-ccd
-  campaign_hash: b323d51fe18e9b72
+  campaign_hash: 0d82ffb1e1f9170c
   fixed:
     workshop: warehouse.yaml
     method: apfa
