@@ -539,3 +539,26 @@ def test_a_block_a_benchmark_writes_is_left_to_it_and_replaced_whole(tmp_path, m
     assert tool.main(["--check", "--root", str(tmp_path)]) == 0
     with pytest.raises(tool.ReadmeError, match="benchmark-planners appears 0 times"):
         tool.write_block(text.replace("generated: benchmark-planners", "generated: other"), "benchmark-planners", "")
+
+
+def test_the_traffic_comparison_s_words_are_its_runs():
+    """issue 40: the planners page's reading of the warehouse traffic comparison, each arm's mean least
+    distance to the moving obstacles and mean arrival, from reports/warehouse-dynamic-planners/runs.csv (numpy),
+    the UAV radius from the workshop file."""
+    import csv
+
+    import yaml
+
+    rows = list(csv.DictReader(open(README.parent / "reports" / "warehouse-dynamic-planners" / "runs.csv",
+                                    newline="")))
+    assert rows and all(r["status"] == "ok" for r in rows)
+    words = _block_words("planners.md", "traffic-planners-words")
+    flights = {r["scenario"] for r in rows}
+    assert f"Over the {len(flights)} flights" in words
+    for arm in {r["arm"] for r in rows}:
+        mine = [r for r in rows if r["arm"] == arm]
+        near = np.mean([float(r["min_dynamic_clearance_m"]) for r in mine])
+        arrival = np.mean([float(r["arrival_s"]) for r in mine])
+        assert f"{near:.2f} m for {arm}" in words and f"{arrival:.1f} s for {arm}" in words
+    radius = yaml.safe_load((README.parent / "experiments" / "warehouse_traffic.yaml").read_text())["uav"]["radius"]
+    assert f"the UAV's radius is {radius} m" in words

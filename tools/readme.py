@@ -831,6 +831,27 @@ def warehouse_planners_words() -> str:
         f"iterations they miss {_and([str(k) for k in missed])} of the {n} flights.")
 
 
+def traffic_planners_words() -> str:
+    """The warehouse traffic comparison in words: each arm's least distance to the moving obstacles and its
+    arrival, means over the flights, and the arms that met the traffic (a least distance under the UAV's
+    radius) on a flight."""
+    data = report("warehouse-dynamic-planners", "comparison.json")
+    m, n = data["metrics"], len(data["scenarios"])
+    near = {a: s["mean"] for a, s in m["min_dynamic_clearance_m"]["summary"].items()}
+    arrival = {a: s["mean"] for a, s in m["arrival_s"]["summary"].items()}
+    order = sorted(near, key=near.get)
+    return prose(
+        f"Over the {n} flights the least distance to the traffic averaged "
+        + _and([f"{near[a]:.2f} m for {a}" for a in order])
+        + f" (the UAV's radius is {_traffic_radius()} m); the arrivals averaged "
+        + _and([f"{arrival[a]:.1f} s for {a}" for a in sorted(arrival, key=arrival.get)]) + ".")
+
+
+def _traffic_radius() -> float:
+    """The UAV radius of the traffic comparison's flights (experiments/warehouse_traffic.yaml's ``uav``)."""
+    return yaml.safe_load((ROOT / "experiments" / "warehouse_traffic.yaml").read_text())["uav"]["radius"]
+
+
 def _separated(tukey: list[dict]) -> list[tuple[str, str]]:
     return [(x["a"], x["b"]) for x in tukey if x["reject"]]
 
@@ -1432,6 +1453,7 @@ BLOCKS = {
     "warehouse-planners": warehouse_planners,
     "warehouse-ccd-words": warehouse_ccd_words,
     "warehouse-planners-words": warehouse_planners_words,
+    "traffic-planners-words": traffic_planners_words,
     "suite-planners-words": suite_planners_words,
     "suite-rrt-words": suite_rrt_words,
     "features-apfa-heldout": lambda: features_heldout("apfa-ccd-features"),
