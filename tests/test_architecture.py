@@ -13,7 +13,7 @@ PKG = ROOT / "src" / "rsm_tune"
 PLANNER = ROOT / "planner"
 
 #: deferred imports of rsm_tune's own modules, each with its reason in a comment on the line
-DEFERRED_ALLOWED = {"steps.py", "study.py", "tuning.py"}
+DEFERRED_ALLOWED = {"steps.py", "study.py", "tuning.py", "figuretasks.py"}
 MAX_FUNCTION_LINES = 80
 
 

@@ -9,7 +9,7 @@ from itertools import combinations
 import numpy as np
 
 from ..paths import file_stem
-from . import diagnostics, drawing, goalplots, interactive, surfaces
+from . import interactive, modelgrid
 from .answer import analysis_alpha
 from .figuretasks import _Figures
 
@@ -37,7 +37,7 @@ def _influential(resp: dict, names: list[str], numeric=None) -> list[int]:
     for j in numeric:
         X = np.tile(ref, (21, 1))
         X[:, j] = np.linspace(-1, 1, 21)
-        y = drawing.evaluate(resp, names, X)
+        y = modelgrid.evaluate(resp, names, X)
         spans.append(float(np.ptp(y)))
     return [numeric[i] for i in np.argsort(spans)[::-1]]
 
@@ -58,13 +58,13 @@ def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, re
         safe = file_stem(r)
         u = units.get(r, "")
         entry = {"name": r, "units": u, "data": resp, "figures": []}
-        for fn, args, title in ((diagnostics.normal_probability, (resp, r), "normal probability"),
-                                (diagnostics.residuals_vs_predicted, (resp, r, u), "residuals vs predicted"),
-                                (diagnostics.residuals_vs_run, (resp, r), "residuals vs run"),
-                                (diagnostics.predicted_vs_actual, (resp, r, u), "predicted vs actual"),
-                                (diagnostics.box_cox_plot, (resp, r), "Box-Cox"),
-                                (diagnostics.cooks_distance, (resp, r), "Cook's distance"),
-                                (surfaces.perturbation, (resp, r, factors, ref, u, reference), "perturbation")):
+        for fn, args, title in (("normal_probability", (resp, r), "normal probability"),
+                                ("residuals_vs_predicted", (resp, r, u), "residuals vs predicted"),
+                                ("residuals_vs_run", (resp, r), "residuals vs run"),
+                                ("predicted_vs_actual", (resp, r, u), "predicted vs actual"),
+                                ("box_cox_plot", (resp, r), "Box-Cox"),
+                                ("cooks_distance", (resp, r), "Cook's distance"),
+                                ("perturbation", (resp, r, factors, ref, u, reference), "perturbation")):
             entry["figures"].append({"title": f"{r}: {title}", "path": figs.save(
                 fn, args, f"{safe}_{title.replace(' ', '_').replace(chr(39), '')}.png")})
         numeric = [j for j, f in enumerate(factors) if not f.categorical]
@@ -72,9 +72,9 @@ def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, re
         for i, j in _pairs(resp, names, analysis_alpha(campaign, analysis), numeric):
             for at, here, rows, tail in _levels_drawn(factors, ref, frame):
                 pts = rows[[names[i], names[j]]].to_numpy(dtype=float) if not rows.empty else None
-                tag, where = f"{file_stem(names[i])}_{file_stem(names[j])}{tail}", drawing.at_levels(factors, at)
-                for kind, fn, args in (("surface", surfaces.surface, (at, u, optimum and here, *cons)),
-                                       ("contours", surfaces.contour, (at, u, pts, optimum and here, *cons))):
+                tag, where = f"{file_stem(names[i])}_{file_stem(names[j])}{tail}", modelgrid.at_levels(factors, at)
+                for kind, fn, args in (("surface", "surface", (at, u, optimum and here, *cons)),
+                                       ("contours", "contour", (at, u, pts, optimum and here, *cons))):
                     shown = note.format("grey" if kind == "surface" else "hatched")
                     entry["figures"].append({"title": f"{r}: {kind} {names[i]} x {names[j]}{where}{shown}",
                                              "path": figs.save(fn, (resp, r, factors, i, j, *args),
@@ -124,7 +124,7 @@ def _optimum_figures(campaign, analysis: dict | None, optimum: dict, best: dict,
         if g["goal"] == "none":
             continue
         out.append({"title": f"{r}: desirability", "path": figs.save(
-            goalplots.desirability_ramp, (g, r, best["predicted"][r]["mean"], units.get(r, "")),
+            "desirability_ramp", (g, r, best["predicted"][r]["mean"], units.get(r, "")),
             f"desirability_{file_stem(r)}.png")})
     if len([f for f in factors if not f.categorical]) >= 2 and analysis:
         score = np.zeros(len(names))
@@ -139,7 +139,7 @@ def _optimum_figures(campaign, analysis: dict | None, optimum: dict, best: dict,
         b = (factors[i].decode(ref[i]), factors[j].decode(ref[j]))
         cons, note = _constraints_drawn(campaign)
         out.append({"title": f"overall desirability{note.format('hatched')}", "path": figs.save(
-            goalplots.desirability_contour, (analysis["responses"], optimum["goals"], factors, i, j, ref, b, *cons),
+            "desirability_contour", (analysis["responses"], optimum["goals"], factors, i, j, ref, b, *cons),
             "desirability_overall.png")})
     return out
 
@@ -157,9 +157,9 @@ def _graphical_figures(campaign, analysis: dict | None, optimum: dict, figs: _Fi
         for i, j in combinations([j for j, f in enumerate(factors) if not f.categorical], 2):
             tag = f"{file_stem(names[i])}_{file_stem(names[j])}"
             out.append({"title": f"overlay {names[i]} x {names[j]}{note.format('hatched')}", "path": figs.save(
-                goalplots.overlay, (analysis["responses"], optimum["goals"], factors, i, j, ref, *shape, *cons),
+                "overlay", (analysis["responses"], optimum["goals"], factors, i, j, ref, *shape, *cons),
                 f"overlay_{tag}.png")})
     if optimum.get("pareto"):
         out.append({"title": "Pareto front of the fitted responses", "path": figs.save(
-            goalplots.pareto_plot, (optimum, {r.name: r.units for r in campaign.responses}), "pareto_front.png")})
+            "pareto_plot", (optimum, {r.name: r.units for r in campaign.responses}), "pareto_front.png")})
     return out

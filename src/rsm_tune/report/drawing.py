@@ -20,18 +20,23 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from ..modelspec import ModelSpec  # noqa: E402
 from ..transforms import label as transform_label  # noqa: E402
 from ..transforms import parse_transform  # noqa: E402
+from .modelgrid import (  # noqa: E402,F401 - re-exported: the figures modules read them here
+    HATCH,
+    LIMIT,
+    OUTSIDE,
+    POINT,
+    _grid,
+    _resp_label,
+    at_levels,
+    axis_label,
+    evaluate,
+)
 
 STYLE = {"figure.dpi": 90, "axes.grid": True, "grid.alpha": 0.3, "axes.titlesize": 11, "axes.labelsize": 10,
          "font.size": 9, "axes.spines.top": False, "axes.spines.right": False, "legend.fontsize": 8}
 plt.rcParams.update(STYLE)
-POINT = "#1f77b4"
-LIMIT = "#d62728"
-#: the legend entry (and the report's caption words) of the hatched part of a slice outside the constraints
-OUTSIDE = "outside the design constraints"
-HATCH = "////"
 
 
 def _figure(figsize) -> Figure:
@@ -45,26 +50,6 @@ def _subplots(figsize, nrows: int = 1, ncols: int = 1, **kw):
     """``(figure, axes)`` as ``plt.subplots`` makes them, on :func:`_figure`'s figure."""
     fig = _figure(figsize)
     return fig, fig.subplots(nrows, ncols, **kw)
-
-
-def evaluate(resp: dict, names: list[str], X_coded: np.ndarray) -> np.ndarray:
-    """The stored model of one response at coded settings, in the response's units (its
-    :class:`rsm_tune.modelspec.ModelSpec`, as ``predict`` and the optimiser evaluate it)."""
-    return ModelSpec.from_stored(resp, names).mean(X_coded)
-
-
-def at_levels(factors, ref_coded) -> str:
-    """`` at planner = rrtstar``: the categorical factors' levels a figure is drawn at (empty without them)."""
-    held = [f"{f.name} = {f.decode(ref_coded[j])}" for j, f in enumerate(factors) if f.categorical]
-    return f" at {', '.join(held)}" if held else ""
-
-
-def axis_label(factor) -> str:
-    return f"{factor.name} ({factor.units})" if factor.units else factor.name
-
-
-def _resp_label(name: str, units: str = "") -> str:
-    return f"{name} ({units})" if units else name
 
 
 def _model_label(resp: dict, name: str, units: str = "") -> str:
@@ -85,15 +70,6 @@ def _scaled_label(resp: dict, name: str, units: str = "") -> str:
 def _title(ax, text: str, width: int = 48) -> None:
     """A title wrapped onto lines of at most ``width`` characters, so that it is never clipped."""
     ax.set_title("\n".join(textwrap.wrap(text, width)) or text)
-
-
-def _grid(factors, i, j, ref_coded, lim=1.0, n=41):
-    u = np.linspace(-lim, lim, n)
-    A, B = np.meshgrid(u, u)
-    X = np.tile(ref_coded, (A.size, 1))
-    X[:, i], X[:, j] = A.ravel(), B.ravel()
-    fa, fb = factors[i], factors[j]
-    return X, fa.decode(A), fb.decode(B)
 
 
 def _colour_scale(resp: dict, Z: np.ndarray, n: int = 14):

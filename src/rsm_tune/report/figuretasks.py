@@ -19,25 +19,26 @@ from tqdm import tqdm
 from ..executors import short_pool
 from ..paths import digest
 from ..sources import code_digest
-from . import plots
 
 FIGURES = "figures"
 
 
 class _Figures:
-    """The report's figures, collected as tasks ``(name, plots function, args)`` and drawn together; each has
-    its own inputs hash (:func:`figure_hash`), so that a figure whose hash and file are unchanged is reused."""
+    """The report's figures, collected as tasks ``(name, plots function's name, args)`` and drawn together; each
+    has its own inputs hash (:func:`figure_hash`), so that a figure whose hash and file are unchanged is reused.
+    A task names its function (a key of :data:`rsm_tune.report.plots.DRAWN`), so that collecting the figures
+    imports no matplotlib: only drawing one does."""
 
     def __init__(self):
         self.tasks: list[tuple[str, str, tuple]] = []
         self._parts: dict[int, tuple] = {}  # id(arg) -> (arg, its digest): an entry drawn by many figures
         self.redrawn, self.reused, self.figure_hashes = 0, 0, {}
 
-    def save(self, fn, args: tuple, name: str) -> str:
+    def save(self, fn: str, args: tuple, name: str) -> str:
         if "/" in name or "\\" in name or name.startswith("."):
             raise ValueError(f"figure name {name!r} is not a plain file name (pass user names through file_stem)")
         rel = f"{FIGURES}/{name}"
-        self.tasks.append((rel, fn.__name__, args))
+        self.tasks.append((rel, fn, args))
         return rel
 
     def hashes(self) -> dict[str, str]:
@@ -71,6 +72,8 @@ class _Figures:
         workers = min(len(todo) // 8, os.cpu_count() or 1, 4)
         bar = tqdm(total=len(todo), desc="figures", unit="figure", file=sys.stderr,
                    disable=quiet or not sys.stderr.isatty() or not todo)
+        if todo:
+            _plots()  # before the workers fork, so that they share matplotlib rather than each import it
         try:
             if workers < 2 or "fork" not in mp.get_all_start_methods():
                 other = meanwhile()
@@ -128,6 +131,12 @@ def _counted(items, bar):
         yield item
 
 
+def _plots():
+    from . import plots  # deferred: matplotlib loads only when a figure is to be drawn (issue 39)
+
+    return plots
+
+
 def _draw(task) -> bytes:
     _, fn, args = task
-    return plots.png(fn, args)
+    return _plots().png(fn, args)

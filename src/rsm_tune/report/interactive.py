@@ -1,7 +1,7 @@
 """Interactive 3D response surfaces for the HTML report, drawn by plotly.js (the ``plotly`` extra).
 
 plotly.js is written once per report, figures/plotly.min.js (no CDN: the report works offline); each surface is a JSON
-figure (a grid of the stored model's predictions, :func:`rsm_tune.report.drawing.evaluate`) in a
+figure (a grid of the stored model's predictions, :func:`rsm_tune.report.modelgrid.evaluate`) in a
 ``<script type="application/json">`` beside its ``<div>``.  Without plotly the report keeps its
 static PNG surfaces and has no script at all.
 """
@@ -12,7 +12,7 @@ import json
 import numpy as np
 from markupsafe import Markup
 
-from . import drawing, slices
+from . import modelgrid, slices
 
 GRID = 41  # points along each axis of an interactive surface, as the static one's
 
@@ -43,14 +43,14 @@ def _outside_traces(resp: dict, factors, i: int, j: int, ref_coded, A, B, Z, ok,
     grey = [[0, "#bfbfbf"], [1, "#bfbfbf"]]
     out = [{"type": "surface", "x": _values(A[:1])[0], "y": _values(B[:, :1].T)[0],
             "z": _values(np.where(ok, np.nan, Z)), "colorscale": grey, "showscale": False, "opacity": 0.4,
-            "name": drawing.OUTSIDE}]
+            "name": modelgrid.OUTSIDE}]
     names = [f.name for f in factors]
     for L in slices.constraint_boundaries(constraints, factors, i, j, ref_coded):
         out.append({"type": "scatter3d", "mode": "lines", "name": "constraint boundary",
                     "x": _values(factors[i].decode(L[:, i])[None, :])[0],
                     "y": _values(factors[j].decode(L[:, j])[None, :])[0],
-                    "z": _values(drawing.evaluate(resp, names, L)[None, :])[0],
-                    "line": {"color": drawing.LIMIT, "width": 4, "dash": "dash"}})
+                    "z": _values(modelgrid.evaluate(resp, names, L)[None, :])[0],
+                    "line": {"color": modelgrid.LIMIT, "width": 4, "dash": "dash"}})
     return out
 
 
@@ -80,10 +80,10 @@ def surface_figure(resp: dict, name: str, factors, i: int, j: int, ref_coded: np
     markupsafe.Markup
         ``{"data": [surface, (optimum marker)], "layout": ...}`` as JSON.
     """
-    X, A, B = drawing._grid(factors, i, j, ref_coded, n=GRID)
+    X, A, B = modelgrid._grid(factors, i, j, ref_coded, n=GRID)
     names = [f.name for f in factors]
-    Z = drawing.evaluate(resp, names, X).reshape(A.shape)
-    label = drawing._resp_label(name, units)
+    Z = modelgrid.evaluate(resp, names, X).reshape(A.shape)
+    label = modelgrid._resp_label(name, units)
     ok = slices.constraint_mask(constraints, factors, X, A.shape)
     data = [{"type": "surface", "x": _values(A[:1])[0], "y": _values(B[:, :1].T)[0],
              "z": _values(Z if ok is None else np.where(ok, Z, np.nan)),
@@ -91,13 +91,13 @@ def surface_figure(resp: dict, name: str, factors, i: int, j: int, ref_coded: np
     if ok is not None:
         data += _outside_traces(resp, factors, i, j, ref_coded, A, B, Z, ok, constraints)
     if optimum:
-        z = float(drawing.evaluate(resp, names, np.asarray(ref_coded, float)[None, :])[0])
+        z = float(modelgrid.evaluate(resp, names, np.asarray(ref_coded, float)[None, :])[0])
         data.append({"type": "scatter3d", "mode": "markers", "name": "optimum",
                      "x": [float(factors[i].decode(ref_coded[i]))], "y": [float(factors[j].decode(ref_coded[j]))],
                      "z": [z], "marker": {"size": 6, "color": "cyan", "line": {"color": "black", "width": 1}}})
-    scene = {"xaxis": {"title": {"text": drawing.axis_label(factors[i])}},
-             "yaxis": {"title": {"text": drawing.axis_label(factors[j])}}, "zaxis": {"title": {"text": label}}}
-    where = drawing.at_levels(factors, ref_coded)
+    scene = {"xaxis": {"title": {"text": modelgrid.axis_label(factors[i])}},
+             "yaxis": {"title": {"text": modelgrid.axis_label(factors[j])}}, "zaxis": {"title": {"text": label}}}
+    where = modelgrid.at_levels(factors, ref_coded)
     layout = {"title": {"text": f"{name}: response surface over {factors[i].name} and {factors[j].name}{where}",
                         "font": {"size": 13}},
               "scene": scene, "width": 560, "height": 460, "margin": {"l": 0, "r": 0, "t": 40, "b": 0},

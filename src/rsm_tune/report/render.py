@@ -24,7 +24,7 @@ from ..contracts import RunStatus
 from ..factors import outside_levels
 from ..summary import scenario_words
 from ..validationresult import ValidationResult
-from . import diagnostics, interactive
+from . import interactive
 from .answer import _answer, analysis_alpha
 from .campaignfigures import _graphical_figures, _optimum_figures, _response_entries
 from .figuretasks import _Figures
@@ -67,7 +67,7 @@ def _evaluation_context(evaluation: dict | None, figs: _Figures) -> dict:
     h = evaluation["leverage"]
     return {"evaluation": evaluation, "eval_rows": rows,
             "eval_leverage": {"min": min(h), "mean": sum(h) / len(h), "max": max(h)} if h else None,
-            "eval_fig": figs.save(diagnostics.fds, (evaluation,), "fraction_of_design_space.png")}
+            "eval_fig": figs.save("fds", (evaluation,), "fraction_of_design_space.png")}
 
 
 #: plotly.js, written beside the figures of a report whose surfaces are interactive

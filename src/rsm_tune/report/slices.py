@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..region import kept
-from .drawing import HATCH, LIMIT, OUTSIDE
+from .modelgrid import HATCH, LIMIT, OUTSIDE
 
 
 def constraint_mask(constraints, factors, X: np.ndarray, shape: tuple | None = None) -> np.ndarray | None:
