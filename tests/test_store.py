@@ -154,13 +154,21 @@ def _filling_connections(monkeypatch, after_starts: int):
     started = [0]
 
     class Filling(sqlite3.Connection):
-        def execute(self, sql, *args):
+        def _started(self, sql, count):
             if sql.startswith("UPDATE runs SET status = 'running'"):
-                started[0] += 1
-                if started[0] == after_starts:
+                before, started[0] = started[0], started[0] + count
+                if before < after_starts <= started[0]:
                     pages = super().execute("PRAGMA page_count").fetchone()[0]
                     super().execute(f"PRAGMA max_page_count = {pages}")
+
+        def execute(self, sql, *args):
+            self._started(sql, 1)
             return super().execute(sql, *args)
+
+        def executemany(self, sql, rows):  # the runner's batches: a statement for the batch's started runs
+            rows = list(rows)
+            self._started(sql, len(rows))
+            return super().executemany(sql, rows)
 
     def connect(*args, **kwargs):
         con = real(*args, factory=Filling, **kwargs)

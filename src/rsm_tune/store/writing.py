@@ -119,19 +119,17 @@ class Writing:
 
         A full disk or an interruption leaves the store as it was before the batch.
         """
-        with self._writing() as con:
-            for run_id, t, worker in started:
-                con.execute("UPDATE runs SET status = 'running', attempts = attempts + 1, started = ?, worker = ? "
-                            "WHERE run_id = ?", (t, worker, run_id))
-            for run_id, o in finished:
-                con.execute(
-                    "UPDATE runs SET status = ?, error = ?, responses = ?, started = ?, finished = ?, duration = ?, "
-                    "worker = ?, stdout = ?, stderr = ? WHERE run_id = ?",
-                    (o["status"], o.get("error"), json.dumps(o.get("responses") or {}), o.get("started"),
-                     o.get("finished"), o.get("duration"), o.get("worker", ""), o.get("stdout"), o.get("stderr"),
-                     run_id))
-            for run_id in back_to_pending:
-                con.execute("UPDATE runs SET status = 'pending' WHERE run_id = ? AND status = 'running'", (run_id,))
+        with self._writing() as con:  # one statement a kind, in this order (executemany keeps the rows' order)
+            con.executemany("UPDATE runs SET status = 'running', attempts = attempts + 1, started = ?, worker = ? "
+                            "WHERE run_id = ?", [(t, worker, run_id) for run_id, t, worker in started])
+            con.executemany(
+                "UPDATE runs SET status = ?, error = ?, responses = ?, started = ?, finished = ?, duration = ?, "
+                "worker = ?, stdout = ?, stderr = ? WHERE run_id = ?",
+                [(o["status"], o.get("error"), json.dumps(o.get("responses") or {}), o.get("started"),
+                  o.get("finished"), o.get("duration"), o.get("worker", ""), o.get("stdout"), o.get("stderr"), run_id)
+                 for run_id, o in finished])
+            con.executemany("UPDATE runs SET status = 'pending' WHERE run_id = ? AND status = 'running'",
+                            [(run_id,) for run_id in back_to_pending])
 
     def note_death(self) -> dict | None:
         """Fold a death that :class:`RunningMark` noted into the store; what it found, or None.
