@@ -12,7 +12,7 @@ from rsm_tune.model import fit
 from rsm_tune.modelspec import ModelSpec, SpecStack
 from rsm_tune.optimize import optimize
 from rsm_tune.pointprediction import point_prediction
-from rsm_tune.report import drawing
+from rsm_tune.report import modelgrid
 
 F3 = [Factor("a", 0, 10), Factor("b", -2, 2), Factor("c", 100, 300)]
 
@@ -57,7 +57,7 @@ def test_fit_optimiser_figures_and_predict_give_the_same_prediction():
         spec = ModelSpec.from_stored(stored[r], F3)
         assert spec.terms == m.terms and spec.transform == m.transform
         assert m.predict(Z, coded=True).mean == pytest.approx(hand, rel=1e-9)
-        assert drawing.evaluate(stored[r], ["a", "b", "c"], Z) == pytest.approx(hand, rel=1e-9)
+        assert modelgrid.evaluate(stored[r], ["a", "b", "c"], Z) == pytest.approx(hand, rel=1e-9)
         assert stack.predict(Z)[r] == pytest.approx(hand, rel=1e-9)
         actual = np.column_stack([f.decode(Z[:, j]) for j, f in enumerate(F3)])
         assert spec.code(actual) == pytest.approx(Z, abs=1e-12)
@@ -67,7 +67,7 @@ def test_fit_optimiser_figures_and_predict_give_the_same_prediction():
     goals = [Goal("t", "minimize", 1.0, 6.0), Goal("q", "maximize", 1.0, 3.2)]
     best = optimize(fits, goals, starts=4, seed=0).best
     x = np.array([[best.factors_coded[n] for n in "abc"]])
-    drawn = {r: drawing.evaluate(stored[r], list("abc"), x) for r in fits}
+    drawn = {r: modelgrid.evaluate(stored[r], list("abc"), x) for r in fits}
     ds = {g.response: desirability(g, drawn[g.response]) for g in goals}
     assert best.desirability["overall"] == pytest.approx(float(overall(goals, ds)[0]), rel=1e-9)
     for r in fits:

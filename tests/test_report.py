@@ -557,7 +557,7 @@ def test_log_response_contours_and_surface_colour_on_a_log_scale_in_its_units():
     import numpy as np
     from matplotlib.colors import LogNorm
 
-    from rsm_tune.report import drawing, surfaces
+    from rsm_tune.report import modelgrid, surfaces
 
     resp, factors, units = _fitted("log")
     fig = surfaces.contour(resp, "t", factors, 0, 1, np.zeros(2), units)
@@ -565,7 +565,7 @@ def test_log_response_contours_and_surface_colour_on_a_log_scale_in_its_units():
     assert isinstance(cs.norm, LogNorm)
     ratios = cs.levels[1:] / cs.levels[:-1]
     assert np.allclose(ratios, ratios[0]) and ratios[0] > 1  # geometric levels
-    Z = drawing.evaluate(resp, ["x", "y"], np.zeros((1, 2)))[0]  # the centre, in ms (about e)
+    Z = modelgrid.evaluate(resp, ["x", "y"], np.zeros((1, 2)))[0]  # the centre, in ms (about e)
     assert cs.levels[0] < Z <= cs.levels[-1] and 1 < Z < 4
     fig.canvas.draw()
     bar = fig.axes[1]
@@ -697,10 +697,10 @@ def _sliced():
 def test_the_constraint_mask_is_the_constraint_evaluated_by_hand_on_the_figure_s_grid():
     import numpy as np
 
-    from rsm_tune.report import drawing, slices
+    from rsm_tune.report import modelgrid, slices
 
     factors, cons, ref = _sliced()
-    X, A, B = drawing._grid(factors, 0, 2, ref, 1.2, 41)  # the grid a contour predicts on (axial points: lim 1.2)
+    X, A, B = modelgrid._grid(factors, 0, 2, ref, 1.2, 41)  # the grid a contour predicts on (axial points: lim 1.2)
     ok = slices.constraint_mask(cons, factors, X, A.shape)
     u = np.linspace(-1.2, 1.2, 41)
     U, V = np.meshgrid(u, u)
@@ -714,7 +714,7 @@ def test_the_constraint_mask_is_the_constraint_evaluated_by_hand_on_the_figure_s
     assert L[0, [0, 2]] == pytest.approx([-1.2, 0.43]) and L[-1, [0, 2]] == pytest.approx([0.43, -1.2])
     # a slice the constraint's plane misses: over x and z with y at 30 (coded 1) the whole slice is outside
     far = np.array([0.0, 1.0, 1.0, 0.5])
-    X2, A2, _ = drawing._grid(factors, 0, 3, far, 0.1, 5)
+    X2, A2, _ = modelgrid._grid(factors, 0, 3, far, 0.1, 5)
     assert not slices.constraint_mask(cons, factors, X2, A2.shape).any()
     assert slices.constraint_boundaries(cons, factors, 0, 3, far, 0.1) == []
     assert slices.constraint_mask((), factors, X) is None and slices.constraint_boundaries((), factors, 0, 2, ref) == []
@@ -729,15 +729,15 @@ def test_a_constrained_contour_hatches_the_outside_and_draws_the_boundary(campai
 
     from rsm_tune.factors import Factor
     from rsm_tune.region import parse_constraint
-    from rsm_tune.report import drawing, surfaces
+    from rsm_tune.report import modelgrid, surfaces
 
     resp = _stored(campaign_dir)[0]["responses"]["out"]
     factors, ref = [Factor("x", -1, 1), Factor("y", -1, 1)], np.zeros(2)
     cons = (parse_constraint("x + y <= 0.5", ["x", "y"]),)
     fig = surfaces.contour(resp, "out", factors, 0, 1, ref, "", None, False, cons)
-    assert {drawing.OUTSIDE, "constraint boundary"} <= set(_legend_texts(fig))
+    assert {modelgrid.OUTSIDE, "constraint boundary"} <= set(_legend_texts(fig))
     ax = fig.axes[0]
-    assert any(drawing.HATCH in (getattr(c, "hatches", None) or []) for c in ax.collections)
+    assert any(modelgrid.HATCH in (getattr(c, "hatches", None) or []) for c in ax.collections)
     dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--" and len(ln.get_xdata()) > 2]
     assert len(dashed) == 1 and np.allclose(dashed[0].get_xdata() + dashed[0].get_ydata(), 0.5)
 
@@ -754,6 +754,6 @@ def test_a_constrained_contour_hatches_the_outside_and_draws_the_boundary(campai
     x, y = np.array(data[0]["x"]), np.array(data[0]["y"])
     outside = x[None, :] + y[:, None] > 0.5 + 1e-9  # on the plane is inside
     assert np.array_equal(np.array([[v is None for v in row] for row in data[0]["z"]]), outside)
-    assert data[1]["name"] == drawing.OUTSIDE and data[2]["name"] == "constraint boundary"
+    assert data[1]["name"] == modelgrid.OUTSIDE and data[2]["name"] == "constraint boundary"
     assert np.allclose(np.add(data[2]["x"], data[2]["y"]), 0.5, atol=1e-5)
     assert len(json.loads(interactive.surface_figure(resp, "out", factors, 0, 1, ref))["data"]) == 1

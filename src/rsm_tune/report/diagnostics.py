@@ -8,7 +8,8 @@ import numpy as np
 from scipy import stats
 
 from ..transforms import parse_transform
-from .drawing import LIMIT, POINT, _model_label, _scaled_label, _subplots
+from .drawing import _model_label, _scaled_label, _subplots
+from .modelgrid import LIMIT, POINT
 
 
 def normal_probability(resp: dict, name: str):

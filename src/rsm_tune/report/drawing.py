@@ -22,17 +22,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from ..transforms import label as transform_label  # noqa: E402
 from ..transforms import parse_transform  # noqa: E402
-from .modelgrid import (  # noqa: E402,F401 - re-exported: the figures modules read them here
-    HATCH,
-    LIMIT,
-    OUTSIDE,
-    POINT,
-    _grid,
-    _resp_label,
-    at_levels,
-    axis_label,
-    evaluate,
-)
+from .modelgrid import _resp_label  # noqa: E402
 
 STYLE = {"figure.dpi": 90, "axes.grid": True, "grid.alpha": 0.3, "axes.titlesize": 11, "axes.labelsize": 10,
          "font.size": 9, "axes.spines.top": False, "axes.spines.right": False, "legend.fontsize": 8}

@@ -9,18 +9,8 @@ import numpy as np
 
 from ..goals import Goal, desirability, overall, shortfall
 from ..summary import scenario_words
-from .drawing import (
-    LIMIT,
-    POINT,
-    _grid,
-    _layout,
-    _resp_label,
-    _subplots,
-    _title,
-    at_levels,
-    axis_label,
-    evaluate,
-)
+from .drawing import _layout, _subplots, _title
+from .modelgrid import LIMIT, POINT, _grid, _resp_label, at_levels, axis_label, evaluate
 from .slices import _constrained, _outside
 
 

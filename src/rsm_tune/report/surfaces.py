@@ -7,20 +7,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.ticker import FormatStrFormatter
 
-from .drawing import (
-    LIMIT,
-    OUTSIDE,
-    _colour_scale,
-    _figure,
-    _grid,
-    _layout,
-    _resp_label,
-    _subplots,
-    _title,
-    at_levels,
-    axis_label,
-    evaluate,
-)
+from .drawing import _colour_scale, _figure, _layout, _subplots, _title
+from .modelgrid import LIMIT, OUTSIDE, _grid, _resp_label, at_levels, axis_label, evaluate
 from .slices import _constrained, _outside
 
 
