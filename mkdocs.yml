@@ -80,3 +80,4 @@ nav:
       - Benchmarks: benchmarks.md
       - The test suite: tests.md
       - Layout: layout.md
+      - Design notes: design.md

@@ -174,3 +174,54 @@ def test_sphinx_roles_read_as_code():
     site = _site()
     assert site.plain_roles("see :func:`rsm_tune.fit` and :class:`~a.b.Name`, :py:meth:`x.y`; `z`") == \
         "see `rsm_tune.fit` and `a.b.Name`, `x.y`; `z`"
+
+
+def _design_section(title: str) -> str:
+    text = (DOCS / "design.md").read_text()
+    return text.split(f"## {title}\n", 1)[1].split("\n## ", 1)[0]
+
+
+def test_the_design_notes_flow_names_functions_that_live_where_it_says():
+    """issue 37: docs/design.md's one-way flow names, on each line, the functions of its arrows and the
+    modules they live in; each function must be defined in one of that line's modules, so the page cannot
+    outlive a rename."""
+    block = _design_section("The data flows one way").split("```")[1]
+    checked = 0
+    for line in block.strip().splitlines():
+        functions = re.findall(r"--(\w+)-->", line)
+        modules = re.findall(r"([\w/]+)\.py", line.rsplit("(", 1)[1]) if "(" in line else []
+        assert functions and modules, line
+        sources = []
+        for m in modules:
+            path = ROOT / "src" / "rsm_tune" / f"{m}.py"
+            sources.append(path.read_text() if path.exists() else "")
+        sources += [p.read_text() for m in modules if (ROOT / "src/rsm_tune" / m).is_dir()
+                    for p in (ROOT / "src/rsm_tune" / m).glob("*.py")]
+        for f in functions:
+            defined = any(re.search(rf"^(def|class) {f}\b|^    def {f}\b", s, re.M) for s in sources)
+            assert defined, f"{f} is not defined in {modules}"
+            checked += 1
+    assert checked >= 8
+
+
+def test_the_design_notes_types_are_frozen_dataclasses_with_to_dict():
+    """issue 37: every result class docs/design.md's "Types" names is a frozen dataclass with to_dict()."""
+    import dataclasses
+    import pkgutil
+
+    import planner
+    import rsm_tune
+
+    names = re.findall(r"`([A-Z]\w+)`", _design_section("Types"))
+    assert len(names) >= 10
+    found = {}
+    for pkg in (rsm_tune, planner):
+        for info in pkgutil.walk_packages(pkg.__path__, pkg.__name__ + "."):
+            if info.name.endswith("__main__") or any(k in info.name for k in ("interactive", "ompl", "smac")):
+                continue
+            mod = importlib.import_module(info.name)
+            found.update({n: getattr(mod, n) for n in names if hasattr(mod, n) and n not in found})
+    assert sorted(set(names) - set(found)) == []
+    for n, cls in found.items():
+        assert dataclasses.is_dataclass(cls) and cls.__dataclass_params__.frozen, n
+        assert callable(getattr(cls, "to_dict", None)), n
