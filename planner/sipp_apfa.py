@@ -278,10 +278,12 @@ def _timed_branch(work: _Work, last: int, leave: float, start, goal, speed: floa
 
 def workspace(g, si: SafeIntervals) -> _Work:
     """The search arrays for the safe intervals ``si`` of grid ``g``, built on first use and kept with the grid."""
-    key = ("sipp-apfa work", id(si))
-    if key not in g._cache or g._cache[key][0] is not si:
-        g._cache[key] = (si, _Work(len(si.lo)))
-    return g._cache[key][1]
+    # one slot: receding-horizon replanning makes new intervals at every replan, and a slot a set of
+    # intervals would keep every one of them alive with the grid (hundreds of MB a flight)
+    cached = g._cache.get("sipp-apfa work")
+    if cached is None or cached[0] is not si:
+        g._cache["sipp-apfa work"] = cached = (si, _Work(len(si.lo)))
+    return cached[1]
 
 
 def sipp_apfa(g, start, goal, params, dyn: Dynamics, si: SafeIntervals):
@@ -300,9 +302,10 @@ def sipp_apfa(g, start, goal, params, dyn: Dynamics, si: SafeIntervals):
     if si.start[cell + 1] == first or si.lo[first] > 0.0:
         return np.array([start]), np.array([0.0]), "no_path", 0, "a moving obstacle is at the start at t = 0"
     work = workspace(g, si)
-    if ("moving arrays", dyn) not in g._cache:
-        g._cache["moving arrays", dyn] = moving_arrays(dyn)
-    arrays = g._cache["moving arrays", dyn]
+    cached = g._cache.get("moving arrays")  # one slot, as the workspace's
+    if cached is None or not (cached[0] is dyn or cached[0] == dyn):
+        g._cache["moving arrays"] = cached = (dyn, moving_arrays(dyn))
+    arrays = cached[1]
     last, leave, expanded = sipp_apfa_kernel(
         *_grid_args(g), g.density(params["sense_radius"]).ravel(), start, goal, DIRECTIONS,
         params["k_att"], params["k_rep"], params["step"], params["rho0"], params["w1"], params["w2"],

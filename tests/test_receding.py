@@ -126,3 +126,16 @@ def test_the_warehouse_traffic_campaign_s_flights_are_valid_and_its_held_out_tra
     compare = yaml.safe_load((EXPERIMENTS / "warehouse_dynamic_compare.yaml").read_text())
     assert [a["name"] for a in compare["arms"]] == ["APFA* static", "SIPP-APFA*", "APFA* receding", "A* receding",
                                                        "RRTConnect", "RRTConnect receding"]
+
+
+@pytest.mark.parametrize("method", ["astar", "apfa"])
+def test_replanning_keeps_no_prediction_s_arrays_with_the_grid(method):
+    """A campaign flies hundreds of receding-horizon flights in one worker on one cached grid: each replan's safe
+    intervals and search arrays must not stay in the grid's cache (they did, 200-400 MB a warehouse flight)."""
+    from planner import grid
+
+    ws, _ = _hall(turn=True)
+    simulate(ws, START, GOAL, method=method, replan_every_s=0.5)
+    kept = set(grid(ws)._cache)
+    again = simulate(ws, START, GOAL, method=method, replan_every_s=0.25)
+    assert len(again.replans) > 10 and set(grid(ws)._cache) == kept
