@@ -6,8 +6,21 @@ reference measured beside them (this machine is shared and noisy):
 * A* against scikit-image's compiled Dijkstra (MCP_Geometric, fully connected)
   on the same occupancy grid: the same grid path length in at most 0.2 of its time, at 0.25 m
   and at 0.125 m;
-* APFA* at its default parameters: at most 0.1 of A*'s time, a path at most
-  1.05 x A*'s length, and a min clearance no smaller than A*'s;
+* APFA* at its default parameters: at most 0.1 of A*'s time and a path at most 1.05 x A*'s length;
+* APFA* with the gains the paper's method tunes (reports/apfa-ccd/tuned.yaml, made by
+  experiments/apfa_ccd.yaml): a min clearance no smaller than A*'s and no smaller than the clearance
+  that campaign demands (its ``min_clearance_m`` lower bound, 0.5 m). Why the tuned gains and not the
+  defaults: the paper's clearance claim (section 6.1, with 6.3 on altitude) is that A* "sometimes
+  approaches obstacles too closely, thereby violating the safety guidelines" while APFA*'s path "meets
+  the performance constraints", and the APFA* of its section 6 is the one whose parameters section 5.4
+  optimised under those constraints. The defaults are the centre of the paper's factor ranges, not a
+  tuned point: nothing in the paper makes them keep more clearance than A*, and they do not here
+  (0.402 m against A*'s 0.475 m; 16 of 38 waypoints within the 1 m safety distance against A*'s 3 of
+  40): their repulsion enters a cost that also prices length, so their path passes 0.40 m from the
+  storage tank's rim (0.1 m beyond the UAV's radius) where a detour costs more. That is the gains'
+  trade-off, which the tuning exists to set. Both paths have been the same since free space became
+  exact (every later commit plans them byte for byte alike), so no planner change moved either value;
+  the defaults' clearance is printed in the table beside the tuned gains';
 * each planner's time at 0.5, 0.25 and 0.125 m, to show how cost grows;
 * among moving obstacles (issue 40): the reference workshop with a forklift, a walking person and two
   drones, SIPP-APFA* against static APFA* on the same flights of the same map without them: at most 5 x its
@@ -135,6 +148,7 @@ def run(args):
     for m in METHODS:
         rows[m] = planner_runs(ws, m, 0.25, args.repeats)
     # A*'s grid path length: the plan without pitch raising, less the two end-point links
+    tuned = tuned_apfa(ws)
     raw = planner.plan(ws, method="astar", params={"raise_pitch": 0})
     ends = (np.linalg.norm(np.subtract(ws.start, g.centre(g.cell_of(ws.start))))
             + np.linalg.norm(np.subtract(ws.goal, g.centre(g.cell_of(ws.goal)))))
@@ -152,6 +166,9 @@ def run(args):
                   f"{mm['waypoints']:>10}{mm['min_clearance_m']:>12.3f}")
         else:
             print(f"{planner.METHOD_LABELS[m]:<22}{t * 1e3:>11.2f}{r.status:>12}")
+    tm = tuned["plan"].metrics
+    print(f"{'APFA* (tuned)':<22}{tm['runtime_s'] * 1e3:>11.2f}{tm['length_m']:>12.3f}{tm['expanded_nodes']:>10}"
+          f"{tm['waypoints']:>10}{tm['min_clearance_m']:>12.3f}  ({tuned['source']}, one plan)")
     print(f"A* grid path length {astar_grid_len:.6f} m vs Dijkstra {mcp_len:.6f} m over the same free cells "
           "(Dijkstra's moves may cut corners; A*'s keep the UAV radius along their whole length)")
 
@@ -180,8 +197,10 @@ def run(args):
         ("APFA* time / A* time <= 0.1", t_f / t_a <= 0.1, f"{t_f / t_a:.4f}"),
         ("APFA* length / A* length <= 1.05", f.ok and f.metrics["length_m"] / a.metrics["length_m"] <= 1.05,
          f"{f.metrics['length_m'] / a.metrics['length_m']:.4f}"),
-        ("APFA* min clearance >= A*'s", f.metrics["min_clearance_m"] >= a.metrics["min_clearance_m"],
-         f"{f.metrics['min_clearance_m']:.3f} vs {a.metrics['min_clearance_m']:.3f} m"),
+        ("tuned APFA* min clearance >= A*'s", tm["min_clearance_m"] >= a.metrics["min_clearance_m"],
+         f"{tm['min_clearance_m']:.3f} vs {a.metrics['min_clearance_m']:.3f} m"),
+        (f"tuned APFA* min clearance >= {tuned['lower']:g} m", tm["min_clearance_m"] >= tuned["lower"],
+         f"{tm['min_clearance_m']:.3f} m"),
     ]
     checks += dynamic_section(args.workshop, args.repeats)
     checks += ompl_section(ws, g, args.repeats)
@@ -190,6 +209,24 @@ def run(args):
     for name, ok, value in checks:
         print(f"  {'PASS' if ok else 'FAIL'}  {name:<46} {value}")
     return 0 if all(ok for _, ok, _ in checks) else 1
+
+
+#: the tuned gains of the paper's method on the reference flight, and the campaign that made them
+TUNED = ROOT / "reports" / "apfa-ccd" / "tuned.yaml"
+TUNING_CAMPAIGN = ROOT / "experiments" / "apfa_ccd.yaml"
+
+
+def tuned_apfa(ws) -> dict:
+    """APFA* with :data:`TUNED`'s gains on ``ws``'s flight: the plan, the file's name and the clearance that
+    :data:`TUNING_CAMPAIGN` demands (its ``min_clearance_m`` response's lower bound)."""
+    import yaml
+
+    from planner.params import load_params
+
+    responses = yaml.safe_load(TUNING_CAMPAIGN.read_text())["responses"]
+    lower = next(float(r["lower"]) for r in responses if r["name"] == "min_clearance_m")
+    plan = planner.plan(ws, method="apfa", params=dict(load_params(TUNED)))
+    return {"plan": plan, "source": TUNED.relative_to(ROOT).as_posix(), "lower": lower}
 
 
 #: the moving obstacles of the dynamic section: a forklift across the rack aisle's exit, a person walking along
