@@ -8,8 +8,18 @@ then to the goal with SIPP (A*'s or APFA*'s, :mod:`planner.sipp`, :mod:`planner.
 prediction, or with OMPL's RRTConnect (:mod:`planner.ompl`) around each predicted obstacle's sweep from the
 earliest time the UAV can be at a state (:mod:`planner.swept`: RRTConnect's goal tree has no time to check a
 moving obstacle at), seeded ``seed + k`` at the k-th replanning (from 0).  The UAV flies the new plan until the next
-replanning (or its arrival); a replanning that finds no path (the prediction puts an obstacle on the UAV, or
-walls it in) keeps the plan it flies.
+replanning (or its arrival).
+
+A replanning that finds no path (the prediction puts an obstacle on the UAV, or walls it in): RRTConnect's
+(:data:`HOVER_FALLBACK`, :func:`fall_back`) keeps the plan it flies if the rest of it keeps the UAV radius plus
+``dynamic_margin_m`` from the prediction at every moment (the certified bound of
+:func:`planner.dynamic.clearance_bound`), else hovers where the UAV is until the next replanning and then
+flies the rest of that plan, unless that replanning finds one; but if the prediction has an obstacle come
+onto the hover too, it flies on when that keeps it farther from the prediction until the next replanning.
+A hover counts in ``wait_s``; each such replanning is recorded in :attr:`RecedingResult.fallbacks`.
+RRTConnect plans no waits of its own, so without this it flew on into a predicted obstacle.  SIPP-A* and
+SIPP-APFA* plan their waits themselves; a replanning of theirs that finds no path keeps the plan it flies,
+predicted safe or not (their flights are as before the fallback).
 
 The simulation flies the true trajectories: ``collisions`` counts the moving obstacles the flown path meets
 (the certified bound of :func:`planner.dynamic.clearance_bound` under the UAV radius), ``near_misses`` those
@@ -36,6 +46,12 @@ from .voxelgrid import grid
 #: the methods a receding-horizon flight replans with
 RECEDING_METHODS = ("astar", "apfa", "rrtconnect")
 
+#: the methods whose failed replanning falls back on :func:`fall_back` (the others keep the plan they fly)
+HOVER_FALLBACK = ("rrtconnect",)
+
+#: what :func:`fall_back` did, as :attr:`RecedingResult.fallbacks` records it
+FALLBACKS = ("kept", "hovered", "flew on")
+
 #: the backward difference (s) that measures an obstacle's velocity of the moment
 SENSE_DT = 1e-6
 
@@ -43,7 +59,8 @@ SENSE_DT = 1e-6
 @dataclass(frozen=True)
 class RecedingResult:
     """A receding-horizon flight: status (``ok``: arrived; ``no_path``: no plan at t = 0; ``timeout``), the flown
-    timed path, the times it replanned, and its metrics."""
+    timed path, the times it replanned (found a plan), its metrics, and the replannings that found none and
+    fell back (:func:`fall_back`): ``(time, one of FALLBACKS)``."""
 
     status: str
     method: str
@@ -52,6 +69,7 @@ class RecedingResult:
     replans: tuple[float, ...] = ()
     metrics: dict = field(default_factory=dict)
     reason: str = ""
+    fallbacks: tuple[tuple[float, str], ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -60,7 +78,8 @@ class RecedingResult:
     def to_dict(self) -> dict:
         out = {"status": self.status, "method": self.method, "path": [[float(v) for v in p] for p in self.path],
                "times": [float(t) for t in self.times], "replans": list(self.replans), "metrics": dict(self.metrics)}
-        return {**out, "reason": self.reason} if self.reason else out
+        out = {**out, "reason": self.reason} if self.reason else out
+        return {**out, "fallbacks": [[t, how] for t, how in self.fallbacks]} if self.fallbacks else out
 
     def summary(self) -> str:
         m = self.metrics
@@ -69,7 +88,11 @@ class RecedingResult:
                 + f"\n  arrival {'-' if m['arrival_s'] is None else format(m['arrival_s'], '.2f')} s, "
                   f"{len(self.replans)} plans, collisions {m['collisions']}, "
                   f"near misses {m['near_misses']}, min clearance to moving obstacles "
-                  f"{m['min_dynamic_clearance_m']:.3f} m")
+                  f"{m['min_dynamic_clearance_m']:.3f} m"
+                + (f"\n  {len(self.fallbacks)} replannings found no path: "
+                   + ", ".join(f"{how} {sum(h == how for _, h in self.fallbacks)}" for how in FALLBACKS
+                               if any(h == how for _, h in self.fallbacks))
+                   + f" (waiting {m['wait_s']:.2f} s)" if self.fallbacks else ""))
 
 
 def predicted(ob: MovingObstacle, now: float, horizon_s: float, start: float | None = None) -> MovingObstacle:
@@ -102,6 +125,39 @@ def _leg(path: np.ndarray, times: np.ndarray, until: float) -> tuple[np.ndarray,
     keep = times < until
     end = position(path, times, [until])
     return np.vstack([path[keep], end]), np.concatenate([times[keep], [until]])
+
+
+def _rest(path: np.ndarray, times: np.ndarray, since: float) -> tuple[np.ndarray, np.ndarray]:
+    """The part of a timed path from ``since`` on (its first point interpolated)."""
+    keep = times > since
+    return np.vstack([position(path, times, [since]), path[keep]]), np.concatenate([[since], times[keep]])
+
+
+def predicted_clearance(path: np.ndarray, times: np.ndarray, seen: Dynamics, reach: float) -> float:
+    """The certified lower bound (:func:`planner.dynamic.clearance_bound`) of the distance from the timed path
+    (``times`` from the prediction's start) to the prediction ``seen``'s obstacles (inf without any)."""
+    return min((clearance_bound(path, times, ob, reach)[1] for ob in seen.moving), default=math.inf)
+
+
+def fall_back(plan: tuple[np.ndarray, np.ndarray], t0: float, until: float, seen: Dynamics, reach: float
+              ) -> tuple[tuple[np.ndarray, np.ndarray], str]:
+    """After a replanning that found no path: the timed ``plan`` (from t = 0) flown on (``"kept"``) if its rest
+    from ``t0`` (where the new plan would have started) keeps ``reach`` from the prediction ``seen`` (times from
+    ``t0``) at every moment; else the plan with a hover where the UAV is at ``t0`` until ``until`` (the next
+    replanning), its rest flown after the hover (``"hovered"``); but when the prediction has an obstacle come
+    within ``reach`` of the hover too, the plan flown on (``"flew on"``) if until ``until`` it keeps farther
+    from the prediction than the hover does."""
+    path, times = plan
+    rest, at = _rest(path, times, t0)
+    if predicted_clearance(rest, at - t0, seen, reach) >= reach - RESOLVED_M:
+        return plan, "kept"
+    wait = max(0.0, until - t0)
+    hover = predicted_clearance(rest[[0, 0]], np.array([0.0, wait]), seen, reach)
+    if hover < reach - RESOLVED_M and wait > 0 and \
+            predicted_clearance(*_leg(rest, at - t0, min(wait, float(at[-1] - t0))), seen, reach) > hover:
+        return plan, "flew on"
+    head, before = _leg(path, times, t0)
+    return (np.vstack([head, rest]), np.concatenate([before, at + wait])), "hovered"
 
 
 def _plan_from(g, p, goal, method, params, dyn: Dynamics, k: int):
@@ -161,10 +217,11 @@ def simulate(ws, start, goal, method: str = "astar", params=None, replan_every_s
     start, goal = np.asarray(start, float), np.asarray(goal, float)
     limit = max_time_s or 10.0 * float(np.linalg.norm(goal - start)) / truth.speed_mps + horizon_s
     plan, replans, now, attempts = None, [], 0.0, 0  # plan: the whole timed path from t = 0, flown and to fly
+    fallbacks = []
     while now < limit:
         p0, t0 = (start, 0.0) if plan is None else branch_point(*plan, now, finish=method == "astar")
         if plan is not None and t0 >= plan[1][-1]:  # it finishes its last move at the goal
-            return _result("ok", method, *plan, replans, ws, replan_every_s, near_miss_m)
+            return _result("ok", method, *plan, replans, ws, replan_every_s, near_miss_m, fallbacks=fallbacks)
         seen = Dynamics(tuple(predicted(ob, now, horizon_s, t0) for ob in truth.moving), truth.speed_mps,
                         truth.time_step_s, truth.margin_m)
         path, times, status, _, why = _plan_from(g, p0, goal, method, p, seen, attempts)
@@ -178,14 +235,18 @@ def simulate(ws, start, goal, method: str = "astar", params=None, replan_every_s
                 plan = (np.vstack([head, path[1:]]), np.concatenate([at, times[1:] + t0]))
         elif plan is None:
             return RecedingResult("no_path", method, np.array([start]), np.zeros(1), (), {}, why)
+        elif method in HOVER_FALLBACK:
+            plan, how = fall_back(plan, t0, now + replan_every_s, seen, ws.uav_radius + truth.margin_m)
+            fallbacks.append((now, how))
         if plan[1][-1] <= now + replan_every_s:  # arrives before the next replanning
-            return _result("ok", method, *plan, replans, ws, replan_every_s, near_miss_m)
+            return _result("ok", method, *plan, replans, ws, replan_every_s, near_miss_m, fallbacks=fallbacks)
         now += replan_every_s
     return _result("timeout", method, *_leg(*plan, limit), replans, ws, replan_every_s, near_miss_m,
-                   f"not at the goal after {limit:g} s")
+                   f"not at the goal after {limit:g} s", fallbacks)
 
 
-def _result(status, method, path, times, replans, ws, period, near_miss_m, reason="") -> RecedingResult:
+def _result(status, method, path, times, replans, ws, period, near_miss_m, reason="", fallbacks=()
+            ) -> RecedingResult:
     """The flown path's metrics against the true moving obstacles."""
     path, times = prune_timed(path, times)
     radius = ws.uav_radius
@@ -205,4 +266,5 @@ def _result(status, method, path, times, replans, ws, period, near_miss_m, reaso
                "wait_s": float(np.diff(times)[still].sum()) if len(still) else 0.0,
                "collisions": hits, "near_misses": near, "min_dynamic_clearance_m": float(least),
                "replan_every_s": float(period), "plans": len(replans)}
-    return RecedingResult(status, method, path, times, tuple(float(t) for t in replans), metrics, reason)
+    return RecedingResult(status, method, path, times, tuple(float(t) for t in replans), metrics, reason,
+                          tuple((float(t), how) for t, how in fallbacks))
