@@ -10,16 +10,16 @@ earliest time the UAV can be at a state (:mod:`planner.swept`: RRTConnect's goal
 moving obstacle at), seeded ``seed + k`` at the k-th replanning (from 0).  The UAV flies the new plan until the next
 replanning (or its arrival).
 
-A replanning that finds no path (the prediction puts an obstacle on the UAV, or walls it in): RRTConnect's
-(:data:`HOVER_FALLBACK`, :func:`fall_back`) keeps the plan it flies if the rest of it keeps the UAV radius plus
-``dynamic_margin_m`` from the prediction at every moment (the certified bound of
+A replanning that finds no path (the prediction puts an obstacle on the UAV, or walls it in) falls back
+(:data:`HOVER_FALLBACK`, :func:`fall_back`, every method): it keeps the plan it flies if the rest of it
+keeps the UAV radius plus ``dynamic_margin_m`` from the prediction at every moment (the certified bound of
 :func:`planner.dynamic.clearance_bound`), else hovers where the UAV is until the next replanning and then
 flies the rest of that plan, unless that replanning finds one; but if the prediction has an obstacle come
 onto the hover too, it flies on when that keeps it farther from the prediction until the next replanning.
 A hover counts in ``wait_s``; each such replanning is recorded in :attr:`RecedingResult.fallbacks`.
-RRTConnect plans no waits of its own, so without this it flew on into a predicted obstacle.  SIPP-A* and
-SIPP-APFA* plan their waits themselves; a replanning of theirs that finds no path keeps the plan it flies,
-predicted safe or not (their flights are as before the fallback).
+Without it the UAV flew on into a predicted obstacle: RRTConnect plans no waits of its own, and SIPP-A*'s
+and SIPP-APFA*'s waits are in the plans they find, so a replanning of theirs that found none kept the plan it
+flew, predicted safe or not (a door closing the only corridor was met by all three).
 
 The simulation flies the true trajectories: ``collisions`` counts the moving obstacles the flown path meets
 (the certified bound of :func:`planner.dynamic.clearance_bound` under the UAV radius), ``near_misses`` those
@@ -47,7 +47,7 @@ from .voxelgrid import grid
 RECEDING_METHODS = ("astar", "apfa", "rrtconnect")
 
 #: the methods whose failed replanning falls back on :func:`fall_back` (the others keep the plan they fly)
-HOVER_FALLBACK = ("rrtconnect",)
+HOVER_FALLBACK = RECEDING_METHODS
 
 #: what :func:`fall_back` did, as :attr:`RecedingResult.fallbacks` records it
 FALLBACKS = ("kept", "hovered", "flew on")

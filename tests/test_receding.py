@@ -40,8 +40,13 @@ def test_a_turning_forklift_hits_a_uav_that_replans_seldom_and_misses_one_that_r
     slow = simulate(ws, START, GOAL, method=method, replan_every_s=1.0)
     fast = simulate(ws, START, GOAL, method=method, replan_every_s=0.5)
     assert once.ok and slow.ok and fast.ok
-    for r in (once, slow):  # the prediction at t = 0 (and at 1 s, 2 s) has the forklift stay in its lane
-        assert _flown_distance(r, rows) < RADIUS and r.metrics["collisions"] == 1
+    # the prediction at t = 0 has the forklift stay in its lane: planned once, the UAV meets it
+    assert _flown_distance(once, rows) < RADIUS and once.metrics["collisions"] == 1
+    # replanning every second, the replannings at 3 and 4 s see the turned forklift on the UAV and find no path:
+    # the UAV hovers (planner.receding.fall_back) and passes it closer than the near miss's 0.5 m
+    assert [how for _, how in slow.fallbacks] == ["hovered", "hovered"] and slow.metrics["wait_s"] > 0
+    assert RADIUS <= _flown_distance(slow, rows) < RADIUS + 0.5
+    assert slow.metrics["collisions"] == 0 and slow.metrics["near_misses"] == 1
     assert _flown_distance(fast, rows) >= RADIUS and fast.metrics["collisions"] == 0
     assert fast.metrics["min_dynamic_clearance_m"] == pytest.approx(_flown_distance(fast, rows), abs=0.02)
     assert fast.metrics["arrival_s"] > once.metrics["arrival_s"]  # it waited or went round

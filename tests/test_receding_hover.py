@@ -112,12 +112,13 @@ def test_rrtconnect_flies_on_when_the_plan_stays_clear_of_what_blocks_the_replan
     assert moving == pytest.approx(0.45, abs=1e-6) and r.metrics["collisions"] == 0 and static >= RADIUS
 
 
-@pytest.mark.xfail(strict=True, reason="SIPP-APFA*'s receding mode has no fallback (planner.receding.HOVER_FALLBACK "
-                                       "leaves it out, so that receding APFA*'s flights stay as they were): it keeps "
-                                       "its plan into the closed door")
-def test_receding_apfa_would_hover_at_the_door_too():
+@pytest.mark.parametrize("method", ["apfa", "astar"])
+def test_receding_sipp_planners_hover_at_the_door_too(method):
+    """SIPP-APFA* and SIPP-A* plan their own waits, but a replanning that finds no path (the door predicted
+    closed on the corridor) falls back as RRTConnect's does: without it both flew into the door."""
     ws = _hall(WALLS, DOOR_MIN, DOOR_MAX, DOOR)
-    r = simulate(ws, START, GOAL, method="apfa", replan_every_s=1.0, horizon_s=5.0)
+    r = simulate(ws, START, GOAL, method=method, replan_every_s=1.0, horizon_s=5.0)
+    assert r.ok and any(how == "hovered" for _, how in r.fallbacks) and r.metrics["collisions"] == 0
     assert r.metrics["wait_s"] > 0 and _clearances(r, DOOR_MIN, DOOR_MAX, DOOR, WALLS)[0] >= RADIUS
 
 
