@@ -191,8 +191,8 @@ def test_the_tost_is_statsmodels_ttost_paired():
         b = a + shift + rng.normal(0, 0.05, 40)
         p, lower, upper = ttost_paired(a, b, -margin, margin)
         got = tost_paired(a, b, margin)
-        assert got["p"] == pytest.approx(p) and got["p_lower"] == pytest.approx(lower[1])
-        assert got["p_upper"] == pytest.approx(upper[1]) and got["equivalent"] == (p < 0.05)
+        assert got.p == pytest.approx(p) and got.p_lower == pytest.approx(lower[1])
+        assert got.p_upper == pytest.approx(upper[1]) and got.equivalent == (p < 0.05)
 
 
 def test_over_all_with_the_flights_averaged_uses_one_model_per_flight(tmp_path):

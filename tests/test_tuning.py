@@ -330,15 +330,19 @@ def test_the_figure_draws_no_failed_flight_as_zero():
     import matplotlib.pyplot as plt
 
     from rsm_tune.report.goalplots import tuner_desirability
+    from rsm_tune.tunerresult import MethodEntry, TunerResult, TunerVerdict
 
     def entry(out, d, failed=False):
-        e = {"heldout": {"out": out, "desirability": d}}
-        return {**e, "failed": {"runs": 2, "text": "failed: 2 of 2 runs (held-out)"}} if failed else e
+        return MethodEntry(seeds=list(range(len(d))), calls=[], points=[], training_desirability=[],
+                           heldout={"out": out, "desirability": d}, note=None, stats={},
+                           failed={"runs": 2, "text": "failed: 2 of 2 runs (held-out)"} if failed else None)
 
-    result = {"budget": 4, "responses": ["out"], "heldout_scenarios": [{"name": "h1"}, {"name": "h2"}],
-              "methods": {"rsm": entry([[9.0, 7.0], [None, None]], [[0.8, 0.4], [None, None]]),  # seed 2: both failed
-                          "random": entry([[8.0, None]], [[0.5, None]]),  # a failed flight has no D
-                          "defaults": entry([[None, None]], [[None, None]], failed=True)}}
+    methods = {"rsm": entry([[9.0, 7.0], [None, None]], [[0.8, 0.4], [None, None]]),  # seed 2: both failed
+               "random": entry([[8.0, None]], [[0.5, None]]),  # a failed flight has no D
+               "defaults": entry([[None, None]], [[None, None]], failed=True)}
+    result = TunerResult(name="toy", campaign="toy.yaml", budget=4, workshop=None, seeds=[1], responses=["out"],
+                         units={}, limits={}, goals={}, heldout_scenarios=[{"name": "h1"}, {"name": "h2"}],
+                         methods=methods, tests=[], verdict=TunerVerdict(None, None, False, ""))
     fig = tuner_desirability(result)
     ax = fig.axes[0]
     from matplotlib.collections import PathCollection

@@ -141,13 +141,13 @@ def test_paired_test_against_scipy():
     a = np.array([1.0, 2.5, 3.0, 4.2, 5.1])
     b = np.array([1.2, 2.0, 3.3, 3.9, 4.0])
     t = paired_test(a, b)
-    assert t["t"] == pytest.approx(stats.ttest_rel(a, b).statistic) and t["p_t"] == pytest.approx(
+    assert t.t == pytest.approx(stats.ttest_rel(a, b).statistic) and t.p_t == pytest.approx(
         stats.ttest_rel(a, b).pvalue)
-    assert t["p_wilcoxon"] == pytest.approx(stats.wilcoxon(a, b).pvalue) and t["note"] is None
-    assert t["mean_diff"] == pytest.approx((a - b).mean())
+    assert t.p_wilcoxon == pytest.approx(stats.wilcoxon(a, b).pvalue) and t.note is None
+    assert t.mean_diff == pytest.approx((a - b).mean())
     same = paired_test(a, a.copy())
-    assert same["t"] is None and "all zero" in same["note"]
-    assert "too few" in paired_test(np.array([1.0, np.nan]), np.array([2.0, 3.0]))["note"]
+    assert same.t is None and "all zero" in same.note
+    assert "too few" in paired_test(np.array([1.0, np.nan]), np.array([2.0, 3.0])).note
 
 
 def _power_by_nct(dz: float, n: int) -> float:
@@ -162,19 +162,20 @@ def test_each_difference_has_its_confidence_interval_effect_size_and_power():
     a = np.linspace(1.0, 2.0, len(d))
     got = paired_test(a + d, a)
     ci = stats.ttest_1samp(d, 0.0).confidence_interval(0.95)
-    assert got["ci95"] == pytest.approx([ci.low, ci.high], rel=1e-12)
+    assert got.effect.ci95 == pytest.approx((ci.low, ci.high), rel=1e-12)
     dz = d.mean() / d.std(ddof=1)
-    assert got["effect_size"] == pytest.approx(dz, rel=1e-12)
-    assert got["power"] == pytest.approx(_power_by_nct(dz, len(d)), rel=1e-6)
+    assert got.effect.effect_size == pytest.approx(dz, rel=1e-12)
+    assert got.effect.power == pytest.approx(_power_by_nct(dz, len(d)), rel=1e-6)
     # the fewest pairs with 80 % power, by counting up with the noncentral t
     need = next(n for n in range(2, 10_000) if _power_by_nct(dz, n) >= 0.8)
-    assert got["n_needed"] == need
+    assert got.effect.n_needed == need
     small = 0.2  # a small effect: hundreds of pairs
     assert pairs_needed(small) == next(n for n in range(2, 10_000) if _power_by_nct(small, n) >= 0.8)
     assert pairs_needed(0.0) is None and pairs_needed(1e-6) is None  # no effect, or beyond a million pairs
     # every difference the same: the interval is the point, no SD, no effect size
     same = paired_test(a + 0.5, a)
-    assert same["ci95"] == pytest.approx([0.5, 0.5]) and same["effect_size"] is None and same["n_needed"] is None
+    assert same.effect.ci95 == pytest.approx((0.5, 0.5)) and same.effect.effect_size is None
+    assert same.effect.n_needed is None
 
 
 def test_random_heldout_scenarios_without_a_sampler_name_the_key_to_add(tmp_path):

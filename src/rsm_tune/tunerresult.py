@@ -1,11 +1,12 @@
 """The tuner comparison's result and its judgement: tuners.json is :class:`TunerResult`'s ``to_dict()``.
 
-Each method's entry (:func:`method_entry`): its answers per seed, their held-out values and summaries; the
-judgement (:func:`judge`): paired tests between the methods over the held-out flights (each method's
-per-flight D averaged over its seeds, ``scipy.stats.ttest_rel`` and ``wilcoxon`` with the difference's
-95 % CI, effect size and power, :func:`rsm_tune.pairedtests.paired_test`) and the winner, the method with the
-highest held-out desirability (:class:`TunerVerdict`).  A method every run of which failed is left out of
-both; with fewer than two methods left, nothing is compared.  :mod:`rsm_tune.tuning` runs the comparison.
+Each method's entry (:func:`method_entry`, a :class:`MethodEntry`): its answers per seed, their held-out values
+and summaries; the judgement (:func:`judge`): paired tests between the methods over the held-out flights (each
+method's per-flight D averaged over its seeds, ``scipy.stats.ttest_rel`` and ``wilcoxon`` with the difference's
+95 % CI, effect size and power, :func:`rsm_tune.pairedtests.paired_test`; a :class:`MethodTest` each) and the
+winner, the method with the highest held-out desirability (:class:`TunerVerdict`).  A method every run of which
+failed is left out of both; with fewer than two methods left, nothing is compared.
+:mod:`rsm_tune.tuning` runs the comparison.
 """
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ from itertools import combinations
 import numpy as np
 
 from .flightlimits import campaign_limits, count_held
-from .pairedtests import paired_test
+from .pairedtests import PairedTest, paired_test
 from .records import Shaped
 from .summary import human, number, scenario_words, table
 from .tuned import tuned_params
@@ -53,6 +54,94 @@ class TunerVerdict(Shaped):
 
 
 @dataclass(frozen=True, eq=False)
+class MethodEntry(Shaped):
+    """One method's entry of tuners.json (:func:`method_entry`): its JSON holds these keys in this order, the
+    optional ones only where they apply (not None here).
+
+    Attributes
+    ----------
+    seeds, calls : list of int
+        The seeds and each seed's evaluations.
+    points : list of dict or None
+        Each seed's answer (the parameters set; ``{}`` the target's defaults, None a failed answer).
+    training_desirability : list of float or None
+    heldout : dict
+        Response (and ``desirability``) -> per seed, per held-out flight, the value (None where it failed).
+    note : str or None
+        The tuner's note on its answers.
+    stats : dict
+        tuners.json's ``summary``: key (``training_desirability``, ``calls``, each response, ``desirability``
+        and each spread response) -> ``{mean, sd, n}`` over the seeds.
+    limits : dict, optional
+        Response -> per seed, on how many held-out flights its limit held (with limits only).
+    failed : dict, optional
+        ``{"runs", "stage", "error", "text"}`` when every training or held-out run failed.
+    schedule, heldout_points : list, optional
+        A scheduling tuner's gain schedule per seed, and the gains each seed flew on each held-out flight.
+    """
+
+    seeds: list
+    calls: list
+    points: list
+    training_desirability: list
+    heldout: dict
+    note: str | None
+    stats: dict
+    limits: dict | None = None
+    failed: dict | None = None
+    schedule: list | None = None
+    heldout_points: list | None = None
+
+    #: the keys of the JSON entry, in its order (``summary`` is :attr:`stats`)
+    KEYS = ("seeds", "calls", "points", "training_desirability", "heldout", "note", "summary", "limits", "failed",
+            "schedule", "heldout_points")
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "MethodEntry":
+        """The entry of a tuners.json method's mapping (its :meth:`to_dict`)."""
+        return cls(**{("stats" if k == "summary" else k): data.get(k) for k in cls.KEYS})
+
+    def to_dict(self) -> dict:
+        values = {k: getattr(self, "stats" if k == "summary" else k) for k in self.KEYS}
+        return {k: v for k, v in values.items() if v is not None or k == "note"}
+
+    def summary(self) -> str:
+        """``held-out D 0.712 ± 0.031 over 3 seeds`` (or the failure, when every run failed)."""
+        if self.failed is not None:
+            return self.failed["text"]
+        d = self.stats["desirability"]
+        sd = "" if d["sd"] is None else f" ± {number(d['sd'], '.2g')}"
+        return f"held-out D {number(d['mean'], '.3f')}{sd} over {d['n']} seed(s)"
+
+
+@dataclass(frozen=True, eq=False)
+class MethodTest(Shaped):
+    """A paired test between two methods over the held-out flights: tuners.json's ``tests`` hold
+    ``{"a", "b", **test.to_dict()}`` (:class:`rsm_tune.pairedtests.PairedTest`'s keys after ``a`` and ``b``).
+
+    Attributes
+    ----------
+    a, b : str
+        The methods; differences are ``a - b``.
+    test : PairedTest
+    """
+
+    a: str
+    b: str
+    test: PairedTest
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "MethodTest":
+        return cls(data["a"], data["b"], PairedTest.from_dict(data))
+
+    def to_dict(self) -> dict:
+        return {"a": self.a, "b": self.b, **self.test.to_dict()}
+
+    def summary(self) -> str:
+        return f"{self.a} vs {self.b}: {self.test.summary()}"
+
+
+@dataclass(frozen=True, eq=False)
 class TunerResult(Shaped):
     """A tuner comparison: tuners.json is its :meth:`to_dict`, these keys in this order.
 
@@ -68,12 +157,12 @@ class TunerResult(Shaped):
         Response -> its goal (``Goal.to_dict()``).
     heldout_scenarios : list of dict
     methods : dict
-        Method -> its entry (:func:`method_entry`): ``seeds``, ``calls``, ``points``,
+        Method -> its :class:`MethodEntry` (:func:`method_entry`): ``seeds``, ``calls``, ``points``,
         ``training_desirability``, ``heldout`` (key -> per seed, per flight), ``note``, ``summary`` (key ->
         ``{mean, sd, n}`` over the seeds), and where they apply ``limits``, ``failed``, ``schedule`` and
         ``heldout_points``.
-    tests : list of dict
-        ``{"a", "b", **paired_test}`` for each pair of methods with successful runs.
+    tests : list of MethodTest
+        ``{"a", "b", **paired_test}`` in the JSON, for each pair of methods with successful runs.
     verdict : TunerVerdict
     """
 
@@ -97,10 +186,14 @@ class TunerResult(Shaped):
     @classmethod
     def from_dict(cls, data: dict) -> "TunerResult":
         """The result of tuners.json's content (its :meth:`to_dict`)."""
-        return cls(**{k: data[k] for k in cls.KEYS}, verdict=TunerVerdict.from_dict(data["verdict"]))
+        typed = {"methods": {m: MethodEntry.from_dict(e) for m, e in data["methods"].items()},
+                 "tests": [MethodTest.from_dict(t) for t in data["tests"]]}
+        return cls(**{k: typed.get(k, data[k]) for k in cls.KEYS}, verdict=TunerVerdict.from_dict(data["verdict"]))
 
     def to_dict(self) -> dict:
-        return {**{k: getattr(self, k) for k in self.KEYS}, "verdict": self.verdict.to_dict()}
+        typed = {"methods": {m: e.to_dict() for m, e in self.methods.items()},
+                 "tests": [t.to_dict() for t in self.tests]}
+        return {**{k: typed.get(k, getattr(self, k)) for k in self.KEYS}, "verdict": self.verdict.to_dict()}
 
     def summary(self) -> str:
         """A text table of the methods, then the verdict."""
@@ -123,52 +216,85 @@ def _spread(values: list[float]) -> dict:
             "n": int(len(v))}
 
 
-def method_entry(c, answers, heldout: list[dict], names, failed: dict | None = None) -> dict:
-    """tuners.json's entry of one method; ``failed`` (see :func:`_failure`) leaves it without a desirability."""
+def method_entry(c, answers, heldout: list[dict], names, failed: dict | None = None) -> MethodEntry:
+    """tuners.json's entry of one method.
+
+    Parameters
+    ----------
+    c : FrozenSpec
+        The campaign's parts (its per-run responses, spreads and limits).
+    answers : list of (int, Tuned)
+        Each seed and the tuner's answer for it.
+    heldout : list of dict
+        Per seed, key (each per-run response and ``desirability``) -> its values on the held-out flights.
+    names : list of str
+        The target's parameter names (for the points' parameters, :func:`rsm_tune.tuned.tuned_params`).
+    failed : dict, optional
+        ``{"runs", "stage", "error", "text"}`` (see :func:`rsm_tune.tuning._failure`): the entry then has no
+        desirability.
+
+    Returns
+    -------
+    MethodEntry
+    """
     keys = list(c.per_run_names) + ["desirability"]
-    entry = {"seeds": [s for s, _ in answers], "calls": [t.calls for _, t in answers],
-             "points": [None if t.failed else tuned_params(c, t.point, names) if t.point else {} for _, t in answers],
-             "training_desirability": [t.training_desirability for _, t in answers],
-             "heldout": {k: [_lists(h[k]) for h in heldout] for k in keys},
-             "note": answers[0][1].note}
-    entry["summary"] = {"training_desirability": _spread(entry["training_desirability"]),
-                        "calls": _spread(entry["calls"]),
-                        **{k: _spread([float(np.nanmean(h[k])) if np.isfinite(h[k]).any() else None for h in heldout])
-                           for k in keys},
-                        **{k: _spread([_sd(h[src]) for h in heldout]) for k, src in c.spreads.items()}}
+    training = [t.training_desirability for _, t in answers]
+    calls = [t.calls for _, t in answers]
+    stats = {"training_desirability": _spread(training), "calls": _spread(calls),
+             **{k: _spread([float(np.nanmean(h[k])) if np.isfinite(h[k]).any() else None for h in heldout])
+                for k in keys},
+             **{k: _spread([_sd(h[src]) for h in heldout]) for k, src in c.spreads.items()}}
     limits = campaign_limits(c)
+    held = None
     if limits:  # on how many held-out flights each limit held, per seed (issue 36)
-        entry["limits"] = {r: [count_held(h[r], lo, hi) for h in heldout] for r, (lo, hi) in limits.items()
-                           if all(r in h for h in heldout)}
+        held = {r: [count_held(h[r], lo, hi) for h in heldout] for r, (lo, hi) in limits.items()
+                if all(r in h for h in heldout)}
     if failed:
-        entry["failed"] = failed
         for k in ("training_desirability", "desirability"):
-            entry["summary"][k] = _spread([])
-    return entry
+            stats[k] = _spread([])
+    return MethodEntry(
+        seeds=[s for s, _ in answers], calls=calls,
+        points=[None if t.failed else tuned_params(c, t.point, names) if t.point else {} for _, t in answers],
+        training_desirability=training, heldout={k: [_lists(h[k]) for h in heldout] for k in keys},
+        note=answers[0][1].note, stats=stats, limits=held, failed=failed or None)
 
 
 def judge(every: dict, n_flights: int, w: dict) -> tuple[list, TunerVerdict]:
-    """Paired tests between the methods with successful runs over the flights (per-flight D averaged over
-    seeds), and the winner; ``compared`` is false when a method failed and fewer than two are left.  ``w``:
-    the target's words for its scenarios (:func:`rsm_tune.summary.scenario_words`)."""
-    methods = {m: e for m, e in every.items() if "failed" not in e}
+    """Paired tests between the methods with successful runs over the flights, and the winner.
+
+    Parameters
+    ----------
+    every : dict
+        Method -> its :class:`MethodEntry`.
+    n_flights : int
+        The held-out flights.
+    w : dict
+        The target's words for its scenarios (:func:`rsm_tune.summary.scenario_words`).
+
+    Returns
+    -------
+    tests : list of MethodTest
+        Each pair of methods with successful runs, per-flight D averaged over the seeds.
+    verdict : TunerVerdict
+        ``compared`` false when a method failed and fewer than two are left.
+    """
+    methods = {m: e for m, e in every.items() if e.failed is None}
     failed = [m for m in every if m not in methods]
     if failed and len(methods) < 2:
         return [], TunerVerdict(**_nothing_compared(every, methods, failed))
-    per_flight = {m: _flight_means(e["heldout"]["desirability"]) for m, e in methods.items()}
-    tests = [{"a": a, "b": b, **paired_test(per_flight[a], per_flight[b], w["flight"])}
+    per_flight = {m: _flight_means(e.heldout["desirability"]) for m, e in methods.items()}
+    tests = [MethodTest(a, b, paired_test(per_flight[a], per_flight[b], w["flight"]))
              for a, b in combinations(methods, 2)]
-    ranked = sorted(methods, key=lambda m: -(methods[m]["summary"]["desirability"]["mean"] or 0.0))
+    d = {m: methods[m].stats["desirability"]["mean"] or 0.0 for m in methods}
+    ranked = sorted(methods, key=lambda m: -d[m])
     win = ranked[0]
-    d = {m: methods[m]["summary"]["desirability"]["mean"] or 0.0 for m in methods}
     verdict = {"method": win, "heldout_desirability": d[win], "compared": True}
     if len(ranked) > 1:
         second = ranked[1]
-        t = next(x for x in tests if {x["a"], x["b"]} == {win, second})
-        ps = [p for p in (t["p_t"], t["p_wilcoxon"]) if p is not None]
-        sig = bool(ps) and max(ps) < 0.05
-        tested = t["note"] or (f"paired over {t['n']} {w['flights']}: t-test p = {t['p_t']:.3g}, Wilcoxon p = "
-                               f"{t['p_wilcoxon']:.3g}; {effect_words(t, w['flights'])}")
+        t = next(x.test for x in tests if {x.a, x.b} == {win, second})
+        sig = t.significant
+        tested = t.note or (f"paired over {t.n} {w['flights']}: t-test p = {t.p_t:.3g}, Wilcoxon p = "
+                            f"{t.p_wilcoxon:.3g}; {effect_words(t, w['flights'])}")
         verdict.update({"runner_up": second, "by": d[win] - d[second], "significant": sig, "statement": (
             f"{win} wins: held-out desirability {d[win]:.3f} against {d[second]:.3f} for {second} "
             f"(+{d[win] - d[second]:.3f}; {tested}; "
@@ -187,22 +313,23 @@ def _flight_means(seeds: list[list]) -> np.ndarray:
     return np.where(n > 0, np.nansum(d, axis=0) / np.maximum(n, 1), np.nan)
 
 
-def effect_words(t: dict, flights: str = "flights") -> str:
+def effect_words(t: PairedTest, flights: str = "flights") -> str:
     """A paired test's difference (a - b, or tuned - other) with its 95 % CI, effect size and power, in words:
     ``difference +0.012, 95 % CI -0.010 to +0.034, effect size d_z 0.12, power 0.10; 80 % power needs 540 flights``
     (no brackets: the statement goes into Markdown as it is)."""
-    if t.get("ci95") is None or t.get("effect_size") is None:
-        return f"difference {t['mean_diff']:+.3g}" if t.get("mean_diff") is not None else "no difference"
-    lo, hi = t["ci95"]
-    need = (f"80 % power needs {t['n_needed']:,} {flights}" if t.get("n_needed") is not None
+    e = t.effect
+    if e.ci95 is None or e.effect_size is None:
+        return f"difference {t.mean_diff:+.3g}" if t.mean_diff is not None else "no difference"
+    lo, hi = e.ci95
+    need = (f"80 % power needs {e.n_needed:,} {flights}" if e.n_needed is not None
             else "80 % power needs more than a million")
-    return (f"difference {t['mean_diff']:+.3g}, 95 % CI {lo:+.3g} to {hi:+.3g}, effect size d_z "
-            f"{t['effect_size']:.2f}, power {t['power']:.2f}; {need}")
+    return (f"difference {t.mean_diff:+.3g}, 95 % CI {lo:+.3g} to {hi:+.3g}, effect size d_z "
+            f"{e.effect_size:.2f}, power {e.power:.2f}; {need}")
 
 
 def _failed_list(every: dict, failed: list[str]) -> str:
     """The failed methods with their counts, then the first error (of the first method that has one)."""
-    fs = [every[m]["failed"] for m in failed]
+    fs = [every[m].failed for m in failed]
     errors = [f["error"] for f in fs if f["error"]]
     return ", ".join(f"{m} ({f['runs']} of {f['runs']} {f['stage']} runs)" for m, f in zip(failed, fs)) + (
         f"; the first error: {errors[0]}" if errors else "")
@@ -212,7 +339,7 @@ def _nothing_compared(every: dict, methods: dict, failed: list[str]) -> dict:
     """The verdict when a method failed and fewer than two methods have successful runs."""
     left = "no method has a successful run"
     for m, e in methods.items():  # at most one
-        left = f"{m} alone has successful runs, held-out desirability {e['summary']['desirability']['mean'] or 0.0:.3f}"
+        left = f"{m} alone has successful runs, held-out desirability {e.stats['desirability']['mean'] or 0.0:.3f}"
     return {"method": None, "heldout_desirability": None, "compared": False,
             "statement": f"Nothing could be compared: {left}. Left out, every run failed: "
                          f"{_failed_list(every, failed)}."}
@@ -234,11 +361,11 @@ def tuners_summary(result) -> str:
 
     rows = []
     for m, e in result.methods.items():
-        s = e["summary"]
+        s = e.stats
         held = [ms(s, "desirability", ".3f")] + [ms(s, r) for r in result.responses]
-        if "failed" in e:
-            held = [e["failed"]["text"]] + [""] * (len(held) - 1)
-        rows.append([m, ms(s, "calls", ".3g"), ms(s, "training_desirability", ".3f")] + held + [len(e["seeds"])])
+        if e.failed is not None:
+            held = [e.failed["text"]] + [""] * (len(held) - 1)
+        rows.append([m, ms(s, "calls", ".3g"), ms(s, "training_desirability", ".3f")] + held + [len(e.seeds)])
     head = ["method", "calls", "training D", "held-out D"] + list(result.responses) + ["seeds"]
     flights = scenario_words({"workshop": result.workshop})["flights"]
     return "\n".join([f"{result.name}: budget {result.budget} evaluations, "

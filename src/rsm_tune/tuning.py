@@ -38,7 +38,7 @@ methods left, nothing is compared: the verdict's ``compared`` is false.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional
 
@@ -65,7 +65,7 @@ from .store import every_run_failed
 from .summary import scenario_words
 from .targets import check_runs, target_params
 from .tuned import target_parameter_names
-from .tunerresult import TunerResult, judge, method_entry, tuners_summary
+from .tunerresult import MethodEntry, TunerResult, judge, method_entry, tuners_summary
 from .tuners import CHECKS, METHODS, RANDOMISED, Problem, Tuned, evaluation_params, filled_goals, first_error
 from .tuners.rsm import design_points
 from .validation import flight_desirabilities
@@ -264,7 +264,7 @@ def _failure(problem: Problem, kind: str, ids: list[int]) -> dict | None:
     return every_run_failed(runs, "training" if kind == "tune" else "held-out")
 
 
-def _judged(problem: Problem, m: str, answers: list, heldout: list[dict], names) -> dict:
+def _judged(problem: Problem, m: str, answers: list, heldout: list[dict], names) -> MethodEntry:
     """A method's entry: its answers flown on the held-out scenarios (not a failed answer), and whether every
     one of its training runs, or of its held-out runs, failed."""
     flown = [None if t.failed else _scheduled(problem, t.schedule, heldout) if t.schedule else t.point
@@ -273,8 +273,8 @@ def _judged(problem: Problem, m: str, answers: list, heldout: list[dict], names)
     failed = _failure(problem, "tune", list(problem.runs.get(m, {}))) or _failure(problem, "heldout", ids)
     entry = method_entry(problem.campaign, answers, values, names, failed)
     if any(t.schedule for _, t in answers):
-        entry["schedule"] = [t.schedule for _, t in answers]
-        entry["heldout_points"] = [f if isinstance(f, list) else None for f in flown]
+        entry = replace(entry, schedule=[t.schedule for _, t in answers],
+                        heldout_points=[f if isinstance(f, list) else None for f in flown])
     return entry
 
 

@@ -110,10 +110,10 @@ def _desirability(goals, values: dict, points: dict, tested: list[str], failed: 
                    "at_means": float(flight_desirabilities(goals, means[p])[0])} for p in points}
     for p in failed:
         summary[p] = {"mean": None, "sd": None, "at_means": None}
-    tests = [{"against": o, **paired_test(per[TUNED], per[o], unit)} for o in tested]
+    tests = [{"against": o, **paired_test(per[TUNED], per[o], unit).to_dict()} for o in tested]
     if margin is not None:
         for t in tests:
-            t["tost"] = tost_paired(per[TUNED], per[t["against"]], margin)
+            t["tost"] = tost_paired(per[TUNED], per[t["against"]], margin).to_dict()
     return {"per_scenario": {p: [None] * len(per[p]) if p in failed else [float(x) for x in per[p]]
                              for p in points},
             "summary": summary, "tests": tests}
@@ -151,7 +151,7 @@ def validation_stats(frame: pd.DataFrame, points: dict, scenarios: list[dict], r
         out["responses"][r] = {
             "per_scenario": {p: [None if not np.isfinite(x) else float(x) for x in v[p]] for p in points},
             "summary": {p: _summary(v[p]) for p in points},
-            "tests": [{"against": o, **paired_test(v[TUNED], v[o], unit)} for o in tested],
+            "tests": [{"against": o, **paired_test(v[TUNED], v[o], unit).to_dict()} for o in tested],
             "gap": _gap(fits.get(r), point, v[TUNED]),
         }
     goals = [g for g in goals if g.goal != "none" and g.response in values]

@@ -184,28 +184,33 @@ def pareto_plot(optimum: dict, units: dict | None = None):
     return fig
 
 
-def _flown(entry: dict, responses: list[str]) -> list[int]:
-    """The seeds of a tuners.json method entry with a held-out flight that came back (a response on it);
-    none for a method whose every run failed.  A seed whose every flight failed has no D, not 0."""
-    if "failed" in entry:
+def _flown(entry, responses: list[str]) -> list[int]:
+    """The seeds of a method's entry (:class:`rsm_tune.tunerresult.MethodEntry`) with a held-out flight that came
+    back (a response on it); none for a method whose every run failed.  A seed whose every flight failed has no
+    D, not 0."""
+    if entry.failed is not None:
         return []
-    held = entry["heldout"]
+    held = entry.heldout
     n = len(held["desirability"])
     return [k for k in range(n) if any(v is not None for r in responses for v in held.get(r, [[]] * n)[k])]
 
 
-def tuner_desirability(result: dict):
+def tuner_desirability(result):
     """Held-out desirability per method: one dot a seed (its mean over the flights), a bar at their mean.
 
     A method whose every run failed, or a seed whose every flight failed, is no dot at 0: the method's
     column says "failed" instead.
+
+    Parameters
+    ----------
+    result : TunerResult
     """
-    methods = list(result["methods"])
+    methods = list(result.methods)
     fig, ax = _subplots((6.4, 3.6))
     for i, m in enumerate(methods):
-        entry = result["methods"][m]
-        seeds = entry["heldout"]["desirability"]
-        per_seed = [float(np.mean([d for d in seeds[k] if d is not None])) for k in _flown(entry, result["responses"])
+        entry = result.methods[m]
+        seeds = entry.heldout["desirability"]
+        per_seed = [float(np.mean([d for d in seeds[k] if d is not None])) for k in _flown(entry, result.responses)
                     if any(d is not None for d in seeds[k])]  # a failed run has no D (null), not 0
         if not per_seed:
             ax.text(i, 0.5, "failed", ha="center", va="center", color="#d62728", transform=ax.get_xaxis_transform())
@@ -215,8 +220,8 @@ def tuner_desirability(result: dict):
         ax.hlines(np.mean(per_seed), i - 0.3, i + 0.3, color="#d62728", lw=2, zorder=2)
     ax.set_xticks(range(len(methods)), methods)
     ax.set_ylabel("held-out desirability")
-    ax.set_title(f"Each seed's chosen point on {len(result['heldout_scenarios'])} held-out "
-                 f"{scenario_words(result)['flights']} "
-                 f"(budget {result['budget']})")
+    ax.set_title(f"Each seed's chosen point on {len(result.heldout_scenarios)} held-out "
+                 f"{scenario_words({'workshop': result.workshop})['flights']} "
+                 f"(budget {result.budget})")
     fig.tight_layout()
     return fig
