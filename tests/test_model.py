@@ -243,9 +243,9 @@ def test_box_cox_on_a_log_normal_response():
     rng = np.random.default_rng(6)
     d["y"] = np.exp(2 + 0.8 * X[:, 0] + 0.5 * X[:, 1] + rng.normal(0, 0.05, len(X)))
     bc = fit(d, F3, "y", model="linear").box_cox
-    lo, hi = bc["ci"]
+    lo, hi = bc.ci
     assert lo <= 0 <= hi and not lo <= 1 <= hi
-    assert bc["recommended"] == "log"
+    assert bc.recommended == "log"
     M = np.column_stack([np.ones(len(X)), X])
     y = d.y.to_numpy()
     gm = np.exp(np.log(y).mean())
@@ -253,8 +253,8 @@ def test_box_cox_on_a_log_normal_response():
     def sse(lam):
         z = gm * np.log(y) if lam == 0 else (y ** lam - 1) / (lam * gm ** (lam - 1))
         return ((z - M @ np.linalg.lstsq(M, z, rcond=None)[0]) ** 2).sum()
-    assert sse(bc["lambda"]) <= min(sse(bc["lambda"] - 0.01), sse(bc["lambda"] + 0.01))
-    limit = sse(bc["lambda"]) * (1 + stats.t.ppf(0.975, 20 - 4) ** 2 / 16)
+    assert sse(bc.lam) <= min(sse(bc.lam - 0.01), sse(bc.lam + 0.01))
+    limit = sse(bc.lam) * (1 + stats.t.ppf(0.975, 20 - 4) ** 2 / 16)
     assert sse(lo) == pytest.approx(limit, rel=1e-6) and sse(hi) == pytest.approx(limit, rel=1e-6)
     logged = fit(d, F3, "y", model="linear", transform="log")
     assert logged.coefficients.coef[1] == pytest.approx(0.8, abs=0.05)

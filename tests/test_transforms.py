@@ -125,12 +125,12 @@ def test_box_cox_says_when_lambda_sits_at_the_edge_of_its_grid():
     X = np.column_stack([np.ones(15), x])
     # y^-4 is exactly linear in x: the likelihood rises past the grid's lower end, -3
     low = box_cox((2 + x) ** -0.25, X)
-    assert low["edge"] == "lower" and low["lambda"] == pytest.approx(-3, abs=1e-4)
-    assert "lower edge of the grid [-3, 3]" in low["note"]
+    assert low.edge == "lower" and low.lam == pytest.approx(-3, abs=1e-4)
+    assert "lower edge of the grid [-3, 3]" in low.note
     high = box_cox((2 + x) ** 0.25, X)  # y^4 linear: past the upper end
-    assert high["edge"] == "upper" and "at least 3" in high["note"]
+    assert high.edge == "upper" and "at least 3" in high.note
     inside = box_cox(np.exp(x + 0.1 * np.sin(7 * x)), X)  # a log-linear response: lambda near 0
-    assert inside["edge"] is None and inside["note"] is None and abs(inside["lambda"]) < 0.5
+    assert inside.edge is None and inside.note is None and abs(inside.lam) < 0.5
     m = fit(pd.DataFrame({"x": x, "y": (2 + x) ** -0.25}), ["x"], "y", model="linear")
     assert m.to_dict()["box_cox"]["edge"] == "lower" and "lower edge" in m.summary()
 
@@ -200,3 +200,50 @@ def test_bounds_without_a_logit_clip_predictions_and_say_so():
     assert stored.mean(pts).max() <= 1.0
     with pytest.raises(InputError, match=r"s: run \d+: value [\d.]+ lies outside its bounds \[0, 0.95\]"):
         fit(d, F2, "s", bounds=(0, 0.95))
+
+
+def test_box_cox_is_a_typed_result_whose_lambda_is_scipys():
+    """issue 37, typed results: box_cox returns a frozen BoxCox; with the intercept alone its best lambda is
+    scipy.stats.boxcox's maximum-likelihood lambda (the normalised transform's SS is the profile likelihood)."""
+    import dataclasses
+
+    from rsm_tune.transforms import BoxCox, BoxCoxCurve, box_cox
+    rng = np.random.default_rng(11)
+    y = np.exp(rng.normal(1.0, 0.8, 40))
+    X = np.ones((40, 1))
+    bc = box_cox(y, X)
+    assert isinstance(bc, BoxCox) and isinstance(bc.curve, BoxCoxCurve)
+    _, lam = stats.boxcox(y)
+    assert bc.lam == pytest.approx(lam, abs=1e-4)
+    gm = np.exp(np.log(y).mean())
+
+    def sse(L):  # the normalised transform's residual SS about its mean, by hand
+        z = gm * np.log(y) if L == 0 else (y ** L - 1) / (L * gm ** (L - 1))
+        return float(((z - z.mean()) ** 2).sum())
+    assert bc.sse_min == pytest.approx(sse(bc.lam), rel=1e-9)
+    limit = sse(bc.lam) * (1 + stats.t.ppf(0.975, 39) ** 2 / 39)
+    assert bc.curve.limit == pytest.approx(np.log(limit), rel=1e-9)
+    assert sse(bc.ci[0]) == pytest.approx(limit, rel=1e-6) and sse(bc.ci[1]) == pytest.approx(limit, rel=1e-6)
+    assert bc.curve.lambdas == pytest.approx(np.linspace(-3, 3, 121).tolist())
+    assert bc.curve.ln_sse[60] == pytest.approx(np.log(sse(0.0)), rel=1e-9)  # the grid's middle: lambda 0
+    assert bc.recommended == "log" and bc.edge is None and bc.note is None
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        bc.lam = 1.0
+
+
+def test_box_cox_json_keeps_todays_keys_and_the_summary_its_line():
+    from rsm_tune.transforms import BoxCox, box_cox
+    x = np.linspace(-1, 1, 15)
+    X = np.column_stack([np.ones(15), x])
+    bc = box_cox(np.exp(x + 0.1 * np.sin(7 * x)), X)
+    data = bc.to_dict()
+    assert list(data) == ["lambda", "ci", "recommended", "sse_min", "edge", "note", "curve"]
+    assert list(data["curve"]) == ["lambda", "ln_sse", "limit"]
+    assert data["lambda"] == bc.lam and data["ci"] == list(bc.ci) and isinstance(data["ci"], list)
+    assert BoxCox.from_dict(data).to_dict() == data
+    assert bc.summary() == (f"Box-Cox: best lambda {bc.lam:.3f}, 95% CI [{bc.ci[0]:.3f}, {bc.ci[1]:.3f}], "
+                            f"recommended transform: {bc.recommended}")
+    low = box_cox((2 + x) ** -0.25, X)
+    assert low.summary().endswith(f" ({low.note})") and "lower edge" in low.note
+    without = BoxCox(0.5, (0.1, 0.9), "sqrt", 1.0)  # no curve (SS_min 0): the key is left out
+    assert list(without.to_dict()) == ["lambda", "ci", "recommended", "sse_min", "edge", "note"]

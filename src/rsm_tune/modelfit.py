@@ -19,7 +19,7 @@ from .modelspec import ModelSpec
 from .records import Record, plain
 from .stationary import StationaryPoint
 from .summary import model_summary
-from .transforms import decreasing
+from .transforms import BoxCox, decreasing
 
 
 @dataclass(frozen=True)
@@ -169,7 +169,7 @@ class ModelFit:
     equation_actual: str
     coefficients_actual: dict
     stationary_point: StationaryPoint | None
-    box_cox: dict | None
+    box_cox: BoxCox | None
     diagnostics: pd.DataFrame
     predictor: Predictor = field(repr=False)
     coded_runs: np.ndarray = field(repr=False)
@@ -276,7 +276,7 @@ class ModelFit:
             "equation_coded": self.equation_coded, "equation_actual": self.equation_actual,
             "coefficients_actual": self.coefficients_actual,
             "stationary_point": plain(self.stationary_point),
-            "box_cox": self.box_cox,
+            "box_cox": None if self.box_cox is None else self.box_cox.to_dict(),
             "diagnostics": records(self.diagnostics),
             "warnings": list(self.warnings),
         }

@@ -149,10 +149,8 @@ def model_summary(m) -> str:
             "Final equation in actual units:", f"  {equation(tidy(m.coefficients_actual), lhs)}"]
     canonical = _canonical_text(m)
     out += [""] + canonical if canonical else []
-    if m.box_cox:
-        bc = m.box_cox
-        out.append(f"Box-Cox: best lambda {bc['lambda']:.3f}, 95% CI [{bc['ci'][0]:.3f}, {bc['ci'][1]:.3f}], "
-                   f"recommended transform: {bc['recommended']}" + (f" ({bc['note']})" if bc.get("note") else ""))
+    if m.box_cox is not None:
+        out.append(m.box_cox.summary())
     return "\n".join(out)
 
 

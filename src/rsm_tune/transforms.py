@@ -28,12 +28,14 @@ residual degrees of freedom.  The recommended transform is the standard power
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 from scipy import optimize, stats
 
 from .errors import InputError, excerpt
+from .records import Shaped
 
 STANDARD = {-1.0: "inverse", -0.5: "power:-0.5", 0.0: "log", 0.5: "sqrt", 1.0: "none", 2.0: "power:2",
             3.0: "power:3"}
@@ -163,7 +165,87 @@ def _boxcox_sse(lam: float, y: np.ndarray, X: np.ndarray, gm: float) -> float:
     return float(r @ r)
 
 
-def box_cox(y: np.ndarray, X: np.ndarray, lo: float = -3.0, hi: float = 3.0) -> dict | None:
+@dataclass(frozen=True, eq=False)
+class BoxCoxCurve(Shaped):
+    """The Box-Cox plot's numbers: JSON ``{"lambda", "ln_sse", "limit"}``.
+
+    Attributes
+    ----------
+    lambdas : list of float
+        The searched grid of lambdas (JSON ``lambda``).
+    ln_sse : list of float
+        ln SS(L) at each.
+    limit : float
+        ln of the 95 % interval's limit on SS(L).
+    """
+
+    lambdas: list
+    ln_sse: list
+    limit: float
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "BoxCoxCurve":
+        return cls(data["lambda"], data["ln_sse"], data["limit"])
+
+    def to_dict(self) -> dict:
+        return {"lambda": self.lambdas, "ln_sse": self.ln_sse, "limit": self.limit}
+
+    def summary(self) -> str:
+        return f"ln SS over {len(self.lambdas)} lambdas from {self.lambdas[0]:g} to {self.lambdas[-1]:g}"
+
+
+@dataclass(frozen=True, eq=False)
+class BoxCox(Shaped):
+    """A Box-Cox search (:func:`box_cox`): analysis.json's ``box_cox`` of a response, ``{"lambda", "ci",
+    "recommended", "sse_min", "edge", "note", "curve"}`` in this order (``curve`` absent when SS_min is 0).
+
+    Attributes
+    ----------
+    lam : float
+        The best lambda (JSON ``lambda``).
+    ci : tuple of float
+        Its approximate 95 % interval ``(left, right)`` (the grid's ends when SS_min is 0).
+    recommended : str
+        The transform recommended (see the module docstring).
+    sse_min : float
+        SS at the best lambda.
+    edge : {"lower", "upper"} or None
+        The end of the searched grid the best lambda sits at (within 1e-4), else None.
+    note : str or None
+        ``edge`` in words.
+    curve : BoxCoxCurve or None
+        The plot's numbers.
+    """
+
+    lam: float
+    ci: tuple
+    recommended: str
+    sse_min: float
+    edge: str | None = None
+    note: str | None = None
+    curve: BoxCoxCurve | None = None
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "BoxCox":
+        """The search of analysis.json's ``box_cox`` (its :meth:`to_dict`)."""
+        curve = data.get("curve")
+        return cls(data["lambda"], tuple(data["ci"]), data["recommended"], data["sse_min"], data.get("edge"),
+                   data.get("note"), None if curve is None else BoxCoxCurve.from_dict(curve))
+
+    def to_dict(self) -> dict:
+        out = {"lambda": self.lam, "ci": list(self.ci), "recommended": self.recommended, "sse_min": self.sse_min,
+               "edge": self.edge, "note": self.note}
+        if self.curve is not None:
+            out["curve"] = self.curve.to_dict()
+        return out
+
+    def summary(self) -> str:
+        """``Box-Cox: best lambda 0.021, 95% CI [-0.412, 0.455], recommended transform: log`` (and the note)."""
+        return (f"Box-Cox: best lambda {self.lam:.3f}, 95% CI [{self.ci[0]:.3f}, {self.ci[1]:.3f}], "
+                f"recommended transform: {self.recommended}" + (f" ({self.note})" if self.note else ""))
+
+
+def box_cox(y: np.ndarray, X: np.ndarray, lo: float = -3.0, hi: float = 3.0) -> BoxCox | None:
     """Best lambda, its 95 % interval and the recommended transform; None unless y > 0.
 
     ``edge`` is ``"lower"`` or ``"upper"`` when the best lambda sits at that end of the searched grid
@@ -176,6 +258,13 @@ def box_cox(y: np.ndarray, X: np.ndarray, lo: float = -3.0, hi: float = 3.0) -> 
         The response, untransformed.
     X : array
         The model matrix (n x p).
+    lo, hi : float
+        The ends of the grid of lambdas searched.
+
+    Returns
+    -------
+    BoxCox or None
+        None for a response not all positive, or without residual degrees of freedom.
     """
     y = np.asarray(y, dtype=float)
     n, p = X.shape
@@ -191,11 +280,11 @@ def box_cox(y: np.ndarray, X: np.ndarray, lo: float = -3.0, hi: float = 3.0) -> 
                                    options={"xatol": 1e-8})
     best, smin = float(res.x), float(res.fun)
     edge = "lower" if best - lo <= 1e-4 else "upper" if hi - best <= 1e-4 else None
-    at_edge = {"edge": edge, "note": None if edge is None else
-               f"the best lambda sits at the {edge} edge of the grid [{lo:g}, {hi:g}]: the likelihood may keep rising "
-               f"beyond it, so the best lambda is {'at most' if edge == 'lower' else 'at least'} {best:.3g}"}
+    note = None if edge is None else (
+        f"the best lambda sits at the {edge} edge of the grid [{lo:g}, {hi:g}]: the likelihood may keep rising "
+        f"beyond it, so the best lambda is {'at most' if edge == 'lower' else 'at least'} {best:.3g}")
     if smin <= 0:
-        return {"lambda": best, "ci": [lo, hi], "recommended": "none", "sse_min": smin, **at_edge}
+        return BoxCox(best, (lo, hi), "none", smin, edge, note)
     limit = smin * (1.0 + stats.t.ppf(0.975, df) ** 2 / df)
 
     def excess(lam):
@@ -208,7 +297,6 @@ def box_cox(y: np.ndarray, X: np.ndarray, lo: float = -3.0, hi: float = 3.0) -> 
         rec = "none"
     else:  # the standard power nearest the best lambda, inside the interval when one is
         rec = STANDARD[min(inside or STANDARD, key=lambda s: abs(s - best))]
-    return {"lambda": best, "ci": [float(left), float(right)], "recommended": rec, "sse_min": smin, **at_edge,
-            "curve": {"lambda": grid.tolist(), "ln_sse": np.log(np.maximum(sse, 1e-300)).tolist(),
-                      "limit": math.log(limit)}}
+    curve = BoxCoxCurve(grid.tolist(), np.log(np.maximum(sse, 1e-300)).tolist(), math.log(limit))
+    return BoxCox(best, (float(left), float(right)), rec, smin, edge, note, curve)
 
