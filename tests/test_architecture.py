@@ -258,3 +258,35 @@ def test_nothing_below_the_loops_calls_back_into_the_campaign():
                     node.func.attr in methods and _held_campaign(node.func.value):
                 found.append(f"{path.relative_to(PKG)}:{node.lineno} calls {ast.unparse(node.func)}()")
     assert not found, found
+
+
+#: the functions whose results crossed a module boundary as dicts whose keys only their writer knew (issue 37,
+#: typed results), and the readers of the files the report reads back: each returns a frozen dataclass
+TYPED_RESULTS = {"rsm_tune.pairedtests": ("paired_test", "paired_effect", "tost_paired"),
+                 "rsm_tune.transforms": ("box_cox",), "rsm_tune.tunerresult": ("method_entry",),
+                 "rsm_tune.storedanalysis": ("stored_analysis",), "rsm_tune.validationresult": ("validation_result",)}
+
+
+def test_the_results_are_typed_not_dicts():
+    """issue 37, no result dict crossing a module boundary: the functions above are annotated to return frozen
+    dataclasses with summary() and to_dict() (None aside), and the paired test, called, gives one."""
+    import dataclasses
+    import types
+    import typing
+
+    import numpy as np
+
+    for module, names in TYPED_RESULTS.items():
+        mod = importlib.import_module(module)
+        for name in names:
+            ret = typing.get_type_hints(getattr(mod, name))["return"]
+            kinds = [k for k in (typing.get_args(ret) if isinstance(ret, types.UnionType) else (ret,))
+                     if k is not type(None)]
+            assert kinds, f"{module}.{name} has no return annotation"
+            for k in kinds:
+                assert dataclasses.is_dataclass(k) and k.__dataclass_params__.frozen, f"{module}.{name} -> {k}"
+                assert callable(getattr(k, "summary", None)) and callable(getattr(k, "to_dict", None)), k
+    from rsm_tune.pairedtests import paired_test
+
+    got = paired_test(np.array([1.0, 2.0, 4.0]), np.array([1.5, 2.2, 3.1]))
+    assert dataclasses.is_dataclass(got) and not isinstance(got, dict)

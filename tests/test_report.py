@@ -333,6 +333,31 @@ def test_compiled_templates_are_cached_and_a_full_disk_only_leaves_them_uncached
     assert text() == first and not list(cache.iterdir()) and compiled
 
 
+def test_the_report_reads_typed_results(campaign_dir):
+    """issue 37, typed results: the report reads analysis.json and optimum.json as StoredAnalysis and Optimum
+    (what the report step hands it), to the same text as from the files' mappings; its answer box reads them."""
+    from rsm_tune.campaignfolder import load_stored_campaign
+    from rsm_tune.optimum import Optimum
+    from rsm_tune.report.answer import _answer, analysis_alpha
+    from rsm_tune.store import Store
+    from rsm_tune.storedanalysis import StoredAnalysis
+
+    render = sys.modules["rsm_tune.report.render"]
+    analysis, optimum = _stored(campaign_dir)
+    with Store(campaign_dir) as store:
+        c, frame = load_stored_campaign(campaign_dir).frozen, store.frame()
+    typed, opt = StoredAnalysis.from_dict(analysis), Optimum.from_dict(optimum)
+    assert render.render(c, frame, campaign_dir, typed, opt, figures=False) == \
+        render.render(c, frame, campaign_dir, analysis, optimum, figures=False)
+    box = _answer(c, typed, opt, None, None)
+    best = optimum["solutions"][0]
+    assert box["D"] == best["desirability"]["overall"] and analysis_alpha(c, typed) == analysis["options"]["alpha"]
+    assert [(m["name"], m["adj_r2"], m["verdict"].trust) for m in box["models"]] == [
+        (r, d["fit"]["adj_r2"], d["verdict"]["trust"]) for r, d in analysis["responses"].items()]
+    assert [(x["name"], x["goal"], x["mean"]) for x in box["responses"]] == [
+        (r, optimum["goals"][r]["goal"], p["mean"]) for r, p in best["predicted"].items()]
+
+
 def test_report_command(campaign_dir, tmp_path):
     (campaign_dir / "report.md").unlink()
     proc = run_cli("report", campaign_dir, "--format", "md")

@@ -38,6 +38,9 @@ _EXPORTS = {
     "ValidationResult": "validationresult", "ComparisonResult": "comparison", "MetricVerdict": "comparison",
     "TunerResult": "tunerresult", "TunerVerdict": "tunerresult", "Verdict": "verdicts",
     "OptimumVerdict": "verdicts", "Schedule": "schedule", "ScheduledGains": "schedule",
+    "PairedTest": "pairedtests", "PairedEffect": "pairedtests", "Tost": "pairedtests", "BoxCox": "transforms",
+    "BoxCoxCurve": "transforms", "MethodEntry": "tunerresult", "MethodTest": "tunerresult",
+    "StoredAnalysis": "storedanalysis", "StoredFit": "storedanalysis",
     # the contracts a plug-in implements
     "RunStatus": "contracts", "Target": "contracts", "Sampler": "contracts", "FiguresHook": "contracts",
     "Executor": "contracts",

@@ -37,6 +37,7 @@ from .stepcontext import (
     _validated_point,
     _validation_labels,
 )
+from .storedanalysis import StoredAnalysis
 from .summary import scenario_words
 from .targets import check_runs
 from .tuned import confirms, tuned_text
@@ -290,8 +291,10 @@ class ReportStep(Step):
         self.stale = _of_another_optimum(load, ctx.spec.factors)
         frame = relative_frame(ctx.spec, ctx.runtime.seeded, ctx.store).drop(columns=["params", "worker"],
                                                                             errors="ignore")  # unshown
-        self.drawn = render_report(ctx.spec, frame, ctx.out, load.get("analysis.json"), load.get("optimum.json"),
-                                   load.get("confirmation.json"), self.formats, validation=load.get("validation.json"),
+        analysis, optimum, validation = (load.get(n) for n in ("analysis.json", "optimum.json", "validation.json"))
+        self.drawn = render_report(ctx.spec, frame, ctx.out, analysis and StoredAnalysis.from_dict(analysis),
+                                   optimum and Optimum.from_dict(optimum), load.get("confirmation.json"), self.formats,
+                                   validation=validation and ValidationResult.from_dict(validation),
                                    steepest=load.get("steepest.json"), quiet=ctx.quiet, figures=self.figures,
                                    evaluation=load.get("evaluation.json"),
                                    previous=None if self.redraw else self.outputs.figure_hashes("report"))

@@ -1,6 +1,11 @@
 """Which figures a campaign report draws, and their titles and file names: per response its diagnostics,
 perturbation, surfaces and contours (the factor pairs that matter, at each level of a categorical factor);
 the goals' desirability ramps and the overall desirability; the overlay plots and the Pareto front.
+
+The analysis and the optimum come in typed (:class:`rsm_tune.storedanalysis.StoredAnalysis`,
+:class:`rsm_tune.optimum.Optimum`); a figure's arguments are their ``to_dict()`` parts, the JSON as stored:
+each figure's inputs hash (:mod:`rsm_tune.report.figuretasks`) is of its arguments, and the drawing code
+reads that JSON.
 """
 from __future__ import annotations
 
@@ -8,7 +13,9 @@ from itertools import combinations
 
 import numpy as np
 
+from ..optimum import Optimum, Solution
 from ..paths import file_stem
+from ..storedanalysis import StoredAnalysis
 from . import interactive, modelgrid
 from .answer import analysis_alpha
 from .figuretasks import _Figures
@@ -42,9 +49,10 @@ def _influential(resp: dict, names: list[str], numeric=None) -> list[int]:
     return [numeric[i] for i in np.argsort(spans)[::-1]]
 
 
-def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, ref: np.ndarray,
+def _response_entries(campaign, frame, analysis: StoredAnalysis | None, figs: _Figures, ref: np.ndarray,
                       optimum: bool = False, interactive_surfaces: bool = False) -> list[dict]:
-    """Per response: its name, units, stored analysis and figures (diagnostics, perturbation, surfaces);
+    """Per response: its name, units, stored model (``data``, a :class:`StoredFit`) and figures (diagnostics,
+    perturbation, surfaces);
     ``optimum``: ``ref`` is the optimum, marked on the surfaces and contours; ``interactive_surfaces``: each
     surface carries its plotly figure too (``interactive``), which the HTML report draws instead of the PNG."""
     factors, names = campaign.factors, campaign.factor_names
@@ -52,12 +60,13 @@ def _response_entries(campaign, frame, analysis: dict | None, figs: _Figures, re
     reference = "the optimum" if optimum else "the design centre"
     entries = []
     for r in campaign.response_names:
-        resp = (analysis or {}).get("responses", {}).get(r)
-        if resp is None:
+        stored = analysis.responses.get(r) if analysis is not None else None
+        if stored is None:
             continue
+        resp = stored.to_dict()  # the figures' argument: the entry of analysis.json
         safe = file_stem(r)
         u = units.get(r, "")
-        entry = {"name": r, "units": u, "data": resp, "figures": []}
+        entry = {"name": r, "units": u, "data": stored, "figures": []}
         for fn, args, title in (("normal_probability", (resp, r), "normal probability"),
                                 ("residuals_vs_predicted", (resp, r, u), "residuals vs predicted"),
                                 ("residuals_vs_run", (resp, r), "residuals vs run"),
@@ -114,23 +123,30 @@ def _levels_drawn(factors, ref: np.ndarray, frame):
         yield at, abs(ref[j] - i) < 1e-9, rows, f"_at_{file_stem(str(level))}"
 
 
-def _optimum_figures(campaign, analysis: dict | None, optimum: dict, best: dict, figs: _Figures,
+def _stored(analysis: StoredAnalysis, optimum: Optimum) -> tuple[dict, dict]:
+    """The figures' arguments of the analysis and the optimum: analysis.json's ``responses`` and optimum.json's
+    ``goals``, as stored."""
+    return {r: f.to_dict() for r, f in analysis.responses.items()}, {r: g.to_dict() for r, g in optimum.goals.items()}
+
+
+def _optimum_figures(campaign, analysis: StoredAnalysis | None, optimum: Optimum, best: Solution, figs: _Figures,
                      ref: np.ndarray) -> list[dict]:
     """Each goal's desirability ramp, and the overall desirability over the two most influential factors."""
     factors, names = campaign.factors, campaign.factor_names
     units = {r.name: r.units for r in campaign.responses}
     out = []
-    for r, g in optimum["goals"].items():
-        if g["goal"] == "none":
+    for r, g in optimum.goals.items():
+        if g.goal == "none":
             continue
         out.append({"title": f"{r}: desirability", "path": figs.save(
-            "desirability_ramp", (g, r, best["predicted"][r]["mean"], units.get(r, "")),
+            "desirability_ramp", (g.to_dict(), r, best.predicted[r]["mean"], units.get(r, "")),
             f"desirability_{file_stem(r)}.png")})
     if len([f for f in factors if not f.categorical]) >= 2 and analysis:
+        responses, goals = _stored(analysis, optimum)
         score = np.zeros(len(names))
-        for r in optimum["goals"]:
-            if r in analysis["responses"]:
-                order = _influential(analysis["responses"][r], names,
+        for r in goals:
+            if r in responses:
+                order = _influential(responses[r], names,
                                      [j for j, f in enumerate(factors) if not f.categorical])
                 for rank, j in enumerate(order):
                     score[j] += len(names) - rank
@@ -139,27 +155,29 @@ def _optimum_figures(campaign, analysis: dict | None, optimum: dict, best: dict,
         b = (factors[i].decode(ref[i]), factors[j].decode(ref[j]))
         cons, note = _constraints_drawn(campaign)
         out.append({"title": f"overall desirability{note.format('hatched')}", "path": figs.save(
-            "desirability_contour", (analysis["responses"], optimum["goals"], factors, i, j, ref, b, *cons),
+            "desirability_contour", (responses, goals, factors, i, j, ref, b, *cons),
             "desirability_overall.png")})
     return out
 
 
-def _graphical_figures(campaign, analysis: dict | None, optimum: dict, figs: _Figures, ref: np.ndarray) -> list[dict]:
+def _graphical_figures(campaign, analysis: StoredAnalysis | None, optimum: Optimum, figs: _Figures,
+                       ref: np.ndarray) -> list[dict]:
     """Graphical optimisation: the overlay plot of every pair of factors (where every constrained response meets
     its goal's limits, the other factors at the optimum), and the Pareto front of optimum.json."""
     factors, names = campaign.factors, campaign.factor_names
     out = []
-    constrained = [r for r, g in optimum["goals"].items() if g["goal"] != "none"]
+    constrained = [r for r, g in optimum.goals.items() if g.goal != "none"]
     if analysis and constrained:
-        region = optimum.get("region", {})
+        responses, goals = _stored(analysis, optimum)
+        region = optimum.region or {}
         shape = (region.get("radius"), float(region.get("half_width") or 1.0))
         cons, note = _constraints_drawn(campaign)
         for i, j in combinations([j for j, f in enumerate(factors) if not f.categorical], 2):
             tag = f"{file_stem(names[i])}_{file_stem(names[j])}"
             out.append({"title": f"overlay {names[i]} x {names[j]}{note.format('hatched')}", "path": figs.save(
-                "overlay", (analysis["responses"], optimum["goals"], factors, i, j, ref, *shape, *cons),
+                "overlay", (responses, goals, factors, i, j, ref, *shape, *cons),
                 f"overlay_{tag}.png")})
-    if optimum.get("pareto"):
+    if optimum.pareto:
         out.append({"title": "Pareto front of the fitted responses", "path": figs.save(
-            "pareto_plot", (optimum, {r.name: r.units for r in campaign.responses}), "pareto_front.png")})
+            "pareto_plot", (optimum.to_dict(), {r.name: r.units for r in campaign.responses}), "pareto_front.png")})
     return out

@@ -22,8 +22,10 @@ import numpy as np
 from ..analysis import block_numbers
 from ..contracts import RunStatus
 from ..factors import outside_levels
+from ..optimum import Optimum
+from ..storedanalysis import StoredAnalysis, stored_analysis
 from ..summary import scenario_words
-from ..validationresult import ValidationResult
+from ..validationresult import validation_result
 from . import interactive
 from .answer import _answer, analysis_alpha
 from .campaignfigures import _graphical_figures, _optimum_figures, _response_entries
@@ -70,6 +72,14 @@ def _evaluation_context(evaluation: dict | None, figs: _Figures) -> dict:
             "eval_fig": figs.save("fds", (evaluation,), "fraction_of_design_space.png")}
 
 
+def _typed(analysis, optimum, validation) -> tuple:
+    """The stored results as the report reads them: a :class:`StoredAnalysis`, an :class:`Optimum` and a
+    :class:`ValidationResult` (each given so, or as its file's mapping), or None."""
+    if isinstance(optimum, dict):
+        optimum = Optimum.from_dict(optimum) if optimum else None
+    return stored_analysis(analysis), optimum, None if validation is None else validation_result(validation)
+
+
 #: plotly.js, written beside the figures of a report whose surfaces are interactive
 PLOTLY_FILE = "figures/plotly.min.js"
 
@@ -93,13 +103,15 @@ class Report:
                 "reused": self.reused}
 
 
-def render(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None, *args, **options) -> dict:
+def render(campaign, frame, out: Path, analysis: StoredAnalysis | dict | None, optimum: Optimum | dict | None = None,
+           *args, **options) -> dict:
     """The campaign report's files (:func:`render_report`'s ``files``, with its arguments), every figure drawn
     unless ``previous`` is given."""
     return render_report(campaign, frame, out, analysis, optimum, *args, **options).files
 
 
-def render_report(campaign, frame, out: Path, analysis: dict | None, optimum: dict | None = None,
+def render_report(campaign, frame, out: Path, analysis: StoredAnalysis | dict | None,
+                  optimum: Optimum | dict | None = None,
                   confirmation: dict | None = None, formats=("html", "md"), validation=None,
                   steepest: dict | None = None, quiet: bool = True, figures: bool = True,
                   evaluation: dict | None = None, previous: dict | None = None) -> Report:
@@ -113,9 +125,12 @@ def render_report(campaign, frame, out: Path, analysis: dict | None, optimum: di
         The stored runs (``Store.frame()``).
     out : Path
         The campaign output folder.
-    analysis, optimum, confirmation : dict or None
-        The contents of analysis.json, optimum.json and confirmation.json (written by
-        :mod:`rsm_tune.workflow`'s steps).
+    analysis : StoredAnalysis, dict or None
+        analysis.json read back (or its content, read as one).
+    optimum : Optimum, dict or None
+        optimum.json read back (or its content, read as one).
+    confirmation : dict or None
+        The content of confirmation.json (written by :mod:`rsm_tune.workflow`'s steps).
     formats : iterable of {"html", "md"}
     validation : ValidationResult, dict or None
         The held-out validation (or validation.json's content, read as one).
@@ -140,17 +155,16 @@ def render_report(campaign, frame, out: Path, analysis: dict | None, optimum: di
     """
     figs = _Figures()
     names = campaign.factor_names
-    if isinstance(validation, dict):
-        validation = ValidationResult.from_dict(validation)
+    analysis, optimum, validation = _typed(analysis, optimum, validation)
     js = interactive.plotly_js() if figures and "html" in formats else None
-    best = optimum["solutions"][0] if optimum and optimum.get("solutions") else None
-    ref = np.array([best["factors_coded"][n] for n in names]) if best else np.zeros(len(names))
+    best = optimum.best if optimum is not None and optimum.solutions else None
+    ref = np.array([best.factors_coded[n] for n in names]) if best else np.zeros(len(names))
     ctx = {
         "c": campaign, "spec": campaign.spec, "factors": campaign.factors, "names": names,
         "responses": _response_entries(campaign, frame, analysis, figs, ref, best is not None, js is not None),
         "optimum": optimum, "best": best,
-        "opt_figs": _optimum_figures(campaign, analysis, optimum, best, figs, ref) if optimum and best else [],
-        "graphical_figs": _graphical_figures(campaign, analysis, optimum, figs, ref) if optimum and best else [],
+        "opt_figs": _optimum_figures(campaign, analysis, optimum, best, figs, ref) if best else [],
+        "graphical_figs": _graphical_figures(campaign, analysis, optimum, figs, ref) if best else [],
         "confirmation": confirmation, "validation": validation, "steepest": steepest,
         "units": {r.name: r.units for r in campaign.responses},
         "w": scenario_words(campaign.fixed), "planner": bool(campaign.fixed.get("workshop")),
@@ -158,7 +172,8 @@ def render_report(campaign, frame, out: Path, analysis: dict | None, optimum: di
         "answer": _answer(campaign, analysis, optimum, confirmation, validation),
         "ref_label": "the optimum" if best else "the design centre",
         "outside": outside_levels(campaign.design, campaign.factors), "n_runs": len(frame),
-        "executor": campaign.spec.executor, "analysis_claims": (analysis or {}).get("claims", []),
+        "executor": campaign.spec.executor,
+        "analysis_claims": (analysis.claims if analysis is not None else None) or [],
         **_runs_context(campaign, frame),
         **_evaluation_context(evaluation, figs),
     }
