@@ -4,15 +4,23 @@ import json
 
 import pytest
 
+from rsm_tune.confirm import ResponseCheck
 from rsm_tune.factors import Factor
+from rsm_tune.goals import Goal
+from rsm_tune.modelfit import FitStatistics, LackOfFit
+from rsm_tune.optimum import Optimum, Solution
+from rsm_tune.storedanalysis import StoredFit
 from rsm_tune.verdicts import at_limits, heldout_verdict, model_trust, optimum_verdict
 from tests.campaign_helpers import toy_campaign
 from tests.conftest import run_cli
 
 
-def _resp(adj=0.9, pred=0.85, adeq=12.0, lof_p=None, perfect=False):
-    return {"fit": {"adj_r2": adj, "pred_r2": pred, "adeq_precision": adeq, "perfect_fit": perfect},
-            "lack_of_fit": {"p": lof_p}}
+def _resp(adj=0.9, pred=0.85, adeq=12.0, lof_p=None, perfect=False, r2=0.95):
+    """A response's stored model with these statistics (the rest of its entry empty)."""
+    fit = FitStatistics(1.0, 10.0, 10.0, r2, adj, pred, 5.0, adeq, perfect)
+    lof = None if lof_p is None else LackOfFit(2.0, lof_p, 3, 4, 1.0, 0.5)
+    return StoredFit("quadratic", "none", [], [], [], [], lof, None, [], "textbook", fit, [], "", "", {}, None,
+                     None, [], [])
 
 
 @pytest.mark.parametrize("resp, trust, words", [
@@ -34,15 +42,25 @@ def test_model_trust_follows_the_rules(resp, trust, words):
 
 
 def test_a_failed_confirmation_makes_a_good_model_one_to_use_with_care():
-    v = model_trust(_resp(), 0.05, {"pass": False, "verdict": "outside: worse than predicted"})
+    outside = ResponseCheck(3, 0, 12.0, 10.0, (9.0, 11.0), False, False, 0.1, "outside: worse than predicted")
+    v = model_trust(_resp(), 0.05, outside)
     assert v == {"trust": "use with care",
                  "reasons": ["the confirmation runs fell outside the 95 % PI (outside: worse than predicted)"]}
-    assert model_trust(_resp(), 0.05, {"pass": True})["trust"] == "use"
+    inside = ResponseCheck(3, 0, 10.5, 10.0, (9.0, 11.0), True, False, 0.1, "within the 95 % PI")
+    assert model_trust(_resp(), 0.05, inside).trust == "use"
+
+
+def test_a_constant_response_and_an_undefined_statistic():
+    """R² undefined (None, or NaN in a fit not yet written to JSON) is a constant response; a NaN predicted R²
+    or lack-of-fit p is no evidence either way."""
+    for r2 in (None, float("nan")):
+        assert model_trust(_resp(r2=r2)).reasons[0].startswith("a constant response")
+    assert model_trust(_resp(pred=float("nan"), lof_p=float("nan"))).trust == "use"
 
 
 def _optimum(coded, actual, region=None):
-    return {"goals": {"y": {"goal": "maximize"}, "z": {"goal": "none"}}, "region": region or {"shape": "cube"},
-            "solutions": [{"factors_coded": coded, "factors_actual": actual}]}
+    return Optimum({"y": Goal("y", "maximize"), "z": Goal("z")}, [Solution(1, actual, coded, {}, {"overall": 1.0})],
+                   region or {"shape": "cube"})
 
 
 F = [Factor("a", 10, 50), Factor("b", 6, 30), Factor("c", 0.2, 1.2)]

@@ -43,7 +43,7 @@ class Analysis:
         out = {"options": self.options.to_dict(), "responses": {}}
         for name, f in self.fits.items():
             d = f.to_dict()
-            d["verdict"] = model_trust(d, self.alpha).to_dict()
+            d["verdict"] = model_trust(f, self.alpha).to_dict()
             out["responses"][name] = d
         if self.claims:
             out["claims"] = [dict(c) for c in self.claims]

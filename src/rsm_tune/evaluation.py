@@ -31,7 +31,7 @@ response.  With ``X`` the n x p model matrix of the runs and ``C = (X'X)^-1``:
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 from scipy import stats
@@ -102,6 +102,12 @@ class DesignEvaluation(Record):
         out = super().to_dict()
         out["leverage"] = [plain(v) for v in self.leverage]
         return out
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "DesignEvaluation":
+        """The evaluation of its :meth:`to_dict` (evaluation.json, whose ``campaign`` it leaves out)."""
+        tuples = {"terms", "leverage", "aliased", "warnings"}
+        return cls(**{f.name: tuple(data[f.name]) if f.name in tuples else data[f.name] for f in fields(cls)})
 
 
 def _fmt(v) -> str:

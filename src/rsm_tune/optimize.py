@@ -303,7 +303,7 @@ def campaign_optimum(campaign, fits, goals, starts, seed, pareto, limits=()) -> 
                      seed=seed if seed is not None else (spec.seed if spec else 0), constraints=constraints,
                      pareto=pareto, limits=limits)
     found = round_to_allowed(found, fits, constraints, radius, ranges, dict(spec.fixed) if spec else None)
-    return replace(found, verdict=optimum_verdict(found.to_dict(), campaign.factors), units=campaign.response_units)
+    return replace(found, verdict=optimum_verdict(found, campaign.factors), units=campaign.response_units)
 
 
 def _explain_unsatisfiable(goals, X, preds, ds):

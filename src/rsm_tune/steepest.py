@@ -79,6 +79,12 @@ class PathStep(Record):
             out.update(observed=plain(self.observed), runs=self.runs, ok=self.ok)
         return out
 
+    @classmethod
+    def from_dict(cls, data: dict) -> "PathStep":
+        """The step of its :meth:`to_dict` (one of steepest.json's ``path``)."""
+        return cls(data["step"], data["coded"], data["actual"], data["predicted"], data.get("observed"),
+                   data.get("runs", 0), data.get("ok", 0), data.get("extrapolated", False))
+
 
 @dataclass(frozen=True)
 class SteepestPath(Record):
@@ -114,6 +120,14 @@ class SteepestPath(Record):
         if any(s.runs for s in self.path):
             out.update(best_step=self.best_step, stopped=self.stopped)
         return out
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "SteepestPath":
+        """The path of its :meth:`to_dict` (steepest.json)."""
+        return cls(data["response"], data["goal"], data["method"], data["by"], data["step_size"],
+                   data["direction_coded"], tuple(PathStep.from_dict(s) for s in data["path"]),
+                   data.get("curvature"), data["model"], tuple(data.get("warnings") or ()), data.get("best_step"),
+                   data.get("stopped"), data.get("ended"))
 
     @property
     def best(self) -> PathStep | None:

@@ -47,7 +47,7 @@ from .goals import Goal, desirability, overall
 from .heldout import SCHEDULED, TUNED
 from .pairedtests import paired_test, tost_paired
 from .store import every_run_failed
-from .validationresult import ValidationResult
+from .validationresult import HeldoutTest, ValidationResult
 
 
 def _values(frame: pd.DataFrame, point: str, response: str, scenarios: list[str]) -> np.ndarray:
@@ -110,10 +110,8 @@ def _desirability(goals, values: dict, points: dict, tested: list[str], failed: 
                    "at_means": float(flight_desirabilities(goals, means[p])[0])} for p in points}
     for p in failed:
         summary[p] = {"mean": None, "sd": None, "at_means": None}
-    tests = [{"against": o, **paired_test(per[TUNED], per[o], unit).to_dict()} for o in tested]
-    if margin is not None:
-        for t in tests:
-            t["tost"] = tost_paired(per[TUNED], per[t["against"]], margin).to_dict()
+    tests = [HeldoutTest(o, paired_test(per[TUNED], per[o], unit),
+                         None if margin is None else tost_paired(per[TUNED], per[o], margin)) for o in tested]
     return {"per_scenario": {p: [None] * len(per[p]) if p in failed else [float(x) for x in per[p]]
                              for p in points},
             "summary": summary, "tests": tests}
@@ -151,7 +149,7 @@ def validation_stats(frame: pd.DataFrame, points: dict, scenarios: list[dict], r
         out["responses"][r] = {
             "per_scenario": {p: [None if not np.isfinite(x) else float(x) for x in v[p]] for p in points},
             "summary": {p: _summary(v[p]) for p in points},
-            "tests": [{"against": o, **paired_test(v[TUNED], v[o], unit).to_dict()} for o in tested],
+            "tests": [HeldoutTest(o, paired_test(v[TUNED], v[o], unit)) for o in tested],
             "gap": _gap(fits.get(r), point, v[TUNED]),
         }
     goals = [g for g in goals if g.goal != "none" and g.response in values]

@@ -1,12 +1,65 @@
 """A held-out validation's result, :class:`ValidationResult`: validation.json is its ``to_dict()``, and its
-docstring lists that file's keys; its one line and its text tables.
+docstring lists that file's keys; its one line and its text tables.  Its paired tests of the tuned point
+against each other point are :class:`HeldoutTest` objects.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .pairedtests import PairedTest, Tost
 from .records import Shaped
 from .summary import human, number, pvalue, table
+
+
+@dataclass(frozen=True, eq=False)
+class HeldoutTest(Shaped):
+    """The paired test of the tuned point against another over the held-out flights: validation.json's tests
+    are ``{"against", **test.to_dict(), "tost"}`` (``tost`` only on a D test under a margin).
+
+    Attributes
+    ----------
+    against : str
+        The other point; differences are ``tuned - against``.
+    test : PairedTest
+    tost : Tost or None
+        The equivalence test of the two points' D within a margin.
+    """
+
+    against: str
+    test: PairedTest
+    tost: Tost | None = None
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "HeldoutTest":
+        """The test of its :meth:`to_dict` (one of validation.json's ``tests``)."""
+        return cls(data["against"], PairedTest.from_dict(data), Tost.from_dict(data["tost"]) if data.get("tost")
+                   else None)
+
+    def to_dict(self) -> dict:
+        out = {"against": self.against, **self.test.to_dict()}
+        if self.tost is not None:
+            out["tost"] = self.tost.to_dict()
+        return out
+
+    def summary(self) -> str:
+        """``tuned vs defaults: mean difference ...`` (:meth:`PairedTest.summary`), and the TOST where it has one."""
+        return f"tuned vs {self.against}: {self.test.summary()}" + (
+            "" if self.tost is None else f"; {self.tost.summary()}")
+
+
+def _typed_tests(part: dict | None) -> dict | None:
+    """A response's entry (or the desirability) of validation.json, its ``tests`` made :class:`HeldoutTest`."""
+    if part is None:
+        return None
+    return {k: [t if isinstance(t, HeldoutTest) else HeldoutTest.from_dict(t) for t in v] if k == "tests" else v
+            for k, v in part.items()}
+
+
+def _json_tests(part: dict | None) -> dict | None:
+    """:func:`_typed_tests` undone: the tests in validation.json's shape."""
+    if part is None:
+        return None
+    return {k: [t.to_dict() for t in v] if k == "tests" else v for k, v in part.items()}
 
 
 @dataclass(frozen=True, eq=False)
@@ -21,9 +74,10 @@ class ValidationResult(Shaped):
         The held-out scenarios, in the order of every per-scenario list.
     responses : dict
         Response -> ``{"per_scenario": {point: [value or None, ...]}, "summary": {point: {n, mean, sd, min,
-        max}}, "tests": [...], "gap": {...} or None}``: a test is ``{"against", n, mean_diff, t, p_t, w,
-        p_wilcoxon, note, ci95, sd_diff, effect_size, power, n_needed}`` of tuned against that point
-        (:func:`rsm_tune.pairedtests.paired_test`); the gap ``{predicted, pi, heldout_mean, gap, gap_pct, inside_pi}``.
+        max}}, "tests": [HeldoutTest, ...], "gap": {...} or None}``: a test (:class:`HeldoutTest`) is
+        ``{"against", n, mean_diff, t, p_t, w, p_wilcoxon, note, ci95, sd_diff, effect_size, power, n_needed}``
+        in the JSON, of tuned against that point (:func:`rsm_tune.pairedtests.paired_test`); the gap
+        ``{predicted, pi, heldout_mean, gap, gap_pct, inside_pi}``.
     failed : dict
         Point -> ``{"runs", "error", "text"}`` for each point whose every held-out run failed.
     compared : bool
@@ -62,11 +116,23 @@ class ValidationResult(Shaped):
 
     @classmethod
     def from_dict(cls, data: dict) -> "ValidationResult":
-        """The result of validation.json's content (its :meth:`to_dict`)."""
-        return cls(**{k: data.get(k) for k in cls.KEYS})
+        """The result of validation.json's content (its :meth:`to_dict`; the tests given as dicts or as
+        :class:`HeldoutTest` objects)."""
+        got = {k: data.get(k) for k in cls.KEYS}
+        got["responses"] = {r: _typed_tests(v) for r, v in (got["responses"] or {}).items()}
+        return cls(**{**got, "desirability": _typed_tests(got["desirability"])})
 
     def to_dict(self) -> dict:
-        return {k: getattr(self, k) for k in self.KEYS if getattr(self, k) is not None}
+        out = {k: getattr(self, k) for k in self.KEYS if getattr(self, k) is not None}
+        out["responses"] = {r: _json_tests(v) for r, v in self.responses.items()}
+        if self.desirability is not None:
+            out["desirability"] = _json_tests(self.desirability)
+        return out
+
+    @property
+    def desirability_tests(self) -> list:
+        """The paired tests of the held-out D (:class:`HeldoutTest`), empty without goals."""
+        return (self.desirability or {}).get("tests", [])
 
     def line(self) -> str:
         """One line: each point's held-out desirability (or, without goals, its mean of the first response)."""
@@ -109,22 +175,19 @@ class ValidationResult(Shaped):
 
     def _tests(self) -> list[str]:
         lines = []
-        tests = [(r, t) for r, v in self.responses.items() for t in v["tests"]]
-        d_tests = (self.desirability or {}).get("tests", [])
-        for r, t in tests + [("D", t) for t in d_tests]:
-            stat = t["note"] or f"t = {t['t']:.4g}, p = {pvalue(t['p_t'])}; Wilcoxon p = {pvalue(t['p_wilcoxon'])}"
-            if t["note"] and t["p_wilcoxon"] is not None:
-                stat += f"; Wilcoxon p = {pvalue(t['p_wilcoxon'])}"
-            diff = "" if t["mean_diff"] is None else f"mean difference {t['mean_diff']:+.4g} over {t['n']} flights: "
-            lines.append(f"{r}: tuned vs {t['against']}: {diff}{stat}")
+        tests = [(r, h) for r, v in self.responses.items() for h in v["tests"]]
+        for r, h in tests + [("D", h) for h in self.desirability_tests]:
+            t = h.test
+            stat = t.note or f"t = {t.t:.4g}, p = {pvalue(t.p_t)}; Wilcoxon p = {pvalue(t.p_wilcoxon)}"
+            if t.note and t.p_wilcoxon is not None:
+                stat += f"; Wilcoxon p = {pvalue(t.p_wilcoxon)}"
+            diff = "" if t.mean_diff is None else f"mean difference {t.mean_diff:+.4g} over {t.n} flights: "
+            lines.append(f"{r}: tuned vs {h.against}: {diff}{stat}")
         for lim in (self.limits or {}).values():
             lines.append("; ".join(c["text"] + f" ({p})" for p, c in lim["points"].items()))
-        for t in d_tests:
-            tost = t.get("tost")
-            if tost and tost["p"] is not None:
-                said = "equivalent" if tost["equivalent"] else "not shown equivalent"
-                lines.append(f"D: tuned vs {t['against']}: TOST within ±{tost['margin']:g}: p = {pvalue(tost['p'])} "
-                             f"({said})")
+        for h in self.desirability_tests:
+            if h.tost is not None and h.tost.p is not None:
+                lines.append(f"D: tuned vs {h.against}: {h.tost.summary()}")
         return lines
 
     def _gaps(self) -> list[str]:

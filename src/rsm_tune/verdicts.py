@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass
 
 from .records import Shaped
+from .validationresult import validation_result
 
 TRUST = ("use", "use with care", "do not use")
 ADEQ_PRECISION_MIN = 4.0
@@ -75,32 +76,38 @@ def _p(p) -> str:
     return "< 0.0001" if p < 1e-4 else f"{p:.3g}"
 
 
-def model_trust(resp: dict, alpha: float = 0.05, confirmation: dict | None = None) -> Verdict:
+def _number(v) -> float | None:
+    """``v``, or None where it is undefined (None, NaN or infinite: what the JSON of the fit writes as null)."""
+    return None if v is None or not math.isfinite(v) else v
+
+
+def model_trust(resp, alpha: float = 0.05, confirmation=None) -> Verdict:
     """The verdict on one response's fitted model.
 
     Parameters
     ----------
-    resp : dict
-        The response's entry of analysis.json (``ModelFit.to_dict()``): its ``fit`` statistics and
-        ``lack_of_fit``.
+    resp : ModelFit or StoredFit
+        The response's model (:class:`rsm_tune.modelfit.ModelFit`, or its entry of analysis.json read back,
+        :class:`rsm_tune.storedanalysis.StoredFit`): its fit statistics and its lack-of-fit test.
     alpha : float
         The significance level of the lack-of-fit test.
-    confirmation : dict, optional
-        The response's entry of confirmation.json (``pass`` and ``verdict``).
+    confirmation : ResponseCheck, optional
+        The response's confirmation (:class:`rsm_tune.confirm.ResponseCheck`: ``passed`` and ``verdict``).
 
     Returns
     -------
     Verdict
         ``trust`` "use", "use with care" or "do not use", and the ``reasons`` in words.
     """
-    fit, lof = resp.get("fit", {}), resp.get("lack_of_fit") or {}
+    fit = resp.stats if hasattr(resp, "stats") else resp.fit  # ModelFit's name for them, and analysis.json's
+    lof = resp.lack_of_fit
     severe, care = [], []
-    if fit.get("perfect_fit"):
+    if fit.perfect_fit:
         return Verdict("use with care", ("a perfect fit: no residual, so no test of the model",))
-    if fit and fit.get("r2", 0.0) is None:  # R2 is undefined only for a constant response
+    if _number(fit.r2) is None:  # R2 is undefined only for a constant response
         return Verdict("use with care", ("a constant response: every run gave the same value, so the model only "
                                          "repeats it",))
-    adeq, pred, adj = fit.get("adeq_precision"), fit.get("pred_r2"), fit.get("adj_r2")
+    adeq, pred, adj = _number(fit.adeq_precision), _number(fit.pred_r2), _number(fit.adj_r2)
     if adeq is not None and adeq < ADEQ_PRECISION_MIN:
         severe.append(f"adequate precision {adeq:.3g} is below {ADEQ_PRECISION_MIN:g}: the signal does not "
                       "stand out of the noise")
@@ -110,24 +117,23 @@ def model_trust(resp: dict, alpha: float = 0.05, confirmation: dict | None = Non
         care.append(f"predicted R² {pred:.3g} is below {PRED_R2_MIN:g}: it predicts new runs poorly")
     if pred is not None and adj is not None and adj - pred > ADJ_PRED_GAP_MAX:
         care.append(f"adjusted R² {adj:.3g} exceeds predicted R² {pred:.3g} by more than {ADJ_PRED_GAP_MAX:g}")
-    p = lof.get("p")
-    if p is not None and math.isfinite(p):
-        if p < alpha:
-            care.append(f"lack of fit is significant (p {_p(p)}): the model misses structure the replicates see")
-    if confirmation is not None and confirmation.get("pass") is False:
-        care.append(f"the confirmation runs fell outside the 95 % PI ({confirmation.get('verdict') or 'fail'})")
+    p = None if lof is None else _number(lof.p)
+    if p is not None and p < alpha:
+        care.append(f"lack of fit is significant (p {_p(p)}): the model misses structure the replicates see")
+    if confirmation is not None and confirmation.passed is False:
+        care.append(f"the confirmation runs fell outside the 95 % PI ({confirmation.verdict or 'fail'})")
     trust = "do not use" if severe else "use with care" if care else "use"
     return Verdict(trust, tuple(severe + care))
 
 
-def at_limits(optimum: dict, factors) -> list[dict]:
+def at_limits(optimum, factors) -> list[dict]:
     """The factors at a limit of the region the best solution was searched in.
 
     Parameters
     ----------
-    optimum : dict
-        optimum.json (``Optimum.to_dict()``): its ``region`` (``shape`` cube or sphere, ``radius``,
-        ``ranges`` in actual units, ``fixed``) and ranked ``solutions``.
+    optimum : Optimum
+        The optimisation's result (:class:`rsm_tune.optimum.Optimum`): its ``region`` (``shape`` cube or
+        sphere, ``radius``, ``ranges`` in actual units, ``fixed``) and its best solution.
     factors : sequence of Factor
         The campaign's factors (``name``, ``low``, ``high``, ``decode``).
 
@@ -137,32 +143,33 @@ def at_limits(optimum: dict, factors) -> list[dict]:
         ``{"factor", "value", "limit": "low" | "high"}`` in the factors' order (for a sphere, every
         factor of a solution on its surface, with the side its coordinate lies on).
     """
-    best = optimum["solutions"][0]
-    region = optimum.get("region") or {}
+    best = optimum.best
+    region = optimum.region or {}
     fixed, ranges = region.get("fixed") or {}, region.get("ranges") or {}
-    coded = best["factors_coded"]
+    coded = best.factors_coded
     out = []
     if region.get("shape") == "sphere" and region.get("radius"):
         norm = math.sqrt(sum(v * v for k, v in coded.items() if k not in fixed))
         if norm < region["radius"] - AT_LIMIT_TOL:
             return []
-        return [{"factor": f.name, "value": best["factors_actual"][f.name], "limit": "high" if coded[f.name] > 0
+        return [{"factor": f.name, "value": best.factors_actual[f.name], "limit": "high" if coded[f.name] > 0
                  else "low"} for f in factors if f.name not in fixed and abs(coded[f.name]) > AT_LIMIT_TOL]
     for f in factors:
         if f.name in fixed or getattr(f, "categorical", False):  # a level is no limit
             continue
         lo, hi = ranges.get(f.name, (f.low, f.high))
-        x, span = best["factors_actual"][f.name], hi - lo
+        x, span = best.factors_actual[f.name], hi - lo
         for side, bound in (("low", lo), ("high", hi)):
             if abs(x - bound) <= AT_LIMIT_TOL * max(span, 1e-300):
                 out.append({"factor": f.name, "value": x, "limit": side})
     return out
 
 
-def optimum_verdict(optimum: dict, factors, folder: str = "DIR") -> OptimumVerdict:
+def optimum_verdict(optimum, factors, folder: str = "DIR") -> OptimumVerdict:
     """What the optimum's place in its region means, and the next command.
 
-    ``folder`` stands for the campaign's output folder in the commands (the report says what it is).
+    ``optimum`` is an :class:`rsm_tune.optimum.Optimum` (see :func:`at_limits`); ``folder`` stands for the
+    campaign's output folder in the commands (the report says what it is).
 
     Returns
     -------
@@ -180,8 +187,7 @@ def optimum_verdict(optimum: dict, factors, folder: str = "DIR") -> OptimumVerdi
         return OptimumVerdict(edge, meaning + "; widen those ranges in the campaign file (recentre and steepest "
                               "refuse a campaign with a categorical factor)")
     nxt = [f"rsm-tune recentre {folder} --at optimum --out NEXT.yaml"]
-    goal = next(((r, g["goal"]) for r, g in optimum.get("goals", {}).items()
-                 if g.get("goal") in ("minimize", "maximize")), None)
+    goal = next(((r, g.goal) for r, g in optimum.goals.items() if g.goal in ("minimize", "maximize")), None)
     if goal is not None:
         nxt.append(f"rsm-tune steepest {folder} --response {goal[0]} --goal {goal[1][:3]}")
     return OptimumVerdict(edge, meaning, tuple(nxt))
@@ -196,18 +202,21 @@ def heldout_verdict(validation, alpha: float = 0.05, against: str = "defaults",
     is what a held-out scenario is called (a flight, or a scenario).  When every
     held-out run of the tuned point or of ``against`` failed, there is no gain to test, and it says so.
     """
-    failed = (validation or {}).get("failed") or {}
+    if validation is None:
+        return None
+    validation = validation_result(validation)
+    failed = validation.failed or {}
     gone = next((p for p in ("tuned", against) if p in failed), None)
     if gone is not None:
         return (f"held-out D gain over the {against} is not known: the {gone} point failed on every {unit} "
                 f"({failed[gone]['text']})")
-    tests = ((validation or {}).get("desirability") or {}).get("tests") or []
-    t = next((x for x in tests if x.get("against") == against), None)
-    if t is None or t.get("p_t") is None or not math.isfinite(t["p_t"]):
+    h = next((x for x in validation.desirability_tests if x.against == against), None)
+    t = None if h is None else h.test
+    if t is None or t.p_t is None or not math.isfinite(t.p_t):
         return None
-    diff, p = t["mean_diff"], t["p_t"]
+    diff, p, effect = t.mean_diff, t.p_t, t.effect
     word = "significant" if p < alpha else "not significant"
-    ci = (f" (95 % CI {t['ci95'][0]:+.3g} to {t['ci95'][1]:+.3g}, effect size d_z {t['effect_size']:.2f})"
-          if t.get("ci95") and t.get("effect_size") is not None else "")
-    return (f"held-out D {'gain' if diff >= 0 else 'loss'} over the {against} {diff:+.3g}{ci} on {t['n']} {unit}s: "
+    ci = (f" (95 % CI {effect.ci95[0]:+.3g} to {effect.ci95[1]:+.3g}, effect size d_z {effect.effect_size:.2f})"
+          if effect.ci95 and effect.effect_size is not None else "")
+    return (f"held-out D {'gain' if diff >= 0 else 'loss'} over the {against} {diff:+.3g}{ci} on {t.n} {unit}s: "
             f"{word} at {alpha:g} (paired t-test p {_p(p)})")

@@ -4,9 +4,9 @@ feature (:func:`noise_lines`), and the significance level the models were fitted
 """
 from __future__ import annotations
 
+from ..confirm import Confirmation
 from ..noise import dependence_words
 from ..optimum import Optimum
-from ..pairedtests import PairedTest, Tost
 from ..storedanalysis import StoredAnalysis, StoredFit
 from ..summary import number, pvalue, scenario_words
 from ..validationresult import ValidationResult
@@ -41,7 +41,7 @@ def _curvature_words(resp: StoredFit) -> str:
     return f"; curvature p {p}" if p.startswith("<") else f"; curvature p = {p}"
 
 
-def _answer(campaign, analysis: StoredAnalysis | None, optimum: Optimum | None, confirmation: dict | None,
+def _answer(campaign, analysis: StoredAnalysis | None, optimum: Optimum | None, confirmation: Confirmation | None,
             validation: ValidationResult | None) -> dict | None:
     """The report's opening box: the tuned settings, D, each response's prediction and verdict, each
     model's adequacy in one line, the constraints and the held-out desirability."""
@@ -50,15 +50,15 @@ def _answer(campaign, analysis: StoredAnalysis | None, optimum: Optimum | None, 
     best = optimum.best
     units = {r.name: r.units for r in campaign.responses}
     funits = {f.name: f.units for f in campaign.factors}
-    checks = (confirmation or {}).get("responses", {})
+    checks = confirmation.responses if confirmation is not None else {}
     responses = []
     for r, p in best.predicted.items():
         g = optimum.goals.get(r)
         c = checks.get(r)
-        verdict = None if c is None else (c.get("verdict") or ("pass" if c.get("pass") else "fail"))
+        verdict = None if c is None else (c.verdict or ("pass" if c.passed else "fail"))
         responses.append({"name": r, "units": units.get(r, ""), "goal": "none" if g is None else g.goal,
                           "mean": p["mean"], "pi": p["pi"], "verdict": verdict,
-                          "passed": None if c is None else c.get("pass"),
+                          "passed": None if c is None else c.passed,
                           "lower": None if g is None else g.lower, "upper": None if g is None else g.upper})
     models = []
     alpha = analysis_alpha(campaign, analysis)
@@ -67,22 +67,22 @@ def _answer(campaign, analysis: StoredAnalysis | None, optimum: Optimum | None, 
         models.append({"name": r, "model": d.model, "transform": d.transform, "adj_r2": f.adj_r2,
                        "pred_r2": f.pred_r2, "adeq": f.adeq_precision, "perfect": d.perfect,
                        "constant": f.r2 is None,
-                       # the verdict again, with the confirmation's outcome (model_trust reads the entry's JSON)
-                       "lof": _lof_words(d), "verdict": model_trust(d.to_dict(), alpha, checks.get(r))})
+                       # the verdict again, with the confirmation's outcome
+                       "lof": _lof_words(d), "verdict": model_trust(d, alpha, checks.get(r))})
     held = validation.desirability["summary"] if validation is not None and validation.desirability else None
     return {"first": flight_lines(optimum, validation, units, confirmation), "noise": noise_lines(analysis, optimum),
             "settings": [(n, v, funits.get(n, "")) for n, v in best.factors_actual.items()],
             "D": best.desirability["overall"], "responses": responses, "models": models,
-            "confirmation_runs": (confirmation or {}).get("runs"),
+            "confirmation_runs": confirmation.runs if confirmation is not None else None,
             "constraints": [x for x in responses if x["goal"] == "in_range"],
             "heldout": held, "heldout_n": len(validation.scenarios) if validation is not None else 0,
             "heldout_failed": (validation.failed if validation is not None else None) or {},
-            "edge": optimum_verdict(optimum.to_dict(), campaign.factors, "DIR"),
+            "edge": optimum_verdict(optimum, campaign.factors, "DIR"),
             "heldout_verdict": heldout_verdict(validation, alpha, unit=scenario_words(campaign.fixed)["flight"])}
 
 
 def flight_lines(optimum: Optimum, validation: ValidationResult | None, units: dict,
-                 confirmation: dict | None = None) -> list[str]:
+                 confirmation: Confirmation | None = None) -> list[str]:
     """What the answer box says first (issue 36): on how many flights each limit held, per arm, on the held-out
     flights, and the training flights' predictions where a limit is held ``over`` them; where no gains keep
     one, the flights that break it and by how much."""
@@ -97,15 +97,14 @@ def flight_lines(optimum: Optimum, validation: ValidationResult | None, units: d
             out.append(f"no gains in the box keep {f['limit']} on {'every' if f['over'] == 'all' else 'enough'} "
                        f"training flight ({f['needed']} of {f['of']}): at the optimum of the other goals it holds on "
                        f"{f['held']}; {worst}{more} break it (predicted)")
-    out += [c["text"] for c in ((confirmation or {}).get("limits") or {}).values()]
+    out += [c["text"] for c in ((confirmation.limits if confirmation is not None else None) or {}).values()]
     limits = validation.limits if validation is not None else None
-    desirability = validation.desirability if validation is not None else None
     for lim in (limits or {}).values():
         arms = list(lim["points"].items())
         out.append(f"{arms[0][1]['text']} with the {arms[0][0]} gains; "
                    + ", ".join(f"{p} {c['held']} of {c['of']}" for p, c in arms[1:]))
-    for entry in (desirability or {}).get("tests", []):  # validation.json's: {"against", **PairedTest, "tost"}
-        against, t = entry["against"], PairedTest.from_dict(entry)
+    for entry in (validation.desirability_tests if validation is not None else []):
+        against, t = entry.against, entry.test
         significant = t.p_t is not None and t.p_t < 0.05
         if against == "scheduled" and t.mean_diff is not None and t.effect.ci95:
             better = ("beats" if t.mean_diff < 0 else "does worse than") if significant else \
@@ -113,7 +112,7 @@ def flight_lines(optimum: Optimum, validation: ValidationResult | None, units: d
             lo, hi = t.effect.ci95
             out.append(f"the gain schedule {better} the single tuned gains on the held-out flights: D "
                        f"{-t.mean_diff:+.3g} (95 % CI {-hi:+.3g} to {-lo:+.3g}, paired t-test p {pvalue(t.p_t)})")
-        tost = Tost.from_dict(entry["tost"]) if against == "defaults" and entry.get("tost") else None
+        tost = entry.tost if against == "defaults" else None
         if tost is not None and tost.p is not None and not significant:
             words = "are equivalent" if tost.equivalent else "are not shown equivalent"
             out.append(f"tuned and {against} {words} within ±{tost.margin:g} D (TOST p {pvalue(tost.p)})")

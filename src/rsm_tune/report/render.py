@@ -20,9 +20,12 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import block_numbers
+from ..confirm import Confirmation
 from ..contracts import RunStatus
+from ..evaluation import DesignEvaluation
 from ..factors import outside_levels
 from ..optimum import Optimum
+from ..steepest import SteepestPath
 from ..storedanalysis import StoredAnalysis, stored_analysis
 from ..summary import scenario_words
 from ..validationresult import validation_result
@@ -56,28 +59,38 @@ def _runs_context(campaign, frame) -> dict:
             "design_rows": frame.sort_values("run_order")[cols].head(SHOWN_RUNS).to_dict("records")}
 
 
-def _evaluation_context(evaluation: dict | None, figs: _Figures) -> dict:
+def _evaluation_context(evaluation: DesignEvaluation | None, figs: _Figures, campaign_name: str) -> dict:
     """The design evaluation's section: the stored evaluation, its terms' rows and its FDS figure."""
-    if not evaluation:
+    if evaluation is None:
         return {"evaluation": None, "eval_rows": [], "eval_fig": None}
     rows = []
-    for t in evaluation["terms"]:
-        pw = (evaluation["power"] or {}).get(t) or {}
-        rows.append({"term": t, "se": evaluation["std_error"][t], "vif": evaluation["vif"].get(t),
-                     "intercept": t not in evaluation["vif"],
+    for t in evaluation.terms:
+        pw = (evaluation.power or {}).get(t) or {}
+        rows.append({"term": t, "se": evaluation.std_error[t], "vif": evaluation.vif.get(t),
+                     "intercept": t not in evaluation.vif,
                      "power": [None if pw.get(r) is None else 100 * pw[r] for r in ("0.5", "1", "2")]})
-    h = evaluation["leverage"]
+    h = evaluation.leverage
+    # the figure takes evaluation.json's content again (its inputs hash is of the stored JSON)
+    stored = {"campaign": campaign_name, **evaluation.to_dict()}
     return {"evaluation": evaluation, "eval_rows": rows,
             "eval_leverage": {"min": min(h), "mean": sum(h) / len(h), "max": max(h)} if h else None,
-            "eval_fig": figs.save("fds", (evaluation,), "fraction_of_design_space.png")}
+            "eval_fig": figs.save("fds", (stored,), "fraction_of_design_space.png")}
 
 
-def _typed(analysis, optimum, validation) -> tuple:
-    """The stored results as the report reads them: a :class:`StoredAnalysis`, an :class:`Optimum` and a
-    :class:`ValidationResult` (each given so, or as its file's mapping), or None."""
-    if isinstance(optimum, dict):
-        optimum = Optimum.from_dict(optimum) if optimum else None
-    return stored_analysis(analysis), optimum, None if validation is None else validation_result(validation)
+def _typed(analysis, optimum, confirmation, validation, steepest) -> tuple:
+    """The stored results as the report reads them: a :class:`StoredAnalysis`, an :class:`Optimum`, a
+    :class:`Confirmation`, a :class:`ValidationResult` and a :class:`SteepestPath` (each given so, or as its file's
+    mapping), or None."""
+    return (stored_analysis(analysis), _read_back(optimum, Optimum), _read_back(confirmation, Confirmation),
+            None if validation is None else validation_result(validation), _read_back(steepest, SteepestPath))
+
+
+def _read_back(data, kind):
+    """``data`` as a ``kind`` (a result with ``from_dict``): given so, or as its file's mapping; None for none or
+    an empty mapping."""
+    if data is None or isinstance(data, kind):
+        return data
+    return kind.from_dict(data) if data else None
 
 
 #: plotly.js, written beside the figures of a report whose surfaces are interactive
@@ -112,9 +125,9 @@ def render(campaign, frame, out: Path, analysis: StoredAnalysis | dict | None, o
 
 def render_report(campaign, frame, out: Path, analysis: StoredAnalysis | dict | None,
                   optimum: Optimum | dict | None = None,
-                  confirmation: dict | None = None, formats=("html", "md"), validation=None,
-                  steepest: dict | None = None, quiet: bool = True, figures: bool = True,
-                  evaluation: dict | None = None, previous: dict | None = None) -> Report:
+                  confirmation: Confirmation | dict | None = None, formats=("html", "md"), validation=None,
+                  steepest: SteepestPath | dict | None = None, quiet: bool = True, figures: bool = True,
+                  evaluation: DesignEvaluation | dict | None = None, previous: dict | None = None) -> Report:
     """The campaign report, from what the earlier steps stored.
 
     Parameters
@@ -129,20 +142,19 @@ def render_report(campaign, frame, out: Path, analysis: StoredAnalysis | dict | 
         analysis.json read back (or its content, read as one).
     optimum : Optimum, dict or None
         optimum.json read back (or its content, read as one).
-    confirmation : dict or None
-        The content of confirmation.json (written by :mod:`rsm_tune.workflow`'s steps).
+    confirmation : Confirmation, dict or None
+        confirmation.json read back (or its content, read as one).
     formats : iterable of {"html", "md"}
     validation : ValidationResult, dict or None
         The held-out validation (or validation.json's content, read as one).
-    steepest : dict or None
-        The content of steepest.json (a path that ``rsm-tune steepest --run`` ran).
+    steepest : SteepestPath, dict or None
+        steepest.json read back, or its content (a path that ``rsm-tune steepest --run`` ran).
     quiet : bool
         No progress bar while the figures are drawn.
     figures : bool
         Draw the figures; without them (``RSM_TUNE_FIGURES=off``) the report has none and lists none.
-    evaluation : dict or None
-        The content of evaluation.json (the design's evaluation, :mod:`rsm_tune.evaluation`): its section
-        and its fraction-of-design-space figure.
+    evaluation : DesignEvaluation, dict or None
+        evaluation.json read back, or its content (:mod:`rsm_tune.evaluation`): its section and its FDS figure.
     previous : dict or None
         Figure name (``figures/x.png``) -> the inputs hash it was drawn from, for the figures whose files
         under ``out`` are as they were written (:meth:`rsm_tune.outputs.Outputs.figure_hashes`): a figure
@@ -155,7 +167,8 @@ def render_report(campaign, frame, out: Path, analysis: StoredAnalysis | dict | 
     """
     figs = _Figures()
     names = campaign.factor_names
-    analysis, optimum, validation = _typed(analysis, optimum, validation)
+    analysis, optimum, confirmation, validation, steepest = _typed(analysis, optimum, confirmation, validation,
+                                                                   steepest)
     js = interactive.plotly_js() if figures and "html" in formats else None
     best = optimum.best if optimum is not None and optimum.solutions else None
     ref = np.array([best.factors_coded[n] for n in names]) if best else np.zeros(len(names))
@@ -175,7 +188,7 @@ def render_report(campaign, frame, out: Path, analysis: StoredAnalysis | dict | 
         "executor": campaign.spec.executor,
         "analysis_claims": (analysis.claims if analysis is not None else None) or [],
         **_runs_context(campaign, frame),
-        **_evaluation_context(evaluation, figs),
+        **_evaluation_context(_read_back(evaluation, DesignEvaluation), figs, campaign.name),
     }
     interactive_used = js is not None and any("interactive" in f for e in ctx["responses"] for f in e["figures"])
     ctx["plotly_js"] = PLOTLY_FILE if interactive_used else None
