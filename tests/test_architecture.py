@@ -264,7 +264,12 @@ def test_nothing_below_the_loops_calls_back_into_the_campaign():
 #: typed results), and the readers of the files the report reads back: each returns a frozen dataclass
 TYPED_RESULTS = {"rsm_tune.pairedtests": ("paired_test", "paired_effect", "tost_paired"),
                  "rsm_tune.transforms": ("box_cox",), "rsm_tune.tunerresult": ("method_entry",),
-                 "rsm_tune.storedanalysis": ("stored_analysis",), "rsm_tune.validationresult": ("validation_result",)}
+                 "rsm_tune.storedanalysis": ("stored_analysis",),
+                 "rsm_tune.validationresult": ("validation_result", "HeldoutTest.from_dict"),
+                 "rsm_tune.verdicts": ("model_trust", "optimum_verdict"), "rsm_tune.flightlimits": ("count_held",),
+                 "rsm_tune.store.writing": ("Writing.note_death",), "rsm_tune.confirm": ("Confirmation.from_dict",),
+                 "rsm_tune.steepest": ("SteepestPath.from_dict",),
+                 "rsm_tune.evaluation": ("DesignEvaluation.from_dict",)}
 
 
 def test_the_results_are_typed_not_dicts():
@@ -278,8 +283,9 @@ def test_the_results_are_typed_not_dicts():
 
     for module, names in TYPED_RESULTS.items():
         mod = importlib.import_module(module)
-        for name in names:
-            ret = typing.get_type_hints(getattr(mod, name))["return"]
+        for name in names:  # a function, or Class.method
+            owner, _, attr = name.rpartition(".")
+            ret = typing.get_type_hints(getattr(getattr(mod, owner) if owner else mod, attr))["return"]
             kinds = [k for k in (typing.get_args(ret) if isinstance(ret, types.UnionType) else (ret,))
                      if k is not type(None)]
             assert kinds, f"{module}.{name} has no return annotation"
@@ -290,3 +296,7 @@ def test_the_results_are_typed_not_dicts():
 
     got = paired_test(np.array([1.0, 2.0, 4.0]), np.array([1.5, 2.2, 3.1]))
     assert dataclasses.is_dataclass(got) and not isinstance(got, dict)
+    from rsm_tune.flightlimits import count_held
+
+    held = count_held([0.2, 0.7, np.nan], 0.5, None)  # 0.7 alone keeps >= 0.5; the failed flight breaks it
+    assert dataclasses.is_dataclass(held) and (held.held, held.of) == (1, 3)

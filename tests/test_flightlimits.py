@@ -14,6 +14,8 @@ def test_held_limits_and_counts():
     v = [0.4, 0.5, 0.7, np.nan, 6.0]
     assert count_held(v, 0.5, 5) == {"held": 2, "of": 5}  # a failed flight (NaN) breaks it
     assert count_held(v, None, 5) == {"held": 3, "of": 5} and count_held(v, 0.5, None) == {"held": 3, "of": 5}
+    held = count_held(v, 0.5, 5)  # a frozen result (issue 37), its JSON the mapping above
+    assert (held.held, held.of, held.summary()) == (2, 5, "2 of 5") and held.to_dict() == {"held": 2, "of": 5}
 
 
 def test_only_flight_aware_campaigns_count_limits(tmp_path):

@@ -782,3 +782,49 @@ def test_a_constrained_contour_hatches_the_outside_and_draws_the_boundary(campai
     assert data[1]["name"] == modelgrid.OUTSIDE and data[2]["name"] == "constraint boundary"
     assert np.allclose(np.add(data[2]["x"], data[2]["y"]), 0.5, atol=1e-5)
     assert len(json.loads(interactive.surface_figure(resp, "out", factors, 0, 1, ref))["data"]) == 1
+
+
+def test_the_report_reads_confirmation_steepest_and_evaluation_typed(campaign_dir):
+    """issue 37: confirmation.json, steepest.json and evaluation.json are read back as Confirmation, SteepestPath
+    and DesignEvaluation, to the same report as from their mappings; the answer box reads the confirmation's
+    checks, and the path's table shows the steps written here by hand."""
+    from rsm_tune.campaignfolder import load_stored_campaign
+    from rsm_tune.confirm import Confirmation
+    from rsm_tune.evaluation import DesignEvaluation
+    from rsm_tune.optimum import Optimum
+    from rsm_tune.report.answer import _answer
+    from rsm_tune.steepest import SteepestPath
+    from rsm_tune.store import Store
+
+    render = sys.modules["rsm_tune.report.render"]
+    analysis, optimum = _stored(campaign_dir)
+    confirmation = json.loads((campaign_dir / "confirmation.json").read_text())
+    evaluation = json.loads((campaign_dir / "evaluation.json").read_text())
+    steepest = {"response": "out", "goal": "max", "method": "first-order", "by": "largest", "step_size": 0.5,
+                "direction_coded": {"x": 0.6, "y": 0.8}, "curvature": None, "model": {}, "warnings": ["hand-made"],
+                "path": [{"step": 0, "coded": {"x": 0.0, "y": 0.0}, "actual": {"x": 0.0, "y": 0.0}, "predicted": 1.5,
+                          "extrapolated": False, "observed": 1.25, "runs": 2, "ok": 2},
+                         {"step": 1, "coded": {"x": 0.3, "y": 0.4}, "actual": {"x": 0.3, "y": 0.4}, "predicted": 2.5,
+                          "extrapolated": False}],
+                "best_step": 0, "stopped": "the next step was worse"}
+    typed = SteepestPath.from_dict(steepest)
+    assert typed.best.observed == 1.25 and typed.path[1].runs == 0 and typed.to_dict() == steepest
+    ev = DesignEvaluation.from_dict(evaluation)
+    assert {"campaign": evaluation["campaign"], **ev.to_dict()} == evaluation
+    with Store(campaign_dir) as store:
+        c, frame = load_stored_campaign(campaign_dir).frozen, store.frame()
+    conf = Confirmation.from_dict(confirmation)
+
+    def files(*given):
+        return render.render(c, frame, campaign_dir, analysis, optimum, given[0], steepest=given[1],
+                             evaluation=given[2], figures=False)
+
+    html = files(conf, typed, ev)["report.html"]
+    assert files(conf, typed, ev) == files(confirmation, steepest, evaluation)
+    assert "Path of steepest ascent of out" in html and "Best step: <b>0</b> (the next step was worse)" in html
+    assert "x +0.600, y +0.800" in html and '<p class="note">hand-made</p>' in html
+    assert f"Confirmation ({confirmation['runs']} runs at the best solution)" in html
+    box = _answer(c, None, Optimum.from_dict(optimum), conf, None)
+    assert box["confirmation_runs"] == 2  # the campaign's confirm: {runs: 2}
+    assert [(x["name"], x["passed"]) for x in box["responses"]] == [
+        (r, confirmation["responses"][r]["pass"]) for r in optimum["solutions"][0]["predicted"]]

@@ -452,3 +452,17 @@ def test_responses_named_like_the_new_columns_are_not_shadowed(tmp_path):
     df = s.frame()
     s.close()
     assert df.loc[0, ["died", "stdout", "stderr"]].tolist() == [3.0, 1.5, 2.5]
+
+
+def test_a_death_is_a_typed_result_that_says_itself():
+    """Issue 37: Store.note_death's finding is a frozen Death, whose summary is the warning line the runner prints."""
+    import dataclasses
+
+    from rsm_tune.store import Death
+    first = Death(7, 1, False)
+    assert dataclasses.is_dataclass(first) and first.to_dict() == {"run_id": 7, "died": 1, "failed": False,
+                                                                    "fatal": ""}
+    assert first.summary() == "run 7 killed the process last time (attempt 1 of 2): it runs again"
+    assert Death(7, 2, True, "Fatal Python error: Segmentation fault").summary() == (
+        "run 7 killed the process last time (Fatal Python error: Segmentation fault; attempt 2 of 2): recorded as "
+        "failed (the process died running it)")

@@ -309,3 +309,44 @@ def test_validation_result_is_validation_json_and_says_its_numbers():
     assert f"out: tuned vs defaults: mean difference {d.mean():+.4g} over 4 flights: t = {t:.4g}" in text
     assert r.line() == f"held-out mean out: tuned {tuned.mean():.5g}, defaults {defaults.mean():.5g}"
     assert r.compared is True and r.success_rate == {"tuned": 1.0, "defaults": 1.0}
+
+
+def test_heldout_tests_are_typed_and_keep_validation_json_s_shape():
+    """Issue 37: a held-out paired test is a HeldoutTest (against, PairedTest, Tost) read from validation.json's
+    entry, and its to_dict() is that entry again, key for key and in order; validation_stats holds them so, each
+    TOST's p the larger of the two one-sided p values worked here with scipy."""
+    import pandas as pd
+
+    from rsm_tune.goals import Goal
+    from rsm_tune.validation import validation_stats
+    from rsm_tune.validationresult import HeldoutTest
+    entry = {"against": "defaults", "n": 3, "mean_diff": 0.5, "t": 2.0, "p_t": 0.18, "w": 0.0, "p_wilcoxon": 0.25,
+             "note": None, "ci95": [-0.5, 1.5], "sd_diff": 0.4, "effect_size": 1.25, "power": 0.3, "n_needed": 8,
+             "tost": {"margin": 0.1, "n": 3, "p": 0.6, "p_lower": 0.01, "p_upper": 0.6, "equivalent": False,
+                      "note": None}}
+    h = HeldoutTest.from_dict(entry)
+    assert (h.against, h.test.n, h.test.p_t, h.test.effect.ci95, h.test.effect.n_needed) == \
+        ("defaults", 3, 0.18, (-0.5, 1.5), 8)
+    assert (h.tost.margin, h.tost.p, h.tost.equivalent) == (0.1, 0.6, False)
+    assert json.dumps(h.to_dict()) == json.dumps(entry)
+    plain = {k: v for k, v in entry.items() if k != "tost"}
+    assert HeldoutTest.from_dict(plain).tost is None and json.dumps(HeldoutTest.from_dict(plain).to_dict()) == \
+        json.dumps(plain)
+    tuned, defaults = np.array([0.9, 0.8, 1.2, 1.0]), np.array([0.2, 0.6, 0.4, 0.3])
+    names = [f"h{i}" for i in range(4)]
+    frame = pd.DataFrame([{"arm": p, "scenario": s, "status": "ok", "error": None, "out": v}
+                          for p, vals in (("tuned", tuned), ("defaults", defaults)) for s, v in zip(names, vals)])
+    goal = Goal("out", "maximize", lower=0.0, upper=2.0)  # D = out / 2 on each flight
+    r = validation_stats(frame, {"tuned": {"x": 1.0}, "defaults": {}}, [{"name": n} for n in names], ["out"],
+                         [goal], {}, {"x": 1.0}, margin=0.05)
+    (dt,) = r.desirability_tests
+    assert isinstance(dt, HeldoutTest) and isinstance(r.responses["out"]["tests"][0], HeldoutTest)
+    d = (tuned - defaults) / 2
+    se = d.std(ddof=1) / np.sqrt(4)
+    want = max(stats.t.sf((d.mean() + 0.05) / se, 3), stats.t.cdf((d.mean() - 0.05) / se, 3))
+    assert dt.test.mean_diff == pytest.approx(d.mean()) and dt.tost.p == pytest.approx(want)
+    back = json.loads(json.dumps(r.to_dict()))
+    assert back["desirability"]["tests"][0]["tost"]["p"] == pytest.approx(want)
+    assert list(back["desirability"]["tests"][0]) == ["against", "n", "mean_diff", "t", "p_t", "w", "p_wilcoxon",
+                                                      "note", "ci95", "sd_diff", "effect_size", "power", "n_needed",
+                                                      "tost"]

@@ -246,7 +246,7 @@ def _flight_limits(ok: pd.DataFrame, limits: dict, spec) -> dict:
     out = {}
     for r, (lo, hi) in limits.items():
         per = (ok.groupby("scenario")[r].mean() if r in ok else pd.Series(dtype=float)).reindex(order)
-        c = count_held(per.to_numpy(dtype=float), lo, hi)
+        held = count_held(per.to_numpy(dtype=float), lo, hi)
         words = " and ".join(([f">= {lo:g}"] if lo is not None else []) + ([f"<= {hi:g}"] if hi is not None else []))
-        out[r] = {**c, "text": f"{r} {words} on {c['held']} of {c['of']} training flights (confirmation runs)"}
+        out[r] = {**held.to_dict(), "text": f"{r} {words} on {held.summary()} training flights (confirmation runs)"}
     return out

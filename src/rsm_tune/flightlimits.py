@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .modelspec import SpecStack
+from .records import Shaped
 
 
 @dataclass(frozen=True)
@@ -117,7 +118,20 @@ def campaign_limits(c) -> dict:
     return out
 
 
-def count_held(values, lower, upper) -> dict:
+@dataclass(frozen=True, eq=False)
+class Held(Shaped):
+    """On how many flights limits held (:func:`count_held`): ``held`` of ``of``; its JSON is ``{"held", "of"}``,
+    which the JSON files splice into their limits' entries (with the entry's ``text``)."""
+
+    held: int
+    of: int
+
+    def summary(self) -> str:
+        """``42 of 50``."""
+        return f"{self.held} of {self.of}"
+
+
+def count_held(values, lower, upper) -> Held:
     """On how many of ``values`` (one a flight; NaN a failed flight, which breaks it) the limits hold."""
     v = np.asarray(values, dtype=float)
     ok = np.isfinite(v)
@@ -125,4 +139,4 @@ def count_held(values, lower, upper) -> dict:
         ok &= np.where(np.isfinite(v), v >= lower, False)
     if upper is not None:
         ok &= np.where(np.isfinite(v), v <= upper, False)
-    return {"held": int(ok.sum()), "of": int(len(v))}
+    return Held(int(ok.sum()), int(len(v)))

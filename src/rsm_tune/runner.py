@@ -30,7 +30,7 @@ from typing import Callable
 
 from tqdm import tqdm
 
-from .contracts import DIED, OUTCOMES, PROCESS_DEATHS
+from .contracts import OUTCOMES
 from .execution import RunningMark, _SignalWatch
 from .executors import ExecutorSettings, SerialExecutor, make_executor
 from .runbatch import _Batch
@@ -42,11 +42,8 @@ def _after_death(store, runs: list[dict]) -> list[dict]:
     death = store.note_death()
     if death is None:
         return runs
-    rid, fatal = death["run_id"], f"{death['fatal']}; " if death["fatal"] else ""
-    then = f"recorded as failed ({DIED})" if death["failed"] else "it runs again"
-    print(f"warning: run {rid} killed the process last time ({fatal}attempt {death['died']} of {PROCESS_DEATHS}): "
-          f"{then}", file=sys.stderr)
-    return [r for r in runs if r["run_id"] != rid] if death["failed"] else runs
+    print(f"warning: {death.summary()}", file=sys.stderr)
+    return [r for r in runs if r["run_id"] != death.run_id] if death.failed else runs
 
 
 def execute_runs(store, runs: list[dict], target: str, search_dir: str | None, responses: list[str],

@@ -247,7 +247,7 @@ def method_entry(c, answers, heldout: list[dict], names, failed: dict | None = N
     limits = campaign_limits(c)
     held = None
     if limits:  # on how many held-out flights each limit held, per seed (issue 36)
-        held = {r: [count_held(h[r], lo, hi) for h in heldout] for r, (lo, hi) in limits.items()
+        held = {r: [count_held(h[r], lo, hi).to_dict() for h in heldout] for r, (lo, hi) in limits.items()
                 if all(r in h for h in heldout)}
     if failed:
         for k in ("training_desirability", "desirability"):

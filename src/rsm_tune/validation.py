@@ -176,8 +176,8 @@ def heldout_limits(values: dict, limits: dict, points, units: dict) -> dict:
                                                                               else []))
         out[r] = {"lower": lo, "upper": hi, "points": {}}
         for p in points:
-            c = count_held(values[r][p], lo, hi)
-            out[r]["points"][p] = {**c, "text": f"{r} {words} on {c['held']} of {c['of']} held-out flights"}
+            held = count_held(values[r][p], lo, hi)
+            out[r]["points"][p] = {**held.to_dict(), "text": f"{r} {words} on {held.summary()} held-out flights"}
     return out
 
 

@@ -48,11 +48,12 @@ from .files import OWN_FILES, SUPERSEDED_FOLDER, csv_columns, fresh, write_csv, 
 from .meta import Meta
 from .reading import Reading, every_run_failed, first_error, stored_ok, stored_spec
 from .schema import ADDED_COLUMNS, FAILED, FINAL, OK, SCHEMA, SUPERSEDED, TIMEOUT, UNFRAMED, Schema
-from .writing import Writing
+from .writing import Death, Writing
 
 __all__ = ["ADDED_COLUMNS", "FAILED", "FINAL", "OK", "OWN_FILES", "SCHEMA", "SUPERSEDED", "SUPERSEDED_FOLDER",
-           "TIMEOUT", "UNFRAMED", "FolderLock", "Store", "claim", "csv_columns", "every_run_failed", "first_error",
-           "frame_records", "fresh", "open_store", "stored_ok", "stored_spec", "write_csv", "write_if_changed"]
+           "TIMEOUT", "UNFRAMED", "Death", "FolderLock", "Store", "claim", "csv_columns", "every_run_failed",
+           "first_error", "frame_records", "fresh", "open_store", "stored_ok", "stored_spec", "write_csv",
+           "write_if_changed"]
 
 
 class Store(Schema, Writing, Meta, Adding, Reading):

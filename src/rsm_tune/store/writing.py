@@ -9,12 +9,43 @@ import json
 import sqlite3
 import time
 from contextlib import contextmanager, suppress
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..contracts import DIED, PROCESS_DEATHS, RUNNING_FILE
 from ..errors import InputError
+from ..records import Record
 from .connection import RESUME, open_error, results, sqlite_trouble
 from .schema import FAILED
+
+
+@dataclass(frozen=True)
+class Death(Record):
+    """A run that was executing when its folder's last process died (:meth:`rsm_tune.store.Store.note_death`).
+
+    Attributes
+    ----------
+    run_id : int
+    died : int
+        Its deaths so far; at :data:`rsm_tune.contracts.PROCESS_DEATHS` it is failed for good.
+    failed : bool
+        Whether it is now failed (and never run again).
+    fatal : str
+        The first line the fault handler wrote (``""`` without one).
+    """
+
+    run_id: int
+    died: int
+    failed: bool
+    fatal: str = ""
+
+    def summary(self) -> str:
+        """``run 7 killed the process last time (attempt 1 of 2): it runs again`` (the fatal line first in the
+        brackets, where there is one)."""
+        fatal = f"{self.fatal}; " if self.fatal else ""
+        then = f"recorded as failed ({DIED})" if self.failed else "it runs again"
+        return (f"run {self.run_id} killed the process last time ({fatal}attempt {self.died} of {PROCESS_DEATHS}): "
+                f"{then}")
 
 
 class Writing:
@@ -131,7 +162,7 @@ class Writing:
             con.executemany("UPDATE runs SET status = 'pending' WHERE run_id = ? AND status = 'running'",
                             [(run_id,) for run_id in back_to_pending])
 
-    def note_death(self) -> dict | None:
+    def note_death(self) -> Death | None:
         """Fold a death that :class:`RunningMark` noted into the store; what it found, or None.
 
         The run the file names was executing in this folder's last process when that process died (its call
@@ -141,9 +172,8 @@ class Writing:
 
         Returns
         -------
-        dict or None
-            ``{"run_id", "died", "failed", "fatal"}``: the run, its deaths so far, whether it is now failed, and
-            the first line the fault handler wrote (``""`` without one).
+        Death or None
+            The run, its deaths so far, whether it is now failed, and the first line the fault handler wrote.
         """
         path = self.folder / RUNNING_FILE
         try:
@@ -169,4 +199,4 @@ class Writing:
                             (FAILED, error, time.time(), rid))
         with suppress(OSError):
             path.unlink()
-        return {"run_id": rid, "died": died, "failed": failed, "fatal": fatal}
+        return Death(rid, died, failed, fatal)
