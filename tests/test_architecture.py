@@ -266,7 +266,8 @@ TYPED_RESULTS = {"rsm_tune.pairedtests": ("paired_test", "paired_effect", "tost_
                  "rsm_tune.transforms": ("box_cox",), "rsm_tune.tunerresult": ("method_entry",),
                  "rsm_tune.storedanalysis": ("stored_analysis",),
                  "rsm_tune.validationresult": ("validation_result", "HeldoutTest.from_dict"),
-                 "rsm_tune.verdicts": ("model_trust", "optimum_verdict"), "rsm_tune.flightlimits": ("count_held",),
+                 "rsm_tune.verdicts": ("model_trust", "optimum_verdict"),
+                 "rsm_tune.flightlimits": ("count_held", "FlightLimit.report"),
                  "rsm_tune.store.writing": ("Writing.note_death",), "rsm_tune.confirm": ("Confirmation.from_dict",),
                  "rsm_tune.steepest": ("SteepestPath.from_dict",),
                  "rsm_tune.evaluation": ("DesignEvaluation.from_dict",)}

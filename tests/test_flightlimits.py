@@ -27,3 +27,22 @@ def test_only_flight_aware_campaigns_count_limits(tmp_path):
     over = [plain[0], {**plain[1], "over": 0.9}]
     c = load_campaign(toy_campaign(tmp_path, "b.yaml", responses=over, **kw))
     assert campaign_limits(c) == {"y": (None, 2), "clear": (0.7, 2)}
+
+
+def test_a_flight_check_reads_back_from_optimum_json_and_says_what_breaks_it():
+    """Issue 37: optimum.json's ``flights`` entry is a FlightCheck; its to_dict() is the entry again, key for key
+    in order, and its summary names the flights that break the limit, the largest breach first."""
+    import json
+
+    from rsm_tune.flightlimits import FlightCheck
+    entry = {"over": "all", "limit": "c >= 0.5 m", "lower": 0.5, "upper": None, "held": 6, "of": 8, "needed": 8,
+             "kept": False, "met": False,
+             "broken": [{"flight": "f3", "predicted": 0.3, "by": 0.2}, {"flight": "f1", "predicted": 0.45, "by": 0.05}],
+             "text": "c >= 0.5 m on 6 of 8 training flights (predicted)"}
+    check = FlightCheck.from_dict(entry)
+    assert (check.held, check.of, check.needed, check.kept, check.broken[0]["flight"]) == (6, 8, 8, False, "f3")
+    assert json.dumps(check.to_dict()) == json.dumps(entry)
+    assert check.summary() == ("c >= 0.5 m on 6 of 8 training flights (predicted); no gains in the box keep it on "
+                               "enough flights: f3 by 0.2, f1 by 0.05")
+    kept = FlightCheck.from_dict({**entry, "kept": True, "held": 8, "met": True, "broken": []})
+    assert kept.summary() == entry["text"]

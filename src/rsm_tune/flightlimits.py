@@ -24,6 +24,56 @@ from .modelspec import SpecStack
 from .records import Shaped
 
 
+@dataclass(frozen=True, eq=False)
+class FlightCheck(Shaped):
+    """One response's limits at the optimum, on the training flights' predictions (:meth:`FlightLimit.report`):
+    optimum.json's ``flights`` entry, its JSON these keys in this order.
+
+    Attributes
+    ----------
+    over : str or float
+        ``all``, or the share of the flights that must keep the limit.
+    limit : str
+        The limit in words (``min_clearance_m >= 0.5 m``).
+    lower, upper : float or None
+    held, of, needed : int
+        The flights that keep it, of all, and how many must.
+    kept : bool
+        Whether the optimiser held it (False: no gains in the box keep it on enough flights).
+    met : bool
+        ``held >= needed``.
+    broken : tuple of dict
+        ``{"flight", "predicted", "by"}`` of each flight that breaks it, the largest breach (``by``) first.
+    text : str
+        ``... on 7 of 8 training flights (predicted)``.
+    """
+
+    over: str | float
+    limit: str
+    lower: float | None
+    upper: float | None
+    held: int
+    of: int
+    needed: int
+    kept: bool
+    met: bool
+    broken: tuple = ()
+    text: str = ""
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "FlightCheck":
+        """The check of its :meth:`to_dict` (one of optimum.json's ``flights``)."""
+        return cls(data["over"], data["limit"], data.get("lower"), data.get("upper"), data["held"], data["of"],
+                   data["needed"], data["kept"], data["met"], tuple(data.get("broken") or ()), data.get("text", ""))
+
+    def summary(self, shown: int = 5) -> str:
+        """The text, and where it is not kept the flights that break it most (``shown`` of them)."""
+        if self.kept:
+            return self.text
+        return self.text + "; no gains in the box keep it on enough flights: " + ", ".join(
+            f"{b['flight']} by {b['by']:.3g}" for b in self.broken[:shown])
+
+
 @dataclass(frozen=True)
 class FlightLimit:
     """One response's limits held on the training flights' predictions.
@@ -79,7 +129,7 @@ class FlightLimit:
             [f"<= {self.upper:.4g}{u}"] if self.upper is not None else [])
         return f"{self.response} {' and '.join(parts)}"
 
-    def report(self, x: np.ndarray, kept: bool = True) -> dict:
+    def report(self, x: np.ndarray, kept: bool = True) -> FlightCheck:
         """At coded point ``x``: on how many training flights the limit holds (predicted), and each flight that
         breaks it with its prediction and by how much (``by``, in the response's units, positive)."""
         y = self.predictions(np.atleast_2d(x))[0]
@@ -87,10 +137,9 @@ class FlightLimit:
         broken = [{"flight": n, "predicted": float(v), "by": float(b)}
                   for n, v, b in zip(self.flights, y, by) if b > 0]
         held = len(self.flights) - len(broken)
-        return {"over": self.over, "limit": self.words(), "lower": self.lower, "upper": self.upper,
-                "held": held, "of": len(self.flights), "needed": self.needed, "kept": bool(kept),
-                "met": held >= self.needed, "broken": sorted(broken, key=lambda b: -b["by"]),
-                "text": f"{self.words()} on {held} of {len(self.flights)} training flights (predicted)"}
+        return FlightCheck(self.over, self.words(), self.lower, self.upper, held, len(self.flights), self.needed,
+                           bool(kept), held >= self.needed, tuple(sorted(broken, key=lambda b: -b["by"])),
+                           f"{self.words()} on {held} of {len(self.flights)} training flights (predicted)")
 
 
 def held_limits(goal_kind: str, lower, upper) -> tuple:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from .flightlimits import FlightCheck
 from .goals import Goal
 from .pareto import pareto_objectives
 from .schedule import Schedule
@@ -48,7 +49,7 @@ class Optimum:
     per_level: list = field(default_factory=list)  # categorical factors: the best solution at each level combination
     units: dict = field(default_factory=dict, compare=False)  # response -> units, for summary(); not in its JSON
     pareto: tuple = ()  # the Pareto front of the fitted responses (pareto_points): {factors, responses, desirability}
-    flights: dict = field(default_factory=dict)  # response -> its limits on the training flights (FlightLimit.report)
+    flights: dict = field(default_factory=dict)  # response -> its FlightCheck on the training flights (issue 36)
     schedule: Schedule | None = None  # a gain schedule (rsm_tune.scheduling.build_schedule)
 
     @property
@@ -62,7 +63,8 @@ class Optimum:
         verdict = OptimumVerdict.from_dict(data["verdict"]) if data.get("verdict") else None
         return cls(goals, [Solution(**s) for s in data["solutions"]], data.get("region", {}), verdict,
                    data.get("rounded", {}), [Solution(**s) for s in data.get("per_level", [])],
-                   pareto=tuple(data.get("pareto", ())), flights=data.get("flights", {}),
+                   pareto=tuple(data.get("pareto", ())),
+                   flights={r: FlightCheck.from_dict(f) for r, f in (data.get("flights") or {}).items()},
                    schedule=Schedule.from_dict(data["schedule"], "schedule") if data.get("schedule") else None)
 
     def to_dict(self) -> dict:
@@ -77,7 +79,7 @@ class Optimum:
         if self.pareto:
             out["pareto"] = list(self.pareto)
         if self.flights:
-            out["flights"] = self.flights
+            out["flights"] = {r: f.to_dict() for r, f in self.flights.items()}
         if self.schedule is not None:
             out["schedule"] = self.schedule.to_dict()
         return out
@@ -100,9 +102,7 @@ class Optimum:
                 f"{k} {v['from']:.6g} -> {v['to']:.6g}" for k, v in self.rounded.items()))
         if self.verdict is not None and self.verdict.meaning:
             lines.append(f"note: {self.verdict.summary()}")
-        for f in self.flights.values():
-            lines.append(f["text"] + ("" if f["kept"] else "; no gains in the box keep it on enough flights: "
-                                      + ", ".join(f"{b['flight']} by {b['by']:.3g}" for b in f["broken"][:5])))
+        lines += [f.summary() for f in self.flights.values()]
         if self.schedule is not None:
             lines.append(f"gain schedule over {', '.join(self.schedule.features)}: {len(self.schedule.table)} "
                          "grid points (optimum.json's schedule; rsm-tune schedule DIR --at ...)")

@@ -89,14 +89,14 @@ def flight_lines(optimum: Optimum, validation: ValidationResult | None, units: d
     out = []
     for r, f in (optimum.flights or {}).items():
         u = f" {units[r]}" if units.get(r) else ""
-        if f["kept"]:
-            out.append(f"{f['text']}, as over: {f['over']} asks (at least {f['needed']})")
+        if f.kept:
+            out.append(f"{f.text}, as over: {f.over} asks (at least {f.needed})")
         else:
-            worst = ", ".join(f"{b['flight']} by {b['by']:.3g}{u}" for b in f["broken"][:5])
-            more = f" and {len(f['broken']) - 5} more" if len(f["broken"]) > 5 else ""
-            out.append(f"no gains in the box keep {f['limit']} on {'every' if f['over'] == 'all' else 'enough'} "
-                       f"training flight ({f['needed']} of {f['of']}): at the optimum of the other goals it holds on "
-                       f"{f['held']}; {worst}{more} break it (predicted)")
+            worst = ", ".join(f"{b['flight']} by {b['by']:.3g}{u}" for b in f.broken[:5])
+            more = f" and {len(f.broken) - 5} more" if len(f.broken) > 5 else ""
+            out.append(f"no gains in the box keep {f.limit} on {'every' if f.over == 'all' else 'enough'} "
+                       f"training flight ({f.needed} of {f.of}): at the optimum of the other goals it holds on "
+                       f"{f.held}; {worst}{more} break it (predicted)")
     out += [c["text"] for c in ((confirmation.limits if confirmation is not None else None) or {}).values()]
     limits = validation.limits if validation is not None else None
     for lim in (limits or {}).values():
