@@ -40,7 +40,8 @@ _EXPORTS = {
     "OptimumVerdict": "verdicts", "Schedule": "schedule", "ScheduledGains": "schedule",
     "PairedTest": "pairedtests", "PairedEffect": "pairedtests", "Tost": "pairedtests", "BoxCox": "transforms",
     "BoxCoxCurve": "transforms", "MethodEntry": "tunerresult", "MethodTest": "tunerresult",
-    "StoredAnalysis": "storedanalysis", "StoredFit": "storedanalysis",
+    "StoredAnalysis": "storedanalysis", "StoredFit": "storedanalysis", "HeldoutTest": "validationresult",
+    "FlightCheck": "flightlimits", "Held": "flightlimits", "Death": "store",
     # the contracts a plug-in implements
     "RunStatus": "contracts", "Target": "contracts", "Sampler": "contracts", "FiguresHook": "contracts",
     "Executor": "contracts",
