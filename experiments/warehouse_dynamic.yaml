@@ -8,8 +8,12 @@
 # flights that meet the traffic, 12 scenarios; each design point's responses are their mean, and the
 # spread across them is a response too (robust parameter design, as experiments/apfa_ccd_robust.yaml).
 # A run with no plan at t = 0 is recorded (success 0), not an error.
-# Held-out validation flies the tuned point, the defaults, the design centre and receding-horizon A* on
-# two other flights in traffic at speeds no training run saw (0.8 and 1.2).
+# Held-out validation flies the tuned point, the defaults, the design centre, receding APFA* at its default
+# gains and receding-horizon A* on two other flights in traffic at speeds no training run saw (0.8 and 1.2).
+# The target's defaults set no replanning period, and without one the planner is told the trajectories
+# (SIPP-APFA* at 1 m/s): the "defaults" point is the oracle a planner that knew the future would fly, and
+# "defaults receding" is APFA*'s default gains flown blind, replanning every second at 1 m/s (as the
+# comparison experiments/warehouse_dynamic_compare.yaml does).
 name: warehouse-dynamic
 description: receding-horizon APFA* tuned by RSM among two forklifts and a person in the AWS small warehouse
 target: planner.adapter:evaluate
@@ -41,7 +45,8 @@ validation:
     - {name: heldout-bay-fast, start: [1.5, -6.0, 1.0], goal: [-4.0, 0.5, 1.2], moving_speed: 1.2}
   baselines:
     centre: {k_att: 30, k_rep: 18, step: 0.7, rho0: 3, speed_mps: 1.0, replan_every_s: 1.25}
-    "A* receding": {method: astar}
+    "defaults receding": {speed_mps: 1.0, replan_every_s: 1.0}
+    "A* receding": {method: astar, speed_mps: 1.0, replan_every_s: 1.0}
 executor: {kind: serial}
 output: ../reports/warehouse-dynamic
 scenarios:

@@ -1,3 +1,4 @@
+import numpy as np
 import pytest
 import yaml
 
@@ -173,6 +174,34 @@ def test_a_receding_horizon_run_returns_its_collisions(tmp_path):
     assert seldom["collisions"] == 1.0 and often["collisions"] == 0.0 and seldom["success"] == often["success"] == 1
     assert often["arrival_s"] > seldom["arrival_s"] and often["plans"] > seldom["plans"] == 1.0
     assert {"collisions", "near_misses", "plans"} <= evaluate.response_names
+
+
+def test_every_flight_among_moving_obstacles_counts_its_collisions(tmp_path):
+    """``collisions`` (the moving obstacles a flown path meets) for a plan that is not replanned, as for the
+    receding-horizon simulation: flown blind (static_plan) past a head-on box and a box parked out of the way,
+    the count is the boxes whose distance, by numpy every millisecond along the path flown at 1 m/s, falls
+    under the radius (one); SIPP-APFA*, told the boxes, meets none."""
+    from planner import plan
+    from planner.workshop import load_workshop
+    from tests.test_dynamic import _box, _box_distance, _random_map
+    data, _ = _random_map(3)
+    static = _write(tmp_path, {k: v for k, v in data.items() if k != "moving"}, "static.yaml")
+    boxes = [((2.4, 2.4, 0.0), (3.0, 3.0, 1.0), [[0, 0, 0, 0], [4, -2.4, -2.4, 0]]),
+             ((0.0, 2.6, 0.0), (0.4, 3.0, 0.4), [[0, 0, 0, 0], [1, 0, 0, 0]])]
+    data["moving"] = [_box(f"b{k}", lo, hi, rows) for k, (lo, hi, rows) in enumerate(boxes)]
+    ws = _write(tmp_path, data)
+    path = plan(load_workshop(static), method="apfa").path
+    times = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    t = np.arange(0.0, times[-1], 1e-3)
+    p = np.stack([np.interp(t, times, path[:, k]) for k in range(3)], axis=1)
+    met = 0
+    for lo, hi, rows in boxes:
+        rows = np.array(rows, float)
+        d = np.stack([np.interp(t, rows[:, 0], rows[:, k]) for k in (1, 2, 3)], axis=1)
+        met += int(_box_distance(p - d, np.array(lo), np.array(hi)).min() < data["uav"]["radius"])
+    assert met == 1
+    assert evaluate({"workshop": ws, "method": "apfa", "static_plan": True})["collisions"] == met
+    assert evaluate({"workshop": ws, "method": "apfa"})["collisions"] == 0
 
 
 def test_a_static_plan_is_flown_among_the_moving_obstacles(tmp_path):
