@@ -16,7 +16,7 @@ from scipy import stats
 
 from .fitsummary import FitSummary
 from .modelspec import ModelSpec
-from .records import Record, plain
+from .records import Record, plain, plain_records
 from .stationary import StationaryPoint
 from .summary import model_summary
 from .transforms import decreasing
@@ -255,16 +255,13 @@ class ModelFit:
     def to_dict(self) -> dict:
         """The JSON shape of ``rsm-tune analyze --format json`` for this response (``curvature`` only where
         the design has two levels and centre points)."""
-        def records(df):
-            return [{k: plain(v) for k, v in r.items()} for r in df.to_dict("records")]
-
         return {
             "model": self.model, "transform": self.transform,
             **({"clipped_to": list(self.predictor.spec.bounds)} if self.predictor.spec.bounds else {}),
-            "terms": records(self.coefficients),
+            "terms": plain_records(self.coefficients),
             "removed_terms": list(self.removed_terms),
             "reduction_steps": [dict(s) for s in self.reduction_steps],
-            "anova": records(self.anova),
+            "anova": plain_records(self.anova),
             "lack_of_fit": plain(self.lack_of_fit), "lack_of_fit_note": self.lack_of_fit_note,
             **({"curvature": self.curvature.to_dict()} if self.curvature is not None else {}),
             "grouped_anova": [g.to_dict() for g in self.grouped_anova],
@@ -277,7 +274,7 @@ class ModelFit:
             "coefficients_actual": self.coefficients_actual,
             "stationary_point": plain(self.stationary_point),
             "box_cox": self.box_cox,
-            "diagnostics": records(self.diagnostics),
+            "diagnostics": plain_records(self.diagnostics),
             "warnings": list(self.warnings),
         }
 

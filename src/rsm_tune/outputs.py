@@ -20,7 +20,6 @@ The steps themselves and the one loop that runs them are :mod:`rsm_tune.pipeline
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 import os
 import sys
@@ -29,6 +28,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import InputError
+from .jsontext import json_text  # noqa: F401 - the steps write their files' JSON from here
 from .paths import digest, inside, shown_path  # noqa: F401 - shown_path: imported from here
 from .sources import step_code
 from .store import OWN_FILES, write_if_changed  # noqa: F401 - OWN_FILES: here since 0.3
@@ -245,20 +245,6 @@ def _check_items(path: Path, data: dict) -> None:
             v = item.get(k)
             if not isinstance(v, kind) or (isinstance(v, bool) and kind is not bool):
                 raise _damaged(path, f"'{key}'[{i}].{k} missing or of the wrong type")
-
-
-def json_text(data) -> str:
-    """The JSON text of an output file (indented, finite floats).
-
-    The text of ``json.dumps(data, indent=1, default=float)``, written piece by piece into one buffer:
-    ``json.dumps`` with an indent lists every piece first (millions of small strings for the analysis of
-    100,000 runs, several times the text's size).
-    """
-    out = io.StringIO()
-    for piece in json.JSONEncoder(indent=1, default=float).iterencode(data):
-        out.write(piece)
-    out.write("\n")
-    return out.getvalue()
 
 
 def phase(message: str, quiet: bool = False) -> None:

@@ -28,6 +28,39 @@ def plain(value):
     return value
 
 
+def plain_records(df) -> list[dict]:
+    """``[{k: plain(v) for k, v in r.items()} for r in df.to_dict("records")]``, worked out a column at a time
+    (a numeric or boolean column in one ``tolist``): the same values, without a call a cell.
+
+    Parameters
+    ----------
+    df : DataFrame
+        A table of results (a fit's coefficients, ANOVA or diagnostics); a repeated column name is read as
+        ``to_dict`` reads it (the last one).
+
+    Returns
+    -------
+    list of dict
+        A row's column names and values in JSON's terms, for each row.
+    """
+    cols = list(df.columns)
+    if len(set(cols)) < len(cols):  # the last of a repeated name wins, as in to_dict
+        return [{k: plain(v) for k, v in r.items()} for r in df.to_dict("records")]
+    return [dict(zip(cols, row)) for row in zip(*(_plain_column(df[c]) for c in cols))] if len(df) else []
+
+
+def _plain_column(s) -> list:
+    """One column's values as :func:`plain_records` gives them."""
+    kind = s.dtype.kind if isinstance(s.dtype, np.dtype) else ""
+    if kind in "biu" and kind:
+        return s.to_numpy().tolist()
+    if kind == "f":
+        a = s.to_numpy()
+        values = a.tolist()
+        return values if np.isfinite(a).all() else [v if np.isfinite(v) else None for v in values]
+    return [plain(r[s.name]) for r in s.to_frame().to_dict("records")]
+
+
 class Record:
     """A frozen dataclass result whose ``to_dict()`` is its fields in JSON's terms (override to reshape)."""
 
