@@ -12,6 +12,11 @@ Prints, measured in this one run (issue 28):
    command's process.
 2. How the cost of design, analysis (the fit of a quadratic model) and optimisation (desirability,
    20 starts) grows with the number of factors (2 to 10, a rotatable CCD) and with the number of runs.
+3. Issue 39's runner figures: the marginal rate of the whole command (runs, analysis, optimisation and
+   report) over the free target, (10,010 - 13) / (the command's seconds at 10,010 runs - at 13 runs) of a
+   2-factor rotatable CCD with 5 centre points (13 points a replicate; 770 replicates), wall and CPU, the
+   median of 3 pairs run one after the other; and the peak memory of the whole command at 100,000 runs
+   (``--targets``: only these, about a minute and a half).
 
 Each ``rsm-tune run`` is a child process (``--child``) that calls the command line's ``main``; the
 runs phase is the time from that call to the first analysis step (loading the campaign, building,
@@ -27,6 +32,7 @@ import argparse
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -41,6 +47,8 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 #: the Done-when figures of issue 28
 TARGET_RATE, TARGET_MB = 5000.0, 600.0
+#: issue 39's: the whole command's marginal runs a second from 13 to 10,010 runs of the free target
+TARGET_MARGINAL = 20000.0
 #: a 2-factor rotatable CCD with 2 centre points: 10 points a replicate
 FREE_POINTS = 10
 #: APFA*'s face-centred CCD in 4 gains with 6 centre points (experiments/apfa_ccd.yaml): 30 points a replicate
@@ -54,6 +62,15 @@ def free_campaign(folder: Path, runs: int, kind: str) -> Path:
             "design": {"type": "ccd", "alpha": "rotatable", "center": 2, "randomize": True, "seed": 7},
             "replicates": runs // FREE_POINTS, "responses": [{"name": "out", "goal": "maximize"}],
             "executor": {"kind": kind, "workers": 2}, "output": f"out-free-{runs}-{kind}"}
+    return _write(folder, spec)
+
+
+def free13_campaign(folder: Path, runs: int, kind: str) -> Path:
+    """A campaign of ``runs`` (a multiple of 13) runs of benchmarks/targets.py:free: a 2-factor rotatable CCD
+    with 5 centre points (issue 39's 13-run campaign, replicated)."""
+    spec = yaml.safe_load(free_campaign(folder, FREE_POINTS, kind).read_text())
+    spec.update(name=f"free13-{runs}", replicates=runs // 13, output=f"out-free13-{runs}-{kind}")
+    spec["design"]["center"] = 5
     return _write(folder, spec)
 
 
@@ -98,7 +115,7 @@ def child(path: str, whole: bool) -> int:
     wf._analysis_steps = timed_steps
     t0, c0 = time.perf_counter(), time.process_time()
     code = cli.main(["run", path, "--quiet", "--format", "json"])
-    command_s = time.perf_counter() - t0
+    command_s, command_cpu_s = time.perf_counter() - t0, time.process_time() - c0
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # the command's peak, before the loop
     c = load_campaign(path)
     fn = c.import_target()
@@ -108,7 +125,7 @@ def child(path: str, whole: bool) -> int:
         fn(dict(p))
     print(json.dumps({"code": code, "runs_s": marks["runs"] - t0, "cpu_s": marks["cpu"] - c0, "command_s": command_s,
                       "loop_s": time.perf_counter() - t1, "loop_cpu_s": time.process_time() - c1, "runs": len(params),
-                      "rss_mb": rss_mb}))
+                      "rss_mb": rss_mb, "command_cpu_s": command_cpu_s}))
     return 0
 
 
@@ -145,7 +162,7 @@ def measure(folder: Path, make, runs: int, kind: str, whole: bool = False) -> di
             "cpu_s": out["cpu_s"], "rate": n / out["runs_s"], "cpu_rate": n / out["cpu_s"], "loop_s": out["loop_s"],
             "framework_us": 1e6 * (out["runs_s"] - out["loop_s"]) / n,
             "framework_cpu_us": 1e6 * (out["cpu_s"] - out["loop_cpu_s"]) / n, "command_s": out["command_s"],
-            "rss_mb": out["rss_mb"], "child_rss_mb": rss, "whole": whole}
+            "command_cpu_s": out["command_cpu_s"], "rss_mb": out["rss_mb"], "child_rss_mb": rss, "whole": whole}
 
 
 def _marginal(rows: list[dict]) -> None:
@@ -264,10 +281,47 @@ def runner_rows(folder: Path, quick: bool) -> list[dict]:
     return rows
 
 
-def checks(rows: list[dict], by_n: list[dict]) -> list[tuple[str, bool, str]]:
-    """The issue's two targets and the growth in runs."""
+def marginal_pairs(folder: Path, pairs: int = 3) -> list[dict]:
+    """Issue 39's marginal rate: ``pairs`` times the whole command at 13 runs then at 10,010 (the free target,
+    serially, each in a fresh output folder); each pair's (10,010 - 13) / (the difference of their seconds),
+    wall and CPU."""
+    out = []
+    for _ in range(pairs):
+        small, big = (_fresh(folder, n) for n in (13, 10_010))
+        dn = big["runs"] - small["runs"]
+        out.append({"small_s": small["command_s"], "big_s": big["command_s"], "small_cpu_s": small["command_cpu_s"],
+                    "big_cpu_s": big["command_cpu_s"], "rate": dn / (big["command_s"] - small["command_s"]),
+                    "cpu_rate": dn / (big["command_cpu_s"] - small["command_cpu_s"])})
+        print(pairs_table(out[-1:]).splitlines()[1], flush=True)
+    return out
+
+
+def _fresh(folder: Path, runs: int) -> dict:
+    shutil.rmtree(folder / f"out-free13-{runs}-serial", ignore_errors=True)
+    return measure(folder, free13_campaign, runs, "serial", whole=True)
+
+
+def pairs_table(pairs: list[dict]) -> str:
+    lines = [f"{'13 runs s':>9} {'10,010 s':>9} {'13 CPU s':>9} {'10,010 CPU s':>12} {'marginal runs/s':>15} "
+             f"{'CPU':>8}"]
+    for r in pairs:
+        lines.append(f"{r['small_s']:>9.2f} {r['big_s']:>9.2f} {r['small_cpu_s']:>9.2f} {r['big_cpu_s']:>12.2f} "
+                     f"{r['rate']:>15,.0f} {r['cpu_rate']:>8,.0f}")
+    if len(pairs) > 1:
+        med = {k: float(np.median([r[k] for r in pairs])) for k in pairs[0]}
+        lines.append(pairs_table([med]).splitlines()[1] + "  (medians)")
+    return "\n".join(lines)
+
+
+def checks(rows: list[dict], by_n: list[dict], pairs: list[dict] | None = None) -> list[tuple[str, bool, str]]:
+    """The issues' targets and the growth in runs."""
     free = {(r["executor"], r["runs"]): r for r in rows if r["target"] == "free"}
     out = []
+    if pairs:
+        wall, cpu = (float(np.median([p[k] for p in pairs])) for k in ("rate", "cpu_rate"))
+        out.append((f"issue 39: 10,010 free runs through rsm-tune run (the whole command) at >= "
+                    f"{TARGET_MARGINAL:,.0f} marginal runs/s over 13 runs (wall, median of {len(pairs)})",
+                    wall >= TARGET_MARGINAL, f"{wall:,.0f} (CPU: {cpu:,.0f})"))
     ten = free.get(("serial", 10_010))
     if ten:
         out.append((f"free target, 10,010 runs serially >= {TARGET_RATE:,.0f} runs/s (wall)",
@@ -280,6 +334,8 @@ def checks(rows: list[dict], by_n: list[dict]) -> list[tuple[str, bool, str]]:
         ratio = big["marginal_us"] / ten["marginal_us"]
         out.append(("marginal framework time per run, 100,000 runs / 10,010 runs <= 1.5 (linear in runs)",
                     ratio <= 1.5, f"{ratio:.2f}"))
+    if not by_n:
+        return out
     fit_ratio = by_n[-1]["fit_s"] / by_n[-1]["runs"] / (by_n[0]["fit_s"] / by_n[0]["runs"])
     out.append(("fit time per run, largest / smallest table <= 1.5 (linear in runs)", fit_ratio <= 1.5,
                 f"{fit_ratio:.2f}"))
@@ -289,29 +345,42 @@ def checks(rows: list[dict], by_n: list[dict]) -> list[tuple[str, bool, str]]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer sizes: no 100,000-run case, factors 2 to 6")
+    ap.add_argument("--targets", action="store_true",
+                    help="only issue 39's figures: the marginal rate (3 pairs) and the peak memory at 100,000 runs")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     ap.add_argument("--whole", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
         return child(args.child, args.whole)
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the start")
+    by_n = []
     with tempfile.TemporaryDirectory() as d:
-        rows = runner_rows(Path(d), args.quick)
+        if args.targets:
+            rows = [measure(Path(d), free_campaign, 100_000, "serial", whole=True)]
+            _marginal(rows)
+        else:
+            rows = runner_rows(Path(d), args.quick)
+        pairs = marginal_pairs(Path(d))
     print("\n1. rsm-tune run: the runs phase (load, run table, runs, store, runs.csv; wall and CPU), the plain "
           "loop of the same target, the framework's time per run (runs phase - loop) / runs, wall and CPU (the "
           "command's CPU: on a pool or a cluster the workers' is not in it), and beyond the fixed cost "
           "(marginal), the command's wall time (* with its analysis, optimisation and report; else those are "
           "left out) and the peak memory of its process")
     print(run_table(rows))
-    ks = list(range(2, 7 if args.quick else 11))
-    sizes = [1_000, 10_000] if args.quick else [1_000, 10_000, 100_000]
-    by_k, by_n = stats_costs(ks, sizes)
-    print("\n2a. design (rotatable CCD, 4 centre points), fit (quadratic, one response) and optimisation "
-          "(desirability, 20 starts) by the number of factors")
-    print(stats_table(by_k, "terms"))
-    print("\n2b. the same by the number of runs (4 factors, the CCD replicated)")
-    print(stats_table(by_n, "runs"))
-    results = checks(rows, by_n)
+    if not args.targets:
+        ks = list(range(2, 7 if args.quick else 11))
+        sizes = [1_000, 10_000] if args.quick else [1_000, 10_000, 100_000]
+        by_k, by_n = stats_costs(ks, sizes)
+        print("\n2a. design (rotatable CCD, 4 centre points), fit (quadratic, one response) and optimisation "
+              "(desirability, 20 starts) by the number of factors")
+        print(stats_table(by_k, "terms"))
+        print("\n2b. the same by the number of runs (4 factors, the CCD replicated)")
+        print(stats_table(by_n, "runs"))
+    print("\n3. the whole command (runs, analysis, optimisation, report) at 13 and at 10,010 runs of the free "
+          "target (a rotatable CCD with 5 centre points), serially, wall and CPU seconds, and the marginal rate "
+          "(10,010 - 13) / (the difference), pair by pair")
+    print(pairs_table(pairs))
+    results = checks(rows, by_n, pairs)
     print(f"\nload average {os.getloadavg()[0]:.1f} at the end\nTargets")
     for name, ok, value in results:
         print(f"  {'PASS' if ok else 'FAIL'}  {name}  {value}")
