@@ -76,6 +76,17 @@ def _first_or_overdue(executor, inflight: dict, started_at: dict, timeout_s: flo
             return None
 
 
+def _failed(exc: BaseException) -> dict:
+    """The outcome of a run whose call raised ``exc`` outside the target (its task, not the run, failed)."""
+    now = time.time()
+    return RunOutcome(RunStatus.FAILED.value, f"{type(exc).__name__}: {exc}"[:500], started=now,
+                      finished=now).to_dict()
+
+
+#: the key in flight of the run :meth:`_Batch.run_here` is executing
+_HERE = object()
+
+
 class _Done:
     """A finished stand-in future holding an outcome."""
 
@@ -255,7 +266,10 @@ class _Batch:
                                  failed=c[RunStatus.FAILED.value] + c[RunStatus.TIMEOUT.value], refresh=False)
 
     def step(self) -> None:
-        """Submit what fits, then take one finished chunk."""
+        """Submit what fits, then take one finished chunk (in this process: run the next run)."""
+        if self.mark is not None:
+            self.run_here()
+            return
         self.submit_ready()
         fut, chunk = self.next_finished()
         if fut is None:
@@ -269,12 +283,30 @@ class _Batch:
             if len(chunk) > 1:
                 self.retry_alone(chunk)
                 return
-            now = time.time()
-            result = RunOutcome(RunStatus.FAILED.value, f"{type(exc).__name__}: {exc}"[:500], started=now,
-                                finished=now).to_dict()
+            result = _failed(exc)
             self.tries[chunk[0]["run_id"]] = self.retries + 1
         for run, outcome in zip(chunk, result if len(chunk) > 1 else [result]):
             self.finish(run, outcome)
+
+    def run_here(self) -> None:
+        """The serial executor's step: the next run, called here, as its future would call it.
+
+        No future: the run is in flight (under :data:`_HERE`, for :meth:`interrupted`) while the target runs,
+        marked ``running`` at the next commit and noted in the running mark.
+        """
+        run = self.queue.popleft()
+        rid = run["run_id"]
+        self.tries[rid] += 1
+        self.buffer.start(rid)
+        self.inflight[_HERE] = [run]
+        target, search_dir, responses, timeout_s = self.call
+        try:
+            outcome = _marked(self.mark, rid, target, search_dir, run["params"], responses, timeout_s)
+        except Exception as exc:  # noqa: BLE001 - as step() records a future's error: failed, no retry
+            outcome = _failed(exc)
+            self.tries[rid] = self.retries + 1
+        del self.inflight[_HERE]
+        self.finish(run, outcome)
 
     def interrupted(self) -> None:
         """Stop the workers, commit what finished, and leave the runs in flight pending for a resume."""

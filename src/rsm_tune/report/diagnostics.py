@@ -5,6 +5,7 @@ fraction-of-design-space curve.
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.collections import LineCollection
 from scipy import stats
 
 from ..transforms import parse_transform
@@ -113,7 +114,13 @@ def cooks_distance(resp: dict, name: str):
     runs = [x["run"] for x in d]
     cd = [x["cooks_d"] if x["cooks_d"] is not None else 0.0 for x in d]
     fig, ax = _subplots((5, 4))
-    ax.vlines(runs, 0, cd, color=POINT)
+    # the stems ax.vlines(runs, 0, cd) draws, made from one array: vlines makes each from a masked array (a
+    # tenth of a second for 10,000 runs); the same lines, limits and pixels
+    stems = np.zeros((len(runs), 2, 2))
+    stems[:, :, 0] = np.asarray(runs, dtype=float)[:, None]
+    stems[:, 1, 1] = cd
+    if runs:  # vlines of no runs adds no limits
+        ax.add_collection(LineCollection(stems, colors=POINT))
     ax.plot(runs, cd, "o", color=POINT)
     ax.axhline(1.0, color=LIMIT, linestyle="--", linewidth=1, label="D = 1")
     ax.set_xlabel("run order")
