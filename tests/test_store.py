@@ -452,3 +452,31 @@ def test_responses_named_like_the_new_columns_are_not_shadowed(tmp_path):
     df = s.frame()
     s.close()
     assert df.loc[0, ["died", "stdout", "stderr"]].tolist() == [3.0, 1.5, 2.5]
+
+
+def _digest_by_hand(folder, kind=None):
+    """The runs' digest as its docstring says: SHA-256 of each row's repr, one after another, in run id order."""
+    import hashlib
+    con = _db(folder)
+    q = "SELECT run_id, kind, key, scenario, replicate, actual, status, error, responses FROM runs"
+    rows = con.execute(q + (" WHERE kind = ?" if kind else "") + " ORDER BY run_id", (kind,) if kind else ())
+    h = hashlib.sha256("".join(repr(r) for r in rows).encode())
+    con.close()
+    return h.hexdigest()[:16]
+
+
+def test_the_digest_follows_every_change_of_the_store(tmp_path):
+    s = open_store(tmp_path)
+    s.add_runs(_runs(), ["x"])
+    first = s.digest("design")
+    assert first == _digest_by_hand(tmp_path, "design") == s.digest("design")  # asked twice: the same
+    assert s.digest() == _digest_by_hand(tmp_path)
+    s.record(2, {"status": "ok", "responses": {"out": 4.5}, "duration": 0.25, "started": 1.0, "finished": 1.25})
+    assert s.digest("design") == _digest_by_hand(tmp_path, "design") != first  # a write through this store
+    con = _db(tmp_path)
+    con.execute("UPDATE runs SET responses = '{\"out\": 5.0}' WHERE run_id = 2")
+    con.commit()
+    con.close()
+    assert s.digest("design") == _digest_by_hand(tmp_path, "design")  # and through another connection
+    assert s.digest("reference") == _digest_by_hand(tmp_path, "reference")
+    s.close()

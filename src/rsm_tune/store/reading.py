@@ -59,7 +59,8 @@ class Reading:
 
     def _json_column(self, texts, what: str) -> list:
         """Each of ``texts`` read as :meth:`_json` reads it, in one parse of them all (one a row where that fails)."""
-        texts = [t if isinstance(t, str) else "{}" for t in texts]
+        texts = [t if isinstance(t, str) else "{}" for t in getattr(texts, "tolist", lambda: texts)()]  # a column's
+        # tolist: iterating a text column of a frame reads it a cell at a time
         try:
             values = json.loads("[" + ",".join(texts) + "]")
             if len(values) == len(texts):
@@ -76,15 +77,24 @@ class Reading:
 
     def digest(self, kind: str | None = None, scenarios=None) -> str:
         """A hash of the runs' (of one kind, or all; on the named ``scenarios``, or all) identity, status and
-        responses: what outputs are made of."""
-        h = hashlib.sha256()
-        where = ([("kind = ?", (kind,))] if kind else []) + (
-            [(f"scenario IN ({', '.join('?' * len(scenarios))})", tuple(scenarios))] if scenarios is not None else [])
-        q = ("SELECT run_id, kind, key, scenario, replicate, actual, status, error, responses FROM runs"
-             + (" WHERE " + " AND ".join(w for w, _ in where) if where else "") + " ORDER BY run_id")
-        for row in self.con.execute(q, tuple(v for _, args in where for v in args)):
-            h.update(repr(row).encode())
-        return h.hexdigest()[:16]
+        responses: what outputs are made of.  Kept until the store changes (a write through this connection,
+        or through another: SQLite's ``data_version``)."""
+        state = (kind, None if scenarios is None else tuple(scenarios), self.con.total_changes,
+                 self.con.execute("PRAGMA data_version").fetchone()[0])
+        digests = self.__dict__.setdefault("_digests", {})  # the steps of one command ask for it several times
+        if state not in digests:
+            where = ([("kind = ?", (kind,))] if kind else []) + (
+                [(f"scenario IN ({', '.join('?' * len(scenarios))})", tuple(scenarios))] if scenarios is not None
+                else [])
+            q = ("SELECT run_id, kind, key, scenario, replicate, actual, status, error, responses FROM runs"
+                 + (" WHERE " + " AND ".join(w for w, _ in where) if where else "") + " ORDER BY run_id")
+            cur, h = self.con.execute(q, tuple(v for _, args in where for v in args)), hashlib.sha256()
+            while rows := cur.fetchmany(1024):  # the rows' texts one after another, as one update a row hashed them
+                h.update(b"".join(repr(row).encode() for row in rows))
+            for old in [k for k in digests if k[2:] != state[2:]]:  # made before the store changed
+                del digests[old]
+            digests[state] = h.hexdigest()[:16]
+        return digests[state]
 
     def executed_since(self, t: float, kind: str | None = None) -> int:
         """How many runs (of ``kind``) finished at or after time ``t``."""
