@@ -480,3 +480,22 @@ def test_the_digest_follows_every_change_of_the_store(tmp_path):
     assert s.digest("design") == _digest_by_hand(tmp_path, "design")  # and through another connection
     assert s.digest("reference") == _digest_by_hand(tmp_path, "reference")
     s.close()
+
+
+def test_a_kept_frame_is_the_stores_until_it_changes(tmp_path):
+    s = open_store(tmp_path)
+    s.add_runs(_runs(), ["x"])
+    first = s.frame()
+    first.loc[0, "x"] = 99.0  # the caller's copy: the next reader sees the store's runs
+    assert s.frame()["x"].tolist() == [0.5, 1.0, 1.5]
+    s.record(2, {"status": "ok", "responses": {"out": 4.5}, "duration": 0.25, "started": 1.0, "finished": 1.25})
+    assert s.frame()["out"].tolist()[1] == 4.5  # a write through this store
+    con = _db(tmp_path)
+    con.execute("UPDATE runs SET responses = '{\"out\": 5.0}' WHERE run_id = 2")
+    con.commit()
+    con.close()
+    last = s.frame(keep=False)  # and one through another connection
+    assert last["out"].tolist()[1] == 5.0
+    last.loc[1, "out"] = -1.0  # kept by none: the store reads its runs again
+    assert s.frame(keep=False)["out"].tolist()[1] == 5.0
+    s.close()

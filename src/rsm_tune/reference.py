@@ -128,10 +128,11 @@ def with_ratios(spec, frame: pd.DataFrame, reference: dict[str, dict[str, float]
     return frame
 
 
-def relative_frame(spec, seeded, store, kind: str = "design", scenarios: list[dict] | None = None) -> pd.DataFrame:
+def relative_frame(spec, seeded, store, kind: str = "design", scenarios: list[dict] | None = None,
+                   keep: bool = True) -> pd.DataFrame:
     """The store's runs of ``kind`` with the ratio responses (against the reference on ``scenarios``, default
-    the campaign's training scenarios)."""
-    frame = store.frame(kind)
+    the campaign's training scenarios); ``keep``: as :meth:`rsm_tune.store.Store.frame`'s."""
+    frame = store.frame(kind, keep=keep)
     if spec.reference is None:
         return frame
     flights = scenarios if scenarios is not None else (spec.scenarios or [{"name": ""}])

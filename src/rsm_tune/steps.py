@@ -288,8 +288,8 @@ class ReportStep(Step):
         gc.collect()
         load = {n: read_json(ctx.out / n) for n in self.names}
         self.stale = _of_another_optimum(load, ctx.spec.factors)
-        frame = relative_frame(ctx.spec, ctx.runtime.seeded, ctx.store).drop(columns=["params", "worker"],
-                                                                            errors="ignore")  # unshown
+        frame = relative_frame(ctx.spec, ctx.runtime.seeded, ctx.store, keep=False).drop(  # the last to read it
+            columns=["params", "worker"], errors="ignore")  # unshown
         self.drawn = render_report(ctx.spec, frame, ctx.out, load.get("analysis.json"), load.get("optimum.json"),
                                    load.get("confirmation.json"), self.formats, validation=load.get("validation.json"),
                                    steepest=load.get("steepest.json"), quiet=ctx.quiet, figures=self.figures,

@@ -77,10 +77,8 @@ class Reading:
 
     def digest(self, kind: str | None = None, scenarios=None) -> str:
         """A hash of the runs' (of one kind, or all; on the named ``scenarios``, or all) identity, status and
-        responses: what outputs are made of.  Kept until the store changes (a write through this connection,
-        or through another: SQLite's ``data_version``)."""
-        state = (kind, None if scenarios is None else tuple(scenarios), self.con.total_changes,
-                 self.con.execute("PRAGMA data_version").fetchone()[0])
+        responses: what outputs are made of.  Kept until the store changes (:meth:`_state`)."""
+        state = (kind, None if scenarios is None else tuple(scenarios), *self._state())
         digests = self.__dict__.setdefault("_digests", {})  # the steps of one command ask for it several times
         if state not in digests:
             where = ([("kind = ?", (kind,))] if kind else []) + (
@@ -125,9 +123,33 @@ class Reading:
         return [{"run_id": r[0], "actual": self._json(r[1], "factor values"), "status": r[2], "error": r[3],
                  "stdout": r[4], "stderr": r[5]} for r in cur]
 
-    def frame(self, kind: str | None = "design") -> pd.DataFrame:
+    def _state(self) -> tuple[int, int]:
+        """What changes whenever the store does: the rows this connection changed, and SQLite's count of the
+        commits of other connections (``data_version``)."""
+        return self.con.total_changes, self.con.execute("PRAGMA data_version").fetchone()[0]
+
+    def frame(self, kind: str | None = "design", keep: bool = True) -> pd.DataFrame:
         """All runs (of one kind, or all) as a DataFrame with factor and response columns expanded (what the
-        targets printed, and the deaths, left out: see :meth:`with_status` and :meth:`note_death`)."""
+        targets printed, and the deaths, left out: see :meth:`with_status` and :meth:`note_death`).
+
+        The last frame read is kept until the store changes, and a copy of it given: a command reads the same
+        runs for runs.csv, the analysis and the report.  ``keep=False`` (the last reader): the kept frame
+        itself, or one read now, and none kept.
+        """
+        state = (kind, *self._state())
+        held = self.__dict__.get("_frame")
+        self.__dict__["_frame"] = None  # an old frame's memory goes back before a new one is read
+        if held is not None and held[0] == state:
+            if not keep:
+                return held[1]
+        else:
+            held = (state, self._read_frame(kind))
+            if not keep:
+                return held[1]
+        self.__dict__["_frame"] = held
+        return held[1].copy()
+
+    def _read_frame(self, kind: str | None) -> pd.DataFrame:
         cols = ", ".join(c for c in table_columns()["runs"] if c not in UNFRAMED)
         q = f"SELECT {cols} FROM runs" + (" WHERE kind = ?" if kind else "") + " ORDER BY run_order, run_id"
         df = pd.read_sql_query(q, self.con, params=(kind,) if kind else ())
