@@ -18,6 +18,7 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+from markupsafe import Markup, escape
 
 from ..analysis import block_numbers
 from ..contracts import RunStatus
@@ -28,7 +29,7 @@ from . import interactive
 from .answer import _answer, analysis_alpha
 from .campaignfigures import _graphical_figures, _optimum_figures, _response_entries
 from .figuretasks import _Figures
-from .templating import _env
+from .templating import _env, _mdcell, _num
 
 #: rows of the report's run tables at the most (the design in run order, the runs that did not succeed): past
 #: them the report says how many more runs.csv lists (a campaign of 100,000 flights would otherwise render a
@@ -41,17 +42,28 @@ def _runs_context(campaign, frame) -> dict:
     of each)."""
     names = campaign.factor_names
     if frame.empty:
-        return {"counts": {}, "failed": [], "n_failed": 0, "design_cols": [], "design_rows": [], "n_design": 0}
+        return {"counts": {}, "failed": [], "n_failed": 0, "design_cols": [], "design_rows": [], "n_design": 0,
+                **_design_cells([], [])}
     if campaign.augmentation is not None and not frame.empty:
         frame = frame.assign(block=block_numbers(campaign, frame["std_order"]))
     cols = ["run_order", "std_order", "block", "scenario"] + names + [f"{n}_coded" for n in names] + \
         [r for r in campaign.response_names if r in frame.columns] + ["status"]
     cols = [c for c in cols if c in frame.columns]
     bad = frame[frame.status != RunStatus.OK]
+    rows = frame.sort_values("run_order")[cols].head(SHOWN_RUNS).to_dict("records")
     return {"counts": frame["status"].value_counts().to_dict(),
             "failed": bad[["run_id", "status", "error"]].head(SHOWN_RUNS).to_dict("records"), "n_failed": len(bad),
-            "design_cols": cols, "n_design": len(frame),
-            "design_rows": frame.sort_values("run_order")[cols].head(SHOWN_RUNS).to_dict("records")}
+            "design_cols": cols, "n_design": len(frame), "design_rows": rows, **_design_cells(rows, cols)}
+
+
+def _design_cells(rows: list[dict], cols: list[str]) -> dict:
+    """The design table's rows as the templates wrote them a cell at a time (``num`` each; in Markdown
+    ``mdcell`` too, the page's text filter then run over them all, which reads them as it read each cell):
+    ``design_html`` and ``design_md``."""
+    cells = [[_num(r[c]) for c in cols] for r in rows]
+    html = "".join("<tr>" + "".join(f"<td>{escape(v)}</td>" for v in row) + "</tr>" for row in cells)
+    md = "".join("| " + "".join(f"{_mdcell(v)} | " for v in row) + "\n" for row in cells)
+    return {"design_html": Markup(html), "design_md": md}
 
 
 def _evaluation_context(evaluation: dict | None, figs: _Figures) -> dict:
@@ -67,6 +79,8 @@ def _evaluation_context(evaluation: dict | None, figs: _Figures) -> dict:
     h = evaluation["leverage"]
     return {"evaluation": evaluation, "eval_rows": rows,
             "eval_leverage": {"min": min(h), "mean": sum(h) / len(h), "max": max(h)} if h else None,
+            # every run's, as the templates' num(3) writes each (a loop a run in a template costs ten times more)
+            "eval_leverage_by_run": ", ".join(_num(v, 3) for v in h),
             "eval_fig": figs.save("fds", (evaluation,), "fraction_of_design_space.png")}
 
 
