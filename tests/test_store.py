@@ -154,8 +154,8 @@ def _filling_connections(monkeypatch, after_starts: int):
     started = [0]
 
     class Filling(sqlite3.Connection):
-        def _started(self, sql, count):
-            if sql.startswith("UPDATE runs SET status = 'running'"):
+        def _started(self, sql, count):  # runs marked running, or finished in the batch that started them
+            if sql.startswith("UPDATE runs SET status") and "attempts = attempts + 1" in sql:
                 before, started[0] = started[0], started[0] + count
                 if before < after_starts <= started[0]:
                     pages = super().execute("PRAGMA page_count").fetchone()[0]
@@ -165,7 +165,7 @@ def _filling_connections(monkeypatch, after_starts: int):
             self._started(sql, 1)
             return super().execute(sql, *args)
 
-        def executemany(self, sql, rows):  # the runner's batches: a statement for the batch's started runs
+        def executemany(self, sql, rows):  # the runner's batches: a statement for the runs of a kind
             rows = list(rows)
             self._started(sql, len(rows))
             return super().executemany(sql, rows)
@@ -498,4 +498,20 @@ def test_a_kept_frame_is_the_stores_until_it_changes(tmp_path):
     assert last["out"].tolist()[1] == 5.0
     last.loc[1, "out"] = -1.0  # kept by none: the store reads its runs again
     assert s.frame(keep=False)["out"].tolist()[1] == 5.0
+    s.close()
+
+
+def test_a_batch_counts_every_attempt_of_its_runs(tmp_path):
+    s = open_store(tmp_path)
+    s.add_runs(_runs(), ["x"])
+    done = {"status": "ok", "responses": {"out": 4.5}, "started": 2.0, "finished": 3.0, "duration": 1.0,
+            "worker": "h:1"}
+    # run 1 started and finished; run 2 started twice (a retry) and finished; run 3 started and still running
+    s.commit_batch([(1, 1.5, ""), (2, 1.5, ""), (2, 1.6, ""), (3, 1.7, "w")], [(1, done), (2, done)])
+    con = _db(tmp_path)
+    rows = con.execute("SELECT run_id, status, attempts, started, finished, worker, responses FROM runs "
+                       "ORDER BY run_id").fetchall()
+    con.close()
+    assert rows == [(1, "ok", 1, 2.0, 3.0, "h:1", '{"out": 4.5}'), (2, "ok", 2, 2.0, 3.0, "h:1", '{"out": 4.5}'),
+                    (3, "running", 1, 1.7, None, "w", None)]
     s.close()

@@ -18,8 +18,20 @@ from ..paths import relative
 from .connection import RESUME
 from .schema import BLOCK1, FAILED, OK, SUPERSEDED
 
-_to_json = json.JSONEncoder().encode  # json.dumps(value), without building its call a value
-_params_json = json.JSONEncoder(default=str).encode  # json.dumps(value, default=str), likewise
+
+def compiled_json(default=None):
+    """``json.dumps(value, default=default)`` as one call of the compiled encoder (a run's rows encode three
+    values, a batch's finish one: the standard call's Python layers cost more than the encoding)."""
+    enc = json.JSONEncoder(default=default) if default else json.JSONEncoder()
+    make = json.encoder.c_make_encoder
+    if make is None:
+        return enc.encode
+    args = (enc.default, json.encoder.encode_basestring_ascii, None, ": ", ", ", False, False, True)
+    return lambda value: "".join(make({}, *args)(value, 0))  # {}: the circular check's marks, one set a call
+
+
+_to_json = compiled_json()  # json.dumps(value)
+_params_json = compiled_json(str)  # json.dumps(value, default=str)
 
 
 def frame_records(df: pd.DataFrame) -> list[dict]:

@@ -5,7 +5,6 @@ folder can be written); a full disk rolls the write back and is an InputError na
 """
 from __future__ import annotations
 
-import json
 import sqlite3
 import time
 from contextlib import contextmanager, suppress
@@ -13,6 +12,7 @@ from pathlib import Path
 
 from ..contracts import DIED, PROCESS_DEATHS, RUNNING_FILE
 from ..errors import InputError
+from .adding import _to_json
 from .connection import RESUME, open_error, results, sqlite_trouble
 from .schema import FAILED
 
@@ -117,17 +117,30 @@ class Writing:
         back_to_pending : iterable of int
             Started runs whose execution was interrupted, put back to ``pending`` last.
 
-        A full disk or an interruption leaves the store as it was before the batch.
+        A full disk or an interruption leaves the store as it was before the batch.  A run that is both started
+        and finished in the batch is one statement's row: its finish counts its attempt.
         """
+        starts: dict = {}
+        for run_id, _, _ in started:
+            starts[run_id] = starts.get(run_id, 0) + 1
+        ends: dict = {}
+        for run_id, _ in finished:
+            ends[run_id] = ends.get(run_id, 0) + 1
+        # a run started once and finished once in the batch: its finish counts the attempt, one statement for
+        # the two (the finish set every field the start sets; none is read in between)
+        folded = {run_id for run_id, n in starts.items() if n == 1 and ends.get(run_id) == 1}
         with self._writing() as con:  # one statement a kind, in this order (executemany keeps the rows' order)
             con.executemany("UPDATE runs SET status = 'running', attempts = attempts + 1, started = ?, worker = ? "
-                            "WHERE run_id = ?", [(t, worker, run_id) for run_id, t, worker in started])
-            con.executemany(
-                "UPDATE runs SET status = ?, error = ?, responses = ?, started = ?, finished = ?, duration = ?, "
-                "worker = ?, stdout = ?, stderr = ? WHERE run_id = ?",
-                [(o["status"], o.get("error"), json.dumps(o.get("responses") or {}), o.get("started"),
-                  o.get("finished"), o.get("duration"), o.get("worker", ""), o.get("stdout"), o.get("stderr"), run_id)
-                 for run_id, o in finished])
+                            "WHERE run_id = ?", [(t, worker, run_id) for run_id, t, worker in started
+                                                 if run_id not in folded])
+            for attempt, runs in ((", attempts = attempts + 1", [f for f in finished if f[0] in folded]),
+                                  ("", [f for f in finished if f[0] not in folded])):
+                con.executemany(
+                    "UPDATE runs SET status = ?, error = ?, responses = ?, started = ?, finished = ?, duration = ?, "
+                    f"worker = ?, stdout = ?, stderr = ?{attempt} WHERE run_id = ?",
+                    [(o["status"], o.get("error"), _to_json(o.get("responses") or {}), o.get("started"),
+                      o.get("finished"), o.get("duration"), o.get("worker", ""), o.get("stdout"), o.get("stderr"),
+                      run_id) for run_id, o in runs])
             con.executemany("UPDATE runs SET status = 'pending' WHERE run_id = ? AND status = 'running'",
                             [(run_id,) for run_id in back_to_pending])
 
