@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 from typing import Iterable, Protocol
 
+import numpy as np
 import pandas as pd
 
 from ..contracts import RUNNING_FILE
@@ -79,7 +80,13 @@ def _csv_column(df: pd.DataFrame, column: str, first_block: int | None) -> list:
     name = "duration" if column == "duration_s" else column
     if name not in df:
         return [""] * len(df)
-    return [_cell(v) for v in df[name].tolist()]
+    values = df[name]
+    kind = values.dtype.kind if isinstance(values.dtype, np.dtype) else "O"
+    if kind in "biu":  # no blank among them: the cells as they are
+        return values.tolist()
+    if kind == "f" and not values.isna().any():
+        return values.tolist()
+    return [_cell(v) for v in values.tolist()]
 
 
 def write_csv(store: FrameSource, path: Path, factor_names: Iterable[str], response_names: Iterable[str],
