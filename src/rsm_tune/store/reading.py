@@ -137,15 +137,12 @@ class Reading:
         itself, or one read now, and none kept.
         """
         state = (kind, *self._state())
-        held = self.__dict__.get("_frame")
-        self.__dict__["_frame"] = None  # an old frame's memory goes back before a new one is read
-        if held is not None and held[0] == state:
-            if not keep:
-                return held[1]
-        else:
+        held, self.__dict__["_frame"] = self.__dict__.get("_frame"), None
+        if held is None or held[0] != state:
+            held = None  # an old frame's memory goes back before a new one is read
             held = (state, self._read_frame(kind))
-            if not keep:
-                return held[1]
+        if not keep:
+            return held[1]
         self.__dict__["_frame"] = held
         return held[1].copy()
 
