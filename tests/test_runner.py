@@ -488,3 +488,27 @@ def test_what_a_pool_worker_s_target_prints_stays_out_of_the_json(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "planning" not in proc.stderr
     _check_printed(tmp_path / "out", json.loads(proc.stdout))
+
+
+def test_a_serial_call_that_raises_outside_the_target_fails_its_run_once(tmp_path, monkeypatch):
+    """The serial executor's runs are called in the runner's loop: a call that raises around the target (not in
+    it) is a failed run, not retried, and the others go on, as a future's error was."""
+    from rsm_tune import runbatch
+
+    real, calls = runbatch._marked, []
+
+    def marked(mark, run_id, *args):
+        calls.append(run_id)
+        if run_id == 3:
+            raise RuntimeError("the mark could not be set")
+        return real(mark, run_id, *args)
+
+    monkeypatch.setattr(runbatch, "_marked", marked)
+    path = toy_campaign(tmp_path, retries=2)
+    s = run_campaign(path, out=str(tmp_path / "out"), quiet=True, analyse=False)
+    store = open_store(tmp_path / "out")
+    df = store.frame().set_index("run_id")
+    store.close()
+    assert s.counts == {"ok": 12, "failed": 1} and calls.count(3) == 1 and len(calls) == 13
+    assert df.loc[3, "status"] == "failed" and df.loc[3, "error"] == "RuntimeError: the mark could not be set"
+    assert df.loc[3, "attempts"] == 1 and (df.drop(index=3).attempts == 1).all()
