@@ -326,6 +326,8 @@ def checks(rows: list[dict], by_n: list[dict], pairs: list[dict] | None = None) 
     if ten:
         out.append((f"free target, 10,010 runs serially >= {TARGET_RATE:,.0f} runs/s (wall)",
                     ten["rate"] >= TARGET_RATE, f"{ten['rate']:,.0f} (CPU: {ten['cpu_rate']:,.0f})"))
+        out.append((f"issue 39's rate on the runs phase alone (the line above): >= {TARGET_MARGINAL:,.0f} runs/s "
+                    "(wall)", ten["rate"] >= TARGET_MARGINAL, f"{ten['rate']:,.0f} (CPU: {ten['cpu_rate']:,.0f})"))
     big = free.get(("serial", 100_000))
     if big:
         out.append((f"peak memory of rsm-tune run at 100,000 runs < {TARGET_MB:.0f} MB", big["rss_mb"] < TARGET_MB,
