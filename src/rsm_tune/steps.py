@@ -289,8 +289,8 @@ class ReportStep(Step):
         gc.collect()
         load = {n: read_json(ctx.out / n) for n in self.names}
         self.stale = _of_another_optimum(load, ctx.spec.factors)
-        frame = relative_frame(ctx.spec, ctx.runtime.seeded, ctx.store).drop(columns=["params", "worker"],
-                                                                            errors="ignore")  # unshown
+        frame = relative_frame(ctx.spec, ctx.runtime.seeded, ctx.store, keep=False).drop(  # the last to read it
+            columns=["params", "worker"], errors="ignore")  # unshown
         analysis, optimum, validation = (load.get(n) for n in ("analysis.json", "optimum.json", "validation.json"))
         self.drawn = render_report(ctx.spec, frame, ctx.out, analysis and StoredAnalysis.from_dict(analysis),
                                    optimum and Optimum.from_dict(optimum), load.get("confirmation.json"), self.formats,
