@@ -42,6 +42,7 @@ COMMANDS: tuple[tuple[str, ...], ...] = (
     ("compare", "experiments/compare_suite.yaml"),
     ("compare", "experiments/warehouse_compare.yaml"),
     ("compare", "experiments/warehouse_dynamic_compare.yaml"),
+    ("run", "experiments/warehouse_dynamic.yaml"),
 )
 TUNERS = ("tuners", "experiments/tuners.yaml")
 
