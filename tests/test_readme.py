@@ -562,3 +562,32 @@ def test_the_traffic_comparison_s_words_are_its_runs():
         assert f"{near:.2f} m for {arm}" in words and f"{arrival:.1f} s for {arm}" in words
     radius = yaml.safe_load((README.parent / "experiments" / "warehouse_traffic.yaml").read_text())["uav"]["radius"]
     assert f"the UAV's radius is {radius} m" in words
+
+
+def test_the_traffic_campaign_s_held_out_flights_are_its_runs():
+    """issue 40: the tuned traffic campaign's sentences (docs/planners.md) quote its held-out arrivals and
+    collisions a flight, each point's mean over the held-out runs in reports/warehouse-dynamic/runs.sqlite (the
+    latest ok run of each point on each flight), and its design runs from runs.csv."""
+    import csv
+    import json
+    import sqlite3
+
+    folder = README.parent / "reports" / "warehouse-dynamic"
+    con = sqlite3.connect(f"file:{folder / 'runs.sqlite'}?mode=ro", uri=True)
+    runs: dict = {}
+    for arm, scenario, responses in con.execute("SELECT arm, scenario, responses FROM runs WHERE kind = 'validate' "
+                                                "AND status = 'ok' ORDER BY finished"):
+        runs.setdefault(arm, {})[scenario] = json.loads(responses)
+    con.close()
+    words = " ".join(re.search(r"<!-- generated: traffic-campaign-words -->\n(.*?)<!-- end",
+                               (DOCS / "planners.md").read_text(), re.S).group(1).split())
+    assert f"report.md), {len(list(csv.DictReader(open(folder / 'runs.csv', newline=''))))} runs) fits" in words
+    assert len(runs) == 5 and all(len(flights) == 4 for flights in runs.values())
+
+    def mean(arm, name):
+        return np.mean([r[name] for r in runs[arm].values()])
+
+    assert f"the tuned point arrived in {mean('tuned', 'arrival_s'):.1f} s on average with " \
+        f"{mean('tuned', 'collisions'):.2g} collisions a flight" in words
+    for arm in ("defaults", "centre", "defaults receding", "A* receding"):
+        assert f" {mean(arm, 'arrival_s'):.1f} s, {mean(arm, 'collisions'):.2g} collisions a flight, D " in words

@@ -847,6 +847,48 @@ def traffic_planners_words() -> str:
         + _and([f"{arrival[a]:.1f} s for {a}" for a in sorted(arrival, key=arrival.get)]) + ".")
 
 
+TRAFFIC_WORDS = {"arrival_s": "arrival", "collisions": "collisions", "min_dynamic_clearance_m": "the least distance to "
+                 "the traffic", "arrival_s_sd": "the arrival's spread across the traffic"}
+
+
+def traffic_campaign_words() -> str:
+    """The tuned receding-horizon campaign among the warehouse's traffic in words: its models and verdicts, the
+    optimum and its edges, the confirmation, and the held-out flights against the baselines."""
+    folder = "warehouse-dynamic"
+    a, o = report(folder, "analysis.json")["responses"], report(folder, "optimum.json")
+    c, v, fs = report(folder, "confirmation.json")["responses"], report(folder, "validation.json"), factors(folder)
+    fits = [f"{TRAFFIC_WORDS[n]} (adjusted R² {r['fit']['adj_r2']:.3f}, predicted {r['fit']['pred_r2']:.3f})"
+            for n, r in a.items() if n in TRAFFIC_WORDS]
+    best = o["solutions"][0]["factors_actual"]
+    gains = ", ".join(f"`{k}` {best[k]:.3g}" + (f" {fs[k]['units']}" if fs[k].get("units") else "")
+                      for k in best if k not in ("speed_mps", "replan_every_s"))
+    edges = [e["factor"] for e in o["verdict"].get("at_limits") or []]
+    inside = all(r["pass"] for r in c.values())
+    trusted = all(a[n]["verdict"]["trust"] == "use" for n in TRAFFIC_WORDS if n in a)
+    r, d = v["responses"], v["desirability"]
+    mean = {n: {pt: s["mean"] for pt, s in r[n]["summary"].items()} for n in ("arrival_s", "collisions")}
+    dd = {pt: s["mean"] for pt, s in d["summary"].items()}
+    others = [pt for pt in v["points"] if pt != "tuned"]
+    said = {"defaults": "SIPP-APFA* told the traffic at 1 m/s (the target's defaults: the oracle)",
+            "defaults receding": "APFA*'s default gains flown blind, replanning every second at 1 m/s",
+            "centre": "the design centre", "A* receding": "receding A* replanning every second at 1 m/s"}
+    called = any(t["p_t"] is not None and t["p_t"] < 0.05 for t in d["tests"])
+    rows = [f"{said.get(pt, pt)} {mean['arrival_s'][pt]:.1f} s, {mean['collisions'][pt]:.2g} collisions a flight, "
+            f"D {dd[pt]:.3f} (paired p {p2(_vs(d['tests'], pt)['p_t'])})" for pt in others]
+    return prose(
+        f"The campaign ([reports/{folder}/](reports/{folder}/report.md), {len(runs_csv(folder))} runs) fits "
+        f"{_and(fits)}, {'every model one to use' if trusted else 'not every model one to use'}. Its optimum flies "
+        f"at {best['speed_mps']:.3g} m/s and replans every {best['replan_every_s']:.3g} s, with {gains}"
+        + (f"; {_and([f'`{e}`' for e in edges])} sit at an edge of the box" if edges else "")
+        + (" (replanning more often than the box allows is the next thing to try, with `recentre`)"
+           if "replan_every_s" in edges else "") + ". Its "
+        f"confirmation runs came out {'within every prediction interval' if inside else 'outside an interval'}. "
+        f"On the {len(v['scenarios'])} held-out flights (traffic at speeds no training run saw) the tuned point "
+        f"arrived in {mean['arrival_s']['tuned']:.1f} s on average with {mean['collisions']['tuned']:.2g} collisions "
+        f"a flight and held-out D {dd['tuned']:.3f}, against: " + "; ".join(rows) + "."
+        + (f" No difference in D is significant at 0.05 over {len(v['scenarios'])} flights." if not called else ""))
+
+
 def _traffic_radius() -> float:
     """The UAV radius of the traffic comparison's flights (experiments/warehouse_traffic.yaml's ``uav``)."""
     return yaml.safe_load((ROOT / "experiments" / "warehouse_traffic.yaml").read_text())["uav"]["radius"]
@@ -1454,6 +1496,7 @@ BLOCKS = {
     "warehouse-ccd-words": warehouse_ccd_words,
     "warehouse-planners-words": warehouse_planners_words,
     "traffic-planners-words": traffic_planners_words,
+    "traffic-campaign-words": traffic_campaign_words,
     "suite-planners-words": suite_planners_words,
     "suite-rrt-words": suite_rrt_words,
     "features-apfa-heldout": lambda: features_heldout("apfa-ccd-features"),
