@@ -270,7 +270,9 @@ TYPED_RESULTS = {"rsm_tune.pairedtests": ("paired_test", "paired_effect", "tost_
                  "rsm_tune.flightlimits": ("count_held", "FlightLimit.report"),
                  "rsm_tune.store.writing": ("Writing.note_death",), "rsm_tune.confirm": ("Confirmation.from_dict",),
                  "rsm_tune.steepest": ("SteepestPath.from_dict",),
-                 "rsm_tune.evaluation": ("DesignEvaluation.from_dict",)}
+                 "rsm_tune.evaluation": ("DesignEvaluation.from_dict",),
+                 "rsm_tune.store.failed": ("every_run_failed", "AllFailed.from_dict"),
+                 "rsm_tune.tuning": ("_failure",)}
 
 
 def test_the_results_are_typed_not_dicts():

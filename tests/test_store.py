@@ -529,3 +529,29 @@ def test_a_batch_counts_every_attempt_of_its_runs(tmp_path):
     assert rows == [(1, "ok", 1, 2.0, 3.0, "h:1", '{"out": 4.5}'), (2, "ok", 2, 2.0, 3.0, "h:1", '{"out": 4.5}'),
                     (3, "running", 1, 1.7, None, "w", None)]
     s.close()
+
+
+def test_runs_not_one_of_which_succeeded_are_a_typed_failure():
+    """Issue 37: every_run_failed gives an AllFailed (frozen), whose to_dict is the file's ``failed`` entry in
+    its key order (``stage`` only when named), read back by from_dict; a set with one ok run is no failure."""
+    import dataclasses
+    import json
+
+    import pandas as pd
+
+    from rsm_tune.store import AllFailed, every_run_failed, failures
+    runs = pd.DataFrame({"status": ["failed", "timeout", "failed"],
+                         "error": [None, "TimeoutError: 5 s", "RuntimeError: no path"]})
+    f = every_run_failed(runs, "held-out")
+    assert isinstance(f, AllFailed) and dataclasses.is_dataclass(f)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        f.runs = 4
+    text = "failed: 3 of 3 runs (held-out); the first error: TimeoutError: 5 s"
+    assert json.dumps(f.to_dict()) == json.dumps({"runs": 3, "stage": "held-out", "error": "TimeoutError: 5 s",
+                                                  "text": text})
+    assert f.summary() == text and f["text"] == text  # read by key too, as the dict it was
+    plain = every_run_failed(runs)
+    assert list(plain.to_dict()) == ["runs", "error", "text"] and plain.stage is None
+    assert AllFailed.from_dict(f.to_dict()) == f and failures({"a": f.to_dict()})["a"].runs == 3
+    assert every_run_failed(pd.DataFrame({"status": ["failed", "ok"], "error": ["x", None]})) is None
+    assert every_run_failed(runs.iloc[:0]) is None

@@ -139,3 +139,16 @@ def test_a_method_test_is_tuners_jsons_a_b_and_the_paired_test():
     assert list(data)[:3] == ["a", "b", "n"] and data["t"] == tests[0].test.t
     assert MethodTest.from_dict(json.loads(json.dumps(data))) == tests[0]
     assert tests[0].summary().startswith("rsm vs random: mean difference ")
+
+
+def test_the_statement_says_the_winner_minus_the_runner_up_whichever_was_tested_first():
+    """The paired test of (random, rsm) is random - rsm; the statement of rsm's win gives rsm - random: the
+    difference, its 95 % CI (t quantile, by scipy) and d_z by numpy, positive."""
+    methods = {m: _entry(D[m]) for m in ("random", "rsm")}  # random first: the test is random - rsm
+    tests, verdict = judge(methods, 4, WORDS)
+    assert (tests[0].a, tests[0].b) == ("random", "rsm") and tests[0].test.mean_diff < 0
+    d = np.mean(D["rsm"], axis=0) - np.mean(D["random"], axis=0)
+    half = stats.t.ppf(0.975, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d))
+    assert verdict.method == "rsm"
+    assert (f"difference {d.mean():+.3g}, 95 % CI {d.mean() - half:+.3g} to {d.mean() + half:+.3g}, effect size "
+            f"d_z {d.mean() / d.std(ddof=1):.2f}") in verdict.statement

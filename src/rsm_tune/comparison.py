@@ -25,7 +25,7 @@ from statsmodels.stats.multicomp import pairwise_tukeyhsd
 
 from .contracts import RunStatus
 from .records import Shaped
-from .store import every_run_failed
+from .store import every_run_failed, failures
 from .summary import human, note_numbers, table
 
 
@@ -85,7 +85,7 @@ class ComparisonResult(Shaped):
     verdicts : dict
         Metric -> its :class:`MetricVerdict`.
     failed : dict
-        Arm -> ``{"runs", "error", "text"}`` for each arm whose every run failed (no mean, in no verdict).
+        Arm -> :class:`~rsm_tune.store.AllFailed` for each arm whose every run failed (no mean, in no verdict).
     compared : bool
         False when fewer than two arms have a successful run.
     left_out : str or None
@@ -100,6 +100,9 @@ class ComparisonResult(Shaped):
     compared: bool
     left_out: str | None = None
 
+    def __post_init__(self):
+        object.__setattr__(self, "failed", failures(self.failed))  # each a typed failure, given so or not
+
     @classmethod
     def from_dict(cls, data: dict) -> "ComparisonResult":
         """The result of comparison.json's content (its :meth:`to_dict`)."""
@@ -109,7 +112,8 @@ class ComparisonResult(Shaped):
 
     def to_dict(self) -> dict:
         return {"arms": self.arms, "scenarios": self.scenarios, "metrics": self.metrics,
-                "verdicts": {m: v.to_dict() for m, v in self.verdicts.items()}, "failed": self.failed,
+                "verdicts": {m: v.to_dict() for m, v in self.verdicts.items()},
+                "failed": {a: f.to_dict() for a, f in self.failed.items()},
                 "compared": self.compared, "left_out": self.left_out}
 
     def summary(self) -> str:
@@ -150,7 +154,7 @@ def left_out(arms: list[str], failed: dict, compared: bool = True) -> str | None
     compared; None when no arm failed."""
     if not failed:
         return None
-    text = "Left out, every run failed: " + "; ".join(f"{a} ({f['text']})" for a, f in failed.items()) + "."
+    text = "Left out, every run failed: " + "; ".join(f"{a} ({f.text})" for a, f in failed.items()) + "."
     if compared:
         return text
     left = [a for a in arms if a not in failed]
@@ -296,7 +300,7 @@ def comparison_summary(result) -> str:
 
     for m, r in result.metrics.items():
         u = "s" if m.endswith("_s") else ""  # seconds below one in ms
-        rows = [[a, failed[a]["text"] if a in failed else human(s["mean"], u, 6, suffix=False),
+        rows = [[a, failed[a].text if a in failed else human(s["mean"], u, 6, suffix=False),
                  human(s["std"], u, 4, suffix=False), s["n"], f"{s['success_rate']:.2f}"]
                 for a, s in r["summary"].items()]
         lines.append(f"{m}")

@@ -10,7 +10,7 @@ failed is left out of both; with fewer than two methods left, nothing is compare
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import combinations
 
 import numpy as np
@@ -18,6 +18,7 @@ import numpy as np
 from .flightlimits import campaign_limits, count_held
 from .pairedtests import PairedTest, paired_test
 from .records import Shaped
+from .store import AllFailed
 from .summary import human, number, scenario_words, table
 from .tuned import tuned_params
 
@@ -74,8 +75,8 @@ class MethodEntry(Shaped):
         and each spread response) -> ``{mean, sd, n}`` over the seeds.
     limits : dict, optional
         Response -> per seed, on how many held-out flights its limit held (with limits only).
-    failed : dict, optional
-        ``{"runs", "stage", "error", "text"}`` when every training or held-out run failed.
+    failed : AllFailed, optional
+        :class:`~rsm_tune.store.AllFailed` (its ``stage`` named) when every training or held-out run failed.
     schedule, heldout_points : list, optional
         A scheduling tuner's gain schedule per seed, and the gains each seed flew on each held-out flight.
     """
@@ -88,13 +89,17 @@ class MethodEntry(Shaped):
     note: str | None
     stats: dict
     limits: dict | None = None
-    failed: dict | None = None
+    failed: AllFailed | None = None
     schedule: list | None = None
     heldout_points: list | None = None
 
     #: the keys of the JSON entry, in its order (``summary`` is :attr:`stats`)
     KEYS = ("seeds", "calls", "points", "training_desirability", "heldout", "note", "summary", "limits", "failed",
             "schedule", "heldout_points")
+
+    def __post_init__(self):
+        if isinstance(self.failed, dict):  # a file's entry, or a caller's mapping: the typed failure
+            object.__setattr__(self, "failed", AllFailed.from_dict(self.failed))
 
     @classmethod
     def from_dict(cls, data: dict) -> "MethodEntry":
@@ -103,12 +108,14 @@ class MethodEntry(Shaped):
 
     def to_dict(self) -> dict:
         values = {k: getattr(self, "stats" if k == "summary" else k) for k in self.KEYS}
+        if self.failed is not None:
+            values["failed"] = self.failed.to_dict()
         return {k: v for k, v in values.items() if v is not None or k == "note"}
 
     def summary(self) -> str:
         """``held-out D 0.712 ± 0.031 over 3 seeds`` (or the failure, when every run failed)."""
         if self.failed is not None:
-            return self.failed["text"]
+            return self.failed.text
         d = self.stats["desirability"]
         sd = "" if d["sd"] is None else f" ± {number(d['sd'], '.2g')}"
         return f"held-out D {number(d['mean'], '.3f')}{sd} over {d['n']} seed(s)"
@@ -229,7 +236,7 @@ def method_entry(c, answers, heldout: list[dict], names, failed: dict | None = N
         Per seed, key (each per-run response and ``desirability``) -> its values on the held-out flights.
     names : list of str
         The target's parameter names (for the points' parameters, :func:`rsm_tune.tuned.tuned_params`).
-    failed : dict, optional
+    failed : AllFailed or dict, optional
         ``{"runs", "stage", "error", "text"}`` (see :func:`rsm_tune.tuning._failure`): the entry then has no
         desirability.
 
@@ -256,7 +263,8 @@ def method_entry(c, answers, heldout: list[dict], names, failed: dict | None = N
         seeds=[s for s, _ in answers], calls=calls,
         points=[None if t.failed else tuned_params(c, t.point, names) if t.point else {} for _, t in answers],
         training_desirability=training, heldout={k: [_lists(h[k]) for h in heldout] for k in keys},
-        note=answers[0][1].note, stats=stats, limits=held, failed=failed or None)
+        note=answers[0][1].note, stats=stats, limits=held,
+        failed=failed or None)
 
 
 def judge(every: dict, n_flights: int, w: dict) -> tuple[list, TunerVerdict]:
@@ -291,7 +299,8 @@ def judge(every: dict, n_flights: int, w: dict) -> tuple[list, TunerVerdict]:
     verdict = {"method": win, "heldout_desirability": d[win], "compared": True}
     if len(ranked) > 1:
         second = ranked[1]
-        t = next(x.test for x in tests if {x.a, x.b} == {win, second})
+        pair = next(x for x in tests if {x.a, x.b} == {win, second})
+        t = pair.test if pair.a == win else flipped(pair.test)  # the statement says win - second
         sig = t.significant
         tested = t.note or (f"paired over {t.n} {w['flights']}: t-test p = {t.p_t:.3g}, Wilcoxon p = "
                             f"{t.p_wilcoxon:.3g}; {effect_words(t, w['flights'])}")
@@ -304,6 +313,19 @@ def judge(every: dict, n_flights: int, w: dict) -> tuple[list, TunerVerdict]:
     if failed:
         verdict["statement"] += f" Left out, every run failed: {_failed_list(every, failed)}."
     return tests, TunerVerdict(**verdict)
+
+
+def flipped(t: PairedTest) -> PairedTest:
+    """The paired test ``t`` of a - b read as b - a: the difference, t, the interval and the effect size change
+    sign (the interval's ends trade places); the p-values, Wilcoxon's statistic and the power stay."""
+    e = t.effect
+    ci = None if e.ci95 is None else (-e.ci95[1], -e.ci95[0])
+    return replace(t, mean_diff=_neg(t.mean_diff), t=_neg(t.t),
+                   effect=replace(e, ci95=ci, effect_size=_neg(e.effect_size)))
+
+
+def _neg(v):
+    return None if v is None else -v
 
 
 def _flight_means(seeds: list[list]) -> np.ndarray:
@@ -330,8 +352,8 @@ def effect_words(t: PairedTest, flights: str = "flights") -> str:
 def _failed_list(every: dict, failed: list[str]) -> str:
     """The failed methods with their counts, then the first error (of the first method that has one)."""
     fs = [every[m].failed for m in failed]
-    errors = [f["error"] for f in fs if f["error"]]
-    return ", ".join(f"{m} ({f['runs']} of {f['runs']} {f['stage']} runs)" for m, f in zip(failed, fs)) + (
+    errors = [f.error for f in fs if f.error]
+    return ", ".join(f"{m} ({f.runs} of {f.runs} {f.stage} runs)" for m, f in zip(failed, fs)) + (
         f"; the first error: {errors[0]}" if errors else "")
 
 

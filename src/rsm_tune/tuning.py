@@ -61,7 +61,7 @@ from .reference import reference_runs
 from .runtime import Runtime
 from .schedule import Schedule
 from .specfile import ExecutorSpec, Strict, output_dir, read_yaml, validate
-from .store import every_run_failed
+from .store import AllFailed, every_run_failed
 from .summary import scenario_words
 from .targets import check_runs, target_params
 from .tuned import target_parameter_names
@@ -257,8 +257,8 @@ def _heldout_values(problem: Problem, points: list, scenarios: list[dict]) -> tu
     return out, ids
 
 
-def _failure(problem: Problem, kind: str, ids: list[int]) -> dict | None:
-    """``{"runs", "stage", "error", "text"}`` when every one of the runs ``ids`` (of ``kind``) failed, else None."""
+def _failure(problem: Problem, kind: str, ids: list[int]) -> AllFailed | None:
+    """The :class:`~rsm_tune.store.AllFailed` of the runs ``ids`` (of ``kind``) when every one failed, else None."""
     frame = problem.store.frame(kind)
     runs = frame[frame.run_id.isin(ids)] if len(frame) else frame
     return every_run_failed(runs, "training" if kind == "tune" else "held-out")

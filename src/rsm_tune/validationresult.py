@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 from .pairedtests import PairedTest, Tost
 from .records import Shaped
+from .store import failures
 from .summary import human, number, pvalue, table
 
 
@@ -79,7 +80,7 @@ class ValidationResult(Shaped):
         in the JSON, of tuned against that point (:func:`rsm_tune.pairedtests.paired_test`); the gap
         ``{predicted, pi, heldout_mean, gap, gap_pct, inside_pi}``.
     failed : dict
-        Point -> ``{"runs", "error", "text"}`` for each point whose every held-out run failed.
+        Point -> :class:`~rsm_tune.store.AllFailed` for each point whose every held-out run failed.
     compared : bool
         False when the tuned point failed, or every other point did: nothing could be compared.
     units : dict
@@ -114,6 +115,10 @@ class ValidationResult(Shaped):
     KEYS = ("points", "scenarios", "responses", "failed", "compared", "units", "desirability", "limits",
             "success_rate", "spreads")
 
+    def __post_init__(self):
+        if self.failed is not None:  # each a typed failure, given so or not
+            object.__setattr__(self, "failed", failures(self.failed))
+
     @classmethod
     def from_dict(cls, data: dict) -> "ValidationResult":
         """The result of validation.json's content (its :meth:`to_dict`; the tests given as dicts or as
@@ -125,6 +130,8 @@ class ValidationResult(Shaped):
     def to_dict(self) -> dict:
         out = {k: getattr(self, k) for k in self.KEYS if getattr(self, k) is not None}
         out["responses"] = {r: _json_tests(v) for r, v in self.responses.items()}
+        if self.failed is not None:
+            out["failed"] = {p: f.to_dict() for p, f in self.failed.items()}
         if self.desirability is not None:
             out["desirability"] = _json_tests(self.desirability)
         return out
@@ -139,7 +146,7 @@ class ValidationResult(Shaped):
         failed = self.failed or {}
 
         def said(p, value):
-            return f"{p} failed ({failed[p]['runs']} of {failed[p]['runs']} runs)" if p in failed else f"{p} {value}"
+            return f"{p} failed ({failed[p].runs} of {failed[p].runs} runs)" if p in failed else f"{p} {value}"
 
         if self.desirability:
             summary = self.desirability["summary"]
@@ -164,7 +171,7 @@ class ValidationResult(Shaped):
             if has_d:
                 row.append(number(self.desirability["summary"][p]["mean"], ".4f"))
             if p in failed:  # no number: the failure in the first column, the rest empty
-                row = [p, failed[p]["text"]] + [""] * (len(row) - 2)
+                row = [p, failed[p].text] + [""] * (len(row) - 2)
             rows.append(row + [number(self.success_rate[p], ".2f")])
         lines = [f"{len(self.scenarios)} held-out flight(s); means over the flights each point flew",
                  table(["point"] + responses + (["D"] if has_d else []) + ["success"], rows), ""]

@@ -44,16 +44,17 @@ from ..lock import FolderLock
 from ..paths import shown_path
 from .adding import Adding, frame_records
 from .connection import READ_ONLY_ERRNOS, connect, open_error, os_error, read_connection
+from .failed import AllFailed, every_run_failed, failures
 from .files import OWN_FILES, SUPERSEDED_FOLDER, csv_columns, fresh, write_csv, write_if_changed
 from .meta import Meta
-from .reading import Reading, every_run_failed, first_error, stored_ok, stored_spec
+from .reading import Reading, first_error, stored_ok, stored_spec
 from .schema import ADDED_COLUMNS, FAILED, FINAL, OK, SCHEMA, SUPERSEDED, TIMEOUT, UNFRAMED, Schema
 from .writing import Death, Writing
 
 __all__ = ["ADDED_COLUMNS", "FAILED", "FINAL", "OK", "OWN_FILES", "SCHEMA", "SUPERSEDED", "SUPERSEDED_FOLDER",
-           "TIMEOUT", "UNFRAMED", "Death", "FolderLock", "Store", "claim", "csv_columns", "every_run_failed",
-           "first_error", "frame_records", "fresh", "open_store", "stored_ok", "stored_spec", "write_csv",
-           "write_if_changed"]
+           "TIMEOUT", "UNFRAMED", "AllFailed", "Death", "FolderLock", "Store", "claim", "csv_columns",
+           "every_run_failed", "failures", "first_error", "frame_records", "fresh", "open_store", "stored_ok",
+           "stored_spec", "write_csv", "write_if_changed"]
 
 
 class Store(Schema, Writing, Meta, Adding, Reading):

@@ -167,21 +167,6 @@ def first_error(runs: pd.DataFrame) -> str:
     return errors[0].splitlines()[0] if errors else ""
 
 
-def every_run_failed(runs: pd.DataFrame, stage: str | None = None) -> dict | None:
-    """``{"runs", "error", "text"}`` (and ``"stage"`` when given) when there are ``runs`` (a store frame's
-    rows) and not one of them succeeded, else None.
-
-    The text is what a report row says in place of a number: ``failed: N of N runs (stage); the first
-    error: ...``.  A set of failed runs is never a number.
-    """
-    if runs.empty or (runs.status == RunStatus.OK).any():
-        return None
-    n, error = int(len(runs)), first_error(runs)
-    text = f"failed: {n} of {n} runs" + (f" ({stage})" if stage else "") + (
-        f"; the first error: {error}" if error else "")
-    return {"runs": n, **({"stage": stage} if stage else {}), "error": error, "text": text}
-
-
 def stored_ok(folder: str | Path, run_ids, kind: str = "design") -> int:
     """How many of ``run_ids`` an output folder's store already holds as ``ok`` (read-only; 0 without a store)."""
     path = Path(folder) / "runs.sqlite"
