@@ -268,10 +268,10 @@ def test_the_tuners_paragraph_names_every_pair_a_paired_t_test_separates():
             lost.setdefault(loser, []).append(tool.TUNER_WORDS[winner])
     assert lost
     for loser, winners in lost.items():
-        said = re.search(rf"{re.escape(tool._cap(tool.TUNER_WORDS[loser]))} loses by more than chance, to (.*?) \(p",
+        said = re.search(rf"{re.escape(tool._cap(tool.TUNER_WORDS[loser]))} loses? by more than chance, to (.*?) \(p",
                          words)
         assert said and sorted(re.split(r", | and ", said.group(1))) == sorted(winners), loser
-    assert words.count("loses by more than chance") == len(lost)
+    assert len(re.findall(r"loses? by more than chance", words)) == len(lost)
 
 
 def test_the_rrt_star_held_out_flights_solved_are_counted_from_the_runs():

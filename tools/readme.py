@@ -450,7 +450,8 @@ def tuners_words() -> str:
         ps = sorted(_pair(tests, w, m)[2]["p_t"] for w in lost[m])
         span = p2(ps[0]) if len(ps) == 1 else f"{p2(ps[0])} to {p2(ps[-1])}"
         only = "only " if len(losers) == 1 else ""
-        text += (f" {_cap(only + word(m))} loses by more than chance, to "
+        verb = "lose" if word(m).endswith("defaults") else "loses"  # the defaults are plural
+        text += (f" {_cap(only + word(m))} {verb} by more than chance, to "
                  f"{_and([word(w) for w in sorted(lost[m], key=lambda w: _pair(tests, w, m)[2]['p_t'])])} (p {span}).")
     return prose(text)
 
