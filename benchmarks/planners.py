@@ -38,7 +38,9 @@ reference measured beside them (this machine is shared and noisy):
   APFA* at most 1.5 x its time per plan on the same flights (the fastest of plans timed back to back,
   with the number of flights whose paths are identical: all of them, for both); and APFA*'s time per
   expanded node in the warehouse at most 1.3 x its time on the reference workshop's boxes (the
-  warehouse's own planning times are printed beside the reference's, per plan and per node).
+  warehouse's own planning times are printed beside the reference's, per plan and per node; the two
+  worlds interleaved round by round, each flight's second of two plans back to back timed, the fastest of
+  the rounds for each flight, the median over the flights).
 
 ``--write-readme`` writes this run's output into the page that quotes it (docs/benchmarks.md), between
 ``<!-- generated: benchmark-planners -->`` and ``<!-- end: benchmark-planners -->`` (tools/readme.py leaves
@@ -361,15 +363,28 @@ def _fresh_build(path, resolution, repeats):
     return statistics.median(loads), statistics.median(builds), g
 
 
-def _per_node(ws, flights, method, resolution, repeats):
-    """Median planning time per expanded node (s) and median time per plan over ``flights``."""
-    per_node, per_plan = [], []
-    for a, b in flights:
-        runs = [planner.plan(ws, start=a, goal=b, method=method, resolution=resolution) for _ in range(repeats)]
-        t = statistics.median(r.metrics["runtime_s"] for r in runs)
-        per_plan.append(t)
-        per_node.append(t / max(1, runs[0].metrics["expanded_nodes"]))
-    return statistics.median(per_node), statistics.median(per_plan)
+def _per_node(worlds, method, repeats):
+    """For each world ``(name, workshop, resolution, flights)``: the median over its flights of the fastest plan's
+    time per expanded node (s), and of the fastest plan's time.  The worlds are interleaved round by round (every
+    flight of every world, then again), so that a busy spell of this shared machine falls on both worlds rather
+    than on the one timed then; within a round a flight is planned twice back to back and the second plan timed
+    (the first brings its world's arrays back into the processor's caches, as in a campaign's runs of one
+    world; a plan right after the other world's reads them cold, and the warehouse's are the larger); the
+    fastest of the rounds, as timeit advises."""
+    times = {(name, k): [] for name, _, _, flights in worlds for k in range(len(flights))}
+    nodes = {}
+    for _ in range(repeats):
+        for name, ws, r, flights in worlds:
+            for k, (a, b) in enumerate(flights):
+                planner.plan(ws, start=a, goal=b, method=method, resolution=r)
+                run = planner.plan(ws, start=a, goal=b, method=method, resolution=r)
+                times[name, k].append(run.metrics["runtime_s"])
+                nodes[name, k] = max(1, run.metrics["expanded_nodes"])
+    out = {}
+    for name, _, _, flights in worlds:
+        fastest = [min(times[name, k]) for k in range(len(flights))]
+        out[name] = (statistics.median(t / nodes[name, k] for k, t in enumerate(fastest)), statistics.median(fastest))
+    return out
 
 
 def mesh_section(reference, repeats) -> list:
@@ -386,13 +401,15 @@ def mesh_section(reference, repeats) -> list:
     ref_cells = planner.grid(planner.load_workshop(reference), 0.25).occ.size
     res = 0.25 * (ref_cells / wg.occ.size) ** (1 / 3)
     r_load, r_build, rg = _fresh_build(reference, res, max(3, repeats // 2))
+    worlds = [(name, ws, r, [(s["start"], s["goal"]) for s in
+                             random_scenarios({"workshop": ws.source, "resolution": r}, 5, 3)])
+              for name, ws, r in (("warehouse", wg.workshop, 0.25), ("reference", rg.workshop, res))]
     rows = {}
-    for name, ws, r in (("warehouse", wg.workshop, 0.25), ("reference", rg.workshop, res)):
-        flights = [(s["start"], s["goal"]) for s in
-                   random_scenarios({"workshop": ws.source, "resolution": r}, 5, 3)]
-        for m in ("astar", "apfa"):
+    for m in ("astar", "apfa"):
+        for _, ws, r, flights in worlds:
             planner.plan(ws, start=flights[0][0], goal=flights[0][1], method=m, resolution=r)
-            rows[name, m] = _per_node(ws, flights, m, r, max(3, repeats // 2))
+        for name, row in _per_node(worlds, m, max(5, repeats)).items():
+            rows[name, m] = row
     tris = sum(len(o.triangles) for o in wg.workshop.obstacles if hasattr(o, "triangles"))
     print(f"\nMesh world: the small warehouse ({len(wg.workshop.obstacles)} parts, {tris:,} triangles) at 0.25 m, "
           f"{wg.occ.size:,} cells; the reference workshop at {res:.3f} m, {rg.occ.size:,} cells")
