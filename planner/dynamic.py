@@ -322,12 +322,15 @@ def clearance_bound(path: np.ndarray, times: np.ndarray, ob: MovingObstacle, rad
     return sampled, min(lower, sampled)
 
 
-def dynamic_metrics(path: np.ndarray, times: np.ndarray, dyn: Dynamics, radius: float) -> dict:
+def dynamic_metrics(path: np.ndarray, times: np.ndarray, dyn: Dynamics, radius: float,
+                    near_miss_m: float | None = None) -> dict:
     """``arrival_s``, ``wait_s``, ``min_dynamic_clearance_m`` (the least distance of the UAV's centre to a moving
     obstacle's surface over the flight, sampled as :func:`clearance_bound` does), ``dynamic_collision`` (1
     when the certified bound falls under the radius by more than :data:`RESOLVED_M`, else 0) and ``collisions``
-    (the moving obstacles whose certified bound does: the receding-horizon simulation's count, so that every
-    flight among moving obstacles has it, a plan told the trajectories as well as one flown blind)."""
+    (the moving obstacles whose certified bound does, so that every flight among moving obstacles has it, a
+    plan told the trajectories as well as one flown blind); with ``near_miss_m``, ``near_misses`` too (the
+    other obstacles it passes within ``near_miss_m`` of the radius).  The receding-horizon simulation's
+    metrics are these (:func:`planner.receding.simulate`)."""
     path, times = np.atleast_2d(np.asarray(path, dtype=float)), np.asarray(times, dtype=float)
     still = np.linalg.norm(np.diff(path, axis=0), axis=1) <= 1e-12
     sampled, lower = [], []
@@ -336,7 +339,9 @@ def dynamic_metrics(path: np.ndarray, times: np.ndarray, dyn: Dynamics, radius: 
         sampled.append(s)
         lower.append(lo)
     least = min(sampled) if sampled else 1e9
-    return {"arrival_s": float(times[-1]), "wait_s": float(np.diff(times)[still].sum()) if len(still) else 0.0,
-            "min_dynamic_clearance_m": float(least),
-            "dynamic_collision": int(bool(lower) and min(lower) < radius - RESOLVED_M),
-            "collisions": float(sum(lo < radius - RESOLVED_M for lo in lower))}
+    hit = [lo < radius - RESOLVED_M for lo in lower]
+    out = {"arrival_s": float(times[-1]), "wait_s": float(np.diff(times)[still].sum()) if len(still) else 0.0,
+           "min_dynamic_clearance_m": float(least), "dynamic_collision": int(any(hit)), "collisions": float(sum(hit))}
+    if near_miss_m is not None:
+        out["near_misses"] = sum(not h and s < radius + near_miss_m for h, s in zip(hit, sampled))
+    return out

@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .dynamic import RESOLVED_M, Dynamics, MovingObstacle, clearance_bound, position, timed
+from .dynamic import RESOLVED_M, Dynamics, MovingObstacle, clearance_bound, dynamic_metrics, position, timed
 from .errors import PlanInputError
 from .metrics import in_band, static_bound
 from .sipp import prune_timed, safe_intervals, sipp
@@ -46,7 +46,8 @@ from .voxelgrid import grid
 #: the methods a receding-horizon flight replans with
 RECEDING_METHODS = ("astar", "apfa", "rrtconnect")
 
-#: the methods whose failed replanning falls back on :func:`fall_back` (the others keep the plan they fly)
+#: the methods whose failed replanning falls back on :func:`fall_back`: every one (a method left out would keep the
+#: plan it flies; tests/test_receding_hover.py empties it to fly the door without the fallback)
 HOVER_FALLBACK = RECEDING_METHODS
 
 #: what :func:`fall_back` did, as :attr:`RecedingResult.fallbacks` records it
@@ -250,21 +251,13 @@ def _result(status, method, path, times, replans, ws, period, near_miss_m, reaso
     """The flown path's metrics against the true moving obstacles."""
     path, times = prune_timed(path, times)
     radius = ws.uav_radius
-    hits = near = 0
-    least = math.inf
-    for ob in ws.dynamics.moving:
-        sampled, lower = clearance_bound(path, times, ob, radius)
-        least = min(least, sampled)
-        if lower < radius - RESOLVED_M:
-            hits += 1
-        elif sampled < radius + near_miss_m:
-            near += 1
+    m = dynamic_metrics(path, times, ws.dynamics, radius, near_miss_m)
+    hits = int(m["collisions"])
     if not in_band(ws, path) or static_bound(path, ws, radius) < radius - RESOLVED_M:
         hits += 1  # never expected (each plan keeps the static radius): the static geometry counts as one more
-    still = np.linalg.norm(np.diff(path, axis=0), axis=1) <= 1e-12
-    metrics = {"arrival_s": float(times[-1]) if status == "ok" else None,
-               "wait_s": float(np.diff(times)[still].sum()) if len(still) else 0.0,
-               "collisions": hits, "near_misses": near, "min_dynamic_clearance_m": float(least),
+    metrics = {"arrival_s": m["arrival_s"] if status == "ok" else None, "wait_s": m["wait_s"],
+               "collisions": hits, "near_misses": m["near_misses"],
+               "min_dynamic_clearance_m": m["min_dynamic_clearance_m"],
                "replan_every_s": float(period), "plans": len(replans)}
     return RecedingResult(status, method, path, times, tuple(float(t) for t in replans), metrics, reason,
                           tuple((float(t), how) for t, how in fallbacks))
