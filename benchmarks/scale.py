@@ -18,7 +18,8 @@ Prints, measured in this one run (issue 28):
    median of 3 pairs run one after the other; and the peak memory of the whole command at 100,000 runs
    (``--targets``: only these, about a minute and a half).
 
-Each ``rsm-tune run`` is a child process (``--child``) that calls the command line's ``main``; the
+Each ``rsm-tune run`` is a child process (``--child``) that calls the command line's ``main`` as the console
+script does (its BLAS threads and garbage collector set first); the
 runs phase is the time from that call to the first analysis step (loading the campaign, building,
 checking and storing the run table, executing and committing every run, writing runs.csv).  The
 analysis steps are left out but at 100,000 runs, where the whole command (analysis, optimisation and
@@ -100,8 +101,10 @@ def child(path: str, whole: bool) -> int:
     prints one JSON line."""
     import resource
 
+    from rsm_tune import cli  # first, as the console script: its BLAS settings precede numpy's import
+
+    cli.collect_less()  # the console script's collector
     import rsm_tune.workflow as wf
-    from rsm_tune import cli
     from rsm_tune.campaign import build_runs, load_campaign
 
     marks = {}

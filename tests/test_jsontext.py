@@ -55,3 +55,16 @@ def test_what_the_standard_encoder_refuses():
         json_text({"a": object()})
     with pytest.raises(TypeError):
         json_text({(1, 2): 3})
+
+
+@pytest.mark.parametrize("rows", [
+    [{"run": i, "x": i / 7, "ok": i % 3 == 0, "note": None, "w": "a,b" if i % 2 else "c"} for i in range(5000)],
+    [{"a%s": i, "b": math.nan if i % 2 else -0.0} for i in range(3)],  # a key with %, NaN and -0.0 in one column
+    [{"a": "x"}, {"a": 1.5}, {"a": None}],  # a column of strings and numbers
+    [{"a": 1, "b": 2}, {"b": 2, "a": 1}],  # the same keys in another order: not a table
+    [{"a": 1}, {"a": np.float64(2.0)}],  # a numpy number: not a table (default=float, one value at a time)
+    [{"a": 1}, {"a": [1]}], [{"a": 1}, []], [{"\u00e9": "\u00fc\n"}] * 2,
+])
+def test_a_table_of_rows_written_a_column_at_a_time(rows):
+    data = {"responses": {"y": {"diagnostics": rows}}}
+    assert json_text(data) == _standard(data)

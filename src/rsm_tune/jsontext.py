@@ -74,6 +74,14 @@ def _write(o, level: int, parts: list[str]) -> None:
         if all(type(v) in _LEAVES for v in o):
             parts.append("[" + inner + _flat(level + 1)(list(o))[1:-1] + "\n" + " " * level + "]")
             return
+        if _is_table(o):
+            sep = "," + inner
+            parts.append("[" + inner)
+            for start in range(0, len(o), _TABLE_ROWS):  # a few rows at a time: their texts' memory stays small
+                parts.append(("," + inner if start else "") + sep.join(_table_rows(o[start:start + _TABLE_ROWS],
+                                                                                     level + 1)))
+            parts.append("\n" + " " * level + "]")
+            return
         parts.append("[")
         for i, v in enumerate(o):
             parts.append(("," if i else "") + inner)
@@ -81,6 +89,46 @@ def _write(o, level: int, parts: list[str]) -> None:
         parts.append("\n" + " " * level + "]")
         return
     _write(float(o), level, parts)  # default=float, then that value's text
+
+
+#: a table's rows written together (their column texts are held until then)
+_TABLE_ROWS = 2048
+
+
+def _is_table(o) -> bool:
+    """Whether the items of the non-empty list ``o`` are dicts of the same string keys, in the same order,
+    whose values hold no container (analysis.json's table of a row a run)."""
+    first = o[0]
+    if type(first) is not dict or not first or any(type(k) is not str for k in first):
+        return False
+    keys = tuple(first)
+    return all(type(d) is dict and tuple(d) == keys for d in o) and \
+        all(set(map(type, d.values())) <= _LEAVES for d in o)
+
+
+def _table_rows(o, level: int) -> list[str]:
+    """The texts of a table's rows (:func:`_is_table`) at indent ``level``, written a column at a time."""
+    keys = tuple(o[0])
+    cols = [_column_texts([d[k] for d in o]) for k in keys]
+    inner = "\n" + " " * (level + 1)
+    row = "{" + inner + ("," + inner).join(encode_basestring_ascii(k).replace("%", "%%") + ": %s" for k in keys) \
+        + "\n" + " " * level + "}"
+    return [row % values for values in zip(*cols)]
+
+
+#: a list of numbers, true, false or null, as the compiled encoder writes it with no spaces (split at its commas,
+#: each value's text: no such value's text holds a comma)
+_numbers = json.JSONEncoder(separators=(",", ":")).encode
+
+
+def _column_texts(values: list) -> list[str]:
+    """Each value's text (none is a container)."""
+    kinds = set(map(type, values))
+    if str not in kinds:
+        return _numbers(values)[1:-1].split(",")
+    if kinds == {str}:
+        return list(map(encode_basestring_ascii, values))
+    return list(map(_value, values))
 
 
 def _key(k) -> str:

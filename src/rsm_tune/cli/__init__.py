@@ -179,8 +179,28 @@ def main(argv=None) -> int:
     return guarded(args.func, args)
 
 
+#: the cyclic collector's thresholds in the console script (:func:`collect_less`): Python's are 700, 10, 10
+COLLECTOR_THRESHOLDS = (10_000, 10, 10)
+
+
+def collect_less() -> None:
+    """Run the cyclic garbage collector less often in this process (:data:`COLLECTOR_THRESHOLDS`).
+
+    At Python's thresholds a young collection runs every 700 new containers, and a full one each time the
+    long-lived objects have grown by a quarter: the imports of numpy, pandas, statsmodels and matplotlib
+    (some 190,000 objects) made five full collections, 0.25 to 0.3 s of a one-second command, and each
+    10,000 runs' records one more (issue 39). At 10,000 the command makes one, at the report
+    (:class:`rsm_tune.steps.ReportStep` asks for it, to give the fits' memory back). What a collection
+    frees is cycles only, at most some 10,000 containers more than before between two: the peak memory
+    of 100,000 runs did not move (``benchmarks/scale.py --targets``). Set by the console script, not by
+    :func:`main`, which a caller's process (a test, a notebook) calls with its own collector left alone.
+    """
+    gc.set_threshold(*COLLECTOR_THRESHOLDS)
+
+
 def run() -> None:
     """Console-script wrapper: exit with :func:`main`'s code (interrupted, without the teardown's collections)."""
+    collect_less()
     interrupted: list[int] = []
     atexit.register(_leave_to_the_system, interrupted)  # registered before the command's handlers: run after them
     code = main()

@@ -4,11 +4,10 @@ read back from its file instead of drawn again.
 """
 from __future__ import annotations
 
-import dataclasses
 import hashlib
-import json
 import multiprocessing as mp
 import os
+import pickle
 import sys
 from pathlib import Path
 
@@ -106,22 +105,12 @@ def drawing_code() -> str:
     return digest([code_digest(("rsm_tune.report.plots",)), matplotlib.__version__, np.__version__])
 
 
-def _plain(value):
-    """``value`` as JSON can hold it, for a figure's inputs hash: arrays with their dtype and shape, numpy
-    scalars as numbers, frozen dataclasses (a Factor, a LinearConstraint) by type and fields."""
-    if isinstance(value, np.ndarray):
-        return {"ndarray": str(value.dtype), "shape": list(value.shape), "values": value.tolist()}
-    if isinstance(value, np.generic):
-        return value.item()
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {"type": type(value).__qualname__,
-                **{f.name: getattr(value, f.name) for f in dataclasses.fields(value)}}
-    raise TypeError(f"a figure's argument of type {type(value).__name__} has no inputs hash")
-
-
 def _value_digest(value) -> str:
-    text = json.dumps(value, sort_keys=True, default=_plain, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+    """A figure argument's digest: of its pickle (protocol 5), which holds every number exactly, an array with
+    its dtype and shape, a frozen dataclass (a Factor, a LinearConstraint) by its type and fields, and keys in
+    their order; an argument pickle cannot hold raises.  (The JSON text of the argument, sorted, took 40 ms for
+    a response's entry of 10,000 runs; its pickle 2.5 ms, issue 39.)"""
+    return hashlib.sha256(pickle.dumps(value, protocol=5)).hexdigest()[:16]
 
 
 def _counted(items, bar):
