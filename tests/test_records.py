@@ -57,3 +57,9 @@ def test_plain_records_are_to_dict_records_made_plain():
     twice = pd.DataFrame([[1.0, 2.0]], columns=["a", "a"])
     with pytest.warns(UserWarning):  # pandas says that to_dict keeps one of them, the last
         assert plain_records(twice) == [{"a": 2.0}]
+
+
+def test_a_list_of_floats_is_made_plain_as_each_float():
+    values = (0.5, math.nan, -math.inf, 2.0)
+    assert plain(values) == [0.5, None, None, 2.0]
+    assert plain([0.5, np.float64(math.nan), 1]) == [0.5, None, 1]

@@ -1,5 +1,6 @@
 """Campaign reports: every section and figure, escaping, and the `report` command."""
 import json
+import math
 import multiprocessing as mp
 import os
 import re
@@ -9,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.campaign_helpers import toy_campaign
@@ -828,3 +830,20 @@ def test_the_report_reads_confirmation_steepest_and_evaluation_typed(campaign_di
     assert box["confirmation_runs"] == 2  # the campaign's confirm: {runs: 2}
     assert [(x["name"], x["passed"]) for x in box["responses"]] == [
         (r, confirmation["responses"][r]["pass"]) for r in optimum["solutions"][0]["predicted"]]
+
+
+def test_a_list_of_numbers_is_written_as_num_writes_each():
+    from rsm_tune.report.templating import _num, _nums
+    floats = [0.123456, 1e-9, -2.5, math.nan, math.inf, 1234567.0, 0.0]
+    assert _nums(floats, 3) == "0.123, 1e-09, -2.5, , , 1.23e+06, 0"  # format(v, ".3g"), blank when not finite
+    mixed = [1, np.float64(0.5), None, 2.25]
+    assert _nums(mixed, 3) == ", ".join(_num(v, 3) for v in mixed) == "1, 0.5, , 2.25"
+
+
+def test_the_figures_of_many_runs_are_drawn_first():
+    from rsm_tune.report.figuretasks import _cost
+    few, many = {"diagnostics": [{}] * 13}, {"diagnostics": [{}] * 10_000}
+    assert _cost(("a", "contour", (few,))) > _cost(("b", "cooks_distance", (few,))) == pytest.approx(1.0, abs=0.01)
+    assert _cost(("b", "cooks_distance", (many,))) == pytest.approx(1 + 1.2)  # above a contour's 1.8
+    assert _cost(("a", "contour", (many,))) == 1.8
+    assert _cost(("c", "fds", ({"fds": {}},))) == 1.0

@@ -555,3 +555,18 @@ def test_runs_not_one_of_which_succeeded_are_a_typed_failure():
     assert AllFailed.from_dict(f.to_dict()) == f and failures({"a": f.to_dict()})["a"].runs == 3
     assert every_run_failed(pd.DataFrame({"status": ["failed", "ok"], "error": ["x", None]})) is None
     assert every_run_failed(runs.iloc[:0]) is None
+
+
+def test_the_compiled_json_of_a_run_is_json_dumps():
+    import json
+    import math
+
+    from rsm_tune.store.adding import compiled_json
+    flat, nested = compiled_json(flat=True), compiled_json(str)
+    for value in ({"a": 0.1 + 0.2, "b": -1e-300, "c": "é\"", "d": math.nan}, {}, {"x": 3, "y": True, "z": None}):
+        assert flat(value) == json.dumps(value) == nested(value)
+    loop: list = [1]
+    loop.append(loop)
+    with pytest.raises(ValueError, match="Circular"):  # the params' encoder keeps the standard check
+        nested({"p": loop})
+    assert nested({"p": Path("/a")}) == json.dumps({"p": "/a"})  # default=str

@@ -37,7 +37,7 @@ import numpy as np
 from scipy import stats
 
 from .optimal import cross_levels
-from .records import Record, plain
+from .records import Record
 from .region import Region
 from .runtable import run_points
 from .summary import table
@@ -97,11 +97,6 @@ class DesignEvaluation(Record):
                      + ", ".join(f"{f:g}: {q[f]:.4g}" for f in (0.0, 0.25, 0.5, 0.75, 0.95, 1.0) if f in q))
         lines += [f"warning: {w}" for w in self.warnings]
         return "\n".join(lines)
-
-    def to_dict(self) -> dict:
-        out = super().to_dict()
-        out["leverage"] = [plain(v) for v in self.leverage]
-        return out
 
     @classmethod
     def from_dict(cls, data: dict) -> "DesignEvaluation":

@@ -7,6 +7,7 @@ record's JSON shape, while new code reads attributes.
 from __future__ import annotations
 
 from dataclasses import fields, is_dataclass
+from math import isfinite
 
 import numpy as np
 
@@ -18,6 +19,8 @@ def plain(value):
     if isinstance(value, dict):
         return {k: plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
+        if all(type(v) is float for v in value):  # a value a run (leverage): no call a value
+            return [v if isfinite(v) else None for v in value]
         return [plain(v) for v in value]
     if isinstance(value, (bool, np.bool_)):
         return bool(value)

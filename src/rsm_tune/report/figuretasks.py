@@ -68,7 +68,7 @@ class _Figures:
         previous = previous or {}
         kept = [t[0] for t in self.tasks if previous.get(t[0]) == hashes[t[0]] and out is not None]
         todo = sorted((t for t in self.tasks if t[0] not in set(kept)), key=_cost, reverse=True)
-        workers = min(len(todo) // 8, os.cpu_count() or 1, 4)
+        workers = min(len(todo) // 4, os.cpu_count() or 1, 4)
         bar = tqdm(total=len(todo), desc="figures", unit="figure", file=sys.stderr,
                    disable=quiet or not sys.stderr.isatty() or not todo)
         if todo:
@@ -78,11 +78,13 @@ class _Figures:
                 other = meanwhile()
                 drawn = dict(zip([t[0] for t in todo], _counted(map(_draw, todo), bar)))
             else:
+                _TASKS[:] = todo  # before the workers fork: each is sent a task's place in the list, not its data
                 with short_pool(workers) as pool:  # workers that die with this process and hold none of its locks
-                    futures = [pool.submit(_draw, t) for t in todo]
+                    futures = [pool.submit(_draw_inherited, i) for i in range(len(todo))]
                     other = meanwhile()
                     drawn = dict(zip([t[0] for t in todo], _counted((f.result() for f in futures), bar)))
         finally:
+            _TASKS.clear()
             bar.close()
         files = {name: drawn[name] if name in drawn else (out / name).read_bytes() for name, _, _ in self.tasks}
         self.redrawn, self.reused, self.figure_hashes = len(drawn), len(kept), hashes
@@ -95,8 +97,17 @@ COSTS = {"contour": 1.8, "overlay": 1.8, "desirability_contour": 1.6, "perturbat
          "pareto_plot": 1.35, "desirability_ramp": 1.1, "box_cox_plot": 1.2}
 
 
+#: what each run adds to the cost of a figure that draws every run (its entry's diagnostics), in the units of
+#: :data:`COSTS` (measured at 10,000 runs: Cook's distance takes 2.2 times a diagnostic plot of 13 runs)
+PER_RUN = {"cooks_distance": 1.2e-4, "residuals_vs_run": 0.8e-4, "normal_probability": 0.33e-4,
+           "residuals_vs_predicted": 0.25e-4, "predicted_vs_actual": 0.25e-4}
+
+
 def _cost(task) -> float:
-    return COSTS.get(task[1], 1.0)
+    """A figure's relative cost of drawing (:data:`COSTS`, and :data:`PER_RUN` for each run it draws)."""
+    _, fn, args = task
+    entry = args[0] if args and isinstance(args[0], dict) else {}
+    return COSTS.get(fn, 1.0) + PER_RUN.get(fn, 0.0) * len(entry.get("diagnostics") or ())
 
 
 def drawing_code() -> str:
@@ -124,6 +135,16 @@ def _plots():
     from . import plots  # deferred: matplotlib loads only when a figure is to be drawn (issue 39)
 
     return plots
+
+
+#: the figures being drawn on forked workers, which inherit the list: a response's entry of 10,000 runs, pickled
+#: to a worker for each of its figures and unpickled there, took longer than drawing them (issue 39)
+_TASKS: list = []
+
+
+def _draw_inherited(i: int) -> bytes:
+    """In a forked worker: the PNG bytes of the ``i``-th figure of :data:`_TASKS`, as the parent held it."""
+    return _draw(_TASKS[i])
 
 
 def _draw(task) -> bytes:

@@ -34,7 +34,7 @@ from . import interactive
 from .answer import _answer, analysis_alpha
 from .campaignfigures import _graphical_figures, _optimum_figures, _response_entries
 from .figuretasks import _Figures
-from .templating import _env, _mdcell, _num
+from .templating import _env, _mdcell, _num, _nums
 
 #: rows of the report's run tables at the most (the design in run order, the runs that did not succeed): past
 #: them the report says how many more runs.csv lists (a campaign of 100,000 flights would otherwise render a
@@ -87,7 +87,7 @@ def _evaluation_context(evaluation: DesignEvaluation | None, figs: _Figures, cam
     return {"evaluation": evaluation, "eval_rows": rows,
             "eval_leverage": {"min": min(h), "mean": sum(h) / len(h), "max": max(h)} if h else None,
             # every run's, as the templates' num(3) writes each (a loop a run in a template costs ten times more)
-            "eval_leverage_by_run": ", ".join(_num(v, 3) for v in h),
+            "eval_leverage_by_run": _nums(h, 3),
             "eval_fig": figs.save("fds", (stored,), "fraction_of_design_space.png")}
 
 

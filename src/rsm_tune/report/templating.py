@@ -7,6 +7,7 @@ comparison's and the tuner comparison's.
 from __future__ import annotations
 
 import re
+from math import isfinite
 
 import numpy as np
 from jinja2 import Environment, FileSystemBytecodeCache, PackageLoader, select_autoescape
@@ -79,6 +80,14 @@ def _num(v, digits=6):
         return number(None if v is None else float(v), f".{digits}g")
     except (TypeError, ValueError):
         return str(v)
+
+
+def _nums(values, digits=6) -> str:
+    """``values`` as the templates' ``num(digits)`` writes each, joined by ``", "`` (a float a run: no call each)."""
+    if all(type(v) is float for v in values):
+        spec = f".{digits}g"
+        return ", ".join(format(v, spec) if isfinite(v) else "" for v in values)
+    return ", ".join(_num(v, digits) for v in values)
 
 
 def _mdcell(v):

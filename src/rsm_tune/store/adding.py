@@ -19,18 +19,24 @@ from .connection import RESUME
 from .schema import BLOCK1, FAILED, OK, SUPERSEDED
 
 
-def compiled_json(default=None):
+def compiled_json(default=None, flat: bool = False):
     """``json.dumps(value, default=default)`` as one call of the compiled encoder (a run's rows encode three
-    values, a batch's finish one: the standard call's Python layers cost more than the encoding)."""
+    values, a batch's finish one: the standard call's Python layers cost more than the encoding).
+
+    ``flat``: the values are never nested (a run's factor settings, its responses), so one encoder serves
+    every call, without the circular check's marks (a third of the call)."""
     enc = json.JSONEncoder(default=default) if default else json.JSONEncoder()
     make = json.encoder.c_make_encoder
     if make is None:
         return enc.encode
     args = (enc.default, json.encoder.encode_basestring_ascii, None, ": ", ", ", False, False, True)
+    if flat:
+        once = make(None, *args)
+        return lambda value: "".join(once(value, 0))
     return lambda value: "".join(make({}, *args)(value, 0))  # {}: the circular check's marks, one set a call
 
 
-_to_json = compiled_json()  # json.dumps(value)
+_to_json = compiled_json(flat=True)  # json.dumps(value) of a dict of numbers or strings
 _params_json = compiled_json(str)  # json.dumps(value, default=str)
 
 
@@ -71,25 +77,29 @@ class Adding:
         be made, and counted, twice).
         """
         have = {r[0] for r in self.con.execute("SELECT run_id FROM runs")}
-        records = frame_records(runs)
-        new = [r for r in records if int(r["run_id"]) not in have]
         if kind == "design":
-            self._check_design_points(records)
-        if not new:
+            self._check_design_points(runs)
+        new = runs[[int(rid) not in have for rid in runs["run_id"].tolist()]] if have else runs
+        if new.empty:
             return
         with self._writing() as con:
             self._insert(con, new, factor_names, kind, base)
 
-    def _check_design_points(self, records: list[dict]) -> None:
+    def _check_design_points(self, runs: pd.DataFrame) -> None:
         """Refuse block-1 design runs whose design point the store holds under another run id."""
-        mine = [r for r in records if _blank(r.get("key")) and _blank(r.get("arm"))]
+        n = len(runs)
+        keys, arms = (runs[c].tolist() if c in runs else [None] * n for c in ("key", "arm"))
+        mine = [i for i, (k, a) in enumerate(zip(keys, arms)) if _blank(k) and _blank(a)]
         if not mine:
             return
         stored = {rid: (so, rep, sc or "") for rid, so, rep, sc in self.con.execute(
             f"SELECT run_id, std_order, replicate, scenario FROM runs WHERE {BLOCK1}")}
+        if not stored:
+            return
         where = {point: rid for rid, point in stored.items()}
-        for r in mine:
-            rid, point = int(r["run_id"]), (int(r["std_order"]), int(r["replicate"]), r["scenario"] or "")
+        ids, orders, reps, scenarios = (runs[c].tolist() for c in ("run_id", "std_order", "replicate", "scenario"))
+        for i in mine:
+            rid, point = int(ids[i]), (int(orders[i]), int(reps[i]), scenarios[i] or "")
             held = stored.get(rid)
             other = where.get(point)
             if held not in (None, point) or other not in (None, rid):
@@ -100,16 +110,28 @@ class Adding:
                                  f"'{point[2]}'); {RESUME}")
 
     @staticmethod
-    def _insert(con: sqlite3.Connection, records: list[dict], factor_names: list[str], kind: str,
+    def _insert(con: sqlite3.Connection, runs: pd.DataFrame, factor_names: list[str], kind: str,
                 base: Path | None) -> None:
-        rows, made = [], {}
-        coded = [f"{f}_coded" for f in factor_names]
-        for r in records:
-            params = r["params"] if base is None else _relative_params(r["params"], base, made)
-            rows.append((int(r["run_id"]), kind, int(r["std_order"]), int(r["run_order"]), r.get("point_type"),
-                         int(r["replicate"]), r["scenario"], _to_json({f: r[c] for f, c in zip(factor_names, coded)}),
-                         _to_json({f: r[f] for f in factor_names}), _params_json(params), r.get("arm"),
-                         r.get("key")))
+        """Insert ``runs`` (a run table's rows), a column at a time: each run's coded and actual settings and
+        params as JSON."""
+        n = len(runs)
+
+        def col(name):
+            return runs[name].tolist() if name in runs else [None] * n
+
+        def settings(names):  # each run's {factor: value} as JSON
+            if not factor_names:
+                return ["{}"] * n
+            return [_to_json(dict(zip(factor_names, v))) for v in zip(*(col(c) for c in names))]
+
+        params = col("params")
+        if base is not None:
+            made: dict = {}
+            params = [_relative_params(p, base, made) for p in params]
+        rows = zip(map(int, col("run_id")), [kind] * n, map(int, col("std_order")), map(int, col("run_order")),
+                   col("point_type"), map(int, col("replicate")), col("scenario"),
+                   settings([f"{f}_coded" for f in factor_names]), settings(factor_names), map(_params_json, params),
+                   col("arm"), col("key"))
         con.executemany("INSERT INTO runs (run_id, kind, std_order, run_order, point_type, replicate, "
                         "scenario, coded, actual, params, arm, key) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)", rows)
 
@@ -148,7 +170,7 @@ class Adding:
             with self._writing() as con:
                 con.executemany("UPDATE runs SET status = ? WHERE run_id = ?", back)
                 con.executemany(f"UPDATE runs SET status = '{SUPERSEDED}' WHERE run_id = ?", gone)
-                self._insert(con, frame_records(runs.iloc[new]), [], kind, base)
+                self._insert(con, runs.iloc[new], [], kind, base)
         return runs
 
     def ensure_keyed(self, runs: pd.DataFrame, kind: str, base: Path | None = None,
@@ -173,7 +195,7 @@ class Adding:
             rows["run_id"] = range(nxt, nxt + len(new))
             rows["run_order"] = range(order, order + len(new))
             with self._writing() as con:
-                self._insert(con, frame_records(rows), factor_names or [], kind, base)
+                self._insert(con, rows, factor_names or [], kind, base)
             stored.update(zip(rows["key"], rows["run_id"]))
         return [int(stored[k]) for k in keys]
 
