@@ -847,3 +847,21 @@ def test_the_figures_of_many_runs_are_drawn_first():
     assert _cost(("b", "cooks_distance", (many,))) == pytest.approx(1 + 1.2)  # above a contour's 1.8
     assert _cost(("a", "contour", (many,))) == 1.8
     assert _cost(("c", "fds", ({"fds": {}},))) == 1.0
+
+
+def test_the_design_table_is_written_as_num_writes_each_cell():
+    import importlib
+
+    from markupsafe import escape
+
+    from rsm_tune.report.templating import _mdcell, _num
+    render = importlib.import_module("rsm_tune.report.render")
+    rows = [{"a": 1, "b": math.nan, "c": "x|<y>\n", "d": None, "e": np.float64(2.5), "f": True, "g": 1e-7},
+            {"a": 2, "b": 0.5, "c": "", "d": 3, "e": np.int64(4), "f": False, "g": math.inf}]
+    for cols in (list(rows[0]), ["a", "b", "g"], ["c"], []):
+        made = render._design_cells(rows, cols)
+        cells = [[_num(r[c]) for c in cols] for r in rows]  # a cell at a time, as the templates once wrote them
+        assert str(made["design_html"]) == "".join(
+            "<tr>" + "".join(f"<td>{escape(v)}</td>" for v in row) + "</tr>" for row in cells)
+        assert made["design_md"] == "".join("| " + "".join(f"{_mdcell(v)} | " for v in row) + "\n" for row in cells)
+    assert render._design_cells(rows, ["a", "b"])["design_md"] == "| 1 |  | \n| 2 | 0.5 | \n"

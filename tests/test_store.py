@@ -1,5 +1,6 @@
 import csv
 import errno
+import hashlib
 import shlex
 import shutil
 import sqlite3
@@ -570,3 +571,15 @@ def test_the_compiled_json_of_a_run_is_json_dumps():
     with pytest.raises(ValueError, match="Circular"):  # the params' encoder keeps the standard check
         nested({"p": loop})
     assert nested({"p": Path("/a")}) == json.dumps({"p": "/a"})  # default=str
+
+
+def test_one_kinds_digest_and_every_runs_made_together(tmp_path):
+    s = open_store(tmp_path)
+    s.add_runs(_runs(), ["x"])
+    s.add_runs(_runs(5).iloc[3:], ["x"], kind="reference")  # runs 4 and 5, of another kind
+    assert s.digest("design") == _digest_by_hand(tmp_path, "design") != _digest_by_hand(tmp_path)
+    assert s.digest() == _digest_by_hand(tmp_path)  # the pass that made the design's made every run's
+    assert s.digest("reference") == _digest_by_hand(tmp_path, "reference")
+    assert s.digest("reference", ["", "other"]) == _digest_by_hand(tmp_path, "reference")  # on named scenarios
+    assert s.digest("design", ["other"]) == hashlib.sha256(b"").hexdigest()[:16]  # no run on that scenario
+    s.close()

@@ -36,12 +36,16 @@ def as_factors(factors) -> tuple[Factor, ...]:
 def _numeric(df: pd.DataFrame, col: str, source: str) -> np.ndarray:
     if col not in df.columns:
         raise InputError(f"{source}: no column '{col}' (columns: {', '.join(map(str, df.columns))})")
-    vals = pd.to_numeric(df[col], errors="coerce")
-    bad = vals.isna() & df[col].notna() & (df[col].astype(str).str.strip() != "")
-    if bad.any():
-        i = int(np.flatnonzero(bad.to_numpy())[0])
-        raise InputError(f"{source}: column '{col}' row {i + 1}: non-numeric value {excerpt(df[col].iloc[i])}")
-    out = vals.to_numpy(dtype=float)
+    column = df[col]
+    if isinstance(column.dtype, np.dtype) and column.dtype.kind in "fiub":  # numbers already: none to read
+        out = column.to_numpy(dtype=float)
+    else:
+        vals = pd.to_numeric(column, errors="coerce")
+        bad = vals.isna() & column.notna() & (column.astype(str).str.strip() != "")
+        if bad.any():
+            i = int(np.flatnonzero(bad.to_numpy())[0])
+            raise InputError(f"{source}: column '{col}' row {i + 1}: non-numeric value {excerpt(column.iloc[i])}")
+        out = vals.to_numpy(dtype=float)
     inf = np.isinf(out)
     if inf.any():
         i = int(np.flatnonzero(inf)[0])

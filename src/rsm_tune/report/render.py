@@ -15,6 +15,7 @@ and its templates' environments :mod:`rsm_tune.report.templating`'s.
 from __future__ import annotations
 
 import dataclasses
+from math import isfinite
 from pathlib import Path
 
 import numpy as np
@@ -65,10 +66,24 @@ def _design_cells(rows: list[dict], cols: list[str]) -> dict:
     """The design table's rows as the templates wrote them a cell at a time (``num`` each; in Markdown
     ``mdcell`` too, the page's text filter then run over them all, which reads them as it read each cell):
     ``design_html`` and ``design_md``."""
-    cells = [[_num(r[c]) for c in cols] for r in rows]
-    html = "".join("<tr>" + "".join(f"<td>{escape(v)}</td>" for v in row) + "</tr>" for row in cells)
-    md = "".join("| " + "".join(f"{_mdcell(v)} | " for v in row) + "\n" for row in cells)
-    return {"design_html": Markup(html), "design_md": md}
+    if not rows or not cols:
+        return {"design_html": Markup("<tr></tr>" * len(rows)), "design_md": "| \n" * len(rows)}
+    texts = [_column_cells([r[c] for r in rows]) for c in cols]  # a column at a time: numbers need no escape
+    html = [t if plain else [str(escape(v)) for v in t] for t, plain in texts]
+    md = [t if plain else [_mdcell(v) for v in t] for t, plain in texts]
+    return {"design_html": Markup("".join("<tr><td>" + "</td><td>".join(row) + "</td></tr>" for row in zip(*html))),
+            "design_md": "".join("| " + " | ".join(row) + " | \n" for row in zip(*md))}
+
+
+def _column_cells(values: list) -> tuple[list[str], bool]:
+    """A design column's cells as ``num`` writes each, and whether they are all numbers (whose text has nothing to
+    escape in HTML or Markdown)."""
+    kinds = set(map(type, values))
+    if kinds <= {float}:
+        return [format(v, ".6g") if isfinite(v) else "" for v in values], True
+    if kinds <= {int}:
+        return list(map(str, values)), True
+    return [_num(v) for v in values], False
 
 
 def _evaluation_context(evaluation: DesignEvaluation | None, figs: _Figures, campaign_name: str) -> dict:

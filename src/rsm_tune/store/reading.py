@@ -81,18 +81,32 @@ class Reading:
         state = (kind, None if scenarios is None else tuple(scenarios), *self._state())
         digests = self.__dict__.setdefault("_digests", {})  # the steps of one command ask for it several times
         if state not in digests:
-            where = ([("kind = ?", (kind,))] if kind else []) + (
-                [(f"scenario IN ({', '.join('?' * len(scenarios))})", tuple(scenarios))] if scenarios is not None
-                else [])
-            q = ("SELECT run_id, kind, key, scenario, replicate, actual, status, error, responses FROM runs"
-                 + (" WHERE " + " AND ".join(w for w, _ in where) if where else "") + " ORDER BY run_id")
-            cur, h = self.con.execute(q, tuple(v for _, args in where for v in args)), hashlib.sha256()
-            while rows := cur.fetchmany(1024):  # the rows' texts one after another, as one update a row hashed them
-                h.update(b"".join(repr(row).encode() for row in rows))
             for old in [k for k in digests if k[2:] != state[2:]]:  # made before the store changed
                 del digests[old]
-            digests[state] = h.hexdigest()[:16]
+            if scenarios is None:  # one kind's and every run's, in one pass (the analysis asks for one, the report
+                every, one = hashlib.sha256(), hashlib.sha256()  # for the other)
+                for rows in self._digested("", ()):
+                    every.update(b"".join(texts := [repr(row).encode() for row in rows]))
+                    one.update(b"".join(t for t, row in zip(texts, rows) if row[1] == kind))
+                digests[(None, None, *state[2:])] = every.hexdigest()[:16]
+                digests[state] = one.hexdigest()[:16] if kind else digests[(None, None, *state[2:])]
+            else:
+                where = ([("kind = ?", (kind,))] if kind else []) + [
+                    (f"scenario IN ({', '.join('?' * len(scenarios))})", tuple(scenarios))]
+                h = hashlib.sha256()
+                for rows in self._digested(" WHERE " + " AND ".join(w for w, _ in where),
+                                           tuple(v for _, args in where for v in args)):
+                    h.update(b"".join(repr(row).encode() for row in rows))
+                digests[state] = h.hexdigest()[:16]
         return digests[state]
+
+    def _digested(self, where: str, args: tuple):
+        """The rows :meth:`digest` hashes, 1,024 at a time (their texts one after another, as one update a row
+        hashed them)."""
+        cur = self.con.execute("SELECT run_id, kind, key, scenario, replicate, actual, status, error, responses "
+                               f"FROM runs{where} ORDER BY run_id", args)
+        while rows := cur.fetchmany(1024):
+            yield rows
 
     def executed_since(self, t: float, kind: str | None = None) -> int:
         """How many runs (of ``kind``) finished at or after time ``t``."""
