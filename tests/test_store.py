@@ -583,3 +583,18 @@ def test_one_kinds_digest_and_every_runs_made_together(tmp_path):
     assert s.digest("reference", ["", "other"]) == _digest_by_hand(tmp_path, "reference")  # on named scenarios
     assert s.digest("design", ["other"]) == hashlib.sha256(b"").hexdigest()[:16]  # no run on that scenario
     s.close()
+
+
+def test_each_runs_settings_are_stored_as_its_own(tmp_path):
+    s = open_store(tmp_path)
+    runs = _runs(4)
+    runs["x"] = [0.5, 0.5, -0.0, 0.0]  # replicates of a point, and a -0.0 of another point beside a 0.0
+    runs["x_coded"] = [-0.0, -0.0, 0.0, -0.0]
+    runs["std_order"] = [1, 1, 2, 3]
+    s.add_runs(runs, ["x"])
+    con = _db(tmp_path)
+    stored = con.execute("SELECT actual, coded FROM runs ORDER BY run_id").fetchall()
+    con.close()
+    assert stored == [('{"x": 0.5}', '{"x": -0.0}')] * 2 + [('{"x": -0.0}', '{"x": 0.0}'),
+                                                              ('{"x": 0.0}', '{"x": -0.0}')]
+    s.close()

@@ -42,19 +42,25 @@ def _block_rows(spec: FrozenSpec, hook, design: pd.DataFrame, seed: int) -> list
     names = spec.factor_names
     scenarios = spec.scenarios or [{"name": ""}]
     common = [target_params(spec.fixed, sc) for sc in scenarios]  # a run's params: these, then its factor values
+    columns = [c for n in names for c in (n, f"{n}_coded")]
+    points: dict = {}  # a design point's settings and each scenario's params, made once for all its replicates
     for pt in frame_records(block):  # plain dicts: iterrows builds a Series a row (seconds for 10^5 runs)
-        actual = {f.name: pt[f.name] if f.categorical else float(pt[f.name]) for f in spec.factors}
-        for sc, fixed in zip(scenarios, common):
-            row = {"std_order": int(pt["std_order"]), "point_type": pt["point_type"],
-                   "replicate": int(pt["replicate"]), "scenario": sc["name"]}
+        std_order = int(pt["std_order"])
+        key = (std_order, *(pt[c] for c in columns))
+        made = points.get(key)
+        if made is None:
+            actual = {f.name: pt[f.name] if f.categorical else float(pt[f.name]) for f in spec.factors}
+            settings = {c: actual[c] if c in actual else float(pt[c]) for c in columns}
+            made = points[key] = (settings, [declared(spec.level_values, {**fixed, **actual}) for fixed in common])
+        settings, params = made
+        for sc, base in zip(scenarios, params):
+            row = {"std_order": std_order, "point_type": pt["point_type"], "replicate": int(pt["replicate"]),
+                   "scenario": sc["name"]}
             if "block" in pt:
                 row["block"] = int(pt["block"])
-            for n in names:
-                row[n] = actual[n]
-                row[f"{n}_coded"] = float(pt[f"{n}_coded"])
-            params = declared(spec.level_values, {**fixed, **actual})
-            row["params"] = seeded(hook, params, spec.spec.design.seed,
-                                   ("design", row["std_order"], row["replicate"], sc["name"]))
+            row.update(settings)
+            row["params"] = seeded(hook, dict(base), spec.spec.design.seed,
+                                   ("design", std_order, row["replicate"], sc["name"]))
             rows.append(row)
     return rows
 

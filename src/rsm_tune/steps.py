@@ -10,7 +10,6 @@ folder commands (``optimize``, ``confirm``, ``validate``, ``report``,
 """
 from __future__ import annotations
 
-import gc
 import time
 from dataclasses import replace
 from functools import partial
@@ -285,8 +284,9 @@ class ReportStep(Step):
         from .report.render import render_report  # matplotlib and Jinja2 load only when a report is drawn
         ctx = self.ctx
         phase("drawing the report's figures", ctx.quiet)
-        ctx._analysis = None  # the report reads analysis.json: the fits' memory goes back first (made again if asked)
-        gc.collect()
+        # the report reads analysis.json: the fits go first (made again if asked); a full collection for their
+        # cycles cost 60 ms a report and kept 20 MB of 510 at 100,000 runs (benchmarks/scale.py), so none is asked
+        ctx._analysis = None
         load = {n: read_json(ctx.out / n) for n in self.names}
         self.stale = _of_another_optimum(load, ctx.spec.factors)
         frame = relative_frame(ctx.spec, ctx.runtime.seeded, ctx.store, keep=False).drop(  # the last to read it

@@ -119,16 +119,20 @@ class Adding:
         def col(name):
             return runs[name].tolist() if name in runs else [None] * n
 
-        def settings(names):  # each run's {factor: value} as JSON
-            if not factor_names:
+        orders = list(map(int, col("std_order")))
+
+        def settings(names):  # each run's {factor: value} as JSON, written once a design point (its standard
+            if not factor_names:  # order in the key: the same values to the bit, -0.0 not taken for 0.0)
                 return ["{}"] * n
-            return [_to_json(dict(zip(factor_names, v))) for v in zip(*(col(c) for c in names))]
+            texts: dict = {}
+            return [texts[k] if k in texts else texts.setdefault(k, _to_json(dict(zip(factor_names, k[1:]))))
+                    for k in zip(orders, *(col(c) for c in names))]
 
         params = col("params")
         if base is not None:
             made: dict = {}
             params = [_relative_params(p, base, made) for p in params]
-        rows = zip(map(int, col("run_id")), [kind] * n, map(int, col("std_order")), map(int, col("run_order")),
+        rows = zip(map(int, col("run_id")), [kind] * n, orders, map(int, col("run_order")),
                    col("point_type"), map(int, col("replicate")), col("scenario"),
                    settings([f"{f}_coded" for f in factor_names]), settings(factor_names), map(_params_json, params),
                    col("arm"), col("key"))
