@@ -74,12 +74,14 @@ def _write(o, level: int, parts: list[str]) -> None:
         if all(type(v) in _LEAVES for v in o):
             parts.append("[" + inner + _flat(level + 1)(list(o))[1:-1] + "\n" + " " * level + "]")
             return
-        if _is_table(o):
-            sep = "," + inner
+        table = _table(o)
+        if table is not None:
+            keys, cols = table
+            row = _row_format(keys, level + 1)
             parts.append("[" + inner)
             for start in range(0, len(o), _TABLE_ROWS):  # a few rows at a time: their texts' memory stays small
-                parts.append(("," + inner if start else "") + sep.join(_table_rows(o[start:start + _TABLE_ROWS],
-                                                                                     level + 1)))
+                texts = [_column_texts(c[start:start + _TABLE_ROWS]) for c in cols]
+                parts.append(("," + inner if start else "") + ("," + inner).join(row % v for v in zip(*texts)))
             parts.append("\n" + " " * level + "]")
             return
         parts.append("[")
@@ -95,25 +97,24 @@ def _write(o, level: int, parts: list[str]) -> None:
 _TABLE_ROWS = 2048
 
 
-def _is_table(o) -> bool:
-    """Whether the items of the non-empty list ``o`` are dicts of the same string keys, in the same order,
-    whose values hold no container (analysis.json's table of a row a run)."""
+def _table(o) -> tuple[tuple, list[list]] | None:
+    """The keys and columns of the non-empty list ``o`` when its items are dicts of the same string keys, in the
+    same order, whose values hold no container (analysis.json's table of a row a run); else None."""
     first = o[0]
     if type(first) is not dict or not first or any(type(k) is not str for k in first):
-        return False
+        return None
     keys = tuple(first)
-    return all(type(d) is dict and tuple(d) == keys for d in o) and \
-        all(set(map(type, d.values())) <= _LEAVES for d in o)
+    if not all(type(d) is dict and tuple(d) == keys for d in o):
+        return None
+    cols = [[d[k] for d in o] for k in keys]
+    return (keys, cols) if all(set(map(type, c)) <= _LEAVES for c in cols) else None
 
 
-def _table_rows(o, level: int) -> list[str]:
-    """The texts of a table's rows (:func:`_is_table`) at indent ``level``, written a column at a time."""
-    keys = tuple(o[0])
-    cols = [_column_texts([d[k] for d in o]) for k in keys]
+def _row_format(keys: tuple, level: int) -> str:
+    """A table row's text at indent ``level``, a ``%s`` for each value."""
     inner = "\n" + " " * (level + 1)
-    row = "{" + inner + ("," + inner).join(encode_basestring_ascii(k).replace("%", "%%") + ": %s" for k in keys) \
+    return "{" + inner + ("," + inner).join(encode_basestring_ascii(k).replace("%", "%%") + ": %s" for k in keys) \
         + "\n" + " " * level + "}"
-    return [row % values for values in zip(*cols)]
 
 
 #: a list of numbers, true, false or null, as the compiled encoder writes it with no spaces (split at its commas,

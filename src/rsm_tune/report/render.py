@@ -28,6 +28,7 @@ from ..evaluation import DesignEvaluation
 from ..factors import outside_levels
 from ..optimum import Optimum
 from ..steepest import SteepestPath
+from ..store import frame_records
 from ..storedanalysis import StoredAnalysis, stored_analysis
 from ..summary import scenario_words
 from ..validationresult import validation_result
@@ -56,7 +57,7 @@ def _runs_context(campaign, frame) -> dict:
         [r for r in campaign.response_names if r in frame.columns] + ["status"]
     cols = [c for c in cols if c in frame.columns]
     bad = frame[frame.status != RunStatus.OK]
-    rows = frame.sort_values("run_order")[cols].head(SHOWN_RUNS).to_dict("records")
+    rows = frame_records(frame.sort_values("run_order").head(SHOWN_RUNS)[cols])
     return {"counts": frame["status"].value_counts().to_dict(),
             "failed": bad[["run_id", "status", "error"]].head(SHOWN_RUNS).to_dict("records"), "n_failed": len(bad),
             "design_cols": cols, "n_design": len(frame), "design_rows": rows, **_design_cells(rows, cols)}
