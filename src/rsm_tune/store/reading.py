@@ -59,8 +59,9 @@ class Reading:
 
     def _json_column(self, texts, what: str) -> list:
         """Each of ``texts`` read as :meth:`_json` reads it, in one parse of them all (one a row where that fails)."""
-        texts = [t if isinstance(t, str) else "{}" for t in getattr(texts, "tolist", lambda: texts)()]  # a column's
-        # tolist: iterating a text column of a frame reads it a cell at a time
+        texts = getattr(texts, "tolist", lambda: texts)()  # a column's tolist: iterating a text column of a frame
+        if set(map(type, texts)) != {str}:  # reads it a cell at a time
+            texts = [t if isinstance(t, str) else "{}" for t in texts]
         try:
             values = json.loads("[" + ",".join(texts) + "]")
             if len(values) == len(texts):
