@@ -120,7 +120,7 @@ def _checked_runs(rt: Runtime, out_dir: Path, fresh: bool, default_sampler: str 
     c, hook = rt.spec, rt.seed_hook()
     runs = build_runs(c, hook)
     if fresh or stored_ok(out_dir, runs["run_id"]) < len(runs):
-        labelled = [(f"run {i}", p) for i, p in zip(runs["run_id"], runs["params"])]
+        labelled = [(f"run {i}", p) for i, p in zip(runs["run_id"].tolist(), runs["params"].tolist())]
         flights = c.scenarios or [{"name": ""}]
         if c.spec.validation is not None:
             points = {k: v for k, v in validation_points(c, rt.target, {}).items() if k != "tuned"}

@@ -82,9 +82,7 @@ def _csv_column(df: pd.DataFrame, column: str, first_block: int | None) -> list:
         return [""] * len(df)
     values = df[name]
     kind = values.dtype.kind if isinstance(values.dtype, np.dtype) else "O"
-    if kind in "biu":  # no blank among them: the cells as they are
-        return values.tolist()
-    if kind == "f" and not values.isna().any():
+    if kind in "biu" or not values.isna().any():  # no blank among them: the cells as they are
         return values.tolist()
     return [_cell(v) for v in values.tolist()]
 
