@@ -1,4 +1,5 @@
-"""The console-script wrapper: an interrupted command's exit skips the teardown's collections."""
+"""The console-script wrapper: the collector's thresholds, and an interrupted command's exit skips the teardown's
+collections."""
 import atexit
 import gc
 import os
@@ -9,6 +10,27 @@ from pathlib import Path
 import pytest
 
 from rsm_tune import cli
+
+
+@pytest.fixture(autouse=True)
+def _thresholds():
+    """The console script sets this process's collector: each test here gives the test run's back."""
+    kept = gc.get_threshold()
+    yield
+    gc.set_threshold(*kept)
+
+
+def test_the_console_script_collects_less_often_and_main_leaves_the_collector_alone(monkeypatch):
+    gc.set_threshold(700, 10, 10)  # Python's own
+    seen = []
+    monkeypatch.setattr(cli, "main", lambda: seen.append(gc.get_threshold()) or 0)
+    with pytest.raises(SystemExit):
+        cli.run()
+    assert seen == [(10_000, 10, 10)]  # set before the command runs
+    gc.set_threshold(700, 10, 10)
+    monkeypatch.undo()
+    assert cli.main(["design", "missing.yaml"]) == 2
+    assert gc.get_threshold() == (700, 10, 10)
 
 
 @pytest.mark.parametrize(("code", "frozen"), [(130, True), (143, True), (0, False), (2, False)])
