@@ -13,7 +13,6 @@ import pandas as pd
 from .frozen import FrozenSpec
 from .makedesign import randomized_order
 from .paths import digest
-from .store import frame_records
 from .targets import declared, seeded, target_params
 
 
@@ -36,33 +35,39 @@ def run_points(spec: FrozenSpec) -> pd.DataFrame:
                      ignore_index=True)
 
 
-def _block_rows(spec: FrozenSpec, hook, design: pd.DataFrame, seed: int) -> list[dict]:
+def _block_columns(spec: FrozenSpec, hook, design: pd.DataFrame, seed: int) -> dict[str, list]:
+    """A block's runs in run order (a design point's scenarios one after another), a column at a time."""
     block = ordered_points(spec, design, seed)
-    rows = []
     names = spec.factor_names
     scenarios = spec.scenarios or [{"name": ""}]
     common = [target_params(spec.fixed, sc) for sc in scenarios]  # a run's params: these, then its factor values
     columns = [c for n in names for c in (n, f"{n}_coded")]
+    cols = {c: block[c].tolist() for c in ("std_order", "point_type", "replicate", *columns)}
+    std_orders, replicates = [int(v) for v in cols["std_order"]], [int(v) for v in cols["replicate"]]
     points: dict = {}  # a design point's settings and each scenario's params, made once for all its replicates
-    for pt in frame_records(block):  # plain dicts: iterrows builds a Series a row (seconds for 10^5 runs)
-        std_order = int(pt["std_order"])
-        key = (std_order, *(pt[c] for c in columns))
+    settings, params = [], []
+    for i, (std_order, replicate) in enumerate(zip(std_orders, replicates)):
+        key = (std_order, *(cols[c][i] for c in columns))
         made = points.get(key)
         if made is None:
-            actual = {f.name: pt[f.name] if f.categorical else float(pt[f.name]) for f in spec.factors}
-            settings = {c: actual[c] if c in actual else float(pt[c]) for c in columns}
-            made = points[key] = (settings, [declared(spec.level_values, {**fixed, **actual}) for fixed in common])
-        settings, params = made
-        for sc, base in zip(scenarios, params):
-            row = {"std_order": std_order, "point_type": pt["point_type"], "replicate": int(pt["replicate"]),
-                   "scenario": sc["name"]}
-            if "block" in pt:
-                row["block"] = int(pt["block"])
-            row.update(settings)
-            row["params"] = seeded(hook, dict(base), spec.spec.design.seed,
-                                   ("design", std_order, row["replicate"], sc["name"]))
-            rows.append(row)
-    return rows
+            actual = {f.name: cols[f.name][i] if f.categorical else float(cols[f.name][i]) for f in spec.factors}
+            made = points[key] = ([actual[c] if c in actual else float(cols[c][i]) for c in columns],
+                                  [declared(spec.level_values, {**fixed, **actual}) for fixed in common])
+        settings.append(made[0])
+        params += [seeded(hook, dict(base), spec.spec.design.seed, ("design", std_order, replicate, sc["name"]))
+                   for sc, base in zip(scenarios, made[1])]
+    k = len(scenarios)
+
+    def each(values):  # a point's value for each of its scenarios' runs
+        return list(values) if k == 1 else [v for v in values for _ in range(k)]
+
+    out = {"std_order": each(std_orders), "point_type": each(cols["point_type"]), "replicate": each(replicates),
+           "scenario": [sc["name"] for sc in scenarios] * len(std_orders)}
+    if "block" in block:
+        out["block"] = each(int(v) for v in block["block"].tolist())
+    out.update((c, each(row[j] for row in settings)) for j, c in enumerate(columns))
+    out["params"] = params
+    return out
 
 
 def build_runs(spec: FrozenSpec, hook=None) -> pd.DataFrame:
@@ -76,8 +81,8 @@ def build_runs(spec: FrozenSpec, hook=None) -> pd.DataFrame:
     design = spec.design
     seed = spec.spec.design.seed
     blocks = [(design, seed)] if "block" not in design else [(design[design.block == b], seed + b - 1) for b in (1, 2)]
-    rows = [r for part, s in blocks for r in _block_rows(spec, hook, part, s)]
-    runs = pd.DataFrame(rows)
+    parts = [_block_columns(spec, hook, part, s) for part, s in blocks]
+    runs = pd.DataFrame({c: [v for p in parts for v in p[c]] for c in parts[0]})
     runs.insert(0, "run_order", np.arange(1, len(runs) + 1))
     runs.insert(0, "run_id", np.arange(1, len(runs) + 1))
     if "block" in runs:  # block 2 is keyed: the store gives it run ids after every run it holds
