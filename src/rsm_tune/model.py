@@ -43,8 +43,8 @@ from typing import Sequence
 
 import numpy as np
 import pandas as pd
-import statsmodels.api as sm
 from scipy import stats
+from statsmodels.regression.linear_model import OLS  # not statsmodels.api: its graphics and time series cost 0.15 s
 
 from .analysisoptions import AnalysisOptions
 from .equations import actual_coefficients, equation
@@ -243,7 +243,7 @@ def _fit(df, factors, response: str, options: AnalysisOptions, block, run_labels
     terms, steps = select_terms(data.base, columns, full, data.y, data.names, options.reduce, options.enter,
                                 options.leave, options.hierarchy)
     X = np.column_stack([data.base] + [columns[t] for t in terms[1:]])
-    res = sm.OLS(data.y, X).fit()
+    res = OLS(data.y, X).fit()
     anova, curv, lof, note, groups, perfect = model_tables(data, X, terms, columns, res, alpha, conventions)
     n, p = X.shape
     diag, press = diagnostics(data, res, p)
