@@ -591,3 +591,35 @@ def test_the_traffic_campaign_s_held_out_flights_are_its_runs():
         f"{mean('tuned', 'collisions'):.2g} collisions a flight" in words
     for arm in ("defaults", "centre", "defaults receding", "A* receding"):
         assert f" {mean(arm, 'arrival_s'):.1f} s, {mean(arm, 'collisions'):.2g} collisions a flight, D " in words
+
+
+def test_the_tuners_pairs_are_adjusted_by_holm_as_statsmodels_adjusts_them():
+    """Each pair's t-test p (scipy, on the per-flight D averaged over seeds) and its Holm-adjusted p
+    (statsmodels' multipletests) as the pairs table and the paragraph after it give them."""
+    import itertools
+    import json
+
+    from scipy import stats
+    from statsmodels.stats.multitest import multipletests
+
+    methods = json.loads((README.parent / "reports" / "tuners" / "tuners.json").read_text())["methods"]
+    per_flight = {m: np.mean(v["heldout"]["desirability"], axis=0) for m, v in methods.items()}
+    pairs = list(itertools.combinations(per_flight, 2))
+    ps = [stats.ttest_rel(per_flight[a], per_flight[b]).pvalue for a, b in pairs]
+    adjusted = multipletests(ps, method="holm")[1]
+    tool = _tool()
+    block = re.search(r"<!-- generated: tuners-pairs -->\n(.*?)<!-- end", (DOCS / "tuners.md").read_text(),
+                      re.S).group(1)
+    rows = {tuple(r[0].split(" − ")): r for r in
+            ([c.strip() for c in line.strip("|").split("|")] for line in block.splitlines()[2:])}
+    for (a, b), p, h in zip(pairs, ps, adjusted):
+        assert rows[(a, b)][3] == tool.p2(p) and rows[(a, b)][4] == tool.p2(h), (a, b)
+    words = " ".join(re.search(r"<!-- generated: tuners-words -->\n(.*?)<!-- end", (DOCS / "tuners.md").read_text(),
+                               re.S).group(1).split())
+    if (adjusted < 0.05).any():
+        assert "stay below 0.05" in words
+    else:
+        assert f"the {len(pairs)} pairs leave none below 0.05 after Holm's adjustment" in words
+        assert f"becomes {tool.p2(adjusted[int(np.argmin(ps))])})" in words
+    assert tool.holm([0.01, 0.04, 0.03, 0.5]) == pytest.approx(list(multipletests([0.01, 0.04, 0.03, 0.5],
+                                                                                  method="holm")[1]))

@@ -368,10 +368,24 @@ def tuners_table() -> str:
     return table(headers, "lrrrrrr", rows)
 
 
+def holm(ps: list[float]) -> list[float]:
+    """Holm's step-down adjustment of ``ps``, in their order: the i-th smallest times (m - i), never below the
+    one before it, at most 1 (the family-wise error of the m tests taken together)."""
+    order = sorted(range(len(ps)), key=lambda i: ps[i])
+    out, running = [1.0] * len(ps), 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (len(ps) - rank) * ps[i]))
+        out[i] = running
+    return out
+
+
 def tuners_pairs() -> str:
+    tests = report("tuners", "tuners.json")["tests"]
     rows = [[f"{t['a']} − {t['b']}", interval(t["mean_diff"], t["ci95"], 3), unsigned_minus(t["effect_size"], 2),
-             p2(t["p_t"]), f"{t['power']:.2f}", f"{t['n_needed']:,}"] for t in report("tuners", "tuners.json")["tests"]]
-    return table(["", "difference in D [95 % CI]", "d_z", "p (t)", "power", "flights for 80 % power"], "llrrrr", rows)
+             p2(t["p_t"]), p2(h), f"{t['power']:.2f}", f"{t['n_needed']:,}"]
+            for t, h in zip(tests, holm([t["p_t"] for t in tests]))]
+    return table(["", "difference in D [95 % CI]", "d_z", "p (t)", "p (Holm)", "power", "flights for 80 % power"],
+                 "llrrrrr", rows)
 
 
 #: decimals of each factor in the steepest-descent table
@@ -453,7 +467,21 @@ def tuners_words() -> str:
         verb = "lose" if word(m).endswith("defaults") else "loses"  # the defaults are plural
         text += (f" {_cap(only + word(m))} {verb} by more than chance, to "
                  f"{_and([word(w) for w in sorted(lost[m], key=lambda w: _pair(tests, w, m)[2]['p_t'])])} (p {span}).")
-    return prose(text)
+    return prose(text + _holm_words(tests, word))
+
+
+def _holm_words(tests: list[dict], word) -> str:
+    """What the pairs say taken together: which stay below 0.05 after Holm's adjustment over all of them."""
+    adjusted = holm([t["p_t"] for t in tests])
+    kept = sorted((h, t) for h, t in zip(adjusted, tests) if h < 0.05)
+    first = min(zip(adjusted, tests), key=lambda x: x[1]["p_t"])
+    if not kept:
+        h, t = first
+        return (f" Each of these is one test at 0.05; taken together, the {len(tests)} pairs leave none below 0.05 "
+                f"after Holm's adjustment (the smallest, {word(t['a'])} against {word(t['b'])}, p {p2(t['p_t'])}, "
+                f"becomes {p2(h)}).")
+    pairs = _and([f"{word(t['a'])} against {word(t['b'])} (p {p2(h)})" for h, t in kept])
+    return f" After Holm's adjustment over the {len(tests)} pairs, {pairs} stay below 0.05."
 
 
 def sequential_steepest() -> str:
