@@ -562,14 +562,18 @@ def test_the_compiled_json_of_a_run_is_json_dumps():
     import json
     import math
 
-    from rsm_tune.store.adding import compiled_json
-    flat, nested = compiled_json(flat=True), compiled_json(str)
+    from rsm_tune.store.adding import _params_json, compiled_json
+    flat, nested = compiled_json(check_circular=False), compiled_json(str)
     for value in ({"a": 0.1 + 0.2, "b": -1e-300, "c": "é\"", "d": math.nan}, {}, {"x": 3, "y": True, "z": None}):
         assert flat(value) == json.dumps(value) == nested(value)
     loop: list = [1]
     loop.append(loop)
     with pytest.raises(ValueError, match="Circular"):  # the params' encoder keeps the standard check
         nested({"p": loop})
+    with pytest.raises(ValueError, match="Circular"):  # and so does a run's params, first written unchecked
+        _params_json({"p": loop})
+    assert _params_json({"a": 1.5, "l": [1, {"b": None}], "p": Path("/a")}) == json.dumps(
+        {"a": 1.5, "l": [1, {"b": None}], "p": "/a"})
     assert nested({"p": Path("/a")}) == json.dumps({"p": "/a"})  # default=str
 
 

@@ -19,25 +19,37 @@ from .connection import RESUME
 from .schema import BLOCK1, FAILED, OK, SUPERSEDED
 
 
-def compiled_json(default=None, flat: bool = False):
+def compiled_json(default=None, check_circular: bool = True):
     """``json.dumps(value, default=default)`` as one call of the compiled encoder (a run's rows encode three
     values, a batch's finish one: the standard call's Python layers cost more than the encoding).
 
-    ``flat``: the values are never nested (a run's factor settings, its responses), so one encoder serves
-    every call, without the circular check's marks (a third of the call)."""
+    ``check_circular=False``: for values that cannot refer to themselves (a run's factor settings, its
+    responses), one encoder serves every call, without the circular check's marks (a third of the call); a
+    value that did would recurse until Python's limit (RecursionError)."""
     enc = json.JSONEncoder(default=default) if default else json.JSONEncoder()
     make = json.encoder.c_make_encoder
     if make is None:
         return enc.encode
     args = (enc.default, json.encoder.encode_basestring_ascii, None, ": ", ", ", False, False, True)
-    if flat:
+    if not check_circular:
         once = make(None, *args)
         return lambda value: "".join(once(value, 0))
     return lambda value: "".join(make({}, *args)(value, 0))  # {}: the circular check's marks, one set a call
 
 
-_to_json = compiled_json(flat=True)  # json.dumps(value) of a dict of numbers or strings
-_params_json = compiled_json(str)  # json.dumps(value, default=str)
+_to_json = compiled_json(check_circular=False)  # json.dumps(value) of a dict of numbers or strings
+_params_checked = compiled_json(str)  # json.dumps(value, default=str)
+_params_unchecked = compiled_json(str, check_circular=False)
+
+
+def _params_json(params) -> str:
+    """``json.dumps(params, default=str)``: by the encoder without the circular check, which a run's params
+    (from YAML, numbers and paths) pass; a params that refers to itself recurses there, and the standard check
+    then says so (ValueError)."""
+    try:
+        return _params_unchecked(params)
+    except RecursionError:
+        return _params_checked(params)
 
 
 def frame_records(df: pd.DataFrame) -> list[dict]:

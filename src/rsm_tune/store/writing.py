@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import sqlite3
 import time
+from collections import Counter
 from contextlib import contextmanager, suppress
 from dataclasses import dataclass
 from pathlib import Path
@@ -151,12 +152,7 @@ class Writing:
         A full disk or an interruption leaves the store as it was before the batch.  A run that is both started
         and finished in the batch is one statement's row: its finish counts its attempt.
         """
-        starts: dict = {}
-        for run_id, _, _ in started:
-            starts[run_id] = starts.get(run_id, 0) + 1
-        ends: dict = {}
-        for run_id, _ in finished:
-            ends[run_id] = ends.get(run_id, 0) + 1
+        starts, ends = Counter(s[0] for s in started), Counter(f[0] for f in finished)
         # a run started once and finished once in the batch: its finish counts the attempt, one statement for
         # the two (the finish set every field the start sets; none is read in between)
         folded = {run_id for run_id, n in starts.items() if n == 1 and ends.get(run_id) == 1}
