@@ -13,8 +13,10 @@ from rsm_tune import cli
 
 
 @pytest.fixture(autouse=True)
-def _thresholds():
+def _thresholds(monkeypatch):
     """The console script sets this process's collector: each test here gives the test run's back."""
+    from rsm_tune import execution
+    monkeypatch.setattr(execution, "TARGET_THRESHOLDS", [None])
     kept = gc.get_threshold()
     yield
     gc.set_threshold(*kept)
@@ -31,6 +33,19 @@ def test_the_console_script_collects_less_often_and_main_leaves_the_collector_al
     monkeypatch.undo()
     assert cli.main(["design", "missing.yaml"]) == 2
     assert gc.get_threshold() == (700, 10, 10)
+
+
+def test_a_target_runs_under_the_collector_the_process_had_before_the_console_script(monkeypatch):
+    from rsm_tune.execution import execute_one
+    gc.set_threshold(700, 10, 10)  # Python's own
+    monkeypatch.setattr(cli, "main", lambda: 0)
+    with pytest.raises(SystemExit):
+        cli.run()
+    assert gc.get_threshold() == (10_000, 10, 10)
+    here = str(Path(__file__).parent)
+    out = execute_one("toy_targets:collector", here, {}, ["threshold0"])
+    assert out["status"] == "ok" and out["responses"] == {"threshold0": 700.0}  # Python's, as it was set above
+    assert gc.get_threshold() == (10_000, 10, 10)  # the command's again after the target
 
 
 @pytest.mark.parametrize(("code", "frozen"), [(130, True), (143, True), (0, False), (2, False)])

@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import faulthandler
 import functools
+import gc
 import io
 import math
 import mmap
@@ -32,6 +33,26 @@ from .contracts import RUNNING_FILE, RunStatus
 from .targets import import_target
 
 _TARGETS: dict = {}
+
+#: the cyclic collector's thresholds a target is called under, when this process runs rsm-tune's own work under
+#: others (the console script's :func:`rsm_tune.cli.collect_less` sets it); None: the process's, left as they are
+TARGET_THRESHOLDS: list = [None]
+
+
+@contextlib.contextmanager
+def _target_collector():
+    """The collector's thresholds of :data:`TARGET_THRESHOLDS` while a target runs (the process's after it): a
+    target's cyclic garbage, and the buffers it holds, is freed as often as in a process of its own."""
+    wanted = TARGET_THRESHOLDS[0]
+    if wanted is None:
+        yield
+        return
+    kept = gc.get_threshold()
+    gc.set_threshold(*wanted)
+    try:
+        yield
+    finally:
+        gc.set_threshold(*kept)
 
 
 @dataclass(frozen=True)
@@ -127,7 +148,8 @@ def execute_one(target: str, search_dir: str | None, params: dict, responses: li
             old = signal.signal(signal.SIGALRM, _alarm)
             signal.setitimer(signal.ITIMER_REAL, timeout_s)
         try:
-            out = fn(dict(params))
+            with _target_collector():
+                out = fn(dict(params))
         finally:
             if use_alarm:
                 signal.setitimer(signal.ITIMER_REAL, 0)

@@ -194,7 +194,11 @@ def collect_less() -> None:
     frees is cycles only, at most some 10,000 containers more than before between two: the peak memory
     of 100,000 runs did not move (``benchmarks/scale.py --targets``). Set by the console script, not by
     :func:`main`, which a caller's process (a test, a notebook) calls with its own collector left alone.
+    A target is called under the thresholds the process had (:data:`rsm_tune.execution.TARGET_THRESHOLDS`):
+    one that leaves cycles holding large buffers would otherwise keep some 14 times as many of them.
     """
+    from ..execution import TARGET_THRESHOLDS
+    TARGET_THRESHOLDS[0] = gc.get_threshold()
     gc.set_threshold(*COLLECTOR_THRESHOLDS)
 
 
