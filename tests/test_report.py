@@ -865,3 +865,24 @@ def test_the_design_table_is_written_as_num_writes_each_cell():
             "<tr>" + "".join(f"<td>{escape(v)}</td>" for v in row) + "</tr>" for row in cells)
         assert made["design_md"] == "".join("| " + "".join(f"{_mdcell(v)} | " for v in row) + "\n" for row in cells)
     assert render._design_cells(rows, ["a", "b"])["design_md"] == "| 1 |  | \n| 2 | 0.5 | \n"
+
+
+@pytest.mark.parametrize("over", [
+    {},  # the toy's CCD
+    {"target": "toy_targets:levels", "scenarios": [{"name": "s1", "k": 1}, {"name": "s2", "k": 2}],
+     "factors": [{"name": "x", "low": -1, "high": 1}, {"name": "lv", "levels": ["a", "b", "c"]},
+                 {"name": "y", "low": -1, "high": 1}],
+     "design": {"type": "ccd", "alpha": "face", "center": 2, "seed": 2}},  # a level's runs drawn, two scenarios
+])
+def test_a_report_in_another_process_reuses_every_figure_the_run_drew(tmp_path, over):
+    """A figure's digest is its arguments' pickle: a later command, in a process of another PYTHONHASHSEED,
+    must find every figure of the run's report the same (a redrawn one would mean that equal arguments,
+    made again, pickled otherwise: another order, layout, type or sharing of their parts)."""
+    path = toy_campaign(tmp_path, **over)
+    assert run_cli("run", path, "--quiet").returncode == 0
+    n = len(list((tmp_path / "out" / "figures").glob("*.png")))
+    env = {**os.environ, "PYTHONHASHSEED": "4321", "PYTHONPATH": os.pathsep.join(sys.path)}
+    again = subprocess.run([sys.executable, "-m", "rsm_tune.cli", "report", str(tmp_path / "out"), "--format", "md"],
+                           capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
+    assert again.returncode == 0, again.stderr
+    assert n > 10 and f"0 figures redrawn, {n} reused" in again.stdout, again.stdout
