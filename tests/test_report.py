@@ -472,7 +472,7 @@ def _legend_texts(fig) -> list[str]:
     return [t.get_text() for leg in legends for t in leg.get_texts()]
 
 
-@pytest.mark.parametrize("transform", ["log", "none"])
+@pytest.mark.parametrize("transform", ["log", "none", "ln", "logit:0:100"])  # a logit raised TypeError
 def test_box_cox_names_the_transform_in_use(transform):
     from rsm_tune.report import diagnostics
 

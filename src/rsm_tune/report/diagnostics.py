@@ -77,10 +77,11 @@ def predicted_vs_actual(resp: dict, name: str, units: str = ""):
     return fig
 
 
-def _transform_lambda(transform: str) -> float:
-    """The Box-Cox lambda of a transform: 1 for none, 0 for log and log10, L for power:L."""
+def _transform_lambda(transform: str) -> float | None:
+    """The Box-Cox lambda of a transform: 1 for none, 0 for log, ln and log10, L for power:L; None for logit
+    (of no power)."""
     kind, lam = parse_transform(transform)
-    return {"none": 1.0, "log": 0.0, "log10": 0.0, "sqrt": 0.5, "inverse": -1.0}.get(kind, lam)
+    return {"none": 1.0, "log": 0.0, "ln": 0.0, "log10": 0.0, "sqrt": 0.5, "inverse": -1.0}.get(kind, lam)
 
 
 def box_cox_plot(resp: dict, name: str):
@@ -99,7 +100,10 @@ def box_cox_plot(resp: dict, name: str):
     ax.axvline(bc["lambda"], color="green", linewidth=1, label=f"best lambda {bc['lambda']:.2f}")
     t = resp.get("transform", "none")
     lam = _transform_lambda(t)
-    ax.axvline(lam, color="0.3", linestyle=":", linewidth=1, label=f"current: {t} (lambda {lam:g})")
+    if lam is None:  # a logit is no power: named, with no line
+        ax.plot([], [], " ", label=f"current: {t} (no Box-Cox lambda)")
+    else:
+        ax.axvline(lam, color="0.3", linestyle=":", linewidth=1, label=f"current: {t} (lambda {lam:g})")
     ax.axvspan(bc["ci"][0], bc["ci"][1], color="green", alpha=0.08)
     ax.set_xlabel("lambda")
     ax.set_ylabel("ln(residual SS)")
