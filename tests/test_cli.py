@@ -35,15 +35,21 @@ def test_the_console_script_collects_less_often_and_main_leaves_the_collector_al
     assert gc.get_threshold() == (700, 10, 10)
 
 
-def test_a_target_runs_under_the_collector_the_process_had_before_the_console_script(monkeypatch):
-    from rsm_tune.execution import execute_one
+def test_a_target_runs_under_the_collector_the_process_had_before_the_console_script(monkeypatch, tmp_path):
+    from rsm_tune import execution
+    (tmp_path / "collector_target.py").write_text(
+        "import gc\n\n\ndef collector(p):\n    return {'threshold0': float(gc.get_threshold()[0])}\n")
+    monkeypatch.setattr(sys, "path", list(sys.path))  # the target's folder goes on it: this test's only
+    monkeypatch.setattr(execution, "_TARGETS", {})
     gc.set_threshold(700, 10, 10)  # Python's own
     monkeypatch.setattr(cli, "main", lambda: 0)
     with pytest.raises(SystemExit):
         cli.run()
     assert gc.get_threshold() == (10_000, 10, 10)
-    here = str(Path(__file__).parent)
-    out = execute_one("toy_targets:collector", here, {}, ["threshold0"])
+    try:
+        out = execution.execute_one("collector_target:collector", str(tmp_path), {}, ["threshold0"])
+    finally:
+        sys.modules.pop("collector_target", None)
     assert out["status"] == "ok" and out["responses"] == {"threshold0": 700.0}  # Python's, as it was set above
     assert gc.get_threshold() == (10_000, 10, 10)  # the command's again after the target
 

@@ -326,9 +326,3 @@ def valley_sampler(fixed, count, seed):
     import random
     rng = random.Random(seed)
     return [{"name": f"f{i}", "z": round(rng.uniform(0, 1), 4)} for i in range(count)]
-
-
-def collector(p):
-    """The cyclic collector's young-generation threshold this target is called under."""
-    import gc
-    return {"threshold0": float(gc.get_threshold()[0])}
