@@ -39,22 +39,6 @@ _TARGETS: dict = {}
 TARGET_THRESHOLDS: list = [None]
 
 
-@contextlib.contextmanager
-def _target_collector():
-    """The collector's thresholds of :data:`TARGET_THRESHOLDS` while a target runs (the process's after it): a
-    target's cyclic garbage, and the buffers it holds, is freed as often as in a process of its own."""
-    wanted = TARGET_THRESHOLDS[0]
-    if wanted is None:
-        yield
-        return
-    kept = gc.get_threshold()
-    gc.set_threshold(*wanted)
-    try:
-        yield
-    finally:
-        gc.set_threshold(*kept)
-
-
 @dataclass(frozen=True)
 class RunOutcome:
     """What one run produced."""
@@ -147,10 +131,15 @@ def execute_one(target: str, search_dir: str | None, params: dict, responses: li
         if use_alarm:
             old = signal.signal(signal.SIGALRM, _alarm)
             signal.setitimer(signal.ITIMER_REAL, timeout_s)
+        collector = TARGET_THRESHOLDS[0]  # the target's cyclic garbage freed as often as in a process of its own
+        if collector is not None:
+            kept = gc.get_threshold()
+            gc.set_threshold(*collector)
         try:
-            with _target_collector():
-                out = fn(dict(params))
+            out = fn(dict(params))
         finally:
+            if collector is not None:
+                gc.set_threshold(*kept)
             if use_alarm:
                 signal.setitimer(signal.ITIMER_REAL, 0)
                 signal.signal(signal.SIGALRM, old)
