@@ -189,10 +189,9 @@ def collect_less() -> None:
     At Python's thresholds a young collection runs every 700 new containers, and a full one each time the
     long-lived objects have grown by a quarter: the imports of numpy, pandas, statsmodels and matplotlib
     (some 190,000 objects) made five full collections, 0.25 to 0.3 s of a one-second command, and each
-    10,000 runs' records one more (issue 39). At 10,000 the command makes one, at the report
-    (:class:`rsm_tune.steps.ReportStep` asks for it, to give the fits' memory back). What a collection
-    frees is cycles only, at most some 10,000 containers more than before between two: the peak memory
-    of 100,000 runs did not move (``benchmarks/scale.py --targets``). Set by the console script, not by
+    10,000 runs' records one more (issue 39). At 10,000 the command makes none. What a collection frees is
+    cycles only, at most some 10,000 containers more than before between two: the peak memory of 100,000
+    runs stayed under 500 MB (``benchmarks/scale.py --targets``). Set by the console script, not by
     :func:`main`, which a caller's process (a test, a notebook) calls with its own collector left alone.
     A target is called under the thresholds the process had (:data:`rsm_tune.execution.TARGET_THRESHOLDS`):
     one that leaves cycles holding large buffers would otherwise keep some 14 times as many of them.

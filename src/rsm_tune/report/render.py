@@ -15,7 +15,6 @@ and its templates' environments :mod:`rsm_tune.report.templating`'s.
 from __future__ import annotations
 
 import dataclasses
-from math import isfinite
 from pathlib import Path
 
 import numpy as np
@@ -36,7 +35,7 @@ from . import interactive
 from .answer import _answer, analysis_alpha
 from .campaignfigures import _graphical_figures, _optimum_figures, _response_entries
 from .figuretasks import _Figures
-from .templating import _env, _mdcell, _num, _nums
+from .templating import _env, _mdcell, _num_cells, _nums
 
 #: rows of the report's run tables at the most (the design in run order, the runs that did not succeed): past
 #: them the report says how many more runs.csv lists (a campaign of 100,000 flights would otherwise render a
@@ -80,11 +79,7 @@ def _column_cells(values: list) -> tuple[list[str], bool]:
     """A design column's cells as ``num`` writes each, and whether they are all numbers (whose text has nothing to
     escape in HTML or Markdown)."""
     kinds = set(map(type, values))
-    if kinds <= {float}:
-        return [format(v, ".6g") if isfinite(v) else "" for v in values], True
-    if kinds <= {int}:
-        return list(map(str, values)), True
-    return [_num(v) for v in values], False
+    return _num_cells(values), kinds <= {float} or kinds <= {int}
 
 
 def _evaluation_context(evaluation: DesignEvaluation | None, figs: _Figures, campaign_name: str) -> dict:

@@ -82,12 +82,21 @@ def _num(v, digits=6):
         return str(v)
 
 
-def _nums(values, digits=6) -> str:
-    """``values`` as the templates' ``num(digits)`` writes each, joined by ``", "`` (a float a run: no call each)."""
-    if all(type(v) is float for v in values):
+def _num_cells(values, digits=6) -> list[str]:
+    """Each of ``values`` as the templates' ``num(digits)`` writes it (a column of floats or of ints: no call
+    a value)."""
+    kinds = set(map(type, values))
+    if kinds <= {float}:
         spec = f".{digits}g"
-        return ", ".join(format(v, spec) if isfinite(v) else "" for v in values)
-    return ", ".join(_num(v, digits) for v in values)
+        return [format(v, spec) if isfinite(v) else "" for v in values]
+    if kinds <= {int}:
+        return list(map(str, values))
+    return [_num(v, digits) for v in values]
+
+
+def _nums(values, digits=6) -> str:
+    """``values`` as the templates' ``num(digits)`` writes each, joined by ``", "``."""
+    return ", ".join(_num_cells(values, digits))
 
 
 def _mdcell(v):

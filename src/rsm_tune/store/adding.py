@@ -9,6 +9,7 @@ import json
 import math
 import os
 import sqlite3
+from functools import partial
 from pathlib import Path
 
 import pandas as pd
@@ -99,8 +100,7 @@ class Adding:
 
     def _check_design_points(self, runs: pd.DataFrame) -> None:
         """Refuse block-1 design runs whose design point the store holds under another run id."""
-        n = len(runs)
-        keys, arms = (runs[c].tolist() if c in runs else [None] * n for c in ("key", "arm"))
+        keys, arms = _column(runs, "key"), _column(runs, "arm")
         mine = [i for i, (k, a) in enumerate(zip(keys, arms)) if _blank(k) and _blank(a)]
         if not mine:
             return
@@ -127,10 +127,7 @@ class Adding:
         """Insert ``runs`` (a run table's rows), a column at a time: each run's coded and actual settings and
         params as JSON."""
         n = len(runs)
-
-        def col(name):
-            return runs[name].tolist() if name in runs else [None] * n
-
+        col = partial(_column, runs)
         orders = list(map(int, col("std_order")))
 
         def settings(names):  # each run's {factor: value} as JSON, written once a design point (its standard
@@ -214,6 +211,11 @@ class Adding:
                 self._insert(con, rows, factor_names or [], kind, base)
             stored.update(zip(rows["key"], rows["run_id"]))
         return [int(stored[k]) for k in keys]
+
+
+def _column(runs: pd.DataFrame, name: str) -> list:
+    """A run table's column as a list (None for each run where the table has no such column)."""
+    return runs[name].tolist() if name in runs else [None] * len(runs)
 
 
 def _relative_params(params: dict, base: Path, made: dict) -> dict:
